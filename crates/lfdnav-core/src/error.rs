@@ -1,0 +1,63 @@
+//! The crate's typed errors. Malformed input names the file and the line or cell.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in `lfdnav-core`.
+///
+/// Input errors carry the path of the offending file and, where it applies, the line or the cell,
+/// so that a message such as `maps/x.map:7: row has 52 cells, header says width 53` points at the
+/// place to fix.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// An I/O error while reading or writing `path`.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file being read or written.
+        path: PathBuf,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file whose content does not follow its format; `line` is 1-based (0 when unknown).
+    #[error("{path}:{line}: {message}")]
+    Parse {
+        /// The offending file.
+        path: PathBuf,
+        /// 1-based line number, 0 when the format has no lines (an image, say).
+        line: usize,
+        /// What is wrong, in words.
+        message: String,
+    },
+    /// A cell outside the grid.
+    #[error("cell ({x}, {y}) is outside the {width}x{height} map")]
+    OutOfBounds {
+        /// Column.
+        x: i64,
+        /// Row.
+        y: i64,
+        /// Map width.
+        width: usize,
+        /// Map height.
+        height: usize,
+    },
+    /// An invalid argument or configuration value.
+    #[error("{0}")]
+    Invalid(String),
+    // --- variants added by later modules go below this line ---
+}
+
+/// `Result` with the crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    /// A [`Error::Parse`] for `path` at `line`.
+    pub fn parse(path: impl Into<PathBuf>, line: usize, message: impl Into<String>) -> Self {
+        Error::Parse { path: path.into(), line, message: message.into() }
+    }
+
+    /// A [`Error::Io`] for `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io { path: path.into(), source }
+    }
+}

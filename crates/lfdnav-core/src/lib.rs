@@ -1,0 +1,14 @@
+//! # lfdnav-core: the world a learning-from-demonstration robot navigates
+//!
+//! Data flows one way: **map → world (grid + sonar geometry) → expert / policy → episodes →
+//! demonstrations**. This crate owns that stretch and knows nothing of machine learning or of the
+//! command line.
+//!
+//! Conventions (from the project's `PAPER.md`): a map is W×H cells; `(x, y)` = (column, row),
+//! 0-based, origin top-left; everything outside the map is an obstacle.
+
+pub mod error;
+pub mod grid;
+
+pub use error::{Error, Result};
+pub use grid::{Cell, OccupancyGrid};

@@ -1,0 +1,88 @@
+//! The object-safe [`Classifier`] trait every fitted model implements, and [`Fit`] for
+//! checked hyper-parameters.
+
+use crate::dataset::{Dataset, FeaturesView};
+use crate::error::{MlError, Result};
+
+/// Checked hyper-parameters that can be fitted to a [`Dataset`].
+pub trait Fit {
+    /// The fitted model.
+    type Model;
+    /// Fits a model; errors propagate from every base learner.
+    fn fit(&self, data: &Dataset) -> Result<Self::Model>;
+}
+
+/// A fitted multi-class classifier over `n_features` `f32` features and classes `0..n_classes`.
+///
+/// Object-safe, so that voting can hold `Box<dyn Classifier>`. The single-row methods do not
+/// allocate; the batch methods run over rows in parallel (rayon) and give the same results for
+/// any thread count.
+pub trait Classifier: Send + Sync {
+    /// Number of input features.
+    fn n_features(&self) -> usize;
+
+    /// Number of classes.
+    fn n_classes(&self) -> usize;
+
+    /// Class probabilities of one row into `out` (length `n_classes`); they sum to 1.
+    fn predict_proba_row(&self, row: &[f32], out: &mut [f32]);
+
+    /// The predicted class of one row: by default the arg-max of the probabilities (ties to the
+    /// lowest class index). Allocates only for more than 64 classes.
+    fn predict_row(&self, row: &[f32]) -> usize {
+        let k = self.n_classes();
+        let mut stack = [0f32; 64];
+        let mut heap;
+        let buf: &mut [f32] = if k <= 64 {
+            &mut stack[..k]
+        } else {
+            heap = vec![0f32; k];
+            &mut heap
+        };
+        self.predict_proba_row(row, buf);
+        argmax(buf)
+    }
+
+    /// Predicted classes of every row.
+    fn predict(&self, x: FeaturesView<'_>) -> Result<Vec<usize>> {
+        check_width(self.n_features(), x)?;
+        use rayon::prelude::*;
+        Ok((0..x.n_rows()).into_par_iter().map(|i| self.predict_row(x.row(i))).collect())
+    }
+
+    /// Class probabilities of every row, row-major (`n_rows × n_classes`).
+    fn predict_proba(&self, x: FeaturesView<'_>) -> Result<Vec<f32>> {
+        check_width(self.n_features(), x)?;
+        use rayon::prelude::*;
+        let k = self.n_classes();
+        let mut out = vec![0f32; x.n_rows() * k];
+        out.par_chunks_mut(k.max(1)).enumerate().for_each(|(i, o)| self.predict_proba_row(x.row(i), o));
+        Ok(out)
+    }
+}
+
+/// Errors unless `x` has `n_features` columns.
+pub fn check_width(n_features: usize, x: FeaturesView<'_>) -> Result<()> {
+    if x.n_features() != n_features {
+        return Err(MlError::InvalidData(format!(
+            "the model expects {n_features} features, the data has {}",
+            x.n_features()
+        )));
+    }
+    Ok(())
+}
+
+/// Index of the largest value; ties go to the lowest index (scikit-learn's rule).
+///
+/// ```
+/// assert_eq!(lfdnav_ml::classifier::argmax(&[0.2, 0.4, 0.4]), 1);
+/// ```
+pub fn argmax(values: &[f32]) -> usize {
+    let mut best = 0;
+    for (i, &v) in values.iter().enumerate().skip(1) {
+        if v > values[best] {
+            best = i;
+        }
+    }
+    best
+}

@@ -1,0 +1,1 @@
+//! Python bindings for lfdnav (placeholder until its issue fills it).
