@@ -9,6 +9,10 @@
 
 pub mod error;
 pub mod grid;
+pub mod robot;
+pub mod route;
 
 pub use error::{Error, Result};
 pub use grid::{Cell, OccupancyGrid};
+pub use robot::{Action, Heading};
+pub use route::Route;
