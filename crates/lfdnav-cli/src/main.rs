@@ -1,6 +1,47 @@
-//! The `lfdnav` command (placeholder until its issue fills it).
+//! The `lfdnav` command: parses arguments, resolves a validated configuration, calls the library
+//! crates and reports. No algorithm lives here.
 
-fn main() {
-    eprintln!("lfdnav: the command line is not built yet");
-    std::process::exit(2);
+mod args;
+mod output;
+mod plots;
+mod progress;
+mod spec;
+
+use std::process::ExitCode;
+
+use clap::{CommandFactory, Parser};
+
+fn main() -> ExitCode {
+    let cli = args::Cli::parse();
+    match run(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            // A closed pipe (`lfdnav predict ... | head`) is not an error.
+            if e.chain().any(|c| {
+                c.downcast_ref::<std::io::Error>()
+                    .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+            }) {
+                return ExitCode::SUCCESS;
+            }
+            eprintln!("lfdnav: error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
+    if let Some(n) = cli.threads {
+        anyhow::ensure!(n >= 1, "--threads must be at least 1");
+        rayon::ThreadPoolBuilder::new().num_threads(n).build_global()?;
+    }
+    match cli.command {
+        args::Command::Completions(a) => {
+            clap_complete::generate(a.shell, &mut args::Cli::command(), "lfdnav", &mut std::io::stdout());
+            Ok(ExitCode::SUCCESS)
+        }
+        _ => anyhow::bail!("this command is not built yet"),
+    }
 }

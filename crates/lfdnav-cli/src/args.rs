@@ -1,0 +1,267 @@
+//! Raw command-line arguments (clap). Parsing only: `config.rs` turns these into validated
+//! configurations once parsing has finished.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+/// lfdnav: teach a mobile robot to navigate by learning from an A* expert's demonstrations.
+///
+/// Every command works on the shipped `maps/` with no further arguments, takes `--seed`, prints
+/// a human table by default and JSON with `--json`.
+#[derive(Debug, Parser)]
+#[command(name = "lfdnav", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// Worker threads for parallel work (default: all cores). Results do not depend on it.
+    #[arg(long, global = true, value_name = "N")]
+    pub threads: Option<usize>,
+
+    /// Hide progress bars (they are shown only on a terminal anyway).
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+
+    /// The command to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Generate or render maps.
+    #[command(subcommand)]
+    Maps(MapsCommand),
+    /// Run the A* expert on a map: one query, or every query of a MovingAI scenario file.
+    Expert(ExpertArgs),
+    /// Record the expert's demonstrations (state, action) on a map set as CSV.
+    Demos(DemosArgs),
+    /// Train a model (or the paper's 26 with --all) on demonstration CSV.
+    Train(TrainArgs),
+    /// Predict actions for the rows of a CSV with a saved model.
+    Predict(PredictArgs),
+    /// Drive every route of a map set with one or more models; report TR/TE/TP.
+    Eval(EvalArgs),
+    /// Reproduce the paper in one run: demos, 26 models, 80 validation episodes each, tables, plots.
+    Reproduce(ReproduceArgs),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell) to stdout.
+    Completions(CompletionsArgs),
+}
+
+/// `lfdnav maps ...`
+#[derive(Debug, Subcommand)]
+pub enum MapsCommand {
+    /// Regenerate the shipped map sets (validation and training) from their seeds.
+    Generate {
+        /// Folder to write `validation/` and `train/` into.
+        #[arg(long, default_value = "maps")]
+        out: PathBuf,
+        /// Base seed of the generator (the shipped maps use the default).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
+    /// Render a map (PNG, MovingAI .map, ROS .yaml) to PNG, with its routes if given.
+    Show {
+        /// The map file.
+        map: PathBuf,
+        /// A routes CSV (`map,sx,sy,gx,gy[,heading]`); the rows for this map are drawn.
+        #[arg(long)]
+        routes: Option<PathBuf>,
+        /// Output PNG (default: the map's name with `.render.png`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Pixels per cell.
+        #[arg(long, default_value_t = 8)]
+        scale: u32,
+        /// Accepted for uniformity; rendering is deterministic.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+    },
+}
+
+/// `lfdnav expert`
+#[derive(Debug, Args)]
+pub struct ExpertArgs {
+    /// The map file (PNG, MovingAI .map, ROS .yaml).
+    #[arg(long)]
+    pub map: PathBuf,
+    /// Start cell `X,Y`.
+    #[arg(long, value_name = "X,Y", requires = "to", conflicts_with = "scen")]
+    pub from: Option<String>,
+    /// Goal cell `X,Y`.
+    #[arg(long, value_name = "X,Y", requires = "from", conflicts_with = "scen")]
+    pub to: Option<String>,
+    /// A MovingAI scenario file: run every query, compare with its optimal lengths.
+    #[arg(long, value_name = "FILE.scen")]
+    pub scen: Option<PathBuf>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Accepted for uniformity; A* is deterministic.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+/// World options shared by every command that observes: the sonar ring.
+#[derive(Debug, Args, Clone)]
+pub struct WorldArgs {
+    /// Maximum sonar range R in cells (a model must be evaluated with the range it was trained on).
+    #[arg(long, value_name = "CELLS")]
+    pub sonar_range: Option<f32>,
+}
+
+/// `lfdnav demos`
+#[derive(Debug, Args)]
+pub struct DemosArgs {
+    /// Map folder with a `routes.csv`.
+    #[arg(long, default_value = "maps/train")]
+    pub maps: PathBuf,
+    /// Routes CSV (default: `routes.csv` in the map folder).
+    #[arg(long)]
+    pub routes: Option<PathBuf>,
+    /// Output CSV.
+    #[arg(long, default_value = "demos.csv")]
+    pub out: PathBuf,
+    /// Sonar options.
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// Seed (sonar noise, when enabled).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print a JSON summary instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `lfdnav train`
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    /// Demonstration CSV with the columns `d1..d8,gr,dg,dr,action` (other columns ignored).
+    #[arg(long, default_value = "demos.csv")]
+    pub data: PathBuf,
+    /// Model spec: `rf`, `xgb`, `ada`, `bag`, or a vote such as `hard:rf+xgb`, `soft:rf+xgb+ada+bag`.
+    #[arg(long, required_unless_present = "all", conflicts_with = "all")]
+    pub model: Option<String>,
+    /// Train the paper's 26 models (4 base + 11 hard + 11 soft votes) into the folder `--out`.
+    #[arg(long)]
+    pub all: bool,
+    /// A hyper-parameter, `key=value` or `learner.key=value` (e.g. `rf.n_estimators=200`). Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Output model file (`model.json`), or folder with `--all` (`models`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Evaluate on this CSV instead of a held-out split (then all of `--data` is used to train).
+    #[arg(long)]
+    pub test: Option<PathBuf>,
+    /// Fraction of rows held out for the metrics when no `--test` is given.
+    #[arg(long, default_value_t = 0.2)]
+    pub test_fraction: f64,
+    /// Seed of the split and of every learner.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `lfdnav predict`
+#[derive(Debug, Args)]
+pub struct PredictArgs {
+    /// A model saved by lfdnav, or a real XGBoost JSON model (recognised by its content).
+    #[arg(long)]
+    pub model: PathBuf,
+    /// CSV with the feature columns `d1..d8,gr,dg,dr` (found by name; others ignored).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Also print the class probabilities `p0..p{K-1}` before `action`.
+    #[arg(long)]
+    pub proba: bool,
+    /// Write the CSV here instead of stdout.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Accepted for uniformity; prediction is deterministic.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+}
+
+/// `lfdnav eval`
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// A model file, or a folder of model files (`*.json`, as `train --all` writes).
+    #[arg(long, default_value = "models")]
+    pub model: PathBuf,
+    /// Map folder.
+    #[arg(long, default_value = "maps/validation")]
+    pub maps: PathBuf,
+    /// Routes CSV (default: `routes.csv` in the map folder).
+    #[arg(long)]
+    pub routes: Option<PathBuf>,
+    /// Write one PNG per episode (policy and expert trajectories) into this folder.
+    #[arg(long)]
+    pub render: Option<PathBuf>,
+    /// Sonar options.
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// Seed (sonar noise, when enabled).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print JSON (with every episode) instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `lfdnav reproduce`
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// Output folder for tables, results.json and figures.
+    #[arg(long, default_value = "results")]
+    pub out: PathBuf,
+    /// Folder holding `train/` and `validation/` map sets.
+    #[arg(long, default_value = "maps")]
+    pub maps: PathBuf,
+    /// Seed of the split and every learner.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Sonar options.
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// Print results.json to stdout instead of the tables.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `lfdnav completions`
+#[derive(Debug, Args)]
+pub struct CompletionsArgs {
+    /// The shell.
+    pub shell: clap_complete::Shell,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn cli_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn every_option_has_help() {
+        fn walk(cmd: &clap::Command) {
+            for arg in cmd.get_arguments() {
+                let id = arg.get_id().as_str();
+                if id == "help" || id == "version" {
+                    continue;
+                }
+                assert!(arg.get_help().is_some(), "{} --{id} has no help", cmd.get_name());
+            }
+            for sub in cmd.get_subcommands() {
+                assert!(sub.get_about().is_some(), "subcommand {} has no about", sub.get_name());
+                walk(sub);
+            }
+        }
+        walk(&Cli::command());
+    }
+}

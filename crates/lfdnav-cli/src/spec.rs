@@ -1,0 +1,289 @@
+//! Model specs on the command line: `rf`, `xgb`, `ada`, `bag`, or a vote such as `hard:rf+xgb`,
+//! and `--set key=value` hyper-parameters.
+
+use std::collections::BTreeMap;
+use std::fmt;
+
+use anyhow::{bail, Context, Result};
+
+/// One of the paper's four base learners.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Base {
+    /// Random forest.
+    Rf,
+    /// Gradient boosting ("XGBoost").
+    Xgb,
+    /// AdaBoost (SAMME).
+    Ada,
+    /// Bagging of full decision trees.
+    Bag,
+}
+
+impl Base {
+    /// All four, in the paper's Table 2 order of names RF, XGB, ADA, BAC.
+    pub const ALL: [Base; 4] = [Base::Rf, Base::Xgb, Base::Ada, Base::Bag];
+
+    /// The spec token (`rf`, `xgb`, `ada`, `bag`).
+    pub fn token(self) -> &'static str {
+        match self {
+            Base::Rf => "rf",
+            Base::Xgb => "xgb",
+            Base::Ada => "ada",
+            Base::Bag => "bag",
+        }
+    }
+
+    /// The paper's name (`RF`, `XGB`, `ADA`, `BAC`).
+    pub fn paper_name(self) -> &'static str {
+        match self {
+            Base::Rf => "RF",
+            Base::Xgb => "XGB",
+            Base::Ada => "ADA",
+            Base::Bag => "BAC",
+        }
+    }
+
+    fn parse(token: &str) -> Result<Self> {
+        Ok(match token.trim().to_ascii_lowercase().as_str() {
+            "rf" => Base::Rf,
+            "xgb" => Base::Xgb,
+            "ada" => Base::Ada,
+            "bag" | "bac" => Base::Bag,
+            other => bail!("unknown learner `{other}` (expected rf, xgb, ada or bag)"),
+        })
+    }
+}
+
+/// Hard or soft voting.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum VoteKind {
+    /// Majority of predicted labels.
+    Hard,
+    /// Mean of class probabilities.
+    Soft,
+}
+
+impl VoteKind {
+    /// `hard` or `soft`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            VoteKind::Hard => "hard",
+            VoteKind::Soft => "soft",
+        }
+    }
+}
+
+/// A parsed model spec.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum ModelSpec {
+    /// One base learner.
+    Base(Base),
+    /// A vote over two or more distinct base learners.
+    Vote {
+        /// Hard or soft.
+        kind: VoteKind,
+        /// Members in the order given.
+        members: Vec<Base>,
+    },
+}
+
+/// The paper's 11 combinations, with its names, in its Table 3 order of names.
+pub const PAPER_COMBINATIONS: [(&str, &[Base]); 11] = [
+    ("RF-XGB", &[Base::Rf, Base::Xgb]),
+    ("RF-ADA", &[Base::Rf, Base::Ada]),
+    ("RF-BAC", &[Base::Rf, Base::Bag]),
+    ("XGB-ADA", &[Base::Xgb, Base::Ada]),
+    ("XGB-BAC", &[Base::Xgb, Base::Bag]),
+    ("ADA-BAC", &[Base::Ada, Base::Bag]),
+    ("RF-XGB-ADA", &[Base::Rf, Base::Xgb, Base::Ada]),
+    ("RF-XGB-BAC", &[Base::Rf, Base::Xgb, Base::Bag]),
+    ("RF-ADA-BAC", &[Base::Rf, Base::Ada, Base::Bag]),
+    ("XGB-ADA-BAC", &[Base::Xgb, Base::Ada, Base::Bag]),
+    ("RF-ADA-BAC-XGB", &[Base::Rf, Base::Ada, Base::Bag, Base::Xgb]),
+];
+
+impl ModelSpec {
+    /// Parses `rf`, `hard:rf+xgb`, `soft:rf+xgb+ada+bag`, ...
+    pub fn parse(s: &str) -> Result<Self> {
+        let s = s.trim();
+        match s.split_once(':') {
+            None => Ok(ModelSpec::Base(Base::parse(s).with_context(|| format!("model spec `{s}`"))?)),
+            Some((kind, members)) => {
+                let kind = match kind.trim().to_ascii_lowercase().as_str() {
+                    "hard" => VoteKind::Hard,
+                    "soft" => VoteKind::Soft,
+                    other => bail!("model spec `{s}`: unknown vote `{other}` (expected hard or soft)"),
+                };
+                let members = members
+                    .split('+')
+                    .map(Base::parse)
+                    .collect::<Result<Vec<_>>>()
+                    .with_context(|| format!("model spec `{s}`"))?;
+                if members.len() < 2 {
+                    bail!(
+                        "model spec `{s}`: a vote needs at least two learners, e.g. {}:rf+xgb",
+                        kind.as_str()
+                    );
+                }
+                let mut sorted = members.clone();
+                sorted.sort();
+                sorted.dedup();
+                if sorted.len() != members.len() {
+                    bail!("model spec `{s}`: a learner appears twice");
+                }
+                Ok(ModelSpec::Vote { kind, members })
+            }
+        }
+    }
+
+    /// The 26 models of the paper: 4 base learners, then the 11 combinations hard, then soft.
+    pub fn paper_models() -> Vec<ModelSpec> {
+        let mut v: Vec<ModelSpec> = Base::ALL.iter().map(|&b| ModelSpec::Base(b)).collect();
+        for kind in [VoteKind::Hard, VoteKind::Soft] {
+            for (_, members) in PAPER_COMBINATIONS {
+                v.push(ModelSpec::Vote { kind, members: members.to_vec() });
+            }
+        }
+        v
+    }
+
+    /// The base learners this spec needs.
+    pub fn members(&self) -> Vec<Base> {
+        match self {
+            ModelSpec::Base(b) => vec![*b],
+            ModelSpec::Vote { members, .. } => members.clone(),
+        }
+    }
+
+    /// `base`, `hard` or `soft` (the `kind` field of results.json).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ModelSpec::Base(_) => "base",
+            ModelSpec::Vote { kind, .. } => kind.as_str(),
+        }
+    }
+
+    /// The paper's name: `RF`, ..., or a combination name such as `RF-XGB` (the paper's own
+    /// spelling when the member set is one of its 11; members joined by `-` otherwise).
+    pub fn name(&self) -> String {
+        match self {
+            ModelSpec::Base(b) => b.paper_name().to_string(),
+            ModelSpec::Vote { members, .. } => {
+                let mut set = members.clone();
+                set.sort();
+                for (name, combo) in PAPER_COMBINATIONS {
+                    let mut c = combo.to_vec();
+                    c.sort();
+                    if c == set {
+                        return name.to_string();
+                    }
+                }
+                members.iter().map(|b| b.paper_name()).collect::<Vec<_>>().join("-")
+            }
+        }
+    }
+
+    /// A file-name-safe identifier: `rf`, `hard_rf+xgb`.
+    pub fn file_stem(&self) -> String {
+        match self {
+            ModelSpec::Base(b) => b.token().to_string(),
+            ModelSpec::Vote { kind, members } => format!(
+                "{}_{}",
+                kind.as_str(),
+                members.iter().map(|b| b.token()).collect::<Vec<_>>().join("+")
+            ),
+        }
+    }
+}
+
+impl fmt::Display for ModelSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ModelSpec::Base(b) => f.write_str(b.token()),
+            ModelSpec::Vote { kind, members } => write!(
+                f,
+                "{}:{}",
+                kind.as_str(),
+                members.iter().map(|b| b.token()).collect::<Vec<_>>().join("+")
+            ),
+        }
+    }
+}
+
+/// `--set` hyper-parameters, grouped by learner: `rf.n_estimators=200` applies to the forest,
+/// an unqualified `max_depth=8` to every learner of the spec.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct HyperParams {
+    /// `(learner or None for all, key, value)` in the order given.
+    pub entries: Vec<(Option<Base>, String, String)>,
+}
+
+impl HyperParams {
+    /// Parses `key=value` / `learner.key=value` strings.
+    pub fn parse(sets: &[String]) -> Result<Self> {
+        let mut entries = Vec::new();
+        for s in sets {
+            let (k, v) = s
+                .split_once('=')
+                .with_context(|| format!("--set `{s}`: expected KEY=VALUE, e.g. rf.n_estimators=200"))?;
+            let (learner, key) = match k.split_once('.') {
+                Some((l, key)) => (Some(Base::parse(l).with_context(|| format!("--set `{s}`"))?), key),
+                None => (None, k),
+            };
+            let key = key.trim();
+            if key.is_empty() || v.trim().is_empty() {
+                bail!("--set `{s}`: empty key or value");
+            }
+            entries.push((learner, key.to_string(), v.trim().to_string()));
+        }
+        Ok(HyperParams { entries })
+    }
+
+    /// The `(key, value)` pairs that apply to `base`, in order.
+    pub fn for_base(&self, base: Base) -> BTreeMap<String, String> {
+        self.entries
+            .iter()
+            .filter(|(l, _, _)| l.is_none() || *l == Some(base))
+            .map(|(_, k, v)| (k.clone(), v.clone()))
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_specs() {
+        assert_eq!(ModelSpec::parse("rf").unwrap(), ModelSpec::Base(Base::Rf));
+        let v = ModelSpec::parse("soft:rf+xgb+ada+bag").unwrap();
+        assert_eq!(v.name(), "RF-ADA-BAC-XGB");
+        assert_eq!(v.kind(), "soft");
+        assert_eq!(ModelSpec::parse("hard:xgb+rf").unwrap().name(), "RF-XGB");
+        for bad in ["", "svm", "hard:rf", "hard:rf+rf", "avg:rf+xgb", "hard:rf+svm"] {
+            assert!(ModelSpec::parse(bad).is_err(), "{bad} should be refused");
+        }
+    }
+
+    #[test]
+    fn paper_has_26_models_with_distinct_names_per_kind() {
+        let all = ModelSpec::paper_models();
+        assert_eq!(all.len(), 26);
+        let mut keys: Vec<(String, &str)> = all.iter().map(|m| (m.name(), m.kind())).collect();
+        keys.sort();
+        keys.dedup();
+        assert_eq!(keys.len(), 26);
+        for m in &all {
+            assert_eq!(&ModelSpec::parse(&m.to_string()).unwrap(), m);
+        }
+    }
+
+    #[test]
+    fn hyper_params_group_by_learner() {
+        let h = HyperParams::parse(&["rf.n_estimators=50".into(), "max_depth=4".into()]).unwrap();
+        assert_eq!(h.for_base(Base::Rf).len(), 2);
+        assert_eq!(h.for_base(Base::Xgb).len(), 1);
+        assert!(HyperParams::parse(&["novalue".into()]).is_err());
+        assert!(HyperParams::parse(&["svm.c=1".into()]).is_err());
+    }
+}
