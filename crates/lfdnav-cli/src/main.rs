@@ -5,6 +5,7 @@ mod args;
 mod output;
 mod plots;
 mod progress;
+mod report;
 mod spec;
 
 use std::process::ExitCode;

@@ -1,0 +1,234 @@
+//! What the commands report: the `results.json` schema, and the paper's own numbers for the
+//! tables that set ours beside them.
+
+use serde::{Deserialize, Serialize};
+
+/// TR/TE/TP of a set of episodes (TE and TP are `null` in JSON when no episode succeeded).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+pub struct Scores {
+    /// Success rate in percent.
+    pub tr: f64,
+    /// Mean wall time of the successful episodes, seconds.
+    pub te_s: Option<f64>,
+    /// Mean path length of the successful episodes, cells.
+    pub tp: Option<f64>,
+}
+
+/// Outcome counts of a set of episodes.
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize, PartialEq, Eq)]
+pub struct OutcomeCounts {
+    /// Reached the goal.
+    pub success: usize,
+    /// Hit an obstacle or the border (or cut a corner).
+    pub collision: usize,
+    /// Revisited a (cell, heading) with a deterministic policy: would cycle forever.
+    #[serde(rename = "loop")]
+    pub loops: usize,
+    /// Ran out of steps.
+    pub step_limit: usize,
+}
+
+/// One episode of `lfdnav eval --json`.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct EpisodeRecord {
+    /// Map file, relative to the map folder.
+    pub map: String,
+    /// Start column.
+    pub sx: i32,
+    /// Start row.
+    pub sy: i32,
+    /// Goal column.
+    pub gx: i32,
+    /// Goal row.
+    pub gy: i32,
+    /// `success`, `collision`, `loop` or `step_limit`.
+    pub outcome: String,
+    /// Steps taken.
+    pub steps: usize,
+    /// Path length (1 per straight step, √2 per diagonal).
+    pub length: f64,
+    /// Wall time of the episode, inference included.
+    pub time_s: f64,
+}
+
+/// One model's entry in `results.json` / `eval --json`.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct ModelRecord {
+    /// The paper's name (`RF`, `RF-XGB`, ...) or the file stem for other models.
+    pub name: String,
+    /// `base`, `hard`, `soft` (or `xgboost` for an imported XGBoost model).
+    pub kind: String,
+    /// Base learner tokens (`rf`, `xgb`, `ada`, `bag`).
+    pub members: Vec<String>,
+    /// Fit seconds (for a vote: the sum of its members').
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fit_s: Option<f64>,
+    /// Held-out accuracy, percent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accuracy: Option<f64>,
+    /// Held-out macro precision, percent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub precision: Option<f64>,
+    /// Held-out macro recall, percent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recall: Option<f64>,
+    /// Held-out macro F1, percent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub f1: Option<f64>,
+    /// Success rate, percent.
+    pub tr: f64,
+    /// Mean wall time of successful episodes.
+    pub te_s: Option<f64>,
+    /// Mean path length of successful episodes.
+    pub tp: Option<f64>,
+    /// Outcome counts.
+    pub outcomes: OutcomeCounts,
+    /// Every episode (only in `eval --json`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub episodes: Option<Vec<EpisodeRecord>>,
+}
+
+/// `results.json` as `lfdnav reproduce` writes it.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Results {
+    /// The version of lfdnav that made the file.
+    pub lfdnav_version: String,
+    /// The seed.
+    pub seed: u64,
+    /// Episodes per model.
+    pub episodes: usize,
+    /// The expert's own scores.
+    pub expert: Scores,
+    /// The 26 models (and any extra rows).
+    pub models: Vec<ModelRecord>,
+}
+
+/// The paper's Table 2 (base models): name, TR %, TE s, TP.
+pub const PAPER_TABLE2: [(&str, &str, f64, f64, f64); 4] = [
+    ("XGB", "XGBoost", 75.0, 0.45, 60.16),
+    ("ADA", "AdaBoost", 71.25, 0.89, 77.80),
+    ("BAC", "Bagging", 3.75, 1.54, 57.0),
+    ("RF", "Random forest", 77.5, 0.27, 65.7),
+];
+
+/// The paper's Table 3 (voting): our combination name, the paper's row label, then hard TR, TE,
+/// TP and soft TR, TE, TP.
+pub const PAPER_TABLE3: [(&str, &str, [f64; 6]); 11] = [
+    ("RF-ADA", "RF-ADA", [82.50, 1.76, 81.34, 83.75, 1.52, 68.77]),
+    ("RF-BAC", "RF-BAC", [8.75, 1.72, 58.85, 40.0, 2.44, 59.96]),
+    ("RF-XGB", "RF-XGB", [87.50, 1.82, 71.98, 85.0, 1.7, 66.7]),
+    ("XGB-ADA", "XGB-ADA", [78.75, 2.19, 74.52, 75.0, 1.8, 60.16]),
+    ("XGB-BAC", "XGB-BAC", [6.25, 2.42, 58.2, 62.5, 3.04, 58.84]),
+    ("ADA-BAC", "ADA-BAC", [8.75, 3.02, 61.0, 40.0, 2.6, 65.11]),
+    ("RF-ADA-BAC", "RF-BAC-ADA", [38.75, 3.18, 65.19, 51.25, 3.00, 60.04]),
+    ("RF-XGB-ADA", "RF-XGB-ADA", [85.0, 3.05, 64.45, 82.5, 3.18, 67.69]),
+    ("RF-XGB-BAC", "RF-XGB-BAC", [63.75, 4.08, 59.96, 78.75, 4.07, 57.88]),
+    ("XGB-ADA-BAC", "XGB-BAC-ADA", [37.5, 4.21, 60.1, 62.5, 4.28, 58.7]),
+    ("RF-ADA-BAC-XGB", "RF-XGB-BAC-ADA", [87.5, 5.98, 66.02, 81.25, 5.37, 58.84]),
+];
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map(|x| format!("{x:.digits$}")).unwrap_or_default()
+}
+
+/// `table2.csv`: rows TR, TE, TP; for each base model our value and the paper's.
+pub fn table2_csv(models: &[ModelRecord]) -> String {
+    let find = |n: &str| models.iter().find(|m| m.name == n && m.kind == "base");
+    let mut s = String::from("metric");
+    for (_, label, ..) in PAPER_TABLE2 {
+        s.push_str(&format!(",{label},{label} (paper)"));
+    }
+    s.push('\n');
+    for (row, idx) in [("TR", 0usize), ("TE (s)", 1), ("TP", 2)] {
+        s.push_str(row);
+        for (name, _, tr, te, tp) in PAPER_TABLE2 {
+            let m = find(name);
+            let ours = match idx {
+                0 => m.map(|m| format!("{:.2}", m.tr)).unwrap_or_default(),
+                1 => opt(m.and_then(|m| m.te_s), 4),
+                _ => opt(m.and_then(|m| m.tp), 2),
+            };
+            let paper = [tr, te, tp][idx];
+            s.push_str(&format!(",{ours},{paper}"));
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// `table3.csv`: one row per combination, hard then soft TR/TE/TP, each beside the paper's.
+pub fn table3_csv(models: &[ModelRecord]) -> String {
+    let mut s = String::from(
+        "combination,hard TR,hard TR (paper),hard TE,hard TE (paper),hard TP,hard TP (paper),\
+soft TR,soft TR (paper),soft TE,soft TE (paper),soft TP,soft TP (paper)\n",
+    );
+    for (name, label, paper) in PAPER_TABLE3 {
+        s.push_str(label);
+        for (k, kind) in ["hard", "soft"].iter().enumerate() {
+            let m = models.iter().find(|m| m.name == name && m.kind == *kind);
+            let ours = [
+                m.map(|m| format!("{:.2}", m.tr)).unwrap_or_default(),
+                opt(m.and_then(|m| m.te_s), 4),
+                opt(m.and_then(|m| m.tp), 2),
+            ];
+            for (i, o) in ours.iter().enumerate() {
+                s.push_str(&format!(",{o},{}", paper[k * 3 + i]));
+            }
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// The paper's TR for a model (by our name and kind), when the paper reports it.
+pub fn paper_tr(name: &str, kind: &str) -> Option<f64> {
+    match kind {
+        "base" => PAPER_TABLE2.iter().find(|r| r.0 == name).map(|r| r.2),
+        "hard" => PAPER_TABLE3.iter().find(|r| r.0 == name).map(|r| r.2[0]),
+        "soft" => PAPER_TABLE3.iter().find(|r| r.0 == name).map(|r| r.2[3]),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(name: &str, kind: &str, tr: f64) -> ModelRecord {
+        ModelRecord {
+            name: name.into(),
+            kind: kind.into(),
+            members: vec![],
+            fit_s: None,
+            accuracy: None,
+            precision: None,
+            recall: None,
+            f1: None,
+            tr,
+            te_s: Some(0.01),
+            tp: Some(70.0),
+            outcomes: OutcomeCounts::default(),
+            episodes: None,
+        }
+    }
+
+    #[test]
+    fn tables_put_paper_beside_ours() {
+        let models = vec![record("RF", "base", 90.0), record("RF-XGB", "hard", 50.0)];
+        let t2 = table2_csv(&models);
+        let lines: Vec<&str> = t2.lines().collect();
+        assert_eq!(lines.len(), 4);
+        assert!(lines[1].starts_with("TR,,75,,71.25,,3.75,90.00,77.5"), "{}", lines[1]);
+        let t3 = table3_csv(&models);
+        let rf_xgb = t3.lines().find(|l| l.starts_with("RF-XGB,")).unwrap();
+        assert!(rf_xgb.starts_with("RF-XGB,50.00,87.5,0.0100,1.82,70.00,71.98,,85,"), "{rf_xgb}");
+        assert_eq!(t3.lines().count(), 12);
+        assert_eq!(paper_tr("RF-ADA-BAC-XGB", "hard"), Some(87.5));
+    }
+
+    #[test]
+    fn loop_field_is_named_loop() {
+        let j = serde_json::to_value(OutcomeCounts { loops: 3, ..Default::default() }).unwrap();
+        assert_eq!(j["loop"], 3);
+    }
+}
