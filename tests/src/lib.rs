@@ -1,1 +1,53 @@
-//! Helpers shared by the end-to-end tests in `tests/tests/`.
+//! Helpers shared by the end-to-end tests in `tests/tests/`: locate (building if needed) the real
+//! `lfdnav` binary, and run it in a temporary folder.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+/// The workspace root (the folder holding `maps/`).
+pub fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ sits in the workspace").to_path_buf()
+}
+
+/// The path of the `lfdnav` binary, built once per test run with the same profile as the tests.
+pub fn lfdnav_path() -> &'static Path {
+    static BIN: OnceLock<PathBuf> = OnceLock::new();
+    BIN.get_or_init(|| {
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let status = Command::new(cargo)
+            .args(["build", "--quiet", "-p", "lfdnav-cli", "--bin", "lfdnav"])
+            .current_dir(workspace_root())
+            .status()
+            .expect("cargo runs");
+        assert!(status.success(), "building lfdnav failed");
+        // The test executable lives in target/<profile>/deps/.
+        let exe = std::env::current_exe().expect("current exe");
+        let profile_dir = exe.parent().and_then(Path::parent).expect("target/<profile>");
+        let bin = profile_dir.join(format!("lfdnav{}", std::env::consts::EXE_SUFFIX));
+        assert!(bin.exists(), "{} not found", bin.display());
+        bin
+    })
+}
+
+/// A command running the real binary in `dir`.
+pub fn lfdnav(dir: &Path) -> Command {
+    let mut c = Command::new(lfdnav_path());
+    c.current_dir(dir).env("NO_COLOR", "1");
+    c
+}
+
+/// Runs `lfdnav args...` in `dir` and returns its output.
+pub fn run(dir: &Path, args: &[&str]) -> Output {
+    lfdnav(dir).args(args).output().expect("lfdnav runs")
+}
+
+/// Stdout as UTF-8.
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Stderr as UTF-8.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
