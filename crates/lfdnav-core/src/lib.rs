@@ -11,8 +11,10 @@ pub mod error;
 pub mod grid;
 pub mod robot;
 pub mod route;
+pub mod sonar;
 
 pub use error::{Error, Result};
 pub use grid::{Cell, OccupancyGrid};
-pub use robot::{Action, Heading};
+pub use robot::{default_start_heading, step, Action, Heading, Pose, StepOutcome};
 pub use route::Route;
+pub use sonar::{CastMethod, RangeTable, SonarConfig};

@@ -2,8 +2,11 @@
 //!
 //! Headings are indexed 0..7 starting East and turning left (counter-clockwise as seen on screen):
 //! E, NE, N, NW, W, SW, S, SE. A left turn adds, a right turn subtracts, modulo 8.
+//!
+//! A [`Pose`] is a cell plus a heading; [`step`] applies an [`Action`] to a pose under the
+//! collision rule of PAPER.md, and [`default_start_heading`] is the start heading of a route.
 
-use crate::grid::NEIGHBOUR_OFFSETS;
+use crate::grid::{Cell, OccupancyGrid, NEIGHBOUR_OFFSETS};
 
 /// One of the 8 grid directions, index 0..7: E (1,0), NE (1,−1), N (0,−1), NW (−1,−1), W (−1,0),
 /// SW (−1,1), S (0,1), SE (1,1), in screen coordinates (y grows downwards).
@@ -184,9 +187,150 @@ impl Action {
     }
 }
 
+/// Where the robot is: the cell it stands on (always at the cell centre) and its heading.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub struct Pose {
+    /// The cell the robot stands on.
+    pub cell: Cell,
+    /// The direction it faces.
+    pub heading: Heading,
+}
+
+impl Pose {
+    /// The pose at `cell` facing `heading`.
+    pub const fn new(cell: Cell, heading: Heading) -> Self {
+        Pose { cell, heading }
+    }
+}
+
+/// Length of a straight step (1 cell).
+pub const STRAIGHT_STEP: f64 = 1.0;
+/// Length of a diagonal step (√2 cells).
+pub const DIAGONAL_STEP: f64 = std::f64::consts::SQRT_2;
+
+/// What one [`step`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepOutcome {
+    /// The robot moved: its new pose and the length of the step (1 or √2).
+    Moved {
+        /// The pose after the step (the heading is the turned heading).
+        pose: Pose,
+        /// 1 for a straight step, √2 for a diagonal one.
+        length: f64,
+    },
+    /// The step would enter an obstacle or leave the map, or a diagonal step would cut a corner.
+    Collision,
+}
+
+/// The step rule: turn to `h' = h + action offset`, then move one cell along `h'`.
+///
+/// Collides when the target is blocked or outside the map, or when a diagonal step would cut a
+/// corner (either orthogonal neighbour blocked), exactly as [`OccupancyGrid::can_step`].
+///
+/// ```
+/// use lfdnav_core::{step, Action, Cell, Heading, OccupancyGrid, Pose, StepOutcome};
+/// let g = OccupancyGrid::new(3, 3);
+/// let east = Heading::new(0).unwrap();
+/// let p = Pose::new(Cell::new(0, 2), east);
+/// match step(&g, p, Action::Left45) {
+///     StepOutcome::Moved { pose, length } => {
+///         assert_eq!(pose, Pose::new(Cell::new(1, 1), Heading::new(1).unwrap()));
+///         assert!((length - 2f64.sqrt()).abs() < 1e-12);
+///     }
+///     StepOutcome::Collision => unreachable!(),
+/// }
+/// assert_eq!(step(&g, p, Action::Right90), StepOutcome::Collision); // off the bottom edge
+/// ```
+#[inline]
+pub fn step(grid: &OccupancyGrid, pose: Pose, action: Action) -> StepOutcome {
+    let heading = pose.heading.turned(action.heading_offset());
+    let (dx, dy) = heading.offset();
+    if !grid.can_step(pose.cell, dx, dy) {
+        return StepOutcome::Collision;
+    }
+    let length = if heading.is_diagonal() { DIAGONAL_STEP } else { STRAIGHT_STEP };
+    StepOutcome::Moved { pose: Pose::new(pose.cell.offset(dx, dy), heading), length }
+}
+
+/// The bearing from `from` to `to` in radians, counter-clockwise from East as seen on screen
+/// (so it uses `-dy`: screen rows grow downwards), in `(-π, π]`. Zero when the cells coincide.
+pub fn bearing(from: Cell, to: Cell) -> f64 {
+    let dx = (to.x - from.x) as f64;
+    let dy = (to.y - from.y) as f64;
+    (-dy).atan2(dx)
+}
+
+/// The default start heading of a route: the grid direction closest to the bearing from `start`
+/// to `goal`.
+///
+/// The heading index is `floor(bearing / 45° + 1/2) mod 8`. A tie (bearing exactly halfway
+/// between two grid directions) cannot occur for integer cell offsets, because
+/// `tan(22.5°) = √2 − 1` is irrational; only the degenerate `start == goal` gives bearing 0, i.e.
+/// East.
+///
+/// ```
+/// use lfdnav_core::{default_start_heading, Cell};
+/// // (2,2) -> (48,48): down-right on screen, i.e. SE (index 7).
+/// assert_eq!(default_start_heading(Cell::new(2, 2), Cell::new(48, 48)).index(), 7);
+/// // (49,2) -> (3,50): mostly down-left: SW (index 5).
+/// assert_eq!(default_start_heading(Cell::new(49, 2), Cell::new(3, 50)).index(), 5);
+/// ```
+pub fn default_start_heading(start: Cell, goal: Cell) -> Heading {
+    Heading::ALL[sector_of(bearing(start, goal))]
+}
+
+/// The 45° sector index `floor(angle / 45° + 1/2) mod 8` of an angle in radians.
+#[inline]
+pub(crate) fn sector_of(angle: f64) -> usize {
+    ((angle / std::f64::consts::FRAC_PI_4 + 0.5).floor() as i64).rem_euclid(8) as usize
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn step_rule_matches_can_step_everywhere() {
+        let mut g = OccupancyGrid::new(4, 4);
+        g.set_blocked(Cell::new(1, 1), true).unwrap();
+        g.set_blocked(Cell::new(2, 3), true).unwrap();
+        for cell in g.iter_cells().filter(|&c| g.is_free(c)) {
+            for h in Heading::ALL {
+                for a in Action::ALL {
+                    let h2 = h.turned(a.heading_offset());
+                    let (dx, dy) = h2.offset();
+                    match step(&g, Pose::new(cell, h), a) {
+                        StepOutcome::Moved { pose, length } => {
+                            assert!(g.can_step(cell, dx, dy));
+                            assert_eq!(pose, Pose::new(cell.offset(dx, dy), h2));
+                            assert_eq!(length, if h2.is_diagonal() { DIAGONAL_STEP } else { 1.0 });
+                        }
+                        StepOutcome::Collision => assert!(!g.can_step(cell, dx, dy)),
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn corner_cutting_collides() {
+        // (1,0) blocked: the NE step from (0,1) would cut its corner.
+        let mut g = OccupancyGrid::new(3, 3);
+        g.set_blocked(Cell::new(1, 0), true).unwrap();
+        let p = Pose::new(Cell::new(0, 1), Heading::new(1).unwrap());
+        assert_eq!(step(&g, p, Action::Forward), StepOutcome::Collision);
+    }
+
+    #[test]
+    fn start_heading_is_closest_direction() {
+        let s = Cell::new(10, 10);
+        let cases = [((20, 10), 0), ((20, 7), 0), ((20, 2), 1), ((10, 0), 2), ((0, 0), 3), ((0, 11), 4)];
+        for ((x, y), want) in cases {
+            assert_eq!(default_start_heading(s, Cell::new(x, y)).index(), want, "goal ({x},{y})");
+        }
+        assert_eq!(default_start_heading(s, Cell::new(12, 20)).index(), 6);
+        assert_eq!(default_start_heading(s, Cell::new(20, 20)).index(), 7);
+    }
 
     #[test]
     fn turning_inverts_offsets() {
