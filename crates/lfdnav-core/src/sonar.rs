@@ -380,7 +380,7 @@ pub fn apply_noise<R: Rng + ?Sized>(readings: &mut [f32], config: &SonarConfig, 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::{Rng as _, SeedableRng};
+    use rand::SeedableRng;
 
     fn random_grid(seed: u64, w: usize, h: usize, density: f64) -> OccupancyGrid {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
