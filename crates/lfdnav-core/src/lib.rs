@@ -8,12 +8,14 @@
 //! 0-based, origin top-left; everything outside the map is an obstacle.
 
 pub mod error;
+pub mod expert;
 pub mod grid;
 pub mod robot;
 pub mod route;
 pub mod sonar;
 
 pub use error::{Error, Result};
+pub use expert::{astar, AStar, CostToGo, Path, StepGraph};
 pub use grid::{Cell, OccupancyGrid};
 pub use robot::{default_start_heading, step, Action, Heading, Pose, StepOutcome};
 pub use route::Route;

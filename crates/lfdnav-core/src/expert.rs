@@ -1,0 +1,521 @@
+//! The A\* expert: shortest paths on the 8-connected grid and the cost-to-go field they imply.
+//!
+//! * [`StepGraph`]: the legal moves of one map as one byte per cell (bit `d` set when the step
+//!   along heading `d` is legal under [`OccupancyGrid::can_step`], i.e. no corner cutting). Built
+//!   once per map; every search reads only these masks.
+//! * [`AStar`]: a reusable search workspace (flat arrays stamped with a generation counter, so a
+//!   new query costs no clearing; a binary heap of packed `u64` keys). [`AStar::search`] returns an
+//!   optimal [`Path`] or `None`.
+//! * [`CostToGo`]: one Dijkstra from the goal over the same (symmetric) step rule. It gives the
+//!   optimal length from every cell and, per cell, the set of directions that start an optimal
+//!   path, so the expert's action at any pose is a lookup ([`CostToGo::expert_action`]).
+//!
+//! ## Costs and tie-breaking
+//! Straight steps cost 1 and diagonal steps √2; the heuristic is the octile distance. Internally
+//! costs are fixed-point integers: one cell = `S = 2^k`, a diagonal = `round(√2·S)`, with `k`
+//! chosen per map as large as possible while every path cost fits in 31 bits (`k = 18` on a 53×53
+//! map, `k = 20` on 32×32). Integer costs make the search exact and deterministic; the octile
+//! heuristic in the same integers is consistent. Lengths reported to callers are recomputed in
+//! `f64` as `straight + diagonal·√2` from the step counts. The heap key is
+//! `f << 32 | (u32::MAX − g)`, so ties in `f` go to the larger `g` (deeper node), and remaining
+//! ties to the smaller cell index: the search is fully deterministic.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use crate::grid::{Cell, OccupancyGrid, NEIGHBOUR_OFFSETS};
+use crate::robot::{Action, Heading, Pose, DIAGONAL_STEP};
+
+/// The legal moves of one map, one bit mask per cell, plus the fixed-point step costs.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct StepGraph {
+    width: usize,
+    height: usize,
+    masks: Vec<u8>,
+    free: Vec<bool>,
+    offsets: [isize; 8],
+    straight: u32,
+    diagonal: u32,
+}
+
+impl StepGraph {
+    /// The step masks of `grid`: bit `d` of cell `c` is set when `grid.can_step(c, d)` holds.
+    /// Blocked cells have mask 0.
+    pub fn new(grid: &OccupancyGrid) -> Self {
+        let (w, h) = (grid.width(), grid.height());
+        let masks = grid
+            .iter_cells()
+            .map(|c| {
+                let mut m = 0u8;
+                if grid.is_free(c) {
+                    for (d, &(dx, dy)) in NEIGHBOUR_OFFSETS.iter().enumerate() {
+                        if grid.can_step(c, dx, dy) {
+                            m |= 1 << d;
+                        }
+                    }
+                }
+                m
+            })
+            .collect();
+        let offsets = NEIGHBOUR_OFFSETS.map(|(dx, dy)| dx as isize + dy as isize * w as isize);
+        // Any simple path visits each cell once: its cost is below 1.5·cells; f adds h < 1.5(w+h).
+        let bound = ((w * h + w + h + 1) as f64 * 1.5).max(1.0);
+        let mut k = 0u32;
+        while k < 24 && bound * f64::from(1u32 << (k + 1)) < f64::from(1u32 << 31) {
+            k += 1;
+        }
+        let straight = 1u32 << k;
+        let diagonal = (f64::from(straight) * DIAGONAL_STEP).round() as u32;
+        StepGraph {
+            width: w,
+            height: h,
+            masks,
+            free: grid.cells().iter().map(|&b| !b).collect(),
+            offsets,
+            straight,
+            diagonal,
+        }
+    }
+
+    /// Map width.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Map height.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// The legal-move mask of the cell with row-major index `index` (bit `d` = heading `d`).
+    #[inline]
+    pub fn mask(&self, index: usize) -> u8 {
+        self.masks[index]
+    }
+
+    /// The row-major index of `cell`, or `None` outside the map.
+    #[inline]
+    pub fn index(&self, cell: Cell) -> Option<usize> {
+        (cell.x >= 0 && cell.y >= 0 && (cell.x as usize) < self.width && (cell.y as usize) < self.height)
+            .then(|| cell.y as usize * self.width + cell.x as usize)
+    }
+
+    #[inline]
+    fn cell(&self, index: usize) -> Cell {
+        Cell::new((index % self.width) as i32, (index / self.width) as i32)
+    }
+
+    #[inline]
+    fn step_cost(&self, d: usize) -> u32 {
+        if d & 1 == 1 {
+            self.diagonal
+        } else {
+            self.straight
+        }
+    }
+
+    #[inline]
+    fn octile(&self, a: usize, goal_x: i32, goal_y: i32) -> u32 {
+        let dx = ((a % self.width) as i32 - goal_x).unsigned_abs();
+        let dy = ((a / self.width) as i32 - goal_y).unsigned_abs();
+        let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
+        self.straight * (hi - lo) + self.diagonal * lo
+    }
+}
+
+/// An optimal path: the cells from start to goal inclusive and its length (sum of 1 and √2).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Path {
+    /// Cells from the start to the goal, both included.
+    pub cells: Vec<Cell>,
+    /// Length in cells: straight steps count 1, diagonal steps √2.
+    pub length: f64,
+}
+
+impl Path {
+    /// The number of steps (`cells.len() − 1`).
+    pub fn steps(&self) -> usize {
+        self.cells.len().saturating_sub(1)
+    }
+}
+
+/// The length of a sequence of `straight` straight and `diagonal` diagonal steps.
+#[inline]
+fn exact_length(straight: u32, diagonal: u32) -> f64 {
+    straight as f64 + diagonal as f64 * DIAGONAL_STEP
+}
+
+/// A reusable A\* workspace. Arrays are sized to the largest graph seen and stamped with a
+/// generation counter, so successive queries neither allocate nor clear.
+#[derive(Debug, Default, Clone)]
+pub struct AStar {
+    g: Vec<u32>,
+    parent: Vec<u32>,
+    seen: Vec<u32>,
+    closed: Vec<u32>,
+    generation: u32,
+    heap: BinaryHeap<Reverse<(u64, u32)>>,
+    expanded: usize,
+}
+
+impl AStar {
+    /// An empty workspace (grows on first use).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// How many cells the last search expanded.
+    pub fn expanded(&self) -> usize {
+        self.expanded
+    }
+
+    fn begin(&mut self, n: usize) {
+        if self.seen.len() < n {
+            self.g.resize(n, 0);
+            self.parent.resize(n, 0);
+            self.seen.resize(n, 0);
+            self.closed.resize(n, 0);
+        }
+        if self.generation == u32::MAX {
+            self.seen.fill(0);
+            self.closed.fill(0);
+            self.generation = 0;
+        }
+        self.generation += 1;
+        self.heap.clear();
+        self.expanded = 0;
+    }
+
+    /// An optimal path from `start` to `goal`, or `None` when either is blocked/outside or the goal
+    /// cannot be reached.
+    ///
+    /// ```
+    /// use lfdnav_core::{expert::{AStar, StepGraph}, Cell, OccupancyGrid};
+    /// let mut g = OccupancyGrid::new(5, 5);
+    /// g.fill_rect(2, 0, 2, 3, true); // a wall with a gap at the bottom
+    /// let graph = StepGraph::new(&g);
+    /// let path = AStar::new().search(&graph, Cell::new(0, 0), Cell::new(4, 0)).unwrap();
+    /// // Down column 1, through the gap at (2, 4) (no corner cutting at (2, 3)), then up: 8 + 2√2.
+    /// assert_eq!(path.cells.first(), Some(&Cell::new(0, 0)));
+    /// assert_eq!(path.cells.last(), Some(&Cell::new(4, 0)));
+    /// assert!((path.length - (8.0 + 2.0 * 2f64.sqrt())).abs() < 1e-9);
+    /// ```
+    pub fn search(&mut self, graph: &StepGraph, start: Cell, goal: Cell) -> Option<Path> {
+        let s = graph.index(start)?;
+        let t = graph.index(goal)?;
+        if !graph.free[s] || !graph.free[t] {
+            return None;
+        }
+        self.begin(graph.masks.len());
+        let gen = self.generation;
+        let (gx, gy) = (goal.x, goal.y);
+        self.g[s] = 0;
+        self.seen[s] = gen;
+        self.parent[s] = s as u32;
+        self.heap.push(Reverse(((graph.octile(s, gx, gy) as u64) << 32 | u32::MAX as u64, s as u32)));
+        while let Some(Reverse((key, idx))) = self.heap.pop() {
+            let i = idx as usize;
+            if self.closed[i] == gen {
+                continue;
+            }
+            self.closed[i] = gen;
+            self.expanded += 1;
+            if i == t {
+                return Some(self.reconstruct(graph, s, t));
+            }
+            let g = u32::MAX - (key as u32);
+            let mut mask = graph.masks[i];
+            while mask != 0 {
+                let d = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let n = (i as isize + graph.offsets[d]) as usize;
+                if self.closed[n] == gen {
+                    continue;
+                }
+                let ng = g + graph.step_cost(d);
+                if self.seen[n] != gen || ng < self.g[n] {
+                    self.seen[n] = gen;
+                    self.g[n] = ng;
+                    self.parent[n] = idx;
+                    let f = ng + graph.octile(n, gx, gy);
+                    self.heap.push(Reverse(((f as u64) << 32 | (u32::MAX - ng) as u64, n as u32)));
+                }
+            }
+        }
+        None
+    }
+
+    fn reconstruct(&self, graph: &StepGraph, s: usize, t: usize) -> Path {
+        let mut idx = vec![t];
+        let mut cur = t;
+        while cur != s {
+            cur = self.parent[cur] as usize;
+            idx.push(cur);
+        }
+        idx.reverse();
+        let (mut straight, mut diagonal) = (0, 0);
+        for w in idx.windows(2) {
+            let diff = w[1] as isize - w[0] as isize;
+            let d = graph.offsets.iter().position(|&o| o == diff).unwrap_or(0);
+            if d & 1 == 1 {
+                diagonal += 1;
+            } else {
+                straight += 1;
+            }
+        }
+        Path {
+            cells: idx.into_iter().map(|i| graph.cell(i)).collect(),
+            length: exact_length(straight, diagonal),
+        }
+    }
+}
+
+/// An optimal path on `grid` from `start` to `goal` (builds a [`StepGraph`] and a workspace; use
+/// [`AStar::search`] to run many queries on one map).
+///
+/// ```
+/// use lfdnav_core::{expert::astar, Cell, OccupancyGrid};
+/// let g = OccupancyGrid::new(10, 10);
+/// let p = astar(&g, Cell::new(0, 0), Cell::new(9, 3)).unwrap();
+/// assert!((p.length - (6.0 + 3.0 * 2f64.sqrt())).abs() < 1e-9);
+/// assert_eq!(p.steps(), 9);
+/// ```
+pub fn astar(grid: &OccupancyGrid, start: Cell, goal: Cell) -> Option<Path> {
+    AStar::new().search(&StepGraph::new(grid), start, goal)
+}
+
+/// Turn preference of the expert among equally good directions, as heading offsets: forward,
+/// then left 45°, right 45°, left 90°, right 90°, left 135°, right 135°, back.
+pub const TURN_PREFERENCE: [i32; 8] = [0, 1, -1, 2, -2, 3, -3, 4];
+
+/// The cost-to-go field of one goal: the optimal length from every cell to the goal (one Dijkstra
+/// from the goal; the step rule is symmetric) and, per cell, the mask of directions whose first
+/// step starts an optimal path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CostToGo {
+    goal: Cell,
+    width: usize,
+    fixed: Vec<u32>,
+    length: Vec<f64>,
+    steps: Vec<u32>,
+    optimal: Vec<u8>,
+}
+
+impl CostToGo {
+    /// Runs Dijkstra from `goal` over `graph`. Unreachable cells get `None` costs.
+    ///
+    /// ```
+    /// use lfdnav_core::{expert::{CostToGo, StepGraph}, Action, Cell, Heading, OccupancyGrid, Pose};
+    /// let g = OccupancyGrid::new(6, 6);
+    /// let field = CostToGo::new(&StepGraph::new(&g), Cell::new(5, 0));
+    /// assert!((field.cost(Cell::new(0, 5)).unwrap() - 5.0 * 2f64.sqrt()).abs() < 1e-9);
+    /// // Facing East at (0,5), the optimal move is up-right: turn left 45°.
+    /// let pose = Pose::new(Cell::new(0, 5), Heading::new(0).unwrap());
+    /// assert_eq!(field.expert_action(pose), Some(Action::Left45));
+    /// ```
+    pub fn new(graph: &StepGraph, goal: Cell) -> Self {
+        let n = graph.masks.len();
+        let mut fixed = vec![u32::MAX; n];
+        let mut straight = vec![0u32; n];
+        let mut diagonal = vec![0u32; n];
+        let mut done = vec![false; n];
+        if let Some(t) = graph.index(goal).filter(|&t| graph.free[t]) {
+            let mut heap = BinaryHeap::new();
+            fixed[t] = 0;
+            heap.push(Reverse((0u32, t as u32)));
+            while let Some(Reverse((c, idx))) = heap.pop() {
+                let i = idx as usize;
+                if done[i] {
+                    continue;
+                }
+                done[i] = true;
+                let mut mask = graph.masks[i];
+                while mask != 0 {
+                    let d = mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let m = (i as isize + graph.offsets[d]) as usize;
+                    let nc = c + graph.step_cost(d);
+                    if !done[m] && nc < fixed[m] {
+                        fixed[m] = nc;
+                        straight[m] = straight[i] + (d & 1 == 0) as u32;
+                        diagonal[m] = diagonal[i] + (d & 1) as u32;
+                        heap.push(Reverse((nc, m as u32)));
+                    }
+                }
+            }
+        }
+        let mut optimal = vec![0u8; n];
+        for i in 0..n {
+            if fixed[i] == u32::MAX || fixed[i] == 0 {
+                continue;
+            }
+            let mut mask = graph.masks[i];
+            while mask != 0 {
+                let d = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let m = (i as isize + graph.offsets[d]) as usize;
+                if fixed[m] != u32::MAX && fixed[m] + graph.step_cost(d) == fixed[i] {
+                    optimal[i] |= 1 << d;
+                }
+            }
+        }
+        let length = (0..n)
+            .map(
+                |i| if fixed[i] == u32::MAX { f64::INFINITY } else { exact_length(straight[i], diagonal[i]) },
+            )
+            .collect();
+        let steps = (0..n).map(|i| straight[i] + diagonal[i]).collect();
+        CostToGo { goal, width: graph.width, fixed, length, steps, optimal }
+    }
+
+    /// The goal of this field.
+    pub fn goal(&self) -> Cell {
+        self.goal
+    }
+
+    #[inline]
+    fn index(&self, cell: Cell) -> Option<usize> {
+        let h = self.fixed.len() / self.width.max(1);
+        (cell.x >= 0 && cell.y >= 0 && (cell.x as usize) < self.width && (cell.y as usize) < h)
+            .then(|| cell.y as usize * self.width + cell.x as usize)
+    }
+
+    /// The optimal length from `cell` to the goal, `None` when unreachable (or blocked/outside).
+    #[inline]
+    pub fn cost(&self, cell: Cell) -> Option<f64> {
+        self.index(cell).map(|i| self.length[i]).filter(|l| l.is_finite())
+    }
+
+    /// The number of steps of an optimal path from `cell` to the goal, `None` when unreachable.
+    #[inline]
+    pub fn steps(&self, cell: Cell) -> Option<usize> {
+        self.index(cell).filter(|&i| self.fixed[i] != u32::MAX).map(|i| self.steps[i] as usize)
+    }
+
+    /// The directions whose step from `cell` begins an optimal path (bit `d` = heading `d`); 0 at
+    /// the goal and at unreachable cells.
+    #[inline]
+    pub fn optimal_directions(&self, cell: Cell) -> u8 {
+        self.index(cell).map_or(0, |i| self.optimal[i])
+    }
+
+    /// The expert's action at `pose`: among the directions that start an optimal path, the one
+    /// needing the smallest turn from the current heading, in the order of [`TURN_PREFERENCE`]
+    /// (forward, left 45°, right 45°, left 90°, right 90°, left 135°, right 135°, back). `None` at
+    /// the goal or where the goal is unreachable.
+    #[inline]
+    pub fn expert_action(&self, pose: Pose) -> Option<Action> {
+        let mask = self.optimal_directions(pose.cell);
+        if mask == 0 {
+            return None;
+        }
+        let h = pose.heading.index() as i32;
+        TURN_PREFERENCE
+            .iter()
+            .find(|&&off| mask & (1 << (h + off).rem_euclid(8)) != 0)
+            .map(|&off| Action::turning(pose.heading, Heading::ALL[(h + off).rem_euclid(8) as usize]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::{step, StepOutcome};
+    use rand::{Rng, SeedableRng};
+
+    fn random_grid(seed: u64, w: usize, h: usize, density: f64) -> OccupancyGrid {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let cells = (0..w * h).map(|_| rng.random_bool(density)).collect();
+        OccupancyGrid::from_cells(w, h, cells).unwrap()
+    }
+
+    #[test]
+    fn scale_fits_and_is_fine() {
+        let g = StepGraph::new(&OccupancyGrid::new(53, 53));
+        assert_eq!(g.straight, 1 << 18);
+        let g = StepGraph::new(&OccupancyGrid::new(32, 32));
+        assert_eq!(g.straight, 1 << 20);
+    }
+
+    #[test]
+    fn astar_agrees_with_field_and_following_the_field_reaches_the_goal() {
+        for seed in 0..8 {
+            let grid = random_grid(seed, 24, 20, 0.25);
+            let graph = StepGraph::new(&grid);
+            let mut ws = AStar::new();
+            let goal = Cell::new(20, 15);
+            if grid.is_blocked(goal) {
+                continue;
+            }
+            let field = CostToGo::new(&graph, goal);
+            for start in grid.iter_cells().filter(|&c| grid.is_free(c)) {
+                let path = ws.search(&graph, start, goal);
+                match (path, field.cost(start)) {
+                    (Some(p), Some(c)) => {
+                        assert!((p.length - c).abs() < 1e-9, "{start:?}: {} vs {c}", p.length);
+                        assert_eq!(Some(p.steps()), field.steps(start));
+                        // Drive with the expert from every heading: reaches the goal in optimal length.
+                        let mut pose = Pose::new(start, Heading::ALL[(start.x as usize) % 8]);
+                        let mut len = 0.0;
+                        while pose.cell != goal {
+                            let a = field.expert_action(pose).unwrap();
+                            match step(&grid, pose, a) {
+                                StepOutcome::Moved { pose: p2, length } => {
+                                    pose = p2;
+                                    len += length;
+                                }
+                                StepOutcome::Collision => panic!("expert collided at {pose:?}"),
+                            }
+                        }
+                        assert!((len - c).abs() < 1e-9);
+                    }
+                    (None, None) => assert!(!grid.is_reachable(start, goal)),
+                    (p, c) => panic!("{start:?}: A* {p:?} vs field {c:?}"),
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn expert_prefers_forward_then_left() {
+        // Open map, goal straight up-right diagonal... at (0,4) facing N with goal (4,0): only NE is
+        // optimal -> right45. On an open 5x1 corridor facing E with goal E -> forward.
+        let g = OccupancyGrid::new(5, 5);
+        let f = CostToGo::new(&StepGraph::new(&g), Cell::new(4, 0));
+        let north = Heading::new(2).unwrap();
+        assert_eq!(f.expert_action(Pose::new(Cell::new(0, 4), north)), Some(Action::Right45));
+        // Goal 2 up and 4 right from (0,2): E and NE both optimal; facing NE -> forward; facing N ->
+        // right45 (NE) beats right90 (E); facing SE -> left45 (E) beats left90 (NE).
+        assert_eq!(
+            f.expert_action(Pose::new(Cell::new(0, 2), Heading::new(1).unwrap())),
+            Some(Action::Forward)
+        );
+        assert_eq!(f.expert_action(Pose::new(Cell::new(0, 2), north)), Some(Action::Right45));
+        assert_eq!(
+            f.expert_action(Pose::new(Cell::new(0, 2), Heading::new(7).unwrap())),
+            Some(Action::Left45)
+        );
+        // Facing S at (0,2): E is left 90°, NE is left 135° -> left90.
+        assert_eq!(
+            f.expert_action(Pose::new(Cell::new(0, 2), Heading::new(6).unwrap())),
+            Some(Action::Left90)
+        );
+        assert_eq!(f.expert_action(Pose::new(Cell::new(4, 0), north)), None, "at the goal");
+    }
+
+    #[test]
+    fn unreachable_and_blocked_queries_are_none() {
+        let mut g = OccupancyGrid::new(5, 5);
+        g.fill_rect(2, 0, 2, 4, true);
+        let graph = StepGraph::new(&g);
+        let mut ws = AStar::new();
+        assert!(ws.search(&graph, Cell::new(0, 0), Cell::new(4, 4)).is_none());
+        assert!(ws.search(&graph, Cell::new(0, 0), Cell::new(2, 2)).is_none());
+        assert!(ws.search(&graph, Cell::new(-1, 0), Cell::new(1, 1)).is_none());
+        let p = ws.search(&graph, Cell::new(1, 1), Cell::new(1, 1)).unwrap();
+        assert_eq!((p.steps(), p.length), (0, 0.0));
+        let f = CostToGo::new(&graph, Cell::new(4, 4));
+        assert_eq!(f.cost(Cell::new(0, 0)), None);
+        assert_eq!(f.cost(Cell::new(4, 0)), Some(4.0));
+    }
+}
