@@ -10,13 +10,17 @@
 pub mod error;
 pub mod expert;
 pub mod grid;
+pub mod observe;
 pub mod robot;
 pub mod route;
 pub mod sonar;
+pub mod world;
 
 pub use error::{Error, Result};
 pub use expert::{astar, AStar, CostToGo, Path, StepGraph};
 pub use grid::{Cell, OccupancyGrid};
+pub use observe::{GoalView, Observation, FEATURE_NAMES};
 pub use robot::{default_start_heading, step, Action, Heading, Pose, StepOutcome};
 pub use route::Route;
 pub use sonar::{CastMethod, RangeTable, SonarConfig};
+pub use world::{GoalInfo, World};
