@@ -7,6 +7,7 @@
 //! Conventions (from the project's `PAPER.md`): a map is W×H cells; `(x, y)` = (column, row),
 //! 0-based, origin top-left; everything outside the map is an obstacle.
 
+pub mod episode;
 pub mod error;
 pub mod expert;
 pub mod grid;
@@ -16,6 +17,10 @@ pub mod route;
 pub mod sonar;
 pub mod world;
 
+pub use episode::{
+    evaluate, run_episode, EpisodeConfig, EpisodeJob, EpisodeResult, ExpertPolicy, Outcome, Policy,
+    StepContext, StepLimit, Summary,
+};
 pub use error::{Error, Result};
 pub use expert::{astar, AStar, CostToGo, Path, StepGraph};
 pub use grid::{Cell, OccupancyGrid};
