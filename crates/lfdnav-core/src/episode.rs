@@ -429,7 +429,7 @@ mod tests {
         }
         g.fill_rect(0, 0, 2, 2, false);
         g.fill_rect(27, 27, 29, 29, false);
-        World::new(g, SonarConfig::default()).unwrap()
+        World::with_cast_method(g, SonarConfig::default(), crate::sonar::CastMethod::GridMarch).unwrap()
     }
 
     #[test]

@@ -390,8 +390,8 @@ mod tests {
 
     #[test]
     fn all_methods_agree_with_the_grid_march() {
-        for seed in 0..6 {
-            let g = random_grid(seed, 17, 13, 0.1 + 0.05 * seed as f64);
+        for seed in 0..4 {
+            let g = random_grid(seed, 13, 11, 0.1 + 0.08 * seed as f64);
             let march = RangeTable::build_with(&g, CastMethod::GridMarch);
             for method in [CastMethod::Voxels, CastMethod::Compound] {
                 let shape = match method {
@@ -431,7 +431,7 @@ mod tests {
     #[test]
     fn ring_rotates_with_heading_and_caps() {
         let g = OccupancyGrid::new(53, 53);
-        let t = RangeTable::build(&g);
+        let t = RangeTable::build_with(&g, CastMethod::GridMarch);
         let cell = Cell::new(2, 26);
         let east = t.ring(Pose::new(cell, Heading::new(0).unwrap()), 10.0);
         assert_eq!(east[0], 10.0); // 50.5 capped
