@@ -7,6 +7,7 @@
 //! Conventions (from the project's `PAPER.md`): a map is W×H cells; `(x, y)` = (column, row),
 //! 0-based, origin top-left; everything outside the map is an obstacle.
 
+pub mod demos;
 pub mod episode;
 pub mod error;
 pub mod expert;
@@ -17,6 +18,7 @@ pub mod route;
 pub mod sonar;
 pub mod world;
 
+pub use demos::{expert_demonstrations, read_demos_csv, write_demos_csv, DemoRow, DemoSource};
 pub use episode::{
     evaluate, run_episode, EpisodeConfig, EpisodeJob, EpisodeResult, ExpertPolicy, Outcome, Policy,
     StepContext, StepLimit, Summary,
