@@ -45,6 +45,18 @@ pub enum Error {
     #[error("{0}")]
     Invalid(String),
     // --- variants added by later modules go below this line ---
+    /// A bad character or field at a known line and column (both 1-based).
+    #[error("{path}:{line}:{column}: {message}")]
+    ParseAt {
+        /// The offending file.
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// 1-based column (character position in the line).
+        column: usize,
+        /// What is wrong, in words.
+        message: String,
+    },
 }
 
 /// `Result` with the crate's [`Error`].

@@ -12,6 +12,7 @@ pub mod episode;
 pub mod error;
 pub mod expert;
 pub mod grid;
+pub mod io;
 pub mod observe;
 pub mod robot;
 pub mod route;
