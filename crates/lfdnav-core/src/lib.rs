@@ -9,10 +9,16 @@
 
 pub mod error;
 pub mod grid;
+pub mod io;
+pub mod mapset;
+pub mod render;
 pub mod robot;
 pub mod route;
+pub mod routes;
 
 pub use error::{Error, Result};
 pub use grid::{Cell, OccupancyGrid};
+pub use mapset::{MapRoute, MapSet, NamedMap};
 pub use robot::{Action, Heading};
 pub use route::Route;
+pub use routes::RouteRecord;

@@ -1,0 +1,237 @@
+//! [`MapSet`]: maps and the routes to drive on them, loaded from a folder and validated.
+//!
+//! A folder holds a `routes.csv` (see [`crate::routes`]) and the maps it names, by paths relative
+//! to the folder, in any format [`crate::io::load_map`] reads. Each map is loaded once and shared
+//! by all its routes; maps keep the order in which the routes file first names them, routes keep
+//! the file's order. Every route is checked against its map when the set is built.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use crate::error::{Error, Result};
+use crate::grid::OccupancyGrid;
+use crate::io::load_map;
+use crate::route::Route;
+use crate::routes::{read_routes_numbered, validate_route, RouteRecord};
+
+/// A named map of a [`MapSet`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NamedMap {
+    /// The name as written in the routes file (a relative path such as `easy_01.png`).
+    pub name: String,
+    /// The grid, shared by the set's routes.
+    pub grid: Arc<OccupancyGrid>,
+}
+
+/// A route of a [`MapSet`], pointing at its map by index.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MapRoute {
+    /// Index into [`MapSet::maps`].
+    pub map: usize,
+    /// Start, goal and optional heading.
+    pub route: Route,
+}
+
+/// Maps with validated routes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct MapSet {
+    maps: Vec<NamedMap>,
+    routes: Vec<MapRoute>,
+}
+
+/// The routes file [`MapSet::load`] looks for in a folder.
+pub const ROUTES_FILE: &str = "routes.csv";
+
+impl MapSet {
+    /// Loads `dir/routes.csv` and the maps it names.
+    ///
+    /// ```
+    /// # let dir = tempfile::tempdir().unwrap();
+    /// use lfdnav_core::{Cell, OccupancyGrid, Route, MapSet};
+    /// use lfdnav_core::routes::{write_routes, RouteRecord};
+    /// lfdnav_core::io::png::write_png(dir.path().join("a.png"), &OccupancyGrid::new(10, 10)).unwrap();
+    /// let r = Route::new(Cell::new(0, 0), Cell::new(9, 9));
+    /// write_routes(dir.path().join("routes.csv"), &[RouteRecord::new("a.png", r), RouteRecord::new("a.png", r)]).unwrap();
+    /// let set = MapSet::load(dir.path()).unwrap();
+    /// assert_eq!((set.maps().len(), set.routes().len()), (1, 2));
+    /// assert_eq!(set.map_of(&set.routes()[1]).name, "a.png");
+    /// ```
+    pub fn load(dir: impl AsRef<Path>) -> Result<MapSet> {
+        Self::load_routes_file(dir.as_ref().join(ROUTES_FILE))
+    }
+
+    /// Loads the routes file `routes_path` and the maps it names (relative to its folder).
+    /// Errors name the routes file and line for a bad route, the map file for a bad map.
+    pub fn load_routes_file(routes_path: impl AsRef<Path>) -> Result<MapSet> {
+        let routes_path = routes_path.as_ref();
+        let dir = routes_path.parent().unwrap_or(Path::new(""));
+        let rows = read_routes_numbered(routes_path)?;
+        let mut index: HashMap<String, usize> = HashMap::new();
+        let mut maps: Vec<NamedMap> = Vec::new();
+        let mut routes = Vec::with_capacity(rows.len());
+        for row in rows {
+            let map = match index.get(&row.record.map) {
+                Some(&i) => i,
+                None => {
+                    let path: PathBuf = dir.join(&row.record.map);
+                    let grid = load_map(&path).map_err(|e| match e {
+                        Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
+                            Error::parse(
+                                routes_path,
+                                row.line,
+                                format!("map file {} not found", path.display()),
+                            )
+                        }
+                        other => other,
+                    })?;
+                    maps.push(NamedMap { name: row.record.map.clone(), grid: Arc::new(grid) });
+                    index.insert(row.record.map.clone(), maps.len() - 1);
+                    maps.len() - 1
+                }
+            };
+            validate_route(&maps[map].grid, &row.record.route, routes_path, row.line)
+                .map_err(|e| annotate_map(e, &row.record.map))?;
+            routes.push(MapRoute { map, route: row.record.route });
+        }
+        Ok(MapSet { maps, routes })
+    }
+
+    /// A set from maps held in memory and routes naming them; every route is validated (errors
+    /// say `<memory>` and the route's 1-based position in `routes`). Map names must be unique.
+    ///
+    /// ```
+    /// use lfdnav_core::{Cell, OccupancyGrid, Route, MapSet};
+    /// use lfdnav_core::routes::RouteRecord;
+    /// let maps = vec![("open".to_string(), OccupancyGrid::new(8, 8))];
+    /// let ok = MapSet::from_parts(maps.clone(), vec![RouteRecord::new("open", Route::new(Cell::new(0, 0), Cell::new(7, 7)))]);
+    /// assert!(ok.is_ok());
+    /// let bad = MapSet::from_parts(maps, vec![RouteRecord::new("open", Route::new(Cell::new(0, 0), Cell::new(8, 7)))]);
+    /// assert!(bad.unwrap_err().to_string().contains("goal (8, 7) is outside"));
+    /// ```
+    pub fn from_parts(maps: Vec<(String, OccupancyGrid)>, routes: Vec<RouteRecord>) -> Result<MapSet> {
+        let mut index: HashMap<String, usize> = HashMap::new();
+        let mut named = Vec::with_capacity(maps.len());
+        for (name, grid) in maps {
+            if index.insert(name.clone(), named.len()).is_some() {
+                return Err(Error::Invalid(format!("map name {name:?} given twice")));
+            }
+            named.push(NamedMap { name, grid: Arc::new(grid) });
+        }
+        let mut out = Vec::with_capacity(routes.len());
+        for (i, rec) in routes.into_iter().enumerate() {
+            let Some(&map) = index.get(&rec.map) else {
+                return Err(Error::parse(
+                    "<memory>",
+                    i + 1,
+                    format!("route names unknown map {:?}", rec.map),
+                ));
+            };
+            validate_route(&named[map].grid, &rec.route, "<memory>", i + 1)
+                .map_err(|e| annotate_map(e, &rec.map))?;
+            out.push(MapRoute { map, route: rec.route });
+        }
+        Ok(MapSet { maps: named, routes: out })
+    }
+
+    /// The maps, in order of first mention.
+    pub fn maps(&self) -> &[NamedMap] {
+        &self.maps
+    }
+
+    /// The routes, in file order.
+    pub fn routes(&self) -> &[MapRoute] {
+        &self.routes
+    }
+
+    /// The map a route runs on.
+    pub fn map_of(&self, route: &MapRoute) -> &NamedMap {
+        &self.maps[route.map]
+    }
+
+    /// The map called `name`, if any.
+    pub fn map(&self, name: &str) -> Option<&NamedMap> {
+        self.maps.iter().find(|m| m.name == name)
+    }
+
+    /// Every route with its map: `(map, route)` in file order.
+    pub fn iter(&self) -> impl Iterator<Item = (&NamedMap, &Route)> + '_ {
+        self.routes.iter().map(move |r| (&self.maps[r.map], &r.route))
+    }
+
+    /// The routes as records (map name + route), e.g. to write them back.
+    pub fn records(&self) -> Vec<RouteRecord> {
+        self.iter().map(|(m, r)| RouteRecord::new(m.name.clone(), *r)).collect()
+    }
+}
+
+/// Adds the map's name to a validation error's message.
+fn annotate_map(e: Error, map: &str) -> Error {
+    match e {
+        Error::Parse { path, line, message } => {
+            Error::Parse { path, line, message: format!("{message} on map {map}") }
+        }
+        other => other,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Cell;
+    use crate::io::png::write_png;
+    use crate::routes::write_routes;
+
+    #[test]
+    fn maps_are_loaded_once_in_first_mention_order() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut b = OccupancyGrid::new(10, 10);
+        b.fill_rect(5, 0, 5, 5, true);
+        write_png(dir.path().join("b.png"), &b).unwrap();
+        std::fs::create_dir(dir.path().join("sub")).unwrap();
+        write_png(dir.path().join("sub/a.png"), &OccupancyGrid::new(10, 10)).unwrap();
+        let r = Route::new(Cell::new(0, 0), Cell::new(9, 9));
+        let recs = vec![
+            RouteRecord::new("b.png", r),
+            RouteRecord::new("sub/a.png", r),
+            RouteRecord::new("b.png", r),
+        ];
+        write_routes(dir.path().join("routes.csv"), &recs).unwrap();
+        let set = MapSet::load(dir.path()).unwrap();
+        let names: Vec<&str> = set.maps().iter().map(|m| m.name.as_str()).collect();
+        assert_eq!(names, ["b.png", "sub/a.png"]);
+        assert_eq!(set.routes().iter().map(|r| r.map).collect::<Vec<_>>(), [0, 1, 0]);
+        assert_eq!(*set.maps()[0].grid, b);
+        assert_eq!(Arc::strong_count(&set.maps()[0].grid), 1, "one grid, indexed by routes");
+        assert_eq!(set.records(), recs);
+    }
+
+    #[test]
+    fn bad_routes_name_routes_file_line_and_cell() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut g = OccupancyGrid::new(10, 10);
+        g.fill_rect(5, 0, 5, 9, true);
+        g.set_blocked(Cell::new(1, 1), true).unwrap();
+        write_png(dir.path().join("m.png"), &g).unwrap();
+        let routes = dir.path().join("routes.csv");
+        let cases = [
+            ("m.png,0,0,4,4,\nm.png,1,1,4,4,\n", ":3: start (1, 1) is an obstacle on map m.png"),
+            ("m.png,0,0,5,3,\n", ":2: goal (5, 3) is an obstacle on map m.png"),
+            ("m.png,0,0,9,9,\n", ":2: goal (9, 9) cannot be reached from start (0, 0) on map m.png"),
+            ("m.png,0,0,4,4,\nnone.png,0,0,1,1,\n", ":3: map file"),
+        ];
+        for (rows, want) in cases {
+            std::fs::write(&routes, format!("map,sx,sy,gx,gy,heading\n{rows}")).unwrap();
+            let msg = MapSet::load(dir.path()).unwrap_err().to_string();
+            assert!(msg.starts_with(&format!("{}{want}", routes.display())), "{msg} vs {want}");
+        }
+    }
+
+    #[test]
+    fn from_parts_rejects_unknown_and_duplicate_maps() {
+        let g = OccupancyGrid::new(4, 4);
+        let r = RouteRecord::new("x", Route::new(Cell::new(0, 0), Cell::new(3, 3)));
+        assert!(MapSet::from_parts(vec![("y".into(), g.clone())], vec![r.clone()]).is_err());
+        assert!(MapSet::from_parts(vec![("x".into(), g.clone()), ("x".into(), g)], vec![r]).is_err());
+    }
+}

@@ -1,0 +1,288 @@
+//! Routes files: CSV lists of start → goal queries, one per line, each on a named map.
+//!
+//! ```text
+//! map,sx,sy,gx,gy,heading
+//! easy_01.png,2,2,48,48,
+//! easy_01.png,49,2,3,50,6
+//! ```
+//!
+//! Columns are found by name in the header; `map`, `sx`, `sy`, `gx`, `gy` are required, `heading`
+//! (0..7, see [`Heading`]) is optional and an empty value means the default start rule
+//! (`Route::heading = None`). Other columns are ignored. `map` is a path relative to the routes
+//! file's folder. The writer always writes the six columns above, `heading` empty for `None`.
+//!
+//! Errors name the file and the 1-based line: a missing column, a non-integer coordinate, a
+//! heading out of range, and, in [`validate_route`], a start or goal that is off the map or an
+//! obstacle, or a goal that cannot be reached from the start.
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::grid::{Cell, OccupancyGrid};
+use crate::io::write_atomically;
+use crate::robot::Heading;
+use crate::route::Route;
+
+/// One line of a routes file: a route on the map named `map`.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct RouteRecord {
+    /// The map's path, relative to the routes file's folder (e.g. `easy_01.png`).
+    pub map: String,
+    /// Start, goal and optional start heading.
+    pub route: Route,
+}
+
+impl RouteRecord {
+    /// A record for `route` on `map`.
+    pub fn new(map: impl Into<String>, route: Route) -> Self {
+        RouteRecord { map: map.into(), route }
+    }
+}
+
+/// A [`RouteRecord`] with the 1-based line it was read from, for error messages.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NumberedRoute {
+    /// 1-based line in the routes file.
+    pub line: usize,
+    /// The record.
+    pub record: RouteRecord,
+}
+
+/// The header the writer produces.
+pub const ROUTES_HEADER: [&str; 6] = ["map", "sx", "sy", "gx", "gy", "heading"];
+
+/// Reads a routes file.
+pub fn read_routes(path: impl AsRef<Path>) -> Result<Vec<RouteRecord>> {
+    Ok(read_routes_numbered(path)?.into_iter().map(|n| n.record).collect())
+}
+
+/// Reads a routes file, keeping each record's line number.
+pub fn read_routes_numbered(path: impl AsRef<Path>) -> Result<Vec<NumberedRoute>> {
+    let path = path.as_ref();
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    parse_routes(&bytes, path)
+}
+
+/// Parses routes CSV held in memory; `path` names the source in errors.
+///
+/// ```
+/// use lfdnav_core::routes::parse_routes;
+/// let rows = parse_routes(b"gy,gx,map,sy,sx,note\n5,4,a.png,1,0,hi\n", "r.csv").unwrap();
+/// assert_eq!((rows[0].line, rows[0].record.route.goal.x), (2, 4));
+/// assert_eq!(rows[0].record.route.heading, None);
+/// let err = parse_routes(b"map,sx,sy,gx,gy,heading\na.png,1,1,2,2,9\n", "r.csv").unwrap_err();
+/// assert_eq!(err.to_string(), "r.csv:2: heading 9 is not in 0..7");
+/// ```
+pub fn parse_routes(bytes: &[u8], path: impl AsRef<Path>) -> Result<Vec<NumberedRoute>> {
+    let path = path.as_ref();
+    let csv_err = |e: csv::Error| {
+        let line = e.position().map_or(0, |p| p.line() as usize);
+        Error::parse(path, line, format!("bad CSV: {e}"))
+    };
+    let mut reader =
+        csv::ReaderBuilder::new().has_headers(true).flexible(true).trim(csv::Trim::All).from_reader(bytes);
+    let headers = reader.headers().map_err(csv_err)?.clone();
+    let column = |name: &str| -> Result<usize> {
+        headers
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| Error::parse(path, 1, format!("missing column `{name}` in the header")))
+    };
+    let (map_c, sx_c, sy_c, gx_c, gy_c) =
+        (column("map")?, column("sx")?, column("sy")?, column("gx")?, column("gy")?);
+    let heading_c = headers.iter().position(|h| h == "heading");
+
+    let mut out = Vec::new();
+    for rec in reader.records() {
+        let rec = rec.map_err(csv_err)?;
+        let line = rec.position().map_or(0, |p| p.line() as usize);
+        let field = |c: usize, name: &str| -> Result<&str> {
+            rec.get(c).ok_or_else(|| Error::parse(path, line, format!("missing value for `{name}`")))
+        };
+        let int = |c: usize, name: &str| -> Result<i32> {
+            let s = field(c, name)?;
+            s.parse::<i32>()
+                .map_err(|_| Error::parse(path, line, format!("`{name}` must be an integer, got {s:?}")))
+        };
+        let map = field(map_c, "map")?;
+        if map.is_empty() {
+            return Err(Error::parse(path, line, "empty `map` value"));
+        }
+        let start = Cell::new(int(sx_c, "sx")?, int(sy_c, "sy")?);
+        let goal = Cell::new(int(gx_c, "gx")?, int(gy_c, "gy")?);
+        let heading = match heading_c.and_then(|c| rec.get(c)) {
+            None | Some("") => None,
+            Some(s) => {
+                let v: i64 = s.parse().map_err(|_| {
+                    Error::parse(path, line, format!("`heading` must be an integer 0..7, got {s:?}"))
+                })?;
+                let h = u8::try_from(v).ok().and_then(Heading::new);
+                Some(h.ok_or_else(|| Error::parse(path, line, format!("heading {v} is not in 0..7")))?)
+            }
+        };
+        out.push(NumberedRoute {
+            line,
+            record: RouteRecord { map: map.to_string(), route: Route { start, goal, heading } },
+        });
+    }
+    Ok(out)
+}
+
+/// The CSV text of `records` (header [`ROUTES_HEADER`], `\n` line ends).
+pub fn encode_routes(records: &[RouteRecord]) -> Result<Vec<u8>> {
+    let mut w = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(Vec::new());
+    let enc = |e: csv::Error| Error::Invalid(format!("cannot encode routes: {e}"));
+    w.write_record(ROUTES_HEADER).map_err(enc)?;
+    for r in records {
+        let Route { start, goal, heading } = r.route;
+        let h = heading.map_or(String::new(), |h| h.index().to_string());
+        w.write_record([
+            r.map.as_str(),
+            &start.x.to_string(),
+            &start.y.to_string(),
+            &goal.x.to_string(),
+            &goal.y.to_string(),
+            &h,
+        ])
+        .map_err(enc)?;
+    }
+    w.into_inner().map_err(|e| Error::Invalid(format!("cannot encode routes: {e}")))
+}
+
+/// Writes `records` to `path` (temporary file + rename).
+///
+/// ```
+/// # let dir = tempfile::tempdir().unwrap();
+/// use lfdnav_core::{Cell, Route};
+/// use lfdnav_core::routes::{read_routes, write_routes, RouteRecord};
+/// let recs = vec![RouteRecord::new("m.png", Route::new(Cell::new(2, 2), Cell::new(48, 48)))];
+/// let p = dir.path().join("routes.csv");
+/// write_routes(&p, &recs).unwrap();
+/// assert_eq!(std::fs::read_to_string(&p).unwrap(), "map,sx,sy,gx,gy,heading\nm.png,2,2,48,48,\n");
+/// assert_eq!(read_routes(&p).unwrap(), recs);
+/// ```
+pub fn write_routes(path: impl AsRef<Path>, records: &[RouteRecord]) -> Result<()> {
+    write_atomically(path.as_ref(), &encode_routes(records)?)
+}
+
+/// Checks `route` against `grid`: start and goal inside the map and free, and the goal
+/// reachable from the start by legal steps. Errors name `routes_path`, `line` and the cell.
+///
+/// ```
+/// use lfdnav_core::{Cell, OccupancyGrid, Route};
+/// use lfdnav_core::routes::validate_route;
+/// let mut g = OccupancyGrid::new(5, 5);
+/// g.fill_rect(2, 0, 2, 4, true); // a wall splits the map
+/// let r = Route::new(Cell::new(0, 0), Cell::new(4, 4));
+/// let err = validate_route(&g, &r, "routes.csv", 7).unwrap_err();
+/// assert_eq!(err.to_string(), "routes.csv:7: goal (4, 4) cannot be reached from start (0, 0)");
+/// ```
+pub fn validate_route(
+    grid: &OccupancyGrid,
+    route: &Route,
+    routes_path: impl AsRef<Path>,
+    line: usize,
+) -> Result<()> {
+    let path = routes_path.as_ref();
+    check_endpoint(grid, route.start, "start", path, line)?;
+    check_endpoint(grid, route.goal, "goal", path, line)?;
+    if !grid.is_reachable(route.start, route.goal) {
+        return Err(Error::parse(
+            path,
+            line,
+            format!("goal {} cannot be reached from start {}", route.goal, route.start),
+        ));
+    }
+    Ok(())
+}
+
+fn check_endpoint(grid: &OccupancyGrid, cell: Cell, what: &str, path: &Path, line: usize) -> Result<()> {
+    if !grid.contains(cell) {
+        return Err(Error::parse(
+            path,
+            line,
+            format!("{what} {cell} is outside the {}x{} map", grid.width(), grid.height()),
+        ));
+    }
+    if grid.is_blocked(cell) {
+        return Err(Error::parse(path, line, format!("{what} {cell} is an obstacle")));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn err(text: &str) -> String {
+        parse_routes(text.as_bytes(), "maps/routes.csv").unwrap_err().to_string()
+    }
+
+    #[test]
+    fn bad_rows_name_file_and_line() {
+        assert_eq!(err("map,sx,sy,gx\na,1,2,3\n"), "maps/routes.csv:1: missing column `gy` in the header");
+        assert_eq!(
+            err("map,sx,sy,gx,gy\na,1,2,3,4\na,1,x,3,4\n"),
+            "maps/routes.csv:3: `sy` must be an integer, got \"x\""
+        );
+        assert_eq!(
+            err("map,sx,sy,gx,gy,heading\na,1,2,3,4,-1\n"),
+            "maps/routes.csv:2: heading -1 is not in 0..7"
+        );
+        assert_eq!(
+            err("map,sx,sy,gx,gy,heading\na,1,2,3,4,8\n"),
+            "maps/routes.csv:2: heading 8 is not in 0..7"
+        );
+        assert_eq!(err("map,sx,sy,gx,gy\na,1,2,3\n"), "maps/routes.csv:2: missing value for `gy`");
+        assert!(err("map,sx,sy,gx,gy\n,1,2,3,4\n").starts_with("maps/routes.csv:2: empty `map`"));
+    }
+
+    #[test]
+    fn headings_and_extra_columns() {
+        let rows = parse_routes(b"map,sx,sy,gx,gy,heading,len\na.png,1,2,3,4,7,9.5\nb.png,0,0,1,1,,\n", "r")
+            .unwrap();
+        assert_eq!(rows[0].record.route.heading, Heading::new(7));
+        assert_eq!(rows[1].record.route.heading, None);
+        assert_eq!(rows[1].line, 3);
+    }
+
+    #[test]
+    fn validation_errors_name_line_and_cell() {
+        let mut g = OccupancyGrid::new(6, 6);
+        g.set_blocked(Cell::new(1, 1), true).unwrap();
+        let r = Route::new(Cell::new(1, 1), Cell::new(4, 4));
+        assert_eq!(
+            validate_route(&g, &r, "r.csv", 3).unwrap_err().to_string(),
+            "r.csv:3: start (1, 1) is an obstacle"
+        );
+        let r = Route::new(Cell::new(0, 0), Cell::new(6, 4));
+        assert_eq!(
+            validate_route(&g, &r, "r.csv", 4).unwrap_err().to_string(),
+            "r.csv:4: goal (6, 4) is outside the 6x6 map"
+        );
+        assert!(validate_route(&g, &Route::new(Cell::new(0, 0), Cell::new(5, 5)), "r.csv", 5).is_ok());
+    }
+
+    fn record() -> impl Strategy<Value = RouteRecord> {
+        ("[a-z_]{1,8}\\.png", -5i32..60, -5i32..60, -5i32..60, -5i32..60, proptest::option::of(0u8..8))
+            .prop_map(|(map, sx, sy, gx, gy, h)| RouteRecord {
+                map,
+                route: Route {
+                    start: Cell::new(sx, sy),
+                    goal: Cell::new(gx, gy),
+                    heading: h.and_then(Heading::new),
+                },
+            })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn routes_round_trip(recs in proptest::collection::vec(record(), 0..12)) {
+            let bytes = encode_routes(&recs).unwrap();
+            let back: Vec<RouteRecord> = parse_routes(&bytes, "p.csv").unwrap().into_iter().map(|n| n.record).collect();
+            prop_assert_eq!(back, recs);
+        }
+    }
+}
