@@ -7,7 +7,9 @@
 //! Conventions (from the project's `PAPER.md`): a map is W×H cells; `(x, y)` = (column, row),
 //! 0-based, origin top-left; everything outside the map is an obstacle.
 
+pub mod components;
 pub mod error;
+pub mod generate;
 pub mod grid;
 pub mod io;
 pub mod mapset;
@@ -15,10 +17,13 @@ pub mod render;
 pub mod robot;
 pub mod route;
 pub mod routes;
+pub mod shipped;
 
 pub use error::{Error, Result};
+pub use generate::{generate, Category, GeneratorConfig};
 pub use grid::{Cell, OccupancyGrid};
 pub use mapset::{MapRoute, MapSet, NamedMap};
 pub use robot::{Action, Heading};
 pub use route::Route;
 pub use routes::RouteRecord;
+pub use shipped::{write_shipped_maps, SHIPPED_SEED};

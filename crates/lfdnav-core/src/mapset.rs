@@ -9,11 +9,12 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use crate::components::Components;
 use crate::error::{Error, Result};
 use crate::grid::OccupancyGrid;
 use crate::io::load_map;
 use crate::route::Route;
-use crate::routes::{read_routes_numbered, validate_route, RouteRecord};
+use crate::routes::{read_routes_numbered, validate_route_in, RouteRecord};
 
 /// A named map of a [`MapSet`].
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -69,6 +70,7 @@ impl MapSet {
         let rows = read_routes_numbered(routes_path)?;
         let mut index: HashMap<String, usize> = HashMap::new();
         let mut maps: Vec<NamedMap> = Vec::new();
+        let mut components: Vec<Components> = Vec::new();
         let mut routes = Vec::with_capacity(rows.len());
         for row in rows {
             let map = match index.get(&row.record.map) {
@@ -85,12 +87,13 @@ impl MapSet {
                         }
                         other => other,
                     })?;
+                    components.push(Components::of(&grid));
                     maps.push(NamedMap { name: row.record.map.clone(), grid: Arc::new(grid) });
                     index.insert(row.record.map.clone(), maps.len() - 1);
                     maps.len() - 1
                 }
             };
-            validate_route(&maps[map].grid, &row.record.route, routes_path, row.line)
+            validate_route_in(&maps[map].grid, &components[map], &row.record.route, routes_path, row.line)
                 .map_err(|e| annotate_map(e, &row.record.map))?;
             routes.push(MapRoute { map, route: row.record.route });
         }
@@ -112,10 +115,12 @@ impl MapSet {
     pub fn from_parts(maps: Vec<(String, OccupancyGrid)>, routes: Vec<RouteRecord>) -> Result<MapSet> {
         let mut index: HashMap<String, usize> = HashMap::new();
         let mut named = Vec::with_capacity(maps.len());
+        let mut components = Vec::with_capacity(maps.len());
         for (name, grid) in maps {
             if index.insert(name.clone(), named.len()).is_some() {
                 return Err(Error::Invalid(format!("map name {name:?} given twice")));
             }
+            components.push(Components::of(&grid));
             named.push(NamedMap { name, grid: Arc::new(grid) });
         }
         let mut out = Vec::with_capacity(routes.len());
@@ -127,7 +132,7 @@ impl MapSet {
                     format!("route names unknown map {:?}", rec.map),
                 ));
             };
-            validate_route(&named[map].grid, &rec.route, "<memory>", i + 1)
+            validate_route_in(&named[map].grid, &components[map], &rec.route, "<memory>", i + 1)
                 .map_err(|e| annotate_map(e, &rec.map))?;
             out.push(MapRoute { map, route: rec.route });
         }

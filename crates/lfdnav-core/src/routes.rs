@@ -17,6 +17,7 @@
 
 use std::path::Path;
 
+use crate::components::Components;
 use crate::error::{Error, Result};
 use crate::grid::{Cell, OccupancyGrid};
 use crate::io::write_atomically;
@@ -183,10 +184,21 @@ pub fn validate_route(
     routes_path: impl AsRef<Path>,
     line: usize,
 ) -> Result<()> {
+    validate_route_in(grid, &Components::of(grid), route, routes_path, line)
+}
+
+/// [`validate_route`] with the map's [`Components`] computed once, for checking many routes.
+pub fn validate_route_in(
+    grid: &OccupancyGrid,
+    components: &Components,
+    route: &Route,
+    routes_path: impl AsRef<Path>,
+    line: usize,
+) -> Result<()> {
     let path = routes_path.as_ref();
     check_endpoint(grid, route.start, "start", path, line)?;
     check_endpoint(grid, route.goal, "goal", path, line)?;
-    if !grid.is_reachable(route.start, route.goal) {
+    if !components.connected(route.start, route.goal) {
         return Err(Error::parse(
             path,
             line,

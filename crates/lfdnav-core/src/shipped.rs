@@ -1,0 +1,230 @@
+//! The map sets shipped in the repository's `maps/` folder, written by one pure function.
+//!
+//! [`write_shipped_maps`]`(out_dir, seed)` writes
+//! * `out_dir/validation/`: the paper's 40 validation maps, 53x53 PNG: `easy_01.png` ..
+//!   `easy_13.png`, `medium_01..13`, `hard_01..13`, `empty.png`, and `routes.csv` with the paper's
+//!   two routes on every map, (2,2)→(48,48) and (49,2)→(3,50): 80 rows, `heading` empty (the
+//!   default rule: face the goal). The route endpoints are kept clear when the maps are drawn.
+//! * `out_dir/train/`: a training set of its own, drawn from different seeds: by default 20 easy,
+//!   20 medium and 20 hard maps (`easy_01.png` .. `hard_20.png`), and `routes.csv` with 20 random
+//!   routes per map, start and goal free and at least 20 cells apart (Euclidean), each with a
+//!   random start heading 0..7.
+//!
+//! Every map seed and route seed is derived from `seed` ([`derive_seed`]), so the output is the
+//! same byte for byte for the same seed (and `Cargo.lock`). The shipped files were made with
+//! [`SHIPPED_SEED`].
+
+use std::path::{Path, PathBuf};
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::components::Components;
+use crate::error::{Error, Result};
+use crate::generate::{generate, Category, GeneratorConfig};
+use crate::grid::{Cell, OccupancyGrid};
+use crate::io::png::write_png;
+use crate::robot::Heading;
+use crate::route::Route;
+use crate::routes::{validate_route_in, write_routes, RouteRecord};
+
+/// The seed the repository's `maps/` was generated with.
+pub const SHIPPED_SEED: u64 = 2023;
+
+/// The paper's two validation routes, start → goal.
+pub const VALIDATION_ROUTES: [(Cell, Cell); 2] =
+    [(Cell::new(2, 2), Cell::new(48, 48)), (Cell::new(49, 2), Cell::new(3, 50))];
+
+/// Maps per obstacle category in the validation set (the paper's 13).
+pub const VALIDATION_MAPS_PER_CATEGORY: usize = 13;
+
+/// What to write; see [`ShippedConfig::default`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShippedConfig {
+    /// Generator parameters (default [`GeneratorConfig::default`], 53x53).
+    pub generator: GeneratorConfig,
+    /// Training maps per category easy / medium / hard (default 20 each).
+    pub train_maps_per_category: usize,
+    /// Empty training maps (default 0).
+    pub train_empty_maps: usize,
+    /// Random routes per training map (default 20).
+    pub routes_per_train_map: usize,
+    /// Least Euclidean start–goal distance of a training route, in cells (default 20).
+    pub min_route_distance: f64,
+}
+
+impl Default for ShippedConfig {
+    fn default() -> Self {
+        ShippedConfig {
+            generator: GeneratorConfig::default(),
+            train_maps_per_category: 20,
+            train_empty_maps: 0,
+            routes_per_train_map: 20,
+            min_route_distance: 20.0,
+        }
+    }
+}
+
+/// A seed for item `(stream, category, index)` of a run seeded with `seed` (SplitMix64 mixing of
+/// the four numbers). Streams: 0 validation maps, 1 training maps, 2 training routes.
+pub fn derive_seed(seed: u64, stream: u64, category: u64, index: u64) -> u64 {
+    let mut z = seed;
+    for v in [stream, category, index] {
+        z = splitmix(z ^ splitmix(v.wrapping_add(0x9e37_79b9_7f4a_7c15)));
+    }
+    z
+}
+
+fn splitmix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+fn category_index(c: Category) -> u64 {
+    match c {
+        Category::Easy => 0,
+        Category::Medium => 1,
+        Category::Hard => 2,
+        Category::Empty => 3,
+        Category::Rooms => 4,
+        Category::Maze => 5,
+    }
+}
+
+/// Writes the validation and training sets under `out_dir` with the default [`ShippedConfig`];
+/// returns the files written, relative to `out_dir`, in writing order.
+pub fn write_shipped_maps(out_dir: impl AsRef<Path>, seed: u64) -> Result<Vec<PathBuf>> {
+    write_shipped_maps_with(out_dir, seed, &ShippedConfig::default())
+}
+
+/// [`write_shipped_maps`] with explicit settings.
+///
+/// ```
+/// # let dir = tempfile::tempdir().unwrap();
+/// use lfdnav_core::shipped::{write_shipped_maps_with, ShippedConfig};
+/// let cfg = ShippedConfig { train_maps_per_category: 1, routes_per_train_map: 3, ..ShippedConfig::default() };
+/// let files = write_shipped_maps_with(dir.path(), 5, &cfg).unwrap();
+/// assert_eq!(files.len(), 40 + 1 + 3 + 1);
+/// let val = lfdnav_core::MapSet::load(dir.path().join("validation")).unwrap();
+/// assert_eq!((val.maps().len(), val.routes().len()), (40, 80));
+/// let train = lfdnav_core::MapSet::load(dir.path().join("train")).unwrap();
+/// assert_eq!((train.maps().len(), train.routes().len()), (3, 9));
+/// ```
+pub fn write_shipped_maps_with(
+    out_dir: impl AsRef<Path>,
+    seed: u64,
+    config: &ShippedConfig,
+) -> Result<Vec<PathBuf>> {
+    let out = out_dir.as_ref();
+    let mut written = Vec::new();
+    let mkdir = |p: &Path| std::fs::create_dir_all(p).map_err(|e| Error::io(p, e));
+
+    // Validation: the paper's 40 maps and 80 routes.
+    mkdir(&out.join("validation"))?;
+    let ends: Vec<Cell> = VALIDATION_ROUTES.iter().flat_map(|&(s, g)| [s, g]).collect();
+    let mut val_maps: Vec<(String, Category, usize)> = Vec::new();
+    for cat in Category::TRAINING {
+        for i in 1..=VALIDATION_MAPS_PER_CATEGORY {
+            val_maps.push((format!("{}_{i:02}.png", cat.name()), cat, i));
+        }
+    }
+    val_maps.push(("empty.png".to_string(), Category::Empty, 1));
+    let mut val_routes = Vec::new();
+    for (name, cat, i) in &val_maps {
+        let s = derive_seed(seed, 0, category_index(*cat), *i as u64);
+        let grid = generate(*cat, &config.generator, &ends, s)?;
+        let components = Components::of(&grid);
+        let rel = Path::new("validation").join(name);
+        write_png(out.join(&rel), &grid)?;
+        written.push(rel);
+        for (start, goal) in VALIDATION_ROUTES {
+            let route = Route::new(start, goal);
+            validate_route_in(
+                &grid,
+                &components,
+                &route,
+                out.join("validation/routes.csv"),
+                val_routes.len() + 2,
+            )?;
+            val_routes.push(RouteRecord::new(name.clone(), route));
+        }
+    }
+    let rel = Path::new("validation").join("routes.csv");
+    write_routes(out.join(&rel), &val_routes)?;
+    written.push(rel);
+
+    // Training: its own maps (other seeds) and random routes.
+    mkdir(&out.join("train"))?;
+    let mut train_maps: Vec<(String, Category, usize)> = Vec::new();
+    for cat in Category::TRAINING {
+        for i in 1..=config.train_maps_per_category {
+            train_maps.push((format!("{}_{i:02}.png", cat.name()), cat, i));
+        }
+    }
+    for i in 1..=config.train_empty_maps {
+        train_maps.push((format!("empty_{i:02}.png"), Category::Empty, i));
+    }
+    let mut train_routes = Vec::new();
+    for (name, cat, i) in &train_maps {
+        let grid =
+            generate(*cat, &config.generator, &[], derive_seed(seed, 1, category_index(*cat), *i as u64))?;
+        let rel = Path::new("train").join(name);
+        write_png(out.join(&rel), &grid)?;
+        written.push(rel);
+        let components = Components::of(&grid);
+        let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 2, category_index(*cat), *i as u64));
+        for _ in 0..config.routes_per_train_map {
+            let route = random_route(&grid, config.min_route_distance, &mut rng).ok_or_else(|| {
+                Error::Invalid(format!(
+                    "{name}: no start/goal pair {} cells apart",
+                    config.min_route_distance
+                ))
+            })?;
+            validate_route_in(
+                &grid,
+                &components,
+                &route,
+                out.join("train/routes.csv"),
+                train_routes.len() + 2,
+            )?;
+            train_routes.push(RouteRecord::new(name.clone(), route));
+        }
+    }
+    let rel = Path::new("train").join("routes.csv");
+    write_routes(out.join(&rel), &train_routes)?;
+    written.push(rel);
+    Ok(written)
+}
+
+/// A random route between free, mutually reachable cells at least `min_distance` apart, with a
+/// random start heading; `None` after 1000 failed draws.
+///
+/// ```
+/// use lfdnav_core::OccupancyGrid;
+/// use lfdnav_core::shipped::random_route;
+/// use rand::SeedableRng;
+/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+/// let r = random_route(&OccupancyGrid::new(30, 30), 20.0, &mut rng).unwrap();
+/// let (dx, dy) = ((r.goal.x - r.start.x) as f64, (r.goal.y - r.start.y) as f64);
+/// assert!(dx.hypot(dy) >= 20.0 && r.heading.is_some());
+/// assert!(random_route(&OccupancyGrid::new(10, 10), 20.0, &mut rng).is_none());
+/// ```
+pub fn random_route(grid: &OccupancyGrid, min_distance: f64, rng: &mut ChaCha8Rng) -> Option<Route> {
+    let components = Components::of(grid);
+    let free: Vec<Cell> = grid.iter_cells().filter(|&c| grid.is_free(c)).collect();
+    if free.is_empty() {
+        return None;
+    }
+    for _ in 0..1000 {
+        let start = free[rng.random_range(0..free.len())];
+        let goal = free[rng.random_range(0..free.len())];
+        let (dx, dy) = ((goal.x - start.x) as f64, (goal.y - start.y) as f64);
+        if dx.hypot(dy) >= min_distance && components.connected(start, goal) {
+            let heading = Heading::new(rng.random_range(0..8u8));
+            return Some(Route { start, goal, heading });
+        }
+    }
+    None
+}
