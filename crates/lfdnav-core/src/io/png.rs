@@ -19,9 +19,15 @@ use crate::io::write_atomically;
 /// Luma values below this are obstacles.
 pub const OBSTACLE_LUMA_BELOW: u8 = 128;
 
+/// The largest image side the readers accept, in pixels.
+pub const MAX_SIDE: u32 = 16_384;
+/// The most memory an image decoder may allocate (256 MiB); larger images are errors.
+pub const MAX_DECODE_BYTES: u64 = 256 << 20;
+
 /// Reads a map image from `path` (PNG, or PGM/PPM/PBM).
 ///
-/// Errors name the file: a missing file, a truncated or corrupt image, an empty image.
+/// Errors name the file: a missing file, a truncated or corrupt image, an empty image, an image
+/// larger than [`MAX_SIDE`] on a side.
 pub fn read_png(path: impl AsRef<Path>) -> Result<OccupancyGrid> {
     let path = path.as_ref();
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
@@ -55,8 +61,15 @@ pub(crate) fn decode_luma(bytes: &[u8], path: &Path) -> Result<image::GrayImage>
 
 /// Decodes any supported image, errors naming `path` (line 0: images have no lines).
 pub(crate) fn decode(bytes: &[u8], path: &Path) -> Result<image::DynamicImage> {
-    let img = image::load_from_memory(bytes)
-        .map_err(|e| Error::parse(path, 0, format!("cannot decode image: {e}")))?;
+    let fail = |e: &dyn std::fmt::Display| Error::parse(path, 0, format!("cannot decode image: {e}"));
+    let mut reader =
+        image::ImageReader::new(std::io::Cursor::new(bytes)).with_guessed_format().map_err(|e| fail(&e))?;
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(MAX_SIDE);
+    limits.max_image_height = Some(MAX_SIDE);
+    limits.max_alloc = Some(MAX_DECODE_BYTES);
+    reader.limits(limits);
+    let img = reader.decode().map_err(|e| fail(&e))?;
     if img.width() == 0 || img.height() == 0 {
         return Err(Error::parse(path, 0, "image has no pixels"));
     }
