@@ -7,15 +7,21 @@
 //! Conventions (from the project's `PAPER.md`): a map is W×H cells; `(x, y)` = (column, row),
 //! 0-based, origin top-left; everything outside the map is an obstacle.
 
+pub mod components;
 pub mod demos;
 pub mod episode;
 pub mod error;
 pub mod expert;
+pub mod generate;
 pub mod grid;
 pub mod io;
+pub mod mapset;
 pub mod observe;
+pub mod render;
 pub mod robot;
 pub mod route;
+pub mod routes;
+pub mod shipped;
 pub mod sonar;
 pub mod world;
 
@@ -26,9 +32,13 @@ pub use episode::{
 };
 pub use error::{Error, Result};
 pub use expert::{astar, AStar, CostToGo, Path, StepGraph};
+pub use generate::{generate, Category, GeneratorConfig};
 pub use grid::{Cell, OccupancyGrid};
+pub use mapset::{MapRoute, MapSet, NamedMap};
 pub use observe::{GoalView, Observation, FEATURE_NAMES};
 pub use robot::{default_start_heading, step, Action, Heading, Pose, StepOutcome};
 pub use route::Route;
+pub use routes::RouteRecord;
+pub use shipped::{write_shipped_maps, SHIPPED_SEED};
 pub use sonar::{CastMethod, RangeTable, SonarConfig};
 pub use world::{GoalInfo, World};
