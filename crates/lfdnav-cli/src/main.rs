@@ -2,11 +2,13 @@
 //! crates and reports. No algorithm lives here.
 
 mod args;
+mod commands;
 mod output;
 mod plots;
 mod progress;
 mod report;
 mod spec;
+mod worlds;
 
 use std::process::ExitCode;
 
@@ -43,6 +45,9 @@ fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
             clap_complete::generate(a.shell, &mut args::Cli::command(), "lfdnav", &mut std::io::stdout());
             Ok(ExitCode::SUCCESS)
         }
+        args::Command::Maps(c) => commands::maps::run(c),
+        args::Command::Expert(a) => commands::expert::run(a),
+        args::Command::Demos(a) => commands::demos::run(a),
         _ => anyhow::bail!("this command is not built yet"),
     }
 }

@@ -1,0 +1,5 @@
+//! One module per subcommand; each turns parsed arguments into library calls and a report.
+
+pub mod demos;
+pub mod expert;
+pub mod maps;
