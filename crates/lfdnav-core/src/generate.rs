@@ -69,6 +69,24 @@ impl Category {
     }
 }
 
+impl std::fmt::Display for Category {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Category {
+    type Err = Error;
+    /// Parses a [`Category::name`].
+    fn from_str(s: &str) -> Result<Self> {
+        Category::from_name(s).ok_or_else(|| {
+            Error::Invalid(format!(
+                "unknown map category {s:?} (expected easy, medium, hard, empty, rooms or maze)"
+            ))
+        })
+    }
+}
+
 /// How many obstacles a category gets and how dense it may become.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Recipe {
@@ -553,6 +571,8 @@ mod tests {
             Err(Error::OutOfBounds { .. })
         ));
         assert_eq!(Category::from_name("maze"), Some(Category::Maze));
+        assert_eq!("hard".parse::<Category>().unwrap().to_string(), "hard");
+        assert!("tricky".parse::<Category>().is_err());
     }
 
     #[test]

@@ -6,6 +6,16 @@
 //!
 //! Conventions (from the project's `PAPER.md`): a map is W×H cells; `(x, y)` = (column, row),
 //! 0-based, origin top-left; everything outside the map is an obstacle.
+//!
+//! Maps come from files ([`io`]: PNG, ROS `map_server` YAML; [`load_map`] picks by extension) or
+//! from the seeded [`generate`](mod@generate) module; [`routes`] files list start → goal queries;
+//! a [`MapSet`] is maps plus validated routes, loaded from a folder such as the repository's
+//! `maps/` ([`shipped`] writes those). [`render`] draws a map with trajectories.
+//!
+//! Maps come from files ([`io`]: PNG, ROS `map_server` YAML; [`load_map`] picks by extension) or
+//! from the seeded [`generate`] module; [`routes`] files list start → goal queries; a [`MapSet`]
+//! is maps plus validated routes, loaded from a folder such as the repository's `maps/`
+//! ([`shipped`] writes those). [`render`] draws a map with trajectories.
 
 pub mod components;
 pub mod error;
@@ -19,11 +29,15 @@ pub mod route;
 pub mod routes;
 pub mod shipped;
 
+pub use components::Components;
 pub use error::{Error, Result};
 pub use generate::{generate, Category, GeneratorConfig};
 pub use grid::{Cell, OccupancyGrid};
+pub use io::ros::{RosMap, RosMapInfo, RosMode};
+pub use io::{load_map, write_map};
 pub use mapset::{MapRoute, MapSet, NamedMap};
+pub use render::{render_rgb, write_render_png, RenderOptions, RgbImage, Trajectory};
 pub use robot::{Action, Heading};
 pub use route::Route;
-pub use routes::RouteRecord;
+pub use routes::{read_routes, write_routes, RouteRecord};
 pub use shipped::{write_shipped_maps, SHIPPED_SEED};

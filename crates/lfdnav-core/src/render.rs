@@ -21,7 +21,7 @@ pub struct Trajectory {
     pub cells: Vec<Cell>,
     /// Line colour.
     pub colour: Rgb,
-    /// Legend text (letters, digits and `-_.:/()` are drawn; others become a blank).
+    /// Legend text (letters, digits and `-_.:/()*+` are drawn; others become a blank).
     pub label: String,
 }
 
@@ -170,17 +170,11 @@ pub fn render_rgb(
     }
     let centre = |c: Cell| (c.x as i64 * s as i64 + s as i64 / 2, c.y as i64 * s as i64 + s as i64 / 2);
     let half = (s as i64 / 8).max(0);
+    // Markers go on top of the lines: the cell and a 1 px rim around it.
     let marker = |img: &mut RgbImage, c: Cell, colour: Rgb| {
         let (x, y) = (c.x as i64 * s as i64, c.y as i64 * s as i64);
-        let inset = (s as i64 / 8).min(1);
-        img.rect(x + inset, y + inset, x + s as i64 - 1 - inset, y + s as i64 - 1 - inset, colour);
+        img.rect(x - 1, y - 1, x + s as i64, y + s as i64, colour);
     };
-    if let Some(c) = start {
-        marker(&mut img, c, options.start_colour);
-    }
-    if let Some(c) = goal {
-        marker(&mut img, c, options.goal_colour);
-    }
     for t in trajectories {
         match t.cells.as_slice() {
             [] => {}
@@ -191,6 +185,12 @@ pub fn render_rgb(
                 }
             }
         }
+    }
+    if let Some(c) = start {
+        marker(&mut img, c, options.start_colour);
+    }
+    if let Some(c) = goal {
+        marker(&mut img, c, options.goal_colour);
     }
     for (row, t) in labelled.iter().take(legend_rows).enumerate() {
         let y0 = (map_h + 3 + row * ROW_H) as i64;
@@ -272,6 +272,8 @@ fn glyph(ch: char) -> [u8; 5] {
         '.' => [0b000, 0b000, 0b000, 0b000, 0b010],
         ':' => [0b000, 0b010, 0b000, 0b010, 0b000],
         '/' => [0b001, 0b001, 0b010, 0b100, 0b100],
+        '*' => [0b000, 0b101, 0b010, 0b101, 0b000],
+        '+' => [0b000, 0b010, 0b111, 0b010, 0b000],
         '(' => [0b001, 0b010, 0b010, 0b010, 0b001],
         ')' => [0b100, 0b010, 0b010, 0b010, 0b100],
         _ => [0; 5],
@@ -294,7 +296,7 @@ mod tests {
         assert_eq!(img.width, 160);
         assert_eq!(img.height, 80 + 2 * 10 + 4);
         assert_eq!(img.pixels.len(), img.width * img.height * 3);
-        assert_eq!(img.get(17, 41), Some(o.start_colour), "start corner not covered by the line");
+        assert_eq!(img.get(20, 44), Some(o.start_colour), "the start marker is drawn over the line");
         assert_eq!(img.get(78, 41), Some(o.goal_colour));
         assert_eq!(img.get(44, 44), Some(POLICY_COLOUR));
         assert_eq!(img.get(20, 60), Some(EXPERT_COLOUR));

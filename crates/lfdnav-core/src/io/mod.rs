@@ -3,7 +3,7 @@
 //! * [`png`]: greyscale (or any colour) images, one pixel per cell, luma < 128 = obstacle.
 //! * [`ros`]: ROS `map_server` maps (a YAML file beside an image).
 //!
-//! [`load_map`] picks the reader by file extension. Every writer in this crate goes through
+//! [`load_map`] and [`write_map`] pick the format by file extension. Every writer in this crate goes through
 //! [`write_atomically`]: the bytes go to a temporary file in the destination folder, which is then
 //! renamed over the destination, so a reader never sees a half-written file.
 
@@ -39,6 +39,44 @@ pub fn load_map(path: impl AsRef<Path>) -> Result<OccupancyGrid> {
         "map" => Err(Error::Invalid(format!("{}: MovingAI support not merged yet", path.display()))),
         _ => Err(Error::Invalid(format!(
             "{}: unknown map format {ext:?} (expected .png, .pgm, .map, .yaml or .yml)",
+            path.display()
+        ))),
+    }
+}
+
+/// Writes `grid` to `path`, choosing the format by extension: `.png` → [`png::write_png`];
+/// `.yaml`/`.yml` → [`ros::write_ros_map`] with the image beside it (`<stem>.png`), resolution 1
+/// (one cell per metre), origin `[0, 0, 0]` and the default thresholds; `.map` → the MovingAI
+/// writer.
+///
+/// ```
+/// # let dir = tempfile::tempdir().unwrap();
+/// use lfdnav_core::{Cell, OccupancyGrid};
+/// use lfdnav_core::io::{load_map, write_map};
+/// let mut g = OccupancyGrid::new(6, 4);
+/// g.fill_rect(0, 0, 2, 0, true);
+/// for name in ["a.png", "b.yaml"] {
+///     write_map(dir.path().join(name), &g).unwrap();
+///     assert_eq!(load_map(dir.path().join(name)).unwrap(), g);
+/// }
+/// assert!(dir.path().join("b.png").exists());
+/// ```
+pub fn write_map(path: impl AsRef<Path>, grid: &OccupancyGrid) -> Result<()> {
+    let path = path.as_ref();
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    match ext.as_str() {
+        "png" => png::write_png(path, grid),
+        "yaml" | "yml" => {
+            let stem = path.file_stem().unwrap_or_default();
+            let mut image = std::path::PathBuf::from(stem);
+            image.set_extension("png");
+            let map = ros::RosMap { grid: grid.clone(), info: ros::RosMapInfo::new(image, 1.0, [0.0; 3]) };
+            ros::write_ros_map(path, &map)
+        }
+        // MERGE POINT (lead): replace with the MovingAI writer once `io/movingai.rs` lands.
+        "map" => Err(Error::Invalid(format!("{}: MovingAI support not merged yet", path.display()))),
+        _ => Err(Error::Invalid(format!(
+            "{}: unknown map format {ext:?} (expected .png, .map, .yaml or .yml)",
             path.display()
         ))),
     }
