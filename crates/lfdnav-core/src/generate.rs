@@ -583,4 +583,23 @@ mod tests {
         let r = generate(Category::Rooms, &cfg, &[], 3).unwrap();
         assert!(density(&r) > 0.03 && density(&r) < 0.2, "rooms density {}", density(&r));
     }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(12))]
+        #[test]
+        fn any_endpoints_stay_free_and_connected(
+            seed in proptest::prelude::any::<u64>(),
+            cat in 0usize..6,
+            ends in proptest::collection::vec((0i32..53, 0i32..53), 1..5),
+        ) {
+            let cats = [Category::Easy, Category::Medium, Category::Hard, Category::Empty, Category::Rooms, Category::Maze];
+            let ends: Vec<Cell> = ends.into_iter().map(|(x, y)| Cell::new(x, y)).collect();
+            let g = generate(cats[cat], &GeneratorConfig::default(), &ends, seed).unwrap();
+            proptest::prop_assert!(free_space_is_connected(&g));
+            for &a in &ends {
+                proptest::prop_assert!(g.is_free(a));
+                proptest::prop_assert!(g.is_reachable(ends[0], a));
+            }
+        }
+    }
 }
