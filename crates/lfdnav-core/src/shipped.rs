@@ -24,9 +24,10 @@ use crate::error::{Error, Result};
 use crate::generate::{generate, Category, GeneratorConfig};
 use crate::grid::{Cell, OccupancyGrid};
 use crate::io::png::write_png;
+use crate::mapset::{MapSet, ROUTES_FILE};
 use crate::robot::Heading;
 use crate::route::Route;
-use crate::routes::{validate_route_in, write_routes, RouteRecord};
+use crate::routes::{write_routes, RouteRecord};
 
 /// The seed the repository's `maps/` was generated with.
 pub const SHIPPED_SEED: u64 = 2023;
@@ -93,6 +94,85 @@ fn category_index(c: Category) -> u64 {
     }
 }
 
+/// The paper's validation set in memory: 13 easy, 13 medium, 13 hard maps and one empty map
+/// (names as in the module docs), each with the two [`VALIDATION_ROUTES`] (heading `None`).
+///
+/// ```
+/// use lfdnav_core::shipped::{validation_set, ShippedConfig};
+/// let set = validation_set(1, &ShippedConfig::default()).unwrap();
+/// assert_eq!((set.maps().len(), set.routes().len()), (40, 80));
+/// assert_eq!(set.maps()[39].name, "empty.png");
+/// ```
+pub fn validation_set(seed: u64, config: &ShippedConfig) -> Result<MapSet> {
+    let ends: Vec<Cell> = VALIDATION_ROUTES.iter().flat_map(|&(s, g)| [s, g]).collect();
+    let mut list: Vec<(String, Category, usize)> = Vec::new();
+    for cat in Category::TRAINING {
+        for i in 1..=VALIDATION_MAPS_PER_CATEGORY {
+            list.push((format!("{}_{i:02}.png", cat.name()), cat, i));
+        }
+    }
+    list.push(("empty.png".to_string(), Category::Empty, 1));
+    let mut maps = Vec::with_capacity(list.len());
+    let mut routes = Vec::with_capacity(2 * list.len());
+    for (name, cat, i) in list {
+        let grid =
+            generate(cat, &config.generator, &ends, derive_seed(seed, 0, category_index(cat), i as u64))?;
+        routes
+            .extend(VALIDATION_ROUTES.iter().map(|&(s, g)| RouteRecord::new(name.clone(), Route::new(s, g))));
+        maps.push((name, grid));
+    }
+    MapSet::from_parts(maps, routes)
+}
+
+/// The training set in memory: [`ShippedConfig::train_maps_per_category`] maps of each obstacle
+/// category (and [`ShippedConfig::train_empty_maps`] empty ones), each with
+/// [`ShippedConfig::routes_per_train_map`] random routes ([`random_route`]).
+pub fn train_set(seed: u64, config: &ShippedConfig) -> Result<MapSet> {
+    let mut list: Vec<(String, Category, usize)> = Vec::new();
+    for cat in Category::TRAINING {
+        for i in 1..=config.train_maps_per_category {
+            list.push((format!("{}_{i:02}.png", cat.name()), cat, i));
+        }
+    }
+    for i in 1..=config.train_empty_maps {
+        list.push((format!("empty_{i:02}.png"), Category::Empty, i));
+    }
+    let mut maps = Vec::with_capacity(list.len());
+    let mut routes = Vec::new();
+    for (name, cat, i) in list {
+        let grid =
+            generate(cat, &config.generator, &[], derive_seed(seed, 1, category_index(cat), i as u64))?;
+        let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 2, category_index(cat), i as u64));
+        for _ in 0..config.routes_per_train_map {
+            let route = random_route(&grid, config.min_route_distance, &mut rng).ok_or_else(|| {
+                Error::Invalid(format!(
+                    "{name}: no start/goal pair {} cells apart",
+                    config.min_route_distance
+                ))
+            })?;
+            routes.push(RouteRecord::new(name.clone(), route));
+        }
+        maps.push((name, grid));
+    }
+    MapSet::from_parts(maps, routes)
+}
+
+/// Writes `set` into `out/folder/`: each map as PNG under its name, then `routes.csv`. Appends
+/// the paths written (relative to `out`) to `written`.
+fn write_set(out: &Path, folder: &str, set: &MapSet, written: &mut Vec<PathBuf>) -> Result<()> {
+    let dir = out.join(folder);
+    std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+    for m in set.maps() {
+        let rel = Path::new(folder).join(&m.name);
+        write_png(out.join(&rel), &m.grid)?;
+        written.push(rel);
+    }
+    let rel = Path::new(folder).join(ROUTES_FILE);
+    write_routes(out.join(&rel), &set.records())?;
+    written.push(rel);
+    Ok(())
+}
+
 /// Writes the validation and training sets under `out_dir` with the default [`ShippedConfig`];
 /// returns the files written, relative to `out_dir`, in writing order.
 pub fn write_shipped_maps(out_dir: impl AsRef<Path>, seed: u64) -> Result<Vec<PathBuf>> {
@@ -119,82 +199,8 @@ pub fn write_shipped_maps_with(
 ) -> Result<Vec<PathBuf>> {
     let out = out_dir.as_ref();
     let mut written = Vec::new();
-    let mkdir = |p: &Path| std::fs::create_dir_all(p).map_err(|e| Error::io(p, e));
-
-    // Validation: the paper's 40 maps and 80 routes.
-    mkdir(&out.join("validation"))?;
-    let ends: Vec<Cell> = VALIDATION_ROUTES.iter().flat_map(|&(s, g)| [s, g]).collect();
-    let mut val_maps: Vec<(String, Category, usize)> = Vec::new();
-    for cat in Category::TRAINING {
-        for i in 1..=VALIDATION_MAPS_PER_CATEGORY {
-            val_maps.push((format!("{}_{i:02}.png", cat.name()), cat, i));
-        }
-    }
-    val_maps.push(("empty.png".to_string(), Category::Empty, 1));
-    let mut val_routes = Vec::new();
-    for (name, cat, i) in &val_maps {
-        let s = derive_seed(seed, 0, category_index(*cat), *i as u64);
-        let grid = generate(*cat, &config.generator, &ends, s)?;
-        let components = Components::of(&grid);
-        let rel = Path::new("validation").join(name);
-        write_png(out.join(&rel), &grid)?;
-        written.push(rel);
-        for (start, goal) in VALIDATION_ROUTES {
-            let route = Route::new(start, goal);
-            validate_route_in(
-                &grid,
-                &components,
-                &route,
-                out.join("validation/routes.csv"),
-                val_routes.len() + 2,
-            )?;
-            val_routes.push(RouteRecord::new(name.clone(), route));
-        }
-    }
-    let rel = Path::new("validation").join("routes.csv");
-    write_routes(out.join(&rel), &val_routes)?;
-    written.push(rel);
-
-    // Training: its own maps (other seeds) and random routes.
-    mkdir(&out.join("train"))?;
-    let mut train_maps: Vec<(String, Category, usize)> = Vec::new();
-    for cat in Category::TRAINING {
-        for i in 1..=config.train_maps_per_category {
-            train_maps.push((format!("{}_{i:02}.png", cat.name()), cat, i));
-        }
-    }
-    for i in 1..=config.train_empty_maps {
-        train_maps.push((format!("empty_{i:02}.png"), Category::Empty, i));
-    }
-    let mut train_routes = Vec::new();
-    for (name, cat, i) in &train_maps {
-        let grid =
-            generate(*cat, &config.generator, &[], derive_seed(seed, 1, category_index(*cat), *i as u64))?;
-        let rel = Path::new("train").join(name);
-        write_png(out.join(&rel), &grid)?;
-        written.push(rel);
-        let components = Components::of(&grid);
-        let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 2, category_index(*cat), *i as u64));
-        for _ in 0..config.routes_per_train_map {
-            let route = random_route(&grid, config.min_route_distance, &mut rng).ok_or_else(|| {
-                Error::Invalid(format!(
-                    "{name}: no start/goal pair {} cells apart",
-                    config.min_route_distance
-                ))
-            })?;
-            validate_route_in(
-                &grid,
-                &components,
-                &route,
-                out.join("train/routes.csv"),
-                train_routes.len() + 2,
-            )?;
-            train_routes.push(RouteRecord::new(name.clone(), route));
-        }
-    }
-    let rel = Path::new("train").join("routes.csv");
-    write_routes(out.join(&rel), &train_routes)?;
-    written.push(rel);
+    write_set(out, "validation", &validation_set(seed, config)?, &mut written)?;
+    write_set(out, "train", &train_set(seed, config)?, &mut written)?;
     Ok(written)
 }
 
