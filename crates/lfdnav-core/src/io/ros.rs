@@ -112,7 +112,8 @@ impl RosMapInfo {
     /// // Bottom-left cell of a 4-row map: row 3 in our top-left convention.
     /// assert_eq!(info.cell_to_world(Cell::new(0, 3), 4), (10.25, 20.25));
     /// assert_eq!(info.cell_to_world(Cell::new(1, 0), 4), (10.75, 21.75));
-    /// assert_eq!(info.world_to_cell(10.75, 21.75, 4), Cell::new(1, 0));
+    /// assert_eq!(info.world_to_cell(10.75, 21.75, 4), Some(Cell::new(1, 0)));
+    /// assert_eq!(info.world_to_cell(f64::NAN, 0.0, 4), None);
     /// ```
     pub fn cell_to_world(&self, cell: Cell, height: usize) -> (f64, f64) {
         let r = self.resolution;
@@ -122,16 +123,19 @@ impl RosMapInfo {
         (self.origin[0] + u * c - v * s, self.origin[1] + u * s + v * c)
     }
 
-    /// Our cell containing world point `(wx, wy)` on a map `height` cells tall (may lie outside
-    /// the map; check with [`OccupancyGrid::contains`]).
-    pub fn world_to_cell(&self, wx: f64, wy: f64, height: usize) -> Cell {
+    /// Our cell containing world point `(wx, wy)` on a map `height` cells tall; it may lie
+    /// outside the map (check with [`OccupancyGrid::contains`]). `None` for a non-finite point.
+    pub fn world_to_cell(&self, wx: f64, wy: f64, height: usize) -> Option<Cell> {
+        if !(wx.is_finite() && wy.is_finite()) {
+            return None;
+        }
         let (dx, dy) = (wx - self.origin[0], wy - self.origin[1]);
         let (s, c) = self.origin[2].sin_cos();
         let (u, v) = (dx * c + dy * s, -dx * s + dy * c);
         let col = (u / self.resolution).floor();
         let ros_row = (v / self.resolution).floor();
         let row = height as f64 - 1.0 - ros_row;
-        Cell::new(clamp_i32(col), clamp_i32(row))
+        Some(Cell::new(clamp_i32(col), clamp_i32(row)))
     }
 
     /// Whether a pixel (mean colour `v`, alpha `alpha`) is an obstacle under these settings.
@@ -613,7 +617,7 @@ mod tests {
         for y in 0..6 {
             for x in 0..6 {
                 let (wx, wy) = i.cell_to_world(Cell::new(x, y), 6);
-                assert_eq!(i.world_to_cell(wx, wy, 6), Cell::new(x, y));
+                assert_eq!(i.world_to_cell(wx, wy, 6), Some(Cell::new(x, y)));
             }
         }
         // Without rotation, our row 0 (image top) is the highest world y.
