@@ -13,7 +13,9 @@
 //! region** under the robot's step rule (8-connected, no corner cutting), so every route between
 //! free cells, in particular between the `keep_clear` cells, is solvable. Obstacles are placed one
 //! at a time; one that would touch a clear zone, push the density over the category's cap or split
-//! the free space is rejected and redrawn, up to a bounded number of attempts.
+//! the free space is rejected and redrawn, up to a bounded number of attempts (so a map may end
+//! with fewer obstacles than drawn, never with a broken guarantee). Rooms and mazes are built
+//! whole, connected by construction; their clear zones are then carved out of the walls.
 //!
 //! Determinism: one [`ChaCha8Rng`] seeded with `seed` drives everything, so the same
 //! `(category, config, keep_clear, seed)` always gives the same grid. The integer and float
