@@ -11,11 +11,6 @@
 //! from the seeded [`generate`](mod@generate) module; [`routes`] files list start → goal queries;
 //! a [`MapSet`] is maps plus validated routes, loaded from a folder such as the repository's
 //! `maps/` ([`shipped`] writes those). [`render`] draws a map with trajectories.
-//!
-//! Maps come from files ([`io`]: PNG, ROS `map_server` YAML; [`load_map`] picks by extension) or
-//! from the seeded [`generate`] module; [`routes`] files list start → goal queries; a [`MapSet`]
-//! is maps plus validated routes, loaded from a folder such as the repository's `maps/`
-//! ([`shipped`] writes those). [`render`] draws a map with trajectories.
 
 pub mod components;
 pub mod error;
