@@ -13,7 +13,9 @@
 //! region** under the robot's step rule (8-connected, no corner cutting), so every route between
 //! free cells, in particular between the `keep_clear` cells, is solvable. Obstacles are placed one
 //! at a time; one that would touch a clear zone, push the density over the category's cap or split
-//! the free space is rejected and redrawn, up to a bounded number of attempts.
+//! the free space is rejected and redrawn, up to a bounded number of attempts (so a map may end
+//! with fewer obstacles than drawn, never with a broken guarantee). Rooms and mazes are built
+//! whole, connected by construction; their clear zones are then carved out of the walls.
 //!
 //! Determinism: one [`ChaCha8Rng`] seeded with `seed` drives everything, so the same
 //! `(category, config, keep_clear, seed)` always gives the same grid. The integer and float
@@ -66,6 +68,24 @@ impl Category {
         [Category::Easy, Category::Medium, Category::Hard, Category::Empty, Category::Rooms, Category::Maze]
             .into_iter()
             .find(|c| c.name() == name)
+    }
+}
+
+impl std::fmt::Display for Category {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Category {
+    type Err = Error;
+    /// Parses a [`Category::name`].
+    fn from_str(s: &str) -> Result<Self> {
+        Category::from_name(s).ok_or_else(|| {
+            Error::Invalid(format!(
+                "unknown map category {s:?} (expected easy, medium, hard, empty, rooms or maze)"
+            ))
+        })
     }
 }
 
@@ -553,6 +573,8 @@ mod tests {
             Err(Error::OutOfBounds { .. })
         ));
         assert_eq!(Category::from_name("maze"), Some(Category::Maze));
+        assert_eq!("hard".parse::<Category>().unwrap().to_string(), "hard");
+        assert!("tricky".parse::<Category>().is_err());
     }
 
     #[test]
@@ -562,5 +584,24 @@ mod tests {
         assert!(density(&m) > 0.3, "maze density {}", density(&m));
         let r = generate(Category::Rooms, &cfg, &[], 3).unwrap();
         assert!(density(&r) > 0.03 && density(&r) < 0.2, "rooms density {}", density(&r));
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(12))]
+        #[test]
+        fn any_endpoints_stay_free_and_connected(
+            seed in proptest::prelude::any::<u64>(),
+            cat in 0usize..6,
+            ends in proptest::collection::vec((0i32..53, 0i32..53), 1..5),
+        ) {
+            let cats = [Category::Easy, Category::Medium, Category::Hard, Category::Empty, Category::Rooms, Category::Maze];
+            let ends: Vec<Cell> = ends.into_iter().map(|(x, y)| Cell::new(x, y)).collect();
+            let g = generate(cats[cat], &GeneratorConfig::default(), &ends, seed).unwrap();
+            proptest::prop_assert!(free_space_is_connected(&g));
+            for &a in &ends {
+                proptest::prop_assert!(g.is_free(a));
+                proptest::prop_assert!(g.is_reachable(ends[0], a));
+            }
+        }
     }
 }

@@ -6,6 +6,11 @@
 //!
 //! Conventions (from the project's `PAPER.md`): a map is W×H cells; `(x, y)` = (column, row),
 //! 0-based, origin top-left; everything outside the map is an obstacle.
+//!
+//! Maps come from files ([`io`]: PNG, MovingAI `.map`, ROS `map_server` YAML; [`load_map`] picks by extension) or
+//! from the seeded [`generate`](mod@generate) module; [`routes`] files list start → goal queries;
+//! a [`MapSet`] is maps plus validated routes, loaded from a folder such as the repository's
+//! `maps/` ([`shipped`] writes those). [`render`] draws a map with trajectories.
 
 pub mod components;
 pub mod demos;
@@ -25,6 +30,7 @@ pub mod shipped;
 pub mod sonar;
 pub mod world;
 
+pub use components::Components;
 pub use demos::{expert_demonstrations, read_demos_csv, write_demos_csv, DemoRow, DemoSource};
 pub use episode::{
     evaluate, run_episode, EpisodeConfig, EpisodeJob, EpisodeResult, ExpertPolicy, Outcome, Policy,
@@ -34,11 +40,14 @@ pub use error::{Error, Result};
 pub use expert::{astar, AStar, CostToGo, Path, StepGraph};
 pub use generate::{generate, Category, GeneratorConfig};
 pub use grid::{Cell, OccupancyGrid};
+pub use io::ros::{RosMap, RosMapInfo, RosMode};
+pub use io::{load_map, write_map};
 pub use mapset::{MapRoute, MapSet, NamedMap};
 pub use observe::{GoalView, Observation, FEATURE_NAMES};
+pub use render::{render_rgb, write_render_png, RenderOptions, RgbImage, Trajectory};
 pub use robot::{default_start_heading, step, Action, Heading, Pose, StepOutcome};
 pub use route::Route;
-pub use routes::RouteRecord;
+pub use routes::{read_routes, write_routes, RouteRecord};
 pub use shipped::{write_shipped_maps, SHIPPED_SEED};
 pub use sonar::{CastMethod, RangeTable, SonarConfig};
 pub use world::{GoalInfo, World};
