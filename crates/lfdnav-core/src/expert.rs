@@ -253,20 +253,11 @@ impl AStar {
             idx.push(cur);
         }
         idx.reverse();
-        let (mut straight, mut diagonal) = (0, 0);
-        for w in idx.windows(2) {
-            let diff = w[1] as isize - w[0] as isize;
-            let d = graph.offsets.iter().position(|&o| o == diff).unwrap_or(0);
-            if d & 1 == 1 {
-                diagonal += 1;
-            } else {
-                straight += 1;
-            }
-        }
-        Path {
-            cells: idx.into_iter().map(|i| graph.cell(i)).collect(),
-            length: exact_length(straight, diagonal),
-        }
+        let cells: Vec<Cell> = idx.into_iter().map(|i| graph.cell(i)).collect();
+        // Step kinds from coordinates (index differences are ambiguous on very narrow maps).
+        let diagonal = cells.windows(2).filter(|w| w[0].x != w[1].x && w[0].y != w[1].y).count() as u32;
+        let straight = cells.len().saturating_sub(1) as u32 - diagonal;
+        Path { cells, length: exact_length(straight, diagonal) }
     }
 }
 
