@@ -33,6 +33,7 @@ pub struct StepGraph {
     height: usize,
     masks: Vec<u8>,
     free: Vec<bool>,
+    coords: Vec<[i32; 2]>,
     offsets: [isize; 8],
     straight: u32,
     diagonal: u32,
@@ -71,6 +72,7 @@ impl StepGraph {
             height: h,
             masks,
             free: grid.cells().iter().map(|&b| !b).collect(),
+            coords: grid.iter_cells().map(|c| [c.x, c.y]).collect(),
             offsets,
             straight,
             diagonal,
@@ -116,8 +118,9 @@ impl StepGraph {
 
     #[inline]
     fn octile(&self, a: usize, goal_x: i32, goal_y: i32) -> u32 {
-        let dx = ((a % self.width) as i32 - goal_x).unsigned_abs();
-        let dy = ((a / self.width) as i32 - goal_y).unsigned_abs();
+        let [x, y] = self.coords[a];
+        let dx = (x - goal_x).unsigned_abs();
+        let dy = (y - goal_y).unsigned_abs();
         let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
         self.straight * (hi - lo) + self.diagonal * lo
     }
@@ -145,14 +148,20 @@ fn exact_length(straight: u32, diagonal: u32) -> f64 {
     straight as f64 + diagonal as f64 * DIAGONAL_STEP
 }
 
-/// A reusable A\* workspace. Arrays are sized to the largest graph seen and stamped with a
+/// Per-cell search record; `stamp` is `2·generation` once the cell has been reached in the
+/// current search and `2·generation + 1` once it is closed.
+#[derive(Debug, Default, Clone, Copy)]
+struct Node {
+    g: u32,
+    parent: u32,
+    stamp: u32,
+}
+
+/// A reusable A\* workspace. Node records are sized to the largest graph seen and stamped with a
 /// generation counter, so successive queries neither allocate nor clear.
 #[derive(Debug, Default, Clone)]
 pub struct AStar {
-    g: Vec<u32>,
-    parent: Vec<u32>,
-    seen: Vec<u32>,
-    closed: Vec<u32>,
+    nodes: Vec<Node>,
     generation: u32,
     heap: BinaryHeap<Reverse<(u64, u32)>>,
     expanded: usize,
@@ -170,15 +179,11 @@ impl AStar {
     }
 
     fn begin(&mut self, n: usize) {
-        if self.seen.len() < n {
-            self.g.resize(n, 0);
-            self.parent.resize(n, 0);
-            self.seen.resize(n, 0);
-            self.closed.resize(n, 0);
+        if self.nodes.len() < n {
+            self.nodes.resize(n, Node::default());
         }
-        if self.generation == u32::MAX {
-            self.seen.fill(0);
-            self.closed.fill(0);
+        if self.generation >= u32::MAX / 2 - 1 {
+            self.nodes.fill(Node::default());
             self.generation = 0;
         }
         self.generation += 1;
@@ -207,18 +212,17 @@ impl AStar {
             return None;
         }
         self.begin(graph.masks.len());
-        let gen = self.generation;
+        let open = self.generation * 2;
+        let closed = open + 1;
         let (gx, gy) = (goal.x, goal.y);
-        self.g[s] = 0;
-        self.seen[s] = gen;
-        self.parent[s] = s as u32;
+        self.nodes[s] = Node { g: 0, parent: s as u32, stamp: open };
         self.heap.push(Reverse(((graph.octile(s, gx, gy) as u64) << 32 | u32::MAX as u64, s as u32)));
         while let Some(Reverse((key, idx))) = self.heap.pop() {
             let i = idx as usize;
-            if self.closed[i] == gen {
+            if self.nodes[i].stamp == closed {
                 continue;
             }
-            self.closed[i] = gen;
+            self.nodes[i].stamp = closed;
             self.expanded += 1;
             if i == t {
                 return Some(self.reconstruct(graph, s, t));
@@ -229,17 +233,14 @@ impl AStar {
                 let d = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 let n = (i as isize + graph.offsets[d]) as usize;
-                if self.closed[n] == gen {
+                let ng = g + graph.step_cost(d);
+                let node = &mut self.nodes[n];
+                if node.stamp == closed || (node.stamp == open && ng >= node.g) {
                     continue;
                 }
-                let ng = g + graph.step_cost(d);
-                if self.seen[n] != gen || ng < self.g[n] {
-                    self.seen[n] = gen;
-                    self.g[n] = ng;
-                    self.parent[n] = idx;
-                    let f = ng + graph.octile(n, gx, gy);
-                    self.heap.push(Reverse(((f as u64) << 32 | (u32::MAX - ng) as u64, n as u32)));
-                }
+                *node = Node { g: ng, parent: idx, stamp: open };
+                let f = ng + graph.octile(n, gx, gy);
+                self.heap.push(Reverse(((f as u64) << 32 | (u32::MAX - ng) as u64, n as u32)));
             }
         }
         None
@@ -249,7 +250,7 @@ impl AStar {
         let mut idx = vec![t];
         let mut cur = t;
         while cur != s {
-            cur = self.parent[cur] as usize;
+            cur = self.nodes[cur].parent as usize;
             idx.push(cur);
         }
         idx.reverse();
@@ -282,6 +283,12 @@ pub const TURN_PREFERENCE: [i32; 8] = [0, 1, -1, 2, -2, 3, -3, 4];
 /// The cost-to-go field of one goal: the optimal length from every cell to the goal (one Dijkstra
 /// from the goal; the step rule is symmetric) and, per cell, the mask of directions whose first
 /// step starts an optimal path.
+///
+/// A direction `d` from cell `c` to neighbour `n` is optimal when `step cost(d) + cost(n) ==
+/// cost(c)`. The comparison is made on the fixed-point integer costs (module docs), so it needs no
+/// floating-point epsilon: two routes tie exactly when their integer costs are equal, which for
+/// the map sizes we use happens exactly when they have the same numbers of straight and diagonal
+/// steps. The expert's labels are therefore consistent: equal situations get equal actions.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CostToGo {
     goal: Cell,

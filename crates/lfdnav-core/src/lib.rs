@@ -19,7 +19,7 @@ pub mod route;
 pub mod sonar;
 pub mod world;
 
-pub use demos::{expert_demonstrations, read_demos_csv, write_demos_csv, DemoRow, DemoSource};
+pub use demos::{expert_demonstrations, read_demos_csv, write_demos_csv, DemoRow, DemoSource, DEMO_HEADER};
 pub use episode::{
     evaluate, run_episode, EpisodeConfig, EpisodeJob, EpisodeResult, ExpertPolicy, Outcome, Policy,
     StepContext, StepLimit, Summary,
@@ -28,7 +28,7 @@ pub use error::{Error, Result};
 pub use expert::{astar, AStar, CostToGo, Path, StepGraph};
 pub use grid::{Cell, OccupancyGrid};
 pub use observe::{GoalView, Observation, FEATURE_NAMES};
-pub use robot::{default_start_heading, step, Action, Heading, Pose, StepOutcome};
+pub use robot::{bearing, default_start_heading, step, Action, Heading, Pose, StepOutcome};
 pub use route::Route;
 pub use sonar::{CastMethod, RangeTable, SonarConfig};
 pub use world::{GoalInfo, World};
