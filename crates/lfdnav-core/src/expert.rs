@@ -4,7 +4,9 @@
 //!   along heading `d` is legal under [`OccupancyGrid::can_step`], i.e. no corner cutting). Built
 //!   once per map; every search reads only these masks.
 //! * [`AStar`]: a reusable search workspace (flat arrays stamped with a generation counter, so a
-//!   new query costs no clearing; a binary heap of packed `u64` keys). [`AStar::search`] returns an
+//!   new query costs no clearing; a binary heap of packed `u64` keys, and a LIFO stack for
+//!   neighbours whose `f` equals the current minimum, which are expanded without touching the
+//!   heap — on grids most steps towards the goal keep `f` constant). [`AStar::search`] returns an
 //!   optimal [`Path`] or `None`.
 //! * [`CostToGo`]: one Dijkstra from the goal over the same (symmetric) step rule. It gives the
 //!   optimal length from every cell and, per cell, the set of directions that start an optimal
@@ -164,6 +166,7 @@ pub struct AStar {
     nodes: Vec<Node>,
     generation: u32,
     heap: BinaryHeap<Reverse<(u64, u32)>>,
+    stack: Vec<u32>,
     expanded: usize,
 }
 
@@ -188,6 +191,7 @@ impl AStar {
         }
         self.generation += 1;
         self.heap.clear();
+        self.stack.clear();
         self.expanded = 0;
     }
 
@@ -217,8 +221,19 @@ impl AStar {
         let (gx, gy) = (goal.x, goal.y);
         self.nodes[s] = Node { g: 0, parent: s as u32, stamp: open };
         self.heap.push(Reverse(((graph.octile(s, gx, gy) as u64) << 32 | u32::MAX as u64, s as u32)));
-        while let Some(Reverse((key, idx))) = self.heap.pop() {
-            let i = idx as usize;
+        let mut f_cur = 0u32;
+        loop {
+            // Neighbours generated with f equal to the current minimum go on a LIFO stack and are
+            // expanded before the heap is touched again (any open node of minimal f may be
+            // expanded; with a consistent heuristic its g is optimal).
+            let (i, g) = if let Some(i) = self.stack.pop() {
+                (i as usize, self.nodes[i as usize].g)
+            } else if let Some(Reverse((key, idx))) = self.heap.pop() {
+                f_cur = (key >> 32) as u32;
+                (idx as usize, u32::MAX - (key as u32))
+            } else {
+                return None;
+            };
             if self.nodes[i].stamp == closed {
                 continue;
             }
@@ -227,7 +242,6 @@ impl AStar {
             if i == t {
                 return Some(self.reconstruct(graph, s, t));
             }
-            let g = u32::MAX - (key as u32);
             let mut mask = graph.masks[i];
             while mask != 0 {
                 let d = mask.trailing_zeros() as usize;
@@ -238,12 +252,15 @@ impl AStar {
                 if node.stamp == closed || (node.stamp == open && ng >= node.g) {
                     continue;
                 }
-                *node = Node { g: ng, parent: idx, stamp: open };
+                *node = Node { g: ng, parent: i as u32, stamp: open };
                 let f = ng + graph.octile(n, gx, gy);
-                self.heap.push(Reverse(((f as u64) << 32 | (u32::MAX - ng) as u64, n as u32)));
+                if f == f_cur {
+                    self.stack.push(n as u32);
+                } else {
+                    self.heap.push(Reverse(((f as u64) << 32 | (u32::MAX - ng) as u64, n as u32)));
+                }
             }
         }
-        None
     }
 
     fn reconstruct(&self, graph: &StepGraph, s: usize, t: usize) -> Path {
