@@ -18,9 +18,11 @@
 //! chosen per map as large as possible while every path cost fits in 31 bits (`k = 18` on a 53×53
 //! map, `k = 20` on 32×32). Integer costs make the search exact and deterministic; the octile
 //! heuristic in the same integers is consistent. Lengths reported to callers are recomputed in
-//! `f64` as `straight + diagonal·√2` from the step counts. The heap key is
-//! `f << 32 | (u32::MAX − g)`, so ties in `f` go to the larger `g` (deeper node), and remaining
-//! ties to the smaller cell index: the search is fully deterministic.
+//! `f64` as `straight + diagonal·√2` from the step counts. The heap key is `f << 32 | cell index`
+//! (one `u64`), so the heap orders by `f`, then by the smaller index; neighbours generated with
+//! `f` equal to the current minimum bypass the heap on a LIFO stack, so among equal `f` the most
+//! recently generated (deepest) nodes go first. Both rules are fixed: the search is fully
+//! deterministic.
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -165,7 +167,7 @@ struct Node {
 pub struct AStar {
     nodes: Vec<Node>,
     generation: u32,
-    heap: BinaryHeap<Reverse<(u64, u32)>>,
+    heap: BinaryHeap<Reverse<u64>>,
     stack: Vec<u32>,
     expanded: usize,
 }
@@ -220,7 +222,7 @@ impl AStar {
         let closed = open + 1;
         let (gx, gy) = (goal.x, goal.y);
         self.nodes[s] = Node { g: 0, parent: s as u32, stamp: open };
-        self.heap.push(Reverse(((graph.octile(s, gx, gy) as u64) << 32 | u32::MAX as u64, s as u32)));
+        self.heap.push(Reverse((graph.octile(s, gx, gy) as u64) << 32 | s as u64));
         let mut f_cur = 0u32;
         loop {
             // Neighbours generated with f equal to the current minimum go on a LIFO stack and are
@@ -228,9 +230,12 @@ impl AStar {
             // expanded; with a consistent heuristic its g is optimal).
             let (i, g) = if let Some(i) = self.stack.pop() {
                 (i as usize, self.nodes[i as usize].g)
-            } else if let Some(Reverse((key, idx))) = self.heap.pop() {
+            } else if let Some(Reverse(key)) = self.heap.pop() {
+                // A popped entry of an open node is its latest one (a better g would have pushed
+                // a smaller key, popped and closed first), so the node record holds its g.
                 f_cur = (key >> 32) as u32;
-                (idx as usize, u32::MAX - (key as u32))
+                let i = key as u32 as usize;
+                (i, self.nodes[i].g)
             } else {
                 return None;
             };
@@ -257,7 +262,7 @@ impl AStar {
                 if f == f_cur {
                     self.stack.push(n as u32);
                 } else {
-                    self.heap.push(Reverse(((f as u64) << 32 | (u32::MAX - ng) as u64, n as u32)));
+                    self.heap.push(Reverse((f as u64) << 32 | n as u64));
                 }
             }
         }
