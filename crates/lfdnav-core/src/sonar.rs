@@ -14,7 +14,12 @@
 //! cell plus a ring of border voxels), a parry2d [`Compound`] of cuboids (blocked cells merged
 //! into maximal horizontal runs, runs of equal extent stacked vertically, four border slabs), or a
 //! plain grid march ([`grid_march`], the exact reference). All three agree exactly after snapping
-//! (see below); the benchmark `benches/sonar.rs` measures them.
+//! (see below); the benchmark `benches/sonar.rs` measures them. One run on a random 53×53 map
+//! (1,762 free cells, 14,096 rays; 2 shared cores, release): all rays cast with parry `Voxels`
+//! 14.8 ms, with the parry `Compound` 14.4 ms, by grid march 0.50 ms; a whole table build 17.9 ms,
+//! 13.3 ms and 0.59 ms. The default is parry `Voxels`; [`CastMethod::GridMarch`] gives the
+//! identical table about 30× faster. A reading, once the table exists, is a lookup (a full
+//! 11-number observation measured 13.7 ns).
 //!
 //! ## Corners: consistent with the no-corner-cutting rule
 //! A diagonal ray from a cell centre passes exactly through the corner points between cells. The
