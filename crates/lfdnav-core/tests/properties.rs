@@ -2,7 +2,7 @@
 
 use lfdnav_core::episode::{run_episode, EpisodeConfig, ExpertPolicy, Outcome};
 use lfdnav_core::expert::{AStar, CostToGo, StepGraph};
-use lfdnav_core::{Cell, Heading, OccupancyGrid, Pose, Route, SonarConfig, World};
+use lfdnav_core::{CastMethod, Cell, Heading, OccupancyGrid, Pose, RangeTable, Route, SonarConfig, World};
 use proptest::prelude::*;
 use rand::SeedableRng;
 
@@ -75,10 +75,21 @@ proptest! {
         let (start, goal) = (pick(&grid, a), pick(&grid, b));
         prop_assume!(grid.is_free(start) && grid.is_free(goal) && grid.is_reachable(start, goal));
         let optimal = AStar::new().search(&StepGraph::new(&grid), start, goal).unwrap().length;
-        let world = World::new(grid, SonarConfig::default()).unwrap();
+        let world = World::with_cast_method(grid, SonarConfig::default(), CastMethod::GridMarch).unwrap();
         let route = Route { start, goal, heading: Heading::new(h) };
         let r = run_episode(&world, &route, &mut ExpertPolicy, &EpisodeConfig::default(), 0).unwrap();
         prop_assert_eq!(r.outcome, Outcome::Success);
         prop_assert!((r.path_length - optimal).abs() < 1e-9);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    #[test]
+    fn parry_tables_equal_the_grid_march(grid in grid_strategy()) {
+        let march = RangeTable::build_with(&grid, CastMethod::GridMarch);
+        prop_assert_eq!(&RangeTable::build_with(&grid, CastMethod::Voxels), &march);
+        prop_assert_eq!(&RangeTable::build_with(&grid, CastMethod::Compound), &march);
     }
 }
