@@ -4,7 +4,9 @@
 //!   along heading `d` is legal under [`OccupancyGrid::can_step`], i.e. no corner cutting). Built
 //!   once per map; every search reads only these masks.
 //! * [`AStar`]: a reusable search workspace (flat arrays stamped with a generation counter, so a
-//!   new query costs no clearing; a binary heap of packed `u64` keys). [`AStar::search`] returns an
+//!   new query costs no clearing; a binary heap of packed `u64` keys, and a LIFO stack for
+//!   neighbours whose `f` equals the current minimum, which are expanded without touching the
+//!   heap — on grids most steps towards the goal keep `f` constant). [`AStar::search`] returns an
 //!   optimal [`Path`] or `None`.
 //! * [`CostToGo`]: one Dijkstra from the goal over the same (symmetric) step rule. It gives the
 //!   optimal length from every cell and, per cell, the set of directions that start an optimal
@@ -16,9 +18,11 @@
 //! chosen per map as large as possible while every path cost fits in 31 bits (`k = 18` on a 53×53
 //! map, `k = 20` on 32×32). Integer costs make the search exact and deterministic; the octile
 //! heuristic in the same integers is consistent. Lengths reported to callers are recomputed in
-//! `f64` as `straight + diagonal·√2` from the step counts. The heap key is
-//! `f << 32 | (u32::MAX − g)`, so ties in `f` go to the larger `g` (deeper node), and remaining
-//! ties to the smaller cell index: the search is fully deterministic.
+//! `f64` as `straight + diagonal·√2` from the step counts. The heap key is `f << 32 | cell index`
+//! (one `u64`), so the heap orders by `f`, then by the smaller index; neighbours generated with
+//! `f` equal to the current minimum bypass the heap on a LIFO stack, so among equal `f` the most
+//! recently generated (deepest) nodes go first. Both rules are fixed: the search is fully
+//! deterministic.
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -33,6 +37,7 @@ pub struct StepGraph {
     height: usize,
     masks: Vec<u8>,
     free: Vec<bool>,
+    coords: Vec<[i32; 2]>,
     offsets: [isize; 8],
     straight: u32,
     diagonal: u32,
@@ -71,6 +76,7 @@ impl StepGraph {
             height: h,
             masks,
             free: grid.cells().iter().map(|&b| !b).collect(),
+            coords: grid.iter_cells().map(|c| [c.x, c.y]).collect(),
             offsets,
             straight,
             diagonal,
@@ -116,8 +122,9 @@ impl StepGraph {
 
     #[inline]
     fn octile(&self, a: usize, goal_x: i32, goal_y: i32) -> u32 {
-        let dx = ((a % self.width) as i32 - goal_x).unsigned_abs();
-        let dy = ((a / self.width) as i32 - goal_y).unsigned_abs();
+        let [x, y] = self.coords[a];
+        let dx = (x - goal_x).unsigned_abs();
+        let dy = (y - goal_y).unsigned_abs();
         let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
         self.straight * (hi - lo) + self.diagonal * lo
     }
@@ -145,16 +152,23 @@ fn exact_length(straight: u32, diagonal: u32) -> f64 {
     straight as f64 + diagonal as f64 * DIAGONAL_STEP
 }
 
-/// A reusable A\* workspace. Arrays are sized to the largest graph seen and stamped with a
+/// Per-cell search record; `stamp` is `2·generation` once the cell has been reached in the
+/// current search and `2·generation + 1` once it is closed.
+#[derive(Debug, Default, Clone, Copy)]
+struct Node {
+    g: u32,
+    parent: u32,
+    stamp: u32,
+}
+
+/// A reusable A\* workspace. Node records are sized to the largest graph seen and stamped with a
 /// generation counter, so successive queries neither allocate nor clear.
 #[derive(Debug, Default, Clone)]
 pub struct AStar {
-    g: Vec<u32>,
-    parent: Vec<u32>,
-    seen: Vec<u32>,
-    closed: Vec<u32>,
+    nodes: Vec<Node>,
     generation: u32,
-    heap: BinaryHeap<Reverse<(u64, u32)>>,
+    heap: BinaryHeap<Reverse<u64>>,
+    stack: Vec<u32>,
     expanded: usize,
 }
 
@@ -170,19 +184,16 @@ impl AStar {
     }
 
     fn begin(&mut self, n: usize) {
-        if self.seen.len() < n {
-            self.g.resize(n, 0);
-            self.parent.resize(n, 0);
-            self.seen.resize(n, 0);
-            self.closed.resize(n, 0);
+        if self.nodes.len() < n {
+            self.nodes.resize(n, Node::default());
         }
-        if self.generation == u32::MAX {
-            self.seen.fill(0);
-            self.closed.fill(0);
+        if self.generation >= u32::MAX / 2 - 1 {
+            self.nodes.fill(Node::default());
             self.generation = 0;
         }
         self.generation += 1;
         self.heap.clear();
+        self.stack.clear();
         self.expanded = 0;
     }
 
@@ -207,66 +218,69 @@ impl AStar {
             return None;
         }
         self.begin(graph.masks.len());
-        let gen = self.generation;
+        let open = self.generation * 2;
+        let closed = open + 1;
         let (gx, gy) = (goal.x, goal.y);
-        self.g[s] = 0;
-        self.seen[s] = gen;
-        self.parent[s] = s as u32;
-        self.heap.push(Reverse(((graph.octile(s, gx, gy) as u64) << 32 | u32::MAX as u64, s as u32)));
-        while let Some(Reverse((key, idx))) = self.heap.pop() {
-            let i = idx as usize;
-            if self.closed[i] == gen {
+        self.nodes[s] = Node { g: 0, parent: s as u32, stamp: open };
+        self.heap.push(Reverse((graph.octile(s, gx, gy) as u64) << 32 | s as u64));
+        let mut f_cur = 0u32;
+        loop {
+            // Neighbours generated with f equal to the current minimum go on a LIFO stack and are
+            // expanded before the heap is touched again (any open node of minimal f may be
+            // expanded; with a consistent heuristic its g is optimal).
+            let (i, g) = if let Some(i) = self.stack.pop() {
+                (i as usize, self.nodes[i as usize].g)
+            } else if let Some(Reverse(key)) = self.heap.pop() {
+                // A popped entry of an open node is its latest one (a better g would have pushed
+                // a smaller key, popped and closed first), so the node record holds its g.
+                f_cur = (key >> 32) as u32;
+                let i = key as u32 as usize;
+                (i, self.nodes[i].g)
+            } else {
+                return None;
+            };
+            if self.nodes[i].stamp == closed {
                 continue;
             }
-            self.closed[i] = gen;
+            self.nodes[i].stamp = closed;
             self.expanded += 1;
             if i == t {
                 return Some(self.reconstruct(graph, s, t));
             }
-            let g = u32::MAX - (key as u32);
             let mut mask = graph.masks[i];
             while mask != 0 {
                 let d = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 let n = (i as isize + graph.offsets[d]) as usize;
-                if self.closed[n] == gen {
+                let ng = g + graph.step_cost(d);
+                let node = &mut self.nodes[n];
+                if node.stamp == closed || (node.stamp == open && ng >= node.g) {
                     continue;
                 }
-                let ng = g + graph.step_cost(d);
-                if self.seen[n] != gen || ng < self.g[n] {
-                    self.seen[n] = gen;
-                    self.g[n] = ng;
-                    self.parent[n] = idx;
-                    let f = ng + graph.octile(n, gx, gy);
-                    self.heap.push(Reverse(((f as u64) << 32 | (u32::MAX - ng) as u64, n as u32)));
+                *node = Node { g: ng, parent: i as u32, stamp: open };
+                let f = ng + graph.octile(n, gx, gy);
+                if f == f_cur {
+                    self.stack.push(n as u32);
+                } else {
+                    self.heap.push(Reverse((f as u64) << 32 | n as u64));
                 }
             }
         }
-        None
     }
 
     fn reconstruct(&self, graph: &StepGraph, s: usize, t: usize) -> Path {
         let mut idx = vec![t];
         let mut cur = t;
         while cur != s {
-            cur = self.parent[cur] as usize;
+            cur = self.nodes[cur].parent as usize;
             idx.push(cur);
         }
         idx.reverse();
-        let (mut straight, mut diagonal) = (0, 0);
-        for w in idx.windows(2) {
-            let diff = w[1] as isize - w[0] as isize;
-            let d = graph.offsets.iter().position(|&o| o == diff).unwrap_or(0);
-            if d & 1 == 1 {
-                diagonal += 1;
-            } else {
-                straight += 1;
-            }
-        }
-        Path {
-            cells: idx.into_iter().map(|i| graph.cell(i)).collect(),
-            length: exact_length(straight, diagonal),
-        }
+        let cells: Vec<Cell> = idx.into_iter().map(|i| graph.cell(i)).collect();
+        // Step kinds from coordinates (index differences are ambiguous on very narrow maps).
+        let diagonal = cells.windows(2).filter(|w| w[0].x != w[1].x && w[0].y != w[1].y).count() as u32;
+        let straight = cells.len().saturating_sub(1) as u32 - diagonal;
+        Path { cells, length: exact_length(straight, diagonal) }
     }
 }
 
@@ -291,6 +305,12 @@ pub const TURN_PREFERENCE: [i32; 8] = [0, 1, -1, 2, -2, 3, -3, 4];
 /// The cost-to-go field of one goal: the optimal length from every cell to the goal (one Dijkstra
 /// from the goal; the step rule is symmetric) and, per cell, the mask of directions whose first
 /// step starts an optimal path.
+///
+/// A direction `d` from cell `c` to neighbour `n` is optimal when `step cost(d) + cost(n) ==
+/// cost(c)`. The comparison is made on the fixed-point integer costs (module docs), so it needs no
+/// floating-point epsilon: two routes tie exactly when their integer costs are equal, which for
+/// the map sizes we use happens exactly when they have the same numbers of straight and diagonal
+/// steps. The expert's labels are therefore consistent: equal situations get equal actions.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CostToGo {
     goal: Cell,

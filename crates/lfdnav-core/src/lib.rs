@@ -31,7 +31,7 @@ pub mod sonar;
 pub mod world;
 
 pub use components::Components;
-pub use demos::{expert_demonstrations, read_demos_csv, write_demos_csv, DemoRow, DemoSource};
+pub use demos::{expert_demonstrations, read_demos_csv, write_demos_csv, DemoRow, DemoSource, DEMO_HEADER};
 pub use episode::{
     evaluate, run_episode, EpisodeConfig, EpisodeJob, EpisodeResult, ExpertPolicy, Outcome, Policy,
     StepContext, StepLimit, Summary,
@@ -45,7 +45,7 @@ pub use io::{load_map, write_map};
 pub use mapset::{MapRoute, MapSet, NamedMap};
 pub use observe::{GoalView, Observation, FEATURE_NAMES};
 pub use render::{render_rgb, write_render_png, RenderOptions, RgbImage, Trajectory};
-pub use robot::{default_start_heading, step, Action, Heading, Pose, StepOutcome};
+pub use robot::{bearing, default_start_heading, step, Action, Heading, Pose, StepOutcome};
 pub use route::Route;
 pub use routes::{read_routes, write_routes, RouteRecord};
 pub use shipped::{write_shipped_maps, SHIPPED_SEED};
