@@ -86,3 +86,54 @@ pub fn argmax(values: &[f32]) -> usize {
     }
     best
 }
+
+/// A learner that fits on per-row weights over data prepared once: the seam that bagging, random
+/// forests and AdaBoost are generic over.
+///
+/// `prepare` does the per-data-set work (binning features, for trees) a single time; every
+/// `fit_weighted` then reuses it with other weights (bootstrap counts, boosting weights; 0 means
+/// "row absent") and a seed of its own.
+pub trait WeightedFit: Fit {
+    /// What `prepare` computes once per data set.
+    type Prepared: Send + Sync;
+    /// Per-data-set work shared by every weighted fit.
+    fn prepare(&self, data: &Dataset) -> Result<Self::Prepared>;
+    /// Fits on `data` with `weights` (one per row, finite, >= 0, not all 0; they replace the data
+    /// set's own weights) and `seed` in place of the parameters' seed.
+    fn fit_weighted(
+        &self,
+        prepared: &Self::Prepared,
+        data: &Dataset,
+        weights: &[f32],
+        seed: u64,
+    ) -> Result<Self::Model>;
+}
+
+impl<C: Classifier + ?Sized> Classifier for Box<C> {
+    fn n_features(&self) -> usize {
+        (**self).n_features()
+    }
+    fn n_classes(&self) -> usize {
+        (**self).n_classes()
+    }
+    fn predict_proba_row(&self, row: &[f32], out: &mut [f32]) {
+        (**self).predict_proba_row(row, out)
+    }
+    fn predict_row(&self, row: &[f32]) -> usize {
+        (**self).predict_row(row)
+    }
+}
+
+/// Checks a weight vector given to [`WeightedFit::fit_weighted`].
+pub fn check_weights(weights: &[f32], n_rows: usize) -> Result<()> {
+    if weights.len() != n_rows {
+        return Err(MlError::InvalidData(format!("{} weights for {n_rows} rows", weights.len())));
+    }
+    if let Some(i) = weights.iter().position(|w| !w.is_finite() || *w < 0.0) {
+        return Err(MlError::InvalidData(format!("row {i}: weight {} is not finite and >= 0", weights[i])));
+    }
+    if !weights.iter().any(|&w| w > 0.0) {
+        return Err(MlError::InvalidData("all sample weights are zero".into()));
+    }
+    Ok(())
+}

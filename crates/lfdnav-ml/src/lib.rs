@@ -6,6 +6,9 @@ pub mod classifier;
 pub mod dataset;
 pub mod error;
 
-pub use classifier::{Classifier, Fit};
+pub mod synth;
+pub mod tree;
+
+pub use classifier::{Classifier, Fit, WeightedFit};
 pub use dataset::{Dataset, FeaturesView};
 pub use error::{MlError, Result};

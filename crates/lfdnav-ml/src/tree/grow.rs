@@ -1,0 +1,170 @@
+//! Growing one CART tree on pre-binned features with histogram split search.
+//!
+//! The rows of the tree live in one index buffer that is partitioned in place as nodes split
+//! (no per-node allocation); each candidate feature of a node is one pass over the node's rows
+//! into a `bins × classes` histogram, then one scan over the occupied bins. Rows with weight 0
+//! (not drawn by a bootstrap) are left out entirely.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::binning::BinnedFeatures;
+use super::params::{Criterion, DecisionTreeValidParams};
+use super::{DecisionTree, Node, LEAF};
+
+/// The best split of a node found so far.
+#[derive(Clone, Copy)]
+struct Split {
+    score: f64,
+    feature: usize,
+    bin: u8,
+}
+
+/// Split quality to maximise: minus the weighted child impurities, up to a constant.
+#[inline]
+fn score(criterion: Criterion, left: &[f64], total: &[f64], wl: f64, wr: f64) -> f64 {
+    match criterion {
+        Criterion::Gini => {
+            let (mut sl, mut sr) = (0.0, 0.0);
+            for (&l, &t) in left.iter().zip(total) {
+                let r = t - l;
+                sl += l * l;
+                sr += r * r;
+            }
+            sl / wl + sr / wr
+        }
+        Criterion::Entropy => {
+            let xlnx = |x: f64| if x > 0.0 { x * x.ln() } else { 0.0 };
+            let mut s = 0.0;
+            for (&l, &t) in left.iter().zip(total) {
+                s += xlnx(l) + xlnx(t - l);
+            }
+            s - xlnx(wl) - xlnx(wr)
+        }
+    }
+}
+
+/// Grows a tree on `binned` rows with class `labels` and per-row `weights` (0 = row absent).
+/// `labels` and `weights` have one entry per binned row; at least one weight is positive.
+pub(crate) fn grow(
+    params: &DecisionTreeValidParams,
+    binned: &BinnedFeatures,
+    labels: &[u32],
+    weights: &[f32],
+    n_classes: usize,
+) -> DecisionTree {
+    let nf = binned.n_features();
+    let k = n_classes;
+    let mut rng = ChaCha8Rng::seed_from_u64(params.seed());
+    let mtry = params.max_features().resolve(nf);
+    let min_leaf = params.min_samples_leaf();
+    let max_depth = params.max_depth().unwrap_or(usize::MAX);
+    let criterion = params.criterion();
+
+    let mut rows: Vec<u32> = (0..binned.n_rows() as u32).filter(|&r| weights[r as usize] > 0.0).collect();
+    let mut nodes: Vec<Node> = Vec::with_capacity(2 * rows.len() / min_leaf.max(1) + 1);
+    let mut values: Vec<f32> = Vec::new();
+    let mut hist = vec![0f64; 256 * k];
+    let mut counts = vec![0u32; 256];
+    let mut class_w = vec![0f64; k];
+    let mut left_w = vec![0f64; k];
+    let mut features: Vec<usize> = (0..nf).collect();
+    // (node index, rows start, rows end, depth)
+    let mut stack: Vec<(usize, usize, usize, usize)> = vec![(0, 0, rows.len(), 0)];
+    nodes.push(Node::leaf(0));
+
+    while let Some((id, start, end, depth)) = stack.pop() {
+        let node_rows = &rows[start..end];
+        let n_node = end - start;
+        class_w.iter_mut().for_each(|c| *c = 0.0);
+        for &r in node_rows {
+            class_w[labels[r as usize] as usize] += weights[r as usize] as f64;
+        }
+        let total_w: f64 = class_w.iter().sum();
+        let pure = class_w.iter().filter(|&&c| c > 0.0).count() <= 1;
+        let mut best: Option<Split> = None;
+        if !pure && depth < max_depth && n_node >= params.min_samples_split() && n_node >= 2 * min_leaf {
+            let mut drawn = 0;
+            let mut visited = 0;
+            while drawn < nf && (visited < mtry || best.is_none()) {
+                let j = rng.random_range(drawn..nf);
+                features.swap(drawn, j);
+                let f = features[drawn];
+                drawn += 1;
+                let (mut lo, mut hi) = (255usize, 0usize);
+                for &r in node_rows {
+                    let b = binned.code(r as usize, f) as usize;
+                    hist[b * k + labels[r as usize] as usize] += weights[r as usize] as f64;
+                    counts[b] += 1;
+                    lo = lo.min(b);
+                    hi = hi.max(b);
+                }
+                if lo < hi {
+                    visited += 1;
+                    left_w.iter_mut().for_each(|c| *c = 0.0);
+                    let mut n_left = 0usize;
+                    for b in lo..hi {
+                        if counts[b] == 0 {
+                            continue;
+                        }
+                        n_left += counts[b] as usize;
+                        for (l, &h) in left_w.iter_mut().zip(&hist[b * k..(b + 1) * k]) {
+                            *l += h;
+                        }
+                        if n_left < min_leaf {
+                            continue;
+                        }
+                        if n_node - n_left < min_leaf {
+                            break;
+                        }
+                        let wl: f64 = left_w.iter().sum();
+                        let wr = total_w - wl;
+                        if wl <= 0.0 || wr <= 0.0 {
+                            continue;
+                        }
+                        let s = score(criterion, &left_w, &class_w, wl, wr);
+                        if best.is_none_or(|bs| s > bs.score) {
+                            best = Some(Split { score: s, feature: f, bin: b as u8 });
+                        }
+                    }
+                }
+                hist[lo * k..(hi + 1) * k].iter_mut().for_each(|h| *h = 0.0);
+                counts[lo..=hi].iter_mut().for_each(|c| *c = 0);
+            }
+        }
+        match best {
+            None => {
+                let leaf = values.len() / k.max(1);
+                values.extend(class_w.iter().map(|&c| (c / total_w) as f32));
+                nodes[id] = Node::leaf(leaf as u32);
+            }
+            Some(split) => {
+                // Partition rows[start..end]: codes <= bin first.
+                let seg = &mut rows[start..end];
+                let (mut i, mut j) = (0usize, seg.len());
+                while i < j {
+                    if binned.code(seg[i] as usize, split.feature) <= split.bin {
+                        i += 1;
+                    } else {
+                        j -= 1;
+                        seg.swap(i, j);
+                    }
+                }
+                let mid = start + i;
+                let left = nodes.len();
+                nodes.push(Node::leaf(0));
+                nodes.push(Node::leaf(0));
+                nodes[id] = Node {
+                    feature: split.feature as u32,
+                    threshold: binned.edges(split.feature)[split.bin as usize],
+                    left: left as u32,
+                    right: left as u32 + 1,
+                };
+                stack.push((left + 1, mid, end, depth + 1));
+                stack.push((left, start, mid, depth + 1));
+            }
+        }
+    }
+    debug_assert!(nodes.iter().all(|n| n.feature == LEAF || (n.feature as usize) < nf));
+    DecisionTree { nodes, values, n_features: nf, n_classes: k }
+}
