@@ -12,3 +12,4 @@ pub mod tree;
 pub use classifier::{Classifier, Fit, WeightedFit};
 pub use dataset::{Dataset, FeaturesView};
 pub use error::{MlError, Result};
+pub mod ensemble;

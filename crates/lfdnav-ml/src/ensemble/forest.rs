@@ -1,0 +1,208 @@
+//! Random forest: bagging of randomised CART trees (bootstrap rows, `sqrt(n_features)` features
+//! drawn per split), 100 trees by default, fitted in parallel on features binned once.
+//! Probabilities are the mean of the trees' (scikit-learn's rule).
+
+use serde::{Deserialize, Serialize};
+
+use super::bagging::{BaggingClassifier, BaggingParams, BaggingValidParams};
+use crate::classifier::{Classifier, Fit, WeightedFit};
+use crate::dataset::Dataset;
+use crate::error::Result;
+use crate::tree::{Criterion, DecisionTree, DecisionTreeParams, DecisionTreeValidParams, MaxFeatures};
+
+/// Unchecked random-forest parameters; defaults are scikit-learn's `RandomForestClassifier`
+/// (100 trees, gini, unlimited depth, `sqrt` features, bootstrap).
+///
+/// ```
+/// use lfdnav_ml::{ensemble::RandomForestParams, synth, Classifier, Fit};
+/// let d = synth::blobs(400, 3, 3, 3.0, 5);
+/// let rf = RandomForestParams::default().n_estimators(10).seed(1).check().unwrap().fit(&d).unwrap();
+/// assert_eq!(rf.trees().len(), 10);
+/// assert_eq!(rf.n_classes(), 3);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RandomForestParams {
+    tree: DecisionTreeParams,
+    n_estimators: usize,
+    bootstrap: bool,
+    seed: u64,
+}
+
+impl Default for RandomForestParams {
+    fn default() -> Self {
+        RandomForestParams {
+            tree: DecisionTreeParams::default().max_features(MaxFeatures::Sqrt),
+            n_estimators: 100,
+            bootstrap: true,
+            seed: 0,
+        }
+    }
+}
+
+impl RandomForestParams {
+    /// Number of trees (≥ 1).
+    pub fn n_estimators(mut self, n: usize) -> Self {
+        self.n_estimators = n;
+        self
+    }
+    /// Split criterion of every tree.
+    pub fn criterion(mut self, c: Criterion) -> Self {
+        self.tree = self.tree.criterion(c);
+        self
+    }
+    /// Maximum tree depth.
+    pub fn max_depth(mut self, d: Option<usize>) -> Self {
+        self.tree = self.tree.max_depth(d);
+        self
+    }
+    /// Minimum rows to split a node.
+    pub fn min_samples_split(mut self, n: usize) -> Self {
+        self.tree = self.tree.min_samples_split(n);
+        self
+    }
+    /// Minimum rows per leaf.
+    pub fn min_samples_leaf(mut self, n: usize) -> Self {
+        self.tree = self.tree.min_samples_leaf(n);
+        self
+    }
+    /// Features drawn per split.
+    pub fn max_features(mut self, m: MaxFeatures) -> Self {
+        self.tree = self.tree.max_features(m);
+        self
+    }
+    /// Bins per feature (2..=256).
+    pub fn max_bins(mut self, n: usize) -> Self {
+        self.tree = self.tree.max_bins(n);
+        self
+    }
+    /// Bootstrap rows per tree (on by default).
+    pub fn bootstrap(mut self, on: bool) -> Self {
+        self.bootstrap = on;
+        self
+    }
+    /// Seed; tree `i` uses seeds derived from it and `i`.
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+    /// Validates the parameters.
+    pub fn check(self) -> Result<RandomForestValidParams> {
+        let tree = self.tree.check()?;
+        let bagging = BaggingParams::new(tree)
+            .n_estimators(self.n_estimators)
+            .bootstrap(self.bootstrap)
+            .seed(self.seed);
+        Ok(RandomForestValidParams(bagging.check()?))
+    }
+}
+
+/// Checked random-forest parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RandomForestValidParams(BaggingValidParams<DecisionTreeValidParams>);
+
+impl RandomForestValidParams {
+    /// The parameters of every tree (their seed is replaced per tree).
+    pub fn tree(&self) -> &DecisionTreeValidParams {
+        self.0.base()
+    }
+    /// Number of trees.
+    pub fn n_estimators(&self) -> usize {
+        self.0.n_estimators()
+    }
+}
+
+impl Fit for RandomForestValidParams {
+    type Model = RandomForestClassifier;
+    fn fit(&self, data: &Dataset) -> Result<RandomForestClassifier> {
+        let bins = self.0.base().prepare(data)?;
+        Ok(RandomForestClassifier(self.0.fit_prepared(&bins, data)?))
+    }
+}
+
+/// A fitted random forest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct RandomForestClassifier(BaggingClassifier<DecisionTree>);
+
+impl RandomForestClassifier {
+    /// The trees.
+    pub fn trees(&self) -> &[DecisionTree] {
+        self.0.estimators()
+    }
+}
+
+impl Classifier for RandomForestClassifier {
+    fn n_features(&self) -> usize {
+        self.0.n_features()
+    }
+    fn n_classes(&self) -> usize {
+        self.0.n_classes()
+    }
+    #[inline]
+    fn predict_proba_row(&self, row: &[f32], out: &mut [f32]) {
+        out.iter_mut().for_each(|o| *o = 0.0);
+        let trees = self.trees();
+        for t in trees {
+            for (o, &p) in out.iter_mut().zip(t.proba_of(row)) {
+                *o += p;
+            }
+        }
+        let inv = 1.0 / trees.len() as f32;
+        out.iter_mut().for_each(|o| *o *= inv);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth;
+
+    fn accuracy(m: &dyn Classifier, d: &Dataset) -> f64 {
+        let p = m.predict(d.features()).unwrap();
+        p.iter().zip(d.labels()).filter(|(p, &l)| **p == l as usize).count() as f64 / d.n_rows() as f64
+    }
+
+    #[test]
+    fn forest_beats_a_single_tree_on_held_out_data() {
+        let d = synth::blobs(3000, 6, 5, 1.2, 11);
+        let (train, test) = synth::train_test_split(&d, 0.7, 1);
+        let tree = DecisionTreeParams::default().check().unwrap().fit(&train).unwrap();
+        let rf = RandomForestParams::default().n_estimators(40).check().unwrap().fit(&train).unwrap();
+        let (at, af) = (accuracy(&tree, &test), accuracy(&rf, &test));
+        assert!(af > at + 0.02, "forest {af} vs tree {at}");
+    }
+
+    #[test]
+    fn same_seed_is_bit_identical_with_one_and_two_threads() {
+        let d = synth::blobs(1500, 5, 4, 1.0, 12);
+        let p = RandomForestParams::default().n_estimators(12).seed(99).check().unwrap();
+        let fit_with = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| p.fit(&d).unwrap())
+        };
+        let (a, b) = (fit_with(1), fit_with(2));
+        assert_eq!(a, b);
+        let pa = a.predict_proba(d.features()).unwrap();
+        let pb = b.predict_proba(d.features()).unwrap();
+        assert!(pa.iter().zip(&pb).all(|(x, y)| x.to_bits() == y.to_bits()));
+        let other =
+            RandomForestParams::default().n_estimators(12).seed(100).check().unwrap().fit(&d).unwrap();
+        assert_ne!(a, other);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(16))]
+        #[test]
+        fn probabilities_sum_to_one(seed in 0u64..1000, row in proptest::collection::vec(-6f32..6.0, 3)) {
+            let d = synth::blobs(200, 3, 4, 2.0, seed);
+            let rf = RandomForestParams::default().n_estimators(5).seed(seed).check().unwrap().fit(&d).unwrap();
+            let mut p = [0f32; 4];
+            rf.predict_proba_row(&row, &mut p);
+            proptest::prop_assert!((p.iter().sum::<f32>() - 1.0).abs() < 1e-5);
+            proptest::prop_assert!(p.iter().all(|&x| (0.0..=1.0).contains(&x)));
+        }
+    }
+}

@@ -1,0 +1,292 @@
+//! Voting over fitted classifiers, and the paper's 11 combinations of {RF, XGB, ADA, BAC}.
+//!
+//! - **Hard**: every member votes for its predicted class (with its weight); the class with the
+//!   most votes wins, ties going to the lowest class index (scikit-learn's `argmax(bincount)`).
+//!   `predict_proba` returns the (weighted) **vote fractions**.
+//! - **Soft**: the weighted mean of the members' class probabilities; arg-max, ties to the
+//!   lowest index.
+
+use serde::{Deserialize, Serialize};
+
+use super::{add_proba, check_members};
+use crate::classifier::Classifier;
+use crate::error::{MlError, Result};
+
+/// Hard (majority of labels) or soft (mean of probabilities) voting.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VotingMode {
+    /// Majority of predicted labels.
+    Hard,
+    /// Mean of class probabilities.
+    Soft,
+}
+
+/// A voting ensemble over fitted members `C` (`Box<dyn Classifier>` by default).
+///
+/// ```
+/// use lfdnav_ml::{ensemble::{VotingClassifier, VotingMode}, tree::DecisionTreeParams};
+/// use lfdnav_ml::{synth, Classifier, Fit};
+/// let d = synth::blobs(200, 2, 2, 3.0, 1);
+/// let members: Vec<Box<dyn Classifier>> = (1..4)
+///     .map(|depth| {
+///         let t = DecisionTreeParams::default().max_depth(Some(depth)).check().unwrap().fit(&d).unwrap();
+///         Box::new(t) as Box<dyn Classifier>
+///     })
+///     .collect();
+/// let vote = VotingClassifier::new(members, VotingMode::Hard, None).unwrap();
+/// let mut p = [0f32; 2];
+/// vote.predict_proba_row(d.features().row(0), &mut p);
+/// assert!(p.iter().all(|&f| [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0].iter().any(|v| (f - v).abs() < 1e-6)));
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "VotingRepr<C>", into = "VotingRepr<C>")]
+#[serde(bound(serialize = "C: Serialize + Clone", deserialize = "C: Deserialize<'de> + Classifier"))]
+pub struct VotingClassifier<C = Box<dyn Classifier>> {
+    members: Vec<C>,
+    mode: VotingMode,
+    weights: Vec<f32>,
+    n_features: usize,
+    n_classes: usize,
+}
+
+/// Serialized form of [`VotingClassifier`].
+#[derive(Serialize, Deserialize)]
+pub struct VotingRepr<C> {
+    mode: VotingMode,
+    weights: Option<Vec<f32>>,
+    members: Vec<C>,
+}
+
+impl<C: Clone> From<VotingClassifier<C>> for VotingRepr<C> {
+    fn from(v: VotingClassifier<C>) -> Self {
+        VotingRepr { mode: v.mode, weights: Some(v.weights), members: v.members }
+    }
+}
+
+impl<C: Classifier> TryFrom<VotingRepr<C>> for VotingClassifier<C> {
+    type Error = String;
+    fn try_from(r: VotingRepr<C>) -> std::result::Result<Self, String> {
+        let (n_features, n_classes) = check_members(&r.members)?;
+        let weights = r.weights.unwrap_or_else(|| vec![1.0; r.members.len()]);
+        if weights.len() != r.members.len() {
+            return Err(format!("{} weights for {} members", weights.len(), r.members.len()));
+        }
+        if let Some(i) = weights.iter().position(|w| !w.is_finite() || *w < 0.0) {
+            return Err(format!("weights[{i}]: must be finite and >= 0"));
+        }
+        if !weights.iter().any(|&w| w > 0.0) {
+            return Err("all voting weights are zero".into());
+        }
+        Ok(VotingClassifier { members: r.members, mode: r.mode, weights, n_features, n_classes })
+    }
+}
+
+impl<C: Classifier> VotingClassifier<C> {
+    /// A voting ensemble; `weights` (one per member, >= 0, not all 0) default to 1 each.
+    /// Errors: no members, members disagreeing on feature or class counts, bad weights.
+    pub fn new(members: Vec<C>, mode: VotingMode, weights: Option<Vec<f32>>) -> Result<Self> {
+        VotingRepr { mode, weights, members }.try_into().map_err(MlError::InvalidData)
+    }
+    /// The members.
+    pub fn members(&self) -> &[C] {
+        &self.members
+    }
+    /// Hard or soft.
+    pub fn mode(&self) -> VotingMode {
+        self.mode
+    }
+}
+
+impl<C: Classifier> Classifier for VotingClassifier<C> {
+    fn n_features(&self) -> usize {
+        self.n_features
+    }
+    fn n_classes(&self) -> usize {
+        self.n_classes
+    }
+    fn predict_proba_row(&self, row: &[f32], out: &mut [f32]) {
+        out.iter_mut().for_each(|o| *o = 0.0);
+        for (m, &w) in self.members.iter().zip(&self.weights) {
+            match self.mode {
+                VotingMode::Hard => out[m.predict_row(row)] += w,
+                VotingMode::Soft => add_proba(m, row, w, out),
+            }
+        }
+        let total: f32 = self.weights.iter().sum();
+        out.iter_mut().for_each(|o| *o /= total);
+    }
+}
+
+/// One of the paper's four base models.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub enum BaseLearner {
+    /// Random forest.
+    Rf,
+    /// Gradient boosting (XGBoost in the paper).
+    Xgb,
+    /// AdaBoost.
+    Ada,
+    /// Bagging classifier.
+    Bac,
+}
+
+impl BaseLearner {
+    /// The paper's abbreviation: `RF`, `XGB`, `ADA`, `BAC`.
+    pub fn name(self) -> &'static str {
+        match self {
+            BaseLearner::Rf => "RF",
+            BaseLearner::Xgb => "XGB",
+            BaseLearner::Ada => "ADA",
+            BaseLearner::Bac => "BAC",
+        }
+    }
+}
+
+/// A named combination of base models for a voting ensemble.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Combination {
+    /// The paper's name, e.g. `RF-XGB-ADA`.
+    pub name: &'static str,
+    /// The members, in the order of the name.
+    pub members: &'static [BaseLearner],
+}
+
+impl Combination {
+    /// A voting ensemble of this combination, with `member` giving the fitted model of each base
+    /// learner.
+    pub fn build<C: Classifier>(
+        &self,
+        mode: VotingMode,
+        mut member: impl FnMut(BaseLearner) -> C,
+    ) -> Result<VotingClassifier<C>> {
+        VotingClassifier::new(self.members.iter().map(|&b| member(b)).collect(), mode, None)
+    }
+}
+
+use BaseLearner::{Ada, Bac, Rf, Xgb};
+
+const COMBINATIONS: [Combination; 11] = [
+    Combination { name: "RF-XGB", members: &[Rf, Xgb] },
+    Combination { name: "RF-ADA", members: &[Rf, Ada] },
+    Combination { name: "RF-BAC", members: &[Rf, Bac] },
+    Combination { name: "XGB-ADA", members: &[Xgb, Ada] },
+    Combination { name: "XGB-BAC", members: &[Xgb, Bac] },
+    Combination { name: "ADA-BAC", members: &[Ada, Bac] },
+    Combination { name: "RF-XGB-ADA", members: &[Rf, Xgb, Ada] },
+    Combination { name: "RF-XGB-BAC", members: &[Rf, Xgb, Bac] },
+    Combination { name: "RF-ADA-BAC", members: &[Rf, Ada, Bac] },
+    Combination { name: "XGB-ADA-BAC", members: &[Xgb, Ada, Bac] },
+    Combination { name: "RF-ADA-BAC-XGB", members: &[Rf, Ada, Bac, Xgb] },
+];
+
+/// The paper's 11 combinations of 2, 3 and 4 of {RF, XGB, ADA, BAC}, with its names.
+///
+/// ```
+/// let c = lfdnav_ml::ensemble::paper_combinations();
+/// assert_eq!(c.len(), 11);
+/// assert_eq!(c[0].name, "RF-XGB");
+/// assert_eq!(c[10].name, "RF-ADA-BAC-XGB");
+/// ```
+pub fn paper_combinations() -> &'static [Combination] {
+    &COMBINATIONS
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A classifier that always returns fixed probabilities.
+    struct Fixed(Vec<f32>);
+    impl Classifier for Fixed {
+        fn n_features(&self) -> usize {
+            1
+        }
+        fn n_classes(&self) -> usize {
+            self.0.len()
+        }
+        fn predict_proba_row(&self, _: &[f32], out: &mut [f32]) {
+            out.copy_from_slice(&self.0);
+        }
+    }
+
+    fn boxed(p: &[f32]) -> Box<dyn Classifier> {
+        Box::new(Fixed(p.to_vec()))
+    }
+
+    #[test]
+    fn hard_vote_ties_go_to_the_lowest_class() {
+        let v = VotingClassifier::new(
+            vec![boxed(&[0.0, 0.0, 1.0]), boxed(&[0.0, 1.0, 0.0])],
+            VotingMode::Hard,
+            None,
+        )
+        .unwrap();
+        assert_eq!(v.predict_row(&[0.0]), 1);
+        let mut p = [0f32; 3];
+        v.predict_proba_row(&[0.0], &mut p);
+        assert_eq!(p, [0.0, 0.5, 0.5]);
+        // A weight breaks the tie.
+        let w = VotingClassifier::new(
+            vec![boxed(&[0.0, 0.0, 1.0]), boxed(&[0.0, 1.0, 0.0])],
+            VotingMode::Hard,
+            Some(vec![2.0, 1.0]),
+        )
+        .unwrap();
+        assert_eq!(w.predict_row(&[0.0]), 2);
+    }
+
+    #[test]
+    fn hard_and_soft_can_disagree() {
+        let members = || vec![boxed(&[0.6, 0.4]), boxed(&[0.6, 0.4]), boxed(&[0.0, 1.0])];
+        let hard = VotingClassifier::new(members(), VotingMode::Hard, None).unwrap();
+        let soft = VotingClassifier::new(members(), VotingMode::Soft, None).unwrap();
+        assert_eq!(hard.predict_row(&[0.0]), 0);
+        assert_eq!(soft.predict_row(&[0.0]), 1);
+        let mut p = [0f32; 2];
+        soft.predict_proba_row(&[0.0], &mut p);
+        assert!((p[0] - 0.4).abs() < 1e-6 && (p[1] - 0.6).abs() < 1e-6);
+    }
+
+    #[test]
+    fn bad_members_and_weights_are_errors() {
+        assert!(VotingClassifier::<Box<dyn Classifier>>::new(vec![], VotingMode::Soft, None).is_err());
+        assert!(VotingClassifier::new(
+            vec![boxed(&[1.0, 0.0]), boxed(&[1.0, 0.0, 0.0])],
+            VotingMode::Soft,
+            None
+        )
+        .is_err());
+        assert!(VotingClassifier::new(vec![boxed(&[1.0, 0.0])], VotingMode::Soft, Some(vec![-1.0])).is_err());
+        assert!(
+            VotingClassifier::new(vec![boxed(&[1.0, 0.0])], VotingMode::Soft, Some(vec![1.0, 1.0])).is_err()
+        );
+    }
+
+    #[test]
+    fn combinations_are_the_papers() {
+        let names: Vec<&str> = paper_combinations().iter().map(|c| c.name).collect();
+        assert_eq!(
+            names,
+            [
+                "RF-XGB",
+                "RF-ADA",
+                "RF-BAC",
+                "XGB-ADA",
+                "XGB-BAC",
+                "ADA-BAC",
+                "RF-XGB-ADA",
+                "RF-XGB-BAC",
+                "RF-ADA-BAC",
+                "XGB-ADA-BAC",
+                "RF-ADA-BAC-XGB"
+            ]
+        );
+        for c in paper_combinations() {
+            let joined: Vec<&str> = c.members.iter().map(|m| m.name()).collect();
+            assert_eq!(joined.join("-"), c.name);
+        }
+        let v = paper_combinations()[6].build(VotingMode::Soft, |b| boxed(&[b as u8 as f32, 1.0])).unwrap();
+        assert_eq!(v.members().len(), 3);
+    }
+}
