@@ -13,3 +13,7 @@ pub use classifier::{Classifier, Fit, WeightedFit};
 pub use dataset::{Dataset, FeaturesView};
 pub use error::{MlError, Result};
 pub mod ensemble;
+pub mod metrics;
+pub mod persist;
+pub mod pipeline;
+pub mod scale;

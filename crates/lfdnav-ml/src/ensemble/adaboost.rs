@@ -149,8 +149,11 @@ where
 
 /// A fitted SAMME ensemble.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "AdaBoostRepr<M>", into = "AdaBoostRepr<M>")]
-#[serde(bound(serialize = "M: Serialize + Clone", deserialize = "M: Deserialize<'de> + Classifier"))]
+#[serde(try_from = "AdaBoostIn", into = "AdaBoostRepr<M>")]
+#[serde(bound(
+    serialize = "M: Serialize + Clone",
+    deserialize = "M: serde::de::DeserializeOwned + Classifier"
+))]
 pub struct AdaBoostClassifier<M> {
     estimators: Vec<M>,
     estimator_weights: Vec<f64>,
@@ -159,8 +162,28 @@ pub struct AdaBoostClassifier<M> {
     n_classes: usize,
 }
 
+/// What [`AdaBoostClassifier`] deserializes from (members parsed one by one, for error places).
+#[derive(Deserialize)]
+pub struct AdaBoostIn {
+    estimators: Vec<serde_json::Value>,
+    estimator_weights: Vec<f64>,
+    estimator_errors: Vec<f64>,
+}
+
+impl<M: serde::de::DeserializeOwned + Classifier> TryFrom<AdaBoostIn> for AdaBoostClassifier<M> {
+    type Error = String;
+    fn try_from(r: AdaBoostIn) -> std::result::Result<Self, String> {
+        AdaBoostRepr {
+            estimators: super::members_from_json("estimators", r.estimators)?,
+            estimator_weights: r.estimator_weights,
+            estimator_errors: r.estimator_errors,
+        }
+        .try_into()
+    }
+}
+
 /// Serialized form of [`AdaBoostClassifier`].
-#[derive(Serialize, Deserialize)]
+#[derive(Serialize)]
 pub struct AdaBoostRepr<M> {
     estimators: Vec<M>,
     estimator_weights: Vec<f64>,

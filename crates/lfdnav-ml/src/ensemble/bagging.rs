@@ -129,8 +129,11 @@ where
 /// assert!((p.iter().sum::<f32>() - 1.0).abs() < 1e-5);
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "BaggingRepr<M>", into = "BaggingRepr<M>")]
-#[serde(bound(serialize = "M: Serialize + Clone", deserialize = "M: Deserialize<'de> + Classifier"))]
+#[serde(try_from = "BaggingIn", into = "BaggingRepr<M>")]
+#[serde(bound(
+    serialize = "M: Serialize + Clone",
+    deserialize = "M: serde::de::DeserializeOwned + Classifier"
+))]
 pub struct BaggingClassifier<M> {
     estimators: Vec<M>,
     n_features: usize,
@@ -138,9 +141,22 @@ pub struct BaggingClassifier<M> {
 }
 
 /// Serialized form of [`BaggingClassifier`].
-#[derive(Serialize, Deserialize)]
+#[derive(Serialize)]
 pub struct BaggingRepr<M> {
     estimators: Vec<M>,
+}
+
+/// What [`BaggingClassifier`] deserializes from (members parsed one by one, for error places).
+#[derive(Deserialize)]
+pub struct BaggingIn {
+    estimators: Vec<serde_json::Value>,
+}
+
+impl<M: serde::de::DeserializeOwned + Classifier> TryFrom<BaggingIn> for BaggingClassifier<M> {
+    type Error = String;
+    fn try_from(r: BaggingIn) -> std::result::Result<Self, String> {
+        BaggingClassifier::from_members(super::members_from_json("estimators", r.estimators)?)
+    }
 }
 
 impl<M: Clone> From<BaggingClassifier<M>> for BaggingRepr<M> {
@@ -149,19 +165,15 @@ impl<M: Clone> From<BaggingClassifier<M>> for BaggingRepr<M> {
     }
 }
 
-impl<M: Classifier> TryFrom<BaggingRepr<M>> for BaggingClassifier<M> {
-    type Error = String;
-    fn try_from(r: BaggingRepr<M>) -> std::result::Result<Self, String> {
-        let (n_features, n_classes) =
-            check_members(&r.estimators).map_err(|e| e.replace("members", "estimators"))?;
-        Ok(BaggingClassifier { estimators: r.estimators, n_features, n_classes })
-    }
-}
-
 impl<M: Classifier> BaggingClassifier<M> {
+    fn from_members(estimators: Vec<M>) -> std::result::Result<Self, String> {
+        let (n_features, n_classes) =
+            check_members(&estimators).map_err(|e| e.replace("members", "estimators"))?;
+        Ok(BaggingClassifier { estimators, n_features, n_classes })
+    }
     /// An ensemble of fitted members (at least one, all with the same feature and class counts).
     pub fn new(estimators: Vec<M>) -> Result<Self> {
-        BaggingRepr { estimators }.try_into().map_err(MlError::InvalidData)
+        Self::from_members(estimators).map_err(MlError::InvalidData)
     }
     /// The members.
     pub fn estimators(&self) -> &[M] {

@@ -5,8 +5,10 @@
 use serde::{Deserialize, Serialize};
 
 use super::bagging::{BaggingClassifier, BaggingParams, BaggingValidParams};
-use crate::classifier::{Classifier, Fit, WeightedFit};
-use crate::dataset::Dataset;
+use rayon::prelude::*;
+
+use crate::classifier::{argmax, check_width, Classifier, Fit, WeightedFit};
+use crate::dataset::{Dataset, FeaturesView};
 use crate::error::Result;
 use crate::tree::{Criterion, DecisionTree, DecisionTreeParams, DecisionTreeValidParams, MaxFeatures};
 
@@ -150,7 +152,34 @@ impl Classifier for RandomForestClassifier {
         let inv = 1.0 / trees.len() as f32;
         out.iter_mut().for_each(|o| *o *= inv);
     }
+
+    /// Tree-major over blocks of rows, so each tree's nodes stay in cache across a block.
+    fn predict_proba(&self, x: FeaturesView<'_>) -> Result<Vec<f32>> {
+        check_width(self.n_features(), x)?;
+        let k = self.n_classes();
+        let mut out = vec![0f32; x.n_rows() * k];
+        let inv = 1.0 / self.trees().len() as f32;
+        out.par_chunks_mut(BLOCK * k).enumerate().for_each(|(b, block)| {
+            for t in self.trees() {
+                for (i, o) in block.chunks_mut(k).enumerate() {
+                    for (o, &p) in o.iter_mut().zip(t.proba_of(x.row(b * BLOCK + i))) {
+                        *o += p;
+                    }
+                }
+            }
+            block.iter_mut().for_each(|o| *o *= inv);
+        });
+        Ok(out)
+    }
+
+    fn predict(&self, x: FeaturesView<'_>) -> Result<Vec<usize>> {
+        let k = self.n_classes();
+        Ok(self.predict_proba(x)?.chunks(k).map(argmax).collect())
+    }
 }
+
+/// Rows per block of batch prediction.
+const BLOCK: usize = 256;
 
 #[cfg(test)]
 mod tests {
@@ -188,6 +217,12 @@ mod tests {
         let pa = a.predict_proba(d.features()).unwrap();
         let pb = b.predict_proba(d.features()).unwrap();
         assert!(pa.iter().zip(&pb).all(|(x, y)| x.to_bits() == y.to_bits()));
+        // The blocked batch path equals row-by-row prediction.
+        let mut row = [0f32; 4];
+        for i in 0..d.n_rows() {
+            a.predict_proba_row(d.features().row(i), &mut row);
+            assert_eq!(&pa[i * 4..i * 4 + 4], &row);
+        }
         let other =
             RandomForestParams::default().n_estimators(12).seed(100).check().unwrap().fit(&d).unwrap();
         assert_ne!(a, other);

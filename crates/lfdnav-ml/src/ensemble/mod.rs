@@ -86,3 +86,15 @@ pub(crate) fn check_members<C: crate::Classifier>(
     }
     Ok((nf, nc))
 }
+
+/// Deserializes each JSON member, naming the failing one (`field[i]: ...`).
+pub(crate) fn members_from_json<M: serde::de::DeserializeOwned>(
+    field: &str,
+    values: Vec<serde_json::Value>,
+) -> std::result::Result<Vec<M>, String> {
+    values
+        .into_iter()
+        .enumerate()
+        .map(|(i, v)| M::deserialize(v).map_err(|e| format!("{field}[{i}]: {e}")))
+        .collect()
+}

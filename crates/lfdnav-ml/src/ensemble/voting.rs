@@ -40,8 +40,11 @@ pub enum VotingMode {
 /// assert!(p.iter().all(|&f| [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0].iter().any(|v| (f - v).abs() < 1e-6)));
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "VotingRepr<C>", into = "VotingRepr<C>")]
-#[serde(bound(serialize = "C: Serialize + Clone", deserialize = "C: Deserialize<'de> + Classifier"))]
+#[serde(try_from = "VotingIn", into = "VotingRepr<C>")]
+#[serde(bound(
+    serialize = "C: Serialize + Clone",
+    deserialize = "C: serde::de::DeserializeOwned + Classifier"
+))]
 pub struct VotingClassifier<C = Box<dyn Classifier>> {
     members: Vec<C>,
     mode: VotingMode,
@@ -50,8 +53,24 @@ pub struct VotingClassifier<C = Box<dyn Classifier>> {
     n_classes: usize,
 }
 
+/// What [`VotingClassifier`] deserializes from (members parsed one by one, for error places).
+#[derive(Deserialize)]
+pub struct VotingIn {
+    mode: VotingMode,
+    weights: Option<Vec<f32>>,
+    members: Vec<serde_json::Value>,
+}
+
+impl<C: serde::de::DeserializeOwned + Classifier> TryFrom<VotingIn> for VotingClassifier<C> {
+    type Error = String;
+    fn try_from(r: VotingIn) -> std::result::Result<Self, String> {
+        let members = super::members_from_json("members", r.members)?;
+        VotingRepr { mode: r.mode, weights: r.weights, members }.try_into()
+    }
+}
+
 /// Serialized form of [`VotingClassifier`].
-#[derive(Serialize, Deserialize)]
+#[derive(Serialize)]
 pub struct VotingRepr<C> {
     mode: VotingMode,
     weights: Option<Vec<f32>>,

@@ -1,0 +1,190 @@
+//! Fitted models to and from versioned JSON.
+//!
+//! A file is an envelope `{"format":"lfdnav-model","version":1,"model":{"kind":...,...}}` around
+//! a [`Model`]. Loading checks everything a prediction relies on — the format and version, child,
+//! feature and leaf indices, finite thresholds, probability vector lengths, member shapes — and
+//! reports a failure as [`MlError::InvalidModel`] naming the file and the place (for example
+//! `model: estimators[3]: nodes[17].left: child 99 is out of range`), never by panicking.
+//! Files are written to a temporary file in the same folder and renamed into place.
+
+use std::io::Write;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::classifier::Classifier;
+use crate::ensemble::{AdaBoostClassifier, BaggingClassifier, RandomForestClassifier, VotingClassifier};
+use crate::error::{MlError, Result};
+use crate::pipeline::Pipeline;
+use crate::tree::DecisionTree;
+
+/// The `format` of every model file.
+pub const FORMAT: &str = "lfdnav-model";
+/// The `version` this crate writes and reads.
+pub const VERSION: u32 = 1;
+
+/// Any fitted model this crate can save, itself a [`Classifier`].
+///
+/// At merge, the histogram gradient boosting model and the XGBoost-loaded model each become one
+/// more variant here (`GradientBoosting(...)`, `XgBoost(...)`) plus one arm in each `match` of the
+/// `Classifier` impl below; voting members and pipelines then hold them with no other change.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Model {
+    /// A CART tree.
+    DecisionTree(DecisionTree),
+    /// A random forest.
+    RandomForest(RandomForestClassifier),
+    /// Bagging of trees.
+    Bagging(BaggingClassifier<DecisionTree>),
+    /// AdaBoost (SAMME) of trees.
+    AdaBoost(AdaBoostClassifier<DecisionTree>),
+    /// Voting over models.
+    Voting(VotingClassifier<Model>),
+    /// A scaler and a model.
+    Pipeline(Pipeline<Box<Model>>),
+    // MERGE: GradientBoosting(crate::ensemble::boosting::GradientBoostingClassifier),
+    // MERGE: XgBoost(crate::xgboost::XgBoostModel),
+}
+
+macro_rules! dispatch {
+    ($self:ident, $m:ident => $e:expr) => {
+        match $self {
+            Model::DecisionTree($m) => $e,
+            Model::RandomForest($m) => $e,
+            Model::Bagging($m) => $e,
+            Model::AdaBoost($m) => $e,
+            Model::Voting($m) => $e,
+            Model::Pipeline($m) => $e,
+        }
+    };
+}
+
+impl Classifier for Model {
+    fn n_features(&self) -> usize {
+        dispatch!(self, m => m.n_features())
+    }
+    fn n_classes(&self) -> usize {
+        dispatch!(self, m => m.n_classes())
+    }
+    fn predict_proba_row(&self, row: &[f32], out: &mut [f32]) {
+        dispatch!(self, m => m.predict_proba_row(row, out))
+    }
+    fn predict_row(&self, row: &[f32]) -> usize {
+        dispatch!(self, m => m.predict_row(row))
+    }
+    fn predict(&self, x: crate::FeaturesView<'_>) -> Result<Vec<usize>> {
+        dispatch!(self, m => m.predict(x))
+    }
+    fn predict_proba(&self, x: crate::FeaturesView<'_>) -> Result<Vec<f32>> {
+        dispatch!(self, m => m.predict_proba(x))
+    }
+}
+
+impl From<DecisionTree> for Model {
+    fn from(m: DecisionTree) -> Model {
+        Model::DecisionTree(m)
+    }
+}
+impl From<RandomForestClassifier> for Model {
+    fn from(m: RandomForestClassifier) -> Model {
+        Model::RandomForest(m)
+    }
+}
+impl From<BaggingClassifier<DecisionTree>> for Model {
+    fn from(m: BaggingClassifier<DecisionTree>) -> Model {
+        Model::Bagging(m)
+    }
+}
+impl From<AdaBoostClassifier<DecisionTree>> for Model {
+    fn from(m: AdaBoostClassifier<DecisionTree>) -> Model {
+        Model::AdaBoost(m)
+    }
+}
+impl From<VotingClassifier<Model>> for Model {
+    fn from(m: VotingClassifier<Model>) -> Model {
+        Model::Voting(m)
+    }
+}
+impl From<Pipeline<Box<Model>>> for Model {
+    fn from(m: Pipeline<Box<Model>>) -> Model {
+        Model::Pipeline(m)
+    }
+}
+
+#[derive(Serialize)]
+struct EnvelopeOut<'a> {
+    format: &'static str,
+    version: u32,
+    model: &'a Model,
+}
+
+#[derive(Deserialize)]
+struct EnvelopeIn {
+    format: String,
+    version: u32,
+    model: serde_json::Value,
+}
+
+fn invalid(path: Option<&Path>, message: String) -> MlError {
+    MlError::InvalidModel { path: path.map(Path::to_path_buf), message }
+}
+
+/// The model in its JSON envelope.
+///
+/// ```
+/// use lfdnav_ml::{persist, tree::DecisionTreeParams, Dataset, Fit};
+/// let d = Dataset::new(vec![0.0, 1.0], 1, vec![0, 1], 2).unwrap();
+/// let m = persist::Model::from(DecisionTreeParams::default().check().unwrap().fit(&d).unwrap());
+/// let json = persist::to_json(&m).unwrap();
+/// assert!(json.starts_with(r#"{"format":"lfdnav-model","version":1,"model":{"kind":"decision_tree""#));
+/// assert_eq!(persist::from_json(&json, None).unwrap(), m);
+/// ```
+pub fn to_json(model: &Model) -> Result<String> {
+    serde_json::to_string(&EnvelopeOut { format: FORMAT, version: VERSION, model })
+        .map_err(|e| invalid(None, format!("cannot serialize: {e}")))
+}
+
+/// Parses and checks a model envelope; `path` only names the source in errors.
+pub fn from_json(text: &str, path: Option<&Path>) -> Result<Model> {
+    let env: EnvelopeIn = serde_json::from_str(text).map_err(|e| invalid(path, e.to_string()))?;
+    if env.format != FORMAT {
+        return Err(invalid(path, format!("format: expected \"{FORMAT}\", found \"{}\"", env.format)));
+    }
+    if env.version != VERSION {
+        return Err(invalid(
+            path,
+            format!("version: this build reads version {VERSION}, found {}", env.version),
+        ));
+    }
+    Model::deserialize(env.model).map_err(|e| invalid(path, format!("model: {e}")))
+}
+
+/// Writes `model` to `path` (via a temporary file in the same folder, then a rename).
+pub fn save(model: &Model, path: &Path) -> Result<()> {
+    let io = |source| MlError::Io { path: path.to_path_buf(), source };
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().ok_or_else(|| io(std::io::Error::other("no file name")))?;
+    let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
+    let write = || -> std::io::Result<()> {
+        let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        serde_json::to_writer(&mut w, &EnvelopeOut { format: FORMAT, version: VERSION, model })?;
+        w.flush()?;
+        w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+        std::fs::rename(&tmp, path)
+    };
+    write().map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        io(e)
+    })
+}
+
+/// Reads and checks a model file.
+pub fn load(path: &Path) -> Result<Model> {
+    let text =
+        std::fs::read_to_string(path).map_err(|source| MlError::Io { path: path.to_path_buf(), source })?;
+    from_json(&text, Some(path))
+}
+
+#[cfg(test)]
+mod tests;
