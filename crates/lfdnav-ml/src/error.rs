@@ -33,6 +33,10 @@ pub enum MlError {
         source: std::io::Error,
     },
     // --- variants added by later modules go below this line ---
+    /// An error raised by linfa (crate feature `linfa`).
+    #[cfg(feature = "linfa")]
+    #[error("linfa: {0}")]
+    Linfa(#[from] linfa::Error),
 }
 
 /// `Result` with [`MlError`].

@@ -13,6 +13,8 @@ pub use classifier::{Classifier, Fit, WeightedFit};
 pub use dataset::{Dataset, FeaturesView};
 pub use error::{MlError, Result};
 pub mod ensemble;
+#[cfg(feature = "linfa")]
+pub mod linfa_interop;
 pub mod metrics;
 pub mod persist;
 pub mod pipeline;
