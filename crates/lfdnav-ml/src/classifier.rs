@@ -124,6 +124,21 @@ impl<C: Classifier + ?Sized> Classifier for Box<C> {
     }
 }
 
+impl<C: Classifier + ?Sized> Classifier for &C {
+    fn n_features(&self) -> usize {
+        (**self).n_features()
+    }
+    fn n_classes(&self) -> usize {
+        (**self).n_classes()
+    }
+    fn predict_proba_row(&self, row: &[f32], out: &mut [f32]) {
+        (**self).predict_proba_row(row, out)
+    }
+    fn predict_row(&self, row: &[f32]) -> usize {
+        (**self).predict_row(row)
+    }
+}
+
 /// Checks a weight vector given to [`WeightedFit::fit_weighted`].
 pub fn check_weights(weights: &[f32], n_rows: usize) -> Result<()> {
     if weights.len() != n_rows {

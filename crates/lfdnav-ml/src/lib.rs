@@ -1,21 +1,38 @@
 //! # lfdnav-ml: native tree ensembles for tabular classification
 //!
 //! Learns from any table of `f32` features and class labels; knows nothing of robots.
+//!
+//! - [`tree`]: CART on features binned once (≤ 256 quantile bins, exact for features with few
+//!   distinct values), histogram split search, a flat node arena; `x <= threshold` goes left.
+//! - [`ensemble`]: bagging and random forests (generic over [`WeightedFit`]; bootstrap as
+//!   per-row counts), AdaBoost SAMME, hard/soft voting and the paper's 11 combinations.
+//! - [`scale`], [`pipeline`], [`metrics`], [`persist`] (versioned JSON, checked on load).
+//! - `linfa_interop` (feature `linfa`): linfa's `Fit` / `PredictInplace`.
+//!
+//! Hyper-parameters follow linfa's guard pattern: a builder, `check()`, then `fit`:
+//!
+//! ```
+//! use lfdnav_ml::{ensemble::RandomForestParams, metrics, synth, Classifier, Fit};
+//! let (train, test) = synth::train_test_split(&synth::blobs(2000, 4, 3, 2.0, 1), 0.8, 1);
+//! let rf = RandomForestParams::default().n_estimators(20).seed(7).check()?.fit(&train)?;
+//! let acc = metrics::accuracy(test.labels(), &rf.predict(test.features())?)?;
+//! assert!(acc > 0.8, "{acc}");
+//! # Ok::<(), lfdnav_ml::MlError>(())
+//! ```
 
 pub mod classifier;
 pub mod dataset;
-pub mod error;
-
-pub mod synth;
-pub mod tree;
-
-pub use classifier::{Classifier, Fit, WeightedFit};
-pub use dataset::{Dataset, FeaturesView};
-pub use error::{MlError, Result};
 pub mod ensemble;
+pub mod error;
 #[cfg(feature = "linfa")]
 pub mod linfa_interop;
 pub mod metrics;
 pub mod persist;
 pub mod pipeline;
 pub mod scale;
+pub mod synth;
+pub mod tree;
+
+pub use classifier::{Classifier, Fit, WeightedFit};
+pub use dataset::{Dataset, FeaturesView};
+pub use error::{MlError, Result};

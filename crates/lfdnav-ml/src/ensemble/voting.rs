@@ -309,3 +309,40 @@ mod tests {
         assert_eq!(v.members().len(), 3);
     }
 }
+
+#[cfg(test)]
+mod fitted_tests {
+    use super::*;
+    use crate::ensemble::{AdaBoostParams, BaggingParams, RandomForestParams};
+    use crate::{synth, Fit};
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(8))]
+        /// Every fitted ensemble, and hard and soft votes over them, give probabilities that sum
+        /// to 1 on arbitrary rows.
+        #[test]
+        fn probabilities_sum_to_one(seed in 0u64..500, row in proptest::collection::vec(-8f32..8.0, 3)) {
+            let d = synth::blobs(150, 3, 3, 2.0, seed);
+            let members: Vec<Box<dyn Classifier>> = vec![
+                Box::new(RandomForestParams::default().n_estimators(4).seed(seed).check().unwrap().fit(&d).unwrap()),
+                Box::new(AdaBoostParams::stumps().n_estimators(6).check().unwrap().fit(&d).unwrap()),
+                Box::new(BaggingParams::trees().n_estimators(3).seed(seed).check().unwrap().fit(&d).unwrap()),
+            ];
+            let mut p = [0f32; 3];
+            for m in &members {
+                m.predict_proba_row(&row, &mut p);
+                proptest::prop_assert!((p.iter().sum::<f32>() - 1.0).abs() < 1e-5, "{:?}", p);
+            }
+            for mode in [VotingMode::Hard, VotingMode::Soft] {
+                let v = VotingClassifier::new(
+                    members.iter().collect::<Vec<_>>(),
+                    mode,
+                    None,
+                ).unwrap();
+                v.predict_proba_row(&row, &mut p);
+                proptest::prop_assert!((p.iter().sum::<f32>() - 1.0).abs() < 1e-5, "{:?}", p);
+                proptest::prop_assert_eq!(v.predict_row(&row), crate::classifier::argmax(&p));
+            }
+        }
+    }
+}
