@@ -2,9 +2,11 @@
 //!
 //! Learns from any table of `f32` features and class labels; knows nothing of robots.
 
+pub mod boost;
 pub mod classifier;
 pub mod dataset;
 pub mod error;
+pub mod xgboost;
 
 pub use classifier::{Classifier, Fit};
 pub use dataset::{Dataset, FeaturesView};

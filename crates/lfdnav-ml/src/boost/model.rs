@@ -1,0 +1,213 @@
+//! The fitted [`GradientBoosting`] model and its training loop ([`Fit`] for
+//! [`GradientBoostingValidParams`]).
+
+use rand::seq::index::sample;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::bins::BinnedMatrix;
+use super::grow::{grow_tree, GradPair, GrowParams};
+use super::params::GradientBoostingValidParams;
+use super::tree::TreeArena;
+use crate::classifier::{Classifier, Fit};
+use crate::dataset::Dataset;
+use crate::error::{MlError, Result};
+
+/// A multi-class gradient-boosted tree ensemble with a softmax output: `n_classes` trees per
+/// round, tree `t` adding to class `t % n_classes`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GradientBoosting {
+    n_features: usize,
+    n_classes: usize,
+    base_score: f32,
+    arena: TreeArena,
+}
+
+/// XGBoost's floor of the softmax hessian.
+const MIN_HESS: f32 = 1e-16;
+
+/// Softmax in place, XGBoost's way (subtract the max, `f32`).
+#[inline]
+pub fn softmax_in_place(v: &mut [f32]) {
+    let max = v.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let mut sum = 0.0f32;
+    for x in v.iter_mut() {
+        *x = (*x - max).exp();
+        sum += *x;
+    }
+    for x in v.iter_mut() {
+        *x /= sum;
+    }
+}
+
+/// A 64-bit seed for item `(a, b)` of a run seeded with `seed` (SplitMix64 mixing).
+fn derive_seed(seed: u64, a: u64, b: u64) -> u64 {
+    let mut z = seed ^ a.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ b.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+impl GradientBoosting {
+    /// Builds a model from parts, checking them ([`GradientBoosting::validate`]).
+    pub fn from_parts(
+        n_features: usize,
+        n_classes: usize,
+        base_score: f32,
+        arena: TreeArena,
+    ) -> Result<Self> {
+        let m = GradientBoosting { n_features, n_classes, base_score, arena };
+        m.validate()?;
+        Ok(m)
+    }
+
+    /// Checks a (deserialized) model: at least one feature and class, a finite base score,
+    /// and a well-formed arena (child and feature indices in range, finite values).
+    pub fn validate(&self) -> Result<()> {
+        let bad = |message: String| MlError::InvalidModel { path: None, message };
+        if self.n_features == 0 || self.n_classes == 0 {
+            return Err(bad("n_features and n_classes must be at least 1".into()));
+        }
+        if !self.base_score.is_finite() {
+            return Err(bad(format!("base_score {} is not finite", self.base_score)));
+        }
+        self.arena.validate(self.n_features, self.n_classes).map_err(bad)
+    }
+
+    /// The trees.
+    pub fn arena(&self) -> &TreeArena {
+        &self.arena
+    }
+
+    /// Number of boosting rounds (trees per class).
+    pub fn n_rounds(&self) -> usize {
+        self.arena.trees.len() / self.n_classes
+    }
+
+    /// The raw scores (margins) of one row, before the softmax.
+    pub fn predict_margin_row(&self, row: &[f32], out: &mut [f32]) {
+        out.iter_mut().for_each(|o| *o = self.base_score);
+        self.arena.accumulate(row, out);
+    }
+}
+
+impl Classifier for GradientBoosting {
+    fn n_features(&self) -> usize {
+        self.n_features
+    }
+
+    fn n_classes(&self) -> usize {
+        self.n_classes
+    }
+
+    fn predict_proba_row(&self, row: &[f32], out: &mut [f32]) {
+        self.predict_margin_row(row, out);
+        softmax_in_place(out);
+    }
+}
+
+impl Fit for GradientBoostingValidParams {
+    type Model = GradientBoosting;
+
+    /// Fits `n_rounds` rounds of softmax boosting: per round, gradients `p - y` and hessians
+    /// `max(2 p (1 - p), 1e-16)` (times the sample weight), then one histogram tree per class,
+    /// the classes in parallel.
+    fn fit(&self, data: &Dataset) -> Result<GradientBoosting> {
+        let p = &self.0;
+        let n = data.n_rows();
+        let k = data.n_classes();
+        let nf = data.n_features();
+        if n > u32::MAX as usize {
+            return Err(MlError::InvalidData(format!("{n} rows exceed the 2^32 limit")));
+        }
+        let binned = BinnedMatrix::new(data.features(), p.max_bins);
+        let gp = GrowParams {
+            max_depth: p.max_depth,
+            lambda: p.lambda as f64,
+            gamma: p.gamma as f64,
+            min_child_weight: p.min_child_weight as f64,
+            learning_rate: p.learning_rate as f64,
+        };
+        let labels = data.labels();
+        let weights = data.weights();
+        // margins[c][r], class-major so that each class's tree updates its own vector.
+        let mut margins: Vec<Vec<f32>> = vec![vec![p.base_score; n]; k];
+        let mut probs = vec![0f32; n * k];
+        let mut arena = TreeArena::new();
+        let n_sub = ((p.subsample as f64 * n as f64).round() as usize).clamp(1, n);
+        let n_cols = ((p.colsample_bytree as f64 * nf as f64).round() as usize).clamp(1, nf);
+        const CHUNK: usize = 4096;
+        for round in 0..p.n_rounds {
+            {
+                let margins = &margins;
+                probs.par_chunks_mut(CHUNK * k).enumerate().for_each(|(c, chunk)| {
+                    for (i, out) in chunk.chunks_exact_mut(k).enumerate() {
+                        let r = c * CHUNK + i;
+                        for (cls, o) in out.iter_mut().enumerate() {
+                            *o = margins[cls][r];
+                        }
+                        softmax_in_place(out);
+                    }
+                });
+            }
+            let probs = &probs;
+            let trees: Vec<_> = margins
+                .par_iter_mut()
+                .enumerate()
+                .map(|(cls, margin)| {
+                    let grads: Vec<GradPair> = (0..n)
+                        .map(|r| {
+                            let pr = probs[r * k + cls];
+                            let y = if labels[r] as usize == cls { 1.0 } else { 0.0 };
+                            let w = weights.map_or(1.0, |w| w[r]);
+                            GradPair { grad: (pr - y) * w, hess: (2.0 * pr * (1.0 - pr)).max(MIN_HESS) * w }
+                        })
+                        .collect();
+                    let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(p.seed, round as u64, cls as u64));
+                    let rows: Vec<u32> = if n_sub == n {
+                        (0..n as u32).collect()
+                    } else {
+                        let mut s: Vec<u32> =
+                            sample(&mut rng, n, n_sub).into_iter().map(|i| i as u32).collect();
+                        s.sort_unstable();
+                        s
+                    };
+                    let features: Vec<usize> = if n_cols == nf {
+                        (0..nf).collect()
+                    } else {
+                        let mut f = sample(&mut rng, nf, n_cols).into_vec();
+                        f.sort_unstable();
+                        f
+                    };
+                    let tree = grow_tree(&binned, &grads, rows, &features, &gp);
+                    if n_sub == n {
+                        for &(s, e, v) in &tree.leaves {
+                            for &r in &tree.rows[s..e] {
+                                margin[r as usize] += v;
+                            }
+                        }
+                    } else {
+                        let nodes = &tree.nodes;
+                        for (r, m) in margin.iter_mut().enumerate() {
+                            let codes = &binned.codes[r * nf..(r + 1) * nf];
+                            let mut i = 0;
+                            while !nodes[i].is_leaf() {
+                                let f = (nodes[i].feature & super::tree::FEATURE_MASK) as usize;
+                                let bin = super::bins::bin_of(&binned.cuts[f], nodes[i].value);
+                                i = nodes[i].left as usize + usize::from(codes[f] >= bin);
+                            }
+                            *m += nodes[i].value;
+                        }
+                    }
+                    tree.nodes
+                })
+                .collect();
+            for (cls, nodes) in trees.iter().enumerate() {
+                arena.push_tree(nodes, cls as u32, 1.0);
+            }
+        }
+        GradientBoosting::from_parts(nf, k, p.base_score, arena)
+    }
+}
