@@ -112,6 +112,9 @@ fn convert_tree(t: usize, tree: &JsonTree, n_features: usize) -> Result<Vec<Node
         if l == -1 && r == -1 {
             nodes[at as usize] = Node::leaf(cond as f32, at);
         } else {
+            if l == r {
+                return Err(bad(format!("{place}.right_children[{j}]: both children are node {r}")));
+            }
             for (name, c) in [("left_children", l), ("right_children", r)] {
                 if c <= j as i64 || c >= n as i64 {
                     return Err(bad(format!(
