@@ -35,7 +35,9 @@ fn bench_boost(c: &mut Criterion) {
     let mut g = c.benchmark_group("boost");
     g.sample_size(10);
     let fit20 = GradientBoostingParams { n_rounds: 20, ..Default::default() }.check().unwrap();
-    g.bench_function("fit_20k_rows_20_rounds_8_classes_depth6", |b| b.iter(|| fit20.fit(black_box(&data)).unwrap()));
+    g.bench_function("fit_20k_rows_20_rounds_8_classes_depth6", |b| {
+        b.iter(|| fit20.fit(black_box(&data)).unwrap())
+    });
     let model = GradientBoostingParams::default().check().unwrap().fit(&data).unwrap();
     let rows = synthetic(256, 2);
     let mut out = [0f32; 8];

@@ -5,7 +5,7 @@
 //! ```
 //! Both CSVs: numeric feature columns, the last column the integer class label; a first line
 //! that does not parse as numbers is taken as a header. Prints `fit_s`, `test_accuracy`,
-//! `predict_row_us` (median single-row latency), `batch_rows_per_s` and `peak_rss_mb` (VmHWM).
+//! `predict_row_us` (median single-row latency, best of 5 passes), `batch_rows_per_s` and `peak_rss_mb` (VmHWM).
 
 use std::time::Instant;
 
@@ -94,20 +94,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let pred = model.predict(view)?;
     let batch_s = t1.elapsed().as_secs_f64();
     let acc = pred.iter().zip(&ty).filter(|(p, t)| **p == **t as usize).count() as f64 / ty.len() as f64;
+    // Median single-row latency over 1000 rows, best of 5 passes (robust to a shared machine).
     let mut out = vec![0f32; n_classes];
-    let n_lat = view.n_rows().min(2000);
-    let mut lat: Vec<f64> = (0..n_lat)
-        .map(|r| {
-            let t = Instant::now();
-            model.predict_proba_row(std::hint::black_box(view.row(r)), &mut out);
-            std::hint::black_box(&out);
-            t.elapsed().as_secs_f64() * 1e6
+    let n_lat = view.n_rows().min(1000);
+    let median_us = (0..5)
+        .map(|_| {
+            let mut lat: Vec<f64> = (0..n_lat)
+                .map(|r| {
+                    let t = Instant::now();
+                    model.predict_proba_row(std::hint::black_box(view.row(r)), &mut out);
+                    std::hint::black_box(&out);
+                    t.elapsed().as_secs_f64() * 1e6
+                })
+                .collect();
+            lat.sort_by(f64::total_cmp);
+            lat[lat.len() / 2]
         })
-        .collect();
-    lat.sort_by(f64::total_cmp);
+        .fold(f64::INFINITY, f64::min);
     println!(
         "{{\"learner\":\"lfdnav-gb\",\"fit_s\":{fit_s:.4},\"test_accuracy\":{acc:.5},\"predict_row_us\":{:.3},\"batch_rows_per_s\":{:.0},\"peak_rss_mb\":{:.1}}}",
-        lat[lat.len() / 2],
+        median_us,
         view.n_rows() as f64 / batch_s,
         peak_rss_mb()
     );

@@ -156,6 +156,10 @@ fn each_defect_is_named_at_its_place() {
 fn dart_weights_must_match_the_trees() {
     let mut v = golden("dart3.model.json");
     assert!(XgbBooster::from_json_str(&v.to_string()).is_ok());
+    let mut w = v.clone();
+    w["learner"]["gradient_booster"]["gbtree"]["model"]["trees"][1]["split_type"][0] = json!(1);
+    let m = refused(&w);
+    assert!(m.contains("learner.gradient_booster.gbtree.model.trees[1].split_type[0]"), "{m}");
     v["learner"]["gradient_booster"]["weight_drop"].as_array_mut().unwrap().pop();
     assert!(refused(&v).contains("weight_drop: "));
 }

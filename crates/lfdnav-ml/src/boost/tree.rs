@@ -141,7 +141,7 @@ impl TreeArena {
     /// XGBoost sums in). Groups beyond `out` are ignored.
     #[inline]
     pub fn accumulate(&self, row: &[f32], out: &mut [f32]) {
-        const LANES: usize = 8;
+        const LANES: usize = 16;
         let mut chunks = self.trees.chunks_exact(LANES);
         for chunk in &mut chunks {
             let mut idx = [0usize; LANES];

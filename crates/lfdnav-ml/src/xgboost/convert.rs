@@ -58,8 +58,8 @@ fn base_margin(objective: XgbObjective, scores: &[f64], n_outputs: usize) -> Res
 }
 
 /// Converts one tree into arena order (children of a split adjacent, breadth first).
-fn convert_tree(t: usize, tree: &JsonTree, n_features: usize) -> Result<Vec<Node>> {
-    let place = format!("learner.gradient_booster.model.trees[{t}]");
+fn convert_tree(model_place: &str, t: usize, tree: &JsonTree, n_features: usize) -> Result<Vec<Node>> {
+    let place = format!("{model_place}.trees[{t}]");
     let n = parse_count(&tree.tree_param.num_nodes, &format!("{place}.tree_param.num_nodes"))?;
     if let Some(s) = &tree.tree_param.size_leaf_vector {
         if parse_count(s, &format!("{place}.tree_param.size_leaf_vector"))? > 1 {
@@ -189,9 +189,11 @@ pub(super) fn convert(file: ModelFile) -> Result<XgbBooster> {
         _ => 1,
     };
     let base = base_margin(objective, &parse_base_score(&mp.base_score)?, n_outputs)?;
-    let (model, weights) = match learner.gradient_booster {
-        GradientBooster::GbTree { model } => (model, None),
-        GradientBooster::Dart { gbtree, weight_drop } => (gbtree.model, Some(weight_drop)),
+    let (model, weights, model_place) = match learner.gradient_booster {
+        GradientBooster::GbTree { model } => (model, None, "learner.gradient_booster.model"),
+        GradientBooster::Dart { gbtree, weight_drop } => {
+            (gbtree.model, Some(weight_drop), "learner.gradient_booster.gbtree.model")
+        }
         GradientBooster::GbLinear {} => {
             return Err(bad("learner.gradient_booster.name: gblinear is not supported".into()))
         }
@@ -199,7 +201,7 @@ pub(super) fn convert(file: ModelFile) -> Result<XgbBooster> {
     let n_trees = model.trees.len();
     if model.tree_info.len() != n_trees {
         return Err(bad(format!(
-            "learner.gradient_booster.model.tree_info: {} entries for {n_trees} trees",
+            "{model_place}.tree_info: {} entries for {n_trees} trees",
             model.tree_info.len()
         )));
     }
@@ -218,11 +220,9 @@ pub(super) fn convert(file: ModelFile) -> Result<XgbBooster> {
     for (t, tree) in model.trees.iter().enumerate() {
         let group = model.tree_info[t];
         if group < 0 || group as usize >= n_outputs {
-            return Err(bad(format!(
-                "learner.gradient_booster.model.tree_info[{t}]: group {group} is not below {n_outputs}"
-            )));
+            return Err(bad(format!("{model_place}.tree_info[{t}]: group {group} is not below {n_outputs}")));
         }
-        let nodes = convert_tree(t, tree, n_features)?;
+        let nodes = convert_tree(model_place, t, tree, n_features)?;
         let w = weights.as_ref().map_or(1.0, |w| w[t] as f32);
         arena.push_tree(&nodes, group as u32, w);
     }
