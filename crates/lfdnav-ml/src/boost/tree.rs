@@ -114,11 +114,11 @@ impl TreeArena {
     }
 
     /// One descent step from node `i`: `x < threshold` left, `NaN` to the default side, a leaf
-    /// stays where it is. Features beyond the row's end are treated as missing.
+    /// stays where it is. `value(f)` is feature `f` of the row (`NaN` when missing).
     #[inline(always)]
-    fn step(&self, i: usize, row: &[f32]) -> usize {
+    fn step(&self, i: usize, value: &impl Fn(u32) -> f32) -> usize {
         let n = self.nodes[i];
-        let x = row.get((n.feature & FEATURE_MASK) as usize).copied().unwrap_or(f32::NAN);
+        let x = value(n.feature & FEATURE_MASK);
         let default_left = n.feature & DEFAULT_LEFT != 0;
         let less = x < n.value;
         let right = !less & !(x.is_nan() & default_left);
@@ -126,22 +126,45 @@ impl TreeArena {
         n.left as usize + usize::from(right & split)
     }
 
-    /// The output of tree `t` for `row` (weight not applied).
+    /// The output of tree `t` for `row` (weight not applied). Features beyond the row's end are
+    /// treated as missing.
     #[inline]
     pub fn tree_output(&self, t: usize, row: &[f32]) -> f32 {
+        let value = |f: u32| row.get(f as usize).copied().unwrap_or(f32::NAN);
         let tr = self.trees[t];
         let mut i = tr.root as usize;
         for _ in 0..tr.depth {
-            i = self.step(i, row);
+            i = self.step(i, &value);
         }
         self.nodes[i].value
     }
 
     /// Adds every tree's weighted output to `out[group]`, tree after tree in `f32` (the order
-    /// XGBoost sums in). Groups beyond `out` are ignored.
+    /// XGBoost sums in). Features beyond the row's end are missing; groups beyond `out` are
+    /// ignored.
     #[inline]
     pub fn accumulate(&self, row: &[f32], out: &mut [f32]) {
-        const LANES: usize = 16;
+        const PAD: usize = 64;
+        if row.len() < PAD {
+            // A NaN-padded copy: feature reads need no bounds branch (index clamped to the pad).
+            let mut buf = [f32::NAN; PAD];
+            buf[..row.len()].copy_from_slice(row);
+            self.accumulate_with(&|f: u32| buf[(f as usize).min(PAD - 1)], out);
+        } else {
+            self.accumulate_with(&|f: u32| row.get(f as usize).copied().unwrap_or(f32::NAN), out);
+        }
+    }
+
+    #[inline(always)]
+    fn accumulate_with(&self, value: &impl Fn(u32) -> f32, out: &mut [f32]) {
+        const LANES: usize = 8;
+        let mut add = |tr: &TreeRef, i: usize| {
+            let v = self.nodes[i].value;
+            let v = if tr.weight == 1.0 { v } else { v * tr.weight };
+            if let Some(o) = out.get_mut(tr.group as usize) {
+                *o += v;
+            }
+        };
         let mut chunks = self.trees.chunks_exact(LANES);
         for chunk in &mut chunks {
             let mut idx = [0usize; LANES];
@@ -152,24 +175,19 @@ impl TreeArena {
             }
             for _ in 0..steps {
                 for i in idx.iter_mut() {
-                    *i = self.step(*i, row);
+                    *i = self.step(*i, value);
                 }
             }
             for (tr, &i) in chunk.iter().zip(&idx) {
-                let v = self.nodes[i].value;
-                let v = if tr.weight == 1.0 { v } else { v * tr.weight };
-                if let Some(o) = out.get_mut(tr.group as usize) {
-                    *o += v;
-                }
+                add(tr, i);
             }
         }
-        let first = self.trees.len() - chunks.remainder().len();
-        for (t, tr) in chunks.remainder().iter().enumerate() {
-            let v = self.tree_output(first + t, row);
-            let v = if tr.weight == 1.0 { v } else { v * tr.weight };
-            if let Some(o) = out.get_mut(tr.group as usize) {
-                *o += v;
+        for tr in chunks.remainder() {
+            let mut i = tr.root as usize;
+            for _ in 0..tr.depth {
+                i = self.step(i, value);
             }
+            add(tr, i);
         }
     }
 
@@ -274,6 +292,37 @@ mod tests {
         assert_eq!(out, [2.0, 0.5]);
         assert!(a.validate(2, 2).is_ok());
         assert_eq!(a.max_depth(), 1);
+    }
+
+    #[test]
+    fn padded_and_wide_rows_agree_with_single_tree_walks() {
+        let mut a = TreeArena::new();
+        for t in 0..19u32 {
+            let f = [0, 5, 63, 64, 70][t as usize % 5];
+            let dl = t % 2 == 0;
+            a.push_tree(
+                &[
+                    Node::split(f, t as f32 * 0.1, dl, 1),
+                    Node::split((f + 1) % 71, 0.5, !dl, 3),
+                    Node::leaf(t as f32, 2),
+                    Node::leaf(-1.0, 3),
+                    Node::leaf(2.5 + t as f32, 4),
+                ],
+                t % 3,
+                if t == 4 { 0.5 } else { 1.0 },
+            );
+        }
+        assert!(a.validate(71, 3).is_ok());
+        for len in [3usize, 11, 63, 64, 65, 80] {
+            let row: Vec<f32> = (0..len).map(|i| ((i * 7 % 13) as f32 * 0.17) - 0.3).collect();
+            let mut want = [0f32; 3];
+            for (t, tr) in a.trees.iter().enumerate() {
+                want[tr.group as usize] += a.tree_output(t, &row) * tr.weight;
+            }
+            let mut got = [0f32; 3];
+            a.accumulate(&row, &mut got);
+            assert_eq!(got, want, "row length {len}");
+        }
     }
 
     #[test]
