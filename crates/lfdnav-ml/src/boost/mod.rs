@@ -11,9 +11,12 @@
 //!   γ = 0 the two agree). A leaf is `−G/(H+λ)·eta`.
 //! * Histograms: up to 256 quantile bins per feature (`u8` codes); the smaller child's
 //!   histogram is built, the larger one is the parent's minus it.
-//! * `base_score` 0.5 in margin space for every class. XGBoost ≥ 2 estimates an intercept only
-//!   for single-output objectives and keeps 0.5 for `multi:softprob`; since softmax is
-//!   shift-invariant the value changes margins, never probabilities.
+//! * `base_score` 0.5 in margin space for every class, as XGBoost 1.x and 2.x save for
+//!   `multi:softprob` (`"5E-1"` in our golden files from 1.7.6 and 2.1.4). Softmax is
+//!   shift-invariant, so a common value changes margins, never probabilities. XGBoost 3.x
+//!   (3.2.0 in the golden files) instead estimates one intercept per class and saves a vector
+//!   (`"[7.255479E-1,-2.630558E-1,…]"`); the loader reads both, native boosting keeps the
+//!   1.x/2.x convention.
 //! * Parallelism: the trees of one round's classes grow in parallel, each sequentially, so a
 //!   fit is bit-identical for any number of threads.
 //!
