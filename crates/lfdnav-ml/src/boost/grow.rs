@@ -96,6 +96,10 @@ fn best_split(p: &Pending, data: &BinnedMatrix, features: &[usize], gp: &GrowPar
         let hist = &p.hist[f * 256..f * 256 + n_bins];
         let (mut gl, mut hl) = (0.0, 0.0);
         for (b, bin) in hist[..n_bins - 1].iter().enumerate() {
+            if bin[1] == 0.0 && bin[0] == 0.0 {
+                // An empty bin: the split after it equals the one before it, which won any tie.
+                continue;
+            }
             gl += bin[0];
             hl += bin[1];
             let (gr, hr) = (p.g - gl, p.h - hl);
@@ -166,7 +170,9 @@ pub fn grow_tree(
             let Some(s) = split else {
                 nodes[p.node] = Node::leaf(leaf_value(p.g, p.h), p.node as u32);
                 leaves.push((p.start, p.end, nodes[p.node].value));
-                pool.push(p.hist);
+                if !p.hist.is_empty() {
+                    pool.push(p.hist);
+                }
                 continue;
             };
             let n_left = partition(&mut rows[p.start..p.end], &mut scratch, data, s.feature, s.bin as u8);
@@ -175,6 +181,21 @@ pub fn grow_tree(
             nodes.push(Node::leaf(0.0, left as u32));
             nodes.push(Node::leaf(0.0, left as u32 + 1));
             let mid = p.start + n_left;
+            let (gr, hr) = (p.g - s.gl, p.h - s.hl);
+            if depth + 1 == gp.max_depth {
+                // The children will be leaves: they need their row ranges and sums, not histograms.
+                pool.push(p.hist);
+                next.push(Pending {
+                    node: left,
+                    start: p.start,
+                    end: mid,
+                    hist: Vec::new(),
+                    g: s.gl,
+                    h: s.hl,
+                });
+                next.push(Pending { node: left + 1, start: mid, end: p.end, hist: Vec::new(), g: gr, h: hr });
+                continue;
+            }
             let (small_start, small_end, small_is_left) =
                 if n_left <= p.end - mid { (p.start, mid, true) } else { (mid, p.end, false) };
             let mut small = pool.pop().unwrap_or_else(|| vec![[0.0; 2]; hist_len]);
@@ -183,7 +204,6 @@ pub fn grow_tree(
                 a[0] -= b[0];
                 a[1] -= b[1];
             }
-            let (gr, hr) = (p.g - s.gl, p.h - s.hl);
             let (lh, rh) = if small_is_left { (small, p.hist) } else { (p.hist, small) };
             next.push(Pending { node: left, start: p.start, end: mid, hist: lh, g: s.gl, h: s.hl });
             next.push(Pending { node: left + 1, start: mid, end: p.end, hist: rh, g: gr, h: hr });

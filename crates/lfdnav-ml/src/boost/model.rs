@@ -83,7 +83,7 @@ impl GradientBoosting {
 
     /// Number of boosting rounds (trees per class).
     pub fn n_rounds(&self) -> usize {
-        self.arena.trees.len() / self.n_classes
+        self.arena.trees.len().checked_div(self.n_classes).unwrap_or(0)
     }
 
     /// The raw scores (margins) of one row, before the softmax.
