@@ -13,8 +13,12 @@ use crate::dataset::FeaturesView;
 pub struct BinnedMatrix {
     /// `cuts[f]`: increasing thresholds; feature `f` has `cuts[f].len() + 1` bins.
     pub cuts: Vec<Vec<f32>>,
-    /// Row-major `n_rows × n_features` bin codes.
+    /// Row-major `n_rows × n_features` bin codes (histogram building reads whole rows).
     pub codes: Vec<u8>,
+    /// The same codes feature-major, `n_features × n_rows` (partitioning reads one feature).
+    pub columns: Vec<u8>,
+    /// Number of rows.
+    pub n_rows: usize,
     /// Number of features.
     pub n_features: usize,
 }
@@ -68,7 +72,14 @@ impl BinnedMatrix {
                 }
             }
         });
-        BinnedMatrix { cuts, codes, n_features: nf }
+        let n = x.n_rows();
+        let mut columns = vec![0u8; n * nf];
+        columns.par_chunks_mut(n.max(1)).enumerate().for_each(|(f, col)| {
+            for (r, c) in col.iter_mut().enumerate() {
+                *c = codes[r * nf + f];
+            }
+        });
+        BinnedMatrix { cuts, codes, columns, n_rows: n, n_features: nf }
     }
 }
 

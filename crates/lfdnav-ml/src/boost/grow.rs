@@ -116,7 +116,7 @@ fn best_split(p: &Pending, data: &BinnedMatrix, features: &[usize], gp: &GrowPar
 }
 
 /// Moves the rows of `rows` whose code of `feature` is `<= bin` to the front, keeping the order
-/// on both sides; returns how many went left.
+/// on both sides (branch-free); returns how many went left.
 fn partition(
     rows: &mut [u32],
     scratch: &mut Vec<u32>,
@@ -124,19 +124,20 @@ fn partition(
     feature: usize,
     bin: u8,
 ) -> usize {
+    let col = &data.columns[feature * data.n_rows..(feature + 1) * data.n_rows];
     scratch.clear();
-    let nf = data.n_features;
-    let mut n_left = 0;
+    scratch.resize(rows.len(), 0);
+    let (mut n_left, mut n_right) = (0, 0);
     for i in 0..rows.len() {
         let r = rows[i];
-        if data.codes[r as usize * nf + feature] <= bin {
-            rows[n_left] = r;
-            n_left += 1;
-        } else {
-            scratch.push(r);
-        }
+        let left = col[r as usize] <= bin;
+        // `n_left <= i`: only already-read slots are overwritten.
+        rows[n_left] = r;
+        scratch[n_right] = r;
+        n_left += usize::from(left);
+        n_right += usize::from(!left);
     }
-    rows[n_left..].copy_from_slice(scratch);
+    rows[n_left..].copy_from_slice(&scratch[..n_right]);
     n_left
 }
 
