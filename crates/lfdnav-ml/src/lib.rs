@@ -8,6 +8,8 @@ pub mod dataset;
 pub mod error;
 pub mod xgboost;
 
+pub use boost::{GradientBoosting, GradientBoostingParams, GradientBoostingValidParams};
 pub use classifier::{Classifier, Fit};
 pub use dataset::{Dataset, FeaturesView};
 pub use error::{MlError, Result};
+pub use xgboost::{XgbBooster, XgbClassifier, XgbObjective};

@@ -142,6 +142,21 @@ impl TreeArena {
     /// Adds every tree's weighted output to `out[group]`, tree after tree in `f32` (the order
     /// XGBoost sums in). Features beyond the row's end are missing; groups beyond `out` are
     /// ignored.
+    ///
+    /// ```
+    /// use lfdnav_ml::boost::{Node, TreeArena};
+    /// let mut a = TreeArena::new();
+    /// // x0 < 1.5 → -1, else +1; NaN goes right (default_left = false).
+    /// a.push_tree(&[Node::split(0, 1.5, false, 1), Node::leaf(-1.0, 1), Node::leaf(1.0, 2)], 0, 1.0);
+    /// a.push_tree(&[Node::leaf(0.25, 0)], 1, 2.0);
+    /// assert!(a.validate(1, 2).is_ok());
+    /// let mut out = [0.0; 2];
+    /// a.accumulate(&[1.0], &mut out);
+    /// assert_eq!(out, [-1.0, 0.5]);
+    /// let mut out = [0.0; 2];
+    /// a.accumulate(&[f32::NAN], &mut out);
+    /// assert_eq!(out, [1.0, 0.5]);
+    /// ```
     #[inline]
     pub fn accumulate(&self, row: &[f32], out: &mut [f32]) {
         const PAD: usize = 64;
