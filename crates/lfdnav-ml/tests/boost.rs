@@ -85,6 +85,19 @@ fn boosting_beats_a_stump_and_the_majority_on_held_out_data() {
     let (a_major, a_stump, a_full) = (majority, accuracy(&stump, &test), accuracy(&full, &test));
     assert!(a_full > a_stump + 0.03, "boosting {a_full} vs one shallow round {a_stump}");
     assert!(a_full > a_major + 0.2, "boosting {a_full} vs majority {a_major}");
+    let sampled = GradientBoostingParams {
+        n_rounds: 60,
+        max_depth: 4,
+        subsample: 0.6,
+        colsample_bytree: 0.7,
+        seed: 3,
+        ..Default::default()
+    };
+    let a_sampled = accuracy(&sampled.check().unwrap().fit(&train).unwrap(), &test);
+    assert!(
+        a_sampled > a_stump + 0.03 && (a_sampled - a_full).abs() < 0.05,
+        "sampled {a_sampled} vs {a_full}"
+    );
 }
 
 #[test]

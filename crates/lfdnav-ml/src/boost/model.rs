@@ -115,7 +115,17 @@ impl Fit for GradientBoostingValidParams {
     /// `max(2 p (1 - p), 1e-16)` (times the sample weight), then one histogram tree per class,
     /// the classes in parallel.
     fn fit(&self, data: &Dataset) -> Result<GradientBoosting> {
-        let p = &self.0;
+        fit_with_margins(self, data).map(|(model, _)| model)
+    }
+}
+
+/// The fit, also returning the final training margins (`margins[class][row]`).
+fn fit_with_margins(
+    params: &GradientBoostingValidParams,
+    data: &Dataset,
+) -> Result<(GradientBoosting, Vec<Vec<f32>>)> {
+    {
+        let p = &params.0;
         let n = data.n_rows();
         let k = data.n_classes();
         let nf = data.n_features();
@@ -208,6 +218,35 @@ impl Fit for GradientBoostingValidParams {
                 arena.push_tree(nodes, cls as u32, 1.0);
             }
         }
-        GradientBoosting::from_parts(nf, k, p.base_score, arena)
+        Ok((GradientBoosting::from_parts(nf, k, p.base_score, arena)?, margins))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::boost::GradientBoostingParams;
+
+    /// The margins updated during training (from leaf row ranges, or by walking binned rows
+    /// when subsampling) equal the fitted model's own predictions on the training rows.
+    #[test]
+    fn training_margins_equal_model_predictions() {
+        let n = 300;
+        let x: Vec<f32> = (0..n * 3).map(|i| ((i * 37 % 101) as f32 * 0.13).sin()).collect();
+        let y: Vec<u32> = (0..n)
+            .map(|r| ((x[r * 3] + x[r * 3 + 1] * 2.0 > 0.3) as u32) + u32::from(x[r * 3 + 2] > 0.5))
+            .collect();
+        let data = Dataset::new(x, 3, y, 3).unwrap();
+        for subsample in [1.0, 0.5] {
+            let params = GradientBoostingParams { n_rounds: 4, subsample, seed: 1, ..Default::default() };
+            let (model, margins) = fit_with_margins(&params.check().unwrap(), &data).unwrap();
+            let mut out = [0f32; 3];
+            for r in 0..n {
+                model.predict_margin_row(data.features().row(r), &mut out);
+                for (c, m) in margins.iter().enumerate() {
+                    assert_eq!(out[c], m[r], "subsample {subsample}, row {r}, class {c}");
+                }
+            }
+        }
     }
 }
