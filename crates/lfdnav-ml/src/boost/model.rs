@@ -89,7 +89,11 @@ impl GradientBoosting {
     /// The raw scores (margins) of one row, before the softmax.
     pub fn predict_margin_row(&self, row: &[f32], out: &mut [f32]) {
         out.iter_mut().for_each(|o| *o = self.base_score);
-        self.arena.accumulate(row, out);
+        if row.len() >= self.n_features && !row.iter().any(|v| v.is_nan()) {
+            self.arena.accumulate_complete(row, out);
+        } else {
+            self.arena.accumulate(row, out);
+        }
     }
 }
 

@@ -115,13 +115,13 @@ impl TreeArena {
 
     /// One descent step from node `i`: `x < threshold` left, `NaN` to the default side, a leaf
     /// stays where it is. `value(f)` is feature `f` of the row (`NaN` when missing).
+    /// `MAY_BE_NAN = false` skips the missing-value test (for rows without `NaN`).
     #[inline(always)]
-    fn step(&self, i: usize, value: &impl Fn(u32) -> f32) -> usize {
+    fn step<const MAY_BE_NAN: bool>(&self, i: usize, value: &impl Fn(u32) -> f32) -> usize {
         let n = self.nodes[i];
         let x = value(n.feature & FEATURE_MASK);
-        let default_left = n.feature & DEFAULT_LEFT != 0;
         let less = x < n.value;
-        let right = !less & !(x.is_nan() & default_left);
+        let right = if MAY_BE_NAN { !less & !(x.is_nan() & (n.feature & DEFAULT_LEFT != 0)) } else { !less };
         let split = n.feature & LEAF == 0;
         n.left as usize + usize::from(right & split)
     }
@@ -134,7 +134,7 @@ impl TreeArena {
         let tr = self.trees[t];
         let mut i = tr.root as usize;
         for _ in 0..tr.depth {
-            i = self.step(i, &value);
+            i = self.step::<true>(i, &value);
         }
         self.nodes[i].value
     }
@@ -164,14 +164,29 @@ impl TreeArena {
             // A NaN-padded copy: feature reads need no bounds branch (index clamped to the pad).
             let mut buf = [f32::NAN; PAD];
             buf[..row.len()].copy_from_slice(row);
-            self.accumulate_with(&|f: u32| buf[(f as usize).min(PAD - 1)], out);
+            self.accumulate_with::<true>(&|f: u32| buf[(f as usize).min(PAD - 1)], out);
         } else {
-            self.accumulate_with(&|f: u32| row.get(f as usize).copied().unwrap_or(f32::NAN), out);
+            self.accumulate_with::<true>(&|f: u32| row.get(f as usize).copied().unwrap_or(f32::NAN), out);
+        }
+    }
+
+    /// [`TreeArena::accumulate`] for a row that has every feature the trees read and no `NaN`
+    /// (the caller checks, e.g. `row.len() >= n_features` of a validated model): it skips the
+    /// missing-value test. Given a `NaN` anyway, that value goes right.
+    #[inline]
+    pub fn accumulate_complete(&self, row: &[f32], out: &mut [f32]) {
+        const PAD: usize = 64;
+        if row.len() < PAD {
+            let mut buf = [0f32; PAD];
+            buf[..row.len()].copy_from_slice(row);
+            self.accumulate_with::<false>(&|f: u32| buf[(f as usize).min(PAD - 1)], out);
+        } else {
+            self.accumulate_with::<false>(&|f: u32| row.get(f as usize).copied().unwrap_or(f32::NAN), out);
         }
     }
 
     #[inline(always)]
-    fn accumulate_with(&self, value: &impl Fn(u32) -> f32, out: &mut [f32]) {
+    fn accumulate_with<const MAY_BE_NAN: bool>(&self, value: &impl Fn(u32) -> f32, out: &mut [f32]) {
         const LANES: usize = 8;
         let mut add = |tr: &TreeRef, i: usize| {
             let v = self.nodes[i].value;
@@ -190,7 +205,7 @@ impl TreeArena {
             }
             for _ in 0..steps {
                 for i in idx.iter_mut() {
-                    *i = self.step(*i, value);
+                    *i = self.step::<MAY_BE_NAN>(*i, value);
                 }
             }
             for (tr, &i) in chunk.iter().zip(&idx) {
@@ -200,7 +215,7 @@ impl TreeArena {
         for tr in chunks.remainder() {
             let mut i = tr.root as usize;
             for _ in 0..tr.depth {
-                i = self.step(i, value);
+                i = self.step::<MAY_BE_NAN>(i, value);
             }
             add(tr, i);
         }
@@ -337,6 +352,11 @@ mod tests {
             let mut got = [0f32; 3];
             a.accumulate(&row, &mut got);
             assert_eq!(got, want, "row length {len}");
+            if len >= 71 {
+                let mut fast = [0f32; 3];
+                a.accumulate_complete(&row, &mut fast);
+                assert_eq!(fast, want, "row length {len}");
+            }
         }
     }
 

@@ -129,7 +129,11 @@ impl XgbBooster {
         for (o, &b) in out.iter_mut().zip(&self.base_margin) {
             *o = b;
         }
-        self.arena.accumulate(row, out);
+        if row.len() >= self.n_features && !row.iter().any(|v| v.is_nan()) {
+            self.arena.accumulate_complete(row, out);
+        } else {
+            self.arena.accumulate(row, out);
+        }
     }
 
     /// XGBoost's `predict()` of one row (allocating): class probabilities for
