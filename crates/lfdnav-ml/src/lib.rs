@@ -6,6 +6,8 @@
 //!   distinct values), histogram split search, a flat node arena; `x <= threshold` goes left.
 //! - [`ensemble`]: bagging and random forests (generic over [`WeightedFit`]; bootstrap as
 //!   per-row counts), AdaBoost SAMME, hard/soft voting and the paper's 11 combinations.
+//! - [`boost`]: multi-class histogram gradient boosting with second-order gradients (the paper's
+//!   "XGB"); [`xgboost`]: a loader of real XGBoost JSON models on the same tree arena.
 //! - [`scale`], [`pipeline`], [`metrics`], [`persist`] (versioned JSON, checked on load).
 //! - `linfa_interop` (feature `linfa`): linfa's `Fit` / `PredictInplace`.
 //!
@@ -20,6 +22,7 @@
 //! # Ok::<(), lfdnav_ml::MlError>(())
 //! ```
 
+pub mod boost;
 pub mod classifier;
 pub mod dataset;
 pub mod ensemble;
@@ -32,7 +35,10 @@ pub mod pipeline;
 pub mod scale;
 pub mod synth;
 pub mod tree;
+pub mod xgboost;
 
+pub use boost::{GradientBoosting, GradientBoostingParams, GradientBoostingValidParams};
 pub use classifier::{Classifier, Fit, WeightedFit};
 pub use dataset::{Dataset, FeaturesView};
 pub use error::{MlError, Result};
+pub use xgboost::{XgbBooster, XgbClassifier, XgbObjective};
