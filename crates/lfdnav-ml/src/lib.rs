@@ -29,6 +29,7 @@ pub mod ensemble;
 pub mod error;
 #[cfg(feature = "linfa")]
 pub mod linfa_interop;
+pub mod learner;
 pub mod metrics;
 pub mod persist;
 pub mod pipeline;

@@ -17,6 +17,7 @@ use crate::ensemble::{AdaBoostClassifier, BaggingClassifier, RandomForestClassif
 use crate::error::{MlError, Result};
 use crate::pipeline::Pipeline;
 use crate::tree::DecisionTree;
+use crate::{GradientBoosting, XgbClassifier};
 
 /// The `format` of every model file.
 pub const FORMAT: &str = "lfdnav-model";
@@ -43,8 +44,10 @@ pub enum Model {
     Voting(VotingClassifier<Model>),
     /// A scaler and a model.
     Pipeline(Pipeline<Box<Model>>),
-    // MERGE: GradientBoosting(crate::ensemble::boosting::GradientBoostingClassifier),
-    // MERGE: XgBoost(crate::xgboost::XgBoostModel),
+    /// Histogram gradient boosting (the paper's "XGB").
+    GradientBoosting(GradientBoosting),
+    /// A model trained by real XGBoost, imported from its JSON.
+    XgBoost(XgbClassifier),
 }
 
 macro_rules! dispatch {
@@ -56,6 +59,8 @@ macro_rules! dispatch {
             Model::AdaBoost($m) => $e,
             Model::Voting($m) => $e,
             Model::Pipeline($m) => $e,
+            Model::GradientBoosting($m) => $e,
+            Model::XgBoost($m) => $e,
         }
     };
 }
@@ -104,6 +109,16 @@ impl From<AdaBoostClassifier<DecisionTree>> for Model {
 impl From<VotingClassifier<Model>> for Model {
     fn from(m: VotingClassifier<Model>) -> Model {
         Model::Voting(m)
+    }
+}
+impl From<GradientBoosting> for Model {
+    fn from(m: GradientBoosting) -> Model {
+        Model::GradientBoosting(m)
+    }
+}
+impl From<XgbClassifier> for Model {
+    fn from(m: XgbClassifier) -> Model {
+        Model::XgBoost(m)
     }
 }
 impl From<Pipeline<Box<Model>>> for Model {
@@ -157,7 +172,35 @@ pub fn from_json(text: &str, path: Option<&Path>) -> Result<Model> {
             format!("version: this build reads version {VERSION}, found {}", env.version),
         ));
     }
-    Model::deserialize(env.model).map_err(|e| invalid(path, format!("model: {e}")))
+    let model = Model::deserialize(env.model).map_err(|e| invalid(path, format!("model: {e}")))?;
+    model.validate_boosters("model").map_err(|e| match e {
+        MlError::InvalidModel { message, .. } => invalid(path, message),
+        e => e,
+    })?;
+    Ok(model)
+}
+
+impl Model {
+    /// Runs the checks of the boosting variants (their trees share one arena whose indices are
+    /// validated after deserializing), recursing into votes and pipelines; `place` names where the
+    /// model sits in the file.
+    fn validate_boosters(&self, place: &str) -> Result<()> {
+        let at = |e: MlError| match e {
+            MlError::InvalidModel { message, .. } => {
+                MlError::InvalidModel { path: None, message: format!("{place}: {message}") }
+            }
+            e => e,
+        };
+        match self {
+            Model::GradientBoosting(m) => m.validate().map_err(at),
+            Model::XgBoost(m) => m.validate().map_err(at),
+            Model::Voting(v) => {
+                v.members().iter().enumerate().try_for_each(|(i, m)| m.validate_boosters(&format!("{place}: members[{i}]")))
+            }
+            Model::Pipeline(p) => p.classifier().validate_boosters(&format!("{place}: classifier")),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// Writes `model` to `path` (via a temporary file in the same folder, then a rename).
