@@ -3,11 +3,15 @@
 
 mod args;
 mod commands;
+mod data;
+mod evaluation;
+mod models;
 mod output;
 mod plots;
 mod progress;
 mod report;
 mod spec;
+mod training;
 mod worlds;
 
 use std::process::ExitCode;
@@ -48,6 +52,9 @@ fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
         args::Command::Maps(c) => commands::maps::run(c),
         args::Command::Expert(a) => commands::expert::run(a),
         args::Command::Demos(a) => commands::demos::run(a),
+        args::Command::Train(a) => commands::train::run(a),
+        args::Command::Predict(a) => commands::predict::run(a),
+        args::Command::Eval(a) => commands::eval::run(a),
         _ => anyhow::bail!("this command is not built yet"),
     }
 }

@@ -152,7 +152,9 @@ fn max_features(key: &str, value: &str) -> Result<MaxFeatures> {
         "all" | "none" | "null" => MaxFeatures::All,
         "sqrt" => MaxFeatures::Sqrt,
         "log2" => MaxFeatures::Log2,
-        _ if v.contains('.') => MaxFeatures::Fraction(num(key, &v, "all, sqrt, log2, a count or a fraction")?),
+        _ if v.contains('.') => {
+            MaxFeatures::Fraction(num(key, &v, "all, sqrt, log2, a count or a fraction")?)
+        }
         _ => MaxFeatures::Count(num(key, &v, "all, sqrt, log2, a count or a fraction")?),
     })
 }

@@ -27,9 +27,9 @@ pub mod classifier;
 pub mod dataset;
 pub mod ensemble;
 pub mod error;
+pub mod learner;
 #[cfg(feature = "linfa")]
 pub mod linfa_interop;
-pub mod learner;
 pub mod metrics;
 pub mod persist;
 pub mod pipeline;

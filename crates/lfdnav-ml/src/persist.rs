@@ -194,9 +194,11 @@ impl Model {
         match self {
             Model::GradientBoosting(m) => m.validate().map_err(at),
             Model::XgBoost(m) => m.validate().map_err(at),
-            Model::Voting(v) => {
-                v.members().iter().enumerate().try_for_each(|(i, m)| m.validate_boosters(&format!("{place}: members[{i}]")))
-            }
+            Model::Voting(v) => v
+                .members()
+                .iter()
+                .enumerate()
+                .try_for_each(|(i, m)| m.validate_boosters(&format!("{place}: members[{i}]"))),
             Model::Pipeline(p) => p.classifier().validate_boosters(&format!("{place}: classifier")),
             _ => Ok(()),
         }

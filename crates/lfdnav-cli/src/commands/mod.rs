@@ -1,5 +1,8 @@
 //! One module per subcommand; each turns parsed arguments into library calls and a report.
 
 pub mod demos;
+pub mod eval;
 pub mod expert;
 pub mod maps;
+pub mod predict;
+pub mod train;

@@ -1,0 +1,153 @@
+//! `lfdnav eval`: every route of a map set with each model, TR/TE/TP per model and the expert's.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{bail, Context, Result};
+use lfdnav_core::episode::{EpisodeConfig, EpisodeResult};
+use lfdnav_core::render::{write_render_png, RenderOptions, Trajectory, EXPERT_COLOUR, POLICY_COLOUR};
+
+use crate::args::EvalArgs;
+use crate::evaluation::{episode_records, model_record, run_expert, run_model, scores};
+use crate::models::{check_policy_model, load_model};
+use crate::output::{fmt_f, print_json, Table};
+use crate::report::ModelRecord;
+use crate::spec::ModelSpec;
+use crate::worlds::{sonar_config, LoadedSet};
+
+/// The model files named by `path`: the file itself, or every `*.json` in the folder, sorted.
+pub fn model_files(path: &Path) -> Result<Vec<PathBuf>> {
+    if path.is_dir() {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(path)
+            .with_context(|| format!("cannot list {}", path.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|e| e == "json") && p.is_file())
+            .collect();
+        files.sort();
+        if files.is_empty() {
+            bail!("{}: no model files (*.json) in this folder", path.display());
+        }
+        Ok(files)
+    } else if path.exists() {
+        Ok(vec![path.to_path_buf()])
+    } else {
+        bail!("{}: no such model file or folder", path.display())
+    }
+}
+
+/// Name, kind and members for a model file: the paper's when its stem is a spec (`hard_rf+xgb`).
+fn describe(path: &Path, model: &lfdnav_ml::persist::Model) -> (String, String, Vec<String>) {
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    if let Ok(spec) = ModelSpec::parse(&stem.replacen('_', ":", 1)) {
+        let members = spec.members().iter().map(|b| b.token().to_string()).collect();
+        return (spec.name(), spec.kind().to_string(), members);
+    }
+    let kind = match model {
+        lfdnav_ml::persist::Model::XgBoost(_) => "xgboost",
+        lfdnav_ml::persist::Model::Voting(_) => "vote",
+        _ => "base",
+    };
+    (stem, kind.to_string(), vec![])
+}
+
+/// Writes one PNG per episode: the policy's trajectory and the expert's.
+fn render(
+    dir: &Path,
+    model_name: &str,
+    set: &LoadedSet,
+    results: &[EpisodeResult],
+    expert: &[EpisodeResult],
+) -> Result<()> {
+    let opts = RenderOptions::default();
+    let safe: String =
+        model_name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect();
+    for (i, (r, e)) in results.iter().zip(expert).enumerate() {
+        let route = set.set.routes()[i].route;
+        let grid = set.worlds[set.set.routes()[i].map].grid();
+        let map = set.map_name(i);
+        let stem = Path::new(map).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let path = dir.join(format!("{safe}_{i:03}_{stem}.png"));
+        let cells = |r: &EpisodeResult| r.trajectory.iter().map(|p| p.cell).collect::<Vec<_>>();
+        let label = format!("{model_name}: {}", crate::evaluation::outcome_name(r.outcome));
+        write_render_png(
+            &path,
+            grid,
+            &[
+                Trajectory::new(cells(e), EXPERT_COLOUR, "expert"),
+                Trajectory::new(cells(r), POLICY_COLOUR, label),
+            ],
+            Some(route.start),
+            Some(route.goal),
+            &opts,
+        )?;
+    }
+    Ok(())
+}
+
+/// Prints a TR/TE/TP table of `records` (after the expert's row).
+pub fn print_table(expert: &crate::report::Scores, records: &[ModelRecord]) {
+    let mut t =
+        Table::new(["model", "kind", "TR %", "TE s", "TP", "success", "collision", "loop", "step limit"]);
+    t.row([
+        "expert".to_string(),
+        "A*".to_string(),
+        fmt_f(expert.tr, 2),
+        expert.te_s.map(|v| format!("{v:.5}")).unwrap_or("-".into()),
+        expert.tp.map(|v| format!("{v:.2}")).unwrap_or("-".into()),
+    ]);
+    for r in records {
+        t.row([
+            r.name.clone(),
+            r.kind.clone(),
+            fmt_f(r.tr, 2),
+            r.te_s.map(|v| format!("{v:.5}")).unwrap_or("-".into()),
+            r.tp.map(|v| format!("{v:.2}")).unwrap_or("-".into()),
+            r.outcomes.success.to_string(),
+            r.outcomes.collision.to_string(),
+            r.outcomes.loops.to_string(),
+            r.outcomes.step_limit.to_string(),
+        ]);
+    }
+    print!("{}", t.render());
+}
+
+/// Runs `lfdnav eval`.
+pub fn run(a: EvalArgs) -> Result<ExitCode> {
+    let files = model_files(&a.model)?;
+    let models = files
+        .iter()
+        .map(|f| {
+            let m = load_model(f)?;
+            check_policy_model(&m, f)?;
+            Ok(m)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let set = LoadedSet::load(&a.maps, a.routes.as_deref(), sonar_config(&a.world)?)?;
+    let config = EpisodeConfig { seed: a.seed, ..EpisodeConfig::default() };
+    let expert = run_expert(&set, &config)?;
+    let pb = crate::progress::bar(models.len() as u64, "models", false);
+    let mut records = Vec::new();
+    for (f, m) in files.iter().zip(&models) {
+        let results = run_model(&set, m, &config)?;
+        let (name, kind, members) = describe(f, m);
+        if let Some(dir) = &a.render {
+            render(dir, &name, &set, &results, &expert)?;
+        }
+        let mut rec = model_record(name, &kind, members, &results);
+        rec.episodes = Some(episode_records(&set, &results));
+        records.push(rec);
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    let expert_scores = scores(&expert);
+    if a.json {
+        print_json(&serde_json::json!({
+            "lfdnav_version": env!("CARGO_PKG_VERSION"), "seed": a.seed, "episodes": set.set.routes().len(),
+            "expert": expert_scores, "models": records,
+        }))?;
+    } else {
+        println!("{} episodes on {}", set.set.routes().len(), a.maps.display());
+        print_table(&expert_scores, &records);
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,54 @@
+//! `lfdnav predict`: actions (and probabilities) for the rows of a CSV.
+
+use std::io::Write;
+use std::process::ExitCode;
+
+use anyhow::{bail, Result};
+use lfdnav_core::FEATURE_NAMES;
+use lfdnav_ml::{Classifier, FeaturesView};
+
+use crate::args::PredictArgs;
+use crate::data::read_table;
+use crate::models::load_model;
+use crate::output::write_atomic;
+
+/// Runs `lfdnav predict`.
+pub fn run(a: PredictArgs) -> Result<ExitCode> {
+    let model = load_model(&a.model)?;
+    if model.n_features() != FEATURE_NAMES.len() {
+        bail!(
+            "{}: the model takes {} features, but a table gives the 11 of d1..d8,gr,dg,dr",
+            a.model.display(),
+            model.n_features()
+        );
+    }
+    let table = read_table(&a.data, false)?;
+    let x = FeaturesView::new(&table.features, FEATURE_NAMES.len())?;
+    let k = model.n_classes();
+    let actions = model.predict(x)?;
+    let proba = if a.proba { model.predict_proba(x)? } else { Vec::new() };
+    let write = |w: &mut dyn Write| -> Result<()> {
+        let mut header: Vec<String> =
+            if a.proba { (0..k).map(|c| format!("p{c}")).collect() } else { vec![] };
+        header.push("action".into());
+        writeln!(w, "{}", header.join(","))?;
+        for (i, action) in actions.iter().enumerate() {
+            if a.proba {
+                for p in &proba[i * k..(i + 1) * k] {
+                    write!(w, "{p},")?;
+                }
+            }
+            writeln!(w, "{action}")?;
+        }
+        Ok(())
+    };
+    match &a.out {
+        Some(path) => write_atomic(path, write)?,
+        None => {
+            let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+            write(&mut out)?;
+            out.flush()?;
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

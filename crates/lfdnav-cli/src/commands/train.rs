@@ -1,0 +1,83 @@
+//! `lfdnav train`: one model spec, or the paper's 26 with `--all`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{bail, Context, Result};
+use lfdnav_ml::synth::train_test_split;
+
+use crate::args::TrainArgs;
+use crate::data::read_table;
+use crate::output::{fmt_f, print_json, Table};
+use crate::spec::{HyperParams, ModelSpec};
+use crate::training::train_all;
+
+/// Runs `lfdnav train`.
+pub fn run(a: TrainArgs) -> Result<ExitCode> {
+    let specs = match (&a.model, a.all) {
+        (Some(s), false) => vec![ModelSpec::parse(s)?],
+        (None, true) => ModelSpec::paper_models(),
+        _ => bail!("give --model SPEC or --all"),
+    };
+    let hyper = HyperParams::parse(&a.set)?;
+    if !(0.0 < a.test_fraction && a.test_fraction < 1.0) {
+        bail!("--test-fraction must lie strictly between 0 and 1, not {}", a.test_fraction);
+    }
+    let data = read_table(&a.data, true)?.dataset(&a.data)?;
+    let (train, test) = match &a.test {
+        Some(t) => (data, read_table(t, true)?.dataset(t)?),
+        None => {
+            if data.n_rows() < 2 {
+                bail!("{}: need at least 2 rows to hold some out", a.data.display());
+            }
+            train_test_split(&data, 1.0 - a.test_fraction, a.seed)
+        }
+    };
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from(if a.all { "models" } else { "model.json" }));
+    let trained = train_all(&specs, &train, &test, &hyper, a.seed)?;
+    let mut written = Vec::new();
+    for t in &trained {
+        let path = if a.all { out.join(format!("{}.json", t.spec.file_stem())) } else { out.clone() };
+        if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        }
+        lfdnav_ml::persist::save(&t.model, &path)?;
+        written.push(path);
+    }
+    if a.json {
+        let rows: Vec<_> = trained
+            .iter()
+            .zip(&written)
+            .map(|(t, p)| {
+                serde_json::json!({
+                    "name": t.spec.name(), "kind": t.spec.kind(), "spec": t.spec.to_string(),
+                    "members": t.spec.members().iter().map(|b| b.token()).collect::<Vec<_>>(),
+                    "fit_s": t.fit_s, "accuracy": t.metrics.accuracy, "precision": t.metrics.precision,
+                    "recall": t.metrics.recall, "f1": t.metrics.f1, "macro_f1": t.metrics.macro_f1, "path": p,
+                })
+            })
+            .collect();
+        print_json(&serde_json::json!({
+            "train_rows": train.n_rows(), "test_rows": test.n_rows(), "seed": a.seed, "models": rows
+        }))?;
+    } else {
+        println!("trained on {} rows, scored on {} held-out rows", train.n_rows(), test.n_rows());
+        let mut table =
+            Table::new(["model", "kind", "fit s", "accuracy %", "precision %", "recall %", "F1 %", "file"]);
+        for (t, p) in trained.iter().zip(&written) {
+            table.row([
+                t.spec.name(),
+                t.spec.kind().to_string(),
+                fmt_f(t.fit_s, 3),
+                fmt_f(t.metrics.accuracy, 2),
+                fmt_f(t.metrics.precision, 2),
+                fmt_f(t.metrics.recall, 2),
+                fmt_f(t.metrics.f1, 2),
+                p.display().to_string(),
+            ]);
+        }
+        print!("{}", table.render());
+        println!("(precision, recall and F1 are weighted by class support)");
+    }
+    Ok(ExitCode::SUCCESS)
+}

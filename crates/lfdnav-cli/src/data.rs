@@ -1,0 +1,130 @@
+//! Reading feature tables from CSV by column name: `d1..d8,gr,dg,dr` and, for training, `action`.
+
+use std::path::Path;
+
+use anyhow::{bail, Context, Result};
+use lfdnav_core::FEATURE_NAMES;
+use lfdnav_ml::Dataset;
+
+/// The paper's number of actions (classes).
+pub const N_ACTIONS: usize = 8;
+
+/// Rows of the 11 features, and the `action` column when asked for.
+#[derive(Debug, Clone)]
+pub struct Table {
+    /// Row-major features, 11 per row.
+    pub features: Vec<f32>,
+    /// One label per row (only when read with labels).
+    pub labels: Option<Vec<u32>>,
+}
+
+impl Table {
+    /// Number of rows.
+    pub fn n_rows(&self) -> usize {
+        self.features.len() / FEATURE_NAMES.len()
+    }
+
+    /// As an ml data set (labels required, finite features).
+    pub fn dataset(&self, path: &Path) -> Result<Dataset> {
+        let labels = self.labels.clone().with_context(|| format!("{}: no action column", path.display()))?;
+        Dataset::new(self.features.clone(), FEATURE_NAMES.len(), labels, N_ACTIONS)
+            .with_context(|| format!("{}: not a valid training table", path.display()))
+    }
+}
+
+/// Reads `path`. Columns are found by name (others ignored). With `labels`, the `action` column
+/// must hold whole numbers 0..7 and features must be finite; without, `NaN` (or an empty cell) is
+/// allowed as a missing value.
+pub fn read_table(path: &Path, labels: bool) -> Result<Table> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    let header =
+        rdr.headers().with_context(|| format!("{}:1: cannot read the header", path.display()))?.clone();
+    let find = |name: &str| header.iter().position(|h| h == name);
+    let mut cols = Vec::with_capacity(FEATURE_NAMES.len());
+    let missing: Vec<&str> = FEATURE_NAMES.iter().copied().filter(|n| find(n).is_none()).collect();
+    if !missing.is_empty() {
+        bail!(
+            "{}:1: missing column(s) {} (a table needs d1..d8,gr,dg,dr)",
+            path.display(),
+            missing.join(", ")
+        );
+    }
+    for n in FEATURE_NAMES {
+        cols.push(find(n).expect("checked above"));
+    }
+    let action_col = if labels {
+        Some(find("action").with_context(|| format!("{}:1: missing column action", path.display()))?)
+    } else {
+        None
+    };
+    let mut features = Vec::new();
+    let mut ys = Vec::new();
+    for (i, rec) in rdr.records().enumerate() {
+        let line = i + 2;
+        let rec = rec.with_context(|| format!("{}:{line}: malformed CSV row", path.display()))?;
+        for (&c, name) in cols.iter().zip(FEATURE_NAMES) {
+            let cell = rec.get(c).unwrap_or("");
+            let v: f32 = if cell.is_empty() || cell.eq_ignore_ascii_case("nan") {
+                f32::NAN
+            } else {
+                cell.parse().with_context(|| {
+                    format!("{}:{line}: column {name}: `{cell}` is not a number", path.display())
+                })?
+            };
+            if labels && !v.is_finite() {
+                bail!("{}:{line}: column {name}: `{cell}` is not a finite number (training data needs every feature)", path.display());
+            }
+            features.push(v);
+        }
+        if let Some(c) = action_col {
+            let cell = rec.get(c).unwrap_or("");
+            let a: u32 =
+                cell.parse().ok().filter(|&a: &u32| (a as usize) < N_ACTIONS).with_context(|| {
+                    format!("{}:{line}: column action: `{cell}` is not an action 0..7", path.display())
+                })?;
+            ys.push(a);
+        }
+    }
+    if features.is_empty() {
+        bail!("{}: no data rows", path.display());
+    }
+    Ok(Table { features, labels: labels.then_some(ys) })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(text: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("t.csv");
+        std::fs::write(&p, text).unwrap();
+        (d, p)
+    }
+
+    #[test]
+    fn columns_by_name_extra_ignored() {
+        let (_d, p) = write("action,x,dr,dg,gr,d8,d7,d6,d5,d4,d3,d2,d1\n3,9,11,10,9,8,7,6,5,4,3,2,1\n");
+        let t = read_table(&p, true).unwrap();
+        assert_eq!(t.features, (1..=11).map(|v| v as f32).collect::<Vec<_>>());
+        assert_eq!(t.labels.unwrap(), vec![3]);
+    }
+
+    #[test]
+    fn errors_name_file_line_and_column() {
+        let head = "d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,action\n";
+        let (_d, p) = write(&format!("{head}1,1,1,1,1,1,1,1,0,0,5,0\n1,1,1,1,x,1,1,1,0,0,5,0\n"));
+        let e = format!("{:#}", read_table(&p, true).unwrap_err());
+        assert!(e.contains("t.csv:3: column d5"), "{e}");
+        let (_d, p) = write(&format!("{head}1,1,1,1,1,1,1,1,0,0,5,9\n"));
+        assert!(format!("{:#}", read_table(&p, true).unwrap_err()).contains(":2: column action"));
+        let (_d, p) = write("d1,d2\n1,2\n");
+        assert!(format!("{:#}", read_table(&p, false).unwrap_err()).contains("missing column(s) d3"));
+        let (_d, p) = write(&format!("{head}1,1,1,1,NaN,1,1,1,0,0,5,0\n"));
+        assert!(read_table(&p, true).is_err());
+        assert!(read_table(&p, false).unwrap().features[4].is_nan());
+    }
+}

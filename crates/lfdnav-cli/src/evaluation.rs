@@ -1,0 +1,93 @@
+//! Driving models (and the expert) over every route of a map set, and summarising the episodes
+//! as the paper does.
+
+use anyhow::Result;
+use lfdnav_core::episode::{evaluate, EpisodeConfig, EpisodeResult, ExpertPolicy, Outcome, Summary};
+use lfdnav_ml::Classifier;
+
+use crate::models::ClassifierPolicy;
+use crate::report::{EpisodeRecord, ModelRecord, OutcomeCounts, Scores};
+use crate::worlds::LoadedSet;
+
+/// Runs `model` on every route of `set` in parallel (results in route order).
+pub fn run_model(
+    set: &LoadedSet,
+    model: &(dyn Classifier + '_),
+    config: &EpisodeConfig,
+) -> Result<Vec<EpisodeResult>> {
+    Ok(evaluate(&set.jobs(), |_| ClassifierPolicy(model), config)?)
+}
+
+/// Runs the A* expert on every route of `set`.
+pub fn run_expert(set: &LoadedSet, config: &EpisodeConfig) -> Result<Vec<EpisodeResult>> {
+    Ok(evaluate(&set.jobs(), |_| ExpertPolicy, config)?)
+}
+
+/// The outcome's name in JSON.
+pub fn outcome_name(o: Outcome) -> &'static str {
+    match o {
+        Outcome::Success => "success",
+        Outcome::Collision => "collision",
+        Outcome::Loop => "loop",
+        Outcome::StepLimit => "step_limit",
+    }
+}
+
+/// TR/TE/TP of a set of episodes.
+pub fn scores(results: &[EpisodeResult]) -> Scores {
+    let s = Summary::from_results(results);
+    Scores { tr: s.tr, te_s: s.te, tp: s.tp }
+}
+
+/// Outcome counts.
+pub fn counts(results: &[EpisodeResult]) -> OutcomeCounts {
+    let s = Summary::from_results(results);
+    OutcomeCounts { success: s.successes, collision: s.collisions, loops: s.loops, step_limit: s.step_limits }
+}
+
+/// The per-episode records of `results` on `set`.
+pub fn episode_records(set: &LoadedSet, results: &[EpisodeResult]) -> Vec<EpisodeRecord> {
+    results
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let route = set.set.routes()[i].route;
+            EpisodeRecord {
+                map: set.map_name(i).to_string(),
+                sx: route.start.x,
+                sy: route.start.y,
+                gx: route.goal.x,
+                gy: route.goal.y,
+                outcome: outcome_name(r.outcome).into(),
+                steps: r.steps,
+                length: r.path_length,
+                time_s: r.wall_time.as_secs_f64(),
+            }
+        })
+        .collect()
+}
+
+/// A results entry without training metrics.
+pub fn model_record(
+    name: String,
+    kind: &str,
+    members: Vec<String>,
+    results: &[EpisodeResult],
+) -> ModelRecord {
+    let s = scores(results);
+    ModelRecord {
+        name,
+        kind: kind.into(),
+        members,
+        fit_s: None,
+        accuracy: None,
+        precision: None,
+        recall: None,
+        f1: None,
+        tr: s.tr,
+        te_s: s.te_s,
+        tp: s.tp,
+        outcomes: counts(results),
+        episodes: None,
+    }
+}

@@ -1,0 +1,152 @@
+//! Fitting the paper's learners by spec, composing votes from fitted members, loading model files
+//! (lfdnav's or real XGBoost's), and driving a classifier as a robot policy.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use lfdnav_core::episode::{Policy, StepContext};
+use lfdnav_core::{Action, FEATURE_NAMES};
+use lfdnav_ml::ensemble::{VotingClassifier, VotingMode};
+use lfdnav_ml::learner::{fit_learner, LearnerKind};
+use lfdnav_ml::persist::Model;
+use lfdnav_ml::{Classifier, Dataset, XgbClassifier};
+
+use crate::data::N_ACTIONS;
+use crate::spec::{Base, HyperParams, ModelSpec, VoteKind};
+
+/// The ml learner behind a base token.
+pub fn learner_kind(b: Base) -> LearnerKind {
+    match b {
+        Base::Rf => LearnerKind::RandomForest,
+        Base::Xgb => LearnerKind::GradientBoosting,
+        Base::Ada => LearnerKind::AdaBoost,
+        Base::Bag => LearnerKind::Bagging,
+    }
+}
+
+/// The seed of base learner `b` under the run's `seed` (distinct per learner, fixed per run).
+pub fn base_seed(seed: u64, b: Base) -> u64 {
+    lfdnav_core::episode::derive_seed(seed, b as u64 + 1)
+}
+
+/// A fitted base learner and its fit time.
+#[derive(Debug, Clone)]
+pub struct Fitted {
+    /// The model.
+    pub model: Model,
+    /// Fit wall time, seconds.
+    pub fit_s: f64,
+}
+
+/// Fits every base learner in `bases` (once each) on `train`, in order.
+pub fn fit_bases(
+    bases: &[Base],
+    train: &Dataset,
+    hyper: &HyperParams,
+    seed: u64,
+) -> Result<BTreeMap<Base, Fitted>> {
+    // Every key must apply to at least one learner of the run.
+    for (learner, key, _) in &hyper.entries {
+        let applies = bases.iter().any(|&b| {
+            (learner.is_none() || *learner == Some(b))
+                && learner_kind(b).defaults().contains_key(key.as_str())
+        });
+        if !applies {
+            let who = learner
+                .map(|b| b.token().to_string())
+                .unwrap_or_else(|| bases.iter().map(|b| b.token()).collect::<Vec<_>>().join("/"));
+            bail!("--set {key}: no parameter `{key}` for {who}");
+        }
+    }
+    let mut out = BTreeMap::new();
+    for &b in bases {
+        if out.contains_key(&b) {
+            continue;
+        }
+        let kind = learner_kind(b);
+        let defaults = kind.defaults();
+        let params: BTreeMap<String, String> =
+            hyper.for_base(b).into_iter().filter(|(k, _)| defaults.contains_key(k.as_str())).collect();
+        let t0 = Instant::now();
+        let model = fit_learner(kind, &params, base_seed(seed, b), train)
+            .with_context(|| format!("training {}", b.paper_name()))?;
+        out.insert(b, Fitted { model, fit_s: t0.elapsed().as_secs_f64() });
+    }
+    Ok(out)
+}
+
+/// The model of `spec` from fitted members (a vote reuses them, it does not refit), and its fit
+/// time: the sum of its members' (as the paper's figures count it).
+pub fn compose(spec: &ModelSpec, fitted: &BTreeMap<Base, Fitted>) -> Result<(Model, f64)> {
+    let get = |b: &Base| fitted.get(b).with_context(|| format!("{} was not trained", b.paper_name()));
+    match spec {
+        ModelSpec::Base(b) => {
+            let f = get(b)?;
+            Ok((f.model.clone(), f.fit_s))
+        }
+        ModelSpec::Vote { kind, members } => {
+            let mut ms = Vec::new();
+            let mut t = 0.0;
+            for b in members {
+                let f = get(b)?;
+                ms.push(f.model.clone());
+                t += f.fit_s;
+            }
+            let mode = match kind {
+                VoteKind::Hard => VotingMode::Hard,
+                VoteKind::Soft => VotingMode::Soft,
+            };
+            Ok((Model::Voting(VotingClassifier::new(ms, mode, None)?), t))
+        }
+    }
+}
+
+/// A model file: lfdnav's envelope or a real XGBoost JSON model, told apart by content.
+pub fn load_model(path: &Path) -> Result<Model> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let head: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("{}: not a JSON model file", path.display()))?;
+    let model = if head.get("format").is_some() {
+        lfdnav_ml::persist::from_json(&text, Some(path))?
+    } else if head.get("learner").is_some() {
+        Model::XgBoost(XgbClassifier::load(path)?)
+    } else {
+        bail!(
+            "{}: neither an lfdnav model (no \"format\") nor an XGBoost model (no \"learner\")",
+            path.display()
+        );
+    };
+    Ok(model)
+}
+
+/// Checks that `model` can drive the robot: 11 features in, at most 8 classes out.
+pub fn check_policy_model(model: &Model, path: &Path) -> Result<()> {
+    if model.n_features() != FEATURE_NAMES.len() {
+        bail!(
+            "{}: the model takes {} features; a navigation policy takes the 11 of d1..d8,gr,dg,dr",
+            path.display(),
+            model.n_features()
+        );
+    }
+    if model.n_classes() > N_ACTIONS {
+        bail!(
+            "{}: the model has {} classes; there are {N_ACTIONS} actions",
+            path.display(),
+            model.n_classes()
+        );
+    }
+    Ok(())
+}
+
+/// A classifier driving the robot: the observation's 11 numbers in, the predicted action out.
+pub struct ClassifierPolicy<'a, C: Classifier + ?Sized>(pub &'a C);
+
+impl<C: Classifier + ?Sized> Policy for ClassifierPolicy<'_, C> {
+    fn act(&mut self, ctx: &StepContext<'_>) -> Action {
+        let class = self.0.predict_row(ctx.observation.features());
+        // check_policy_model guarantees class < 8.
+        Action::from_index(class).unwrap_or(Action::Forward)
+    }
+}
