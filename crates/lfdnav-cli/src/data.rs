@@ -19,11 +19,6 @@ pub struct Table {
 }
 
 impl Table {
-    /// Number of rows.
-    pub fn n_rows(&self) -> usize {
-        self.features.len() / FEATURE_NAMES.len()
-    }
-
     /// As an ml data set (labels required, finite features).
     pub fn dataset(&self, path: &Path) -> Result<Dataset> {
         let labels = self.labels.clone().with_context(|| format!("{}: no action column", path.display()))?;

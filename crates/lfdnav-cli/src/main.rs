@@ -55,6 +55,6 @@ fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
         args::Command::Train(a) => commands::train::run(a),
         args::Command::Predict(a) => commands::predict::run(a),
         args::Command::Eval(a) => commands::eval::run(a),
-        _ => anyhow::bail!("this command is not built yet"),
+        args::Command::Reproduce(a) => commands::reproduce::run(a),
     }
 }

@@ -1,6 +1,6 @@
 //! Building the worlds of a map set once, and the list of episodes over them.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::{Context, Result};
 use lfdnav_core::episode::EpisodeJob;
@@ -21,8 +21,6 @@ pub fn sonar_config(args: &WorldArgs) -> Result<SonarConfig> {
 
 /// A map set with one [`World`] per map, in the set's map order.
 pub struct LoadedSet {
-    /// The folder the set came from.
-    pub dir: PathBuf,
     /// Maps and routes.
     pub set: MapSet,
     /// One world per map.
@@ -37,17 +35,17 @@ impl LoadedSet {
             None => MapSet::load(dir),
         }
         .with_context(|| format!("cannot load the map set {}", dir.display()))?;
-        Self::from_set(dir, set, sonar)
+        Self::from_set(set, sonar)
     }
 
     /// Builds the worlds of an already loaded set.
-    pub fn from_set(dir: &Path, set: MapSet, sonar: SonarConfig) -> Result<Self> {
+    pub fn from_set(set: MapSet, sonar: SonarConfig) -> Result<Self> {
         let worlds = set
             .maps()
             .par_iter()
             .map(|m| World::new((*m.grid).clone(), sonar).with_context(|| format!("map {}", m.name)))
             .collect::<Result<Vec<_>>>()?;
-        Ok(LoadedSet { dir: dir.to_path_buf(), set, worlds })
+        Ok(LoadedSet { set, worlds })
     }
 
     /// One episode per route, in file order.

@@ -5,4 +5,5 @@ pub mod eval;
 pub mod expert;
 pub mod maps;
 pub mod predict;
+pub mod reproduce;
 pub mod train;
