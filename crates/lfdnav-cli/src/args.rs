@@ -109,6 +109,18 @@ pub struct WorldArgs {
     pub sonar_range: Option<f32>,
 }
 
+/// How demonstrations are collected (see `lfdnav_core::demos::DemoOptions`).
+#[derive(Debug, Args, Clone)]
+pub struct DemoArgs {
+    /// Probability of a random legal deviation per step in the extra, perturbed expert rollouts
+    /// (labels stay the expert's); 0 = only the expert's own optimal runs, as in the paper.
+    #[arg(long, value_name = "P")]
+    pub perturb: Option<f64>,
+    /// Extra perturbed rollouts per training route.
+    #[arg(long, value_name = "K")]
+    pub rollouts: Option<usize>,
+}
+
 /// `lfdnav demos`
 #[derive(Debug, Args)]
 pub struct DemosArgs {
@@ -124,7 +136,10 @@ pub struct DemosArgs {
     /// Sonar options.
     #[command(flatten)]
     pub world: WorldArgs,
-    /// Seed (sonar noise, when enabled).
+    /// Demonstration options.
+    #[command(flatten)]
+    pub demo: DemoArgs,
+    /// Seed of the perturbed rollouts.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Print a JSON summary instead of a table.
@@ -225,6 +240,9 @@ pub struct ReproduceArgs {
     /// Sonar options.
     #[command(flatten)]
     pub world: WorldArgs,
+    /// Demonstration options.
+    #[command(flatten)]
+    pub demo: DemoArgs,
     /// Print results.json to stdout instead of the tables.
     #[arg(long)]
     pub json: bool,

@@ -7,7 +7,8 @@ use lfdnav_core::episode::EpisodeJob;
 use lfdnav_core::{MapSet, SonarConfig, World};
 use rayon::prelude::*;
 
-use crate::args::WorldArgs;
+use crate::args::{DemoArgs, WorldArgs};
+use lfdnav_core::demos::DemoOptions;
 
 /// The sensor model the command line asks for (default: the core crate's default range).
 pub fn sonar_config(args: &WorldArgs) -> Result<SonarConfig> {
@@ -17,6 +18,22 @@ pub fn sonar_config(args: &WorldArgs) -> Result<SonarConfig> {
     }
     s.check().context("--sonar-range")?;
     Ok(s)
+}
+
+/// Default extra perturbed rollouts per training route (see README, "Choices the paper leaves open").
+pub const DEFAULT_ROLLOUTS: usize = 0;
+/// Default deviation probability of the perturbed rollouts.
+pub const DEFAULT_PERTURB: f64 = 0.0;
+
+/// The demonstration options the command line asks for, seeded with `seed`.
+pub fn demo_options(args: &DemoArgs, seed: u64) -> Result<DemoOptions> {
+    let o = DemoOptions {
+        perturb: args.perturb.unwrap_or(DEFAULT_PERTURB),
+        rollouts: args.rollouts.unwrap_or(DEFAULT_ROLLOUTS),
+        seed,
+    };
+    o.check().context("--perturb")?;
+    Ok(o)
 }
 
 /// A map set with one [`World`] per map, in the set's map order.

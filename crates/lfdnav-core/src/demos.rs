@@ -94,6 +94,115 @@ pub fn demonstrate_route(
     Ok(rows)
 }
 
+/// How the expert's demonstrations are collected.
+///
+/// The paper records the states of the expert's own optimal runs (`perturb = 0`, one rollout per
+/// route — the default). With `perturb > 0` each route is also driven `rollouts` more times while,
+/// at every step with probability `perturb`, a random *legal* action other than the expert's is
+/// executed instead of the expert's; every visited state is still labelled with the expert's
+/// action from the cost-to-go field (noise injection in the demonstrator, as in DART). The robot
+/// so sees, and learns to leave, states just off the optimal path — where a cloned policy lands
+/// after its first mistake. The learner plays no part in it (that is DAgger).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct DemoOptions {
+    /// Probability of a random legal deviation per step in the extra rollouts, in `[0, 1)`.
+    pub perturb: f64,
+    /// Extra perturbed rollouts per route (ignored when `perturb` is 0).
+    pub rollouts: usize,
+    /// Seed of the deviations; route `i` of the set uses [`crate::episode::derive_seed`]`(seed, i)`.
+    pub seed: u64,
+}
+
+impl Default for DemoOptions {
+    fn default() -> Self {
+        DemoOptions { perturb: 0.0, rollouts: 0, seed: 0 }
+    }
+}
+
+impl DemoOptions {
+    /// Checks the ranges.
+    pub fn check(&self) -> Result<()> {
+        if !(0.0..1.0).contains(&self.perturb) {
+            return Err(Error::Invalid(format!("perturb must lie in [0, 1), not {}", self.perturb)));
+        }
+        Ok(())
+    }
+}
+
+/// One perturbed rollout of `route`: see [`DemoOptions`]. Stops at the goal or after
+/// `4 × optimal steps + 64` steps.
+pub fn perturbed_rollout(
+    map: &str,
+    world: &World,
+    route_index: usize,
+    route: &Route,
+    perturb: f64,
+    rng: &mut impl rand::Rng,
+) -> Result<Vec<DemoRow>> {
+    let goal = world.goal(route.goal)?;
+    let steps = goal.field.steps(route.start).ok_or_else(|| {
+        Error::Invalid(format!("map {map} route {route_index}: goal unreachable from the start"))
+    })?;
+    let limit = 4 * steps + 64;
+    let mut rows = Vec::with_capacity(steps * 2);
+    let mut pose = world.start_pose(route);
+    while pose.cell != route.goal && rows.len() < limit {
+        let expert = goal.field.expert_action(pose).ok_or_else(|| {
+            Error::Invalid(format!("map {map} route {route_index}: no expert action at {pose:?}"))
+        })?;
+        rows.push(DemoRow {
+            map: map.to_string(),
+            route: route_index,
+            step: rows.len(),
+            features: world.observe(pose, goal).0,
+            action: expert,
+        });
+        let mut chosen = expert;
+        if rng.random_bool(perturb) {
+            let legal: Vec<Action> = Action::ALL
+                .into_iter()
+                .filter(|&a| a != expert && matches!(step(world.grid(), pose, a), StepOutcome::Moved { .. }))
+                .collect();
+            if !legal.is_empty() {
+                chosen = legal[rng.random_range(0..legal.len())];
+            }
+        }
+        match step(world.grid(), pose, chosen) {
+            StepOutcome::Moved { pose: next, .. } => pose = next,
+            StepOutcome::Collision => {
+                return Err(Error::Invalid(format!("map {map} route {route_index}: collided at {pose:?}")))
+            }
+        }
+    }
+    Ok(rows)
+}
+
+/// As [`expert_demonstrations`], with the perturbed rollouts of `options` after each route's
+/// clean run. Deterministic for a seed, whatever the number of threads.
+pub fn expert_demonstrations_with(sources: &[DemoSource<'_>], options: &DemoOptions) -> Result<Vec<DemoRow>> {
+    options.check()?;
+    let jobs: Vec<(usize, usize)> =
+        sources.iter().enumerate().flat_map(|(s, src)| (0..src.routes.len()).map(move |r| (s, r))).collect();
+    let per_route: Vec<Vec<DemoRow>> = jobs
+        .par_iter()
+        .enumerate()
+        .map(|(j, &(s, r))| {
+            let src = &sources[s];
+            let mut rows = demonstrate_route(src.map, src.world, r, &src.routes[r])?;
+            if options.perturb > 0.0 {
+                let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(
+                    crate::episode::derive_seed(options.seed, j as u64),
+                );
+                for _ in 0..options.rollouts {
+                    rows.extend(perturbed_rollout(src.map, src.world, r, &src.routes[r], options.perturb, &mut rng)?);
+                }
+            }
+            Ok(rows)
+        })
+        .collect::<Result<_>>()?;
+    Ok(per_route.into_iter().flatten().collect())
+}
+
 /// Demonstrations of every route of every source, in parallel over routes; rows come out in
 /// source order, then route order, then step order, whatever the number of threads.
 ///

@@ -3,15 +3,15 @@
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
-use lfdnav_core::demos::{expert_demonstrations, write_demos_csv, DemoRow, DemoSource};
+use lfdnav_core::demos::{expert_demonstrations_with, write_demos_csv, DemoOptions, DemoRow, DemoSource};
 use lfdnav_core::{Action, Route};
 
 use crate::args::DemosArgs;
 use crate::output::{print_json, Table};
-use crate::worlds::{sonar_config, LoadedSet};
+use crate::worlds::{demo_options, sonar_config, LoadedSet};
 
 /// Demonstrations of every route of a loaded set, rows in route-file order per map.
-pub fn demonstrations(set: &LoadedSet) -> Result<Vec<DemoRow>> {
+pub fn demonstrations(set: &LoadedSet, options: &DemoOptions) -> Result<Vec<DemoRow>> {
     let per_map: Vec<Vec<Route>> = (0..set.set.maps().len())
         .map(|m| set.set.routes().iter().filter(|r| r.map == m).map(|r| r.route).collect())
         .collect();
@@ -23,14 +23,14 @@ pub fn demonstrations(set: &LoadedSet) -> Result<Vec<DemoRow>> {
         .zip(&per_map)
         .map(|((m, w), routes)| DemoSource { map: &m.name, world: w, routes })
         .collect();
-    Ok(expert_demonstrations(&sources)?)
+    Ok(expert_demonstrations_with(&sources, options)?)
 }
 
 /// Runs `lfdnav demos`.
 pub fn run(a: DemosArgs) -> Result<ExitCode> {
     let t0 = std::time::Instant::now();
     let set = LoadedSet::load(&a.maps, a.routes.as_deref(), sonar_config(&a.world)?)?;
-    let rows = demonstrations(&set)?;
+    let rows = demonstrations(&set, &demo_options(&a.demo, a.seed)?)?;
     write_demos_csv(&a.out, &rows).with_context(|| format!("cannot write {}", a.out.display()))?;
     let mut counts = [0usize; 8];
     for r in &rows {

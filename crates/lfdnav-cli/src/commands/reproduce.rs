@@ -19,7 +19,7 @@ use crate::plots::{grouped_bars, trajectory_sheet, Series, TrajectoryPanel};
 use crate::report::{paper_tr, table2_csv, table3_csv, ModelRecord, Results, PAPER_TABLE2, PAPER_TABLE3};
 use crate::spec::{HyperParams, ModelSpec};
 use crate::training::{train_all, Trained};
-use crate::worlds::{sonar_config, LoadedSet};
+use crate::worlds::{demo_options, sonar_config, LoadedSet};
 
 /// Where the time went, seconds.
 #[derive(Debug, Default, serde::Serialize)]
@@ -147,7 +147,7 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     timing.load_s = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
-    let rows = demonstrations(&train_set)?;
+    let rows = demonstrations(&train_set, &demo_options(&a.demo, a.seed)?)?;
     let data = to_dataset(&rows)?;
     timing.demos_s = t.elapsed().as_secs_f64();
 
