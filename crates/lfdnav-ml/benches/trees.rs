@@ -25,17 +25,21 @@ fn fit(c: &mut Criterion) {
         let tree = DecisionTreeParams::default().check().unwrap();
         g.bench_with_input(BenchmarkId::new("lfdnav_tree", n), &d, |b, d| b.iter(|| tree.fit(d).unwrap()));
     }
-    // Peers on the smaller set only: they are far slower.
+    // Peers on the smaller set and with 10 trees only: they are far slower (smartcore's 100-tree
+    // forest takes about a minute per fit here).
     let d = data(5_000);
+    let rf10 = RandomForestParams::default().n_estimators(10).check().unwrap();
+    g.bench_function(BenchmarkId::new("lfdnav_forest_10", 5_000), |b| b.iter(|| rf10.fit(&d).unwrap()));
     let rows: Vec<Vec<f32>> = d.features().rows().map(|r| r.to_vec()).collect();
     let x = smartcore::linalg::basic::matrix::DenseMatrix::from_2d_vec(&rows).unwrap();
     let y: Vec<u32> = d.labels().to_vec();
-    g.bench_function(BenchmarkId::new("smartcore_forest_100", 5_000), |b| {
+    g.bench_function(BenchmarkId::new("smartcore_forest_10", 5_000), |b| {
         b.iter(|| {
             smartcore::ensemble::random_forest_classifier::RandomForestClassifier::fit(
                 &x,
                 &y,
-                smartcore::ensemble::random_forest_classifier::RandomForestClassifierParameters::default(),
+                smartcore::ensemble::random_forest_classifier::RandomForestClassifierParameters::default()
+                    .with_n_trees(10),
             )
             .unwrap()
         })

@@ -12,6 +12,10 @@ use super::binning::BinnedFeatures;
 use super::params::{Criterion, DecisionTreeValidParams};
 use super::{DecisionTree, Node, LEAF};
 
+/// Nodes with at most this many rows find splits by sorting their codes rather than by a
+/// 256-bin histogram.
+const SMALL_NODE: usize = 256;
+
 /// The best split of a node found so far.
 #[derive(Clone, Copy)]
 struct Split {
@@ -69,6 +73,21 @@ pub(crate) fn grow(
     let mut class_w = vec![0f64; k];
     let mut left_w = vec![0f64; k];
     let mut features: Vec<usize> = (0..nf).collect();
+    let mut scratch: Vec<u32> = Vec::with_capacity(rows.len());
+    let mut small: Vec<(u8, u32, f64)> = Vec::with_capacity(SMALL_NODE);
+    // Keeps the split if it beats the best so far (the first of equals wins).
+    let consider =
+        |best: &mut Option<Split>, left: &[f64], total: &[f64], total_w: f64, f: usize, bin: u8| {
+            let wl: f64 = left.iter().sum();
+            let wr = total_w - wl;
+            if wl <= 0.0 || wr <= 0.0 {
+                return;
+            }
+            let s = score(criterion, left, total, wl, wr);
+            if best.is_none_or(|bs| s > bs.score) {
+                *best = Some(Split { score: s, feature: f, bin });
+            }
+        };
     // (node index, rows start, rows end, depth)
     let mut stack: Vec<(usize, usize, usize, usize)> = vec![(0, 0, rows.len(), 0)];
     nodes.push(Node::leaf(0));
@@ -91,6 +110,31 @@ pub(crate) fn grow(
                 features.swap(drawn, j);
                 let f = features[drawn];
                 drawn += 1;
+                if n_node <= SMALL_NODE {
+                    // Few rows: sort them by code instead of scanning 256 bins.
+                    small.clear();
+                    small.extend(node_rows.iter().map(|&r| {
+                        (binned.code(r as usize, f), labels[r as usize], weights[r as usize] as f64)
+                    }));
+                    small.sort_unstable_by_key(|e| e.0);
+                    if small[0].0 == small[n_node - 1].0 {
+                        continue;
+                    }
+                    visited += 1;
+                    left_w.iter_mut().for_each(|c| *c = 0.0);
+                    for (i, &(code, label, w)) in small[..n_node - 1].iter().enumerate() {
+                        left_w[label as usize] += w;
+                        let n_left = i + 1;
+                        if small[i + 1].0 == code || n_left < min_leaf {
+                            continue;
+                        }
+                        if n_node - n_left < min_leaf {
+                            break;
+                        }
+                        consider(&mut best, &left_w, &class_w, total_w, f, code);
+                    }
+                    continue;
+                }
                 let (mut lo, mut hi) = (255usize, 0usize);
                 for &r in node_rows {
                     let b = binned.code(r as usize, f) as usize;
@@ -117,15 +161,7 @@ pub(crate) fn grow(
                         if n_node - n_left < min_leaf {
                             break;
                         }
-                        let wl: f64 = left_w.iter().sum();
-                        let wr = total_w - wl;
-                        if wl <= 0.0 || wr <= 0.0 {
-                            continue;
-                        }
-                        let s = score(criterion, &left_w, &class_w, wl, wr);
-                        if best.is_none_or(|bs| s > bs.score) {
-                            best = Some(Split { score: s, feature: f, bin: b as u8 });
-                        }
+                        consider(&mut best, &left_w, &class_w, total_w, f, b as u8);
                     }
                 }
                 hist[lo * k..(hi + 1) * k].iter_mut().for_each(|h| *h = 0.0);
@@ -139,17 +175,21 @@ pub(crate) fn grow(
                 nodes[id] = Node::leaf(leaf as u32);
             }
             Some(split) => {
-                // Partition rows[start..end]: codes <= bin first.
+                // Stable partition of rows[start..end], codes <= bin first: every node's rows stay
+                // in ascending order, so the passes over them walk memory forwards.
                 let seg = &mut rows[start..end];
-                let (mut i, mut j) = (0usize, seg.len());
-                while i < j {
-                    if binned.code(seg[i] as usize, split.feature) <= split.bin {
+                scratch.clear();
+                let mut i = 0usize;
+                for j in 0..seg.len() {
+                    let r = seg[j];
+                    if binned.code(r as usize, split.feature) <= split.bin {
+                        seg[i] = r;
                         i += 1;
                     } else {
-                        j -= 1;
-                        seg.swap(i, j);
+                        scratch.push(r);
                     }
                 }
+                seg[i..].copy_from_slice(&scratch);
                 let mid = start + i;
                 let left = nodes.len();
                 nodes.push(Node::leaf(0));
