@@ -152,3 +152,41 @@ pub fn check_weights(weights: &[f32], n_rows: usize) -> Result<()> {
     }
     Ok(())
 }
+
+/// Adapts any [`Fit`] to [`WeightedFit`], so that bagging and AdaBoost can wrap it: each
+/// weighted fit copies the rows of positive weight with their weights attached and fits on them.
+/// The per-member seed is not passed on (the base learner keeps its own seed); learners with a
+/// native `WeightedFit` (trees) avoid the copy and use the seed.
+///
+/// ```
+/// use lfdnav_ml::classifier::Reweighted;
+/// use lfdnav_ml::ensemble::{AdaBoostParams, BaggingParams};
+/// use lfdnav_ml::{synth, Classifier, Fit};
+/// let d = synth::blobs(300, 2, 3, 3.0, 2);
+/// let ada = AdaBoostParams::stumps().n_estimators(5).check().unwrap();
+/// let bag = BaggingParams::new(Reweighted(ada)).n_estimators(3).check().unwrap().fit(&d).unwrap();
+/// assert_eq!(bag.estimators().len(), 3);
+/// assert_eq!(bag.n_classes(), 3);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reweighted<P>(pub P);
+
+impl<P: Fit> Fit for Reweighted<P> {
+    type Model = P::Model;
+    fn fit(&self, data: &Dataset) -> Result<P::Model> {
+        self.0.fit(data)
+    }
+}
+
+impl<P: Fit> WeightedFit for Reweighted<P> {
+    type Prepared = ();
+    fn prepare(&self, _: &Dataset) -> Result<()> {
+        Ok(())
+    }
+    fn fit_weighted(&self, _: &(), data: &Dataset, weights: &[f32], _seed: u64) -> Result<P::Model> {
+        check_weights(weights, data.n_rows())?;
+        let rows: Vec<usize> = (0..data.n_rows()).filter(|&i| weights[i] > 0.0).collect();
+        let subset = data.select(&rows).with_weights(rows.iter().map(|&i| weights[i]).collect())?;
+        self.0.fit(&subset)
+    }
+}
