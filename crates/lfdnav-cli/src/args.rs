@@ -119,6 +119,9 @@ pub struct DemoArgs {
     /// Extra perturbed rollouts per training route.
     #[arg(long, value_name = "K")]
     pub rollouts: Option<usize>,
+    /// Extra expert runs per training route from random poses near its optimal path.
+    #[arg(long, value_name = "K")]
+    pub restarts: Option<usize>,
 }
 
 /// `lfdnav demos`

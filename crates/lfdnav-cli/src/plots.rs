@@ -134,6 +134,7 @@ pub fn grouped_bars(
 }
 
 /// A line chart of several series over shared x values.
+#[allow(dead_code)] // drawn by the commands beyond the paper (DAgger rounds, robustness)
 pub fn lines(
     path: &Path,
     title: &str,

@@ -109,13 +109,17 @@ pub struct DemoOptions {
     pub perturb: f64,
     /// Extra perturbed rollouts per route (ignored when `perturb` is 0).
     pub rollouts: usize,
+    /// Extra expert runs per route that start from a random pose near the route's optimal path
+    /// (a free cell within 2 cells of a random path cell, any of the 8 headings) — the states a
+    /// robot is in after a wrong turn, facing walls included.
+    pub restarts: usize,
     /// Seed of the deviations; route `i` of the set uses [`crate::episode::derive_seed`]`(seed, i)`.
     pub seed: u64,
 }
 
 impl Default for DemoOptions {
     fn default() -> Self {
-        DemoOptions { perturb: 0.0, rollouts: 0, seed: 0 }
+        DemoOptions { perturb: 0.0, rollouts: 0, restarts: 0, seed: 0 }
     }
 }
 
@@ -189,12 +193,46 @@ pub fn expert_demonstrations_with(sources: &[DemoSource<'_>], options: &DemoOpti
         .map(|(j, &(s, r))| {
             let src = &sources[s];
             let mut rows = demonstrate_route(src.map, src.world, r, &src.routes[r])?;
+            let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(
+                crate::episode::derive_seed(options.seed, j as u64),
+            );
+            if options.restarts > 0 {
+                let route = &src.routes[r];
+                let cells = crate::expert::astar(src.world.grid(), route.start, route.goal)
+                    .map(|p| p.cells)
+                    .unwrap_or_default();
+                for _ in 0..options.restarts {
+                    if cells.is_empty() {
+                        break;
+                    }
+                    let mut start = None;
+                    for _ in 0..32 {
+                        use rand::Rng;
+                        let c = cells[rng.random_range(0..cells.len())]
+                            .offset(rng.random_range(-2..=2), rng.random_range(-2..=2));
+                        if c != route.goal && src.world.grid().is_reachable(c, route.goal) {
+                            start = Some(c);
+                            break;
+                        }
+                    }
+                    if let Some(c) = start {
+                        use rand::Rng;
+                        let heading = crate::robot::Heading::new(rng.random_range(0..8)).expect("0..8");
+                        let restart = Route { start: c, goal: route.goal, heading: Some(heading) };
+                        rows.extend(perturbed_rollout(src.map, src.world, r, &restart, 0.0, &mut rng)?);
+                    }
+                }
+            }
             if options.perturb > 0.0 {
-                let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(
-                    crate::episode::derive_seed(options.seed, j as u64),
-                );
                 for _ in 0..options.rollouts {
-                    rows.extend(perturbed_rollout(src.map, src.world, r, &src.routes[r], options.perturb, &mut rng)?);
+                    rows.extend(perturbed_rollout(
+                        src.map,
+                        src.world,
+                        r,
+                        &src.routes[r],
+                        options.perturb,
+                        &mut rng,
+                    )?);
                 }
             }
             Ok(rows)
@@ -335,6 +373,27 @@ mod tests {
             },
         ];
         (w, routes)
+    }
+
+    #[test]
+    fn extra_rollouts_add_off_path_states_labelled_optimally() {
+        let (w, routes) = sample();
+        let src = [DemoSource { map: "m", world: &w, routes: &routes }];
+        let clean = expert_demonstrations(&src).unwrap();
+        let opts = DemoOptions { perturb: 0.3, rollouts: 2, restarts: 3, seed: 9 };
+        let more = expert_demonstrations_with(&src, &opts).unwrap();
+        assert!(more.len() > clean.len());
+        assert_eq!(more, expert_demonstrations_with(&src, &opts).unwrap(), "seeded");
+        let other = expert_demonstrations_with(&src, &DemoOptions { seed: 10, ..opts }).unwrap();
+        assert_ne!(more, other);
+        let on_path: std::collections::HashSet<Vec<u32>> =
+            clean.iter().map(|r| r.features.iter().map(|f| f.to_bits()).collect()).collect();
+        assert!(more
+            .iter()
+            .any(|r| !on_path.contains(&r.features.iter().map(|f| f.to_bits()).collect::<Vec<_>>())));
+        // No extras by default: exactly the paper's demonstrations.
+        assert_eq!(expert_demonstrations_with(&src, &DemoOptions::default()).unwrap(), clean);
+        assert!(DemoOptions { perturb: 1.0, ..opts }.check().is_err());
     }
 
     #[test]
