@@ -56,7 +56,7 @@ pub enum MapsCommand {
         #[arg(long, default_value = "maps")]
         out: PathBuf,
         /// Base seed of the generator (the shipped maps use the default).
-        #[arg(long, default_value_t = 0)]
+        #[arg(long, default_value_t = lfdnav_core::SHIPPED_SEED)]
         seed: u64,
     },
     /// Render a map (PNG, MovingAI .map, ROS .yaml) to PNG, with its routes if given.

@@ -58,6 +58,7 @@ fn render(
     results: &[EpisodeResult],
     expert: &[EpisodeResult],
 ) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let opts = RenderOptions::default();
     let safe: String =
         model_name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect();

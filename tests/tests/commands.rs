@@ -1,0 +1,293 @@
+//! End-to-end tests of every command on a small map set in a temporary folder.
+
+use std::path::{Path, PathBuf};
+
+use lfdnav_core::{Cell, OccupancyGrid};
+use lfdnav_tests::{run, stderr, stdout, workspace_root};
+use serde_json::Value;
+
+/// Two 20x20 maps with walls and six routes, written as `dir/{train,validation}/`.
+fn small_maps(dir: &Path) -> PathBuf {
+    let root = dir.join("maps");
+    for (sub, shift) in [("train", 0), ("validation", 1)] {
+        let d = root.join(sub);
+        std::fs::create_dir_all(&d).unwrap();
+        let mut a = OccupancyGrid::new(20, 20);
+        a.fill_rect(6 + shift, 0, 7 + shift, 12, true);
+        a.fill_rect(12, 8, 19, 9, true);
+        lfdnav_core::io::png::write_png(&d.join("a.png"), &a).unwrap();
+        let mut b = OccupancyGrid::new(20, 20);
+        b.fill_rect(3, 10, 15, 11 + shift, true);
+        lfdnav_core::io::png::write_png(&d.join("b.png"), &b).unwrap();
+        std::fs::write(
+            d.join("routes.csv"),
+            "map,sx,sy,gx,gy,heading\na.png,1,1,18,1,\na.png,18,18,2,3,4\na.png,1,18,16,3,\n\
+             b.png,1,1,18,18,\nb.png,18,1,2,18,2\nb.png,10,2,10,17,\n",
+        )
+        .unwrap();
+    }
+    root
+}
+
+fn ok(o: &std::process::Output) -> String {
+    assert!(o.status.success(), "exit {:?}\nstdout:\n{}\nstderr:\n{}", o.status, stdout(o), stderr(o));
+    stdout(o)
+}
+
+fn json(o: &std::process::Output) -> Value {
+    serde_json::from_str(&ok(o)).unwrap_or_else(|e| panic!("not JSON ({e}):\n{}", stdout(o)))
+}
+
+fn fails_cleanly(o: &std::process::Output, needle: &str) {
+    assert!(!o.status.success(), "should fail:\n{}", stdout(o));
+    let err = stderr(o);
+    assert!(err.contains(needle), "stderr lacks `{needle}`:\n{err}");
+    assert!(!err.contains("panicked"), "panic:\n{err}");
+}
+
+#[test]
+fn demos_train_predict_eval() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let maps = small_maps(dir);
+    let train = maps.join("train");
+    let d = json(&run(dir, &["demos", "--maps", train.to_str().unwrap(), "--out", "demos.csv", "--json"]));
+    let rows = d["rows"].as_u64().unwrap();
+    assert!(rows > 50, "{d}");
+    let csv = std::fs::read_to_string(dir.join("demos.csv")).unwrap();
+    assert!(csv.starts_with("map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,action\n"));
+    assert_eq!(csv.lines().count() as u64, rows + 1);
+
+    let t = json(&run(
+        dir,
+        &["train", "--data", "demos.csv", "--model", "soft:rf+xgb", "--set", "n_estimators=5", "--json"],
+    ));
+    let m = &t["models"][0];
+    assert_eq!(m["name"], "RF-XGB");
+    assert_eq!(m["kind"], "soft");
+    for k in ["accuracy", "precision", "recall", "f1", "fit_s"] {
+        assert!(m[k].as_f64().is_some(), "{k} missing: {m}");
+    }
+    assert!(dir.join("model.json").exists());
+
+    let p = ok(&run(dir, &["predict", "--model", "model.json", "--data", "demos.csv", "--proba"]));
+    let mut lines = p.lines();
+    assert_eq!(lines.next().unwrap(), "p0,p1,p2,p3,p4,p5,p6,p7,action");
+    let first: Vec<f64> = lines.next().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    assert_eq!(first.len(), 9);
+    assert!((first[..8].iter().sum::<f64>() - 1.0).abs() < 1e-4);
+    assert_eq!(p.lines().count() as u64, rows + 1);
+
+    let e = json(&run(
+        dir,
+        &["eval", "--model", "model.json", "--maps", maps.join("validation").to_str().unwrap(), "--json"],
+    ));
+    assert_eq!(e["episodes"], 6);
+    assert_eq!(e["expert"]["tr"], 100.0);
+    let ep = &e["models"][0]["episodes"];
+    assert_eq!(ep.as_array().unwrap().len(), 6);
+    for k in ["map", "sx", "sy", "gx", "gy", "outcome", "steps", "length", "time_s"] {
+        assert!(!ep[0][k].is_null(), "episode field {k} missing");
+    }
+    let outcomes = &e["models"][0]["outcomes"];
+    let total: u64 =
+        ["success", "collision", "loop", "step_limit"].iter().map(|k| outcomes[k].as_u64().unwrap()).sum();
+    assert_eq!(total, 6);
+
+    // Rendering writes one PNG per episode.
+    ok(&run(
+        dir,
+        &[
+            "eval",
+            "--model",
+            "model.json",
+            "--maps",
+            maps.join("validation").to_str().unwrap(),
+            "--render",
+            "renders",
+        ],
+    ));
+    assert_eq!(std::fs::read_dir(dir.join("renders")).unwrap().count(), 6);
+}
+
+#[test]
+fn reproduce_is_thread_count_independent() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let maps = small_maps(dir);
+    let mut outs = Vec::new();
+    for threads in ["1", "2"] {
+        let out = format!("results{threads}");
+        let o = run(
+            dir,
+            &[
+                "--threads",
+                threads,
+                "reproduce",
+                "--maps",
+                maps.to_str().unwrap(),
+                "--out",
+                &out,
+                "--seed",
+                "3",
+            ],
+        );
+        let text = ok(&o);
+        assert!(text.contains("Table 2") && text.contains("Table 3"), "{text}");
+        for f in [
+            "results.json",
+            "table2.csv",
+            "table3.csv",
+            "training.csv",
+            "fig6_training_base.png",
+            "fig7_training_votes.png",
+            "fig8_training_times.png",
+            "tr_per_model.png",
+            "fig9_trajectories.png",
+        ] {
+            assert!(dir.join(&out).join(f).exists(), "{out}/{f} missing");
+        }
+        let mut v: Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join(&out).join("results.json")).unwrap())
+                .unwrap();
+        // Timings differ between runs; everything else must not.
+        v["expert"]["te_s"] = Value::Null;
+        for m in v["models"].as_array_mut().unwrap() {
+            m["te_s"] = Value::Null;
+            m["fit_s"] = Value::Null;
+        }
+        outs.push(v);
+    }
+    assert_eq!(outs[0], outs[1]);
+    let v = &outs[0];
+    assert_eq!(v["seed"], 3);
+    assert_eq!(v["episodes"], 6);
+    let models = v["models"].as_array().unwrap();
+    assert_eq!(models.len(), 26);
+    assert_eq!(models.iter().filter(|m| m["kind"] == "base").count(), 4);
+    assert!(models.iter().any(|m| m["name"] == "RF-ADA-BAC-XGB" && m["kind"] == "hard"));
+    let t3 = std::fs::read_to_string(dir.join("results1/table3.csv")).unwrap();
+    assert_eq!(t3.lines().count(), 12);
+    assert!(t3.lines().nth(3).unwrap().starts_with("RF-XGB,"));
+}
+
+#[test]
+fn maps_and_expert_commands() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let g = ok(&run(dir, &["maps", "generate", "--out", "gen"]));
+    assert!(g.contains("wrote"));
+    // Regenerated with the default seed: byte for byte the shipped validation maps.
+    for f in ["easy_01.png", "hard_13.png", "routes.csv"] {
+        let shipped = std::fs::read(workspace_root().join("maps/validation").join(f)).unwrap();
+        assert_eq!(std::fs::read(dir.join("gen/validation").join(f)).unwrap(), shipped, "{f}");
+    }
+    ok(&run(
+        dir,
+        &[
+            "maps",
+            "show",
+            "gen/validation/hard_01.png",
+            "--routes",
+            "gen/validation/routes.csv",
+            "--out",
+            "h.png",
+        ],
+    ));
+    assert!(std::fs::read(dir.join("h.png")).unwrap().starts_with(b"\x89PNG"));
+
+    let data = workspace_root().join("crates/lfdnav-core/tests/data/movingai");
+    let map = data.join("arena.map");
+    let scen = data.join("arena.map.scen");
+    let s = json(&run(
+        dir,
+        &["expert", "--map", map.to_str().unwrap(), "--scen", scen.to_str().unwrap(), "--json"],
+    ));
+    assert_eq!(s["mismatches"], 0);
+    assert_eq!(s["queries"], 160);
+    let q = json(&run(
+        dir,
+        &["expert", "--map", map.to_str().unwrap(), "--from", "1,11", "--to", "1,12", "--json"],
+    ));
+    assert_eq!(q["length"], 1.0);
+    // A scenario whose optimal lengths are wrong: mismatches reported, exit 1.
+    let bad = std::fs::read_to_string(&scen).unwrap().replacen("\t1\n", "\t2\n", 1);
+    std::fs::write(dir.join("bad.scen"), bad).unwrap();
+    let o = run(dir, &["expert", "--map", map.to_str().unwrap(), "--scen", "bad.scen"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stdout(&o).contains("1 mismatches"));
+}
+
+#[test]
+fn bad_inputs_give_clear_errors_and_no_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let maps = small_maps(dir);
+    fails_cleanly(
+        &run(dir, &["train", "--data", "nope.csv", "--model", "rf", "--out", "m.json"]),
+        "nope.csv",
+    );
+    std::fs::write(dir.join("bad.csv"), "d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,action\n1,1,1,1,1,1,1,1,0,0,x,0\n")
+        .unwrap();
+    fails_cleanly(
+        &run(dir, &["train", "--data", "bad.csv", "--model", "rf", "--out", "m.json"]),
+        "bad.csv:2: column dr",
+    );
+    std::fs::write(
+        dir.join("ok.csv"),
+        "d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,action\n1,1,1,1,1,1,1,1,0,0,3,0\n2,1,1,1,1,1,1,1,0,0,3,1\n",
+    )
+    .unwrap();
+    fails_cleanly(
+        &run(dir, &["train", "--data", "ok.csv", "--model", "svm", "--out", "m.json"]),
+        "unknown learner `svm`",
+    );
+    fails_cleanly(
+        &run(dir, &["train", "--data", "ok.csv", "--model", "rf", "--set", "n_trees=3", "--out", "m.json"]),
+        "n_trees",
+    );
+    assert!(!dir.join("m.json").exists(), "no model written after an error");
+
+    // A model trained on other features is refused by predict and eval.
+    let d = lfdnav_ml::Dataset::new(vec![0.0, 1.0, 2.0, 3.0], 2, vec![0, 1], 2).unwrap();
+    let tree = lfdnav_ml::learner::fit_learner(
+        lfdnav_ml::learner::LearnerKind::DecisionTree,
+        &Default::default(),
+        0,
+        &d,
+    )
+    .unwrap();
+    lfdnav_ml::persist::save(&tree, &dir.join("two.json")).unwrap();
+    fails_cleanly(
+        &run(dir, &["predict", "--model", "two.json", "--data", "ok.csv", "--out", "p.csv"]),
+        "2 features",
+    );
+    assert!(!dir.join("p.csv").exists());
+    fails_cleanly(
+        &run(dir, &["eval", "--model", "two.json", "--maps", maps.join("validation").to_str().unwrap()]),
+        "2 features",
+    );
+    std::fs::write(
+        dir.join("junk.json"),
+        "{\"format\":\"lfdnav-model\",\"version\":1,\"model\":{\"kind\":\"decision_tree\"",
+    )
+    .unwrap();
+    fails_cleanly(&run(dir, &["predict", "--model", "junk.json", "--data", "ok.csv"]), "junk.json");
+    // A route whose start is an obstacle names the routes file and line.
+    std::fs::write(maps.join("validation/routes.csv"), "map,sx,sy,gx,gy\na.png,1,1,18,1\na.png,7,3,2,2\n")
+        .unwrap();
+    fails_cleanly(
+        &run(dir, &["eval", "--model", "two.json", "--maps", maps.join("validation").to_str().unwrap()]),
+        "2 features",
+    );
+    fails_cleanly(
+        &run(dir, &["demos", "--maps", maps.join("validation").to_str().unwrap(), "--out", "d.csv"]),
+        "routes.csv:3",
+    );
+    assert!(!dir.join("d.csv").exists());
+    fails_cleanly(
+        &run(dir, &["expert", "--map", "missing.png", "--from", "1,1", "--to", "2,2"]),
+        "missing.png",
+    );
+    fails_cleanly(&run(dir, &["--threads", "0", "demos"]), "--threads");
+}
