@@ -1,10 +1,40 @@
-//! Python bindings for lfdnav (filled in by its own issue).
+//! # lfdnav-py: Python bindings for lfdnav
+//!
+//! The native module `lfdnav._lfdnav` behind the `lfdnav` Python package: maps ([`map`]), map
+//! sets with the shipped sets embedded ([`mapset`]), expert demonstrations ([`demos`]), fitted
+//! models ([`model`]), the validation protocol ([`evaluate`]) and a step-by-step simulator for the
+//! Gymnasium environment ([`sim`]). The bindings only convert: the work is done by `lfdnav-core`
+//! and `lfdnav-ml`, off the interpreter where it is long ([`interrupt`]); every Rust error becomes
+//! a specific Python exception ([`errors`]).
 
 use pyo3::prelude::*;
+
+pub mod demos;
+pub mod errors;
+pub mod evaluate;
+pub mod interrupt;
+pub mod map;
+pub mod mapset;
+pub mod model;
+pub mod sim;
 
 /// The native module `lfdnav._lfdnav`.
 #[pymodule]
 fn _lfdnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("FEATURE_NAMES", lfdnav_core::FEATURE_NAMES.to_vec())?;
+    m.add("ACTION_NAMES", lfdnav_core::Action::NAMES.to_vec())?;
+    errors::register(m)?;
+    m.add_class::<map::PyMap>()?;
+    m.add_class::<mapset::PyMapSet>()?;
+    m.add_class::<model::NativeModel>()?;
+    m.add_class::<sim::NavSim>()?;
+    m.add_function(wrap_pyfunction!(map::astar, m)?)?;
+    m.add_function(wrap_pyfunction!(mapset::validation_maps, m)?)?;
+    m.add_function(wrap_pyfunction!(mapset::training_maps, m)?)?;
+    m.add_function(wrap_pyfunction!(demos::demos_arrays, m)?)?;
+    m.add_function(wrap_pyfunction!(model::derive_seed, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate::evaluate_native, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate::evaluate_python, m)?)?;
     Ok(())
 }

@@ -1,4 +1,71 @@
-"""lfdnav: learning-from-demonstration navigation (Python bindings)."""
-from ._lfdnav import __version__
+"""lfdnav: learning-from-demonstration navigation — maps, an A* expert, tree ensembles, the
+paper's evaluation protocol and a Gymnasium environment, backed by Rust.
 
-__all__ = ["__version__"]
+>>> import lfdnav
+>>> X, y = lfdnav.demos(lfdnav.validation_maps())
+>>> model = lfdnav.RandomForestClassifier(n_estimators=20, random_state=0).fit(X, y)
+>>> lfdnav.evaluate(model)["tr"]  # doctest: +SKIP
+"""
+from ._lfdnav import (
+    InvalidDataError,
+    InvalidParameterError,
+    Map,
+    MapFormatError,
+    MapSet,
+    ModelFormatError,
+    NativeModel,
+    OutOfBoundsError,
+    __version__,
+    astar,
+    training_maps,
+    validation_maps,
+)
+from ._api import ACTION_NAMES, FEATURE_NAMES, demos, evaluate
+from .estimators import (
+    AdaBoostClassifier,
+    BaggingClassifier,
+    DecisionTreeClassifier,
+    GradientBoostingClassifier,
+    LoadedModel,
+    RandomForestClassifier,
+    VotingClassifier,
+    XGBoostModel,
+    load_model,
+)
+
+__all__ = [
+    "__version__",
+    "ACTION_NAMES",
+    "FEATURE_NAMES",
+    "AdaBoostClassifier",
+    "BaggingClassifier",
+    "DecisionTreeClassifier",
+    "GradientBoostingClassifier",
+    "InvalidDataError",
+    "InvalidParameterError",
+    "LoadedModel",
+    "Map",
+    "MapFormatError",
+    "MapSet",
+    "ModelFormatError",
+    "NativeModel",
+    "NavEnv",
+    "OutOfBoundsError",
+    "RandomForestClassifier",
+    "VotingClassifier",
+    "XGBoostModel",
+    "astar",
+    "demos",
+    "evaluate",
+    "load_model",
+    "training_maps",
+    "validation_maps",
+]
+
+
+def __getattr__(name: str):
+    if name == "NavEnv":  # gymnasium is optional: import it only when asked for
+        from .env import NavEnv
+
+        return NavEnv
+    raise AttributeError(f"module 'lfdnav' has no attribute {name!r}")

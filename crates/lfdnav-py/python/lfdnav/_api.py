@@ -1,0 +1,68 @@
+"""Demonstrations and evaluation: thin wrappers over the native functions."""
+from __future__ import annotations
+
+from typing import Any, Dict, Tuple
+
+import numpy as np
+
+from . import _lfdnav
+from ._maps import as_mapset
+
+FEATURE_NAMES: Tuple[str, ...] = tuple(_lfdnav.FEATURE_NAMES)
+ACTION_NAMES: Tuple[str, ...] = tuple(_lfdnav.ACTION_NAMES)
+
+
+def demos(maps: Any = None, routes: Any = None, *, return_meta: bool = False):
+    """The A* expert's demonstrations on every route of ``maps``.
+
+    Returns ``(X, y)``: ``X`` float32 of shape ``(n, 11)`` with columns :data:`FEATURE_NAMES`
+    (``d1..d8, gr, dg, dr``), ``y`` int64 action indices 0..7 (:data:`ACTION_NAMES`) — the rows of
+    ``lfdnav demos`` (grouped by map, then route, then step). With ``return_meta=True`` a third
+    item: a dict with ``feature_names``, ``map_names`` and per-row ``map`` (index into
+    ``map_names``), ``route`` (index among the map's routes) and ``step`` arrays.
+    """
+    ms = as_mapset(maps, routes)
+    X, y, m, r, s = _lfdnav.demos_arrays(ms)
+    if not return_meta:
+        return X, y
+    meta = {"feature_names": list(FEATURE_NAMES), "map_names": ms.map_names, "map": m, "route": r, "step": s}
+    return X, y, meta
+
+
+def _native_of(policy: Any):
+    """The native model behind an lfdnav estimator (or None) and the action of each class."""
+    if isinstance(policy, _lfdnav.NativeModel):
+        return policy, None
+    native = getattr(policy, "_native", None)
+    if isinstance(native, _lfdnav.NativeModel):
+        classes = np.asarray(policy.classes_)
+        if classes.dtype.kind not in "iu" or classes.min() < 0 or classes.max() > 7:
+            raise ValueError(f"the policy's classes {classes.tolist()} are not action indices 0..7")
+        return native, [int(c) for c in classes]
+    return None, None
+
+
+def evaluate(policy: Any, maps: Any = None, routes: Any = None, *, seed: int = 0) -> Dict[str, Any]:
+    """The paper's validation protocol: one episode per route of ``maps`` (default: the embedded
+    validation set, 80 routes).
+
+    ``policy`` is a fitted lfdnav estimator (run entirely in Rust, in parallel), or any object with
+    ``predict(X)`` (X of shape ``(1, 11)``, float32; returns one action index 0..7 per row), or a
+    plain callable with that signature (driven from Python, one call per step).
+
+    Returns a dict: ``tr`` (success rate, %), ``te_s`` (mean wall time of successful episodes, s),
+    ``tp`` (mean path length of successful episodes, cells) — ``None`` without successes —,
+    ``episodes``, ``successes``, ``collisions``, ``loops``, ``step_limits`` and ``outcomes``, one
+    dict per episode (``map``, ``start``, ``goal``, ``outcome``, ``steps``, ``path_length``,
+    ``optimal_length``, ``wall_time_s``).
+    """
+    ms = as_mapset(maps, routes)
+    native, actions = _native_of(policy)
+    if native is not None:
+        return _lfdnav.evaluate_native(native, ms, actions, int(seed))
+    predict = getattr(policy, "predict", None)
+    if predict is None and callable(policy):
+        predict = policy
+    if predict is None:
+        raise TypeError(f"policy must be an lfdnav estimator or have predict(X); got {type(policy).__name__}")
+    return _lfdnav.evaluate_python(predict, ms, int(seed))

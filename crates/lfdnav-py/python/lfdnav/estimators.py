@@ -1,0 +1,430 @@
+"""scikit-learn compatible classifiers backed by lfdnav's Rust learners.
+
+They follow scikit-learn's conventions (``fit`` returns ``self``; ``predict``, ``predict_proba``,
+``classes_``, ``n_features_in_``, ``get_params``/``set_params``, pickling) and inherit from
+``sklearn.base.BaseEstimator``/``ClassifierMixin`` when scikit-learn is installed (a small
+fallback otherwise), so they work in ``cross_val_score``, ``GridSearchCV`` and ``Pipeline``.
+
+Constructor arguments are the Rust learner's string-keyed hyper-parameters (see
+``lfdnav._lfdnav.NativeModel.defaults(kind)``); ``random_state`` (an int, a
+``numpy.random.RandomState`` or ``None`` = 0) seeds the fit, so the same seed gives the same model.
+Features are used as float32. Labels may be any sortable values: ``classes_`` holds them sorted,
+and the Rust model sees their indices ``0..K-1``.
+"""
+from __future__ import annotations
+
+import inspect
+from typing import Any, Dict, List, Optional, Sequence, Tuple
+
+import numpy as np
+
+from . import _lfdnav
+
+try:  # scikit-learn is optional
+    from sklearn.base import BaseEstimator, ClassifierMixin, clone
+    from sklearn.utils.multiclass import check_classification_targets
+    from sklearn.utils.validation import check_is_fitted
+
+    try:
+        from sklearn.utils.validation import validate_data as _sk_validate_data
+    except ImportError:  # scikit-learn < 1.6
+        _sk_validate_data = None
+    HAVE_SKLEARN = True
+except ImportError:  # pragma: no cover - exercised only without scikit-learn
+    HAVE_SKLEARN = False
+    _sk_validate_data = None
+
+    class BaseEstimator:  # type: ignore[no-redef]
+        """Minimal stand-in: parameters are the ``__init__`` keyword arguments."""
+
+        @classmethod
+        def _get_param_names(cls) -> List[str]:
+            sig = inspect.signature(cls.__init__)
+            return sorted(p.name for p in sig.parameters.values() if p.name != "self" and p.kind != p.VAR_KEYWORD)
+
+        def get_params(self, deep: bool = True) -> Dict[str, Any]:
+            return {k: getattr(self, k) for k in self._get_param_names()}
+
+        def set_params(self, **params: Any) -> "BaseEstimator":
+            valid = self._get_param_names()
+            for k, v in params.items():
+                if k not in valid:
+                    raise ValueError(f"invalid parameter {k!r} for {type(self).__name__}; valid: {valid}")
+                setattr(self, k, v)
+            return self
+
+        def __repr__(self) -> str:
+            args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
+            return f"{type(self).__name__}({args})"
+
+    class ClassifierMixin:  # type: ignore[no-redef]
+        """``score`` = accuracy."""
+
+        _estimator_type = "classifier"
+
+        def score(self, X: Any, y: Any, sample_weight: Any = None) -> float:
+            y = np.asarray(y)
+            pred = self.predict(X)
+            if sample_weight is None:
+                return float(np.mean(pred == y))
+            w = np.asarray(sample_weight, dtype=float)
+            return float(np.sum(w * (pred == y)) / np.sum(w))
+
+    def clone(estimator: Any) -> Any:  # type: ignore[no-redef]
+        return type(estimator)(**estimator.get_params(deep=False))
+
+    def check_classification_targets(y: Any) -> None:  # type: ignore[no-redef]
+        if np.asarray(y).dtype.kind == "f" and not np.all(np.mod(y, 1) == 0):
+            raise ValueError("Unknown label type: continuous targets; a classifier needs class labels")
+
+    def check_is_fitted(estimator: Any, attributes: Any = None) -> None:  # type: ignore[no-redef]
+        if getattr(estimator, "_native", None) is None:
+            raise NotFittedError(f"This {type(estimator).__name__} instance is not fitted yet; call fit first.")
+
+
+try:
+    from sklearn.exceptions import NotFittedError
+except ImportError:  # pragma: no cover
+
+    class NotFittedError(ValueError, AttributeError):  # type: ignore[no-redef]
+        """Raised when predicting with an estimator that has not been fitted."""
+
+
+def _to_param(value: Any) -> str:
+    """A Python hyper-parameter value in the Rust learner's string syntax."""
+    if value is None:
+        return "none"
+    if isinstance(value, (bool, np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    if isinstance(value, str):
+        return value
+    raise _lfdnav.InvalidParameterError(f"unsupported hyper-parameter value {value!r} ({type(value).__name__})")
+
+
+def _seed_of(random_state: Any) -> int:
+    if random_state is None:
+        return 0
+    if isinstance(random_state, (int, np.integer)) and not isinstance(random_state, bool):
+        return int(random_state) & 0xFFFF_FFFF_FFFF_FFFF
+    if isinstance(random_state, np.random.RandomState):
+        return int(random_state.randint(0, 2**31 - 1))
+    if isinstance(random_state, np.random.Generator):
+        return int(random_state.integers(0, 2**63 - 1))
+    raise ValueError(f"random_state must be None, an int or a numpy RandomState/Generator, not {random_state!r}")
+
+
+def _check_X_plain(X: Any, n_features: Optional[int], name: str) -> np.ndarray:
+    """Validation used without scikit-learn."""
+    if hasattr(X, "toarray") or type(X).__module__.startswith("scipy.sparse"):
+        raise TypeError("sparse input is not supported; pass a dense array (X.toarray())")
+    try:
+        X = np.asarray(X, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"X must be numeric: {e}") from None
+    if X.ndim != 2:
+        raise ValueError(f"Expected 2D array, got {X.ndim}D array instead; reshape your data")
+    if X.shape[0] == 0 or X.shape[1] == 0:
+        raise ValueError(f"Found array with shape {X.shape}; at least one row and one feature are required")
+    if not np.all(np.isfinite(X)):
+        raise ValueError("Input X contains NaN or infinity")
+    if n_features is not None and X.shape[1] != n_features:
+        raise ValueError(f"X has {X.shape[1]} features, but {name} is expecting {n_features} features as input.")
+    return X
+
+
+def _as_float32(X: np.ndarray) -> np.ndarray:
+    X32 = np.ascontiguousarray(X, dtype=np.float32)
+    if not np.all(np.isfinite(X32)):
+        raise ValueError("Input X contains values too large for float32 (the learners use float32 features)")
+    return X32
+
+
+class _NativeClassifier(ClassifierMixin, BaseEstimator):
+    """Common machinery: validation, label mapping, the native model, pickling, saving."""
+
+    _kind: str = ""
+    #: Python argument name → Rust key, where they differ.
+    _rename: Dict[str, str] = {}
+
+    # ---- validation -------------------------------------------------------------------------
+    def _validate_X(self, X: Any, reset: bool) -> np.ndarray:
+        if HAVE_SKLEARN:
+            if _sk_validate_data is not None:
+                X = _sk_validate_data(self, X, reset=reset, dtype=[np.float64, np.float32])
+            else:  # pragma: no cover - old scikit-learn
+                X = self._validate_data(X, reset=reset, dtype=[np.float64, np.float32])
+        else:
+            X = _check_X_plain(X, None if reset else self.n_features_in_, type(self).__name__)
+            if reset:
+                self.n_features_in_ = X.shape[1]
+        return _as_float32(X)
+
+    def _validate_Xy(self, X: Any, y: Any) -> Tuple[np.ndarray, np.ndarray]:
+        if y is None:
+            raise ValueError(f"{type(self).__name__} requires y to be passed, but the target y is None")
+        if HAVE_SKLEARN:
+            if _sk_validate_data is not None:
+                X, y = _sk_validate_data(self, X, y, dtype=[np.float64, np.float32], y_numeric=False)
+            else:  # pragma: no cover
+                X, y = self._validate_data(X, y, dtype=[np.float64, np.float32])
+            y = np.asarray(y)
+        else:
+            X = _check_X_plain(X, None, type(self).__name__)
+            y = np.asarray(y)
+            if y.ndim == 2 and y.shape[1] == 1:
+                y = y.ravel()
+            if y.ndim != 1 or y.shape[0] != X.shape[0]:
+                raise ValueError(f"y must have one label per row of X: X has {X.shape[0]} rows, y shape {y.shape}")
+            self.n_features_in_ = X.shape[1]
+        check_classification_targets(y)
+        return _as_float32(X), y
+
+    # ---- parameters -------------------------------------------------------------------------
+    def _rust_params(self) -> Dict[str, str]:
+        out = {}
+        for name in self._get_param_names():
+            if name == "random_state":
+                continue
+            out[self._rename.get(name, name)] = _to_param(getattr(self, name))
+        return out
+
+    def _fit_native(self, X32: np.ndarray, y_idx: np.ndarray, n_classes: int) -> "_lfdnav.NativeModel":
+        return _lfdnav.NativeModel.fit(
+            self._kind, self._rust_params(), _seed_of(self.random_state), X32, y_idx.astype(np.int64), n_classes
+        )
+
+    # ---- scikit-learn API -------------------------------------------------------------------
+    def fit(self, X: Any, y: Any) -> "_NativeClassifier":
+        """Fits on ``X`` (n, k) and labels ``y`` (n,); returns ``self``."""
+        X32, y = self._validate_Xy(X, y)
+        self.classes_, y_idx = np.unique(y, return_inverse=True)
+        self._native = self._fit_native(X32, y_idx.reshape(-1), len(self.classes_))
+        return self
+
+    def predict_proba(self, X: Any) -> np.ndarray:
+        """Class probabilities, shape (n, len(classes_)), columns in ``classes_`` order."""
+        check_is_fitted(self, "_native")
+        return self._native.predict_proba(self._validate_X(X, reset=False))
+
+    def predict(self, X: Any) -> np.ndarray:
+        """Predicted labels (values of ``classes_``)."""
+        check_is_fitted(self, "_native")
+        return self.classes_[self._native.predict(self._validate_X(X, reset=False))]
+
+    # ---- persistence ------------------------------------------------------------------------
+    def save(self, path: str) -> None:
+        """Writes the fitted model as an lfdnav model file (``lfdnav predict``/``eval`` read it).
+        The file holds class indices; they are actions when ``classes_`` is ``0..7``."""
+        check_is_fitted(self, "_native")
+        self._native.save(str(path))
+
+    def to_json(self) -> str:
+        """The fitted model in lfdnav's JSON envelope."""
+        check_is_fitted(self, "_native")
+        return self._native.to_json()
+
+    def __getstate__(self) -> Dict[str, Any]:
+        state = super().__getstate__() if hasattr(super(), "__getstate__") else self.__dict__.copy()
+        state = dict(state)
+        native = state.pop("_native", None)
+        if native is not None:
+            state["_native_json"] = native.to_json()
+        return state
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        state = dict(state)
+        text = state.pop("_native_json", None)
+        if hasattr(super(), "__setstate__"):
+            super().__setstate__(state)
+        else:  # pragma: no cover
+            self.__dict__.update(state)
+        if text is not None:
+            self._native = _lfdnav.NativeModel.from_json(text)
+
+
+class DecisionTreeClassifier(_NativeClassifier):
+    """A CART decision tree (lfdnav learner ``tree``)."""
+
+    _kind = "tree"
+
+    def __init__(self, *, criterion: str = "gini", max_depth: Optional[int] = None, min_samples_split: int = 2,
+                 min_samples_leaf: int = 1, max_features: Any = None, max_bins: int = 256,
+                 random_state: Any = None) -> None:
+        self.criterion = criterion
+        self.max_depth = max_depth
+        self.min_samples_split = min_samples_split
+        self.min_samples_leaf = min_samples_leaf
+        self.max_features = max_features
+        self.max_bins = max_bins
+        self.random_state = random_state
+
+
+class RandomForestClassifier(_NativeClassifier):
+    """A random forest (lfdnav learner ``rf``): bootstrap samples, √k features per split."""
+
+    _kind = "rf"
+
+    def __init__(self, n_estimators: int = 100, *, criterion: str = "gini", max_depth: Optional[int] = None,
+                 min_samples_split: int = 2, min_samples_leaf: int = 1, max_features: Any = "sqrt",
+                 bootstrap: bool = True, max_bins: int = 256, random_state: Any = None) -> None:
+        self.n_estimators = n_estimators
+        self.criterion = criterion
+        self.max_depth = max_depth
+        self.min_samples_split = min_samples_split
+        self.min_samples_leaf = min_samples_leaf
+        self.max_features = max_features
+        self.bootstrap = bootstrap
+        self.max_bins = max_bins
+        self.random_state = random_state
+
+
+class BaggingClassifier(_NativeClassifier):
+    """Bagging of full trees (lfdnav learner ``bag``)."""
+
+    _kind = "bag"
+
+    def __init__(self, n_estimators: int = 10, *, bootstrap: bool = True, criterion: str = "gini",
+                 max_depth: Optional[int] = None, min_samples_split: int = 2, min_samples_leaf: int = 1,
+                 max_features: Any = None, max_bins: int = 256, random_state: Any = None) -> None:
+        self.n_estimators = n_estimators
+        self.bootstrap = bootstrap
+        self.criterion = criterion
+        self.max_depth = max_depth
+        self.min_samples_split = min_samples_split
+        self.min_samples_leaf = min_samples_leaf
+        self.max_features = max_features
+        self.max_bins = max_bins
+        self.random_state = random_state
+
+
+class AdaBoostClassifier(_NativeClassifier):
+    """AdaBoost (SAMME) over shallow trees (lfdnav learner ``ada``; stumps by default)."""
+
+    _kind = "ada"
+
+    def __init__(self, n_estimators: int = 50, *, learning_rate: float = 1.0, max_depth: Optional[int] = 1,
+                 criterion: str = "gini", min_samples_split: int = 2, min_samples_leaf: int = 1,
+                 max_features: Any = None, max_bins: int = 256, random_state: Any = None) -> None:
+        self.n_estimators = n_estimators
+        self.learning_rate = learning_rate
+        self.max_depth = max_depth
+        self.criterion = criterion
+        self.min_samples_split = min_samples_split
+        self.min_samples_leaf = min_samples_leaf
+        self.max_features = max_features
+        self.max_bins = max_bins
+        self.random_state = random_state
+
+
+class GradientBoostingClassifier(_NativeClassifier):
+    """Histogram gradient boosting with second-order (XGBoost-style) splits — the paper's "XGB"
+    (lfdnav learner ``xgb``); defaults are XGBoost's."""
+
+    _kind = "xgb"
+    _rename = {"reg_lambda": "lambda"}
+
+    def __init__(self, n_estimators: int = 100, *, learning_rate: float = 0.3, max_depth: int = 6,
+                 reg_lambda: float = 1.0, gamma: float = 0.0, min_child_weight: float = 1.0,
+                 subsample: float = 1.0, colsample_bytree: float = 1.0, max_bins: int = 256,
+                 base_score: float = 0.5, random_state: Any = None) -> None:
+        self.n_estimators = n_estimators
+        self.learning_rate = learning_rate
+        self.max_depth = max_depth
+        self.reg_lambda = reg_lambda
+        self.gamma = gamma
+        self.min_child_weight = min_child_weight
+        self.subsample = subsample
+        self.colsample_bytree = colsample_bytree
+        self.max_bins = max_bins
+        self.base_score = base_score
+        self.random_state = random_state
+
+
+class VotingClassifier(_NativeClassifier):
+    """A hard (majority of labels) or soft (mean of probabilities) vote over lfdnav estimators.
+
+    ``estimators`` is a list of ``(name, estimator)`` pairs (as in scikit-learn) or of estimators;
+    ``fit`` fits a clone of each, then the vote runs in Rust. ``weights`` optionally weighs them.
+    """
+
+    def __init__(self, estimators: Sequence[Any], *, voting: str = "hard",
+                 weights: Optional[Sequence[float]] = None) -> None:
+        self.estimators = estimators
+        self.voting = voting
+        self.weights = weights
+
+    def _named(self) -> List[Tuple[str, Any]]:
+        out = []
+        for i, e in enumerate(self.estimators):
+            name, est = e if isinstance(e, tuple) else (f"est{i}", e)
+            if not isinstance(est, _NativeClassifier) or isinstance(est, VotingClassifier):
+                raise TypeError(f"VotingClassifier members must be lfdnav base estimators; {name} is "
+                                f"{type(est).__name__}")
+            out.append((name, est))
+        if not out:
+            raise ValueError("VotingClassifier needs at least one estimator")
+        return out
+
+    def fit(self, X: Any, y: Any) -> "VotingClassifier":
+        """Fits a clone of every member on ``(X, y)`` and composes the vote; returns ``self``."""
+        if self.voting not in ("hard", "soft"):
+            raise ValueError(f"voting must be 'hard' or 'soft', not {self.voting!r}")
+        named = self._named()
+        X32, y = self._validate_Xy(X, y)
+        self.classes_, y_idx = np.unique(y, return_inverse=True)
+        y_idx = y_idx.reshape(-1)
+        fitted = []
+        for name, est in named:
+            member = clone(est)
+            member.classes_ = self.classes_
+            member.n_features_in_ = X32.shape[1]
+            member._native = member._fit_native(X32, y_idx, len(self.classes_))
+            fitted.append((name, member))
+        self.estimators_ = [m for _, m in fitted]
+        self.named_estimators_ = dict(fitted)
+        weights = None if self.weights is None else [float(w) for w in self.weights]
+        self._native = _lfdnav.NativeModel.vote([m._native for m in self.estimators_], self.voting, weights)
+        return self
+
+
+class LoadedModel(_NativeClassifier):
+    """A fitted model read from a file (``lfdnav train`` output, :meth:`save`, or real XGBoost's
+    JSON): ``predict``/``predict_proba`` over classes ``0..n_classes-1``. It cannot be refitted."""
+
+    def __init__(self, path: Optional[str] = None) -> None:
+        self.path = path
+
+    @classmethod
+    def _wrap(cls, native: "_lfdnav.NativeModel", path: Optional[str]) -> "LoadedModel":
+        m = cls(path=path)
+        m._native = native
+        m.classes_ = np.arange(native.n_classes)
+        m.n_features_in_ = native.n_features
+        return m
+
+    @classmethod
+    def load(cls, path: str) -> "LoadedModel":
+        """Reads a model file (lfdnav's JSON envelope or a real XGBoost JSON model)."""
+        return cls._wrap(_lfdnav.NativeModel.load(str(path)), str(path))
+
+    def fit(self, X: Any, y: Any) -> "LoadedModel":
+        raise NotImplementedError(f"{type(self).__name__} holds a model read from a file; fit an lfdnav "
+                                  "estimator (e.g. GradientBoostingClassifier) instead")
+
+
+class XGBoostModel(LoadedModel):
+    """A classifier trained by real XGBoost, read from its JSON (``booster.save_model('m.json')``)."""
+
+    @classmethod
+    def load(cls, path: str) -> "XGBoostModel":
+        """Reads an XGBoost JSON model file."""
+        return cls._wrap(_lfdnav.NativeModel.load_xgboost(str(path)), str(path))  # type: ignore[return-value]
+
+
+def load_model(path: str) -> LoadedModel:
+    """Reads a model file written by ``lfdnav train``, by an estimator's ``save``, or by XGBoost."""
+    return LoadedModel.load(path)

@@ -1,0 +1,85 @@
+//! Rust errors → specific Python exceptions.
+//!
+//! | Rust error | Python exception |
+//! |---|---|
+//! | I/O, file not found | `FileNotFoundError` |
+//! | other I/O | `OSError` |
+//! | malformed map / routes file (`Parse`, `ParseAt`) | `lfdnav.MapFormatError` (a `ValueError`) |
+//! | cell outside the map | `lfdnav.OutOfBoundsError` (a `ValueError`) |
+//! | unknown or invalid hyper-parameter | `lfdnav.InvalidParameterError` (a `ValueError`) |
+//! | bad training / prediction data | `lfdnav.InvalidDataError` (a `ValueError`) |
+//! | unusable model file | `lfdnav.ModelFormatError` (a `ValueError`) |
+//! | any other invalid argument | `ValueError` |
+
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
+use pyo3::prelude::*;
+
+pyo3::create_exception!(
+    _lfdnav,
+    MapFormatError,
+    PyValueError,
+    "A map or routes file that does not follow its format."
+);
+pyo3::create_exception!(_lfdnav, OutOfBoundsError, PyValueError, "A cell outside the map.");
+pyo3::create_exception!(
+    _lfdnav,
+    InvalidParameterError,
+    PyValueError,
+    "An unknown hyper-parameter or a value outside its range."
+);
+pyo3::create_exception!(
+    _lfdnav,
+    InvalidDataError,
+    PyValueError,
+    "Training or prediction data of the wrong shape or content."
+);
+pyo3::create_exception!(
+    _lfdnav,
+    ModelFormatError,
+    PyValueError,
+    "A model file or state that cannot be used."
+);
+
+fn io_error(message: String, kind: std::io::ErrorKind) -> PyErr {
+    if kind == std::io::ErrorKind::NotFound {
+        PyFileNotFoundError::new_err(message)
+    } else {
+        PyOSError::new_err(message)
+    }
+}
+
+/// The Python exception for a core error, carrying its message.
+pub fn core_err(e: lfdnav_core::Error) -> PyErr {
+    use lfdnav_core::Error as E;
+    let message = e.to_string();
+    match e {
+        E::Io { source, .. } => io_error(message, source.kind()),
+        E::Parse { .. } | E::ParseAt { .. } => MapFormatError::new_err(message),
+        E::OutOfBounds { .. } => OutOfBoundsError::new_err(message),
+        _ => PyValueError::new_err(message),
+    }
+}
+
+/// The Python exception for an ml error, carrying its message.
+pub fn ml_err(e: lfdnav_ml::MlError) -> PyErr {
+    use lfdnav_ml::MlError as E;
+    let message = e.to_string();
+    match e {
+        E::Io { source, .. } => io_error(message, source.kind()),
+        E::InvalidParam { .. } => InvalidParameterError::new_err(message),
+        E::InvalidData(_) => InvalidDataError::new_err(message),
+        E::InvalidModel { .. } => ModelFormatError::new_err(message),
+        _ => PyValueError::new_err(message),
+    }
+}
+
+/// Adds the exception classes to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("MapFormatError", py.get_type::<MapFormatError>())?;
+    m.add("OutOfBoundsError", py.get_type::<OutOfBoundsError>())?;
+    m.add("InvalidParameterError", py.get_type::<InvalidParameterError>())?;
+    m.add("InvalidDataError", py.get_type::<InvalidDataError>())?;
+    m.add("ModelFormatError", py.get_type::<ModelFormatError>())?;
+    Ok(())
+}

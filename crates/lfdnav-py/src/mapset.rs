@@ -1,0 +1,187 @@
+//! `lfdnav.MapSet`: maps with validated routes — loaded from a folder, built from `Map`s, or one
+//! of the two sets embedded in the module (`validation_maps()`, `training_maps()`).
+
+use std::path::PathBuf;
+use std::sync::{Arc, OnceLock};
+
+use lfdnav_core::routes::{parse_routes, RouteRecord};
+use lfdnav_core::{MapSet, Route, SonarConfig, World};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use rayon::prelude::*;
+
+use crate::errors::core_err;
+use crate::map::{cell_of, PyMap};
+
+mod embedded {
+    include!(concat!(env!("OUT_DIR"), "/shipped_maps.rs"));
+}
+
+/// A map set and, built on first use, one [`World`] per map (default sonar model).
+#[pyclass(module = "lfdnav._lfdnav", name = "MapSet", frozen)]
+#[derive(Debug)]
+pub struct PyMapSet {
+    /// Maps and routes.
+    pub set: Arc<MapSet>,
+    /// Where it came from, for `repr`.
+    pub origin: String,
+    worlds: OnceLock<Arc<Vec<World>>>,
+}
+
+impl PyMapSet {
+    /// Wraps a set.
+    pub fn new(set: MapSet, origin: String) -> Self {
+        PyMapSet { set: Arc::new(set), origin, worlds: OnceLock::new() }
+    }
+
+    /// The worlds of the set's maps, in map order (built once, in parallel, interpreter released).
+    pub fn worlds(&self, py: Python<'_>) -> PyResult<Arc<Vec<World>>> {
+        if let Some(w) = self.worlds.get() {
+            return Ok(w.clone());
+        }
+        let set = self.set.clone();
+        let built = py
+            .detach(move || {
+                set.maps()
+                    .par_iter()
+                    .map(|m| World::new((*m.grid).clone(), SonarConfig::default()))
+                    .collect::<lfdnav_core::Result<Vec<_>>>()
+            })
+            .map_err(core_err)?;
+        Ok(self.worlds.get_or_init(|| Arc::new(built)).clone())
+    }
+
+    /// The set with its routes replaced by `routes` (each validated).
+    pub fn with_routes(&self, routes: Vec<RouteRecord>) -> PyResult<PyMapSet> {
+        let maps = self.set.maps().iter().map(|m| (m.name.clone(), (*m.grid).clone())).collect();
+        let set = MapSet::from_parts(maps, routes).map_err(core_err)?;
+        Ok(PyMapSet::new(set, format!("{} (custom routes)", self.origin)))
+    }
+}
+
+/// An embedded set, parsed from the bytes compiled into the module.
+fn embedded_set(files: &[(&str, &[u8])], name: &str) -> lfdnav_core::Result<MapSet> {
+    let routes_bytes = files.iter().find(|(n, _)| *n == "routes.csv").map(|(_, b)| *b).unwrap_or_default();
+    let routes = parse_routes(routes_bytes, format!("<embedded {name}>/routes.csv"))?;
+    let mut maps = Vec::new();
+    for (file, bytes) in files.iter().filter(|(n, _)| n.ends_with(".png")) {
+        let grid = lfdnav_core::io::png::parse_png(bytes, format!("<embedded {name}>/{file}"))?;
+        maps.push((file.to_string(), grid));
+    }
+    // Keep only maps the routes name, in the order they first name them (as MapSet::load does).
+    let mut order: Vec<String> = Vec::new();
+    for r in &routes {
+        if !order.contains(&r.record.map) {
+            order.push(r.record.map.clone());
+        }
+    }
+    let mut by_name: std::collections::HashMap<String, lfdnav_core::OccupancyGrid> =
+        maps.into_iter().collect();
+    let mut ordered = Vec::new();
+    for n in order {
+        match by_name.remove(&n) {
+            Some(g) => ordered.push((n, g)),
+            None => {
+                return Err(lfdnav_core::Error::Invalid(format!(
+                    "embedded {name}: routes name missing map {n}"
+                )))
+            }
+        }
+    }
+    MapSet::from_parts(ordered, routes.into_iter().map(|r| r.record).collect())
+}
+
+/// A route from Python: `(map_name, (sx, sy), (gx, gy))`.
+pub type PyRoute = (String, (i64, i64), (i64, i64));
+
+/// A route record from Python: `(map_name, (sx, sy), (gx, gy))`.
+pub fn route_record(t: PyRoute) -> PyResult<RouteRecord> {
+    Ok(RouteRecord::new(t.0, Route::new(cell_of(t.1, "start")?, cell_of(t.2, "goal")?)))
+}
+
+#[pymethods]
+impl PyMapSet {
+    /// Loads `dir/routes.csv` (or the routes file `routes`) and the maps it names.
+    #[staticmethod]
+    #[pyo3(signature = (dir, routes=None))]
+    fn load(py: Python<'_>, dir: PathBuf, routes: Option<PathBuf>) -> PyResult<Self> {
+        let origin = dir.display().to_string();
+        let set = py
+            .detach(move || match routes {
+                Some(r) => MapSet::load_routes_file(r),
+                None => {
+                    if !dir.is_dir() {
+                        return Err(lfdnav_core::Error::io(
+                            &dir,
+                            std::io::Error::new(std::io::ErrorKind::NotFound, "no such folder"),
+                        ));
+                    }
+                    MapSet::load(&dir)
+                }
+            })
+            .map_err(core_err)?;
+        Ok(PyMapSet::new(set, origin))
+    }
+
+    /// A set from named maps and routes `[(map_name, (sx, sy), (gx, gy)), ...]`.
+    #[staticmethod]
+    fn from_maps(maps: Vec<(String, PyRef<'_, PyMap>)>, routes: Vec<PyRoute>) -> PyResult<Self> {
+        let maps = maps.into_iter().map(|(n, m)| (n, m.grid.clone())).collect();
+        let routes = routes.into_iter().map(route_record).collect::<PyResult<Vec<_>>>()?;
+        Ok(PyMapSet::new(MapSet::from_parts(maps, routes).map_err(core_err)?, "<memory>".into()))
+    }
+
+    /// Map names, in order.
+    #[getter]
+    fn map_names(&self) -> Vec<String> {
+        self.set.maps().iter().map(|m| m.name.clone()).collect()
+    }
+
+    /// Routes as `(map_name, (sx, sy), (gx, gy))`, in order.
+    #[getter]
+    fn routes(&self) -> Vec<PyRoute> {
+        let xy = |c: lfdnav_core::Cell| (c.x as i64, c.y as i64);
+        self.set.iter().map(|(m, r)| (m.name.clone(), xy(r.start), xy(r.goal))).collect()
+    }
+
+    /// The map called `name`.
+    fn map(&self, name: &str) -> PyResult<PyMap> {
+        self.set
+            .map(name)
+            .map(|m| PyMap { grid: (*m.grid).clone() })
+            .ok_or_else(|| PyValueError::new_err(format!("no map {name:?} in the set")))
+    }
+
+    /// The set with other routes on the same maps.
+    fn with_route_list(&self, routes: Vec<PyRoute>) -> PyResult<Self> {
+        self.with_routes(routes.into_iter().map(route_record).collect::<PyResult<Vec<_>>>()?)
+    }
+
+    fn __len__(&self) -> usize {
+        self.set.routes().len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "MapSet({:?}: {} maps, {} routes)",
+            self.origin,
+            self.set.maps().len(),
+            self.set.routes().len()
+        )
+    }
+}
+
+/// The paper's validation set embedded in the module: 40 maps, 80 routes.
+#[pyfunction]
+pub fn validation_maps() -> PyResult<PyMapSet> {
+    Ok(PyMapSet::new(
+        embedded_set(embedded::VALIDATION, "validation").map_err(core_err)?,
+        "validation".into(),
+    ))
+}
+
+/// The shipped training set embedded in the module.
+#[pyfunction]
+pub fn training_maps() -> PyResult<PyMapSet> {
+    Ok(PyMapSet::new(embedded_set(embedded::TRAIN, "train").map_err(core_err)?, "train".into()))
+}

@@ -1,0 +1,234 @@
+//! `lfdnav._lfdnav.NativeModel`: any fitted lfdnav model (the persisted `Model` enum) — fit by
+//! learner name with string-keyed hyper-parameters, predict on float32 arrays, JSON round trip.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use lfdnav_ml::ensemble::{VotingClassifier, VotingMode};
+use lfdnav_ml::learner::{fit_learner, LearnerKind};
+use lfdnav_ml::persist::Model;
+use lfdnav_ml::{Classifier, Dataset, FeaturesView, MlError, XgbClassifier};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use crate::errors::{ml_err, InvalidDataError};
+use crate::interrupt::run_interruptible;
+
+/// A fitted model, shared (immutable) between Python objects and worker threads.
+#[pyclass(module = "lfdnav._lfdnav", name = "NativeModel", frozen)]
+#[derive(Debug)]
+pub struct NativeModel {
+    /// The model.
+    pub model: Arc<Model>,
+}
+
+/// The rows of a C-contiguous float32 array, checked finite, as a flat copy.
+fn features(x: &PyReadonlyArray2<'_, f32>) -> PyResult<(Vec<f32>, usize)> {
+    let (n, k) = (x.shape()[0], x.shape()[1]);
+    let flat: Vec<f32> = x.as_array().iter().copied().collect();
+    if let Some(i) = flat.iter().position(|v| !v.is_finite()) {
+        return Err(InvalidDataError::new_err(format!(
+            "invalid data: row {}, feature {}: value {} is not finite",
+            i / k.max(1),
+            i % k.max(1),
+            flat[i]
+        )));
+    }
+    debug_assert_eq!(flat.len(), n * k);
+    Ok((flat, k))
+}
+
+fn kind_of(name: &str) -> PyResult<LearnerKind> {
+    name.parse().map_err(ml_err)
+}
+
+fn mode_of(name: &str) -> PyResult<VotingMode> {
+    match name {
+        "hard" => Ok(VotingMode::Hard),
+        "soft" => Ok(VotingMode::Soft),
+        _ => Err(crate::errors::InvalidParameterError::new_err(format!(
+            "invalid parameter voting: `{name}` is not hard or soft"
+        ))),
+    }
+}
+
+/// A model file: lfdnav's JSON envelope or a real XGBoost JSON model, told apart by content.
+pub fn load_model_file(path: &std::path::Path) -> lfdnav_ml::Result<Model> {
+    let text =
+        std::fs::read_to_string(path).map_err(|source| MlError::Io { path: path.to_path_buf(), source })?;
+    if text.contains("\"format\"") && text.contains("lfdnav-model") {
+        lfdnav_ml::persist::from_json(&text, Some(path))
+    } else if text.contains("\"learner\"") {
+        Ok(Model::XgBoost(XgbClassifier::load(path)?))
+    } else {
+        Err(MlError::InvalidModel {
+            path: Some(path.to_path_buf()),
+            message: "neither an lfdnav model (no \"format\") nor an XGBoost model (no \"learner\")".into(),
+        })
+    }
+}
+
+#[pymethods]
+impl NativeModel {
+    /// Fits learner `kind` (`tree`, `rf`, `ada`, `bag`, `xgb`) with `params` (missing keys keep
+    /// their defaults) and `seed` on `x` (float32, (n, k)) and labels `y` in `0..n_classes`.
+    /// Runs off the interpreter; Ctrl-C interrupts it.
+    #[staticmethod]
+    fn fit(
+        py: Python<'_>,
+        kind: &str,
+        params: BTreeMap<String, String>,
+        seed: u64,
+        x: PyReadonlyArray2<'_, f32>,
+        y: PyReadonlyArray1<'_, i64>,
+        n_classes: usize,
+    ) -> PyResult<Self> {
+        let kind = kind_of(kind)?;
+        let (flat, k) = features(&x)?;
+        let labels = y
+            .as_array()
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                u32::try_from(v).map_err(|_| {
+                    InvalidDataError::new_err(format!("invalid data: row {i}: label {v} is negative"))
+                })
+            })
+            .collect::<PyResult<Vec<u32>>>()?;
+        let data = Dataset::new(flat, k, labels, n_classes).map_err(ml_err)?;
+        let model =
+            run_interruptible(py, move || fit_learner(kind, &params, seed, &data))?.map_err(ml_err)?;
+        Ok(NativeModel { model: Arc::new(model) })
+    }
+
+    /// The hyper-parameters learner `kind` takes, with their defaults, as strings.
+    #[staticmethod]
+    fn defaults(kind: &str) -> PyResult<BTreeMap<String, String>> {
+        Ok(kind_of(kind)?.defaults().into_iter().map(|(k, v)| (k.to_string(), v)).collect())
+    }
+
+    /// A hard or soft vote over fitted `members` (optional weights).
+    #[staticmethod]
+    #[pyo3(signature = (members, voting, weights=None))]
+    fn vote(members: Vec<PyRef<'_, NativeModel>>, voting: &str, weights: Option<Vec<f32>>) -> PyResult<Self> {
+        let mode = mode_of(voting)?;
+        let ms: Vec<Model> = members.iter().map(|m| (*m.model).clone()).collect();
+        let v = VotingClassifier::new(ms, mode, weights).map_err(ml_err)?;
+        Ok(NativeModel { model: Arc::new(Model::Voting(v)) })
+    }
+
+    /// Loads a model file written by `lfdnav train` / `save`, or a real XGBoost JSON model.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let model = py.detach(|| load_model_file(&path)).map_err(ml_err)?;
+        Ok(NativeModel { model: Arc::new(model) })
+    }
+
+    /// Loads a real XGBoost JSON model (`Booster.save_model("m.json")`).
+    #[staticmethod]
+    fn load_xgboost(path: PathBuf) -> PyResult<Self> {
+        let m = XgbClassifier::load(&path).map_err(ml_err)?;
+        Ok(NativeModel { model: Arc::new(Model::XgBoost(m)) })
+    }
+
+    /// The model from its JSON envelope.
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        let model = lfdnav_ml::persist::from_json(text, None).map_err(ml_err)?;
+        Ok(NativeModel { model: Arc::new(model) })
+    }
+
+    /// The model in lfdnav's JSON envelope (what `lfdnav train` writes).
+    fn to_json(&self) -> PyResult<String> {
+        lfdnav_ml::persist::to_json(&self.model).map_err(ml_err)
+    }
+
+    /// Writes the model file (temporary file + rename).
+    fn save(&self, path: PathBuf) -> PyResult<()> {
+        lfdnav_ml::persist::save(&self.model, &path).map_err(ml_err)
+    }
+
+    /// Predicted class indices (int64) of every row of `x` (float32, (n, n_features)).
+    fn predict<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray2<'py, f32>,
+    ) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        let (flat, k) = features(&x)?;
+        let model = self.model.clone();
+        let out =
+            py.detach(move || FeaturesView::new(&flat, k).and_then(|v| model.predict(v))).map_err(ml_err)?;
+        Ok(PyArray1::from_vec(py, out.into_iter().map(|c| c as i64).collect()))
+    }
+
+    /// Class probabilities (float64, (n, n_classes)) of every row of `x`.
+    fn predict_proba<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray2<'py, f32>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (flat, k) = features(&x)?;
+        let n = x.shape()[0];
+        let model = self.model.clone();
+        let out = py
+            .detach(move || FeaturesView::new(&flat, k).and_then(|v| model.predict_proba(v)))
+            .map_err(ml_err)?;
+        let c = self.model.n_classes();
+        PyArray1::from_vec(py, out.into_iter().map(f64::from).collect()).reshape([n, c])
+    }
+
+    /// Number of input features.
+    #[getter]
+    fn n_features(&self) -> usize {
+        self.model.n_features()
+    }
+
+    /// Number of classes.
+    #[getter]
+    fn n_classes(&self) -> usize {
+        self.model.n_classes()
+    }
+
+    /// The model's kind, as in its JSON (`random_forest`, `voting`, `xg_boost`, ...).
+    #[getter]
+    fn kind(&self) -> &'static str {
+        match &*self.model {
+            Model::DecisionTree(_) => "decision_tree",
+            Model::RandomForest(_) => "random_forest",
+            Model::Bagging(_) => "bagging",
+            Model::AdaBoost(_) => "ada_boost",
+            Model::Voting(_) => "voting",
+            Model::Pipeline(_) => "pipeline",
+            Model::GradientBoosting(_) => "gradient_boosting",
+            Model::XgBoost(_) => "xg_boost",
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "NativeModel(kind={:?}, n_features={}, n_classes={})",
+            self.kind(),
+            self.n_features(),
+            self.n_classes()
+        )
+    }
+}
+
+/// The seed `lfdnav_core::episode::derive_seed(seed, index)` (SplitMix64); the CLI seeds base
+/// learner `b` (rf 0, xgb 1, ada 2, bag 3) with `derive_seed(seed, b + 1)`.
+#[pyfunction]
+pub fn derive_seed(seed: u64, index: u64) -> u64 {
+    lfdnav_core::episode::derive_seed(seed, index)
+}
+
+/// Errors unless `x` has `n` columns (used by the policy adapters).
+pub fn check_columns(n_features: usize, n: usize) -> PyResult<()> {
+    if n_features != n {
+        return Err(PyValueError::new_err(format!(
+            "the model takes {n_features} features; a navigation policy takes 11"
+        )));
+    }
+    Ok(())
+}
