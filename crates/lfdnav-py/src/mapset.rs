@@ -185,3 +185,26 @@ pub fn validation_maps() -> PyResult<PyMapSet> {
 pub fn training_maps() -> PyResult<PyMapSet> {
     Ok(PyMapSet::new(embedded_set(embedded::TRAIN, "train").map_err(core_err)?, "train".into()))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_sets_equal_the_folders() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../maps");
+        for (files, dir) in [(embedded::VALIDATION, "validation"), (embedded::TRAIN, "train")] {
+            let embedded = embedded_set(files, dir).unwrap();
+            assert_eq!(embedded, MapSet::load(root.join(dir)).unwrap(), "{dir}");
+        }
+        let v = embedded_set(embedded::VALIDATION, "validation").unwrap();
+        assert_eq!((v.maps().len(), v.routes().len()), (40, 80));
+    }
+
+    #[test]
+    fn a_route_naming_a_missing_map_is_an_error() {
+        let files: &[(&str, &[u8])] = &[("routes.csv", b"map,sx,sy,gx,gy,heading\nnope.png,0,0,1,1,\n")];
+        let e = embedded_set(files, "test").unwrap_err().to_string();
+        assert!(e.contains("missing map nope.png"), "{e}");
+    }
+}

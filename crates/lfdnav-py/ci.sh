@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Builds the lfdnav wheel (maturin, release), installs it with its `test` extra into a fresh
+# virtual environment in a temporary folder, and runs the pytest suite there against the
+# installed package. Also builds the `lfdnav` binary so the CLI-equality tests run.
+# Exits non-zero on any failure. Called by `.ci/run`.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+python="${PYTHON:-python3}"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+
+if command -v maturin >/dev/null 2>&1; then
+    maturin=maturin
+else
+    "$python" -m venv "$tmp/build"
+    "$tmp/build/bin/pip" install -q "maturin>=1.5,<2"
+    maturin="$tmp/build/bin/maturin"
+fi
+
+echo "== building the wheel"
+"$maturin" build --release --quiet -m "$here/Cargo.toml" -o "$tmp/wheels"
+wheel="$(ls "$tmp"/wheels/lfdnav-*.whl)"
+echo "== building the lfdnav binary (for the CLI-equality tests)"
+(cd "$root" && cargo build --release --quiet -p lfdnav-cli)
+
+echo "== installing $(basename "$wheel") into a fresh venv"
+"$python" -m venv "$tmp/venv"
+"$tmp/venv/bin/pip" install -q "${wheel}[test]"
+
+echo "== pytest"
+cd "$tmp"
+LFDNAV_BIN="$root/target/release/lfdnav" "$tmp/venv/bin/python" -m pytest -q -p no:cacheprovider "$here/tests"

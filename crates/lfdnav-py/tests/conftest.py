@@ -1,0 +1,45 @@
+"""Shared fixtures: small demonstration data sets and the repository paths."""
+import os
+import pathlib
+
+import numpy as np
+import pytest
+
+import lfdnav
+
+REPO = pathlib.Path(__file__).resolve().parents[3]
+MAPS = REPO / "maps"
+XGB_DATA = REPO / "crates" / "lfdnav-ml" / "tests" / "data" / "xgboost" / "v1"
+
+
+@pytest.fixture(scope="session")
+def validation():
+    return lfdnav.validation_maps()
+
+
+@pytest.fixture(scope="session")
+def val_demos(validation):
+    """The expert's demonstrations on the 80 validation routes (a few thousand rows)."""
+    return lfdnav.demos(validation)
+
+
+@pytest.fixture(scope="session")
+def blobs():
+    """A small, well separated 3-class problem."""
+    rng = np.random.RandomState(0)
+    centres = np.array([[0.0, 0.0], [4.0, 4.0], [0.0, 5.0]])
+    X = np.vstack([c + rng.randn(40, 2) for c in centres])
+    y = np.repeat([0, 1, 2], 40)
+    return X, y
+
+
+def lfdnav_binary():
+    """The `lfdnav` binary: $LFDNAV_BIN, else target/release or target/debug of the workspace."""
+    env = os.environ.get("LFDNAV_BIN")
+    if env:
+        return pathlib.Path(env)
+    for profile in ("release", "debug"):
+        p = REPO / "target" / profile / "lfdnav"
+        if p.exists():
+            return p
+    return None
