@@ -179,11 +179,10 @@ def test_xgboost_model_matches_real_xgboost():
 
 
 # --- scikit-learn's own estimator checks ---------------------------------------------------------
-# Checks we skip, with the reason (scikit-learn >= 1.6 reads `expected_failed_checks`).
-EXPECTED_FAILED = {
-    "check_sample_weight_equivalence_on_dense_data": "fit takes no sample_weight",
-    "check_sample_weights_invariance": "fit takes no sample_weight",
-}
+# Every applicable check passes, so no check is expected to fail. scikit-learn itself skips two:
+# check_array_api_input (SCIPY_ARRAY_API unset) and check_classifier_data_not_an_array (without
+# pandas); the sample_weight checks do not apply (fit takes no sample_weight).
+EXPECTED_FAILED = {}
 
 
 def _check_instances():
@@ -199,3 +198,6 @@ def test_check_estimator(est):
     results = check_estimator(est, expected_failed_checks=EXPECTED_FAILED, on_fail=None)
     failed = [(r["check_name"], str(r["exception"])[:200]) for r in results if r["status"] == "failed"]
     assert not failed, failed
+    passed = [r for r in results if r["status"] == "passed"]
+    assert len(passed) >= 50, f"only {len(passed)} checks ran"
+    assert all(r["status"] == "skipped" for r in results if r["status"] != "passed")

@@ -147,6 +147,8 @@ class _NativeClassifier(ClassifierMixin, BaseEstimator):
     """Common machinery: validation, label mapping, the native model, pickling, saving."""
 
     _kind: str = ""
+    #: Fewest distinct labels the learner can fit.
+    _min_classes: int = 1
     #: Python argument name → Rust key, where they differ.
     _rename: Dict[str, str] = {}
 
@@ -202,6 +204,9 @@ class _NativeClassifier(ClassifierMixin, BaseEstimator):
         """Fits on ``X`` (n, k) and labels ``y`` (n,); returns ``self``."""
         X32, y = self._validate_Xy(X, y)
         self.classes_, y_idx = np.unique(y, return_inverse=True)
+        if len(self.classes_) < self._min_classes:
+            raise ValueError(f"{type(self).__name__} needs at least {self._min_classes} classes; y has one class "
+                             f"({self.classes_[0]!r})")
         self._native = self._fit_native(X32, y_idx.reshape(-1), len(self.classes_))
         return self
 
@@ -305,6 +310,7 @@ class AdaBoostClassifier(_NativeClassifier):
     """AdaBoost (SAMME) over shallow trees (lfdnav learner ``ada``; stumps by default)."""
 
     _kind = "ada"
+    _min_classes = 2
 
     def __init__(self, n_estimators: int = 50, *, learning_rate: float = 1.0, max_depth: Optional[int] = 1,
                  criterion: str = "gini", min_samples_split: int = 2, min_samples_leaf: int = 1,
@@ -377,6 +383,10 @@ class VotingClassifier(_NativeClassifier):
         X32, y = self._validate_Xy(X, y)
         self.classes_, y_idx = np.unique(y, return_inverse=True)
         y_idx = y_idx.reshape(-1)
+        need = max(est._min_classes for _, est in named)
+        if len(self.classes_) < need:
+            raise ValueError(f"VotingClassifier members need at least {need} classes; y has one class "
+                             f"({self.classes_[0]!r})")
         fitted = []
         for name, est in named:
             member = clone(est)

@@ -1,0 +1,27 @@
+"""Ctrl-C interrupts a long Rust call (it runs off the interpreter, which keeps handling signals)."""
+import subprocess
+import sys
+import textwrap
+
+SCRIPT = textwrap.dedent("""
+    import os, signal, threading, time
+    import numpy as np
+    import lfdnav
+    X, y = lfdnav.demos(lfdnav.validation_maps())
+    X, y = np.tile(X, (4, 1)), np.tile(y, 4)
+    threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+    t0 = time.perf_counter()
+    try:
+        lfdnav.RandomForestClassifier(n_estimators=20000).fit(X, y)
+        print("finished", time.perf_counter() - t0)
+    except KeyboardInterrupt:
+        print("interrupted", time.perf_counter() - t0)
+    os._exit(0)  # do not wait for the abandoned fit
+""")
+
+
+def test_ctrl_c_interrupts_fit():
+    out = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True, timeout=120)
+    word, seconds = out.stdout.split()
+    assert word == "interrupted", out
+    assert float(seconds) < 1.5, "within a second of the signal (sent at 0.5 s)"
