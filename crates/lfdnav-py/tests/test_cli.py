@@ -20,8 +20,8 @@ def read_csv(path):
     with open(path) as f:
         header = f.readline().strip().split(",")
     cols = {n: i for i, n in enumerate(header)}
-    table = np.genfromtxt(path, delimiter=",", skip_header=1, dtype=str)
-    return cols, np.atleast_2d(table)
+    table = np.loadtxt(path, delimiter=",", skiprows=1, dtype=str, ndmin=2)
+    return cols, table
 
 
 @pytest.fixture(scope="module")
