@@ -57,9 +57,12 @@ def main():
     print(f"fit  ratio sklearn/lfdnav = {t_sk / t_ours:.2f}x")
 
     sk.set_params(n_jobs=1)  # single-row predictions: threads only add overhead
-    r_ours, e_ours = timed(lambda: lfdnav.evaluate(ours))
-    r_loop, e_loop = timed(lambda: lfdnav.evaluate(PredictPolicy(ours)))
-    r_sk, e_sk = timed(lambda: lfdnav.evaluate(PredictPolicy(sk)))
+    val = lfdnav.validation_maps()
+    _, t_worlds = timed(lambda: lfdnav.evaluate(lambda X: [0], val))  # builds the 40 worlds once
+    print(f"eval warm-up (sonar tables and goal fields of the 40 validation worlds) {t_worlds:.3f} s")
+    r_ours, e_ours = timed(lambda: lfdnav.evaluate(ours, val))
+    r_loop, e_loop = timed(lambda: lfdnav.evaluate(PredictPolicy(ours), val))
+    r_sk, e_sk = timed(lambda: lfdnav.evaluate(PredictPolicy(sk), val))
     steps = lambda r: sum(o["steps"] for o in r["outcomes"])  # noqa: E731
     for name, r, t in [("lfdnav model, in Rust (parallel)", r_ours, e_ours),
                        ("lfdnav model, Python predict loop", r_loop, e_loop),

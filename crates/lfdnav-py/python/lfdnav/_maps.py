@@ -1,8 +1,9 @@
 """Turning the ``maps`` / ``routes`` arguments of the public functions into a native MapSet."""
 from __future__ import annotations
 
+import functools
 import os
-from typing import Any, Optional
+from typing import Any
 
 from . import _lfdnav
 
@@ -17,7 +18,7 @@ def as_mapset(maps: Any = None, routes: Any = None) -> "_lfdnav.MapSet":
     pairs are accepted too.
     """
     if maps is None:
-        maps = _lfdnav.validation_maps()
+        maps = _validation()
     if isinstance(maps, (str, os.PathLike)):
         if routes is None or isinstance(routes, (str, os.PathLike)):
             return _lfdnav.MapSet.load(os.fspath(maps), None if routes is None else os.fspath(routes))
@@ -53,5 +54,7 @@ def _route_list(routes: Any) -> list:
     return out
 
 
-def default_maps(maps: Optional[Any]) -> Any:
-    return _lfdnav.validation_maps() if maps is None else maps
+@functools.lru_cache(maxsize=1)
+def _validation() -> "_lfdnav.MapSet":
+    """The embedded validation set, parsed once; its worlds are then built once and reused."""
+    return _lfdnav.validation_maps()
