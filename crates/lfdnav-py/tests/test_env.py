@@ -13,6 +13,15 @@ def test_passes_gymnasium_check_env():
     check_env(env, skip_render_check=False)
 
 
+def test_gymnasium_make():
+    import lfdnav.env
+
+    env = gym.make(lfdnav.env.ENV_ID, max_steps=5)
+    obs, info = env.reset(seed=0)
+    assert obs.shape == (11,) and 0 <= info["expert_action"] < 8
+    check_env(env.unwrapped)
+
+
 def test_spaces_and_reset_determinism():
     env = lfdnav.NavEnv()
     assert env.action_space == gym.spaces.Discrete(8)

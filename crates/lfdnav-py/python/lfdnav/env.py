@@ -72,3 +72,9 @@ class NavEnv(gym.Env):
         if self.render_mode == "rgb_array":
             return self._sim.render()
         return None
+
+
+#: The id under which ``gymnasium.make`` finds the environment (after ``import lfdnav.env``).
+ENV_ID = "lfdnav/Nav-v0"
+if ENV_ID not in gym.registry:
+    gym.register(id=ENV_ID, entry_point="lfdnav.env:NavEnv")

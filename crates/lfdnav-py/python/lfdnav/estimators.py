@@ -137,7 +137,8 @@ def _check_X_plain(X: Any, n_features: Optional[int], name: str) -> np.ndarray:
 
 
 def _as_float32(X: np.ndarray) -> np.ndarray:
-    X32 = np.ascontiguousarray(X, dtype=np.float32)
+    with np.errstate(over="ignore"):  # an overflow becomes inf, reported below
+        X32 = np.ascontiguousarray(X, dtype=np.float32)
     if not np.all(np.isfinite(X32)):
         raise ValueError("Input X contains values too large for float32 (the learners use float32 features)")
     return X32
