@@ -11,6 +11,18 @@ use crate::mapset::PyMapSet;
 
 /// Every route's demonstration, rows grouped by map (set order), then route, then step — the
 /// order of the `lfdnav demos` command's CSV.
+///
+/// ```
+/// use lfdnav_core::routes::RouteRecord;
+/// use lfdnav_core::{Action, Cell, MapSet, OccupancyGrid, Route, SonarConfig, World};
+/// let r = |gx| RouteRecord::new("open", Route::new(Cell::new(0, 0), Cell::new(gx, 0)));
+/// let set = MapSet::from_parts(vec![("open".into(), OccupancyGrid::new(8, 8))], vec![r(5), r(3)]).unwrap();
+/// let worlds = [World::new((*set.maps()[0].grid).clone(), SonarConfig::default()).unwrap()];
+/// let rows = _lfdnav::demos::demo_rows(&set, &worlds).unwrap();
+/// assert_eq!(rows.len(), 5 + 3);
+/// assert!(rows.iter().all(|row| row.action == Action::Forward));
+/// assert_eq!((rows[5].route, rows[5].step), (1, 0));
+/// ```
 pub fn demo_rows(set: &MapSet, worlds: &[World]) -> lfdnav_core::Result<Vec<DemoRow>> {
     let per_map: Vec<Vec<Route>> = (0..set.maps().len())
         .map(|m| set.routes().iter().filter(|r| r.map == m).map(|r| r.route).collect())

@@ -55,6 +55,17 @@ fn mode_of(name: &str) -> PyResult<VotingMode> {
 }
 
 /// A model file: lfdnav's JSON envelope or a real XGBoost JSON model, told apart by content.
+///
+/// ```
+/// let dir = std::env::temp_dir().join(format!("lfdnav-py-doc-{}", std::process::id()));
+/// std::fs::create_dir_all(&dir).unwrap();
+/// let p = dir.join("m.json");
+/// std::fs::write(&p, "{\"something\": 1}").unwrap();
+/// let e = _lfdnav::model::load_model_file(&p).unwrap_err().to_string();
+/// assert!(e.contains("neither an lfdnav model"), "{e}");
+/// assert!(_lfdnav::model::load_model_file(&dir.join("missing.json")).is_err());
+/// std::fs::remove_dir_all(&dir).unwrap();
+/// ```
 pub fn load_model_file(path: &std::path::Path) -> lfdnav_ml::Result<Model> {
     let text =
         std::fs::read_to_string(path).map_err(|source| MlError::Io { path: path.to_path_buf(), source })?;
