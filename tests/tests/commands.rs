@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use lfdnav_core::{Cell, OccupancyGrid};
+use lfdnav_core::OccupancyGrid;
 use lfdnav_tests::{run, stderr, stdout, workspace_root};
 use serde_json::Value;
 
@@ -15,10 +15,10 @@ fn small_maps(dir: &Path) -> PathBuf {
         let mut a = OccupancyGrid::new(20, 20);
         a.fill_rect(6 + shift, 0, 7 + shift, 12, true);
         a.fill_rect(12, 8, 19, 9, true);
-        lfdnav_core::io::png::write_png(&d.join("a.png"), &a).unwrap();
+        lfdnav_core::io::png::write_png(d.join("a.png"), &a).unwrap();
         let mut b = OccupancyGrid::new(20, 20);
         b.fill_rect(3, 10, 15, 11 + shift, true);
-        lfdnav_core::io::png::write_png(&d.join("b.png"), &b).unwrap();
+        lfdnav_core::io::png::write_png(d.join("b.png"), &b).unwrap();
         std::fs::write(
             d.join("routes.csv"),
             "map,sx,sy,gx,gy,heading\na.png,1,1,18,1,\na.png,18,18,2,3,4\na.png,1,18,16,3,\n\
