@@ -1,6 +1,6 @@
 //! A* benchmarks: our A* (step masks, stamped workspace, packed heap keys) beside the
 //! `pathfinding` crate's `astar` with the same successor rule and the same integer costs, on
-//! seeded random 53x53 maps and on the MovingAI maps with their scenario queries.
+//! seeded random 53x53 maps, on the shipped 53x53 validation maps (80 routes) and on the MovingAI maps with their scenario queries.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -119,6 +119,21 @@ fn bench_astar(c: &mut Criterion) {
         })
         .collect();
     compare(c, "astar_random_53x53", &random);
+
+    // The shipped validation set: 40 maps, the paper's two routes on each.
+    let set = lfdnav_core::MapSet::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../maps/validation"))
+        .unwrap();
+    let validation: Vec<(OccupancyGrid, Vec<(Cell, Cell)>)> = set
+        .maps()
+        .iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let q =
+                set.routes().iter().filter(|r| r.map == i).map(|r| (r.route.start, r.route.goal)).collect();
+            ((*m.grid).clone(), q)
+        })
+        .collect();
+    compare(c, "astar_validation_53x53", &validation);
 
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/movingai");
     let mut movingai = Vec::new();
