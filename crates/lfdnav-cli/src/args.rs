@@ -43,6 +43,12 @@ pub enum Command {
     Eval(EvalArgs),
     /// Reproduce the paper in one run: demos, 26 models, 80 validation episodes each, tables, plots.
     Reproduce(ReproduceArgs),
+    /// DAgger: behaviour cloning, then rounds of driving, expert labelling and retraining.
+    Dagger(DaggerArgs),
+    /// TR of a behaviour-cloning and a DAgger model under sonar noise and actuation slip.
+    Robustness(RobustnessArgs),
+    /// TR on map families nothing was tuned on: rooms, mazes and MovingAI benchmark maps.
+    Unseen(UnseenArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell) to stdout.
     Completions(CompletionsArgs),
 }
@@ -226,6 +232,120 @@ pub struct ReproduceArgs {
     #[command(flatten)]
     pub world: WorldArgs,
     /// Print results.json to stdout instead of the tables.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// How DAgger trains: the model, its hyper-parameters, rounds and β schedule.
+#[derive(Debug, Args, Clone)]
+pub struct DaggerTrainArgs {
+    /// Model spec: `rf`, `xgb`, `ada`, `bag`, or a vote such as `soft:rf+xgb`.
+    #[arg(long, default_value = "rf")]
+    pub model: String,
+    /// DAgger rounds after behaviour cloning (round 0).
+    #[arg(long, default_value_t = 8)]
+    pub iterations: usize,
+    /// β schedule (probability that the expert's action is executed): `constant:P`, `linear`, `exp:P`.
+    #[arg(long, default_value = "exp:0.5")]
+    pub beta_schedule: String,
+    /// A hyper-parameter, `key=value` or `learner.key=value`. Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Actuation slip during the training rollouts of rounds ≥ 1 (pushes the robot off the
+    /// expert's paths so the expert labels recoveries); validation always runs without.
+    #[arg(long, default_value_t = 0.0)]
+    pub rollout_slip: f32,
+    /// Sonar noise σ during the training rollouts of rounds ≥ 1 (fraction of the range).
+    #[arg(long, default_value_t = 0.0)]
+    pub rollout_sigma: f32,
+    /// Folder holding `train/` and `validation/` map sets.
+    #[arg(long, default_value = "maps")]
+    pub maps: PathBuf,
+}
+
+/// `lfdnav dagger`
+#[derive(Debug, Args)]
+pub struct DaggerArgs {
+    /// Training options.
+    #[command(flatten)]
+    pub train: DaggerTrainArgs,
+    /// Write `model.json` (final round), `bc.json` (round 0), `rounds.csv` and `dagger.json` here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Sonar options.
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// Seed of the learners, the mixture coins and the episodes.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `lfdnav robustness`
+#[derive(Debug, Args)]
+pub struct RobustnessArgs {
+    /// Use `bc.json` and `model.json` from this `lfdnav dagger --out` folder instead of training.
+    #[arg(long)]
+    pub models: Option<PathBuf>,
+    /// Training options (when no `--models` is given).
+    #[command(flatten)]
+    pub train: DaggerTrainArgs,
+    /// Sonar noise σ values (fraction of the range), comma-separated.
+    #[arg(long, default_value = "0,0.05,0.1,0.2", value_delimiter = ',')]
+    pub sigmas: Vec<f32>,
+    /// Actuation slip probabilities, comma-separated.
+    #[arg(long, default_value = "0,0.05,0.1,0.2", value_delimiter = ',')]
+    pub slips: Vec<f32>,
+    /// Episode seeds per grid point (each runs all validation routes).
+    #[arg(long, default_value_t = 1)]
+    pub repeats: u64,
+    /// Output folder for `robustness.csv` and the plots.
+    #[arg(long, default_value = "results/robustness")]
+    pub out: PathBuf,
+    /// Sonar options (default: the range recorded in `--models`, else the core default).
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// Seed of training and of the noise and slip.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `lfdnav unseen`
+#[derive(Debug, Args)]
+pub struct UnseenArgs {
+    /// Use `bc.json` and `model.json` from this `lfdnav dagger --out` folder instead of training.
+    #[arg(long)]
+    pub models: Option<PathBuf>,
+    /// Training options (when no `--models` is given).
+    #[command(flatten)]
+    pub train: DaggerTrainArgs,
+    /// Generated maps per family (rooms, maze).
+    #[arg(long, default_value_t = 10)]
+    pub maps_per_family: usize,
+    /// Random routes per generated map.
+    #[arg(long, default_value_t = 2)]
+    pub routes_per_map: usize,
+    /// Folder of MovingAI `.map` files with their `.scen` files (`X.map` + `X*.scen`).
+    #[arg(long, default_value = "crates/lfdnav-core/tests/data/movingai")]
+    pub movingai: PathBuf,
+    /// Scenario queries per MovingAI map (taken evenly across each file's buckets).
+    #[arg(long, default_value_t = 12)]
+    pub queries_per_map: usize,
+    /// Output folder (`unseen.csv`, `unseen.png`, a rendered failing maze episode).
+    #[arg(long, default_value = "results/unseen")]
+    pub out: PathBuf,
+    /// Sonar options (default: the range recorded in `--models`, else the core default).
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// Seed of training and of the generated maps and routes.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
 }

@@ -55,6 +55,9 @@ fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
         args::Command::Train(a) => commands::train::run(a),
         args::Command::Predict(a) => commands::predict::run(a),
         args::Command::Eval(a) => commands::eval::run(a),
+        args::Command::Dagger(a) => commands::dagger::run(a),
+        args::Command::Robustness(a) => commands::robustness::run(a),
+        args::Command::Unseen(a) => commands::unseen::run(a),
         _ => anyhow::bail!("this command is not built yet"),
     }
 }

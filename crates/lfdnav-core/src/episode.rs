@@ -12,7 +12,7 @@
 
 use std::time::{Duration, Instant};
 
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
@@ -140,18 +140,32 @@ pub struct EpisodeConfig {
     /// The step limit rule (default 4× optimal steps, at least 64).
     pub step_limit: StepLimit,
     /// Stop with [`Outcome::Loop`] when the same (cell, heading) is reached twice (default on).
-    /// Applied only when it is sound: the policy reports [`Policy::is_deterministic`] and the
-    /// sensors are noise-free — then the robot would repeat the same cycle forever.
+    /// Applied only when it is sound: the policy reports [`Policy::is_deterministic`], the
+    /// sensors are noise-free and there is no slip — then the robot would repeat the same cycle
+    /// forever.
     pub loop_detection: bool,
     /// Sonar noise σ as a fraction of R; `None` = the world's [`crate::SonarConfig::noise_sigma`].
     pub noise_sigma: Option<f32>,
-    /// Seed of the sonar noise; episode `i` of [`evaluate`] uses [`derive_seed`]`(seed, i)`.
+    /// Seed of the sonar noise and the actuation slip; episode `i` of [`evaluate`] uses
+    /// [`derive_seed`]`(seed, i)`.
     pub seed: u64,
+    /// Actuation slip: the probability (0..=1) that the executed action is a random neighbour of
+    /// the chosen one (heading offset ±1, i.e. ±45°, each with probability `slip / 2`). Default 0.
+    /// Drawn from its own generator (seeded from the episode seed), so the sonar noise of a run
+    /// does not change with `slip`, and `slip = 0` draws nothing.
+    #[serde(default)]
+    pub slip: f32,
 }
 
 impl Default for EpisodeConfig {
     fn default() -> Self {
-        EpisodeConfig { step_limit: StepLimit::default(), loop_detection: true, noise_sigma: None, seed: 0 }
+        EpisodeConfig {
+            step_limit: StepLimit::default(),
+            loop_detection: true,
+            noise_sigma: None,
+            seed: 0,
+            slip: 0.0,
+        }
     }
 }
 
@@ -197,9 +211,11 @@ impl EpisodeResult {
 }
 
 /// Runs one episode of `policy` on `route` in `world`, drawing sonar noise (if any) from a
-/// ChaCha8 generator seeded with `seed`.
+/// ChaCha8 generator seeded with `seed`, and actuation slip (if any) from another seeded with
+/// [`derive_seed`]`(seed, SLIP_STREAM)`.
 ///
-/// Errors when the start or goal lies outside the map or the start is blocked.
+/// Errors when the start or goal lies outside the map, the start is blocked, or
+/// [`EpisodeConfig::slip`] is not a probability.
 ///
 /// ```
 /// use lfdnav_core::episode::{run_episode, EpisodeConfig, ExpertPolicy, Outcome};
@@ -238,8 +254,13 @@ pub fn run_episode<P: Policy + ?Sized>(
     let optimal_length = goal.field.cost(route.start);
     let limit = config.step_limit.resolve(goal.field.steps(route.start), grid.width(), grid.height());
     let sigma = config.noise_sigma.unwrap_or(world.sonar_config().noise_sigma);
-    let detect_loops = config.loop_detection && sigma == 0.0 && policy.is_deterministic();
+    let slip = config.slip;
+    if !(0.0..=1.0).contains(&slip) {
+        return Err(Error::Invalid(format!("slip must be a probability in 0..=1, got {slip}")));
+    }
+    let detect_loops = config.loop_detection && sigma == 0.0 && slip == 0.0 && policy.is_deterministic();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut slip_rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, SLIP_STREAM));
     let mut visited =
         if detect_loops { vec![0u64; (grid.width() * grid.height() * 8).div_ceil(64)] } else { vec![] };
 
@@ -270,7 +291,10 @@ pub fn run_episode<P: Policy + ?Sized>(
             world.observe(pose, goal)
         };
         let ctx = StepContext { observation: &observation, pose, world, goal, route, step: steps };
-        let action = policy.act(&ctx);
+        let mut action = policy.act(&ctx);
+        if slip > 0.0 && slip_rng.random::<f32>() < slip {
+            action = slipped(pose, action, slip_rng.random_bool(0.5));
+        }
         match step(grid, pose, action) {
             StepOutcome::Collision => break Outcome::Collision,
             StepOutcome::Moved { pose: next, length } => {
@@ -288,6 +312,26 @@ pub fn run_episode<P: Policy + ?Sized>(
         }
     };
     Ok(EpisodeResult { outcome, steps, path_length, optimal_length, wall_time: t0.elapsed(), trajectory })
+}
+
+/// The stream index under which [`run_episode`] derives the seed of its slip generator from the
+/// episode seed.
+pub const SLIP_STREAM: u64 = 0x5111_9000;
+
+/// The action executed instead of `action` at `pose` when the wheels slip: its neighbour one
+/// heading step (45°) to the left (`left`) or to the right.
+///
+/// ```
+/// use lfdnav_core::episode::slipped;
+/// use lfdnav_core::{Action, Cell, Heading, Pose};
+/// let p = Pose::new(Cell::new(3, 3), Heading::new(0).unwrap());
+/// assert_eq!(slipped(p, Action::Forward, true), Action::Left45);
+/// assert_eq!(slipped(p, Action::Forward, false), Action::Right45);
+/// assert_eq!(slipped(p, Action::Back, true), Action::Right135);
+/// ```
+pub fn slipped(pose: Pose, action: Action, left: bool) -> Action {
+    let target = pose.heading.turned(action.heading_offset() + if left { 1 } else { -1 });
+    Action::turning(pose.heading, target)
 }
 
 /// The seed of item `index` derived from `seed` (SplitMix64 of both), so that parallel work is
@@ -501,5 +545,46 @@ mod tests {
             let reachable = job.world.grid().is_reachable(job.route.start, job.route.goal);
             assert_eq!(r.outcome == Outcome::Success, reachable);
         }
+    }
+
+    #[test]
+    fn slip_is_seeded_and_zero_slip_changes_nothing() {
+        let w = world(4);
+        let route = Route::new(Cell::new(1, 1), Cell::new(28, 28));
+        let base = EpisodeConfig::default();
+        let expert = run_episode(&w, &route, &mut ExpertPolicy, &base, 9).unwrap();
+        // slip = 0: the same run whatever the seed, loop detection still on for a deterministic policy.
+        let zero = EpisodeConfig { slip: 0.0, ..base };
+        assert!(run_episode(&w, &route, &mut ExpertPolicy, &zero, 123).unwrap().same_run(&expert));
+        let r = run_episode(&w, &route, &mut Constant(Action::Back), &zero, 5).unwrap();
+        assert_eq!(r.outcome, Outcome::Loop);
+        // slip > 0: reproducible per seed, different across seeds, and loop detection is off.
+        let slippy = EpisodeConfig { slip: 0.3, step_limit: StepLimit::Fixed(200), ..base };
+        let runs: Vec<EpisodeResult> =
+            (0..6).map(|s| run_episode(&w, &route, &mut ExpertPolicy, &slippy, s).unwrap()).collect();
+        for (s, r) in runs.iter().enumerate() {
+            let again = run_episode(&w, &route, &mut ExpertPolicy, &slippy, s as u64).unwrap();
+            assert!(r.same_run(&again));
+        }
+        assert!(runs.iter().any(|r| !r.same_run(&expert)), "slip 0.3 never changed the expert's path");
+        assert!(runs.windows(2).any(|p| !p[0].same_run(&p[1])));
+        let r = run_episode(&w, &route, &mut Constant(Action::Back), &slippy, 5).unwrap();
+        assert_ne!(r.outcome, Outcome::Loop);
+        // Every executed step differs from the chosen one by at most one heading step.
+        let open = World::new(OccupancyGrid::new(40, 40), SonarConfig::default()).unwrap();
+        let far = Route {
+            start: Cell::new(2, 20),
+            goal: Cell::new(39, 0),
+            heading: Some(crate::Heading::new(0).unwrap()),
+        };
+        let all_slip = EpisodeConfig { slip: 1.0, step_limit: StepLimit::Fixed(30), ..base };
+        let r = run_episode(&open, &far, &mut Constant(Action::Forward), &all_slip, 3).unwrap();
+        for p in r.trajectory.windows(2) {
+            let turn = (p[1].heading.index() as i32 - p[0].heading.index() as i32).rem_euclid(8);
+            assert!(turn == 1 || turn == 7, "slip 1 must always turn by 45°, turned {turn}");
+        }
+        // Out-of-range slip is an error.
+        let bad = EpisodeConfig { slip: 1.5, ..base };
+        assert!(run_episode(&w, &route, &mut ExpertPolicy, &bad, 0).is_err());
     }
 }

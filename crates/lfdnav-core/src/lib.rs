@@ -13,6 +13,7 @@
 //! `maps/` ([`shipped`] writes those). [`render`] draws a map with trajectories.
 
 pub mod components;
+pub mod dagger;
 pub mod demos;
 pub mod episode;
 pub mod error;
@@ -31,6 +32,7 @@ pub mod sonar;
 pub mod world;
 
 pub use components::Components;
+pub use dagger::{dagger, Aggregate, BetaSchedule, DaggerConfig, DaggerRun, RoundRecord};
 pub use demos::{expert_demonstrations, read_demos_csv, write_demos_csv, DemoRow, DemoSource, DEMO_HEADER};
 pub use episode::{
     evaluate, run_episode, EpisodeConfig, EpisodeJob, EpisodeResult, ExpertPolicy, Outcome, Policy,

@@ -1,8 +1,11 @@
 //! One module per subcommand; each turns parsed arguments into library calls and a report.
 
+pub mod dagger;
 pub mod demos;
 pub mod eval;
 pub mod expert;
 pub mod maps;
 pub mod predict;
+pub mod robustness;
 pub mod train;
+pub mod unseen;

@@ -1,0 +1,239 @@
+//! `lfdnav dagger`: behaviour cloning on `maps/train`, then DAgger rounds; TR on
+//! `maps/validation` per round. Also the training/loading step shared by `robustness` and
+//! `unseen`.
+
+use std::io::Write;
+use std::path::Path;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use lfdnav_core::dagger::{dagger, BetaSchedule, DaggerConfig, DaggerRun, RoundRecord};
+use lfdnav_core::demos::{DemoRow, DemoSource};
+use lfdnav_core::episode::{EpisodeConfig, Policy, Summary};
+use lfdnav_core::{SonarConfig, FEATURE_NAMES};
+use lfdnav_ml::persist::Model;
+use lfdnav_ml::Dataset;
+
+use crate::args::{DaggerArgs, DaggerTrainArgs, WorldArgs};
+use crate::data::N_ACTIONS;
+use crate::evaluation::run_model;
+use crate::models::{check_policy_model, compose, fit_bases, load_model, ClassifierPolicy};
+use crate::output::{fmt_f, print_json, write_atomic, write_json, Table};
+use crate::spec::{HyperParams, ModelSpec};
+use crate::worlds::{sonar_config, LoadedSet};
+
+/// The rows of a DAgger aggregate as an ml data set.
+pub fn rows_dataset(rows: &[DemoRow]) -> Result<Dataset> {
+    let mut features = Vec::with_capacity(rows.len() * FEATURE_NAMES.len());
+    let mut labels = Vec::with_capacity(rows.len());
+    for r in rows {
+        features.extend_from_slice(&r.features);
+        labels.push(r.action.index() as u32);
+    }
+    Ok(Dataset::new(features, FEATURE_NAMES.len(), labels, N_ACTIONS)?)
+}
+
+/// A finished DAgger training: the run and the sonar model it used.
+pub struct Trained {
+    /// The spec trained.
+    pub spec: ModelSpec,
+    /// The β schedule.
+    pub beta: BetaSchedule,
+    /// Rounds, data and the round-0 and final models.
+    pub run: DaggerRun<Model>,
+    /// The sensor model (a model must be evaluated with the range it was trained on).
+    pub sonar: SonarConfig,
+}
+
+/// A model as a boxed robot policy.
+fn classifier_policy(m: &Model) -> Box<dyn Policy + '_> {
+    Box::new(ClassifierPolicy(m))
+}
+
+/// Trains `t.model` by DAgger on `maps/train`, scoring each round on `maps/validation`.
+/// Progress lines go to stderr unless `quiet`.
+pub fn train(t: &DaggerTrainArgs, world: &WorldArgs, seed: u64, quiet: bool) -> Result<Trained> {
+    let spec = ModelSpec::parse(&t.model)?;
+    let hyper = HyperParams::parse(&t.set)?;
+    let beta: BetaSchedule = t.beta_schedule.parse().context("--beta-schedule")?;
+    let sonar = sonar_config(world)?;
+    let train_set = LoadedSet::load(&t.maps.join("train"), None, sonar)?;
+    let val = LoadedSet::load(&t.maps.join("validation"), None, sonar)?;
+    let names: Vec<String> = train_set.set.maps().iter().map(|m| m.name.clone()).collect();
+    let per_map: Vec<Vec<lfdnav_core::Route>> = (0..names.len())
+        .map(|m| train_set.set.routes().iter().filter(|r| r.map == m).map(|r| r.route).collect())
+        .collect();
+    let sources: Vec<DemoSource> = (0..names.len())
+        .map(|m| DemoSource { map: &names[m], world: &train_set.worlds[m], routes: &per_map[m] })
+        .collect();
+    let config = DaggerConfig {
+        iterations: t.iterations,
+        beta,
+        episode: EpisodeConfig {
+            seed,
+            slip: t.rollout_slip,
+            noise_sigma: Some(t.rollout_sigma),
+            ..EpisodeConfig::default()
+        },
+        seed,
+    };
+    let bases = spec.members();
+    let fit = |rows: &[DemoRow]| -> Result<Model> {
+        let data = rows_dataset(rows)?;
+        let fitted = fit_bases(&bases, &data, &hyper, seed)?;
+        Ok(compose(&spec, &fitted)?.0)
+    };
+    let val_config = EpisodeConfig { seed, ..EpisodeConfig::default() };
+    let validate = |round: usize, m: &Model| -> Result<Summary> {
+        let s = Summary::from_results(&run_model(&val, m, &val_config)?);
+        if !quiet {
+            let mut err = std::io::stderr().lock();
+            let _ = writeln!(
+                err,
+                "dagger {}: round {round}: validation TR {:.2}% ({} collisions, {} loops, {} step limits)",
+                spec.name(),
+                s.tr,
+                s.collisions,
+                s.loops,
+                s.step_limits
+            );
+        }
+        Ok(s)
+    };
+    let run = dagger(&sources, &config, fit, classifier_policy, validate)?;
+    Ok(Trained { spec, beta, run, sonar })
+}
+
+/// The behaviour-cloning and DAgger models (and sonar model) from `dir` written by
+/// `lfdnav dagger --out dir`, or freshly trained when `dir` is `None`.
+pub fn load_or_train(
+    dir: Option<&Path>,
+    t: &DaggerTrainArgs,
+    world: &WorldArgs,
+    seed: u64,
+    quiet: bool,
+) -> Result<(Model, Model, SonarConfig)> {
+    match dir {
+        None => {
+            let tr = train(t, world, seed, quiet)?;
+            Ok((tr.run.behaviour_cloning, tr.run.model, tr.sonar))
+        }
+        Some(dir) => {
+            let load = |name: &str| -> Result<Model> {
+                let p = dir.join(name);
+                let m = load_model(&p)?;
+                check_policy_model(&m, &p)?;
+                Ok(m)
+            };
+            let mut world = world.clone();
+            if world.sonar_range.is_none() {
+                let meta = dir.join("dagger.json");
+                if let Ok(text) = std::fs::read_to_string(&meta) {
+                    let v: serde_json::Value =
+                        serde_json::from_str(&text).with_context(|| format!("{}", meta.display()))?;
+                    world.sonar_range = v.get("sonar_range").and_then(|r| r.as_f64()).map(|r| r as f32);
+                }
+            }
+            Ok((load("bc.json")?, load("model.json")?, sonar_config(&world)?))
+        }
+    }
+}
+
+/// `rounds.csv`: one line per round.
+pub fn rounds_csv(rounds: &[RoundRecord]) -> String {
+    let mut s =
+        String::from("round,beta,rows,fit_s,tr,collisions,loops,step_limits,new_rows,rollout_s,rollout_tr\n");
+    for r in rounds {
+        s.push_str(&format!(
+            "{},{},{},{:.3},{},{},{},{},{},{:.3},{}\n",
+            r.round,
+            r.beta,
+            r.rows,
+            r.fit_s,
+            r.validation.tr,
+            r.validation.collisions,
+            r.validation.loops,
+            r.validation.step_limits,
+            r.new_rows,
+            r.rollout_s,
+            r.rollouts.tr
+        ));
+    }
+    s
+}
+
+/// Prints the per-round table.
+pub fn print_rounds(rounds: &[RoundRecord]) {
+    let mut t = Table::new([
+        "round",
+        "beta",
+        "rows",
+        "new rows",
+        "rollout s",
+        "fit s",
+        "train TR %",
+        "val TR %",
+        "collision",
+        "loop",
+        "step limit",
+    ]);
+    for r in rounds {
+        t.row([
+            r.round.to_string(),
+            fmt_f(r.beta, 4),
+            r.rows.to_string(),
+            r.new_rows.to_string(),
+            fmt_f(r.rollout_s, 2),
+            fmt_f(r.fit_s, 2),
+            fmt_f(r.rollouts.tr, 2),
+            fmt_f(r.validation.tr, 2),
+            r.validation.collisions.to_string(),
+            r.validation.loops.to_string(),
+            r.validation.step_limits.to_string(),
+        ]);
+    }
+    print!("{}", t.render());
+}
+
+/// Runs `lfdnav dagger`.
+pub fn run(a: DaggerArgs) -> Result<ExitCode> {
+    let trained = train(&a.train, &a.world, a.seed, a.json)?;
+    let rounds = &trained.run.rounds;
+    let meta = serde_json::json!({
+        "lfdnav_version": env!("CARGO_PKG_VERSION"),
+        "model": trained.spec.to_string(),
+        "name": trained.spec.name(),
+        "iterations": a.train.iterations,
+        "beta_schedule": trained.beta.to_string(),
+        "rollout_slip": a.train.rollout_slip,
+        "rollout_sigma": a.train.rollout_sigma,
+        "seed": a.seed,
+        "sonar_range": trained.sonar.max_range,
+        "maps": a.train.maps,
+        "rounds": rounds,
+    });
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        lfdnav_ml::persist::save(&trained.run.model, &dir.join("model.json"))?;
+        lfdnav_ml::persist::save(&trained.run.behaviour_cloning, &dir.join("bc.json"))?;
+        let csv = rounds_csv(rounds);
+        write_atomic(&dir.join("rounds.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
+        write_json(&dir.join("dagger.json"), &meta)?;
+    }
+    if a.json {
+        print_json(&meta)?;
+    } else {
+        println!(
+            "DAgger {} ({}), beta {}, validation {}",
+            trained.spec.name(),
+            trained.spec,
+            trained.beta,
+            a.train.maps.join("validation").display()
+        );
+        print_rounds(rounds);
+        if let Some(dir) = &a.out {
+            println!("wrote {}/{{model.json,bc.json,rounds.csv,dagger.json}}", dir.display());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

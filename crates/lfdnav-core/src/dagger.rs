@@ -1,0 +1,573 @@
+//! DAgger (dataset aggregation): train a policy on the expert's demonstrations, let it drive, ask
+//! the expert what it should have done in every state it reached, add those labelled states to
+//! the data and train again.
+//!
+//! Behaviour cloning only ever sees states on the expert's optimal paths; one wrong step puts the
+//! robot in a state it has never seen. Our expert can answer at any pose (the goal's cost-to-go
+//! field, [`crate::CostToGo::expert_action`]), so DAgger labels exactly those states.
+//!
+//! * Round 0 is behaviour cloning: the expert drives every training route (β = 1) and every state
+//!   it visits is a row, exactly the rows of [`crate::expert_demonstrations`].
+//! * Round `i ≥ 1`: on every training route the robot is driven by a mixture: at each step a coin
+//!   (a ChaCha8 generator seeded per round and route) executes the expert's action with
+//!   probability β_i ([`BetaSchedule`]), the current policy's otherwise. Every visited state —
+//!   the state a collision happened from included, and then the episode ends — is labelled with
+//!   the expert's action and appended to the aggregated data; the trainer is called on all of it.
+//! * The crate knows no machine learning: a caller-supplied `train` closure fits a model on
+//!   `&[DemoRow]`, a `policy` closure turns a model into a [`Policy`], and a `validate` closure
+//!   scores each round's model (typically TR on a validation set, as a [`Summary`]).
+//!
+//! Everything is seeded: the same seed gives the same rows for any number of rayon threads.
+
+use std::time::Instant;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use crate::demos::{DemoRow, DemoSource};
+use crate::episode::{derive_seed, run_episode, EpisodeConfig, Outcome, Policy, StepContext, Summary};
+use crate::error::{Error, Result};
+use crate::robot::{Action, Pose};
+use crate::route::Route;
+
+/// How β (the probability that the expert's action is executed) falls with the round `i ≥ 1`.
+/// Round 0 always has β = 1 (the expert's demonstrations).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub enum BetaSchedule {
+    /// β_i = p for every round `i ≥ 1`.
+    Constant(f64),
+    /// β_i = 1 − i / (N + 1) over N rounds: falls evenly, never quite 0 before the end.
+    Linear,
+    /// β_i = p^i.
+    Exponential(f64),
+}
+
+impl Default for BetaSchedule {
+    fn default() -> Self {
+        BetaSchedule::Exponential(0.5)
+    }
+}
+
+impl BetaSchedule {
+    /// β of round `round` out of `rounds` DAgger rounds (round 0 = 1).
+    ///
+    /// ```
+    /// use lfdnav_core::dagger::BetaSchedule;
+    /// assert_eq!(BetaSchedule::Constant(0.3).beta(0, 5), 1.0);
+    /// assert_eq!(BetaSchedule::Constant(0.3).beta(2, 5), 0.3);
+    /// assert_eq!(BetaSchedule::Exponential(0.5).beta(3, 5), 0.125);
+    /// assert_eq!(BetaSchedule::Linear.beta(1, 3), 0.75);
+    /// assert_eq!(BetaSchedule::Linear.beta(3, 3), 0.25);
+    /// ```
+    pub fn beta(&self, round: usize, rounds: usize) -> f64 {
+        if round == 0 {
+            return 1.0;
+        }
+        match *self {
+            BetaSchedule::Constant(p) => p,
+            BetaSchedule::Linear => 1.0 - round as f64 / (rounds as f64 + 1.0),
+            BetaSchedule::Exponential(p) => p.powi(round as i32),
+        }
+    }
+
+    /// Checks that the parameter is a probability.
+    pub fn check(&self) -> Result<()> {
+        match *self {
+            BetaSchedule::Constant(p) | BetaSchedule::Exponential(p) if !(0.0..=1.0).contains(&p) => {
+                Err(Error::Invalid(format!("beta schedule parameter must lie in 0..=1, got {p}")))
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+impl std::fmt::Display for BetaSchedule {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            BetaSchedule::Constant(p) => write!(f, "constant:{p}"),
+            BetaSchedule::Linear => write!(f, "linear"),
+            BetaSchedule::Exponential(p) => write!(f, "exp:{p}"),
+        }
+    }
+}
+
+impl std::str::FromStr for BetaSchedule {
+    type Err = Error;
+
+    /// Parses `constant:P`, `linear` or `exp:P`.
+    ///
+    /// ```
+    /// use lfdnav_core::dagger::BetaSchedule;
+    /// assert_eq!("exp:0.5".parse::<BetaSchedule>().unwrap(), BetaSchedule::Exponential(0.5));
+    /// assert_eq!("linear".parse::<BetaSchedule>().unwrap(), BetaSchedule::Linear);
+    /// assert!("constant:2".parse::<BetaSchedule>().is_err());
+    /// assert!("sigmoid".parse::<BetaSchedule>().is_err());
+    /// ```
+    fn from_str(s: &str) -> Result<Self> {
+        let bad = || Error::Invalid(format!("beta schedule {s:?}: expected constant:P, linear or exp:P"));
+        let (name, arg) = match s.split_once(':') {
+            Some((n, a)) => (n.trim(), Some(a.trim().parse::<f64>().map_err(|_| bad())?)),
+            None => (s.trim(), None),
+        };
+        let schedule = match (name, arg) {
+            ("constant", Some(p)) => BetaSchedule::Constant(p),
+            ("linear", None) => BetaSchedule::Linear,
+            ("exp", Some(p)) => BetaSchedule::Exponential(p),
+            _ => return Err(bad()),
+        };
+        schedule.check()?;
+        Ok(schedule)
+    }
+}
+
+/// Settings of a DAgger run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DaggerConfig {
+    /// DAgger rounds after behaviour cloning (0 = behaviour cloning only).
+    pub iterations: usize,
+    /// The β schedule.
+    pub beta: BetaSchedule,
+    /// How the rollouts of rounds ≥ 1 run (step limit, loop detection, noise, slip). Round 0 is
+    /// always the clean expert demonstration (no noise, no slip). Slip here is a way to push the
+    /// robot off the expert's paths so that the expert labels recoveries.
+    pub episode: EpisodeConfig,
+    /// Seed of the mixture coins (and, through the episode seeds, of noise and slip).
+    pub seed: u64,
+}
+
+impl Default for DaggerConfig {
+    fn default() -> Self {
+        DaggerConfig {
+            iterations: 8,
+            beta: BetaSchedule::default(),
+            episode: EpisodeConfig::default(),
+            seed: 0,
+        }
+    }
+}
+
+/// Where an aggregated row came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RowOrigin {
+    /// The round whose rollouts visited the state (0 = the expert's demonstrations).
+    pub round: usize,
+    /// The true pose of the robot in that state.
+    pub pose: Pose,
+}
+
+/// The aggregated data: rows (features + expert label) and, for each row, where it came from.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Aggregate {
+    /// Every labelled state so far, round by round, in source/route/step order within a round.
+    pub rows: Vec<DemoRow>,
+    /// `origins[k]` describes `rows[k]`.
+    pub origins: Vec<RowOrigin>,
+}
+
+/// What one round did.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct RoundRecord {
+    /// Round index (0 = behaviour cloning).
+    pub round: usize,
+    /// β of the round's rollouts.
+    pub beta: f64,
+    /// Rows added by this round's rollouts.
+    pub new_rows: usize,
+    /// Aggregated rows the round's model was trained on.
+    pub rows: usize,
+    /// Wall time of the rollouts, seconds.
+    pub rollout_s: f64,
+    /// Wall time of the trainer, seconds.
+    pub fit_s: f64,
+    /// How the round's training rollouts ended (with the mixture policy).
+    pub rollouts: Summary,
+    /// The caller's score of the round's model.
+    pub validation: Summary,
+}
+
+/// The result of [`dagger`].
+#[derive(Debug, Clone)]
+pub struct DaggerRun<M> {
+    /// One record per round, round 0 first.
+    pub rounds: Vec<RoundRecord>,
+    /// The aggregated data the final model was trained on.
+    pub data: Aggregate,
+    /// The round-0 (behaviour-cloning) model.
+    pub behaviour_cloning: M,
+    /// The final round's model.
+    pub model: M,
+}
+
+/// The learner/expert mixture that drives the rollouts and records every state with the expert's
+/// label.
+struct Mixture<P> {
+    learner: Option<P>,
+    beta: f64,
+    coin: ChaCha8Rng,
+    map: String,
+    route: usize,
+    rows: Vec<DemoRow>,
+    poses: Vec<Pose>,
+}
+
+impl<P: Policy> Policy for Mixture<P> {
+    fn act(&mut self, ctx: &StepContext<'_>) -> Action {
+        let expert = ctx.goal.field.expert_action(ctx.pose);
+        if let Some(a) = expert {
+            self.rows.push(DemoRow {
+                map: self.map.clone(),
+                route: self.route,
+                step: ctx.step,
+                features: ctx.observation.0,
+                action: a,
+            });
+            self.poses.push(ctx.pose);
+        }
+        let use_expert = match &self.learner {
+            None => true,
+            Some(_) if self.beta >= 1.0 => true,
+            Some(_) if self.beta <= 0.0 => false,
+            Some(_) => self.coin.random_bool(self.beta),
+        };
+        match (&mut self.learner, use_expert) {
+            (Some(l), false) => l.act(ctx),
+            _ => expert.unwrap_or(Action::Forward),
+        }
+    }
+
+    fn reset(&mut self, route: &Route) {
+        if let Some(l) = &mut self.learner {
+            l.reset(route);
+        }
+    }
+
+    fn is_deterministic(&self) -> bool {
+        match &self.learner {
+            None => true,
+            Some(l) if self.beta <= 0.0 => l.is_deterministic(),
+            Some(_) => self.beta >= 1.0,
+        }
+    }
+}
+
+/// Drives every route of `sources` with the mixture of `learner` (none = the expert alone) and the
+/// expert at probability `beta`; returns the labelled states (in source, route, step order), their
+/// poses and how the episodes ended.
+///
+/// Errors when a route's goal is unreachable from its start or the episode runner fails.
+pub fn rollouts<'p>(
+    sources: &[DemoSource<'_>],
+    learner: Option<&(dyn Fn() -> Box<dyn Policy + 'p> + Sync)>,
+    beta: f64,
+    episode: &EpisodeConfig,
+    seed: u64,
+) -> Result<(Vec<DemoRow>, Vec<Pose>, Vec<Outcome>)> {
+    let jobs: Vec<(usize, usize)> =
+        sources.iter().enumerate().flat_map(|(s, src)| (0..src.routes.len()).map(move |r| (s, r))).collect();
+    let per_route: Vec<(Vec<DemoRow>, Vec<Pose>, Outcome)> = jobs
+        .par_iter()
+        .enumerate()
+        .map(|(j, &(s, r))| {
+            let src = &sources[s];
+            let route = &src.routes[r];
+            let goal = src.world.goal(route.goal)?;
+            if goal.field.steps(route.start).is_none() {
+                return Err(Error::Invalid(format!(
+                    "map {} route {r}: goal ({}, {}) unreachable from ({}, {})",
+                    src.map, route.goal.x, route.goal.y, route.start.x, route.start.y
+                )));
+            }
+            let job_seed = derive_seed(seed, j as u64);
+            let mut mixture = Mixture {
+                learner: learner.map(|f| f()),
+                beta,
+                coin: ChaCha8Rng::seed_from_u64(job_seed),
+                map: src.map.to_string(),
+                route: r,
+                rows: Vec::new(),
+                poses: Vec::new(),
+            };
+            let result =
+                run_episode(src.world, route, &mut mixture, episode, derive_seed(episode.seed, job_seed))?;
+            Ok((mixture.rows, mixture.poses, result.outcome))
+        })
+        .collect::<Result<_>>()?;
+    let mut rows = Vec::new();
+    let mut poses = Vec::new();
+    let mut outcomes = Vec::new();
+    for (r, p, o) in per_route {
+        rows.extend(r);
+        poses.extend(p);
+        outcomes.push(o);
+    }
+    Ok((rows, poses, outcomes))
+}
+
+fn outcome_summary(outcomes: &[Outcome]) -> Summary {
+    let count = |o| outcomes.iter().filter(|&&x| x == o).count();
+    let successes = count(Outcome::Success);
+    Summary {
+        episodes: outcomes.len(),
+        successes,
+        collisions: count(Outcome::Collision),
+        loops: count(Outcome::Loop),
+        step_limits: count(Outcome::StepLimit),
+        tr: if outcomes.is_empty() { 0.0 } else { successes as f64 / outcomes.len() as f64 * 100.0 },
+        te: None,
+        tp: None,
+    }
+}
+
+/// Runs DAgger on the training routes `sources`.
+///
+/// * `train(rows)` fits a model on the aggregated rows (called once per round, on all rows so
+///   far);
+/// * `policy(model)` makes a fresh (boxed) policy from a model (called once per rollout episode,
+///   from several threads);
+/// * `validate(round, model)` scores a round's model, e.g. by [`crate::episode::evaluate`] on a
+///   validation set.
+///
+/// ```
+/// use lfdnav_core::dagger::{dagger, BetaSchedule, DaggerConfig};
+/// use lfdnav_core::demos::DemoSource;
+/// use lfdnav_core::episode::{ExpertPolicy, Summary};
+/// use lfdnav_core::{Action, Cell, OccupancyGrid, Route, SonarConfig, World};
+/// // A "model" that is just the number of rows it saw, and a policy that always goes forward.
+/// struct Forward;
+/// impl lfdnav_core::Policy for Forward {
+///     fn act(&mut self, _: &lfdnav_core::StepContext<'_>) -> Action { Action::Forward }
+/// }
+/// let world = World::new(OccupancyGrid::new(12, 12), SonarConfig::default()).unwrap();
+/// let routes = [Route::new(Cell::new(1, 1), Cell::new(10, 1)), Route::new(Cell::new(1, 1), Cell::new(10, 10))];
+/// let sources = [DemoSource { map: "open", world: &world, routes: &routes }];
+/// let config = DaggerConfig { iterations: 2, beta: BetaSchedule::Constant(0.0), ..DaggerConfig::default() };
+/// let run = dagger(&sources, &config, |rows| Ok::<_, lfdnav_core::Error>(rows.len()), |_| Box::new(Forward),
+///     |_, _| Ok(Summary::from_results(&[]))).unwrap();
+/// assert_eq!(run.rounds.len(), 3);
+/// assert_eq!(run.behaviour_cloning, 9 + 9); // the expert's two optimal paths
+/// assert!(run.model > run.behaviour_cloning); // learner-visited states were added
+/// assert!(run.rounds.windows(2).all(|w| w[1].rows > w[0].rows));
+/// ```
+pub fn dagger<M, E, T, F, V>(
+    sources: &[DemoSource<'_>],
+    config: &DaggerConfig,
+    mut train: T,
+    policy: F,
+    mut validate: V,
+) -> std::result::Result<DaggerRun<M>, E>
+where
+    M: Clone + Sync,
+    E: From<Error>,
+    T: FnMut(&[DemoRow]) -> std::result::Result<M, E>,
+    F: for<'m> Fn(&'m M) -> Box<dyn Policy + 'm> + Sync,
+    V: FnMut(usize, &M) -> std::result::Result<Summary, E>,
+{
+    config.beta.check()?;
+    let mut data = Aggregate::default();
+    let mut rounds = Vec::with_capacity(config.iterations + 1);
+    let mut current: Option<M> = None;
+    let mut behaviour_cloning: Option<M> = None;
+    for round in 0..=config.iterations {
+        let beta = config.beta.beta(round, config.iterations);
+        let t0 = Instant::now();
+        let round_seed = derive_seed(config.seed, round as u64);
+        let (rows, poses, outcomes) = match &current {
+            None => {
+                let clean = EpisodeConfig { slip: 0.0, noise_sigma: Some(0.0), ..config.episode };
+                rollouts(sources, None, 1.0, &clean, round_seed)?
+            }
+            Some(m) => {
+                let make = || policy(m);
+                rollouts(sources, Some(&make), beta, &config.episode, round_seed)?
+            }
+        };
+        let rollout_s = t0.elapsed().as_secs_f64();
+        let new_rows = rows.len();
+        data.origins.extend(poses.into_iter().map(|pose| RowOrigin { round, pose }));
+        data.rows.extend(rows);
+        let t1 = Instant::now();
+        let model = train(&data.rows)?;
+        let fit_s = t1.elapsed().as_secs_f64();
+        let validation = validate(round, &model)?;
+        rounds.push(RoundRecord {
+            round,
+            beta,
+            new_rows,
+            rows: data.rows.len(),
+            rollout_s,
+            fit_s,
+            rollouts: outcome_summary(&outcomes),
+            validation,
+        });
+        if round == 0 {
+            behaviour_cloning = Some(model.clone());
+        }
+        current = Some(model);
+    }
+    let model = current.ok_or_else(|| Error::Invalid("DAgger ran no round".into()))?;
+    let behaviour_cloning = behaviour_cloning.unwrap_or_else(|| model.clone());
+    Ok(DaggerRun { rounds, data, behaviour_cloning, model })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::demos::expert_demonstrations;
+    use crate::grid::{Cell, OccupancyGrid};
+    use crate::sonar::SonarConfig;
+    use crate::world::World;
+    use std::collections::{HashMap, HashSet};
+
+    /// A crude "learned" policy: a lookup table from a coarse key of the observation (goal
+    /// region, goal sensor, front sonar rounded down) to the majority label seen for it, forward
+    /// for anything unseen. Deterministic and memoryless like a tree ensemble, and — since many
+    /// states share a key — it makes mistakes that lead it off the expert's paths.
+    #[derive(Clone)]
+    struct Lookup(HashMap<[u32; 3], Action>);
+
+    fn key(f: &[f32; 11]) -> [u32; 3] {
+        [f[8] as u32, f[9] as u32, f[0].floor() as u32]
+    }
+
+    fn fit(rows: &[DemoRow]) -> Result<Lookup> {
+        let mut votes: HashMap<[u32; 3], [usize; 8]> = HashMap::new();
+        for r in rows {
+            votes.entry(key(&r.features)).or_default()[r.action.index()] += 1;
+        }
+        let table = votes
+            .into_iter()
+            .map(|(k, v)| {
+                let best = (0..8).max_by_key(|&a| (v[a], std::cmp::Reverse(a))).unwrap();
+                (k, Action::ALL[best])
+            })
+            .collect();
+        Ok(Lookup(table))
+    }
+
+    struct LookupPolicy<'a>(&'a Lookup);
+    impl Policy for LookupPolicy<'_> {
+        fn act(&mut self, ctx: &StepContext<'_>) -> Action {
+            *self.0 .0.get(&key(&ctx.observation.0)).unwrap_or(&Action::Forward)
+        }
+    }
+
+    fn worlds() -> Vec<World> {
+        (0..2)
+            .map(|i| {
+                let mut g = OccupancyGrid::new(24, 24);
+                g.fill_rect(8 + i, 3, 9 + i, 17, true);
+                g.fill_rect(14, 8 + 2 * i, 20, 9 + 2 * i, true);
+                g.fill_rect(3, 12, 5, 14, true);
+                World::new(g, SonarConfig::default()).unwrap()
+            })
+            .collect()
+    }
+
+    fn routes() -> Vec<Route> {
+        vec![
+            Route::new(Cell::new(1, 1), Cell::new(22, 22)),
+            Route::new(Cell::new(22, 1), Cell::new(2, 21)),
+            Route::new(Cell::new(12, 20), Cell::new(16, 2)),
+        ]
+    }
+
+    fn run(seed: u64, beta: BetaSchedule) -> DaggerRun<Lookup> {
+        let ws = worlds();
+        let rs = routes();
+        let sources: Vec<DemoSource> =
+            ws.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: &rs }).collect();
+        let config = DaggerConfig { iterations: 3, beta, seed, ..DaggerConfig::default() };
+        dagger(
+            &sources,
+            &config,
+            fit,
+            |m| Box::new(LookupPolicy(m)),
+            |_, _| Ok::<_, Error>(Summary::from_results(&[])),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn round_zero_is_the_expert_demonstration() {
+        let ws = worlds();
+        let rs = routes();
+        let sources: Vec<DemoSource> =
+            ws.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: &rs }).collect();
+        let demos = expert_demonstrations(&sources).unwrap();
+        let r = run(1, BetaSchedule::Exponential(0.5));
+        let n0 = r.rounds[0].rows;
+        assert_eq!(n0, demos.len());
+        assert_eq!(&r.data.rows[..n0], &demos[..]);
+        assert_eq!(r.rounds[0].beta, 1.0);
+        assert_eq!(r.rounds[0].rollouts.successes, 6);
+    }
+
+    #[test]
+    fn aggregate_grows_with_learner_states_labelled_optimally() {
+        let ws = worlds();
+        let rs = routes();
+        let r = run(2, BetaSchedule::Constant(0.3));
+        assert_eq!(r.rounds.len(), 4);
+        assert!(r.rounds.windows(2).all(|w| w[1].rows > w[0].rows && w[1].new_rows > 0));
+        assert_eq!(r.rounds.last().unwrap().rows, r.data.rows.len());
+        assert_eq!(r.data.rows.len(), r.data.origins.len());
+        // States on the expert's paths.
+        let expert: HashSet<(String, usize, Pose)> = r
+            .data
+            .rows
+            .iter()
+            .zip(&r.data.origins)
+            .filter(|(_, o)| o.round == 0)
+            .map(|(row, o)| (row.map.clone(), row.route, o.pose))
+            .collect();
+        let mut off_path = 0;
+        for (row, o) in r.data.rows.iter().zip(&r.data.origins) {
+            let world = &ws[if row.map == "a" { 0 } else { 1 }];
+            let goal = world.goal(rs[row.route].goal).unwrap();
+            // The label is the cost-to-go field's optimal action, and the features are the pose's.
+            let a = goal.field.expert_action(o.pose).unwrap();
+            assert_eq!(row.action, a);
+            assert_eq!(row.features, world.observe(o.pose, goal).0);
+            // The labelled action starts an optimal path: cost(here) = step + cost(next).
+            if let crate::robot::StepOutcome::Moved { pose, length } =
+                crate::robot::step(world.grid(), o.pose, a)
+            {
+                let (c0, c1) = (goal.field.cost(o.pose.cell).unwrap(), goal.field.cost(pose.cell).unwrap());
+                assert!((c0 - length - c1).abs() < 1e-9);
+            } else {
+                panic!("expert label collides at {:?}", o.pose);
+            }
+            if o.round > 0 && !expert.contains(&(row.map.clone(), row.route, o.pose)) {
+                off_path += 1;
+            }
+        }
+        assert!(off_path > 0, "no learner-visited state off the expert's paths");
+    }
+
+    #[test]
+    fn same_seed_same_data_any_thread_count() {
+        let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+        let a = pool(1).install(|| run(7, BetaSchedule::Linear));
+        let b = pool(2).install(|| run(7, BetaSchedule::Linear));
+        assert_eq!(a.data, b.data);
+        let c = run(8, BetaSchedule::Linear);
+        assert_ne!(a.data, c.data, "a different seed should change the mixture's coins");
+    }
+
+    #[test]
+    fn bad_schedule_is_an_error() {
+        let ws = worlds();
+        let rs = routes();
+        let sources = [DemoSource { map: "a", world: &ws[0], routes: &rs }];
+        let config = DaggerConfig { beta: BetaSchedule::Constant(1.5), ..DaggerConfig::default() };
+        let e = dagger(
+            &sources,
+            &config,
+            fit,
+            |m| Box::new(LookupPolicy(m)),
+            |_, _| Ok::<_, Error>(Summary::from_results(&[])),
+        );
+        assert!(e.is_err());
+    }
+}
