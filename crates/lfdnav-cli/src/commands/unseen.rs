@@ -157,6 +157,7 @@ pub fn run(a: UnseenArgs) -> Result<ExitCode> {
         ("movingai".into(), movingai_family(&a.movingai, a.queries_per_map, sonar)?),
     ];
     let config = EpisodeConfig { seed: a.seed, ..EpisodeConfig::default() };
+    std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
     let models: [(&str, &Model); 2] = [("bc", &bc), ("dagger", &dagger)];
     let mut rows = Vec::new();
     let mut rendered = Vec::new();
