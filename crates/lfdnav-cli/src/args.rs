@@ -269,7 +269,7 @@ pub struct DaggerArgs {
     /// Training options.
     #[command(flatten)]
     pub train: DaggerTrainArgs,
-    /// Write `model.json` (final round), `bc.json` (round 0), `rounds.csv` and `dagger.json` here.
+    /// Write `model.json` (final round), `bc.json` (round 0), `rounds.csv`, `rounds.png` and `dagger.json` here.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Sonar options.

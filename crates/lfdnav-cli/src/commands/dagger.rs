@@ -19,6 +19,7 @@ use crate::data::N_ACTIONS;
 use crate::evaluation::run_model;
 use crate::models::{check_policy_model, compose, fit_bases, load_model, ClassifierPolicy};
 use crate::output::{fmt_f, print_json, write_atomic, write_json, Table};
+use crate::plots::{lines, Series};
 use crate::spec::{HyperParams, ModelSpec};
 use crate::worlds::{sonar_config, LoadedSet};
 
@@ -219,6 +220,22 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
         let csv = rounds_csv(rounds);
         write_atomic(&dir.join("rounds.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
         write_json(&dir.join("dagger.json"), &meta)?;
+        let xs: Vec<f64> = rounds.iter().map(|r| r.round as f64).collect();
+        let series = [
+            Series { name: "validation TR".into(), values: rounds.iter().map(|r| r.validation.tr).collect() },
+            Series {
+                name: "training rollouts TR (mixture)".into(),
+                values: rounds.iter().map(|r| r.rollouts.tr).collect(),
+            },
+        ];
+        lines(
+            &dir.join("rounds.png"),
+            &format!("DAgger {}: TR against round", trained.spec.name()),
+            "round (0 = behaviour cloning)",
+            "TR %",
+            &xs,
+            &series,
+        )?;
     }
     if a.json {
         print_json(&meta)?;
@@ -232,7 +249,7 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
         );
         print_rounds(rounds);
         if let Some(dir) = &a.out {
-            println!("wrote {}/{{model.json,bc.json,rounds.csv,dagger.json}}", dir.display());
+            println!("wrote {}/{{model.json,bc.json,rounds.csv,rounds.png,dagger.json}}", dir.display());
         }
     }
     Ok(ExitCode::SUCCESS)
