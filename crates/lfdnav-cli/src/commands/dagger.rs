@@ -254,3 +254,55 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
     }
     Ok(ExitCode::SUCCESS)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lfdnav_core::Action;
+
+    fn summary(tr: f64, collisions: usize) -> Summary {
+        Summary {
+            episodes: 4,
+            successes: (tr / 25.0) as usize,
+            collisions,
+            loops: 0,
+            step_limits: 0,
+            tr,
+            te: None,
+            tp: None,
+        }
+    }
+
+    #[test]
+    fn rows_become_a_dataset_in_order() {
+        let row =
+            |a: Action, x: f32| DemoRow { map: "m".into(), route: 0, step: 0, features: [x; 11], action: a };
+        let d = rows_dataset(&[row(Action::Left90, 1.0), row(Action::Back, 2.5)]).unwrap();
+        assert_eq!((d.n_rows(), d.n_features(), d.n_classes()), (2, 11, 8));
+        assert_eq!(d.labels(), &[3, 7]);
+        assert_eq!(d.features().row(1), &[2.5; 11]);
+    }
+
+    #[test]
+    fn rounds_csv_has_one_line_per_round() {
+        let rec = |round, tr, collisions| RoundRecord {
+            round,
+            beta: 0.5f64.powi(round as i32),
+            new_rows: 10,
+            rows: 10 * (round + 1),
+            rollout_s: 0.25,
+            fit_s: 1.5,
+            rollouts: summary(100.0, 0),
+            validation: summary(tr, collisions),
+        };
+        let csv = rounds_csv(&[rec(0, 50.0, 2), rec(1, 75.0, 1)]);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(
+            lines[0],
+            "round,beta,rows,fit_s,tr,collisions,loops,step_limits,new_rows,rollout_s,rollout_tr"
+        );
+        assert_eq!(lines[1], "0,1,10,1.500,50,2,0,0,10,0.250,100");
+        assert_eq!(lines[2], "1,0.5,20,1.500,75,1,0,0,10,0.250,100");
+        assert_eq!(lines.len(), 3);
+    }
+}
