@@ -56,5 +56,8 @@ fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
         args::Command::Predict(a) => commands::predict::run(a),
         args::Command::Eval(a) => commands::eval::run(a),
         args::Command::Reproduce(a) => commands::reproduce::run(a),
+        args::Command::Dagger(a) => commands::dagger::run(a),
+        args::Command::Robustness(a) => commands::robustness::run(a),
+        args::Command::Unseen(a) => commands::unseen::run(a),
     }
 }
