@@ -62,6 +62,20 @@ pub fn demonstrate_route(
     route_index: usize,
     route: &Route,
 ) -> Result<Vec<DemoRow>> {
+    drive_expert(map, world, route_index, route, |_, _, expert| expert)
+}
+
+/// Drives `route` from its start pose, recording every visited state with the expert's action;
+/// `execute(world, pose, expert_action)` picks the action actually taken (the expert's for a
+/// plain demonstration). Stops at the goal or after `4 × optimal steps + 64` steps; errors when
+/// the goal is unreachable or an executed action collides.
+fn drive_expert(
+    map: &str,
+    world: &World,
+    route_index: usize,
+    route: &Route,
+    mut execute: impl FnMut(&World, crate::robot::Pose, Action) -> Action,
+) -> Result<Vec<DemoRow>> {
     let goal = world.goal(route.goal)?;
     let steps = goal.field.steps(route.start).ok_or_else(|| {
         Error::Invalid(format!(
@@ -69,9 +83,10 @@ pub fn demonstrate_route(
             route.goal.x, route.goal.y, route.start.x, route.start.y
         ))
     })?;
+    let limit = 4 * steps + 64;
     let mut rows = Vec::with_capacity(steps);
     let mut pose = world.start_pose(route);
-    while pose.cell != route.goal {
+    while pose.cell != route.goal && rows.len() < limit {
         let action = goal.field.expert_action(pose).ok_or_else(|| {
             Error::Invalid(format!("map {map} route {route_index}: no expert action at {pose:?}"))
         })?;
@@ -82,12 +97,10 @@ pub fn demonstrate_route(
             features: world.observe(pose, goal).0,
             action,
         });
-        match step(world.grid(), pose, action) {
+        match step(world.grid(), pose, execute(world, pose, action)) {
             StepOutcome::Moved { pose: next, .. } => pose = next,
             StepOutcome::Collision => {
-                return Err(Error::Invalid(format!(
-                    "map {map} route {route_index}: expert collided at {pose:?}"
-                )))
+                return Err(Error::Invalid(format!("map {map} route {route_index}: collided at {pose:?}")))
             }
         }
     }
@@ -143,42 +156,20 @@ pub fn perturbed_rollout(
     perturb: f64,
     rng: &mut impl rand::Rng,
 ) -> Result<Vec<DemoRow>> {
-    let goal = world.goal(route.goal)?;
-    let steps = goal.field.steps(route.start).ok_or_else(|| {
-        Error::Invalid(format!("map {map} route {route_index}: goal unreachable from the start"))
-    })?;
-    let limit = 4 * steps + 64;
-    let mut rows = Vec::with_capacity(steps * 2);
-    let mut pose = world.start_pose(route);
-    while pose.cell != route.goal && rows.len() < limit {
-        let expert = goal.field.expert_action(pose).ok_or_else(|| {
-            Error::Invalid(format!("map {map} route {route_index}: no expert action at {pose:?}"))
-        })?;
-        rows.push(DemoRow {
-            map: map.to_string(),
-            route: route_index,
-            step: rows.len(),
-            features: world.observe(pose, goal).0,
-            action: expert,
-        });
-        let mut chosen = expert;
-        if rng.random_bool(perturb) {
-            let legal: Vec<Action> = Action::ALL
-                .into_iter()
-                .filter(|&a| a != expert && matches!(step(world.grid(), pose, a), StepOutcome::Moved { .. }))
-                .collect();
-            if !legal.is_empty() {
-                chosen = legal[rng.random_range(0..legal.len())];
-            }
+    drive_expert(map, world, route_index, route, |world, pose, expert| {
+        if perturb <= 0.0 || !rng.random_bool(perturb) {
+            return expert;
         }
-        match step(world.grid(), pose, chosen) {
-            StepOutcome::Moved { pose: next, .. } => pose = next,
-            StepOutcome::Collision => {
-                return Err(Error::Invalid(format!("map {map} route {route_index}: collided at {pose:?}")))
-            }
+        let legal: Vec<Action> = Action::ALL
+            .into_iter()
+            .filter(|&a| a != expert && matches!(step(world.grid(), pose, a), StepOutcome::Moved { .. }))
+            .collect();
+        if legal.is_empty() {
+            expert
+        } else {
+            legal[rng.random_range(0..legal.len())]
         }
-    }
-    Ok(rows)
+    })
 }
 
 /// As [`expert_demonstrations`], with the perturbed rollouts of `options` after each route's
