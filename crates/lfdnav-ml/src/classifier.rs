@@ -30,17 +30,10 @@ pub trait Classifier: Send + Sync {
     /// The predicted class of one row: by default the arg-max of the probabilities (ties to the
     /// lowest class index). Allocates only for more than 64 classes.
     fn predict_row(&self, row: &[f32]) -> usize {
-        let k = self.n_classes();
-        let mut stack = [0f32; 64];
-        let mut heap;
-        let buf: &mut [f32] = if k <= 64 {
-            &mut stack[..k]
-        } else {
-            heap = vec![0f32; k];
-            &mut heap
-        };
-        self.predict_proba_row(row, buf);
-        argmax(buf)
+        with_proba_buffer(self.n_classes(), |buf| {
+            self.predict_proba_row(row, buf);
+            argmax(buf)
+        })
     }
 
     /// Predicted classes of every row.
@@ -58,6 +51,18 @@ pub trait Classifier: Send + Sync {
         let mut out = vec![0f32; x.n_rows() * k];
         out.par_chunks_mut(k.max(1)).enumerate().for_each(|(i, o)| self.predict_proba_row(x.row(i), o));
         Ok(out)
+    }
+}
+
+/// Runs `f` on a zeroed scratch buffer of `k` probabilities: on the stack for up to 64 classes
+/// (so single-row prediction does not allocate), on the heap beyond.
+#[inline]
+pub(crate) fn with_proba_buffer<R>(k: usize, f: impl FnOnce(&mut [f32]) -> R) -> R {
+    if k <= 64 {
+        let mut stack = [0f32; 64];
+        f(&mut stack[..k])
+    } else {
+        f(&mut vec![0f32; k])
     }
 }
 

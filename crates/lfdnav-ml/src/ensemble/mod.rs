@@ -54,19 +54,12 @@ pub(crate) fn add_proba<C: crate::Classifier + ?Sized>(
     weight: f32,
     acc: &mut [f32],
 ) {
-    let k = acc.len();
-    let mut stack = [0f32; 64];
-    let mut heap;
-    let buf: &mut [f32] = if k <= 64 {
-        &mut stack[..k]
-    } else {
-        heap = vec![0f32; k];
-        &mut heap
-    };
-    member.predict_proba_row(row, buf);
-    for (a, &p) in acc.iter_mut().zip(buf.iter()) {
-        *a += weight * p;
-    }
+    crate::classifier::with_proba_buffer(acc.len(), |buf| {
+        member.predict_proba_row(row, buf);
+        for (a, &p) in acc.iter_mut().zip(buf.iter()) {
+            *a += weight * p;
+        }
+    })
 }
 
 /// Errors unless every member has the first one's feature and class counts.
