@@ -28,3 +28,21 @@ fn unknown_flag_is_an_error() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("--no-such-flag"));
 }
+
+#[test]
+fn a_closed_stdout_is_not_a_panic() {
+    // `lfdnav expert ... | head -0`: the reader goes away before the table is printed.
+    let dir = tempfile::tempdir().unwrap();
+    let map = lfdnav_tests::workspace_root().join("maps/validation/empty.png");
+    let mut child = lfdnav_tests::lfdnav(dir.path())
+        .args(["expert", "--map", map.to_str().unwrap(), "--from", "2,2", "--to", "48,48"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}

@@ -144,6 +144,8 @@ fn reproduce_is_thread_count_independent() {
             "fig8_training_times.png",
             "tr_per_model.png",
             "fig9_trajectories.png",
+            "dagger.csv",
+            "dagger_rounds.png",
         ] {
             assert!(dir.join(&out).join(f).exists(), "{out}/{f} missing");
         }
@@ -156,6 +158,13 @@ fn reproduce_is_thread_count_independent() {
             m["te_s"] = Value::Null;
             m["fit_s"] = Value::Null;
         }
+        for d in v["dagger"].as_array_mut().unwrap() {
+            d["model"]["te_s"] = Value::Null;
+            d["model"]["fit_s"] = Value::Null;
+            for r in d["rounds"].as_array_mut().unwrap() {
+                r["fit_s"] = Value::Null;
+            }
+        }
         outs.push(v);
     }
     assert_eq!(outs[0], outs[1]);
@@ -166,6 +175,23 @@ fn reproduce_is_thread_count_independent() {
     assert_eq!(models.len(), 26);
     assert_eq!(models.iter().filter(|m| m["kind"] == "base").count(), 4);
     assert!(models.iter().any(|m| m["name"] == "RF-ADA-BAC-XGB" && m["kind"] == "hard"));
+    // Beyond the paper: DAgger rows for RF, XGB and the best vote, 4 rounds after BC by default.
+    let dagger = v["dagger"].as_array().unwrap();
+    assert_eq!(dagger.len(), 3);
+    assert_eq!(dagger[0]["spec"], "rf");
+    assert_eq!(dagger[1]["spec"], "xgb");
+    assert!(dagger[2]["model"]["kind"] == "hard" || dagger[2]["model"]["kind"] == "soft");
+    for d in dagger {
+        let rounds = d["rounds"].as_array().unwrap();
+        assert_eq!(rounds.len(), 5);
+        assert!(rounds.windows(2).all(|w| w[1]["rows"].as_u64() > w[0]["rows"].as_u64()));
+        let o = &d["model"]["outcomes"];
+        let total: u64 =
+            ["success", "collision", "loop", "step_limit"].iter().map(|k| o[k].as_u64().unwrap()).sum();
+        assert_eq!(total, 6);
+    }
+    let csv = std::fs::read_to_string(dir.join("results1/dagger.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 3 * 5);
     let t3 = std::fs::read_to_string(dir.join("results1/table3.csv")).unwrap();
     assert_eq!(t3.lines().count(), 12);
     assert!(t3.lines().nth(3).unwrap().starts_with("RF-XGB,"));
@@ -195,6 +221,33 @@ fn maps_and_expert_commands() {
         ],
     ));
     assert!(std::fs::read(dir.join("h.png")).unwrap().starts_with(b"\x89PNG"));
+    let shown = json(&run(
+        dir,
+        &[
+            "maps",
+            "show",
+            "gen/validation/empty.png",
+            "--routes",
+            "gen/validation/routes.csv",
+            "--out",
+            "e.png",
+            "--json",
+        ],
+    ));
+    assert_eq!(
+        (shown["width"].as_u64(), shown["height"].as_u64(), shown["blocked"].as_u64()),
+        (Some(53), Some(53), Some(0))
+    );
+    let drawn = shown["routes"].as_array().unwrap();
+    assert_eq!(drawn.len(), 2);
+    // (2,2) -> (48,48) on the empty map: 46 diagonal steps.
+    assert!((drawn[0]["optimal_length"].as_f64().unwrap() - 46.0 * 2f64.sqrt()).abs() < 1e-9);
+    let generated = json(&run(dir, &["maps", "generate", "--out", "gen2", "--seed", "5", "--json"]));
+    assert_eq!(generated["seed"], 5);
+    assert_eq!(generated["validation"]["maps"], 40);
+    assert_eq!(generated["validation"]["routes"], 80);
+    assert_eq!(generated["train"]["routes"], 1200);
+    assert_eq!(generated["files"].as_array().unwrap().len(), 102);
 
     let data = workspace_root().join("crates/lfdnav-core/tests/data/movingai");
     let map = data.join("arena.map");

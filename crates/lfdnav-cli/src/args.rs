@@ -64,6 +64,9 @@ pub enum MapsCommand {
         /// Base seed of the generator (the shipped maps use the default).
         #[arg(long, default_value_t = lfdnav_core::SHIPPED_SEED)]
         seed: u64,
+        /// Print JSON (the files written, maps and routes per set) instead of a line.
+        #[arg(long)]
+        json: bool,
     },
     /// Render a map (PNG, MovingAI .map, ROS .yaml) to PNG, with its routes if given.
     Show {
@@ -81,6 +84,9 @@ pub enum MapsCommand {
         /// Accepted for uniformity; rendering is deterministic.
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// Print JSON (size, blocked cells, each drawn route with its optimal length) instead of a line.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -252,6 +258,13 @@ pub struct ReproduceArgs {
     /// Demonstration options.
     #[command(flatten)]
     pub demo: DemoArgs,
+    /// Beyond the paper: DAgger rounds after behaviour cloning for RF, XGB and the best
+    /// behaviour-cloning vote, reported beside the paper's rows; 0 skips DAgger.
+    #[arg(long, value_name = "N", default_value_t = 4)]
+    pub dagger_rounds: usize,
+    /// β schedule of those DAgger runs: `constant:P`, `linear`, `exp:P`.
+    #[arg(long, value_name = "SCHEDULE", default_value = "exp:0.5")]
+    pub dagger_beta: String,
     /// Print results.json to stdout instead of the tables.
     #[arg(long)]
     pub json: bool,
@@ -279,6 +292,14 @@ pub struct DaggerTrainArgs {
     /// Sonar noise σ during the training rollouts of rounds ≥ 1 (fraction of the range).
     #[arg(long, default_value_t = 0.0)]
     pub rollout_sigma: f32,
+    /// Drive this many newly generated maps per category (easy, medium, hard) in each round ≥ 1
+    /// instead of the training routes (0 = the training routes every round). Fresh maps show the
+    /// learner unseen maps every round; the training routes it has memorised add few new states.
+    #[arg(long, value_name = "K", default_value_t = 0)]
+    pub fresh_maps: usize,
+    /// Random routes per fresh map.
+    #[arg(long, value_name = "N", default_value_t = 20)]
+    pub fresh_routes: usize,
     /// Folder holding `train/` and `validation/` map sets.
     #[arg(long, default_value = "maps")]
     pub maps: PathBuf,

@@ -18,7 +18,26 @@ use std::process::ExitCode;
 
 use clap::{CommandFactory, Parser};
 
+/// `println!` panics when stdout is a closed pipe (`lfdnav demos | head -1`); that is the reader's
+/// choice, not an error: exit quietly instead of printing a panic.
+fn exit_quietly_on_closed_stdout() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if message.starts_with("failed printing to stdout") && message.contains("Broken pipe") {
+            std::process::exit(0);
+        }
+        default(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    exit_quietly_on_closed_stdout();
     let cli = args::Cli::parse();
     match run(cli) {
         Ok(code) => code,

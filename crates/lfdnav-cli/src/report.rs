@@ -101,6 +101,39 @@ pub struct Results {
     pub expert: Scores,
     /// The 26 models (and any extra rows).
     pub models: Vec<ModelRecord>,
+    /// Beyond the paper: DAgger runs beside the behaviour-cloning rows (absent when none ran).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub dagger: Vec<DaggerRecord>,
+}
+
+/// One round of a DAgger run, as `results.json` records it.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct DaggerRoundRecord {
+    /// 0 = behaviour cloning on all the demonstrations.
+    pub round: usize,
+    /// Probability that the expert's action was executed in this round's rollouts.
+    pub beta: f64,
+    /// Aggregated rows the round's model was fitted on.
+    pub rows: usize,
+    /// Fit seconds of the round's model.
+    pub fit_s: f64,
+    /// Validation success rate, percent.
+    pub tr: f64,
+    /// Validation outcome counts.
+    pub outcomes: OutcomeCounts,
+}
+
+/// A DAgger run of one model spec in `lfdnav reproduce`.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct DaggerRecord {
+    /// The spec trained (`rf`, `xgb`, `soft:rf+bag`, ...).
+    pub spec: String,
+    /// The β schedule.
+    pub beta_schedule: String,
+    /// Every round, round 0 first.
+    pub rounds: Vec<DaggerRoundRecord>,
+    /// The final round's model on the validation episodes (`fit_s`: its last fit).
+    pub model: ModelRecord,
 }
 
 /// The paper's Table 2 (base models): name, TR %, TE s, TP.

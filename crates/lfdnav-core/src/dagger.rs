@@ -13,6 +13,12 @@
 //!   probability β_i ([`BetaSchedule`]), the current policy's otherwise. Every visited state —
 //!   the state a collision happened from included, and then the episode ends — is labelled with
 //!   the expert's action and appended to the aggregated data; the trainer is called on all of it.
+//! * Fresh maps ([`DaggerConfig::fresh_maps`], off by default): a learner that has memorised the
+//!   training routes drives them almost like the expert, so their rollouts add few new states.
+//!   With fresh maps, each round `i ≥ 1` instead drives newly generated training maps (the
+//!   shipped generator's easy/medium/hard styles, seeds derived from the run's seed and the
+//!   round, never the shipped maps) with random routes: the learner meets unseen maps every
+//!   round, as it will in validation.
 //! * The crate knows no machine learning: a caller-supplied `train` closure fits a model on
 //!   `&[DemoRow]`, a `policy` closure turns a model into a [`Policy`], and a `validate` closure
 //!   scores each round's model (typically TR on a validation set, as a [`Summary`]).
@@ -30,6 +36,9 @@ use crate::episode::{derive_seed, run_episode, EpisodeConfig, Outcome, Policy, S
 use crate::error::{Error, Result};
 use crate::robot::{Action, Pose};
 use crate::route::Route;
+use crate::shipped::{train_set, ShippedConfig};
+use crate::sonar::SonarConfig;
+use crate::world::World;
 
 /// How β (the probability that the expert's action is executed) falls with the round `i ≥ 1`.
 /// Round 0 always has β = 1 (the expert's demonstrations).
@@ -134,6 +143,9 @@ pub struct DaggerConfig {
     pub episode: EpisodeConfig,
     /// Seed of the mixture coins (and, through the episode seeds, of noise and slip).
     pub seed: u64,
+    /// Roll out rounds ≥ 1 on newly generated maps instead of the training routes (`None`, the
+    /// default: the training routes every round).
+    pub fresh_maps: Option<FreshMaps>,
 }
 
 impl Default for DaggerConfig {
@@ -143,7 +155,49 @@ impl Default for DaggerConfig {
             beta: BetaSchedule::default(),
             episode: EpisodeConfig::default(),
             seed: 0,
+            fresh_maps: None,
         }
+    }
+}
+
+/// How many fresh maps each DAgger round drives (see [`DaggerConfig::fresh_maps`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct FreshMaps {
+    /// New maps per obstacle category (easy, medium, hard) per round.
+    pub maps_per_category: usize,
+    /// Random routes per new map (start and goal at least 20 cells apart, random heading).
+    pub routes_per_map: usize,
+}
+
+impl FreshMaps {
+    /// The maps and routes of round `round` of a run seeded with `seed`, as worlds with `sonar`.
+    /// Map names are `fresh{round}_{category}_{i}.png`.
+    pub fn generate(
+        &self,
+        seed: u64,
+        round: usize,
+        sonar: SonarConfig,
+    ) -> Result<Vec<(String, World, Vec<Route>)>> {
+        let config = ShippedConfig {
+            train_maps_per_category: self.maps_per_category,
+            routes_per_train_map: self.routes_per_map,
+            ..ShippedConfig::default()
+        };
+        // Stream 7 keeps these seeds apart from the shipped sets' (validation 0, training 1, 2).
+        let set = train_set(derive_seed(derive_seed(seed, 7), round as u64), &config)?;
+        let maps: Vec<(String, World)> = set
+            .maps()
+            .par_iter()
+            .map(|m| Ok((format!("fresh{round}_{}", m.name), World::new((*m.grid).clone(), sonar)?)))
+            .collect::<Result<_>>()?;
+        Ok(maps
+            .into_iter()
+            .enumerate()
+            .map(|(i, (name, world))| {
+                let routes = set.routes().iter().filter(|r| r.map == i).map(|r| r.route).collect();
+                (name, world, routes)
+            })
+            .collect())
     }
 }
 
@@ -379,7 +433,19 @@ where
             }
             Some(m) => {
                 let make = || policy(m);
-                rollouts(sources, Some(&make), beta, &config.episode, round_seed)?
+                match &config.fresh_maps {
+                    None => rollouts(sources, Some(&make), beta, &config.episode, round_seed)?,
+                    Some(fresh) => {
+                        let sonar =
+                            sources.first().map_or_else(SonarConfig::default, |s| *s.world.sonar_config());
+                        let maps = fresh.generate(config.seed, round, sonar)?;
+                        let fresh_sources: Vec<DemoSource> = maps
+                            .iter()
+                            .map(|(name, world, routes)| DemoSource { map: name, world, routes })
+                            .collect();
+                        rollouts(&fresh_sources, Some(&make), beta, &config.episode, round_seed)?
+                    }
+                }
             }
         };
         let rollout_s = t0.elapsed().as_secs_f64();

@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
-use lfdnav_core::dagger::{dagger, BetaSchedule, DaggerConfig, DaggerRun, RoundRecord};
+use lfdnav_core::dagger::{dagger, BetaSchedule, DaggerConfig, DaggerRun, FreshMaps, RoundRecord};
 use lfdnav_core::demos::{DemoRow, DemoSource};
 use lfdnav_core::episode::{EpisodeConfig, Policy, Summary};
 use lfdnav_core::{SonarConfig, FEATURE_NAMES};
@@ -55,11 +55,26 @@ fn classifier_policy(m: &Model) -> Box<dyn Policy + '_> {
 /// Progress lines go to stderr unless `quiet`.
 pub fn train(t: &DaggerTrainArgs, world: &WorldArgs, seed: u64, quiet: bool) -> Result<Trained> {
     let spec = ModelSpec::parse(&t.model)?;
-    let hyper = HyperParams::parse(&t.set)?;
-    let beta: BetaSchedule = t.beta_schedule.parse().context("--beta-schedule")?;
     let sonar = sonar_config(world)?;
     let train_set = LoadedSet::load(&t.maps.join("train"), None, sonar)?;
     let val = LoadedSet::load(&t.maps.join("validation"), None, sonar)?;
+    train_loaded(spec, t, &train_set, &val, seed, quiet)
+}
+
+/// [`train`] on map sets already loaded (with the same sonar model): DAgger of `spec` with the
+/// hyper-parameters, rounds, β schedule and rollout perturbation of `t` (its `model` and `maps`
+/// are not read).
+pub fn train_loaded(
+    spec: ModelSpec,
+    t: &DaggerTrainArgs,
+    train_set: &LoadedSet,
+    val: &LoadedSet,
+    seed: u64,
+    quiet: bool,
+) -> Result<Trained> {
+    let hyper = HyperParams::parse(&t.set)?;
+    let beta: BetaSchedule = t.beta_schedule.parse().context("--beta-schedule")?;
+    let sonar = *train_set.worlds.first().map(|w| w.sonar_config()).unwrap_or(&SonarConfig::default());
     let names: Vec<String> = train_set.set.maps().iter().map(|m| m.name.clone()).collect();
     let per_map: Vec<Vec<lfdnav_core::Route>> = (0..names.len())
         .map(|m| train_set.set.routes().iter().filter(|r| r.map == m).map(|r| r.route).collect())
@@ -77,6 +92,8 @@ pub fn train(t: &DaggerTrainArgs, world: &WorldArgs, seed: u64, quiet: bool) -> 
             ..EpisodeConfig::default()
         },
         seed,
+        fresh_maps: (t.fresh_maps > 0)
+            .then_some(FreshMaps { maps_per_category: t.fresh_maps, routes_per_map: t.fresh_routes }),
     };
     let bases = spec.members();
     let fit = |rows: &[DemoRow]| -> Result<Model> {
@@ -86,7 +103,7 @@ pub fn train(t: &DaggerTrainArgs, world: &WorldArgs, seed: u64, quiet: bool) -> 
     };
     let val_config = EpisodeConfig { seed, ..EpisodeConfig::default() };
     let validate = |round: usize, m: &Model| -> Result<Summary> {
-        let s = Summary::from_results(&run_model(&val, m, &val_config)?);
+        let s = Summary::from_results(&run_model(val, m, &val_config)?);
         if !quiet {
             let mut err = std::io::stderr().lock();
             let _ = writeln!(
@@ -208,6 +225,8 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
         "beta_schedule": trained.beta.to_string(),
         "rollout_slip": a.train.rollout_slip,
         "rollout_sigma": a.train.rollout_sigma,
+        "fresh_maps": a.train.fresh_maps,
+        "fresh_routes": a.train.fresh_routes,
         "seed": a.seed,
         "sonar_range": trained.sonar.max_range,
         "maps": a.train.maps,

@@ -7,28 +7,56 @@ use lfdnav_core::render::{write_render_png, RenderOptions};
 use lfdnav_core::routes::read_routes;
 
 use crate::args::MapsCommand;
+use crate::output::print_json;
 
 /// Runs a `maps` subcommand.
 pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
     match cmd {
-        MapsCommand::Generate { out, seed } => {
+        MapsCommand::Generate { out, seed, json } => {
             let files = lfdnav_core::write_shipped_maps(&out, seed)
                 .with_context(|| format!("cannot generate maps into {}", out.display()))?;
-            println!("wrote {} files under {}", files.len(), out.display());
+            if json {
+                let count = |folder: &str, ext: &str| {
+                    files
+                        .iter()
+                        .filter(|f| f.starts_with(folder) && f.extension().is_some_and(|e| e == ext))
+                        .count()
+                };
+                let routes = |folder: &str| -> Result<usize> {
+                    let path = out.join(folder).join(lfdnav_core::mapset::ROUTES_FILE);
+                    Ok(read_routes(&path)?.len())
+                };
+                print_json(&serde_json::json!({
+                    "out": out,
+                    "seed": seed,
+                    "files": files,
+                    "validation": {"maps": count("validation", "png"), "routes": routes("validation")?},
+                    "train": {"maps": count("train", "png"), "routes": routes("train")?},
+                }))?;
+            } else {
+                println!("wrote {} files under {}", files.len(), out.display());
+            }
             Ok(ExitCode::SUCCESS)
         }
-        MapsCommand::Show { map, routes, out, scale, seed: _ } => {
+        MapsCommand::Show { map, routes, out, scale, seed: _, json } => {
             let grid = lfdnav_core::io::load_map(&map)?;
             let out = out.unwrap_or_else(|| map.with_extension("render.png"));
             let name = map.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
             let mut trajectories = Vec::new();
             let mut endpoints = Vec::new();
+            let mut drawn = Vec::new();
             if let Some(r) = &routes {
                 for rec in read_routes(r)?.into_iter().filter(|rec| {
                     rec.map == name || std::path::Path::new(&rec.map).file_name() == map.file_name()
                 }) {
                     endpoints.push((rec.route.start, rec.route.goal));
-                    if let Some(p) = lfdnav_core::astar(&grid, rec.route.start, rec.route.goal) {
+                    let path = lfdnav_core::astar(&grid, rec.route.start, rec.route.goal);
+                    drawn.push(serde_json::json!({
+                        "sx": rec.route.start.x, "sy": rec.route.start.y,
+                        "gx": rec.route.goal.x, "gy": rec.route.goal.y,
+                        "optimal_length": path.as_ref().map(|p| p.length),
+                    }));
+                    if let Some(p) = path {
                         trajectories.push(lfdnav_core::render::Trajectory::new(
                             p.cells,
                             lfdnav_core::render::EXPERT_COLOUR,
@@ -40,6 +68,17 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
             let opts = RenderOptions { scale: scale as usize, ..RenderOptions::default() };
             let (start, goal) = endpoints.first().map(|&(s, g)| (Some(s), Some(g))).unwrap_or((None, None));
             write_render_png(&out, &grid, &trajectories, start, goal, &opts)?;
+            if json {
+                print_json(&serde_json::json!({
+                    "map": map,
+                    "width": grid.width(),
+                    "height": grid.height(),
+                    "blocked": grid.blocked_count(),
+                    "routes": drawn,
+                    "out": out,
+                }))?;
+                return Ok(ExitCode::SUCCESS);
+            }
             println!(
                 "{}: {}x{} cells, {} blocked; {} route(s) drawn -> {}",
                 map.display(),

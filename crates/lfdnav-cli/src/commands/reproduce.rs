@@ -11,12 +11,15 @@ use lfdnav_core::episode::{EpisodeConfig, EpisodeResult};
 use lfdnav_ml::synth::train_test_split;
 use lfdnav_ml::Dataset;
 
-use crate::args::ReproduceArgs;
+use crate::args::{DaggerTrainArgs, ReproduceArgs};
 use crate::commands::demos::demonstrations;
 use crate::evaluation::{model_record, run_expert, run_model, scores};
 use crate::output::{fmt_f, print_json, write_atomic, write_json, Table};
-use crate::plots::{grouped_bars, trajectory_sheet, Series, TrajectoryPanel};
-use crate::report::{paper_tr, table2_csv, table3_csv, ModelRecord, Results, PAPER_TABLE2, PAPER_TABLE3};
+use crate::plots::{grouped_bars, lines, trajectory_sheet, Series, TrajectoryPanel};
+use crate::report::{
+    paper_tr, table2_csv, table3_csv, DaggerRecord, DaggerRoundRecord, ModelRecord, OutcomeCounts, Results,
+    PAPER_TABLE2, PAPER_TABLE3,
+};
 use crate::spec::{HyperParams, ModelSpec};
 use crate::training::{train_all, Trained};
 use crate::worlds::{demo_options, sonar_config, LoadedSet};
@@ -28,6 +31,10 @@ struct Timing {
     demos_s: f64,
     fit_s: f64,
     episodes_s: f64,
+    /// Everything above: the paper's pipeline.
+    paper_s: f64,
+    /// The DAgger runs beyond the paper.
+    dagger_s: f64,
     outputs_s: f64,
     total_s: f64,
 }
@@ -136,6 +143,171 @@ fn trajectory_figure(
     )
 }
 
+/// One DAgger run of `reproduce`: its record and the round-by-round TR for the plot.
+struct DaggerRow {
+    record: DaggerRecord,
+}
+
+/// The specs DAgger runs on: RF, XGB and the best behaviour-cloning vote (highest TR, the first
+/// in the paper's order on ties).
+fn dagger_specs(records: &[ModelRecord]) -> Result<Vec<ModelSpec>> {
+    let mut specs = vec![ModelSpec::parse("rf")?, ModelSpec::parse("xgb")?];
+    let best_vote =
+        records.iter().enumerate().filter(|(_, r)| r.kind != "base").max_by(|x, y| {
+            x.1.tr.partial_cmp(&y.1.tr).unwrap_or(std::cmp::Ordering::Equal).then(y.0.cmp(&x.0))
+        });
+    if let Some((_, r)) = best_vote {
+        specs.push(ModelSpec::parse(&format!("{}:{}", r.kind, r.members.join("+")))?);
+    }
+    Ok(specs)
+}
+
+/// Beyond the paper: `a.dagger_rounds` DAgger rounds for each of [`dagger_specs`], validated on
+/// the same 80 episodes.
+fn dagger_rows(
+    a: &ReproduceArgs,
+    records: &[ModelRecord],
+    train_set: &LoadedSet,
+    val: &LoadedSet,
+    config: &EpisodeConfig,
+) -> Result<Vec<DaggerRow>> {
+    if a.dagger_rounds == 0 {
+        return Ok(Vec::new());
+    }
+    let mut rows = Vec::new();
+    for spec in dagger_specs(records)? {
+        let t = DaggerTrainArgs {
+            model: spec.to_string(),
+            iterations: a.dagger_rounds,
+            beta_schedule: a.dagger_beta.clone(),
+            set: Vec::new(),
+            rollout_slip: 0.0,
+            rollout_sigma: 0.0,
+            fresh_maps: 0,
+            fresh_routes: 20,
+            maps: a.maps.clone(),
+        };
+        let trained = crate::commands::dagger::train_loaded(spec.clone(), &t, train_set, val, a.seed, a.json)
+            .with_context(|| format!("DAgger of {spec}"))?;
+        let results = run_model(val, &trained.run.model, config)?;
+        let mut model = model_record(
+            spec.name(),
+            spec.kind(),
+            spec.members().iter().map(|b| b.token().to_string()).collect(),
+            &results,
+        );
+        model.fit_s = trained.run.rounds.last().map(|r| r.fit_s);
+        let rounds = trained
+            .run
+            .rounds
+            .iter()
+            .map(|r| DaggerRoundRecord {
+                round: r.round,
+                beta: r.beta,
+                rows: r.rows,
+                fit_s: r.fit_s,
+                tr: r.validation.tr,
+                outcomes: OutcomeCounts {
+                    success: r.validation.successes,
+                    collision: r.validation.collisions,
+                    loops: r.validation.loops,
+                    step_limit: r.validation.step_limits,
+                },
+            })
+            .collect();
+        rows.push(DaggerRow {
+            record: DaggerRecord {
+                spec: spec.to_string(),
+                beta_schedule: trained.beta.to_string(),
+                rounds,
+                model,
+            },
+        });
+    }
+    Ok(rows)
+}
+
+fn dagger_label(r: &DaggerRecord) -> String {
+    if r.model.kind == "base" {
+        r.model.name.clone()
+    } else {
+        format!("{} {}", r.model.kind, r.model.name)
+    }
+}
+
+/// `dagger.csv` (one line per run and round) and `dagger_rounds.png` (TR against round).
+fn dagger_outputs(out: &Path, runs: &[DaggerRow]) -> Result<()> {
+    write_atomic(&out.join("dagger.csv"), |w| {
+        writeln!(w, "model,kind,members,round,beta,rows,fit_s,tr,success,collision,loop,step_limit")?;
+        for d in runs {
+            let m = &d.record.model;
+            for r in &d.record.rounds {
+                let o = &r.outcomes;
+                writeln!(
+                    w,
+                    "{},{},{},{},{},{},{:.3},{},{},{},{},{}",
+                    m.name,
+                    m.kind,
+                    m.members.join("+"),
+                    r.round,
+                    r.beta,
+                    r.rows,
+                    r.fit_s,
+                    r.tr,
+                    o.success,
+                    o.collision,
+                    o.loops,
+                    o.step_limit
+                )?;
+            }
+        }
+        Ok(())
+    })?;
+    let n = runs.iter().map(|d| d.record.rounds.len()).max().unwrap_or(0);
+    let xs: Vec<f64> = (0..n).map(|i| i as f64).collect();
+    let series: Vec<Series> = runs
+        .iter()
+        .map(|d| Series {
+            name: dagger_label(&d.record),
+            values: (0..n).map(|i| d.record.rounds.get(i).map_or(f64::NAN, |r| r.tr)).collect(),
+        })
+        .collect();
+    lines(
+        &out.join("dagger_rounds.png"),
+        "DAgger: validation TR against round (0 = behaviour cloning)",
+        "DAgger round",
+        "TR %",
+        &xs,
+        &series,
+    )
+}
+
+/// The DAgger rows beside the behaviour-cloning ones.
+fn print_dagger(runs: &[DaggerRow], records: &[ModelRecord]) {
+    println!(
+        "\nBeyond the paper: DAgger ({} rounds, validation TR % per round)",
+        runs[0].record.rounds.len() - 1
+    );
+    let n = runs.iter().map(|d| d.record.rounds.len()).max().unwrap_or(0);
+    let mut head = vec!["model".to_string(), "BC row TR".to_string()];
+    head.extend((0..n).map(|i| format!("round {i}")));
+    head.extend(["success", "collision", "loop", "step limit"].map(String::from));
+    let mut t = Table::new(head);
+    for d in runs {
+        let m = &d.record.model;
+        let bc = records.iter().find(|r| r.name == m.name && r.kind == m.kind).map(|r| r.tr);
+        let mut row = vec![dagger_label(&d.record), bc.map(|v| fmt_f(v, 2)).unwrap_or_default()];
+        row.extend((0..n).map(|i| d.record.rounds.get(i).map(|r| fmt_f(r.tr, 2)).unwrap_or_default()));
+        let o = &m.outcomes;
+        row.extend([o.success, o.collision, o.loops, o.step_limit].map(|v| v.to_string()));
+        t.row(row);
+    }
+    print!("{}", t.render());
+    println!(
+        "(round 0 is behaviour cloning on all the demonstrations; the BC row was fitted on the 80 % split)"
+    );
+}
+
 /// Runs `lfdnav reproduce`.
 pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     let t_all = Instant::now();
@@ -182,6 +354,11 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     }
     pb.finish_and_clear();
     timing.episodes_s = t.elapsed().as_secs_f64();
+    timing.paper_s = t_all.elapsed().as_secs_f64();
+
+    let t = Instant::now();
+    let dagger_runs = dagger_rows(&a, &records, &train_set, &val, &config)?;
+    timing.dagger_s = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
     std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
@@ -191,6 +368,7 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
         episodes: val.set.routes().len(),
         expert: scores(&expert),
         models: records.clone(),
+        dagger: dagger_runs.iter().map(|d| d.record.clone()).collect(),
     };
     write_json(&a.out.join("results.json"), &results)?;
     write_atomic(&a.out.join("table2.csv"), |w| Ok(w.write_all(table2_csv(&records).as_bytes())?))?;
@@ -216,6 +394,9 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
         Ok(())
     })?;
     figures(&a.out, &trained, &records)?;
+    if !dagger_runs.is_empty() {
+        dagger_outputs(&a.out, &dagger_runs)?;
+    }
     let best = records
         .iter()
         .enumerate()
@@ -282,14 +463,25 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     for (d, n) in diffs.iter().take(5) {
         println!("  {n:<22} {d:+.2}");
     }
+    if !dagger_runs.is_empty() {
+        print_dagger(&dagger_runs, &records);
+    }
     let r = &records[best];
     println!(
         "\nbest: {} {} TR {:.2}% (paper's best 87.5%); expert TR {:.2}%",
         r.kind, r.name, r.tr, results.expert.tr
     );
     println!(
-        "time: load {:.2} s, demos {:.2} s, fit {:.2} s, episodes {:.2} s, outputs {:.2} s, total {:.2} s",
-        timing.load_s, timing.demos_s, timing.fit_s, timing.episodes_s, timing.outputs_s, timing.total_s
+        "time: load {:.2} s, demos {:.2} s, fit {:.2} s, episodes {:.2} s (the paper's pipeline {:.2} s); \
+         DAgger {:.2} s, outputs {:.2} s, total {:.2} s",
+        timing.load_s,
+        timing.demos_s,
+        timing.fit_s,
+        timing.episodes_s,
+        timing.paper_s,
+        timing.dagger_s,
+        timing.outputs_s,
+        timing.total_s
     );
     println!("wrote {}", a.out.display());
     Ok(ExitCode::SUCCESS)
