@@ -622,6 +622,54 @@ mod tests {
     }
 
     #[test]
+    fn fresh_maps_are_new_every_round_and_labelled_optimally() {
+        let ws = worlds();
+        let rs = routes();
+        let sources: Vec<DemoSource> =
+            ws.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: &rs }).collect();
+        let fresh = FreshMaps { maps_per_category: 1, routes_per_map: 2 };
+        let config = DaggerConfig {
+            iterations: 2,
+            beta: BetaSchedule::Constant(0.5),
+            seed: 4,
+            fresh_maps: Some(fresh),
+            ..DaggerConfig::default()
+        };
+        let r = dagger(
+            &sources,
+            &config,
+            fit,
+            |m| Box::new(LookupPolicy(m)),
+            |_, _| Ok::<_, Error>(Summary::from_results(&[])),
+        )
+        .unwrap();
+        // Round 0 on the given routes; rounds 1 and 2 each on 3 new maps x 2 routes.
+        assert_eq!(r.rounds[1].rollouts.episodes, 6);
+        assert_eq!(r.rounds[2].rollouts.episodes, 6);
+        for (row, o) in r.data.rows.iter().zip(&r.data.origins) {
+            if o.round == 0 {
+                assert!(row.map == "a" || row.map == "b");
+                continue;
+            }
+            assert!(row.map.starts_with(&format!("fresh{}_", o.round)), "{}", row.map);
+        }
+        // The rows of a round are the expert's labels on those maps (regenerated here).
+        let maps = fresh.generate(4, 2, SonarConfig::default()).unwrap();
+        let (name, world, routes) = &maps[0];
+        let mut checked = 0;
+        for (row, o) in r.data.rows.iter().zip(&r.data.origins).filter(|(row, _)| &row.map == name) {
+            let goal = world.goal(routes[row.route].goal).unwrap();
+            assert_eq!(Some(row.action), goal.field.expert_action(o.pose));
+            assert_eq!(row.features, world.observe(o.pose, goal).0);
+            checked += 1;
+        }
+        assert!(checked > 0);
+        // Round 1 and round 2 maps differ.
+        let other = fresh.generate(4, 1, SonarConfig::default()).unwrap();
+        assert_ne!(other[0].1.grid(), world.grid());
+    }
+
+    #[test]
     fn bad_schedule_is_an_error() {
         let ws = worlds();
         let rs = routes();
