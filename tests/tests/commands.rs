@@ -130,10 +130,15 @@ fn reproduce_is_thread_count_independent() {
                 &out,
                 "--seed",
                 "3",
+                "--dagger-fresh-maps",
+                "1",
+                "--dagger-rounds",
+                "1",
             ],
         );
         let text = ok(&o);
         assert!(text.contains("Table 2") && text.contains("Table 3"), "{text}");
+        assert!(text.contains("Beyond the paper: DAgger"), "{text}");
         for f in [
             "results.json",
             "table2.csv",
@@ -175,7 +180,7 @@ fn reproduce_is_thread_count_independent() {
     assert_eq!(models.len(), 26);
     assert_eq!(models.iter().filter(|m| m["kind"] == "base").count(), 4);
     assert!(models.iter().any(|m| m["name"] == "RF-ADA-BAC-XGB" && m["kind"] == "hard"));
-    // Beyond the paper: DAgger rows for RF, XGB and the best vote, 4 rounds after BC by default.
+    // Beyond the paper: DAgger rows for RF, XGB and the best vote (1 round after BC here).
     let dagger = v["dagger"].as_array().unwrap();
     assert_eq!(dagger.len(), 3);
     assert_eq!(dagger[0]["spec"], "rf");
@@ -183,7 +188,7 @@ fn reproduce_is_thread_count_independent() {
     assert!(dagger[2]["model"]["kind"] == "hard" || dagger[2]["model"]["kind"] == "soft");
     for d in dagger {
         let rounds = d["rounds"].as_array().unwrap();
-        assert_eq!(rounds.len(), 5);
+        assert_eq!(rounds.len(), 2);
         assert!(rounds.windows(2).all(|w| w[1]["rows"].as_u64() > w[0]["rows"].as_u64()));
         let o = &d["model"]["outcomes"];
         let total: u64 =
@@ -191,7 +196,7 @@ fn reproduce_is_thread_count_independent() {
         assert_eq!(total, 6);
     }
     let csv = std::fs::read_to_string(dir.join("results1/dagger.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 3 * 5);
+    assert_eq!(csv.lines().count(), 1 + 3 * 2);
     let t3 = std::fs::read_to_string(dir.join("results1/table3.csv")).unwrap();
     assert_eq!(t3.lines().count(), 12);
     assert!(t3.lines().nth(3).unwrap().starts_with("RF-XGB,"));

@@ -260,11 +260,15 @@ pub struct ReproduceArgs {
     pub demo: DemoArgs,
     /// Beyond the paper: DAgger rounds after behaviour cloning for RF, XGB and the best
     /// behaviour-cloning vote, reported beside the paper's rows; 0 skips DAgger.
-    #[arg(long, value_name = "N", default_value_t = 4)]
+    #[arg(long, value_name = "N", default_value_t = 3)]
     pub dagger_rounds: usize,
     /// β schedule of those DAgger runs: `constant:P`, `linear`, `exp:P`.
-    #[arg(long, value_name = "SCHEDULE", default_value = "exp:0.5")]
+    #[arg(long, value_name = "SCHEDULE", default_value = "constant:0.5")]
     pub dagger_beta: String,
+    /// Fresh maps per category (easy, medium, hard) that each DAgger round ≥ 1 drives instead of
+    /// the training routes (see `lfdnav dagger --fresh-maps`); 0 = the training routes.
+    #[arg(long, value_name = "K", default_value_t = 20)]
+    pub dagger_fresh_maps: usize,
     /// Print results.json to stdout instead of the tables.
     #[arg(long)]
     pub json: bool,

@@ -183,7 +183,7 @@ fn dagger_rows(
             set: Vec::new(),
             rollout_slip: 0.0,
             rollout_sigma: 0.0,
-            fresh_maps: 0,
+            fresh_maps: a.dagger_fresh_maps,
             fresh_routes: 20,
             maps: a.maps.clone(),
         };
