@@ -29,11 +29,6 @@ pub struct Metrics {
     pub macro_f1: f64,
 }
 
-/// Scores `model` on `test`.
-pub fn score(model: &Model, test: &Dataset) -> Result<Metrics> {
-    metrics(&model.predict(test.features())?, test)
-}
-
 /// Scores predictions `pred` of the rows of `test`.
 fn metrics(pred: &[usize], test: &Dataset) -> Result<Metrics> {
     let pred = pred.to_vec();
@@ -139,6 +134,10 @@ fn vote(members: &[&MemberOutputs], kind: VoteKind, n: usize) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn score(model: &Model, test: &Dataset) -> Result<Metrics> {
+        metrics(&model.predict(test.features())?, test)
+    }
 
     #[test]
     fn cached_vote_scores_equal_the_composed_models() {
