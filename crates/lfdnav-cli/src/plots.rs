@@ -153,10 +153,15 @@ pub fn lines(
             .y_label_area_size(60)
             .build_cartesian_2d(x0..x1, 0f64..105f64)
             .map_err(err(path))?;
+        // Whole-number x values (rounds, counts) get one whole-number tick each.
+        let whole = xs.iter().all(|x| x.fract() == 0.0) && x1 - x0 <= 20.0;
+        let ticks = if whole { (x1 - x0) as usize + 1 } else { 10 };
         chart
             .configure_mesh()
             .x_desc(x_label)
             .y_desc(y_label)
+            .x_labels(ticks)
+            .x_label_formatter(&|x| if whole { format!("{x:.0}") } else { format!("{x}") })
             .label_style(("sans-serif", 13))
             .draw()
             .map_err(err(path))?;
