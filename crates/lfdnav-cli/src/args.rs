@@ -258,6 +258,10 @@ pub struct ReproduceArgs {
     /// Demonstration options.
     #[command(flatten)]
     pub demo: DemoArgs,
+    /// A hyper-parameter of the base learners, `key=value` or `learner.key=value` (for example
+    /// `rf.max_features=1.0`); also used by the DAgger rows. Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Beyond the paper: DAgger rounds after behaviour cloning for RF, XGB and the best
     /// behaviour-cloning vote, reported beside the paper's rows; 0 skips DAgger.
     #[arg(long, value_name = "N", default_value_t = 3)]

@@ -180,7 +180,7 @@ fn dagger_rows(
             model: spec.to_string(),
             iterations: a.dagger_rounds,
             beta_schedule: a.dagger_beta.clone(),
-            set: Vec::new(),
+            set: sets_for(&spec, &a.set)?,
             rollout_slip: 0.0,
             rollout_sigma: 0.0,
             fresh_maps: a.dagger_fresh_maps,
@@ -225,6 +225,24 @@ fn dagger_rows(
         });
     }
     Ok(rows)
+}
+
+/// The `--set` entries that apply to a member of `spec` (the paper's run has all four learners;
+/// a DAgger run of one of them must not be handed the others' keys).
+fn sets_for(spec: &ModelSpec, sets: &[String]) -> Result<Vec<String>> {
+    let members = spec.members();
+    let mut kept = Vec::new();
+    for s in sets {
+        let parsed = HyperParams::parse(std::slice::from_ref(s))?;
+        let applies = parsed.entries.iter().all(|(learner, key, _)| match learner {
+            Some(l) => members.contains(l),
+            None => members.iter().any(|&b| crate::models::learner_kind(b).defaults().contains_key(key.as_str())),
+        });
+        if applies {
+            kept.push(s.clone());
+        }
+    }
+    Ok(kept)
 }
 
 fn dagger_label(r: &DaggerRecord) -> String {
@@ -326,7 +344,8 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     let (train, test) = train_test_split(&data, 0.8, a.seed);
     let specs = ModelSpec::paper_models();
     let t = Instant::now();
-    let trained = train_all(&specs, &train, &test, &HyperParams::default(), a.seed)?;
+    let hyper = HyperParams::parse(&a.set)?;
+    let trained = train_all(&specs, &train, &test, &hyper, a.seed)?;
     timing.fit_s = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
