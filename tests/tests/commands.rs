@@ -55,7 +55,8 @@ fn demos_train_predict_eval() {
     let rows = d["rows"].as_u64().unwrap();
     assert!(rows > 50, "{d}");
     let csv = std::fs::read_to_string(dir.join("demos.csv")).unwrap();
-    assert!(csv.starts_with("map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,action\n"));
+    // The paper's columns, then the (off-by-default) memory features prev,visits, then the label.
+    assert!(csv.starts_with("map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,prev,visits,action\n"));
     assert_eq!(csv.lines().count() as u64, rows + 1);
 
     let t = json(&run(

@@ -149,3 +149,113 @@ fn dagger_writes_growing_rounds_and_a_usable_model() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("beta"), "{}", stderr(&o));
 }
+
+#[test]
+fn dagger_with_memory_features_writes_a_13_feature_model_that_eval_and_predict_use() {
+    let dir = tempfile::tempdir().unwrap();
+    let maps = dir.path().join("maps");
+    write_set(
+        &maps.join("train"),
+        "map,sx,sy,gx,gy,heading\na.map,1,1,14,14,\na.map,14,1,1,14,\nb.map,1,1,14,14,\nb.map,2,8,14,6,\n",
+    );
+    write_set(&maps.join("validation"), "map,sx,sy,gx,gy,heading\na.map,1,14,14,1,\nb.map,14,1,1,14,\n");
+    let args = |features: &'static str, out: &'static str| {
+        vec![
+            "dagger",
+            "--model",
+            "rf",
+            "--set",
+            "rf.n_estimators=8",
+            "--iterations",
+            "2",
+            "--beta-schedule",
+            "constant:0.5",
+            "--maps",
+            "maps",
+            "--features",
+            features,
+            "--out",
+            out,
+            "--quiet",
+        ]
+    };
+    let o = run(dir.path(), &args("memory", "mem"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("memory features"), "{}", stdout(&o));
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("mem/dagger.json")).unwrap()).unwrap();
+    assert_eq!(meta["features"], "memory");
+    assert_eq!(meta["feature_names"].as_array().unwrap().len(), 13);
+    let model = |p: &str| lfdnav_ml::persist::load(&dir.path().join(p)).unwrap();
+    use lfdnav_ml::Classifier;
+    assert_eq!(model("mem/model.json").n_features(), 13);
+    assert_eq!(model("mem/bc.json").n_features(), 13);
+    let csv = std::fs::read_to_string(dir.path().join("mem/rounds.csv")).unwrap();
+    let last: Vec<String> = csv.lines().last().unwrap().split(',').map(str::to_string).collect();
+    // A memory policy is never loop-detected: a cycle is a step limit.
+    assert!(csv.lines().skip(1).all(|l| l.split(',').nth(6) == Some("0")), "{csv}");
+
+    // `eval` drives the 13-feature model and scores what the last round reported.
+    let o = run(dir.path(), &["eval", "--model", "mem/model.json", "--maps", "maps/validation", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["models"][0]["tr"].as_f64(), Some(last[4].parse().unwrap()));
+    assert_eq!(v["models"][0]["outcomes"]["loop"].as_u64(), Some(0));
+
+    // `demos` writes prev,visits; `predict` reads them for a 13-feature model.
+    let o = run(dir.path(), &["demos", "--maps", "maps/train", "--out", "d.csv", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let demos = std::fs::read_to_string(dir.path().join("d.csv")).unwrap();
+    assert!(demos.starts_with("map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,prev,visits,action\n"));
+    let o = run(dir.path(), &["predict", "--model", "mem/model.json", "--data", "d.csv", "--out", "p.csv"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let p = std::fs::read_to_string(dir.path().join("p.csv")).unwrap();
+    assert_eq!(p.lines().count(), demos.lines().count());
+    // `train --features memory` trains on the same file; a table without prev,visits is refused.
+    let o = run(
+        dir.path(),
+        &["train", "--data", "d.csv", "--model", "rf", "--features", "memory", "--out", "t.json", "--json"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(model("t.json").n_features(), 13);
+    let old: String = demos
+        .lines()
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            format!("{},{}\n", f[3..14].join(","), f[16])
+        })
+        .collect();
+    std::fs::write(dir.path().join("old.csv"), old).unwrap();
+    let o = run(dir.path(), &["predict", "--model", "mem/model.json", "--data", "old.csv"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("prev, visits"), "{}", stderr(&o));
+    let o = run(dir.path(), &["train", "--data", "old.csv", "--model", "rf", "--out", "paper.json"]);
+    assert!(o.status.success(), "old tables still train the paper set: {}", stderr(&o));
+    assert_eq!(model("paper.json").n_features(), 11);
+
+    // The default is the paper set, and a 12-feature model is refused with a clear message.
+    let o = run(dir.path(), &args("paper", "paper"));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(model("paper/model.json").n_features(), 11);
+    let d = lfdnav_ml::Dataset::new(vec![0.0; 24], 12, vec![0, 1], 2).unwrap();
+    let tree = lfdnav_ml::learner::fit_learner(
+        lfdnav_ml::learner::LearnerKind::DecisionTree,
+        &Default::default(),
+        0,
+        &d,
+    )
+    .unwrap();
+    lfdnav_ml::persist::save(&tree, &dir.path().join("twelve.json")).unwrap();
+    for cmd in [
+        vec!["eval", "--model", "twelve.json", "--maps", "maps/validation"],
+        vec!["predict", "--model", "twelve.json", "--data", "d.csv"],
+    ] {
+        let o = run(dir.path(), &cmd);
+        assert!(!o.status.success());
+        let e = stderr(&o);
+        assert!(e.contains("twelve.json") && e.contains("takes 12 features") && e.contains("13 of"), "{e}");
+    }
+    let o = run(dir.path(), &["dagger", "--features", "both", "--maps", "maps", "--quiet"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--features"), "{}", stderr(&o));
+}

@@ -183,6 +183,10 @@ pub struct TrainArgs {
     /// Seed of the split and of every learner.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Feature set: `paper` (the 11 of `d1..d8,gr,dg,dr`) or `memory` (those and `prev,visits`,
+    /// the previous action and the current cell's earlier visits; see README "Memory features").
+    #[arg(long, default_value = "paper", value_parser = ["paper", "memory"])]
+    pub features: String,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -194,7 +198,8 @@ pub struct PredictArgs {
     /// A model saved by lfdnav, or a real XGBoost JSON model (recognised by its content).
     #[arg(long)]
     pub model: PathBuf,
-    /// CSV with the feature columns `d1..d8,gr,dg,dr` (found by name; others ignored).
+    /// CSV with the feature columns `d1..d8,gr,dg,dr` (and `prev,visits` for a 13-feature
+    /// memory model), found by name; others ignored.
     #[arg(long)]
     pub data: PathBuf,
     /// Also print the class probabilities `p0..p{K-1}` before `action`.
@@ -282,6 +287,10 @@ pub struct DaggerTrainArgs {
     /// Folder holding `train/` and `validation/` map sets.
     #[arg(long, default_value = "maps")]
     pub maps: PathBuf,
+    /// Feature set the policy learns on: `paper` (the 11) or `memory` (the 11 and `prev,visits`;
+    /// memory policies are not loop-detected, a cycle ends at the step limit).
+    #[arg(long, default_value = "paper", value_parser = ["paper", "memory"])]
+    pub features: String,
 }
 
 /// `lfdnav dagger`

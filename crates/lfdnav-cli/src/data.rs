@@ -1,18 +1,21 @@
-//! Reading feature tables from CSV by column name: `d1..d8,gr,dg,dr` and, for training, `action`.
+//! Reading feature tables from CSV by column name: the columns of a feature set (`d1..d8,gr,dg,dr`,
+//! and `prev,visits` for the memory set) and, for training, `action`.
 
 use std::path::Path;
 
 use anyhow::{bail, Context, Result};
-use lfdnav_core::FEATURE_NAMES;
+use lfdnav_core::memory::FeatureSet;
 use lfdnav_ml::Dataset;
 
 /// The paper's number of actions (classes).
 pub const N_ACTIONS: usize = 8;
 
-/// Rows of the 11 features, and the `action` column when asked for.
+/// Rows of a feature set's features, and the `action` column when asked for.
 #[derive(Debug, Clone)]
 pub struct Table {
-    /// Row-major features, 11 per row.
+    /// The feature set read.
+    pub set: FeatureSet,
+    /// Row-major features, `set.len()` per row.
     pub features: Vec<f32>,
     /// One label per row (only when read with labels).
     pub labels: Option<Vec<u32>>,
@@ -22,15 +25,15 @@ impl Table {
     /// As an ml data set (labels required, finite features).
     pub fn dataset(&self, path: &Path) -> Result<Dataset> {
         let labels = self.labels.clone().with_context(|| format!("{}: no action column", path.display()))?;
-        Dataset::new(self.features.clone(), FEATURE_NAMES.len(), labels, N_ACTIONS)
+        Dataset::new(self.features.clone(), self.set.len(), labels, N_ACTIONS)
             .with_context(|| format!("{}: not a valid training table", path.display()))
     }
 }
 
-/// Reads `path`. Columns are found by name (others ignored). With `labels`, the `action` column
-/// must hold whole numbers 0..7 and features must be finite; without, `NaN` (or an empty cell) is
-/// allowed as a missing value.
-pub fn read_table(path: &Path, labels: bool) -> Result<Table> {
+/// Reads the columns of `set` from `path`. Columns are found by name (others ignored). With
+/// `labels`, the `action` column must hold whole numbers 0..7 and features must be finite;
+/// without, `NaN` (or an empty cell) is allowed as a missing value.
+pub fn read_table(path: &Path, labels: bool, set: FeatureSet) -> Result<Table> {
     let mut rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_path(path)
@@ -38,16 +41,26 @@ pub fn read_table(path: &Path, labels: bool) -> Result<Table> {
     let header =
         rdr.headers().with_context(|| format!("{}:1: cannot read the header", path.display()))?.clone();
     let find = |name: &str| header.iter().position(|h| h == name);
-    let mut cols = Vec::with_capacity(FEATURE_NAMES.len());
-    let missing: Vec<&str> = FEATURE_NAMES.iter().copied().filter(|n| find(n).is_none()).collect();
+    let names = set.names();
+    let mut cols = Vec::with_capacity(names.len());
+    let missing: Vec<&str> = names.iter().copied().filter(|n| find(n).is_none()).collect();
     if !missing.is_empty() {
+        let hint = match set {
+            FeatureSet::Paper => String::new(),
+            FeatureSet::Memory => {
+                "; demonstrations written before the memory columns existed have no prev,visits: \
+                 rerun `lfdnav demos`"
+                    .into()
+            }
+        };
         bail!(
-            "{}:1: missing column(s) {} (a table needs d1..d8,gr,dg,dr)",
+            "{}:1: missing column(s) {} (the {set} feature set needs {}){hint}",
             path.display(),
-            missing.join(", ")
+            missing.join(", "),
+            names.join(",")
         );
     }
-    for n in FEATURE_NAMES {
+    for n in names {
         cols.push(find(n).expect("checked above"));
     }
     let action_col = if labels {
@@ -60,7 +73,7 @@ pub fn read_table(path: &Path, labels: bool) -> Result<Table> {
     for (i, rec) in rdr.records().enumerate() {
         let line = i + 2;
         let rec = rec.with_context(|| format!("{}:{line}: malformed CSV row", path.display()))?;
-        for (&c, name) in cols.iter().zip(FEATURE_NAMES) {
+        for (&c, name) in cols.iter().zip(names) {
             let cell = rec.get(c).unwrap_or("");
             let v: f32 = if cell.is_empty() || cell.eq_ignore_ascii_case("nan") {
                 f32::NAN
@@ -86,7 +99,7 @@ pub fn read_table(path: &Path, labels: bool) -> Result<Table> {
     if features.is_empty() {
         bail!("{}: no data rows", path.display());
     }
-    Ok(Table { features, labels: labels.then_some(ys) })
+    Ok(Table { set, features, labels: labels.then_some(ys) })
 }
 
 #[cfg(test)]
@@ -103,23 +116,41 @@ mod tests {
     #[test]
     fn columns_by_name_extra_ignored() {
         let (_d, p) = write("action,x,dr,dg,gr,d8,d7,d6,d5,d4,d3,d2,d1\n3,9,11,10,9,8,7,6,5,4,3,2,1\n");
-        let t = read_table(&p, true).unwrap();
+        let t = read_table(&p, true, FeatureSet::Paper).unwrap();
         assert_eq!(t.features, (1..=11).map(|v| v as f32).collect::<Vec<_>>());
         assert_eq!(t.labels.unwrap(), vec![3]);
+        // The memory set needs prev,visits; an old file without them is refused by name.
+        let e = format!("{:#}", read_table(&p, true, FeatureSet::Memory).unwrap_err());
+        assert!(e.contains("missing column(s) prev, visits") && e.contains("lfdnav demos"), "{e}");
+    }
+
+    #[test]
+    fn memory_columns_come_after_the_paper_ones() {
+        let (_d, p) =
+            write("visits,prev,action,dr,dg,gr,d8,d7,d6,d5,d4,d3,d2,d1\n2,8,3,11,10,9,8,7,6,5,4,3,2,1\n");
+        let t = read_table(&p, true, FeatureSet::Memory).unwrap();
+        let mut want: Vec<f32> = (1..=11).map(|v| v as f32).collect();
+        want.extend([8.0, 2.0]);
+        assert_eq!(t.features, want);
+        let d = t.dataset(&p).unwrap();
+        assert_eq!(d.n_features(), 13);
+        assert_eq!(read_table(&p, true, FeatureSet::Paper).unwrap().dataset(&p).unwrap().n_features(), 11);
     }
 
     #[test]
     fn errors_name_file_line_and_column() {
         let head = "d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,action\n";
         let (_d, p) = write(&format!("{head}1,1,1,1,1,1,1,1,0,0,5,0\n1,1,1,1,x,1,1,1,0,0,5,0\n"));
-        let e = format!("{:#}", read_table(&p, true).unwrap_err());
+        let e = format!("{:#}", read_table(&p, true, FeatureSet::Paper).unwrap_err());
         assert!(e.contains("t.csv:3: column d5"), "{e}");
         let (_d, p) = write(&format!("{head}1,1,1,1,1,1,1,1,0,0,5,9\n"));
-        assert!(format!("{:#}", read_table(&p, true).unwrap_err()).contains(":2: column action"));
+        assert!(format!("{:#}", read_table(&p, true, FeatureSet::Paper).unwrap_err())
+            .contains(":2: column action"));
         let (_d, p) = write("d1,d2\n1,2\n");
-        assert!(format!("{:#}", read_table(&p, false).unwrap_err()).contains("missing column(s) d3"));
+        assert!(format!("{:#}", read_table(&p, false, FeatureSet::Paper).unwrap_err())
+            .contains("missing column(s) d3"));
         let (_d, p) = write(&format!("{head}1,1,1,1,NaN,1,1,1,0,0,5,0\n"));
-        assert!(read_table(&p, true).is_err());
-        assert!(read_table(&p, false).unwrap().features[4].is_nan());
+        assert!(read_table(&p, true, FeatureSet::Paper).is_err());
+        assert!(read_table(&p, false, FeatureSet::Paper).unwrap().features[4].is_nan());
     }
 }

@@ -7,7 +7,8 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use lfdnav_core::episode::{Policy, StepContext};
-use lfdnav_core::{Action, FEATURE_NAMES};
+use lfdnav_core::memory::{FeatureSet, MAX_FEATURES};
+use lfdnav_core::Action;
 use lfdnav_ml::ensemble::{VotingClassifier, VotingMode};
 use lfdnav_ml::learner::{fit_learner, LearnerKind};
 use lfdnav_ml::persist::Model;
@@ -121,15 +122,26 @@ pub fn load_model(path: &Path) -> Result<Model> {
     Ok(model)
 }
 
-/// Checks that `model` can drive the robot: 11 features in, at most 8 classes out.
-pub fn check_policy_model(model: &Model, path: &Path) -> Result<()> {
-    if model.n_features() != FEATURE_NAMES.len() {
-        bail!(
-            "{}: the model takes {} features; a navigation policy takes the 11 of d1..d8,gr,dg,dr",
+/// The feature set a model takes, recognised by its number of features: 11 = the paper's
+/// (`d1..d8,gr,dg,dr`), 13 = with memory (`...,prev,visits`); anything else is an error naming
+/// `path`.
+pub fn model_features(model: &Model, path: &Path) -> Result<FeatureSet> {
+    let n = model.n_features();
+    FeatureSet::from_len(n).with_context(|| {
+        format!(
+            "{}: the model takes {n} features; a navigation policy takes the 11 of {} (paper) or the 13 of \
+             {} (--features memory)",
             path.display(),
-            model.n_features()
-        );
-    }
+            FeatureSet::Paper.names().join(","),
+            FeatureSet::Memory.names().join(",")
+        )
+    })
+}
+
+/// Checks that `model` can drive the robot: 11 (paper) or 13 (memory) features in, at most 8
+/// classes out.
+pub fn check_policy_model(model: &Model, path: &Path) -> Result<()> {
+    model_features(model, path)?;
     if model.n_classes() > N_ACTIONS {
         bail!(
             "{}: the model has {} classes; there are {N_ACTIONS} actions",
@@ -140,13 +152,31 @@ pub fn check_policy_model(model: &Model, path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// A classifier driving the robot: the observation's 11 numbers in, the predicted action out.
+/// A classifier driving the robot: the row of its feature set in (the observation's 11 numbers,
+/// then `prev,visits` for a 13-feature model), the predicted action out.
+///
+/// A memory model's action depends on the episode's history, so it reports
+/// [`Policy::is_deterministic`]` == false`: loop detection does not apply, and a cycle ends at
+/// the step limit (counted as a step limit).
 pub struct ClassifierPolicy<'a, C: Classifier + ?Sized>(pub &'a C);
+
+impl<C: Classifier + ?Sized> ClassifierPolicy<'_, C> {
+    fn features(&self) -> FeatureSet {
+        // check_policy_model guarantees 11 or 13.
+        FeatureSet::from_len(self.0.n_features()).unwrap_or(FeatureSet::Paper)
+    }
+}
 
 impl<C: Classifier + ?Sized> Policy for ClassifierPolicy<'_, C> {
     fn act(&mut self, ctx: &StepContext<'_>) -> Action {
-        let class = self.0.predict_row(ctx.observation.features());
+        let mut buf = [0.0; MAX_FEATURES];
+        let row = self.features().fill(ctx.observation, ctx.memory, &mut buf);
+        let class = self.0.predict_row(row);
         // check_policy_model guarantees class < 8.
         Action::from_index(class).unwrap_or(Action::Forward)
+    }
+
+    fn is_deterministic(&self) -> bool {
+        self.features() == FeatureSet::Paper
     }
 }

@@ -13,6 +13,9 @@
 //!   probability β_i ([`BetaSchedule`]), the current policy's otherwise. Every visited state —
 //!   the state a collision happened from included, and then the episode ends — is labelled with
 //!   the expert's action and appended to the aggregated data; the trainer is called on all of it.
+//!   Every row also records the episode's memory ([`crate::memory::MemoryState`]: the action the
+//!   mixture returned at the previous step, true visit counts), so the trainer may use
+//!   [`crate::memory::FeatureSet::Memory`].
 //! * The crate knows no machine learning: a caller-supplied `train` closure fits a model on
 //!   `&[DemoRow]`, a `policy` closure turns a model into a [`Policy`], and a `validate` closure
 //!   scores each round's model (typically TR on a validation set, as a [`Summary`]).
@@ -220,6 +223,7 @@ impl<P: Policy> Policy for Mixture<P> {
                 route: self.route,
                 step: ctx.step,
                 features: ctx.observation.0,
+                memory: Some(ctx.memory),
                 action: a,
             });
             self.poses.push(ctx.pose);
@@ -470,6 +474,80 @@ mod tests {
             Route::new(Cell::new(22, 1), Cell::new(2, 21)),
             Route::new(Cell::new(12, 20), Cell::new(16, 2)),
         ]
+    }
+
+    /// A memory learner: at the first step it backs up, and after backing up onto a new cell it
+    /// backs up again (returning to a cell it has been in); otherwise the lookup's answer.
+    fn memory_policy(m: &Lookup) -> Box<dyn Policy + '_> {
+        use crate::memory::{FeaturePolicy, FeatureSet};
+        Box::new(FeaturePolicy::new(FeatureSet::Memory, move |row: &[f32]| {
+            let f: [f32; 11] = row[..11].try_into().unwrap();
+            let (prev, visits) = (row[11], row[12]);
+            if prev == 8.0 || (prev == Action::Back.index() as f32 && visits == 0.0) {
+                Action::Back
+            } else {
+                *m.0.get(&key(&f)).unwrap_or(&Action::Forward)
+            }
+        }))
+    }
+
+    #[test]
+    fn memory_rows_hold_true_history_and_optimal_labels() {
+        let ws = worlds();
+        let rs = routes();
+        let sources: Vec<DemoSource> =
+            ws.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: &rs }).collect();
+        let config = DaggerConfig {
+            iterations: 3,
+            beta: BetaSchedule::Constant(0.2),
+            seed: 4,
+            ..DaggerConfig::default()
+        };
+        let r =
+            dagger(&sources, &config, fit, memory_policy, |_, _| Ok::<_, Error>(Summary::from_results(&[])))
+                .unwrap();
+        let data = &r.data;
+        let mut revisited = 0;
+        let mut k = 0;
+        while k < data.rows.len() {
+            // One episode: consecutive rows of the same round, map and route with rising steps.
+            let mut end = k + 1;
+            while end < data.rows.len()
+                && data.rows[end].step == data.rows[end - 1].step + 1
+                && data.rows[end].route == data.rows[k].route
+                && data.rows[end].map == data.rows[k].map
+                && data.origins[end].round == data.origins[k].round
+            {
+                end += 1;
+            }
+            let mut counts: HashMap<Cell, u32> = HashMap::new();
+            for i in k..end {
+                let (row, o) = (&data.rows[i], &data.origins[i]);
+                let m = row.memory.expect("every DAgger row has memory");
+                let seen = counts.entry(o.pose.cell).or_default();
+                assert_eq!(m.visits, *seen, "row {i}");
+                *seen += 1;
+                if i == k {
+                    assert_eq!(m.prev, None);
+                } else {
+                    // No slip: the previous returned action turned the previous heading into this one.
+                    let turned = Action::turning(data.origins[i - 1].pose.heading, o.pose.heading);
+                    assert_eq!(m.prev, Some(turned), "row {i}");
+                }
+                let world = &ws[if row.map == "a" { 0 } else { 1 }];
+                let goal = world.goal(rs[row.route].goal).unwrap();
+                assert_eq!(row.action, goal.field.expert_action(o.pose).unwrap());
+                if m.visits > 0 {
+                    revisited += 1;
+                }
+            }
+            k = end;
+        }
+        assert!(revisited > 0, "no row with visits > 0");
+        assert!(
+            r.rounds.iter().skip(1).all(|x| x.rollouts.loops == 0),
+            "a memory policy is never loop-detected"
+        );
     }
 
     fn run(seed: u64, beta: BetaSchedule) -> DaggerRun<Lookup> {

@@ -5,13 +5,19 @@
 //! since no action is taken there):
 //!
 //! ```text
-//! map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,action
+//! map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,prev,visits,action
 //! ```
 //!
 //! `route` is the route's index within its map's route list, `step` the 0-based step index, the
-//! 11 features are [`crate::Observation`] in [`crate::FEATURE_NAMES`] order (noise-free), and
-//! `action` the paper's action index 0..7. Floats are written in Rust's shortest round-trip form,
-//! so reading a file back gives bit-identical features.
+//! 11 features are [`crate::Observation`] in [`crate::FEATURE_NAMES`] order (noise-free), `prev`
+//! and `visits` the episode's memory ([`crate::memory::MemoryState::features`]: the previous
+//! executed action 0..7, 8 at the first step; earlier visits of the current cell — not among the
+//! paper's features, recorded so that [`crate::memory::FeatureSet::Memory`] can be trained on the
+//! same file), and `action` the paper's action index 0..7. Floats are written in Rust's shortest
+//! round-trip form, so reading a file back gives bit-identical features.
+//!
+//! [`read_demos_csv`] finds columns by name; a file written before `prev,visits` existed (15
+//! columns) still loads, with [`DemoRow::memory`] `None`.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -20,15 +26,23 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
+use crate::memory::{MemoryState, MemoryTracker};
 use crate::robot::{step, Action, StepOutcome};
 use crate::route::Route;
 use crate::world::World;
 
 /// The CSV header of a demonstrations file.
-pub const DEMO_HEADER: [&str; 15] =
+pub const DEMO_HEADER: [&str; 17] = [
+    "map", "route", "step", "d1", "d2", "d3", "d4", "d5", "d6", "d7", "d8", "gr", "dg", "dr", "prev",
+    "visits", "action",
+];
+
+/// The columns a demonstrations file must have (older files lack `prev,visits`).
+const REQUIRED_COLUMNS: [&str; 15] =
     ["map", "route", "step", "d1", "d2", "d3", "d4", "d5", "d6", "d7", "d8", "gr", "dg", "dr", "action"];
 
-/// One demonstrated state: where it comes from, the 11 features and the expert's action.
+/// One demonstrated state: where it comes from, the 11 features, the episode's memory and the
+/// expert's action.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DemoRow {
     /// Name of the map.
@@ -39,6 +53,9 @@ pub struct DemoRow {
     pub step: usize,
     /// The observation `[d1..d8, gr, dg, dr]`.
     pub features: [f32; 11],
+    /// The episode's memory in this state (previous action of the driving policy, earlier
+    /// visits of the cell); `None` only for rows read from a file without `prev,visits`.
+    pub memory: Option<MemoryState>,
     /// The expert's action.
     pub action: Action,
 }
@@ -86,6 +103,7 @@ fn drive_expert(
     let limit = 4 * steps + 64;
     let mut rows = Vec::with_capacity(steps);
     let mut pose = world.start_pose(route);
+    let mut memory = MemoryTracker::new(world.grid().width(), world.grid().height(), pose.cell);
     while pose.cell != route.goal && rows.len() < limit {
         let action = goal.field.expert_action(pose).ok_or_else(|| {
             Error::Invalid(format!("map {map} route {route_index}: no expert action at {pose:?}"))
@@ -95,10 +113,15 @@ fn drive_expert(
             route: route_index,
             step: rows.len(),
             features: world.observe(pose, goal).0,
+            memory: Some(memory.state()),
             action,
         });
-        match step(world.grid(), pose, execute(world, pose, action)) {
-            StepOutcome::Moved { pose: next, .. } => pose = next,
+        let executed = execute(world, pose, action);
+        match step(world.grid(), pose, executed) {
+            StepOutcome::Moved { pose: next, .. } => {
+                pose = next;
+                memory.record(executed, pose.cell);
+            }
             StepOutcome::Collision => {
                 return Err(Error::Invalid(format!("map {map} route {route_index}: collided at {pose:?}")))
             }
@@ -264,7 +287,7 @@ fn temp_path(path: &Path) -> PathBuf {
 }
 
 /// Writes `rows` as CSV with [`DEMO_HEADER`] to `path`, through a temporary file in the same
-/// folder renamed into place.
+/// folder renamed into place. A row without memory gets empty `prev,visits` cells.
 pub fn write_demos_csv(path: &Path, rows: &[DemoRow]) -> Result<()> {
     let tmp = temp_path(path);
     let result = (|| -> Result<()> {
@@ -272,13 +295,21 @@ pub fn write_demos_csv(path: &Path, rows: &[DemoRow]) -> Result<()> {
         let mut w = csv::Writer::from_writer(BufWriter::new(file));
         let csv_err = |e: csv::Error| Error::Invalid(format!("{}: {e}", tmp.display()));
         w.write_record(DEMO_HEADER).map_err(csv_err)?;
-        let mut record: Vec<String> = Vec::with_capacity(15);
+        let mut record: Vec<String> = Vec::with_capacity(DEMO_HEADER.len());
         for r in rows {
             record.clear();
             record.push(r.map.clone());
             record.push(r.route.to_string());
             record.push(r.step.to_string());
             record.extend(r.features.iter().map(|f| f.to_string()));
+            match r.memory {
+                Some(m) => {
+                    let [prev, visits] = m.features();
+                    record.push(prev.to_string());
+                    record.push(visits.to_string());
+                }
+                None => record.extend([String::new(), String::new()]),
+            }
             record.push(r.action.index().to_string());
             w.write_record(&record).map_err(csv_err)?;
         }
@@ -297,44 +328,75 @@ pub fn write_demos_csv(path: &Path, rows: &[DemoRow]) -> Result<()> {
     })
 }
 
-/// Reads a demonstrations CSV. The header must be [`DEMO_HEADER`]; a malformed row is an
+/// Reads a demonstrations CSV. Columns are found by name (others are ignored); every column of
+/// [`DEMO_HEADER`] must be present except `prev,visits`, which older files lack (their rows get
+/// [`DemoRow::memory`] `None`, as do rows whose two memory cells are empty). A malformed row is an
 /// [`Error::Parse`] naming the file and the 1-based line.
 pub fn read_demos_csv(path: &Path) -> Result<Vec<DemoRow>> {
     let file = File::open(path).map_err(|e| Error::io(path, e))?;
     let mut reader = csv::ReaderBuilder::new().has_headers(true).flexible(true).from_reader(file);
     let headers = reader.headers().map_err(|e| csv_parse_error(path, e))?.clone();
-    if headers.iter().ne(DEMO_HEADER.iter().copied()) {
+    let find = |name: &str| headers.iter().position(|h| h.trim() == name);
+    let missing: Vec<&str> = REQUIRED_COLUMNS.iter().copied().filter(|c| find(c).is_none()).collect();
+    if !missing.is_empty() {
         return Err(Error::parse(
             path,
             1,
-            format!("header is {:?}, expected {}", headers.iter().collect::<Vec<_>>(), DEMO_HEADER.join(",")),
+            format!(
+                "header {:?} lacks {}; expected {}",
+                headers.iter().collect::<Vec<_>>(),
+                missing.join(","),
+                DEMO_HEADER.join(",")
+            ),
         ));
+    }
+    // Column of each DEMO_HEADER name (prev/visits may be absent).
+    let cols: Vec<Option<usize>> = DEMO_HEADER.iter().map(|c| find(c)).collect();
+    let (prev_col, visits_col) = (cols[14], cols[15]);
+    if prev_col.is_some() != visits_col.is_some() {
+        return Err(Error::parse(path, 1, "the header has only one of prev, visits"));
     }
     let mut rows = Vec::new();
     for record in reader.records() {
         let record = record.map_err(|e| csv_parse_error(path, e))?;
         let line = record.position().map_or(0, |p| p.line() as usize);
         let bad = |msg: String| Error::parse(path, line, msg);
-        if record.len() != DEMO_HEADER.len() {
-            return Err(bad(format!("{} fields, expected {}", record.len(), DEMO_HEADER.len())));
+        if record.len() != headers.len() {
+            return Err(bad(format!("{} fields, expected {}", record.len(), headers.len())));
         }
+        let cell = |i: usize| record[cols[i].expect("required column")].trim();
         let int = |i: usize| -> Result<usize> {
-            record[i]
-                .trim()
-                .parse()
-                .map_err(|_| bad(format!("{} = {:?} is not an integer", DEMO_HEADER[i], &record[i])))
+            cell(i).parse().map_err(|_| bad(format!("{} = {:?} is not an integer", DEMO_HEADER[i], cell(i))))
         };
         let mut features = [0.0f32; 11];
         for (k, f) in features.iter_mut().enumerate() {
-            let field = &record[3 + k];
+            let field = cell(3 + k);
             *f =
-                field.trim().parse::<f32>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+                field.parse::<f32>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
                     bad(format!("{} = {field:?} is not a finite number", DEMO_HEADER[3 + k]))
                 })?;
         }
-        let a = int(14)?;
+        let memory = match (prev_col, visits_col) {
+            (Some(p), Some(v)) if !(record[p].trim().is_empty() && record[v].trim().is_empty()) => {
+                let prev = match int(14)? {
+                    8 => None,
+                    a => Some(Action::from_index(a).ok_or_else(|| bad(format!("prev {a} is not in 0..8")))?),
+                };
+                let visits = u32::try_from(int(15)?).map_err(|_| bad("visits is too large".into()))?;
+                Some(MemoryState { prev, visits })
+            }
+            _ => None,
+        };
+        let a = int(16)?;
         let action = Action::from_index(a).ok_or_else(|| bad(format!("action {a} is not in 0..7")))?;
-        rows.push(DemoRow { map: record[0].to_string(), route: int(1)?, step: int(2)?, features, action });
+        rows.push(DemoRow {
+            map: record[cols[0].expect("required column")].to_string(),
+            route: int(1)?,
+            step: int(2)?,
+            features,
+            memory,
+            action,
+        });
     }
     Ok(rows)
 }
@@ -423,11 +485,11 @@ mod tests {
         write_demos_csv(&path, &rows).unwrap();
         assert_eq!(read_demos_csv(&path).unwrap(), rows);
         let text = std::fs::read_to_string(&path).unwrap();
-        assert!(text.starts_with("map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,action\n"));
+        assert!(text.starts_with("map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,prev,visits,action\n"));
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file left");
 
         let bad = dir.path().join("bad.csv");
-        let header = DEMO_HEADER.join(",");
+        let header = REQUIRED_COLUMNS.join(",");
         std::fs::write(
             &bad,
             format!("{header}\nm,0,0,1,1,1,1,1,1,1,1,0,0,3,2\nm,0,1,1,1,x,1,1,1,1,1,0,0,3,2\n"),
@@ -441,5 +503,87 @@ mod tests {
         assert!(read_demos_csv(&bad).unwrap_err().to_string().contains("bad.csv:2"));
         std::fs::write(&bad, "map,route\n").unwrap();
         assert!(read_demos_csv(&bad).unwrap_err().to_string().contains("bad.csv:1"));
+        // Memory columns: read by name, 8 = no previous action, out of range is an error.
+        let full = DEMO_HEADER.join(",");
+        std::fs::write(&bad, format!("{full}\nm,0,0,1,1,1,1,1,1,1,1,0,0,3,9,0,2\n")).unwrap();
+        let e = read_demos_csv(&bad).unwrap_err().to_string();
+        assert!(e.contains("bad.csv:2") && e.contains("prev 9"), "{e}");
+        std::fs::write(&bad, format!("{header},prev\nm,0,0,1,1,1,1,1,1,1,1,0,0,3,2,8\n")).unwrap();
+        assert!(read_demos_csv(&bad).unwrap_err().to_string().contains("only one of prev"));
+        let reordered = "action,visits,prev,dr,dg,gr,d8,d7,d6,d5,d4,d3,d2,d1,step,route,map";
+        std::fs::write(&bad, format!("{reordered}\n2,3,8,5,0,1,8,7,6,5,4,3,2,1,4,0,m\n")).unwrap();
+        let row = &read_demos_csv(&bad).unwrap()[0];
+        assert_eq!(row.features, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 1.0, 0.0, 5.0]);
+        assert_eq!(row.memory, Some(MemoryState { prev: None, visits: 3 }));
+        assert_eq!((row.step, row.action), (4, Action::from_index(2).unwrap()));
+    }
+
+    #[test]
+    fn old_files_without_memory_columns_still_load() {
+        let (w, routes) = sample();
+        let rows = expert_demonstrations(&[DemoSource { map: "m", world: &w, routes: &routes }]).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("old.csv");
+        let mut text = REQUIRED_COLUMNS.join(",") + "\n";
+        for r in &rows {
+            let f: Vec<String> = r.features.iter().map(|v| v.to_string()).collect();
+            text += &format!("{},{},{},{},{}\n", r.map, r.route, r.step, f.join(","), r.action.index());
+        }
+        std::fs::write(&path, text).unwrap();
+        let old = read_demos_csv(&path).unwrap();
+        assert_eq!(old.len(), rows.len());
+        for (o, r) in old.iter().zip(&rows) {
+            assert_eq!((o.memory, &o.features, o.action), (None, &r.features, r.action));
+        }
+        // Rows without memory are written with empty memory cells and read back as None.
+        write_demos_csv(&path, &old).unwrap();
+        assert_eq!(read_demos_csv(&path).unwrap(), old);
+    }
+
+    #[test]
+    fn demonstrations_record_the_expert_s_own_memory() {
+        let (w, routes) = sample();
+        let rows = expert_demonstrations(&[DemoSource { map: "m", world: &w, routes: &routes }]).unwrap();
+        for (i, r) in rows.iter().enumerate() {
+            let m = r.memory.unwrap();
+            // An optimal path never re-enters a cell.
+            assert_eq!(m.visits, 0);
+            if r.step == 0 {
+                assert_eq!(m.prev, None);
+            } else {
+                assert_eq!(m.prev, Some(rows[i - 1].action), "row {i}");
+            }
+        }
+        // Perturbed rollouts: prev is the executed action, visits are true counts.
+        let opts = DemoOptions { perturb: 0.5, rollouts: 4, restarts: 0, seed: 3 };
+        let more = expert_demonstrations_with(&[DemoSource { map: "m", world: &w, routes: &routes }], &opts)
+            .unwrap();
+        let mut deviations = 0;
+        let mut revisits = 0;
+        // Replay every rollout (a new one starts at step 0) with the executed actions, the next
+        // row's `prev`, and count the visits independently.
+        let starts: Vec<usize> = (0..more.len()).filter(|&i| more[i].step == 0).collect();
+        for (k, &s) in starts.iter().enumerate() {
+            let seg = &more[s..starts.get(k + 1).copied().unwrap_or(more.len())];
+            let mut pose = w.start_pose(&routes[seg[0].route]);
+            let mut counts = std::collections::HashMap::new();
+            for (i, r) in seg.iter().enumerate() {
+                let m = r.memory.unwrap();
+                let seen = counts.entry(pose.cell).or_insert(0u32);
+                assert_eq!(m.visits, *seen, "rollout {k} step {i}");
+                *seen += 1;
+                revisits += usize::from(m.visits > 0);
+                assert_eq!(m.prev.is_none(), i == 0);
+                if let Some(next) = seg.get(i + 1) {
+                    let executed = next.memory.unwrap().prev.unwrap();
+                    deviations += usize::from(executed != r.action);
+                    match step(w.grid(), pose, executed) {
+                        StepOutcome::Moved { pose: p, .. } => pose = p,
+                        StepOutcome::Collision => panic!("replay collided"),
+                    }
+                }
+            }
+        }
+        assert!(deviations > 0 && revisits > 0, "{deviations} deviations, {revisits} revisits");
     }
 }

@@ -17,6 +17,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
+use crate::memory::{MemoryState, MemoryTracker};
 use crate::observe::Observation;
 use crate::robot::{step, Action, Pose, StepOutcome};
 use crate::route::Route;
@@ -37,6 +38,9 @@ pub struct StepContext<'a> {
     pub route: &'a Route,
     /// The 0-based index of the step about to be taken.
     pub step: usize,
+    /// The episode's history so far: the previous chosen action and the current cell's earlier
+    /// visits ([`crate::memory`]). Only policies on [`crate::memory::FeatureSet::Memory`] read it.
+    pub memory: MemoryState,
 }
 
 /// A state → action map driven by the episode runner.
@@ -266,6 +270,7 @@ pub fn run_episode<P: Policy + ?Sized>(
 
     policy.reset(route);
     let mut pose = world.start_pose(route);
+    let mut memory = MemoryTracker::new(grid.width(), grid.height(), pose.cell);
     let mut trajectory = vec![pose];
     let mut path_length = 0.0;
     let mut steps = 0;
@@ -290,8 +295,17 @@ pub fn run_episode<P: Policy + ?Sized>(
         } else {
             world.observe(pose, goal)
         };
-        let ctx = StepContext { observation: &observation, pose, world, goal, route, step: steps };
-        let mut action = policy.act(&ctx);
+        let ctx = StepContext {
+            observation: &observation,
+            pose,
+            world,
+            goal,
+            route,
+            step: steps,
+            memory: memory.state(),
+        };
+        let chosen = policy.act(&ctx);
+        let mut action = chosen;
         if slip > 0.0 && slip_rng.random::<f32>() < slip {
             action = slipped(pose, action, slip_rng.random_bool(0.5));
         }
@@ -299,6 +313,7 @@ pub fn run_episode<P: Policy + ?Sized>(
             StepOutcome::Collision => break Outcome::Collision,
             StepOutcome::Moved { pose: next, length } => {
                 pose = next;
+                memory.record(chosen, pose.cell);
                 path_length += length;
                 steps += 1;
                 trajectory.push(pose);

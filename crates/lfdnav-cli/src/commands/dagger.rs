@@ -10,7 +10,8 @@ use anyhow::{Context, Result};
 use lfdnav_core::dagger::{dagger, BetaSchedule, DaggerConfig, DaggerRun, RoundRecord};
 use lfdnav_core::demos::{DemoRow, DemoSource};
 use lfdnav_core::episode::{EpisodeConfig, Policy, Summary};
-use lfdnav_core::{SonarConfig, FEATURE_NAMES};
+use lfdnav_core::memory::FeatureSet;
+use lfdnav_core::SonarConfig;
 use lfdnav_ml::persist::Model;
 use lfdnav_ml::Dataset;
 
@@ -23,15 +24,26 @@ use crate::plots::{lines, Series};
 use crate::spec::{HyperParams, ModelSpec};
 use crate::worlds::{sonar_config, LoadedSet};
 
-/// The rows of a DAgger aggregate as an ml data set.
-pub fn rows_dataset(rows: &[DemoRow]) -> Result<Dataset> {
-    let mut features = Vec::with_capacity(rows.len() * FEATURE_NAMES.len());
+/// The rows of a DAgger aggregate as an ml data set on the features of `set` (the memory set
+/// needs every row's [`DemoRow::memory`]).
+pub fn rows_dataset(rows: &[DemoRow], set: FeatureSet) -> Result<Dataset> {
+    let mut features = Vec::with_capacity(rows.len() * set.len());
     let mut labels = Vec::with_capacity(rows.len());
     for r in rows {
-        features.extend_from_slice(&r.features);
+        let memory = match (set, r.memory) {
+            (_, Some(m)) => m,
+            (FeatureSet::Paper, None) => Default::default(),
+            (FeatureSet::Memory, None) => anyhow::bail!(
+                "map {} route {} step {}: the row has no memory (prev, visits)",
+                r.map,
+                r.route,
+                r.step
+            ),
+        };
+        set.extend_row(&r.features, memory, &mut features);
         labels.push(r.action.index() as u32);
     }
-    Ok(Dataset::new(features, FEATURE_NAMES.len(), labels, N_ACTIONS)?)
+    Ok(Dataset::new(features, set.len(), labels, N_ACTIONS)?)
 }
 
 /// A finished DAgger training: the run and the sonar model it used.
@@ -40,6 +52,8 @@ pub struct Trained {
     pub spec: ModelSpec,
     /// The β schedule.
     pub beta: BetaSchedule,
+    /// The feature set the models learn on.
+    pub features: FeatureSet,
     /// Rounds, data and the round-0 and final models.
     pub run: DaggerRun<Model>,
     /// The sensor model (a model must be evaluated with the range it was trained on).
@@ -57,6 +71,7 @@ pub fn train(t: &DaggerTrainArgs, world: &WorldArgs, seed: u64, quiet: bool) -> 
     let spec = ModelSpec::parse(&t.model)?;
     let hyper = HyperParams::parse(&t.set)?;
     let beta: BetaSchedule = t.beta_schedule.parse().context("--beta-schedule")?;
+    let features: FeatureSet = t.features.parse().context("--features")?;
     let sonar = sonar_config(world)?;
     let train_set = LoadedSet::load(&t.maps.join("train"), None, sonar)?;
     let val = LoadedSet::load(&t.maps.join("validation"), None, sonar)?;
@@ -80,7 +95,7 @@ pub fn train(t: &DaggerTrainArgs, world: &WorldArgs, seed: u64, quiet: bool) -> 
     };
     let bases = spec.members();
     let fit = |rows: &[DemoRow]| -> Result<Model> {
-        let data = rows_dataset(rows)?;
+        let data = rows_dataset(rows, features)?;
         let fitted = fit_bases(&bases, &data, &hyper, seed)?;
         Ok(compose(&spec, &fitted)?.0)
     };
@@ -91,7 +106,7 @@ pub fn train(t: &DaggerTrainArgs, world: &WorldArgs, seed: u64, quiet: bool) -> 
             let mut err = std::io::stderr().lock();
             let _ = writeln!(
                 err,
-                "dagger {}: round {round}: validation TR {:.2}% ({} collisions, {} loops, {} step limits)",
+                "dagger {} ({features} features): round {round}: validation TR {:.2}% ({} collisions, {} loops, {} step limits)",
                 spec.name(),
                 s.tr,
                 s.collisions,
@@ -102,7 +117,7 @@ pub fn train(t: &DaggerTrainArgs, world: &WorldArgs, seed: u64, quiet: bool) -> 
         Ok(s)
     };
     let run = dagger(&sources, &config, fit, classifier_policy, validate)?;
-    Ok(Trained { spec, beta, run, sonar })
+    Ok(Trained { spec, beta, features, run, sonar })
 }
 
 /// The behaviour-cloning and DAgger models (and sonar model) from `dir` written by
@@ -206,6 +221,8 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
         "name": trained.spec.name(),
         "iterations": a.train.iterations,
         "beta_schedule": trained.beta.to_string(),
+        "features": trained.features,
+        "feature_names": trained.features.names(),
         "rollout_slip": a.train.rollout_slip,
         "rollout_sigma": a.train.rollout_sigma,
         "seed": a.seed,
@@ -241,10 +258,11 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
         print_json(&meta)?;
     } else {
         println!(
-            "DAgger {} ({}), beta {}, validation {}",
+            "DAgger {} ({}), beta {}, {} features, validation {}",
             trained.spec.name(),
             trained.spec,
             trained.beta,
+            trained.features,
             a.train.maps.join("validation").display()
         );
         print_rounds(rounds);
@@ -258,7 +276,7 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use lfdnav_core::Action;
+    use lfdnav_core::{Action, MemoryState};
 
     fn summary(tr: f64, collisions: usize) -> Summary {
         Summary {
@@ -275,12 +293,27 @@ mod tests {
 
     #[test]
     fn rows_become_a_dataset_in_order() {
-        let row =
-            |a: Action, x: f32| DemoRow { map: "m".into(), route: 0, step: 0, features: [x; 11], action: a };
-        let d = rows_dataset(&[row(Action::Left90, 1.0), row(Action::Back, 2.5)]).unwrap();
+        let memory = Some(MemoryState { prev: Some(Action::Right45), visits: 2 });
+        let row = |a: Action, x: f32| DemoRow {
+            map: "m".into(),
+            route: 0,
+            step: 0,
+            features: [x; 11],
+            memory,
+            action: a,
+        };
+        let rows = [row(Action::Left90, 1.0), row(Action::Back, 2.5)];
+        let d = rows_dataset(&rows, FeatureSet::Paper).unwrap();
         assert_eq!((d.n_rows(), d.n_features(), d.n_classes()), (2, 11, 8));
         assert_eq!(d.labels(), &[3, 7]);
         assert_eq!(d.features().row(1), &[2.5; 11]);
+        let d = rows_dataset(&rows, FeatureSet::Memory).unwrap();
+        assert_eq!(d.n_features(), 13);
+        assert_eq!(&d.features().row(1)[10..], &[2.5, 1.0, 2.0]);
+        let old = DemoRow { memory: None, ..row(Action::Back, 1.0) };
+        assert_eq!(rows_dataset(std::slice::from_ref(&old), FeatureSet::Paper).unwrap().n_features(), 11);
+        let e = rows_dataset(&[old], FeatureSet::Memory).unwrap_err().to_string();
+        assert!(e.contains("no memory"), "{e}");
     }
 
     #[test]

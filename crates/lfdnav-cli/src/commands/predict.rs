@@ -3,27 +3,21 @@
 use std::io::Write;
 use std::process::ExitCode;
 
-use anyhow::{bail, Result};
-use lfdnav_core::FEATURE_NAMES;
+use anyhow::Result;
 use lfdnav_ml::{Classifier, FeaturesView};
 
 use crate::args::PredictArgs;
 use crate::data::read_table;
-use crate::models::load_model;
+use crate::models::{load_model, model_features};
 use crate::output::write_atomic;
 
 /// Runs `lfdnav predict`.
 pub fn run(a: PredictArgs) -> Result<ExitCode> {
     let model = load_model(&a.model)?;
-    if model.n_features() != FEATURE_NAMES.len() {
-        bail!(
-            "{}: the model takes {} features, but a table gives the 11 of d1..d8,gr,dg,dr",
-            a.model.display(),
-            model.n_features()
-        );
-    }
-    let table = read_table(&a.data, false)?;
-    let x = FeaturesView::new(&table.features, FEATURE_NAMES.len())?;
+    // The model's feature set (by its number of features) says which columns to read.
+    let set = model_features(&model, &a.model)?;
+    let table = read_table(&a.data, false, set)?;
+    let x = FeaturesView::new(&table.features, set.len())?;
     let k = model.n_classes();
     let actions = model.predict(x)?;
     let proba = if a.proba { model.predict_proba(x)? } else { Vec::new() };

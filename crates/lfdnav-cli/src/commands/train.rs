@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
+use lfdnav_core::memory::FeatureSet;
 use lfdnav_ml::synth::train_test_split;
 
 use crate::args::TrainArgs;
@@ -23,9 +24,10 @@ pub fn run(a: TrainArgs) -> Result<ExitCode> {
     if !(0.0 < a.test_fraction && a.test_fraction < 1.0) {
         bail!("--test-fraction must lie strictly between 0 and 1, not {}", a.test_fraction);
     }
-    let data = read_table(&a.data, true)?.dataset(&a.data)?;
+    let set: FeatureSet = a.features.parse()?;
+    let data = read_table(&a.data, true, set)?.dataset(&a.data)?;
     let (train, test) = match &a.test {
-        Some(t) => (data, read_table(t, true)?.dataset(t)?),
+        Some(t) => (data, read_table(t, true, set)?.dataset(t)?),
         None => {
             if data.n_rows() < 2 {
                 bail!("{}: need at least 2 rows to hold some out", a.data.display());
@@ -58,10 +60,16 @@ pub fn run(a: TrainArgs) -> Result<ExitCode> {
             })
             .collect();
         print_json(&serde_json::json!({
-            "train_rows": train.n_rows(), "test_rows": test.n_rows(), "seed": a.seed, "models": rows
+            "features": set, "train_rows": train.n_rows(), "test_rows": test.n_rows(), "seed": a.seed, "models": rows
         }))?;
     } else {
-        println!("trained on {} rows, scored on {} held-out rows", train.n_rows(), test.n_rows());
+        println!(
+            "trained on {} rows ({} features: {}), scored on {} held-out rows",
+            train.n_rows(),
+            set,
+            set.names().join(","),
+            test.n_rows()
+        );
         let mut table =
             Table::new(["model", "kind", "fit s", "accuracy %", "precision %", "recall %", "F1 %", "file"]);
         for (t, p) in trained.iter().zip(&written) {
