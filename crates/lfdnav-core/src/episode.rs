@@ -26,7 +26,8 @@ use crate::world::{GoalInfo, World};
 /// Everything a policy may look at when choosing an action.
 #[derive(Debug, Clone, Copy)]
 pub struct StepContext<'a> {
-    /// The 11-number state (possibly with sonar noise). All a learned policy should use.
+    /// The 11-number state (possibly with sonar noise). All a learned policy on the paper's
+    /// features should use (a memory policy also reads [`StepContext::memory`]).
     pub observation: &'a Observation,
     /// The true pose of the robot.
     pub pose: Pose,

@@ -363,6 +363,44 @@ mod tests {
         assert!(p.1[1..].iter().enumerate().all(|(i, m)| m.prev == Some(p.0[i % 2])));
     }
 
+    /// Random actions (seeded), never loop-detected.
+    struct Random(rand_chacha::ChaCha8Rng, Vec<MemoryState>, Vec<Action>);
+    impl Policy for Random {
+        fn act(&mut self, ctx: &StepContext<'_>) -> Action {
+            use rand::Rng;
+            self.1.push(ctx.memory);
+            let a = Action::ALL[self.0.random_range(0..8)];
+            self.2.push(a);
+            a
+        }
+        fn is_deterministic(&self) -> bool {
+            false
+        }
+    }
+
+    #[test]
+    fn memory_matches_the_trajectory_under_slip() {
+        use rand::SeedableRng;
+        let mut g = OccupancyGrid::new(12, 12);
+        g.fill_rect(5, 2, 6, 9, true);
+        let world = World::new(g, SonarConfig::default()).unwrap();
+        let route = Route::new(Cell::new(1, 1), Cell::new(10, 10));
+        for seed in 0..20 {
+            let mut p = Random(rand_chacha::ChaCha8Rng::seed_from_u64(seed), vec![], vec![]);
+            let cfg =
+                EpisodeConfig { slip: 0.3, step_limit: StepLimit::Fixed(60), ..EpisodeConfig::default() };
+            let r = run_episode(&world, &route, &mut p, &cfg, seed).unwrap();
+            // One memory per step asked, visits = earlier occurrences of the cell in the trajectory,
+            // prev = the action chosen (not the slipped one) at the step before.
+            for (i, m) in p.1.iter().enumerate() {
+                let cell = r.trajectory[i].cell;
+                let earlier = r.trajectory[..i].iter().filter(|q| q.cell == cell).count() as u32;
+                assert_eq!(m.visits, earlier, "seed {seed} step {i}");
+                assert_eq!(m.prev, i.checked_sub(1).map(|j| p.2[j]), "seed {seed} step {i}");
+            }
+        }
+    }
+
     #[test]
     fn names_and_parsing() {
         for s in FeatureSet::ALL {
