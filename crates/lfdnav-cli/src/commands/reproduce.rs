@@ -183,6 +183,7 @@ fn dagger_rows(
             set: sets_for(&spec, &a.set)?,
             rollout_slip: 0.0,
             rollout_sigma: 0.0,
+            features: "paper".into(),
             fresh_maps: a.dagger_fresh_maps,
             fresh_routes: 20,
             maps: a.maps.clone(),
@@ -236,7 +237,9 @@ fn sets_for(spec: &ModelSpec, sets: &[String]) -> Result<Vec<String>> {
         let parsed = HyperParams::parse(std::slice::from_ref(s))?;
         let applies = parsed.entries.iter().all(|(learner, key, _)| match learner {
             Some(l) => members.contains(l),
-            None => members.iter().any(|&b| crate::models::learner_kind(b).defaults().contains_key(key.as_str())),
+            None => {
+                members.iter().any(|&b| crate::models::learner_kind(b).defaults().contains_key(key.as_str()))
+            }
         });
         if applies {
             kept.push(s.clone());
