@@ -252,8 +252,8 @@ fn maps_and_expert_commands() {
     assert_eq!(generated["seed"], 5);
     assert_eq!(generated["validation"]["maps"], 40);
     assert_eq!(generated["validation"]["routes"], 80);
-    assert_eq!(generated["train"]["routes"], 1200);
-    assert_eq!(generated["files"].as_array().unwrap().len(), 102);
+    assert_eq!(generated["train"]["routes"], 6000);
+    assert_eq!(generated["files"].as_array().unwrap().len(), 642);
 
     let data = workspace_root().join("crates/lfdnav-core/tests/data/movingai");
     let map = data.join("arena.map");

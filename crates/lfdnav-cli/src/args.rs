@@ -269,7 +269,7 @@ pub struct ReproduceArgs {
     pub set: Vec<String>,
     /// Beyond the paper: DAgger rounds after behaviour cloning for RF, XGB and the best
     /// behaviour-cloning vote, reported beside the paper's rows; 0 skips DAgger.
-    #[arg(long, value_name = "N", default_value_t = 3)]
+    #[arg(long, value_name = "N", default_value_t = 2)]
     pub dagger_rounds: usize,
     /// β schedule of those DAgger runs: `constant:P`, `linear`, `exp:P`.
     #[arg(long, value_name = "SCHEDULE", default_value = "constant:0.5")]

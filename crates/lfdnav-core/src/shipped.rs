@@ -5,10 +5,12 @@
 //!   `easy_13.png`, `medium_01..13`, `hard_01..13`, `empty.png`, and `routes.csv` with the paper's
 //!   two routes on every map, (2,2)→(48,48) and (49,2)→(3,50): 80 rows, `heading` empty (the
 //!   default rule: face the goal). The route endpoints are kept clear when the maps are drawn.
-//! * `out_dir/train/`: a training set of its own, drawn from different seeds: by default 20 easy,
-//!   20 medium and 20 hard maps (`easy_01.png` .. `hard_20.png`), and `routes.csv` with 20 random
-//!   routes per map, start and goal free and at least 20 cells apart (Euclidean), each with a
-//!   random start heading 0..7.
+//! * `out_dir/train/`: a training set of its own, drawn from different seeds: by default 200 easy,
+//!   200 medium and 200 hard maps (`easy_001.png` .. `hard_200.png`), and `routes.csv` with 10
+//!   random routes per map, start and goal free and at least 20 cells apart (Euclidean), each with
+//!   a random start heading 0..7. (The paper does not publish its training set; the number of
+//!   maps is the choice that decides behaviour cloning's TR, see the README: 60 maps × 20 routes
+//!   gave a best TR of 71.25 %, 600 × 10 gives 90 %, for the same fit time per row.)
 //!
 //! Every map seed and route seed is derived from `seed` ([`derive_seed`]), so the output is the
 //! same byte for byte for the same seed (and `Cargo.lock`). The shipped files were made with
@@ -44,11 +46,11 @@ pub const VALIDATION_MAPS_PER_CATEGORY: usize = 13;
 pub struct ShippedConfig {
     /// Generator parameters (default [`GeneratorConfig::default`], 53x53).
     pub generator: GeneratorConfig,
-    /// Training maps per category easy / medium / hard (default 20 each).
+    /// Training maps per category easy / medium / hard (default 200 each).
     pub train_maps_per_category: usize,
     /// Empty training maps (default 0).
     pub train_empty_maps: usize,
-    /// Random routes per training map (default 20).
+    /// Random routes per training map (default 10).
     pub routes_per_train_map: usize,
     /// Least Euclidean start–goal distance of a training route, in cells (default 20).
     pub min_route_distance: f64,
@@ -58,9 +60,9 @@ impl Default for ShippedConfig {
     fn default() -> Self {
         ShippedConfig {
             generator: GeneratorConfig::default(),
-            train_maps_per_category: 20,
+            train_maps_per_category: 200,
             train_empty_maps: 0,
-            routes_per_train_map: 20,
+            routes_per_train_map: 10,
             min_route_distance: 20.0,
         }
     }
@@ -129,13 +131,15 @@ pub fn validation_set(seed: u64, config: &ShippedConfig) -> Result<MapSet> {
 /// [`ShippedConfig::routes_per_train_map`] random routes ([`random_route`]).
 pub fn train_set(seed: u64, config: &ShippedConfig) -> Result<MapSet> {
     let mut list: Vec<(String, Category, usize)> = Vec::new();
+    // Zero-padded to the widest index (at least 2 digits), so that names sort in index order.
+    let width = config.train_maps_per_category.max(config.train_empty_maps).to_string().len().max(2);
     for cat in Category::TRAINING {
         for i in 1..=config.train_maps_per_category {
-            list.push((format!("{}_{i:02}.png", cat.name()), cat, i));
+            list.push((format!("{}_{i:0width$}.png", cat.name()), cat, i));
         }
     }
     for i in 1..=config.train_empty_maps {
-        list.push((format!("empty_{i:02}.png"), Category::Empty, i));
+        list.push((format!("empty_{i:0width$}.png"), Category::Empty, i));
     }
     let mut maps = Vec::with_capacity(list.len());
     let mut routes = Vec::new();

@@ -55,7 +55,8 @@ fn shipped_sets_have_the_papers_shape() {
     assert!(val.iter().all(|(_, r)| r.heading.is_none()));
 
     let train = MapSet::load(shipped_dir().join("train")).unwrap();
-    assert_eq!((train.maps().len(), train.routes().len()), (60, 1200));
+    assert_eq!((train.maps().len(), train.routes().len()), (600, 6000));
+    assert!(train.map("easy_001.png").is_some() && train.map("hard_200.png").is_some());
     assert!(train.iter().all(|(_, r)| r.heading.is_some()));
     assert!(train.iter().all(|(_, r)| {
         let (dx, dy) = ((r.goal.x - r.start.x) as f64, (r.goal.y - r.start.y) as f64);

@@ -72,12 +72,13 @@ pub fn train(t: &DaggerTrainArgs, world: &WorldArgs, seed: u64, quiet: bool) -> 
     let sonar = sonar_config(world)?;
     let train_set = LoadedSet::load(&t.maps.join("train"), None, sonar)?;
     let val = LoadedSet::load(&t.maps.join("validation"), None, sonar)?;
-    train_loaded(spec, t, &train_set, &val, seed, quiet)
+    train_loaded(spec, t, &train_set, &val, seed, quiet, None)
 }
 
 /// [`train`] on map sets already loaded (with the same sonar model): DAgger of `spec` with the
 /// hyper-parameters, rounds, β schedule and rollout perturbation of `t` (its `model` and `maps`
-/// are not read).
+/// are not read). With `initial`, round 0's model is that one (already fitted, e.g. on a split of
+/// the demonstrations) instead of a fit on all the demonstrations.
 pub fn train_loaded(
     spec: ModelSpec,
     t: &DaggerTrainArgs,
@@ -85,6 +86,7 @@ pub fn train_loaded(
     val: &LoadedSet,
     seed: u64,
     quiet: bool,
+    initial: Option<Model>,
 ) -> Result<Trained> {
     let hyper = HyperParams::parse(&t.set)?;
     let beta: BetaSchedule = t.beta_schedule.parse().context("--beta-schedule")?;
@@ -111,7 +113,11 @@ pub fn train_loaded(
             .then_some(FreshMaps { maps_per_category: t.fresh_maps, routes_per_map: t.fresh_routes }),
     };
     let bases = spec.members();
+    let mut initial = initial;
     let fit = |rows: &[DemoRow]| -> Result<Model> {
+        if let Some(m) = initial.take() {
+            return Ok(m);
+        }
         let data = rows_dataset(rows, features)?;
         let fitted = fit_bases(&bases, &data, &hyper, seed)?;
         Ok(compose(&spec, &fitted)?.0)

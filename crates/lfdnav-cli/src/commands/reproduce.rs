@@ -167,6 +167,7 @@ fn dagger_specs(records: &[ModelRecord]) -> Result<Vec<ModelSpec>> {
 fn dagger_rows(
     a: &ReproduceArgs,
     records: &[ModelRecord],
+    bc: &[Trained],
     train_set: &LoadedSet,
     val: &LoadedSet,
     config: &EpisodeConfig,
@@ -188,8 +189,11 @@ fn dagger_rows(
             fresh_routes: 20,
             maps: a.maps.clone(),
         };
-        let trained = crate::commands::dagger::train_loaded(spec.clone(), &t, train_set, val, a.seed, a.json)
-            .with_context(|| format!("DAgger of {spec}"))?;
+        // Round 0 is the behaviour-cloning row's own model (fitted on the 80 % split).
+        let initial = bc.iter().find(|b| b.spec == spec).map(|b| b.model.clone());
+        let trained =
+            crate::commands::dagger::train_loaded(spec.clone(), &t, train_set, val, a.seed, a.json, initial)
+                .with_context(|| format!("DAgger of {spec}"))?;
         let results = run_model(val, &trained.run.model, config)?;
         let mut model = model_record(
             spec.name(),
@@ -379,7 +383,7 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     timing.paper_s = t_all.elapsed().as_secs_f64();
 
     let t = Instant::now();
-    let dagger_runs = dagger_rows(&a, &records, &train_set, &val, &config)?;
+    let dagger_runs = dagger_rows(&a, &records, &trained, &train_set, &val, &config)?;
     timing.dagger_s = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
