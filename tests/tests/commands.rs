@@ -254,6 +254,22 @@ fn maps_and_expert_commands() {
     assert_eq!(generated["validation"]["routes"], 80);
     assert_eq!(generated["train"]["routes"], 6000);
     assert_eq!(generated["files"].as_array().unwrap().len(), 642);
+    // A smaller training set: the same first maps and routes as the shipped one.
+    let small = json(&run(
+        dir,
+        &["maps", "generate", "--out", "gen3", "--train-maps", "2", "--train-routes", "3", "--json"],
+    ));
+    assert_eq!((small["train"]["maps"].as_u64(), small["train"]["routes"].as_u64()), (Some(6), Some(18)));
+    assert_eq!(
+        std::fs::read(dir.join("gen3/train/hard_02.png")).unwrap(),
+        std::fs::read(workspace_root().join("maps/train/hard_002.png")).unwrap()
+    );
+    let shipped_routes = std::fs::read_to_string(workspace_root().join("maps/train/routes.csv")).unwrap();
+    let first = std::fs::read_to_string(dir.join("gen3/train/routes.csv")).unwrap();
+    let strip = |l: &str| l.split_once(',').map(|(_, rest)| rest.to_string()).unwrap_or_default();
+    assert_eq!(strip(first.lines().nth(1).unwrap()), strip(shipped_routes.lines().nth(1).unwrap()));
+    let bad = run(dir, &["maps", "generate", "--out", "gen4", "--train-maps", "0"]);
+    assert!(!bad.status.success() && stderr(&bad).contains("--train-maps"));
 
     let data = workspace_root().join("crates/lfdnav-core/tests/data/movingai");
     let map = data.join("arena.map");

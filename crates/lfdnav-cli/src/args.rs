@@ -64,6 +64,14 @@ pub enum MapsCommand {
         /// Base seed of the generator (the shipped maps use the default).
         #[arg(long, default_value_t = lfdnav_core::SHIPPED_SEED)]
         seed: u64,
+        /// Training maps per category (easy, medium, hard); the shipped set has 200. The first
+        /// N maps of a category are the same for any N.
+        #[arg(long, value_name = "N", default_value_t = 200)]
+        train_maps: usize,
+        /// Random routes per training map; the shipped set has 10 (the first K routes of a map
+        /// are the same for any K).
+        #[arg(long, value_name = "K", default_value_t = 10)]
+        train_routes: usize,
         /// Print JSON (the files written, maps and routes per set) instead of a line.
         #[arg(long)]
         json: bool,

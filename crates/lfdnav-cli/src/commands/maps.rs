@@ -12,8 +12,15 @@ use crate::output::print_json;
 /// Runs a `maps` subcommand.
 pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
     match cmd {
-        MapsCommand::Generate { out, seed, json } => {
-            let files = lfdnav_core::write_shipped_maps(&out, seed)
+        MapsCommand::Generate { out, seed, train_maps, train_routes, json } => {
+            anyhow::ensure!(train_maps >= 1, "--train-maps must be at least 1");
+            anyhow::ensure!(train_routes >= 1, "--train-routes must be at least 1");
+            let config = lfdnav_core::shipped::ShippedConfig {
+                train_maps_per_category: train_maps,
+                routes_per_train_map: train_routes,
+                ..Default::default()
+            };
+            let files = lfdnav_core::shipped::write_shipped_maps_with(&out, seed, &config)
                 .with_context(|| format!("cannot generate maps into {}", out.display()))?;
             if json {
                 let count = |folder: &str, ext: &str| {
