@@ -127,6 +127,12 @@ impl<C: Classifier + ?Sized> Classifier for Box<C> {
     fn predict_row(&self, row: &[f32]) -> usize {
         (**self).predict_row(row)
     }
+    fn predict(&self, x: FeaturesView<'_>) -> Result<Vec<usize>> {
+        (**self).predict(x)
+    }
+    fn predict_proba(&self, x: FeaturesView<'_>) -> Result<Vec<f32>> {
+        (**self).predict_proba(x)
+    }
 }
 
 impl<C: Classifier + ?Sized> Classifier for &C {
@@ -141,6 +147,12 @@ impl<C: Classifier + ?Sized> Classifier for &C {
     }
     fn predict_row(&self, row: &[f32]) -> usize {
         (**self).predict_row(row)
+    }
+    fn predict(&self, x: FeaturesView<'_>) -> Result<Vec<usize>> {
+        (**self).predict(x)
+    }
+    fn predict_proba(&self, x: FeaturesView<'_>) -> Result<Vec<f32>> {
+        (**self).predict_proba(x)
     }
 }
 

@@ -10,7 +10,9 @@ use rayon::prelude::*;
 use crate::classifier::{argmax, check_width, Classifier, Fit, WeightedFit};
 use crate::dataset::{Dataset, FeaturesView};
 use crate::error::Result;
-use crate::tree::{Criterion, DecisionTree, DecisionTreeParams, DecisionTreeValidParams, MaxFeatures};
+use crate::tree::{
+    CompactForest, Criterion, DecisionTree, DecisionTreeParams, DecisionTreeValidParams, MaxFeatures,
+};
 
 /// Unchecked random-forest parameters; defaults are scikit-learn's `RandomForestClassifier`
 /// (100 trees, gini, unlimited depth, `sqrt` features, bootstrap).
@@ -117,53 +119,106 @@ impl Fit for RandomForestValidParams {
     type Model = RandomForestClassifier;
     fn fit(&self, data: &Dataset) -> Result<RandomForestClassifier> {
         let bins = self.0.base().prepare(data)?;
-        Ok(RandomForestClassifier(self.0.fit_prepared(&bins, data)?))
+        Ok(self.0.fit_prepared(&bins, data)?.into())
     }
 }
 
 /// A fitted random forest.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(transparent)]
-pub struct RandomForestClassifier(BaggingClassifier<DecisionTree>);
+///
+/// Besides its trees (what is saved), it holds their [`CompactForest`] layout, rebuilt whenever
+/// a forest is made (fitted, deserialized or built from trees), which every prediction walks.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(from = "BaggingClassifier<DecisionTree>", into = "BaggingClassifier<DecisionTree>")]
+pub struct RandomForestClassifier {
+    forest: BaggingClassifier<DecisionTree>,
+    compact: Option<CompactForest>,
+}
+
+impl PartialEq for RandomForestClassifier {
+    /// Forests are equal when their trees are (the compact layout is derived from them).
+    fn eq(&self, other: &Self) -> bool {
+        self.forest == other.forest
+    }
+}
+
+impl From<BaggingClassifier<DecisionTree>> for RandomForestClassifier {
+    fn from(forest: BaggingClassifier<DecisionTree>) -> Self {
+        let compact = CompactForest::build(forest.estimators());
+        RandomForestClassifier { forest, compact }
+    }
+}
+
+impl From<RandomForestClassifier> for BaggingClassifier<DecisionTree> {
+    fn from(f: RandomForestClassifier) -> Self {
+        f.forest
+    }
+}
 
 impl RandomForestClassifier {
+    /// A forest of fitted trees (at least one, all with the same feature and class counts).
+    pub fn from_trees(trees: Vec<DecisionTree>) -> Result<Self> {
+        Ok(BaggingClassifier::new(trees)?.into())
+    }
+
     /// The trees.
     pub fn trees(&self) -> &[DecisionTree] {
-        self.0.estimators()
+        self.forest.estimators()
+    }
+
+    /// The compact inference layout of the trees (`None` only for forests too large to pack,
+    /// which then predict by walking the tree arenas).
+    pub fn compact(&self) -> Option<&CompactForest> {
+        self.compact.as_ref()
+    }
+
+    /// Sums of the trees' class distributions of `row` by walking each tree's arena: the
+    /// reference the compact path is checked against, and the fallback when there is none.
+    pub fn accumulate_row_plain(&self, row: &[f32], out: &mut [f32]) {
+        for t in self.trees() {
+            for (o, &p) in out.iter_mut().zip(t.proba_of(row)) {
+                *o += p;
+            }
+        }
     }
 }
 
 impl Classifier for RandomForestClassifier {
     fn n_features(&self) -> usize {
-        self.0.n_features()
+        self.forest.n_features()
     }
     fn n_classes(&self) -> usize {
-        self.0.n_classes()
+        self.forest.n_classes()
     }
     #[inline]
     fn predict_proba_row(&self, row: &[f32], out: &mut [f32]) {
         out.iter_mut().for_each(|o| *o = 0.0);
-        let trees = self.trees();
-        for t in trees {
-            for (o, &p) in out.iter_mut().zip(t.proba_of(row)) {
-                *o += p;
-            }
+        match &self.compact {
+            Some(c) => c.accumulate_row(row, out),
+            None => self.accumulate_row_plain(row, out),
         }
-        let inv = 1.0 / trees.len() as f32;
+        let inv = 1.0 / self.trees().len() as f32;
         out.iter_mut().for_each(|o| *o *= inv);
     }
 
-    /// Tree-major over blocks of rows, so each tree's nodes stay in cache across a block.
+    /// Tree-major over blocks of rows (in parallel over blocks), so each tree's nodes stay in
+    /// cache across a block; bit-identical to row-by-row prediction.
     fn predict_proba(&self, x: FeaturesView<'_>) -> Result<Vec<f32>> {
         check_width(self.n_features(), x)?;
-        let k = self.n_classes();
+        let (k, nf) = (self.n_classes(), self.n_features());
         let mut out = vec![0f32; x.n_rows() * k];
         let inv = 1.0 / self.trees().len() as f32;
+        let rows = x.as_slice();
         out.par_chunks_mut(BLOCK * k).enumerate().for_each(|(b, block)| {
-            for t in self.trees() {
-                for (i, o) in block.chunks_mut(k).enumerate() {
-                    for (o, &p) in o.iter_mut().zip(t.proba_of(x.row(b * BLOCK + i))) {
-                        *o += p;
+            let n = block.len() / k;
+            match &self.compact {
+                Some(c) => c.accumulate_block(&rows[b * BLOCK * nf..(b * BLOCK + n) * nf], block),
+                None => {
+                    for t in self.trees() {
+                        for (i, o) in block.chunks_mut(k).enumerate() {
+                            for (o, &p) in o.iter_mut().zip(t.proba_of(x.row(b * BLOCK + i))) {
+                                *o += p;
+                            }
+                        }
                     }
                 }
             }
@@ -226,6 +281,32 @@ mod tests {
         let other =
             RandomForestParams::default().n_estimators(12).seed(100).check().unwrap().fit(&d).unwrap();
         assert_ne!(a, other);
+    }
+
+    #[test]
+    fn compact_layout_predicts_bit_identically_to_the_arenas_and_survives_json() {
+        let d = synth::blobs(2000, 6, 5, 1.0, 21);
+        let rf = RandomForestParams::default().n_estimators(37).seed(5).check().unwrap().fit(&d).unwrap();
+        assert_eq!(rf.compact().unwrap().n_trees(), 37);
+        let back: RandomForestClassifier =
+            serde_json::from_str(&serde_json::to_string(&rf).unwrap()).unwrap();
+        assert_eq!(back.compact(), rf.compact());
+        let batch = rf.predict_proba(d.features()).unwrap();
+        let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(3);
+        for i in 0..500 {
+            let row: Vec<f32> = (0..6).map(|_| rand::Rng::random_range(&mut rng, -5f32..5.0)).collect();
+            let mut want = [0f32; 5];
+            rf.accumulate_row_plain(&row, &mut want);
+            want.iter_mut().for_each(|v| *v *= 1.0 / 37.0);
+            let mut got = [0f32; 5];
+            rf.predict_proba_row(&row, &mut got);
+            assert_eq!(want.map(f32::to_bits), got.map(f32::to_bits), "random row {i}");
+            let train_row = d.features().row(i);
+            let mut want = [0f32; 5];
+            rf.accumulate_row_plain(train_row, &mut want);
+            want.iter_mut().for_each(|v| *v *= 1.0 / 37.0);
+            assert_eq!(&batch[i * 5..i * 5 + 5], &want, "training row {i}");
+        }
     }
 
     proptest::proptest! {

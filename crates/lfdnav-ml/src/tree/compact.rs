@@ -1,0 +1,393 @@
+//! An immutable inference layout of a list of CART trees, built once from their arenas (at fit or
+//! load time) for fast single-row and batch prediction of forests.
+//!
+//! * Every node is 8 bytes ([`CompactNode`]): an `f32` threshold and one `u32` packing the split
+//!   feature (low `feature_bits` bits) with the absolute index of the right child (high bits).
+//! * The trees are laid out one after the other, each depth-first: a split's left child is the
+//!   next node, so descending left walks forwards through the same cache lines.
+//! * A leaf has a NaN threshold whose payload bits say what it holds: a class `c < n_classes` for
+//!   a pure leaf (probability 1 for `c`, 0 elsewhere, which is what most fully grown trees end
+//!   in), or `n_classes + r` for row `r` of a contiguous `f32` table of mixed distributions. Its
+//!   packed word points at itself with feature 0, so `x <= NaN` being false sends a leaf to
+//!   itself: a descent step is the same branch-free select at splits and leaves, and several
+//!   trees (or rows) are walked in lock-step until all have reached their leaves, which overlaps
+//!   their memory loads.
+//!
+//! Predictions are bit-identical to the plain arena walk: the same `x <= threshold` test (a `NaN`
+//! feature goes right in both), and the same `f32` additions in the same tree order (adding 1 for a
+//! pure leaf's class equals adding its distribution, whose other entries are `+0`).
+
+use super::{DecisionTree, LEAF};
+
+/// Bit pattern of a quiet NaN; a leaf's threshold is this ORed with its payload.
+const NAN_BITS: u32 = 0x7FC0_0000;
+/// Mask of the payload bits of a leaf's threshold.
+const PAYLOAD_MASK: u32 = (1 << 22) - 1;
+/// Trees (or rows) walked in lock-step.
+const LANES: usize = 8;
+
+/// One node: see the [module docs](self).
+#[derive(Debug, Clone, Copy)]
+#[repr(C)]
+pub struct CompactNode {
+    threshold: f32,
+    packed: u32,
+}
+
+impl PartialEq for CompactNode {
+    /// Bitwise: leaves' NaN thresholds compare equal when their payloads are.
+    fn eq(&self, other: &Self) -> bool {
+        self.threshold.to_bits() == other.threshold.to_bits() && self.packed == other.packed
+    }
+}
+
+/// The compact layout of a list of trees with the same class count.
+///
+/// ```
+/// use lfdnav_ml::{tree::{CompactForest, DecisionTreeParams}, Classifier, Dataset, Fit};
+/// let d = Dataset::new(vec![0.0, 1.0, 2.0, 3.0], 1, vec![0, 0, 1, 1], 2).unwrap();
+/// let tree = DecisionTreeParams::default().check().unwrap().fit(&d).unwrap();
+/// let compact = CompactForest::build(std::slice::from_ref(&tree)).unwrap();
+/// let mut p = [0f32; 2];
+/// compact.accumulate_row(&[2.6], &mut p);
+/// assert_eq!(p, [0.0, 1.0]);
+/// ```
+#[derive(Clone, PartialEq)]
+pub struct CompactForest {
+    nodes: Vec<CompactNode>,
+    roots: Vec<u32>,
+    mixed: Vec<f32>,
+    n_classes: usize,
+    n_features: usize,
+    feature_bits: u32,
+}
+
+impl std::fmt::Debug for CompactForest {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CompactForest")
+            .field("n_trees", &self.roots.len())
+            .field("n_nodes", &self.nodes.len())
+            .field("n_mixed_leaves", &(self.mixed.len() / self.n_classes.max(1)))
+            .field("n_classes", &self.n_classes)
+            .field("n_features", &self.n_features)
+            .finish()
+    }
+}
+
+impl CompactForest {
+    /// Lays out `trees` (at least one; all with the first one's feature and class counts), or
+    /// `None` when they do not fit the packing (feature and node indices sharing 32 bits, at
+    /// most 2^22 leaf payloads) — callers then keep the plain arena walk.
+    pub fn build(trees: &[DecisionTree]) -> Option<CompactForest> {
+        let first = trees.first()?;
+        let (k, nf) = (first.n_classes, first.n_features);
+        if trees.iter().any(|t| t.n_classes != k || t.n_features != nf) || nf == 0 || k == 0 {
+            return None;
+        }
+        let feature_bits = usize::BITS - (nf - 1).leading_zeros();
+        let total: usize = trees.iter().map(|t| t.nodes.len()).sum();
+        if feature_bits >= 32 || (total as u64) >= (1u64 << (32 - feature_bits)) {
+            return None;
+        }
+        let mut f = CompactForest {
+            nodes: Vec::with_capacity(total),
+            roots: Vec::with_capacity(trees.len()),
+            mixed: Vec::new(),
+            n_classes: k,
+            n_features: nf,
+            feature_bits,
+        };
+        for t in trees {
+            f.roots.push(f.nodes.len() as u32);
+            f.push_tree(t)?;
+        }
+        Some(f)
+    }
+
+    /// Appends `tree` depth-first (pre-order, left subtree first).
+    fn push_tree(&mut self, tree: &DecisionTree) -> Option<()> {
+        let k = self.n_classes;
+        // (arena index, compact index of the parent whose right child this is)
+        let mut stack: Vec<(u32, Option<usize>)> = vec![(0, None)];
+        while let Some((old, parent)) = stack.pop() {
+            let at = self.nodes.len();
+            if let Some(p) = parent {
+                self.nodes[p].packed |= (at as u32) << self.feature_bits;
+            }
+            let node = *tree.nodes.get(old as usize)?;
+            if node.feature == LEAF {
+                let proba = tree.values.get(node.left as usize * k..(node.left as usize + 1) * k)?;
+                let payload = match pure_class(proba) {
+                    Some(c) => c,
+                    None => {
+                        let r = k + self.mixed.len() / k;
+                        self.mixed.extend_from_slice(proba);
+                        r
+                    }
+                };
+                if payload > PAYLOAD_MASK as usize {
+                    return None;
+                }
+                self.nodes.push(CompactNode {
+                    threshold: f32::from_bits(NAN_BITS | payload as u32),
+                    packed: (at as u32) << self.feature_bits,
+                });
+            } else {
+                self.nodes.push(CompactNode { threshold: node.threshold, packed: node.feature });
+                stack.push((node.right, Some(at)));
+                stack.push((node.left, None));
+            }
+        }
+        Some(())
+    }
+
+    /// Number of trees.
+    pub fn n_trees(&self) -> usize {
+        self.roots.len()
+    }
+
+    /// Number of classes.
+    pub fn n_classes(&self) -> usize {
+        self.n_classes
+    }
+
+    /// Number of features.
+    pub fn n_features(&self) -> usize {
+        self.n_features
+    }
+
+    /// One descent step from node `i` (a leaf stays where it is).
+    #[inline(always)]
+    fn step(&self, i: u32, row: &[f32]) -> u32 {
+        let n = self.nodes[i as usize];
+        let x = row[(n.packed & ((1 << self.feature_bits) - 1)) as usize];
+        let right = n.packed >> self.feature_bits;
+        // A select, not a branch: the comparison is unpredictable.
+        let left_mask = 0u32.wrapping_sub(u32::from(x <= n.threshold));
+        right ^ ((right ^ (i + 1)) & left_mask)
+    }
+
+    /// Whether node `i` is a leaf.
+    #[inline(always)]
+    fn is_leaf(&self, i: u32) -> bool {
+        self.nodes[i as usize].threshold.is_nan()
+    }
+
+    /// Adds the class distribution of leaf node `i` to `out`.
+    #[inline(always)]
+    fn add_leaf(&self, i: u32, out: &mut [f32]) {
+        let payload = (self.nodes[i as usize].threshold.to_bits() & PAYLOAD_MASK) as usize;
+        let k = self.n_classes;
+        if payload < k {
+            out[payload] += 1.0;
+        } else {
+            let r = payload - k;
+            for (o, &p) in out.iter_mut().zip(&self.mixed[r * k..(r + 1) * k]) {
+                *o += p;
+            }
+        }
+    }
+
+    /// Walks `LANES` starting nodes in lock-step until every one is at a leaf.
+    #[inline(always)]
+    fn descend_lanes(&self, idx: &mut [u32; LANES], rows: [&[f32]; LANES]) {
+        loop {
+            let mut all_leaves = true;
+            for (i, row) in idx.iter_mut().zip(rows) {
+                all_leaves &= self.is_leaf(*i);
+                *i = self.step(*i, row);
+            }
+            if all_leaves {
+                return;
+            }
+        }
+    }
+
+    /// Descends from node `i` to its leaf.
+    #[inline(always)]
+    fn descend(&self, mut i: u32, row: &[f32]) -> u32 {
+        while !self.is_leaf(i) {
+            i = self.step(i, row);
+        }
+        i
+    }
+
+    /// Adds every tree's class distribution for `row` to `out` (length `n_classes`), tree after
+    /// tree, exactly as summing [`DecisionTree::proba_of`] over the trees does. `row` must have
+    /// `n_features` values (a shorter one panics, like the arena walk).
+    ///
+    /// `LANES` trees are walked at once; a lane whose tree reaches its leaf takes the next tree
+    /// at once, so that many independent loads stay in flight until the last trees. The leaves
+    /// found are added in tree order afterwards.
+    pub fn accumulate_row(&self, row: &[f32], out: &mut [f32]) {
+        const WINDOW: usize = 256;
+        let mut leaves = [0u32; WINDOW + 1];
+        for window in self.roots.chunks(WINDOW) {
+            let n = window.len();
+            if n < LANES {
+                for &root in window {
+                    self.add_leaf(self.descend(root, row), out);
+                }
+                continue;
+            }
+            let mut node: [u32; LANES] = std::array::from_fn(|j| window[j]);
+            let mut tree: [usize; LANES] = std::array::from_fn(|j| j);
+            let (mut next, mut done) = (LANES, 0);
+            // A finished lane parks on a leaf (the first tree's) and writes to the spare slot.
+            let park = self.descend(window[0], row);
+            while done < n {
+                for j in 0..LANES {
+                    let i = node[j];
+                    if self.is_leaf(i) {
+                        if tree[j] < n {
+                            leaves[tree[j]] = i;
+                            done += 1;
+                        }
+                        if next < n {
+                            tree[j] = next;
+                            node[j] = window[next];
+                            next += 1;
+                        } else {
+                            tree[j] = WINDOW;
+                            node[j] = park;
+                        }
+                    } else {
+                        node[j] = self.step(i, row);
+                    }
+                }
+            }
+            for &leaf in &leaves[..n] {
+                self.add_leaf(leaf, out);
+            }
+        }
+    }
+
+    /// Adds every tree's class distributions for each row of `rows` (row-major, `n_features`
+    /// wide) to `out` (row-major, `n_classes` wide): tree-major, with `LANES` rows walking the same
+    /// tree in lock-step, so one tree's nodes stay in cache across the block. Each row's sums are
+    /// made in tree order, bit-identical to [`CompactForest::accumulate_row`].
+    pub fn accumulate_block(&self, rows: &[f32], out: &mut [f32]) {
+        let (nf, k) = (self.n_features, self.n_classes);
+        let n = rows.len() / nf;
+        debug_assert_eq!(out.len(), n * k);
+        for &root in &self.roots {
+            let mut start = 0;
+            while start + LANES <= n {
+                let lanes: [&[f32]; LANES] =
+                    std::array::from_fn(|j| &rows[(start + j) * nf..(start + j + 1) * nf]);
+                let mut idx = [root; LANES];
+                self.descend_lanes(&mut idx, lanes);
+                for (j, &i) in idx.iter().enumerate() {
+                    self.add_leaf(i, &mut out[(start + j) * k..(start + j + 1) * k]);
+                }
+                start += LANES;
+            }
+            for r in start..n {
+                let leaf = self.descend(root, &rows[r * nf..(r + 1) * nf]);
+                self.add_leaf(leaf, &mut out[r * k..(r + 1) * k]);
+            }
+        }
+    }
+}
+
+/// The class of a pure distribution (exactly one entry `1.0`, every other `+0.0`).
+fn pure_class(proba: &[f32]) -> Option<usize> {
+    let c = proba.iter().position(|&p| p.to_bits() == 1f32.to_bits())?;
+    proba.iter().enumerate().all(|(j, &p)| j == c || p.to_bits() == 0).then_some(c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tree::{DecisionTreeParams, MaxFeatures};
+    use crate::{synth, Fit};
+
+    fn forest(n_trees: usize, seed: u64) -> (Vec<DecisionTree>, crate::Dataset) {
+        let d = synth::blobs(600, 5, 4, 0.8, seed);
+        let trees = (0..n_trees)
+            .map(|t| {
+                let p = DecisionTreeParams::default()
+                    .max_features(MaxFeatures::Count(2))
+                    .min_samples_leaf(1 + t % 4)
+                    .seed(seed + t as u64);
+                p.check().unwrap().fit(&d.select(&(t..600).step_by(2).collect::<Vec<_>>())).unwrap()
+            })
+            .collect();
+        (trees, d)
+    }
+
+    fn plain(trees: &[DecisionTree], row: &[f32], k: usize) -> Vec<f32> {
+        let mut out = vec![0f32; k];
+        for t in trees {
+            for (o, &p) in out.iter_mut().zip(t.proba_of(row)) {
+                *o += p;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn pure_class_needs_one_exact_one() {
+        assert_eq!(pure_class(&[0.0, 1.0, 0.0]), Some(1));
+        assert_eq!(pure_class(&[0.5, 0.5]), None);
+        assert_eq!(pure_class(&[-0.0, 1.0]), None);
+        assert_eq!(pure_class(&[1.0, 1.0]), None);
+    }
+
+    #[test]
+    fn mixed_leaves_and_remainder_trees_match_the_arena() {
+        // 21 trees (more than the lanes, and a tail); min_samples_leaf > 1 makes
+        // mixed leaves.
+        let (trees, d) = forest(21, 3);
+        let c = CompactForest::build(&trees).unwrap();
+        assert!(!c.mixed.is_empty());
+        assert_eq!(c.n_trees(), 21);
+        let mut block = vec![0f32; d.n_rows() * 4];
+        c.accumulate_block(d.features().as_slice(), &mut block);
+        for r in 0..d.n_rows() {
+            let row = d.features().row(r);
+            let want = plain(&trees, row, 4);
+            let mut got = [0f32; 4];
+            c.accumulate_row(row, &mut got);
+            assert_eq!(want.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), got.map(f32::to_bits));
+            assert_eq!(&block[r * 4..r * 4 + 4], &got[..]);
+        }
+    }
+
+    #[test]
+    fn mismatched_trees_are_refused() {
+        let (mut trees, _) = forest(2, 4);
+        trees[1].n_classes = 5;
+        assert!(CompactForest::build(&trees).is_none());
+        assert!(CompactForest::build(&[]).is_none());
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+        /// The compact walk equals the arena walk bit for bit, for random rows (outside the
+        /// training range, on thresholds, NaN).
+        #[test]
+        fn compact_equals_arena_on_random_rows(
+            seed in 0u64..500,
+            rows in proptest::collection::vec(proptest::collection::vec(-4f32..4.0, 5), 1..40),
+            nan_at in 0usize..10,
+        ) {
+            let (trees, _) = forest(18, seed);
+            let c = CompactForest::build(&trees).unwrap();
+            let mut flat: Vec<f32> = rows.concat();
+            if nan_at < flat.len() {
+                flat[nan_at] = f32::NAN;
+            }
+            let mut block = vec![0f32; rows.len() * 4];
+            c.accumulate_block(&flat, &mut block);
+            for (r, row) in flat.chunks(5).enumerate() {
+                let want = plain(&trees, row, 4);
+                let mut got = [0f32; 4];
+                c.accumulate_row(row, &mut got);
+                proptest::prop_assert_eq!(want.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    got.map(f32::to_bits).to_vec());
+                proptest::prop_assert_eq!(&block[r * 4..r * 4 + 4], &got[..]);
+            }
+        }
+    }
+}
