@@ -32,11 +32,13 @@
 //! ```
 
 pub mod bins;
+pub mod complete;
 pub mod grow;
 pub mod model;
 pub mod params;
 pub mod tree;
 
+pub use complete::CompleteTrees;
 pub use model::GradientBoosting;
 pub use params::{GradientBoostingParams, GradientBoostingValidParams};
 pub use tree::{Node, TreeArena, TreeRef};

@@ -8,6 +8,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::bins::BinnedMatrix;
+use super::complete::CompleteTrees;
 use super::grow::{grow_tree, GradPair, GrowParams};
 use super::params::GradientBoostingValidParams;
 use super::tree::TreeArena;
@@ -17,12 +18,61 @@ use crate::error::{MlError, Result};
 
 /// A multi-class gradient-boosted tree ensemble with a softmax output: `n_classes` trees per
 /// round, tree `t` adding to class `t % n_classes`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+///
+/// Besides the arena (what is saved) it holds the trees' [`CompleteTrees`] layout, rebuilt
+/// whenever a model is made (fitted, deserialized or built from parts), which predictions of
+/// rows without missing values walk.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(from = "GradientBoostingRepr", into = "GradientBoostingRepr")]
 pub struct GradientBoosting {
     n_features: usize,
     n_classes: usize,
     base_score: f32,
     arena: TreeArena,
+    complete: Option<CompleteTrees>,
+}
+
+/// The saved form of [`GradientBoosting`] (unchanged by the inference layout).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct GradientBoostingRepr {
+    n_features: usize,
+    n_classes: usize,
+    base_score: f32,
+    arena: TreeArena,
+}
+
+impl From<GradientBoostingRepr> for GradientBoosting {
+    fn from(r: GradientBoostingRepr) -> Self {
+        let complete = CompleteTrees::build(&r.arena, r.n_features, r.n_classes);
+        GradientBoosting {
+            n_features: r.n_features,
+            n_classes: r.n_classes,
+            base_score: r.base_score,
+            arena: r.arena,
+            complete,
+        }
+    }
+}
+
+impl From<GradientBoosting> for GradientBoostingRepr {
+    fn from(m: GradientBoosting) -> Self {
+        GradientBoostingRepr {
+            n_features: m.n_features,
+            n_classes: m.n_classes,
+            base_score: m.base_score,
+            arena: m.arena,
+        }
+    }
+}
+
+impl PartialEq for GradientBoosting {
+    /// Models are equal when their saved parts are (the layout is derived from them).
+    fn eq(&self, other: &Self) -> bool {
+        self.n_features == other.n_features
+            && self.n_classes == other.n_classes
+            && self.base_score.to_bits() == other.base_score.to_bits()
+            && self.arena == other.arena
+    }
 }
 
 /// XGBoost's floor of the softmax hessian.
@@ -58,7 +108,7 @@ impl GradientBoosting {
         base_score: f32,
         arena: TreeArena,
     ) -> Result<Self> {
-        let m = GradientBoosting { n_features, n_classes, base_score, arena };
+        let m: GradientBoosting = GradientBoostingRepr { n_features, n_classes, base_score, arena }.into();
         m.validate()?;
         Ok(m)
     }
@@ -86,11 +136,20 @@ impl GradientBoosting {
         self.arena.trees.len().checked_div(self.n_classes).unwrap_or(0)
     }
 
+    /// The complete-tree layout predictions walk (`None` for trees deeper than
+    /// [`complete::MAX_DEPTH`](super::complete::MAX_DEPTH) or an invalid arena).
+    pub fn complete_trees(&self) -> Option<&CompleteTrees> {
+        self.complete.as_ref()
+    }
+
     /// The raw scores (margins) of one row, before the softmax.
     pub fn predict_margin_row(&self, row: &[f32], out: &mut [f32]) {
         out.iter_mut().for_each(|o| *o = self.base_score);
         if row.len() >= self.n_features && !row.iter().any(|v| v.is_nan()) {
-            self.arena.accumulate_complete(row, out);
+            match &self.complete {
+                Some(c) => c.accumulate(row, out),
+                None => self.arena.accumulate_complete(row, out),
+            }
         } else {
             self.arena.accumulate(row, out);
         }
@@ -230,6 +289,31 @@ fn fit_with_margins(
 mod tests {
     use super::*;
     use crate::boost::GradientBoostingParams;
+
+    /// The complete-tree layout built at fit and at load predicts bit-identically to the arena
+    /// walk, on random rows.
+    #[test]
+    fn complete_layout_matches_the_arena_after_fit_and_json() {
+        let n = 400;
+        let x: Vec<f32> = (0..n * 4).map(|i| ((i * 53 % 97) as f32 * 0.21).cos()).collect();
+        let y: Vec<u32> =
+            (0..n).map(|r| u32::from(x[r * 4] > 0.1) + 2 * u32::from(x[r * 4 + 3] < -0.2)).collect();
+        let data = Dataset::new(x, 4, y, 4).unwrap();
+        let params = GradientBoostingParams { n_rounds: 7, max_depth: 4, ..Default::default() };
+        let model = params.check().unwrap().fit(&data).unwrap();
+        let back: GradientBoosting = serde_json::from_str(&serde_json::to_string(&model).unwrap()).unwrap();
+        assert_eq!(back, model);
+        for m in [&model, &back] {
+            assert!(m.complete_trees().is_some());
+            for r in 0..200 {
+                let row: Vec<f32> = (0..4).map(|j| ((r * 7 + j * 13) % 29) as f32 * 0.08 - 1.1).collect();
+                let (mut want, mut got) = ([model.base_score; 4], [0f32; 4]);
+                m.arena().accumulate_complete(&row, &mut want);
+                m.predict_margin_row(&row, &mut got);
+                assert_eq!(want.map(f32::to_bits), got.map(f32::to_bits), "row {r}");
+            }
+        }
+    }
 
     /// The margins updated during training (from leaf row ranges, or by walking binned rows
     /// when subsampling) equal the fitted model's own predictions on the training rows.
