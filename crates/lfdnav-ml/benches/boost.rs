@@ -50,6 +50,15 @@ fn bench_boost(c: &mut Criterion) {
             black_box(out[0])
         })
     });
+    // The arena walk the complete-tree layout replaced (the same sums, bit for bit).
+    g.bench_function("predict_row_100_rounds_8_classes_depth6_arena_walk", |b| {
+        b.iter(|| {
+            i = (i + 1) % rows.n_rows();
+            out = [0f32; 8];
+            model.arena().accumulate_complete(black_box(rows.features().row(i)), &mut out);
+            black_box(out[0])
+        })
+    });
     g.finish();
 }
 

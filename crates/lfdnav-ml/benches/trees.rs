@@ -65,6 +65,16 @@ fn predict(c: &mut Criterion) {
             rf.predict_row(std::hint::black_box(d.features().row(i)))
         })
     });
+    // The arena walk the compact layout replaced (the same sums, bit for bit).
+    let mut out = [0f32; 8];
+    g.bench_function("forest_100_single_row_arena_walk", |b| {
+        b.iter(|| {
+            i = (i + 1) % d.n_rows();
+            out = [0f32; 8];
+            rf.accumulate_row_plain(std::hint::black_box(d.features().row(i)), &mut out);
+            std::hint::black_box(out[0])
+        })
+    });
     g.throughput(criterion::Throughput::Elements(d.n_rows() as u64));
     g.bench_function("forest_100_batch_20k", |b| b.iter(|| rf.predict(d.features()).unwrap()));
     g.finish();
