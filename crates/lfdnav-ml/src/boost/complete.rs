@@ -1,10 +1,10 @@
 //! An immutable inference layout of a [`TreeArena`] of shallow trees, built once (at fit or load
 //! time) for fast prediction of rows without missing values.
 //!
-//! Every tree is stored as a *complete* binary tree of the arena's largest depth `D`: its splits
-//! in breadth-first order (node `p` has children `2p + 1` and `2p + 2`, so no child index is
-//! stored), 8 bytes each (`f32` threshold, `u32` feature), then its `2^D` leaf values as `f32`
-//! in one contiguous slab. A leaf above depth `D` is padded: the splits below it are dummies and
+//! Every tree is stored as a *complete* binary tree of the arena's largest depth `D`: its `2^D - 1`
+//! splits in breadth-first order from 1 (node `p` has children `2p` and `2p + 1`, so no child
+//! index is stored; slot 0 is unused), 8 bytes each (`f32` threshold, `u32` feature), and its
+//! `2^D` leaf values as `f32` in one contiguous slab: after `D` steps a row is at `2^D + leaf`. A leaf above depth `D` is padded: the splits below it are dummies and
 //! all `2^(D - d)` leaves under it hold its value, so whatever way a row goes it gets that
 //! value. A prediction is then exactly `D` branch-free steps per tree, and `LANES` trees are
 //! walked in lock-step so that their loads overlap.
@@ -66,33 +66,33 @@ impl CompleteTrees {
         if depth > MAX_DEPTH {
             return None;
         }
-        let (n_splits, n_leaves) = ((1usize << depth) - 1, 1usize << depth);
+        let width = 1usize << depth;
         let n_trees = arena.trees.len();
         let mut c = CompleteTrees {
             depth,
             n_features,
-            splits: vec![Split { threshold: 0.0, feature: 0 }; n_trees * n_splits],
-            leaves: vec![0.0; n_trees * n_leaves],
+            splits: vec![Split { threshold: 0.0, feature: 0 }; n_trees * width],
+            leaves: vec![0.0; n_trees * width],
             groups: arena.trees.iter().map(|t| t.group).collect(),
             weights: arena.trees.iter().map(|t| t.weight).collect(),
         };
         for (t, tr) in arena.trees.iter().enumerate() {
-            let splits = &mut c.splits[t * n_splits..(t + 1) * n_splits];
-            let leaves = &mut c.leaves[t * n_leaves..(t + 1) * n_leaves];
-            // (arena index, complete position, level)
-            let mut stack = vec![(tr.root as usize, 0usize, 0u32)];
+            let splits = &mut c.splits[t * width..(t + 1) * width];
+            let leaves = &mut c.leaves[t * width..(t + 1) * width];
+            // (arena index, complete position from 1, level)
+            let mut stack = vec![(tr.root as usize, 1usize, 0u32)];
             while let Some((i, pos, level)) = stack.pop() {
                 let node = arena.nodes[i];
                 if node.is_leaf() {
-                    // Leaves under `pos` at depth `depth`: a run of 2^(depth - level).
-                    let width = 1usize << (depth - level);
-                    let first = (pos + 1) * width - 1 - n_splits;
-                    leaves[first..first + width].iter_mut().for_each(|v| *v = node.value);
+                    // The leaves under `pos` at depth `depth`: a run of 2^(depth - level).
+                    let run = 1usize << (depth - level);
+                    let first = pos * run - width;
+                    leaves[first..first + run].iter_mut().for_each(|v| *v = node.value);
                 } else {
                     splits[pos] = Split { threshold: node.value, feature: node.feature & FEATURE_MASK };
                     let l = node.left as usize;
-                    stack.push((l, 2 * pos + 1, level + 1));
-                    stack.push((l + 1, 2 * pos + 2, level + 1));
+                    stack.push((l, 2 * pos, level + 1));
+                    stack.push((l + 1, 2 * pos + 1, level + 1));
                 }
             }
         }
@@ -123,38 +123,56 @@ impl CompleteTrees {
 
     #[inline(always)]
     fn accumulate_with(&self, value: impl Fn(u32) -> f32, out: &mut [f32]) {
-        let n_splits = (1usize << self.depth) - 1;
-        let n_leaves = n_splits + 1;
-        let n_trees = self.groups.len();
-        let mut add = |t: usize, pos: usize| {
-            let v = self.leaves[t * n_leaves + pos - n_splits];
+        macro_rules! by_depth {
+            ($($d:literal),*) => {
+                match self.depth {
+                    $($d => self.walk::<{ 1 << $d }>(&value, out),)*
+                    _ => unreachable!("build() refuses depths above MAX_DEPTH"),
+                }
+            };
+        }
+        by_depth!(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10);
+    }
+
+    /// The walk for trees of `N = 2^D` slots: fixed-size views, so that the masked indices
+    /// need no bounds checks.
+    #[inline(always)]
+    fn walk<const N: usize>(&self, value: &impl Fn(u32) -> f32, out: &mut [f32]) {
+        let depth = N.trailing_zeros();
+        let mut add = |t: usize, leaf: usize| {
+            let v = self.leaves[t * N + leaf];
             let w = self.weights[t];
             let v = if w == 1.0 { v } else { v * w };
             if let Some(o) = out.get_mut(self.groups[t] as usize) {
                 *o += v;
             }
         };
-        let mut t0 = 0;
-        while t0 + LANES <= n_trees {
-            let mut pos = [0usize; LANES];
-            for _ in 0..self.depth {
-                for (j, p) in pos.iter_mut().enumerate() {
-                    let s = self.splits[(t0 + j) * n_splits + *p];
-                    *p = 2 * *p + 1 + goes_right(value(s.feature), s.threshold);
+        let step = |tree: &[Split; N], p: usize| {
+            let s = tree[p & (N - 1)];
+            2 * p + goes_right(value(s.feature), s.threshold)
+        };
+        let mut chunks = self.splits.chunks_exact(LANES * N);
+        for (g, chunk) in (&mut chunks).enumerate() {
+            let trees: [&[Split; N]; LANES] =
+                std::array::from_fn(|j| chunk[j * N..(j + 1) * N].try_into().expect("N splits"));
+            let mut pos = [1usize; LANES];
+            for _ in 0..depth {
+                for (p, tree) in pos.iter_mut().zip(trees) {
+                    *p = step(tree, *p);
                 }
             }
             for (j, &p) in pos.iter().enumerate() {
-                add(t0 + j, p);
+                add(g * LANES + j, p & (N - 1));
             }
-            t0 += LANES;
         }
-        for t in t0..n_trees {
-            let mut p = 0;
-            for _ in 0..self.depth {
-                let s = self.splits[t * n_splits + p];
-                p = 2 * p + 1 + goes_right(value(s.feature), s.threshold);
+        let done = (self.splits.len() - chunks.remainder().len()) / N;
+        for (t, tree) in chunks.remainder().chunks_exact(N).enumerate() {
+            let tree: &[Split; N] = tree.try_into().expect("N splits");
+            let mut p = 1;
+            for _ in 0..depth {
+                p = step(tree, p);
             }
-            add(t, p);
+            add(done + t, p & (N - 1));
         }
     }
 }
