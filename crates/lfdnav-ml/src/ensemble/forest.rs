@@ -234,7 +234,7 @@ impl Classifier for RandomForestClassifier {
 }
 
 /// Rows per block of batch prediction.
-const BLOCK: usize = 256;
+const BLOCK: usize = 1024;
 
 #[cfg(test)]
 mod tests {

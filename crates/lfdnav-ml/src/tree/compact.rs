@@ -188,21 +188,6 @@ impl CompactForest {
         }
     }
 
-    /// Walks `LANES` starting nodes in lock-step until every one is at a leaf.
-    #[inline(always)]
-    fn descend_lanes(&self, idx: &mut [u32; LANES], rows: [&[f32]; LANES]) {
-        loop {
-            let mut all_leaves = true;
-            for (i, row) in idx.iter_mut().zip(rows) {
-                all_leaves &= self.is_leaf(*i);
-                *i = self.step(*i, row);
-            }
-            if all_leaves {
-                return;
-            }
-        }
-    }
-
     /// Descends from node `i` to its leaf.
     #[inline(always)]
     fn descend(&self, mut i: u32, row: &[f32]) -> u32 {
@@ -212,80 +197,80 @@ impl CompactForest {
         i
     }
 
+    /// Walks `n` jobs (job `j` descends from node `root(j)` with row `row(j)`) `LANES` at a
+    /// time: a lane whose job reaches its leaf hands it to `found(j, leaf)` and takes the next
+    /// job at once, so that many independent loads stay in flight until the last jobs.
+    #[inline(always)]
+    fn descend_jobs<'r>(
+        &self,
+        n: usize,
+        root: impl Fn(usize) -> u32,
+        row: impl Fn(usize) -> &'r [f32],
+        mut found: impl FnMut(usize, u32),
+    ) {
+        if n < LANES {
+            (0..n).for_each(|j| found(j, self.descend(root(j), row(j))));
+            return;
+        }
+        let mut node: [u32; LANES] = std::array::from_fn(&root);
+        let mut job: [usize; LANES] = std::array::from_fn(|j| j);
+        let mut rows: [&[f32]; LANES] = std::array::from_fn(&row);
+        let (mut next, mut done) = (LANES, 0);
+        // A lane without work parks on a leaf (the first job's) under the job number `n`.
+        let park = self.descend(root(0), row(0));
+        while done < n {
+            for j in 0..LANES {
+                let i = node[j];
+                if self.is_leaf(i) {
+                    if job[j] < n {
+                        found(job[j], i);
+                        done += 1;
+                    }
+                    if next < n {
+                        (job[j], node[j], rows[j]) = (next, root(next), row(next));
+                        next += 1;
+                    } else {
+                        (job[j], node[j]) = (n, park);
+                    }
+                } else {
+                    node[j] = self.step(i, rows[j]);
+                }
+            }
+        }
+    }
+
     /// Adds every tree's class distribution for `row` to `out` (length `n_classes`), tree after
     /// tree, exactly as summing [`DecisionTree::proba_of`] over the trees does. `row` must have
     /// `n_features` values (a shorter one panics, like the arena walk).
     ///
-    /// `LANES` trees are walked at once; a lane whose tree reaches its leaf takes the next tree
-    /// at once, so that many independent loads stay in flight until the last trees. The leaves
-    /// found are added in tree order afterwards.
+    /// `LANES` trees are walked at once (a lane whose tree is done takes the next tree); the
+    /// leaves found are added in tree order afterwards.
     pub fn accumulate_row(&self, row: &[f32], out: &mut [f32]) {
         const WINDOW: usize = 256;
-        let mut leaves = [0u32; WINDOW + 1];
+        let mut leaves = [0u32; WINDOW];
         for window in self.roots.chunks(WINDOW) {
-            let n = window.len();
-            if n < LANES {
-                for &root in window {
-                    self.add_leaf(self.descend(root, row), out);
-                }
-                continue;
-            }
-            let mut node: [u32; LANES] = std::array::from_fn(|j| window[j]);
-            let mut tree: [usize; LANES] = std::array::from_fn(|j| j);
-            let (mut next, mut done) = (LANES, 0);
-            // A finished lane parks on a leaf (the first tree's) and writes to the spare slot.
-            let park = self.descend(window[0], row);
-            while done < n {
-                for j in 0..LANES {
-                    let i = node[j];
-                    if self.is_leaf(i) {
-                        if tree[j] < n {
-                            leaves[tree[j]] = i;
-                            done += 1;
-                        }
-                        if next < n {
-                            tree[j] = next;
-                            node[j] = window[next];
-                            next += 1;
-                        } else {
-                            tree[j] = WINDOW;
-                            node[j] = park;
-                        }
-                    } else {
-                        node[j] = self.step(i, row);
-                    }
-                }
-            }
-            for &leaf in &leaves[..n] {
+            self.descend_jobs(window.len(), |t| window[t], |_| row, |t, leaf| leaves[t] = leaf);
+            for &leaf in &leaves[..window.len()] {
                 self.add_leaf(leaf, out);
             }
         }
     }
 
     /// Adds every tree's class distributions for each row of `rows` (row-major, `n_features`
-    /// wide) to `out` (row-major, `n_classes` wide): tree-major, with `LANES` rows walking the same
-    /// tree in lock-step, so one tree's nodes stay in cache across the block. Each row's sums are
+    /// wide) to `out` (row-major, `n_classes` wide): tree-major, `LANES` rows walking the same
+    /// tree at once, so one tree's nodes stay in cache across the block. Each row's sums are
     /// made in tree order, bit-identical to [`CompactForest::accumulate_row`].
     pub fn accumulate_block(&self, rows: &[f32], out: &mut [f32]) {
         let (nf, k) = (self.n_features, self.n_classes);
         let n = rows.len() / nf;
         debug_assert_eq!(out.len(), n * k);
         for &root in &self.roots {
-            let mut start = 0;
-            while start + LANES <= n {
-                let lanes: [&[f32]; LANES] =
-                    std::array::from_fn(|j| &rows[(start + j) * nf..(start + j + 1) * nf]);
-                let mut idx = [root; LANES];
-                self.descend_lanes(&mut idx, lanes);
-                for (j, &i) in idx.iter().enumerate() {
-                    self.add_leaf(i, &mut out[(start + j) * k..(start + j + 1) * k]);
-                }
-                start += LANES;
-            }
-            for r in start..n {
-                let leaf = self.descend(root, &rows[r * nf..(r + 1) * nf]);
-                self.add_leaf(leaf, &mut out[r * k..(r + 1) * k]);
-            }
+            self.descend_jobs(
+                n,
+                |_| root,
+                |r| &rows[r * nf..(r + 1) * nf],
+                |r, leaf| self.add_leaf(leaf, &mut out[r * k..(r + 1) * k]),
+            );
         }
     }
 }
