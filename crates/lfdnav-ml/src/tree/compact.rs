@@ -85,7 +85,7 @@ impl CompactForest {
             return None;
         }
         let feature_bits = usize::BITS - (nf - 1).leading_zeros();
-        let total: usize = trees.iter().map(|t| t.nodes.len()).sum();
+        let total: usize = k + trees.iter().map(|t| t.nodes.len()).sum::<usize>();
         if feature_bits >= 32 || (total as u64) >= (1u64 << (32 - feature_bits)) {
             return None;
         }
@@ -97,6 +97,13 @@ impl CompactForest {
             n_features: nf,
             feature_bits,
         };
+        // The shared pure leaves, node c for class c (see `push_tree`).
+        for c in 0..k {
+            f.nodes.push(CompactNode {
+                threshold: f32::from_bits(NAN_BITS | c as u32),
+                packed: (c as u32) << feature_bits,
+            });
+        }
         for t in trees {
             f.roots.push(f.nodes.len() as u32);
             f.push_tree(t)?;
@@ -104,20 +111,28 @@ impl CompactForest {
         Some(f)
     }
 
-    /// Appends `tree` depth-first (pre-order, left subtree first).
+    /// Appends `tree` depth-first (pre-order, left subtree first). A right child that is a pure
+    /// leaf of class `c` is not stored: its parent points at the shared leaf node `c` (one
+    /// cache line for all of them, instead of a far jump to a leaf of its own).
     fn push_tree(&mut self, tree: &DecisionTree) -> Option<()> {
         let k = self.n_classes;
         // (arena index, compact index of the parent whose right child this is)
         let mut stack: Vec<(u32, Option<usize>)> = vec![(0, None)];
         while let Some((old, parent)) = stack.pop() {
             let at = self.nodes.len();
-            if let Some(p) = parent {
-                self.nodes[p].packed |= (at as u32) << self.feature_bits;
-            }
             let node = *tree.nodes.get(old as usize)?;
+            let proba = || tree.values.get(node.left as usize * k..(node.left as usize + 1) * k);
+            let pure = if node.feature == LEAF { pure_class(proba()?) } else { None };
+            if let Some(p) = parent {
+                let right = pure.unwrap_or(at) as u32;
+                self.nodes[p].packed |= right << self.feature_bits;
+                if pure.is_some() {
+                    continue;
+                }
+            }
             if node.feature == LEAF {
-                let proba = tree.values.get(node.left as usize * k..(node.left as usize + 1) * k)?;
-                let payload = match pure_class(proba) {
+                let proba = proba()?;
+                let payload = match pure {
                     Some(c) => c,
                     None => {
                         let r = k + self.mixed.len() / k;
