@@ -23,8 +23,10 @@ use super::{DecisionTree, LEAF};
 const NAN_BITS: u32 = 0x7FC0_0000;
 /// Mask of the payload bits of a leaf's threshold.
 const PAYLOAD_MASK: u32 = (1 << 22) - 1;
-/// Trees (or rows) walked in lock-step.
-const LANES: usize = 8;
+/// Trees walked at once for one row.
+const ROW_LANES: usize = 8;
+/// Rows walked at once through one tree in a batch.
+const BLOCK_LANES: usize = 16;
 
 /// One node: see the [module docs](self).
 #[derive(Debug, Clone, Copy)]
@@ -212,29 +214,29 @@ impl CompactForest {
         i
     }
 
-    /// Walks `n` jobs (job `j` descends from node `root(j)` with row `row(j)`) `LANES` at a
+    /// Walks `n` jobs (job `j` descends from node `root(j)` with row `row(j)`) `L` at a
     /// time: a lane whose job reaches its leaf hands it to `found(j, leaf)` and takes the next
     /// job at once, so that many independent loads stay in flight until the last jobs.
     #[inline(always)]
-    fn descend_jobs<'r>(
+    fn descend_jobs<'r, const L: usize>(
         &self,
         n: usize,
         root: impl Fn(usize) -> u32,
         row: impl Fn(usize) -> &'r [f32],
         mut found: impl FnMut(usize, u32),
     ) {
-        if n < LANES {
+        if n < L {
             (0..n).for_each(|j| found(j, self.descend(root(j), row(j))));
             return;
         }
-        let mut node: [u32; LANES] = std::array::from_fn(&root);
-        let mut job: [usize; LANES] = std::array::from_fn(|j| j);
-        let mut rows: [&[f32]; LANES] = std::array::from_fn(&row);
-        let (mut next, mut done) = (LANES, 0);
+        let mut node: [u32; L] = std::array::from_fn(&root);
+        let mut job: [usize; L] = std::array::from_fn(|j| j);
+        let mut rows: [&[f32]; L] = std::array::from_fn(&row);
+        let (mut next, mut done) = (L, 0);
         // A lane without work parks on a leaf (the first job's) under the job number `n`.
         let park = self.descend(root(0), row(0));
         while done < n {
-            for j in 0..LANES {
+            for j in 0..L {
                 let i = node[j];
                 if self.is_leaf(i) {
                     if job[j] < n {
@@ -258,13 +260,13 @@ impl CompactForest {
     /// tree, exactly as summing [`DecisionTree::proba_of`] over the trees does. `row` must have
     /// `n_features` values (a shorter one panics, like the arena walk).
     ///
-    /// `LANES` trees are walked at once (a lane whose tree is done takes the next tree); the
+    /// `ROW_LANES` trees are walked at once (a lane whose tree is done takes the next tree); the
     /// leaves found are added in tree order afterwards.
     pub fn accumulate_row(&self, row: &[f32], out: &mut [f32]) {
         const WINDOW: usize = 256;
         let mut leaves = [0u32; WINDOW];
         for window in self.roots.chunks(WINDOW) {
-            self.descend_jobs(window.len(), |t| window[t], |_| row, |t, leaf| leaves[t] = leaf);
+            self.descend_jobs::<ROW_LANES>(window.len(), |t| window[t], |_| row, |t, leaf| leaves[t] = leaf);
             for &leaf in &leaves[..window.len()] {
                 self.add_leaf(leaf, out);
             }
@@ -272,7 +274,7 @@ impl CompactForest {
     }
 
     /// Adds every tree's class distributions for each row of `rows` (row-major, `n_features`
-    /// wide) to `out` (row-major, `n_classes` wide): tree-major, `LANES` rows walking the same
+    /// wide) to `out` (row-major, `n_classes` wide): tree-major, `BLOCK_LANES` rows walking the same
     /// tree at once, so one tree's nodes stay in cache across the block. Each row's sums are
     /// made in tree order, bit-identical to [`CompactForest::accumulate_row`].
     pub fn accumulate_block(&self, rows: &[f32], out: &mut [f32]) {
@@ -280,7 +282,7 @@ impl CompactForest {
         let n = rows.len() / nf;
         debug_assert_eq!(out.len(), n * k);
         for &root in &self.roots {
-            self.descend_jobs(
+            self.descend_jobs::<BLOCK_LANES>(
                 n,
                 |_| root,
                 |r| &rows[r * nf..(r + 1) * nf],
