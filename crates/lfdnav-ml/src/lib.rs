@@ -8,6 +8,9 @@
 //!   per-row counts), AdaBoost SAMME, hard/soft voting and the paper's 11 combinations.
 //! - [`boost`]: multi-class histogram gradient boosting with second-order gradients (the paper's
 //!   "XGB"); [`xgboost`]: a loader of real XGBoost JSON models on the same tree arena.
+//! - Prediction walks immutable layouts built at fit and load time, bit-identical to the arena
+//!   walks: [`tree::compact`] for forests (8-byte depth-first nodes, several trees or rows in
+//!   flight) and [`boost::complete`] for boosting (complete trees, trees in lock-step).
 //! - [`scale`], [`pipeline`], [`metrics`], [`persist`] (versioned JSON, checked on load).
 //! - `linfa_interop` (feature `linfa`): linfa's `Fit` / `PredictInplace`.
 //!

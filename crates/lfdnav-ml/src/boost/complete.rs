@@ -108,7 +108,8 @@ impl CompleteTrees {
     /// ignored), tree after tree, bit-identical to [`TreeArena::accumulate_complete`]. `row`
     /// must have the `n_features` values given to [`CompleteTrees::build`] (a shorter one
     /// panics); a `NaN` goes right.
-    #[inline]
+    // Not inlined: callers get the same code for the walk whatever they are.
+    #[inline(never)]
     pub fn accumulate(&self, row: &[f32], out: &mut [f32]) {
         const PAD: usize = 64;
         if self.n_features <= PAD {
