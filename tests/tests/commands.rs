@@ -252,7 +252,7 @@ fn maps_and_expert_commands() {
     assert_eq!(generated["seed"], 5);
     assert_eq!(generated["validation"]["maps"], 40);
     assert_eq!(generated["validation"]["routes"], 80);
-    assert_eq!(generated["train"]["routes"], 6000);
+    assert_eq!(generated["train"]["routes"], 12000);
     assert_eq!(generated["files"].as_array().unwrap().len(), 642);
     // A smaller training set: the same first maps and routes as the shipped one.
     let small = json(&run(

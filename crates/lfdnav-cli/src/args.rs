@@ -68,9 +68,9 @@ pub enum MapsCommand {
         /// N maps of a category are the same for any N.
         #[arg(long, value_name = "N", default_value_t = 200)]
         train_maps: usize,
-        /// Random routes per training map; the shipped set has 10 (the first K routes of a map
+        /// Random routes per training map; the shipped set has 20 (the first K routes of a map
         /// are the same for any K).
-        #[arg(long, value_name = "K", default_value_t = 10)]
+        #[arg(long, value_name = "K", default_value_t = 20)]
         train_routes: usize,
         /// Print JSON (the files written, maps and routes per set) instead of a line.
         #[arg(long)]

@@ -6,11 +6,11 @@
 //!   two routes on every map, (2,2)→(48,48) and (49,2)→(3,50): 80 rows, `heading` empty (the
 //!   default rule: face the goal). The route endpoints are kept clear when the maps are drawn.
 //! * `out_dir/train/`: a training set of its own, drawn from different seeds: by default 200 easy,
-//!   200 medium and 200 hard maps (`easy_001.png` .. `hard_200.png`), and `routes.csv` with 10
+//!   200 medium and 200 hard maps (`easy_001.png` .. `hard_200.png`), and `routes.csv` with 20
 //!   random routes per map, start and goal free and at least 20 cells apart (Euclidean), each with
 //!   a random start heading 0..7. (The paper does not publish its training set; the number of
 //!   maps is the choice that decides behaviour cloning's TR, see the README: 60 maps × 20 routes
-//!   gave a best TR of 71.25 %, 600 × 10 gives 90 %, for the same fit time per row.)
+//!   gave a best TR of 71.25 %, 600 × 20 gives 86.25–91.25 % over three seeds.)
 //!
 //! Every map seed and route seed is derived from `seed` ([`derive_seed`]), so the output is the
 //! same byte for byte for the same seed (and `Cargo.lock`). The shipped files were made with
@@ -50,7 +50,7 @@ pub struct ShippedConfig {
     pub train_maps_per_category: usize,
     /// Empty training maps (default 0).
     pub train_empty_maps: usize,
-    /// Random routes per training map (default 10).
+    /// Random routes per training map (default 20).
     pub routes_per_train_map: usize,
     /// Least Euclidean start–goal distance of a training route, in cells (default 20).
     pub min_route_distance: f64,
@@ -62,7 +62,7 @@ impl Default for ShippedConfig {
             generator: GeneratorConfig::default(),
             train_maps_per_category: 200,
             train_empty_maps: 0,
-            routes_per_train_map: 10,
+            routes_per_train_map: 20,
             min_route_distance: 20.0,
         }
     }

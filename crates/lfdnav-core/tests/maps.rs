@@ -55,7 +55,7 @@ fn shipped_sets_have_the_papers_shape() {
     assert!(val.iter().all(|(_, r)| r.heading.is_none()));
 
     let train = MapSet::load(shipped_dir().join("train")).unwrap();
-    assert_eq!((train.maps().len(), train.routes().len()), (600, 6000));
+    assert_eq!((train.maps().len(), train.routes().len()), (600, 12000));
     assert!(train.map("easy_001.png").is_some() && train.map("hard_200.png").is_some());
     assert!(train.iter().all(|(_, r)| r.heading.is_some()));
     assert!(train.iter().all(|(_, r)| {

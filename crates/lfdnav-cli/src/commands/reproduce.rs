@@ -329,7 +329,7 @@ fn print_dagger(runs: &[DaggerRow], records: &[ModelRecord]) {
     }
     print!("{}", t.render());
     println!(
-        "(round 0 is behaviour cloning on all the demonstrations; the BC row was fitted on the 80 % split)"
+        "(round 0 is the behaviour-cloning row's model; rounds ≥ 1 add the rollouts' states to all the demonstrations)"
     );
 }
 
