@@ -143,11 +143,6 @@ fn trajectory_figure(
     )
 }
 
-/// One DAgger run of `reproduce`: its record and the round-by-round TR for the plot.
-struct DaggerRow {
-    record: DaggerRecord,
-}
-
 /// The specs DAgger runs on: RF, XGB and the best behaviour-cloning vote (highest TR, the first
 /// in the paper's order on ties).
 fn dagger_specs(records: &[ModelRecord]) -> Result<Vec<ModelSpec>> {
@@ -171,7 +166,7 @@ fn dagger_rows(
     train_set: &LoadedSet,
     val: &LoadedSet,
     config: &EpisodeConfig,
-) -> Result<Vec<DaggerRow>> {
+) -> Result<Vec<DaggerRecord>> {
     if a.dagger_rounds == 0 {
         return Ok(Vec::new());
     }
@@ -220,13 +215,11 @@ fn dagger_rows(
                 },
             })
             .collect();
-        rows.push(DaggerRow {
-            record: DaggerRecord {
-                spec: spec.to_string(),
-                beta_schedule: trained.beta.to_string(),
-                rounds,
-                model,
-            },
+        rows.push(DaggerRecord {
+            spec: spec.to_string(),
+            beta_schedule: trained.beta.to_string(),
+            rounds,
+            model,
         });
     }
     Ok(rows)
@@ -261,12 +254,12 @@ fn dagger_label(r: &DaggerRecord) -> String {
 }
 
 /// `dagger.csv` (one line per run and round) and `dagger_rounds.png` (TR against round).
-fn dagger_outputs(out: &Path, runs: &[DaggerRow]) -> Result<()> {
+fn dagger_outputs(out: &Path, runs: &[DaggerRecord]) -> Result<()> {
     write_atomic(&out.join("dagger.csv"), |w| {
         writeln!(w, "model,kind,members,round,beta,rows,fit_s,tr,success,collision,loop,step_limit")?;
         for d in runs {
-            let m = &d.record.model;
-            for r in &d.record.rounds {
+            let m = &d.model;
+            for r in &d.rounds {
                 let o = &r.outcomes;
                 writeln!(
                     w,
@@ -288,13 +281,13 @@ fn dagger_outputs(out: &Path, runs: &[DaggerRow]) -> Result<()> {
         }
         Ok(())
     })?;
-    let n = runs.iter().map(|d| d.record.rounds.len()).max().unwrap_or(0);
+    let n = runs.iter().map(|d| d.rounds.len()).max().unwrap_or(0);
     let xs: Vec<f64> = (0..n).map(|i| i as f64).collect();
     let series: Vec<Series> = runs
         .iter()
         .map(|d| Series {
-            name: dagger_label(&d.record),
-            values: (0..n).map(|i| d.record.rounds.get(i).map_or(f64::NAN, |r| r.tr)).collect(),
+            name: dagger_label(d),
+            values: (0..n).map(|i| d.rounds.get(i).map_or(f64::NAN, |r| r.tr)).collect(),
         })
         .collect();
     lines(
@@ -308,21 +301,18 @@ fn dagger_outputs(out: &Path, runs: &[DaggerRow]) -> Result<()> {
 }
 
 /// The DAgger rows beside the behaviour-cloning ones.
-fn print_dagger(runs: &[DaggerRow], records: &[ModelRecord]) {
-    println!(
-        "\nBeyond the paper: DAgger ({} rounds, validation TR % per round)",
-        runs[0].record.rounds.len() - 1
-    );
-    let n = runs.iter().map(|d| d.record.rounds.len()).max().unwrap_or(0);
+fn print_dagger(runs: &[DaggerRecord], records: &[ModelRecord]) {
+    println!("\nBeyond the paper: DAgger ({} rounds, validation TR % per round)", runs[0].rounds.len() - 1);
+    let n = runs.iter().map(|d| d.rounds.len()).max().unwrap_or(0);
     let mut head = vec!["model".to_string(), "BC row TR".to_string()];
     head.extend((0..n).map(|i| format!("round {i}")));
     head.extend(["success", "collision", "loop", "step limit"].map(String::from));
     let mut t = Table::new(head);
     for d in runs {
-        let m = &d.record.model;
+        let m = &d.model;
         let bc = records.iter().find(|r| r.name == m.name && r.kind == m.kind).map(|r| r.tr);
-        let mut row = vec![dagger_label(&d.record), bc.map(|v| fmt_f(v, 2)).unwrap_or_default()];
-        row.extend((0..n).map(|i| d.record.rounds.get(i).map(|r| fmt_f(r.tr, 2)).unwrap_or_default()));
+        let mut row = vec![dagger_label(d), bc.map(|v| fmt_f(v, 2)).unwrap_or_default()];
+        row.extend((0..n).map(|i| d.rounds.get(i).map(|r| fmt_f(r.tr, 2)).unwrap_or_default()));
         let o = &m.outcomes;
         row.extend([o.success, o.collision, o.loops, o.step_limit].map(|v| v.to_string()));
         t.row(row);
@@ -394,7 +384,7 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
         episodes: val.set.routes().len(),
         expert: scores(&expert),
         models: records.clone(),
-        dagger: dagger_runs.iter().map(|d| d.record.clone()).collect(),
+        dagger: dagger_runs.iter().map(|d| d.clone()).collect(),
     };
     write_json(&a.out.join("results.json"), &results)?;
     write_atomic(&a.out.join("table2.csv"), |w| Ok(w.write_all(table2_csv(&records).as_bytes())?))?;
