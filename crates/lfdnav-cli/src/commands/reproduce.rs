@@ -384,7 +384,7 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
         episodes: val.set.routes().len(),
         expert: scores(&expert),
         models: records.clone(),
-        dagger: dagger_runs.iter().map(|d| d.clone()).collect(),
+        dagger: dagger_runs.clone(),
     };
     write_json(&a.out.join("results.json"), &results)?;
     write_atomic(&a.out.join("table2.csv"), |w| Ok(w.write_all(table2_csv(&records).as_bytes())?))?;
