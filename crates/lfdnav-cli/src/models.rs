@@ -107,11 +107,17 @@ pub fn compose(spec: &ModelSpec, fitted: &BTreeMap<Base, Fitted>) -> Result<(Mod
 /// A model file: lfdnav's envelope or a real XGBoost JSON model, told apart by content.
 pub fn load_model(path: &Path) -> Result<Model> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let head: serde_json::Value =
+    // Which top-level keys are there, read without building the model (values are skipped).
+    #[derive(serde::Deserialize)]
+    struct Head {
+        format: Option<serde::de::IgnoredAny>,
+        learner: Option<serde::de::IgnoredAny>,
+    }
+    let head: Head =
         serde_json::from_str(&text).with_context(|| format!("{}: not a JSON model file", path.display()))?;
-    let model = if head.get("format").is_some() {
+    let model = if head.format.is_some() {
         lfdnav_ml::persist::from_json(&text, Some(path))?
-    } else if head.get("learner").is_some() {
+    } else if head.learner.is_some() {
         Model::XgBoost(XgbClassifier::load(path)?)
     } else {
         bail!(

@@ -134,11 +134,20 @@ struct EnvelopeOut<'a> {
     model: &'a Model,
 }
 
+/// The envelope's head: read first (the model is skipped without being built), so that a file of
+/// another format or version is refused before its model is parsed.
 #[derive(Deserialize)]
-struct EnvelopeIn {
+struct EnvelopeHead {
     format: String,
     version: u32,
-    model: serde_json::Value,
+}
+
+/// The whole envelope, parsed in one pass straight into the model (no intermediate
+/// `serde_json::Value`: loading takes about the memory of the model itself, and errors keep
+/// their line and column in the file).
+#[derive(Deserialize)]
+struct EnvelopeIn {
+    model: Model,
 }
 
 fn invalid(path: Option<&Path>, message: String) -> MlError {
@@ -162,7 +171,7 @@ pub fn to_json(model: &Model) -> Result<String> {
 
 /// Parses and checks a model envelope; `path` only names the source in errors.
 pub fn from_json(text: &str, path: Option<&Path>) -> Result<Model> {
-    let env: EnvelopeIn = serde_json::from_str(text).map_err(|e| invalid(path, e.to_string()))?;
+    let env: EnvelopeHead = serde_json::from_str(text).map_err(|e| invalid(path, e.to_string()))?;
     if env.format != FORMAT {
         return Err(invalid(path, format!("format: expected \"{FORMAT}\", found \"{}\"", env.format)));
     }
@@ -172,7 +181,8 @@ pub fn from_json(text: &str, path: Option<&Path>) -> Result<Model> {
             format!("version: this build reads version {VERSION}, found {}", env.version),
         ));
     }
-    let model = Model::deserialize(env.model).map_err(|e| invalid(path, format!("model: {e}")))?;
+    let model =
+        serde_json::from_str::<EnvelopeIn>(text).map_err(|e| invalid(path, format!("model: {e}")))?.model;
     model.validate_boosters("model").map_err(|e| match e {
         MlError::InvalidModel { message, .. } => invalid(path, message),
         e => e,

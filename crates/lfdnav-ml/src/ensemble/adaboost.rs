@@ -149,7 +149,7 @@ where
 
 /// A fitted SAMME ensemble.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "AdaBoostIn", into = "AdaBoostRepr<M>")]
+#[serde(try_from = "AdaBoostIn<M>", into = "AdaBoostRepr<M>")]
 #[serde(bound(
     serialize = "M: Serialize + Clone",
     deserialize = "M: serde::de::DeserializeOwned + Classifier"
@@ -164,17 +164,17 @@ pub struct AdaBoostClassifier<M> {
 
 /// What [`AdaBoostClassifier`] deserializes from (members parsed one by one, for error places).
 #[derive(Deserialize)]
-pub struct AdaBoostIn {
-    estimators: Vec<serde_json::Value>,
+pub struct AdaBoostIn<M> {
+    estimators: super::Members<M, super::EstimatorsField>,
     estimator_weights: Vec<f64>,
     estimator_errors: Vec<f64>,
 }
 
-impl<M: serde::de::DeserializeOwned + Classifier> TryFrom<AdaBoostIn> for AdaBoostClassifier<M> {
+impl<M: serde::de::DeserializeOwned + Classifier> TryFrom<AdaBoostIn<M>> for AdaBoostClassifier<M> {
     type Error = String;
-    fn try_from(r: AdaBoostIn) -> std::result::Result<Self, String> {
+    fn try_from(r: AdaBoostIn<M>) -> std::result::Result<Self, String> {
         AdaBoostRepr {
-            estimators: super::members_from_json("estimators", r.estimators)?,
+            estimators: r.estimators.0,
             estimator_weights: r.estimator_weights,
             estimator_errors: r.estimator_errors,
         }

@@ -129,7 +129,7 @@ where
 /// assert!((p.iter().sum::<f32>() - 1.0).abs() < 1e-5);
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "BaggingIn", into = "BaggingRepr<M>")]
+#[serde(try_from = "BaggingIn<M>", into = "BaggingRepr<M>")]
 #[serde(bound(
     serialize = "M: Serialize + Clone",
     deserialize = "M: serde::de::DeserializeOwned + Classifier"
@@ -148,14 +148,14 @@ pub struct BaggingRepr<M> {
 
 /// What [`BaggingClassifier`] deserializes from (members parsed one by one, for error places).
 #[derive(Deserialize)]
-pub struct BaggingIn {
-    estimators: Vec<serde_json::Value>,
+pub struct BaggingIn<M> {
+    estimators: super::Members<M, super::EstimatorsField>,
 }
 
-impl<M: serde::de::DeserializeOwned + Classifier> TryFrom<BaggingIn> for BaggingClassifier<M> {
+impl<M: serde::de::DeserializeOwned + Classifier> TryFrom<BaggingIn<M>> for BaggingClassifier<M> {
     type Error = String;
-    fn try_from(r: BaggingIn) -> std::result::Result<Self, String> {
-        BaggingClassifier::from_members(super::members_from_json("estimators", r.estimators)?)
+    fn try_from(r: BaggingIn<M>) -> std::result::Result<Self, String> {
+        BaggingClassifier::from_members(r.estimators.0)
     }
 }
 

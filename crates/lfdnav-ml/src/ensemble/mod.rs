@@ -80,14 +80,60 @@ pub(crate) fn check_members<C: crate::Classifier>(
     Ok((nf, nc))
 }
 
-/// Deserializes each JSON member, naming the failing one (`field[i]: ...`).
-pub(crate) fn members_from_json<M: serde::de::DeserializeOwned>(
-    field: &str,
-    values: Vec<serde_json::Value>,
-) -> std::result::Result<Vec<M>, String> {
-    values
-        .into_iter()
-        .enumerate()
-        .map(|(i, v)| M::deserialize(v).map_err(|e| format!("{field}[{i}]: {e}")))
-        .collect()
+/// A JSON array of ensemble members, deserialized one member at a time straight from the input
+/// (no intermediate `serde_json::Value` tree, so a large forest loads in about its own size); an
+/// error names the failing member as `F::NAME[i]`.
+#[derive(Debug)]
+pub struct Members<M, F>(pub Vec<M>, std::marker::PhantomData<F>);
+
+/// The field name a [`Members`] array is reported under.
+pub trait MemberField {
+    /// `estimators`, `members`, ...
+    const NAME: &'static str;
+}
+
+/// Marks an `estimators` array.
+#[derive(Debug)]
+pub struct EstimatorsField;
+impl MemberField for EstimatorsField {
+    const NAME: &'static str = "estimators";
+}
+
+/// Marks a `members` array.
+#[derive(Debug)]
+pub struct MembersField;
+impl MemberField for MembersField {
+    const NAME: &'static str = "members";
+}
+
+impl<'de, M: serde::Deserialize<'de>, F: MemberField> serde::Deserialize<'de> for Members<M, F> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct Seq<M, F>(std::marker::PhantomData<(M, F)>);
+        impl<'de, M: serde::Deserialize<'de>, F: MemberField> serde::de::Visitor<'de> for Seq<M, F> {
+            type Value = Members<M, F>;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                write!(f, "an array of {}", F::NAME)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<Self::Value, A::Error> {
+                let mut out = Vec::with_capacity(seq.size_hint().unwrap_or(0).min(4096));
+                loop {
+                    match seq.next_element::<M>() {
+                        Ok(Some(m)) => out.push(m),
+                        Ok(None) => return Ok(Members(out, std::marker::PhantomData)),
+                        Err(e) => {
+                            return Err(serde::de::Error::custom(format_args!(
+                                "{}[{}]: {e}",
+                                F::NAME,
+                                out.len()
+                            )))
+                        }
+                    }
+                }
+            }
+        }
+        d.deserialize_seq(Seq(std::marker::PhantomData))
+    }
 }

@@ -40,7 +40,7 @@ pub enum VotingMode {
 /// assert!(p.iter().all(|&f| [0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0].iter().any(|v| (f - v).abs() < 1e-6)));
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "VotingIn", into = "VotingRepr<C>")]
+#[serde(try_from = "VotingIn<C>", into = "VotingRepr<C>")]
 #[serde(bound(
     serialize = "C: Serialize + Clone",
     deserialize = "C: serde::de::DeserializeOwned + Classifier"
@@ -55,17 +55,16 @@ pub struct VotingClassifier<C = Box<dyn Classifier>> {
 
 /// What [`VotingClassifier`] deserializes from (members parsed one by one, for error places).
 #[derive(Deserialize)]
-pub struct VotingIn {
+pub struct VotingIn<C> {
     mode: VotingMode,
     weights: Option<Vec<f32>>,
-    members: Vec<serde_json::Value>,
+    members: super::Members<C, super::MembersField>,
 }
 
-impl<C: serde::de::DeserializeOwned + Classifier> TryFrom<VotingIn> for VotingClassifier<C> {
+impl<C: serde::de::DeserializeOwned + Classifier> TryFrom<VotingIn<C>> for VotingClassifier<C> {
     type Error = String;
-    fn try_from(r: VotingIn) -> std::result::Result<Self, String> {
-        let members = super::members_from_json("members", r.members)?;
-        VotingRepr { mode: r.mode, weights: r.weights, members }.try_into()
+    fn try_from(r: VotingIn<C>) -> std::result::Result<Self, String> {
+        VotingRepr { mode: r.mode, weights: r.weights, members: r.members.0 }.try_into()
     }
 }
 
