@@ -46,3 +46,12 @@ fn a_closed_stdout_is_not_a_panic() {
     assert!(o.status.success(), "{err}");
     assert!(!err.contains("panicked"), "{err}");
 }
+
+#[test]
+fn a_bad_dagger_schedule_is_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run(dir.path(), &["reproduce", "--dagger-beta", "bogus", "--out", "res"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--dagger-beta"), "{}", stderr(&o));
+    assert!(!dir.path().join("res").exists());
+}

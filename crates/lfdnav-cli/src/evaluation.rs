@@ -41,8 +41,7 @@ pub fn scores(results: &[EpisodeResult]) -> Scores {
 
 /// Outcome counts.
 pub fn counts(results: &[EpisodeResult]) -> OutcomeCounts {
-    let s = Summary::from_results(results);
-    OutcomeCounts { success: s.successes, collision: s.collisions, loops: s.loops, step_limit: s.step_limits }
+    OutcomeCounts::from(&Summary::from_results(results))
 }
 
 /// The per-episode records of `results` on `set`.

@@ -28,6 +28,17 @@ pub struct OutcomeCounts {
     pub step_limit: usize,
 }
 
+impl From<&lfdnav_core::episode::Summary> for OutcomeCounts {
+    fn from(s: &lfdnav_core::episode::Summary) -> Self {
+        OutcomeCounts {
+            success: s.successes,
+            collision: s.collisions,
+            loops: s.loops,
+            step_limit: s.step_limits,
+        }
+    }
+}
+
 /// One episode of `lfdnav eval --json`.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct EpisodeRecord {

@@ -91,6 +91,7 @@ pub fn train_loaded(
     let hyper = HyperParams::parse(&t.set)?;
     let beta: BetaSchedule = t.beta_schedule.parse().context("--beta-schedule")?;
     let features: FeatureSet = t.features.parse().context("--features")?;
+    anyhow::ensure!(t.fresh_maps == 0 || t.fresh_routes >= 1, "--fresh-routes must be at least 1");
     let sonar = *train_set.worlds.first().map(|w| w.sonar_config()).unwrap_or(&SonarConfig::default());
     let names: Vec<String> = train_set.set.maps().iter().map(|m| m.name.clone()).collect();
     let per_map: Vec<Vec<lfdnav_core::Route>> = (0..names.len())

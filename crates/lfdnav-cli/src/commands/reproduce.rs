@@ -207,12 +207,7 @@ fn dagger_rows(
                 rows: r.rows,
                 fit_s: r.fit_s,
                 tr: r.validation.tr,
-                outcomes: OutcomeCounts {
-                    success: r.validation.successes,
-                    collision: r.validation.collisions,
-                    loops: r.validation.loops,
-                    step_limit: r.validation.step_limits,
-                },
+                outcomes: OutcomeCounts::from(&r.validation),
             })
             .collect();
         rows.push(DaggerRecord {
@@ -229,20 +224,19 @@ fn dagger_rows(
 /// a DAgger run of one of them must not be handed the others' keys).
 fn sets_for(spec: &ModelSpec, sets: &[String]) -> Result<Vec<String>> {
     let members = spec.members();
-    let mut kept = Vec::new();
-    for s in sets {
-        let parsed = HyperParams::parse(std::slice::from_ref(s))?;
-        let applies = parsed.entries.iter().all(|(learner, key, _)| match learner {
+    let parsed = HyperParams::parse(sets)?;
+    // `parse` keeps one entry per string, in order.
+    Ok(sets
+        .iter()
+        .zip(&parsed.entries)
+        .filter(|(_, (learner, key, _))| match learner {
             Some(l) => members.contains(l),
             None => {
                 members.iter().any(|&b| crate::models::learner_kind(b).defaults().contains_key(key.as_str()))
             }
-        });
-        if applies {
-            kept.push(s.clone());
-        }
-    }
-    Ok(kept)
+        })
+        .map(|(s, _)| s.clone())
+        .collect())
 }
 
 fn dagger_label(r: &DaggerRecord) -> String {
@@ -327,6 +321,9 @@ fn print_dagger(runs: &[DaggerRecord], records: &[ModelRecord]) {
 pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     let t_all = Instant::now();
     let mut timing = Timing::default();
+    // Checked before any work: the DAgger rows come last.
+    let _: lfdnav_core::dagger::BetaSchedule = a.dagger_beta.parse().context("--dagger-beta")?;
+    HyperParams::parse(&a.set)?;
     let sonar = sonar_config(&a.world)?;
     let t = Instant::now();
     let train_set = LoadedSet::load(&a.maps.join("train"), None, sonar)?;
