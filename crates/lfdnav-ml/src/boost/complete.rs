@@ -104,6 +104,32 @@ impl CompleteTrees {
         self.depth
     }
 
+    /// Number of features the trees were built for.
+    pub fn n_features(&self) -> usize {
+        self.n_features
+    }
+
+    /// Every tree's `2^D` split slots in order, `(threshold, feature)` (slot 0 and the splits
+    /// below a shallow leaf are `(0.0, 0)`).
+    pub(super) fn splits(&self) -> impl Iterator<Item = (f32, u32)> + '_ {
+        self.splits.iter().map(|s| (s.threshold, s.feature))
+    }
+
+    /// Every tree's `2^D` leaf values in order (unweighted).
+    pub(super) fn leaves(&self) -> &[f32] {
+        &self.leaves
+    }
+
+    /// Every tree's weight.
+    pub(super) fn weights(&self) -> &[f32] {
+        &self.weights
+    }
+
+    /// Every tree's output group.
+    pub(super) fn groups(&self) -> &[u32] {
+        &self.groups
+    }
+
     /// Adds every tree's weighted output for `row` to `out[group]` (groups beyond `out` are
     /// ignored), tree after tree, bit-identical to [`TreeArena::accumulate_complete`]. `row`
     /// must have the `n_features` values given to [`CompleteTrees::build`] (a shorter one

@@ -36,9 +36,11 @@ pub mod complete;
 pub mod grow;
 pub mod model;
 pub mod params;
+pub mod ranked;
 pub mod tree;
 
 pub use complete::CompleteTrees;
 pub use model::GradientBoosting;
 pub use params::{GradientBoostingParams, GradientBoostingValidParams};
+pub use ranked::RankedTrees;
 pub use tree::{Node, TreeArena, TreeRef};

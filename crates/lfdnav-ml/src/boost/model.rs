@@ -11,6 +11,7 @@ use super::bins::BinnedMatrix;
 use super::complete::CompleteTrees;
 use super::grow::{grow_tree, GradPair, GrowParams};
 use super::params::GradientBoostingValidParams;
+use super::ranked::RankedTrees;
 use super::tree::TreeArena;
 use crate::classifier::{Classifier, Fit};
 use crate::dataset::Dataset;
@@ -19,9 +20,9 @@ use crate::error::{MlError, Result};
 /// A multi-class gradient-boosted tree ensemble with a softmax output: `n_classes` trees per
 /// round, tree `t` adding to class `t % n_classes`.
 ///
-/// Besides the arena (what is saved) it holds the trees' [`CompleteTrees`] layout, rebuilt
-/// whenever a model is made (fitted, deserialized or built from parts), which predictions of
-/// rows without missing values walk.
+/// Besides the arena (what is saved) it holds the trees' [`CompleteTrees`] layout and its
+/// [`RankedTrees`] form, rebuilt whenever a model is made (fitted, deserialized or built from
+/// parts), which predictions of rows without missing values walk.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(from = "GradientBoostingRepr", into = "GradientBoostingRepr")]
 pub struct GradientBoosting {
@@ -30,6 +31,7 @@ pub struct GradientBoosting {
     base_score: f32,
     arena: TreeArena,
     complete: Option<CompleteTrees>,
+    ranked: Option<RankedTrees>,
 }
 
 /// The saved form of [`GradientBoosting`] (unchanged by the inference layout).
@@ -44,12 +46,14 @@ struct GradientBoostingRepr {
 impl From<GradientBoostingRepr> for GradientBoosting {
     fn from(r: GradientBoostingRepr) -> Self {
         let complete = CompleteTrees::build(&r.arena, r.n_features, r.n_classes);
+        let ranked = complete.as_ref().and_then(RankedTrees::build);
         GradientBoosting {
             n_features: r.n_features,
             n_classes: r.n_classes,
             base_score: r.base_score,
             arena: r.arena,
             complete,
+            ranked,
         }
     }
 }
@@ -142,13 +146,21 @@ impl GradientBoosting {
         self.complete.as_ref()
     }
 
+    /// The ranked form of [`GradientBoosting::complete_trees`] predictions walk when there is
+    /// one (`None` beyond [`ranked::MAX_THRESHOLDS`](super::ranked::MAX_THRESHOLDS) distinct
+    /// thresholds).
+    pub fn ranked_trees(&self) -> Option<&RankedTrees> {
+        self.ranked.as_ref()
+    }
+
     /// The raw scores (margins) of one row, before the softmax.
     pub fn predict_margin_row(&self, row: &[f32], out: &mut [f32]) {
         out.iter_mut().for_each(|o| *o = self.base_score);
         if row.len() >= self.n_features && !row.iter().any(|v| v.is_nan()) {
-            match &self.complete {
-                Some(c) => c.accumulate(row, out),
-                None => self.arena.accumulate_complete(row, out),
+            match (&self.ranked, &self.complete) {
+                (Some(r), _) => r.accumulate(row, out),
+                (None, Some(c)) => c.accumulate(row, out),
+                (None, None) => self.arena.accumulate_complete(row, out),
             }
         } else {
             self.arena.accumulate(row, out);
@@ -305,6 +317,7 @@ mod tests {
         assert_eq!(back, model);
         for m in [&model, &back] {
             assert!(m.complete_trees().is_some());
+            assert!(m.ranked_trees().is_some());
             for r in 0..200 {
                 let row: Vec<f32> = (0..4).map(|j| ((r * 7 + j * 13) % 29) as f32 * 0.08 - 1.1).collect();
                 let (mut want, mut got) = ([model.base_score; 4], [0f32; 4]);

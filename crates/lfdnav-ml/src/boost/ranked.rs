@@ -1,0 +1,267 @@
+//! The [`CompleteTrees`] layout with every threshold replaced by its *rank*: 2 bytes a split
+//! instead of 8, and one byte load in place of a float comparison at each step.
+//!
+//! At build time every feature's distinct split thresholds are sorted, `T_f[0] < T_f[1] < …`,
+//! and concatenated into one table; a split `x_f < T_f[r]` is stored as the `u16` position
+//! `g = start_f + r` of its threshold in that table. A prediction first *ranks the row*: for
+//! each feature, `b_f = #{r : T_f[r] <= x_f}` (a binary search; a `NaN` counts as above every
+//! threshold), and it fills a byte table `right[g] = 1` exactly for `g - start_f < b_f`. Then
+//! `x_f < T_f[r]` ⇔ `b_f <= r` ⇔ `right[g] == 0`, so every step is `p = 2p + right[node[p]]`,
+//! with the same outcome as the float comparison, including a `NaN` going right: the sums are
+//! bit-identical to [`CompleteTrees::accumulate`] (and so to
+//! [`TreeArena::accumulate_complete`](super::TreeArena::accumulate_complete)).
+//!
+//! A tree of depth 6 is then 128 bytes of splits (two cache lines) beside its 64 leaves, which
+//! hold the tree's weight already applied (`v * w` rounded once at build time, as the walk of
+//! [`CompleteTrees`] would round it at every prediction; `v` itself when `w == 1`).
+
+use super::complete::CompleteTrees;
+
+/// Most distinct thresholds over all features (the size of the per-row byte table).
+pub const MAX_THRESHOLDS: usize = 4096;
+/// Trees walked in lock-step.
+const LANES: usize = 16;
+
+/// Trees with ranked thresholds: see the [module docs](self).
+///
+/// ```
+/// use lfdnav_ml::boost::{CompleteTrees, Node, RankedTrees, TreeArena};
+/// let mut a = TreeArena::new();
+/// // x1 < 0.5 → (x0 < 2 → 1, else 2), else 3; and a lone leaf 0.25 for group 1.
+/// a.push_tree(
+///     &[Node::split(1, 0.5, false, 1), Node::split(0, 2.0, false, 3), Node::leaf(3.0, 2),
+///       Node::leaf(1.0, 3), Node::leaf(2.0, 4)], 0, 1.0);
+/// a.push_tree(&[Node::leaf(0.25, 0)], 1, 1.0);
+/// let r = RankedTrees::build(&CompleteTrees::build(&a, 2, 2).unwrap()).unwrap();
+/// let mut out = [0f32; 2];
+/// r.accumulate(&[5.0, 0.0], &mut out);
+/// assert_eq!(out, [2.0, 0.25]);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct RankedTrees {
+    depth: u32,
+    n_features: usize,
+    /// `starts[f]..starts[f + 1]`: feature `f`'s sorted distinct thresholds in `thresholds`.
+    starts: Vec<usize>,
+    thresholds: Vec<f32>,
+    /// `2^depth` per tree (slot 0 unused): the table position of each split's threshold.
+    splits: Vec<u16>,
+    /// `2^depth` per tree: the leaf values times the tree's weight.
+    leaves: Vec<f32>,
+    groups: Vec<u32>,
+}
+
+impl RankedTrees {
+    /// Ranks the thresholds of `complete`, or `None` when its features hold more than
+    /// [`MAX_THRESHOLDS`] distinct thresholds in all (callers then keep the float walk).
+    pub fn build(complete: &CompleteTrees) -> Option<RankedTrees> {
+        let n_features = complete.n_features();
+        let mut per_feature: Vec<Vec<f32>> = vec![Vec::new(); n_features];
+        for (threshold, feature) in complete.splits() {
+            per_feature[feature as usize].push(threshold);
+        }
+        let mut starts = Vec::with_capacity(n_features + 1);
+        let mut thresholds = Vec::new();
+        for t in &mut per_feature {
+            // Distinct by `<` (so 0.0 and -0.0 share a rank): thresholds are finite.
+            t.sort_unstable_by(f32::total_cmp);
+            t.dedup_by(|a, b| a == b);
+            starts.push(thresholds.len());
+            thresholds.extend_from_slice(t);
+        }
+        starts.push(thresholds.len());
+        if thresholds.len() > MAX_THRESHOLDS {
+            return None;
+        }
+        let splits = complete
+            .splits()
+            .map(|(threshold, feature)| {
+                let f = feature as usize;
+                let ts = &thresholds[starts[f]..starts[f + 1]];
+                (starts[f] + ts.partition_point(|&c| c < threshold)) as u16
+            })
+            .collect();
+        let width = 1usize << complete.depth();
+        let leaves = complete
+            .leaves()
+            .chunks_exact(width)
+            .zip(complete.weights())
+            .flat_map(|(tree, &w)| tree.iter().map(move |&v| if w == 1.0 { v } else { v * w }))
+            .collect();
+        Some(RankedTrees {
+            depth: complete.depth(),
+            n_features,
+            starts,
+            thresholds,
+            splits,
+            leaves,
+            groups: complete.groups().to_vec(),
+        })
+    }
+
+    /// The common depth of the trees.
+    pub fn depth(&self) -> u32 {
+        self.depth
+    }
+
+    /// Number of distinct thresholds over all features.
+    pub fn n_thresholds(&self) -> usize {
+        self.thresholds.len()
+    }
+
+    /// Adds every tree's weighted output for `row` to `out[group]` (groups beyond `out` are
+    /// ignored), tree after tree, bit-identical to [`CompleteTrees::accumulate`]. `row` must
+    /// have the `n_features` values the trees were built for (a shorter one panics); a `NaN`
+    /// goes right.
+    #[inline(never)]
+    pub fn accumulate(&self, row: &[f32], out: &mut [f32]) {
+        let row = &row[..self.n_features];
+        let mut right = [0u8; MAX_THRESHOLDS];
+        for (f, &x) in row.iter().enumerate() {
+            let (s, e) = (self.starts[f], self.starts[f + 1]);
+            let ts = &self.thresholds[s..e];
+            let above = if x.is_nan() { ts.len() } else { ts.partition_point(|&c| c <= x) };
+            right[s..s + above].fill(1);
+        }
+        macro_rules! by_depth {
+            ($($d:literal),*) => {
+                match self.depth {
+                    $($d => self.walk::<{ 1 << $d }, { LANES << $d }>(&right, out),)*
+                    _ => unreachable!("CompleteTrees refuses depths above its MAX_DEPTH"),
+                }
+            };
+        }
+        by_depth!(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10);
+    }
+
+    /// The walk for trees of `N = 2^D` slots, `M = LANES * N` (fixed-size views, so that the
+    /// masked indices need no bounds checks).
+    #[inline(always)]
+    fn walk<const N: usize, const M: usize>(&self, right: &[u8; MAX_THRESHOLDS], out: &mut [f32]) {
+        let depth = N.trailing_zeros();
+        let go = |g: u16| usize::from(right[g as usize & (MAX_THRESHOLDS - 1)]);
+        let mut add = |t: usize, leaf: &[f32; N], p: usize| {
+            if let Some(o) = out.get_mut(self.groups[t] as usize) {
+                *o += leaf[p & (N - 1)];
+            }
+        };
+        let mut chunks = self.splits.chunks_exact(LANES * N);
+        let mut leaf_chunks = self.leaves.chunks_exact(LANES * N);
+        let mut t = 0;
+        for (chunk, leaves) in (&mut chunks).zip(&mut leaf_chunks) {
+            let chunk: &[u16; M] = chunk.try_into().expect("LANES trees");
+            let mut pos = [1usize; LANES];
+            for _ in 0..depth {
+                for (j, p) in pos.iter_mut().enumerate() {
+                    *p = 2 * *p + go(chunk[j * N + (*p & (N - 1))]);
+                }
+            }
+            for (j, &p) in pos.iter().enumerate() {
+                add(t + j, leaves[j * N..(j + 1) * N].try_into().expect("N leaves"), p);
+            }
+            t += LANES;
+        }
+        for (tree, leaves) in chunks.remainder().chunks_exact(N).zip(leaf_chunks.remainder().chunks_exact(N))
+        {
+            let tree: &[u16; N] = tree.try_into().expect("N splits");
+            let mut p = 1;
+            for _ in 0..depth {
+                p = 2 * p + go(tree[p & (N - 1)]);
+            }
+            add(t, leaves.try_into().expect("N leaves"), p);
+            t += 1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::boost::{Node, TreeArena};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A random tree of depth at most `max_depth` over `nf` features, thresholds drawn from
+    /// `levels` values (so that trees share thresholds, as histogram trees do).
+    fn random_tree(rng: &mut ChaCha8Rng, nf: u32, max_depth: u32, levels: &[f32]) -> Vec<Node> {
+        let mut nodes = vec![Node::leaf(0.0, 0)];
+        let mut stack = vec![(0usize, 0u32)];
+        while let Some((i, d)) = stack.pop() {
+            if d < max_depth && rng.random_bool(0.8) {
+                let l = nodes.len() as u32;
+                let t = levels[rng.random_range(0..levels.len())];
+                nodes[i] = Node::split(rng.random_range(0..nf), t, false, l);
+                nodes.push(Node::leaf(0.0, 0));
+                nodes.push(Node::leaf(0.0, 0));
+                stack.push((l as usize, d + 1));
+                stack.push((l as usize + 1, d + 1));
+            } else {
+                nodes[i] = Node::leaf(rng.random_range(-2f32..2.0), i as u32);
+            }
+        }
+        nodes
+    }
+
+    /// Rows that hit thresholds exactly, fall between and beyond them, signed zeros, infinities
+    /// and `NaN`s.
+    fn random_row(rng: &mut ChaCha8Rng, nf: u32, levels: &[f32]) -> Vec<f32> {
+        (0..nf)
+            .map(|_| match rng.random_range(0..10) {
+                0..=3 => levels[rng.random_range(0..levels.len())],
+                4 => [0.0, -0.0, f32::INFINITY, f32::NEG_INFINITY, f32::NAN][rng.random_range(0..5)],
+                _ => rng.random_range(-1.3f32..1.3),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn ranked_layout_equals_the_float_walks_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let levels: Vec<f32> = (0..40).map(|i| (i as f32 - 20.0) * 0.06).chain([0.0, -0.0]).collect();
+        for (nf, max_depth, n_trees) in
+            [(5u32, 6u32, 53usize), (70, 3, 17), (3, 0, 4), (2, 1, 40), (11, 6, 160)]
+        {
+            let mut a = TreeArena::new();
+            for t in 0..n_trees {
+                let w = if t % 7 == 3 { 0.3 } else { 1.0 };
+                a.push_tree(&random_tree(&mut rng, nf, max_depth, &levels), (t % 5) as u32, w);
+            }
+            let c = CompleteTrees::build(&a, nf as usize, 5).unwrap();
+            let r = RankedTrees::build(&c).unwrap();
+            assert_eq!(r.depth(), c.depth());
+            for _ in 0..300 {
+                let row = random_row(&mut rng, nf, &levels);
+                // Four groups of five: trees of group 4 are ignored, as the float walks do.
+                let (mut want, mut float, mut got) = ([0.5f32; 4], [0.5f32; 4], [0.5f32; 4]);
+                a.accumulate_complete(&row, &mut want);
+                c.accumulate(&row, &mut float);
+                r.accumulate(&row, &mut got);
+                assert_eq!(want.map(f32::to_bits), float.map(f32::to_bits));
+                assert_eq!(want.map(f32::to_bits), got.map(f32::to_bits), "{nf} features, depth {max_depth}");
+            }
+        }
+    }
+
+    #[test]
+    fn too_many_distinct_thresholds_are_refused() {
+        // Stumps on one feature with `n` distinct thresholds 0, 1, …
+        let stumps = |n: usize| {
+            let mut a = TreeArena::new();
+            for t in 0..n {
+                a.push_tree(
+                    &[Node::split(0, t as f32, false, 1), Node::leaf(1.0, 1), Node::leaf(2.0, 2)],
+                    0,
+                    1.0,
+                );
+            }
+            CompleteTrees::build(&a, 1, 1).unwrap()
+        };
+        assert!(RankedTrees::build(&stumps(MAX_THRESHOLDS + 1)).is_none());
+        let r = RankedTrees::build(&stumps(MAX_THRESHOLDS)).unwrap();
+        assert_eq!(r.n_thresholds(), MAX_THRESHOLDS);
+        let mut out = [0f32];
+        r.accumulate(&[100.5], &mut out);
+        // Thresholds 0..=100 send 100.5 right (2.0), the rest left (1.0).
+        assert_eq!(out[0], 101.0 * 2.0 + (MAX_THRESHOLDS - 101) as f32);
+    }
+}
