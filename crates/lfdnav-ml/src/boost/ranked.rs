@@ -5,20 +5,31 @@
 //! and concatenated into one table; a split `x_f < T_f[r]` is stored as the `u16` position
 //! `g = start_f + r` of its threshold in that table. A prediction first *ranks the row*: for
 //! each feature, `b_f = #{r : T_f[r] <= x_f}` (a binary search; a `NaN` counts as above every
-//! threshold), and it fills a byte table `right[g] = 1` exactly for `g - start_f < b_f`. Then
-//! `x_f < T_f[r]` ⇔ `b_f <= r` ⇔ `right[g] == 0`, so every step is `p = 2p + right[node[p]]`,
-//! with the same outcome as the float comparison, including a `NaN` going right: the sums are
-//! bit-identical to [`CompleteTrees::accumulate`] (and so to
+//! threshold), and it writes a byte table `right[g] = 1` for `g - start_f < b_f`, else 0 (a
+//! per-thread table of `2^16` bytes, so that a `u16` indexes it without a check; each row
+//! rewrites the model's entries). Then `x_f < T_f[r]` ⇔ `b_f <= r` ⇔ `right[g] == 0`, so every
+//! step is `p = 2p + right[node[p]]`, with the outcome of the float comparison, including a
+//! `NaN` going right: the sums are bit-identical to [`CompleteTrees::accumulate`] (and so to
 //! [`TreeArena::accumulate_complete`](super::TreeArena::accumulate_complete)).
 //!
 //! A tree of depth 6 is then 128 bytes of splits (two cache lines) beside its 64 leaves, which
 //! hold the tree's weight already applied (`v * w` rounded once at build time, as the walk of
-//! [`CompleteTrees`] would round it at every prediction; `v` itself when `w == 1`).
+//! [`CompleteTrees`] would round it at every prediction; `v` itself when `w == 1`). The sums
+//! are kept in a fixed-size array during the walk (at most [`MAX_GROUPS`] groups).
 
 use super::complete::CompleteTrees;
 
-/// Most distinct thresholds over all features (the size of the per-row byte table).
-pub const MAX_THRESHOLDS: usize = 4096;
+/// Most distinct thresholds over all features (the size of the per-row table).
+pub const MAX_THRESHOLDS: usize = 1 << 16;
+/// Most output groups.
+pub const MAX_GROUPS: usize = 64;
+
+thread_local! {
+    /// Each thread's table of a row's decisions (`right[g]` is 0 or 1), reused from row to
+    /// row: a row rewrites the entries of the model it is walked through.
+    static RIGHT: std::cell::RefCell<Box<[u8; MAX_THRESHOLDS]>> =
+        std::cell::RefCell::new(Box::new([0; MAX_THRESHOLDS]));
+}
 /// Trees walked in lock-step.
 const LANES: usize = 16;
 
@@ -48,12 +59,13 @@ pub struct RankedTrees {
     splits: Vec<u16>,
     /// `2^depth` per tree: the leaf values times the tree's weight.
     leaves: Vec<f32>,
-    groups: Vec<u32>,
+    groups: Vec<u8>,
 }
 
 impl RankedTrees {
     /// Ranks the thresholds of `complete`, or `None` when its features hold more than
-    /// [`MAX_THRESHOLDS`] distinct thresholds in all (callers then keep the float walk).
+    /// [`MAX_THRESHOLDS`] distinct thresholds in all or a tree's group is [`MAX_GROUPS`] or
+    /// more (callers then keep the float walk).
     pub fn build(complete: &CompleteTrees) -> Option<RankedTrees> {
         let n_features = complete.n_features();
         let mut per_feature: Vec<Vec<f32>> = vec![Vec::new(); n_features];
@@ -70,7 +82,7 @@ impl RankedTrees {
             thresholds.extend_from_slice(t);
         }
         starts.push(thresholds.len());
-        if thresholds.len() > MAX_THRESHOLDS {
+        if thresholds.len() > MAX_THRESHOLDS || complete.groups().iter().any(|&g| g as usize >= MAX_GROUPS) {
             return None;
         }
         let splits = complete
@@ -95,7 +107,7 @@ impl RankedTrees {
             thresholds,
             splits,
             leaves,
-            groups: complete.groups().to_vec(),
+            groups: complete.groups().iter().map(|&g| g as u8).collect(),
         })
     }
 
@@ -115,41 +127,59 @@ impl RankedTrees {
     /// goes right.
     #[inline(never)]
     pub fn accumulate(&self, row: &[f32], out: &mut [f32]) {
+        RIGHT.with_borrow_mut(|right| {
+            self.rank_row(row, right);
+            // The sums in a fixed-size copy (indices masked, no bounds checks); groups beyond
+            // `out` add into slots that are not copied back.
+            let mut sums = [0f32; MAX_GROUPS];
+            let m = out.len().min(MAX_GROUPS);
+            sums[..m].copy_from_slice(&out[..m]);
+            macro_rules! by_depth {
+                ($($d:literal),*) => {
+                    match self.depth {
+                        $($d => self.walk::<{ 1 << $d }, { LANES << $d }>(right, &mut sums),)*
+                        _ => unreachable!("CompleteTrees refuses depths above its MAX_DEPTH"),
+                    }
+                };
+            }
+            by_depth!(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10);
+            out[..m].copy_from_slice(&sums[..m]);
+        })
+    }
+
+    /// Sets `right[start_f + r]` to whether `row[f]` goes right of threshold `T_f[r]`, for every
+    /// threshold (the rest of the table is not read).
+    #[inline(always)]
+    fn rank_row(&self, row: &[f32], right: &mut [u8; MAX_THRESHOLDS]) {
         let row = &row[..self.n_features];
-        let mut right = [0u8; MAX_THRESHOLDS];
-        for (f, &x) in row.iter().enumerate() {
-            let (s, e) = (self.starts[f], self.starts[f + 1]);
+        for ((&x, &s), &e) in row.iter().zip(&self.starts).zip(&self.starts[1..]) {
             let ts = &self.thresholds[s..e];
             let above = if x.is_nan() { ts.len() } else { ts.partition_point(|&c| c <= x) };
-            right[s..s + above].fill(1);
+            let (r, l) = right[s..e].split_at_mut(above);
+            r.fill(1);
+            l.fill(0);
         }
-        macro_rules! by_depth {
-            ($($d:literal),*) => {
-                match self.depth {
-                    $($d => self.walk::<{ 1 << $d }, { LANES << $d }>(&right, out),)*
-                    _ => unreachable!("CompleteTrees refuses depths above its MAX_DEPTH"),
-                }
-            };
-        }
-        by_depth!(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10);
     }
 
     /// The walk for trees of `N = 2^D` slots, `M = LANES * N` (fixed-size views, so that the
     /// masked indices need no bounds checks).
     #[inline(always)]
-    fn walk<const N: usize, const M: usize>(&self, right: &[u8; MAX_THRESHOLDS], out: &mut [f32]) {
+    fn walk<const N: usize, const M: usize>(
+        &self,
+        right: &[u8; MAX_THRESHOLDS],
+        sums: &mut [f32; MAX_GROUPS],
+    ) {
         let depth = N.trailing_zeros();
-        let go = |g: u16| usize::from(right[g as usize & (MAX_THRESHOLDS - 1)]);
-        let mut add = |t: usize, leaf: &[f32; N], p: usize| {
-            if let Some(o) = out.get_mut(self.groups[t] as usize) {
-                *o += leaf[p & (N - 1)];
-            }
-        };
-        let mut chunks = self.splits.chunks_exact(LANES * N);
-        let mut leaf_chunks = self.leaves.chunks_exact(LANES * N);
-        let mut t = 0;
-        for (chunk, leaves) in (&mut chunks).zip(&mut leaf_chunks) {
+        let go = |g: u16| usize::from(right[g as usize]);
+        let mut add =
+            |g: u8, leaf: &[f32; N], p: usize| sums[g as usize & (MAX_GROUPS - 1)] += leaf[p & (N - 1)];
+        let mut chunks = self.splits.chunks_exact(M);
+        let mut leaf_chunks = self.leaves.chunks_exact(M);
+        let mut group_chunks = self.groups.chunks_exact(LANES);
+        for ((chunk, leaves), groups) in (&mut chunks).zip(&mut leaf_chunks).zip(&mut group_chunks) {
             let chunk: &[u16; M] = chunk.try_into().expect("LANES trees");
+            let leaves: &[f32; M] = leaves.try_into().expect("LANES trees");
+            let groups: &[u8; LANES] = groups.try_into().expect("LANES trees");
             let mut pos = [1usize; LANES];
             for _ in 0..depth {
                 for (j, p) in pos.iter_mut().enumerate() {
@@ -157,19 +187,18 @@ impl RankedTrees {
                 }
             }
             for (j, &p) in pos.iter().enumerate() {
-                add(t + j, leaves[j * N..(j + 1) * N].try_into().expect("N leaves"), p);
+                let leaf: &[f32; N] = leaves[j * N..(j + 1) * N].try_into().expect("N leaves");
+                add(groups[j], leaf, p);
             }
-            t += LANES;
         }
-        for (tree, leaves) in chunks.remainder().chunks_exact(N).zip(leaf_chunks.remainder().chunks_exact(N))
-        {
+        let rest = chunks.remainder().chunks_exact(N).zip(leaf_chunks.remainder().chunks_exact(N));
+        for ((tree, leaves), &g) in rest.zip(group_chunks.remainder()) {
             let tree: &[u16; N] = tree.try_into().expect("N splits");
             let mut p = 1;
             for _ in 0..depth {
                 p = 2 * p + go(tree[p & (N - 1)]);
             }
-            add(t, leaves.try_into().expect("N leaves"), p);
-            t += 1;
+            add(g, leaves.try_into().expect("N leaves"), p);
         }
     }
 }
@@ -257,6 +286,9 @@ mod tests {
             CompleteTrees::build(&a, 1, 1).unwrap()
         };
         assert!(RankedTrees::build(&stumps(MAX_THRESHOLDS + 1)).is_none());
+        let mut many_groups = TreeArena::new();
+        many_groups.push_tree(&[Node::leaf(1.0, 0)], MAX_GROUPS as u32, 1.0);
+        assert!(RankedTrees::build(&CompleteTrees::build(&many_groups, 1, MAX_GROUPS + 1).unwrap()).is_none());
         let r = RankedTrees::build(&stumps(MAX_THRESHOLDS)).unwrap();
         assert_eq!(r.n_thresholds(), MAX_THRESHOLDS);
         let mut out = [0f32];
