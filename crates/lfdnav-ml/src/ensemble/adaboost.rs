@@ -16,8 +16,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::{check_members, derive_seed};
-use crate::classifier::{Classifier, Fit, WeightedFit};
-use crate::dataset::Dataset;
+use crate::classifier::{argmax, check_width, Classifier, Fit, WeightedFit};
+use crate::dataset::{Dataset, FeaturesView};
 use crate::error::{MlError, Result};
 use crate::tree::{DecisionTreeParams, DecisionTreeValidParams};
 
@@ -258,7 +258,6 @@ impl<M: Classifier> Classifier for AdaBoostClassifier<M> {
         self.n_classes
     }
     fn predict_proba_row(&self, row: &[f32], out: &mut [f32]) {
-        let k = self.n_classes as f64;
         let mut votes = [0f64; 64];
         let mut heap;
         let s: &mut [f64] = if self.n_classes <= 64 {
@@ -270,6 +269,43 @@ impl<M: Classifier> Classifier for AdaBoostClassifier<M> {
         for (m, &a) in self.estimators.iter().zip(&self.estimator_weights) {
             s[m.predict_row(row)] += a;
         }
+        self.votes_to_proba(s, out);
+    }
+
+    /// Member-major over blocks of rows (in parallel over blocks): each member votes for every
+    /// row of a block before the next, the votes of a row added in member order as
+    /// [`Classifier::predict_proba_row`] adds them, so the result is bit-identical to it.
+    fn predict_proba(&self, x: FeaturesView<'_>) -> Result<Vec<f32>> {
+        check_width(self.n_features, x)?;
+        let k = self.n_classes;
+        let mut out = vec![0f32; x.n_rows() * k];
+        out.par_chunks_mut(BLOCK * k).enumerate().for_each(|(b, block)| {
+            let n = block.len() / k;
+            let mut votes = vec![0f64; n * k];
+            for (m, &a) in self.estimators.iter().zip(&self.estimator_weights) {
+                for (i, v) in votes.chunks_exact_mut(k).enumerate() {
+                    v[m.predict_row(x.row(b * BLOCK + i))] += a;
+                }
+            }
+            for (v, o) in votes.chunks_exact_mut(k).zip(block.chunks_exact_mut(k)) {
+                self.votes_to_proba(v, o);
+            }
+        });
+        Ok(out)
+    }
+
+    fn predict(&self, x: FeaturesView<'_>) -> Result<Vec<usize>> {
+        Ok(self.predict_proba(x)?.chunks(self.n_classes).map(argmax).collect())
+    }
+}
+
+/// Rows per block of batch prediction.
+const BLOCK: usize = 1024;
+
+impl<M> AdaBoostClassifier<M> {
+    /// Turns one row's summed member weights per class `s` into probabilities (`out`).
+    fn votes_to_proba(&self, s: &mut [f64], out: &mut [f32]) {
+        let k = self.n_classes as f64;
         let total: f64 = self.estimator_weights.iter().sum();
         // decision_c = (S_c - (A - S_c)/(K-1)) / A, then softmax(decision / (K-1)).
         let mut max = f64::NEG_INFINITY;
@@ -328,6 +364,29 @@ mod tests {
         assert_eq!(ada.estimators().len(), 1);
         assert_eq!(ada.estimator_weights(), &[1.0]);
         assert_eq!(ada.predict_row(&[3.0]), 1);
+    }
+
+    /// The member-major batch path (blocks of rows in parallel) equals row-by-row prediction
+    /// bit for bit, over more than one block.
+    #[test]
+    fn batch_prediction_equals_row_by_row() {
+        let data = crate::synth::blobs(2500, 3, 4, 1.5, 3);
+        let ada = AdaBoostParams::stumps().n_estimators(12).check().unwrap().fit(&data).unwrap();
+        assert!(ada.estimators().len() > 3);
+        let batch = ada.predict_proba(data.features()).unwrap();
+        let classes = ada.predict(data.features()).unwrap();
+        let mut want = [0f32; 4];
+        for i in 0..data.n_rows() {
+            ada.predict_proba_row(data.features().row(i), &mut want);
+            assert_eq!(
+                batch[i * 4..i * 4 + 4].iter().map(|p| p.to_bits()).collect::<Vec<_>>(),
+                want.map(f32::to_bits),
+                "row {i}"
+            );
+            assert_eq!(classes[i], ada.predict_row(data.features().row(i)), "row {i}");
+        }
+        let narrow = crate::dataset::FeaturesView::new(&[0.0; 4], 2).unwrap();
+        assert!(ada.predict_proba(narrow).is_err());
     }
 
     #[test]

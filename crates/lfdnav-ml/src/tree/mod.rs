@@ -120,6 +120,10 @@ impl Classifier for DecisionTree {
     fn predict_proba_row(&self, row: &[f32], out: &mut [f32]) {
         out.copy_from_slice(self.proba_of(row));
     }
+    /// The arg-max of the leaf's distribution, read in place (no copy).
+    fn predict_row(&self, row: &[f32]) -> usize {
+        crate::classifier::argmax(self.proba_of(row))
+    }
 }
 
 /// Data prepared once for tree fitting: the binned features.
