@@ -1,5 +1,6 @@
 //! Gradient boosting: fit time and single-row predict latency (100 rounds × 8 classes,
-//! depth 6 — the paper's XGB configuration).
+//! depth 6 — the paper's XGB configuration): the ranked layout predictions walk, the float walk
+//! of the complete trees and the arena walk.
 
 use std::hint::black_box;
 
@@ -47,6 +48,17 @@ fn bench_boost(c: &mut Criterion) {
         b.iter(|| {
             i = (i + 1) % rows.n_rows();
             model.predict_proba_row(black_box(rows.features().row(i)), &mut out);
+            black_box(out[0])
+        })
+    });
+    // The float walk of the complete trees the ranked layout replaced (the same sums, bit for bit).
+    let complete = model.complete_trees().expect("depth-6 trees have a complete layout");
+    assert!(model.ranked_trees().is_some(), "the predictions above walk the ranked layout");
+    g.bench_function("predict_row_100_rounds_8_classes_depth6_float_walk", |b| {
+        b.iter(|| {
+            i = (i + 1) % rows.n_rows();
+            out = [0f32; 8];
+            complete.accumulate(black_box(rows.features().row(i)), &mut out);
             black_box(out[0])
         })
     });
