@@ -328,6 +328,11 @@ pub struct DaggerTrainArgs {
     /// memory policies are not loop-detected, a cycle ends at the step limit).
     #[arg(long, default_value = "paper", value_parser = ["paper", "memory"])]
     pub features: String,
+    /// Expert takeover in the rollouts of rounds ≥ 1: when the robot comes back to a (cell,
+    /// heading) of the episode (a memoryless learner's cycle) or its chosen action would collide,
+    /// the expert drives the rest of the episode, so the cycle and the way out of it are labelled.
+    #[arg(long)]
+    pub expert_takeover: bool,
 }
 
 /// `lfdnav dagger`
@@ -348,6 +353,10 @@ pub struct DaggerArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Also write the aggregated rows the final model was trained on to `--out`/`data.csv`
+    /// (the `lfdnav demos` schema; rows from fresh maps have map names `fresh{round}_...`).
+    #[arg(long, requires = "out")]
+    pub save_data: bool,
 }
 
 /// `lfdnav robustness`

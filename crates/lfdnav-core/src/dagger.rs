@@ -37,7 +37,7 @@ use rayon::prelude::*;
 use crate::demos::{DemoRow, DemoSource};
 use crate::episode::{derive_seed, run_episode, EpisodeConfig, Outcome, Policy, StepContext, Summary};
 use crate::error::{Error, Result};
-use crate::robot::{Action, Pose};
+use crate::robot::{step, Action, Pose, StepOutcome};
 use crate::route::Route;
 use crate::shipped::{train_set, ShippedConfig};
 use crate::sonar::SonarConfig;
@@ -149,6 +149,13 @@ pub struct DaggerConfig {
     /// Roll out rounds ≥ 1 on newly generated maps instead of the training routes (`None`, the
     /// default: the training routes every round).
     pub fresh_maps: Option<FreshMaps>,
+    /// Expert takeover (off by default): in the rollouts of rounds ≥ 1, once the robot is about
+    /// to fail — it reaches a (cell, heading) it was in before in the episode (a memoryless
+    /// learner would cycle), or the action chosen would collide — the expert drives the rest of
+    /// the episode. Every state stays labelled, so a learner's whole cycle and the expert's way
+    /// out of it, from the learner's own state, are in the data; without takeover a loop or a
+    /// collision ends the rollout there.
+    pub takeover: bool,
 }
 
 impl Default for DaggerConfig {
@@ -159,6 +166,7 @@ impl Default for DaggerConfig {
             episode: EpisodeConfig::default(),
             seed: 0,
             fresh_maps: None,
+            takeover: false,
         }
     }
 }
@@ -211,6 +219,9 @@ pub struct RowOrigin {
     pub round: usize,
     /// The true pose of the robot in that state.
     pub pose: Pose,
+    /// Whether the expert had taken over the episode ([`DaggerConfig::takeover`]) before this
+    /// state: the state lies on the expert's way out of a learner's cycle or near-collision.
+    pub after_takeover: bool,
 }
 
 /// The aggregated data: rows (features + expert label) and, for each row, where it came from.
@@ -266,11 +277,23 @@ struct Mixture<P> {
     route: usize,
     rows: Vec<DemoRow>,
     poses: Vec<Pose>,
+    /// Hand the episode to the expert before a revisit or a collision.
+    takeover: bool,
+    /// Whether the expert has taken over (then it drives to the end).
+    taken_over: bool,
+    /// `after_takeover` of each row.
+    after: Vec<bool>,
+    /// (cell, heading) pairs visited so far, when `takeover` is on.
+    seen: std::collections::HashSet<Pose>,
 }
 
 impl<P: Policy> Policy for Mixture<P> {
     fn act(&mut self, ctx: &StepContext<'_>) -> Action {
         let expert = ctx.goal.field.expert_action(ctx.pose);
+        if self.takeover && !self.taken_over && !self.seen.insert(ctx.pose) {
+            // Back in a (cell, heading) of this episode: a memoryless learner would cycle.
+            self.taken_over = true;
+        }
         if let Some(a) = expert {
             self.rows.push(DemoRow {
                 map: self.map.clone(),
@@ -281,6 +304,11 @@ impl<P: Policy> Policy for Mixture<P> {
                 action: a,
             });
             self.poses.push(ctx.pose);
+            self.after.push(self.taken_over);
+        }
+        let expert_action = expert.unwrap_or(Action::Forward);
+        if self.taken_over {
+            return expert_action;
         }
         let use_expert = match &self.learner {
             None => true,
@@ -289,8 +317,16 @@ impl<P: Policy> Policy for Mixture<P> {
             Some(_) => self.coin.random_bool(self.beta),
         };
         match (&mut self.learner, use_expert) {
-            (Some(l), false) => l.act(ctx),
-            _ => expert.unwrap_or(Action::Forward),
+            (Some(l), false) => {
+                let a = l.act(ctx);
+                if self.takeover && matches!(step(ctx.world.grid(), ctx.pose, a), StepOutcome::Collision) {
+                    self.taken_over = true;
+                    expert_action
+                } else {
+                    a
+                }
+            }
+            _ => expert_action,
         }
     }
 
@@ -303,27 +339,43 @@ impl<P: Policy> Policy for Mixture<P> {
     fn is_deterministic(&self) -> bool {
         match &self.learner {
             None => true,
+            // With takeover the action depends on the episode's history.
+            Some(_) if self.takeover => false,
             Some(l) if self.beta <= 0.0 => l.is_deterministic(),
             Some(_) => self.beta >= 1.0,
         }
     }
 }
 
+/// The labelled states of [`rollouts`]: rows (in source, route, step order) and, for each, where
+/// it came from (the `round` field is left 0 for the caller to set), and how the episodes ended.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Rollouts {
+    /// The visited states with the expert's labels.
+    pub rows: Vec<DemoRow>,
+    /// `origins[k]` describes `rows[k]`.
+    pub origins: Vec<RowOrigin>,
+    /// One outcome per route.
+    pub outcomes: Vec<Outcome>,
+}
+
 /// Drives every route of `sources` with the mixture of `learner` (none = the expert alone) and the
-/// expert at probability `beta`; returns the labelled states (in source, route, step order), their
-/// poses and how the episodes ended.
+/// expert at probability `beta`, with expert takeover ([`DaggerConfig::takeover`]) when
+/// `takeover` is set; returns the labelled states and how the episodes ended.
 ///
 /// Errors when a route's goal is unreachable from its start or the episode runner fails.
 pub fn rollouts<'p>(
     sources: &[DemoSource<'_>],
     learner: Option<&(dyn Fn() -> Box<dyn Policy + 'p> + Sync)>,
     beta: f64,
+    takeover: bool,
     episode: &EpisodeConfig,
     seed: u64,
-) -> Result<(Vec<DemoRow>, Vec<Pose>, Vec<Outcome>)> {
+) -> Result<Rollouts> {
     let jobs: Vec<(usize, usize)> =
         sources.iter().enumerate().flat_map(|(s, src)| (0..src.routes.len()).map(move |r| (s, r))).collect();
-    let per_route: Vec<(Vec<DemoRow>, Vec<Pose>, Outcome)> = jobs
+    type PerRoute = (Vec<DemoRow>, Vec<Pose>, Vec<bool>, Outcome);
+    let per_route: Vec<PerRoute> = jobs
         .par_iter()
         .enumerate()
         .map(|(j, &(s, r))| {
@@ -345,21 +397,27 @@ pub fn rollouts<'p>(
                 route: r,
                 rows: Vec::new(),
                 poses: Vec::new(),
+                takeover: takeover && learner.is_some(),
+                taken_over: false,
+                after: Vec::new(),
+                seen: Default::default(),
             };
             let result =
                 run_episode(src.world, route, &mut mixture, episode, derive_seed(episode.seed, job_seed))?;
-            Ok((mixture.rows, mixture.poses, result.outcome))
+            Ok((mixture.rows, mixture.poses, mixture.after, result.outcome))
         })
         .collect::<Result<_>>()?;
-    let mut rows = Vec::new();
-    let mut poses = Vec::new();
-    let mut outcomes = Vec::new();
-    for (r, p, o) in per_route {
-        rows.extend(r);
-        poses.extend(p);
-        outcomes.push(o);
+    let mut out = Rollouts::default();
+    for (r, p, a, o) in per_route {
+        out.rows.extend(r);
+        out.origins.extend(p.into_iter().zip(a).map(|(pose, after_takeover)| RowOrigin {
+            round: 0,
+            pose,
+            after_takeover,
+        }));
+        out.outcomes.push(o);
     }
-    Ok((rows, poses, outcomes))
+    Ok(out)
 }
 
 fn outcome_summary(outcomes: &[Outcome]) -> Summary {
@@ -430,15 +488,17 @@ where
         let beta = config.beta.beta(round, config.iterations);
         let t0 = Instant::now();
         let round_seed = derive_seed(config.seed, round as u64);
-        let (rows, poses, outcomes) = match &current {
+        let done = match &current {
             None => {
                 let clean = EpisodeConfig { slip: 0.0, noise_sigma: Some(0.0), ..config.episode };
-                rollouts(sources, None, 1.0, &clean, round_seed)?
+                rollouts(sources, None, 1.0, false, &clean, round_seed)?
             }
             Some(m) => {
                 let make = || policy(m);
                 match &config.fresh_maps {
-                    None => rollouts(sources, Some(&make), beta, &config.episode, round_seed)?,
+                    None => {
+                        rollouts(sources, Some(&make), beta, config.takeover, &config.episode, round_seed)?
+                    }
                     Some(fresh) => {
                         let sonar =
                             sources.first().map_or_else(SonarConfig::default, |s| *s.world.sonar_config());
@@ -447,15 +507,23 @@ where
                             .iter()
                             .map(|(name, world, routes)| DemoSource { map: name, world, routes })
                             .collect();
-                        rollouts(&fresh_sources, Some(&make), beta, &config.episode, round_seed)?
+                        rollouts(
+                            &fresh_sources,
+                            Some(&make),
+                            beta,
+                            config.takeover,
+                            &config.episode,
+                            round_seed,
+                        )?
                     }
                 }
             }
         };
         let rollout_s = t0.elapsed().as_secs_f64();
-        let new_rows = rows.len();
-        data.origins.extend(poses.into_iter().map(|pose| RowOrigin { round, pose }));
-        data.rows.extend(rows);
+        let new_rows = done.rows.len();
+        let outcomes = done.outcomes;
+        data.origins.extend(done.origins.into_iter().map(|o| RowOrigin { round, ..o }));
+        data.rows.extend(done.rows);
         let t1 = Instant::now();
         let model = train(&data.rows)?;
         let fit_s = t1.elapsed().as_secs_f64();
@@ -745,6 +813,116 @@ mod tests {
         // Round 1 and round 2 maps differ.
         let other = fresh.generate(4, 1, SonarConfig::default()).unwrap();
         assert_ne!(other[0].1.grid(), world.grid());
+    }
+
+    /// A learner that always takes the same action.
+    struct Always(Action);
+    impl Policy for Always {
+        fn act(&mut self, _: &StepContext<'_>) -> Action {
+            self.0
+        }
+    }
+
+    fn open_world() -> World {
+        let mut g = OccupancyGrid::new(24, 24);
+        g.fill_rect(10, 0, 10, 15, true);
+        World::new(g, SonarConfig::default()).unwrap()
+    }
+
+    /// Checks that rows are labelled optimally, and that from the first after-takeover row on the
+    /// poses follow an optimal path to the goal (cost falls by each step's length).
+    fn check_expert_tail(world: &World, route: &Route, r: &Rollouts, from: usize) {
+        let goal = world.goal(route.goal).unwrap();
+        for (row, o) in r.rows.iter().zip(&r.origins) {
+            assert_eq!(Some(row.action), goal.field.expert_action(o.pose));
+            assert_eq!(row.features, world.observe(o.pose, goal).0);
+        }
+        for (k, o) in r.origins.iter().enumerate() {
+            assert_eq!(o.after_takeover, k >= from, "row {k}");
+        }
+        for w in r.origins[from..].windows(2) {
+            let (c0, c1) =
+                (goal.field.cost(w[0].pose.cell).unwrap(), goal.field.cost(w[1].pose.cell).unwrap());
+            assert!(c1 < c0, "not the expert's path after takeover: {:?} -> {:?}", w[0].pose, w[1].pose);
+        }
+        let last = r.origins.last().unwrap().pose;
+        assert_eq!(goal.field.steps(last.cell), Some(1), "the last row is one step before the goal");
+    }
+
+    #[test]
+    fn takeover_labels_the_learners_cycle_and_the_way_out() {
+        let world = open_world();
+        let routes = [Route::new(Cell::new(4, 20), Cell::new(20, 4))];
+        let sources = [DemoSource { map: "o", world: &world, routes: &routes }];
+        let make = || -> Box<dyn Policy> { Box::new(Always(Action::Left90)) };
+        let episode = EpisodeConfig::default();
+        // Without takeover the learner's 4-step square is detected as a loop and ends the rollout.
+        let plain = rollouts(&sources, Some(&make), 0.0, false, &episode, 3).unwrap();
+        assert_eq!(plain.outcomes, vec![Outcome::Loop]);
+        assert_eq!(plain.rows.len(), 4);
+        assert!(plain.origins.iter().all(|o| !o.after_takeover));
+        // With takeover: the same 4 learner states, then the revisited start pose and the expert's
+        // path from it to the goal.
+        let r = rollouts(&sources, Some(&make), 0.0, true, &episode, 3).unwrap();
+        assert_eq!(r.outcomes, vec![Outcome::Success]);
+        assert_eq!(&r.rows[..4], &plain.rows[..]);
+        let cycle: HashSet<Pose> = r.origins[..4].iter().map(|o| o.pose).collect();
+        assert_eq!(cycle.len(), 4, "four distinct learner-visited states");
+        assert_eq!(r.origins[4].pose, r.origins[0].pose, "takeover at the first revisit");
+        assert!(r.rows.len() > 4 + 10);
+        check_expert_tail(&world, &routes[0], &r, 4);
+    }
+
+    #[test]
+    fn takeover_replaces_a_colliding_action() {
+        let world = open_world();
+        // Heading east, straight into the wall at x = 10.
+        let routes = [Route::new(Cell::new(7, 5), Cell::new(14, 5))];
+        let sources = [DemoSource { map: "o", world: &world, routes: &routes }];
+        let make = || -> Box<dyn Policy> { Box::new(Always(Action::Forward)) };
+        let episode = EpisodeConfig::default();
+        let plain = rollouts(&sources, Some(&make), 0.0, false, &episode, 0).unwrap();
+        assert_eq!(plain.outcomes, vec![Outcome::Collision]);
+        // (7,5), (8,5) and (9,5), the state it collided from.
+        assert_eq!(plain.rows.len(), 3);
+        let r = rollouts(&sources, Some(&make), 0.0, true, &episode, 0).unwrap();
+        assert_eq!(r.outcomes, vec![Outcome::Success]);
+        assert_eq!(&r.rows[..3], &plain.rows[..]);
+        // The state the learner would have collided from is still its own; the expert drives on.
+        assert_eq!(r.origins[2].pose.cell, Cell::new(9, 5));
+        check_expert_tail(&world, &routes[0], &r, 3);
+        // The expert alone never takes over.
+        let e = rollouts(&sources, None, 0.0, true, &episode, 0).unwrap();
+        assert!(e.origins.iter().all(|o| !o.after_takeover));
+        assert_eq!(e.outcomes, vec![Outcome::Success]);
+    }
+
+    #[test]
+    fn dagger_with_takeover_has_no_failed_rollouts() {
+        let ws = worlds();
+        let rs = routes();
+        let sources: Vec<DemoSource> =
+            ws.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: &rs }).collect();
+        let config = DaggerConfig {
+            iterations: 2,
+            beta: BetaSchedule::Constant(0.0),
+            takeover: true,
+            ..DaggerConfig::default()
+        };
+        let r = dagger(
+            &sources,
+            &config,
+            fit,
+            |m| Box::new(LookupPolicy(m)),
+            |_, _| Ok::<_, Error>(Summary::from_results(&[])),
+        )
+        .unwrap();
+        for round in &r.rounds[1..] {
+            assert_eq!(round.rollouts.successes, round.rollouts.episodes, "{round:?}");
+        }
+        let taken = r.data.origins.iter().filter(|o| o.after_takeover).count();
+        assert!(taken > 0, "the lookup learner fails somewhere, so the expert takes over");
+        assert!(r.data.origins.iter().all(|o| o.round > 0 || !o.after_takeover));
     }
 
     #[test]

@@ -112,6 +112,7 @@ pub fn train_loaded(
         seed,
         fresh_maps: (t.fresh_maps > 0)
             .then_some(FreshMaps { maps_per_category: t.fresh_maps, routes_per_map: t.fresh_routes }),
+        takeover: t.expert_takeover,
     };
     let bases = spec.members();
     let mut initial = initial;
@@ -251,6 +252,7 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
         "rollout_sigma": a.train.rollout_sigma,
         "fresh_maps": a.train.fresh_maps,
         "fresh_routes": a.train.fresh_routes,
+        "expert_takeover": a.train.expert_takeover,
         "seed": a.seed,
         "sonar_range": trained.sonar.max_range,
         "maps": a.train.maps,
@@ -263,6 +265,9 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
         let csv = rounds_csv(rounds);
         write_atomic(&dir.join("rounds.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
         write_json(&dir.join("dagger.json"), &meta)?;
+        if a.save_data {
+            lfdnav_core::demos::write_demos_csv(&dir.join("data.csv"), &trained.run.data.rows)?;
+        }
         let xs: Vec<f64> = rounds.iter().map(|r| r.round as f64).collect();
         let series = [
             Series { name: "validation TR".into(), values: rounds.iter().map(|r| r.validation.tr).collect() },

@@ -183,6 +183,7 @@ fn dagger_rows(
             fresh_maps: a.dagger_fresh_maps,
             fresh_routes: 20,
             maps: a.maps.clone(),
+            expert_takeover: false,
         };
         // Round 0 is the behaviour-cloning row's own model (fitted on the 80 % split).
         let initial = bc.iter().find(|b| b.spec == spec).map(|b| b.model.clone());
