@@ -103,6 +103,34 @@ pub struct FamilyRow {
     pub summary: Summary,
 }
 
+/// One map of a family: its TR and outcome counts for one model.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct MapRow {
+    /// Family name.
+    pub family: String,
+    /// Map name.
+    pub map: String,
+    /// `bc`, `dagger` or `expert`.
+    pub model: String,
+    /// TR and outcome counts over the map's routes.
+    pub summary: Summary,
+}
+
+/// The results of `set`'s episodes (in route order) summarised per map, maps in set order.
+pub fn per_map(set: &LoadedSet, results: &[EpisodeResult]) -> Vec<(String, Summary)> {
+    let routes = set.set.routes();
+    set.set
+        .maps()
+        .iter()
+        .enumerate()
+        .map(|(m, map)| {
+            let mine: Vec<EpisodeResult> =
+                results.iter().zip(routes).filter(|(_, r)| r.map == m).map(|(e, _)| e.clone()).collect();
+            (map.name.clone(), Summary::from_results(&mine))
+        })
+        .collect()
+}
+
 fn render_failure(
     path: &Path,
     set: &LoadedSet,
@@ -160,6 +188,7 @@ pub fn run(a: UnseenArgs) -> Result<ExitCode> {
     std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
     let models: [(&str, &Model); 2] = [("bc", &bc), ("dagger", &dagger)];
     let mut rows = Vec::new();
+    let mut map_rows = Vec::new();
     let mut rendered = Vec::new();
     for (family, set) in &families {
         let expert = run_expert(set, &config)?;
@@ -181,6 +210,9 @@ pub fn run(a: UnseenArgs) -> Result<ExitCode> {
                 model: name.into(),
                 summary: Summary::from_results(&results),
             });
+            for (map, summary) in per_map(set, &results) {
+                map_rows.push(MapRow { family: family.clone(), map, model: name.into(), summary });
+            }
         }
     }
     let mut csv = String::from("family,model,episodes,tr,collisions,loops,step_limits\n");
@@ -192,6 +224,15 @@ pub fn run(a: UnseenArgs) -> Result<ExitCode> {
         ));
     }
     write_atomic(&a.out.join("unseen.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
+    let mut csv = String::from("family,map,model,episodes,tr,collisions,loops,step_limits\n");
+    for r in &map_rows {
+        let s = &r.summary;
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{},{}\n",
+            r.family, r.map, r.model, s.episodes, s.tr, s.collisions, s.loops, s.step_limits
+        ));
+    }
+    write_atomic(&a.out.join("unseen_maps.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
     let categories: Vec<String> = families.iter().map(|(f, _)| f.clone()).collect();
     let series: Vec<Series> = ["bc", "dagger"]
         .iter()
@@ -203,7 +244,7 @@ pub fn run(a: UnseenArgs) -> Result<ExitCode> {
     grouped_bars(&a.out.join("unseen.png"), "TR per map family", "TR %", &categories, &series, Some(105.0))?;
     if a.json {
         print_json(&serde_json::json!({
-            "seed": a.seed, "sonar_range": sonar.max_range, "rows": rows,
+            "seed": a.seed, "sonar_range": sonar.max_range, "rows": rows, "maps": map_rows,
             "rendered": rendered.iter().map(|(p, w)| serde_json::json!({"path": p, "episode": w})).collect::<Vec<_>>(),
         }))?;
     } else {
@@ -222,10 +263,61 @@ pub fn run(a: UnseenArgs) -> Result<ExitCode> {
             ]);
         }
         print!("{}", t.render());
+        println!("MovingAI per map:");
+        let mut t = Table::new(["map", "model", "episodes", "TR %", "collision", "loop", "step limit"]);
+        for r in map_rows.iter().filter(|r| r.family == "movingai") {
+            let s = &r.summary;
+            t.row([
+                r.map.clone(),
+                r.model.clone(),
+                s.episodes.to_string(),
+                fmt_f(s.tr, 2),
+                s.collisions.to_string(),
+                s.loops.to_string(),
+                s.step_limits.to_string(),
+            ]);
+        }
+        print!("{}", t.render());
         for (p, w) in &rendered {
             println!("rendered {}: {w}", p.display());
         }
-        println!("wrote {}/{{unseen.csv,unseen.png}}", a.out.display());
+        println!("wrote {}/{{unseen.csv,unseen_maps.csv,unseen.png}}", a.out.display());
     }
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lfdnav_core::Cell;
+
+    fn result(outcome: Outcome) -> EpisodeResult {
+        EpisodeResult {
+            outcome,
+            steps: 3,
+            path_length: 3.0,
+            optimal_length: Some(3.0),
+            wall_time: std::time::Duration::ZERO,
+            trajectory: vec![],
+        }
+    }
+
+    #[test]
+    fn per_map_groups_episodes_by_their_map() {
+        let maps =
+            vec![("a".to_string(), OccupancyGrid::new(8, 8)), ("b".to_string(), OccupancyGrid::new(8, 8))];
+        let r = |m: &str, x| RouteRecord::new(m, Route::new(Cell::new(1, 1), Cell::new(x, 6)));
+        // Routes interleave the maps: b, a, b, a.
+        let records = vec![r("b", 6), r("a", 6), r("b", 5), r("a", 5)];
+        let set =
+            LoadedSet::from_set(MapSet::from_parts(maps, records).unwrap(), SonarConfig::default()).unwrap();
+        let results =
+            [Outcome::Loop, Outcome::Success, Outcome::Collision, Outcome::Success].map(result).to_vec();
+        let rows = per_map(&set, &results);
+        let names: Vec<&str> = rows.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["a", "b"]);
+        let (a, b) = (&rows[0].1, &rows[1].1);
+        assert_eq!((a.episodes, a.successes, a.tr), (2, 2, 100.0));
+        assert_eq!((b.episodes, b.successes, b.loops, b.collisions, b.tr), (2, 0, 1, 1, 0.0));
+    }
 }
