@@ -22,6 +22,11 @@
 //!   shipped generator's easy/medium/hard styles, seeds derived from the run's seed and the
 //!   round, never the shipped maps) with random routes: the learner meets unseen maps every
 //!   round, as it will in validation.
+//! * Expert takeover ([`DaggerConfig::takeover`], off by default): with β = 0.5 the expert's coin
+//!   breaks a learner's excursion within a few steps, so the states deep in a learner's cycle are
+//!   almost never labelled. With takeover the rollout runs the mixture until the robot is about to
+//!   fail (a revisited (cell, heading) or a colliding action) and the expert drives from there to
+//!   the goal; [`RowOrigin::after_takeover`] marks those rows.
 //! * The crate knows no machine learning: a caller-supplied `train` closure fits a model on
 //!   `&[DemoRow]`, a `policy` closure turns a model into a [`Policy`], and a `validate` closure
 //!   scores each round's model (typically TR on a validation set, as a [`Summary`]).
