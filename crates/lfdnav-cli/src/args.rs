@@ -275,6 +275,15 @@ pub struct ReproduceArgs {
     /// `rf.max_features=1.0`); also used by the DAgger rows. Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// Weights of the training rows by their action: `none`, `balanced` (scikit-learn's
+    /// `class_weight="balanced"`) or `balanced:P` (those weights to the power P, 0 < P ≤ 1). The
+    /// held-out rows are scored unweighted.
+    #[arg(long, value_name = "WEIGHTS", default_value = "none")]
+    pub class_weight: String,
+    /// Fraction of the demonstration rows held out for the training metrics; the models are
+    /// fitted on the rest.
+    #[arg(long, value_name = "F", default_value_t = 0.2)]
+    pub test_fraction: f64,
     /// Beyond the paper: DAgger rounds after behaviour cloning for RF, XGB and the best
     /// behaviour-cloning vote, reported beside the paper's rows; 0 skips DAgger.
     #[arg(long, value_name = "N", default_value_t = 2)]

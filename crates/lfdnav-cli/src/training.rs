@@ -1,7 +1,10 @@
 //! Training a list of model specs on one data set: fit each base learner once, compose the votes,
 //! score everything on held-out rows.
 
-use anyhow::Result;
+use std::fmt;
+use std::str::FromStr;
+
+use anyhow::{bail, Context, Result};
 use lfdnav_ml::metrics::{accuracy, precision_recall_f1, Average};
 use lfdnav_ml::persist::Model;
 use std::collections::BTreeMap;
@@ -13,6 +16,89 @@ use rayon::prelude::*;
 use crate::data::N_ACTIONS;
 use crate::models::{compose, fit_bases};
 use crate::spec::{Base, HyperParams, ModelSpec, VoteKind};
+
+/// How the training rows are weighted by their class (the held-out rows are never weighted).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ClassWeight {
+    /// Every row weighs 1.
+    None,
+    /// A row of class `c` weighs `(n / (k · n_c))^power`: `power = 1` is scikit-learn's
+    /// `class_weight="balanced"` (every class weighs the same in total), `0 < power < 1` leans
+    /// part of the way there.
+    Balanced {
+        /// The exponent, in `(0, 1]`.
+        power: f64,
+    },
+}
+
+impl ClassWeight {
+    /// The weight of each row of `labels` (classes `0..n_classes`); `None` for unit weights.
+    /// Classes absent from `labels` get no weight (no row has them) and do not enter `k`.
+    ///
+    /// ```text
+    /// labels 0 0 0 1, balanced: n = 4, k = 2 → class 0 weighs 4/6, class 1 weighs 2
+    /// ```
+    pub fn weights(self, labels: &[u32], n_classes: usize) -> Option<Vec<f32>> {
+        let power = match self {
+            ClassWeight::None => return None,
+            ClassWeight::Balanced { power } => power,
+        };
+        let mut counts = vec![0usize; n_classes];
+        for &l in labels {
+            counts[l as usize] += 1;
+        }
+        let present = counts.iter().filter(|&&c| c > 0).count().max(1) as f64;
+        let n = labels.len() as f64;
+        let per_class: Vec<f32> = counts
+            .iter()
+            .map(|&c| if c == 0 { 0.0 } else { (n / (present * c as f64)).powf(power) as f32 })
+            .collect();
+        Some(labels.iter().map(|&l| per_class[l as usize]).collect())
+    }
+
+    /// `data` with these weights on its rows (unchanged for [`ClassWeight::None`]).
+    pub fn apply(self, data: Dataset) -> Result<Dataset> {
+        match self.weights(data.labels(), data.n_classes()) {
+            None => Ok(data),
+            Some(w) => Ok(data.with_weights(w).context("class weights")?),
+        }
+    }
+}
+
+impl FromStr for ClassWeight {
+    type Err = anyhow::Error;
+    /// `none`, `balanced` or `balanced:P` with `0 < P ≤ 1`.
+    fn from_str(s: &str) -> Result<Self> {
+        let s = s.trim().to_ascii_lowercase();
+        let (head, power) = match s.split_once(':') {
+            None => (s.as_str(), None),
+            Some((h, p)) => (h, Some(p)),
+        };
+        match (head, power) {
+            ("none", None) => Ok(ClassWeight::None),
+            ("balanced", None) => Ok(ClassWeight::Balanced { power: 1.0 }),
+            ("balanced", Some(p)) => {
+                let power: f64 =
+                    p.trim().parse().with_context(|| format!("class weight `{s}`: `{p}` is not a number"))?;
+                if !(power > 0.0 && power <= 1.0) {
+                    bail!("class weight `{s}`: the power must be in (0, 1]");
+                }
+                Ok(ClassWeight::Balanced { power })
+            }
+            _ => bail!("class weight `{s}`: expected none, balanced or balanced:P (0 < P <= 1)"),
+        }
+    }
+}
+
+impl fmt::Display for ClassWeight {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ClassWeight::None => f.write_str("none"),
+            ClassWeight::Balanced { power } if *power == 1.0 => f.write_str("balanced"),
+            ClassWeight::Balanced { power } => write!(f, "balanced:{power}"),
+        }
+    }
+}
 
 /// Held-out scores in percent (precision, recall and F1 weighted by class support).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -154,5 +240,51 @@ mod tests {
         for t in &trained {
             assert_eq!(t.metrics, score(&t.model, &test).unwrap(), "{}", t.spec);
         }
+    }
+
+    #[test]
+    fn balanced_weights_give_every_present_class_the_same_total() {
+        let labels = [0u32, 0, 0, 1, 2, 2, 0, 0];
+        let w = ClassWeight::Balanced { power: 1.0 }.weights(&labels, 5).unwrap();
+        let total = |c: u32| -> f32 { labels.iter().zip(&w).filter(|(&l, _)| l == c).map(|(_, &w)| w).sum() };
+        // n = 8 rows over k = 3 present classes: each class sums to 8/3 (classes 3 and 4 are absent).
+        for c in 0..3 {
+            assert!((total(c) - 8.0 / 3.0).abs() < 1e-5, "class {c}: {}", total(c));
+        }
+        assert!((w[3] - 8.0 / 3.0).abs() < 1e-6);
+        assert!(ClassWeight::None.weights(&labels, 5).is_none());
+        // Half-way: the square root of the balanced weight.
+        let h = ClassWeight::Balanced { power: 0.5 }.weights(&labels, 5).unwrap();
+        assert!((h[0] - (8.0f32 / 15.0).sqrt()).abs() < 1e-6);
+    }
+
+    #[test]
+    fn class_weight_parses_and_prints_back() {
+        for s in ["none", "balanced", "balanced:0.5"] {
+            assert_eq!(s.parse::<ClassWeight>().unwrap().to_string(), s);
+        }
+        assert_eq!("balanced:1".parse::<ClassWeight>().unwrap(), ClassWeight::Balanced { power: 1.0 });
+        for bad in ["", "uniform", "balanced:0", "balanced:2", "balanced:x", "none:1"] {
+            assert!(bad.parse::<ClassWeight>().is_err(), "{bad} should be refused");
+        }
+    }
+
+    #[test]
+    fn weighting_the_rare_class_raises_its_recall() {
+        // One feature; class 1 is rare and overlaps class 0: unweighted trees mostly say 0 there.
+        let n = 400;
+        let x: Vec<f32> = (0..n).map(|i| (i % 20) as f32).collect();
+        let y: Vec<u32> = (0..n).map(|i| u32::from(i % 20 >= 15 && i % 3 == 0)).collect();
+        let data = Dataset::new(x, 1, y, 2).unwrap();
+        let hyper = HyperParams::parse(&["n_estimators=5".to_string()]).unwrap();
+        let specs = [ModelSpec::Base(Base::Rf)];
+        let rare_hits = |d: &Dataset| {
+            let t = &train_all(&specs, d, &data, &hyper, 0).unwrap()[0];
+            let p = t.model.predict(data.features()).unwrap();
+            p.iter().zip(data.labels()).filter(|(&p, &l)| l == 1 && p == 1).count()
+        };
+        let plain = rare_hits(&data);
+        let weighted = rare_hits(&ClassWeight::Balanced { power: 1.0 }.apply(data.clone()).unwrap());
+        assert!(weighted > plain, "weighted {weighted} vs plain {plain}");
     }
 }

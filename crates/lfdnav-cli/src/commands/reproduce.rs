@@ -6,7 +6,7 @@ use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use lfdnav_core::episode::{EpisodeConfig, EpisodeResult};
 use lfdnav_ml::synth::train_test_split;
 use lfdnav_ml::Dataset;
@@ -21,7 +21,7 @@ use crate::report::{
     PAPER_TABLE2, PAPER_TABLE3,
 };
 use crate::spec::{HyperParams, ModelSpec};
-use crate::training::{train_all, Trained};
+use crate::training::{train_all, ClassWeight, Trained};
 use crate::worlds::{demo_options, sonar_config, LoadedSet};
 
 /// Where the time went, seconds.
@@ -324,6 +324,10 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     // Checked before any work: the DAgger rows come last.
     let _: lfdnav_core::dagger::BetaSchedule = a.dagger_beta.parse().context("--dagger-beta")?;
     HyperParams::parse(&a.set)?;
+    let class_weight: ClassWeight = a.class_weight.parse().context("--class-weight")?;
+    if !(a.test_fraction > 0.0 && a.test_fraction < 1.0) {
+        bail!("--test-fraction {}: must be between 0 and 1", a.test_fraction);
+    }
     let sonar = sonar_config(&a.world)?;
     let t = Instant::now();
     let train_set = LoadedSet::load(&a.maps.join("train"), None, sonar)?;
@@ -335,7 +339,8 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     let data = to_dataset(&rows)?;
     timing.demos_s = t.elapsed().as_secs_f64();
 
-    let (train, test) = train_test_split(&data, 0.8, a.seed);
+    let (train, test) = train_test_split(&data, 1.0 - a.test_fraction, a.seed);
+    let train = class_weight.apply(train)?;
     let specs = ModelSpec::paper_models();
     let t = Instant::now();
     let hyper = HyperParams::parse(&a.set)?;
