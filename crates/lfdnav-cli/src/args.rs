@@ -281,8 +281,9 @@ pub struct ReproduceArgs {
     #[arg(long, value_name = "WEIGHTS", default_value = "none")]
     pub class_weight: String,
     /// Fraction of the demonstration rows held out for the training metrics; the models are
-    /// fitted on the rest.
-    #[arg(long, value_name = "F", default_value_t = 0.2)]
+    /// fitted on the rest (the default, 5 % of 410,716 rows, scores on about 20,500; README
+    /// "Choices the paper leaves open" has the sweep).
+    #[arg(long, value_name = "F", default_value_t = 0.05)]
     pub test_fraction: f64,
     /// Beyond the paper: DAgger rounds after behaviour cloning for RF, XGB and the best
     /// behaviour-cloning vote, reported beside the paper's rows; 0 skips DAgger.

@@ -432,9 +432,12 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     println!(
-        "{} demonstration rows from {} training routes; {} validation episodes per model\n",
+        "{} demonstration rows from {} training routes (models fitted on {}, metrics on the held-out {}, \
+         class weights {class_weight}); {} validation episodes per model\n",
         rows.len(),
         train_set.set.routes().len(),
+        train.n_rows(),
+        test.n_rows(),
         val.set.routes().len()
     );
     println!("Table 2 (base models): ours | paper");
