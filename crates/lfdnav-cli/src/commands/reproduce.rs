@@ -317,6 +317,15 @@ fn print_dagger(runs: &[DaggerRecord], records: &[ModelRecord]) {
     );
 }
 
+/// The share of the demonstration rows the models are fitted on, given `--test-fraction`
+/// (strictly between 0 and 1).
+fn train_fraction(test_fraction: f64) -> Result<f64> {
+    if !(test_fraction > 0.0 && test_fraction < 1.0) {
+        bail!("--test-fraction {test_fraction}: must be strictly between 0 and 1");
+    }
+    Ok(1.0 - test_fraction)
+}
+
 /// Runs `lfdnav reproduce`.
 pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     let t_all = Instant::now();
@@ -325,9 +334,7 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     let _: lfdnav_core::dagger::BetaSchedule = a.dagger_beta.parse().context("--dagger-beta")?;
     HyperParams::parse(&a.set)?;
     let class_weight: ClassWeight = a.class_weight.parse().context("--class-weight")?;
-    if !(a.test_fraction > 0.0 && a.test_fraction < 1.0) {
-        bail!("--test-fraction {}: must be between 0 and 1", a.test_fraction);
-    }
+    let train_fraction = train_fraction(a.test_fraction)?;
     let sonar = sonar_config(&a.world)?;
     let t = Instant::now();
     let train_set = LoadedSet::load(&a.maps.join("train"), None, sonar)?;
@@ -339,7 +346,7 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     let data = to_dataset(&rows)?;
     timing.demos_s = t.elapsed().as_secs_f64();
 
-    let (train, test) = train_test_split(&data, 1.0 - a.test_fraction, a.seed);
+    let (train, test) = train_test_split(&data, train_fraction, a.seed);
     let train = class_weight.apply(train)?;
     let specs = ModelSpec::paper_models();
     let t = Instant::now();
@@ -506,4 +513,27 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     );
     println!("wrote {}", a.out.display());
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn test_fraction_must_leave_rows_on_both_sides() {
+        assert!((train_fraction(0.05).unwrap() - 0.95).abs() < 1e-12);
+        for bad in [0.0, 1.0, -0.1, 1.5, f64::NAN] {
+            let e = train_fraction(bad).unwrap_err().to_string();
+            assert!(e.contains("--test-fraction"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn reproduce_defaults_to_the_95_5_split_and_unit_weights() {
+        use clap::Parser;
+        let cli = crate::args::Cli::try_parse_from(["lfdnav", "reproduce"]).unwrap();
+        let crate::args::Command::Reproduce(a) = cli.command else { panic!("not reproduce") };
+        assert_eq!(a.test_fraction, 0.05);
+        assert_eq!(a.class_weight.parse::<ClassWeight>().unwrap(), ClassWeight::None);
+    }
 }
