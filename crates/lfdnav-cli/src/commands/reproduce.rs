@@ -6,7 +6,7 @@ use std::path::Path;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use lfdnav_core::episode::{EpisodeConfig, EpisodeResult};
 use lfdnav_ml::synth::train_test_split;
 use lfdnav_ml::Dataset;
@@ -21,7 +21,7 @@ use crate::report::{
     PAPER_TABLE2, PAPER_TABLE3,
 };
 use crate::spec::{HyperParams, ModelSpec};
-use crate::training::{train_all, Trained};
+use crate::training::{train_all, ClassWeight, Trained};
 use crate::worlds::{demo_options, sonar_config, LoadedSet};
 
 /// Where the time went, seconds.
@@ -318,6 +318,15 @@ fn print_dagger(runs: &[DaggerRecord], records: &[ModelRecord]) {
     );
 }
 
+/// The share of the demonstration rows the models are fitted on, given `--test-fraction`
+/// (strictly between 0 and 1).
+fn train_fraction(test_fraction: f64) -> Result<f64> {
+    if !(test_fraction > 0.0 && test_fraction < 1.0) {
+        bail!("--test-fraction {test_fraction}: must be strictly between 0 and 1");
+    }
+    Ok(1.0 - test_fraction)
+}
+
 /// Runs `lfdnav reproduce`.
 pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     let t_all = Instant::now();
@@ -325,6 +334,8 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     // Checked before any work: the DAgger rows come last.
     let _: lfdnav_core::dagger::BetaSchedule = a.dagger_beta.parse().context("--dagger-beta")?;
     HyperParams::parse(&a.set)?;
+    let class_weight: ClassWeight = a.class_weight.parse().context("--class-weight")?;
+    let train_fraction = train_fraction(a.test_fraction)?;
     let sonar = sonar_config(&a.world)?;
     let t = Instant::now();
     let train_set = LoadedSet::load(&a.maps.join("train"), None, sonar)?;
@@ -336,7 +347,8 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     let data = to_dataset(&rows)?;
     timing.demos_s = t.elapsed().as_secs_f64();
 
-    let (train, test) = train_test_split(&data, 0.8, a.seed);
+    let (train, test) = train_test_split(&data, train_fraction, a.seed);
+    let train = class_weight.apply(train)?;
     let specs = ModelSpec::paper_models();
     let t = Instant::now();
     let hyper = HyperParams::parse(&a.set)?;
@@ -428,9 +440,12 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     println!(
-        "{} demonstration rows from {} training routes; {} validation episodes per model\n",
+        "{} demonstration rows from {} training routes (models fitted on {}, metrics on the held-out {}, \
+         class weights {class_weight}); {} validation episodes per model\n",
         rows.len(),
         train_set.set.routes().len(),
+        train.n_rows(),
+        test.n_rows(),
         val.set.routes().len()
     );
     println!("Table 2 (base models): ours | paper");
@@ -499,4 +514,27 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     );
     println!("wrote {}", a.out.display());
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn test_fraction_must_leave_rows_on_both_sides() {
+        assert!((train_fraction(0.05).unwrap() - 0.95).abs() < 1e-12);
+        for bad in [0.0, 1.0, -0.1, 1.5, f64::NAN] {
+            let e = train_fraction(bad).unwrap_err().to_string();
+            assert!(e.contains("--test-fraction"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn reproduce_defaults_to_the_95_5_split_and_unit_weights() {
+        use clap::Parser;
+        let cli = crate::args::Cli::try_parse_from(["lfdnav", "reproduce"]).unwrap();
+        let crate::args::Command::Reproduce(a) = cli.command else { panic!("not reproduce") };
+        assert_eq!(a.test_fraction, 0.05);
+        assert_eq!(a.class_weight.parse::<ClassWeight>().unwrap(), ClassWeight::None);
+    }
 }
