@@ -108,6 +108,13 @@ pub struct Results {
     pub seed: u64,
     /// Episodes per model.
     pub episodes: usize,
+    /// The fraction of the demonstrations held out for the training metrics (`--test-fraction`);
+    /// the models were fitted on the rest. Absent in older files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub test_fraction: Option<f64>,
+    /// The class weights of the training rows (`--class-weight`: `none`, `balanced`, ...).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub class_weight: Option<String>,
     /// The expert's own scores.
     pub expert: Scores,
     /// The 26 models (and any extra rows).

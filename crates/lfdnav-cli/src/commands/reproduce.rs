@@ -185,7 +185,7 @@ fn dagger_rows(
             maps: a.maps.clone(),
             expert_takeover: false,
         };
-        // Round 0 is the behaviour-cloning row's own model (fitted on the 80 % split).
+        // Round 0 is the behaviour-cloning row's own model (fitted on the training split, 95 % by default).
         let initial = bc.iter().find(|b| b.spec == spec).map(|b| b.model.clone());
         let trained =
             crate::commands::dagger::train_loaded(spec.clone(), &t, train_set, val, a.seed, a.json, initial)
@@ -392,6 +392,8 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
         lfdnav_version: env!("CARGO_PKG_VERSION").into(),
         seed: a.seed,
         episodes: val.set.routes().len(),
+        test_fraction: Some(a.test_fraction),
+        class_weight: Some(class_weight.to_string()),
         expert: scores(&expert),
         models: records.clone(),
         dagger: dagger_runs.clone(),
