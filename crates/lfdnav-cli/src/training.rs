@@ -10,6 +10,7 @@ use lfdnav_ml::persist::Model;
 use std::collections::BTreeMap;
 
 use lfdnav_ml::classifier::argmax;
+use lfdnav_ml::ensemble::{finish_vote, Vote};
 use lfdnav_ml::{Classifier, Dataset};
 use rayon::prelude::*;
 
@@ -192,26 +193,24 @@ impl MemberOutputs {
     }
 }
 
-/// The vote of `members` (unit weights) on each of `n` rows: a hard vote adds 1 to each member's
-/// label, a soft vote adds the members' probabilities, in member order; the sum is divided by the
-/// member count and the first largest class wins — `VotingClassifier`'s arithmetic.
+/// The vote of `members` (unit weights) on each of `n` rows, combined from their cached outputs
+/// with `VotingClassifier`'s own arithmetic ([`Vote::add_to`], [`finish_vote`], ties to the lowest
+/// class), so the scores equal those of the composed models.
 fn vote(members: &[&MemberOutputs], kind: VoteKind, n: usize) -> Vec<usize> {
     let total = members.len() as f32;
     let k = members.first().map_or(N_ACTIONS, |m| m.classes);
+    let mut acc = vec![0f32; k];
     (0..n)
         .map(|i| {
-            let mut acc = vec![0f32; k];
+            acc.iter_mut().for_each(|a| *a = 0.0);
             for m in members {
-                match kind {
-                    VoteKind::Hard => acc[m.labels[i]] += 1.0,
-                    VoteKind::Soft => {
-                        for (a, &p) in acc.iter_mut().zip(&m.proba[i * k..(i + 1) * k]) {
-                            *a += p;
-                        }
-                    }
-                }
+                let v = match kind {
+                    VoteKind::Hard => Vote::Label(m.labels[i]),
+                    VoteKind::Soft => Vote::Proba(&m.proba[i * k..(i + 1) * k]),
+                };
+                v.add_to(1.0, &mut acc);
             }
-            acc.iter_mut().for_each(|a| *a /= total);
+            finish_vote(&mut acc, total);
             argmax(&acc)
         })
         .collect()

@@ -11,7 +11,9 @@ pub mod voting;
 pub use adaboost::{AdaBoostClassifier, AdaBoostParams, AdaBoostValidParams};
 pub use bagging::{BaggingClassifier, BaggingParams, BaggingValidParams};
 pub use forest::{RandomForestClassifier, RandomForestParams, RandomForestValidParams};
-pub use voting::{paper_combinations, BaseLearner, Combination, VotingClassifier, VotingMode};
+pub use voting::{
+    finish_vote, paper_combinations, BaseLearner, Combination, Vote, VotingClassifier, VotingMode,
+};
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

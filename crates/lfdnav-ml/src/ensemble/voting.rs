@@ -8,8 +8,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{add_proba, check_members};
-use crate::classifier::Classifier;
+use super::check_members;
+use crate::classifier::{with_proba_buffer, Classifier};
 use crate::error::{MlError, Result};
 
 /// Hard (majority of labels) or soft (mean of probabilities) voting.
@@ -100,6 +100,57 @@ impl<C: Classifier> TryFrom<VotingRepr<C>> for VotingClassifier<C> {
     }
 }
 
+/// One member's say in a vote on one row: its predicted class (hard voting) or its class
+/// probabilities (soft voting).
+///
+/// [`VotingClassifier`] combines its members with [`Vote::add_to`] and [`finish_vote`]; callers
+/// that already hold the members' outputs (for example, predictions cached for many ensembles
+/// over the same members) combine them with the same two functions and get the same answer.
+///
+/// ```
+/// use lfdnav_ml::ensemble::{finish_vote, Vote};
+/// let mut acc = [0f32; 3];
+/// Vote::Label(2).add_to(1.0, &mut acc);
+/// Vote::Label(0).add_to(1.0, &mut acc);
+/// finish_vote(&mut acc, 2.0);
+/// assert_eq!(acc, [0.5, 0.0, 0.5]); // a tie: `argmax` picks class 0, as scikit-learn does
+/// let mut acc = [0f32; 3];
+/// Vote::Proba(&[0.2, 0.3, 0.5]).add_to(1.0, &mut acc);
+/// Vote::Proba(&[0.6, 0.3, 0.1]).add_to(1.0, &mut acc);
+/// finish_vote(&mut acc, 2.0);
+/// assert_eq!(lfdnav_ml::classifier::argmax(&acc), 0);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Vote<'a> {
+    /// A hard vote for one class.
+    Label(usize),
+    /// A soft vote: one probability per class.
+    Proba(&'a [f32]),
+}
+
+impl Vote<'_> {
+    /// Adds this vote, times `weight`, to the running sums `acc` (one per class): `weight` to the
+    /// voted class, or `weight · p` to every class. A label outside `acc` panics, like indexing.
+    #[inline]
+    pub fn add_to(self, weight: f32, acc: &mut [f32]) {
+        match self {
+            Vote::Label(class) => acc[class] += weight,
+            Vote::Proba(p) => {
+                for (a, &q) in acc.iter_mut().zip(p) {
+                    *a += weight * q;
+                }
+            }
+        }
+    }
+}
+
+/// Turns the sums of [`Vote::add_to`] into vote fractions (hard) or mean probabilities (soft):
+/// divides every entry by `total_weight`, the sum of the members' weights.
+#[inline]
+pub fn finish_vote(acc: &mut [f32], total_weight: f32) {
+    acc.iter_mut().for_each(|a| *a /= total_weight);
+}
+
 impl<C: Classifier> VotingClassifier<C> {
     /// A voting ensemble; `weights` (one per member, >= 0, not all 0) default to 1 each.
     /// Errors: no members, members disagreeing on feature or class counts, bad weights.
@@ -127,12 +178,14 @@ impl<C: Classifier> Classifier for VotingClassifier<C> {
         out.iter_mut().for_each(|o| *o = 0.0);
         for (m, &w) in self.members.iter().zip(&self.weights) {
             match self.mode {
-                VotingMode::Hard => out[m.predict_row(row)] += w,
-                VotingMode::Soft => add_proba(m, row, w, out),
+                VotingMode::Hard => Vote::Label(m.predict_row(row)).add_to(w, out),
+                VotingMode::Soft => with_proba_buffer(out.len(), |p| {
+                    m.predict_proba_row(row, p);
+                    Vote::Proba(p).add_to(w, out);
+                }),
             }
         }
-        let total: f32 = self.weights.iter().sum();
-        out.iter_mut().for_each(|o| *o /= total);
+        finish_vote(out, self.weights.iter().sum());
     }
 }
 
