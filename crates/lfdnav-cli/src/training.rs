@@ -33,33 +33,18 @@ pub enum ClassWeight {
 }
 
 impl ClassWeight {
-    /// The weight of each row of `labels` (classes `0..n_classes`); `None` for unit weights.
-    /// Classes absent from `labels` get no weight (no row has them) and do not enter `k`.
-    ///
-    /// ```text
-    /// labels 0 0 0 1, balanced: n = 4, k = 2 → class 0 weighs 4/6, class 1 weighs 2
-    /// ```
-    pub fn weights(self, labels: &[u32], n_classes: usize) -> Option<Vec<f32>> {
-        let power = match self {
-            ClassWeight::None => return None,
-            ClassWeight::Balanced { power } => power,
-        };
-        let mut counts = vec![0usize; n_classes];
-        for &l in labels {
-            counts[l as usize] += 1;
+    /// The weight of each row of `data` ([`Dataset::balanced_class_weights`]); `None` for unit
+    /// weights. Classes absent from `data` get no weight (no row has them) and do not count.
+    pub fn weights(self, data: &Dataset) -> Option<Vec<f32>> {
+        match self {
+            ClassWeight::None => None,
+            ClassWeight::Balanced { power } => Some(data.balanced_class_weights(power)),
         }
-        let present = counts.iter().filter(|&&c| c > 0).count().max(1) as f64;
-        let n = labels.len() as f64;
-        let per_class: Vec<f32> = counts
-            .iter()
-            .map(|&c| if c == 0 { 0.0 } else { (n / (present * c as f64)).powf(power) as f32 })
-            .collect();
-        Some(labels.iter().map(|&l| per_class[l as usize]).collect())
     }
 
     /// `data` with these weights on its rows (unchanged for [`ClassWeight::None`]).
     pub fn apply(self, data: Dataset) -> Result<Dataset> {
-        match self.weights(data.labels(), data.n_classes()) {
+        match self.weights(&data) {
             None => Ok(data),
             Some(w) => Ok(data.with_weights(w).context("class weights")?),
         }
@@ -244,16 +229,17 @@ mod tests {
     #[test]
     fn balanced_weights_give_every_present_class_the_same_total() {
         let labels = [0u32, 0, 0, 1, 2, 2, 0, 0];
-        let w = ClassWeight::Balanced { power: 1.0 }.weights(&labels, 5).unwrap();
+        let data = Dataset::new(vec![0.0; labels.len()], 1, labels.to_vec(), 5).unwrap();
+        let w = ClassWeight::Balanced { power: 1.0 }.weights(&data).unwrap();
         let total = |c: u32| -> f32 { labels.iter().zip(&w).filter(|(&l, _)| l == c).map(|(_, &w)| w).sum() };
         // n = 8 rows over k = 3 present classes: each class sums to 8/3 (classes 3 and 4 are absent).
         for c in 0..3 {
             assert!((total(c) - 8.0 / 3.0).abs() < 1e-5, "class {c}: {}", total(c));
         }
         assert!((w[3] - 8.0 / 3.0).abs() < 1e-6);
-        assert!(ClassWeight::None.weights(&labels, 5).is_none());
+        assert!(ClassWeight::None.weights(&data).is_none());
         // Half-way: the square root of the balanced weight.
-        let h = ClassWeight::Balanced { power: 0.5 }.weights(&labels, 5).unwrap();
+        let h = ClassWeight::Balanced { power: 0.5 }.weights(&data).unwrap();
         assert!((h[0] - (8.0f32 / 15.0).sqrt()).abs() < 1e-6);
     }
 

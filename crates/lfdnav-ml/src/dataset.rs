@@ -135,6 +135,31 @@ impl Dataset {
         Ok(self)
     }
 
+    /// Per-row weights that balance the classes, scikit-learn's `class_weight="balanced"` raised to
+    /// `power`: a row of class `c` weighs `(n / (k · n_c))^power`, with `n` rows, `n_c` of class
+    /// `c` and `k` classes present. `power = 1` gives every present class the same total weight;
+    /// `0 < power < 1` goes part of the way. Existing weights are ignored.
+    ///
+    /// ```
+    /// use lfdnav_ml::Dataset;
+    /// let d = Dataset::new(vec![0.0; 4], 1, vec![0, 0, 0, 1], 2).unwrap();
+    /// let w = d.balanced_class_weights(1.0);
+    /// assert!((w[0] - 4.0 / 6.0).abs() < 1e-6 && (w[3] - 2.0).abs() < 1e-6);
+    /// ```
+    pub fn balanced_class_weights(&self, power: f64) -> Vec<f32> {
+        let mut counts = vec![0usize; self.n_classes];
+        for &l in &self.labels {
+            counts[l as usize] += 1;
+        }
+        let present = counts.iter().filter(|&&c| c > 0).count().max(1) as f64;
+        let n = self.labels.len() as f64;
+        let per_class: Vec<f32> = counts
+            .iter()
+            .map(|&c| if c == 0 { 0.0 } else { (n / (present * c as f64)).powf(power) as f32 })
+            .collect();
+        self.labels.iter().map(|&l| per_class[l as usize]).collect()
+    }
+
     /// The features as a view.
     pub fn features(&self) -> FeaturesView<'_> {
         FeaturesView { data: &self.features, n_rows: self.labels.len(), n_features: self.n_features }

@@ -116,6 +116,26 @@ pub struct MapRow {
     pub summary: Summary,
 }
 
+/// The outcome columns that end every table of `unseen`, and their cells for one summary.
+const OUTCOME_COLUMNS: [&str; 5] = ["episodes", "TR %", "collision", "loop", "step limit"];
+
+fn outcome_cells(s: &Summary) -> [String; 5] {
+    [
+        s.episodes.to_string(),
+        fmt_f(s.tr, 2),
+        s.collisions.to_string(),
+        s.loops.to_string(),
+        s.step_limits.to_string(),
+    ]
+}
+
+/// The outcome columns that end every CSV of `unseen`, and their values for one summary.
+const OUTCOME_CSV_HEADER: &str = "episodes,tr,collisions,loops,step_limits";
+
+fn outcome_csv(s: &Summary) -> String {
+    format!("{},{},{},{},{}", s.episodes, s.tr, s.collisions, s.loops, s.step_limits)
+}
+
 /// The results of `set`'s episodes (in route order) summarised per map, maps in set order.
 pub fn per_map(set: &LoadedSet, results: &[EpisodeResult]) -> Vec<(String, Summary)> {
     let routes = set.set.routes();
@@ -215,23 +235,17 @@ pub fn run(a: UnseenArgs) -> Result<ExitCode> {
             }
         }
     }
-    let mut csv = String::from("family,model,episodes,tr,collisions,loops,step_limits\n");
-    for r in &rows {
-        let s = &r.summary;
-        csv.push_str(&format!(
-            "{},{},{},{},{},{},{}\n",
-            r.family, r.model, s.episodes, s.tr, s.collisions, s.loops, s.step_limits
-        ));
-    }
+    let csv: String = std::iter::once(format!("family,model,{OUTCOME_CSV_HEADER}\n"))
+        .chain(rows.iter().map(|r| format!("{},{},{}\n", r.family, r.model, outcome_csv(&r.summary))))
+        .collect();
     write_atomic(&a.out.join("unseen.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
-    let mut csv = String::from("family,map,model,episodes,tr,collisions,loops,step_limits\n");
-    for r in &map_rows {
-        let s = &r.summary;
-        csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{}\n",
-            r.family, r.map, r.model, s.episodes, s.tr, s.collisions, s.loops, s.step_limits
-        ));
-    }
+    let csv: String = std::iter::once(format!("family,map,model,{OUTCOME_CSV_HEADER}\n"))
+        .chain(
+            map_rows
+                .iter()
+                .map(|r| format!("{},{},{},{}\n", r.family, r.map, r.model, outcome_csv(&r.summary))),
+        )
+        .collect();
     write_atomic(&a.out.join("unseen_maps.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
     let categories: Vec<String> = families.iter().map(|(f, _)| f.clone()).collect();
     let series: Vec<Series> = ["bc", "dagger"]
@@ -249,33 +263,15 @@ pub fn run(a: UnseenArgs) -> Result<ExitCode> {
         }))?;
     } else {
         println!("sonar range {}; unseen maps from seed {}", sonar.max_range, a.seed);
-        let mut t = Table::new(["family", "model", "episodes", "TR %", "collision", "loop", "step limit"]);
+        let mut t = Table::new(["family", "model"].into_iter().chain(OUTCOME_COLUMNS));
         for r in &rows {
-            let s = &r.summary;
-            t.row([
-                r.family.clone(),
-                r.model.clone(),
-                s.episodes.to_string(),
-                fmt_f(s.tr, 2),
-                s.collisions.to_string(),
-                s.loops.to_string(),
-                s.step_limits.to_string(),
-            ]);
+            t.row([r.family.clone(), r.model.clone()].into_iter().chain(outcome_cells(&r.summary)));
         }
         print!("{}", t.render());
         println!("MovingAI per map:");
-        let mut t = Table::new(["map", "model", "episodes", "TR %", "collision", "loop", "step limit"]);
+        let mut t = Table::new(["map", "model"].into_iter().chain(OUTCOME_COLUMNS));
         for r in map_rows.iter().filter(|r| r.family == "movingai") {
-            let s = &r.summary;
-            t.row([
-                r.map.clone(),
-                r.model.clone(),
-                s.episodes.to_string(),
-                fmt_f(s.tr, 2),
-                s.collisions.to_string(),
-                s.loops.to_string(),
-                s.step_limits.to_string(),
-            ]);
+            t.row([r.map.clone(), r.model.clone()].into_iter().chain(outcome_cells(&r.summary)));
         }
         print!("{}", t.render());
         for (p, w) in &rendered {

@@ -213,28 +213,10 @@ fn goes_right(x: f32, threshold: f32) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::boost::test_trees::random_tree;
     use crate::boost::Node;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
-
-    /// A random tree of depth at most `max_depth` over `nf` features (relative indices).
-    fn random_tree(rng: &mut ChaCha8Rng, nf: u32, max_depth: u32) -> Vec<Node> {
-        let mut nodes = vec![Node::leaf(0.0, 0)];
-        let mut stack = vec![(0usize, 0u32)];
-        while let Some((i, d)) = stack.pop() {
-            if d < max_depth && rng.random_bool(0.75) {
-                let l = nodes.len() as u32;
-                nodes[i] = Node::split(rng.random_range(0..nf), rng.random_range(-1f32..1.0), false, l);
-                nodes.push(Node::leaf(0.0, 0));
-                nodes.push(Node::leaf(0.0, 0));
-                stack.push((l as usize, d + 1));
-                stack.push((l as usize + 1, d + 1));
-            } else {
-                nodes[i] = Node::leaf(rng.random_range(-2f32..2.0), i as u32);
-            }
-        }
-        nodes
-    }
 
     #[test]
     fn complete_layout_equals_the_arena_walk_bit_for_bit() {
@@ -243,7 +225,11 @@ mod tests {
             let mut a = TreeArena::new();
             for t in 0..n_trees {
                 let w = if t % 7 == 3 { 0.5 } else { 1.0 };
-                a.push_tree(&random_tree(&mut rng, nf, max_depth), (t % 4) as u32, w);
+                a.push_tree(
+                    &random_tree(&mut rng, nf, max_depth, 0.75, |r| r.random_range(-1f32..1.0)),
+                    (t % 4) as u32,
+                    w,
+                );
             }
             let c = CompleteTrees::build(&a, nf as usize, 4).unwrap();
             assert_eq!(c.depth() as usize, a.max_depth());

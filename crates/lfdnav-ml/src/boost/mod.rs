@@ -37,6 +37,8 @@ pub mod grow;
 pub mod model;
 pub mod params;
 pub mod ranked;
+#[cfg(test)]
+mod test_trees;
 pub mod tree;
 
 pub use complete::CompleteTrees;

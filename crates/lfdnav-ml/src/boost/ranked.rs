@@ -206,30 +206,10 @@ impl RankedTrees {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::boost::test_trees::random_tree;
     use crate::boost::{Node, TreeArena};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
-
-    /// A random tree of depth at most `max_depth` over `nf` features, thresholds drawn from
-    /// `levels` values (so that trees share thresholds, as histogram trees do).
-    fn random_tree(rng: &mut ChaCha8Rng, nf: u32, max_depth: u32, levels: &[f32]) -> Vec<Node> {
-        let mut nodes = vec![Node::leaf(0.0, 0)];
-        let mut stack = vec![(0usize, 0u32)];
-        while let Some((i, d)) = stack.pop() {
-            if d < max_depth && rng.random_bool(0.8) {
-                let l = nodes.len() as u32;
-                let t = levels[rng.random_range(0..levels.len())];
-                nodes[i] = Node::split(rng.random_range(0..nf), t, false, l);
-                nodes.push(Node::leaf(0.0, 0));
-                nodes.push(Node::leaf(0.0, 0));
-                stack.push((l as usize, d + 1));
-                stack.push((l as usize + 1, d + 1));
-            } else {
-                nodes[i] = Node::leaf(rng.random_range(-2f32..2.0), i as u32);
-            }
-        }
-        nodes
-    }
 
     /// Rows that hit thresholds exactly, fall between and beyond them, signed zeros, infinities
     /// and `NaN`s.
@@ -253,7 +233,12 @@ mod tests {
             let mut a = TreeArena::new();
             for t in 0..n_trees {
                 let w = if t % 7 == 3 { 0.3 } else { 1.0 };
-                a.push_tree(&random_tree(&mut rng, nf, max_depth, &levels), (t % 5) as u32, w);
+                a.push_tree(
+                    // Thresholds from `levels`, so that trees share them, as histogram trees do.
+                    &random_tree(&mut rng, nf, max_depth, 0.8, |r| levels[r.random_range(0..levels.len())]),
+                    (t % 5) as u32,
+                    w,
+                );
             }
             let c = CompleteTrees::build(&a, nf as usize, 5).unwrap();
             let r = RankedTrees::build(&c).unwrap();

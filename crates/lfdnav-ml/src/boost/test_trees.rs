@@ -1,0 +1,34 @@
+//! Random boosting trees for the layout tests of [`super::complete`] and [`super::ranked`].
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+use super::Node;
+
+/// A random tree of depth at most `max_depth` over `nf` features (relative indices): each node
+/// splits with probability `p_split` on a random feature at a threshold drawn by `threshold`;
+/// leaves hold random values in `[-2, 2)`.
+pub(super) fn random_tree(
+    rng: &mut ChaCha8Rng,
+    nf: u32,
+    max_depth: u32,
+    p_split: f64,
+    mut threshold: impl FnMut(&mut ChaCha8Rng) -> f32,
+) -> Vec<Node> {
+    let mut nodes = vec![Node::leaf(0.0, 0)];
+    let mut stack = vec![(0usize, 0u32)];
+    while let Some((i, d)) = stack.pop() {
+        if d < max_depth && rng.random_bool(p_split) {
+            let l = nodes.len() as u32;
+            let feature = rng.random_range(0..nf);
+            nodes[i] = Node::split(feature, threshold(rng), false, l);
+            nodes.push(Node::leaf(0.0, 0));
+            nodes.push(Node::leaf(0.0, 0));
+            stack.push((l as usize, d + 1));
+            stack.push((l as usize + 1, d + 1));
+        } else {
+            nodes[i] = Node::leaf(rng.random_range(-2f32..2.0), i as u32);
+        }
+    }
+    nodes
+}
