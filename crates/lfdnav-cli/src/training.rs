@@ -103,11 +103,10 @@ pub struct Metrics {
 
 /// Scores predictions `pred` of the rows of `test`.
 fn metrics(pred: &[usize], test: &Dataset) -> Result<Metrics> {
-    let pred = pred.to_vec();
-    let w = precision_recall_f1(test.labels(), &pred, N_ACTIONS, Average::Weighted)?;
-    let m = precision_recall_f1(test.labels(), &pred, N_ACTIONS, Average::Macro)?;
+    let w = precision_recall_f1(test.labels(), pred, N_ACTIONS, Average::Weighted)?;
+    let m = precision_recall_f1(test.labels(), pred, N_ACTIONS, Average::Macro)?;
     Ok(Metrics {
-        accuracy: 100.0 * accuracy(test.labels(), &pred)?,
+        accuracy: 100.0 * accuracy(test.labels(), pred)?,
         precision: 100.0 * w.precision,
         recall: 100.0 * w.recall,
         f1: 100.0 * w.f1,

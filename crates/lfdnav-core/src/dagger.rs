@@ -425,21 +425,6 @@ pub fn rollouts<'p>(
     Ok(out)
 }
 
-fn outcome_summary(outcomes: &[Outcome]) -> Summary {
-    let count = |o| outcomes.iter().filter(|&&x| x == o).count();
-    let successes = count(Outcome::Success);
-    Summary {
-        episodes: outcomes.len(),
-        successes,
-        collisions: count(Outcome::Collision),
-        loops: count(Outcome::Loop),
-        step_limits: count(Outcome::StepLimit),
-        tr: if outcomes.is_empty() { 0.0 } else { successes as f64 / outcomes.len() as f64 * 100.0 },
-        te: None,
-        tp: None,
-    }
-}
-
 /// Runs DAgger on the training routes `sources`.
 ///
 /// * `train(rows)` fits a model on the aggregated rows (called once per round, on all rows so
@@ -540,7 +525,7 @@ where
             rows: data.rows.len(),
             rollout_s,
             fit_s,
-            rollouts: outcome_summary(&outcomes),
+            rollouts: Summary::from_outcomes(&outcomes),
             validation,
         });
         if round == 0 {

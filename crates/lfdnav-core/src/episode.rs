@@ -432,20 +432,39 @@ impl Summary {
     /// assert!((s.te.unwrap() - 0.002).abs() < 1e-12);
     /// ```
     pub fn from_results(results: &[EpisodeResult]) -> Self {
-        let count = |o| results.iter().filter(|r| r.outcome == o).count();
+        let outcomes: Vec<Outcome> = results.iter().map(|r| r.outcome).collect();
         let ok: Vec<&EpisodeResult> = results.iter().filter(|r| r.outcome == Outcome::Success).collect();
         let mean = |f: &dyn Fn(&EpisodeResult) -> f64| {
             (!ok.is_empty()).then(|| ok.iter().map(|r| f(r)).sum::<f64>() / ok.len() as f64)
         };
         Summary {
-            episodes: results.len(),
-            successes: ok.len(),
+            te: mean(&|r| r.wall_time.as_secs_f64()),
+            tp: mean(&|r| r.path_length),
+            ..Summary::from_outcomes(&outcomes)
+        }
+    }
+
+    /// Summarises episodes known only by their outcomes: TR and the counts, with TE and TP
+    /// `None`.
+    ///
+    /// ```
+    /// use lfdnav_core::episode::{Outcome, Summary};
+    /// let s = Summary::from_outcomes(&[Outcome::Success, Outcome::Loop, Outcome::Success, Outcome::StepLimit]);
+    /// assert_eq!((s.episodes, s.successes, s.loops, s.step_limits, s.tr), (4, 2, 1, 1, 50.0));
+    /// assert_eq!((s.te, s.tp), (None, None));
+    /// ```
+    pub fn from_outcomes(outcomes: &[Outcome]) -> Self {
+        let count = |o| outcomes.iter().filter(|&&x| x == o).count();
+        let successes = count(Outcome::Success);
+        Summary {
+            episodes: outcomes.len(),
+            successes,
             collisions: count(Outcome::Collision),
             loops: count(Outcome::Loop),
             step_limits: count(Outcome::StepLimit),
-            tr: if results.is_empty() { 0.0 } else { ok.len() as f64 / results.len() as f64 * 100.0 },
-            te: mean(&|r| r.wall_time.as_secs_f64()),
-            tp: mean(&|r| r.path_length),
+            tr: if outcomes.is_empty() { 0.0 } else { successes as f64 / outcomes.len() as f64 * 100.0 },
+            te: None,
+            tp: None,
         }
     }
 }
