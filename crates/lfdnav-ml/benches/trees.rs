@@ -65,7 +65,7 @@ fn predict(c: &mut Criterion) {
             rf.predict_row(std::hint::black_box(d.features().row(i)))
         })
     });
-    // The arena walk the compact layout replaced (the same sums, bit for bit).
+    // The arena walk the blocked layout replaced (the same sums, bit for bit).
     let mut out = [0f32; 8];
     g.bench_function("forest_100_single_row_arena_walk", |b| {
         b.iter(|| {

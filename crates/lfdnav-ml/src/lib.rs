@@ -9,8 +9,8 @@
 //! - [`boost`]: multi-class histogram gradient boosting with second-order gradients (the paper's
 //!   "XGB"); [`xgboost`]: a loader of real XGBoost JSON models on the same tree arena.
 //! - Prediction walks immutable layouts built at fit and load time, bit-identical to the arena
-//!   walks: [`tree::compact`] for forests (8-byte depth-first nodes, several trees or rows in
-//!   flight) and, for boosting, [`boost::ranked`] (each row ranked once against the model's sorted
+//!   walks: [`tree::blocked`] for forests (three-level subtrees in 64-byte cache lines, 16 trees
+//!   or rows in flight with software prefetch) and, for boosting, [`boost::ranked`] (each row ranked once against the model's sorted
 //!   thresholds, 2-byte splits, 16 complete trees in lock-step) over [`boost::complete`] (the
 //!   float walk it falls back to beyond 65,536 thresholds).
 //! - [`scale`], [`pipeline`], [`metrics`], [`persist`] (versioned JSON, checked on load).

@@ -20,7 +20,7 @@ fn old_files_load_and_predict_the_recorded_probabilities() {
     for name in ["forest", "boosting"] {
         let model = persist::load(&fixture(&format!("{name}.json"))).unwrap();
         match (&model, name) {
-            (Model::RandomForest(rf), "forest") => assert!(rf.compact().is_some()),
+            (Model::RandomForest(rf), "forest") => assert!(rf.layout().is_some()),
             (Model::GradientBoosting(gb), "boosting") => assert!(gb.complete_trees().is_some()),
             _ => panic!("{name}: unexpected model kind"),
         }

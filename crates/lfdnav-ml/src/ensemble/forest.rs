@@ -11,7 +11,7 @@ use crate::classifier::{argmax, check_width, Classifier, Fit, WeightedFit};
 use crate::dataset::{Dataset, FeaturesView};
 use crate::error::Result;
 use crate::tree::{
-    CompactForest, Criterion, DecisionTree, DecisionTreeParams, DecisionTreeValidParams, MaxFeatures,
+    BlockedForest, Criterion, DecisionTree, DecisionTreeParams, DecisionTreeValidParams, MaxFeatures,
 };
 
 /// Unchecked random-forest parameters; defaults are scikit-learn's `RandomForestClassifier`
@@ -125,17 +125,17 @@ impl Fit for RandomForestValidParams {
 
 /// A fitted random forest.
 ///
-/// Besides its trees (what is saved), it holds their [`CompactForest`] layout, rebuilt whenever
+/// Besides its trees (what is saved), it holds their [`BlockedForest`] layout, rebuilt whenever
 /// a forest is made (fitted, deserialized or built from trees), which every prediction walks.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(from = "BaggingClassifier<DecisionTree>", into = "BaggingClassifier<DecisionTree>")]
 pub struct RandomForestClassifier {
     forest: BaggingClassifier<DecisionTree>,
-    compact: Option<CompactForest>,
+    layout: Option<BlockedForest>,
 }
 
 impl PartialEq for RandomForestClassifier {
-    /// Forests are equal when their trees are (the compact layout is derived from them).
+    /// Forests are equal when their trees are (the inference layout is derived from them).
     fn eq(&self, other: &Self) -> bool {
         self.forest == other.forest
     }
@@ -143,8 +143,8 @@ impl PartialEq for RandomForestClassifier {
 
 impl From<BaggingClassifier<DecisionTree>> for RandomForestClassifier {
     fn from(forest: BaggingClassifier<DecisionTree>) -> Self {
-        let compact = CompactForest::build(forest.estimators());
-        RandomForestClassifier { forest, compact }
+        let layout = BlockedForest::build(forest.estimators());
+        RandomForestClassifier { forest, layout }
     }
 }
 
@@ -165,14 +165,14 @@ impl RandomForestClassifier {
         self.forest.estimators()
     }
 
-    /// The compact inference layout of the trees (`None` only for forests too large to pack,
+    /// The blocked inference layout of the trees (`None` only for forests that do not fit it,
     /// which then predict by walking the tree arenas).
-    pub fn compact(&self) -> Option<&CompactForest> {
-        self.compact.as_ref()
+    pub fn layout(&self) -> Option<&BlockedForest> {
+        self.layout.as_ref()
     }
 
     /// Sums of the trees' class distributions of `row` by walking each tree's arena: the
-    /// reference the compact path is checked against, and the fallback when there is none.
+    /// reference the blocked layout is checked against, and the fallback when there is none.
     pub fn accumulate_row_plain(&self, row: &[f32], out: &mut [f32]) {
         for t in self.trees() {
             for (o, &p) in out.iter_mut().zip(t.proba_of(row)) {
@@ -192,7 +192,7 @@ impl Classifier for RandomForestClassifier {
     #[inline]
     fn predict_proba_row(&self, row: &[f32], out: &mut [f32]) {
         out.iter_mut().for_each(|o| *o = 0.0);
-        match &self.compact {
+        match &self.layout {
             Some(c) => c.accumulate_row(row, out),
             None => self.accumulate_row_plain(row, out),
         }
@@ -210,7 +210,7 @@ impl Classifier for RandomForestClassifier {
         let rows = x.as_slice();
         out.par_chunks_mut(BLOCK * k).enumerate().for_each(|(b, block)| {
             let n = block.len() / k;
-            match &self.compact {
+            match &self.layout {
                 Some(c) => c.accumulate_block(&rows[b * BLOCK * nf..(b * BLOCK + n) * nf], block),
                 None => {
                     for t in self.trees() {
@@ -284,13 +284,13 @@ mod tests {
     }
 
     #[test]
-    fn compact_layout_predicts_bit_identically_to_the_arenas_and_survives_json() {
+    fn blocked_layout_predicts_bit_identically_to_the_arenas_and_survives_json() {
         let d = synth::blobs(2000, 6, 5, 1.0, 21);
         let rf = RandomForestParams::default().n_estimators(37).seed(5).check().unwrap().fit(&d).unwrap();
-        assert_eq!(rf.compact().unwrap().n_trees(), 37);
+        assert_eq!(rf.layout().unwrap().n_trees(), 37);
         let back: RandomForestClassifier =
             serde_json::from_str(&serde_json::to_string(&rf).unwrap()).unwrap();
-        assert_eq!(back.compact(), rf.compact());
+        assert_eq!(back.layout(), rf.layout());
         let batch = rf.predict_proba(d.features()).unwrap();
         let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(3);
         for i in 0..500 {

@@ -7,14 +7,14 @@
 //! its parent's); leaf class distributions live in one flat `Vec<f32>`.
 
 pub mod binning;
-pub mod compact;
+pub mod blocked;
 mod grow;
 pub mod params;
 
 use serde::{Deserialize, Serialize};
 
 pub use binning::BinnedFeatures;
-pub use compact::CompactForest;
+pub use blocked::BlockedForest;
 pub use params::{Criterion, DecisionTreeParams, DecisionTreeValidParams, MaxFeatures};
 
 use crate::classifier::{check_weights, Classifier, Fit, WeightedFit};

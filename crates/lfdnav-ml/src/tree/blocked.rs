@@ -1,0 +1,545 @@
+//! A cache-line-blocked inference layout of a list of CART trees, built once from their arenas
+//! (at fit or load time) for fast single-row and batch prediction of forests.
+//!
+//! A fully grown tree of a large forest is about twenty levels deep, and its nodes lie far apart
+//! in memory, so a descent is a chain of dependent loads, each a likely cache (and TLB) miss. This
+//! layout cuts the chain to one load per three levels:
+//!
+//! * Every 64-byte, line-aligned [`Block`] holds a complete three-level subtree: 7 splits in heap
+//!   order (slot `s` has children `2s + 1` and `2s + 2`) and its 8 exits. One line load, then three
+//!   comparisons in the L1 cache, take a row three levels down.
+//! * An exit either continues in a child block or is a leaf. The child blocks of a block are
+//!   stored next to each other, so one index (`first_child`) and a bit mask of the continuing exits
+//!   find the next block: `first_child + popcount(child_mask & below(exit))`.
+//! * A leaf exit holds its class when the leaf is pure (probability 1 for one class, 0 elsewhere,
+//!   which is what most fully grown trees end in), or says "mixed": its distribution is then a row
+//!   of one contiguous `f32` table, found the same way from `first_mixed` and a mask.
+//! * A split slot below a leaf that sits less than three levels into a block is a placeholder
+//!   (feature 0, threshold 0) whose exits all hold that leaf, so every descent through a block is
+//!   the same three comparisons.
+//! * Several trees (for one row) or several rows (through one tree) are walked in lock-step, a
+//!   block per step each, and each lane prefetches its next block as soon as it knows it: by the
+//!   time the lane's turn comes round again the line is (usually) in the cache, so 16 lanes keep
+//!   16 loads in flight without the processor's reorder window having to hold them.
+//! * For one row, the row is first copied into 256 slots, so the `u8` feature indices read it
+//!   without bounds checks.
+//!
+//! Against the 8-byte depth-first node layout this replaced (left child next, right child far), a
+//! descent of a fully grown tree touches about a third as many cache lines as it has levels,
+//! instead of about half: on a 100-tree forest of 200,000 rows (17.6 levels per descent) the
+//! single-row walk took 7.0–7.6 µs against 12.8–14.5 µs in one run, at the price of a larger
+//! layout (56 MB against 32 MB) and batches about 15 % slower on one thread (the bench numbers
+//! are in the README).
+//!
+//! Predictions are bit-identical to the plain arena walk: the same `x <= threshold` test (a `NaN`
+//! feature goes right in both), and the same `f32` additions in the same tree order (adding 1 for a
+//! pure leaf's class equals adding its distribution, whose other entries are `+0`).
+
+use prefetch_index::prefetch_index;
+
+use super::{DecisionTree, LEAF};
+
+/// Split levels per block.
+const LEVELS: usize = 3;
+/// Split slots per block.
+const SLOTS: usize = (1 << LEVELS) - 1;
+/// Exits per block.
+const EXITS: usize = 1 << LEVELS;
+/// The `leaves` entry of an exit that is a mixed leaf.
+const MIXED: u8 = u8::MAX;
+/// Trees walked at once for one row.
+const ROW_LANES: usize = 16;
+/// Rows walked at once through one tree in a batch.
+const BLOCK_LANES: usize = 16;
+
+/// One cache line of a tree: see the [module docs](self).
+#[derive(Debug, Clone, Copy)]
+#[repr(C, align(64))]
+struct Block {
+    /// Split thresholds, heap order (`x <= threshold` goes left).
+    thresholds: [f32; SLOTS],
+    /// Split features, heap order.
+    features: [u8; SLOTS],
+    /// Bit `e` set: exit `e` continues in a child block.
+    child_mask: u8,
+    /// Index of the first child block.
+    first_child: u32,
+    /// Class of each pure-leaf exit, [`MIXED`] for a mixed one (unused for continuing exits).
+    leaves: [u8; EXITS],
+    /// Row of the mixed-distribution table of this block's first mixed exit.
+    first_mixed: u32,
+    /// Bit `e` set: exit `e` is a mixed leaf.
+    mixed_mask: u8,
+}
+
+impl Block {
+    const EMPTY: Block = Block {
+        thresholds: [0.0; SLOTS],
+        features: [0; SLOTS],
+        child_mask: 0,
+        first_child: 0,
+        leaves: [0; EXITS],
+        first_mixed: 0,
+        mixed_mask: 0,
+    };
+}
+
+impl PartialEq for Block {
+    /// Bitwise on the thresholds.
+    fn eq(&self, other: &Self) -> bool {
+        self.thresholds.map(f32::to_bits) == other.thresholds.map(f32::to_bits)
+            && self.features == other.features
+            && self.child_mask == other.child_mask
+            && self.first_child == other.first_child
+            && self.leaves == other.leaves
+            && self.first_mixed == other.first_mixed
+            && self.mixed_mask == other.mixed_mask
+    }
+}
+
+/// The feature values of one row, read by a block's `u8` feature indices.
+trait RowValues: Copy {
+    /// The value of feature `f`.
+    fn at(self, f: u8) -> f32;
+}
+
+impl RowValues for &[f32] {
+    #[inline(always)]
+    fn at(self, f: u8) -> f32 {
+        self[f as usize]
+    }
+}
+
+/// A row copied into 256 slots: every `u8` index is in bounds, so reads need no check.
+impl RowValues for &[f32; 256] {
+    #[inline(always)]
+    fn at(self, f: u8) -> f32 {
+        self[f as usize]
+    }
+}
+
+/// Where one descent step through a block leads.
+enum Step {
+    /// Into the child block with this index.
+    Block(u32),
+    /// To a leaf: a class `c < n_classes` (pure), or `n_classes + r` for row `r` of the mixed
+    /// table.
+    Leaf(u32),
+}
+
+/// The blocked layout of a list of trees with the same class count.
+///
+/// ```
+/// use lfdnav_ml::{tree::{BlockedForest, DecisionTreeParams}, Classifier, Dataset, Fit};
+/// let d = Dataset::new(vec![0.0, 1.0, 2.0, 3.0], 1, vec![0, 0, 1, 1], 2).unwrap();
+/// let tree = DecisionTreeParams::default().check().unwrap().fit(&d).unwrap();
+/// let blocked = BlockedForest::build(std::slice::from_ref(&tree)).unwrap();
+/// let mut p = [0f32; 2];
+/// blocked.accumulate_row(&[2.6], &mut p);
+/// assert_eq!(p, [0.0, 1.0]);
+/// assert_eq!(blocked.n_blocks(), 1);
+/// ```
+#[derive(Clone, PartialEq)]
+pub struct BlockedForest {
+    blocks: Vec<Block>,
+    roots: Vec<u32>,
+    mixed: Vec<f32>,
+    n_classes: usize,
+    n_features: usize,
+}
+
+impl std::fmt::Debug for BlockedForest {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("BlockedForest")
+            .field("n_trees", &self.roots.len())
+            .field("n_blocks", &self.blocks.len())
+            .field("n_mixed_leaves", &(self.mixed.len() / self.n_classes.max(1)))
+            .field("n_classes", &self.n_classes)
+            .field("n_features", &self.n_features)
+            .finish()
+    }
+}
+
+impl BlockedForest {
+    /// Lays out `trees` (at least one; all with the first one's feature and class counts), or
+    /// `None` when they do not fit the layout (more than 256 features, 255 classes or 2^32
+    /// blocks) or an arena is malformed — callers then keep the plain arena walk.
+    pub fn build(trees: &[DecisionTree]) -> Option<BlockedForest> {
+        let first = trees.first()?;
+        let (k, nf) = (first.n_classes, first.n_features);
+        if trees.iter().any(|t| t.n_classes != k || t.n_features != nf)
+            || nf == 0
+            || nf > 1 << u8::BITS
+            || k == 0
+            || k >= MIXED as usize
+        {
+            return None;
+        }
+        let mut f = BlockedForest {
+            blocks: Vec::new(),
+            roots: Vec::new(),
+            mixed: Vec::new(),
+            n_classes: k,
+            n_features: nf,
+        };
+        for t in trees {
+            f.roots.push(u32::try_from(f.blocks.len()).ok()?);
+            f.push_tree(t)?;
+        }
+        let mixed_rows = f.mixed.len() / k;
+        (u32::try_from(f.blocks.len()).is_ok() && u32::try_from(k + mixed_rows).is_ok()).then_some(f)
+    }
+
+    /// Appends `tree`'s blocks: a block's children contiguously, then each child's subtree in
+    /// turn (depth first, left first).
+    fn push_tree(&mut self, tree: &DecisionTree) -> Option<()> {
+        let (k, nf) = (self.n_classes, self.n_features);
+        let start = self.blocks.len();
+        self.blocks.push(Block::EMPTY);
+        // (block index, arena node at its root)
+        let mut stack: Vec<(usize, u32)> = vec![(start, 0)];
+        while let Some((at, root)) = stack.pop() {
+            // A malformed arena (a cycle) would make blocks without end; a tree has fewer
+            // blocks than splits.
+            if self.blocks.len() - start > tree.nodes.len() {
+                return None;
+            }
+            let mut block = Block::EMPTY;
+            // The arena node at each heap position 0..15 of the block (splits, then exits).
+            let mut heap = [0u32; SLOTS + EXITS];
+            heap[0] = root;
+            for s in 0..SLOTS {
+                let node = *tree.nodes.get(heap[s] as usize)?;
+                if node.feature == LEAF {
+                    (heap[2 * s + 1], heap[2 * s + 2]) = (heap[s], heap[s]);
+                } else {
+                    if node.feature as usize >= nf {
+                        return None;
+                    }
+                    block.features[s] = node.feature as u8;
+                    block.thresholds[s] = node.threshold;
+                    (heap[2 * s + 1], heap[2 * s + 2]) = (node.left, node.right);
+                }
+            }
+            block.first_mixed = u32::try_from(self.mixed.len() / k).ok()?;
+            let mut children = Vec::new();
+            for (e, &a) in heap[SLOTS..].iter().enumerate() {
+                let node = *tree.nodes.get(a as usize)?;
+                if node.feature != LEAF {
+                    block.child_mask |= 1 << e;
+                    children.push(a);
+                    continue;
+                }
+                let leaf = node.left as usize;
+                let proba = tree.values.get(leaf * k..(leaf + 1) * k)?;
+                match pure_class(proba) {
+                    Some(c) => block.leaves[e] = c as u8,
+                    None => {
+                        block.leaves[e] = MIXED;
+                        block.mixed_mask |= 1 << e;
+                        self.mixed.extend_from_slice(proba);
+                    }
+                }
+            }
+            let first = self.blocks.len();
+            block.first_child = u32::try_from(first).ok()?;
+            self.blocks.resize(first + children.len(), Block::EMPTY);
+            stack.extend(children.iter().enumerate().rev().map(|(r, &a)| (first + r, a)));
+            self.blocks[at] = block;
+        }
+        Some(())
+    }
+
+    /// Number of trees.
+    pub fn n_trees(&self) -> usize {
+        self.roots.len()
+    }
+
+    /// Number of 64-byte blocks of all trees.
+    pub fn n_blocks(&self) -> usize {
+        self.blocks.len()
+    }
+
+    /// Number of classes.
+    pub fn n_classes(&self) -> usize {
+        self.n_classes
+    }
+
+    /// Number of features.
+    pub fn n_features(&self) -> usize {
+        self.n_features
+    }
+
+    /// Takes `row` through block `b`: three comparisons, then the exit's child block or leaf.
+    #[inline(always)]
+    fn step(&self, b: u32, row: impl RowValues) -> Step {
+        let block = &self.blocks[b as usize];
+        let mut s = 0;
+        for _ in 0..LEVELS {
+            // Left is `x <= t`, so a NaN feature goes right, as in the arena walk.
+            let left = row.at(block.features[s]) <= block.thresholds[s];
+            s = 2 * s + 2 - usize::from(left);
+        }
+        let exit = s - SLOTS;
+        let below = (1u32 << exit) - 1;
+        if block.child_mask >> exit & 1 == 1 {
+            Step::Block(block.first_child + (u32::from(block.child_mask) & below).count_ones())
+        } else if block.leaves[exit] == MIXED {
+            let r = block.first_mixed + (u32::from(block.mixed_mask) & below).count_ones();
+            Step::Leaf(self.n_classes as u32 + r)
+        } else {
+            Step::Leaf(u32::from(block.leaves[exit]))
+        }
+    }
+
+    /// Descends from block `b` to a leaf.
+    #[inline(always)]
+    fn descend(&self, mut b: u32, row: impl RowValues) -> u32 {
+        loop {
+            match self.step(b, row) {
+                Step::Block(next) => b = next,
+                Step::Leaf(leaf) => return leaf,
+            }
+        }
+    }
+
+    /// Adds the class distribution of `leaf` (a [`Step::Leaf`] payload) to `out`.
+    #[inline(always)]
+    fn add_leaf(&self, leaf: u32, out: &mut [f32]) {
+        let (k, leaf) = (self.n_classes, leaf as usize);
+        if leaf < k {
+            out[leaf] += 1.0;
+        } else {
+            let r = leaf - k;
+            for (o, &p) in out.iter_mut().zip(&self.mixed[r * k..(r + 1) * k]) {
+                *o += p;
+            }
+        }
+    }
+
+    /// Walks `n` jobs (job `j` descends from block `root(j)` with row `row(j)`) `L` at a time,
+    /// a block per lane per step: a lane whose job reaches its leaf hands it to `found(j, leaf)`
+    /// and takes the next job at once, so that many independent loads stay in flight until the
+    /// last jobs.
+    #[inline(always)]
+    fn descend_jobs<R: RowValues, const L: usize, const PREFETCH: bool>(
+        &self,
+        n: usize,
+        root: impl Fn(usize) -> u32,
+        row: impl Fn(usize) -> R,
+        mut found: impl FnMut(usize, u32),
+    ) {
+        if n < L {
+            (0..n).for_each(|j| found(j, self.descend(root(j), row(j))));
+            return;
+        }
+        let mut block: [u32; L] = std::array::from_fn(&root);
+        let mut job: [usize; L] = std::array::from_fn(|j| j);
+        let mut rows: [R; L] = std::array::from_fn(&row);
+        let (mut next, mut active) = (L, L);
+        while active > 0 {
+            for j in 0..L {
+                if job[j] == n {
+                    continue;
+                }
+                match self.step(block[j], rows[j]) {
+                    Step::Block(b) => {
+                        block[j] = b;
+                        if PREFETCH {
+                            prefetch_index(&self.blocks, b as usize);
+                        }
+                    }
+                    Step::Leaf(leaf) => {
+                        found(job[j], leaf);
+                        if next < n {
+                            (job[j], block[j], rows[j]) = (next, root(next), row(next));
+                            if PREFETCH {
+                                prefetch_index(&self.blocks, block[j] as usize);
+                            }
+                            next += 1;
+                        } else {
+                            job[j] = n;
+                            active -= 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Adds every tree's class distribution for `row` to `out` (length `n_classes`), tree after
+    /// tree, exactly as summing [`DecisionTree::proba_of`] over the trees does. `row` must have
+    /// `n_features` values (a shorter one panics, like the arena walk).
+    ///
+    /// `ROW_LANES` trees are walked at once (a lane whose tree is done takes the next tree); the
+    /// leaves found are added in tree order afterwards.
+    pub fn accumulate_row(&self, row: &[f32], out: &mut [f32]) {
+        const WINDOW: usize = 256;
+        let mut padded = [0f32; 256];
+        padded[..self.n_features].copy_from_slice(&row[..self.n_features]);
+        let padded = &padded;
+        let mut leaves = [0u32; WINDOW];
+        for window in self.roots.chunks(WINDOW) {
+            self.descend_jobs::<_, ROW_LANES, true>(
+                window.len(),
+                |t| window[t],
+                |_| padded,
+                |t, leaf| leaves[t] = leaf,
+            );
+            for &leaf in &leaves[..window.len()] {
+                self.add_leaf(leaf, out);
+            }
+        }
+    }
+
+    /// Adds every tree's class distributions for each row of `rows` (row-major, `n_features`
+    /// wide) to `out` (row-major, `n_classes` wide): tree-major, `BLOCK_LANES` rows walking the
+    /// same tree at once, so one tree's blocks stay in cache across the batch. Each row's sums are
+    /// made in tree order, bit-identical to [`BlockedForest::accumulate_row`].
+    pub fn accumulate_block(&self, rows: &[f32], out: &mut [f32]) {
+        let (nf, k) = (self.n_features, self.n_classes);
+        let n = rows.len() / nf;
+        debug_assert_eq!(out.len(), n * k);
+        for &root in &self.roots {
+            self.descend_jobs::<_, BLOCK_LANES, true>(
+                n,
+                |_| root,
+                |r| -> &[f32] { &rows[r * nf..(r + 1) * nf] },
+                |r, leaf| self.add_leaf(leaf, &mut out[r * k..(r + 1) * k]),
+            );
+        }
+    }
+}
+
+/// The class of a pure distribution (exactly one entry `1.0`, every other `+0.0`).
+fn pure_class(proba: &[f32]) -> Option<usize> {
+    let c = proba.iter().position(|&p| p.to_bits() == 1f32.to_bits())?;
+    proba.iter().enumerate().all(|(j, &p)| j == c || p.to_bits() == 0).then_some(c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tree::{DecisionTreeParams, MaxFeatures};
+    use crate::{synth, Fit};
+
+    fn forest(n_trees: usize, seed: u64) -> (Vec<DecisionTree>, crate::Dataset) {
+        let d = synth::blobs(600, 5, 4, 0.8, seed);
+        let trees = (0..n_trees)
+            .map(|t| {
+                let p = DecisionTreeParams::default()
+                    .max_features(MaxFeatures::Count(2))
+                    .min_samples_leaf(1 + t % 4)
+                    .seed(seed + t as u64);
+                p.check().unwrap().fit(&d.select(&(t..600).step_by(2).collect::<Vec<_>>())).unwrap()
+            })
+            .collect();
+        (trees, d)
+    }
+
+    fn plain(trees: &[DecisionTree], row: &[f32], k: usize) -> Vec<f32> {
+        let mut out = vec![0f32; k];
+        for t in trees {
+            for (o, &p) in out.iter_mut().zip(t.proba_of(row)) {
+                *o += p;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn a_block_is_one_cache_line() {
+        assert_eq!(std::mem::size_of::<Block>(), 64);
+        assert_eq!(std::mem::align_of::<Block>(), 64);
+    }
+
+    #[test]
+    fn pure_class_needs_one_exact_one() {
+        assert_eq!(pure_class(&[0.0, 1.0, 0.0]), Some(1));
+        assert_eq!(pure_class(&[0.5, 0.5]), None);
+        assert_eq!(pure_class(&[-0.0, 1.0]), None);
+        assert_eq!(pure_class(&[1.0, 1.0]), None);
+    }
+
+    #[test]
+    fn mixed_leaves_and_remainder_trees_match_the_arena() {
+        // 21 trees (more than the lanes, and a tail); min_samples_leaf > 1 makes mixed leaves.
+        let (trees, d) = forest(21, 3);
+        let b = BlockedForest::build(&trees).unwrap();
+        assert!(!b.mixed.is_empty());
+        assert_eq!(b.n_trees(), 21);
+        // Deep trees take several blocks each, and fewer blocks than splits.
+        let splits: usize = trees.iter().map(|t| t.nodes().iter().filter(|n| !n.is_leaf()).count()).sum();
+        assert!(b.n_blocks() > 21 && b.n_blocks() < splits, "{} blocks, {splits} splits", b.n_blocks());
+        let mut block = vec![0f32; d.n_rows() * 4];
+        b.accumulate_block(d.features().as_slice(), &mut block);
+        for r in 0..d.n_rows() {
+            let row = d.features().row(r);
+            let want = plain(&trees, row, 4);
+            let mut got = [0f32; 4];
+            b.accumulate_row(row, &mut got);
+            assert_eq!(want.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), got.map(f32::to_bits));
+            assert_eq!(&block[r * 4..r * 4 + 4], &got[..]);
+        }
+    }
+
+    #[test]
+    fn a_single_leaf_tree_is_one_block() {
+        let d = crate::Dataset::new(vec![0.0, 1.0], 1, vec![1, 1], 3).unwrap();
+        let tree = DecisionTreeParams::default().check().unwrap().fit(&d).unwrap();
+        let b = BlockedForest::build(&[tree.clone(), tree]).unwrap();
+        assert_eq!(b.n_blocks(), 2);
+        let mut p = [0f32; 3];
+        b.accumulate_row(&[f32::NAN], &mut p);
+        assert_eq!(p, [0.0, 2.0, 0.0]);
+    }
+
+    #[test]
+    fn mismatched_or_malformed_trees_are_refused() {
+        let (mut trees, _) = forest(2, 4);
+        assert!(BlockedForest::build(&[]).is_none());
+        let mut cyclic = trees[0].clone();
+        let last = cyclic.nodes.len() - 1;
+        let split = cyclic.nodes.iter().position(|n| !n.is_leaf()).unwrap();
+        cyclic.nodes[split].left = split as u32; // a split that is its own child
+        assert!(BlockedForest::build(&[cyclic.clone()]).is_none());
+        cyclic.nodes[split].left = last as u32 + 7; // out of range
+        assert!(BlockedForest::build(&[cyclic]).is_none());
+        trees[1].n_classes = 5;
+        assert!(BlockedForest::build(&trees).is_none());
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+        /// The blocked walk equals the arena walk bit for bit, for random rows (outside the
+        /// training range, on thresholds, NaN).
+        #[test]
+        fn blocked_equals_arena_on_random_rows(
+            seed in 0u64..500,
+            rows in proptest::collection::vec(proptest::collection::vec(-4f32..4.0, 5), 1..40),
+            nan_at in 0usize..10,
+            on_threshold in 0usize..10,
+        ) {
+            let (trees, _) = forest(18, seed);
+            let b = BlockedForest::build(&trees).unwrap();
+            let mut flat: Vec<f32> = rows.concat();
+            if nan_at < flat.len() {
+                flat[nan_at] = f32::NAN;
+            }
+            if on_threshold < flat.len() {
+                let n = trees[0].nodes()[0];
+                flat[on_threshold - on_threshold % 5 + n.feature as usize] = n.threshold;
+            }
+            let mut block = vec![0f32; rows.len() * 4];
+            b.accumulate_block(&flat, &mut block);
+            for (r, row) in flat.chunks(5).enumerate() {
+                let want = plain(&trees, row, 4);
+                let mut got = [0f32; 4];
+                b.accumulate_row(row, &mut got);
+                proptest::prop_assert_eq!(want.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    got.map(f32::to_bits).to_vec());
+                proptest::prop_assert_eq!(&block[r * 4..r * 4 + 4], &got[..]);
+            }
+        }
+    }
+}
