@@ -29,7 +29,10 @@ pub const VERSION: u32 = 1;
 /// At merge, the histogram gradient boosting model and the XGBoost-loaded model each become one
 /// more variant here (`GradientBoosting(...)`, `XgBoost(...)`) plus one arm in each `match` of the
 /// `Classifier` impl below; voting members and pipelines then hold them with no other change.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+///
+/// It is written internally tagged (`{"kind":"random_forest",...}`, `kind` first) and read by a
+/// streaming deserializer of its own (`persist/streaming.rs`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Model {
     /// A CART tree.
@@ -241,5 +244,6 @@ pub fn load(path: &Path) -> Result<Model> {
     from_json(&text, Some(path))
 }
 
+mod streaming;
 #[cfg(test)]
 mod tests;

@@ -116,3 +116,26 @@ fn truncated_file_and_missing_file() {
     }
     assert!(matches!(load(&dir.path().join("none.json")), Err(MlError::Io { .. })));
 }
+
+#[test]
+fn kind_first_streams_and_kind_elsewhere_or_missing_is_handled() {
+    let m = forest();
+    let text = to_json(&m).unwrap();
+    assert!(text.contains(r#""model":{"kind":"random_forest","#), "save writes kind first");
+    // The streaming path keeps the parser's position in its errors.
+    let bad = text.replacen(r#""threshold":["#, r#""threshold":[true,"#, 1);
+    let e = from_json(&bad, None).unwrap_err().to_string();
+    assert!(e.contains("line 1 column") && e.contains("estimators"), "{e}");
+    // `kind` last (serde_json's map sorts keys): read through a collected value, same model.
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    let sorted = serde_json::to_string(&v).unwrap();
+    assert!(!sorted.contains(r#""model":{"kind""#));
+    assert_eq!(from_json(&sorted, None).unwrap(), m);
+    v["model"].as_object_mut().unwrap().remove("kind");
+    let e = from_json(&serde_json::to_string(&v).unwrap(), None).unwrap_err().to_string();
+    assert!(e.contains("missing field `kind`"), "{e}");
+    let e = from_json(r#"{"format":"lfdnav-model","version":1,"model":{}}"#, None).unwrap_err().to_string();
+    assert!(e.contains("missing field `kind`"), "{e}");
+    let e = from_json(r#"{"format":"lfdnav-model","version":1,"model":[1]}"#, None).unwrap_err().to_string();
+    assert!(e.contains("a model object"), "{e}");
+}
