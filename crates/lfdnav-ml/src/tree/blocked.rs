@@ -27,7 +27,7 @@
 //! Against the 8-byte depth-first node layout this replaced (left child next, right child far), a
 //! descent of a fully grown tree touches about a third as many cache lines as it has levels,
 //! instead of about half: on a 100-tree forest of 200,000 rows (17.6 levels per descent) the
-//! single-row walk took 7.0–7.6 µs against 12.8–14.5 µs in one run, at the price of a larger
+//! single-row walk took 7.0–8.7 µs against 12.8–14.5 µs in the same runs, at the price of a larger
 //! layout (56 MB against 32 MB) and batches about 15 % slower on one thread (the bench numbers
 //! are in the README).
 //!
