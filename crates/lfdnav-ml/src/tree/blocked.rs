@@ -5,7 +5,7 @@
 //! in memory, so a descent is a chain of dependent loads, each a likely cache (and TLB) miss. This
 //! layout cuts the chain to one load per three levels:
 //!
-//! * Every 64-byte, line-aligned [`Block`] holds a complete three-level subtree: 7 splits in heap
+//! * Every 64-byte, line-aligned block (`Block`) holds a complete three-level subtree: 7 splits in heap
 //!   order (slot `s` has children `2s + 1` and `2s + 2`) and its 8 exits. One line load, then three
 //!   comparisons in the L1 cache, take a row three levels down.
 //! * An exit either continues in a child block or is a leaf. The child blocks of a block are
