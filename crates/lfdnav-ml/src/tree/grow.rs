@@ -88,17 +88,22 @@ pub(crate) fn grow(
                 *best = Some(Split { score: s, feature: f, bin });
             }
         };
-    // (node index, rows start, rows end, depth)
+    // (node index, rows start, rows end, depth); `stack_w` holds each entry's class weights (k
+    // values per entry, in the same order), summed over its rows in ascending row order while
+    // the parent's rows were partitioned: no pass of its own per node.
     let mut stack: Vec<(usize, usize, usize, usize)> = vec![(0, 0, rows.len(), 0)];
+    let mut stack_w: Vec<f64> = vec![0.0; k];
+    for &r in &rows {
+        stack_w[labels[r as usize] as usize] += weights[r as usize] as f64;
+    }
+    let mut right_w = vec![0f64; k];
     nodes.push(Node::leaf(0));
 
     while let Some((id, start, end, depth)) = stack.pop() {
         let node_rows = &rows[start..end];
         let n_node = end - start;
-        class_w.iter_mut().for_each(|c| *c = 0.0);
-        for &r in node_rows {
-            class_w[labels[r as usize] as usize] += weights[r as usize] as f64;
-        }
+        class_w.copy_from_slice(&stack_w[stack_w.len() - k..]);
+        stack_w.truncate(stack_w.len() - k);
         let total_w: f64 = class_w.iter().sum();
         let pure = class_w.iter().filter(|&&c| c > 0.0).count() <= 1;
         let mut best: Option<Split> = None;
@@ -179,14 +184,19 @@ pub(crate) fn grow(
                 // in ascending order, so the passes over them walk memory forwards.
                 let seg = &mut rows[start..end];
                 scratch.clear();
+                left_w.iter_mut().for_each(|c| *c = 0.0);
+                right_w.iter_mut().for_each(|c| *c = 0.0);
                 let mut i = 0usize;
                 for j in 0..seg.len() {
                     let r = seg[j];
+                    let (label, w) = (labels[r as usize] as usize, weights[r as usize] as f64);
                     if binned.code(r as usize, split.feature) <= split.bin {
                         seg[i] = r;
                         i += 1;
+                        left_w[label] += w;
                     } else {
                         scratch.push(r);
+                        right_w[label] += w;
                     }
                 }
                 seg[i..].copy_from_slice(&scratch);
@@ -201,7 +211,9 @@ pub(crate) fn grow(
                     right: left as u32 + 1,
                 };
                 stack.push((left + 1, mid, end, depth + 1));
+                stack_w.extend_from_slice(&right_w);
                 stack.push((left, start, mid, depth + 1));
+                stack_w.extend_from_slice(&left_w);
             }
         }
     }
