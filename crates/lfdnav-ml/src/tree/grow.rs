@@ -12,8 +12,8 @@ use super::binning::BinnedFeatures;
 use super::params::{Criterion, DecisionTreeValidParams};
 use super::{DecisionTree, Node, LEAF};
 
-/// Nodes with at most this many rows find splits by sorting their codes rather than by a
-/// 256-bin histogram.
+/// Nodes with at most this many rows (at most 2^24) find splits by sorting their codes rather
+/// than by a 256-bin histogram.
 const SMALL_NODE: usize = 256;
 
 /// The best split of a node found so far.
@@ -74,7 +74,7 @@ pub(crate) fn grow(
     let mut left_w = vec![0f64; k];
     let mut features: Vec<usize> = (0..nf).collect();
     let mut scratch: Vec<u32> = Vec::with_capacity(rows.len());
-    let mut small: Vec<(u8, u32, f64)> = Vec::with_capacity(SMALL_NODE);
+    let mut small: Vec<u32> = Vec::with_capacity(SMALL_NODE);
     // Keeps the split if it beats the best so far (the first of equals wins).
     let consider =
         |best: &mut Option<Split>, left: &[f64], total: &[f64], total_w: f64, f: usize, bin: u8| {
@@ -117,20 +117,26 @@ pub(crate) fn grow(
                 drawn += 1;
                 if n_node <= SMALL_NODE {
                     // Few rows: sort them by code instead of scanning 256 bins.
+                    // Keys `code << 24 | position in the node`: plain `u32`s sort fastest.
                     small.clear();
-                    small.extend(node_rows.iter().map(|&r| {
-                        (binned.code(r as usize, f), labels[r as usize], weights[r as usize] as f64)
-                    }));
-                    small.sort_unstable_by_key(|e| e.0);
-                    if small[0].0 == small[n_node - 1].0 {
+                    small.extend(
+                        node_rows
+                            .iter()
+                            .enumerate()
+                            .map(|(i, &r)| u32::from(binned.code(r as usize, f)) << 24 | i as u32),
+                    );
+                    small.sort_unstable();
+                    let code_of = |key: u32| (key >> 24) as u8;
+                    if code_of(small[0]) == code_of(small[n_node - 1]) {
                         continue;
                     }
                     visited += 1;
                     left_w.iter_mut().for_each(|c| *c = 0.0);
-                    for (i, &(code, label, w)) in small[..n_node - 1].iter().enumerate() {
-                        left_w[label as usize] += w;
-                        let n_left = i + 1;
-                        if small[i + 1].0 == code || n_left < min_leaf {
+                    for (i, &key) in small[..n_node - 1].iter().enumerate() {
+                        let r = node_rows[(key & 0xFF_FFFF) as usize] as usize;
+                        left_w[labels[r] as usize] += weights[r] as f64;
+                        let (code, n_left) = (code_of(key), i + 1);
+                        if code_of(small[i + 1]) == code || n_left < min_leaf {
                             continue;
                         }
                         if n_node - n_left < min_leaf {
