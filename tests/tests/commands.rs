@@ -109,6 +109,28 @@ fn demos_train_predict_eval() {
         ],
     ));
     assert_eq!(std::fs::read_dir(dir.join("renders")).unwrap().count(), 6);
+
+    // Actions drawn from the probabilities: seeded, the same with 1 and 2 threads.
+    let v = maps.join("validation");
+    let v = v.to_str().unwrap();
+    let sampled = |threads: &str, seed: &str| {
+        let args = ["--threads", threads, "eval", "--model", "model.json", "--maps", v, "--json"];
+        let e = json(&run(
+            dir,
+            &[&args[..], &["--sample-temperature", "1", "--sample-floor", "0.1", "--seed", seed]].concat(),
+        ));
+        assert_eq!(e["sample_temperature"], 1.0);
+        let ep = e["models"][0]["episodes"].as_array().unwrap().clone();
+        ep.iter().map(|x| (x["outcome"].to_string(), x["steps"].as_u64().unwrap())).collect::<Vec<_>>()
+    };
+    assert_eq!(sampled("1", "3"), sampled("2", "3"));
+    let eval = ["eval", "--model", "model.json", "--maps", v];
+    fails_cleanly(&run(dir, &[&eval[..], &["--sample-temperature", "0"]].concat()), "--sample-temperature");
+    fails_cleanly(
+        &run(dir, &[&eval[..], &["--sample-temperature", "1", "--sample-floor", "1"]].concat()),
+        "--sample-floor",
+    );
+    fails_cleanly(&run(dir, &[&eval[..], &["--sample-floor", "0.2"]].concat()), "--sample-temperature");
 }
 
 #[test]

@@ -245,9 +245,17 @@ pub struct EvalArgs {
     /// Sonar options.
     #[command(flatten)]
     pub world: WorldArgs,
-    /// Seed (sonar noise, when enabled).
+    /// Seed (sonar noise, when enabled, and action sampling).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Draw each action from the model's class probabilities sharpened as `p^(1/T)` instead of
+    /// taking the most probable (off by default; seeded by `--seed`). Loop detection then does
+    /// not apply: a cycle ends at the step limit.
+    #[arg(long, value_name = "T")]
+    pub sample_temperature: Option<f32>,
+    /// With `--sample-temperature`: never draw an action whose probability is below P.
+    #[arg(long, value_name = "P", requires = "sample_temperature", default_value_t = 0.0)]
+    pub sample_floor: f32,
     /// Print JSON (with every episode) instead of a table.
     #[arg(long)]
     pub json: bool,

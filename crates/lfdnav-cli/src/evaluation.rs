@@ -2,10 +2,14 @@
 //! as the paper does.
 
 use anyhow::Result;
-use lfdnav_core::episode::{evaluate, EpisodeConfig, EpisodeResult, ExpertPolicy, Outcome, Summary};
+use lfdnav_core::episode::{
+    derive_seed, evaluate, EpisodeConfig, EpisodeResult, ExpertPolicy, Outcome, Summary,
+};
 use lfdnav_ml::Classifier;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 
-use crate::models::ClassifierPolicy;
+use crate::models::{ActionSampling, ClassifierPolicy, SampledPolicy};
 use crate::report::{EpisodeRecord, ModelRecord, OutcomeCounts, Scores};
 use crate::worlds::LoadedSet;
 
@@ -16,6 +20,31 @@ pub fn run_model(
     config: &EpisodeConfig,
 ) -> Result<Vec<EpisodeResult>> {
     Ok(evaluate(&set.jobs(), |_| ClassifierPolicy(model), config)?)
+}
+
+/// The stream of [`EpisodeConfig::seed`] the sampling generators are derived from (apart from the
+/// episode runner's noise and slip streams).
+const SAMPLING_STREAM: u64 = 0x5A4D_504C;
+
+/// Runs `model` on every route of `set` in parallel with its actions drawn by `sampling`; episode
+/// `i`'s generator is seeded from `config.seed` and `i`, so results are the same for any number
+/// of threads.
+pub fn run_model_sampled(
+    set: &LoadedSet,
+    model: &(dyn Classifier + '_),
+    config: &EpisodeConfig,
+    sampling: ActionSampling,
+) -> Result<Vec<EpisodeResult>> {
+    let stream = derive_seed(config.seed, SAMPLING_STREAM);
+    Ok(evaluate(
+        &set.jobs(),
+        |i| SampledPolicy {
+            policy: ClassifierPolicy(model),
+            sampling,
+            rng: ChaCha8Rng::seed_from_u64(derive_seed(stream, i as u64)),
+        },
+        config,
+    )?)
 }
 
 /// Runs the A* expert on every route of `set`.

@@ -13,6 +13,8 @@ use lfdnav_ml::ensemble::{VotingClassifier, VotingMode};
 use lfdnav_ml::learner::{fit_learner, LearnerKind};
 use lfdnav_ml::persist::Model;
 use lfdnav_ml::{Classifier, Dataset, XgbClassifier};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
 
 use crate::data::N_ACTIONS;
 use crate::spec::{Base, HyperParams, ModelSpec, VoteKind};
@@ -184,5 +186,117 @@ impl<C: Classifier + ?Sized> Policy for ClassifierPolicy<'_, C> {
 
     fn is_deterministic(&self) -> bool {
         self.features() == FeatureSet::Paper
+    }
+}
+
+/// How a sampling policy picks its action from the model's class probabilities (`lfdnav eval
+/// --sample-temperature T [--sample-floor P]`, off by default): classes below `floor` are
+/// dropped, the rest weighted by `p^(1/T)` and one is drawn. A small `T` approaches the argmax; a
+/// memoryless policy that samples can leave a cycle that its argmax would repeat forever.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActionSampling {
+    /// The temperature `T > 0`.
+    pub temperature: f32,
+    /// Classes with probability below this (`0 <= floor < 1`) are never drawn.
+    pub floor: f32,
+}
+
+impl ActionSampling {
+    /// Checks the settings (a finite `T > 0`, `0 <= floor < 1`).
+    pub fn new(temperature: f32, floor: f32) -> Result<ActionSampling> {
+        if !(temperature.is_finite() && temperature > 0.0) {
+            bail!("--sample-temperature must be a finite number above 0 (got {temperature})");
+        }
+        if !(0.0..1.0).contains(&floor) {
+            bail!("--sample-floor must be at least 0 and below 1 (got {floor})");
+        }
+        Ok(ActionSampling { temperature, floor })
+    }
+
+    /// Draws a class from `proba` with `rng`: the argmax when no class reaches the floor.
+    pub fn draw(&self, proba: &[f32], rng: &mut impl Rng) -> usize {
+        let weight = |p: f32| if p >= self.floor && p > 0.0 { p.powf(1.0 / self.temperature) } else { 0.0 };
+        let total: f32 = proba.iter().map(|&p| weight(p)).sum();
+        if total > 0.0 && total.is_finite() {
+            let mut u = rng.random::<f32>() * total;
+            for (c, &p) in proba.iter().enumerate() {
+                let w = weight(p);
+                if u < w {
+                    return c;
+                }
+                u -= w;
+            }
+        }
+        lfdnav_ml::classifier::argmax(proba)
+    }
+}
+
+/// A classifier driving the robot with its action drawn from its class probabilities
+/// ([`ActionSampling`]) by a generator of its own (seed it per episode).
+pub struct SampledPolicy<'a, C: Classifier + ?Sized> {
+    /// The model and the row it is fed, as for [`ClassifierPolicy`].
+    pub policy: ClassifierPolicy<'a, C>,
+    /// How the action is drawn.
+    pub sampling: ActionSampling,
+    /// The episode's generator.
+    pub rng: ChaCha8Rng,
+}
+
+impl<C: Classifier + ?Sized> Policy for SampledPolicy<'_, C> {
+    fn act(&mut self, ctx: &StepContext<'_>) -> Action {
+        let mut buf = [0.0; MAX_FEATURES];
+        let row = self.policy.features().fill(ctx.observation, ctx.memory, &mut buf);
+        let mut proba = [0f32; N_ACTIONS];
+        let k = self.policy.0.n_classes().min(N_ACTIONS);
+        self.policy.0.predict_proba_row(row, &mut proba[..k]);
+        Action::from_index(self.sampling.draw(&proba[..k], &mut self.rng)).unwrap_or(Action::Forward)
+    }
+
+    fn is_deterministic(&self) -> bool {
+        false
+    }
+}
+
+#[cfg(test)]
+mod sampling_tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn settings_are_checked() {
+        assert!(ActionSampling::new(0.5, 0.1).is_ok());
+        for (t, f) in
+            [(0.0, 0.0), (-1.0, 0.0), (f32::NAN, 0.0), (f32::INFINITY, 0.0), (1.0, 1.0), (1.0, -0.1)]
+        {
+            assert!(ActionSampling::new(t, f).is_err(), "{t} {f}");
+        }
+    }
+
+    #[test]
+    fn draws_follow_the_sharpened_probabilities_and_the_floor() {
+        let proba = [0.1, 0.6, 0.3, 0.0];
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let count = |s: ActionSampling, rng: &mut ChaCha8Rng| {
+            let mut n = [0usize; 4];
+            (0..20_000).for_each(|_| n[s.draw(&proba, rng)] += 1);
+            n
+        };
+        // T = 1: the probabilities themselves (within sampling error); a zero is never drawn.
+        let n = count(ActionSampling::new(1.0, 0.0).unwrap(), &mut rng);
+        assert!((n[1] as f64 / 20_000.0 - 0.6).abs() < 0.02 && n[3] == 0, "{n:?}");
+        // The floor drops class 0; a small T is (nearly) the argmax.
+        let n = count(ActionSampling::new(1.0, 0.2).unwrap(), &mut rng);
+        assert_eq!(n[0], 0);
+        assert!((n[1] as f64 / 20_000.0 - 2.0 / 3.0).abs() < 0.02, "{n:?}");
+        assert_eq!(count(ActionSampling::new(0.01, 0.0).unwrap(), &mut rng)[1], 20_000);
+        // Nothing at the floor: the argmax.
+        assert_eq!(ActionSampling::new(1.0, 0.9).unwrap().draw(&proba, &mut rng), 1);
+        // Seeded: the same draws from the same seed.
+        let s = ActionSampling::new(1.0, 0.0).unwrap();
+        let draws = |seed| {
+            let mut r = ChaCha8Rng::seed_from_u64(seed);
+            (0..50).map(|_| s.draw(&proba, &mut r)).collect::<Vec<_>>()
+        };
+        assert_eq!(draws(7), draws(7));
     }
 }

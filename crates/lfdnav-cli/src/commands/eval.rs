@@ -8,8 +8,8 @@ use lfdnav_core::episode::{EpisodeConfig, EpisodeResult};
 use lfdnav_core::render::{write_render_png, RenderOptions, Trajectory, EXPERT_COLOUR, POLICY_COLOUR};
 
 use crate::args::EvalArgs;
-use crate::evaluation::{episode_records, model_record, run_expert, run_model, scores};
-use crate::models::{check_policy_model, load_model};
+use crate::evaluation::{episode_records, model_record, run_expert, run_model, run_model_sampled, scores};
+use crate::models::{check_policy_model, load_model, ActionSampling};
 use crate::output::{fmt_f, print_json, Table};
 use crate::report::ModelRecord;
 use crate::spec::ModelSpec;
@@ -114,6 +114,7 @@ pub fn print_table(expert: &crate::report::Scores, records: &[ModelRecord]) {
 
 /// Runs `lfdnav eval`.
 pub fn run(a: EvalArgs) -> Result<ExitCode> {
+    let sampling = a.sample_temperature.map(|t| ActionSampling::new(t, a.sample_floor)).transpose()?;
     let files = model_files(&a.model)?;
     let models = files
         .iter()
@@ -129,7 +130,10 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
     let pb = crate::progress::bar(models.len() as u64, "models", false);
     let mut records = Vec::new();
     for (f, m) in files.iter().zip(&models) {
-        let results = run_model(&set, m, &config)?;
+        let results = match sampling {
+            Some(s) => run_model_sampled(&set, m, &config, s)?,
+            None => run_model(&set, m, &config)?,
+        };
         let (name, kind, members) = describe(f, m);
         if let Some(dir) = &a.render {
             render(dir, &name, &set, &results, &expert)?;
@@ -144,10 +148,16 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
     if a.json {
         print_json(&serde_json::json!({
             "lfdnav_version": env!("CARGO_PKG_VERSION"), "seed": a.seed, "episodes": set.set.routes().len(),
+            "sample_temperature": a.sample_temperature, "sample_floor": sampling.map(|s| s.floor),
             "expert": expert_scores, "models": records,
         }))?;
     } else {
-        println!("{} episodes on {}", set.set.routes().len(), a.maps.display());
+        let how = sampling
+            .map(|s| {
+                format!(" (actions drawn: temperature {}, floor {}, seed {})", s.temperature, s.floor, a.seed)
+            })
+            .unwrap_or_default();
+        println!("{} episodes on {}{how}", set.set.routes().len(), a.maps.display());
         print_table(&expert_scores, &records);
     }
     Ok(ExitCode::SUCCESS)
