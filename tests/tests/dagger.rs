@@ -259,3 +259,61 @@ fn dagger_with_memory_features_writes_a_13_feature_model_that_eval_and_predict_u
     assert!(!o.status.success());
     assert!(stderr(&o).contains("--features"), "{}", stderr(&o));
 }
+
+#[test]
+fn dagger_restarts_add_rows_and_bad_values_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let maps = dir.path().join("maps");
+    write_set(&maps.join("train"), "map,sx,sy,gx,gy,heading\na.map,1,1,14,14,\nb.map,14,14,1,1,\n");
+    write_set(&maps.join("validation"), "map,sx,sy,gx,gy,heading\na.map,1,14,14,1,\n");
+    let args = |out: &'static str, extra: &[&'static str]| {
+        let mut a = vec![
+            "dagger",
+            "--model",
+            "rf",
+            "--set",
+            "rf.n_estimators=8",
+            "--iterations",
+            "1",
+            "--beta-schedule",
+            "constant:0.5",
+            "--maps",
+            "maps",
+            "--out",
+            out,
+            "--quiet",
+        ];
+        a.extend_from_slice(extra);
+        a
+    };
+    let new_rows = |out: &str| -> Vec<usize> {
+        let csv = std::fs::read_to_string(dir.path().join(out).join("rounds.csv")).unwrap();
+        csv.lines().skip(1).map(|l| l.split(',').nth(8).unwrap().parse().unwrap()).collect()
+    };
+    let o = run(dir.path(), &args("plain", &[]));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(dir.path(), &args("restarts", &["--restarts", "3", "--restart-placement", "detour"]));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (plain, restarts) = (new_rows("plain"), new_rows("restarts"));
+    assert_eq!(plain[0], restarts[0], "round 0 is the demonstrations either way");
+    assert!(restarts[1] > plain[1], "restart rollouts add rows: {plain:?} vs {restarts:?}");
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("restarts/dagger.json")).unwrap())
+            .unwrap();
+    assert_eq!(meta["restarts"], 3);
+    assert_eq!(meta["restart_placement"], "detour");
+
+    for (extra, needle) in [
+        (&["--restarts", "1", "--restart-beta", "1.5"][..], "--restart-beta"),
+        (&["--restart-placement", "detour"][..], "need --restarts"),
+        (&["--restart-beta", "0.2"][..], "need --restarts"),
+        (&["--restart-heading", "goal"][..], "need --restarts"),
+        (&["--restarts", "1", "--restart-heading", "up"][..], "--restart-heading"),
+        (&["--restarts", "1", "--restart-placement", "pockets"][..], "--restart-placement"),
+        (&["--restarts", "many"][..], "--restarts"),
+    ] {
+        let o = run(dir.path(), &args("bad", extra));
+        assert!(!o.status.success(), "{extra:?} should fail");
+        assert!(stderr(&o).contains(needle), "{extra:?}: {}", stderr(&o));
+    }
+}

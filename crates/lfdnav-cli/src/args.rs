@@ -343,6 +343,23 @@ pub struct DaggerTrainArgs {
     /// the expert drives the rest of the episode, so the cycle and the way out of it are labelled.
     #[arg(long)]
     pub expert_takeover: bool,
+    /// Exploration restarts: in each round ≥ 1, for every route of every rollout map, N extra
+    /// rollouts of the same mixture toward the route's goal from random poses of the map (free
+    /// cells from which the goal is reachable, random heading), so states deep in pockets and dead
+    /// ends are labelled too (0 = none).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub restarts: usize,
+    /// Where restarts start: `uniform` (any such cell) or `detour` (cells whose optimal path makes
+    /// a long detour, in proportion to it). Default `uniform`; needs `--restarts`.
+    #[arg(long, value_parser = ["uniform", "detour"])]
+    pub restart_placement: Option<String>,
+    /// β of the restart rollouts (default: the round's β); needs `--restarts`.
+    #[arg(long, value_name = "P")]
+    pub restart_beta: Option<f64>,
+    /// Start heading of restarts: `random` (uniform over the 8) or `goal` (facing the goal, the
+    /// routes' default). Default `random`; needs `--restarts`.
+    #[arg(long, value_parser = ["random", "goal"])]
+    pub restart_heading: Option<String>,
 }
 
 /// `lfdnav dagger`

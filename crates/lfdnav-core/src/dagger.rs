@@ -27,6 +27,12 @@
 //!   almost never labelled. With takeover the rollout runs the mixture until the robot is about to
 //!   fail (a revisited (cell, heading) or a colliding action) and the expert drives from there to
 //!   the goal; [`RowOrigin::after_takeover`] marks those rows.
+//! * Exploration restarts ([`DaggerConfig::restarts`], off by default): with β = 0.5 the states
+//!   deep in a concave pocket or a dead end are rarely reached, so never labelled. With restarts
+//!   each round `i ≥ 1` also drives extra rollouts of the same mixture from random poses of each
+//!   rollout map ([`Restarts::sample`]: free cells from which a route's goal is reachable, random
+//!   heading, optionally preferring cells whose optimal path makes a long detour), so those states
+//!   are labelled too; [`RowOrigin::restart`] marks their rows.
 //! * The crate knows no machine learning: a caller-supplied `train` closure fits a model on
 //!   `&[DemoRow]`, a `policy` closure turns a model into a [`Policy`], and a `validate` closure
 //!   scores each round's model (typically TR on a validation set, as a [`Summary`]).
@@ -42,7 +48,7 @@ use rayon::prelude::*;
 use crate::demos::{DemoRow, DemoSource};
 use crate::episode::{derive_seed, run_episode, EpisodeConfig, Outcome, Policy, StepContext, Summary};
 use crate::error::{Error, Result};
-use crate::robot::{step, Action, Pose, StepOutcome};
+use crate::robot::{step, Action, Heading, Pose, StepOutcome};
 use crate::route::Route;
 use crate::shipped::{train_set, ShippedConfig};
 use crate::sonar::SonarConfig;
@@ -161,6 +167,9 @@ pub struct DaggerConfig {
     /// out of it, from the learner's own state, are in the data; without takeover a loop or a
     /// collision ends the rollout there.
     pub takeover: bool,
+    /// Exploration restarts (`None`, the default: none): extra rollouts in rounds ≥ 1 from random
+    /// poses of each rollout map (see [`Restarts`]).
+    pub restarts: Option<Restarts>,
 }
 
 impl Default for DaggerConfig {
@@ -172,6 +181,7 @@ impl Default for DaggerConfig {
             seed: 0,
             fresh_maps: None,
             takeover: false,
+            restarts: None,
         }
     }
 }
@@ -217,6 +227,160 @@ impl FreshMaps {
     }
 }
 
+/// Where exploration restarts start ([`Restarts::placement`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum RestartPlacement {
+    /// Every free cell from which the goal is reachable (the goal excepted) is equally likely.
+    #[default]
+    Uniform,
+    /// A cell is chosen with probability proportional to its detour, the optimal path length to
+    /// the goal minus the octile distance (the optimal length on an empty grid): cells behind obstacles and inside concave
+    /// pockets (where heading for the goal is wrong) are preferred, open cells in view of the goal
+    /// (detour 0) are never chosen. Falls back to uniform when no cell has a detour.
+    Detour,
+}
+
+impl std::fmt::Display for RestartPlacement {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            RestartPlacement::Uniform => "uniform",
+            RestartPlacement::Detour => "detour",
+        })
+    }
+}
+
+impl std::str::FromStr for RestartPlacement {
+    type Err = Error;
+
+    /// Parses `uniform` or `detour`.
+    ///
+    /// ```
+    /// use lfdnav_core::dagger::RestartPlacement;
+    /// assert_eq!("detour".parse::<RestartPlacement>().unwrap(), RestartPlacement::Detour);
+    /// assert!("pockets".parse::<RestartPlacement>().is_err());
+    /// ```
+    fn from_str(s: &str) -> Result<Self> {
+        match s.trim() {
+            "uniform" => Ok(RestartPlacement::Uniform),
+            "detour" => Ok(RestartPlacement::Detour),
+            _ => Err(Error::Invalid(format!("restart placement {s:?}: expected uniform or detour"))),
+        }
+    }
+}
+
+/// Exploration restarts ([`DaggerConfig::restarts`]): in rounds ≥ 1, for every route of every
+/// rollout map, `per_route` extra rollouts toward the route's goal from random poses of the map.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Restarts {
+    /// Extra rollouts per route (at least 1).
+    pub per_route: usize,
+    /// How start cells are chosen.
+    pub placement: RestartPlacement,
+    /// β of the restart rollouts; `None` = the round's β.
+    pub beta: Option<f64>,
+    /// Start facing the goal (the default start rule of a route, as in validation: a learner
+    /// entering a pocket heads roughly for the goal) instead of a uniformly random heading.
+    pub face_goal: bool,
+}
+
+impl Restarts {
+    /// Checks that `per_route ≥ 1` and that β, if given, is a probability.
+    pub fn check(&self) -> Result<()> {
+        if self.per_route == 0 {
+            return Err(Error::Invalid("restarts per route must be at least 1".into()));
+        }
+        match self.beta {
+            Some(b) if !(0.0..=1.0).contains(&b) => {
+                Err(Error::Invalid(format!("restart beta must lie in 0..=1, got {b}")))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// `per_route` restart routes toward the goal of `route` on `world`, in draw order: start
+    /// cells drawn (with replacement) by [`Restarts::placement`] among the free cells other than
+    /// the goal from which the goal is reachable, headings uniform over the 8 (or `None`, facing
+    /// the goal, with [`Restarts::face_goal`]). Empty when no such
+    /// cell exists. Errors when the goal lies outside the map.
+    ///
+    /// ```
+    /// use lfdnav_core::dagger::{RestartPlacement, Restarts};
+    /// use lfdnav_core::{Cell, OccupancyGrid, Route, SonarConfig, World};
+    /// let mut g = OccupancyGrid::new(10, 10);
+    /// g.fill_rect(0, 5, 9, 5, true); // a wall cuts off the bottom half
+    /// let world = World::new(g, SonarConfig::default()).unwrap();
+    /// let route = Route::new(Cell::new(0, 0), Cell::new(9, 0));
+    /// let r = Restarts { per_route: 50, placement: RestartPlacement::Uniform, beta: None, face_goal: false };
+    /// let starts = r.sample(&world, &route, 3).unwrap();
+    /// assert_eq!(starts.len(), 50);
+    /// assert!(starts.iter().all(|s| s.goal == route.goal && s.start.y < 5 && s.start != route.goal));
+    /// assert!(starts.iter().all(|s| s.heading.is_some()));
+    /// assert_eq!(starts, r.sample(&world, &route, 3).unwrap()); // seeded
+    /// ```
+    pub fn sample(&self, world: &World, route: &Route, seed: u64) -> Result<Vec<Route>> {
+        let field = &world.goal(route.goal)?.field;
+        let (gx, gy) = (route.goal.x as f64, route.goal.y as f64);
+        let mut cells = Vec::new();
+        let mut weights = Vec::new();
+        for cell in world.grid().iter_cells() {
+            if cell == route.goal {
+                continue;
+            }
+            let Some(cost) = field.cost(cell) else { continue };
+            let w = match self.placement {
+                RestartPlacement::Uniform => 1.0,
+                RestartPlacement::Detour => (cost - octile(cell.x as f64 - gx, cell.y as f64 - gy)).max(0.0),
+            };
+            cells.push(cell);
+            weights.push(w);
+        }
+        if cells.is_empty() {
+            return Ok(Vec::new());
+        }
+        if weights.iter().all(|&w| w <= 1e-9) {
+            weights.iter_mut().for_each(|w| *w = 1.0);
+        }
+        let mut cumulative = Vec::with_capacity(weights.len());
+        let mut total = 0.0;
+        for w in &weights {
+            total += if *w > 1e-9 { *w } else { 0.0 };
+            cumulative.push(total);
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        Ok((0..self.per_route)
+            .map(|_| {
+                let x = rng.random_range(0.0..total);
+                let i = cumulative.partition_point(|&c| c <= x).min(cells.len() - 1);
+                let heading = Heading::ALL[rng.random_range(0..8)];
+                Route { start: cells[i], goal: route.goal, heading: (!self.face_goal).then_some(heading) }
+            })
+            .collect())
+    }
+
+    /// The restart routes of every route of `sources` (see [`Restarts::sample`]), one list per
+    /// source; the draws of source `s`, route `r` are seeded by `seed`, `s` and `r`.
+    pub fn routes(&self, sources: &[DemoSource<'_>], seed: u64) -> Result<Vec<Vec<Route>>> {
+        sources
+            .par_iter()
+            .enumerate()
+            .map(|(s, src)| {
+                let source_seed = derive_seed(seed, s as u64);
+                let mut out = Vec::with_capacity(src.routes.len() * self.per_route);
+                for (r, route) in src.routes.iter().enumerate() {
+                    out.extend(self.sample(src.world, route, derive_seed(source_seed, r as u64))?);
+                }
+                Ok(out)
+            })
+            .collect()
+    }
+}
+
+/// The octile distance of an offset: the optimal path length on an empty 8-connected grid.
+fn octile(dx: f64, dy: f64) -> f64 {
+    let (a, b) = (dx.abs().max(dy.abs()), dx.abs().min(dy.abs()));
+    a - b + b * std::f64::consts::SQRT_2
+}
+
 /// Where an aggregated row came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RowOrigin {
@@ -227,6 +391,9 @@ pub struct RowOrigin {
     /// Whether the expert had taken over the episode ([`DaggerConfig::takeover`]) before this
     /// state: the state lies on the expert's way out of a learner's cycle or near-collision.
     pub after_takeover: bool,
+    /// Whether the row comes from an exploration restart ([`DaggerConfig::restarts`]); its `route`
+    /// then indexes the map's restart routes ([`Restarts::routes`]), not the map's routes.
+    pub restart: bool,
 }
 
 /// The aggregated data: rows (features + expert label) and, for each row, where it came from.
@@ -419,9 +586,38 @@ pub fn rollouts<'p>(
             round: 0,
             pose,
             after_takeover,
+            restart: false,
         }));
         out.outcomes.push(o);
     }
+    Ok(out)
+}
+
+/// Seed stream of the restart rollouts within a round (apart from the routes' job indices' use of
+/// the round seed).
+const RESTART_STREAM: u64 = 0x5245_5354;
+
+/// The exploration-restart rollouts of one round on `sources` ([`DaggerConfig::restarts`]):
+/// draws the restart routes ([`Restarts::routes`], from `seed`) and drives them like
+/// [`rollouts`] (from another seed derived from `seed`); every origin has `restart` set.
+pub fn restart_rollouts<'p>(
+    sources: &[DemoSource<'_>],
+    restarts: &Restarts,
+    learner: &(dyn Fn() -> Box<dyn Policy + 'p> + Sync),
+    beta: f64,
+    takeover: bool,
+    episode: &EpisodeConfig,
+    seed: u64,
+) -> Result<Rollouts> {
+    restarts.check()?;
+    let routes = restarts.routes(sources, derive_seed(seed, 0))?;
+    let restart_sources: Vec<DemoSource> = sources
+        .iter()
+        .zip(&routes)
+        .map(|(src, routes)| DemoSource { map: src.map, world: src.world, routes })
+        .collect();
+    let mut out = rollouts(&restart_sources, Some(learner), beta, takeover, episode, derive_seed(seed, 1))?;
+    out.origins.iter_mut().for_each(|o| o.restart = true);
     Ok(out)
 }
 
@@ -470,6 +666,9 @@ where
     V: FnMut(usize, &M) -> std::result::Result<Summary, E>,
 {
     config.beta.check()?;
+    if let Some(r) = &config.restarts {
+        r.check()?;
+    }
     let mut data = Aggregate::default();
     let mut rounds = Vec::with_capacity(config.iterations + 1);
     let mut current: Option<M> = None;
@@ -485,28 +684,37 @@ where
             }
             Some(m) => {
                 let make = || policy(m);
-                match &config.fresh_maps {
-                    None => {
-                        rollouts(sources, Some(&make), beta, config.takeover, &config.episode, round_seed)?
-                    }
+                let fresh = match &config.fresh_maps {
+                    None => Vec::new(),
                     Some(fresh) => {
                         let sonar =
                             sources.first().map_or_else(SonarConfig::default, |s| *s.world.sonar_config());
-                        let maps = fresh.generate(config.seed, round, sonar)?;
-                        let fresh_sources: Vec<DemoSource> = maps
-                            .iter()
-                            .map(|(name, world, routes)| DemoSource { map: name, world, routes })
-                            .collect();
-                        rollouts(
-                            &fresh_sources,
-                            Some(&make),
-                            beta,
-                            config.takeover,
-                            &config.episode,
-                            round_seed,
-                        )?
+                        fresh.generate(config.seed, round, sonar)?
                     }
+                };
+                let fresh_sources: Vec<DemoSource> = fresh
+                    .iter()
+                    .map(|(name, world, routes)| DemoSource { map: name, world, routes })
+                    .collect();
+                let active = if config.fresh_maps.is_some() { &fresh_sources[..] } else { sources };
+                let mut done =
+                    rollouts(active, Some(&make), beta, config.takeover, &config.episode, round_seed)?;
+                if let Some(restarts) = &config.restarts {
+                    let restart_seed = derive_seed(round_seed, RESTART_STREAM);
+                    let extra = restart_rollouts(
+                        active,
+                        restarts,
+                        &make,
+                        restarts.beta.unwrap_or(beta),
+                        config.takeover,
+                        &config.episode,
+                        restart_seed,
+                    )?;
+                    done.rows.extend(extra.rows);
+                    done.origins.extend(extra.origins);
+                    done.outcomes.extend(extra.outcomes);
                 }
+                done
             }
         };
         let rollout_s = t0.elapsed().as_secs_f64();
@@ -551,7 +759,7 @@ mod tests {
     /// region, goal sensor, front sonar rounded down) to the majority label seen for it, forward
     /// for anything unseen. Deterministic and memoryless like a tree ensemble, and — since many
     /// states share a key — it makes mistakes that lead it off the expert's paths.
-    #[derive(Clone)]
+    #[derive(Clone, Debug)]
     struct Lookup(HashMap<[u32; 3], Action>);
 
     fn key(f: &[f32; 11]) -> [u32; 3] {
@@ -913,6 +1121,187 @@ mod tests {
         let taken = r.data.origins.iter().filter(|o| o.after_takeover).count();
         assert!(taken > 0, "the lookup learner fails somewhere, so the expert takes over");
         assert!(r.data.origins.iter().all(|o| o.round > 0 || !o.after_takeover));
+    }
+
+    fn restart_run(seed: u64, restarts: Restarts) -> (DaggerRun<Lookup>, Vec<World>, Vec<Route>) {
+        let ws = worlds();
+        let rs = routes();
+        let sources: Vec<DemoSource> =
+            ws.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: &rs }).collect();
+        let config = DaggerConfig {
+            iterations: 2,
+            beta: BetaSchedule::Constant(0.5),
+            seed,
+            restarts: Some(restarts),
+            ..DaggerConfig::default()
+        };
+        let r = dagger(
+            &sources,
+            &config,
+            fit,
+            |m| Box::new(LookupPolicy(m)),
+            |_, _| Ok::<_, Error>(Summary::from_results(&[])),
+        )
+        .unwrap();
+        (r, ws, rs)
+    }
+
+    #[test]
+    fn restarts_label_learner_states_from_random_poses_optimally() {
+        let restarts =
+            Restarts { per_route: 4, placement: RestartPlacement::Uniform, beta: None, face_goal: false };
+        let (r, ws, rs) = restart_run(5, restarts);
+        let sources: Vec<DemoSource> =
+            ws.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: &rs }).collect();
+        assert!(r.data.origins.iter().all(|o| o.round > 0 || !o.restart), "no restarts in round 0");
+        for round in 1..=2 {
+            // The restart routes of this round, drawn again from the documented seeds.
+            let restart_seed = derive_seed(derive_seed(5, round as u64), RESTART_STREAM);
+            let drawn = restarts.routes(&sources, derive_seed(restart_seed, 0)).unwrap();
+            assert_eq!(drawn.iter().map(Vec::len).sum::<usize>(), 2 * 3 * 4);
+            // 6 normal episodes and 24 restart episodes.
+            assert_eq!(r.rounds[round].rollouts.episodes, 6 + 24);
+            let rows: Vec<(&DemoRow, &RowOrigin)> = r
+                .data
+                .rows
+                .iter()
+                .zip(&r.data.origins)
+                .filter(|(_, o)| o.round == round && o.restart)
+                .collect();
+            assert!(!rows.is_empty());
+            let mut starts = 0;
+            for (row, o) in &rows {
+                let m = if row.map == "a" { 0 } else { 1 };
+                let route = drawn[m][row.route];
+                let goal = ws[m].goal(route.goal).unwrap();
+                assert_eq!(Some(row.action), goal.field.expert_action(o.pose), "the expert's label");
+                assert_eq!(row.features, ws[m].observe(o.pose, goal).0);
+                if row.step == 0 {
+                    assert_eq!(o.pose, ws[m].start_pose(&route));
+                    starts += 1;
+                }
+            }
+            assert_eq!(starts, 24, "every restart episode labels its start");
+            // Restart starts lie off the routes' starts (a random cell of a 24 x 24 map).
+            let route_starts: HashSet<Cell> = rs.iter().map(|x| x.start).collect();
+            let off =
+                rows.iter().filter(|(row, o)| row.step == 0 && !route_starts.contains(&o.pose.cell)).count();
+            assert!(off >= 20, "{off} of 24 restart starts off the routes' starts");
+        }
+        // Without restarts, round 0 and round 1's route rollouts are the same (same model, same
+        // coins); restarts only add rows.
+        let ws2 = worlds();
+        let sources2: Vec<DemoSource> =
+            ws2.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: &rs }).collect();
+        let config = DaggerConfig {
+            iterations: 2,
+            beta: BetaSchedule::Constant(0.5),
+            seed: 5,
+            ..DaggerConfig::default()
+        };
+        let none = dagger(
+            &sources2,
+            &config,
+            fit,
+            |m| Box::new(LookupPolicy(m)),
+            |_, _| Ok::<_, Error>(Summary::from_results(&[])),
+        )
+        .unwrap();
+        let n1 = none.rounds[0].rows;
+        assert_eq!(&none.data.rows[..n1], &r.data.rows[..n1], "round 0 is unchanged");
+        let round1 = |d: &Aggregate| -> Vec<DemoRow> {
+            d.rows
+                .iter()
+                .zip(&d.origins)
+                .filter(|(_, o)| o.round == 1 && !o.restart)
+                .map(|(x, _)| x.clone())
+                .collect()
+        };
+        assert_eq!(round1(&none.data), round1(&r.data));
+        assert!(r.rounds[1].new_rows > none.rounds[1].new_rows);
+    }
+
+    #[test]
+    fn restarts_same_seed_same_data_any_thread_count() {
+        let restarts =
+            Restarts { per_route: 2, placement: RestartPlacement::Detour, beta: Some(0.2), face_goal: false };
+        let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+        let a = pool(1).install(|| restart_run(9, restarts).0);
+        let b = pool(2).install(|| restart_run(9, restarts).0);
+        assert_eq!(a.data, b.data);
+        assert!(a.data.origins.iter().any(|o| o.restart));
+        let c = restart_run(10, restarts).0;
+        assert_ne!(a.data, c.data);
+    }
+
+    #[test]
+    fn detour_restarts_start_behind_obstacles() {
+        // A wall between the left half and the goal on the right: only cells whose straight
+        // route is blocked have a detour.
+        let mut g = OccupancyGrid::new(20, 20);
+        g.fill_rect(10, 2, 10, 19, true);
+        let world = World::new(g, SonarConfig::default()).unwrap();
+        let route = Route::new(Cell::new(2, 10), Cell::new(15, 10));
+        let goal = world.goal(route.goal).unwrap();
+        let r =
+            Restarts { per_route: 200, placement: RestartPlacement::Detour, beta: None, face_goal: false };
+        let starts = r.sample(&world, &route, 1).unwrap();
+        assert_eq!(starts.len(), 200);
+        for s in &starts {
+            let c = s.start;
+            let dx = (c.x - 15) as f64;
+            let dy = (c.y - 10) as f64;
+            assert!(goal.field.cost(c).unwrap() > octile(dx, dy) + 1e-9, "{c:?} has no detour");
+        }
+        assert!(starts.iter().all(|s| s.start.x < 10), "the right half is in view of the goal");
+        let headings: HashSet<Heading> = starts.iter().map(|s| s.heading.unwrap()).collect();
+        assert_eq!(headings.len(), 8);
+        // Facing the goal: the same cells, the route's default heading.
+        let facing = Restarts { face_goal: true, ..r }.sample(&world, &route, 1).unwrap();
+        assert!(facing.iter().zip(&starts).all(|(f, s)| f.start == s.start && f.heading.is_none()));
+        // Uniform placement reaches both halves.
+        let u = Restarts { placement: RestartPlacement::Uniform, ..r }.sample(&world, &route, 1).unwrap();
+        assert!(u.iter().any(|s| s.start.x > 10) && u.iter().any(|s| s.start.x < 10));
+        // An open map has no detour anywhere: detour falls back to uniform.
+        let open = World::new(OccupancyGrid::new(8, 8), SonarConfig::default()).unwrap();
+        let o = r.sample(&open, &Route::new(Cell::new(0, 0), Cell::new(7, 7)), 2).unwrap();
+        assert_eq!(o.len(), 200);
+        assert!(o.iter().all(|s| s.start != Cell::new(7, 7)));
+    }
+
+    #[test]
+    fn bad_restarts_are_errors() {
+        let ws = worlds();
+        let rs = routes();
+        let sources = [DemoSource { map: "a", world: &ws[0], routes: &rs }];
+        for (restarts, needle) in [
+            (
+                Restarts { per_route: 0, placement: RestartPlacement::Uniform, beta: None, face_goal: false },
+                "at least 1",
+            ),
+            (
+                Restarts {
+                    per_route: 1,
+                    placement: RestartPlacement::Uniform,
+                    beta: Some(1.5),
+                    face_goal: false,
+                },
+                "0..=1",
+            ),
+        ] {
+            let config = DaggerConfig { restarts: Some(restarts), ..DaggerConfig::default() };
+            let e = dagger(
+                &sources,
+                &config,
+                fit,
+                |m| Box::new(LookupPolicy(m)),
+                |_, _| Ok::<_, Error>(Summary::from_results(&[])),
+            )
+            .unwrap_err();
+            assert!(e.to_string().contains(needle), "{e}");
+        }
+        assert!("pockets".parse::<RestartPlacement>().is_err());
+        assert_eq!("uniform".parse::<RestartPlacement>().unwrap().to_string(), "uniform");
     }
 
     #[test]

@@ -184,6 +184,10 @@ fn dagger_rows(
             fresh_routes: 20,
             maps: a.maps.clone(),
             expert_takeover: false,
+            restarts: 0,
+            restart_placement: None,
+            restart_beta: None,
+            restart_heading: None,
         };
         // Round 0 is the behaviour-cloning row's own model (fitted on the training split, 95 % by default).
         let initial = bc.iter().find(|b| b.spec == spec).map(|b| b.model.clone());
