@@ -311,6 +311,7 @@ fn dagger_restarts_add_rows_and_bad_values_are_refused() {
         (&["--restarts", "1", "--restart-heading", "up"][..], "--restart-heading"),
         (&["--restarts", "1", "--restart-placement", "pockets"][..], "--restart-placement"),
         (&["--restarts", "many"][..], "--restarts"),
+        (&["--segment", "0"][..], "--segment"),
     ] {
         let o = run(dir.path(), &args("bad", extra));
         assert!(!o.status.success(), "{extra:?} should fail");

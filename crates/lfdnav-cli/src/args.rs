@@ -360,6 +360,10 @@ pub struct DaggerTrainArgs {
     /// routes' default). Default `random`; needs `--restarts`.
     #[arg(long, value_parser = ["random", "goal"])]
     pub restart_heading: Option<String>,
+    /// Steps per mixture coin in the rollouts of rounds ≥ 1: whoever the coin picks (the expert
+    /// with probability β) drives K steps in a row. 1 (the default) flips it every step.
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    pub segment: usize,
 }
 
 /// `lfdnav dagger`

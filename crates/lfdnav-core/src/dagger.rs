@@ -33,6 +33,9 @@
 //!   rollout map ([`Restarts::sample`]: free cells from which a route's goal is reachable, random
 //!   heading, optionally preferring cells whose optimal path makes a long detour), so those states
 //!   are labelled too; [`RowOrigin::restart`] marks their rows.
+//! * Segments ([`DaggerConfig::segment`], 1 by default): the mixture's coin is flipped every
+//!   `segment` steps instead of every step, and whoever it picks drives the whole segment
+//!   ([`Mixing`]), so the learner drives several steps in a row before the expert can step in.
 //! * The crate knows no machine learning: a caller-supplied `train` closure fits a model on
 //!   `&[DemoRow]`, a `policy` closure turns a model into a [`Policy`], and a `validate` closure
 //!   scores each round's model (typically TR on a validation set, as a [`Summary`]).
@@ -170,6 +173,9 @@ pub struct DaggerConfig {
     /// Exploration restarts (`None`, the default: none): extra rollouts in rounds ≥ 1 from random
     /// poses of each rollout map (see [`Restarts`]).
     pub restarts: Option<Restarts>,
+    /// Steps per mixture coin in the rollouts of rounds ≥ 1 ([`Mixing::segment`]; 1, the
+    /// default, flips the coin every step).
+    pub segment: usize,
 }
 
 impl Default for DaggerConfig {
@@ -182,6 +188,7 @@ impl Default for DaggerConfig {
             fresh_maps: None,
             takeover: false,
             restarts: None,
+            segment: 1,
         }
     }
 }
@@ -439,11 +446,34 @@ pub struct DaggerRun<M> {
     pub model: M,
 }
 
+/// How a rollout shares the driving between the learner and the expert.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mixing {
+    /// Probability that the expert drives (a step, or a segment).
+    pub beta: f64,
+    /// Steps per coin: the coin is flipped at steps 0, `segment`, 2 `segment`, ... and whoever
+    /// it picks drives the whole segment. 1 (the classic DAgger mixture) flips it every step;
+    /// longer segments let the learner drive several steps in a row, deeper into its own
+    /// mistakes, before the expert's coin can end the excursion. 0 counts as 1.
+    pub segment: usize,
+}
+
+impl Mixing {
+    /// The classic mixture: a coin per step with probability `beta` for the expert.
+    pub const fn per_step(beta: f64) -> Self {
+        Mixing { beta, segment: 1 }
+    }
+}
+
 /// The learner/expert mixture that drives the rollouts and records every state with the expert's
 /// label.
 struct Mixture<P> {
     learner: Option<P>,
     beta: f64,
+    /// Steps per coin flip ([`Mixing::segment`]).
+    segment: usize,
+    /// The current segment's coin: whether the expert drives it.
+    expert_turn: bool,
     coin: ChaCha8Rng,
     map: String,
     route: usize,
@@ -486,7 +516,12 @@ impl<P: Policy> Policy for Mixture<P> {
             None => true,
             Some(_) if self.beta >= 1.0 => true,
             Some(_) if self.beta <= 0.0 => false,
-            Some(_) => self.coin.random_bool(self.beta),
+            Some(_) => {
+                if ctx.step % self.segment == 0 {
+                    self.expert_turn = self.coin.random_bool(self.beta);
+                }
+                self.expert_turn
+            }
         };
         match (&mut self.learner, use_expert) {
             (Some(l), false) => {
@@ -532,14 +567,14 @@ pub struct Rollouts {
 }
 
 /// Drives every route of `sources` with the mixture of `learner` (none = the expert alone) and the
-/// expert at probability `beta`, with expert takeover ([`DaggerConfig::takeover`]) when
+/// expert ([`Mixing`]: at probability β, per step or per segment), with expert takeover ([`DaggerConfig::takeover`]) when
 /// `takeover` is set; returns the labelled states and how the episodes ended.
 ///
 /// Errors when a route's goal is unreachable from its start or the episode runner fails.
 pub fn rollouts<'p>(
     sources: &[DemoSource<'_>],
     learner: Option<&(dyn Fn() -> Box<dyn Policy + 'p> + Sync)>,
-    beta: f64,
+    mixing: Mixing,
     takeover: bool,
     episode: &EpisodeConfig,
     seed: u64,
@@ -563,7 +598,9 @@ pub fn rollouts<'p>(
             let job_seed = derive_seed(seed, j as u64);
             let mut mixture = Mixture {
                 learner: learner.map(|f| f()),
-                beta,
+                beta: mixing.beta,
+                segment: mixing.segment.max(1),
+                expert_turn: true,
                 coin: ChaCha8Rng::seed_from_u64(job_seed),
                 map: src.map.to_string(),
                 route: r,
@@ -604,7 +641,7 @@ pub fn restart_rollouts<'p>(
     sources: &[DemoSource<'_>],
     restarts: &Restarts,
     learner: &(dyn Fn() -> Box<dyn Policy + 'p> + Sync),
-    beta: f64,
+    mixing: Mixing,
     takeover: bool,
     episode: &EpisodeConfig,
     seed: u64,
@@ -616,7 +653,7 @@ pub fn restart_rollouts<'p>(
         .zip(&routes)
         .map(|(src, routes)| DemoSource { map: src.map, world: src.world, routes })
         .collect();
-    let mut out = rollouts(&restart_sources, Some(learner), beta, takeover, episode, derive_seed(seed, 1))?;
+    let mut out = rollouts(&restart_sources, Some(learner), mixing, takeover, episode, derive_seed(seed, 1))?;
     out.origins.iter_mut().for_each(|o| o.restart = true);
     Ok(out)
 }
@@ -680,10 +717,11 @@ where
         let done = match &current {
             None => {
                 let clean = EpisodeConfig { slip: 0.0, noise_sigma: Some(0.0), ..config.episode };
-                rollouts(sources, None, 1.0, false, &clean, round_seed)?
+                rollouts(sources, None, Mixing::per_step(1.0), false, &clean, round_seed)?
             }
             Some(m) => {
                 let make = || policy(m);
+                let mixing = |beta| Mixing { beta, segment: config.segment };
                 let fresh = match &config.fresh_maps {
                     None => Vec::new(),
                     Some(fresh) => {
@@ -697,15 +735,21 @@ where
                     .map(|(name, world, routes)| DemoSource { map: name, world, routes })
                     .collect();
                 let active = if config.fresh_maps.is_some() { &fresh_sources[..] } else { sources };
-                let mut done =
-                    rollouts(active, Some(&make), beta, config.takeover, &config.episode, round_seed)?;
+                let mut done = rollouts(
+                    active,
+                    Some(&make),
+                    mixing(beta),
+                    config.takeover,
+                    &config.episode,
+                    round_seed,
+                )?;
                 if let Some(restarts) = &config.restarts {
                     let restart_seed = derive_seed(round_seed, RESTART_STREAM);
                     let extra = restart_rollouts(
                         active,
                         restarts,
                         &make,
-                        restarts.beta.unwrap_or(beta),
+                        mixing(restarts.beta.unwrap_or(beta)),
                         config.takeover,
                         &config.episode,
                         restart_seed,
@@ -1055,13 +1099,13 @@ mod tests {
         let make = || -> Box<dyn Policy> { Box::new(Always(Action::Left90)) };
         let episode = EpisodeConfig::default();
         // Without takeover the learner's 4-step square is detected as a loop and ends the rollout.
-        let plain = rollouts(&sources, Some(&make), 0.0, false, &episode, 3).unwrap();
+        let plain = rollouts(&sources, Some(&make), Mixing::per_step(0.0), false, &episode, 3).unwrap();
         assert_eq!(plain.outcomes, vec![Outcome::Loop]);
         assert_eq!(plain.rows.len(), 4);
         assert!(plain.origins.iter().all(|o| !o.after_takeover));
         // With takeover: the same 4 learner states, then the revisited start pose and the expert's
         // path from it to the goal.
-        let r = rollouts(&sources, Some(&make), 0.0, true, &episode, 3).unwrap();
+        let r = rollouts(&sources, Some(&make), Mixing::per_step(0.0), true, &episode, 3).unwrap();
         assert_eq!(r.outcomes, vec![Outcome::Success]);
         assert_eq!(&r.rows[..4], &plain.rows[..]);
         let cycle: HashSet<Pose> = r.origins[..4].iter().map(|o| o.pose).collect();
@@ -1079,18 +1123,18 @@ mod tests {
         let sources = [DemoSource { map: "o", world: &world, routes: &routes }];
         let make = || -> Box<dyn Policy> { Box::new(Always(Action::Forward)) };
         let episode = EpisodeConfig::default();
-        let plain = rollouts(&sources, Some(&make), 0.0, false, &episode, 0).unwrap();
+        let plain = rollouts(&sources, Some(&make), Mixing::per_step(0.0), false, &episode, 0).unwrap();
         assert_eq!(plain.outcomes, vec![Outcome::Collision]);
         // (7,5), (8,5) and (9,5), the state it collided from.
         assert_eq!(plain.rows.len(), 3);
-        let r = rollouts(&sources, Some(&make), 0.0, true, &episode, 0).unwrap();
+        let r = rollouts(&sources, Some(&make), Mixing::per_step(0.0), true, &episode, 0).unwrap();
         assert_eq!(r.outcomes, vec![Outcome::Success]);
         assert_eq!(&r.rows[..3], &plain.rows[..]);
         // The state the learner would have collided from is still its own; the expert drives on.
         assert_eq!(r.origins[2].pose.cell, Cell::new(9, 5));
         check_expert_tail(&world, &routes[0], &r, 3);
         // The expert alone never takes over.
-        let e = rollouts(&sources, None, 0.0, true, &episode, 0).unwrap();
+        let e = rollouts(&sources, None, Mixing::per_step(0.0), true, &episode, 0).unwrap();
         assert!(e.origins.iter().all(|o| !o.after_takeover));
         assert_eq!(e.outcomes, vec![Outcome::Success]);
     }
@@ -1302,6 +1346,61 @@ mod tests {
         }
         assert!("pockets".parse::<RestartPlacement>().is_err());
         assert_eq!("uniform".parse::<RestartPlacement>().unwrap().to_string(), "uniform");
+    }
+
+    /// Counts the blocks of `segment` steps of the episodes in `r` driven only by an always-left-90
+    /// learner, only by the expert, and by both (a step of each; ambiguous blocks are not counted).
+    fn block_drivers(world: &World, route: &Route, r: &Rollouts, segment: usize) -> [usize; 3] {
+        let goal = world.goal(route.goal).unwrap();
+        let mut counts = [0; 3];
+        let mut k = 0;
+        while k < r.rows.len() {
+            let mut end = k + 1;
+            while end < r.rows.len() && r.rows[end].step == r.rows[end - 1].step + 1 {
+                end += 1;
+            }
+            // The action taken at each step of the episode, from the next row's pose.
+            let taken: Vec<(usize, Action, Action)> = (k..end - 1)
+                .map(|i| {
+                    let (a, b) = (r.origins[i].pose, r.origins[i + 1].pose);
+                    assert_eq!(Some(r.rows[i].action), goal.field.expert_action(a));
+                    (r.rows[i].step, Action::turning(a.heading, b.heading), r.rows[i].action)
+                })
+                .collect();
+            for block in taken.chunk_by(|a, b| a.0 / segment == b.0 / segment) {
+                let learner = block.iter().all(|&(_, a, _)| a == Action::Left90);
+                let expert = block.iter().all(|&(_, a, e)| a == e);
+                match (learner, expert) {
+                    (true, false) => counts[0] += 1,
+                    (false, true) => counts[1] += 1,
+                    (false, false) => counts[2] += 1,
+                    (true, true) => {}
+                }
+            }
+            k = end;
+        }
+        counts
+    }
+
+    #[test]
+    fn segments_hand_whole_blocks_of_steps_to_one_driver() {
+        let world = open_world();
+        let routes = vec![Route::new(Cell::new(4, 20), Cell::new(20, 4)); 8];
+        let sources = [DemoSource { map: "o", world: &world, routes: &routes }];
+        let make = || -> Box<dyn Policy> { Box::new(Always(Action::Left90)) };
+        let episode = EpisodeConfig::default();
+        let r =
+            rollouts(&sources, Some(&make), Mixing { beta: 0.5, segment: 4 }, false, &episode, 11).unwrap();
+        let [learner, expert, both] = block_drivers(&world, &routes[0], &r, 4);
+        assert!(learner > 0 && expert > 0, "{learner} / {expert}");
+        assert_eq!(both, 0, "a block of 4 steps driven by both");
+        // With a coin per step, blocks of 4 steps do mix drivers.
+        let a = rollouts(&sources, Some(&make), Mixing::per_step(0.5), false, &episode, 11).unwrap();
+        assert!(block_drivers(&world, &routes[0], &a, 4)[2] > 0);
+        // Segment 1 is the classic per-step mixture.
+        let b =
+            rollouts(&sources, Some(&make), Mixing { beta: 0.5, segment: 1 }, false, &episode, 11).unwrap();
+        assert_eq!(a, b);
     }
 
     #[test]

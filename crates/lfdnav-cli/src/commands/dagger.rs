@@ -95,6 +95,7 @@ pub fn train_loaded(
     let features: FeatureSet = t.features.parse().context("--features")?;
     anyhow::ensure!(t.fresh_maps == 0 || t.fresh_routes >= 1, "--fresh-routes must be at least 1");
     let restarts = restarts_config(t)?;
+    anyhow::ensure!(t.segment >= 1, "--segment must be at least 1");
     let sonar = *train_set.worlds.first().map(|w| w.sonar_config()).unwrap_or(&SonarConfig::default());
     let names: Vec<String> = train_set.set.maps().iter().map(|m| m.name.clone()).collect();
     let per_map: Vec<Vec<lfdnav_core::Route>> = (0..names.len())
@@ -117,6 +118,7 @@ pub fn train_loaded(
             .then_some(FreshMaps { maps_per_category: t.fresh_maps, routes_per_map: t.fresh_routes }),
         takeover: t.expert_takeover,
         restarts,
+        segment: t.segment,
     };
     let bases = spec.members();
     let mut initial = initial;
@@ -280,6 +282,7 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
         "restart_placement": a.train.restart_placement.as_deref().unwrap_or("uniform"),
         "restart_beta": a.train.restart_beta,
         "restart_heading": a.train.restart_heading.as_deref().unwrap_or("random"),
+        "segment": a.train.segment,
         "seed": a.seed,
         "sonar_range": trained.sonar.max_range,
         "maps": a.train.maps,

@@ -188,6 +188,7 @@ fn dagger_rows(
             restart_placement: None,
             restart_beta: None,
             restart_heading: None,
+            segment: 1,
         };
         // Round 0 is the behaviour-cloning row's own model (fitted on the training split, 95 % by default).
         let initial = bc.iter().find(|b| b.spec == spec).map(|b| b.model.clone());
