@@ -32,10 +32,13 @@
 //!   each round `i ≥ 1` also drives extra rollouts of the same mixture from random poses of each
 //!   rollout map ([`Restarts::sample`]: free cells from which a route's goal is reachable, random
 //!   heading, optionally preferring cells whose optimal path makes a long detour), so those states
-//!   are labelled too; [`RowOrigin::restart`] marks their rows.
+//!   are labelled too; [`RowOrigin::restart`] marks their rows. Measured on the shipped 600-map
+//!   set (README, "Exploration restarts and segments") it did not raise validation TR: the
+//!   episodes it fixes are replaced by loops on other maps.
 //! * Segments ([`DaggerConfig::segment`], 1 by default): the mixture's coin is flipped every
 //!   `segment` steps instead of every step, and whoever it picks drives the whole segment
-//!   ([`Mixing`]), so the learner drives several steps in a row before the expert can step in.
+//!   ([`Mixing`]), so the learner drives several steps in a row before the expert can step in
+//!   (measured with 4 and 8 steps: no better than 1).
 //! * The crate knows no machine learning: a caller-supplied `train` closure fits a model on
 //!   `&[DemoRow]`, a `policy` closure turns a model into a [`Policy`], and a `validate` closure
 //!   scores each round's model (typically TR on a validation set, as a [`Summary`]).
