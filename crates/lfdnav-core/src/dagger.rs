@@ -835,6 +835,23 @@ mod tests {
         }
     }
 
+    /// Maps "a" and "b" of `ws`, each with the routes `rs`.
+    fn sources<'a>(ws: &'a [World], rs: &'a [Route]) -> Vec<DemoSource<'a>> {
+        ws.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: rs }).collect()
+    }
+
+    /// DAgger with the lookup learner and no validation.
+    fn run_lookup(sources: &[DemoSource<'_>], config: &DaggerConfig) -> DaggerRun<Lookup> {
+        dagger(
+            sources,
+            config,
+            fit,
+            |m| Box::new(LookupPolicy(m)),
+            |_, _| Ok::<_, Error>(Summary::from_results(&[])),
+        )
+        .unwrap()
+    }
+
     fn worlds() -> Vec<World> {
         (0..2)
             .map(|i| {
@@ -874,17 +891,15 @@ mod tests {
     fn memory_rows_hold_true_history_and_optimal_labels() {
         let ws = worlds();
         let rs = routes();
-        let sources: Vec<DemoSource> =
-            ws.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: &rs }).collect();
+        let srcs = sources(&ws, &rs);
         let config = DaggerConfig {
             iterations: 3,
             beta: BetaSchedule::Constant(0.2),
             seed: 4,
             ..DaggerConfig::default()
         };
-        let r =
-            dagger(&sources, &config, fit, memory_policy, |_, _| Ok::<_, Error>(Summary::from_results(&[])))
-                .unwrap();
+        let r = dagger(&srcs, &config, fit, memory_policy, |_, _| Ok::<_, Error>(Summary::from_results(&[])))
+            .unwrap();
         let data = &r.data;
         let mut revisited = 0;
         let mut k = 0;
@@ -932,26 +947,17 @@ mod tests {
     fn run(seed: u64, beta: BetaSchedule) -> DaggerRun<Lookup> {
         let ws = worlds();
         let rs = routes();
-        let sources: Vec<DemoSource> =
-            ws.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: &rs }).collect();
+        let srcs = sources(&ws, &rs);
         let config = DaggerConfig { iterations: 3, beta, seed, ..DaggerConfig::default() };
-        dagger(
-            &sources,
-            &config,
-            fit,
-            |m| Box::new(LookupPolicy(m)),
-            |_, _| Ok::<_, Error>(Summary::from_results(&[])),
-        )
-        .unwrap()
+        run_lookup(&srcs, &config)
     }
 
     #[test]
     fn round_zero_is_the_expert_demonstration() {
         let ws = worlds();
         let rs = routes();
-        let sources: Vec<DemoSource> =
-            ws.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: &rs }).collect();
-        let demos = expert_demonstrations(&sources).unwrap();
+        let srcs = sources(&ws, &rs);
+        let demos = expert_demonstrations(&srcs).unwrap();
         let r = run(1, BetaSchedule::Exponential(0.5));
         let n0 = r.rounds[0].rows;
         assert_eq!(n0, demos.len());
@@ -1016,8 +1022,7 @@ mod tests {
     fn fresh_maps_are_new_every_round_and_labelled_optimally() {
         let ws = worlds();
         let rs = routes();
-        let sources: Vec<DemoSource> =
-            ws.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: &rs }).collect();
+        let srcs = sources(&ws, &rs);
         let fresh = FreshMaps { maps_per_category: 1, routes_per_map: 2 };
         let config = DaggerConfig {
             iterations: 2,
@@ -1026,14 +1031,7 @@ mod tests {
             fresh_maps: Some(fresh),
             ..DaggerConfig::default()
         };
-        let r = dagger(
-            &sources,
-            &config,
-            fit,
-            |m| Box::new(LookupPolicy(m)),
-            |_, _| Ok::<_, Error>(Summary::from_results(&[])),
-        )
-        .unwrap();
+        let r = run_lookup(&srcs, &config);
         // Round 0 on the given routes; rounds 1 and 2 each on 3 new maps x 2 routes.
         assert_eq!(r.rounds[1].rollouts.episodes, 6);
         assert_eq!(r.rounds[2].rollouts.episodes, 6);
@@ -1098,17 +1096,17 @@ mod tests {
     fn takeover_labels_the_learners_cycle_and_the_way_out() {
         let world = open_world();
         let routes = [Route::new(Cell::new(4, 20), Cell::new(20, 4))];
-        let sources = [DemoSource { map: "o", world: &world, routes: &routes }];
+        let srcs = [DemoSource { map: "o", world: &world, routes: &routes }];
         let make = || -> Box<dyn Policy> { Box::new(Always(Action::Left90)) };
         let episode = EpisodeConfig::default();
         // Without takeover the learner's 4-step square is detected as a loop and ends the rollout.
-        let plain = rollouts(&sources, Some(&make), Mixing::per_step(0.0), false, &episode, 3).unwrap();
+        let plain = rollouts(&srcs, Some(&make), Mixing::per_step(0.0), false, &episode, 3).unwrap();
         assert_eq!(plain.outcomes, vec![Outcome::Loop]);
         assert_eq!(plain.rows.len(), 4);
         assert!(plain.origins.iter().all(|o| !o.after_takeover));
         // With takeover: the same 4 learner states, then the revisited start pose and the expert's
         // path from it to the goal.
-        let r = rollouts(&sources, Some(&make), Mixing::per_step(0.0), true, &episode, 3).unwrap();
+        let r = rollouts(&srcs, Some(&make), Mixing::per_step(0.0), true, &episode, 3).unwrap();
         assert_eq!(r.outcomes, vec![Outcome::Success]);
         assert_eq!(&r.rows[..4], &plain.rows[..]);
         let cycle: HashSet<Pose> = r.origins[..4].iter().map(|o| o.pose).collect();
@@ -1123,21 +1121,21 @@ mod tests {
         let world = open_world();
         // Heading east, straight into the wall at x = 10.
         let routes = [Route::new(Cell::new(7, 5), Cell::new(14, 5))];
-        let sources = [DemoSource { map: "o", world: &world, routes: &routes }];
+        let srcs = [DemoSource { map: "o", world: &world, routes: &routes }];
         let make = || -> Box<dyn Policy> { Box::new(Always(Action::Forward)) };
         let episode = EpisodeConfig::default();
-        let plain = rollouts(&sources, Some(&make), Mixing::per_step(0.0), false, &episode, 0).unwrap();
+        let plain = rollouts(&srcs, Some(&make), Mixing::per_step(0.0), false, &episode, 0).unwrap();
         assert_eq!(plain.outcomes, vec![Outcome::Collision]);
         // (7,5), (8,5) and (9,5), the state it collided from.
         assert_eq!(plain.rows.len(), 3);
-        let r = rollouts(&sources, Some(&make), Mixing::per_step(0.0), true, &episode, 0).unwrap();
+        let r = rollouts(&srcs, Some(&make), Mixing::per_step(0.0), true, &episode, 0).unwrap();
         assert_eq!(r.outcomes, vec![Outcome::Success]);
         assert_eq!(&r.rows[..3], &plain.rows[..]);
         // The state the learner would have collided from is still its own; the expert drives on.
         assert_eq!(r.origins[2].pose.cell, Cell::new(9, 5));
         check_expert_tail(&world, &routes[0], &r, 3);
         // The expert alone never takes over.
-        let e = rollouts(&sources, None, Mixing::per_step(0.0), true, &episode, 0).unwrap();
+        let e = rollouts(&srcs, None, Mixing::per_step(0.0), true, &episode, 0).unwrap();
         assert!(e.origins.iter().all(|o| !o.after_takeover));
         assert_eq!(e.outcomes, vec![Outcome::Success]);
     }
@@ -1146,22 +1144,14 @@ mod tests {
     fn dagger_with_takeover_has_no_failed_rollouts() {
         let ws = worlds();
         let rs = routes();
-        let sources: Vec<DemoSource> =
-            ws.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: &rs }).collect();
+        let srcs = sources(&ws, &rs);
         let config = DaggerConfig {
             iterations: 2,
             beta: BetaSchedule::Constant(0.0),
             takeover: true,
             ..DaggerConfig::default()
         };
-        let r = dagger(
-            &sources,
-            &config,
-            fit,
-            |m| Box::new(LookupPolicy(m)),
-            |_, _| Ok::<_, Error>(Summary::from_results(&[])),
-        )
-        .unwrap();
+        let r = run_lookup(&srcs, &config);
         for round in &r.rounds[1..] {
             assert_eq!(round.rollouts.successes, round.rollouts.episodes, "{round:?}");
         }
@@ -1173,8 +1163,7 @@ mod tests {
     fn restart_run(seed: u64, restarts: Restarts) -> (DaggerRun<Lookup>, Vec<World>, Vec<Route>) {
         let ws = worlds();
         let rs = routes();
-        let sources: Vec<DemoSource> =
-            ws.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: &rs }).collect();
+        let srcs = sources(&ws, &rs);
         let config = DaggerConfig {
             iterations: 2,
             beta: BetaSchedule::Constant(0.5),
@@ -1182,14 +1171,7 @@ mod tests {
             restarts: Some(restarts),
             ..DaggerConfig::default()
         };
-        let r = dagger(
-            &sources,
-            &config,
-            fit,
-            |m| Box::new(LookupPolicy(m)),
-            |_, _| Ok::<_, Error>(Summary::from_results(&[])),
-        )
-        .unwrap();
+        let r = run_lookup(&srcs, &config);
         (r, ws, rs)
     }
 
@@ -1198,13 +1180,12 @@ mod tests {
         let restarts =
             Restarts { per_route: 4, placement: RestartPlacement::Uniform, beta: None, face_goal: false };
         let (r, ws, rs) = restart_run(5, restarts);
-        let sources: Vec<DemoSource> =
-            ws.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: &rs }).collect();
+        let srcs = sources(&ws, &rs);
         assert!(r.data.origins.iter().all(|o| o.round > 0 || !o.restart), "no restarts in round 0");
         for round in 1..=2 {
             // The restart routes of this round, drawn again from the documented seeds.
             let restart_seed = derive_seed(derive_seed(5, round as u64), RESTART_STREAM);
-            let drawn = restarts.routes(&sources, derive_seed(restart_seed, 0)).unwrap();
+            let drawn = restarts.routes(&srcs, derive_seed(restart_seed, 0)).unwrap();
             assert_eq!(drawn.iter().map(Vec::len).sum::<usize>(), 2 * 3 * 4);
             // 6 normal episodes and 24 restart episodes.
             assert_eq!(r.rounds[round].rollouts.episodes, 6 + 24);
@@ -1238,22 +1219,14 @@ mod tests {
         // Without restarts, round 0 and round 1's route rollouts are the same (same model, same
         // coins); restarts only add rows.
         let ws2 = worlds();
-        let sources2: Vec<DemoSource> =
-            ws2.iter().zip(["a", "b"]).map(|(w, m)| DemoSource { map: m, world: w, routes: &rs }).collect();
+        let sources2 = sources(&ws2, &rs);
         let config = DaggerConfig {
             iterations: 2,
             beta: BetaSchedule::Constant(0.5),
             seed: 5,
             ..DaggerConfig::default()
         };
-        let none = dagger(
-            &sources2,
-            &config,
-            fit,
-            |m| Box::new(LookupPolicy(m)),
-            |_, _| Ok::<_, Error>(Summary::from_results(&[])),
-        )
-        .unwrap();
+        let none = run_lookup(&sources2, &config);
         let n1 = none.rounds[0].rows;
         assert_eq!(&none.data.rows[..n1], &r.data.rows[..n1], "round 0 is unchanged");
         let round1 = |d: &Aggregate| -> Vec<DemoRow> {
@@ -1320,7 +1293,7 @@ mod tests {
     fn bad_restarts_are_errors() {
         let ws = worlds();
         let rs = routes();
-        let sources = [DemoSource { map: "a", world: &ws[0], routes: &rs }];
+        let srcs = [DemoSource { map: "a", world: &ws[0], routes: &rs }];
         for (restarts, needle) in [
             (
                 Restarts { per_route: 0, placement: RestartPlacement::Uniform, beta: None, face_goal: false },
@@ -1338,7 +1311,7 @@ mod tests {
         ] {
             let config = DaggerConfig { restarts: Some(restarts), ..DaggerConfig::default() };
             let e = dagger(
-                &sources,
+                &srcs,
                 &config,
                 fit,
                 |m| Box::new(LookupPolicy(m)),
@@ -1389,20 +1362,18 @@ mod tests {
     fn segments_hand_whole_blocks_of_steps_to_one_driver() {
         let world = open_world();
         let routes = vec![Route::new(Cell::new(4, 20), Cell::new(20, 4)); 8];
-        let sources = [DemoSource { map: "o", world: &world, routes: &routes }];
+        let srcs = [DemoSource { map: "o", world: &world, routes: &routes }];
         let make = || -> Box<dyn Policy> { Box::new(Always(Action::Left90)) };
         let episode = EpisodeConfig::default();
-        let r =
-            rollouts(&sources, Some(&make), Mixing { beta: 0.5, segment: 4 }, false, &episode, 11).unwrap();
+        let r = rollouts(&srcs, Some(&make), Mixing { beta: 0.5, segment: 4 }, false, &episode, 11).unwrap();
         let [learner, expert, both] = block_drivers(&world, &routes[0], &r, 4);
         assert!(learner > 0 && expert > 0, "{learner} / {expert}");
         assert_eq!(both, 0, "a block of 4 steps driven by both");
         // With a coin per step, blocks of 4 steps do mix drivers.
-        let a = rollouts(&sources, Some(&make), Mixing::per_step(0.5), false, &episode, 11).unwrap();
+        let a = rollouts(&srcs, Some(&make), Mixing::per_step(0.5), false, &episode, 11).unwrap();
         assert!(block_drivers(&world, &routes[0], &a, 4)[2] > 0);
         // Segment 1 is the classic per-step mixture.
-        let b =
-            rollouts(&sources, Some(&make), Mixing { beta: 0.5, segment: 1 }, false, &episode, 11).unwrap();
+        let b = rollouts(&srcs, Some(&make), Mixing { beta: 0.5, segment: 1 }, false, &episode, 11).unwrap();
         assert_eq!(a, b);
     }
 
@@ -1410,10 +1381,10 @@ mod tests {
     fn bad_schedule_is_an_error() {
         let ws = worlds();
         let rs = routes();
-        let sources = [DemoSource { map: "a", world: &ws[0], routes: &rs }];
+        let srcs = [DemoSource { map: "a", world: &ws[0], routes: &rs }];
         let config = DaggerConfig { beta: BetaSchedule::Constant(1.5), ..DaggerConfig::default() };
         let e = dagger(
-            &sources,
+            &srcs,
             &config,
             fit,
             |m| Box::new(LookupPolicy(m)),
