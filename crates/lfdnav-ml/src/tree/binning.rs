@@ -8,12 +8,12 @@
 
 use crate::dataset::FeaturesView;
 
-/// Per-feature bin edges and the row-major `u8` codes of a feature matrix.
+/// Per-feature bin edges and the column-major `u8` codes of a feature matrix.
 #[derive(Debug, Clone)]
 pub struct BinnedFeatures {
     /// `edges[f]`: ascending split thresholds of feature `f` (at most 255).
     edges: Vec<Vec<f32>>,
-    /// Row-major codes, `n_rows × n_features`.
+    /// Column-major codes: `n_rows` codes of feature 0, then of feature 1, ...
     codes: Vec<u8>,
     n_rows: usize,
     n_features: usize,
@@ -78,13 +78,9 @@ impl BinnedFeatures {
             .map(|f| feature_edges((0..n).step_by(stride).map(|i| x.get(i, f)).collect(), max_bins))
             .collect();
         let mut codes = vec![0u8; n * nf];
-        codes.par_chunks_mut(nf.max(1) * 4096).enumerate().for_each(|(chunk, out)| {
-            let first = chunk * 4096;
-            for (k, row_codes) in out.chunks_mut(nf).enumerate() {
-                let row = x.row(first + k);
-                for f in 0..nf {
-                    row_codes[f] = bin_code(&edges[f], row[f]);
-                }
+        codes.par_chunks_mut(n.max(1)).enumerate().for_each(|(f, column)| {
+            for (i, code) in column.iter_mut().enumerate() {
+                *code = bin_code(&edges[f], x.get(i, f));
             }
         });
         BinnedFeatures { edges, codes, n_rows: n, n_features: nf }
@@ -105,7 +101,14 @@ impl BinnedFeatures {
     /// Code of row `i`, feature `f`.
     #[inline]
     pub fn code(&self, i: usize, f: usize) -> u8 {
-        self.codes[i * self.n_features + f]
+        self.codes[f * self.n_rows + i]
+    }
+    /// The codes of feature `f`, one per row: a tree's pass over a node's rows for one feature
+    /// reads this one column (a set of 32k rows keeps it in L1), not a stride through all of
+    /// them.
+    #[inline]
+    pub fn column(&self, f: usize) -> &[u8] {
+        &self.codes[f * self.n_rows..(f + 1) * self.n_rows]
     }
     /// Number of bins of feature `f` (edges + 1).
     pub fn n_bins(&self, f: usize) -> usize {

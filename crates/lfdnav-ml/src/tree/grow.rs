@@ -119,11 +119,12 @@ pub(crate) fn grow(
                     // Few rows: sort them by code instead of scanning 256 bins.
                     // Keys `code << 24 | position in the node`: plain `u32`s sort fastest.
                     small.clear();
+                    let column = binned.column(f);
                     small.extend(
                         node_rows
                             .iter()
                             .enumerate()
-                            .map(|(i, &r)| u32::from(binned.code(r as usize, f)) << 24 | i as u32),
+                            .map(|(i, &r)| u32::from(column[r as usize]) << 24 | i as u32),
                     );
                     small.sort_unstable();
                     let code_of = |key: u32| (key >> 24) as u8;
@@ -147,8 +148,9 @@ pub(crate) fn grow(
                     continue;
                 }
                 let (mut lo, mut hi) = (255usize, 0usize);
+                let column = binned.column(f);
                 for &r in node_rows {
-                    let b = binned.code(r as usize, f) as usize;
+                    let b = column[r as usize] as usize;
                     hist[b * k + labels[r as usize] as usize] += weights[r as usize] as f64;
                     counts[b] += 1;
                     lo = lo.min(b);
@@ -192,11 +194,12 @@ pub(crate) fn grow(
                 scratch.clear();
                 left_w.iter_mut().for_each(|c| *c = 0.0);
                 right_w.iter_mut().for_each(|c| *c = 0.0);
+                let column = binned.column(split.feature);
                 let mut i = 0usize;
                 for j in 0..seg.len() {
                     let r = seg[j];
                     let (label, w) = (labels[r as usize] as usize, weights[r as usize] as f64);
-                    if binned.code(r as usize, split.feature) <= split.bin {
+                    if column[r as usize] <= split.bin {
                         seg[i] = r;
                         i += 1;
                         left_w[label] += w;
