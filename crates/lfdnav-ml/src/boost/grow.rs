@@ -37,7 +37,9 @@ pub struct GrowParams {
 /// XGBoost's minimal useful gain (`kRtEps`).
 const MIN_GAIN: f64 = 1e-6;
 
-type Hist = Vec<[f64; 2]>;
+/// Per feature, the (gradient, hessian) sums of its 256 bins: a `u8` code indexes a bin with no
+/// bounds check.
+type Hist = Vec<[[f64; 2]; 256]>;
 
 /// A grown tree: nodes with relative child indices and, per leaf, the range of `rows` it holds.
 pub struct GrownTree {
@@ -71,17 +73,16 @@ fn score(g: f64, h: f64, lambda: f64) -> f64 {
     g * g / (h + lambda)
 }
 
-/// Adds the gradients of `rows` into `hist` (`n_features × 256`).
+/// Adds the gradients of `rows` into `hist` (one 256-bin histogram per feature).
 fn build_hist(hist: &mut Hist, data: &BinnedMatrix, grads: &[GradPair], rows: &[u32]) {
-    hist.iter_mut().for_each(|b| *b = [0.0; 2]);
+    hist.iter_mut().for_each(|f| *f = [[0.0; 2]; 256]);
     let nf = data.n_features;
     for &r in rows {
         let r = r as usize;
         let gp = grads[r];
         let (g, h) = (gp.grad as f64, gp.hess as f64);
-        let codes = &data.codes[r * nf..r * nf + nf];
-        for (f, &c) in codes.iter().enumerate() {
-            let b = &mut hist[f * 256 + c as usize];
+        for (bins, &c) in hist.iter_mut().zip(&data.codes[r * nf..r * nf + nf]) {
+            let b = &mut bins[c as usize];
             b[0] += g;
             b[1] += h;
         }
@@ -93,7 +94,7 @@ fn best_split(p: &Pending, data: &BinnedMatrix, features: &[usize], gp: &GrowPar
     let mut best: Option<Split> = None;
     for &f in features {
         let n_bins = data.cuts[f].len() + 1;
-        let hist = &p.hist[f * 256..f * 256 + n_bins];
+        let hist = &p.hist[f][..n_bins];
         let (mut gl, mut hl) = (0.0, 0.0);
         for (b, bin) in hist[..n_bins - 1].iter().enumerate() {
             if bin[1] == 0.0 && bin[0] == 0.0 {
@@ -149,10 +150,10 @@ pub fn grow_tree(
     features: &[usize],
     gp: &GrowParams,
 ) -> GrownTree {
-    let hist_len = data.n_features * 256;
+    let empty_hist = || vec![[[0.0; 2]; 256]; data.n_features];
     let mut pool: Vec<Hist> = Vec::new();
     let mut scratch = Vec::with_capacity(rows.len() / 2);
-    let mut root_hist = vec![[0.0; 2]; hist_len];
+    let mut root_hist = empty_hist();
     build_hist(&mut root_hist, data, grads, &rows);
     let (mut g, mut h) = (0.0, 0.0);
     for &r in &rows {
@@ -199,9 +200,9 @@ pub fn grow_tree(
             }
             let (small_start, small_end, small_is_left) =
                 if n_left <= p.end - mid { (p.start, mid, true) } else { (mid, p.end, false) };
-            let mut small = pool.pop().unwrap_or_else(|| vec![[0.0; 2]; hist_len]);
+            let mut small = pool.pop().unwrap_or_else(empty_hist);
             build_hist(&mut small, data, grads, &rows[small_start..small_end]);
-            for (a, b) in p.hist.iter_mut().zip(&small) {
+            for (a, b) in p.hist.iter_mut().flatten().zip(small.iter().flatten()) {
                 a[0] -= b[0];
                 a[1] -= b[1];
             }
