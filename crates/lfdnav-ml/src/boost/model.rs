@@ -219,37 +219,47 @@ fn fit_with_margins(
         let weights = data.weights();
         // margins[c][r], class-major so that each class's tree updates its own vector.
         let mut margins: Vec<Vec<f32>> = vec![vec![p.base_score; n]; k];
-        let mut probs = vec![0f32; n * k];
+        // grads[c][r]: class c's gradient pair of row r, all classes made in one pass per round.
+        let mut grads: Vec<Vec<GradPair>> = vec![vec![GradPair::default(); n]; k];
         let mut arena = TreeArena::new();
         let n_sub = ((p.subsample as f64 * n as f64).round() as usize).clamp(1, n);
         let n_cols = ((p.colsample_bytree as f64 * nf as f64).round() as usize).clamp(1, nf);
         const CHUNK: usize = 4096;
         for round in 0..p.n_rounds {
             {
+                // Per chunk of rows (in parallel): each row's softmax, then every class's pair.
                 let margins = &margins;
-                probs.par_chunks_mut(CHUNK * k).enumerate().for_each(|(c, chunk)| {
-                    for (i, out) in chunk.chunks_exact_mut(k).enumerate() {
+                let mut chunks: Vec<Vec<&mut [GradPair]>> =
+                    (0..n.div_ceil(CHUNK)).map(|_| Vec::new()).collect();
+                for class_grads in grads.iter_mut() {
+                    for (c, part) in class_grads.chunks_mut(CHUNK).enumerate() {
+                        chunks[c].push(part);
+                    }
+                }
+                chunks.into_par_iter().enumerate().for_each(|(c, mut parts)| {
+                    let mut pr = vec![0f32; k];
+                    for i in 0..parts[0].len() {
                         let r = c * CHUNK + i;
-                        for (cls, o) in out.iter_mut().enumerate() {
+                        for (cls, o) in pr.iter_mut().enumerate() {
                             *o = margins[cls][r];
                         }
-                        softmax_in_place(out);
+                        softmax_in_place(&mut pr);
+                        let w = weights.map_or(1.0, |w| w[r]);
+                        for (cls, (part, &pr)) in parts.iter_mut().zip(&pr).enumerate() {
+                            let y = if labels[r] as usize == cls { 1.0 } else { 0.0 };
+                            part[i] = GradPair {
+                                grad: (pr - y) * w,
+                                hess: (2.0 * pr * (1.0 - pr)).max(MIN_HESS) * w,
+                            };
+                        }
                     }
                 });
             }
-            let probs = &probs;
             let trees: Vec<_> = margins
                 .par_iter_mut()
+                .zip(&grads)
                 .enumerate()
-                .map(|(cls, margin)| {
-                    let grads: Vec<GradPair> = (0..n)
-                        .map(|r| {
-                            let pr = probs[r * k + cls];
-                            let y = if labels[r] as usize == cls { 1.0 } else { 0.0 };
-                            let w = weights.map_or(1.0, |w| w[r]);
-                            GradPair { grad: (pr - y) * w, hess: (2.0 * pr * (1.0 - pr)).max(MIN_HESS) * w }
-                        })
-                        .collect();
+                .map(|(cls, (margin, grads))| {
                     let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(p.seed, round as u64, cls as u64));
                     let rows: Vec<u32> = if n_sub == n {
                         (0..n as u32).collect()
@@ -266,7 +276,7 @@ fn fit_with_margins(
                         f.sort_unstable();
                         f
                     };
-                    let tree = grow_tree(&binned, &grads, rows, &features, &gp);
+                    let tree = grow_tree(&binned, grads, rows, &features, &gp);
                     if n_sub == n {
                         for &(s, e, v) in &tree.leaves {
                             for &r in &tree.rows[s..e] {
