@@ -1092,21 +1092,34 @@ mod tests {
         assert_eq!(goal.field.steps(last.cell), Some(1), "the last row is one step before the goal");
     }
 
+    /// The rollouts of `route` by a learner that always takes `action` (β = 0), without and with
+    /// expert takeover.
+    fn without_and_with_takeover(
+        world: &World,
+        route: Route,
+        action: Action,
+        seed: u64,
+    ) -> (Rollouts, Rollouts) {
+        let routes = [route];
+        let srcs = [DemoSource { map: "o", world, routes: &routes }];
+        let make = || -> Box<dyn Policy> { Box::new(Always(action)) };
+        let episode = EpisodeConfig::default();
+        let run =
+            |takeover| rollouts(&srcs, Some(&make), Mixing::per_step(0.0), takeover, &episode, seed).unwrap();
+        (run(false), run(true))
+    }
+
     #[test]
     fn takeover_labels_the_learners_cycle_and_the_way_out() {
         let world = open_world();
         let routes = [Route::new(Cell::new(4, 20), Cell::new(20, 4))];
-        let srcs = [DemoSource { map: "o", world: &world, routes: &routes }];
-        let make = || -> Box<dyn Policy> { Box::new(Always(Action::Left90)) };
-        let episode = EpisodeConfig::default();
         // Without takeover the learner's 4-step square is detected as a loop and ends the rollout.
-        let plain = rollouts(&srcs, Some(&make), Mixing::per_step(0.0), false, &episode, 3).unwrap();
+        let (plain, r) = without_and_with_takeover(&world, routes[0], Action::Left90, 3);
         assert_eq!(plain.outcomes, vec![Outcome::Loop]);
         assert_eq!(plain.rows.len(), 4);
         assert!(plain.origins.iter().all(|o| !o.after_takeover));
         // With takeover: the same 4 learner states, then the revisited start pose and the expert's
         // path from it to the goal.
-        let r = rollouts(&srcs, Some(&make), Mixing::per_step(0.0), true, &episode, 3).unwrap();
         assert_eq!(r.outcomes, vec![Outcome::Success]);
         assert_eq!(&r.rows[..4], &plain.rows[..]);
         let cycle: HashSet<Pose> = r.origins[..4].iter().map(|o| o.pose).collect();
@@ -1121,21 +1134,18 @@ mod tests {
         let world = open_world();
         // Heading east, straight into the wall at x = 10.
         let routes = [Route::new(Cell::new(7, 5), Cell::new(14, 5))];
-        let srcs = [DemoSource { map: "o", world: &world, routes: &routes }];
-        let make = || -> Box<dyn Policy> { Box::new(Always(Action::Forward)) };
-        let episode = EpisodeConfig::default();
-        let plain = rollouts(&srcs, Some(&make), Mixing::per_step(0.0), false, &episode, 0).unwrap();
+        let (plain, r) = without_and_with_takeover(&world, routes[0], Action::Forward, 0);
         assert_eq!(plain.outcomes, vec![Outcome::Collision]);
         // (7,5), (8,5) and (9,5), the state it collided from.
         assert_eq!(plain.rows.len(), 3);
-        let r = rollouts(&srcs, Some(&make), Mixing::per_step(0.0), true, &episode, 0).unwrap();
         assert_eq!(r.outcomes, vec![Outcome::Success]);
         assert_eq!(&r.rows[..3], &plain.rows[..]);
         // The state the learner would have collided from is still its own; the expert drives on.
         assert_eq!(r.origins[2].pose.cell, Cell::new(9, 5));
         check_expert_tail(&world, &routes[0], &r, 3);
         // The expert alone never takes over.
-        let e = rollouts(&srcs, None, Mixing::per_step(0.0), true, &episode, 0).unwrap();
+        let srcs = [DemoSource { map: "o", world: &world, routes: &routes }];
+        let e = rollouts(&srcs, None, Mixing::per_step(0.0), true, &EpisodeConfig::default(), 0).unwrap();
         assert!(e.origins.iter().all(|o| !o.after_takeover));
         assert_eq!(e.outcomes, vec![Outcome::Success]);
     }

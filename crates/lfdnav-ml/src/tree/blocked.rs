@@ -322,7 +322,7 @@ impl BlockedForest {
     /// and takes the next job at once, so that many independent loads stay in flight until the
     /// last jobs.
     #[inline(always)]
-    fn descend_jobs<R: RowValues, const L: usize, const PREFETCH: bool>(
+    fn descend_jobs<R: RowValues, const L: usize>(
         &self,
         n: usize,
         root: impl Fn(usize) -> u32,
@@ -345,17 +345,13 @@ impl BlockedForest {
                 match self.step(block[j], rows[j]) {
                     Step::Block(b) => {
                         block[j] = b;
-                        if PREFETCH {
-                            prefetch_index(&self.blocks, b as usize);
-                        }
+                        prefetch_index(&self.blocks, b as usize);
                     }
                     Step::Leaf(leaf) => {
                         found(job[j], leaf);
                         if next < n {
                             (job[j], block[j], rows[j]) = (next, root(next), row(next));
-                            if PREFETCH {
-                                prefetch_index(&self.blocks, block[j] as usize);
-                            }
+                            prefetch_index(&self.blocks, block[j] as usize);
                             next += 1;
                         } else {
                             job[j] = n;
@@ -380,7 +376,7 @@ impl BlockedForest {
         let padded = &padded;
         let mut leaves = [0u32; WINDOW];
         for window in self.roots.chunks(WINDOW) {
-            self.descend_jobs::<_, ROW_LANES, true>(
+            self.descend_jobs::<_, ROW_LANES>(
                 window.len(),
                 |t| window[t],
                 |_| padded,
@@ -401,7 +397,7 @@ impl BlockedForest {
         let n = rows.len() / nf;
         debug_assert_eq!(out.len(), n * k);
         for &root in &self.roots {
-            self.descend_jobs::<_, BLOCK_LANES, true>(
+            self.descend_jobs::<_, BLOCK_LANES>(
                 n,
                 |_| root,
                 |r| -> &[f32] { &rows[r * nf..(r + 1) * nf] },
