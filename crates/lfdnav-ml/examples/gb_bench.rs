@@ -1,8 +1,9 @@
 //! Trains gradient boosting on a CSV and prints one JSON line of timings.
 //!
 //! ```text
-//! gb_bench TRAIN.csv --test TEST.csv [--rounds 100] [--depth 6] [--eta 0.3] [--seed 0]
+//! gb_bench TRAIN.csv --test TEST.csv [--rounds 100] [--depth 6] [--eta 0.3] [--seed 0] [--save M.json]
 //! ```
+//! `--save` writes the fitted model as JSON (to compare the models of two builds).
 //! Both CSVs: numeric feature columns, the last column the integer class label; a first line
 //! that does not parse as numbers is taken as a header. Prints `fit_s`, `test_accuracy`,
 //! `predict_row_us` (median single-row latency, best of 5 passes), `batch_rows_per_s` and `peak_rss_mb` (VmHWM).
@@ -57,6 +58,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut train = None;
     let mut test = None;
+    let mut save = None;
     let mut params = GradientBoostingParams::default();
     let mut i = 0;
     while i < args.len() {
@@ -67,6 +69,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "--depth" => params.max_depth = next(i)?.parse()?,
             "--eta" => params.learning_rate = next(i)?.parse()?,
             "--seed" => params.seed = next(i)?.parse()?,
+            "--save" => save = Some(next(i)?),
             a if train.is_none() && !a.starts_with("--") => {
                 train = Some(a.to_string());
                 i += 1;
@@ -89,6 +92,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t0 = Instant::now();
     let model = params.fit(&data)?;
     let fit_s = t0.elapsed().as_secs_f64();
+    if let Some(path) = &save {
+        std::fs::write(path, serde_json::to_string(&model)?).map_err(|e| format!("{path}: {e}"))?;
+    }
     let view = lfdnav_ml::FeaturesView::new(&tx, nf)?;
     let t1 = Instant::now();
     let pred = model.predict(view)?;

@@ -81,6 +81,12 @@ impl BinnedMatrix {
         });
         BinnedMatrix { cuts, codes, columns, n_rows: n, n_features: nf }
     }
+
+    /// The codes of feature `f`, one per row.
+    #[inline]
+    pub fn column(&self, f: usize) -> &[u8] {
+        &self.columns[f * self.n_rows..(f + 1) * self.n_rows]
+    }
 }
 
 #[cfg(test)]

@@ -7,6 +7,8 @@
 //! is the parent's minus it. Everything runs sequentially inside one tree, so the sums are
 //! taken in a fixed order and the tree is the same for any number of threads.
 
+use prefetch_index::prefetch_index;
+
 use super::bins::BinnedMatrix;
 use super::tree::Node;
 
@@ -37,18 +39,72 @@ pub struct GrowParams {
 /// XGBoost's minimal useful gain (`kRtEps`).
 const MIN_GAIN: f64 = 1e-6;
 
-/// Per feature, the (gradient, hessian) sums of its 256 bins: a `u8` code indexes a bin with no
-/// bounds check.
-type Hist = Vec<[[f64; 2]; 256]>;
+/// The (gradient, hessian) sums of one feature's 256 bins: a `u8` code indexes a bin with no
+/// bounds check. Padded by one cache line, so that the same bin of two features is not a
+/// multiple of 4 KiB apart (the CPU would take a store to one and a load of the other for a
+/// dependency).
+#[derive(Clone, Copy)]
+#[repr(C)]
+struct FeatureHist {
+    bins: [[f64; 2]; 256],
+    _pad: [[f64; 2]; 4],
+}
+
+const EMPTY: FeatureHist = FeatureHist { bins: [[0.0; 2]; 256], _pad: [[0.0; 2]; 4] };
+
+/// One histogram per feature. Only the first `cuts[f].len() + 1` bins of feature `f` are
+/// written and read.
+type Hist = Vec<FeatureHist>;
 
 /// A grown tree: nodes with relative child indices and, per leaf, the range of `rows` it holds.
 pub struct GrownTree {
     /// Nodes, root first; children of a split at `left`, `left + 1`.
     pub nodes: Vec<Node>,
-    /// `(start, end, leaf_value)` for every leaf: rows `rows[start..end]` fall in it.
+    /// `(start, end, leaf_value)` for every leaf above the last level: rows `rows[start..end]`
+    /// fall in it.
     pub leaves: Vec<(usize, usize, f32)>,
-    /// The row indices the tree was grown on, grouped by leaf.
+    /// The splits whose children are both leaves at the maximum depth: their rows are not
+    /// partitioned (nothing below needs them grouped).
+    pub last_splits: Vec<LastSplit>,
+    /// The row indices the tree was grown on, grouped by leaf (by last split under it).
     pub rows: Vec<u32>,
+}
+
+/// A split just above the maximum depth: rows `rows[start..end]` reach it, and a row goes to
+/// the `left` leaf when its code of `feature` is `<= bin`, else to the `right` one.
+#[derive(Debug, Clone, Copy)]
+pub struct LastSplit {
+    /// First row (into [`GrownTree::rows`]).
+    pub start: usize,
+    /// One past the last row.
+    pub end: usize,
+    /// Split feature.
+    pub feature: usize,
+    /// Largest bin code that goes left.
+    pub bin: u8,
+    /// Value of the left leaf.
+    pub left: f32,
+    /// Value of the right leaf.
+    pub right: f32,
+}
+
+impl GrownTree {
+    /// Calls `add(row, value)` once for every grown-on row with the value of the leaf it falls
+    /// in.
+    pub fn for_each_row_value(&self, data: &BinnedMatrix, mut add: impl FnMut(usize, f32)) {
+        for &(s, e, v) in &self.leaves {
+            for &r in &self.rows[s..e] {
+                add(r as usize, v);
+            }
+        }
+        for ls in &self.last_splits {
+            let col = data.column(ls.feature);
+            let prefetch = |r: usize| prefetch_index(col, r);
+            visit_prefetched(&self.rows[ls.start..ls.end], prefetch, |r| {
+                add(r, if col[r] <= ls.bin { ls.left } else { ls.right });
+            });
+        }
+    }
 }
 
 struct Pending {
@@ -73,16 +129,70 @@ fn score(g: f64, h: f64, lambda: f64) -> f64 {
     g * g / (h + lambda)
 }
 
-/// Adds the gradients of `rows` into `hist` (one 256-bin histogram per feature).
+/// Sets `hist` to the sums of the gradients of `rows` (one histogram per feature).
 fn build_hist(hist: &mut Hist, data: &BinnedMatrix, grads: &[GradPair], rows: &[u32]) {
-    hist.iter_mut().for_each(|f| *f = [[0.0; 2]; 256]);
+    for (h, cuts) in hist.iter_mut().zip(&data.cuts) {
+        h.bins[..=cuts.len()].fill([0.0; 2]);
+    }
+    // The loop for a fixed feature count is unrolled, its feature histograms at fixed offsets.
+    macro_rules! by_width {
+        ($($nf:literal),*) => {
+            match data.n_features {
+                $($nf => add_rows::<$nf>((&mut hist[..]).try_into().expect("one histogram per feature"),
+                    &data.codes, grads, rows),)*
+                _ => add_rows_any(hist, data, grads, rows),
+            }
+        };
+    }
+    by_width!(1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16);
+}
+
+/// Rows ahead of the current one whose data the loops over a node's rows prefetch (its rows are
+/// scattered over the training set below the root).
+const AHEAD: usize = 16;
+
+/// Calls `visit(row)` for every row of `rows` in order, after prefetching (with `prefetch(row)`)
+/// the data of the row [`AHEAD`] places later.
+#[inline(always)]
+fn visit_prefetched(rows: &[u32], mut prefetch: impl FnMut(usize), mut visit: impl FnMut(usize)) {
+    let ahead = rows.get(AHEAD..).unwrap_or(&[]);
+    for (&r, &next) in rows.iter().zip(ahead) {
+        prefetch(next as usize);
+        visit(r as usize);
+    }
+    for &r in &rows[ahead.len()..] {
+        visit(r as usize);
+    }
+}
+
+/// [`build_hist`]'s loop for `NF` features.
+#[inline(never)]
+fn add_rows<const NF: usize>(hist: &mut [FeatureHist; NF], codes: &[u8], grads: &[GradPair], rows: &[u32]) {
+    let prefetch = |r: usize| {
+        prefetch_index(codes, r * NF);
+        prefetch_index(grads, r);
+    };
+    visit_prefetched(rows, prefetch, |r| {
+        let gp = grads[r];
+        let (g, h) = (gp.grad as f64, gp.hess as f64);
+        let row: &[u8; NF] = codes[r * NF..r * NF + NF].try_into().expect("NF codes");
+        for (fh, &c) in hist.iter_mut().zip(row) {
+            let b = &mut fh.bins[c as usize];
+            b[0] += g;
+            b[1] += h;
+        }
+    });
+}
+
+/// [`build_hist`]'s loop for any feature count.
+fn add_rows_any(hist: &mut Hist, data: &BinnedMatrix, grads: &[GradPair], rows: &[u32]) {
     let nf = data.n_features;
     for &r in rows {
         let r = r as usize;
         let gp = grads[r];
         let (g, h) = (gp.grad as f64, gp.hess as f64);
-        for (bins, &c) in hist.iter_mut().zip(&data.codes[r * nf..r * nf + nf]) {
-            let b = &mut bins[c as usize];
+        for (fh, &c) in hist.iter_mut().zip(&data.codes[r * nf..r * nf + nf]) {
+            let b = &mut fh.bins[c as usize];
             b[0] += g;
             b[1] += h;
         }
@@ -94,7 +204,7 @@ fn best_split(p: &Pending, data: &BinnedMatrix, features: &[usize], gp: &GrowPar
     let mut best: Option<Split> = None;
     for &f in features {
         let n_bins = data.cuts[f].len() + 1;
-        let hist = &p.hist[f][..n_bins];
+        let hist = &p.hist[f].bins[..n_bins];
         let (mut gl, mut hl) = (0.0, 0.0);
         for (b, bin) in hist[..n_bins - 1].iter().enumerate() {
             if bin[1] == 0.0 && bin[0] == 0.0 {
@@ -116,29 +226,25 @@ fn best_split(p: &Pending, data: &BinnedMatrix, features: &[usize], gp: &GrowPar
     best.filter(|s| s.gain > MIN_GAIN && s.gain > gp.gamma)
 }
 
-/// Moves the rows of `rows` whose code of `feature` is `<= bin` to the front, keeping the order
-/// on both sides (branch-free); returns how many went left.
-fn partition(
-    rows: &mut [u32],
-    scratch: &mut Vec<u32>,
-    data: &BinnedMatrix,
-    feature: usize,
-    bin: u8,
-) -> usize {
-    let col = &data.columns[feature * data.n_rows..(feature + 1) * data.n_rows];
-    scratch.clear();
-    scratch.resize(rows.len(), 0);
-    let (mut n_left, mut n_right) = (0, 0);
-    for i in 0..rows.len() {
+/// Moves the rows of `rows` whose code in `col` is `<= bin` to the front, keeping the order on
+/// both sides (branch-free); returns how many went left. `scratch` holds at least `rows.len()`
+/// slots. Not inlined: alone, the loop keeps its pointers and counters in registers.
+#[inline(never)]
+fn partition(rows: &mut [u32], scratch: &mut [u32], col: &[u8], bin: u8) -> usize {
+    let n = rows.len();
+    let scratch = &mut scratch[..n];
+    let mut n_left = 0;
+    for i in 0..n {
         let r = rows[i];
-        let left = col[r as usize] <= bin;
-        // `n_left <= i`: only already-read slots are overwritten.
+        if let Some(&next) = rows.get(i + AHEAD) {
+            prefetch_index(col, next as usize);
+        }
+        // `n_left <= i`: only already-read slots are overwritten; `i - n_left` rows went right.
         rows[n_left] = r;
-        scratch[n_right] = r;
-        n_left += usize::from(left);
-        n_right += usize::from(!left);
+        scratch[i - n_left] = r;
+        n_left += usize::from(col[r as usize] <= bin);
     }
-    rows[n_left..].copy_from_slice(&scratch[..n_right]);
+    rows[n_left..].copy_from_slice(&scratch[..n - n_left]);
     n_left
 }
 
@@ -150,18 +256,17 @@ pub fn grow_tree(
     features: &[usize],
     gp: &GrowParams,
 ) -> GrownTree {
-    let empty_hist = || vec![[[0.0; 2]; 256]; data.n_features];
+    let empty_hist = || vec![EMPTY; data.n_features];
     let mut pool: Vec<Hist> = Vec::new();
-    let mut scratch = Vec::with_capacity(rows.len() / 2);
+    let mut scratch = vec![0u32; rows.len()];
     let mut root_hist = empty_hist();
     build_hist(&mut root_hist, data, grads, &rows);
-    let (mut g, mut h) = (0.0, 0.0);
-    for &r in &rows {
-        g += grads[r as usize].grad as f64;
-        h += grads[r as usize].hess as f64;
-    }
+    // The root's sums from its histogram (every row is in one bin of feature 0).
+    let (g, h) =
+        root_hist[0].bins[..=data.cuts[0].len()].iter().fold((0.0, 0.0), |(g, h), b| (g + b[0], h + b[1]));
     let mut nodes = vec![Node::leaf(0.0, 0)];
     let mut leaves = Vec::new();
+    let mut last_splits = Vec::new();
     let end = rows.len();
     let mut level = vec![Pending { node: 0, start: 0, end, hist: root_hist, g, h }];
     let leaf_value = |g: f64, h: f64| (-g / (h + gp.lambda) * gp.learning_rate) as f32;
@@ -172,39 +277,43 @@ pub fn grow_tree(
             let Some(s) = split else {
                 nodes[p.node] = Node::leaf(leaf_value(p.g, p.h), p.node as u32);
                 leaves.push((p.start, p.end, nodes[p.node].value));
-                if !p.hist.is_empty() {
-                    pool.push(p.hist);
-                }
+                pool.push(p.hist);
                 continue;
             };
-            let n_left = partition(&mut rows[p.start..p.end], &mut scratch, data, s.feature, s.bin as u8);
             let left = nodes.len();
             nodes[p.node] = Node::split(s.feature as u32, data.cuts[s.feature][s.bin], true, left as u32);
+            let (gr, hr) = (p.g - s.gl, p.h - s.hl);
+            if depth + 1 == gp.max_depth {
+                // The children are leaves: their values come from the sums, and their rows need
+                // no partition.
+                let (vl, vr) = (leaf_value(s.gl, s.hl), leaf_value(gr, hr));
+                nodes.push(Node::leaf(vl, left as u32));
+                nodes.push(Node::leaf(vr, left as u32 + 1));
+                last_splits.push(LastSplit {
+                    start: p.start,
+                    end: p.end,
+                    feature: s.feature,
+                    bin: s.bin as u8,
+                    left: vl,
+                    right: vr,
+                });
+                pool.push(p.hist);
+                continue;
+            }
+            let n_left =
+                partition(&mut rows[p.start..p.end], &mut scratch, data.column(s.feature), s.bin as u8);
             nodes.push(Node::leaf(0.0, left as u32));
             nodes.push(Node::leaf(0.0, left as u32 + 1));
             let mid = p.start + n_left;
-            let (gr, hr) = (p.g - s.gl, p.h - s.hl);
-            if depth + 1 == gp.max_depth {
-                // The children will be leaves: they need their row ranges and sums, not histograms.
-                pool.push(p.hist);
-                next.push(Pending {
-                    node: left,
-                    start: p.start,
-                    end: mid,
-                    hist: Vec::new(),
-                    g: s.gl,
-                    h: s.hl,
-                });
-                next.push(Pending { node: left + 1, start: mid, end: p.end, hist: Vec::new(), g: gr, h: hr });
-                continue;
-            }
             let (small_start, small_end, small_is_left) =
                 if n_left <= p.end - mid { (p.start, mid, true) } else { (mid, p.end, false) };
             let mut small = pool.pop().unwrap_or_else(empty_hist);
             build_hist(&mut small, data, grads, &rows[small_start..small_end]);
-            for (a, b) in p.hist.iter_mut().flatten().zip(small.iter().flatten()) {
-                a[0] -= b[0];
-                a[1] -= b[1];
+            for ((a, b), cuts) in p.hist.iter_mut().zip(&small).zip(&data.cuts) {
+                for (a, b) in a.bins[..=cuts.len()].iter_mut().zip(&b.bins) {
+                    a[0] -= b[0];
+                    a[1] -= b[1];
+                }
             }
             let (lh, rh) = if small_is_left { (small, p.hist) } else { (p.hist, small) };
             next.push(Pending { node: left, start: p.start, end: mid, hist: lh, g: s.gl, h: s.hl });
@@ -215,5 +324,5 @@ pub fn grow_tree(
             break;
         }
     }
-    GrownTree { nodes, leaves, rows }
+    GrownTree { nodes, leaves, last_splits, rows }
 }

@@ -17,6 +17,8 @@
 //!   (3.2.0 in the golden files) instead estimates one intercept per class and saves a vector
 //!   (`"[7.255479E-1,-2.630558E-1,…]"`); the loader reads both, native boosting keeps the
 //!   1.x/2.x convention.
+//! * The softmax uses [`exp_f32`], a vectorisable `exp` within 2 ulp of the exact one (the
+//!   gradients of a round are computed class by class over tiles of rows, [`gradients`]).
 //! * Parallelism: the trees of one round's classes grow in parallel, each sequentially, so a
 //!   fit is bit-identical for any number of threads.
 //!
@@ -33,6 +35,7 @@
 
 pub mod bins;
 pub mod complete;
+pub mod gradients;
 pub mod grow;
 pub mod model;
 pub mod params;
@@ -42,6 +45,7 @@ mod test_trees;
 pub mod tree;
 
 pub use complete::CompleteTrees;
+pub use gradients::exp_f32;
 pub use model::GradientBoosting;
 pub use params::{GradientBoostingParams, GradientBoostingValidParams};
 pub use ranked::RankedTrees;

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::bins::BinnedMatrix;
 use super::complete::CompleteTrees;
+use super::gradients::softmax_gradients;
 use super::grow::{grow_tree, GradPair, GrowParams};
 use super::params::GradientBoostingValidParams;
 use super::ranked::RankedTrees;
@@ -78,9 +79,6 @@ impl PartialEq for GradientBoosting {
             && self.arena == other.arena
     }
 }
-
-/// XGBoost's floor of the softmax hessian.
-const MIN_HESS: f32 = 1e-16;
 
 /// Softmax in place, XGBoost's way (subtract the max, `f32`).
 #[inline]
@@ -224,37 +222,8 @@ fn fit_with_margins(
         let mut arena = TreeArena::new();
         let n_sub = ((p.subsample as f64 * n as f64).round() as usize).clamp(1, n);
         let n_cols = ((p.colsample_bytree as f64 * nf as f64).round() as usize).clamp(1, nf);
-        const CHUNK: usize = 4096;
         for round in 0..p.n_rounds {
-            {
-                // Per chunk of rows (in parallel): each row's softmax, then every class's pair.
-                let margins = &margins;
-                let mut chunks: Vec<Vec<&mut [GradPair]>> =
-                    (0..n.div_ceil(CHUNK)).map(|_| Vec::new()).collect();
-                for class_grads in grads.iter_mut() {
-                    for (c, part) in class_grads.chunks_mut(CHUNK).enumerate() {
-                        chunks[c].push(part);
-                    }
-                }
-                chunks.into_par_iter().enumerate().for_each(|(c, mut parts)| {
-                    let mut pr = vec![0f32; k];
-                    for i in 0..parts[0].len() {
-                        let r = c * CHUNK + i;
-                        for (cls, o) in pr.iter_mut().enumerate() {
-                            *o = margins[cls][r];
-                        }
-                        softmax_in_place(&mut pr);
-                        let w = weights.map_or(1.0, |w| w[r]);
-                        for (cls, (part, &pr)) in parts.iter_mut().zip(&pr).enumerate() {
-                            let y = if labels[r] as usize == cls { 1.0 } else { 0.0 };
-                            part[i] = GradPair {
-                                grad: (pr - y) * w,
-                                hess: (2.0 * pr * (1.0 - pr)).max(MIN_HESS) * w,
-                            };
-                        }
-                    }
-                });
-            }
+            softmax_gradients(&margins, labels, weights, &mut grads);
             let trees: Vec<_> = margins
                 .par_iter_mut()
                 .zip(&grads)
@@ -278,11 +247,7 @@ fn fit_with_margins(
                     };
                     let tree = grow_tree(&binned, grads, rows, &features, &gp);
                     if n_sub == n {
-                        for &(s, e, v) in &tree.leaves {
-                            for &r in &tree.rows[s..e] {
-                                margin[r as usize] += v;
-                            }
-                        }
+                        tree.for_each_row_value(&binned, |r, v| margin[r] += v);
                     } else {
                         let nodes = &tree.nodes;
                         for (r, m) in margin.iter_mut().enumerate() {
