@@ -5,10 +5,11 @@
 //! and concatenated into one table; a split `x_f < T_f[r]` is stored as the `u16` position
 //! `g = start_f + r` of its threshold in that table. A prediction first *ranks the row*: for
 //! each feature, `b_f = #{r : T_f[r] <= x_f}` (a binary search; a `NaN` counts as above every
-//! threshold), and it writes a byte table `right[g] = 1` for `g - start_f < b_f`, else 0 (a
+//! threshold), and it writes a `bool` table `right[g] = true` for `g - start_f < b_f` (a
 //! per-thread table of `2^16` bytes, so that a `u16` indexes it without a check; each row
-//! rewrites the model's entries). Then `x_f < T_f[r]` ⇔ `b_f <= r` ⇔ `right[g] == 0`, so every
-//! step is `p = 2p + right[node[p]]`, with the outcome of the float comparison, including a
+//! rewrites the model's entries). Then `x_f < T_f[r]` ⇔ `b_f <= r` ⇔ `!right[g]`, so every
+//! step is `p = 2p + right[node[p]]` (a `bool` is 0 or 1, so the compiler knows that `p` stays
+//! inside the tree and the step needs no mask), with the outcome of the float comparison, including a
 //! `NaN` going right: the sums are bit-identical to [`CompleteTrees::accumulate`] (and so to
 //! [`TreeArena::accumulate_complete`](super::TreeArena::accumulate_complete)).
 //!
@@ -27,8 +28,8 @@ pub const MAX_GROUPS: usize = 64;
 thread_local! {
     /// Each thread's table of a row's decisions (`right[g]` is 0 or 1), reused from row to
     /// row: a row rewrites the entries of the model it is walked through.
-    static RIGHT: std::cell::RefCell<Box<[u8; MAX_THRESHOLDS]>> =
-        std::cell::RefCell::new(Box::new([0; MAX_THRESHOLDS]));
+    static RIGHT: std::cell::RefCell<Box<[bool; MAX_THRESHOLDS]>> =
+        std::cell::RefCell::new(Box::new([false; MAX_THRESHOLDS]));
 }
 /// Trees walked in lock-step.
 const LANES: usize = 16;
@@ -150,14 +151,14 @@ impl RankedTrees {
     /// Sets `right[start_f + r]` to whether `row[f]` goes right of threshold `T_f[r]`, for every
     /// threshold (the rest of the table is not read).
     #[inline(always)]
-    fn rank_row(&self, row: &[f32], right: &mut [u8; MAX_THRESHOLDS]) {
+    fn rank_row(&self, row: &[f32], right: &mut [bool; MAX_THRESHOLDS]) {
         let row = &row[..self.n_features];
         for ((&x, &s), &e) in row.iter().zip(&self.starts).zip(&self.starts[1..]) {
             let ts = &self.thresholds[s..e];
             let above = if x.is_nan() { ts.len() } else { ts.partition_point(|&c| c <= x) };
             let (r, l) = right[s..e].split_at_mut(above);
-            r.fill(1);
-            l.fill(0);
+            r.fill(true);
+            l.fill(false);
         }
     }
 
@@ -166,7 +167,7 @@ impl RankedTrees {
     #[inline(always)]
     fn walk<const N: usize, const M: usize>(
         &self,
-        right: &[u8; MAX_THRESHOLDS],
+        right: &[bool; MAX_THRESHOLDS],
         sums: &mut [f32; MAX_GROUPS],
     ) {
         let depth = N.trailing_zeros();
@@ -183,7 +184,7 @@ impl RankedTrees {
             let mut pos = [1usize; LANES];
             for _ in 0..depth {
                 for (j, p) in pos.iter_mut().enumerate() {
-                    *p = 2 * *p + go(chunk[j * N + (*p & (N - 1))]);
+                    *p = 2 * *p + go(chunk[j * N + *p]);
                 }
             }
             for (j, &p) in pos.iter().enumerate() {
