@@ -2,8 +2,10 @@
 """Compare lfdnav-ml's learners with scikit-learn, xgboost, lightgbm, smartcore and linfa-trees
 on two data sets, one subprocess per learner, and print one markdown table per data set.
 
-    cargo build --release -p lfdnav-ml --example ml_bench
     python bench/compare_ml.py [--out DIR] [--demos CSV] [--only rf,gb] [--sets demos,mc]
+
+It first builds the ml_bench example (`cargo build --release -p lfdnav-ml --example ml_bench`),
+so the table is always of the checked-out code.
 
 Run it with the Python of a venv with scikit-learn, xgboost, lightgbm (and numpy).
 
@@ -221,6 +223,9 @@ def main():
     if args.peer is not None:
         return run_peer(args.peer, args.train, args.test)
     os.makedirs(args.out, exist_ok=True)
+    # A stale binary would measure other code than the checkout's.
+    subprocess.run(["cargo", "build", "--release", "-p", "lfdnav-ml", "--example", "ml_bench"],
+                   cwd=ROOT, check=True)
     only = set(args.only.split(",")) if args.only else None
     env = dict(os.environ, RAYON_NUM_THREADS=str(N_JOBS))
     titles = {"demos": "expert demonstrations (maps/train), 80/20 split",
