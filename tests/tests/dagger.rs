@@ -318,3 +318,54 @@ fn dagger_restarts_add_rows_and_bad_values_are_refused() {
         assert!(stderr(&o).contains(needle), "{extra:?}: {}", stderr(&o));
     }
 }
+
+#[test]
+fn dagger_fresh_narrow_maps_are_driven_and_bad_values_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let maps = dir.path().join("maps");
+    write_set(&maps.join("train"), "map,sx,sy,gx,gy,heading\na.map,1,1,14,14,\n");
+    write_set(&maps.join("validation"), "map,sx,sy,gx,gy,heading\na.map,1,14,14,1,\n");
+    let args = |out: &'static str, extra: &[&'static str]| {
+        let mut a = vec![
+            "dagger",
+            "--model",
+            "rf",
+            "--set",
+            "rf.n_estimators=4",
+            "--iterations",
+            "1",
+            "--beta-schedule",
+            "constant:0.5",
+            "--maps",
+            "maps",
+            "--out",
+            out,
+            "--quiet",
+        ];
+        a.extend_from_slice(extra);
+        a
+    };
+    let o = run(
+        dir.path(),
+        &args("narrow", &["--fresh-maps", "1", "--fresh-routes", "1", "--fresh-narrow", "2", "--save-data"]),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let data = std::fs::read_to_string(dir.path().join("narrow/data.csv")).unwrap();
+    for name in ["fresh1_narrow_01.png", "fresh1_narrow_02.png", "fresh1_hard_01.png"] {
+        assert!(data.lines().any(|l| l.starts_with(name)), "no rows from {name}");
+    }
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("narrow/dagger.json")).unwrap())
+            .unwrap();
+    assert_eq!(meta["fresh_narrow"], 2);
+
+    for (extra, needle) in [
+        (&["--fresh-narrow", "3"][..], "--fresh-narrow 3 needs --fresh-maps"),
+        (&["--fresh-maps", "1", "--fresh-narrow", "many"][..], "--fresh-narrow"),
+        (&["--fresh-maps", "1", "--fresh-narrow=-1"][..], "--fresh-narrow"),
+    ] {
+        let o = run(dir.path(), &args("bad", extra));
+        assert!(!o.status.success(), "{extra:?} should fail");
+        assert!(stderr(&o).contains(needle), "{extra:?}: {}", stderr(&o));
+    }
+}

@@ -339,6 +339,12 @@ pub struct DaggerTrainArgs {
     /// Random routes per fresh map.
     #[arg(long, value_name = "N", default_value_t = 20)]
     pub fresh_routes: usize,
+    /// Beyond the paper, off by default: also drive this many "narrow" maps in each round ≥ 1,
+    /// besides the `--fresh-maps` ones (needs `--fresh-maps`): random one-cell-thick walls with
+    /// one-cell gaps, one-cell-wide corridors with side exits, and small blocks
+    /// (`lfdnav_core::narrow`), a geometry the shipped styles rarely have. 0 = none.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub fresh_narrow: usize,
     /// Folder holding `train/` and `validation/` map sets.
     #[arg(long, default_value = "maps")]
     pub maps: PathBuf,

@@ -21,7 +21,9 @@
 //!   With fresh maps, each round `i ≥ 1` instead drives newly generated training maps (the
 //!   shipped generator's easy/medium/hard styles, seeds derived from the run's seed and the
 //!   round, never the shipped maps) with random routes: the learner meets unseen maps every
-//!   round, as it will in validation.
+//!   round, as it will in validation. [`FreshMaps::narrow_maps`] (0 by default) adds that many
+//!   maps of the [`crate::narrow`] style per round: one-cell gaps and one-cell-wide corridors,
+//!   which the shipped styles rarely have.
 //! * Expert takeover ([`DaggerConfig::takeover`], off by default): with β = 0.5 the expert's coin
 //!   breaks a learner's excursion within a few steps, so the states deep in a learner's cycle are
 //!   almost never labelled. With takeover the rollout runs the mixture until the robot is about to
@@ -54,9 +56,10 @@ use rayon::prelude::*;
 use crate::demos::{DemoRow, DemoSource};
 use crate::episode::{derive_seed, run_episode, EpisodeConfig, Outcome, Policy, StepContext, Summary};
 use crate::error::{Error, Result};
+use crate::narrow::{generate_narrow, NarrowConfig};
 use crate::robot::{step, Action, Heading, Pose, StepOutcome};
 use crate::route::Route;
-use crate::shipped::{train_set, ShippedConfig};
+use crate::shipped::{derive_seed as shipped_seed, random_route, train_set, ShippedConfig};
 use crate::sonar::SonarConfig;
 use crate::world::World;
 
@@ -203,11 +206,32 @@ pub struct FreshMaps {
     pub maps_per_category: usize,
     /// Random routes per new map (start and goal at least 20 cells apart, random heading).
     pub routes_per_map: usize,
+    /// Narrow maps ([`crate::narrow`]: one-cell gaps and one-cell-wide corridors) per round, in
+    /// addition to the `3 × maps_per_category` shipped-style maps (default 0, none; a run
+    /// without them drives exactly the maps it drove before they existed).
+    #[serde(default)]
+    pub narrow_maps: usize,
 }
 
 impl FreshMaps {
     /// The maps and routes of round `round` of a run seeded with `seed`, as worlds with `sonar`.
-    /// Map names are `fresh{round}_{category}_{i}.png`.
+    /// Map names are `fresh{round}_{category}_{i}.png`, then the narrow maps
+    /// `fresh{round}_narrow_{i}.png` (`i` from 1, zero-padded to at least 2 digits). Each map and
+    /// its routes come from seeds derived from `(seed, round, map)`, so the result is the same for
+    /// any number of threads, and the shipped-style maps do not depend on `narrow_maps`.
+    ///
+    /// ```
+    /// use lfdnav_core::dagger::FreshMaps;
+    /// use lfdnav_core::SonarConfig;
+    /// let fresh = FreshMaps { maps_per_category: 1, routes_per_map: 2, narrow_maps: 2 };
+    /// let maps = fresh.generate(5, 1, SonarConfig::default()).unwrap();
+    /// let names: Vec<&str> = maps.iter().map(|(n, _, _)| n.as_str()).collect();
+    /// assert_eq!(names[3..], ["fresh1_narrow_01.png", "fresh1_narrow_02.png"]);
+    /// assert!(maps.iter().all(|(_, _, routes)| routes.len() == 2));
+    /// let plain = FreshMaps { narrow_maps: 0, ..fresh }.generate(5, 1, SonarConfig::default()).unwrap();
+    /// assert_eq!(plain.len(), 3);
+    /// assert_eq!(plain[2].1.grid(), maps[2].1.grid(), "narrow maps are appended, nothing else moves");
+    /// ```
     pub fn generate(
         &self,
         seed: u64,
@@ -220,20 +244,55 @@ impl FreshMaps {
             ..ShippedConfig::default()
         };
         // Stream 7 keeps these seeds apart from the shipped sets' (validation 0, training 1, 2).
-        let set = train_set(derive_seed(derive_seed(seed, 7), round as u64), &config)?;
+        let round_seed = derive_seed(derive_seed(seed, 7), round as u64);
+        let set = train_set(round_seed, &config)?;
         let maps: Vec<(String, World)> = set
             .maps()
             .par_iter()
             .map(|m| Ok((format!("fresh{round}_{}", m.name), World::new((*m.grid).clone(), sonar)?)))
             .collect::<Result<_>>()?;
-        Ok(maps
+        let mut out: Vec<(String, World, Vec<Route>)> = maps
             .into_iter()
             .enumerate()
             .map(|(i, (name, world))| {
                 let routes = set.routes().iter().filter(|r| r.map == i).map(|r| r.route).collect();
                 (name, world, routes)
             })
-            .collect())
+            .collect();
+        out.extend(self.narrow(round_seed, round, &config, sonar)?);
+        Ok(out)
+    }
+
+    /// The `narrow_maps` narrow maps of a round, with `routes_per_map` random routes each (map and
+    /// route seeds on streams 8 and 9 of the round's seed, apart from the shipped-style maps').
+    fn narrow(
+        &self,
+        round_seed: u64,
+        round: usize,
+        config: &ShippedConfig,
+        sonar: SonarConfig,
+    ) -> Result<Vec<(String, World, Vec<Route>)>> {
+        let width = self.narrow_maps.to_string().len().max(2);
+        (1..=self.narrow_maps)
+            .into_par_iter()
+            .map(|i| {
+                let name = format!("fresh{round}_narrow_{i:0width$}.png");
+                let grid =
+                    generate_narrow(&NarrowConfig::default(), shipped_seed(round_seed, 8, 0, i as u64))?;
+                let mut rng = ChaCha8Rng::seed_from_u64(shipped_seed(round_seed, 9, 0, i as u64));
+                let routes = (0..self.routes_per_map)
+                    .map(|_| {
+                        random_route(&grid, config.min_route_distance, &mut rng).ok_or_else(|| {
+                            Error::Invalid(format!(
+                                "{name}: no start/goal pair {} cells apart",
+                                config.min_route_distance
+                            ))
+                        })
+                    })
+                    .collect::<Result<Vec<Route>>>()?;
+                Ok((name, World::new(grid, sonar)?, routes))
+            })
+            .collect()
     }
 }
 
@@ -1023,7 +1082,7 @@ mod tests {
         let ws = worlds();
         let rs = routes();
         let srcs = sources(&ws, &rs);
-        let fresh = FreshMaps { maps_per_category: 1, routes_per_map: 2 };
+        let fresh = FreshMaps { maps_per_category: 1, routes_per_map: 2, narrow_maps: 0 };
         let config = DaggerConfig {
             iterations: 2,
             beta: BetaSchedule::Constant(0.5),
@@ -1056,6 +1115,47 @@ mod tests {
         // Round 1 and round 2 maps differ.
         let other = fresh.generate(4, 1, SonarConfig::default()).unwrap();
         assert_ne!(other[0].1.grid(), world.grid());
+    }
+
+    #[test]
+    fn narrow_fresh_maps_are_driven_and_labelled_optimally() {
+        let ws = worlds();
+        let rs = routes();
+        let srcs = sources(&ws, &rs);
+        let fresh = FreshMaps { maps_per_category: 1, routes_per_map: 2, narrow_maps: 2 };
+        let config = DaggerConfig {
+            iterations: 1,
+            beta: BetaSchedule::Constant(0.5),
+            seed: 4,
+            fresh_maps: Some(fresh),
+            ..DaggerConfig::default()
+        };
+        let r = run_lookup(&srcs, &config);
+        // 3 shipped-style maps and 2 narrow maps, 2 routes each.
+        assert_eq!(r.rounds[1].rollouts.episodes, 10);
+        let maps = fresh.generate(4, 1, SonarConfig::default()).unwrap();
+        assert_eq!(maps.len(), 5);
+        for (name, world, routes) in &maps[3..] {
+            assert!(name.starts_with("fresh1_narrow_"), "{name}");
+            assert!(crate::narrow::narrow_cells(world.grid()) >= 20, "{name}");
+            let mut checked = 0;
+            for (row, o) in r.data.rows.iter().zip(&r.data.origins).filter(|(row, _)| &row.map == name) {
+                let goal = world.goal(routes[row.route].goal).unwrap();
+                assert_eq!(Some(row.action), goal.field.expert_action(o.pose));
+                assert_eq!(row.features, world.observe(o.pose, goal).0);
+                checked += 1;
+            }
+            assert!(checked > 0, "{name} was not driven");
+        }
+        // Same seed, same maps for any thread count; the shipped-style maps do not move.
+        let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+        let one = pool(1).install(|| fresh.generate(4, 1, SonarConfig::default()).unwrap());
+        let grids = |m: &[(String, World, Vec<Route>)]| -> Vec<(String, OccupancyGrid, Vec<Route>)> {
+            m.iter().map(|(n, w, r)| (n.clone(), w.grid().clone(), r.clone())).collect()
+        };
+        assert_eq!(grids(&one), grids(&maps));
+        let plain = FreshMaps { narrow_maps: 0, ..fresh }.generate(4, 1, SonarConfig::default()).unwrap();
+        assert_eq!(grids(&plain), grids(&maps[..3]));
     }
 
     /// A learner that always takes the same action.

@@ -94,6 +94,11 @@ pub fn train_loaded(
     let beta: BetaSchedule = t.beta_schedule.parse().context("--beta-schedule")?;
     let features: FeatureSet = t.features.parse().context("--features")?;
     anyhow::ensure!(t.fresh_maps == 0 || t.fresh_routes >= 1, "--fresh-routes must be at least 1");
+    anyhow::ensure!(
+        t.fresh_narrow == 0 || t.fresh_maps > 0,
+        "--fresh-narrow {} needs --fresh-maps K (K ≥ 1): the narrow maps are added to the fresh maps",
+        t.fresh_narrow
+    );
     let restarts = restarts_config(t)?;
     anyhow::ensure!(t.segment >= 1, "--segment must be at least 1");
     let sonar = *train_set.worlds.first().map(|w| w.sonar_config()).unwrap_or(&SonarConfig::default());
@@ -114,8 +119,11 @@ pub fn train_loaded(
             ..EpisodeConfig::default()
         },
         seed,
-        fresh_maps: (t.fresh_maps > 0)
-            .then_some(FreshMaps { maps_per_category: t.fresh_maps, routes_per_map: t.fresh_routes }),
+        fresh_maps: (t.fresh_maps > 0).then_some(FreshMaps {
+            maps_per_category: t.fresh_maps,
+            routes_per_map: t.fresh_routes,
+            narrow_maps: t.fresh_narrow,
+        }),
         takeover: t.expert_takeover,
         restarts,
         segment: t.segment,
@@ -277,6 +285,7 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
         "rollout_sigma": a.train.rollout_sigma,
         "fresh_maps": a.train.fresh_maps,
         "fresh_routes": a.train.fresh_routes,
+        "fresh_narrow": a.train.fresh_narrow,
         "expert_takeover": a.train.expert_takeover,
         "restarts": a.train.restarts,
         "restart_placement": a.train.restart_placement.as_deref().unwrap_or("uniform"),

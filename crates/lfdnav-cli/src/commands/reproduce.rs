@@ -182,6 +182,7 @@ fn dagger_rows(
             features: "paper".into(),
             fresh_maps: a.dagger_fresh_maps,
             fresh_routes: 20,
+            fresh_narrow: 0,
             maps: a.maps.clone(),
             expert_takeover: false,
             restarts: 0,
