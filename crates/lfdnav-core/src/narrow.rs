@@ -32,30 +32,32 @@ use crate::generate::free_space_is_connected;
 use crate::grid::{Cell, OccupancyGrid};
 
 /// Parameters of [`generate_narrow`]; every range is inclusive and drawn uniformly. The defaults
-/// (documented on each field) are the ones DAgger's fresh narrow maps use.
+/// (documented on each field) are the ones DAgger's fresh narrow maps use; they are the denser
+/// of the two settings measured (README, "Narrow fresh maps": half as many walls and corridors
+/// helped the MovingAI room map less).
 #[derive(Debug, Clone, PartialEq)]
 pub struct NarrowConfig {
     /// Map width in cells (default 53, as the shipped maps).
     pub width: usize,
     /// Map height in cells (default 53).
     pub height: usize,
-    /// Gapped walls per map (default 4..=7).
+    /// Gapped walls per map (default 8..=12; long walls cross, so chambers with one-cell gaps form).
     pub walls: (usize, usize),
-    /// Length of a gapped wall in cells (default 12..=40).
+    /// Length of a gapped wall in cells (default 15..=45).
     pub wall_length: (usize, usize),
-    /// Wall cells between two gaps of a gapped wall (default 3..=8).
+    /// Wall cells between two gaps of a gapped wall (default 2..=6).
     pub gap_spacing: (usize, usize),
-    /// One-cell-wide corridors per map (default 3..=6).
+    /// One-cell-wide corridors per map (default 5..=9).
     pub corridors: (usize, usize),
     /// Length of a corridor in cells (default 6..=18).
     pub corridor_length: (usize, usize),
     /// Probability that a corridor gets a one-cell side exit in one of its walls (default 0.7).
     pub side_exit: f64,
-    /// Small blocks per map (default 3..=8).
+    /// Small blocks per map (default 2..=5).
     pub blocks: (usize, usize),
     /// Side of a block in cells (default 1..=3).
     pub block_side: (usize, usize),
-    /// Cap on the fraction of blocked cells (default 0.30).
+    /// Cap on the fraction of blocked cells (default 0.35).
     pub max_density: f64,
     /// Attempts allowed per feature before the generator settles for fewer (default 40).
     pub attempts_per_feature: usize,
@@ -66,15 +68,15 @@ impl Default for NarrowConfig {
         NarrowConfig {
             width: 53,
             height: 53,
-            walls: (4, 7),
-            wall_length: (12, 40),
-            gap_spacing: (3, 8),
-            corridors: (3, 6),
+            walls: (8, 12),
+            wall_length: (15, 45),
+            gap_spacing: (2, 6),
+            corridors: (5, 9),
             corridor_length: (6, 18),
             side_exit: 0.7,
-            blocks: (3, 8),
+            blocks: (2, 5),
             block_side: (1, 3),
-            max_density: 0.30,
+            max_density: 0.35,
             attempts_per_feature: 40,
         }
     }
