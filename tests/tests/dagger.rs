@@ -53,6 +53,39 @@ fn write_set(dir: &Path, routes: &str) {
     std::fs::write(dir.join("routes.csv"), routes).unwrap();
 }
 
+/// `lfdnav dagger` arguments for one β = 0.5 round of an 8-tree forest on `maps/`, written to
+/// `out`, followed by `extra`.
+fn one_round_args(out: &'static str, extra: &[&'static str]) -> Vec<&'static str> {
+    let mut a = vec![
+        "dagger",
+        "--model",
+        "rf",
+        "--set",
+        "rf.n_estimators=8",
+        "--iterations",
+        "1",
+        "--beta-schedule",
+        "constant:0.5",
+        "--maps",
+        "maps",
+        "--out",
+        out,
+        "--quiet",
+    ];
+    a.extend_from_slice(extra);
+    a
+}
+
+/// Asserts that `lfdnav dagger` (one round, see [`one_round_args`]) with each case's extra
+/// arguments fails and its error message contains the case's text.
+fn assert_refused(dir: &Path, cases: &[(&[&'static str], &str)]) {
+    for &(extra, needle) in cases {
+        let o = run(dir, &one_round_args("bad", extra));
+        assert!(!o.status.success(), "{extra:?} should fail");
+        assert!(stderr(&o).contains(needle), "{extra:?}: {}", stderr(&o));
+    }
+}
+
 #[test]
 fn dagger_writes_growing_rounds_and_a_usable_model() {
     let dir = tempfile::tempdir().unwrap();
@@ -266,26 +299,7 @@ fn dagger_restarts_add_rows_and_bad_values_are_refused() {
     let maps = dir.path().join("maps");
     write_set(&maps.join("train"), "map,sx,sy,gx,gy,heading\na.map,1,1,14,14,\nb.map,14,14,1,1,\n");
     write_set(&maps.join("validation"), "map,sx,sy,gx,gy,heading\na.map,1,14,14,1,\n");
-    let args = |out: &'static str, extra: &[&'static str]| {
-        let mut a = vec![
-            "dagger",
-            "--model",
-            "rf",
-            "--set",
-            "rf.n_estimators=8",
-            "--iterations",
-            "1",
-            "--beta-schedule",
-            "constant:0.5",
-            "--maps",
-            "maps",
-            "--out",
-            out,
-            "--quiet",
-        ];
-        a.extend_from_slice(extra);
-        a
-    };
+    let args = one_round_args;
     let new_rows = |out: &str| -> Vec<usize> {
         let csv = std::fs::read_to_string(dir.path().join(out).join("rounds.csv")).unwrap();
         csv.lines().skip(1).map(|l| l.split(',').nth(8).unwrap().parse().unwrap()).collect()
@@ -303,20 +317,19 @@ fn dagger_restarts_add_rows_and_bad_values_are_refused() {
     assert_eq!(meta["restarts"], 3);
     assert_eq!(meta["restart_placement"], "detour");
 
-    for (extra, needle) in [
-        (&["--restarts", "1", "--restart-beta", "1.5"][..], "--restart-beta"),
-        (&["--restart-placement", "detour"][..], "need --restarts"),
-        (&["--restart-beta", "0.2"][..], "need --restarts"),
-        (&["--restart-heading", "goal"][..], "need --restarts"),
-        (&["--restarts", "1", "--restart-heading", "up"][..], "--restart-heading"),
-        (&["--restarts", "1", "--restart-placement", "pockets"][..], "--restart-placement"),
-        (&["--restarts", "many"][..], "--restarts"),
-        (&["--segment", "0"][..], "--segment"),
-    ] {
-        let o = run(dir.path(), &args("bad", extra));
-        assert!(!o.status.success(), "{extra:?} should fail");
-        assert!(stderr(&o).contains(needle), "{extra:?}: {}", stderr(&o));
-    }
+    assert_refused(
+        dir.path(),
+        &[
+            (&["--restarts", "1", "--restart-beta", "1.5"][..], "--restart-beta"),
+            (&["--restart-placement", "detour"][..], "need --restarts"),
+            (&["--restart-beta", "0.2"][..], "need --restarts"),
+            (&["--restart-heading", "goal"][..], "need --restarts"),
+            (&["--restarts", "1", "--restart-heading", "up"][..], "--restart-heading"),
+            (&["--restarts", "1", "--restart-placement", "pockets"][..], "--restart-placement"),
+            (&["--restarts", "many"][..], "--restarts"),
+            (&["--segment", "0"][..], "--segment"),
+        ],
+    );
 }
 
 #[test]
@@ -325,29 +338,12 @@ fn dagger_fresh_narrow_maps_are_driven_and_bad_values_are_refused() {
     let maps = dir.path().join("maps");
     write_set(&maps.join("train"), "map,sx,sy,gx,gy,heading\na.map,1,1,14,14,\n");
     write_set(&maps.join("validation"), "map,sx,sy,gx,gy,heading\na.map,1,14,14,1,\n");
-    let args = |out: &'static str, extra: &[&'static str]| {
-        let mut a = vec![
-            "dagger",
-            "--model",
-            "rf",
-            "--set",
-            "rf.n_estimators=4",
-            "--iterations",
-            "1",
-            "--beta-schedule",
-            "constant:0.5",
-            "--maps",
-            "maps",
-            "--out",
-            out,
-            "--quiet",
-        ];
-        a.extend_from_slice(extra);
-        a
-    };
     let o = run(
         dir.path(),
-        &args("narrow", &["--fresh-maps", "1", "--fresh-routes", "1", "--fresh-narrow", "2", "--save-data"]),
+        &one_round_args(
+            "narrow",
+            &["--fresh-maps", "1", "--fresh-routes", "1", "--fresh-narrow", "2", "--save-data"],
+        ),
     );
     assert!(o.status.success(), "{}", stderr(&o));
     let data = std::fs::read_to_string(dir.path().join("narrow/data.csv")).unwrap();
@@ -359,13 +355,12 @@ fn dagger_fresh_narrow_maps_are_driven_and_bad_values_are_refused() {
             .unwrap();
     assert_eq!(meta["fresh_narrow"], 2);
 
-    for (extra, needle) in [
-        (&["--fresh-narrow", "3"][..], "--fresh-narrow 3 needs --fresh-maps"),
-        (&["--fresh-maps", "1", "--fresh-narrow", "many"][..], "--fresh-narrow"),
-        (&["--fresh-maps", "1", "--fresh-narrow=-1"][..], "--fresh-narrow"),
-    ] {
-        let o = run(dir.path(), &args("bad", extra));
-        assert!(!o.status.success(), "{extra:?} should fail");
-        assert!(stderr(&o).contains(needle), "{extra:?}: {}", stderr(&o));
-    }
+    assert_refused(
+        dir.path(),
+        &[
+            (&["--fresh-narrow", "3"][..], "--fresh-narrow 3 needs --fresh-maps"),
+            (&["--fresh-maps", "1", "--fresh-narrow", "many"][..], "--fresh-narrow"),
+            (&["--fresh-maps", "1", "--fresh-narrow=-1"][..], "--fresh-narrow"),
+        ],
+    );
 }

@@ -1077,20 +1077,37 @@ mod tests {
         assert_ne!(a.data, c.data, "a different seed should change the mixture's coins");
     }
 
-    #[test]
-    fn fresh_maps_are_new_every_round_and_labelled_optimally() {
+    /// DAgger with the lookup learner, β = 0.5 and seed 4, rolling out on `fresh` maps.
+    fn run_fresh(fresh: FreshMaps, iterations: usize) -> DaggerRun<Lookup> {
         let ws = worlds();
         let rs = routes();
-        let srcs = sources(&ws, &rs);
-        let fresh = FreshMaps { maps_per_category: 1, routes_per_map: 2, narrow_maps: 0 };
         let config = DaggerConfig {
-            iterations: 2,
+            iterations,
             beta: BetaSchedule::Constant(0.5),
             seed: 4,
             fresh_maps: Some(fresh),
             ..DaggerConfig::default()
         };
-        let r = run_lookup(&srcs, &config);
+        run_lookup(&sources(&ws, &rs), &config)
+    }
+
+    /// Asserts that every row of `data` on map `name` is the expert's label and the observation
+    /// at its pose on `world`; returns how many rows there were.
+    fn assert_expert_labels(data: &Aggregate, name: &str, world: &World, routes: &[Route]) -> usize {
+        let mut checked = 0;
+        for (row, o) in data.rows.iter().zip(&data.origins).filter(|(row, _)| row.map == name) {
+            let goal = world.goal(routes[row.route].goal).unwrap();
+            assert_eq!(Some(row.action), goal.field.expert_action(o.pose));
+            assert_eq!(row.features, world.observe(o.pose, goal).0);
+            checked += 1;
+        }
+        checked
+    }
+
+    #[test]
+    fn fresh_maps_are_new_every_round_and_labelled_optimally() {
+        let fresh = FreshMaps { maps_per_category: 1, routes_per_map: 2, narrow_maps: 0 };
+        let r = run_fresh(fresh, 2);
         // Round 0 on the given routes; rounds 1 and 2 each on 3 new maps x 2 routes.
         assert_eq!(r.rounds[1].rollouts.episodes, 6);
         assert_eq!(r.rounds[2].rollouts.episodes, 6);
@@ -1104,14 +1121,7 @@ mod tests {
         // The rows of a round are the expert's labels on those maps (regenerated here).
         let maps = fresh.generate(4, 2, SonarConfig::default()).unwrap();
         let (name, world, routes) = &maps[0];
-        let mut checked = 0;
-        for (row, o) in r.data.rows.iter().zip(&r.data.origins).filter(|(row, _)| &row.map == name) {
-            let goal = world.goal(routes[row.route].goal).unwrap();
-            assert_eq!(Some(row.action), goal.field.expert_action(o.pose));
-            assert_eq!(row.features, world.observe(o.pose, goal).0);
-            checked += 1;
-        }
-        assert!(checked > 0);
+        assert!(assert_expert_labels(&r.data, name, world, routes) > 0);
         // Round 1 and round 2 maps differ.
         let other = fresh.generate(4, 1, SonarConfig::default()).unwrap();
         assert_ne!(other[0].1.grid(), world.grid());
@@ -1119,18 +1129,8 @@ mod tests {
 
     #[test]
     fn narrow_fresh_maps_are_driven_and_labelled_optimally() {
-        let ws = worlds();
-        let rs = routes();
-        let srcs = sources(&ws, &rs);
         let fresh = FreshMaps { maps_per_category: 1, routes_per_map: 2, narrow_maps: 2 };
-        let config = DaggerConfig {
-            iterations: 1,
-            beta: BetaSchedule::Constant(0.5),
-            seed: 4,
-            fresh_maps: Some(fresh),
-            ..DaggerConfig::default()
-        };
-        let r = run_lookup(&srcs, &config);
+        let r = run_fresh(fresh, 1);
         // 3 shipped-style maps and 2 narrow maps, 2 routes each.
         assert_eq!(r.rounds[1].rollouts.episodes, 10);
         let maps = fresh.generate(4, 1, SonarConfig::default()).unwrap();
@@ -1138,14 +1138,7 @@ mod tests {
         for (name, world, routes) in &maps[3..] {
             assert!(name.starts_with("fresh1_narrow_"), "{name}");
             assert!(crate::narrow::narrow_cells(world.grid()) >= 20, "{name}");
-            let mut checked = 0;
-            for (row, o) in r.data.rows.iter().zip(&r.data.origins).filter(|(row, _)| &row.map == name) {
-                let goal = world.goal(routes[row.route].goal).unwrap();
-                assert_eq!(Some(row.action), goal.field.expert_action(o.pose));
-                assert_eq!(row.features, world.observe(o.pose, goal).0);
-                checked += 1;
-            }
-            assert!(checked > 0, "{name} was not driven");
+            assert!(assert_expert_labels(&r.data, name, world, routes) > 0, "{name} was not driven");
         }
         // Same seed, same maps for any thread count; the shipped-style maps do not move.
         let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
