@@ -31,20 +31,24 @@ fn unknown_flag_is_an_error() {
 
 #[test]
 fn a_closed_stdout_is_not_a_panic() {
-    // `lfdnav expert ... | head -0`: the reader goes away before the table is printed.
+    // `lfdnav ... | head -0`: the reader goes away before anything is printed; a table printed
+    // through `outln!` and a completion script must both end quietly with success.
     let dir = tempfile::tempdir().unwrap();
     let map = lfdnav_tests::workspace_root().join("maps/validation/empty.png");
-    let mut child = lfdnav_tests::lfdnav(dir.path())
-        .args(["expert", "--map", map.to_str().unwrap(), "--from", "2,2", "--to", "48,48"])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    drop(child.stdout.take());
-    let o = child.wait_with_output().unwrap();
-    let err = stderr(&o);
-    assert!(o.status.success(), "{err}");
-    assert!(!err.contains("panicked"), "{err}");
+    let map = map.to_str().unwrap();
+    for args in [&["expert", "--map", map, "--from", "2,2", "--to", "48,48"][..], &["completions", "bash"]] {
+        let mut child = lfdnav_tests::lfdnav(dir.path())
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        let err = stderr(&o);
+        assert!(o.status.success(), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
 }
 
 #[test]

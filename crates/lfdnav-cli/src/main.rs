@@ -18,31 +18,13 @@ use std::process::ExitCode;
 
 use clap::{CommandFactory, Parser};
 
-/// `println!` panics when stdout is a closed pipe (`lfdnav demos | head -1`); that is the reader's
-/// choice, not an error: exit quietly instead of printing a panic.
-fn exit_quietly_on_closed_stdout() {
-    let default = std::panic::take_hook();
-    std::panic::set_hook(Box::new(move |info| {
-        let payload = info.payload();
-        let message = payload
-            .downcast_ref::<String>()
-            .map(String::as_str)
-            .or_else(|| payload.downcast_ref::<&str>().copied())
-            .unwrap_or("");
-        if message.starts_with("failed printing to stdout") && message.contains("Broken pipe") {
-            std::process::exit(0);
-        }
-        default(info);
-    }));
-}
-
 fn main() -> ExitCode {
-    exit_quietly_on_closed_stdout();
     let cli = args::Cli::parse();
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
-            // A closed pipe (`lfdnav predict ... | head`) is not an error.
+            // A closed pipe (`lfdnav predict ... | head`) is not an error: every print to stdout
+            // (`output::out!`, `outln!`, `print_json`) returns it as `BrokenPipe`.
             if e.chain().any(|c| {
                 c.downcast_ref::<std::io::Error>()
                     .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
@@ -65,7 +47,10 @@ fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
     }
     match cli.command {
         args::Command::Completions(a) => {
-            clap_complete::generate(a.shell, &mut args::Cli::command(), "lfdnav", &mut std::io::stdout());
+            // Generated into memory, then written: a closed stdout is an error, not a panic.
+            let mut script = Vec::new();
+            clap_complete::generate(a.shell, &mut args::Cli::command(), "lfdnav", &mut script);
+            std::io::Write::write_all(&mut std::io::stdout().lock(), &script)?;
             Ok(ExitCode::SUCCESS)
         }
         args::Command::Maps(c) => commands::maps::run(c),

@@ -1,4 +1,6 @@
-//! Output helpers: plain-text tables, atomic file writes, JSON printing.
+//! Output helpers: plain-text tables, atomic file writes, JSON printing, and [`out!`] /
+//! [`outln!`], which print to stdout and return a closed stdout (`lfdnav ... | head`) as an
+//! error where `print!` would panic; `main` treats that error as a quiet exit.
 
 use std::io::Write;
 use std::path::Path;
@@ -97,6 +99,30 @@ pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
         Ok(())
     })
 }
+
+/// Writes formatted text to stdout (what [`out!`] and [`outln!`] call).
+pub fn write_stdout(args: std::fmt::Arguments<'_>) -> std::io::Result<()> {
+    std::io::stdout().lock().write_fmt(args)
+}
+
+/// `print!` that returns from the enclosing function (with `?`) on a write error.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::output::write_stdout(format_args!($($arg)*))?
+    };
+}
+
+/// `println!` that returns from the enclosing function (with `?`) on a write error.
+macro_rules! outln {
+    () => {
+        $crate::output::write_stdout(format_args!("\n"))?
+    };
+    ($($arg:tt)*) => {
+        $crate::output::write_stdout(format_args!("{}\n", format_args!($($arg)*)))?
+    };
+}
+
+pub(crate) use {out, outln};
 
 /// Prints `value` as pretty JSON on stdout.
 pub fn print_json(value: &impl serde::Serialize) -> Result<()> {

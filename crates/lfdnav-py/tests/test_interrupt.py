@@ -9,6 +9,9 @@ SCRIPT = textwrap.dedent("""
     import lfdnav
     X, y = lfdnav.demos(lfdnav.validation_maps())
     X, y = np.tile(X, (4, 1)), np.tile(y, 4)
+    # A shell that starts a job in the background hands it SIGINT ignored, and then Python
+    # installs no KeyboardInterrupt handler: install it, as an interactive session has it.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
     t0 = time.perf_counter()
     try:

@@ -21,7 +21,7 @@ use crate::args::{DaggerArgs, DaggerTrainArgs, WorldArgs};
 use crate::data::N_ACTIONS;
 use crate::evaluation::run_model;
 use crate::models::{check_policy_model, compose, fit_bases, load_model, ClassifierPolicy};
-use crate::output::{fmt_f, print_json, write_atomic, write_json, Table};
+use crate::output::{fmt_f, out, outln, print_json, write_atomic, write_json, Table};
 use crate::plots::{lines, Series};
 use crate::spec::{HyperParams, ModelSpec};
 use crate::worlds::{sonar_config, LoadedSet};
@@ -237,7 +237,7 @@ pub fn rounds_csv(rounds: &[RoundRecord]) -> String {
 }
 
 /// Prints the per-round table.
-pub fn print_rounds(rounds: &[RoundRecord]) {
+pub fn print_rounds(rounds: &[RoundRecord]) -> Result<()> {
     let mut t = Table::new([
         "round",
         "beta",
@@ -266,7 +266,8 @@ pub fn print_rounds(rounds: &[RoundRecord]) {
             r.validation.step_limits.to_string(),
         ]);
     }
-    print!("{}", t.render());
+    out!("{}", t.render());
+    Ok(())
 }
 
 /// Runs `lfdnav dagger`.
@@ -327,7 +328,7 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
     if a.json {
         print_json(&meta)?;
     } else {
-        println!(
+        outln!(
             "DAgger {} ({}), beta {}, {} features, validation {}",
             trained.spec.name(),
             trained.spec,
@@ -335,9 +336,9 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
             trained.features,
             a.train.maps.join("validation").display()
         );
-        print_rounds(rounds);
+        print_rounds(rounds)?;
         if let Some(dir) = &a.out {
-            println!("wrote {}/{{model.json,bc.json,rounds.csv,rounds.png,dagger.json}}", dir.display());
+            outln!("wrote {}/{{model.json,bc.json,rounds.csv,rounds.png,dagger.json}}", dir.display());
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -7,7 +7,7 @@ use lfdnav_core::demos::{expert_demonstrations_with, write_demos_csv, DemoOption
 use lfdnav_core::{Action, Route};
 
 use crate::args::DemosArgs;
-use crate::output::{print_json, Table};
+use crate::output::{out, outln, print_json, Table};
 use crate::worlds::{demo_options, sonar_config, LoadedSet};
 
 /// Demonstrations of every route of a loaded set, rows in route-file order per map.
@@ -43,7 +43,7 @@ pub fn run(a: DemosArgs) -> Result<ExitCode> {
             "seconds": t0.elapsed().as_secs_f64(),
         }))?;
     } else {
-        println!(
+        outln!(
             "{} rows from {} routes on {} maps -> {} ({:.2} s)",
             rows.len(),
             set.set.routes().len(),
@@ -59,7 +59,7 @@ pub fn run(a: DemosArgs) -> Result<ExitCode> {
                 format!("{:.1}", 100.0 * c as f64 / rows.len().max(1) as f64),
             ]);
         }
-        print!("{}", t.render());
+        out!("{}", t.render());
     }
     Ok(ExitCode::SUCCESS)
 }

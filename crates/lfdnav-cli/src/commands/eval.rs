@@ -10,7 +10,7 @@ use lfdnav_core::render::{write_render_png, RenderOptions, Trajectory, EXPERT_CO
 use crate::args::EvalArgs;
 use crate::evaluation::{episode_records, model_record, run_expert, run_model, run_model_sampled, scores};
 use crate::models::{check_policy_model, load_model, ActionSampling};
-use crate::output::{fmt_f, print_json, Table};
+use crate::output::{fmt_f, out, outln, print_json, Table};
 use crate::report::ModelRecord;
 use crate::spec::ModelSpec;
 use crate::worlds::{sonar_config, LoadedSet};
@@ -86,7 +86,7 @@ fn render(
 }
 
 /// Prints a TR/TE/TP table of `records` (after the expert's row).
-pub fn print_table(expert: &crate::report::Scores, records: &[ModelRecord]) {
+pub fn print_table(expert: &crate::report::Scores, records: &[ModelRecord]) -> Result<()> {
     let mut t =
         Table::new(["model", "kind", "TR %", "TE s", "TP", "success", "collision", "loop", "step limit"]);
     t.row([
@@ -109,7 +109,8 @@ pub fn print_table(expert: &crate::report::Scores, records: &[ModelRecord]) {
             r.outcomes.step_limit.to_string(),
         ]);
     }
-    print!("{}", t.render());
+    out!("{}", t.render());
+    Ok(())
 }
 
 /// Runs `lfdnav eval`.
@@ -157,8 +158,8 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
                 format!(" (actions drawn: temperature {}, floor {}, seed {})", s.temperature, s.floor, a.seed)
             })
             .unwrap_or_default();
-        println!("{} episodes on {}{how}", set.set.routes().len(), a.maps.display());
-        print_table(&expert_scores, &records);
+        outln!("{} episodes on {}{how}", set.set.routes().len(), a.maps.display());
+        print_table(&expert_scores, &records)?;
     }
     Ok(ExitCode::SUCCESS)
 }

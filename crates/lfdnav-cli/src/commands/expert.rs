@@ -8,7 +8,7 @@ use lfdnav_core::Cell;
 use serde::Serialize;
 
 use crate::args::ExpertArgs;
-use crate::output::{print_json, Table};
+use crate::output::{out, outln, print_json, Table};
 
 /// Parses `X,Y`.
 pub fn parse_cell(s: &str, flag: &str) -> Result<Cell> {
@@ -82,8 +82,8 @@ pub fn run(a: ExpertArgs) -> Result<ExitCode> {
                     if r.matches == Some(true) { "yes".into() } else { "NO".into() },
                 ]);
             }
-            print!("{}", t.render());
-            println!("{} queries, {mismatches} mismatches", reports.len());
+            out!("{}", t.render());
+            outln!("{} queries, {mismatches} mismatches", reports.len());
         }
         return Ok(if mismatches == 0 { ExitCode::SUCCESS } else { ExitCode::from(1) });
     }
@@ -113,8 +113,8 @@ pub fn run(a: ExpertArgs) -> Result<ExitCode> {
         })?;
     } else {
         match &path {
-            Some(p) => println!("{start} -> {goal}: length {:.5}, {} steps", p.length, p.cells.len() - 1),
-            None => println!("{start} -> {goal}: no path"),
+            Some(p) => outln!("{start} -> {goal}: length {:.5}, {} steps", p.length, p.cells.len() - 1),
+            None => outln!("{start} -> {goal}: no path"),
         }
     }
     Ok(if path.is_some() { ExitCode::SUCCESS } else { ExitCode::from(1) })

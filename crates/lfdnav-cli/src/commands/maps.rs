@@ -7,7 +7,7 @@ use lfdnav_core::render::{write_render_png, RenderOptions};
 use lfdnav_core::routes::read_routes;
 
 use crate::args::MapsCommand;
-use crate::output::print_json;
+use crate::output::{outln, print_json};
 
 /// Runs a `maps` subcommand.
 pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
@@ -41,7 +41,7 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
                     "train": {"maps": count("train", "png"), "routes": routes("train")?},
                 }))?;
             } else {
-                println!("wrote {} files under {}", files.len(), out.display());
+                outln!("wrote {} files under {}", files.len(), out.display());
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -86,7 +86,7 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
                 }))?;
                 return Ok(ExitCode::SUCCESS);
             }
-            println!(
+            outln!(
                 "{}: {}x{} cells, {} blocked; {} route(s) drawn -> {}",
                 map.display(),
                 grid.width(),

@@ -14,7 +14,7 @@ use lfdnav_ml::Dataset;
 use crate::args::{DaggerTrainArgs, ReproduceArgs};
 use crate::commands::demos::demonstrations;
 use crate::evaluation::{model_record, run_expert, run_model, scores};
-use crate::output::{fmt_f, print_json, write_atomic, write_json, Table};
+use crate::output::{fmt_f, out, outln, print_json, write_atomic, write_json, Table};
 use crate::plots::{grouped_bars, lines, trajectory_sheet, Series, TrajectoryPanel};
 use crate::report::{
     paper_tr, table2_csv, table3_csv, DaggerRecord, DaggerRoundRecord, ModelRecord, OutcomeCounts, Results,
@@ -302,8 +302,8 @@ fn dagger_outputs(out: &Path, runs: &[DaggerRecord]) -> Result<()> {
 }
 
 /// The DAgger rows beside the behaviour-cloning ones.
-fn print_dagger(runs: &[DaggerRecord], records: &[ModelRecord]) {
-    println!("\nBeyond the paper: DAgger ({} rounds, validation TR % per round)", runs[0].rounds.len() - 1);
+fn print_dagger(runs: &[DaggerRecord], records: &[ModelRecord]) -> Result<()> {
+    outln!("\nBeyond the paper: DAgger ({} rounds, validation TR % per round)", runs[0].rounds.len() - 1);
     let n = runs.iter().map(|d| d.rounds.len()).max().unwrap_or(0);
     let mut head = vec!["model".to_string(), "BC row TR".to_string()];
     head.extend((0..n).map(|i| format!("round {i}")));
@@ -318,10 +318,11 @@ fn print_dagger(runs: &[DaggerRecord], records: &[ModelRecord]) {
         row.extend([o.success, o.collision, o.loops, o.step_limit].map(|v| v.to_string()));
         t.row(row);
     }
-    print!("{}", t.render());
-    println!(
+    out!("{}", t.render());
+    outln!(
         "(round 0 is the behaviour-cloning row's model; rounds ≥ 1 add the rollouts' states to all the demonstrations)"
     );
+    Ok(())
 }
 
 /// The share of the demonstration rows the models are fitted on, given `--test-fraction`
@@ -447,7 +448,7 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
         print_json(&results)?;
         return Ok(ExitCode::SUCCESS);
     }
-    println!(
+    outln!(
         "{} demonstration rows from {} training routes (models fitted on {}, metrics on the held-out {}, \
          class weights {class_weight}); {} validation episodes per model\n",
         rows.len(),
@@ -456,7 +457,7 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
         test.n_rows(),
         val.set.routes().len()
     );
-    println!("Table 2 (base models): ours | paper");
+    outln!("Table 2 (base models): ours | paper");
     let mut t2 =
         Table::new(["model", "TR %", "paper TR", "TE s", "paper TE", "TP", "paper TP", "acc %", "fit s"]);
     for (name, label, ptr, pte, ptp) in PAPER_TABLE2 {
@@ -474,8 +475,8 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
             ]);
         }
     }
-    print!("{}", t2.render());
-    println!("\nTable 3 (voting): ours | paper");
+    out!("{}", t2.render());
+    outln!("\nTable 3 (voting): ours | paper");
     let mut t3 = Table::new(["combination", "hard TR", "paper", "soft TR", "paper", "hard TP", "soft TP"]);
     for (name, label, p) in PAPER_TABLE3 {
         let find = |k: &str| records.iter().find(|r| r.kind == k && r.name == name);
@@ -490,25 +491,28 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
             s.and_then(|r| r.tp).map(|v| format!("{v:.2}")).unwrap_or("-".into()),
         ]);
     }
-    print!("{}", t3.render());
+    out!("{}", t3.render());
     let mut diffs: Vec<(f64, String)> = records
         .iter()
         .filter_map(|r| paper_tr(&r.name, &r.kind).map(|p| (r.tr - p, format!("{} {}", r.kind, r.name))))
         .collect();
     diffs.sort_by(|x, y| y.0.abs().partial_cmp(&x.0.abs()).unwrap_or(std::cmp::Ordering::Equal));
-    println!("\nWhere ours differ most from the paper (TR points):");
+    outln!("\nWhere ours differ most from the paper (TR points):");
     for (d, n) in diffs.iter().take(5) {
-        println!("  {n:<22} {d:+.2}");
+        outln!("  {n:<22} {d:+.2}");
     }
     if !dagger_runs.is_empty() {
-        print_dagger(&dagger_runs, &records);
+        print_dagger(&dagger_runs, &records)?;
     }
     let r = &records[best];
-    println!(
+    outln!(
         "\nbest: {} {} TR {:.2}% (paper's best 87.5%); expert TR {:.2}%",
-        r.kind, r.name, r.tr, results.expert.tr
+        r.kind,
+        r.name,
+        r.tr,
+        results.expert.tr
     );
-    println!(
+    outln!(
         "time: load {:.2} s, demos {:.2} s, fit {:.2} s, episodes {:.2} s (the paper's pipeline {:.2} s); \
          DAgger {:.2} s, outputs {:.2} s, total {:.2} s",
         timing.load_s,
@@ -520,7 +524,7 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
         timing.outputs_s,
         timing.total_s
     );
-    println!("wrote {}", a.out.display());
+    outln!("wrote {}", a.out.display());
     Ok(ExitCode::SUCCESS)
 }
 

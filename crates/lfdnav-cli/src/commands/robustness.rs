@@ -9,7 +9,7 @@ use lfdnav_ml::persist::Model;
 
 use crate::args::RobustnessArgs;
 use crate::evaluation::run_model;
-use crate::output::{fmt_f, print_json, write_atomic, Table};
+use crate::output::{fmt_f, out, outln, print_json, write_atomic, Table};
 use crate::plots::{lines, Series};
 use crate::worlds::LoadedSet;
 
@@ -119,7 +119,7 @@ pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
     if a.json {
         print_json(&serde_json::json!({ "seed": a.seed, "sonar_range": sonar.max_range, "points": points }))?;
     } else {
-        println!(
+        outln!(
             "{} validation routes × {} repeat(s), sonar range {}",
             val.set.routes().len(),
             a.repeats,
@@ -137,8 +137,8 @@ pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
                 p.step_limits.to_string(),
             ]);
         }
-        print!("{}", t.render());
-        println!("wrote {}/{{robustness.csv,robustness_sigma.png,robustness_slip.png}}", a.out.display());
+        out!("{}", t.render());
+        outln!("wrote {}/{{robustness.csv,robustness_sigma.png,robustness_slip.png}}", a.out.display());
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -9,7 +9,7 @@ use lfdnav_ml::synth::train_test_split;
 
 use crate::args::TrainArgs;
 use crate::data::read_table;
-use crate::output::{fmt_f, print_json, Table};
+use crate::output::{fmt_f, out, outln, print_json, Table};
 use crate::spec::{HyperParams, ModelSpec};
 use crate::training::train_all;
 
@@ -63,7 +63,7 @@ pub fn run(a: TrainArgs) -> Result<ExitCode> {
             "features": set, "train_rows": train.n_rows(), "test_rows": test.n_rows(), "seed": a.seed, "models": rows
         }))?;
     } else {
-        println!(
+        outln!(
             "trained on {} rows ({} features: {}), scored on {} held-out rows",
             train.n_rows(),
             set,
@@ -84,8 +84,8 @@ pub fn run(a: TrainArgs) -> Result<ExitCode> {
                 p.display().to_string(),
             ]);
         }
-        print!("{}", table.render());
-        println!("(precision, recall and F1 are weighted by class support)");
+        out!("{}", table.render());
+        outln!("(precision, recall and F1 are weighted by class support)");
     }
     Ok(ExitCode::SUCCESS)
 }

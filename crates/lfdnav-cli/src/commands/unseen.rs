@@ -17,7 +17,7 @@ use rand::SeedableRng;
 
 use crate::args::UnseenArgs;
 use crate::evaluation::{outcome_name, run_expert, run_model};
-use crate::output::{fmt_f, print_json, write_atomic, Table};
+use crate::output::{fmt_f, out, outln, print_json, write_atomic, Table};
 use crate::plots::{grouped_bars, Series};
 use crate::worlds::LoadedSet;
 
@@ -262,22 +262,22 @@ pub fn run(a: UnseenArgs) -> Result<ExitCode> {
             "rendered": rendered.iter().map(|(p, w)| serde_json::json!({"path": p, "episode": w})).collect::<Vec<_>>(),
         }))?;
     } else {
-        println!("sonar range {}; unseen maps from seed {}", sonar.max_range, a.seed);
+        outln!("sonar range {}; unseen maps from seed {}", sonar.max_range, a.seed);
         let mut t = Table::new(["family", "model"].into_iter().chain(OUTCOME_COLUMNS));
         for r in &rows {
             t.row([r.family.clone(), r.model.clone()].into_iter().chain(outcome_cells(&r.summary)));
         }
-        print!("{}", t.render());
-        println!("MovingAI per map:");
+        out!("{}", t.render());
+        outln!("MovingAI per map:");
         let mut t = Table::new(["map", "model"].into_iter().chain(OUTCOME_COLUMNS));
         for r in map_rows.iter().filter(|r| r.family == "movingai") {
             t.row([r.map.clone(), r.model.clone()].into_iter().chain(outcome_cells(&r.summary)));
         }
-        print!("{}", t.render());
+        out!("{}", t.render());
         for (p, w) in &rendered {
-            println!("rendered {}: {w}", p.display());
+            outln!("rendered {}: {w}", p.display());
         }
-        println!("wrote {}/{{unseen.csv,unseen_maps.csv,unseen.png}}", a.out.display());
+        outln!("wrote {}/{{unseen.csv,unseen_maps.csv,unseen.png}}", a.out.display());
     }
     Ok(ExitCode::SUCCESS)
 }
