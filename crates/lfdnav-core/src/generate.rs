@@ -147,12 +147,7 @@ impl GeneratorConfig {
     /// Checks the parameters; the generator calls it first.
     pub fn check(&self) -> Result<()> {
         let bad = |m: String| Err(Error::Invalid(format!("generator config: {m}")));
-        if self.width < 8 || self.height < 8 {
-            return bad(format!("maps must be at least 8x8, got {}x{}", self.width, self.height));
-        }
-        if self.width.saturating_mul(self.height) > 1 << 24 {
-            return bad(format!("a {}x{} map is too large", self.width, self.height));
-        }
+        check_map_size(self.width, self.height).or_else(bad)?;
         if self.clear_radius < 0 {
             return bad(format!("clear_radius must be ≥ 0, got {}", self.clear_radius));
         }
@@ -173,6 +168,18 @@ impl GeneratorConfig {
         }
         Ok(())
     }
+}
+
+/// The map size every generator accepts: at least 8×8 cells, at most 2^24 cells; the error is the
+/// message the caller's config error wraps.
+pub(crate) fn check_map_size(width: usize, height: usize) -> std::result::Result<(), String> {
+    if width < 8 || height < 8 {
+        return Err(format!("maps must be at least 8x8, got {width}x{height}"));
+    }
+    if width.saturating_mul(height) > 1 << 24 {
+        return Err(format!("a {width}x{height} map is too large"));
+    }
+    Ok(())
 }
 
 /// Generates a map of `category` whose `keep_clear` cells (route endpoints) are free, surrounded

@@ -28,7 +28,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::{Error, Result};
-use crate::generate::free_space_is_connected;
+use crate::generate::{check_map_size, free_space_is_connected};
 use crate::grid::{Cell, OccupancyGrid};
 
 /// Parameters of [`generate_narrow`]; every range is inclusive and drawn uniformly. The defaults
@@ -93,12 +93,7 @@ impl NarrowConfig {
     /// ```
     pub fn check(&self) -> Result<()> {
         let bad = |m: String| Err(Error::Invalid(format!("narrow map config: {m}")));
-        if self.width < 8 || self.height < 8 {
-            return bad(format!("maps must be at least 8x8, got {}x{}", self.width, self.height));
-        }
-        if self.width.saturating_mul(self.height) > 1 << 24 {
-            return bad(format!("a {}x{} map is too large", self.width, self.height));
-        }
+        check_map_size(self.width, self.height).or_else(bad)?;
         let ranges = [
             ("walls", self.walls, 0),
             ("wall_length", self.wall_length, 3),
