@@ -5,7 +5,7 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use lfdnav_ml::boost::GradientBoostingParams;
+use lfdnav_ml::boost::{GradientBoostingParams, RankedTrees};
 use lfdnav_ml::{Classifier, Dataset, Fit};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -51,9 +51,20 @@ fn bench_boost(c: &mut Criterion) {
             black_box(out[0])
         })
     });
-    // The float walk of the complete trees the ranked layout replaced (the same sums, bit for bit).
+    // The layouts the masked one replaced (the same sums, bit for bit): the ranked walk, the
+    // float walk of the complete trees and the arena walk.
     let complete = model.complete_trees().expect("depth-6 trees have a complete layout");
-    assert!(model.ranked_trees().is_some(), "the predictions above walk the ranked layout");
+    if model.masked_trees().is_some() {
+        let ranked = RankedTrees::build(complete).expect("under 2^16 thresholds");
+        g.bench_function("predict_row_100_rounds_8_classes_depth6_ranked_walk", |b| {
+            b.iter(|| {
+                i = (i + 1) % rows.n_rows();
+                out = [0f32; 8];
+                ranked.accumulate(black_box(rows.features().row(i)), &mut out);
+                black_box(out[0])
+            })
+        });
+    }
     g.bench_function("predict_row_100_rounds_8_classes_depth6_float_walk", |b| {
         b.iter(|| {
             i = (i + 1) % rows.n_rows();

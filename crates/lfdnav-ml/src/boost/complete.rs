@@ -49,6 +49,9 @@ pub struct CompleteTrees {
     depth: u32,
     n_features: usize,
     splits: Vec<Split>,
+    /// Parallel to `splits`: whether the slot holds a split of the arena (not slot 0 nor a
+    /// dummy below a shallow leaf).
+    real: Vec<bool>,
     leaves: Vec<f32>,
     groups: Vec<u32>,
     weights: Vec<f32>,
@@ -72,6 +75,7 @@ impl CompleteTrees {
             depth,
             n_features,
             splits: vec![Split { threshold: 0.0, feature: 0 }; n_trees * width],
+            real: vec![false; n_trees * width],
             leaves: vec![0.0; n_trees * width],
             groups: arena.trees.iter().map(|t| t.group).collect(),
             weights: arena.trees.iter().map(|t| t.weight).collect(),
@@ -79,6 +83,7 @@ impl CompleteTrees {
         for (t, tr) in arena.trees.iter().enumerate() {
             let splits = &mut c.splits[t * width..(t + 1) * width];
             let leaves = &mut c.leaves[t * width..(t + 1) * width];
+            let real = &mut c.real[t * width..(t + 1) * width];
             // (arena index, complete position from 1, level)
             let mut stack = vec![(tr.root as usize, 1usize, 0u32)];
             while let Some((i, pos, level)) = stack.pop() {
@@ -90,6 +95,7 @@ impl CompleteTrees {
                     leaves[first..first + run].iter_mut().for_each(|v| *v = node.value);
                 } else {
                     splits[pos] = Split { threshold: node.value, feature: node.feature & FEATURE_MASK };
+                    real[pos] = true;
                     let l = node.left as usize;
                     stack.push((l, 2 * pos, level + 1));
                     stack.push((l + 1, 2 * pos + 1, level + 1));
@@ -109,10 +115,11 @@ impl CompleteTrees {
         self.n_features
     }
 
-    /// Every tree's `2^D` split slots in order, `(threshold, feature)` (slot 0 and the splits
-    /// below a shallow leaf are `(0.0, 0)`).
-    pub(super) fn splits(&self) -> impl Iterator<Item = (f32, u32)> + '_ {
-        self.splits.iter().map(|s| (s.threshold, s.feature))
+    /// Every tree's `2^D` split slots in order, `Some((threshold, feature))` for a split of the
+    /// arena, `None` for slot 0 and the dummies below a shallow leaf (whichever way a dummy
+    /// sends a row, the row gets the leaf's value).
+    pub(super) fn splits(&self) -> impl Iterator<Item = Option<(f32, u32)>> + '_ {
+        self.splits.iter().zip(&self.real).map(|(s, &real)| real.then_some((s.threshold, s.feature)))
     }
 
     /// Every tree's `2^D` leaf values in order (unweighted).

@@ -11,6 +11,7 @@ use super::bins::BinnedMatrix;
 use super::complete::CompleteTrees;
 use super::gradients::softmax_gradients;
 use super::grow::{grow_tree, GradPair, GrowParams};
+use super::masked::{Kernel, MaskedTrees};
 use super::params::GradientBoostingValidParams;
 use super::ranked::RankedTrees;
 use super::tree::TreeArena;
@@ -21,9 +22,11 @@ use crate::error::{MlError, Result};
 /// A multi-class gradient-boosted tree ensemble with a softmax output: `n_classes` trees per
 /// round, tree `t` adding to class `t % n_classes`.
 ///
-/// Besides the arena (what is saved) it holds the trees' [`CompleteTrees`] layout and its
-/// [`RankedTrees`] form, rebuilt whenever a model is made (fitted, deserialized or built from
-/// parts), which predictions of rows without missing values walk.
+/// Besides the arena (what is saved) it holds the trees' [`CompleteTrees`] layout and the
+/// faster form of it that predictions of rows without missing values walk: [`MaskedTrees`]
+/// when the CPU has a SIMD kernel for it and the trees fit its byte limits, else
+/// [`RankedTrees`]. They are rebuilt whenever a model is made (fitted, deserialized or built
+/// from parts).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(from = "GradientBoostingRepr", into = "GradientBoostingRepr")]
 pub struct GradientBoosting {
@@ -31,8 +34,22 @@ pub struct GradientBoosting {
     n_classes: usize,
     base_score: f32,
     arena: TreeArena,
+    /// Boxed, so that a model (and the enums holding one) stays small to move.
+    layouts: Box<Layouts>,
+}
+
+/// The inference layouts derived from a model's arena.
+#[derive(Debug, Clone)]
+struct Layouts {
     complete: Option<CompleteTrees>,
-    ranked: Option<RankedTrees>,
+    fast: Option<FastTrees>,
+}
+
+/// The faster form of the complete trees a row without missing values is walked through.
+#[derive(Debug, Clone)]
+enum FastTrees {
+    Masked(MaskedTrees),
+    Ranked(RankedTrees),
 }
 
 /// The saved form of [`GradientBoosting`] (unchanged by the inference layout).
@@ -47,14 +64,18 @@ struct GradientBoostingRepr {
 impl From<GradientBoostingRepr> for GradientBoosting {
     fn from(r: GradientBoostingRepr) -> Self {
         let complete = CompleteTrees::build(&r.arena, r.n_features, r.n_classes);
-        let ranked = complete.as_ref().and_then(RankedTrees::build);
+        let kernel = Kernel::detect();
+        let fast = complete.as_ref().and_then(|c| {
+            // The portable masked walk is no faster than the ranked one.
+            let masked = if kernel == Kernel::Portable { None } else { MaskedTrees::build(c, kernel) };
+            masked.map(FastTrees::Masked).or_else(|| RankedTrees::build(c).map(FastTrees::Ranked))
+        });
         GradientBoosting {
             n_features: r.n_features,
             n_classes: r.n_classes,
             base_score: r.base_score,
             arena: r.arena,
-            complete,
-            ranked,
+            layouts: Box::new(Layouts { complete, fast }),
         }
     }
 }
@@ -141,22 +162,36 @@ impl GradientBoosting {
     /// The complete-tree layout predictions walk (`None` for trees deeper than
     /// [`complete::MAX_DEPTH`](super::complete::MAX_DEPTH) or an invalid arena).
     pub fn complete_trees(&self) -> Option<&CompleteTrees> {
-        self.complete.as_ref()
+        self.layouts.complete.as_ref()
     }
 
     /// The ranked form of [`GradientBoosting::complete_trees`] predictions walk when there is
-    /// one (`None` beyond [`ranked::MAX_THRESHOLDS`](super::ranked::MAX_THRESHOLDS) distinct
-    /// thresholds).
+    /// one and no [`GradientBoosting::masked_trees`] (`None` beyond
+    /// [`ranked::MAX_THRESHOLDS`](super::ranked::MAX_THRESHOLDS) distinct thresholds).
     pub fn ranked_trees(&self) -> Option<&RankedTrees> {
-        self.ranked.as_ref()
+        match &self.layouts.fast {
+            Some(FastTrees::Ranked(r)) => Some(r),
+            _ => None,
+        }
+    }
+
+    /// The masked form of [`GradientBoosting::complete_trees`] predictions walk when the CPU
+    /// has a SIMD kernel for it ([`Kernel::detect`]) and the trees fit its limits (depth,
+    /// features and thresholds per feature, see [`masked`](super::masked)).
+    pub fn masked_trees(&self) -> Option<&MaskedTrees> {
+        match &self.layouts.fast {
+            Some(FastTrees::Masked(m)) => Some(m),
+            _ => None,
+        }
     }
 
     /// The raw scores (margins) of one row, before the softmax.
     pub fn predict_margin_row(&self, row: &[f32], out: &mut [f32]) {
         out.iter_mut().for_each(|o| *o = self.base_score);
         if row.len() >= self.n_features && !row.iter().any(|v| v.is_nan()) {
-            match (&self.ranked, &self.complete) {
-                (Some(r), _) => r.accumulate(row, out),
+            match (&self.layouts.fast, &self.layouts.complete) {
+                (Some(FastTrees::Masked(m)), _) => m.accumulate(row, out),
+                (Some(FastTrees::Ranked(r)), _) => r.accumulate(row, out),
                 (None, Some(c)) => c.accumulate(row, out),
                 (None, None) => self.arena.accumulate_complete(row, out),
             }
@@ -292,7 +327,9 @@ mod tests {
         assert_eq!(back, model);
         for m in [&model, &back] {
             assert!(m.complete_trees().is_some());
-            assert!(m.ranked_trees().is_some());
+            // One of the two fast forms, whichever this CPU walks.
+            assert_ne!(m.masked_trees().is_some(), m.ranked_trees().is_some());
+            assert_eq!(m.masked_trees().is_some(), Kernel::detect() != Kernel::Portable);
             for r in 0..200 {
                 let row: Vec<f32> = (0..4).map(|j| ((r * 7 + j * 13) % 29) as f32 * 0.08 - 1.1).collect();
                 let (mut want, mut got) = ([model.base_score; 4], [0f32; 4]);

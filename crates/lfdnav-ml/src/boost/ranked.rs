@@ -68,46 +68,28 @@ impl RankedTrees {
     /// [`MAX_THRESHOLDS`] distinct thresholds in all or a tree's group is [`MAX_GROUPS`] or
     /// more (callers then keep the float walk).
     pub fn build(complete: &CompleteTrees) -> Option<RankedTrees> {
-        let n_features = complete.n_features();
-        let mut per_feature: Vec<Vec<f32>> = vec![Vec::new(); n_features];
-        for (threshold, feature) in complete.splits() {
-            per_feature[feature as usize].push(threshold);
-        }
-        let mut starts = Vec::with_capacity(n_features + 1);
-        let mut thresholds = Vec::new();
-        for t in &mut per_feature {
-            // Distinct by `<` (so 0.0 and -0.0 share a rank): thresholds are finite.
-            t.sort_unstable_by(f32::total_cmp);
-            t.dedup_by(|a, b| a == b);
-            starts.push(thresholds.len());
-            thresholds.extend_from_slice(t);
-        }
-        starts.push(thresholds.len());
+        let (starts, thresholds) = sorted_thresholds(complete);
         if thresholds.len() > MAX_THRESHOLDS || complete.groups().iter().any(|&g| g as usize >= MAX_GROUPS) {
             return None;
         }
         let splits = complete
             .splits()
-            .map(|(threshold, feature)| {
-                let f = feature as usize;
-                let ts = &thresholds[starts[f]..starts[f + 1]];
-                (starts[f] + ts.partition_point(|&c| c < threshold)) as u16
+            .map(|split| match split {
+                Some((threshold, feature)) => {
+                    let f = feature as usize;
+                    (starts[f] + rank_of(&thresholds[starts[f]..starts[f + 1]], threshold)) as u16
+                }
+                // Any position: the leaves below a dummy are all the same.
+                None => 0,
             })
-            .collect();
-        let width = 1usize << complete.depth();
-        let leaves = complete
-            .leaves()
-            .chunks_exact(width)
-            .zip(complete.weights())
-            .flat_map(|(tree, &w)| tree.iter().map(move |&v| if w == 1.0 { v } else { v * w }))
             .collect();
         Some(RankedTrees {
             depth: complete.depth(),
-            n_features,
+            n_features: complete.n_features(),
             starts,
             thresholds,
             splits,
-            leaves,
+            leaves: weighted_leaves(complete),
             groups: complete.groups().iter().map(|&g| g as u8).collect(),
         })
     }
@@ -154,8 +136,7 @@ impl RankedTrees {
     fn rank_row(&self, row: &[f32], right: &mut [bool; MAX_THRESHOLDS]) {
         let row = &row[..self.n_features];
         for ((&x, &s), &e) in row.iter().zip(&self.starts).zip(&self.starts[1..]) {
-            let ts = &self.thresholds[s..e];
-            let above = if x.is_nan() { ts.len() } else { ts.partition_point(|&c| c <= x) };
+            let above = thresholds_at_or_below(&self.thresholds[s..e], x);
             let (r, l) = right[s..e].split_at_mut(above);
             r.fill(true);
             l.fill(false);
@@ -202,6 +183,57 @@ impl RankedTrees {
             add(g, leaves.try_into().expect("N leaves"), p);
         }
     }
+}
+
+/// Every feature's distinct split thresholds of `complete` (its real splits), sorted and
+/// concatenated:
+/// feature `f`'s are `thresholds[starts[f]..starts[f + 1]]` (`starts` has `n_features + 1`
+/// entries).
+pub(super) fn sorted_thresholds(complete: &CompleteTrees) -> (Vec<usize>, Vec<f32>) {
+    let mut per_feature: Vec<Vec<f32>> = vec![Vec::new(); complete.n_features()];
+    for (threshold, feature) in complete.splits().flatten() {
+        per_feature[feature as usize].push(threshold);
+    }
+    let mut starts = Vec::with_capacity(per_feature.len() + 1);
+    let mut thresholds = Vec::new();
+    for t in &mut per_feature {
+        // Distinct by `<` (so 0.0 and -0.0 share a rank): thresholds are finite.
+        t.sort_unstable_by(f32::total_cmp);
+        t.dedup_by(|a, b| a == b);
+        starts.push(thresholds.len());
+        thresholds.extend_from_slice(t);
+    }
+    starts.push(thresholds.len());
+    (starts, thresholds)
+}
+
+/// The rank of `threshold` among one feature's sorted distinct thresholds `ts`: the number of
+/// them below it (its position when it is one of them).
+pub(super) fn rank_of(ts: &[f32], threshold: f32) -> usize {
+    ts.partition_point(|&c| c < threshold)
+}
+
+/// How many of one feature's sorted thresholds `ts` send `x` right (`T <= x`; all of them for
+/// a `NaN`).
+#[inline(always)]
+pub(super) fn thresholds_at_or_below(ts: &[f32], x: f32) -> usize {
+    if x.is_nan() {
+        ts.len()
+    } else {
+        ts.partition_point(|&c| c <= x)
+    }
+}
+
+/// Every tree's `2^D` leaf values times its weight (`v * w` rounded once, as the walk of
+/// [`CompleteTrees`] rounds it; `v` itself when `w == 1`).
+pub(super) fn weighted_leaves(complete: &CompleteTrees) -> Vec<f32> {
+    let width = 1usize << complete.depth();
+    complete
+        .leaves()
+        .chunks_exact(width)
+        .zip(complete.weights())
+        .flat_map(|(tree, &w)| tree.iter().map(move |&v| if w == 1.0 { v } else { v * w }))
+        .collect()
 }
 
 #[cfg(test)]
