@@ -3,7 +3,7 @@
 //! ```text
 //! gb_bench TRAIN.csv --test TEST.csv [--rounds 100] [--depth 6] [--eta 0.3] [--seed 0] [--save M.json]
 //! ```
-//! `--save` writes the fitted model as JSON (to compare the models of two builds).
+//! `--save` writes the fitted model file (to compare the models of two builds).
 //! Both CSVs: numeric feature columns, the last column the integer class label; a first line
 //! that does not parse as numbers is taken as a header. Prints `fit_s`, `test_accuracy`,
 //! `predict_row_us` (median single-row latency, best of 5 passes), `batch_rows_per_s` and `peak_rss_mb` (VmHWM).
@@ -93,7 +93,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let model = params.fit(&data)?;
     let fit_s = t0.elapsed().as_secs_f64();
     if let Some(path) = &save {
-        std::fs::write(path, serde_json::to_string(&model)?).map_err(|e| format!("{path}: {e}"))?;
+        // A model file (temporary file, then rename), as `lfdnav train` writes one.
+        lfdnav_ml::persist::save(
+            &lfdnav_ml::persist::Model::GradientBoosting(model.clone()),
+            std::path::Path::new(path),
+        )?;
     }
     let view = lfdnav_ml::FeaturesView::new(&tx, nf)?;
     let t1 = Instant::now();

@@ -40,6 +40,7 @@ pub mod persist;
 pub mod pipeline;
 pub mod scale;
 pub mod synth;
+mod three_levels;
 pub mod tree;
 pub mod xgboost;
 

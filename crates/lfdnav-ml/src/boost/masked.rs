@@ -16,9 +16,9 @@
 //! (breadth-first), and slots `7 + 7i .. 14 + 7i` the three-level subtree below the `i`-th
 //! split of level 3. A byte shuffle looks up `b_f` for all 64 slots, a signed byte compare
 //! (both sides stored with the sign bit flipped) gives the 64 decisions, and their sign bits
-//! are the tree's mask `m` (bit `s` set: slot `s` sends the row right). Then, with `TOP[t]`
-//! the leaf (0..8) that a three-level tree's 7 decisions `t` lead to,
-//! `i = TOP[m & 127]`, `j = TOP[(m >> (7 + 7i)) & 127]`, and the leaf is `8i + j` (one
+//! are the tree's mask `m` (bit `s` set: slot `s` sends the row right). Then, with `EXIT[t]`
+//! the exit (0..8) that a three-level subtree's 7 decisions `t` lead to
+//! (the crate's `three_levels` table), `i = EXIT[m & 127]`, `j = EXIT[(m >> (7 + 7i)) & 127]`, and the leaf is `8i + j` (one
 //! table, `SUBTREE`, holds both `8i` and `7 + 7i`): no walk, no dependent load into the tree.
 //!
 //! The [`Kernel`] is chosen at run time, the fastest the CPU has, through `pulp`'s safe
@@ -38,6 +38,7 @@ use pulp::{
 
 use super::complete::CompleteTrees;
 use super::ranked::{rank_of, sorted_thresholds, thresholds_at_or_below, weighted_leaves, MAX_GROUPS};
+use crate::three_levels::{exit_of, EXIT};
 
 /// The deepest trees laid out this way (every tree is padded to this depth).
 pub const MAX_DEPTH: u32 = 6;
@@ -79,32 +80,14 @@ const SLOT: [u8; SLOTS] = {
     t
 };
 
-/// `TOP[t]`: the leaf (0..8) a three-level tree sends a row to, given its 7 decisions `t`
-/// (bit `q - 1` for split `q`, breadth-first from 1; set: right).
-const TOP: [u8; 128] = {
-    let mut t = [0u8; 128];
-    let mut decisions = 0;
-    while decisions < 128 {
-        let mut q = 1;
-        let mut level = 0;
-        while level < 3 {
-            q = 2 * q + ((decisions >> (q - 1)) & 1);
-            level += 1;
-        }
-        t[decisions] = (q - 8) as u8;
-        decisions += 1;
-    }
-    t
-};
-
 /// `SUBTREE[t]`, for the top three levels' decisions `t`: the first leaf below the level-3
-/// split they lead to, `8i` for `i = TOP[t]`, in the high byte, and the first slot of its
+/// split they lead to, `8i` for `i = EXIT[t]`, in the high byte, and the first slot of its
 /// subtree, `7 + 7i`, in the low byte.
 const SUBTREE: [u16; 128] = {
     let mut t = [0u16; 128];
     let mut decisions = 0;
     while decisions < 128 {
-        let i = TOP[decisions] as u16;
+        let i = EXIT[decisions] as u16;
         t[decisions] = (8 * i) << 8 | (7 + 7 * i);
         decisions += 1;
     }
@@ -117,7 +100,7 @@ fn leaf_of(mask: u64) -> usize {
     let subtree = SUBTREE[(mask & 127) as usize];
     // A shift by the low byte (at most 56): `>>` of a `u64` by `n & 63` is one instruction.
     let below = (mask >> (subtree & 63)) & 127;
-    usize::from(subtree >> 8) + usize::from(TOP[below as usize])
+    usize::from(subtree >> 8) + exit_of(below)
 }
 
 /// One tree's split slots: feature indices and flipped ranks, two aligned cache lines.

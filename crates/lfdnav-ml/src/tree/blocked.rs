@@ -22,7 +22,12 @@
 //!   time the lane's turn comes round again the line is (usually) in the cache, so 16 lanes keep
 //!   16 loads in flight without the processor's reorder window having to hold them.
 //! * For one row, the row is first copied into 256 slots, so the `u8` feature indices read it
-//!   without bounds checks.
+//!   without bounds checks. On CPUs with AVX-512 and rows of at most 16 features, a block's 7
+//!   splits are instead decided at once: the row is two 8-lane vectors, one two-table permute
+//!   gathers the 7 splits' features, one compare into a mask register decides them, and the
+//!   exit is looked up from the 7 decisions (the crate's `three_levels` table), through `pulp`'s
+//!   safe dispatch. This took the 200k forest's single row from 10.3–10.5 µs to 9.1–9.6 µs
+//!   (alternating runs of the two builds on one saved model).
 //!
 //! Against the 8-byte depth-first node layout this replaced (left child next, right child far), a
 //! descent of a fully grown tree touches about a third as many cache lines as it has levels,
@@ -36,8 +41,11 @@
 //! pure leaf's class equals adding its distribution, whose other entries are `+0`).
 
 use prefetch_index::prefetch_index;
+#[cfg(target_arch = "x86_64")]
+use pulp::{bytemuck::cast, x86::V4};
 
 use super::{DecisionTree, LEAF};
+use crate::three_levels::exit_of;
 
 /// Split levels per block.
 const LEVELS: usize = 3;
@@ -56,10 +64,11 @@ const BLOCK_LANES: usize = 16;
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(64))]
 struct Block {
-    /// Split thresholds, heap order (`x <= threshold` goes left).
-    thresholds: [f32; SLOTS],
-    /// Split features, heap order.
-    features: [u8; SLOTS],
+    /// Split thresholds, heap order (`x <= threshold` goes left); the eighth is unused, so that
+    /// the splits are one 8-lane vector.
+    thresholds: [f32; SLOTS + 1],
+    /// Split features, heap order; the eighth is unused.
+    features: [u8; SLOTS + 1],
     /// Bit `e` set: exit `e` continues in a child block.
     child_mask: u8,
     /// Index of the first child block.
@@ -74,8 +83,8 @@ struct Block {
 
 impl Block {
     const EMPTY: Block = Block {
-        thresholds: [0.0; SLOTS],
-        features: [0; SLOTS],
+        thresholds: [0.0; SLOTS + 1],
+        features: [0; SLOTS + 1],
         child_mask: 0,
         first_child: 0,
         leaves: [0; EXITS],
@@ -97,24 +106,66 @@ impl PartialEq for Block {
     }
 }
 
-/// The feature values of one row, read by a block's `u8` feature indices.
+/// The feature values of one row, as a block's splits read them.
 trait RowValues: Copy {
-    /// The value of feature `f`.
-    fn at(self, f: u8) -> f32;
+    /// The exit (0..8) by which the row leaves `block`.
+    fn exit(self, block: &Block) -> usize;
+}
+
+/// Three comparisons down a block, reading feature `f` of the row with `at(f)`.
+#[inline(always)]
+fn exit_by_steps(block: &Block, at: impl Fn(u8) -> f32) -> usize {
+    let mut s = 0;
+    for _ in 0..LEVELS {
+        // Left is `x <= t`, so a NaN feature goes right, as in the arena walk.
+        let left = at(block.features[s]) <= block.thresholds[s];
+        s = 2 * s + 2 - usize::from(left);
+    }
+    s - SLOTS
 }
 
 impl RowValues for &[f32] {
     #[inline(always)]
-    fn at(self, f: u8) -> f32 {
-        self[f as usize]
+    fn exit(self, block: &Block) -> usize {
+        exit_by_steps(block, |f| self[f as usize])
     }
 }
 
 /// A row copied into 256 slots: every `u8` index is in bounds, so reads need no check.
 impl RowValues for &[f32; 256] {
     #[inline(always)]
-    fn at(self, f: u8) -> f32 {
-        self[f as usize]
+    fn exit(self, block: &Block) -> usize {
+        exit_by_steps(block, |f| self[f as usize])
+    }
+}
+
+/// A row of at most 16 features in two 8-lane vectors, for CPUs with AVX-512: a block's 7
+/// splits are decided at once (a two-table permute gathers their features, one compare into a
+/// mask register decides them) and the exit is looked up from the 7 decisions.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+struct Avx512Row {
+    simd: V4,
+    /// Features 0..8.
+    low: std::arch::x86_64::__m256,
+    /// Features 8..16.
+    high: std::arch::x86_64::__m256,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl RowValues for Avx512Row {
+    #[inline(always)]
+    fn exit(self, block: &Block) -> usize {
+        use std::arch::x86_64::{__m256, _CMP_NLE_UQ};
+        let simd = self.simd;
+        let thresholds = cast::<_, __m256>(block.thresholds);
+        let features =
+            simd.avx2._mm256_cvtepu8_epi32(simd.sse2._mm_set_epi64x(0, i64::from_le_bytes(block.features)));
+        // Lanes pick feature `f & 15` of the two tables.
+        let values = simd.avx512f._mm256_permutex2var_ps(self.low, features, self.high);
+        // Right is "not `x <= t`", true for a NaN, as in the arena walk.
+        let right = simd.avx512f._mm256_cmp_ps_mask::<_CMP_NLE_UQ>(values, thresholds);
+        exit_of(u64::from(right))
     }
 }
 
@@ -274,13 +325,7 @@ impl BlockedForest {
     #[inline(always)]
     fn step(&self, b: u32, row: impl RowValues) -> Step {
         let block = &self.blocks[b as usize];
-        let mut s = 0;
-        for _ in 0..LEVELS {
-            // Left is `x <= t`, so a NaN feature goes right, as in the arena walk.
-            let left = row.at(block.features[s]) <= block.thresholds[s];
-            s = 2 * s + 2 - usize::from(left);
-        }
-        let exit = s - SLOTS;
+        let exit = row.exit(block);
         let below = (1u32 << exit) - 1;
         if block.child_mask >> exit & 1 == 1 {
             Step::Block(block.first_child + (u32::from(block.child_mask) & below).count_ones())
@@ -370,16 +415,32 @@ impl BlockedForest {
     /// `ROW_LANES` trees are walked at once (a lane whose tree is done takes the next tree); the
     /// leaves found are added in tree order afterwards.
     pub fn accumulate_row(&self, row: &[f32], out: &mut [f32]) {
-        const WINDOW: usize = 256;
         let mut padded = [0f32; 256];
         padded[..self.n_features].copy_from_slice(&row[..self.n_features]);
-        let padded = &padded;
+        #[cfg(target_arch = "x86_64")]
+        if let Some(simd) = V4::try_new().filter(|_| self.n_features <= 16) {
+            let [low, high] =
+                [0, 8].map(|at| cast::<[f32; 8], _>(padded[at..at + 8].try_into().expect("8 lanes")));
+            let row = Avx512Row { simd, low, high };
+            simd.vectorize(
+                #[inline(always)]
+                || self.accumulate_row_with(row, out),
+            );
+            return;
+        }
+        self.accumulate_row_with(&padded, out);
+    }
+
+    /// [`BlockedForest::accumulate_row`] for a row read as `row`.
+    #[inline(always)]
+    fn accumulate_row_with(&self, row: impl RowValues, out: &mut [f32]) {
+        const WINDOW: usize = 256;
         let mut leaves = [0u32; WINDOW];
         for window in self.roots.chunks(WINDOW) {
             self.descend_jobs::<_, ROW_LANES>(
                 window.len(),
                 |t| window[t],
-                |_| padded,
+                |_| row,
                 |t, leaf| leaves[t] = leaf,
             );
             for &leaf in &leaves[..window.len()] {
@@ -476,6 +537,35 @@ mod tests {
             b.accumulate_row(row, &mut got);
             assert_eq!(want.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), got.map(f32::to_bits));
             assert_eq!(&block[r * 4..r * 4 + 4], &got[..]);
+        }
+    }
+
+    /// More than 16 features: the single row is walked split by split (no two-table permute),
+    /// still equal to the arena walk, also with a NaN feature.
+    #[test]
+    fn wide_rows_match_the_arena() {
+        let d = synth::blobs(500, 21, 3, 0.9, 8);
+        let trees: Vec<DecisionTree> = (0..20)
+            .map(|t| {
+                let p = DecisionTreeParams::default().max_features(MaxFeatures::Count(4)).seed(t);
+                p.check().unwrap().fit(&d).unwrap()
+            })
+            .collect();
+        let b = BlockedForest::build(&trees).unwrap();
+        assert!(trees.iter().any(|t| t.nodes().iter().any(|n| !n.is_leaf() && n.feature >= 16)));
+        for r in 0..d.n_rows() {
+            let mut row = d.features().row(r).to_vec();
+            if r % 7 == 0 {
+                row[r % 21] = f32::NAN;
+            }
+            let want = plain(&trees, &row, 3);
+            let mut got = [0f32; 3];
+            b.accumulate_row(&row, &mut got);
+            assert_eq!(
+                want.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                got.map(f32::to_bits),
+                "row {r}"
+            );
         }
     }
 
