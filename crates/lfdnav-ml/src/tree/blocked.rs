@@ -54,9 +54,9 @@ const SLOTS: usize = (1 << LEVELS) - 1;
 /// Exits per block.
 const EXITS: usize = 1 << LEVELS;
 /// The `leaves` entry of an exit that is a mixed leaf.
-const MIXED: u8 = u8::MAX;
+pub(super) const MIXED: u8 = u8::MAX;
 /// Trees walked at once for one row.
-const ROW_LANES: usize = 16;
+pub(super) const ROW_LANES: usize = 16;
 /// Rows walked at once through one tree in a batch.
 const BLOCK_LANES: usize = 16;
 
@@ -170,7 +170,7 @@ impl RowValues for Avx512Row {
 }
 
 /// Where one descent step through a block leads.
-enum Step {
+pub(super) enum Step {
     /// Into the child block with this index.
     Block(u32),
     /// To a leaf: a class `c < n_classes` (pure), or `n_classes + r` for row `r` of the mixed
@@ -326,86 +326,29 @@ impl BlockedForest {
     fn step(&self, b: u32, row: impl RowValues) -> Step {
         let block = &self.blocks[b as usize];
         let exit = row.exit(block);
-        let below = (1u32 << exit) - 1;
-        if block.child_mask >> exit & 1 == 1 {
-            Step::Block(block.first_child + (u32::from(block.child_mask) & below).count_ones())
-        } else if block.leaves[exit] == MIXED {
-            let r = block.first_mixed + (u32::from(block.mixed_mask) & below).count_ones();
-            Step::Leaf(self.n_classes as u32 + r)
-        } else {
-            Step::Leaf(u32::from(block.leaves[exit]))
-        }
-    }
-
-    /// Descends from block `b` to a leaf.
-    #[inline(always)]
-    fn descend(&self, mut b: u32, row: impl RowValues) -> u32 {
-        loop {
-            match self.step(b, row) {
-                Step::Block(next) => b = next,
-                Step::Leaf(leaf) => return leaf,
-            }
-        }
+        let leaf = block.leaves[exit];
+        let children = (u32::from(block.child_mask), block.first_child);
+        exit_step(exit, children, leaf, (u32::from(block.mixed_mask), block.first_mixed), self.n_classes)
     }
 
     /// Adds the class distribution of `leaf` (a [`Step::Leaf`] payload) to `out`.
     #[inline(always)]
     fn add_leaf(&self, leaf: u32, out: &mut [f32]) {
-        let (k, leaf) = (self.n_classes, leaf as usize);
-        if leaf < k {
-            out[leaf] += 1.0;
-        } else {
-            let r = leaf - k;
-            for (o, &p) in out.iter_mut().zip(&self.mixed[r * k..(r + 1) * k]) {
-                *o += p;
-            }
-        }
+        add_leaf(leaf, &self.mixed, self.n_classes, out);
     }
 
-    /// Walks `n` jobs (job `j` descends from block `root(j)` with row `row(j)`) `L` at a time,
-    /// a block per lane per step: a lane whose job reaches its leaf hands it to `found(j, leaf)`
-    /// and takes the next job at once, so that many independent loads stay in flight until the
-    /// last jobs.
+    /// Walks `n` jobs (job `j` descends from block `root(j)` with row `row(j)`) `L` at a time
+    /// ([`descend_lanes`]).
     #[inline(always)]
     fn descend_jobs<R: RowValues, const L: usize>(
         &self,
         n: usize,
         root: impl Fn(usize) -> u32,
         row: impl Fn(usize) -> R,
-        mut found: impl FnMut(usize, u32),
+        found: impl FnMut(usize, u32),
     ) {
-        if n < L {
-            (0..n).for_each(|j| found(j, self.descend(root(j), row(j))));
-            return;
-        }
-        let mut block: [u32; L] = std::array::from_fn(&root);
-        let mut job: [usize; L] = std::array::from_fn(|j| j);
-        let mut rows: [R; L] = std::array::from_fn(&row);
-        let (mut next, mut active) = (L, L);
-        while active > 0 {
-            for j in 0..L {
-                if job[j] == n {
-                    continue;
-                }
-                match self.step(block[j], rows[j]) {
-                    Step::Block(b) => {
-                        block[j] = b;
-                        prefetch_index(&self.blocks, b as usize);
-                    }
-                    Step::Leaf(leaf) => {
-                        found(job[j], leaf);
-                        if next < n {
-                            (job[j], block[j], rows[j]) = (next, root(next), row(next));
-                            prefetch_index(&self.blocks, block[j] as usize);
-                            next += 1;
-                        } else {
-                            job[j] = n;
-                            active -= 1;
-                        }
-                    }
-                }
-            }
-        }
+        let step = |j: usize, b: u32| self.step(b, row(j));
+        descend_lanes::<L>(n, root, step, |b| prefetch_index(&self.blocks, b as usize), found);
     }
 
     /// Adds every tree's class distribution for `row` to `out` (length `n_classes`), tree after
@@ -468,8 +411,92 @@ impl BlockedForest {
     }
 }
 
+/// Where exit `exit` of a block leads: `children` is the block's `(child mask, first child)`,
+/// `leaf` the exit's pure class or [`MIXED`], `mixed` the block's `(mixed mask, first mixed
+/// row)`, `k` the class count.
+#[inline(always)]
+pub(super) fn exit_step(exit: usize, children: (u32, u32), leaf: u8, mixed: (u32, u32), k: usize) -> Step {
+    let below = (1u32 << exit) - 1;
+    if children.0 >> exit & 1 == 1 {
+        Step::Block(children.1 + (children.0 & below).count_ones())
+    } else if leaf == MIXED {
+        Step::Leaf(k as u32 + mixed.1 + (mixed.0 & below).count_ones())
+    } else {
+        Step::Leaf(u32::from(leaf))
+    }
+}
+
+/// Adds the class distribution of `leaf` (a [`Step::Leaf`] payload: a class below `k`, else
+/// `k` + a row of the `mixed` table) to `out`.
+#[inline(always)]
+pub(super) fn add_leaf(leaf: u32, mixed: &[f32], k: usize, out: &mut [f32]) {
+    let leaf = leaf as usize;
+    if leaf < k {
+        out[leaf] += 1.0;
+    } else {
+        let r = leaf - k;
+        for (o, &p) in out.iter_mut().zip(&mixed[r * k..(r + 1) * k]) {
+            *o += p;
+        }
+    }
+}
+
+/// Walks `n` jobs `L` at a time, job `j` descending from block `root(j)` by `step(j, block)`,
+/// a block per lane per step: a lane that moves to a block prefetches it (`prefetch(block)`),
+/// and a lane whose job reaches its leaf hands it to `found(j, leaf)` and takes the next job
+/// at once, so that many independent loads stay in flight until the last jobs.
+#[inline(always)]
+pub(super) fn descend_lanes<const L: usize>(
+    n: usize,
+    root: impl Fn(usize) -> u32,
+    mut step: impl FnMut(usize, u32) -> Step,
+    mut prefetch: impl FnMut(u32),
+    mut found: impl FnMut(usize, u32),
+) {
+    if n < L {
+        for j in 0..n {
+            let mut b = root(j);
+            let leaf = loop {
+                match step(j, b) {
+                    Step::Block(next) => b = next,
+                    Step::Leaf(leaf) => break leaf,
+                }
+            };
+            found(j, leaf);
+        }
+        return;
+    }
+    let mut block: [u32; L] = std::array::from_fn(&root);
+    let mut job: [usize; L] = std::array::from_fn(|j| j);
+    let (mut next, mut active) = (L, L);
+    while active > 0 {
+        for j in 0..L {
+            if job[j] == n {
+                continue;
+            }
+            match step(job[j], block[j]) {
+                Step::Block(b) => {
+                    block[j] = b;
+                    prefetch(b);
+                }
+                Step::Leaf(leaf) => {
+                    found(job[j], leaf);
+                    if next < n {
+                        (job[j], block[j]) = (next, root(next));
+                        prefetch(block[j]);
+                        next += 1;
+                    } else {
+                        job[j] = n;
+                        active -= 1;
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// The class of a pure distribution (exactly one entry `1.0`, every other `+0.0`).
-fn pure_class(proba: &[f32]) -> Option<usize> {
+pub(super) fn pure_class(proba: &[f32]) -> Option<usize> {
     let c = proba.iter().position(|&p| p.to_bits() == 1f32.to_bits())?;
     proba.iter().enumerate().all(|(j, &p)| j == c || p.to_bits() == 0).then_some(c)
 }
