@@ -288,6 +288,10 @@ mod tests {
         let d = synth::blobs(2000, 6, 5, 1.0, 21);
         let rf = RandomForestParams::default().n_estimators(37).seed(5).check().unwrap().fit(&d).unwrap();
         assert_eq!(rf.layout().unwrap().n_trees(), 37);
+        // A fitted forest's trees share their bins, so it fits the four-level byte layout
+        // wherever the CPU has a kernel for it.
+        let simd = crate::boost::masked::Kernel::detect() != crate::boost::masked::Kernel::Portable;
+        assert_eq!(rf.layout().unwrap().ranked_blocks().is_some(), simd);
         let back: RandomForestClassifier =
             serde_json::from_str(&serde_json::to_string(&rf).unwrap()).unwrap();
         assert_eq!(back.layout(), rf.layout());

@@ -44,7 +44,9 @@ use prefetch_index::prefetch_index;
 #[cfg(target_arch = "x86_64")]
 use pulp::{bytemuck::cast, x86::V4};
 
+use super::ranked_blocks::RankedBlocks;
 use super::{DecisionTree, LEAF};
+use crate::boost::masked::Kernel;
 use crate::three_levels::exit_of;
 
 /// Split levels per block.
@@ -58,7 +60,7 @@ pub(super) const MIXED: u8 = u8::MAX;
 /// Trees walked at once for one row.
 pub(super) const ROW_LANES: usize = 16;
 /// Rows walked at once through one tree in a batch.
-const BLOCK_LANES: usize = 16;
+pub(super) const BLOCK_LANES: usize = 16;
 
 /// One cache line of a tree: see the [module docs](self).
 #[derive(Debug, Clone, Copy)]
@@ -197,6 +199,9 @@ pub struct BlockedForest {
     mixed: Vec<f32>,
     n_classes: usize,
     n_features: usize,
+    /// The four-level byte layout, used instead of the float blocks (then empty) when the
+    /// forest fits it and the CPU has a SIMD kernel for it.
+    ranked: Option<RankedBlocks>,
 }
 
 impl std::fmt::Debug for BlockedForest {
@@ -216,6 +221,14 @@ impl BlockedForest {
     /// `None` when they do not fit the layout (more than 256 features, 255 classes or 2^32
     /// blocks) or an arena is malformed — callers then keep the plain arena walk.
     pub fn build(trees: &[DecisionTree]) -> Option<BlockedForest> {
+        Self::build_with(trees, Kernel::detect())
+    }
+
+    /// [`BlockedForest::build`] for `kernel`: the four-level byte layout when `kernel` is a SIMD
+    /// one (it must run on this CPU) and the forest fits it, else the float blocks
+    /// ([`Kernel::Portable`] always gives the float blocks: a portable walk of the byte layout
+    /// is no faster).
+    pub fn build_with(trees: &[DecisionTree], kernel: Kernel) -> Option<BlockedForest> {
         let first = trees.first()?;
         let (k, nf) = (first.n_classes, first.n_features);
         if trees.iter().any(|t| t.n_classes != k || t.n_features != nf)
@@ -232,13 +245,26 @@ impl BlockedForest {
             mixed: Vec::new(),
             n_classes: k,
             n_features: nf,
+            ranked: None,
         };
+        if kernel != Kernel::Portable {
+            f.ranked = RankedBlocks::build(trees, kernel);
+            if f.ranked.is_some() {
+                return Some(f);
+            }
+        }
         for t in trees {
             f.roots.push(u32::try_from(f.blocks.len()).ok()?);
             f.push_tree(t)?;
         }
         let mixed_rows = f.mixed.len() / k;
         (u32::try_from(f.blocks.len()).is_ok() && u32::try_from(k + mixed_rows).is_ok()).then_some(f)
+    }
+
+    /// The four-level byte layout predictions walk, if the forest has it (see
+    /// [`ranked_blocks`](super::ranked_blocks)); else they walk the float blocks.
+    pub fn ranked_blocks(&self) -> Option<&RankedBlocks> {
+        self.ranked.as_ref()
     }
 
     /// Appends `tree`'s blocks: a block's children contiguously, then each child's subtree in
@@ -273,12 +299,13 @@ impl BlockedForest {
                 }
             }
             block.first_mixed = u32::try_from(self.mixed.len() / k).ok()?;
-            let mut children = Vec::new();
+            let (mut children, mut n_children) = ([0u32; EXITS], 0);
             for (e, &a) in heap[SLOTS..].iter().enumerate() {
                 let node = *tree.nodes.get(a as usize)?;
                 if node.feature != LEAF {
                     block.child_mask |= 1 << e;
-                    children.push(a);
+                    children[n_children] = a;
+                    n_children += 1;
                     continue;
                 }
                 let leaf = node.left as usize;
@@ -294,8 +321,8 @@ impl BlockedForest {
             }
             let first = self.blocks.len();
             block.first_child = u32::try_from(first).ok()?;
-            self.blocks.resize(first + children.len(), Block::EMPTY);
-            stack.extend(children.iter().enumerate().rev().map(|(r, &a)| (first + r, a)));
+            self.blocks.resize(first + n_children, Block::EMPTY);
+            stack.extend(children[..n_children].iter().enumerate().rev().map(|(r, &a)| (first + r, a)));
             self.blocks[at] = block;
         }
         Some(())
@@ -303,12 +330,12 @@ impl BlockedForest {
 
     /// Number of trees.
     pub fn n_trees(&self) -> usize {
-        self.roots.len()
+        self.ranked.as_ref().map_or(self.roots.len(), RankedBlocks::n_trees)
     }
 
-    /// Number of 64-byte blocks of all trees.
+    /// Number of 64-byte blocks of all trees, in the layout predictions walk.
     pub fn n_blocks(&self) -> usize {
-        self.blocks.len()
+        self.ranked.as_ref().map_or(self.blocks.len(), RankedBlocks::n_blocks)
     }
 
     /// Number of classes.
@@ -358,6 +385,9 @@ impl BlockedForest {
     /// `ROW_LANES` trees are walked at once (a lane whose tree is done takes the next tree); the
     /// leaves found are added in tree order afterwards.
     pub fn accumulate_row(&self, row: &[f32], out: &mut [f32]) {
+        if let Some(ranked) = &self.ranked {
+            return ranked.accumulate_row(row, out);
+        }
         let mut padded = [0f32; 256];
         padded[..self.n_features].copy_from_slice(&row[..self.n_features]);
         #[cfg(target_arch = "x86_64")]
@@ -397,6 +427,9 @@ impl BlockedForest {
     /// same tree at once, so one tree's blocks stay in cache across the batch. Each row's sums are
     /// made in tree order, bit-identical to [`BlockedForest::accumulate_row`].
     pub fn accumulate_block(&self, rows: &[f32], out: &mut [f32]) {
+        if let Some(ranked) = &self.ranked {
+            return ranked.accumulate_block(rows, out);
+        }
         let (nf, k) = (self.n_features, self.n_classes);
         let n = rows.len() / nf;
         debug_assert_eq!(out.len(), n * k);
@@ -550,19 +583,23 @@ mod tests {
         // 21 trees (more than the lanes, and a tail); min_samples_leaf > 1 makes mixed leaves.
         let (trees, d) = forest(21, 3);
         let b = BlockedForest::build(&trees).unwrap();
-        assert!(!b.mixed.is_empty());
-        assert_eq!(b.n_trees(), 21);
+        // The float blocks (whichever layout `build` chose, the two must agree).
+        let fb = BlockedForest::build_with(&trees, Kernel::Portable).unwrap();
+        assert!(!fb.mixed.is_empty());
+        assert_eq!((b.n_trees(), fb.n_trees()), (21, 21));
         // Deep trees take several blocks each, and fewer blocks than splits.
         let splits: usize = trees.iter().map(|t| t.nodes().iter().filter(|n| !n.is_leaf()).count()).sum();
-        assert!(b.n_blocks() > 21 && b.n_blocks() < splits, "{} blocks, {splits} splits", b.n_blocks());
+        assert!(fb.n_blocks() > 21 && fb.n_blocks() < splits, "{} blocks, {splits} splits", fb.n_blocks());
         let mut block = vec![0f32; d.n_rows() * 4];
         b.accumulate_block(d.features().as_slice(), &mut block);
         for r in 0..d.n_rows() {
             let row = d.features().row(r);
             let want = plain(&trees, row, 4);
-            let mut got = [0f32; 4];
+            let (mut got, mut float) = ([0f32; 4], [0f32; 4]);
             b.accumulate_row(row, &mut got);
+            fb.accumulate_row(row, &mut float);
             assert_eq!(want.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), got.map(f32::to_bits));
+            assert_eq!(float.map(f32::to_bits), got.map(f32::to_bits));
             assert_eq!(&block[r * 4..r * 4 + 4], &got[..]);
         }
     }
@@ -635,6 +672,7 @@ mod tests {
         ) {
             let (trees, _) = forest(18, seed);
             let b = BlockedForest::build(&trees).unwrap();
+            let fb = BlockedForest::build_with(&trees, Kernel::Portable).unwrap();
             let mut flat: Vec<f32> = rows.concat();
             if nan_at < flat.len() {
                 flat[nan_at] = f32::NAN;
@@ -647,10 +685,12 @@ mod tests {
             b.accumulate_block(&flat, &mut block);
             for (r, row) in flat.chunks(5).enumerate() {
                 let want = plain(&trees, row, 4);
-                let mut got = [0f32; 4];
+                let (mut got, mut float) = ([0f32; 4], [0f32; 4]);
                 b.accumulate_row(row, &mut got);
+                fb.accumulate_row(row, &mut float);
                 proptest::prop_assert_eq!(want.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
                     got.map(f32::to_bits).to_vec());
+                proptest::prop_assert_eq!(float.map(f32::to_bits), got.map(f32::to_bits));
                 proptest::prop_assert_eq!(&block[r * 4..r * 4 + 4], &got[..]);
             }
         }

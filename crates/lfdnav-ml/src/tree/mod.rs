@@ -10,6 +10,7 @@ pub mod binning;
 pub mod blocked;
 mod grow;
 pub mod params;
+pub mod ranked_blocks;
 
 use serde::{Deserialize, Serialize};
 

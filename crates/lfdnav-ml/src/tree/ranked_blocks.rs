@@ -1,0 +1,492 @@
+//! A single-row layout of a forest whose splits use few distinct thresholds: four levels a
+//! cache line instead of three, with every split a byte.
+//!
+//! A forest fitted here bins each feature once (at most 256 bins), so all its trees split a
+//! feature at no more than 255 distinct thresholds `T_f[0] < T_f[1] < …`. A split
+//! `x_f <= T_f[r]` is then stored as the byte `r`, and a row is ranked once per prediction,
+//! `b_f = #{r : T_f[r] < x_f}` (all of them for a `NaN`): the row goes right exactly when
+//! `b_f > r`. With at most 16 features the row's ranks are one 16-byte table.
+//!
+//! Every 64-byte block ([`RankedBlock`]) holds a complete four-level subtree: its 15 splits in
+//! heap order as 15 feature bytes and 15 rank bytes (stored with the sign bit flipped, as the
+//! row's ranks are, so that a signed byte compare is the unsigned `b_f > r`), then its 16
+//! exits as in [`BlockedForest`](super::BlockedForest): 16-bit masks of the continuing and
+//! the mixed exits, the first child block and mixed row, and a class byte per exit. A descent
+//! of a fully grown tree touches a quarter as many lines as it has levels instead of a third.
+//! With SSSE3 (the AVX2 kernel) a byte shuffle looks up the row's ranks for all 15 splits, one
+//! compare and a byte-mask move give their 15 decisions, and the exit is two table lookups
+//! (the top three levels' exit, then the fourth level's split below it); the portable kernel
+//! makes the 4 decisions on the row's path one by one.
+//!
+//! Predictions are bit-identical to the arena walk: the same decisions, and the same `f32`
+//! additions in tree order.
+
+use prefetch_index::prefetch_index;
+#[cfg(target_arch = "x86_64")]
+use pulp::{bytemuck::cast, x86::V3};
+
+use super::blocked::{add_leaf, descend_lanes, exit_step, pure_class, Step, BLOCK_LANES, MIXED, ROW_LANES};
+use super::{DecisionTree, LEAF};
+use crate::boost::masked::Kernel;
+use crate::three_levels::exit_of;
+
+/// Split levels per block.
+const LEVELS: usize = 4;
+/// Split slots per block (the sixteenth byte is unused).
+const SLOTS: usize = (1 << LEVELS) - 1;
+/// Exits per block.
+const EXITS: usize = 1 << LEVELS;
+/// Most features (a row's ranks are one 16-byte shuffle table).
+pub const MAX_FEATURES: usize = 16;
+/// Most distinct thresholds of one feature (a rank is a byte).
+pub const MAX_FEATURE_THRESHOLDS: usize = 255;
+/// The sign bit of a byte: ranks are stored and compared with it flipped.
+const SIGN: u8 = 0x80;
+
+/// One cache line of a tree: see the [module docs](self).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(64))]
+struct RankedBlock {
+    /// Split features, heap order.
+    features: [u8; EXITS],
+    /// Split threshold ranks `r ^ 0x80`, heap order (`b_f > r` goes right).
+    ranks: [u8; EXITS],
+    /// Class of each pure-leaf exit, [`MIXED`] for a mixed one (unused for continuing exits).
+    leaves: [u8; EXITS],
+    /// Bit `e` set: exit `e` continues in a child block.
+    child_mask: u16,
+    /// Bit `e` set: exit `e` is a mixed leaf.
+    mixed_mask: u16,
+    /// Index of the first child block.
+    first_child: u32,
+    /// Row of the mixed-distribution table of this block's first mixed exit.
+    first_mixed: u32,
+}
+
+impl RankedBlock {
+    const EMPTY: RankedBlock = RankedBlock {
+        features: [0; EXITS],
+        ranks: [SIGN; EXITS],
+        leaves: [0; EXITS],
+        child_mask: 0,
+        mixed_mask: 0,
+        first_child: 0,
+        first_mixed: 0,
+    };
+}
+
+/// A forest's trees in ranked four-level blocks: see the [module docs](self).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RankedBlocks {
+    kernel: Kernel,
+    /// `starts[f]..starts[f + 1]`: feature `f`'s sorted distinct thresholds in `thresholds`.
+    starts: Vec<usize>,
+    thresholds: Vec<f32>,
+    blocks: Vec<RankedBlock>,
+    roots: Vec<u32>,
+    mixed: Vec<f32>,
+    n_classes: usize,
+}
+
+impl RankedBlocks {
+    /// Lays out `trees` (at least one, all with the first one's feature and class counts) for
+    /// `kernel`, or `None` when the kernel does not run on this CPU, there are more than
+    /// [`MAX_FEATURES`] features or 254 classes, a feature has more than
+    /// [`MAX_FEATURE_THRESHOLDS`] distinct thresholds, a threshold is `NaN`, or an arena is
+    /// malformed (callers then keep another layout).
+    pub fn build(trees: &[DecisionTree], kernel: Kernel) -> Option<RankedBlocks> {
+        let first = trees.first()?;
+        let (k, nf) = (first.n_classes, first.n_features);
+        if !kernel.is_supported()
+            || trees.iter().any(|t| t.n_classes != k || t.n_features != nf)
+            || nf == 0
+            || nf > MAX_FEATURES
+            || k == 0
+            || k >= MIXED as usize
+        {
+            return None;
+        }
+        // Each feature's distinct thresholds, kept sorted by insertion (a forest's splits repeat
+        // a few hundred bin edges, so this is a binary search a split); distinct by `<`, so
+        // 0.0 and -0.0 share a rank, as they split alike.
+        let mut per_feature: Vec<Vec<f32>> = vec![Vec::new(); nf];
+        for node in trees.iter().flat_map(|t| &t.nodes).filter(|n| n.feature != LEAF) {
+            if node.threshold.is_nan() {
+                return None;
+            }
+            let t = per_feature.get_mut(node.feature as usize)?;
+            let at = t.partition_point(|&c| c < node.threshold);
+            if t.get(at) != Some(&node.threshold) {
+                if t.len() == MAX_FEATURE_THRESHOLDS {
+                    return None;
+                }
+                t.insert(at, node.threshold);
+            }
+        }
+        let mut starts = Vec::with_capacity(nf + 1);
+        let mut thresholds = Vec::new();
+        for t in &per_feature {
+            starts.push(thresholds.len());
+            thresholds.extend_from_slice(t);
+        }
+        starts.push(thresholds.len());
+        let mut f = RankedBlocks {
+            kernel,
+            starts,
+            thresholds,
+            blocks: Vec::new(),
+            roots: Vec::new(),
+            mixed: Vec::new(),
+            n_classes: k,
+        };
+        for t in trees {
+            f.roots.push(u32::try_from(f.blocks.len()).ok()?);
+            f.push_tree(t)?;
+        }
+        let mixed_rows = f.mixed.len() / k;
+        (u32::try_from(f.blocks.len()).is_ok() && u32::try_from(k + mixed_rows).is_ok()).then_some(f)
+    }
+
+    /// Appends `tree`'s blocks: a block's children contiguously, then each child's subtree in
+    /// turn (depth first, left first).
+    fn push_tree(&mut self, tree: &DecisionTree) -> Option<()> {
+        let k = self.n_classes;
+        let start = self.blocks.len();
+        self.blocks.push(RankedBlock::EMPTY);
+        // (block index, arena node at its root)
+        let mut stack: Vec<(usize, u32)> = vec![(start, 0)];
+        while let Some((at, root)) = stack.pop() {
+            // A malformed arena (a cycle) would make blocks without end; a tree has fewer
+            // blocks than splits.
+            if self.blocks.len() - start > tree.nodes.len() {
+                return None;
+            }
+            let mut block = RankedBlock::EMPTY;
+            // The arena node at each heap position of the block (splits, then exits); a leaf
+            // above the bottom level fills the slots below it, so all its exits are that leaf.
+            let mut heap = [0u32; SLOTS + EXITS];
+            heap[0] = root;
+            for s in 0..SLOTS {
+                let node = *tree.nodes.get(heap[s] as usize)?;
+                if node.feature == LEAF {
+                    (heap[2 * s + 1], heap[2 * s + 2]) = (heap[s], heap[s]);
+                } else {
+                    let f = node.feature as usize;
+                    let ts = self.thresholds.get(self.starts[f]..self.starts[f + 1])?;
+                    block.features[s] = node.feature as u8;
+                    block.ranks[s] = ts.partition_point(|&c| c < node.threshold) as u8 ^ SIGN;
+                    (heap[2 * s + 1], heap[2 * s + 2]) = (node.left, node.right);
+                }
+            }
+            block.first_mixed = u32::try_from(self.mixed.len() / k).ok()?;
+            let (mut children, mut n_children) = ([0u32; EXITS], 0);
+            for (e, &a) in heap[SLOTS..].iter().enumerate() {
+                let node = *tree.nodes.get(a as usize)?;
+                if node.feature != LEAF {
+                    block.child_mask |= 1 << e;
+                    children[n_children] = a;
+                    n_children += 1;
+                    continue;
+                }
+                let leaf = node.left as usize;
+                let proba = tree.values.get(leaf * k..(leaf + 1) * k)?;
+                match pure_class(proba) {
+                    Some(c) => block.leaves[e] = c as u8,
+                    None => {
+                        block.leaves[e] = MIXED;
+                        block.mixed_mask |= 1 << e;
+                        self.mixed.extend_from_slice(proba);
+                    }
+                }
+            }
+            let first = self.blocks.len();
+            block.first_child = u32::try_from(first).ok()?;
+            self.blocks.resize(first + n_children, RankedBlock::EMPTY);
+            stack.extend(children[..n_children].iter().enumerate().rev().map(|(r, &a)| (first + r, a)));
+            self.blocks[at] = block;
+        }
+        Some(())
+    }
+
+    /// The kernel the splits are decided by.
+    pub fn kernel(&self) -> Kernel {
+        self.kernel
+    }
+
+    /// Number of 64-byte blocks of all trees.
+    pub fn n_blocks(&self) -> usize {
+        self.blocks.len()
+    }
+
+    /// Number of trees.
+    pub fn n_trees(&self) -> usize {
+        self.roots.len()
+    }
+
+    /// The ranks of `row` (its first `n_features` values) with the sign bit flipped: entry `f`
+    /// is `#{r : T_f[r] < x_f}` (all of them for a `NaN`); unused entries are never looked up.
+    #[inline(always)]
+    fn rank_row(&self, row: &[f32]) -> [u8; MAX_FEATURES] {
+        let n_features = self.starts.len() - 1;
+        let mut ranks = [SIGN; MAX_FEATURES];
+        for ((b, &x), w) in ranks.iter_mut().zip(&row[..n_features]).zip(self.starts.windows(2)) {
+            let ts = &self.thresholds[w[0]..w[1]];
+            let below = if x.is_nan() { ts.len() } else { ts.partition_point(|&c| c < x) };
+            *b = below as u8 ^ SIGN;
+        }
+        ranks
+    }
+
+    /// Adds every tree's class distribution for `row` to `out` (length `n_classes`), tree after
+    /// tree, bit-identical to summing [`DecisionTree::proba_of`] over the trees. `row` must have
+    /// the features the trees were built for (a shorter one panics).
+    ///
+    /// `ROW_LANES` trees are walked at once; the leaves found are added in tree order
+    /// afterwards.
+    pub fn accumulate_row(&self, row: &[f32], out: &mut [f32]) {
+        let ranks = self.rank_row(row);
+        match self.kernel {
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 | Kernel::Avx512 if let Some(simd) = V3::try_new() => simd.vectorize(
+                #[inline(always)]
+                || self.accumulate_row_with(Ssse3Exit(simd), &ranks, out),
+            ),
+            _ => self.accumulate_row_with(PortableExit, &ranks, out),
+        }
+    }
+
+    /// Adds every tree's class distributions for each row of `rows` (row-major, `n_features`
+    /// wide) to `out` (row-major, `n_classes` wide): each row is ranked once, then tree-major,
+    /// `BLOCK_LANES` rows walking the same tree at once. Each row's sums are made in tree order,
+    /// bit-identical to [`RankedBlocks::accumulate_row`].
+    pub fn accumulate_block(&self, rows: &[f32], out: &mut [f32]) {
+        let nf = self.starts.len() - 1;
+        let ranks: Vec<[u8; MAX_FEATURES]> = rows.chunks_exact(nf).map(|r| self.rank_row(r)).collect();
+        debug_assert_eq!(out.len(), ranks.len() * self.n_classes);
+        match self.kernel {
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 | Kernel::Avx512 if let Some(simd) = V3::try_new() => simd.vectorize(
+                #[inline(always)]
+                || self.accumulate_block_with(Ssse3Exit(simd), &ranks, out),
+            ),
+            _ => self.accumulate_block_with(PortableExit, &ranks, out),
+        }
+    }
+
+    #[inline(always)]
+    fn accumulate_row_with(&self, exit: impl Exit, ranks: &[u8; MAX_FEATURES], out: &mut [f32]) {
+        const WINDOW: usize = 256;
+        let mut leaves = [0u32; WINDOW];
+        for window in self.roots.chunks(WINDOW) {
+            self.descend::<ROW_LANES>(
+                window.len(),
+                |t| window[t],
+                |_| ranks,
+                exit,
+                |t, leaf| leaves[t] = leaf,
+            );
+            for &leaf in &leaves[..window.len()] {
+                add_leaf(leaf, &self.mixed, self.n_classes, out);
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn accumulate_block_with(&self, exit: impl Exit, ranks: &[[u8; MAX_FEATURES]], out: &mut [f32]) {
+        let k = self.n_classes;
+        for &root in &self.roots {
+            self.descend::<BLOCK_LANES>(
+                ranks.len(),
+                |_| root,
+                |r| &ranks[r],
+                exit,
+                |r, leaf| add_leaf(leaf, &self.mixed, k, &mut out[r * k..(r + 1) * k]),
+            );
+        }
+    }
+
+    /// Walks `n` jobs `L` at a time ([`descend_lanes`]): job `j` descends from block `root(j)`
+    /// with the row ranks `ranks(j)`, leaving each block by `exit`.
+    #[inline(always)]
+    fn descend<'r, const L: usize>(
+        &self,
+        n: usize,
+        root: impl Fn(usize) -> u32,
+        ranks: impl Fn(usize) -> &'r [u8; MAX_FEATURES],
+        exit: impl Exit,
+        found: impl FnMut(usize, u32),
+    ) {
+        let k = self.n_classes;
+        let step = |j: usize, b: u32| -> Step {
+            let block = &self.blocks[b as usize];
+            let e = exit.exit(ranks(j), block) & (EXITS - 1);
+            let children = (u32::from(block.child_mask), block.first_child);
+            exit_step(e, children, block.leaves[e], (u32::from(block.mixed_mask), block.first_mixed), k)
+        };
+        descend_lanes::<L>(n, root, step, |b| prefetch_index(&self.blocks, b as usize), found);
+    }
+}
+
+/// How a kernel finds the exit (0..16) by which a row of ranks leaves a block.
+trait Exit: Copy {
+    fn exit(self, ranks: &[u8; MAX_FEATURES], block: &RankedBlock) -> usize;
+}
+
+/// The 4 decisions on the row's path, one by one.
+#[derive(Clone, Copy)]
+struct PortableExit;
+
+impl Exit for PortableExit {
+    #[inline(always)]
+    fn exit(self, ranks: &[u8; MAX_FEATURES], block: &RankedBlock) -> usize {
+        let mut s = 0;
+        for _ in 0..LEVELS {
+            let b = ranks[usize::from(block.features[s]) & (MAX_FEATURES - 1)] as i8;
+            s = 2 * s + 1 + usize::from(b > block.ranks[s] as i8);
+        }
+        s - SLOTS
+    }
+}
+
+/// All 15 decisions at once: a byte shuffle, a compare and a byte-mask move (SSSE3, run in
+/// the x86-64-v3 context).
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+struct Ssse3Exit(V3);
+
+#[cfg(target_arch = "x86_64")]
+impl Exit for Ssse3Exit {
+    #[inline(always)]
+    fn exit(self, ranks: &[u8; MAX_FEATURES], block: &RankedBlock) -> usize {
+        use std::arch::x86_64::__m128i;
+        let simd = self.0;
+        let b = simd.ssse3._mm_shuffle_epi8(cast::<_, __m128i>(*ranks), cast::<_, __m128i>(block.features));
+        let right = simd.sse2._mm_cmpgt_epi8(b, cast::<_, __m128i>(block.ranks));
+        exit_of_decisions(simd.sse2._mm_movemask_epi8(right) as u64)
+    }
+}
+
+/// The exit (0..16) of a four-level block whose splits decide `decisions` (bit `s` set: split
+/// `s` goes right): the top three levels' exit `e`, then split `7 + e` of the fourth level.
+#[inline(always)]
+fn exit_of_decisions(decisions: u64) -> usize {
+    let e = exit_of(decisions);
+    2 * e + (decisions >> (7 + e) & 1) as usize
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tree::{BlockedForest, DecisionTreeParams, MaxFeatures};
+    use crate::{synth, Fit};
+
+    /// Trees fitted on the same rows, so that they share each feature's bins (as a forest's
+    /// trees do): at most 255 thresholds per feature.
+    fn forest(n_trees: usize, nf: usize, seed: u64) -> (Vec<DecisionTree>, crate::Dataset) {
+        let d = synth::blobs(700, nf, 4, 0.8, seed);
+        let trees = (0..n_trees)
+            .map(|t| {
+                let p = DecisionTreeParams::default()
+                    .max_features(MaxFeatures::Count(2.min(nf)))
+                    .min_samples_leaf(1 + t % 3)
+                    .seed(seed + t as u64);
+                p.check().unwrap().fit(&d).unwrap()
+            })
+            .collect();
+        (trees, d)
+    }
+
+    #[test]
+    fn a_block_is_one_cache_line() {
+        assert_eq!(std::mem::size_of::<RankedBlock>(), 64);
+        assert_eq!(std::mem::align_of::<RankedBlock>(), 64);
+    }
+
+    #[test]
+    fn the_four_level_exit_equals_a_walk() {
+        for d in 0u64..1 << 16 {
+            let mut s = 0usize;
+            for _ in 0..LEVELS {
+                s = 2 * s + 1 + (d >> s & 1) as usize;
+            }
+            assert_eq!(exit_of_decisions(d), s - SLOTS, "decisions {d:#b}");
+        }
+    }
+
+    /// Every kernel equals the float blocked walk (and so the arena walk) bit for bit, on the
+    /// data, on thresholds exactly, beyond the range and with NaN features.
+    #[test]
+    fn ranked_blocks_equal_the_blocked_walk() {
+        for (nf, seed) in [(5, 1), (16, 2), (1, 3)] {
+            let (trees, d) = forest(23, nf, seed);
+            let blocked = BlockedForest::build_with(&trees, Kernel::Portable).unwrap();
+            assert!(blocked.ranked_blocks().is_none());
+            let thresholds: Vec<f32> =
+                trees.iter().flat_map(|t| t.nodes()).filter(|n| !n.is_leaf()).map(|n| n.threshold).collect();
+            for kernel in Kernel::supported() {
+                let ranked = RankedBlocks::build(&trees, kernel).unwrap();
+                assert_eq!(ranked.kernel(), kernel);
+                assert!(ranked.n_blocks() < blocked.n_blocks(), "four levels a block");
+                let (mut rows, mut wants) = (Vec::new(), Vec::new());
+                for r in 0..d.n_rows() {
+                    let mut row = d.features().row(r).to_vec();
+                    match r % 5 {
+                        0 => row[r % nf] = f32::NAN,
+                        1 => row[r % nf] = thresholds[r % thresholds.len()],
+                        2 => row[r % nf] = [f32::INFINITY, f32::NEG_INFINITY, -0.0, 9.0][r % 4],
+                        _ => {}
+                    }
+                    let (mut want, mut got) = ([0.25f32; 4], [0.25f32; 4]);
+                    blocked.accumulate_row(&row, &mut want);
+                    ranked.accumulate_row(&row, &mut got);
+                    assert_eq!(
+                        want.map(f32::to_bits),
+                        got.map(f32::to_bits),
+                        "{kernel:?}, {nf} features, row {r}"
+                    );
+                    rows.extend_from_slice(&row);
+                    wants.extend_from_slice(&want);
+                }
+                // The batch walk gives the same sums (from 0.25, as above).
+                let mut batch = vec![0.25f32; wants.len()];
+                ranked.accumulate_block(&rows, &mut batch);
+                assert_eq!(
+                    batch.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    wants.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn forests_beyond_the_byte_limits_are_refused() {
+        let (trees, _) = forest(3, 17, 4);
+        assert!(RankedBlocks::build(&trees, Kernel::Portable).is_none(), "17 features");
+        assert!(RankedBlocks::build(&[], Kernel::Portable).is_none());
+        // 256 distinct thresholds on one feature: 256 stumps.
+        let d = crate::Dataset::new(
+            (0..512).map(|i| i as f32).collect(),
+            1,
+            (0..512).map(|i| (i % 2) as u32).collect(),
+            2,
+        )
+        .unwrap();
+        let stumps: Vec<DecisionTree> = (0..256)
+            .map(|t| {
+                let p = DecisionTreeParams::default().max_depth(Some(1));
+                p.check().unwrap().fit(&d.select(&[2 * t, 2 * t + 1])).unwrap()
+            })
+            .collect();
+        let distinct: std::collections::BTreeSet<u32> =
+            stumps.iter().map(|t| t.nodes()[0].threshold.to_bits()).collect();
+        assert_eq!(distinct.len(), 256);
+        assert!(RankedBlocks::build(&stumps, Kernel::Portable).is_none(), "256 thresholds");
+        assert!(RankedBlocks::build(&stumps[..255], Kernel::Portable).is_some());
+        let (small, _) = forest(2, 4, 5);
+        assert!(RankedBlocks::build(&small, Kernel::Portable).is_some());
+        let mut small_nan = small.clone();
+        let split = small_nan[0].nodes.iter().position(|n| !n.is_leaf()).unwrap();
+        small_nan[0].nodes[split].threshold = f32::NAN;
+        assert!(RankedBlocks::build(&small_nan, Kernel::Portable).is_none(), "a NaN threshold");
+    }
+}
