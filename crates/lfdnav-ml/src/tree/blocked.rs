@@ -36,6 +36,11 @@
 //! layout (56 MB against 32 MB) and batches about 15 % slower on one thread (the bench numbers
 //! are in the README).
 //!
+//! A forest whose splits use at most 255 distinct thresholds a feature (every forest fitted
+//! here: its trees share each feature's bins) over at most 16 features is laid out instead as
+//! [`RankedBlocks`](super::ranked_blocks::RankedBlocks), four levels a block with byte ranks,
+//! on CPUs with a SIMD kernel for it; the float blocks are then not built.
+//!
 //! Predictions are bit-identical to the plain arena walk: the same `x <= threshold` test (a `NaN`
 //! feature goes right in both), and the same `f32` additions in the same tree order (adding 1 for a
 //! pure leaf's class equals adding its distribution, whose other entries are `+0`).
