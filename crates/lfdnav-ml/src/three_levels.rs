@@ -1,7 +1,7 @@
 //! The exit of a complete three-level subtree from its 7 split decisions, by table lookup.
 //!
-//! The splits are in heap order, as both the forest's blocks ([`tree::blocked`](crate::tree))
-//! and boosting's masked trees ([`boost::masked`](crate::boost::masked)) keep them: split `s`
+//! The splits are in heap order, as both the forest's blocks (`tree::blocked`,
+//! `tree::ranked_blocks`) and boosting's masked trees (`boost::masked`) keep them: split `s`
 //! (from 0) has children `2s + 1` and `2s + 2`, and its exits 0..8 are left to right. With bit
 //! `s` of `decisions` set when split `s` sends the row right, [`EXIT`]`[decisions]` is the exit
 //! the row leaves by: the three dependent steps of a walk become one load, once the 7

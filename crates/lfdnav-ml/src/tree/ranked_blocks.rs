@@ -7,7 +7,7 @@
 //! `b_f = #{r : T_f[r] < x_f}` (all of them for a `NaN`): the row goes right exactly when
 //! `b_f > r`. With at most 16 features the row's ranks are one 16-byte table.
 //!
-//! Every 64-byte block ([`RankedBlock`]) holds a complete four-level subtree: its 15 splits in
+//! Every 64-byte block holds a complete four-level subtree: its 15 splits in
 //! heap order as 15 feature bytes and 15 rank bytes (stored with the sign bit flipped, as the
 //! row's ranks are, so that a signed byte compare is the unsigned `b_f > r`), then its 16
 //! exits as in [`BlockedForest`](super::BlockedForest): 16-bit masks of the continuing and
