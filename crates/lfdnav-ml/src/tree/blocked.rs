@@ -38,7 +38,7 @@
 //!
 //! A forest whose splits use at most 255 distinct thresholds a feature (every forest fitted
 //! here: its trees share each feature's bins) over at most 16 features is laid out instead as
-//! [`RankedBlocks`](super::ranked_blocks::RankedBlocks), four levels a block with byte ranks,
+//! [`RankedBlocks`], four levels a block with byte ranks,
 //! on CPUs with a SIMD kernel for it; the float blocks are then not built.
 //!
 //! Predictions are bit-identical to the plain arena walk: the same `x <= threshold` test (a `NaN`
