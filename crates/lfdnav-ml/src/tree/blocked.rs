@@ -305,25 +305,18 @@ impl BlockedForest {
             }
             block.first_mixed = u32::try_from(self.mixed.len() / k).ok()?;
             let (mut children, mut n_children) = ([0u32; EXITS], 0);
-            for (e, &a) in heap[SLOTS..].iter().enumerate() {
-                let node = *tree.nodes.get(a as usize)?;
-                if node.feature != LEAF {
+            visit_exits(tree, &heap[SLOTS..], &mut self.mixed, |e, exit| match exit {
+                BlockExit::Child(a) => {
                     block.child_mask |= 1 << e;
                     children[n_children] = a;
                     n_children += 1;
-                    continue;
                 }
-                let leaf = node.left as usize;
-                let proba = tree.values.get(leaf * k..(leaf + 1) * k)?;
-                match pure_class(proba) {
-                    Some(c) => block.leaves[e] = c as u8,
-                    None => {
-                        block.leaves[e] = MIXED;
-                        block.mixed_mask |= 1 << e;
-                        self.mixed.extend_from_slice(proba);
-                    }
+                BlockExit::Leaf(c) => block.leaves[e] = c,
+                BlockExit::Mixed => {
+                    block.leaves[e] = MIXED;
+                    block.mixed_mask |= 1 << e;
                 }
-            }
+            })?;
             let first = self.blocks.len();
             block.first_child = u32::try_from(first).ok()?;
             self.blocks.resize(first + n_children, Block::EMPTY);
@@ -531,6 +524,45 @@ pub(super) fn descend_lanes<const L: usize>(
             }
         }
     }
+}
+
+/// Where an exit of a block leads, as the block builders see it.
+pub(super) enum BlockExit {
+    /// Into a child block rooted at this arena node.
+    Child(u32),
+    /// To a pure leaf of this class.
+    Leaf(u8),
+    /// To a mixed leaf, whose distribution was appended to the mixed table.
+    Mixed,
+}
+
+/// Calls `on(e, exit)` for each exit `e` of a block, `exits[e]` being the arena node it reaches,
+/// in order, appending each mixed leaf's distribution to `mixed` (`None` for a node or leaf
+/// index out of range).
+pub(super) fn visit_exits(
+    tree: &DecisionTree,
+    exits: &[u32],
+    mixed: &mut Vec<f32>,
+    mut on: impl FnMut(usize, BlockExit),
+) -> Option<()> {
+    let k = tree.n_classes;
+    for (e, &a) in exits.iter().enumerate() {
+        let node = *tree.nodes.get(a as usize)?;
+        if node.feature != LEAF {
+            on(e, BlockExit::Child(a));
+            continue;
+        }
+        let leaf = node.left as usize;
+        let proba = tree.values.get(leaf * k..(leaf + 1) * k)?;
+        match pure_class(proba) {
+            Some(c) => on(e, BlockExit::Leaf(c as u8)),
+            None => {
+                mixed.extend_from_slice(proba);
+                on(e, BlockExit::Mixed);
+            }
+        }
+    }
+    Some(())
 }
 
 /// The class of a pure distribution (exactly one entry `1.0`, every other `+0.0`).

@@ -25,7 +25,9 @@ use prefetch_index::prefetch_index;
 #[cfg(target_arch = "x86_64")]
 use pulp::{bytemuck::cast, x86::V3};
 
-use super::blocked::{add_leaf, descend_lanes, exit_step, pure_class, Step, BLOCK_LANES, MIXED, ROW_LANES};
+use super::blocked::{
+    add_leaf, descend_lanes, exit_step, visit_exits, BlockExit, Step, BLOCK_LANES, MIXED, ROW_LANES,
+};
 use super::{DecisionTree, LEAF};
 use crate::boost::masked::Kernel;
 use crate::three_levels::exit_of;
@@ -180,25 +182,18 @@ impl RankedBlocks {
             }
             block.first_mixed = u32::try_from(self.mixed.len() / k).ok()?;
             let (mut children, mut n_children) = ([0u32; EXITS], 0);
-            for (e, &a) in heap[SLOTS..].iter().enumerate() {
-                let node = *tree.nodes.get(a as usize)?;
-                if node.feature != LEAF {
+            visit_exits(tree, &heap[SLOTS..], &mut self.mixed, |e, exit| match exit {
+                BlockExit::Child(a) => {
                     block.child_mask |= 1 << e;
                     children[n_children] = a;
                     n_children += 1;
-                    continue;
                 }
-                let leaf = node.left as usize;
-                let proba = tree.values.get(leaf * k..(leaf + 1) * k)?;
-                match pure_class(proba) {
-                    Some(c) => block.leaves[e] = c as u8,
-                    None => {
-                        block.leaves[e] = MIXED;
-                        block.mixed_mask |= 1 << e;
-                        self.mixed.extend_from_slice(proba);
-                    }
+                BlockExit::Leaf(c) => block.leaves[e] = c,
+                BlockExit::Mixed => {
+                    block.leaves[e] = MIXED;
+                    block.mixed_mask |= 1 << e;
                 }
-            }
+            })?;
             let first = self.blocks.len();
             block.first_child = u32::try_from(first).ok()?;
             self.blocks.resize(first + n_children, RankedBlock::EMPTY);
