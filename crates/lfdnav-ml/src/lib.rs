@@ -32,6 +32,7 @@ pub mod classifier;
 pub mod dataset;
 pub mod ensemble;
 pub mod error;
+pub mod kernel;
 pub mod learner;
 #[cfg(feature = "linfa")]
 pub mod linfa_interop;

@@ -112,55 +112,7 @@ struct SplitBlock {
     ranks: [u8; SLOTS],
 }
 
-/// How the splits of a tree are decided.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Kernel {
-    /// One split at a time along the row's path (any CPU).
-    Portable,
-    /// All 63 slots at once with AVX2 byte shuffles and compares (x86-64 CPUs of level v3:
-    /// AVX2, FMA, BMI1/2 and LZCNT, which every x86-64 CPU since about 2015 has).
-    Avx2,
-    /// All 63 slots at once with one AVX-512 byte shuffle and one compare into a mask register
-    /// (x86-64 CPUs of level v4: AVX-512 F, BW, CD, DQ and VL).
-    Avx512,
-}
-
-impl Kernel {
-    /// The fastest kernel this CPU runs.
-    pub fn detect() -> Kernel {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if V4::is_available() {
-                return Kernel::Avx512;
-            }
-            if V3::is_available() {
-                return Kernel::Avx2;
-            }
-        }
-        Kernel::Portable
-    }
-
-    /// Whether this CPU can run the kernel.
-    pub fn is_supported(self) -> bool {
-        #[cfg(target_arch = "x86_64")]
-        {
-            match self {
-                Kernel::Portable => true,
-                Kernel::Avx2 => V3::is_available(),
-                Kernel::Avx512 => V4::is_available(),
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            self == Kernel::Portable
-        }
-    }
-
-    /// Every kernel this CPU runs, the portable one first.
-    pub fn supported() -> Vec<Kernel> {
-        [Kernel::Portable, Kernel::Avx2, Kernel::Avx512].into_iter().filter(|k| k.is_supported()).collect()
-    }
-}
+pub use crate::kernel::Kernel;
 
 /// Trees decided by byte masks: see the [module docs](self).
 ///

@@ -290,7 +290,7 @@ mod tests {
         assert_eq!(rf.layout().unwrap().n_trees(), 37);
         // A fitted forest's trees share their bins, so it fits the four-level byte layout
         // wherever the CPU has a kernel for it.
-        let simd = crate::boost::masked::Kernel::detect() != crate::boost::masked::Kernel::Portable;
+        let simd = crate::kernel::Kernel::detect() != crate::kernel::Kernel::Portable;
         assert_eq!(rf.layout().unwrap().ranked_blocks().is_some(), simd);
         let back: RandomForestClassifier =
             serde_json::from_str(&serde_json::to_string(&rf).unwrap()).unwrap();

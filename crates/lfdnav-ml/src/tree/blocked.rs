@@ -51,7 +51,7 @@ use pulp::{bytemuck::cast, x86::V4};
 
 use super::ranked_blocks::RankedBlocks;
 use super::{DecisionTree, LEAF};
-use crate::boost::masked::Kernel;
+use crate::kernel::Kernel;
 use crate::three_levels::exit_of;
 
 /// Split levels per block.

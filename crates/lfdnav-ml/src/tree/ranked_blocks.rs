@@ -29,7 +29,7 @@ use super::blocked::{
     add_leaf, descend_lanes, exit_step, visit_exits, BlockExit, Step, BLOCK_LANES, MIXED, ROW_LANES,
 };
 use super::{DecisionTree, LEAF};
-use crate::boost::masked::Kernel;
+use crate::kernel::Kernel;
 use crate::three_levels::exit_of;
 
 /// Split levels per block.
