@@ -298,7 +298,7 @@ impl MaskedTrees {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::boost::test_trees::random_tree;
+    use crate::boost::test_trees::{random_row, random_tree};
     use crate::boost::{Node, TreeArena};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
@@ -355,14 +355,7 @@ mod tests {
                 let m = MaskedTrees::build(&c, kernel).unwrap();
                 assert_eq!(m.kernel(), kernel);
                 for _ in 0..300 {
-                    let row: Vec<f32> = (0..nf)
-                        .map(|_| match rng.random_range(0..10) {
-                            0..=3 => levels[rng.random_range(0..levels.len())],
-                            4 => [0.0, -0.0, f32::INFINITY, f32::NEG_INFINITY, f32::NAN]
-                                [rng.random_range(0..5)],
-                            _ => rng.random_range(-1.5f32..1.5),
-                        })
-                        .collect();
+                    let row = random_row(&mut rng, nf, &levels, 1.5);
                     // Four groups of five: trees of group 4 are ignored, as the float walks do.
                     let (mut want, mut got) = ([0.5f32; 4], [0.5f32; 4]);
                     c.accumulate(&row, &mut want);

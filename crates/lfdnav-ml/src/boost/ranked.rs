@@ -239,22 +239,10 @@ pub(super) fn weighted_leaves(complete: &CompleteTrees) -> Vec<f32> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::boost::test_trees::random_tree;
+    use crate::boost::test_trees::{random_row, random_tree};
     use crate::boost::{Node, TreeArena};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
-
-    /// Rows that hit thresholds exactly, fall between and beyond them, signed zeros, infinities
-    /// and `NaN`s.
-    fn random_row(rng: &mut ChaCha8Rng, nf: u32, levels: &[f32]) -> Vec<f32> {
-        (0..nf)
-            .map(|_| match rng.random_range(0..10) {
-                0..=3 => levels[rng.random_range(0..levels.len())],
-                4 => [0.0, -0.0, f32::INFINITY, f32::NEG_INFINITY, f32::NAN][rng.random_range(0..5)],
-                _ => rng.random_range(-1.3f32..1.3),
-            })
-            .collect()
-    }
 
     #[test]
     fn ranked_layout_equals_the_float_walks_bit_for_bit() {
@@ -277,7 +265,7 @@ mod tests {
             let r = RankedTrees::build(&c).unwrap();
             assert_eq!(r.depth(), c.depth());
             for _ in 0..300 {
-                let row = random_row(&mut rng, nf, &levels);
+                let row = random_row(&mut rng, nf, &levels, 1.3);
                 // Four groups of five: trees of group 4 are ignored, as the float walks do.
                 let (mut want, mut float, mut got) = ([0.5f32; 4], [0.5f32; 4], [0.5f32; 4]);
                 a.accumulate_complete(&row, &mut want);

@@ -1,4 +1,5 @@
-//! Random boosting trees for the layout tests of [`super::complete`] and [`super::ranked`].
+//! Random boosting trees and rows for the layout tests of [`super::complete`],
+//! [`super::ranked`] and [`super::masked`].
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -31,4 +32,17 @@ pub(super) fn random_tree(
         }
     }
     nodes
+}
+
+/// A random row of `nf` features for trees whose thresholds come from `levels`: values that hit
+/// thresholds exactly (4 in 10), signed zeros, infinities and `NaN`s (1 in 10), and values in
+/// `(-spread, spread)` between and beyond them.
+pub(super) fn random_row(rng: &mut ChaCha8Rng, nf: u32, levels: &[f32], spread: f32) -> Vec<f32> {
+    (0..nf)
+        .map(|_| match rng.random_range(0..10) {
+            0..=3 => levels[rng.random_range(0..levels.len())],
+            4 => [0.0, -0.0, f32::INFINITY, f32::NEG_INFINITY, f32::NAN][rng.random_range(0..5)],
+            _ => rng.random_range(-spread..spread),
+        })
+        .collect()
 }

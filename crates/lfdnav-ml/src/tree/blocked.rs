@@ -50,7 +50,7 @@ use prefetch_index::prefetch_index;
 use pulp::{bytemuck::cast, x86::V4};
 
 use super::ranked_blocks::RankedBlocks;
-use super::{DecisionTree, LEAF};
+use super::{DecisionTree, Node, LEAF};
 use crate::kernel::Kernel;
 use crate::three_levels::exit_of;
 
@@ -77,7 +77,7 @@ struct Block {
     /// Split features, heap order; the eighth is unused.
     features: [u8; SLOTS + 1],
     /// Bit `e` set: exit `e` continues in a child block.
-    child_mask: u8,
+    child_mask: u16,
     /// Index of the first child block.
     first_child: u32,
     /// Class of each pure-leaf exit, [`MIXED`] for a mixed one (unused for continuing exits).
@@ -85,7 +85,7 @@ struct Block {
     /// Row of the mixed-distribution table of this block's first mixed exit.
     first_mixed: u32,
     /// Bit `e` set: exit `e` is a mixed leaf.
-    mixed_mask: u8,
+    mixed_mask: u16,
 }
 
 impl Block {
@@ -112,6 +112,8 @@ impl PartialEq for Block {
             && self.mixed_mask == other.mixed_mask
     }
 }
+
+impl_tree_block!(Block);
 
 /// The feature values of one row, as a block's splits read them.
 trait RowValues: Copy {
@@ -272,58 +274,17 @@ impl BlockedForest {
         self.ranked.as_ref()
     }
 
-    /// Appends `tree`'s blocks: a block's children contiguously, then each child's subtree in
-    /// turn (depth first, left first).
+    /// Appends `tree`'s blocks ([`lay_out_tree`]).
     fn push_tree(&mut self, tree: &DecisionTree) -> Option<()> {
-        let (k, nf) = (self.n_classes, self.n_features);
-        let start = self.blocks.len();
-        self.blocks.push(Block::EMPTY);
-        // (block index, arena node at its root)
-        let mut stack: Vec<(usize, u32)> = vec![(start, 0)];
-        while let Some((at, root)) = stack.pop() {
-            // A malformed arena (a cycle) would make blocks without end; a tree has fewer
-            // blocks than splits.
-            if self.blocks.len() - start > tree.nodes.len() {
+        let nf = self.n_features;
+        lay_out_tree(tree, &mut self.blocks, &mut self.mixed, |block: &mut Block, s, node| {
+            if node.feature as usize >= nf {
                 return None;
             }
-            let mut block = Block::EMPTY;
-            // The arena node at each heap position 0..15 of the block (splits, then exits).
-            let mut heap = [0u32; SLOTS + EXITS];
-            heap[0] = root;
-            for s in 0..SLOTS {
-                let node = *tree.nodes.get(heap[s] as usize)?;
-                if node.feature == LEAF {
-                    (heap[2 * s + 1], heap[2 * s + 2]) = (heap[s], heap[s]);
-                } else {
-                    if node.feature as usize >= nf {
-                        return None;
-                    }
-                    block.features[s] = node.feature as u8;
-                    block.thresholds[s] = node.threshold;
-                    (heap[2 * s + 1], heap[2 * s + 2]) = (node.left, node.right);
-                }
-            }
-            block.first_mixed = u32::try_from(self.mixed.len() / k).ok()?;
-            let (mut children, mut n_children) = ([0u32; EXITS], 0);
-            visit_exits(tree, &heap[SLOTS..], &mut self.mixed, |e, exit| match exit {
-                BlockExit::Child(a) => {
-                    block.child_mask |= 1 << e;
-                    children[n_children] = a;
-                    n_children += 1;
-                }
-                BlockExit::Leaf(c) => block.leaves[e] = c,
-                BlockExit::Mixed => {
-                    block.leaves[e] = MIXED;
-                    block.mixed_mask |= 1 << e;
-                }
-            })?;
-            let first = self.blocks.len();
-            block.first_child = u32::try_from(first).ok()?;
-            self.blocks.resize(first + n_children, Block::EMPTY);
-            stack.extend(children[..n_children].iter().enumerate().rev().map(|(r, &a)| (first + r, a)));
-            self.blocks[at] = block;
-        }
-        Some(())
+            block.features[s] = node.feature as u8;
+            block.thresholds[s] = node.threshold;
+            Some(())
+        })
     }
 
     /// Number of trees.
@@ -524,6 +485,125 @@ pub(super) fn descend_lanes<const L: usize>(
             }
         }
     }
+}
+
+/// The exit fields of a block: bit `e` of `child_mask` set when exit `e` continues in a child
+/// block, of `mixed_mask` when it is a mixed leaf, and `leaves[e]` its class ([`MIXED`] for a
+/// mixed leaf).
+pub(super) struct ExitsMut<'a> {
+    pub(super) child_mask: &'a mut u16,
+    pub(super) mixed_mask: &'a mut u16,
+    pub(super) leaves: &'a mut [u8],
+}
+
+/// Implements [`TreeBlock`] for a block type with the fields `child_mask`, `mixed_mask`
+/// (`u16`), `leaves`, `first_child` and `first_mixed`, an associated `EMPTY`, and the module's
+/// `LEVELS`.
+macro_rules! impl_tree_block {
+    ($block:ty) => {
+        impl $crate::tree::blocked::TreeBlock for $block {
+            const LEVELS: usize = LEVELS;
+            const EMPTY: $block = <$block>::EMPTY;
+
+            fn exits_mut(&mut self) -> $crate::tree::blocked::ExitsMut<'_> {
+                $crate::tree::blocked::ExitsMut {
+                    child_mask: &mut self.child_mask,
+                    mixed_mask: &mut self.mixed_mask,
+                    leaves: &mut self.leaves,
+                }
+            }
+
+            fn set_firsts(&mut self, first_child: u32, first_mixed: u32) {
+                (self.first_child, self.first_mixed) = (first_child, first_mixed);
+            }
+        }
+    };
+}
+pub(super) use impl_tree_block;
+
+/// A block type of a forest layout, as [`lay_out_tree`] fills it.
+pub(super) trait TreeBlock: Copy {
+    /// Split levels per block (at most 4): `2^LEVELS - 1` splits in heap order, `2^LEVELS` exits.
+    const LEVELS: usize;
+    /// A block with no split and no exit set.
+    const EMPTY: Self;
+    /// The block's exit fields.
+    fn exits_mut(&mut self) -> ExitsMut<'_>;
+
+    /// Records where exit `e` leads (for a `Child`, only that it continues).
+    fn set_exit(&mut self, e: usize, exit: &BlockExit) {
+        let x = self.exits_mut();
+        match *exit {
+            BlockExit::Child(_) => *x.child_mask |= 1 << e,
+            BlockExit::Leaf(c) => x.leaves[e] = c,
+            BlockExit::Mixed => {
+                x.leaves[e] = MIXED;
+                *x.mixed_mask |= 1 << e;
+            }
+        }
+    }
+
+    /// Records the index of the first child block and the mixed-table row of the first mixed
+    /// exit.
+    fn set_firsts(&mut self, first_child: u32, first_mixed: u32);
+}
+
+/// Appends `tree`'s blocks to `blocks` (its mixed leaves' distributions to `mixed`): a block's
+/// children contiguously, then each child's subtree in turn (depth first, left first).
+/// `split(block, slot, node)` records the arena split `node` at heap slot `slot` (`None`
+/// refuses the tree). A slot below a leaf that sits less than `LEVELS` into a block is left
+/// empty and all exits below it hold that leaf, so every descent through a block makes the same
+/// number of decisions. `None` also for a malformed arena (an index out of range, a cycle) or
+/// more than 2^32 blocks or mixed rows.
+pub(super) fn lay_out_tree<B: TreeBlock>(
+    tree: &DecisionTree,
+    blocks: &mut Vec<B>,
+    mixed: &mut Vec<f32>,
+    mut split: impl FnMut(&mut B, usize, &Node) -> Option<()>,
+) -> Option<()> {
+    const MAX_HEAP: usize = 31;
+    let (slots, exits) = ((1 << B::LEVELS) - 1, 1 << B::LEVELS);
+    debug_assert!(slots + exits <= MAX_HEAP);
+    let k = tree.n_classes;
+    let start = blocks.len();
+    blocks.push(B::EMPTY);
+    // (block index, arena node at its root)
+    let mut stack: Vec<(usize, u32)> = vec![(start, 0)];
+    while let Some((at, root)) = stack.pop() {
+        // A malformed arena (a cycle) would make blocks without end; a tree has fewer blocks
+        // than splits.
+        if blocks.len() - start > tree.nodes.len() {
+            return None;
+        }
+        let mut block = B::EMPTY;
+        // The arena node at each heap position of the block (splits, then exits).
+        let mut heap = [0u32; MAX_HEAP];
+        heap[0] = root;
+        for s in 0..slots {
+            let node = *tree.nodes.get(heap[s] as usize)?;
+            if node.feature == LEAF {
+                (heap[2 * s + 1], heap[2 * s + 2]) = (heap[s], heap[s]);
+            } else {
+                split(&mut block, s, &node)?;
+                (heap[2 * s + 1], heap[2 * s + 2]) = (node.left, node.right);
+            }
+        }
+        let first_mixed = u32::try_from(mixed.len() / k).ok()?;
+        let (mut children, mut n_children) = ([0u32; 16], 0);
+        visit_exits(tree, &heap[slots..slots + exits], mixed, |e, exit| {
+            if let BlockExit::Child(a) = exit {
+                children[n_children] = a;
+                n_children += 1;
+            }
+            block.set_exit(e, &exit);
+        })?;
+        let first = blocks.len();
+        block.set_firsts(u32::try_from(first).ok()?, first_mixed);
+        blocks.resize(first + n_children, B::EMPTY);
+        stack.extend(children[..n_children].iter().enumerate().rev().map(|(r, &a)| (first + r, a)));
+        blocks[at] = block;
+    }
+    Some(())
 }
 
 /// Where an exit of a block leads, as the block builders see it.

@@ -26,7 +26,7 @@ use prefetch_index::prefetch_index;
 use pulp::{bytemuck::cast, x86::V3};
 
 use super::blocked::{
-    add_leaf, descend_lanes, exit_step, visit_exits, BlockExit, Step, BLOCK_LANES, MIXED, ROW_LANES,
+    add_leaf, descend_lanes, exit_step, impl_tree_block, lay_out_tree, Step, BLOCK_LANES, MIXED, ROW_LANES,
 };
 use super::{DecisionTree, LEAF};
 use crate::kernel::Kernel;
@@ -76,6 +76,8 @@ impl RankedBlock {
         first_mixed: 0,
     };
 }
+
+impl_tree_block!(RankedBlock);
 
 /// A forest's trees in ranked four-level blocks: see the [module docs](self).
 #[derive(Debug, Clone, PartialEq)]
@@ -149,58 +151,16 @@ impl RankedBlocks {
         (u32::try_from(f.blocks.len()).is_ok() && u32::try_from(k + mixed_rows).is_ok()).then_some(f)
     }
 
-    /// Appends `tree`'s blocks: a block's children contiguously, then each child's subtree in
-    /// turn (depth first, left first).
+    /// Appends `tree`'s blocks ([`lay_out_tree`]).
     fn push_tree(&mut self, tree: &DecisionTree) -> Option<()> {
-        let k = self.n_classes;
-        let start = self.blocks.len();
-        self.blocks.push(RankedBlock::EMPTY);
-        // (block index, arena node at its root)
-        let mut stack: Vec<(usize, u32)> = vec![(start, 0)];
-        while let Some((at, root)) = stack.pop() {
-            // A malformed arena (a cycle) would make blocks without end; a tree has fewer
-            // blocks than splits.
-            if self.blocks.len() - start > tree.nodes.len() {
-                return None;
-            }
-            let mut block = RankedBlock::EMPTY;
-            // The arena node at each heap position of the block (splits, then exits); a leaf
-            // above the bottom level fills the slots below it, so all its exits are that leaf.
-            let mut heap = [0u32; SLOTS + EXITS];
-            heap[0] = root;
-            for s in 0..SLOTS {
-                let node = *tree.nodes.get(heap[s] as usize)?;
-                if node.feature == LEAF {
-                    (heap[2 * s + 1], heap[2 * s + 2]) = (heap[s], heap[s]);
-                } else {
-                    let f = node.feature as usize;
-                    let ts = self.thresholds.get(self.starts[f]..self.starts[f + 1])?;
-                    block.features[s] = node.feature as u8;
-                    block.ranks[s] = ts.partition_point(|&c| c < node.threshold) as u8 ^ SIGN;
-                    (heap[2 * s + 1], heap[2 * s + 2]) = (node.left, node.right);
-                }
-            }
-            block.first_mixed = u32::try_from(self.mixed.len() / k).ok()?;
-            let (mut children, mut n_children) = ([0u32; EXITS], 0);
-            visit_exits(tree, &heap[SLOTS..], &mut self.mixed, |e, exit| match exit {
-                BlockExit::Child(a) => {
-                    block.child_mask |= 1 << e;
-                    children[n_children] = a;
-                    n_children += 1;
-                }
-                BlockExit::Leaf(c) => block.leaves[e] = c,
-                BlockExit::Mixed => {
-                    block.leaves[e] = MIXED;
-                    block.mixed_mask |= 1 << e;
-                }
-            })?;
-            let first = self.blocks.len();
-            block.first_child = u32::try_from(first).ok()?;
-            self.blocks.resize(first + n_children, RankedBlock::EMPTY);
-            stack.extend(children[..n_children].iter().enumerate().rev().map(|(r, &a)| (first + r, a)));
-            self.blocks[at] = block;
-        }
-        Some(())
+        let (starts, thresholds) = (&self.starts, &self.thresholds);
+        lay_out_tree(tree, &mut self.blocks, &mut self.mixed, |block: &mut RankedBlock, s, node| {
+            let f = node.feature as usize;
+            let ts = thresholds.get(*starts.get(f)?..*starts.get(f + 1)?)?;
+            block.features[s] = node.feature as u8;
+            block.ranks[s] = ts.partition_point(|&c| c < node.threshold) as u8 ^ SIGN;
+            Some(())
+        })
     }
 
     /// The kernel the splits are decided by.
