@@ -147,9 +147,9 @@ pub struct DemoArgs {
 /// `lfdnav demos`
 #[derive(Debug, Args)]
 pub struct DemosArgs {
-    /// Map folder with a `routes.csv`.
-    #[arg(long, default_value = "maps/train")]
-    pub maps: PathBuf,
+    /// Map folder with a `routes.csv` (default: the shipped training maps, built in).
+    #[arg(long)]
+    pub maps: Option<PathBuf>,
     /// Routes CSV (default: `routes.csv` in the map folder).
     #[arg(long)]
     pub routes: Option<PathBuf>,
@@ -191,8 +191,9 @@ pub struct TrainArgs {
     /// Evaluate on this CSV instead of a held-out split (then all of `--data` is used to train).
     #[arg(long)]
     pub test: Option<PathBuf>,
-    /// Fraction of rows held out for the metrics when no `--test` is given.
-    #[arg(long, default_value_t = 0.2)]
+    /// Fraction of rows held out for the metrics when no `--test` is given (the same default
+    /// as `reproduce`'s).
+    #[arg(long, value_name = "F", default_value_t = lfdnav::protocols::reproduce::DEFAULT_TEST_FRACTION)]
     pub test_fraction: f64,
     /// Seed of the split and of every learner.
     #[arg(long, default_value_t = 0)]
@@ -233,9 +234,9 @@ pub struct EvalArgs {
     /// A model file, or a folder of model files (`*.json`, as `train --all` writes).
     #[arg(long, default_value = "models")]
     pub model: PathBuf,
-    /// Map folder.
-    #[arg(long, default_value = "maps/validation")]
-    pub maps: PathBuf,
+    /// Map folder (default: the shipped validation maps, built in).
+    #[arg(long)]
+    pub maps: Option<PathBuf>,
     /// Routes CSV (default: `routes.csv` in the map folder).
     #[arg(long)]
     pub routes: Option<PathBuf>,
@@ -267,9 +268,9 @@ pub struct ReproduceArgs {
     /// Output folder for tables, results.json and figures.
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
-    /// Folder holding `train/` and `validation/` map sets.
-    #[arg(long, default_value = "maps")]
-    pub maps: PathBuf,
+    /// Folder holding `train/` and `validation/` map sets (default: the shipped ones, built in).
+    #[arg(long)]
+    pub maps: Option<PathBuf>,
     /// Seed of the split and every learner.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -291,7 +292,7 @@ pub struct ReproduceArgs {
     /// Fraction of the demonstration rows held out for the training metrics; the models are
     /// fitted on the rest (the default, 5 % of 410,716 rows, scores on about 20,500; README
     /// "Choices the paper leaves open" has the sweep).
-    #[arg(long, value_name = "F", default_value_t = 0.05)]
+    #[arg(long, value_name = "F", default_value_t = lfdnav::protocols::reproduce::DEFAULT_TEST_FRACTION)]
     pub test_fraction: f64,
     /// Beyond the paper: DAgger rounds after behaviour cloning for RF, XGB and the best
     /// behaviour-cloning vote, reported beside the paper's rows; 0 skips DAgger.
@@ -345,9 +346,9 @@ pub struct DaggerTrainArgs {
     /// (`lfdnav_core::narrow`), a geometry the shipped styles rarely have. 0 = none.
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub fresh_narrow: usize,
-    /// Folder holding `train/` and `validation/` map sets.
-    #[arg(long, default_value = "maps")]
-    pub maps: PathBuf,
+    /// Folder holding `train/` and `validation/` map sets (default: the shipped ones, built in).
+    #[arg(long)]
+    pub maps: Option<PathBuf>,
     /// Feature set the policy learns on: `paper` (the 11) or `memory` (the 11 and `prev,visits`;
     /// memory policies are not loop-detected, a cycle ends at the step limit).
     #[arg(long, default_value = "paper", value_parser = ["paper", "memory"])]
@@ -451,9 +452,10 @@ pub struct UnseenArgs {
     /// Random routes per generated map.
     #[arg(long, default_value_t = 2)]
     pub routes_per_map: usize,
-    /// Folder of MovingAI `.map` files with their `.scen` files (`X.map` + `X*.scen`).
-    #[arg(long, default_value = "crates/lfdnav-core/tests/data/movingai")]
-    pub movingai: PathBuf,
+    /// Folder of MovingAI `.map` files with their `.scen` files (`X.map` + `X*.scen`)
+    /// (default: the benchmark maps shipped with lfdnav, built in).
+    #[arg(long)]
+    pub movingai: Option<PathBuf>,
     /// Scenario queries per MovingAI map (taken evenly across each file's buckets).
     #[arg(long, default_value_t = 12)]
     pub queries_per_map: usize,

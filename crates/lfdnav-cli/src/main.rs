@@ -3,16 +3,10 @@
 
 mod args;
 mod commands;
-mod data;
-mod evaluation;
-mod models;
+mod config;
 mod output;
 mod plots;
 mod progress;
-mod report;
-mod spec;
-mod training;
-mod worlds;
 
 use std::process::ExitCode;
 
@@ -41,6 +35,7 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
+    progress::set_quiet(cli.quiet);
     if let Some(n) = cli.threads {
         anyhow::ensure!(n >= 1, "--threads must be at least 1");
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global()?;

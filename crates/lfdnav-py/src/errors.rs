@@ -50,8 +50,12 @@ fn io_error(message: String, kind: std::io::ErrorKind) -> PyErr {
 
 /// The Python exception for a core error, carrying its message.
 pub fn core_err(e: lfdnav_core::Error) -> PyErr {
+    core_class(&e, e.to_string())
+}
+
+/// The exception class of a core error, with `message`.
+fn core_class(e: &lfdnav_core::Error, message: String) -> PyErr {
     use lfdnav_core::Error as E;
-    let message = e.to_string();
     match e {
         E::Io { source, .. } => io_error(message, source.kind()),
         E::Parse { .. } | E::ParseAt { .. } => MapFormatError::new_err(message),
@@ -62,13 +66,37 @@ pub fn core_err(e: lfdnav_core::Error) -> PyErr {
 
 /// The Python exception for an ml error, carrying its message.
 pub fn ml_err(e: lfdnav_ml::MlError) -> PyErr {
+    ml_class(&e, e.to_string())
+}
+
+/// The exception class of an ml error, with `message`.
+fn ml_class(e: &lfdnav_ml::MlError, message: String) -> PyErr {
     use lfdnav_ml::MlError as E;
-    let message = e.to_string();
     match e {
         E::Io { source, .. } => io_error(message, source.kind()),
         E::InvalidParam { .. } => InvalidParameterError::new_err(message),
         E::InvalidData(_) => InvalidDataError::new_err(message),
         E::InvalidModel { .. } => ModelFormatError::new_err(message),
+        _ => PyValueError::new_err(message),
+    }
+}
+
+/// The Python exception for an error of the `lfdnav` library crate: the innermost cause decides
+/// the class (the core's and ml's as above, a bad file `ModelFormatError`, anything else
+/// `ValueError`); the message is the whole chain (`context: cause`).
+pub fn lib_err(e: lfdnav::Error) -> PyErr {
+    use lfdnav::Error as E;
+    let mut message = e.to_string();
+    let mut inner = &e;
+    while let E::Context { source, .. } = inner {
+        inner = source;
+        message = format!("{message}: {inner}");
+    }
+    match inner {
+        E::Core(c) => core_class(c, message),
+        E::Ml(m) => ml_class(m, message),
+        E::Io { source, .. } => io_error(message, source.kind()),
+        E::BadFile(_) | E::Csv(_) => ModelFormatError::new_err(message),
         _ => PyValueError::new_err(message),
     }
 }

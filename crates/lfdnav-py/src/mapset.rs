@@ -4,18 +4,16 @@
 use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 
-use lfdnav_core::routes::{parse_routes, RouteRecord};
+use lfdnav_core::routes::RouteRecord;
 use lfdnav_core::{MapSet, Route, SonarConfig, World};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
-use crate::errors::core_err;
-use crate::map::{cell_of, PyMap};
+use lfdnav::shipped::ShippedSet;
 
-mod embedded {
-    include!(concat!(env!("OUT_DIR"), "/shipped_maps.rs"));
-}
+use crate::errors::{core_err, lib_err};
+use crate::map::{cell_of, PyMap};
 
 /// A map set and, built on first use, one [`World`] per map (default sonar model).
 #[pyclass(module = "lfdnav._lfdnav", name = "MapSet", frozen)]
@@ -57,38 +55,6 @@ impl PyMapSet {
         let set = MapSet::from_parts(maps, routes).map_err(core_err)?;
         Ok(PyMapSet::new(set, format!("{} (custom routes)", self.origin)))
     }
-}
-
-/// An embedded set, parsed from the bytes compiled into the module.
-fn embedded_set(files: &[(&str, &[u8])], name: &str) -> lfdnav_core::Result<MapSet> {
-    let routes_bytes = files.iter().find(|(n, _)| *n == "routes.csv").map(|(_, b)| *b).unwrap_or_default();
-    let routes = parse_routes(routes_bytes, format!("<embedded {name}>/routes.csv"))?;
-    let mut maps = Vec::new();
-    for (file, bytes) in files.iter().filter(|(n, _)| n.ends_with(".png")) {
-        let grid = lfdnav_core::io::png::parse_png(bytes, format!("<embedded {name}>/{file}"))?;
-        maps.push((file.to_string(), grid));
-    }
-    // Keep only maps the routes name, in the order they first name them (as MapSet::load does).
-    let mut order: Vec<String> = Vec::new();
-    for r in &routes {
-        if !order.contains(&r.record.map) {
-            order.push(r.record.map.clone());
-        }
-    }
-    let mut by_name: std::collections::HashMap<String, lfdnav_core::OccupancyGrid> =
-        maps.into_iter().collect();
-    let mut ordered = Vec::new();
-    for n in order {
-        match by_name.remove(&n) {
-            Some(g) => ordered.push((n, g)),
-            None => {
-                return Err(lfdnav_core::Error::Invalid(format!(
-                    "embedded {name}: routes name missing map {n}"
-                )))
-            }
-        }
-    }
-    MapSet::from_parts(ordered, routes.into_iter().map(|r| r.record).collect())
 }
 
 /// A route from Python: `(map_name, (sx, sy), (gx, gy))`.
@@ -174,37 +140,11 @@ impl PyMapSet {
 /// The paper's validation set embedded in the module: 40 maps, 80 routes.
 #[pyfunction]
 pub fn validation_maps() -> PyResult<PyMapSet> {
-    Ok(PyMapSet::new(
-        embedded_set(embedded::VALIDATION, "validation").map_err(core_err)?,
-        "validation".into(),
-    ))
+    Ok(PyMapSet::new(ShippedSet::Validation.map_set().map_err(lib_err)?, "validation".into()))
 }
 
 /// The shipped training set embedded in the module.
 #[pyfunction]
 pub fn training_maps() -> PyResult<PyMapSet> {
-    Ok(PyMapSet::new(embedded_set(embedded::TRAIN, "train").map_err(core_err)?, "train".into()))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn embedded_sets_equal_the_folders() {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../maps");
-        for (files, dir) in [(embedded::VALIDATION, "validation"), (embedded::TRAIN, "train")] {
-            let embedded = embedded_set(files, dir).unwrap();
-            assert_eq!(embedded, MapSet::load(root.join(dir)).unwrap(), "{dir}");
-        }
-        let v = embedded_set(embedded::VALIDATION, "validation").unwrap();
-        assert_eq!((v.maps().len(), v.routes().len()), (40, 80));
-    }
-
-    #[test]
-    fn a_route_naming_a_missing_map_is_an_error() {
-        let files: &[(&str, &[u8])] = &[("routes.csv", b"map,sx,sy,gx,gy,heading\nnope.png,0,0,1,1,\n")];
-        let e = embedded_set(files, "test").unwrap_err().to_string();
-        assert!(e.contains("missing map nope.png"), "{e}");
-    }
+    Ok(PyMapSet::new(ShippedSet::Train.map_set().map_err(lib_err)?, "train".into()))
 }

@@ -3,39 +3,22 @@
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
-use lfdnav_core::demos::{expert_demonstrations_with, write_demos_csv, DemoOptions, DemoRow, DemoSource};
-use lfdnav_core::{Action, Route};
+use lfdnav::dataset::action_counts;
+use lfdnav::shipped::ShippedSet;
+use lfdnav_core::demos::write_demos_csv;
+use lfdnav_core::Action;
 
 use crate::args::DemosArgs;
+use crate::config::{demo_options, map_set, sonar_config};
 use crate::output::{out, outln, print_json, Table};
-use crate::worlds::{demo_options, sonar_config, LoadedSet};
-
-/// Demonstrations of every route of a loaded set, rows in route-file order per map.
-pub fn demonstrations(set: &LoadedSet, options: &DemoOptions) -> Result<Vec<DemoRow>> {
-    let per_map: Vec<Vec<Route>> = (0..set.set.maps().len())
-        .map(|m| set.set.routes().iter().filter(|r| r.map == m).map(|r| r.route).collect())
-        .collect();
-    let sources: Vec<DemoSource<'_>> = set
-        .set
-        .maps()
-        .iter()
-        .zip(&set.worlds)
-        .zip(&per_map)
-        .map(|((m, w), routes)| DemoSource { map: &m.name, world: w, routes })
-        .collect();
-    Ok(expert_demonstrations_with(&sources, options)?)
-}
 
 /// Runs `lfdnav demos`.
 pub fn run(a: DemosArgs) -> Result<ExitCode> {
     let t0 = std::time::Instant::now();
-    let set = LoadedSet::load(&a.maps, a.routes.as_deref(), sonar_config(&a.world)?)?;
-    let rows = demonstrations(&set, &demo_options(&a.demo, a.seed)?)?;
+    let set = map_set(a.maps.as_deref(), a.routes.as_deref(), ShippedSet::Train, sonar_config(&a.world)?)?;
+    let rows = set.demonstrations(&demo_options(&a.demo, a.seed)?)?;
     write_demos_csv(&a.out, &rows).with_context(|| format!("cannot write {}", a.out.display()))?;
-    let mut counts = [0usize; 8];
-    for r in &rows {
-        counts[r.action.index()] += 1;
-    }
+    let counts = action_counts(&rows);
     if a.json {
         print_json(&serde_json::json!({
             "out": a.out, "rows": rows.len(), "routes": set.set.routes().len(), "maps": set.set.maps().len(),

@@ -8,12 +8,18 @@ use lfdnav_core::episode::{EpisodeConfig, EpisodeResult};
 use lfdnav_core::render::{write_render_png, RenderOptions, Trajectory, EXPERT_COLOUR, POLICY_COLOUR};
 
 use crate::args::EvalArgs;
-use crate::evaluation::{episode_records, model_record, run_expert, run_model, run_model_sampled, scores};
-use crate::models::{check_policy_model, load_model, ActionSampling};
+use lfdnav::evaluation::{
+    episode_records, model_record, outcome_name, run_expert, run_model, run_model_sampled, scores,
+};
+use lfdnav::loaded::LoadedSet;
+use lfdnav::model_file::{check_policy_model, load_model};
+use lfdnav::policy::ActionSampling;
+use lfdnav::report::{ModelRecord, Scores};
+use lfdnav::shipped::ShippedSet;
+use lfdnav::spec::ModelSpec;
+
+use crate::config::{map_set, sonar_config};
 use crate::output::{fmt_f, out, outln, print_json, Table};
-use crate::report::ModelRecord;
-use crate::spec::ModelSpec;
-use crate::worlds::{sonar_config, LoadedSet};
 
 /// The model files named by `path`: the file itself, or every `*.json` in the folder, sorted.
 pub fn model_files(path: &Path) -> Result<Vec<PathBuf>> {
@@ -69,7 +75,7 @@ fn render(
         let stem = Path::new(map).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         let path = dir.join(format!("{safe}_{i:03}_{stem}.png"));
         let cells = |r: &EpisodeResult| r.trajectory.iter().map(|p| p.cell).collect::<Vec<_>>();
-        let label = format!("{model_name}: {}", crate::evaluation::outcome_name(r.outcome));
+        let label = format!("{model_name}: {}", outcome_name(r.outcome));
         write_render_png(
             &path,
             grid,
@@ -86,7 +92,7 @@ fn render(
 }
 
 /// Prints a TR/TE/TP table of `records` (after the expert's row).
-pub fn print_table(expert: &crate::report::Scores, records: &[ModelRecord]) -> Result<()> {
+pub fn print_table(expert: &Scores, records: &[ModelRecord]) -> Result<()> {
     let mut t =
         Table::new(["model", "kind", "TR %", "TE s", "TP", "success", "collision", "loop", "step limit"]);
     t.row([
@@ -125,7 +131,8 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
             Ok(m)
         })
         .collect::<Result<Vec<_>>>()?;
-    let set = LoadedSet::load(&a.maps, a.routes.as_deref(), sonar_config(&a.world)?)?;
+    let set =
+        map_set(a.maps.as_deref(), a.routes.as_deref(), ShippedSet::Validation, sonar_config(&a.world)?)?;
     let config = EpisodeConfig { seed: a.seed, ..EpisodeConfig::default() };
     let expert = run_expert(&set, &config)?;
     let pb = crate::progress::bar(models.len() as u64, "models", false);
@@ -158,7 +165,8 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
                 format!(" (actions drawn: temperature {}, floor {}, seed {})", s.temperature, s.floor, a.seed)
             })
             .unwrap_or_default();
-        outln!("{} episodes on {}{how}", set.set.routes().len(), a.maps.display());
+        let maps = a.maps.as_ref().map_or("the shipped validation maps".into(), |m| m.display().to_string());
+        outln!("{} episodes on {maps}{how}", set.set.routes().len());
         print_table(&expert_scores, &records)?;
     }
     Ok(ExitCode::SUCCESS)

@@ -7,9 +7,9 @@ use anyhow::Result;
 use lfdnav_ml::{Classifier, FeaturesView};
 
 use crate::args::PredictArgs;
-use crate::data::read_table;
-use crate::models::{load_model, model_features};
 use crate::output::write_atomic;
+use lfdnav::model_file::{load_model, model_features};
+use lfdnav::table::read_table;
 
 /// Runs `lfdnav predict`.
 pub fn run(a: PredictArgs) -> Result<ExitCode> {

@@ -8,10 +8,11 @@ use lfdnav_core::memory::FeatureSet;
 use lfdnav_ml::synth::train_test_split;
 
 use crate::args::TrainArgs;
-use crate::data::read_table;
+use lfdnav::spec::{HyperParams, ModelSpec};
+use lfdnav::table::read_table;
+use lfdnav::training::train_all;
+
 use crate::output::{fmt_f, out, outln, print_json, Table};
-use crate::spec::{HyperParams, ModelSpec};
-use crate::training::train_all;
 
 /// Runs `lfdnav train`.
 pub fn run(a: TrainArgs) -> Result<ExitCode> {

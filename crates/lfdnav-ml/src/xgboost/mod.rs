@@ -209,6 +209,11 @@ impl XgbClassifier {
         XgbBooster::load(path)?.into_classifier().map_err(|e| with_path(e, path))
     }
 
+    /// Parses a classification model from the JSON text of the file `path` (errors name it).
+    pub fn from_json_str(text: &str, path: &Path) -> Result<XgbClassifier> {
+        XgbBooster::from_json_str(text).and_then(XgbBooster::into_classifier).map_err(|e| with_path(e, path))
+    }
+
     /// The underlying booster.
     pub fn booster(&self) -> &XgbBooster {
         &self.0

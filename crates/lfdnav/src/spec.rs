@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
-use anyhow::{bail, Context, Result};
+use crate::error::{invalid, Context, Result};
 
 /// One of the paper's four base learners.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -49,7 +49,7 @@ impl Base {
             "xgb" => Base::Xgb,
             "ada" => Base::Ada,
             "bag" | "bac" => Base::Bag,
-            other => bail!("unknown learner `{other}` (expected rf, xgb, ada or bag)"),
+            other => invalid!("unknown learner `{other}` (expected rf, xgb, ada or bag)"),
         })
     }
 }
@@ -107,20 +107,20 @@ impl ModelSpec {
     pub fn parse(s: &str) -> Result<Self> {
         let s = s.trim();
         match s.split_once(':') {
-            None => Ok(ModelSpec::Base(Base::parse(s).with_context(|| format!("model spec `{s}`"))?)),
+            None => Ok(ModelSpec::Base(Base::parse(s).context_with(|| format!("model spec `{s}`"))?)),
             Some((kind, members)) => {
                 let kind = match kind.trim().to_ascii_lowercase().as_str() {
                     "hard" => VoteKind::Hard,
                     "soft" => VoteKind::Soft,
-                    other => bail!("model spec `{s}`: unknown vote `{other}` (expected hard or soft)"),
+                    other => invalid!("model spec `{s}`: unknown vote `{other}` (expected hard or soft)"),
                 };
                 let members = members
                     .split('+')
                     .map(Base::parse)
                     .collect::<Result<Vec<_>>>()
-                    .with_context(|| format!("model spec `{s}`"))?;
+                    .context_with(|| format!("model spec `{s}`"))?;
                 if members.len() < 2 {
-                    bail!(
+                    invalid!(
                         "model spec `{s}`: a vote needs at least two learners, e.g. {}:rf+xgb",
                         kind.as_str()
                     );
@@ -129,7 +129,7 @@ impl ModelSpec {
                 sorted.sort();
                 sorted.dedup();
                 if sorted.len() != members.len() {
-                    bail!("model spec `{s}`: a learner appears twice");
+                    invalid!("model spec `{s}`: a learner appears twice");
                 }
                 Ok(ModelSpec::Vote { kind, members })
             }
@@ -225,14 +225,14 @@ impl HyperParams {
         for s in sets {
             let (k, v) = s
                 .split_once('=')
-                .with_context(|| format!("--set `{s}`: expected KEY=VALUE, e.g. rf.n_estimators=200"))?;
+                .context_with(|| format!("--set `{s}`: expected KEY=VALUE, e.g. rf.n_estimators=200"))?;
             let (learner, key) = match k.split_once('.') {
-                Some((l, key)) => (Some(Base::parse(l).with_context(|| format!("--set `{s}`"))?), key),
+                Some((l, key)) => (Some(Base::parse(l).context_with(|| format!("--set `{s}`"))?), key),
                 None => (None, k),
             };
             let key = key.trim();
             if key.is_empty() || v.trim().is_empty() {
-                bail!("--set `{s}`: empty key or value");
+                invalid!("--set `{s}`: empty key or value");
             }
             entries.push((learner, key.to_string(), v.trim().to_string()));
         }

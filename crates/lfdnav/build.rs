@@ -1,6 +1,7 @@
-//! Embeds the shipped map sets (`maps/validation`, `maps/train` at the workspace root) in the
-//! extension module: writes `$OUT_DIR/shipped_maps.rs` with one `include_bytes!` per file, so the
-//! wheel needs no files at hand.
+//! Embeds the shipped map sets (`maps/validation`, `maps/train` at the workspace root) and the
+//! MovingAI benchmark maps of the core crate's tests (`unseen`'s default family) in the crate:
+//! writes `$OUT_DIR/shipped_maps.rs` with one `include_bytes!` per file, so an installed command
+//! or wheel needs no files at hand.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -9,12 +10,14 @@ fn main() {
     let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("CARGO_MANIFEST_DIR"));
     let maps = manifest.join("../../maps");
     let mut out = String::new();
-    for set in ["validation", "train"] {
-        let dir = maps.join(set);
+    let movingai = manifest.join("../lfdnav-core/tests/data/movingai");
+    for (set, dir) in
+        [("validation", maps.join("validation")), ("train", maps.join("train")), ("movingai", movingai)]
+    {
         println!("cargo:rerun-if-changed={}", dir.display());
         let files = list(&dir);
         let ident = set.to_ascii_uppercase();
-        writeln!(out, "/// The `{set}` map set: (file name, bytes), `routes.csv` included.").unwrap();
+        writeln!(out, "/// The `{set}` files: (file name, bytes).").unwrap();
         writeln!(out, "pub static {ident}: &[(&str, &[u8])] = &[").unwrap();
         for f in files {
             let name = f.file_name().unwrap().to_string_lossy().into_owned();
@@ -27,7 +30,7 @@ fn main() {
     std::fs::write(dest, out).expect("write shipped_maps.rs");
 }
 
-/// The PNG files and `routes.csv` of `dir`, sorted by name.
+/// The map files (PNG, MovingAI `.map`), scenario files and `routes.csv` of `dir`, sorted by name.
 fn list(dir: &Path) -> Vec<PathBuf> {
     let entries = std::fs::read_dir(dir).unwrap_or_else(|e| {
         panic!("cannot list the shipped maps in {}: {e} (build from a full checkout)", dir.display())
@@ -36,10 +39,10 @@ fn list(dir: &Path) -> Vec<PathBuf> {
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-            name == "routes.csv" || name.ends_with(".png")
+            name == "routes.csv" || [".png", ".map", ".scen"].iter().any(|e| name.ends_with(e))
         })
         .collect();
     files.sort();
-    assert!(files.iter().any(|p| p.ends_with("routes.csv")), "{} has no routes.csv", dir.display());
+    assert!(!files.is_empty(), "{} has no map files", dir.display());
     files
 }

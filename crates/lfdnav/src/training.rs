@@ -4,19 +4,19 @@
 use std::fmt;
 use std::str::FromStr;
 
-use anyhow::{bail, Context, Result};
-use lfdnav_ml::metrics::{accuracy, precision_recall_f1, Average};
-use lfdnav_ml::persist::Model;
+use crate::error::{invalid, Context, Result};
+use crate::ml::metrics::{accuracy, precision_recall_f1, Average};
+use crate::ml::persist::Model;
 use std::collections::BTreeMap;
 
-use lfdnav_ml::classifier::argmax;
-use lfdnav_ml::ensemble::{finish_vote, Vote};
-use lfdnav_ml::{Classifier, Dataset};
+use crate::ml::classifier::argmax;
+use crate::ml::ensemble::{finish_vote, Vote};
+use crate::ml::{Classifier, Dataset};
 use rayon::prelude::*;
 
-use crate::data::N_ACTIONS;
-use crate::models::{compose, fit_bases};
+use crate::fit::{compose, fit_bases};
 use crate::spec::{Base, HyperParams, ModelSpec, VoteKind};
+use crate::N_ACTIONS;
 
 /// How the training rows are weighted by their class (the held-out rows are never weighted).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,13 +46,13 @@ impl ClassWeight {
     pub fn apply(self, data: Dataset) -> Result<Dataset> {
         match self.weights(&data) {
             None => Ok(data),
-            Some(w) => Ok(data.with_weights(w).context("class weights")?),
+            Some(w) => Ok(data.with_weights(w).context_with(|| "class weights")?),
         }
     }
 }
 
 impl FromStr for ClassWeight {
-    type Err = anyhow::Error;
+    type Err = crate::Error;
     /// `none`, `balanced` or `balanced:P` with `0 < P ≤ 1`.
     fn from_str(s: &str) -> Result<Self> {
         let s = s.trim().to_ascii_lowercase();
@@ -64,14 +64,17 @@ impl FromStr for ClassWeight {
             ("none", None) => Ok(ClassWeight::None),
             ("balanced", None) => Ok(ClassWeight::Balanced { power: 1.0 }),
             ("balanced", Some(p)) => {
-                let power: f64 =
-                    p.trim().parse().with_context(|| format!("class weight `{s}`: `{p}` is not a number"))?;
+                let power: f64 = p
+                    .trim()
+                    .parse()
+                    .ok()
+                    .context_with(|| format!("class weight `{s}`: `{p}` is not a number"))?;
                 if !(power > 0.0 && power <= 1.0) {
-                    bail!("class weight `{s}`: the power must be in (0, 1]");
+                    invalid!("class weight `{s}`: the power must be in (0, 1]");
                 }
                 Ok(ClassWeight::Balanced { power })
             }
-            _ => bail!("class weight `{s}`: expected none, balanced or balanced:P (0 < P <= 1)"),
+            _ => invalid!("class weight `{s}`: expected none, balanced or balanced:P (0 < P <= 1)"),
         }
     }
 }
@@ -216,7 +219,7 @@ mod tests {
         let y: Vec<u32> =
             (0..n).map(|i| ((x[i * 11] + x[i * 11 + 3] * 0.7) as u32 + (i % 3) as u32) % 8).collect();
         let data = Dataset::new(x, 11, y, N_ACTIONS).unwrap();
-        let (train, test) = lfdnav_ml::synth::train_test_split(&data, 0.7, 1);
+        let (train, test) = crate::ml::synth::train_test_split(&data, 0.7, 1);
         let hyper = HyperParams::parse(&["n_estimators=5".to_string()]).unwrap();
         let trained = train_all(&ModelSpec::paper_models(), &train, &test, &hyper, 3).unwrap();
         assert_eq!(trained.len(), 26);

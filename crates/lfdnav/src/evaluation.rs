@@ -1,25 +1,25 @@
 //! Driving models (and the expert) over every route of a map set, and summarising the episodes
 //! as the paper does.
 
-use anyhow::Result;
-use lfdnav_core::episode::{
+use crate::core::episode::{
     derive_seed, evaluate, EpisodeConfig, EpisodeResult, ExpertPolicy, Outcome, Summary,
 };
-use lfdnav_ml::Classifier;
+use crate::error::Result;
+use crate::ml::Classifier;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::models::{ActionSampling, ClassifierPolicy, SampledPolicy};
+use crate::loaded::LoadedSet;
+use crate::policy::{classifier_policy, ActionSampling, SampledPolicy};
 use crate::report::{EpisodeRecord, ModelRecord, OutcomeCounts, Scores};
-use crate::worlds::LoadedSet;
 
 /// Runs `model` on every route of `set` in parallel (results in route order).
 pub fn run_model(
     set: &LoadedSet,
-    model: &(dyn Classifier + '_),
+    model: &(dyn Classifier + Sync + '_),
     config: &EpisodeConfig,
 ) -> Result<Vec<EpisodeResult>> {
-    Ok(evaluate(&set.jobs(), |_| ClassifierPolicy(model), config)?)
+    Ok(evaluate(&set.jobs(), |_| classifier_policy(model), config)?)
 }
 
 /// The stream of [`EpisodeConfig::seed`] the sampling generators are derived from (apart from the
@@ -31,18 +31,14 @@ const SAMPLING_STREAM: u64 = 0x5A4D_504C;
 /// of threads.
 pub fn run_model_sampled(
     set: &LoadedSet,
-    model: &(dyn Classifier + '_),
+    model: &(dyn Classifier + Sync + '_),
     config: &EpisodeConfig,
     sampling: ActionSampling,
 ) -> Result<Vec<EpisodeResult>> {
     let stream = derive_seed(config.seed, SAMPLING_STREAM);
     Ok(evaluate(
         &set.jobs(),
-        |i| SampledPolicy {
-            policy: ClassifierPolicy(model),
-            sampling,
-            rng: ChaCha8Rng::seed_from_u64(derive_seed(stream, i as u64)),
-        },
+        |i| SampledPolicy { model, sampling, rng: ChaCha8Rng::seed_from_u64(derive_seed(stream, i as u64)) },
         config,
     )?)
 }
@@ -59,6 +55,18 @@ pub fn outcome_name(o: Outcome) -> &'static str {
         Outcome::Collision => "collision",
         Outcome::Loop => "loop",
         Outcome::StepLimit => "step_limit",
+    }
+}
+
+/// `results.summary()`: the paper's TR/TE/TP and outcome counts of a slice of episodes.
+pub trait Episodes {
+    /// [`Summary::from_results`] of these episodes.
+    fn summary(&self) -> Summary;
+}
+
+impl Episodes for [EpisodeResult] {
+    fn summary(&self) -> Summary {
+        Summary::from_results(self)
     }
 }
 

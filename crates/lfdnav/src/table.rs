@@ -3,9 +3,9 @@
 
 use std::path::Path;
 
-use anyhow::{bail, Context, Result};
-use lfdnav_core::memory::FeatureSet;
-use lfdnav_ml::Dataset;
+use crate::core::memory::FeatureSet;
+use crate::error::{invalid, Context, Result};
+use crate::ml::Dataset;
 
 /// The paper's number of actions (classes).
 pub const N_ACTIONS: usize = 8;
@@ -24,9 +24,9 @@ pub struct Table {
 impl Table {
     /// As an ml data set (labels required, finite features).
     pub fn dataset(&self, path: &Path) -> Result<Dataset> {
-        let labels = self.labels.clone().with_context(|| format!("{}: no action column", path.display()))?;
+        let labels = self.labels.clone().context_with(|| format!("{}: no action column", path.display()))?;
         Dataset::new(self.features.clone(), self.set.len(), labels, N_ACTIONS)
-            .with_context(|| format!("{}: not a valid training table", path.display()))
+            .context_with(|| format!("{}: not a valid training table", path.display()))
     }
 }
 
@@ -37,9 +37,9 @@ pub fn read_table(path: &Path, labels: bool, set: FeatureSet) -> Result<Table> {
     let mut rdr = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_path(path)
-        .with_context(|| format!("cannot read {}", path.display()))?;
+        .context_with(|| format!("cannot read {}", path.display()))?;
     let header =
-        rdr.headers().with_context(|| format!("{}:1: cannot read the header", path.display()))?.clone();
+        rdr.headers().context_with(|| format!("{}:1: cannot read the header", path.display()))?.clone();
     let find = |name: &str| header.iter().position(|h| h == name);
     let names = set.names();
     let mut cols = Vec::with_capacity(names.len());
@@ -53,7 +53,7 @@ pub fn read_table(path: &Path, labels: bool, set: FeatureSet) -> Result<Table> {
                     .into()
             }
         };
-        bail!(
+        invalid!(
             "{}:1: missing column(s) {} (the {set} feature set needs {}){hint}",
             path.display(),
             missing.join(", "),
@@ -64,7 +64,7 @@ pub fn read_table(path: &Path, labels: bool, set: FeatureSet) -> Result<Table> {
         cols.push(find(n).expect("checked above"));
     }
     let action_col = if labels {
-        Some(find("action").with_context(|| format!("{}:1: missing column action", path.display()))?)
+        Some(find("action").context_with(|| format!("{}:1: missing column action", path.display()))?)
     } else {
         None
     };
@@ -72,32 +72,32 @@ pub fn read_table(path: &Path, labels: bool, set: FeatureSet) -> Result<Table> {
     let mut ys = Vec::new();
     for (i, rec) in rdr.records().enumerate() {
         let line = i + 2;
-        let rec = rec.with_context(|| format!("{}:{line}: malformed CSV row", path.display()))?;
+        let rec = rec.context_with(|| format!("{}:{line}: malformed CSV row", path.display()))?;
         for (&c, name) in cols.iter().zip(names) {
             let cell = rec.get(c).unwrap_or("");
             let v: f32 = if cell.is_empty() || cell.eq_ignore_ascii_case("nan") {
                 f32::NAN
             } else {
-                cell.parse().with_context(|| {
+                cell.parse().ok().context_with(|| {
                     format!("{}:{line}: column {name}: `{cell}` is not a number", path.display())
                 })?
             };
             if labels && !v.is_finite() {
-                bail!("{}:{line}: column {name}: `{cell}` is not a finite number (training data needs every feature)", path.display());
+                invalid!("{}:{line}: column {name}: `{cell}` is not a finite number (training data needs every feature)", path.display());
             }
             features.push(v);
         }
         if let Some(c) = action_col {
             let cell = rec.get(c).unwrap_or("");
             let a: u32 =
-                cell.parse().ok().filter(|&a: &u32| (a as usize) < N_ACTIONS).with_context(|| {
+                cell.parse().ok().filter(|&a: &u32| (a as usize) < N_ACTIONS).context_with(|| {
                     format!("{}:{line}: column action: `{cell}` is not an action 0..7", path.display())
                 })?;
             ys.push(a);
         }
     }
     if features.is_empty() {
-        bail!("{}: no data rows", path.display());
+        invalid!("{}: no data rows", path.display());
     }
     Ok(Table { set, features, labels: labels.then_some(ys) })
 }

@@ -28,8 +28,8 @@ pub struct OutcomeCounts {
     pub step_limit: usize,
 }
 
-impl From<&lfdnav_core::episode::Summary> for OutcomeCounts {
-    fn from(s: &lfdnav_core::episode::Summary) -> Self {
+impl From<&crate::core::episode::Summary> for OutcomeCounts {
+    fn from(s: &crate::core::episode::Summary) -> Self {
         OutcomeCounts {
             success: s.successes,
             collision: s.collisions,

@@ -1,0 +1,112 @@
+//! Parsed arguments → the library's validated configurations: the sonar model, demonstration
+//! options, map sets (a folder, or the shipped sets compiled in), and each protocol's config.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use lfdnav::core::demos::DemoOptions;
+use lfdnav::core::SonarConfig;
+use lfdnav::loaded::LoadedSet;
+use lfdnav::protocols::dagger::DaggerProtocol;
+use lfdnav::protocols::reproduce::ReproduceProtocol;
+use lfdnav::shipped::ShippedSet;
+
+use crate::args::{DaggerTrainArgs, DemoArgs, ReproduceArgs, WorldArgs};
+
+/// The sensor model the command line asks for (default: the core crate's default range).
+pub fn sonar_config(args: &WorldArgs) -> Result<SonarConfig> {
+    Ok(lfdnav::protocols::sonar_config(args.sonar_range)?)
+}
+
+/// Default extra perturbed rollouts per training route.
+pub const DEFAULT_ROLLOUTS: usize = 0;
+/// Default extra runs per training route from random poses near its path.
+pub const DEFAULT_RESTARTS: usize = 0;
+/// Default deviation probability of the perturbed rollouts.
+pub const DEFAULT_PERTURB: f64 = 0.0;
+
+/// The demonstration options the command line asks for, seeded with `seed`.
+pub fn demo_options(args: &DemoArgs, seed: u64) -> Result<DemoOptions> {
+    let o = DemoOptions {
+        perturb: args.perturb.unwrap_or(DEFAULT_PERTURB),
+        rollouts: args.rollouts.unwrap_or(DEFAULT_ROLLOUTS),
+        restarts: args.restarts.unwrap_or(DEFAULT_RESTARTS),
+        seed,
+    };
+    o.check().context("--perturb")?;
+    Ok(o)
+}
+
+/// The map set of `--maps DIR` (with `--routes`), or the shipped set `which` when no folder is
+/// given. A folder that does not exist is an error that says how to use the shipped maps.
+pub fn map_set(
+    dir: Option<&Path>,
+    routes: Option<&Path>,
+    which: ShippedSet,
+    sonar: SonarConfig,
+) -> Result<LoadedSet> {
+    match (dir, routes) {
+        (None, None) => Ok(LoadedSet::shipped(which, sonar)?),
+        (dir, routes) => {
+            let dir = dir.unwrap_or_else(|| Path::new("."));
+            check_folder(dir, routes.is_none())?;
+            Ok(LoadedSet::load(dir, routes, sonar)?)
+        }
+    }
+}
+
+/// Checks that a `--maps` folder exists before anything reads it.
+pub fn check_folder(dir: &Path, needed: bool) -> Result<()> {
+    if needed && !dir.is_dir() {
+        anyhow::bail!(
+            "--maps {}: no such folder (leave --maps out to use the maps shipped with lfdnav)",
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+/// A protocol's `--maps` folder holding `train/` and `validation/`, checked to exist.
+pub fn maps_root(dir: Option<&Path>) -> Result<Option<std::path::PathBuf>> {
+    if let Some(d) = dir {
+        check_folder(d, true)?;
+    }
+    Ok(dir.map(Path::to_path_buf))
+}
+
+/// `lfdnav dagger`'s training options as the library's protocol.
+pub fn dagger_protocol(t: &DaggerTrainArgs, world: &WorldArgs, seed: u64) -> Result<DaggerProtocol> {
+    Ok(DaggerProtocol {
+        model: t.model.clone(),
+        iterations: t.iterations,
+        beta_schedule: t.beta_schedule.clone(),
+        set: t.set.clone(),
+        rollout_slip: t.rollout_slip,
+        rollout_sigma: t.rollout_sigma,
+        fresh_maps: t.fresh_maps,
+        fresh_routes: t.fresh_routes,
+        fresh_narrow: t.fresh_narrow,
+        features: t.features.clone(),
+        maps: maps_root(t.maps.as_deref())?,
+        sonar_range: world.sonar_range,
+        seed,
+    })
+}
+
+/// `lfdnav reproduce`'s options as the library's protocol.
+pub fn reproduce_protocol(a: &ReproduceArgs) -> Result<ReproduceProtocol> {
+    Ok(ReproduceProtocol {
+        maps: maps_root(a.maps.as_deref())?,
+        seed: a.seed,
+        sonar_range: a.world.sonar_range,
+        perturb: a.demo.perturb.unwrap_or(DEFAULT_PERTURB),
+        rollouts: a.demo.rollouts.unwrap_or(DEFAULT_ROLLOUTS),
+        restarts: a.demo.restarts.unwrap_or(DEFAULT_RESTARTS),
+        set: a.set.clone(),
+        class_weight: a.class_weight.clone(),
+        test_fraction: a.test_fraction,
+        dagger_rounds: a.dagger_rounds,
+        dagger_beta: a.dagger_beta.clone(),
+        dagger_fresh_maps: a.dagger_fresh_maps,
+    })
+}

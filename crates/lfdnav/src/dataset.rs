@@ -1,0 +1,82 @@
+//! Demonstration rows as an ml [`Dataset`]: the features of a [`FeatureSet`] and the expert's
+//! action as the label.
+
+use crate::core::demos::DemoRow;
+use crate::core::memory::FeatureSet;
+use crate::error::{invalid, Result};
+use crate::ml::Dataset;
+use crate::N_ACTIONS;
+
+/// The rows of `rows` as a data set on the features of `set`, in order (the memory set needs
+/// every row's [`DemoRow::memory`]; the paper's set ignores it).
+pub fn rows_dataset(rows: &[DemoRow], set: FeatureSet) -> Result<Dataset> {
+    let mut features = Vec::with_capacity(rows.len() * set.len());
+    let mut labels = Vec::with_capacity(rows.len());
+    for r in rows {
+        let memory = match (set, r.memory) {
+            (_, Some(m)) => m,
+            (FeatureSet::Paper, None) => Default::default(),
+            (FeatureSet::Memory, None) => invalid!(
+                "map {} route {} step {}: the row has no memory (prev, visits)",
+                r.map,
+                r.route,
+                r.step
+            ),
+        };
+        set.extend_row(&r.features, memory, &mut features);
+        labels.push(r.action.index() as u32);
+    }
+    Ok(Dataset::new(features, set.len(), labels, N_ACTIONS)?)
+}
+
+/// How many rows carry each action, in [`crate::core::Action::ALL`] order.
+pub fn action_counts(rows: &[DemoRow]) -> [usize; N_ACTIONS] {
+    let mut counts = [0usize; N_ACTIONS];
+    for r in rows {
+        counts[r.action.index()] += 1;
+    }
+    counts
+}
+
+/// `rows.dataset(set)`: [`rows_dataset`] as a method of a slice of rows.
+pub trait RowsDataset {
+    /// The rows as a data set on the features of `set`.
+    fn dataset(&self, set: FeatureSet) -> Result<Dataset>;
+}
+
+impl RowsDataset for [DemoRow] {
+    fn dataset(&self, set: FeatureSet) -> Result<Dataset> {
+        rows_dataset(self, set)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::{Action, MemoryState};
+
+    #[test]
+    fn rows_become_a_dataset_in_order() {
+        let memory = Some(MemoryState { prev: Some(Action::Right45), visits: 2 });
+        let row = |a: Action, x: f32| DemoRow {
+            map: "m".into(),
+            route: 0,
+            step: 0,
+            features: [x; 11],
+            memory,
+            action: a,
+        };
+        let rows = [row(Action::Left90, 1.0), row(Action::Back, 2.5)];
+        let d = rows.dataset(FeatureSet::Paper).unwrap();
+        assert_eq!((d.n_rows(), d.n_features(), d.n_classes()), (2, 11, 8));
+        assert_eq!(d.labels(), &[3, 7]);
+        assert_eq!(d.features().row(1), &[2.5; 11]);
+        let d = rows_dataset(&rows, FeatureSet::Memory).unwrap();
+        assert_eq!(d.n_features(), 13);
+        assert_eq!(&d.features().row(1)[10..], &[2.5, 1.0, 2.0]);
+        let old = DemoRow { memory: None, ..row(Action::Back, 1.0) };
+        assert_eq!(rows_dataset(std::slice::from_ref(&old), FeatureSet::Paper).unwrap().n_features(), 11);
+        let e = rows_dataset(&[old], FeatureSet::Memory).unwrap_err().to_string();
+        assert!(e.contains("no memory"), "{e}");
+    }
+}

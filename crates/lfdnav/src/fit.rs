@@ -1,0 +1,117 @@
+//! Fitting the paper's learners by spec: each base learner once, and votes composed from the
+//! fitted members (a vote reuses them, it does not refit).
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use crate::error::{invalid, Context, Result};
+use crate::ml::ensemble::{VotingClassifier, VotingMode};
+use crate::ml::learner::{fit_learner, LearnerKind};
+use crate::ml::persist::Model;
+use crate::ml::Dataset;
+use crate::spec::{Base, HyperParams, ModelSpec, VoteKind};
+
+/// The ml learner behind a base token.
+pub fn learner_kind(b: Base) -> LearnerKind {
+    match b {
+        Base::Rf => LearnerKind::RandomForest,
+        Base::Xgb => LearnerKind::GradientBoosting,
+        Base::Ada => LearnerKind::AdaBoost,
+        Base::Bag => LearnerKind::Bagging,
+    }
+}
+
+/// The seed of base learner `b` under the run's `seed` (distinct per learner, fixed per run).
+pub fn base_seed(seed: u64, b: Base) -> u64 {
+    crate::core::episode::derive_seed(seed, b as u64 + 1)
+}
+
+/// A fitted base learner and its fit time.
+#[derive(Debug, Clone)]
+pub struct Fitted {
+    /// The model.
+    pub model: Model,
+    /// Fit wall time, seconds.
+    pub fit_s: f64,
+}
+
+/// Fits every base learner in `bases` (once each) on `train`, in order.
+pub fn fit_bases(
+    bases: &[Base],
+    train: &Dataset,
+    hyper: &HyperParams,
+    seed: u64,
+) -> Result<BTreeMap<Base, Fitted>> {
+    // Every key must apply to at least one learner of the run.
+    for (learner, key, _) in &hyper.entries {
+        let applies = bases.iter().any(|&b| {
+            (learner.is_none() || *learner == Some(b))
+                && learner_kind(b).defaults().contains_key(key.as_str())
+        });
+        if !applies {
+            let who = learner
+                .map(|b| b.token().to_string())
+                .unwrap_or_else(|| bases.iter().map(|b| b.token()).collect::<Vec<_>>().join("/"));
+            invalid!("--set {key}: no parameter `{key}` for {who}");
+        }
+    }
+    let mut out = BTreeMap::new();
+    for &b in bases {
+        if out.contains_key(&b) {
+            continue;
+        }
+        let kind = learner_kind(b);
+        let defaults = kind.defaults();
+        let params: BTreeMap<String, String> =
+            hyper.for_base(b).into_iter().filter(|(k, _)| defaults.contains_key(k.as_str())).collect();
+        let t0 = Instant::now();
+        let model = fit_learner(kind, &params, base_seed(seed, b), train)
+            .context_with(|| format!("training {}", b.paper_name()))?;
+        out.insert(b, Fitted { model, fit_s: t0.elapsed().as_secs_f64() });
+    }
+    Ok(out)
+}
+
+/// Fits one base learner on `train` with the `--set`-style `hyper` entries that apply to it and
+/// the seed `base_seed(seed, base)` (the same model as `lfdnav train --model TOKEN --seed SEED`).
+///
+/// ```
+/// use lfdnav::prelude::*;
+/// let x: Vec<f32> = (0..200).map(|i| (i % 10) as f32).collect();
+/// let y: Vec<u32> = (0..200).map(|i| u32::from(i % 10 >= 5)).collect();
+/// let data = Dataset::new(x, 1, y, 2)?;
+/// let hyper = HyperParams::parse(&["n_estimators=5".to_string()])?;
+/// let forest = fit_base(Base::Rf, &data, &hyper, 0)?;
+/// assert_eq!(forest.predict_row(&[7.0]), 1);
+/// # Ok::<(), lfdnav::Error>(())
+/// ```
+pub fn fit_base(base: Base, train: &Dataset, hyper: &HyperParams, seed: u64) -> Result<Model> {
+    let mut fitted = fit_bases(&[base], train, hyper, seed)?;
+    fitted.remove(&base).map(|f| f.model).context_with(|| format!("{} was not trained", base.paper_name()))
+}
+
+/// The model of `spec` from fitted members (a vote reuses them, it does not refit), and its fit
+/// time: the sum of its members' (as the paper's figures count it).
+pub fn compose(spec: &ModelSpec, fitted: &BTreeMap<Base, Fitted>) -> Result<(Model, f64)> {
+    let get = |b: &Base| fitted.get(b).context_with(|| format!("{} was not trained", b.paper_name()));
+    match spec {
+        ModelSpec::Base(b) => {
+            let f = get(b)?;
+            Ok((f.model.clone(), f.fit_s))
+        }
+        ModelSpec::Vote { kind, members } => {
+            let mut ms = Vec::new();
+            let mut t = 0.0;
+            for b in members {
+                let f = get(b)?;
+                ms.push(f.model.clone());
+                t += f.fit_s;
+            }
+            let mode = match kind {
+                VoteKind::Hard => VotingMode::Hard,
+                VoteKind::Soft => VotingMode::Soft,
+            };
+            Ok((Model::Voting(VotingClassifier::new(ms, mode, None)?), t))
+        }
+    }
+}

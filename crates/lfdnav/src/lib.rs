@@ -1,0 +1,77 @@
+//! # lfdnav: teach a mobile robot to navigate by learning from demonstration
+//!
+//! The crate a Rust user adds. It re-exports the world ([`core`], `lfdnav-core`: maps, the
+//! 8-sonar robot, the A\* expert, episodes, demonstrations, DAgger's rollouts) and the learners
+//! ([`ml`], `lfdnav-ml`: random forest, gradient boosting, AdaBoost, bagging, voting, XGBoost
+//! models), and owns the seam between them, once each:
+//!
+//! - [`policy`]: a fitted model drives the robot (the paper's 11 features or the 13 with memory);
+//! - [`model_file`]: any model file loaded by its content (ours, a vote, a real XGBoost JSON);
+//! - [`dataset`] and [`table`]: demonstrations and feature CSVs as an ml [`ml::Dataset`];
+//! - [`loaded`]: a map set with its worlds built, its demonstration sources and episode jobs,
+//!   including the [`shipped`] sets compiled into the crate;
+//! - [`spec`], [`fit`] and [`training`]: the paper's learners by spec, each base fitted once and
+//!   the 22 votes composed from them, class weights, held-out metrics;
+//! - [`evaluation`] and [`report`]: episodes over a set, TR/TE/TP, the `results.json` schema;
+//! - [`protocols`]: the paper reproduction, DAgger, the robustness sweep and the unseen map
+//!   families, as functions over plain config structs returning serde-serialisable results.
+//!
+//! Nothing here prints or parses command-line flags: the `lfdnav` command and the Python wheel
+//! are thin layers over these functions.
+//!
+//! ```no_run
+//! use lfdnav::prelude::*;
+//!
+//! fn main() -> Result<(), lfdnav::Error> {
+//!     let sonar = SonarConfig::default();
+//!     let train = LoadedSet::shipped(ShippedSet::Train, sonar)?;
+//!     let validation = LoadedSet::shipped(ShippedSet::Validation, sonar)?;
+//!     let data = train.demonstrations(&DemoOptions::default())?.dataset(FeatureSet::Paper)?;
+//!     let forest = fit_base(Base::Rf, &data, &HyperParams::default(), 0)?;
+//!     let summary = validation.drive(&forest, &EpisodeConfig::default())?.summary();
+//!     println!("random forest: TR {:.2} % on {} episodes", summary.tr, summary.episodes);
+//!     assert!(summary.tr > 70.0);
+//!     Ok(())
+//! }
+//! ```
+
+pub use lfdnav_core as core;
+pub use lfdnav_ml as ml;
+
+pub mod dataset;
+pub mod error;
+pub mod evaluation;
+pub mod fit;
+pub mod loaded;
+pub mod model_file;
+pub mod policy;
+pub mod protocols;
+pub mod report;
+pub mod shipped;
+pub mod spec;
+pub mod table;
+pub mod training;
+
+pub use error::{Error, Result};
+
+/// The number of actions, and so of classes a navigation policy predicts.
+pub const N_ACTIONS: usize = core::Action::ALL.len();
+
+/// The names a navigation program uses most, in one `use`.
+pub mod prelude {
+    pub use crate::core::demos::DemoOptions;
+    pub use crate::core::episode::{EpisodeConfig, EpisodeResult, Outcome, Summary};
+    pub use crate::core::memory::FeatureSet;
+    pub use crate::core::{Action, Cell, MapSet, OccupancyGrid, Route, SonarConfig, World};
+    pub use crate::dataset::RowsDataset;
+    pub use crate::evaluation::Episodes;
+    pub use crate::fit::fit_base;
+    pub use crate::loaded::LoadedSet;
+    pub use crate::ml::persist::Model;
+    pub use crate::ml::{Classifier, Dataset};
+    pub use crate::model_file::load_model;
+    pub use crate::policy::{classifier_policy, ClassifierPolicy};
+    pub use crate::shipped::ShippedSet;
+    pub use crate::spec::{Base, HyperParams, ModelSpec};
+    pub use crate::{Error, Result};
+}

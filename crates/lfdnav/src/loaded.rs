@@ -1,0 +1,112 @@
+//! A map set with one [`World`] per map built once: its demonstration sources (routes grouped by
+//! map), its episode jobs (one per route, in file order), and the expert's demonstrations and a
+//! model's episodes over it.
+
+use std::path::Path;
+
+use rayon::prelude::*;
+
+use crate::core::demos::{expert_demonstrations_with, DemoOptions, DemoRow, DemoSource};
+use crate::core::episode::{EpisodeConfig, EpisodeJob, EpisodeResult};
+use crate::core::{MapSet, Route, SonarConfig, World};
+use crate::error::{Context, Result};
+use crate::ml::Classifier;
+use crate::shipped::ShippedSet;
+
+/// A map set with one [`World`] per map, in the set's map order, all with one sonar model.
+#[derive(Debug)]
+pub struct LoadedSet {
+    /// Maps and routes.
+    pub set: MapSet,
+    /// One world per map.
+    pub worlds: Vec<World>,
+    /// Each map's routes, in file order (the demonstration sources' routes).
+    per_map: Vec<Vec<Route>>,
+}
+
+impl LoadedSet {
+    /// Loads `dir` (with `routes`, or `dir/routes.csv`) and builds the worlds in parallel. A
+    /// missing folder is an error that names it.
+    pub fn load(dir: &Path, routes: Option<&Path>, sonar: SonarConfig) -> Result<Self> {
+        let set = match routes {
+            Some(r) => MapSet::load_routes_file(r),
+            None if !dir.is_dir() => Err(crate::core::Error::io(
+                dir,
+                std::io::Error::new(std::io::ErrorKind::NotFound, "no such folder"),
+            )),
+            None => MapSet::load(dir),
+        }
+        .context_with(|| format!("cannot load the map set {}", dir.display()))?;
+        Self::from_set(set, sonar)
+    }
+
+    /// One of the map sets shipped with lfdnav (compiled into the crate).
+    pub fn shipped(which: ShippedSet, sonar: SonarConfig) -> Result<Self> {
+        Self::from_set(which.map_set()?, sonar)
+    }
+
+    /// Builds the worlds of an already loaded set.
+    pub fn from_set(set: MapSet, sonar: SonarConfig) -> Result<Self> {
+        sonar.check()?;
+        let worlds = set
+            .maps()
+            .par_iter()
+            .map(|m| World::new((*m.grid).clone(), sonar).context_with(|| format!("map {}", m.name)))
+            .collect::<Result<Vec<_>>>()?;
+        let per_map = (0..set.maps().len())
+            .map(|m| set.routes().iter().filter(|r| r.map == m).map(|r| r.route).collect())
+            .collect();
+        Ok(LoadedSet { set, worlds, per_map })
+    }
+
+    /// The sonar model the worlds were built with.
+    pub fn sonar(&self) -> SonarConfig {
+        self.worlds.first().map(|w| *w.sonar_config()).unwrap_or_default()
+    }
+
+    /// Number of routes (episodes).
+    pub fn n_routes(&self) -> usize {
+        self.set.routes().len()
+    }
+
+    /// One episode per route, in file order.
+    pub fn jobs(&self) -> Vec<EpisodeJob<'_>> {
+        self.set.routes().iter().map(|r| EpisodeJob { world: &self.worlds[r.map], route: r.route }).collect()
+    }
+
+    /// One demonstration source per map: its name, world and routes.
+    pub fn sources(&self) -> Vec<DemoSource<'_>> {
+        self.set
+            .maps()
+            .iter()
+            .zip(&self.worlds)
+            .zip(&self.per_map)
+            .map(|((m, w), routes)| DemoSource { map: &m.name, world: w, routes })
+            .collect()
+    }
+
+    /// The map name of route `i`.
+    pub fn map_name(&self, i: usize) -> &str {
+        &self.set.maps()[self.set.routes()[i].map].name
+    }
+
+    /// The world of route `i`.
+    pub fn world_of(&self, i: usize) -> &World {
+        &self.worlds[self.set.routes()[i].map]
+    }
+
+    /// The expert's demonstrations of every route, rows in route-file order per map.
+    pub fn demonstrations(&self, options: &DemoOptions) -> Result<Vec<DemoRow>> {
+        Ok(expert_demonstrations_with(&self.sources(), options)?)
+    }
+
+    /// `model` driving every route in parallel (results in route order; see
+    /// [`crate::evaluation::run_model`]).
+    pub fn drive(
+        &self,
+        model: &(dyn Classifier + Sync + '_),
+        config: &EpisodeConfig,
+    ) -> Result<Vec<EpisodeResult>> {
+        crate::evaluation::run_model(self, model, config)
+    }
+}

@@ -1,0 +1,71 @@
+//! Loading any model file by its content (an lfdnav model or vote, or a real XGBoost JSON model)
+//! and checking that it can drive the robot.
+
+use std::path::Path;
+
+use crate::core::memory::FeatureSet;
+use crate::error::{invalid, Error, Result};
+use crate::ml::persist::Model;
+use crate::ml::{Classifier, XgbClassifier};
+use crate::N_ACTIONS;
+
+/// A model file: lfdnav's envelope or a real XGBoost JSON model, told apart by content.
+pub fn load_model(path: &Path) -> Result<Model> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io("cannot read", path, e))?;
+    parse_model(&text, path)
+}
+
+/// [`load_model`] of a file's text already read (`path` names it in errors).
+pub fn parse_model(text: &str, path: &Path) -> Result<Model> {
+    // Which top-level keys are there, read without building the model (values are skipped).
+    #[derive(serde::Deserialize)]
+    struct Head {
+        format: Option<serde::de::IgnoredAny>,
+        learner: Option<serde::de::IgnoredAny>,
+    }
+    let head: Head = serde_json::from_str(text).map_err(|e| Error::Context {
+        context: format!("{}: not a JSON model file", path.display()),
+        source: Box::new(Error::BadFile(e.to_string())),
+    })?;
+    let model = if head.format.is_some() {
+        crate::ml::persist::from_json(text, Some(path))?
+    } else if head.learner.is_some() {
+        Model::XgBoost(XgbClassifier::from_json_str(text, path)?)
+    } else {
+        invalid!(
+            "{}: neither an lfdnav model (no \"format\") nor an XGBoost model (no \"learner\")",
+            path.display()
+        );
+    };
+    Ok(model)
+}
+
+/// The feature set a model takes, recognised by its number of features: 11 = the paper's
+/// (`d1..d8,gr,dg,dr`), 13 = with memory (`...,prev,visits`); anything else is an error naming
+/// `path`.
+pub fn model_features(model: &Model, path: &Path) -> Result<FeatureSet> {
+    let n = model.n_features();
+    FeatureSet::from_len(n).ok_or_else(|| {
+        Error::BadFile(format!(
+            "{}: the model takes {n} features; a navigation policy takes the 11 of {} (paper) or the 13 of \
+             {} (--features memory)",
+            path.display(),
+            FeatureSet::Paper.names().join(","),
+            FeatureSet::Memory.names().join(",")
+        ))
+    })
+}
+
+/// Checks that `model` can drive the robot: 11 (paper) or 13 (memory) features in, at most 8
+/// classes out.
+pub fn check_policy_model(model: &Model, path: &Path) -> Result<()> {
+    model_features(model, path)?;
+    if model.n_classes() > N_ACTIONS {
+        invalid!(
+            "{}: the model has {} classes; there are {N_ACTIONS} actions",
+            path.display(),
+            model.n_classes()
+        );
+    }
+    Ok(())
+}

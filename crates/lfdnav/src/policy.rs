@@ -1,0 +1,182 @@
+//! The model → policy adapter: a classifier drives the robot on the paper's 11 features or the 13
+//! of the memory set, by its argmax ([`ClassifierPolicy`]) or by drawing from its class
+//! probabilities ([`SampledPolicy`]).
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::core::episode::{Policy, StepContext};
+use crate::core::memory::{FeaturePolicy, FeatureSet, MAX_FEATURES};
+use crate::core::Action;
+use crate::error::{invalid, Result};
+use crate::ml::Classifier;
+use crate::N_ACTIONS;
+
+/// A classifier driving the robot: the row of its feature set in (the observation's 11 numbers,
+/// then `prev,visits` for a 13-feature model), the predicted class's action out. It is the core
+/// crate's [`FeaturePolicy`] (one rule for the row and for determinism) over the model.
+///
+/// A memory model's action depends on the episode's history, so it reports
+/// [`Policy::is_deterministic`]` == false`: loop detection does not apply, and a cycle ends at
+/// the step limit (counted as a step limit).
+pub type ClassifierPolicy<'a> = FeaturePolicy<Box<dyn FnMut(&[f32]) -> Action + Send + 'a>>;
+
+/// The feature set of a model by its number of features ([`crate::model_file::check_policy_model`]
+/// guarantees 11 or 13; anything else is read as the paper's).
+fn feature_set(model: &(impl Classifier + ?Sized)) -> FeatureSet {
+    FeatureSet::from_len(model.n_features()).unwrap_or(FeatureSet::Paper)
+}
+
+/// `model` as a policy: class `k` is action `k` (a class beyond the actions drives forward;
+/// [`crate::model_file::check_policy_model`] refuses such models up front).
+///
+/// ```
+/// use lfdnav::core::episode::{run_episode, EpisodeConfig, Outcome};
+/// use lfdnav::prelude::*;
+/// // A "model" that always predicts class 0 (forward), on an open 12x12 map.
+/// let x: Vec<f32> = vec![0.0; 11 * 4];
+/// let data = Dataset::new(x, 11, vec![0, 0, 0, 0], 8)?;
+/// let model = fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
+/// let world = World::new(OccupancyGrid::new(12, 12), SonarConfig::default())?;
+/// let route = Route::new(Cell::new(1, 5), Cell::new(10, 5));
+/// let r = run_episode(&world, &route, &mut lfdnav::policy::classifier_policy(&model), &EpisodeConfig::default(), 0)?;
+/// assert_eq!((r.outcome, r.steps), (Outcome::Success, 9));
+/// # Ok::<(), lfdnav::Error>(())
+/// ```
+pub fn classifier_policy<'a, C: Classifier + Sync + ?Sized>(model: &'a C) -> ClassifierPolicy<'a> {
+    FeaturePolicy::new(
+        feature_set(model),
+        Box::new(move |row: &[f32]| Action::from_index(model.predict_row(row)).unwrap_or(Action::Forward)),
+    )
+}
+
+/// `model` as a policy whose class `k` means action `actions[k]` (a scikit-learn style model
+/// whose `classes_` are a subset of the actions); `actions` must have one entry per class.
+pub fn mapped_policy<'a, C: Classifier + Sync + ?Sized>(
+    model: &'a C,
+    actions: &'a [Action],
+) -> Result<ClassifierPolicy<'a>> {
+    if actions.len() != model.n_classes() {
+        invalid!(
+            "the model has {} classes but {} class actions were given",
+            model.n_classes(),
+            actions.len()
+        );
+    }
+    Ok(FeaturePolicy::new(
+        feature_set(model),
+        Box::new(move |row: &[f32]| actions.get(model.predict_row(row)).copied().unwrap_or(Action::Forward)),
+    ))
+}
+
+/// How a sampling policy picks its action from the model's class probabilities (`lfdnav eval
+/// --sample-temperature T [--sample-floor P]`, off by default): classes below `floor` are
+/// dropped, the rest weighted by `p^(1/T)` and one is drawn. A small `T` approaches the argmax; a
+/// memoryless policy that samples can leave a cycle that its argmax would repeat forever.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActionSampling {
+    /// The temperature `T > 0`.
+    pub temperature: f32,
+    /// Classes with probability below this (`0 <= floor < 1`) are never drawn.
+    pub floor: f32,
+}
+
+impl ActionSampling {
+    /// Checks the settings (a finite `T > 0`, `0 <= floor < 1`).
+    pub fn new(temperature: f32, floor: f32) -> Result<ActionSampling> {
+        if !(temperature.is_finite() && temperature > 0.0) {
+            invalid!("--sample-temperature must be a finite number above 0 (got {temperature})");
+        }
+        if !(0.0..1.0).contains(&floor) {
+            invalid!("--sample-floor must be at least 0 and below 1 (got {floor})");
+        }
+        Ok(ActionSampling { temperature, floor })
+    }
+
+    /// Draws a class from `proba` with `rng`: the argmax when no class reaches the floor.
+    pub fn draw(&self, proba: &[f32], rng: &mut impl Rng) -> usize {
+        let weight = |p: f32| if p >= self.floor && p > 0.0 { p.powf(1.0 / self.temperature) } else { 0.0 };
+        let total: f32 = proba.iter().map(|&p| weight(p)).sum();
+        if total > 0.0 && total.is_finite() {
+            let mut u = rng.random::<f32>() * total;
+            for (c, &p) in proba.iter().enumerate() {
+                let w = weight(p);
+                if u < w {
+                    return c;
+                }
+                u -= w;
+            }
+        }
+        crate::ml::classifier::argmax(proba)
+    }
+}
+
+/// A classifier driving the robot with its action drawn from its class probabilities
+/// ([`ActionSampling`]) by a generator of its own (seed it per episode).
+pub struct SampledPolicy<'a, C: Classifier + ?Sized> {
+    /// The model (its feature set as for [`ClassifierPolicy`]).
+    pub model: &'a C,
+    /// How the action is drawn.
+    pub sampling: ActionSampling,
+    /// The episode's generator.
+    pub rng: ChaCha8Rng,
+}
+
+impl<C: Classifier + ?Sized> Policy for SampledPolicy<'_, C> {
+    fn act(&mut self, ctx: &StepContext<'_>) -> Action {
+        let mut buf = [0.0; MAX_FEATURES];
+        let row = feature_set(self.model).fill(ctx.observation, ctx.memory, &mut buf);
+        let mut proba = [0f32; N_ACTIONS];
+        let k = self.model.n_classes().min(N_ACTIONS);
+        self.model.predict_proba_row(row, &mut proba[..k]);
+        Action::from_index(self.sampling.draw(&proba[..k], &mut self.rng)).unwrap_or(Action::Forward)
+    }
+
+    fn is_deterministic(&self) -> bool {
+        false
+    }
+}
+
+#[cfg(test)]
+mod sampling_tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn settings_are_checked() {
+        assert!(ActionSampling::new(0.5, 0.1).is_ok());
+        for (t, f) in
+            [(0.0, 0.0), (-1.0, 0.0), (f32::NAN, 0.0), (f32::INFINITY, 0.0), (1.0, 1.0), (1.0, -0.1)]
+        {
+            assert!(ActionSampling::new(t, f).is_err(), "{t} {f}");
+        }
+    }
+
+    #[test]
+    fn draws_follow_the_sharpened_probabilities_and_the_floor() {
+        let proba = [0.1, 0.6, 0.3, 0.0];
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let count = |s: ActionSampling, rng: &mut ChaCha8Rng| {
+            let mut n = [0usize; 4];
+            (0..20_000).for_each(|_| n[s.draw(&proba, rng)] += 1);
+            n
+        };
+        // T = 1: the probabilities themselves (within sampling error); a zero is never drawn.
+        let n = count(ActionSampling::new(1.0, 0.0).unwrap(), &mut rng);
+        assert!((n[1] as f64 / 20_000.0 - 0.6).abs() < 0.02 && n[3] == 0, "{n:?}");
+        // The floor drops class 0; a small T is (nearly) the argmax.
+        let n = count(ActionSampling::new(1.0, 0.2).unwrap(), &mut rng);
+        assert_eq!(n[0], 0);
+        assert!((n[1] as f64 / 20_000.0 - 2.0 / 3.0).abs() < 0.02, "{n:?}");
+        assert_eq!(count(ActionSampling::new(0.01, 0.0).unwrap(), &mut rng)[1], 20_000);
+        // Nothing at the floor: the argmax.
+        assert_eq!(ActionSampling::new(1.0, 0.9).unwrap().draw(&proba, &mut rng), 1);
+        // Seeded: the same draws from the same seed.
+        let s = ActionSampling::new(1.0, 0.0).unwrap();
+        let draws = |seed| {
+            let mut r = ChaCha8Rng::seed_from_u64(seed);
+            (0..50).map(|_| s.draw(&proba, &mut r)).collect::<Vec<_>>()
+        };
+        assert_eq!(draws(7), draws(7));
+    }
+}

@@ -1,0 +1,370 @@
+//! `lfdnav dagger`: behaviour cloning on the training maps, then DAgger rounds
+//! ([`crate::core::dagger`]); validation TR on the validation maps after every round. Also the
+//! training (or loading) of the two models that `robustness` and `unseen` compare.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::core::dagger::{
+    dagger as run_dagger, BetaSchedule, DaggerConfig, DaggerRun, FreshMaps, RoundRecord,
+};
+use crate::core::demos::DemoRow;
+use crate::core::episode::{EpisodeConfig, Policy, Summary};
+use crate::core::memory::FeatureSet;
+use crate::core::SonarConfig;
+use crate::dataset::rows_dataset;
+use crate::error::{invalid, Context, Error, Result};
+use crate::evaluation::run_model;
+use crate::fit::{compose, fit_bases};
+use crate::loaded::LoadedSet;
+use crate::ml::persist::Model;
+use crate::model_file::{check_policy_model, load_model};
+use crate::policy::classifier_policy;
+use crate::protocols::{load_set, sonar_config, Progress};
+use crate::shipped::ShippedSet;
+use crate::spec::{HyperParams, ModelSpec};
+
+/// `lfdnav dagger`'s configuration: the model, its hyper-parameters, rounds, β schedule,
+/// rollouts, maps, sonar range and seed. The field names and defaults are those of the flags.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DaggerProtocol {
+    /// Model spec: `rf`, `xgb`, `ada`, `bag`, or a vote such as `soft:rf+xgb`.
+    pub model: String,
+    /// DAgger rounds after behaviour cloning (round 0).
+    pub iterations: usize,
+    /// β schedule (probability that the expert's action is executed): `constant:P`, `linear`,
+    /// `exp:P`.
+    pub beta_schedule: String,
+    /// Hyper-parameters, `key=value` or `learner.key=value`.
+    pub set: Vec<String>,
+    /// Actuation slip during the training rollouts of rounds ≥ 1 (validation runs without).
+    pub rollout_slip: f32,
+    /// Sonar noise σ during the training rollouts of rounds ≥ 1 (fraction of the range).
+    pub rollout_sigma: f32,
+    /// Newly generated maps per category (easy, medium, hard) each round ≥ 1 drives instead of
+    /// the training routes (0 = the training routes every round).
+    pub fresh_maps: usize,
+    /// Random routes per fresh map.
+    pub fresh_routes: usize,
+    /// Narrow maps added to the fresh maps each round ≥ 1 (needs `fresh_maps`).
+    pub fresh_narrow: usize,
+    /// Feature set the policy learns on: `paper` or `memory`.
+    pub features: String,
+    /// Folder holding `train/` and `validation/` (`None`: the shipped sets).
+    pub maps: Option<PathBuf>,
+    /// Maximum sonar range in cells (`None`: the default, 10).
+    pub sonar_range: Option<f32>,
+    /// Seed of the learners, the mixture coins and the episodes.
+    pub seed: u64,
+}
+
+impl Default for DaggerProtocol {
+    fn default() -> Self {
+        DaggerProtocol {
+            model: "rf".into(),
+            iterations: 8,
+            beta_schedule: "exp:0.5".into(),
+            set: Vec::new(),
+            rollout_slip: 0.0,
+            rollout_sigma: 0.0,
+            fresh_maps: 0,
+            fresh_routes: 20,
+            fresh_narrow: 0,
+            features: "paper".into(),
+            maps: None,
+            sonar_range: None,
+            seed: 0,
+        }
+    }
+}
+
+/// A finished DAgger training.
+pub struct Trained {
+    /// The spec trained.
+    pub spec: ModelSpec,
+    /// The β schedule.
+    pub beta: BetaSchedule,
+    /// The feature set the models learn on.
+    pub features: FeatureSet,
+    /// Rounds, data and the round-0 and final models.
+    pub run: DaggerRun<Model>,
+    /// The sensor model (a model must be evaluated with the range it was trained on).
+    pub sonar: SonarConfig,
+}
+
+/// What `lfdnav dagger --json` prints (and `dagger.json` holds): the settings and every round.
+#[derive(Debug, Clone, Serialize)]
+pub struct DaggerReport {
+    /// The version of lfdnav that ran.
+    pub lfdnav_version: String,
+    /// The spec trained, normalised (`rf`, `soft:rf+xgb`).
+    pub model: String,
+    /// The paper's name of the spec (`RF`, `RF-XGB`).
+    pub name: String,
+    /// DAgger rounds after behaviour cloning.
+    pub iterations: usize,
+    /// The β schedule, normalised.
+    pub beta_schedule: String,
+    /// The feature set.
+    pub features: FeatureSet,
+    /// Its column names.
+    pub feature_names: &'static [&'static str],
+    /// Actuation slip of the training rollouts.
+    pub rollout_slip: f32,
+    /// Sonar noise σ of the training rollouts.
+    pub rollout_sigma: f32,
+    /// Fresh maps per category per round.
+    pub fresh_maps: usize,
+    /// Routes per fresh map.
+    pub fresh_routes: usize,
+    /// Narrow maps per round.
+    pub fresh_narrow: usize,
+    /// The seed.
+    pub seed: u64,
+    /// The sonar range the models were trained with.
+    pub sonar_range: f32,
+    /// The map folder (`None`: the shipped sets).
+    pub maps: Option<PathBuf>,
+    /// One record per round, round 0 first.
+    pub rounds: Vec<RoundRecord>,
+}
+
+impl Trained {
+    /// The report of this training under `protocol`.
+    pub fn report(&self, protocol: &DaggerProtocol) -> DaggerReport {
+        let t = protocol;
+        DaggerReport {
+            lfdnav_version: env!("CARGO_PKG_VERSION").into(),
+            model: self.spec.to_string(),
+            name: self.spec.name(),
+            iterations: t.iterations,
+            beta_schedule: self.beta.to_string(),
+            features: self.features,
+            feature_names: self.features.names(),
+            rollout_slip: t.rollout_slip,
+            rollout_sigma: t.rollout_sigma,
+            fresh_maps: t.fresh_maps,
+            fresh_routes: t.fresh_routes,
+            fresh_narrow: t.fresh_narrow,
+            seed: t.seed,
+            sonar_range: self.sonar.max_range,
+            maps: t.maps.clone(),
+            rounds: self.run.rounds.clone(),
+        }
+    }
+}
+
+/// Trains `protocol.train.model` by DAgger on the training maps, scoring each round on the
+/// validation maps.
+pub fn dagger(protocol: &DaggerProtocol, progress: &dyn Progress) -> Result<Trained> {
+    let spec = ModelSpec::parse(&protocol.model)?;
+    let sonar = sonar_config(protocol.sonar_range)?;
+    let maps = protocol.maps.as_deref();
+    let train_set = load_set(maps, ShippedSet::Train, sonar)?;
+    let val = load_set(maps, ShippedSet::Validation, sonar)?;
+    train_loaded(spec, protocol, &train_set, &val, None, progress)
+}
+
+/// [`dagger`] on map sets already loaded (with the same sonar model): DAgger of `spec` with the
+/// hyper-parameters, rounds, β schedule, rollouts and seed of `t` (its `model`, `maps` and
+/// `sonar_range` are not read). With `initial`, round 0's model is that one (already fitted, e.g. on a split of the
+/// demonstrations) instead of a fit on all the demonstrations. Each round's validation TR is a
+/// [`Progress::note`].
+pub fn train_loaded(
+    spec: ModelSpec,
+    t: &DaggerProtocol,
+    train_set: &LoadedSet,
+    val: &LoadedSet,
+    initial: Option<Model>,
+    progress: &dyn Progress,
+) -> Result<Trained> {
+    let seed = t.seed;
+    let hyper = HyperParams::parse(&t.set)?;
+    let beta: BetaSchedule = t.beta_schedule.parse().context_with(|| "--beta-schedule")?;
+    let features: FeatureSet = t.features.parse().context_with(|| "--features")?;
+    if t.fresh_maps > 0 && t.fresh_routes == 0 {
+        invalid!("--fresh-routes must be at least 1");
+    }
+    if t.fresh_narrow > 0 && t.fresh_maps == 0 {
+        invalid!(
+            "--fresh-narrow {} needs --fresh-maps K (K ≥ 1): the narrow maps are added to the fresh maps",
+            t.fresh_narrow
+        );
+    }
+    for (name, v) in [("--rollout-slip", t.rollout_slip), ("--rollout-sigma", t.rollout_sigma)] {
+        if !(0.0..=1.0).contains(&v) {
+            invalid!("{name} must be a number in 0..=1, got {v}");
+        }
+    }
+    let sonar = train_set.sonar();
+    let config = DaggerConfig {
+        iterations: t.iterations,
+        beta,
+        episode: EpisodeConfig {
+            seed,
+            slip: t.rollout_slip,
+            noise_sigma: Some(t.rollout_sigma),
+            ..EpisodeConfig::default()
+        },
+        seed,
+        fresh_maps: (t.fresh_maps > 0).then_some(FreshMaps {
+            maps_per_category: t.fresh_maps,
+            routes_per_map: t.fresh_routes,
+            narrow_maps: t.fresh_narrow,
+        }),
+        ..DaggerConfig::default()
+    };
+    let bases = spec.members();
+    let mut initial = initial;
+    let fit = |rows: &[DemoRow]| -> Result<Model> {
+        if let Some(m) = initial.take() {
+            return Ok(m);
+        }
+        let data = rows_dataset(rows, features)?;
+        let fitted = fit_bases(&bases, &data, &hyper, seed)?;
+        Ok(compose(&spec, &fitted)?.0)
+    };
+    let val_config = EpisodeConfig { seed, ..EpisodeConfig::default() };
+    let validate = |round: usize, m: &Model| -> Result<Summary> {
+        let s = Summary::from_results(&run_model(val, m, &val_config)?);
+        progress.note(&format!(
+            "dagger {} ({features} features): round {round}: validation TR {:.2}% ({} collisions, {} loops, {} step limits)",
+            spec.name(),
+            s.tr,
+            s.collisions,
+            s.loops,
+            s.step_limits
+        ));
+        Ok(s)
+    };
+    let sources = train_set.sources();
+    let run = run_dagger(&sources, &config, fit, boxed_policy, validate)?;
+    Ok(Trained { spec, beta, features, run, sonar })
+}
+
+/// A model as a boxed robot policy.
+fn boxed_policy(m: &Model) -> Box<dyn Policy + '_> {
+    Box::new(classifier_policy(m))
+}
+
+/// The two models `robustness` and `unseen` compare, with the sonar model they were trained with.
+pub struct ModelPair {
+    /// Behaviour cloning (DAgger's round 0).
+    pub behaviour_cloning: Model,
+    /// The final DAgger round.
+    pub dagger: Model,
+    /// The sonar model.
+    pub sonar: SonarConfig,
+}
+
+/// The behaviour-cloning and DAgger models from `dir` written by `lfdnav dagger --out dir`
+/// (`bc.json`, `model.json`; the sonar range from its `dagger.json` unless `sonar_range` is
+/// given), or freshly trained by [`dagger`] when `dir` is `None`.
+pub fn load_or_train(
+    dir: Option<&Path>,
+    protocol: &DaggerProtocol,
+    progress: &dyn Progress,
+) -> Result<ModelPair> {
+    let Some(dir) = dir else {
+        let tr = dagger(protocol, progress)?;
+        return Ok(ModelPair {
+            behaviour_cloning: tr.run.behaviour_cloning,
+            dagger: tr.run.model,
+            sonar: tr.sonar,
+        });
+    };
+    let load = |name: &str| -> Result<Model> {
+        let p = dir.join(name);
+        let m = load_model(&p)?;
+        check_policy_model(&m, &p)?;
+        Ok(m)
+    };
+    let mut range = protocol.sonar_range;
+    if range.is_none() {
+        let meta = dir.join("dagger.json");
+        if let Ok(text) = std::fs::read_to_string(&meta) {
+            let v: serde_json::Value = serde_json::from_str(&text)
+                .map_err(|e| Error::BadFile(format!("{}: {e}", meta.display())))?;
+            range = v.get("sonar_range").and_then(|r| r.as_f64()).map(|r| r as f32);
+        }
+    }
+    Ok(ModelPair {
+        behaviour_cloning: load("bc.json")?,
+        dagger: load("model.json")?,
+        sonar: sonar_config(range)?,
+    })
+}
+
+/// `rounds.csv`: one line per round.
+pub fn rounds_csv(rounds: &[RoundRecord]) -> String {
+    let mut s =
+        String::from("round,beta,rows,fit_s,tr,collisions,loops,step_limits,new_rows,rollout_s,rollout_tr\n");
+    for r in rounds {
+        s.push_str(&format!(
+            "{},{},{},{:.3},{},{},{},{},{},{:.3},{}\n",
+            r.round,
+            r.beta,
+            r.rows,
+            r.fit_s,
+            r.validation.tr,
+            r.validation.collisions,
+            r.validation.loops,
+            r.validation.step_limits,
+            r.new_rows,
+            r.rollout_s,
+            r.rollouts.tr
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn summary(tr: f64, collisions: usize) -> Summary {
+        Summary {
+            episodes: 4,
+            successes: (tr / 25.0) as usize,
+            collisions,
+            loops: 0,
+            step_limits: 0,
+            tr,
+            te: None,
+            tp: None,
+        }
+    }
+
+    #[test]
+    fn rounds_csv_has_one_line_per_round() {
+        let rec = |round, tr, collisions| RoundRecord {
+            round,
+            beta: 0.5f64.powi(round as i32),
+            new_rows: 10,
+            rows: 10 * (round + 1),
+            rollout_s: 0.25,
+            fit_s: 1.5,
+            rollouts: summary(100.0, 0),
+            validation: summary(tr, collisions),
+        };
+        let csv = rounds_csv(&[rec(0, 50.0, 2), rec(1, 75.0, 1)]);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(
+            lines[0],
+            "round,beta,rows,fit_s,tr,collisions,loops,step_limits,new_rows,rollout_s,rollout_tr"
+        );
+        assert_eq!(lines[1], "0,1,10,1.500,50,2,0,0,10,0.250,100");
+        assert_eq!(lines[2], "1,0.5,20,1.500,75,1,0,0,10,0.250,100");
+        assert_eq!(lines.len(), 3);
+    }
+
+    #[test]
+    fn settings_read_from_json_with_defaults_and_refuse_unknown_keys() {
+        let p: DaggerProtocol = serde_json::from_str(r#"{"model": "xgb", "seed": 3}"#).unwrap();
+        assert_eq!((p.model.as_str(), p.seed, p.iterations), ("xgb", 3, 8));
+        let e = serde_json::from_str::<DaggerProtocol>(r#"{"iteratons": 2}"#).unwrap_err().to_string();
+        assert!(e.contains("iteratons"), "{e}");
+    }
+}

@@ -1,0 +1,148 @@
+//! `lfdnav robustness`: TR of the behaviour-cloning and the DAgger model on the validation routes
+//! under sonar noise (a σ sweep without slip) and actuation slip (a p sweep without noise).
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use crate::core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Summary};
+use crate::error::{invalid, Result};
+use crate::evaluation::run_model;
+use crate::ml::persist::Model;
+use crate::protocols::dagger::{load_or_train, DaggerProtocol};
+use crate::protocols::{load_set, Progress};
+use crate::shipped::ShippedSet;
+
+/// `lfdnav robustness`'s configuration (field names and defaults those of its flags).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RobustnessProtocol {
+    /// Use `bc.json` and `model.json` from this `lfdnav dagger --out` folder instead of training.
+    pub models: Option<PathBuf>,
+    /// Sonar noise σ values (fraction of the range), each in `[0, 1]`.
+    pub sigmas: Vec<f32>,
+    /// Actuation slip probabilities, each in `[0, 1]`.
+    pub slips: Vec<f32>,
+    /// Episode seeds per grid point (each runs all validation routes).
+    pub repeats: u64,
+    /// How the two models are trained when no `models` folder is given; its maps, sonar range
+    /// and seed are the sweep's too.
+    pub train: DaggerProtocol,
+}
+
+impl Default for RobustnessProtocol {
+    fn default() -> Self {
+        RobustnessProtocol {
+            models: None,
+            sigmas: vec![0.0, 0.05, 0.1, 0.2],
+            slips: vec![0.0, 0.05, 0.1, 0.2],
+            repeats: 1,
+            train: DaggerProtocol::default(),
+        }
+    }
+}
+
+/// One grid point of one model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Point {
+    /// `bc` or `dagger`.
+    pub model: String,
+    /// Which sweep: `sigma` or `slip`.
+    pub sweep: String,
+    /// Sonar noise σ (fraction of range).
+    pub sigma: f32,
+    /// Slip probability.
+    pub slip: f32,
+    /// Episodes (routes × repeats).
+    pub episodes: usize,
+    /// TR %.
+    pub tr: f64,
+    /// Collisions.
+    pub collisions: usize,
+    /// Loops.
+    pub loops: usize,
+    /// Step limits.
+    pub step_limits: usize,
+}
+
+/// What `lfdnav robustness --json` prints.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobustnessReport {
+    /// The seed.
+    pub seed: u64,
+    /// The sonar range of the models.
+    pub sonar_range: f32,
+    /// Validation routes per repeat.
+    pub routes: usize,
+    /// Every grid point: `bc` first, then `dagger`; the σ sweep, then the slip sweep.
+    pub points: Vec<Point>,
+}
+
+/// Runs the sweep.
+pub fn robustness(p: &RobustnessProtocol, progress: &dyn Progress) -> Result<RobustnessReport> {
+    if p.repeats == 0 {
+        invalid!("--repeats must be at least 1");
+    }
+    for &s in p.sigmas.iter().chain(&p.slips) {
+        if !(0.0..=1.0).contains(&s) || !s.is_finite() {
+            invalid!("--sigmas and --slips take values in 0..=1, got {s}");
+        }
+    }
+    let pair = load_or_train(p.models.as_deref(), &p.train, progress)?;
+    let val = load_set(p.train.maps.as_deref(), ShippedSet::Validation, pair.sonar)?;
+    let models: [(&str, &Model); 2] = [("bc", &pair.behaviour_cloning), ("dagger", &pair.dagger)];
+    let grid: Vec<(&str, f32, f32)> = p
+        .sigmas
+        .iter()
+        .map(|&s| ("sigma", s, 0.0))
+        .chain(p.slips.iter().map(|&q| ("slip", 0.0, q)))
+        .collect();
+    progress.stage("grid points", (models.len() * grid.len()) as u64);
+    let mut points = Vec::new();
+    for (name, m) in models {
+        for &(sweep, sigma, slip) in &grid {
+            let mut results: Vec<EpisodeResult> = Vec::new();
+            for k in 0..p.repeats {
+                let config = EpisodeConfig {
+                    noise_sigma: Some(sigma),
+                    slip,
+                    seed: derive_seed(p.train.seed, k),
+                    ..EpisodeConfig::default()
+                };
+                results.extend(run_model(&val, m, &config)?);
+            }
+            let s = Summary::from_results(&results);
+            points.push(Point {
+                model: name.into(),
+                sweep: sweep.into(),
+                sigma,
+                slip,
+                episodes: s.episodes,
+                tr: s.tr,
+                collisions: s.collisions,
+                loops: s.loops,
+                step_limits: s.step_limits,
+            });
+            progress.advance();
+        }
+    }
+    progress.finish();
+    Ok(RobustnessReport {
+        seed: p.train.seed,
+        sonar_range: pair.sonar.max_range,
+        routes: val.n_routes(),
+        points,
+    })
+}
+
+/// `robustness.csv`: one line per point.
+pub fn points_csv(points: &[Point]) -> String {
+    let mut csv = String::from("model,sweep,sigma,slip,episodes,tr,collisions,loops,step_limits\n");
+    for p in points {
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{}\n",
+            p.model, p.sweep, p.sigma, p.slip, p.episodes, p.tr, p.collisions, p.loops, p.step_limits
+        ));
+    }
+    csv
+}

@@ -1,0 +1,321 @@
+//! `lfdnav unseen`: TR per map family that nothing was tuned on — generated rooms joined by
+//! doorways, generated corridor mazes, and MovingAI benchmark maps with their scenario queries —
+//! beside the paper-style validation set, for the behaviour-cloning and the DAgger model.
+
+use std::path::{Path, PathBuf};
+
+use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
+
+use crate::core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Outcome, Summary};
+use crate::core::io::movingai::{parse_map, parse_scen};
+use crate::core::routes::RouteRecord;
+use crate::core::shipped::random_route;
+use crate::core::{generate, Category, GeneratorConfig, MapSet, OccupancyGrid, Route, SonarConfig};
+use crate::error::{invalid, Context, Error, Result};
+use crate::evaluation::{run_expert, run_model};
+use crate::loaded::LoadedSet;
+use crate::ml::persist::Model;
+use crate::protocols::dagger::{load_or_train, DaggerProtocol};
+use crate::protocols::{load_set, Progress};
+use crate::shipped::{movingai_files, ShippedSet};
+
+/// Seeds of the unseen maps are derived under this stream, apart from the shipped maps' seeds.
+const UNSEEN_STREAM: u64 = 0x0005_EE17;
+
+/// Minimum start–goal distance of a random route on a generated 53×53 map.
+const MIN_ROUTE_DISTANCE: f64 = 30.0;
+
+/// `lfdnav unseen`'s configuration (field names and defaults those of its flags).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct UnseenProtocol {
+    /// Use `bc.json` and `model.json` from this `lfdnav dagger --out` folder instead of training.
+    pub models: Option<PathBuf>,
+    /// Generated maps per family (rooms, maze).
+    pub maps_per_family: usize,
+    /// Random routes per generated map.
+    pub routes_per_map: usize,
+    /// Folder of MovingAI `.map` files with their `.scen` files (`X.map` + `X*.scen`); `None`:
+    /// the benchmark maps shipped with lfdnav.
+    pub movingai: Option<PathBuf>,
+    /// Scenario queries per MovingAI map (taken evenly across each file).
+    pub queries_per_map: usize,
+    /// How the two models are trained when no `models` folder is given; its maps, sonar range
+    /// and seed are the families' too.
+    pub train: DaggerProtocol,
+}
+
+impl Default for UnseenProtocol {
+    fn default() -> Self {
+        UnseenProtocol {
+            models: None,
+            maps_per_family: 10,
+            routes_per_map: 2,
+            movingai: None,
+            queries_per_map: 12,
+            train: DaggerProtocol::default(),
+        }
+    }
+}
+
+/// One row of the report: a family and a model.
+#[derive(Debug, Clone, Serialize)]
+pub struct FamilyRow {
+    /// Family name.
+    pub family: String,
+    /// `bc`, `dagger` or `expert`.
+    pub model: String,
+    /// TR and outcome counts.
+    pub summary: Summary,
+}
+
+/// One map of a family: its TR and outcome counts for one model.
+#[derive(Debug, Clone, Serialize)]
+pub struct MapRow {
+    /// Family name.
+    pub family: String,
+    /// Map name.
+    pub map: String,
+    /// `bc`, `dagger` or `expert`.
+    pub model: String,
+    /// TR and outcome counts over the map's routes.
+    pub summary: Summary,
+}
+
+/// A failing episode worth drawing: the DAgger model's first failure on the maze family.
+pub struct Failure {
+    /// Its set (the maze family).
+    pub set: LoadedSet,
+    /// Route index in the set.
+    pub route: usize,
+    /// The model's episode.
+    pub episode: EpisodeResult,
+    /// The expert's episode on the same route.
+    pub expert: EpisodeResult,
+}
+
+/// The result of [`unseen`].
+pub struct UnseenRun {
+    /// The seed.
+    pub seed: u64,
+    /// The sonar range of the models.
+    pub sonar_range: f32,
+    /// The families, in order: validation, rooms, maze, movingai.
+    pub families: Vec<String>,
+    /// Per family: the expert, then `bc`, then `dagger`.
+    pub rows: Vec<FamilyRow>,
+    /// Per family and map: `bc`, then `dagger`.
+    pub maps: Vec<MapRow>,
+    /// The DAgger model's first maze failure, if any.
+    pub maze_failure: Option<Failure>,
+}
+
+/// `n` generated maps of `category`, `routes` random routes each (start heading: towards the goal).
+pub fn generated_family(
+    category: Category,
+    n: usize,
+    routes: usize,
+    seed: u64,
+    sonar: SonarConfig,
+) -> Result<LoadedSet> {
+    let config = GeneratorConfig::default();
+    let mut maps = Vec::new();
+    let mut records = Vec::new();
+    for k in 0..n {
+        let map_seed = derive_seed(seed ^ UNSEEN_STREAM, (category as u64) << 32 | k as u64);
+        let grid = generate(category, &config, &[], map_seed)?;
+        let name = format!("{}_{:02}", category.name(), k + 1);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(derive_seed(map_seed, 1));
+        for r in 0..routes {
+            let route = random_route(&grid, MIN_ROUTE_DISTANCE, &mut rng)
+                .context_with(|| format!("{name}: no route {r} of length ≥ {MIN_ROUTE_DISTANCE}"))?;
+            records.push(RouteRecord::new(&name, Route::new(route.start, route.goal)));
+        }
+        maps.push((name, grid));
+    }
+    let set = MapSet::from_parts(maps, records)?;
+    LoadedSet::from_set(set, sonar)
+}
+
+/// MovingAI maps with `per_map` queries each from their `.scen` files (`X.map` with `X*.scen`),
+/// spread evenly over each file (whose queries run from short to long). `files` are (file name,
+/// text, path for errors), sorted by name.
+fn movingai_set(
+    files: &[(String, String, PathBuf)],
+    per_map: usize,
+    sonar: SonarConfig,
+) -> Result<LoadedSet> {
+    let mut maps: Vec<(String, OccupancyGrid)> = Vec::new();
+    let mut records = Vec::new();
+    for (name, text, path) in files.iter().filter(|f| f.0.ends_with(".map")) {
+        let stem = name.trim_end_matches(".map");
+        let grid = parse_map(text, path)?;
+        let mut queries = Vec::new();
+        for (_, scen, scen_path) in files.iter().filter(|f| f.0.ends_with(".scen") && f.0.starts_with(stem)) {
+            queries.extend(parse_scen(scen, scen_path)?.into_iter().filter(|q| q.start != q.goal));
+        }
+        if queries.is_empty() {
+            continue;
+        }
+        let take = per_map.min(queries.len());
+        for i in 0..take {
+            let q = &queries[i * queries.len() / take];
+            records.push(RouteRecord::new(name, Route::new(q.start, q.goal)));
+        }
+        maps.push((name.clone(), grid));
+    }
+    if maps.is_empty() {
+        invalid!("no MovingAI .map with a matching .scen file");
+    }
+    LoadedSet::from_set(MapSet::from_parts(maps, records)?, sonar)
+}
+
+/// The MovingAI family: the maps of `dir`, or the shipped benchmark maps.
+pub fn movingai_family(dir: Option<&Path>, per_map: usize, sonar: SonarConfig) -> Result<LoadedSet> {
+    let files: Vec<(String, String, PathBuf)> = match dir {
+        None => movingai_files()
+            .iter()
+            .map(|(n, b)| {
+                let path = PathBuf::from(format!("<shipped movingai>/{n}"));
+                let text = String::from_utf8(b.to_vec())
+                    .map_err(|_| Error::BadFile(format!("{}: not UTF-8 text", path.display())))?;
+                Ok((n.to_string(), text, path))
+            })
+            .collect::<Result<_>>()?,
+        Some(dir) => {
+            let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
+                .map_err(|e| Error::io("cannot list", dir, e))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|e| e == "map" || e == "scen"))
+                .collect();
+            paths.sort();
+            paths
+                .into_iter()
+                .map(|p| {
+                    let text = std::fs::read_to_string(&p).map_err(|e| Error::io("cannot read", &p, e))?;
+                    Ok((p.file_name().unwrap_or_default().to_string_lossy().into_owned(), text, p))
+                })
+                .collect::<Result<_>>()?
+        }
+    };
+    let label = dir.map(|d| d.display().to_string()).unwrap_or_else(|| "<shipped movingai>".into());
+    movingai_set(&files, per_map, sonar).context_with(|| label)
+}
+
+/// The results of `set`'s episodes (in route order) summarised per map, maps in set order.
+pub fn per_map(set: &LoadedSet, results: &[EpisodeResult]) -> Vec<(String, Summary)> {
+    let routes = set.set.routes();
+    set.set
+        .maps()
+        .iter()
+        .enumerate()
+        .map(|(m, map)| {
+            let mine: Vec<EpisodeResult> =
+                results.iter().zip(routes).filter(|(_, r)| r.map == m).map(|(e, _)| e.clone()).collect();
+            (map.name.clone(), Summary::from_results(&mine))
+        })
+        .collect()
+}
+
+/// Runs the families.
+pub fn unseen(p: &UnseenProtocol, progress: &dyn Progress) -> Result<UnseenRun> {
+    if p.maps_per_family == 0 || p.routes_per_map == 0 || p.queries_per_map == 0 {
+        invalid!("--maps-per-family, --routes-per-map and --queries-per-map must be at least 1");
+    }
+    let seed = p.train.seed;
+    let pair = load_or_train(p.models.as_deref(), &p.train, progress)?;
+    let sonar = pair.sonar;
+    let families: Vec<(String, LoadedSet)> = vec![
+        ("validation".into(), load_set(p.train.maps.as_deref(), ShippedSet::Validation, sonar)?),
+        (
+            "rooms".into(),
+            generated_family(Category::Rooms, p.maps_per_family, p.routes_per_map, seed, sonar)?,
+        ),
+        ("maze".into(), generated_family(Category::Maze, p.maps_per_family, p.routes_per_map, seed, sonar)?),
+        ("movingai".into(), movingai_family(p.movingai.as_deref(), p.queries_per_map, sonar)?),
+    ];
+    let config = EpisodeConfig { seed, ..EpisodeConfig::default() };
+    let models: [(&str, &Model); 2] = [("bc", &pair.behaviour_cloning), ("dagger", &pair.dagger)];
+    let names: Vec<String> = families.iter().map(|(f, _)| f.clone()).collect();
+    let mut rows = Vec::new();
+    let mut map_rows = Vec::new();
+    let mut maze_failure = None;
+    progress.stage("families", families.len() as u64);
+    for (family, set) in families {
+        let expert = run_expert(&set, &config)?;
+        rows.push(FamilyRow {
+            family: family.clone(),
+            model: "expert".into(),
+            summary: Summary::from_results(&expert),
+        });
+        let mut failure = None;
+        for (name, m) in models {
+            let results = run_model(&set, m, &config)?;
+            if family == "maze" && name == "dagger" {
+                failure = results
+                    .iter()
+                    .position(|r| r.outcome != Outcome::Success)
+                    .map(|i| (i, results[i].clone()));
+            }
+            rows.push(FamilyRow {
+                family: family.clone(),
+                model: name.into(),
+                summary: Summary::from_results(&results),
+            });
+            for (map, summary) in per_map(&set, &results) {
+                map_rows.push(MapRow { family: family.clone(), map, model: name.into(), summary });
+            }
+        }
+        if let Some((route, episode)) = failure {
+            let expert = expert[route].clone();
+            maze_failure = Some(Failure { set, route, episode, expert });
+        }
+        progress.advance();
+    }
+    progress.finish();
+    Ok(UnseenRun { seed, sonar_range: sonar.max_range, families: names, rows, maps: map_rows, maze_failure })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::Cell;
+
+    fn result(outcome: Outcome) -> EpisodeResult {
+        EpisodeResult {
+            outcome,
+            steps: 3,
+            path_length: 3.0,
+            optimal_length: Some(3.0),
+            wall_time: std::time::Duration::ZERO,
+            trajectory: vec![],
+        }
+    }
+
+    #[test]
+    fn per_map_groups_episodes_by_their_map() {
+        let maps =
+            vec![("a".to_string(), OccupancyGrid::new(8, 8)), ("b".to_string(), OccupancyGrid::new(8, 8))];
+        let r = |m: &str, x| RouteRecord::new(m, Route::new(Cell::new(1, 1), Cell::new(x, 6)));
+        // Routes interleave the maps: b, a, b, a.
+        let records = vec![r("b", 6), r("a", 6), r("b", 5), r("a", 5)];
+        let set =
+            LoadedSet::from_set(MapSet::from_parts(maps, records).unwrap(), SonarConfig::default()).unwrap();
+        let results =
+            [Outcome::Loop, Outcome::Success, Outcome::Collision, Outcome::Success].map(result).to_vec();
+        let rows = per_map(&set, &results);
+        let names: Vec<&str> = rows.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["a", "b"]);
+        let (a, b) = (&rows[0].1, &rows[1].1);
+        assert_eq!((a.episodes, a.successes, a.tr), (2, 2, 100.0));
+        assert_eq!((b.episodes, b.successes, b.loops, b.collisions, b.tr), (2, 0, 1, 1, 0.0));
+    }
+
+    #[test]
+    fn the_shipped_movingai_family_has_every_map_with_its_queries() {
+        let set = movingai_family(None, 3, SonarConfig::default()).unwrap();
+        assert!(set.set.maps().len() >= 5, "{}", set.set.maps().len());
+        assert_eq!(set.n_routes(), 3 * set.set.maps().len());
+    }
+}
