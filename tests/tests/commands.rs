@@ -58,6 +58,18 @@ fn demos_train_predict_eval() {
     // The paper's columns, then the (off-by-default) memory features prev,visits, then the label.
     assert!(csv.starts_with("map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,prev,visits,action\n"));
     assert_eq!(csv.lines().count() as u64, rows + 1);
+    // Restarts add rows; the noise-injected rollouts (`--perturb`, `--rollouts`) measured no gain
+    // and are gone, from `demos` and `reproduce` alike.
+    let r = json(&run(
+        dir,
+        &["demos", "--maps", train.to_str().unwrap(), "--out", "r.csv", "--restarts", "2", "--json"],
+    ));
+    assert!(r["rows"].as_u64().unwrap() > rows, "{r}");
+    for cmd in ["demos", "reproduce"] {
+        for flag in [["--perturb", "0.2"], ["--rollouts", "4"]] {
+            fails_cleanly(&run(dir, &[cmd, flag[0], flag[1]]), &format!("unexpected argument '{}'", flag[0]));
+        }
+    }
 
     let t = json(&run(
         dir,

@@ -1,5 +1,6 @@
-//! End-to-end test of `lfdnav dagger` on a tiny map set: rounds.csv grows round by round, and the
-//! model it writes drives `lfdnav eval`.
+//! End-to-end test of `lfdnav dagger` on a tiny map set: rounds.csv grows round by round, the
+//! model it writes drives `lfdnav eval`, the defaults are the best measured setting and the knobs
+//! removed for showing no gain are refused.
 
 use std::path::Path;
 
@@ -109,6 +110,8 @@ fn dagger_writes_growing_rounds_and_a_usable_model() {
             "3",
             "--beta-schedule",
             "constant:0.5",
+            "--fresh-maps",
+            "0",
             "--maps",
             "maps",
             "--out",
@@ -153,6 +156,8 @@ fn dagger_writes_growing_rounds_and_a_usable_model() {
             "3",
             "--beta-schedule",
             "constant:0.5",
+            "--fresh-maps",
+            "0",
             "--maps",
             "maps",
             "--out",
@@ -203,6 +208,8 @@ fn dagger_with_memory_features_writes_a_13_feature_model_that_eval_and_predict_u
             "2",
             "--beta-schedule",
             "constant:0.5",
+            "--fresh-maps",
+            "0",
             "--maps",
             "maps",
             "--features",
@@ -294,42 +301,53 @@ fn dagger_with_memory_features_writes_a_13_feature_model_that_eval_and_predict_u
 }
 
 #[test]
-fn dagger_restarts_add_rows_and_bad_values_are_refused() {
+fn dagger_defaults_are_the_best_measured_setting_and_removed_knobs_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let maps = dir.path().join("maps");
-    write_set(&maps.join("train"), "map,sx,sy,gx,gy,heading\na.map,1,1,14,14,\nb.map,14,14,1,1,\n");
+    write_set(&maps.join("train"), "map,sx,sy,gx,gy,heading\na.map,1,1,14,14,\n");
     write_set(&maps.join("validation"), "map,sx,sy,gx,gy,heading\na.map,1,14,14,1,\n");
-    let args = one_round_args;
-    let new_rows = |out: &str| -> Vec<usize> {
-        let csv = std::fs::read_to_string(dir.path().join(out).join("rounds.csv")).unwrap();
-        csv.lines().skip(1).map(|l| l.split(',').nth(8).unwrap().parse().unwrap()).collect()
-    };
-    let o = run(dir.path(), &args("plain", &[]));
+    // No DAgger flag: 2 rounds of constant β 0.5 on 20 fresh maps per category, 20 routes each
+    // (a small forest keeps the test quick; it is not a DAgger setting).
+    let o = run(dir.path(), &["dagger", "--maps", "maps", "--set", "rf.n_estimators=4", "--json", "--quiet"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let o = run(dir.path(), &args("restarts", &["--restarts", "3", "--restart-placement", "detour"]));
-    assert!(o.status.success(), "{}", stderr(&o));
-    let (plain, restarts) = (new_rows("plain"), new_rows("restarts"));
-    assert_eq!(plain[0], restarts[0], "round 0 is the demonstrations either way");
-    assert!(restarts[1] > plain[1], "restart rollouts add rows: {plain:?} vs {restarts:?}");
-    let meta: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("restarts/dagger.json")).unwrap())
-            .unwrap();
-    assert_eq!(meta["restarts"], 3);
-    assert_eq!(meta["restart_placement"], "detour");
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["model"], "rf");
+    assert_eq!(v["iterations"], 2);
+    assert_eq!(v["beta_schedule"], "constant:0.5");
+    assert_eq!((v["fresh_maps"].as_u64(), v["fresh_routes"].as_u64()), (Some(20), Some(20)));
+    assert_eq!(v["fresh_narrow"], 0);
+    assert_eq!((v["rollout_slip"].as_f64(), v["rollout_sigma"].as_f64()), (Some(0.0), Some(0.0)));
+    for gone in
+        ["expert_takeover", "restarts", "restart_placement", "restart_beta", "restart_heading", "segment"]
+    {
+        assert!(v.get(gone).is_none(), "{gone} is still reported: {v}");
+    }
+    let rounds = v["rounds"].as_array().unwrap();
+    let betas: Vec<f64> = rounds.iter().map(|r| r["beta"].as_f64().unwrap()).collect();
+    assert_eq!(betas, [1.0, 0.5, 0.5]);
+    // Each round >= 1 drives the 3 x 20 fresh maps' 20 routes, not the 1 training route.
+    for r in &rounds[1..] {
+        assert_eq!(r["rollouts"]["episodes"], 1200, "{r}");
+    }
+    assert_eq!(rounds[0]["rollouts"]["episodes"], 1);
 
-    assert_refused(
-        dir.path(),
-        &[
-            (&["--restarts", "1", "--restart-beta", "1.5"][..], "--restart-beta"),
-            (&["--restart-placement", "detour"][..], "need --restarts"),
-            (&["--restart-beta", "0.2"][..], "need --restarts"),
-            (&["--restart-heading", "goal"][..], "need --restarts"),
-            (&["--restarts", "1", "--restart-heading", "up"][..], "--restart-heading"),
-            (&["--restarts", "1", "--restart-placement", "pockets"][..], "--restart-placement"),
-            (&["--restarts", "many"][..], "--restarts"),
-            (&["--segment", "0"][..], "--segment"),
-        ],
-    );
+    // The knobs removed for showing no gain are unknown to the parser.
+    for flag in [
+        &["--expert-takeover"][..],
+        &["--restarts", "1"],
+        &["--restart-placement", "detour"],
+        &["--restart-beta", "0.2"],
+        &["--restart-heading", "goal"],
+        &["--segment", "4"],
+    ] {
+        let o = run(dir.path(), &one_round_args("bad", flag));
+        assert!(!o.status.success(), "{flag:?} should be refused");
+        assert!(
+            stderr(&o).contains(&format!("unexpected argument '{}'", flag[0])),
+            "{flag:?}: {}",
+            stderr(&o)
+        );
+    }
 }
 
 #[test]
@@ -358,7 +376,7 @@ fn dagger_fresh_narrow_maps_are_driven_and_bad_values_are_refused() {
     assert_refused(
         dir.path(),
         &[
-            (&["--fresh-narrow", "3"][..], "--fresh-narrow 3 needs --fresh-maps"),
+            (&["--fresh-maps", "0", "--fresh-narrow", "3"][..], "--fresh-narrow 3 needs --fresh-maps"),
             (&["--fresh-maps", "1", "--fresh-narrow", "many"][..], "--fresh-narrow"),
             (&["--fresh-maps", "1", "--fresh-narrow=-1"][..], "--fresh-narrow"),
         ],

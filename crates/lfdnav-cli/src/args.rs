@@ -4,6 +4,18 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
+use lfdnav_core::dagger::{DEFAULT_FRESH_MAPS, DEFAULT_FRESH_ROUTES, DEFAULT_ITERATIONS};
+
+/// The fraction of the demonstration rows `train` and `reproduce` hold out for their metrics by
+/// default. Measured (README, "Choices the paper leaves open", `lfdnav reproduce --dagger-rounds 0
+/// --seed S`): fitting on 95 % instead of 80 % raised the random forest's TR from 85.14 to
+/// 87.64 % on the mean of seeds 0–8 (the best of the 26: 88.33 → 88.47 %), and 0.1 and 0.02 landed
+/// lower (best 86.67 % over seeds 0–2; 85.00 % at seed 0).
+pub const TEST_FRACTION: f64 = 0.05;
+
+/// The β schedule of `dagger` and `reproduce`'s DAgger rows by default: `lfdnav_core`'s
+/// [`lfdnav_core::dagger::DEFAULT_BETA`] as a flag value.
+pub const DAGGER_BETA: &str = "constant:0.5";
 
 /// lfdnav: teach a mobile robot to navigate by learning from an A* expert's demonstrations.
 ///
@@ -132,13 +144,6 @@ pub struct WorldArgs {
 /// How demonstrations are collected (see `lfdnav_core::demos::DemoOptions`).
 #[derive(Debug, Args, Clone)]
 pub struct DemoArgs {
-    /// Probability of a random legal deviation per step in the extra, perturbed expert rollouts
-    /// (labels stay the expert's); 0 = only the expert's own optimal runs, as in the paper.
-    #[arg(long, value_name = "P")]
-    pub perturb: Option<f64>,
-    /// Extra perturbed rollouts per training route.
-    #[arg(long, value_name = "K")]
-    pub rollouts: Option<usize>,
     /// Extra expert runs per training route from random poses near its optimal path.
     #[arg(long, value_name = "K")]
     pub restarts: Option<usize>,
@@ -162,7 +167,7 @@ pub struct DemosArgs {
     /// Demonstration options.
     #[command(flatten)]
     pub demo: DemoArgs,
-    /// Seed of the perturbed rollouts.
+    /// Seed of the restart poses (`--restarts`).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Print a JSON summary instead of a table.
@@ -191,8 +196,9 @@ pub struct TrainArgs {
     /// Evaluate on this CSV instead of a held-out split (then all of `--data` is used to train).
     #[arg(long)]
     pub test: Option<PathBuf>,
-    /// Fraction of rows held out for the metrics when no `--test` is given.
-    #[arg(long, default_value_t = 0.2)]
+    /// Fraction of rows held out for the metrics when no `--test` is given (the default is
+    /// `reproduce`'s, [`TEST_FRACTION`]).
+    #[arg(long, value_name = "F", default_value_t = TEST_FRACTION)]
     pub test_fraction: f64,
     /// Seed of the split and of every learner.
     #[arg(long, default_value_t = 0)]
@@ -291,35 +297,38 @@ pub struct ReproduceArgs {
     /// Fraction of the demonstration rows held out for the training metrics; the models are
     /// fitted on the rest (the default, 5 % of 410,716 rows, scores on about 20,500; README
     /// "Choices the paper leaves open" has the sweep).
-    #[arg(long, value_name = "F", default_value_t = 0.05)]
+    #[arg(long, value_name = "F", default_value_t = TEST_FRACTION)]
     pub test_fraction: f64,
     /// Beyond the paper: DAgger rounds after behaviour cloning for RF, XGB and the best
     /// behaviour-cloning vote, reported beside the paper's rows; 0 skips DAgger.
-    #[arg(long, value_name = "N", default_value_t = 2)]
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_ITERATIONS)]
     pub dagger_rounds: usize,
     /// β schedule of those DAgger runs: `constant:P`, `linear`, `exp:P`.
-    #[arg(long, value_name = "SCHEDULE", default_value = "constant:0.5")]
+    #[arg(long, value_name = "SCHEDULE", default_value = DAGGER_BETA)]
     pub dagger_beta: String,
     /// Fresh maps per category (easy, medium, hard) that each DAgger round ≥ 1 drives instead of
     /// the training routes (see `lfdnav dagger --fresh-maps`); 0 = the training routes.
-    #[arg(long, value_name = "K", default_value_t = 20)]
+    #[arg(long, value_name = "K", default_value_t = DEFAULT_FRESH_MAPS)]
     pub dagger_fresh_maps: usize,
     /// Print results.json to stdout instead of the tables.
     #[arg(long)]
     pub json: bool,
 }
 
-/// How DAgger trains: the model, its hyper-parameters, rounds and β schedule.
+/// How DAgger trains: the model, its hyper-parameters, rounds and β schedule. The defaults are
+/// the best measured setting (`lfdnav_core::dagger`'s module docs and README): RF, 2 rounds of
+/// `constant:0.5` on 20 fresh maps per category with 20 routes each.
 #[derive(Debug, Args, Clone)]
 pub struct DaggerTrainArgs {
     /// Model spec: `rf`, `xgb`, `ada`, `bag`, or a vote such as `soft:rf+xgb`.
     #[arg(long, default_value = "rf")]
     pub model: String,
     /// DAgger rounds after behaviour cloning (round 0).
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = DEFAULT_ITERATIONS)]
     pub iterations: usize,
-    /// β schedule (probability that the expert's action is executed): `constant:P`, `linear`, `exp:P`.
-    #[arg(long, default_value = "exp:0.5")]
+    /// β schedule (probability that the expert's action is executed): `constant:P`, `linear`,
+    /// `exp:P`. A decaying β (`exp:0.5`) lets the loops grow on fresh maps (README).
+    #[arg(long, default_value = DAGGER_BETA)]
     pub beta_schedule: String,
     /// A hyper-parameter, `key=value` or `learner.key=value`. Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -334,10 +343,10 @@ pub struct DaggerTrainArgs {
     /// Drive this many newly generated maps per category (easy, medium, hard) in each round ≥ 1
     /// instead of the training routes (0 = the training routes every round). Fresh maps show the
     /// learner unseen maps every round; the training routes it has memorised add few new states.
-    #[arg(long, value_name = "K", default_value_t = 0)]
+    #[arg(long, value_name = "K", default_value_t = DEFAULT_FRESH_MAPS)]
     pub fresh_maps: usize,
     /// Random routes per fresh map.
-    #[arg(long, value_name = "N", default_value_t = 20)]
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_FRESH_ROUTES)]
     pub fresh_routes: usize,
     /// Beyond the paper, off by default: also drive this many "narrow" maps in each round ≥ 1,
     /// besides the `--fresh-maps` ones (needs `--fresh-maps`): random one-cell-thick walls with
@@ -352,32 +361,6 @@ pub struct DaggerTrainArgs {
     /// memory policies are not loop-detected, a cycle ends at the step limit).
     #[arg(long, default_value = "paper", value_parser = ["paper", "memory"])]
     pub features: String,
-    /// Expert takeover in the rollouts of rounds ≥ 1: when the robot comes back to a (cell,
-    /// heading) of the episode (a memoryless learner's cycle) or its chosen action would collide,
-    /// the expert drives the rest of the episode, so the cycle and the way out of it are labelled.
-    #[arg(long)]
-    pub expert_takeover: bool,
-    /// Exploration restarts: in each round ≥ 1, for every route of every rollout map, N extra
-    /// rollouts of the same mixture toward the route's goal from random poses of the map (free
-    /// cells from which the goal is reachable, random heading), so states deep in pockets and dead
-    /// ends are labelled too (0 = none).
-    #[arg(long, value_name = "N", default_value_t = 0)]
-    pub restarts: usize,
-    /// Where restarts start: `uniform` (any such cell) or `detour` (cells whose optimal path makes
-    /// a long detour, in proportion to it). Default `uniform`; needs `--restarts`.
-    #[arg(long, value_parser = ["uniform", "detour"])]
-    pub restart_placement: Option<String>,
-    /// β of the restart rollouts (default: the round's β); needs `--restarts`.
-    #[arg(long, value_name = "P")]
-    pub restart_beta: Option<f64>,
-    /// Start heading of restarts: `random` (uniform over the 8) or `goal` (facing the goal, the
-    /// routes' default). Default `random`; needs `--restarts`.
-    #[arg(long, value_parser = ["random", "goal"])]
-    pub restart_heading: Option<String>,
-    /// Steps per mixture coin in the rollouts of rounds ≥ 1: whoever the coin picks (the expert
-    /// with probability β) drives K steps in a row. 1 (the default) flips it every step.
-    #[arg(long, value_name = "K", default_value_t = 1)]
-    pub segment: usize,
 }
 
 /// `lfdnav dagger`
@@ -482,6 +465,28 @@ pub struct CompletionsArgs {
 mod tests {
     use super::*;
     use clap::CommandFactory;
+
+    #[test]
+    fn dagger_defaults_are_the_cores() {
+        let beta: lfdnav_core::dagger::BetaSchedule = DAGGER_BETA.parse().unwrap();
+        assert_eq!(beta, lfdnav_core::dagger::DEFAULT_BETA);
+        let cli = Cli::try_parse_from(["lfdnav", "dagger"]).unwrap();
+        let Command::Dagger(a) = cli.command else { panic!("not dagger") };
+        let core = lfdnav_core::dagger::DaggerConfig::default();
+        assert_eq!(a.train.iterations, core.iterations);
+        assert_eq!(a.train.beta_schedule.parse::<lfdnav_core::dagger::BetaSchedule>().unwrap(), core.beta);
+        let fresh = core.fresh_maps.unwrap();
+        assert_eq!(
+            (a.train.fresh_maps, a.train.fresh_routes, a.train.fresh_narrow),
+            (fresh.maps_per_category, fresh.routes_per_map, fresh.narrow_maps)
+        );
+        let cli = Cli::try_parse_from(["lfdnav", "reproduce"]).unwrap();
+        let Command::Reproduce(r) = cli.command else { panic!("not reproduce") };
+        assert_eq!((r.dagger_rounds, r.dagger_beta.as_str(), r.dagger_fresh_maps), (2, DAGGER_BETA, 20));
+        let cli = Cli::try_parse_from(["lfdnav", "train", "--model", "rf"]).unwrap();
+        let Command::Train(t) = cli.command else { panic!("not train") };
+        assert_eq!((t.test_fraction, r.test_fraction), (TEST_FRACTION, TEST_FRACTION));
+    }
 
     #[test]
     fn cli_definition_is_consistent() {

@@ -20,23 +20,12 @@ pub fn sonar_config(args: &WorldArgs) -> Result<SonarConfig> {
     Ok(s)
 }
 
-/// Default extra perturbed rollouts per training route (see README, "Choices the paper leaves open").
-pub const DEFAULT_ROLLOUTS: usize = 0;
-/// Default extra runs per training route from random poses near its path.
+/// Default extra runs per training route from random poses near its path (none, as in the paper).
 pub const DEFAULT_RESTARTS: usize = 0;
-/// Default deviation probability of the perturbed rollouts.
-pub const DEFAULT_PERTURB: f64 = 0.0;
 
 /// The demonstration options the command line asks for, seeded with `seed`.
 pub fn demo_options(args: &DemoArgs, seed: u64) -> Result<DemoOptions> {
-    let o = DemoOptions {
-        perturb: args.perturb.unwrap_or(DEFAULT_PERTURB),
-        rollouts: args.rollouts.unwrap_or(DEFAULT_ROLLOUTS),
-        restarts: args.restarts.unwrap_or(DEFAULT_RESTARTS),
-        seed,
-    };
-    o.check().context("--perturb")?;
-    Ok(o)
+    Ok(DemoOptions { restarts: args.restarts.unwrap_or(DEFAULT_RESTARTS), seed })
 }
 
 /// A map set with one [`World`] per map, in the set's map order.

@@ -73,25 +73,12 @@ pub struct DemoSource<'a> {
 
 /// The expert's demonstration of one route: every visited state with its action, until the goal.
 /// Errors when the goal cannot be reached from the start (or either is outside the map).
+/// Stops after `4 × optimal steps + 64` steps at the latest; errors when an action collides.
 pub fn demonstrate_route(
     map: &str,
     world: &World,
     route_index: usize,
     route: &Route,
-) -> Result<Vec<DemoRow>> {
-    drive_expert(map, world, route_index, route, |_, _, expert| expert)
-}
-
-/// Drives `route` from its start pose, recording every visited state with the expert's action;
-/// `execute(world, pose, expert_action)` picks the action actually taken (the expert's for a
-/// plain demonstration). Stops at the goal or after `4 × optimal steps + 64` steps; errors when
-/// the goal is unreachable or an executed action collides.
-fn drive_expert(
-    map: &str,
-    world: &World,
-    route_index: usize,
-    route: &Route,
-    mut execute: impl FnMut(&World, crate::robot::Pose, Action) -> Action,
 ) -> Result<Vec<DemoRow>> {
     let goal = world.goal(route.goal)?;
     let steps = goal.field.steps(route.start).ok_or_else(|| {
@@ -116,11 +103,10 @@ fn drive_expert(
             memory: Some(memory.state()),
             action,
         });
-        let executed = execute(world, pose, action);
-        match step(world.grid(), pose, executed) {
+        match step(world.grid(), pose, action) {
             StepOutcome::Moved { pose: next, .. } => {
                 pose = next;
-                memory.record(executed, pose.cell);
+                memory.record(action, pose.cell);
             }
             StepOutcome::Collision => {
                 return Err(Error::Invalid(format!("map {map} route {route_index}: collided at {pose:?}")))
@@ -132,73 +118,30 @@ fn drive_expert(
 
 /// How the expert's demonstrations are collected.
 ///
-/// The paper records the states of the expert's own optimal runs (`perturb = 0`, one rollout per
-/// route — the default). With `perturb > 0` each route is also driven `rollouts` more times while,
-/// at every step with probability `perturb`, a random *legal* action other than the expert's is
-/// executed instead of the expert's; every visited state is still labelled with the expert's
-/// action from the cost-to-go field (noise injection in the demonstrator, as in DART). The robot
-/// so sees, and learns to leave, states just off the optimal path — where a cloned policy lands
-/// after its first mistake. The learner plays no part in it (that is DAgger).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+/// The paper records the states of the expert's own optimal runs, one per route (the default,
+/// `restarts = 0`). With `restarts > 0` each route is also driven by the expert from that many
+/// random poses near its optimal path, so the data holds the states a robot is in after a wrong
+/// turn. Measured (README, "Choices the paper leaves open"; 60 maps × 20 routes, `lfdnav reproduce
+/// --dagger-rounds 0 --restarts 5`): RF 75.00 % against 60.00 % without, the best of the 26
+/// models 75.00 % against 71.25 %, with 143,509 rows instead of 40,170.
+///
+/// Noise-injected expert rollouts (a random legal action instead of the expert's with some
+/// probability per step) were removed: `--perturb 0.2 --rollouts 4` measured no gain (best of the
+/// 26 models 68.75 % against 71.25 % without, on 255,772 rows).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct DemoOptions {
-    /// Probability of a random legal deviation per step in the extra rollouts, in `[0, 1)`.
-    pub perturb: f64,
-    /// Extra perturbed rollouts per route (ignored when `perturb` is 0).
-    pub rollouts: usize,
     /// Extra expert runs per route that start from a random pose near the route's optimal path
     /// (a free cell within 2 cells of a random path cell, any of the 8 headings) — the states a
     /// robot is in after a wrong turn, facing walls included.
     pub restarts: usize,
-    /// Seed of the deviations; route `i` of the set uses [`crate::episode::derive_seed`]`(seed, i)`.
+    /// Seed of the restart poses; route `i` of the set uses
+    /// [`crate::episode::derive_seed`]`(seed, i)`.
     pub seed: u64,
 }
 
-impl Default for DemoOptions {
-    fn default() -> Self {
-        DemoOptions { perturb: 0.0, rollouts: 0, restarts: 0, seed: 0 }
-    }
-}
-
-impl DemoOptions {
-    /// Checks the ranges.
-    pub fn check(&self) -> Result<()> {
-        if !(0.0..1.0).contains(&self.perturb) {
-            return Err(Error::Invalid(format!("perturb must lie in [0, 1), not {}", self.perturb)));
-        }
-        Ok(())
-    }
-}
-
-/// One perturbed rollout of `route`: see [`DemoOptions`]. Stops at the goal or after
-/// `4 × optimal steps + 64` steps.
-pub fn perturbed_rollout(
-    map: &str,
-    world: &World,
-    route_index: usize,
-    route: &Route,
-    perturb: f64,
-    rng: &mut impl rand::Rng,
-) -> Result<Vec<DemoRow>> {
-    drive_expert(map, world, route_index, route, |world, pose, expert| {
-        if perturb <= 0.0 || !rng.random_bool(perturb) {
-            return expert;
-        }
-        let legal: Vec<Action> = Action::ALL
-            .into_iter()
-            .filter(|&a| a != expert && matches!(step(world.grid(), pose, a), StepOutcome::Moved { .. }))
-            .collect();
-        if legal.is_empty() {
-            expert
-        } else {
-            legal[rng.random_range(0..legal.len())]
-        }
-    })
-}
-
-/// As [`expert_demonstrations`], with the perturbed rollouts of `options` after each route's
-/// clean run. Deterministic for a seed, whatever the number of threads.
+/// As [`expert_demonstrations`], with the restart runs of `options` after each route's clean run.
+/// Deterministic for a seed, whatever the number of threads.
 pub fn expert_demonstrations_with(sources: &[DemoSource<'_>], options: &DemoOptions) -> Result<Vec<DemoRow>> {
-    options.check()?;
     let jobs: Vec<(usize, usize)> =
         sources.iter().enumerate().flat_map(|(s, src)| (0..src.routes.len()).map(move |r| (s, r))).collect();
     let per_route: Vec<Vec<DemoRow>> = jobs
@@ -233,20 +176,8 @@ pub fn expert_demonstrations_with(sources: &[DemoSource<'_>], options: &DemoOpti
                         use rand::Rng;
                         let heading = crate::robot::Heading::new(rng.random_range(0..8)).expect("0..8");
                         let restart = Route { start: c, goal: route.goal, heading: Some(heading) };
-                        rows.extend(perturbed_rollout(src.map, src.world, r, &restart, 0.0, &mut rng)?);
+                        rows.extend(demonstrate_route(src.map, src.world, r, &restart)?);
                     }
-                }
-            }
-            if options.perturb > 0.0 {
-                for _ in 0..options.rollouts {
-                    rows.extend(perturbed_rollout(
-                        src.map,
-                        src.world,
-                        r,
-                        &src.routes[r],
-                        options.perturb,
-                        &mut rng,
-                    )?);
                 }
             }
             Ok(rows)
@@ -433,7 +364,7 @@ mod tests {
         let (w, routes) = sample();
         let src = [DemoSource { map: "m", world: &w, routes: &routes }];
         let clean = expert_demonstrations(&src).unwrap();
-        let opts = DemoOptions { perturb: 0.3, rollouts: 2, restarts: 3, seed: 9 };
+        let opts = DemoOptions { restarts: 3, seed: 9 };
         let more = expert_demonstrations_with(&src, &opts).unwrap();
         assert!(more.len() > clean.len());
         assert_eq!(more, expert_demonstrations_with(&src, &opts).unwrap(), "seeded");
@@ -446,7 +377,6 @@ mod tests {
             .any(|r| !on_path.contains(&r.features.iter().map(|f| f.to_bits()).collect::<Vec<_>>())));
         // No extras by default: exactly the paper's demonstrations.
         assert_eq!(expert_demonstrations_with(&src, &DemoOptions::default()).unwrap(), clean);
-        assert!(DemoOptions { perturb: 1.0, ..opts }.check().is_err());
     }
 
     #[test]
@@ -554,36 +484,5 @@ mod tests {
                 assert_eq!(m.prev, Some(rows[i - 1].action), "row {i}");
             }
         }
-        // Perturbed rollouts: prev is the executed action, visits are true counts.
-        let opts = DemoOptions { perturb: 0.5, rollouts: 4, restarts: 0, seed: 3 };
-        let more = expert_demonstrations_with(&[DemoSource { map: "m", world: &w, routes: &routes }], &opts)
-            .unwrap();
-        let mut deviations = 0;
-        let mut revisits = 0;
-        // Replay every rollout (a new one starts at step 0) with the executed actions, the next
-        // row's `prev`, and count the visits independently.
-        let starts: Vec<usize> = (0..more.len()).filter(|&i| more[i].step == 0).collect();
-        for (k, &s) in starts.iter().enumerate() {
-            let seg = &more[s..starts.get(k + 1).copied().unwrap_or(more.len())];
-            let mut pose = w.start_pose(&routes[seg[0].route]);
-            let mut counts = std::collections::HashMap::new();
-            for (i, r) in seg.iter().enumerate() {
-                let m = r.memory.unwrap();
-                let seen = counts.entry(pose.cell).or_insert(0u32);
-                assert_eq!(m.visits, *seen, "rollout {k} step {i}");
-                *seen += 1;
-                revisits += usize::from(m.visits > 0);
-                assert_eq!(m.prev.is_none(), i == 0);
-                if let Some(next) = seg.get(i + 1) {
-                    let executed = next.memory.unwrap().prev.unwrap();
-                    deviations += usize::from(executed != r.action);
-                    match step(w.grid(), pose, executed) {
-                        StepOutcome::Moved { pose: p, .. } => pose = p,
-                        StepOutcome::Collision => panic!("replay collided"),
-                    }
-                }
-            }
-        }
-        assert!(deviations > 0 && revisits > 0, "{deviations} deviations, {revisits} revisits");
     }
 }

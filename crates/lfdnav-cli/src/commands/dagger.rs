@@ -7,9 +7,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
-use lfdnav_core::dagger::{
-    dagger, BetaSchedule, DaggerConfig, DaggerRun, FreshMaps, RestartPlacement, Restarts, RoundRecord,
-};
+use lfdnav_core::dagger::{dagger, BetaSchedule, DaggerConfig, DaggerRun, FreshMaps, RoundRecord};
 use lfdnav_core::demos::{DemoRow, DemoSource};
 use lfdnav_core::episode::{EpisodeConfig, Policy, Summary};
 use lfdnav_core::memory::FeatureSet;
@@ -99,8 +97,6 @@ pub fn train_loaded(
         "--fresh-narrow {} needs --fresh-maps K (K ≥ 1): the narrow maps are added to the fresh maps",
         t.fresh_narrow
     );
-    let restarts = restarts_config(t)?;
-    anyhow::ensure!(t.segment >= 1, "--segment must be at least 1");
     let sonar = *train_set.worlds.first().map(|w| w.sonar_config()).unwrap_or(&SonarConfig::default());
     let names: Vec<String> = train_set.set.maps().iter().map(|m| m.name.clone()).collect();
     let per_map: Vec<Vec<lfdnav_core::Route>> = (0..names.len())
@@ -124,9 +120,6 @@ pub fn train_loaded(
             routes_per_map: t.fresh_routes,
             narrow_maps: t.fresh_narrow,
         }),
-        takeover: t.expert_takeover,
-        restarts,
-        segment: t.segment,
     };
     let bases = spec.members();
     let mut initial = initial;
@@ -157,25 +150,6 @@ pub fn train_loaded(
     };
     let run = dagger(&sources, &config, fit, classifier_policy, validate)?;
     Ok(Trained { spec, beta, features, run, sonar })
-}
-
-/// The exploration restarts of `t` (`--restarts`, `--restart-placement`, `--restart-beta`,
-/// `--restart-heading`): `None` when `--restarts` is 0; errors when a restart option is given
-/// without restarts or β is not a probability.
-fn restarts_config(t: &DaggerTrainArgs) -> Result<Option<Restarts>> {
-    if t.restarts == 0 {
-        anyhow::ensure!(
-            t.restart_placement.is_none() && t.restart_beta.is_none() && t.restart_heading.is_none(),
-            "--restart-placement, --restart-beta and --restart-heading need --restarts N with N >= 1"
-        );
-        return Ok(None);
-    }
-    let placement: RestartPlacement =
-        t.restart_placement.as_deref().unwrap_or("uniform").parse().context("--restart-placement")?;
-    let face_goal = t.restart_heading.as_deref() == Some("goal");
-    let r = Restarts { per_route: t.restarts, placement, beta: t.restart_beta, face_goal };
-    r.check().context("--restart-beta")?;
-    Ok(Some(r))
 }
 
 /// The behaviour-cloning and DAgger models (and sonar model) from `dir` written by
@@ -287,12 +261,6 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
         "fresh_maps": a.train.fresh_maps,
         "fresh_routes": a.train.fresh_routes,
         "fresh_narrow": a.train.fresh_narrow,
-        "expert_takeover": a.train.expert_takeover,
-        "restarts": a.train.restarts,
-        "restart_placement": a.train.restart_placement.as_deref().unwrap_or("uniform"),
-        "restart_beta": a.train.restart_beta,
-        "restart_heading": a.train.restart_heading.as_deref().unwrap_or("random"),
-        "segment": a.train.segment,
         "seed": a.seed,
         "sonar_range": trained.sonar.max_range,
         "maps": a.train.maps,

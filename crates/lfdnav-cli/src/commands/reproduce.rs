@@ -181,15 +181,9 @@ fn dagger_rows(
             rollout_sigma: 0.0,
             features: "paper".into(),
             fresh_maps: a.dagger_fresh_maps,
-            fresh_routes: 20,
+            fresh_routes: lfdnav_core::dagger::DEFAULT_FRESH_ROUTES,
             fresh_narrow: 0,
             maps: a.maps.clone(),
-            expert_takeover: false,
-            restarts: 0,
-            restart_placement: None,
-            restart_beta: None,
-            restart_heading: None,
-            segment: 1,
         };
         // Round 0 is the behaviour-cloning row's own model (fitted on the training split, 95 % by default).
         let initial = bc.iter().find(|b| b.spec == spec).map(|b| b.model.clone());

@@ -1,0 +1,227 @@
+//! DAgger (dataset aggregation): train a policy on the expert's demonstrations, let it drive, ask
+//! the expert what it should have done in every state it reached, add those labelled states to
+//! the data and train again.
+//!
+//! Behaviour cloning only ever sees states on the expert's optimal paths; one wrong step puts the
+//! robot in a state it has never seen. Our expert can answer at any pose (the goal's cost-to-go
+//! field, [`crate::CostToGo::expert_action`]), so DAgger labels exactly those states.
+//!
+//! * Round 0 is behaviour cloning: the expert drives every training route (β = 1) and every state
+//!   it visits is a row, exactly the rows of [`crate::expert_demonstrations`].
+//! * Round `i ≥ 1`: every rollout route is driven by the β mixture ([`rollouts()`]): at each
+//!   step a coin (a ChaCha8 generator seeded per round and route) executes the expert's action
+//!   with probability β_i ([`BetaSchedule`]), the current policy's otherwise. Every visited state —
+//!   the state a collision happened from included, and then the episode ends — is labelled with
+//!   the expert's action and appended to the aggregated data ([`Aggregate`]); the trainer is
+//!   called on all of it. Every row also records the episode's memory
+//!   ([`crate::memory::MemoryState`]: the action the mixture returned at the previous step, true
+//!   visit counts), so the trainer may use [`crate::memory::FeatureSet::Memory`].
+//! * The rollout routes of rounds ≥ 1 are those of fresh maps ([`FreshMaps`], generated anew every
+//!   round) by default, or the training routes themselves with [`DaggerConfig::fresh_maps`]
+//!   `None`. [`DaggerConfig::episode`] may perturb those rollouts (slip, sonar noise) so that the
+//!   expert labels recoveries.
+//! * The crate knows no machine learning: a caller-supplied `train` closure fits a model on
+//!   `&[DemoRow]`, a `policy` closure turns a model into a [`Policy`], and a `validate` closure
+//!   scores each round's model (typically TR on a validation set, as a [`Summary`]).
+//!
+//! Everything is seeded: the same seed gives the same rows for any number of rayon threads.
+//!
+//! # Defaults: the best measured setting
+//!
+//! [`DaggerConfig::default`] is the setting the README measured best on the shipped 600-map
+//! training set: 2 rounds of `constant:0.5` on 20 fresh maps per category with 20 routes each
+//! (README, "Why the loops stay": `lfdnav dagger --model rf --iterations 2 --beta-schedule
+//! constant:0.5 --fresh-maps 20` gave validation TR 87.50, 85.00, **93.75** % per round at seed 0,
+//! 85.00, 87.50, 91.25 % at seed 1, 86.25, 90.00, 86.25 % at seed 2; more rounds did not help,
+//! e.g. 8 rounds at R = 20 on the 60-map set: 58.75, 85.00, 90.00, 90.00, 95.00, 91.25, 87.50,
+//! 90.00, 85.00 %). Why constant β: [`beta`]; why fresh maps: [`fresh`].
+//!
+//! Rollout slip and sonar noise ([`DaggerConfig::episode`]) stay, off by default: they did not
+//! raise clean validation TR (60-map set, 6 rounds `exp:0.5`: slip 0.2 ended at 72.50 % against
+//! 85.00 % without), but they make the model robust to noise (README, "Robustness": XGB DAgger
+//! with `--rollout-slip 0.1` keeps 82.92 / 74.58 % at σ = 0.05 / 0.1, the unperturbed RF DAgger
+//! 61.25 / 55.42 %).
+//!
+//! Removed after measurement, because they showed no gain (README, "Why the loops stay" and
+//! "Exploration restarts and segments", 600-map set, `--iterations 2 --beta-schedule constant:0.5
+//! --fresh-maps 20`): *expert takeover* (the expert drives the rest of a rollout once the robot
+//! revisits a (cell, heading) or would collide; β = 0.5: 87.50, 82.50, 93.75, 91.25 % over 3
+//! rounds, the plain run's rounds; β = 0: TR fell from 90.00 to 78.75 % over six rounds, loops 8 →
+//! 17), *exploration restarts* (extra rollouts from random poses; best variant 92.50 / 87.50 /
+//! 88.75 % over seeds 0 / 1 / 2, mean 89.6 %, against the plain run's 93.75 / 91.25 / 86.25 %, mean
+//! 90.4 %) and *segments* (a coin every K steps; K = 4: 87.50, 85.00, 90.00 %; K = 8: 87.50,
+//! 83.75, 87.50 %, against 87.50, 85.00, 93.75 % for K = 1).
+
+pub mod beta;
+pub mod fresh;
+mod mixture;
+pub mod record;
+pub mod rollouts;
+
+#[cfg(test)]
+mod tests;
+
+use std::time::Instant;
+
+pub use beta::{BetaSchedule, DEFAULT_BETA};
+pub use fresh::{FreshMaps, DEFAULT_FRESH_MAPS, DEFAULT_FRESH_ROUTES};
+pub use record::{Aggregate, DaggerRun, RoundRecord, RowOrigin};
+pub use rollouts::{rollouts, Rollouts};
+
+use crate::demos::{DemoRow, DemoSource};
+use crate::episode::{derive_seed, EpisodeConfig, Policy, Summary};
+use crate::error::{Error, Result};
+use crate::sonar::SonarConfig;
+
+/// DAgger rounds after behaviour cloning of the best measured setting (see the module docs).
+pub const DEFAULT_ITERATIONS: usize = 2;
+
+/// Settings of a DAgger run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DaggerConfig {
+    /// DAgger rounds after behaviour cloning (0 = behaviour cloning only).
+    pub iterations: usize,
+    /// The β schedule.
+    pub beta: BetaSchedule,
+    /// How the rollouts of rounds ≥ 1 run (step limit, loop detection, noise, slip). Round 0 is
+    /// always the clean expert demonstration (no noise, no slip). Slip here is a way to push the
+    /// robot off the expert's paths so that the expert labels recoveries.
+    pub episode: EpisodeConfig,
+    /// Seed of the mixture coins (and, through the episode seeds, of noise and slip).
+    pub seed: u64,
+    /// Roll out rounds ≥ 1 on newly generated maps ([`FreshMaps::default`] by default); `None`
+    /// rolls out on the training routes every round.
+    pub fresh_maps: Option<FreshMaps>,
+}
+
+impl Default for DaggerConfig {
+    /// The best measured setting (see the module docs): [`DEFAULT_ITERATIONS`] rounds of
+    /// [`DEFAULT_BETA`] on [`FreshMaps::default`], clean rollouts, seed 0.
+    ///
+    /// ```
+    /// use lfdnav_core::dagger::{BetaSchedule, DaggerConfig, FreshMaps};
+    /// let c = DaggerConfig::default();
+    /// assert_eq!((c.iterations, c.beta), (2, BetaSchedule::Constant(0.5)));
+    /// assert_eq!(c.fresh_maps, Some(FreshMaps { maps_per_category: 20, routes_per_map: 20, narrow_maps: 0 }));
+    /// assert_eq!((c.episode.slip, c.episode.noise_sigma), (0.0, None));
+    /// ```
+    fn default() -> Self {
+        DaggerConfig {
+            iterations: DEFAULT_ITERATIONS,
+            beta: DEFAULT_BETA,
+            episode: EpisodeConfig::default(),
+            seed: 0,
+            fresh_maps: Some(FreshMaps::default()),
+        }
+    }
+}
+
+/// Runs DAgger on the training routes `sources`.
+///
+/// * `train(rows)` fits a model on the aggregated rows (called once per round, on all rows so
+///   far);
+/// * `policy(model)` makes a fresh (boxed) policy from a model (called once per rollout episode,
+///   from several threads);
+/// * `validate(round, model)` scores a round's model, e.g. by [`crate::episode::evaluate`] on a
+///   validation set.
+///
+/// ```
+/// use lfdnav_core::dagger::{dagger, BetaSchedule, DaggerConfig};
+/// use lfdnav_core::demos::DemoSource;
+/// use lfdnav_core::episode::{ExpertPolicy, Summary};
+/// use lfdnav_core::{Action, Cell, OccupancyGrid, Route, SonarConfig, World};
+/// // A "model" that is just the number of rows it saw, and a policy that always goes forward.
+/// struct Forward;
+/// impl lfdnav_core::Policy for Forward {
+///     fn act(&mut self, _: &lfdnav_core::StepContext<'_>) -> Action { Action::Forward }
+/// }
+/// let world = World::new(OccupancyGrid::new(12, 12), SonarConfig::default()).unwrap();
+/// let routes = [Route::new(Cell::new(1, 1), Cell::new(10, 1)), Route::new(Cell::new(1, 1), Cell::new(10, 10))];
+/// let sources = [DemoSource { map: "open", world: &world, routes: &routes }];
+/// // Roll out on the training routes themselves, with the learner alone.
+/// let config = DaggerConfig {
+///     iterations: 2,
+///     beta: BetaSchedule::Constant(0.0),
+///     fresh_maps: None,
+///     ..DaggerConfig::default()
+/// };
+/// let run = dagger(&sources, &config, |rows| Ok::<_, lfdnav_core::Error>(rows.len()), |_| Box::new(Forward),
+///     |_, _| Ok(Summary::from_results(&[]))).unwrap();
+/// assert_eq!(run.rounds.len(), 3);
+/// assert_eq!(run.behaviour_cloning, 9 + 9); // the expert's two optimal paths
+/// assert!(run.model > run.behaviour_cloning); // learner-visited states were added
+/// assert!(run.rounds.windows(2).all(|w| w[1].rows > w[0].rows));
+/// ```
+pub fn dagger<M, E, T, F, V>(
+    sources: &[DemoSource<'_>],
+    config: &DaggerConfig,
+    mut train: T,
+    policy: F,
+    mut validate: V,
+) -> std::result::Result<DaggerRun<M>, E>
+where
+    M: Clone + Sync,
+    E: From<Error>,
+    T: FnMut(&[DemoRow]) -> std::result::Result<M, E>,
+    F: for<'m> Fn(&'m M) -> Box<dyn Policy + 'm> + Sync,
+    V: FnMut(usize, &M) -> std::result::Result<Summary, E>,
+{
+    config.beta.check()?;
+    let mut data = Aggregate::default();
+    let mut rounds = Vec::with_capacity(config.iterations + 1);
+    let mut current: Option<M> = None;
+    let mut behaviour_cloning: Option<M> = None;
+    for round in 0..=config.iterations {
+        let beta = config.beta.beta(round, config.iterations);
+        let t0 = Instant::now();
+        let round_seed = derive_seed(config.seed, round as u64);
+        let done = match &current {
+            None => {
+                let clean = EpisodeConfig { slip: 0.0, noise_sigma: Some(0.0), ..config.episode };
+                rollouts(sources, None, 1.0, &clean, round_seed)?
+            }
+            Some(m) => {
+                let make = || policy(m);
+                match &config.fresh_maps {
+                    None => rollouts(sources, Some(&make), beta, &config.episode, round_seed)?,
+                    Some(fresh) => {
+                        let sonar =
+                            sources.first().map_or_else(SonarConfig::default, |s| *s.world.sonar_config());
+                        let maps = fresh.generate(config.seed, round, sonar)?;
+                        let fresh_sources: Vec<DemoSource> = maps
+                            .iter()
+                            .map(|(name, world, routes)| DemoSource { map: name, world, routes })
+                            .collect();
+                        rollouts(&fresh_sources, Some(&make), beta, &config.episode, round_seed)?
+                    }
+                }
+            }
+        };
+        let rollout_s = t0.elapsed().as_secs_f64();
+        let new_rows = done.rows.len();
+        let outcomes = done.outcomes;
+        data.origins.extend(done.origins.into_iter().map(|o| RowOrigin { round, ..o }));
+        data.rows.extend(done.rows);
+        let t1 = Instant::now();
+        let model = train(&data.rows)?;
+        let fit_s = t1.elapsed().as_secs_f64();
+        let validation = validate(round, &model)?;
+        rounds.push(RoundRecord {
+            round,
+            beta,
+            new_rows,
+            rows: data.rows.len(),
+            rollout_s,
+            fit_s,
+            rollouts: Summary::from_outcomes(&outcomes),
+            validation,
+        });
+        if round == 0 {
+            behaviour_cloning = Some(model.clone());
+        }
+        current = Some(model);
+    }
+    let model = current.ok_or_else(|| Error::Invalid("DAgger ran no round".into()))?;
+    let behaviour_cloning = behaviour_cloning.unwrap_or_else(|| model.clone());
+    Ok(DaggerRun { rounds, data, behaviour_cloning, model })
+}
