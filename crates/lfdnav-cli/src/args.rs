@@ -196,8 +196,8 @@ pub struct TrainArgs {
     /// Evaluate on this CSV instead of a held-out split (then all of `--data` is used to train).
     #[arg(long)]
     pub test: Option<PathBuf>,
-    /// Fraction of rows held out for the metrics when no `--test` is given (the default is
-    /// `reproduce`'s, [`TEST_FRACTION`]).
+    /// Fraction of rows held out for the metrics when no `--test` is given (the same default as
+    /// `reproduce --test-fraction`).
     #[arg(long, value_name = "F", default_value_t = TEST_FRACTION)]
     pub test_fraction: f64,
     /// Seed of the split and of every learner.

@@ -70,7 +70,7 @@ pub use rollouts::{rollouts, Rollouts};
 
 use crate::demos::{DemoRow, DemoSource};
 use crate::episode::{derive_seed, EpisodeConfig, Policy, Summary};
-use crate::error::{Error, Result};
+use crate::error::Error;
 use crate::sonar::SonarConfig;
 
 /// DAgger rounds after behaviour cloning of the best measured setting (see the module docs).

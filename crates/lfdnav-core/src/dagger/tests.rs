@@ -5,6 +5,7 @@ use std::collections::{HashMap, HashSet};
 use super::*;
 use crate::demos::expert_demonstrations;
 use crate::episode::StepContext;
+use crate::error::Result;
 use crate::grid::{Cell, OccupancyGrid};
 use crate::robot::{Action, Pose};
 use crate::route::Route;
@@ -297,6 +298,7 @@ fn narrow_fresh_maps_are_driven_and_labelled_optimally() {
     assert_eq!(grids(&plain), grids(&maps[..3]));
 }
 
+#[test]
 fn bad_schedule_is_an_error() {
     let ws = worlds();
     let rs = routes();
