@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use lfdnav::core::demos::DemoOptions;
 use lfdnav::core::SonarConfig;
 use lfdnav::loaded::LoadedSet;
@@ -18,23 +18,9 @@ pub fn sonar_config(args: &WorldArgs) -> Result<SonarConfig> {
     Ok(lfdnav::protocols::sonar_config(args.sonar_range)?)
 }
 
-/// Default extra perturbed rollouts per training route.
-pub const DEFAULT_ROLLOUTS: usize = 0;
-/// Default extra runs per training route from random poses near its path.
-pub const DEFAULT_RESTARTS: usize = 0;
-/// Default deviation probability of the perturbed rollouts.
-pub const DEFAULT_PERTURB: f64 = 0.0;
-
 /// The demonstration options the command line asks for, seeded with `seed`.
-pub fn demo_options(args: &DemoArgs, seed: u64) -> Result<DemoOptions> {
-    let o = DemoOptions {
-        perturb: args.perturb.unwrap_or(DEFAULT_PERTURB),
-        rollouts: args.rollouts.unwrap_or(DEFAULT_ROLLOUTS),
-        restarts: args.restarts.unwrap_or(DEFAULT_RESTARTS),
-        seed,
-    };
-    o.check().context("--perturb")?;
-    Ok(o)
+pub fn demo_options(args: &DemoArgs, seed: u64) -> DemoOptions {
+    DemoOptions { restarts: args.restarts.unwrap_or(DemoOptions::default().restarts), seed }
 }
 
 /// The map set of `--maps DIR` (with `--routes`), or the shipped set `which` when no folder is
@@ -99,9 +85,7 @@ pub fn reproduce_protocol(a: &ReproduceArgs) -> Result<ReproduceProtocol> {
         maps: maps_root(a.maps.as_deref())?,
         seed: a.seed,
         sonar_range: a.world.sonar_range,
-        perturb: a.demo.perturb.unwrap_or(DEFAULT_PERTURB),
-        rollouts: a.demo.rollouts.unwrap_or(DEFAULT_ROLLOUTS),
-        restarts: a.demo.restarts.unwrap_or(DEFAULT_RESTARTS),
+        restarts: a.demo.restarts.unwrap_or(DemoOptions::default().restarts),
         set: a.set.clone(),
         class_weight: a.class_weight.clone(),
         test_fraction: a.test_fraction,

@@ -16,7 +16,7 @@ use crate::output::{out, outln, print_json, Table};
 pub fn run(a: DemosArgs) -> Result<ExitCode> {
     let t0 = std::time::Instant::now();
     let set = map_set(a.maps.as_deref(), a.routes.as_deref(), ShippedSet::Train, sonar_config(&a.world)?)?;
-    let rows = set.demonstrations(&demo_options(&a.demo, a.seed)?)?;
+    let rows = set.demonstrations(&demo_options(&a.demo, a.seed))?;
     write_demos_csv(&a.out, &rows).with_context(|| format!("cannot write {}", a.out.display()))?;
     let counts = action_counts(&rows);
     if a.json {

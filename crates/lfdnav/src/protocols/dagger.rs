@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::core::dagger::{
-    dagger as run_dagger, BetaSchedule, DaggerConfig, DaggerRun, FreshMaps, RoundRecord,
+    dagger as run_dagger, BetaSchedule, DaggerConfig, DaggerRun, FreshMaps, RoundRecord, DEFAULT_BETA,
+    DEFAULT_FRESH_MAPS, DEFAULT_FRESH_ROUTES, DEFAULT_ITERATIONS,
 };
 use crate::core::demos::DemoRow;
 use crate::core::episode::{EpisodeConfig, Policy, Summary};
@@ -64,13 +65,13 @@ impl Default for DaggerProtocol {
     fn default() -> Self {
         DaggerProtocol {
             model: "rf".into(),
-            iterations: 8,
-            beta_schedule: "exp:0.5".into(),
+            iterations: DEFAULT_ITERATIONS,
+            beta_schedule: DEFAULT_BETA.to_string(),
             set: Vec::new(),
             rollout_slip: 0.0,
             rollout_sigma: 0.0,
-            fresh_maps: 0,
-            fresh_routes: 20,
+            fresh_maps: DEFAULT_FRESH_MAPS,
+            fresh_routes: DEFAULT_FRESH_ROUTES,
             fresh_narrow: 0,
             features: "paper".into(),
             maps: None,
@@ -214,7 +215,6 @@ pub fn train_loaded(
             routes_per_map: t.fresh_routes,
             narrow_maps: t.fresh_narrow,
         }),
-        ..DaggerConfig::default()
     };
     let bases = spec.members();
     let mut initial = initial;
@@ -363,7 +363,7 @@ mod tests {
     #[test]
     fn settings_read_from_json_with_defaults_and_refuse_unknown_keys() {
         let p: DaggerProtocol = serde_json::from_str(r#"{"model": "xgb", "seed": 3}"#).unwrap();
-        assert_eq!((p.model.as_str(), p.seed, p.iterations), ("xgb", 3, 8));
+        assert_eq!((p.model.as_str(), p.seed, p.iterations), ("xgb", 3, DEFAULT_ITERATIONS));
         let e = serde_json::from_str::<DaggerProtocol>(r#"{"iteratons": 2}"#).unwrap_err().to_string();
         assert!(e.contains("iteratons"), "{e}");
     }

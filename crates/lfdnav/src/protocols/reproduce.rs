@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use crate::core::dagger::{DEFAULT_BETA, DEFAULT_FRESH_MAPS, DEFAULT_ITERATIONS};
 use crate::core::demos::DemoOptions;
 use crate::core::episode::{EpisodeConfig, EpisodeResult};
 use crate::core::memory::FeatureSet;
@@ -23,8 +24,11 @@ use crate::shipped::ShippedSet;
 use crate::spec::{HyperParams, ModelSpec};
 use crate::training::{train_all, ClassWeight, Trained};
 
-/// The default share of the demonstration rows held out for the training metrics, for
-/// `reproduce` and `train` alike (the sweep is in `docs/experiments.md`).
+/// The fraction of the demonstration rows `train` and `reproduce` hold out for their metrics by
+/// default. Measured (`docs/experiments.md`, "Choices the paper leaves open", `lfdnav reproduce
+/// --dagger-rounds 0 --seed S`): fitting on 95 % instead of 80 % raised the random forest's TR
+/// from 85.14 to 87.64 % on the mean of seeds 0–8 (the best of the 26: 88.33 → 88.47 %), and 0.1
+/// and 0.02 landed lower (best 86.67 % over seeds 0–2; 85.00 % at seed 0).
 pub const DEFAULT_TEST_FRACTION: f64 = 0.05;
 
 /// `lfdnav reproduce`'s configuration (field names and defaults those of its flags).
@@ -37,10 +41,6 @@ pub struct ReproduceProtocol {
     pub seed: u64,
     /// Maximum sonar range in cells (`None`: the default, 10).
     pub sonar_range: Option<f32>,
-    /// Probability of a random deviation per step in extra perturbed expert rollouts.
-    pub perturb: f64,
-    /// Extra perturbed expert rollouts per training route.
-    pub rollouts: usize,
     /// Extra expert runs per training route from random poses near its path.
     pub restarts: usize,
     /// Hyper-parameters of the base learners (`key=value`, `learner.key=value`), also used by
@@ -64,15 +64,13 @@ impl Default for ReproduceProtocol {
             maps: None,
             seed: 0,
             sonar_range: None,
-            perturb: 0.0,
-            rollouts: 0,
-            restarts: 0,
+            restarts: DemoOptions::default().restarts,
             set: Vec::new(),
             class_weight: "none".into(),
             test_fraction: DEFAULT_TEST_FRACTION,
-            dagger_rounds: 2,
-            dagger_beta: "constant:0.5".into(),
-            dagger_fresh_maps: 20,
+            dagger_rounds: DEFAULT_ITERATIONS,
+            dagger_beta: DEFAULT_BETA.to_string(),
+            dagger_fresh_maps: DEFAULT_FRESH_MAPS,
         }
     }
 }
@@ -143,8 +141,7 @@ pub fn reproduce(p: &ReproduceProtocol, progress: &dyn Progress) -> Result<Repro
     let hyper = HyperParams::parse(&p.set)?;
     let class_weight: ClassWeight = p.class_weight.parse().context_with(|| "--class-weight")?;
     let train_fraction = train_fraction(p.test_fraction)?;
-    let demo = DemoOptions { perturb: p.perturb, rollouts: p.rollouts, restarts: p.restarts, seed: p.seed };
-    demo.check().context_with(|| "--perturb")?;
+    let demo = DemoOptions { restarts: p.restarts, seed: p.seed };
     let sonar = sonar_config(p.sonar_range)?;
 
     progress.stage("loading maps", 0);
