@@ -4,7 +4,7 @@
 //! demonstrations**. This crate owns that stretch and knows nothing of machine learning or of the
 //! command line.
 //!
-//! Conventions (from the project's `PAPER.md`): a map is W×H cells; `(x, y)` = (column, row),
+//! Conventions (from the paper summary, `docs/paper.md` in the repository): a map is W×H cells; `(x, y)` = (column, row),
 //! 0-based, origin top-left; everything outside the map is an obstacle.
 //!
 //! Maps come from files ([`io`]: PNG, MovingAI `.map`, ROS `map_server` YAML; [`load_map`] picks by extension) or

@@ -3,7 +3,7 @@
 use crate::grid::Cell;
 use crate::robot::Heading;
 
-/// One start → goal query on a map. `heading: None` means the default start rule of PAPER.md:
+/// One start → goal query on a map. `heading: None` means the default start rule of the paper (`docs/paper.md`):
 /// the grid direction closest to the bearing from start to goal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub struct Route {

@@ -7,6 +7,8 @@ use crate::core::memory::FeatureSet;
 use crate::error::{invalid, Error, Result};
 use crate::ml::persist::Model;
 use crate::ml::{Classifier, XgbClassifier};
+use crate::ml::ensemble::VotingMode;
+use crate::spec::{Base, ModelSpec, VoteKind};
 use crate::N_ACTIONS;
 
 /// A model file: lfdnav's envelope or a real XGBoost JSON model, told apart by content.
@@ -68,4 +70,40 @@ pub fn check_policy_model(model: &Model, path: &Path) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The paper's spec of a model built from its learners — a base learner (`rf`, `xgb`, `ada`,
+/// `bag`) or an unweighted hard or soft vote of two or more distinct ones — or `None` (a single
+/// tree, a pipeline, a real XGBoost model, a weighted vote, ...).
+///
+/// ```
+/// use lfdnav::model_file::spec_of;
+/// use lfdnav::prelude::*;
+/// let data = Dataset::new(vec![0.0, 1.0, 2.0, 3.0], 1, vec![0, 0, 1, 1], 2)?;
+/// let hyper = HyperParams::parse(&["n_estimators=2".into()])?;
+/// let fitted = lfdnav::fit::fit_bases(&[Base::Rf, Base::Bag], &data, &hyper, 0)?;
+/// let vote = lfdnav::fit::compose(&ModelSpec::parse("soft:bag+rf")?, &fitted)?.0;
+/// assert_eq!(spec_of(&vote).unwrap().to_string(), "soft:bag+rf");
+/// assert_eq!(spec_of(&fitted[&Base::Rf].model), Some(ModelSpec::Base(Base::Rf)));
+/// # Ok::<(), lfdnav::Error>(())
+/// ```
+pub fn spec_of(model: &Model) -> Option<ModelSpec> {
+    let base = |m: &Model| match m {
+        Model::RandomForest(_) => Some(Base::Rf),
+        Model::GradientBoosting(_) => Some(Base::Xgb),
+        Model::AdaBoost(_) => Some(Base::Ada),
+        Model::Bagging(_) => Some(Base::Bag),
+        _ => None,
+    };
+    match model {
+        Model::Voting(v) if v.weights().iter().all(|&w| w == 1.0) => {
+            let members = v.members().iter().map(base).collect::<Option<Vec<_>>>()?;
+            let kind = match v.mode() {
+                VotingMode::Hard => VoteKind::Hard,
+                VotingMode::Soft => VoteKind::Soft,
+            };
+            ModelSpec::parse(&ModelSpec::Vote { kind, members }.to_string()).ok()
+        }
+        m => base(m).map(ModelSpec::Base),
+    }
 }

@@ -12,7 +12,7 @@ use lfdnav::evaluation::{
     episode_records, model_record, outcome_name, run_expert, run_model, run_model_sampled, scores,
 };
 use lfdnav::loaded::LoadedSet;
-use lfdnav::model_file::{check_policy_model, load_model};
+use lfdnav::model_file::{check_policy_model, load_model, spec_of};
 use lfdnav::policy::ActionSampling;
 use lfdnav::report::{ModelRecord, Scores};
 use lfdnav::shipped::ShippedSet;
@@ -41,17 +41,19 @@ pub fn model_files(path: &Path) -> Result<Vec<PathBuf>> {
     }
 }
 
-/// Name, kind and members for a model file: the paper's when its stem is a spec (`hard_rf+xgb`).
+/// Name, kind and members for a model file: the paper's when the model is one of its learners or
+/// votes (whatever the file is called) or its stem is a spec (`hard_rf+xgb`); otherwise the stem
+/// and `xgboost` (an imported XGBoost model) or `model`.
 fn describe(path: &Path, model: &lfdnav_ml::persist::Model) -> (String, String, Vec<String>) {
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    if let Ok(spec) = ModelSpec::parse(&stem.replacen('_', ":", 1)) {
+    let spec = spec_of(model).or_else(|| ModelSpec::parse(&stem.replacen('_', ":", 1)).ok());
+    if let Some(spec) = spec {
         let members = spec.members().iter().map(|b| b.token().to_string()).collect();
         return (spec.name(), spec.kind().to_string(), members);
     }
     let kind = match model {
         lfdnav_ml::persist::Model::XgBoost(_) => "xgboost",
-        lfdnav_ml::persist::Model::Voting(_) => "vote",
-        _ => "base",
+        _ => "model",
     };
     (stem, kind.to_string(), vec![])
 }

@@ -165,6 +165,10 @@ impl<C: Classifier> VotingClassifier<C> {
     pub fn mode(&self) -> VotingMode {
         self.mode
     }
+    /// The members' weights, one per member (1 each unless given).
+    pub fn weights(&self) -> &[f32] {
+        &self.weights
+    }
 }
 
 impl<C: Classifier> Classifier for VotingClassifier<C> {
