@@ -5,7 +5,10 @@
 //! * A learned policy uses only [`StepContext::observation`]; the expert (and later a DAgger-style
 //!   learner/expert mixture) also reads the pose, the world and the goal's cost-to-go field from
 //!   the same context.
-//! * [`run_episode`] times the whole episode (policy inference included).
+//! * [`Episode`] is one episode step by step — the only implementation of the step rule (slip,
+//!   collision, goal, loop detection, step limit, sonar noise, memory tracking). [`run_episode`]
+//!   drives one with a [`Policy`] and times the whole episode (policy inference included); the
+//!   Python `NavEnv` steps one with the actions of any agent.
 //! * [`evaluate`] runs many (world, route) episodes in parallel with rayon; each episode gets a
 //!   fresh policy from a factory and a seed derived from [`EpisodeConfig::seed`] and its index, so
 //!   the results (except wall times) are identical for any number of threads.
@@ -19,7 +22,7 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::memory::{MemoryState, MemoryTracker};
 use crate::observe::Observation;
-use crate::robot::{step, Action, Pose, StepOutcome};
+use crate::robot::{step, Action, Heading, Pose, StepOutcome};
 use crate::route::Route;
 use crate::world::{GoalInfo, World};
 
@@ -187,6 +190,61 @@ pub enum Outcome {
     StepLimit,
 }
 
+impl Outcome {
+    /// The number of outcomes (4).
+    pub const COUNT: usize = 4;
+
+    /// Every outcome, in declaration order (the order of [`Outcome::NAMES`] and [`Outcome::index`]).
+    pub const ALL: [Outcome; Outcome::COUNT] =
+        [Outcome::Success, Outcome::Collision, Outcome::Loop, Outcome::StepLimit];
+
+    /// The names of [`Outcome::ALL`]: `success`, `collision`, `loop`, `step_limit` (the strings of
+    /// the command line's JSON and of the Python package).
+    pub const NAMES: [&'static str; Outcome::COUNT] = ["success", "collision", "loop", "step_limit"];
+
+    /// The position in [`Outcome::ALL`].
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The name: `success`, `collision`, `loop` or `step_limit`.
+    ///
+    /// ```
+    /// use lfdnav_core::Outcome;
+    /// assert_eq!(Outcome::StepLimit.name(), "step_limit");
+    /// assert_eq!("loop".parse::<Outcome>().unwrap(), Outcome::Loop);
+    /// assert!("timeout".parse::<Outcome>().is_err());
+    /// assert!(Outcome::ALL.iter().enumerate().all(|(i, o)| o.index() == i));
+    /// ```
+    pub const fn name(self) -> &'static str {
+        Self::NAMES[self.index()]
+    }
+
+    /// Whether the episode reached an end state of the task (success or collision) rather than
+    /// being cut off by the runner (loop detection, step limit) — Gymnasium's `terminated` as
+    /// opposed to `truncated`.
+    pub const fn is_terminal(self) -> bool {
+        matches!(self, Outcome::Success | Outcome::Collision)
+    }
+}
+
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Outcome {
+    type Err = Error;
+
+    /// Parses one of [`Outcome::NAMES`].
+    fn from_str(s: &str) -> Result<Self> {
+        Outcome::ALL.into_iter().find(|o| o.name() == s.trim()).ok_or_else(|| {
+            Error::Invalid(format!("outcome {s:?}: expected one of {}", Outcome::NAMES.join(", ")))
+        })
+    }
+}
+
 /// The record of one episode.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EpisodeResult {
@@ -215,12 +273,323 @@ impl EpisodeResult {
     }
 }
 
-/// Runs one episode of `policy` on `route` in `world`, drawing sonar noise (if any) from a
-/// ChaCha8 generator seeded with `seed`, and actuation slip (if any) from another seeded with
-/// [`derive_seed`]`(seed, SLIP_STREAM)`.
+/// What one [`Episode::step`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// The action the driver chose.
+    pub chosen: Action,
+    /// The action executed: `chosen`, or its neighbour ([`slipped`]) when the wheels slipped.
+    pub executed: Action,
+    /// The length of the step taken (1 or √2); `None` when it collided (the robot did not move).
+    pub length: Option<f64>,
+    /// How the episode ended with this step; `None` while it goes on.
+    pub outcome: Option<Outcome>,
+}
+
+/// One episode, step by step: the robot on one route of one world under an [`EpisodeConfig`].
 ///
-/// Errors when the start or goal lies outside the map, the start is blocked, or
-/// [`EpisodeConfig::slip`] is not a probability.
+/// This is the step rule of every episode ([`run_episode`] drives one with a [`Policy`]):
+///
+/// 1. with probability [`EpisodeConfig::slip`] the executed action is a random neighbour of the
+///    chosen one ([`slipped`]);
+/// 2. a step into an obstacle, off the map or across a corner ends the episode with
+///    [`Outcome::Collision`] (the robot stays, the step is not counted);
+/// 3. otherwise the robot moves and its [`MemoryTracker`] records the *chosen* action and the new
+///    cell; then, in this order: entering the goal is [`Outcome::Success`]; reaching a
+///    (cell, heading) for the second time is [`Outcome::Loop`] when loop detection applies (see
+///    [`Episode::new`]); having taken the step limit's number of steps is [`Outcome::StepLimit`];
+/// 4. the sensors read the new pose ([`Episode::observation`], with sonar noise if σ > 0).
+///
+/// An episode that starts on its goal has already succeeded; one with a step limit of 0 has
+/// already hit it. The sonar noise is drawn from a ChaCha8 generator seeded with the episode
+/// seed, the slip from another seeded with [`derive_seed`]`(seed, SLIP_STREAM)`, so the noise of
+/// a run does not change with the slip, and a seed gives the same episode for the same actions.
+///
+/// `W` is how the episode holds its world: `&World`, or any owner that dereferences to one (the
+/// Python bindings keep the worlds of a map set behind an `Arc`).
+///
+/// ```
+/// use lfdnav_core::episode::{Episode, EpisodeConfig, Outcome};
+/// use lfdnav_core::{Action, Cell, OccupancyGrid, Route, SonarConfig, World};
+/// let world = World::new(OccupancyGrid::new(10, 10), SonarConfig::default()).unwrap();
+/// let route = Route::new(Cell::new(1, 1), Cell::new(4, 1)); // facing East, the goal ahead
+/// let mut ep = Episode::new(&world, &route, &EpisodeConfig::default(), 0, true).unwrap();
+/// assert_eq!((ep.observation().dr(), ep.memory().visits), (3.0, 0));
+/// let r = ep.step(Action::Forward).unwrap();
+/// assert_eq!((r.length, r.outcome), (Some(1.0), None));
+/// ep.step(Action::Back).unwrap(); // back to the start cell, now facing West
+/// assert_eq!((ep.pose().cell, ep.memory().visits), (Cell::new(1, 1), 1));
+/// ep.step(Action::Back).unwrap();
+/// // Back at (2, 1) facing East for the second time: a deterministic policy would cycle.
+/// assert_eq!(ep.outcome(), Some(Outcome::Loop));
+/// assert_eq!((ep.steps(), ep.path_length(), ep.trajectory().len()), (3, 3.0, 4));
+/// assert!(ep.step(Action::Forward).is_err()); // the episode has ended
+/// ```
+#[derive(Debug, Clone)]
+pub struct Episode<W> {
+    world: W,
+    route: Route,
+    noise_sigma: f32,
+    slip: f32,
+    limit: usize,
+    optimal_length: Option<f64>,
+    detect_loops: bool,
+    noise_rng: ChaCha8Rng,
+    slip_rng: ChaCha8Rng,
+    visited: Vec<u64>,
+    pose: Pose,
+    observation: Observation,
+    memory: MemoryTracker,
+    trajectory: Vec<Pose>,
+    path_length: f64,
+    steps: usize,
+    outcome: Option<Outcome>,
+}
+
+impl<W: std::ops::Deref<Target = World>> Episode<W> {
+    /// An episode on `route` in `world` at its start pose, with the sonar noise and slip
+    /// streams seeded by `seed` (episode `i` of [`evaluate`] uses [`derive_seed`]`(config.seed, i)`).
+    ///
+    /// `deterministic` says whether the driver's action is a deterministic function of the
+    /// observation or pose ([`Policy::is_deterministic`]): loop detection applies only when it is,
+    /// [`EpisodeConfig::loop_detection`] is on, the sonar noise σ is 0 and there is no slip — only
+    /// then does a repeated (cell, heading) mean the robot would repeat the same cycle forever.
+    ///
+    /// Errors when the start or goal lies outside the map, the start is blocked, the noise σ is
+    /// negative or not finite, or the slip is not a probability.
+    pub fn new(world: W, route: &Route, config: &EpisodeConfig, seed: u64, deterministic: bool) -> Result<Self> {
+        let grid = world.grid();
+        let goal = world.goal(route.goal)?;
+        let start_index = grid.index(route.start).ok_or(Error::OutOfBounds {
+            x: route.start.x as i64,
+            y: route.start.y as i64,
+            width: grid.width(),
+            height: grid.height(),
+        })?;
+        if grid.is_blocked(route.start) {
+            return Err(Error::Invalid(format!(
+                "route start ({}, {}) is an obstacle",
+                route.start.x, route.start.y
+            )));
+        }
+        let optimal_length = goal.field.cost(route.start);
+        let limit = config.step_limit.resolve(goal.field.steps(route.start), grid.width(), grid.height());
+        let noise_sigma = config.noise_sigma.unwrap_or(world.sonar_config().noise_sigma);
+        if !(noise_sigma.is_finite() && noise_sigma >= 0.0) {
+            return Err(Error::Invalid(format!("sonar noise sigma must be finite and >= 0, got {noise_sigma}")));
+        }
+        let slip = config.slip;
+        if !(0.0..=1.0).contains(&slip) {
+            return Err(Error::Invalid(format!("slip must be a probability in 0..=1, got {slip}")));
+        }
+        let detect_loops = config.loop_detection && noise_sigma == 0.0 && slip == 0.0 && deterministic;
+        let visited = if detect_loops {
+            vec![0u64; (grid.width() * grid.height() * Heading::COUNT).div_ceil(64)]
+        } else {
+            vec![]
+        };
+        let pose = world.start_pose(route);
+        let memory = MemoryTracker::new(grid.width(), grid.height(), pose.cell);
+        let mut noise_rng = ChaCha8Rng::seed_from_u64(seed);
+        let observation = read_sensors(&world, goal, pose, noise_sigma, &mut noise_rng);
+        let outcome = if pose.cell == route.goal {
+            Some(Outcome::Success)
+        } else if limit == 0 {
+            Some(Outcome::StepLimit)
+        } else {
+            None
+        };
+        let mut episode = Episode {
+            route: *route,
+            noise_sigma,
+            slip,
+            limit,
+            optimal_length,
+            detect_loops,
+            noise_rng,
+            slip_rng: ChaCha8Rng::seed_from_u64(derive_seed(seed, SLIP_STREAM)),
+            visited,
+            pose,
+            observation,
+            memory,
+            trajectory: vec![pose],
+            path_length: 0.0,
+            steps: 0,
+            outcome,
+            world,
+        };
+        if detect_loops {
+            episode.mark(start_index, pose);
+        }
+        Ok(episode)
+    }
+
+    /// Marks `pose` (in the cell with row-major index `index`) visited; whether it was before.
+    fn mark(&mut self, index: usize, pose: Pose) -> bool {
+        let bit = index * Heading::COUNT + pose.heading.index() as usize;
+        let seen = self.visited[bit / 64] & (1 << (bit % 64)) != 0;
+        self.visited[bit / 64] |= 1 << (bit % 64);
+        seen
+    }
+
+    /// Takes one step with the action the driver `chosen` (see [`Episode`] for the rule).
+    /// Errors when the episode has already ended.
+    pub fn step(&mut self, chosen: Action) -> Result<StepReport> {
+        if let Some(o) = self.outcome {
+            return Err(Error::Invalid(format!("the episode has ended ({o}); start a new one")));
+        }
+        let mut executed = chosen;
+        if self.slip > 0.0 && self.slip_rng.random::<f32>() < self.slip {
+            executed = slipped(self.pose, chosen, self.slip_rng.random_bool(0.5));
+        }
+        let (length, outcome) = match step(self.world.grid(), self.pose, executed) {
+            StepOutcome::Collision => (None, Some(Outcome::Collision)),
+            StepOutcome::Moved { pose, length } => {
+                self.pose = pose;
+                self.memory.record(chosen, pose.cell);
+                self.path_length += length;
+                self.steps += 1;
+                self.trajectory.push(pose);
+                let outcome = if pose.cell == self.route.goal {
+                    Some(Outcome::Success)
+                } else if self.detect_loops
+                    && self.mark(pose.cell.y as usize * self.world.grid().width() + pose.cell.x as usize, pose)
+                {
+                    Some(Outcome::Loop)
+                } else if self.steps >= self.limit {
+                    Some(Outcome::StepLimit)
+                } else {
+                    None
+                };
+                let world = &*self.world;
+                let goal = world.goal(self.route.goal)?;
+                self.observation = read_sensors(world, goal, pose, self.noise_sigma, &mut self.noise_rng);
+                (Some(length), outcome)
+            }
+        };
+        self.outcome = outcome;
+        Ok(StepReport { chosen, executed, length, outcome })
+    }
+
+    /// What a policy may look at before the next step: the current observation, pose, memory
+    /// and step index, with the world, the goal's cache and the route.
+    pub fn context(&self) -> StepContext<'_> {
+        StepContext {
+            observation: &self.observation,
+            pose: self.pose,
+            world: &self.world,
+            goal: self.goal(),
+            route: &self.route,
+            step: self.steps,
+            memory: self.memory.state(),
+        }
+    }
+
+    /// The world.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The goal's cached view and cost-to-go field.
+    pub fn goal(&self) -> &GoalInfo {
+        // `new` checked that the goal lies on the map, so the look-up cannot fail.
+        self.world.goal(self.route.goal).expect("the goal was checked when the episode was created")
+    }
+
+    /// The route.
+    pub fn route(&self) -> &Route {
+        &self.route
+    }
+
+    /// The sensors' reading at the current pose (noisy if σ > 0), drawn when the robot arrived.
+    pub fn observation(&self) -> &Observation {
+        &self.observation
+    }
+
+    /// The episode's memory at the current step (previous chosen action, earlier visits).
+    pub fn memory(&self) -> MemoryState {
+        self.memory.state()
+    }
+
+    /// The robot's true pose.
+    pub fn pose(&self) -> Pose {
+        self.pose
+    }
+
+    /// Steps taken (a colliding step is not counted).
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// The step limit of this episode.
+    pub fn step_limit(&self) -> usize {
+        self.limit
+    }
+
+    /// Sum of the step lengths (1 or √2) of the steps taken.
+    pub fn path_length(&self) -> f64 {
+        self.path_length
+    }
+
+    /// The optimal length of the route, `None` when the goal is unreachable.
+    pub fn optimal_length(&self) -> Option<f64> {
+        self.optimal_length
+    }
+
+    /// Poses visited, the start pose first.
+    pub fn trajectory(&self) -> &[Pose] {
+        &self.trajectory
+    }
+
+    /// How the episode ended, `None` while it goes on.
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.outcome
+    }
+
+    /// Whether the episode has ended.
+    pub fn is_done(&self) -> bool {
+        self.outcome.is_some()
+    }
+
+    /// Whether loop detection applies to this episode (see [`Episode::new`]).
+    pub fn detects_loops(&self) -> bool {
+        self.detect_loops
+    }
+
+    /// The A\* expert's action at the current pose ([`ExpertPolicy`]), `None` at the goal or
+    /// where the goal is unreachable.
+    pub fn expert_action(&self) -> Option<Action> {
+        self.goal().field.expert_action(self.pose)
+    }
+
+    /// The record of the ended episode, with `wall_time`; errors while it goes on.
+    pub fn into_result(self, wall_time: Duration) -> Result<EpisodeResult> {
+        let outcome = self.outcome.ok_or_else(|| Error::Invalid("the episode has not ended yet".into()))?;
+        Ok(EpisodeResult {
+            outcome,
+            steps: self.steps,
+            path_length: self.path_length,
+            optimal_length: self.optimal_length,
+            wall_time,
+            trajectory: self.trajectory,
+        })
+    }
+}
+
+/// The observation at `pose`: noise-free, or with sonar noise `sigma` drawn from `rng`.
+fn read_sensors(world: &World, goal: &GoalInfo, pose: Pose, sigma: f32, rng: &mut ChaCha8Rng) -> Observation {
+    if sigma > 0.0 {
+        world.observe_noisy(pose, goal, sigma, rng)
+    } else {
+        world.observe(pose, goal)
+    }
+}
+
+/// Runs one episode of `policy` on `route` in `world`: an [`Episode`] seeded with `seed`, whose
+/// loop detection follows [`Policy::is_deterministic`], stepped with the policy's actions until
+/// it ends.
+///
+/// Errors as [`Episode::new`].
 ///
 /// ```
 /// use lfdnav_core::episode::{run_episode, EpisodeConfig, ExpertPolicy, Outcome};
@@ -242,95 +611,17 @@ pub fn run_episode<P: Policy + ?Sized>(
     seed: u64,
 ) -> Result<EpisodeResult> {
     let t0 = Instant::now();
-    let grid = world.grid();
-    let goal = world.goal(route.goal)?;
-    let start_index = grid.index(route.start).ok_or(Error::OutOfBounds {
-        x: route.start.x as i64,
-        y: route.start.y as i64,
-        width: grid.width(),
-        height: grid.height(),
-    })?;
-    if grid.is_blocked(route.start) {
-        return Err(Error::Invalid(format!(
-            "route start ({}, {}) is an obstacle",
-            route.start.x, route.start.y
-        )));
-    }
-    let optimal_length = goal.field.cost(route.start);
-    let limit = config.step_limit.resolve(goal.field.steps(route.start), grid.width(), grid.height());
-    let sigma = config.noise_sigma.unwrap_or(world.sonar_config().noise_sigma);
-    let slip = config.slip;
-    if !(0.0..=1.0).contains(&slip) {
-        return Err(Error::Invalid(format!("slip must be a probability in 0..=1, got {slip}")));
-    }
-    let detect_loops = config.loop_detection && sigma == 0.0 && slip == 0.0 && policy.is_deterministic();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut slip_rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, SLIP_STREAM));
-    let mut visited =
-        if detect_loops { vec![0u64; (grid.width() * grid.height() * 8).div_ceil(64)] } else { vec![] };
-
+    let deterministic = policy.is_deterministic();
+    let mut episode = Episode::new(world, route, config, seed, deterministic)?;
     policy.reset(route);
-    let mut pose = world.start_pose(route);
-    let mut memory = MemoryTracker::new(grid.width(), grid.height(), pose.cell);
-    let mut trajectory = vec![pose];
-    let mut path_length = 0.0;
-    let mut steps = 0;
-    fn mark(visited: &mut [u64], index: usize, pose: Pose) -> bool {
-        let bit = index * 8 + pose.heading.index() as usize;
-        let seen = visited[bit / 64] & (1 << (bit % 64)) != 0;
-        visited[bit / 64] |= 1 << (bit % 64);
-        seen
+    while !episode.is_done() {
+        let action = policy.act(&episode.context());
+        episode.step(action)?;
     }
-    if detect_loops {
-        mark(&mut visited, start_index, pose);
-    }
-    let outcome = loop {
-        if pose.cell == route.goal {
-            break Outcome::Success;
-        }
-        if steps >= limit {
-            break Outcome::StepLimit;
-        }
-        let observation = if sigma > 0.0 {
-            world.observe_noisy(pose, goal, sigma, &mut rng)
-        } else {
-            world.observe(pose, goal)
-        };
-        let ctx = StepContext {
-            observation: &observation,
-            pose,
-            world,
-            goal,
-            route,
-            step: steps,
-            memory: memory.state(),
-        };
-        let chosen = policy.act(&ctx);
-        let mut action = chosen;
-        if slip > 0.0 && slip_rng.random::<f32>() < slip {
-            action = slipped(pose, action, slip_rng.random_bool(0.5));
-        }
-        match step(grid, pose, action) {
-            StepOutcome::Collision => break Outcome::Collision,
-            StepOutcome::Moved { pose: next, length } => {
-                pose = next;
-                memory.record(chosen, pose.cell);
-                path_length += length;
-                steps += 1;
-                trajectory.push(pose);
-                if detect_loops && pose.cell != route.goal {
-                    let index = pose.cell.y as usize * grid.width() + pose.cell.x as usize;
-                    if mark(&mut visited, index, pose) {
-                        break Outcome::Loop;
-                    }
-                }
-            }
-        }
-    };
-    Ok(EpisodeResult { outcome, steps, path_length, optimal_length, wall_time: t0.elapsed(), trajectory })
+    episode.into_result(t0.elapsed())
 }
 
-/// The stream index under which [`run_episode`] derives the seed of its slip generator from the
+/// The stream index under which an [`Episode`] derives the seed of its slip generator from the
 /// episode seed.
 pub const SLIP_STREAM: u64 = 0x5111_9000;
 
@@ -491,7 +782,7 @@ mod tests {
             if ctx.observation.0[0] > 2.0 && self.0.random_bool(0.7) {
                 Action::Forward
             } else {
-                Action::ALL[self.0.random_range(0..8)]
+                Action::ALL[self.0.random_range(0..Action::COUNT)]
             }
         }
         fn is_deterministic(&self) -> bool {
@@ -615,11 +906,125 @@ mod tests {
         let all_slip = EpisodeConfig { slip: 1.0, step_limit: StepLimit::Fixed(30), ..base };
         let r = run_episode(&open, &far, &mut Constant(Action::Forward), &all_slip, 3).unwrap();
         for p in r.trajectory.windows(2) {
-            let turn = (p[1].heading.index() as i32 - p[0].heading.index() as i32).rem_euclid(8);
+            let turn = (p[1].heading.index() as i32 - p[0].heading.index() as i32).rem_euclid(Heading::COUNT as i32);
             assert!(turn == 1 || turn == 7, "slip 1 must always turn by 45°, turned {turn}");
         }
         // Out-of-range slip is an error.
         let bad = EpisodeConfig { slip: 1.5, ..base };
         assert!(run_episode(&w, &route, &mut ExpertPolicy, &bad, 0).is_err());
+    }
+
+    #[test]
+    fn stepping_by_hand_is_run_episode() {
+        // Drive an Episode with a policy's actions outside run_episode: the same runs, with noise
+        // and slip, for a deterministic policy with loop detection, and for a random one.
+        for seed in 0..6 {
+            let w = world(seed);
+            let route = Route::new(Cell::new(1, 1), Cell::new(28, 28));
+            if !w.grid().is_free(route.start) {
+                continue;
+            }
+            let configs = [
+                EpisodeConfig::default(),
+                EpisodeConfig { noise_sigma: Some(0.1), slip: 0.2, ..EpisodeConfig::default() },
+                EpisodeConfig { step_limit: StepLimit::Fixed(7), ..EpisodeConfig::default() },
+            ];
+            for cfg in configs {
+                for policy in 0..3 {
+                    let make = || -> Box<dyn Policy> {
+                        match policy {
+                            0 => Box::new(ExpertPolicy),
+                            1 => Box::new(Constant(Action::Back)),
+                            _ => Box::new(Wander(ChaCha8Rng::seed_from_u64(seed))),
+                        }
+                    };
+                    let want = run_episode(&w, &route, &mut make(), &cfg, seed).unwrap();
+                    let mut p = make();
+                    let mut ep = Episode::new(&w, &route, &cfg, seed, p.is_deterministic()).unwrap();
+                    let mut observations = vec![*ep.observation()];
+                    while !ep.is_done() {
+                        let ctx = ep.context();
+                        assert_eq!(ctx.step, ep.steps());
+                        let a = p.act(&ctx);
+                        let r = ep.step(a).unwrap();
+                        assert_eq!(r.chosen, a);
+                        assert_eq!(r.length.is_none(), r.outcome == Some(Outcome::Collision));
+                        if cfg.slip == 0.0 {
+                            assert_eq!(r.executed, a);
+                        }
+                        observations.push(*ep.observation());
+                    }
+                    let got = ep.into_result(Duration::ZERO).unwrap();
+                    assert!(got.same_run(&want), "seed {seed} policy {policy} {cfg:?}");
+                    // The sensors read each pose once; noise-free they equal World::observe.
+                    let goal = w.goal(route.goal).unwrap();
+                    if cfg.noise_sigma.is_none() {
+                        for (o, p) in observations.iter().zip(&got.trajectory) {
+                            assert_eq!(*o, w.observe(*p, goal));
+                        }
+                    } else {
+                        assert!(observations.iter().zip(&got.trajectory).any(|(o, p)| *o != w.observe(*p, goal)));
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn episode_edges() {
+        let w = World::new(OccupancyGrid::new(10, 10), SonarConfig::default()).unwrap();
+        let cfg = EpisodeConfig::default();
+        // Starting on the goal: already a success, no step allowed.
+        let here = Route::new(Cell::new(3, 3), Cell::new(3, 3));
+        let mut ep = Episode::new(&w, &here, &cfg, 0, true).unwrap();
+        assert_eq!((ep.outcome(), ep.steps(), ep.expert_action()), (Some(Outcome::Success), 0, None));
+        assert!(ep.step(Action::Forward).is_err());
+        // A step limit of 0: already at the limit.
+        let route = Route::new(Cell::new(1, 1), Cell::new(8, 1));
+        let none = EpisodeConfig { step_limit: StepLimit::Fixed(0), ..cfg };
+        assert_eq!(Episode::new(&w, &route, &none, 0, true).unwrap().outcome(), Some(Outcome::StepLimit));
+        // A running episode has no result yet.
+        let ep = Episode::new(&w, &route, &cfg, 0, true).unwrap();
+        assert_eq!((ep.step_limit(), ep.optimal_length(), ep.detects_loops()), (64, Some(7.0), true));
+        assert_eq!(ep.expert_action(), Some(Action::Forward));
+        assert!(ep.into_result(Duration::ZERO).is_err());
+        // Loop detection only for a deterministic driver with noise-free sensors and no slip.
+        assert!(!Episode::new(&w, &route, &cfg, 0, false).unwrap().detects_loops());
+        let noisy = EpisodeConfig { noise_sigma: Some(0.01), ..cfg };
+        assert!(!Episode::new(&w, &route, &noisy, 0, true).unwrap().detects_loops());
+        // Bad settings and routes are errors.
+        for bad in [f32::NAN, -0.1] {
+            let c = EpisodeConfig { noise_sigma: Some(bad), ..cfg };
+            assert!(Episode::new(&w, &route, &c, 0, true).is_err(), "sigma {bad}");
+        }
+        let blocked = {
+            let mut g = OccupancyGrid::new(10, 10);
+            g.set_blocked(Cell::new(1, 1), true).unwrap();
+            World::new(g, SonarConfig::default()).unwrap()
+        };
+        assert!(Episode::new(&blocked, &route, &cfg, 0, true).is_err());
+        let off = Route::new(Cell::new(-1, 1), Cell::new(8, 1));
+        assert!(Episode::new(&w, &off, &cfg, 0, true).is_err());
+        // The world may be held by any owner that dereferences to it.
+        let shared = std::sync::Arc::new(World::new(OccupancyGrid::new(10, 10), SonarConfig::default()).unwrap());
+        let mut ep = Episode::new(shared.clone(), &route, &cfg, 0, true).unwrap();
+        while !ep.is_done() {
+            ep.step(ep.expert_action().unwrap()).unwrap();
+        }
+        assert_eq!((ep.outcome(), ep.steps()), (Some(Outcome::Success), 7));
+    }
+
+    #[test]
+    fn outcome_names() {
+        assert_eq!(Outcome::NAMES, ["success", "collision", "loop", "step_limit"]);
+        for (i, o) in Outcome::ALL.into_iter().enumerate() {
+            assert_eq!(o.index(), i);
+            assert_eq!(o.to_string().parse::<Outcome>().unwrap(), o);
+            assert_eq!(o.is_terminal(), matches!(o, Outcome::Success | Outcome::Collision));
+        }
+        // The serde form is unchanged (the variant names).
+        assert_eq!(serde_json::to_string(&Outcome::StepLimit).unwrap(), "\"StepLimit\"");
+        let e = "crash".parse::<Outcome>().unwrap_err().to_string();
+        assert!(e.contains("success, collision, loop, step_limit"), "{e}");
     }
 }

@@ -11,11 +11,11 @@
 //! * **`visits`**: how many times the robot was in the current cell before (0 on the first
 //!   visit; the start cell counts as visited once at step 0).
 //!
-//! The episode runner owns one [`MemoryTracker`] per episode and hands its [`MemoryState`] to the
-//! policy in [`crate::StepContext::memory`], so every policy — the expert, a learner, DAgger's
-//! learner/expert mixture — sees the same, true history of the episode; the demonstrations
-//! ([`crate::DemoRow::memory`]) record it for every row, so any feature set can be chosen at
-//! training time.
+//! Every [`crate::Episode`] (the step rule of every episode) owns one [`MemoryTracker`] and
+//! hands its [`MemoryState`] to the policy in [`crate::StepContext::memory`], so every policy —
+//! the expert, a learner, DAgger's learner/expert mixture — sees the same, true history of the
+//! episode; the demonstrations ([`crate::DemoRow::memory`]) record it for every row, so any
+//! feature set can be chosen at training time.
 //!
 //! A policy whose action depends on [`MemoryState`] is not a function of (cell, heading): the
 //! runner's loop detection (same (cell, heading) twice ⇒ the cycle repeats forever) does not
@@ -29,8 +29,9 @@ use crate::grid::Cell;
 use crate::observe::{Observation, FEATURE_NAMES};
 use crate::robot::Action;
 
-/// The value of `prev` at an episode's first step (no previous action).
-pub const NO_PREVIOUS_ACTION: f32 = 8.0;
+/// The value of `prev` at an episode's first step (no previous action): [`Action::COUNT`], one
+/// past the last action index.
+pub const NO_PREVIOUS_ACTION: f32 = Action::COUNT as f32;
 
 /// Names of the memory set's 13 features, in row order (also the CSV column names).
 pub const MEMORY_FEATURE_NAMES: [&str; 13] =
@@ -369,7 +370,7 @@ mod tests {
         fn act(&mut self, ctx: &StepContext<'_>) -> Action {
             use rand::Rng;
             self.1.push(ctx.memory);
-            let a = Action::ALL[self.0.random_range(0..8)];
+            let a = Action::ALL[self.0.random_range(0..Action::COUNT)];
             self.2.push(a);
             a
         }

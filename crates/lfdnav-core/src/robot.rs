@@ -15,12 +15,15 @@ use crate::grid::{Cell, OccupancyGrid, NEIGHBOUR_OFFSETS};
 pub struct Heading(u8);
 
 impl Heading {
+    /// The number of headings (8).
+    pub const COUNT: usize = 8;
+
     /// All 8 headings in index order.
-    pub const ALL: [Heading; 8] =
+    pub const ALL: [Heading; Heading::COUNT] =
         [Heading(0), Heading(1), Heading(2), Heading(3), Heading(4), Heading(5), Heading(6), Heading(7)];
 
     /// Short names in index order.
-    pub const NAMES: [&'static str; 8] = ["E", "NE", "N", "NW", "W", "SW", "S", "SE"];
+    pub const NAMES: [&'static str; Heading::COUNT] = ["E", "NE", "N", "NW", "W", "SW", "S", "SE"];
 
     /// The heading with index `index`, or `None` unless `index < 8`.
     ///
@@ -30,7 +33,7 @@ impl Heading {
     /// assert!(Heading::new(8).is_none());
     /// ```
     pub const fn new(index: u8) -> Option<Self> {
-        if index < 8 {
+        if (index as usize) < Heading::COUNT {
             Some(Heading(index))
         } else {
             None
@@ -59,7 +62,7 @@ impl Heading {
     /// assert_eq!(Heading::new(0).unwrap().turned(-1), Heading::new(7).unwrap());
     /// ```
     pub const fn turned(self, steps: i32) -> Self {
-        Heading((self.0 as i32 + steps).rem_euclid(8) as u8)
+        Heading((self.0 as i32 + steps).rem_euclid(Heading::COUNT as i32) as u8)
     }
 
     /// Whether this heading is diagonal (odd index).
@@ -115,8 +118,17 @@ pub enum Action {
 }
 
 impl Action {
+    /// The number of actions (8).
+    ///
+    /// ```
+    /// use lfdnav_core::{Action, Heading};
+    /// assert_eq!(Action::COUNT, Action::ALL.len());
+    /// assert_eq!(Action::COUNT, Heading::COUNT); // one action per heading to turn to
+    /// ```
+    pub const COUNT: usize = 8;
+
     /// All actions in the paper's order.
-    pub const ALL: [Action; 8] = [
+    pub const ALL: [Action; Action::COUNT] = [
         Action::Forward,
         Action::Right45,
         Action::Right90,
@@ -128,7 +140,7 @@ impl Action {
     ];
 
     /// Names in the paper's order.
-    pub const NAMES: [&'static str; 8] =
+    pub const NAMES: [&'static str; Action::COUNT] =
         ["forward", "right45", "right90", "left90", "left45", "left135", "right135", "back"];
 
     /// The action with index `index` (0..7), or `None`.
@@ -169,7 +181,7 @@ impl Action {
     /// assert_eq!(Action::turning(e, Heading::new(6).unwrap()), Action::Right90);
     /// ```
     pub fn turning(from: Heading, to: Heading) -> Self {
-        match (to.index() as i32 - from.index() as i32).rem_euclid(8) {
+        match (to.index() as i32 - from.index() as i32).rem_euclid(Heading::COUNT as i32) {
             0 => Action::Forward,
             1 => Action::Left45,
             2 => Action::Left90,

@@ -1,29 +1,38 @@
-//! `lfdnav.demos`: the expert's demonstrations on a map set as numpy arrays.
+//! `lfdnav.demos`: the expert's demonstrations on a map set as numpy arrays — the rows of the
+//! `lfdnav demos` command for the same options.
+//!
+//! The collection options are those of [`DemoOptions`], passed from Python by field name and
+//! filled in from [`DemoOptions::default`] (the command line's defaults), so an option added to
+//! or removed from the core crate needs no change here.
 
-use lfdnav_core::demos::{expert_demonstrations, DemoRow, DemoSource};
+use lfdnav_core::demos::{expert_demonstrations_with, DemoOptions, DemoRow, DemoSource};
+use lfdnav_core::memory::FeatureSet;
 use lfdnav_core::{MapSet, Route, World};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt};
 
 use crate::errors::core_err;
 use crate::interrupt::run_interruptible;
-use crate::mapset::PyMapSet;
+use crate::mapset::{sonar_config, PyMapSet};
 
-/// Every route's demonstration, rows grouped by map (set order), then route, then step — the
-/// order of the `lfdnav demos` command's CSV.
+/// Every route's demonstration under `options`, rows grouped by map (set order), then route,
+/// then rollout and step — the order of the `lfdnav demos` command's CSV.
 ///
 /// ```
+/// use lfdnav_core::demos::DemoOptions;
 /// use lfdnav_core::routes::RouteRecord;
 /// use lfdnav_core::{Action, Cell, MapSet, OccupancyGrid, Route, SonarConfig, World};
 /// let r = |gx| RouteRecord::new("open", Route::new(Cell::new(0, 0), Cell::new(gx, 0)));
 /// let set = MapSet::from_parts(vec![("open".into(), OccupancyGrid::new(8, 8))], vec![r(5), r(3)]).unwrap();
 /// let worlds = [World::new((*set.maps()[0].grid).clone(), SonarConfig::default()).unwrap()];
-/// let rows = _lfdnav::demos::demo_rows(&set, &worlds).unwrap();
+/// let rows = _lfdnav::demos::demo_rows(&set, &worlds, &DemoOptions::default()).unwrap();
 /// assert_eq!(rows.len(), 5 + 3);
 /// assert!(rows.iter().all(|row| row.action == Action::Forward));
 /// assert_eq!((rows[5].route, rows[5].step), (1, 0));
 /// ```
-pub fn demo_rows(set: &MapSet, worlds: &[World]) -> lfdnav_core::Result<Vec<DemoRow>> {
+pub fn demo_rows(set: &MapSet, worlds: &[World], options: &DemoOptions) -> lfdnav_core::Result<Vec<DemoRow>> {
     let per_map: Vec<Vec<Route>> = (0..set.maps().len())
         .map(|m| set.routes().iter().filter(|r| r.map == m).map(|r| r.route).collect())
         .collect();
@@ -34,16 +43,86 @@ pub fn demo_rows(set: &MapSet, worlds: &[World]) -> lfdnav_core::Result<Vec<Demo
         .zip(&per_map)
         .map(|((m, w), routes)| DemoSource { map: &m.name, world: w, routes })
         .collect();
-    expert_demonstrations(&sources)
+    expert_demonstrations_with(&sources, options)
 }
 
-/// Native part of `lfdnav.demos`: `(X float32 (n, 11), y int64 (n,), map index int64 (n,),
-/// route-within-map int64 (n,), step int64 (n,))`.
+/// A Python number or bool as JSON (for serde), or `None` for any other type.
+fn json_of(value: &Bound<'_, PyAny>) -> Option<serde_json::Value> {
+    if value.is_instance_of::<PyBool>() {
+        return value.extract::<bool>().ok().map(serde_json::Value::Bool);
+    }
+    if value.is_instance_of::<PyInt>() {
+        if let Ok(v) = value.extract::<u64>() {
+            return Some(v.into());
+        }
+        return value.extract::<i64>().ok().map(Into::into);
+    }
+    if value.is_instance_of::<PyFloat>() {
+        return value.extract::<f64>().ok().and_then(serde_json::Number::from_f64).map(serde_json::Value::Number);
+    }
+    None
+}
+
+/// [`DemoOptions::default`] with the fields named in `given` replaced; an unknown name or a value
+/// of the wrong type or range is a `ValueError` naming the option.
+pub fn demo_options(given: Option<&Bound<'_, PyDict>>) -> PyResult<DemoOptions> {
+    let defaults = serde_json::to_value(DemoOptions::default()).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let serde_json::Value::Object(mut fields) = defaults else {
+        return Err(PyValueError::new_err("DemoOptions is not a struct"));
+    };
+    let known: Vec<String> = fields.keys().cloned().collect();
+    for (key, value) in given.into_iter().flat_map(|d| d.iter()) {
+        let key: String = key.extract()?;
+        if !fields.contains_key(&key) {
+            return Err(PyValueError::new_err(format!(
+                "unknown demonstration option {key:?}; the options are {}",
+                known.join(", ")
+            )));
+        }
+        let bad = |why: String| PyValueError::new_err(format!("demonstration option {key}={value}: {why}"));
+        let json = json_of(&value).ok_or_else(|| bad("not a number".into()))?;
+        // Check the one field alone, so that an error names it.
+        let mut one = fields.clone();
+        one.insert(key.clone(), json.clone());
+        serde_json::from_value::<DemoOptions>(serde_json::Value::Object(one)).map_err(|e| bad(e.to_string()))?;
+        fields.insert(key, json);
+    }
+    let options: DemoOptions =
+        serde_json::from_value(serde_json::Value::Object(fields)).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    options.check().map_err(core_err)?;
+    Ok(options)
+}
+
+/// The demonstration options and their defaults (those of `lfdnav demos`), by name.
 #[pyfunction]
+pub fn demo_option_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let options = DemoOptions::default();
+    let json = serde_json::to_value(options).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    for (k, v) in json.as_object().into_iter().flatten() {
+        match v {
+            serde_json::Value::Bool(b) => d.set_item(k, b)?,
+            serde_json::Value::Number(n) if n.is_u64() => d.set_item(k, n.as_u64())?,
+            serde_json::Value::Number(n) if n.is_i64() => d.set_item(k, n.as_i64())?,
+            serde_json::Value::Number(n) => d.set_item(k, n.as_f64())?,
+            other => d.set_item(k, other.to_string())?,
+        }
+    }
+    Ok(d)
+}
+
+/// Native part of `lfdnav.demos`: `(X float32 (n, 11 or 13), y int64 (n,), map index int64 (n,),
+/// route-within-map int64 (n,), step int64 (n,))` for the demonstration options `options` (field
+/// name → value, see [`demo_options`]), sonar range `sonar_range` and feature set `features`.
+#[pyfunction]
+#[pyo3(signature = (maps, options=None, sonar_range=None, features="paper"))]
 #[allow(clippy::type_complexity)]
 pub fn demos_arrays<'py>(
     py: Python<'py>,
     maps: &PyMapSet,
+    options: Option<&Bound<'py, PyDict>>,
+    sonar_range: Option<f32>,
+    features: &str,
 ) -> PyResult<(
     Bound<'py, PyArray2<f32>>,
     Bound<'py, PyArray1<i64>>,
@@ -51,15 +130,22 @@ pub fn demos_arrays<'py>(
     Bound<'py, PyArray1<i64>>,
     Bound<'py, PyArray1<i64>>,
 )> {
+    let options = demo_options(options)?;
+    let features = features.parse::<FeatureSet>().map_err(|_| {
+        PyValueError::new_err(format!("features must be 'paper' or 'memory', not {features:?}"))
+    })?;
     let set = maps.set.clone();
-    let worlds = maps.worlds(py)?;
+    let worlds = maps.worlds_with(py, sonar_config(sonar_range)?)?;
     let (x, y, m, r, s) = run_interruptible(py, move || {
-        let rows = demo_rows(&set, &worlds)?;
+        let rows = demo_rows(&set, &worlds, &options)?;
         let index: std::collections::HashMap<&str, i64> =
             set.maps().iter().enumerate().map(|(i, m)| (m.name.as_str(), i as i64)).collect();
-        let mut x = Vec::with_capacity(rows.len() * 11);
+        let mut x = Vec::with_capacity(rows.len() * features.len());
         for row in &rows {
-            x.extend_from_slice(&row.features);
+            let memory = row.memory.ok_or_else(|| {
+                lfdnav_core::Error::Invalid(format!("map {} route {}: a row without memory", row.map, row.route))
+            })?;
+            features.extend_row(&row.features, memory, &mut x);
         }
         let y: Vec<i64> = rows.iter().map(|r| r.action.index() as i64).collect();
         let m: Vec<i64> = rows.iter().map(|r| index[r.map.as_str()]).collect();
@@ -69,7 +155,7 @@ pub fn demos_arrays<'py>(
     })?
     .map_err(core_err)?;
     let n = y.len();
-    let x = PyArray1::from_vec(py, x).reshape([n, 11])?;
+    let x = PyArray1::from_vec(py, x).reshape([n, features.len()])?;
     Ok((
         x,
         PyArray1::from_vec(py, y),

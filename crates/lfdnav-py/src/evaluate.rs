@@ -6,7 +6,7 @@ use std::sync::Arc;
 use lfdnav_core::episode::{
     derive_seed, evaluate, run_episode, EpisodeConfig, EpisodeJob, EpisodeResult, Policy, StepContext,
 };
-use lfdnav_core::{Action, MapSet, Outcome, Summary};
+use lfdnav_core::{Action, MapSet, Summary};
 use lfdnav_ml::persist::Model;
 use lfdnav_ml::Classifier;
 use numpy::{PyArray1, PyArrayMethods};
@@ -51,15 +51,6 @@ fn actions_of(n_classes: usize, class_actions: Option<Vec<i64>>) -> PyResult<Vec
         .collect()
 }
 
-fn outcome_name(o: Outcome) -> &'static str {
-    match o {
-        Outcome::Success => "success",
-        Outcome::Collision => "collision",
-        Outcome::Loop => "loop",
-        Outcome::StepLimit => "step_limit",
-    }
-}
-
 /// The result dictionary: summary metrics and one record per episode.
 fn report<'py>(py: Python<'py>, set: &MapSet, results: &[EpisodeResult]) -> PyResult<Bound<'py, PyDict>> {
     let s = Summary::from_results(results);
@@ -78,7 +69,7 @@ fn report<'py>(py: Python<'py>, set: &MapSet, results: &[EpisodeResult]) -> PyRe
         e.set_item("map", &m.name)?;
         e.set_item("start", (route.start.x, route.start.y))?;
         e.set_item("goal", (route.goal.x, route.goal.y))?;
-        e.set_item("outcome", outcome_name(r.outcome))?;
+        e.set_item("outcome", r.outcome.name())?;
         e.set_item("steps", r.steps)?;
         e.set_item("path_length", r.path_length)?;
         e.set_item("optimal_length", r.optimal_length)?;

@@ -24,6 +24,8 @@ fn _lfdnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("FEATURE_NAMES", lfdnav_core::FEATURE_NAMES.to_vec())?;
     m.add("ACTION_NAMES", lfdnav_core::Action::NAMES.to_vec())?;
+    m.add("MEMORY_FEATURE_NAMES", lfdnav_core::memory::MEMORY_FEATURE_NAMES.to_vec())?;
+    m.add("OUTCOME_NAMES", lfdnav_core::Outcome::NAMES.to_vec())?;
     errors::register(m)?;
     m.add_class::<map::PyMap>()?;
     m.add_class::<mapset::PyMapSet>()?;
@@ -33,6 +35,7 @@ fn _lfdnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(mapset::validation_maps, m)?)?;
     m.add_function(wrap_pyfunction!(mapset::training_maps, m)?)?;
     m.add_function(wrap_pyfunction!(demos::demos_arrays, m)?)?;
+    m.add_function(wrap_pyfunction!(demos::demo_option_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(model::derive_seed, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::evaluate_native, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::evaluate_python, m)?)?;

@@ -34,21 +34,24 @@ impl PyMapSet {
         PyMapSet { set: Arc::new(set), origin, worlds: OnceLock::new() }
     }
 
-    /// The worlds of the set's maps, in map order (built once, in parallel, interpreter released).
+    /// The worlds of the set's maps, in map order, with the default sonar model (built once, in
+    /// parallel, interpreter released).
     pub fn worlds(&self, py: Python<'_>) -> PyResult<Arc<Vec<World>>> {
         if let Some(w) = self.worlds.get() {
             return Ok(w.clone());
         }
-        let set = self.set.clone();
-        let built = py
-            .detach(move || {
-                set.maps()
-                    .par_iter()
-                    .map(|m| World::new((*m.grid).clone(), SonarConfig::default()))
-                    .collect::<lfdnav_core::Result<Vec<_>>>()
-            })
-            .map_err(core_err)?;
-        Ok(self.worlds.get_or_init(|| Arc::new(built)).clone())
+        let built = build_worlds(py, &self.set, SonarConfig::default())?;
+        Ok(self.worlds.get_or_init(|| built).clone())
+    }
+
+    /// The worlds of the set's maps with sensor model `sonar` (checked): the cached ones for the
+    /// default model, otherwise built anew (in parallel, interpreter released).
+    pub fn worlds_with(&self, py: Python<'_>, sonar: SonarConfig) -> PyResult<Arc<Vec<World>>> {
+        if sonar == SonarConfig::default() {
+            self.worlds(py)
+        } else {
+            build_worlds(py, &self.set, sonar)
+        }
     }
 
     /// The set with its routes replaced by `routes` (each validated).
@@ -57,6 +60,33 @@ impl PyMapSet {
         let set = MapSet::from_parts(maps, routes).map_err(core_err)?;
         Ok(PyMapSet::new(set, format!("{} (custom routes)", self.origin)))
     }
+}
+
+/// The sensor model with sonar range `sonar_range` (cells; `None` = the default 10), noise-free;
+/// a range that is not a positive number is a `ValueError` naming `sonar_range`.
+pub fn sonar_config(sonar_range: Option<f32>) -> PyResult<SonarConfig> {
+    let mut sonar = SonarConfig::default();
+    if let Some(r) = sonar_range {
+        if !(r.is_finite() && r > 0.0) {
+            return Err(PyValueError::new_err(format!("sonar_range must be a positive number of cells, not {r}")));
+        }
+        sonar.max_range = r;
+    }
+    Ok(sonar)
+}
+
+/// One world per map of `set` with sensor model `sonar`, built in parallel off the interpreter.
+fn build_worlds(py: Python<'_>, set: &Arc<MapSet>, sonar: SonarConfig) -> PyResult<Arc<Vec<World>>> {
+    let set = set.clone();
+    let built = py
+        .detach(move || {
+            set.maps()
+                .par_iter()
+                .map(|m| World::new((*m.grid).clone(), sonar))
+                .collect::<lfdnav_core::Result<Vec<_>>>()
+        })
+        .map_err(core_err)?;
+    Ok(Arc::new(built))
 }
 
 /// An embedded set, parsed from the bytes compiled into the module.

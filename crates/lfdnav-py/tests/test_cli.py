@@ -42,6 +42,23 @@ def test_demos_equal_the_cli(cli_train_demos):
         np.testing.assert_array_equal(y, y_cli)
 
 
+def test_demos_with_options_equal_the_cli(tmp_path):
+    out = tmp_path / "demos.csv"
+    options = dict(perturb=0.2, rollouts=2, restarts=1, seed=5, sonar_range=6)
+    run("demos", "--maps", MAPS / "validation", "--out", out, *[
+        a for k, v in options.items() for a in (f"--{k.replace('_', '-')}", v)])
+    cols, t = read_csv(out)
+    X, y, meta = lfdnav.demos(str(MAPS / "validation"), features="memory", return_meta=True, **options)
+    names = lfdnav._lfdnav.MEMORY_FEATURE_NAMES
+    assert len(y) == len(t) > 0
+    np.testing.assert_array_equal(X, t[:, [cols[n] for n in names]].astype(np.float32))
+    np.testing.assert_array_equal(y, t[:, cols["action"]].astype(np.int64))
+    np.testing.assert_array_equal(np.array(meta["map_names"])[meta["map"]], t[:, cols["map"]])
+    np.testing.assert_array_equal(meta["route"], t[:, cols["route"]].astype(np.int64))
+    np.testing.assert_array_equal(meta["step"], t[:, cols["step"]].astype(np.int64))
+    assert X[:, :8].max() == 6.0
+
+
 def test_models_equal_the_cli(cli_train_demos, tmp_path):
     path, X, y = cli_train_demos
     assert len(np.unique(y)) == 8, "all 8 actions occur, so class indices are actions"

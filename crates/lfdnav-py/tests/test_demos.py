@@ -38,3 +38,59 @@ def test_bad_arguments():
         lfdnav.demos(42)
     with pytest.raises(ValueError):
         lfdnav.demos(lfdnav.Map(5, 5))  # a single map needs routes
+
+
+def test_option_defaults_are_the_core_s():
+    import inspect
+
+    defaults = lfdnav._lfdnav.demo_option_defaults()  # lfdnav_core::demos::DemoOptions::default()
+    params = inspect.signature(lfdnav.demos).parameters
+    assert set(defaults) <= set(params), "every DemoOptions field is a keyword of demos()"
+    for name, value in defaults.items():
+        assert params[name].default == value, name
+
+
+def test_extra_rollouts_restarts_and_seed(validation):
+    X0, y0, m0 = lfdnav.demos(validation, return_meta=True)
+    X, y, meta = lfdnav.demos(validation, perturb=0.3, rollouts=2, restarts=1, seed=4, return_meta=True)
+    assert len(y) > len(y0)
+    # Each route's clean run comes first, then its extra runs (each starting again at step 0).
+    assert np.sum(meta["step"] == 0) > np.sum(m0["step"] == 0)
+    X2, y2 = lfdnav.demos(validation, perturb=0.3, rollouts=2, restarts=1, seed=4)
+    np.testing.assert_array_equal(X, X2)
+    np.testing.assert_array_equal(y, y2)
+    X3, _ = lfdnav.demos(validation, perturb=0.3, rollouts=2, restarts=1, seed=5)
+    assert X3.shape != X.shape or not np.array_equal(X3, X)
+    # perturb = 0 ignores rollouts, as the command does.
+    X4, y4 = lfdnav.demos(validation, rollouts=3)
+    np.testing.assert_array_equal(X4, X0)
+
+
+def test_memory_features_and_sonar_range(validation):
+    X, y = lfdnav.demos(validation)
+    Xm, ym, meta = lfdnav.demos(validation, features="memory", return_meta=True)
+    assert Xm.shape == (X.shape[0], 13) and meta["feature_names"][11:] == ["prev", "visits"]
+    np.testing.assert_array_equal(Xm[:, :11], X)
+    np.testing.assert_array_equal(ym, y)
+    first = meta["step"] == 0
+    assert np.all(Xm[first, 11] == 8) and np.all(Xm[:, 12] == 0)  # an optimal path never revisits
+    np.testing.assert_array_equal(Xm[~first, 11], y[np.flatnonzero(~first) - 1])  # prev = last action
+    Xr, yr = lfdnav.demos(validation, sonar_range=5)
+    np.testing.assert_array_equal(yr, y)  # the expert does not look at the sonars
+    assert Xr[:, :8].max() == 5.0 and X[:, :8].max() == 10.0
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    ({"perturb": 1.0}, "perturb"),
+    ({"perturb": -0.1}, "perturb"),
+    ({"rollouts": -1}, "rollouts"),
+    ({"restarts": -2}, "restarts"),
+    ({"seed": -1}, "seed"),
+    ({"sonar_range": 0.0}, "sonar_range"),
+    ({"features": "both"}, "features"),
+])
+def test_bad_options_name_the_option(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        lfdnav.demos(lfdnav.Map(12, 12), [((1, 5), (9, 5))], **kwargs)
+    with pytest.raises(ValueError, match="unknown demonstration option"):
+        lfdnav._lfdnav.demos_arrays(lfdnav.validation_maps(), {"no_such_option": 1})

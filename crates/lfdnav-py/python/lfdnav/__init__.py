@@ -20,7 +20,7 @@ from ._lfdnav import (
     training_maps,
     validation_maps,
 )
-from ._api import ACTION_NAMES, FEATURE_NAMES, demos, evaluate
+from ._api import ACTION_NAMES, FEATURE_NAMES, OUTCOME_NAMES, demos, evaluate
 from .estimators import (
     AdaBoostClassifier,
     BaggingClassifier,
@@ -50,6 +50,7 @@ __all__ = [
     "ModelFormatError",
     "NativeModel",
     "NavEnv",
+    "OUTCOME_NAMES",
     "OutOfBoundsError",
     "RandomForestClassifier",
     "VotingClassifier",

@@ -1,7 +1,7 @@
 """Demonstrations and evaluation: thin wrappers over the native functions."""
 from __future__ import annotations
 
-from typing import Any, Dict, Tuple
+from typing import Any, Dict, Optional, Tuple
 
 import numpy as np
 
@@ -10,22 +10,40 @@ from ._maps import as_mapset
 
 FEATURE_NAMES: Tuple[str, ...] = tuple(_lfdnav.FEATURE_NAMES)
 ACTION_NAMES: Tuple[str, ...] = tuple(_lfdnav.ACTION_NAMES)
+OUTCOME_NAMES: Tuple[str, ...] = tuple(_lfdnav.OUTCOME_NAMES)
 
 
-def demos(maps: Any = None, routes: Any = None, *, return_meta: bool = False):
-    """The A* expert's demonstrations on every route of ``maps``.
+def demos(maps: Any = None, routes: Any = None, *, sonar_range: Optional[float] = None,
+          perturb: float = 0.0, rollouts: int = 0, restarts: int = 0, seed: int = 0,
+          features: str = "paper", return_meta: bool = False):
+    """The A* expert's demonstrations on every route of ``maps`` — the rows of ``lfdnav demos``
+    for the same options (grouped by map, then route; within a route the expert's own run, then
+    the restarts and the perturbed rollouts, each by step).
+
+    Options, with the command's defaults (the fields of ``lfdnav_core::demos::DemoOptions``):
+
+    * ``sonar_range``: the sonar range R in cells (``--sonar-range``; default 10);
+    * ``perturb``: probability, in [0, 1), of a random legal deviation per step in the extra
+      perturbed rollouts, whose states are still labelled with the expert's action
+      (``--perturb``; 0 = only the expert's own optimal runs, as in the paper);
+    * ``rollouts``: extra perturbed rollouts per route (``--rollouts``; ignored when ``perturb`` is 0);
+    * ``restarts``: extra expert runs per route from random poses near its optimal path (``--restarts``);
+    * ``seed``: seed of the deviations and restarts (``--seed``).
 
     Returns ``(X, y)``: ``X`` float32 of shape ``(n, 11)`` with columns :data:`FEATURE_NAMES`
-    (``d1..d8, gr, dg, dr``), ``y`` int64 action indices 0..7 (:data:`ACTION_NAMES`) — the rows of
-    ``lfdnav demos`` (grouped by map, then route, then step). With ``return_meta=True`` a third
-    item: a dict with ``feature_names``, ``map_names`` and per-row ``map`` (index into
-    ``map_names``), ``route`` (index among the map's routes) and ``step`` arrays.
+    (``d1..d8, gr, dg, dr``) — or ``(n, 13)`` with ``features="memory"``, followed by ``prev`` and
+    ``visits``, the CSV's memory columns —, ``y`` int64 action indices 0..7 (:data:`ACTION_NAMES`).
+    With ``return_meta=True`` a third item: a dict with ``feature_names``, ``map_names`` and per-row
+    ``map`` (index into ``map_names``), ``route`` (index among the map's routes) and ``step`` arrays.
     """
     ms = as_mapset(maps, routes)
-    X, y, m, r, s = _lfdnav.demos_arrays(ms)
+    options = {"perturb": float(perturb), "rollouts": int(rollouts), "restarts": int(restarts), "seed": int(seed)}
+    X, y, m, r, s = _lfdnav.demos_arrays(ms, options, None if sonar_range is None else float(sonar_range),
+                                         features)
     if not return_meta:
         return X, y
-    meta = {"feature_names": list(FEATURE_NAMES), "map_names": ms.map_names, "map": m, "route": r, "step": s}
+    names = list(FEATURE_NAMES) if features == "paper" else list(_lfdnav.MEMORY_FEATURE_NAMES)
+    meta = {"feature_names": names, "map_names": ms.map_names, "map": m, "route": r, "step": s}
     return X, y, meta
 
 
@@ -36,7 +54,7 @@ def _native_of(policy: Any):
     native = getattr(policy, "_native", None)
     if isinstance(native, _lfdnav.NativeModel):
         classes = np.asarray(policy.classes_)
-        if classes.dtype.kind not in "iu" or classes.min() < 0 or classes.max() > 7:
+        if classes.dtype.kind not in "iu" or classes.min() < 0 or classes.max() >= len(ACTION_NAMES):
             raise ValueError(f"the policy's classes {classes.tolist()} are not action indices 0..7")
         return native, [int(c) for c in classes]
     return None, None

@@ -1,16 +1,36 @@
 """``NavEnv``: the navigation task as a Gymnasium environment (needs ``pip install lfdnav[gym]``).
 
-Observation: the paper's 11 numbers ``d1..d8, gr, dg, dr`` (float32 ``Box``); action: one of the
-8 actions (``Discrete(8)``, paper order, :data:`lfdnav.ACTION_NAMES`). An episode drives one
-route: ``reset`` picks a random route of the map set (or ``options={"route": i}``); it ends
-(``terminated``) on entering the goal or on a collision, and is ``truncated`` at ``max_steps``
-(default 4× the optimal number of steps, at least 64).
+Every step goes through the core crate's own episode stepper (``lfdnav_core::episode::Episode``,
+the one ``lfdnav.evaluate`` and ``lfdnav eval`` run), so an episode here follows exactly their
+rules: actuation slip, collisions, the goal, loop detection, the step limit and sonar noise.
+
+Observation (float32 ``Box``): with ``features="paper"`` (the default) the paper's 11 numbers
+``d1..d8, gr, dg, dr``; with ``features="memory"`` those and ``prev, visits`` — the action chosen
+at the previous step (8 at the first) and the earlier visits of the current cell — 13 numbers, as
+``lfdnav_core::memory::FeatureSet`` fills them (``env.feature_names`` lists the columns). Action:
+one of the 8 actions (``Discrete(8)``, paper order, :data:`lfdnav.ACTION_NAMES`).
+
+Sensors and actuators: ``sonar_range`` is the sonar range R in cells (default 10; a model must run
+with the range it was trained on), ``sonar_sigma`` the Gaussian sonar noise σ as a fraction of R
+(in [0, 1], default 0), ``slip`` the probability (in [0, 1], default 0) that the executed action is
+a neighbour (±45°) of the chosen one. ``reset(seed=s)`` seeds the noise and slip streams with
+``s`` (without a seed, they are seeded from the environment's generator), so the same seed and
+actions give the same episode.
+
+An episode drives one route: ``reset`` picks a random route of the map set (or
+``options={"route": i}``). It ends (``terminated``) on entering the goal or on a collision, and is
+``truncated`` at ``max_steps`` (default 4× the optimal number of steps, at least 64) or, with
+``detect_loops=True``, when the robot reaches a (cell, heading) for the second time. Loop
+detection is off by default because the environment cannot know whether the agent is a
+deterministic function of what it sees (only then does a repeated pose mean it cycles forever);
+it applies only with noise-free sonars and no slip, as in ``lfdnav.evaluate``.
 
 Reward: +10 on reaching the goal, −10 on a collision, otherwise the progress along the expert's
 cost-to-go (cells) minus 0.01 per step. ``info`` holds ``expert_action`` (the A* expert's action at
-the new pose, −1 at the goal), ``pose`` ``(x, y, heading)``, ``map``, ``route``, ``steps``,
-``path_length``, ``optimal_length`` and ``outcome`` (``None`` while running, else ``"success"``,
-``"collision"`` or ``"step_limit"``).
+the new pose, −1 at the goal), ``executed_action`` (the action the wheels executed, ``None`` after
+``reset``), ``pose`` ``(x, y, heading)``, ``goal``, ``map``, ``route``, ``steps``, ``max_steps``,
+``path_length``, ``optimal_length`` and ``outcome`` (``None`` while running, else one of
+:data:`OUTCOME_NAMES`: ``"success"``, ``"collision"``, ``"loop"`` or ``"step_limit"``).
 """
 from __future__ import annotations
 
@@ -31,6 +51,12 @@ from ._maps import as_mapset
 #: Sonar range R of the default sensor model (cells).
 SONAR_RANGE = 10.0
 
+#: How an episode can end, the values of ``info["outcome"]``.
+OUTCOME_NAMES: Tuple[str, ...] = tuple(_lfdnav.OUTCOME_NAMES)
+
+#: ``prev`` at the first step of an episode (no previous action): one past the last action index.
+NO_PREVIOUS_ACTION = float(len(_lfdnav.ACTION_NAMES))
+
 
 class NavEnv(gym.Env):
     """A Gymnasium environment over the routes of a map set (default: the embedded validation set)."""
@@ -38,21 +64,36 @@ class NavEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
     def __init__(self, maps: Any = None, routes: Any = None, max_steps: Optional[int] = None,
-                 render_mode: Optional[str] = None) -> None:
+                 render_mode: Optional[str] = None, *, sonar_range: Optional[float] = None,
+                 sonar_sigma: float = 0.0, slip: float = 0.0, features: str = "paper",
+                 detect_loops: bool = False) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', not {render_mode!r}")
         if max_steps is not None and int(max_steps) < 1:
             raise ValueError(f"max_steps must be at least 1, not {max_steps}")
+        if features not in ("paper", "memory"):
+            raise ValueError(f"features must be 'paper' or 'memory', not {features!r}")
         self.mapset = as_mapset(maps, routes)
-        self._sim = _lfdnav.NavSim(self.mapset)
+        self._sim = _lfdnav.NavSim(self.mapset, None if sonar_range is None else float(sonar_range),
+                                   float(sonar_sigma), float(slip), features, bool(detect_loops))
         self.max_steps = None if max_steps is None else int(max_steps)
         self.render_mode = render_mode
+        self.sonar_range = self._sim.sonar_range
+        self.sonar_sigma = self._sim.sonar_sigma
+        self.slip = self._sim.slip
+        self.features = self._sim.features
+        self.detect_loops = self._sim.detect_loops
+        self.feature_names: Tuple[str, ...] = tuple(self._sim.feature_names)
         sizes = [self.mapset.map(n).shape for n in self.mapset.map_names]
         diagonal = max(math.hypot(h, w) for h, w in sizes)
-        low = np.zeros(11, dtype=np.float32)
-        high = np.array([SONAR_RANGE] * 8 + [7.0, 8.0, diagonal], dtype=np.float32)
-        self.observation_space = spaces.Box(low=low, high=high, dtype=np.float32)
-        self.action_space = spaces.Discrete(8)
+        low = [0.0] * self._sim.n_features
+        high = [self.sonar_range] * 8 + [7.0, 8.0, diagonal]
+        if self.features == "memory":
+            # visits never exceeds the steps taken, so the largest step limit bounds it.
+            high += [NO_PREVIOUS_ACTION, float(self._sim.max_step_limit(self.max_steps))]
+        self.observation_space = spaces.Box(low=np.array(low, dtype=np.float32),
+                                            high=np.array(high, dtype=np.float32), dtype=np.float32)
+        self.action_space = spaces.Discrete(len(_lfdnav.ACTION_NAMES))
 
     def reset(self, *, seed: Optional[int] = None,
               options: Optional[Dict[str, Any]] = None) -> Tuple[np.ndarray, Dict[str, Any]]:
@@ -61,12 +102,25 @@ class NavEnv(gym.Env):
             route = int(options["route"])
         else:
             route = int(self.np_random.integers(self._sim.n_routes))
-        obs, info = self._sim.reset(route, self.max_steps)
+        episode_seed = int(seed) if seed is not None else int(self.np_random.integers(2**63))
+        obs, info = self._sim.reset(route, self.max_steps, episode_seed)
         return obs, info
 
     def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
         obs, reward, terminated, truncated, info = self._sim.step(int(action))
         return obs, float(reward), bool(terminated), bool(truncated), info
+
+    def expert_episode(self, route: int, seed: int = 0) -> Dict[str, Any]:
+        """The core crate's own episode of the A* expert on ``route`` with this environment's
+        sensors, slip and step limit, its noise and slip seeded by ``seed``: a dict with
+        ``outcome``, ``steps``, ``path_length``, ``optimal_length`` and ``trajectory`` (poses
+        ``(x, y, heading)``, the start first) — what ``reset(seed=seed, options={"route": route})``
+        and stepping with ``info["expert_action"]`` reproduce."""
+        return self._sim.expert_episode(int(route), self.max_steps, int(seed))
+
+    def trajectory(self) -> list:
+        """The poses ``(x, y, heading)`` of the current episode so far, the start first."""
+        return self._sim.trajectory()
 
     def render(self) -> Optional[np.ndarray]:
         if self.render_mode == "rgb_array":
