@@ -357,7 +357,13 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
     ///
     /// Errors when the start or goal lies outside the map, the start is blocked, the noise σ is
     /// negative or not finite, or the slip is not a probability.
-    pub fn new(world: W, route: &Route, config: &EpisodeConfig, seed: u64, deterministic: bool) -> Result<Self> {
+    pub fn new(
+        world: W,
+        route: &Route,
+        config: &EpisodeConfig,
+        seed: u64,
+        deterministic: bool,
+    ) -> Result<Self> {
         let grid = world.grid();
         let goal = world.goal(route.goal)?;
         let start_index = grid.index(route.start).ok_or(Error::OutOfBounds {
@@ -376,7 +382,9 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
         let limit = config.step_limit.resolve(goal.field.steps(route.start), grid.width(), grid.height());
         let noise_sigma = config.noise_sigma.unwrap_or(world.sonar_config().noise_sigma);
         if !(noise_sigma.is_finite() && noise_sigma >= 0.0) {
-            return Err(Error::Invalid(format!("sonar noise sigma must be finite and >= 0, got {noise_sigma}")));
+            return Err(Error::Invalid(format!(
+                "sonar noise sigma must be finite and >= 0, got {noise_sigma}"
+            )));
         }
         let slip = config.slip;
         if !(0.0..=1.0).contains(&slip) {
@@ -453,7 +461,8 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
                 let outcome = if pose.cell == self.route.goal {
                     Some(Outcome::Success)
                 } else if self.detect_loops
-                    && self.mark(pose.cell.y as usize * self.world.grid().width() + pose.cell.x as usize, pose)
+                    && self
+                        .mark(pose.cell.y as usize * self.world.grid().width() + pose.cell.x as usize, pose)
                 {
                     Some(Outcome::Loop)
                 } else if self.steps >= self.limit {
@@ -906,7 +915,8 @@ mod tests {
         let all_slip = EpisodeConfig { slip: 1.0, step_limit: StepLimit::Fixed(30), ..base };
         let r = run_episode(&open, &far, &mut Constant(Action::Forward), &all_slip, 3).unwrap();
         for p in r.trajectory.windows(2) {
-            let turn = (p[1].heading.index() as i32 - p[0].heading.index() as i32).rem_euclid(Heading::COUNT as i32);
+            let turn =
+                (p[1].heading.index() as i32 - p[0].heading.index() as i32).rem_euclid(Heading::COUNT as i32);
             assert!(turn == 1 || turn == 7, "slip 1 must always turn by 45°, turned {turn}");
         }
         // Out-of-range slip is an error.
@@ -963,7 +973,10 @@ mod tests {
                             assert_eq!(*o, w.observe(*p, goal));
                         }
                     } else {
-                        assert!(observations.iter().zip(&got.trajectory).any(|(o, p)| *o != w.observe(*p, goal)));
+                        assert!(observations
+                            .iter()
+                            .zip(&got.trajectory)
+                            .any(|(o, p)| *o != w.observe(*p, goal)));
                     }
                 }
             }
@@ -1006,7 +1019,8 @@ mod tests {
         let off = Route::new(Cell::new(-1, 1), Cell::new(8, 1));
         assert!(Episode::new(&w, &off, &cfg, 0, true).is_err());
         // The world may be held by any owner that dereferences to it.
-        let shared = std::sync::Arc::new(World::new(OccupancyGrid::new(10, 10), SonarConfig::default()).unwrap());
+        let shared =
+            std::sync::Arc::new(World::new(OccupancyGrid::new(10, 10), SonarConfig::default()).unwrap());
         let mut ep = Episode::new(shared.clone(), &route, &cfg, 0, true).unwrap();
         while !ep.is_done() {
             ep.step(ep.expert_action().unwrap()).unwrap();

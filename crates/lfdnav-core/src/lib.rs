@@ -37,8 +37,8 @@ pub use components::Components;
 pub use dagger::{dagger, Aggregate, BetaSchedule, DaggerConfig, DaggerRun, RoundRecord};
 pub use demos::{expert_demonstrations, read_demos_csv, write_demos_csv, DemoRow, DemoSource, DEMO_HEADER};
 pub use episode::{
-    evaluate, run_episode, Episode, EpisodeConfig, EpisodeJob, EpisodeResult, ExpertPolicy, Outcome,
-    Policy, StepContext, StepLimit, StepReport, Summary,
+    evaluate, run_episode, Episode, EpisodeConfig, EpisodeJob, EpisodeResult, ExpertPolicy, Outcome, Policy,
+    StepContext, StepLimit, StepReport, Summary,
 };
 pub use error::{Error, Result};
 pub use expert::{astar, AStar, CostToGo, Path, StepGraph};

@@ -58,7 +58,11 @@ fn json_of(value: &Bound<'_, PyAny>) -> Option<serde_json::Value> {
         return value.extract::<i64>().ok().map(Into::into);
     }
     if value.is_instance_of::<PyFloat>() {
-        return value.extract::<f64>().ok().and_then(serde_json::Number::from_f64).map(serde_json::Value::Number);
+        return value
+            .extract::<f64>()
+            .ok()
+            .and_then(serde_json::Number::from_f64)
+            .map(serde_json::Value::Number);
     }
     None
 }
@@ -66,7 +70,8 @@ fn json_of(value: &Bound<'_, PyAny>) -> Option<serde_json::Value> {
 /// [`DemoOptions::default`] with the fields named in `given` replaced; an unknown name or a value
 /// of the wrong type or range is a `ValueError` naming the option.
 pub fn demo_options(given: Option<&Bound<'_, PyDict>>) -> PyResult<DemoOptions> {
-    let defaults = serde_json::to_value(DemoOptions::default()).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let defaults =
+        serde_json::to_value(DemoOptions::default()).map_err(|e| PyValueError::new_err(e.to_string()))?;
     let serde_json::Value::Object(mut fields) = defaults else {
         return Err(PyValueError::new_err("DemoOptions is not a struct"));
     };
@@ -84,11 +89,12 @@ pub fn demo_options(given: Option<&Bound<'_, PyDict>>) -> PyResult<DemoOptions> 
         // Check the one field alone, so that an error names it.
         let mut one = fields.clone();
         one.insert(key.clone(), json.clone());
-        serde_json::from_value::<DemoOptions>(serde_json::Value::Object(one)).map_err(|e| bad(e.to_string()))?;
+        serde_json::from_value::<DemoOptions>(serde_json::Value::Object(one))
+            .map_err(|e| bad(e.to_string()))?;
         fields.insert(key, json);
     }
-    let options: DemoOptions =
-        serde_json::from_value(serde_json::Value::Object(fields)).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let options: DemoOptions = serde_json::from_value(serde_json::Value::Object(fields))
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     options.check().map_err(core_err)?;
     Ok(options)
 }
@@ -143,7 +149,10 @@ pub fn demos_arrays<'py>(
         let mut x = Vec::with_capacity(rows.len() * features.len());
         for row in &rows {
             let memory = row.memory.ok_or_else(|| {
-                lfdnav_core::Error::Invalid(format!("map {} route {}: a row without memory", row.map, row.route))
+                lfdnav_core::Error::Invalid(format!(
+                    "map {} route {}: a row without memory",
+                    row.map, row.route
+                ))
             })?;
             features.extend_row(&row.features, memory, &mut x);
         }

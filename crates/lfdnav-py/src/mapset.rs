@@ -68,7 +68,9 @@ pub fn sonar_config(sonar_range: Option<f32>) -> PyResult<SonarConfig> {
     let mut sonar = SonarConfig::default();
     if let Some(r) = sonar_range {
         if !(r.is_finite() && r > 0.0) {
-            return Err(PyValueError::new_err(format!("sonar_range must be a positive number of cells, not {r}")));
+            return Err(PyValueError::new_err(format!(
+                "sonar_range must be a positive number of cells, not {r}"
+            )));
         }
         sonar.max_range = r;
     }

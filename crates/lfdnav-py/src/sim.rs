@@ -115,7 +115,12 @@ impl NavSim {
         PyArray1::from_slice(py, self.features.fill(r.episode.observation(), r.episode.memory(), &mut buf))
     }
 
-    fn info<'py>(&self, py: Python<'py>, r: &Running, executed: Option<Action>) -> PyResult<Bound<'py, PyDict>> {
+    fn info<'py>(
+        &self,
+        py: Python<'py>,
+        r: &Running,
+        executed: Option<Action>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let e = &r.episode;
         let d = PyDict::new(py);
         let pose = e.pose();
@@ -278,7 +283,8 @@ impl NavSim {
         let a = usize::try_from(action).ok().and_then(Action::from_index).ok_or_else(|| {
             PyValueError::new_err(format!("action {action} is not in 0..{}", Action::COUNT - 1))
         })?;
-        let mut running = self.running.take().ok_or_else(|| PyRuntimeError::new_err("call reset() before step()"))?;
+        let mut running =
+            self.running.take().ok_or_else(|| PyRuntimeError::new_err("call reset() before step()"))?;
         if running.episode.is_done() {
             self.running = Some(running);
             return Err(PyRuntimeError::new_err("the episode has ended; call reset()"));
@@ -326,7 +332,8 @@ impl NavSim {
     ) -> PyResult<Bound<'py, PyDict>> {
         let r = self.route(route_index)?;
         let config = self.config(max_steps, seed)?;
-        let res = run_episode(&self.worlds[r.map], &r.route, &mut ExpertPolicy, &config, seed).map_err(core_err)?;
+        let res =
+            run_episode(&self.worlds[r.map], &r.route, &mut ExpertPolicy, &config, seed).map_err(core_err)?;
         let d = PyDict::new(py);
         d.set_item("outcome", res.outcome.name())?;
         d.set_item("steps", res.steps)?;
