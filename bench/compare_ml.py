@@ -3,9 +3,11 @@
 on two data sets, one subprocess per learner, and print one markdown table per data set.
 
     python bench/compare_ml.py [--out DIR] [--demos CSV] [--only rf,gb] [--sets demos,mc]
+                               [--impl lfdnav,xgboost] [--bench-bin PATH]
 
 It first builds the ml_bench example (`cargo build --release -p lfdnav-ml --example ml_bench`),
-so the table is always of the checked-out code.
+so the table is always of the checked-out code, unless --bench-bin names an ml_bench binary to
+run instead (for example one built from an earlier commit, for a before/after comparison).
 
 Run it with the Python of a venv with scikit-learn, xgboost, lightgbm (and numpy).
 
@@ -26,7 +28,9 @@ script re-invoked with --peer. Each prints one JSON line: fit_s, accuracy, predi
 single-row predict: ours over 5000 test rows, best of 3 passes; Python peers over PY_ROWS rows
 with their fastest single-row call — predict() for scikit-learn, Booster.inplace_predict for
 xgboost, Booster.predict for lightgbm), batch_rows_per_s (predict on the whole test split) and
-peak_rss_mb (the subprocess's own peak RSS, data included).
+peak_rss_mb (the subprocess's own peak RSS, data included). Ours also save the fitted model, and
+a second ml_bench run loads it (--load) for model_mb (the resident growth from that load: the
+model with its inference layouts) and file_mb (the saved file's size).
 
 In the tables "x" columns say how many times faster lfdnav is than that row (fit time and
 single-row time: theirs / ours; batch: ours / theirs), and "d acc" is lfdnav's test accuracy
@@ -187,8 +191,11 @@ def table(title, results):
     def g(d, k):
         return d[k] if d else float("nan")
 
+    def opt(d, k):
+        return f"{d[k]:.1f}" if d and d.get(k) is not None else ""
+
     head = ("learner", "implementation", "train rows", "fit s", "fit x", "test acc %", "d acc pt",
-            "row us", "row x", "batch rows/s", "batch x", "peak MB")
+            "row us", "row x", "batch rows/s", "batch x", "peak MB", "model MB", "file MB")
     lines = [f"**{title}**", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     ours = {}
     for (learner, impl, _), r in results:
@@ -205,7 +212,7 @@ def table(title, results):
                  "" if mine else f"{g(r, 'predict_row_us') / g(o, 'predict_row_us'):,.0f}",
                  f"{g(r, 'batch_rows_per_s'):,.0f}",
                  "" if mine else f"{g(o, 'batch_rows_per_s') / g(r, 'batch_rows_per_s'):.1f}",
-                 f"{g(r, 'peak_rss_mb'):.0f}"]
+                 f"{g(r, 'peak_rss_mb'):.0f}", opt(r, "model_mb"), opt(r, "file_mb")]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -216,6 +223,10 @@ def main():
     ap.add_argument("--demos", default="/tmp/demos.csv", help="demonstrations CSV (made if missing)")
     ap.add_argument("--sets", default="demos,mc", help="comma-separated: demos, mc")
     ap.add_argument("--only", help="comma-separated learners (rf, bag, ada, tree, gb)")
+    ap.add_argument("--impl", help="comma-separated implementations (lfdnav, scikit-learn, smartcore, "
+                                   "linfa-trees, xgboost, lightgbm)")
+    ap.add_argument("--bench-bin", help="an ml_bench binary to run instead of building the checkout's")
+    ap.add_argument("--keep-models", action="store_true", help="keep our saved models in --out")
     ap.add_argument("--peer", type=int, help=argparse.SUPPRESS)
     ap.add_argument("--train", help=argparse.SUPPRESS)
     ap.add_argument("--test", help=argparse.SUPPRESS)
@@ -223,10 +234,13 @@ def main():
     if args.peer is not None:
         return run_peer(args.peer, args.train, args.test)
     os.makedirs(args.out, exist_ok=True)
-    # A stale binary would measure other code than the checkout's.
-    subprocess.run(["cargo", "build", "--release", "-p", "lfdnav-ml", "--example", "ml_bench"],
-                   cwd=ROOT, check=True)
+    bench = args.bench_bin or ML_BENCH
+    if not args.bench_bin:
+        # A stale binary would measure other code than the checkout's.
+        subprocess.run(["cargo", "build", "--release", "-p", "lfdnav-ml", "--example", "ml_bench"],
+                       cwd=ROOT, check=True)
     only = set(args.only.split(",")) if args.only else None
+    impls = set(args.impl.split(",")) if args.impl else None
     env = dict(os.environ, RAYON_NUM_THREADS=str(N_JOBS))
     titles = {"demos": "expert demonstrations (maps/train), 80/20 split",
               "mc": "make_classification 200k x 11, 8 classes, 80/20 split"}
@@ -235,10 +249,19 @@ def main():
         train, test = make_demos(args.out, args.demos) if name == "demos" else make_mc(args.out)
         results = []
         for i, spec in enumerate(LEARNERS):
-            if only and spec[0] not in only:
+            if (only and spec[0] not in only) or (impls and spec[1] not in impls):
                 continue
             if isinstance(spec[2], list):
-                r = last_json([ML_BENCH, train, "--test", test] + spec[2], env)
+                if spec[1] != "lfdnav":
+                    r = last_json([bench, train, "--test", test] + spec[2], env)
+                else:
+                    saved = os.path.join(args.out, f"{name}_{spec[0]}.json")
+                    r = last_json([bench, train, "--test", test, "--save", saved] + spec[2], env)
+                    loaded = last_json([bench, train, "--test", test, "--load", saved], env)
+                    if os.path.exists(saved) and not args.keep_models:
+                        os.remove(saved)
+                    if r and loaded:
+                        r["model_mb"], r["file_mb"] = loaded["model_mb"], loaded["file_mb"]
             else:
                 r = last_json([sys.executable, os.path.abspath(__file__), "--peer", str(i),
                                "--train", train, "--test", test], env)

@@ -185,7 +185,8 @@ pub struct TrainArgs {
     /// A hyper-parameter, `key=value` or `learner.key=value` (e.g. `rf.n_estimators=200`). Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-    /// Output model file (`model.json`), or folder with `--all` (`models`).
+    /// Output model file (`model.json`; a name ending in `.gz` is written gzip-compressed), or
+    /// folder with `--all` (`models`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Evaluate on this CSV instead of a held-out split (then all of `--data` is used to train).

@@ -106,9 +106,11 @@ pub fn compose(spec: &ModelSpec, fitted: &BTreeMap<Base, Fitted>) -> Result<(Mod
     }
 }
 
-/// A model file: lfdnav's envelope or a real XGBoost JSON model, told apart by content.
+/// A model file: lfdnav's envelope (plain or gzip-compressed) or a real XGBoost JSON model, told
+/// apart by content.
 pub fn load_model(path: &Path) -> Result<Model> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text =
+        lfdnav_ml::persist::read_text(path).with_context(|| format!("cannot read {}", path.display()))?;
     // Which top-level keys are there, read without building the model (values are skipped).
     #[derive(serde::Deserialize)]
     struct Head {

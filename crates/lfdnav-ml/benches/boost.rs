@@ -5,7 +5,7 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use lfdnav_ml::boost::{GradientBoostingParams, RankedTrees};
+use lfdnav_ml::boost::GradientBoostingParams;
 use lfdnav_ml::{Classifier, Dataset, Fit};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -51,29 +51,8 @@ fn bench_boost(c: &mut Criterion) {
             black_box(out[0])
         })
     });
-    // The layouts the masked one replaced (the same sums, bit for bit): the ranked walk, the
-    // float walk of the complete trees and the arena walk.
-    let complete = model.complete_trees().expect("depth-6 trees have a complete layout");
-    if model.masked_trees().is_some() {
-        let ranked = RankedTrees::build(complete).expect("under 2^16 thresholds");
-        g.bench_function("predict_row_100_rounds_8_classes_depth6_ranked_walk", |b| {
-            b.iter(|| {
-                i = (i + 1) % rows.n_rows();
-                out = [0f32; 8];
-                ranked.accumulate(black_box(rows.features().row(i)), &mut out);
-                black_box(out[0])
-            })
-        });
-    }
-    g.bench_function("predict_row_100_rounds_8_classes_depth6_float_walk", |b| {
-        b.iter(|| {
-            i = (i + 1) % rows.n_rows();
-            out = [0f32; 8];
-            complete.accumulate(black_box(rows.features().row(i)), &mut out);
-            black_box(out[0])
-        })
-    });
-    // The arena walk the complete-tree layout replaced (the same sums, bit for bit).
+    // The portable fallback (CPUs without AVX2, models beyond the masked layout's limits): the
+    // arena walk, the same sums bit for bit.
     g.bench_function("predict_row_100_rounds_8_classes_depth6_arena_walk", |b| {
         b.iter(|| {
             i = (i + 1) % rows.n_rows();

@@ -15,7 +15,10 @@
 //! The CSV has a header; the label column (the last, or `--label` by name or index) holds
 //! integer class labels. Output keys: `model`, `fit_s`, `accuracy`, `predict_row_us` (median of
 //! single-row predictions over up to 5000 test rows, best of 3 passes), `batch_rows_per_s`,
-//! `peak_rss_mb` (`VmHWM`), `n_train`, `n_test`.
+//! `peak_rss_mb` (`VmHWM`), `n_train`, `n_test`, `file_mb` (the size of the `--save` or
+//! `--load` file, else `null`) and `model_mb`: with `--load`, the growth of the resident set
+//! (`VmRSS`) from loading the model (the model with its inference layouts, loaded into a
+//! fresh heap), else `null`.
 
 use std::time::Instant;
 
@@ -133,9 +136,14 @@ fn read_csv(path: &str, label: Option<&str>) -> Result<(Vec<f32>, usize, Vec<i64
 }
 
 fn peak_rss_mb() -> f64 {
+    status_mb("VmHWM:")
+}
+
+/// A `kB` line of `/proc/self/status`, in MB.
+fn status_mb(key: &str) -> f64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
-        .and_then(|s| s.lines().find(|l| l.starts_with("VmHWM:")).map(|l| l.to_string()))
+        .and_then(|s| s.lines().find(|l| l.starts_with(key)).map(|l| l.to_string()))
         .and_then(|l| l.split_whitespace().nth(1).and_then(|v| v.parse::<f64>().ok()))
         .map(|kb| kb / 1024.0)
         .unwrap_or(f64::NAN)
@@ -242,8 +250,14 @@ fn run() -> Result<(), String> {
         .seed(a.seed);
     let err = |e: lfdnav_ml::MlError| e.to_string();
     let t0 = Instant::now();
+    let mut model_mb = f64::NAN;
     let ours: Option<Model> = match (a.load.as_deref(), a.model.as_str()) {
-        (Some(path), _) => Some(persist::load(std::path::Path::new(path)).map_err(err)?),
+        (Some(path), _) => {
+            let before = status_mb("VmRSS:");
+            let m = persist::load(std::path::Path::new(path)).map_err(err)?;
+            model_mb = status_mb("VmRSS:") - before;
+            Some(m)
+        }
         (None, "rf") => {
             let mut p = RandomForestParams::default()
                 .n_estimators(a.n_estimators.unwrap_or(100))
@@ -292,9 +306,15 @@ fn run() -> Result<(), String> {
             return Err(format!("unknown model {m} (rf, bag, ada, tree, gb, smartcore-rf, linfa-tree)"))
         }
     };
+    let fit_s = t0.elapsed().as_secs_f64();
     if let (Some(m), Some(path)) = (&ours, &a.save) {
         persist::save(m, std::path::Path::new(path)).map_err(err)?;
     }
+    let file_mb = match a.save.as_ref().or(a.load.as_ref()) {
+        Some(p) => std::fs::metadata(p).map_err(|e| e.to_string())?.len() as f64 / 1e6,
+        None => f64::NAN,
+    };
+    let ours_model = ours.is_some();
     let model: Box<dyn Classifier> = match ours {
         Some(m) => Box::new(m),
         None if a.model == "smartcore-rf" => {
@@ -302,7 +322,7 @@ fn run() -> Result<(), String> {
         }
         None => Box::new(linfa_tree(&train)?),
     };
-    let fit_s = t0.elapsed().as_secs_f64();
+    let fit_s = if ours_model { fit_s } else { t0.elapsed().as_secs_f64() };
 
     let view = lfdnav_ml::FeaturesView::new(&tx, nf).map_err(err)?;
     let t1 = Instant::now();
@@ -329,14 +349,26 @@ fn run() -> Result<(), String> {
     std::hint::black_box(sink);
     println!(
         "{{\"model\":\"{}\",\"fit_s\":{fit_s:.4},\"accuracy\":{accuracy:.5},\"predict_row_us\":{median_us:.3},\
-         \"batch_rows_per_s\":{:.0},\"peak_rss_mb\":{:.1},\"n_train\":{},\"n_test\":{}}}",
+         \"batch_rows_per_s\":{:.0},\"peak_rss_mb\":{:.1},\"n_train\":{},\"n_test\":{},\
+         \"model_mb\":{},\"file_mb\":{}}}",
         a.model,
         view.n_rows() as f64 / batch_s,
         peak_rss_mb(),
         train.n_rows(),
-        view.n_rows()
+        view.n_rows(),
+        json_number(model_mb),
+        json_number(file_mb)
     );
     Ok(())
+}
+
+/// `x` with one decimal, or `null` when it is not a number.
+fn json_number(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:.1}")
+    } else {
+        "null".into()
+    }
 }
 
 fn main() -> std::process::ExitCode {

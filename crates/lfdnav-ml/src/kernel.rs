@@ -1,10 +1,12 @@
 //! The SIMD kernels the prediction layouts choose from at run time.
 //!
-//! The layouts that decide many splits at once (boosting's
+//! The fast layouts, which decide many splits at once (boosting's
 //! [`MaskedTrees`](crate::boost::MaskedTrees), the forest's
-//! [`RankedBlocks`](crate::tree::ranked_blocks::RankedBlocks)) are built for one kernel,
-//! normally [`Kernel::detect`]'s; the SIMD code runs through `pulp`'s safe dispatch, so the
-//! crate keeps `forbid(unsafe_code)`.
+//! [`RankedBlocks`](crate::tree::ranked_blocks::RankedBlocks)), are built for one SIMD kernel,
+//! normally [`Kernel::detect`]'s, and not at all for [`Kernel::Portable`]: a CPU without AVX2
+//! predicts through each model's portable fallback (the forest's float blocks, boosting's arena
+//! walk). The SIMD code runs through `pulp`'s safe dispatch, so the crate keeps
+//! `forbid(unsafe_code)`.
 
 #[cfg(target_arch = "x86_64")]
 use pulp::x86::{V3, V4};
@@ -12,7 +14,8 @@ use pulp::x86::{V3, V4};
 /// How a layout decides the splits of a tree or block.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kernel {
-    /// One split at a time along the row's path (any CPU).
+    /// No SIMD layout: the portable fallback of each model, one split at a time along the
+    /// row's path (any CPU).
     Portable,
     /// Many splits at once with AVX2 (and SSSE3) byte shuffles and compares (x86-64 CPUs of
     /// level v3: AVX2, FMA, BMI1/2 and LZCNT, which every x86-64 CPU since about 2015 has).

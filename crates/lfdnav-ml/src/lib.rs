@@ -8,12 +8,17 @@
 //!   per-row counts), AdaBoost SAMME, hard/soft voting and the paper's 11 combinations.
 //! - [`boost`]: multi-class histogram gradient boosting with second-order gradients (the paper's
 //!   "XGB"); [`xgboost`]: a loader of real XGBoost JSON models on the same tree arena.
-//! - Prediction walks immutable layouts built at fit and load time, bit-identical to the arena
-//!   walks: [`tree::blocked`] for forests (three-level subtrees in 64-byte cache lines, 16 trees
-//!   or rows in flight with software prefetch) and, for boosting, [`boost::ranked`] (each row ranked once against the model's sorted
-//!   thresholds, 2-byte splits, 16 complete trees in lock-step) over [`boost::complete`] (the
-//!   float walk it falls back to beyond 65,536 thresholds).
-//! - [`scale`], [`pipeline`], [`metrics`], [`persist`] (versioned JSON, checked on load).
+//! - Prediction walks immutable layouts built at fit and load time, one fast layout and one
+//!   portable fallback per model, all bit-identical to the arena walks. Forests:
+//!   [`tree::ranked_blocks`] on CPUs with AVX2 (every split a byte rank, four levels in a 64-byte
+//!   line, a block's 15 splits decided by one SSSE3 shuffle and compare, 16 trees in flight with
+//!   software prefetch), else [`tree::blocked`] (three levels of `f32` splits a line, the same
+//!   lanes). Boosting: [`boost::masked`] on CPUs with AVX2 (a depth-6 tree's 63 splits decided at
+//!   once into a 64-bit mask, the leaf by two table lookups), else the arena walk of
+//!   [`boost::TreeArena`], which rows with missing values always take. [`kernel`] picks the SIMD
+//!   kernel at run time.
+//! - [`scale`], [`pipeline`], [`metrics`], [`persist`] (versioned JSON, compact, optionally
+//!   gzip-compressed, checked on load).
 //! - `linfa_interop` (feature `linfa`): linfa's `Fit` / `PredictInplace`.
 //!
 //! Hyper-parameters follow linfa's guard pattern: a builder, `check()`, then `fit`:

@@ -1,11 +1,23 @@
 //! Fitted models to and from versioned JSON.
 //!
-//! A file is an envelope `{"format":"lfdnav-model","version":1,"model":{"kind":...,...}}` around
+//! A file is an envelope `{"format":"lfdnav-model","version":2,"model":{"kind":...,...}}` around
 //! a [`Model`]. Loading checks everything a prediction relies on — the format and version, child,
 //! feature and leaf indices, finite thresholds, probability vector lengths, member shapes — and
 //! reports a failure as [`MlError::InvalidModel`] naming the file and the place (for example
-//! `model: estimators[3]: nodes[17].left: child 99 is out of range`), never by panicking.
-//! Files are written to a temporary file in the same folder and renamed into place.
+//! `model: estimators[3]: nodes[17]: threshold 99 is out of range`), never by panicking.
+//! Files are written to a temporary file in the same folder and renamed into place; a path
+//! ending in `.gz` is written gzip-compressed, and [`load`] reads either (it looks at the
+//! first bytes, not the name).
+//!
+//! Version 2 (written since the compact format) stores what a prediction needs and nothing
+//! else: a CART tree is one integer a node in preorder (a split's index into the tree's table of
+//! each feature's distinct thresholds, or a leaf's class when it is pure, or its row in the
+//! tree's table of distinct mixed distributions; children and leaf indices are implicit), and a
+//! boosting arena is one array per field (no key per node, no `left` for a leaf): the 100-tree
+//! forest of the README's 200k benchmark set went from 191.7 MB (version 1) to 22.9 MB (8.9 MB
+//! gzip-compressed), its boosting model from 4.8 MB to 1.4 MB. Version 1 files (parallel node arrays and a probability vector per
+//! leaf; an object per boosting node) still load, into the same models: every shape is read by
+//! the same types, told apart by its fields.
 
 use std::io::Write;
 use std::path::Path;
@@ -21,8 +33,10 @@ use crate::{GradientBoosting, XgbClassifier};
 
 /// The `format` of every model file.
 pub const FORMAT: &str = "lfdnav-model";
-/// The `version` this crate writes and reads.
-pub const VERSION: u32 = 1;
+/// The `version` this crate writes.
+pub const VERSION: u32 = 2;
+/// The versions this crate reads.
+pub const READS: [u32; 2] = [1, 2];
 
 /// Any fitted model this crate can save, itself a [`Classifier`].
 ///
@@ -164,7 +178,7 @@ fn invalid(path: Option<&Path>, message: String) -> MlError {
 /// let d = Dataset::new(vec![0.0, 1.0], 1, vec![0, 1], 2).unwrap();
 /// let m = persist::Model::from(DecisionTreeParams::default().check().unwrap().fit(&d).unwrap());
 /// let json = persist::to_json(&m).unwrap();
-/// assert!(json.starts_with(r#"{"format":"lfdnav-model","version":1,"model":{"kind":"decision_tree""#));
+/// assert!(json.starts_with(r#"{"format":"lfdnav-model","version":2,"model":{"kind":"decision_tree""#));
 /// assert_eq!(persist::from_json(&json, None).unwrap(), m);
 /// ```
 pub fn to_json(model: &Model) -> Result<String> {
@@ -178,10 +192,10 @@ pub fn from_json(text: &str, path: Option<&Path>) -> Result<Model> {
     if env.format != FORMAT {
         return Err(invalid(path, format!("format: expected \"{FORMAT}\", found \"{}\"", env.format)));
     }
-    if env.version != VERSION {
+    if !READS.contains(&env.version) {
         return Err(invalid(
             path,
-            format!("version: this build reads version {VERSION}, found {}", env.version),
+            format!("version: this build reads versions {READS:?}, found {}", env.version),
         ));
     }
     let model =
@@ -218,17 +232,28 @@ impl Model {
     }
 }
 
-/// Writes `model` to `path` (via a temporary file in the same folder, then a rename).
+/// Writes `model` to `path` (via a temporary file in the same folder, then a rename),
+/// gzip-compressed when the path ends in `.gz`.
 pub fn save(model: &Model, path: &Path) -> Result<()> {
     let io = |source| MlError::Io { path: path.to_path_buf(), source };
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().ok_or_else(|| io(std::io::Error::other("no file name")))?;
     let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
     let write = || -> std::io::Result<()> {
-        let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
-        serde_json::to_writer(&mut w, &EnvelopeOut { format: FORMAT, version: VERSION, model })?;
-        w.flush()?;
-        w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+        let envelope = EnvelopeOut { format: FORMAT, version: VERSION, model };
+        let file = std::fs::File::create(&tmp)?;
+        let file = if path.extension().is_some_and(|e| e == "gz") {
+            let mut w =
+                flate2::write::GzEncoder::new(std::io::BufWriter::new(file), flate2::Compression::default());
+            serde_json::to_writer(&mut w, &envelope)?;
+            w.finish()?.into_inner().map_err(|e| e.into_error())?
+        } else {
+            let mut w = std::io::BufWriter::new(file);
+            serde_json::to_writer(&mut w, &envelope)?;
+            w.flush()?;
+            w.into_inner().map_err(|e| e.into_error())?
+        };
+        file.sync_all()?;
         std::fs::rename(&tmp, path)
     };
     write().map_err(|e| {
@@ -237,11 +262,25 @@ pub fn save(model: &Model, path: &Path) -> Result<()> {
     })
 }
 
-/// Reads and checks a model file.
+/// Reads and checks a model file (plain or gzip-compressed JSON).
 pub fn load(path: &Path) -> Result<Model> {
-    let text =
-        std::fs::read_to_string(path).map_err(|source| MlError::Io { path: path.to_path_buf(), source })?;
-    from_json(&text, Some(path))
+    from_json(&read_text(path)?, Some(path))
+}
+
+/// The JSON text of a file, decompressed when it is gzip (it starts with the gzip magic bytes
+/// `1f 8b`, which no JSON text does).
+pub fn read_text(path: &Path) -> Result<String> {
+    let io = |source| MlError::Io { path: path.to_path_buf(), source };
+    let bytes = std::fs::read(path).map_err(io)?;
+    let bytes = if bytes.starts_with(&[0x1f, 0x8b]) {
+        let mut out = Vec::new();
+        std::io::Read::read_to_end(&mut flate2::read::MultiGzDecoder::new(&bytes[..]), &mut out)
+            .map_err(|e| invalid(Some(path), format!("not a valid gzip file: {e}")))?;
+        out
+    } else {
+        bytes
+    };
+    String::from_utf8(bytes).map_err(|e| invalid(Some(path), format!("not UTF-8 text: {e}")))
 }
 
 mod streaming;

@@ -136,9 +136,10 @@ fn serde_round_trip_and_validate() {
     back.validate().unwrap();
     assert_eq!(back, model);
     assert_eq!(model.n_rounds(), 5);
-    // A child index pointing backwards is refused with the tree and node.
+    // A child index pointing backwards (the root split's, relative to its tree) is refused with
+    // the tree and node.
     let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    v["arena"]["nodes"][0]["left"] = serde_json::json!(0);
+    v["arena"]["left"][0] = serde_json::json!(0);
     let broken: GradientBoosting = serde_json::from_value(v).unwrap();
     match broken.validate() {
         Err(MlError::InvalidModel { message, .. }) => {

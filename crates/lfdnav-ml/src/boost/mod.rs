@@ -34,21 +34,17 @@
 //! ```
 
 pub mod bins;
-pub mod complete;
 pub mod gradients;
 pub mod grow;
 pub mod masked;
 pub mod model;
 pub mod params;
-pub mod ranked;
 #[cfg(test)]
 mod test_trees;
 pub mod tree;
 
-pub use complete::CompleteTrees;
 pub use gradients::exp_f32;
 pub use masked::MaskedTrees;
 pub use model::GradientBoosting;
 pub use params::{GradientBoostingParams, GradientBoostingValidParams};
-pub use ranked::RankedTrees;
 pub use tree::{Node, TreeArena, TreeRef};

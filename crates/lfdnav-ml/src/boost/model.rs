@@ -8,25 +8,25 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::bins::BinnedMatrix;
-use super::complete::CompleteTrees;
 use super::gradients::softmax_gradients;
 use super::grow::{grow_tree, GradPair, GrowParams};
-use super::masked::{Kernel, MaskedTrees};
+use super::masked::MaskedTrees;
 use super::params::GradientBoostingValidParams;
-use super::ranked::RankedTrees;
 use super::tree::TreeArena;
 use crate::classifier::{Classifier, Fit};
 use crate::dataset::Dataset;
 use crate::error::{MlError, Result};
+use crate::kernel::Kernel;
 
 /// A multi-class gradient-boosted tree ensemble with a softmax output: `n_classes` trees per
 /// round, tree `t` adding to class `t % n_classes`.
 ///
-/// Besides the arena (what is saved) it holds the trees' [`CompleteTrees`] layout and the
-/// faster form of it that predictions of rows without missing values walk: [`MaskedTrees`]
-/// when the CPU has a SIMD kernel for it and the trees fit its byte limits, else
-/// [`RankedTrees`]. They are rebuilt whenever a model is made (fitted, deserialized or built
-/// from parts).
+/// Besides the arena (what is saved) it holds the trees' [`MaskedTrees`] layout when the CPU has
+/// AVX2 and the trees fit its byte limits (depth 6, 16 features, 255 thresholds a feature): rows
+/// without missing values walk it. Every other row, CPU or model walks the arena
+/// ([`TreeArena::accumulate_complete`], or [`TreeArena::accumulate`] for rows with a `NaN`),
+/// bit-identically. The layout is rebuilt whenever a model is made (fitted, deserialized or
+/// built from parts).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(from = "GradientBoostingRepr", into = "GradientBoostingRepr")]
 pub struct GradientBoosting {
@@ -35,21 +35,7 @@ pub struct GradientBoosting {
     base_score: f32,
     arena: TreeArena,
     /// Boxed, so that a model (and the enums holding one) stays small to move.
-    layouts: Box<Layouts>,
-}
-
-/// The inference layouts derived from a model's arena.
-#[derive(Debug, Clone)]
-struct Layouts {
-    complete: Option<CompleteTrees>,
-    fast: Option<FastTrees>,
-}
-
-/// The faster form of the complete trees a row without missing values is walked through.
-#[derive(Debug, Clone)]
-enum FastTrees {
-    Masked(MaskedTrees),
-    Ranked(RankedTrees),
+    masked: Option<Box<MaskedTrees>>,
 }
 
 /// The saved form of [`GradientBoosting`] (unchanged by the inference layout).
@@ -63,19 +49,13 @@ struct GradientBoostingRepr {
 
 impl From<GradientBoostingRepr> for GradientBoosting {
     fn from(r: GradientBoostingRepr) -> Self {
-        let complete = CompleteTrees::build(&r.arena, r.n_features, r.n_classes);
-        let kernel = Kernel::detect();
-        let fast = complete.as_ref().and_then(|c| {
-            // The portable masked walk is no faster than the ranked one.
-            let masked = if kernel == Kernel::Portable { None } else { MaskedTrees::build(c, kernel) };
-            masked.map(FastTrees::Masked).or_else(|| RankedTrees::build(c).map(FastTrees::Ranked))
-        });
+        let masked = MaskedTrees::build(&r.arena, r.n_features, r.n_classes, Kernel::detect()).map(Box::new);
         GradientBoosting {
             n_features: r.n_features,
             n_classes: r.n_classes,
             base_score: r.base_score,
             arena: r.arena,
-            layouts: Box::new(Layouts { complete, fast }),
+            masked,
         }
     }
 }
@@ -159,41 +139,20 @@ impl GradientBoosting {
         self.arena.trees.len().checked_div(self.n_classes).unwrap_or(0)
     }
 
-    /// The complete-tree layout predictions walk (`None` for trees deeper than
-    /// [`complete::MAX_DEPTH`](super::complete::MAX_DEPTH) or an invalid arena).
-    pub fn complete_trees(&self) -> Option<&CompleteTrees> {
-        self.layouts.complete.as_ref()
-    }
-
-    /// The ranked form of [`GradientBoosting::complete_trees`] predictions walk when there is
-    /// one and no [`GradientBoosting::masked_trees`] (`None` beyond
-    /// [`ranked::MAX_THRESHOLDS`](super::ranked::MAX_THRESHOLDS) distinct thresholds).
-    pub fn ranked_trees(&self) -> Option<&RankedTrees> {
-        match &self.layouts.fast {
-            Some(FastTrees::Ranked(r)) => Some(r),
-            _ => None,
-        }
-    }
-
-    /// The masked form of [`GradientBoosting::complete_trees`] predictions walk when the CPU
-    /// has a SIMD kernel for it ([`Kernel::detect`]) and the trees fit its limits (depth,
-    /// features and thresholds per feature, see [`masked`](super::masked)).
+    /// The layout rows without missing values walk, when the CPU has AVX2 ([`Kernel::detect`])
+    /// and the trees fit its limits (depth, features and thresholds per feature, see
+    /// [`masked`](super::masked)); else they walk the arena.
     pub fn masked_trees(&self) -> Option<&MaskedTrees> {
-        match &self.layouts.fast {
-            Some(FastTrees::Masked(m)) => Some(m),
-            _ => None,
-        }
+        self.masked.as_deref()
     }
 
     /// The raw scores (margins) of one row, before the softmax.
     pub fn predict_margin_row(&self, row: &[f32], out: &mut [f32]) {
         out.iter_mut().for_each(|o| *o = self.base_score);
         if row.len() >= self.n_features && !row.iter().any(|v| v.is_nan()) {
-            match (&self.layouts.fast, &self.layouts.complete) {
-                (Some(FastTrees::Masked(m)), _) => m.accumulate(row, out),
-                (Some(FastTrees::Ranked(r)), _) => r.accumulate(row, out),
-                (None, Some(c)) => c.accumulate(row, out),
-                (None, None) => self.arena.accumulate_complete(row, out),
+            match &self.masked {
+                Some(m) => m.accumulate(row, out),
+                None => self.arena.accumulate_complete(row, out),
             }
         } else {
             self.arena.accumulate(row, out);
@@ -312,10 +271,10 @@ mod tests {
     use super::*;
     use crate::boost::GradientBoostingParams;
 
-    /// The complete-tree layout built at fit and at load predicts bit-identically to the arena
-    /// walk, on random rows.
+    /// The layout built at fit and at load predicts bit-identically to the arena walk, on
+    /// random rows.
     #[test]
-    fn complete_layout_matches_the_arena_after_fit_and_json() {
+    fn masked_layout_matches_the_arena_after_fit_and_json() {
         let n = 400;
         let x: Vec<f32> = (0..n * 4).map(|i| ((i * 53 % 97) as f32 * 0.21).cos()).collect();
         let y: Vec<u32> =
@@ -326,9 +285,6 @@ mod tests {
         let back: GradientBoosting = serde_json::from_str(&serde_json::to_string(&model).unwrap()).unwrap();
         assert_eq!(back, model);
         for m in [&model, &back] {
-            assert!(m.complete_trees().is_some());
-            // One of the two fast forms, whichever this CPU walks.
-            assert_ne!(m.masked_trees().is_some(), m.ranked_trees().is_some());
             assert_eq!(m.masked_trees().is_some(), Kernel::detect() != Kernel::Portable);
             for r in 0..200 {
                 let row: Vec<f32> = (0..4).map(|j| ((r * 7 + j * 13) % 29) as f32 * 0.08 - 1.1).collect();

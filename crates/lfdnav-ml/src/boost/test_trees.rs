@@ -1,5 +1,4 @@
-//! Random boosting trees and rows for the layout tests of [`super::complete`],
-//! [`super::ranked`] and [`super::masked`].
+//! Random boosting trees and rows for the layout tests of [`super::masked`].
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;

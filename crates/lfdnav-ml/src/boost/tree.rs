@@ -64,12 +64,133 @@ pub struct TreeRef {
 }
 
 /// An ensemble of regression trees over `n_features` inputs adding into `n_groups` outputs.
+///
+/// Saved column by column (one array per field); files of version 1 (an object per node and per tree)
+/// still load.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(try_from = "ArenaRepr", into = "ArenaRepr")]
 pub struct TreeArena {
     /// All nodes of all trees, tree after tree.
     pub nodes: Vec<Node>,
     /// The trees, in the order their outputs are summed.
     pub trees: Vec<TreeRef>,
+}
+
+/// The serialized form of a `TreeArena`, in one of two shapes (told apart by their fields).
+///
+/// Version 2 (written), one array per field: `value` and `feature` per node (`feature` -1 for a
+/// leaf, `f` for a split on feature `f` whose missing values go right, `-2 - f` when they go
+/// left), `left` per split node (in node order, relative to its tree's root; a leaf's `left` is
+/// its own index), and `root`, `group`, `weight`, `depth` per tree. Version 1 (read): `nodes`, an
+/// object `{value, feature, left}` per node, and `trees`, an object per tree.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+struct ArenaRepr {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    value: Option<Vec<f32>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    feature: Option<Vec<i64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    left: Option<Vec<u32>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    root: Option<Vec<u32>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    group: Option<Vec<u32>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    weight: Option<Vec<f32>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    depth: Option<Vec<u32>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    nodes: Option<Vec<Node>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    trees: Option<Vec<TreeRef>>,
+}
+
+impl From<TreeArena> for ArenaRepr {
+    fn from(a: TreeArena) -> ArenaRepr {
+        let mut left = Vec::new();
+        let mut feature = Vec::with_capacity(a.nodes.len());
+        let mut tree = 0;
+        for (i, n) in a.nodes.iter().enumerate() {
+            while tree + 1 < a.trees.len() && a.trees[tree + 1].root as usize <= i {
+                tree += 1;
+            }
+            if n.is_leaf() {
+                feature.push(-1);
+            } else {
+                let f = i64::from(n.feature & FEATURE_MASK);
+                feature.push(if n.feature & DEFAULT_LEFT != 0 { -2 - f } else { f });
+                left.push(n.left.wrapping_sub(a.trees.get(tree).map_or(0, |t| t.root)));
+            }
+        }
+        ArenaRepr {
+            value: Some(a.nodes.iter().map(|n| n.value).collect()),
+            feature: Some(feature),
+            left: Some(left),
+            root: Some(a.trees.iter().map(|t| t.root).collect()),
+            group: Some(a.trees.iter().map(|t| t.group).collect()),
+            weight: Some(a.trees.iter().map(|t| t.weight).collect()),
+            depth: Some(a.trees.iter().map(|t| t.depth).collect()),
+            ..ArenaRepr::default()
+        }
+    }
+}
+
+impl TryFrom<ArenaRepr> for TreeArena {
+    type Error = String;
+    /// Rebuilds the arena (its structure is checked later, by [`TreeArena::validate`] with the
+    /// model's feature and group counts).
+    fn try_from(r: ArenaRepr) -> std::result::Result<TreeArena, String> {
+        let field = |name: &str| format!("missing field `{name}`");
+        if r.nodes.is_some() || r.trees.is_some() {
+            if r.value.is_some() {
+                return Err("both `nodes` (version 1) and `value` (version 2) are present".into());
+            }
+            let nodes = r.nodes.ok_or_else(|| field("nodes"))?;
+            return Ok(TreeArena { nodes, trees: r.trees.ok_or_else(|| field("trees"))? });
+        }
+        let value = r.value.ok_or_else(|| field("value"))?;
+        let feature = r.feature.ok_or_else(|| field("feature"))?;
+        let left = r.left.ok_or_else(|| field("left"))?;
+        let root = r.root.ok_or_else(|| field("root"))?;
+        let group = r.group.ok_or_else(|| field("group"))?;
+        let weight = r.weight.ok_or_else(|| field("weight"))?;
+        let depth = r.depth.ok_or_else(|| field("depth"))?;
+        if feature.len() != value.len() {
+            return Err(format!("feature has {} entries, value has {}", feature.len(), value.len()));
+        }
+        for (name, len) in [("group", group.len()), ("weight", weight.len()), ("depth", depth.len())] {
+            if len != root.len() {
+                return Err(format!("{name} has {len} entries, root has {}", root.len()));
+            }
+        }
+        let trees: Vec<TreeRef> = (0..root.len())
+            .map(|t| TreeRef { root: root[t], group: group[t], weight: weight[t], depth: depth[t] })
+            .collect();
+        let mut nodes = Vec::with_capacity(value.len());
+        let mut lefts = left.iter();
+        let mut tree = 0;
+        for (i, (&v, &f)) in value.iter().zip(&feature).enumerate() {
+            while tree + 1 < root.len() && root[tree + 1] as usize <= i {
+                tree += 1;
+            }
+            let base = root.get(tree).copied().unwrap_or(0);
+            let node = if f == -1 {
+                Node::leaf(v, i as u32)
+            } else {
+                let (index, default_left) = if f >= 0 { (f, false) } else { (-2 - f, true) };
+                if !(0..i64::from(LEAF)).contains(&index) {
+                    return Err(format!("feature[{i}]: {f} is out of range"));
+                }
+                let l = lefts.next().ok_or_else(|| format!("left: too few entries for node {i}"))?;
+                Node::split(index as u32, v, default_left, base.wrapping_add(*l))
+            };
+            nodes.push(node);
+        }
+        if lefts.next().is_some() {
+            return Err("left: more entries than split nodes".into());
+        }
+        Ok(TreeArena { nodes, trees })
+    }
 }
 
 impl TreeArena {

@@ -125,8 +125,9 @@ impl Fit for RandomForestValidParams {
 
 /// A fitted random forest.
 ///
-/// Besides its trees (what is saved), it holds their [`BlockedForest`] layout, rebuilt whenever
-/// a forest is made (fitted, deserialized or built from trees), which every prediction walks.
+/// Besides its trees (what is saved), it holds their [`BlockedForest`] layout (the four-level
+/// byte blocks on CPUs with AVX2, else the float blocks), rebuilt whenever a forest is made
+/// (fitted, deserialized or built from trees), which every prediction walks.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(from = "BaggingClassifier<DecisionTree>", into = "BaggingClassifier<DecisionTree>")]
 pub struct RandomForestClassifier {
@@ -289,7 +290,7 @@ mod tests {
         let rf = RandomForestParams::default().n_estimators(37).seed(5).check().unwrap().fit(&d).unwrap();
         assert_eq!(rf.layout().unwrap().n_trees(), 37);
         // A fitted forest's trees share their bins, so it fits the four-level byte layout
-        // wherever the CPU has a kernel for it.
+        // wherever the CPU has AVX2.
         let simd = crate::kernel::Kernel::detect() != crate::kernel::Kernel::Portable;
         assert_eq!(rf.layout().unwrap().ranked_blocks().is_some(), simd);
         let back: RandomForestClassifier =

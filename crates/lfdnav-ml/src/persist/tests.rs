@@ -69,40 +69,147 @@ fn corrupt(edit: impl FnOnce(&mut Value)) -> String {
 
 #[test]
 fn corrupted_files_are_invalid_model_errors_with_places() {
-    let tree3 = |v: &mut Value| v["model"]["estimators"][3].clone();
-    let m = corrupt(|v| v["version"] = json!(2));
+    let m = corrupt(|v| v["version"] = json!(3));
     assert!(m.contains("version"), "{m}");
     let m = corrupt(|v| v["format"] = json!("other"));
     assert!(m.contains("format"), "{m}");
     let m = corrupt(|v| v["model"]["kind"] = json!("mystery"));
     assert!(m.contains("mystery"), "{m}");
-    let internal = |v: &mut Value| {
-        let t = tree3(v);
-        t["feature"].as_array().unwrap().iter().position(|f| f.as_i64() != Some(-1)).unwrap()
-    };
+    let tree = |v: &Value, t: usize| v["model"]["estimators"][t].clone();
+    let m = corrupt(|v| v["model"]["estimators"][3]["nodes"][0] = json!(99_999));
+    assert!(m.contains("estimators[3]") && m.contains("nodes[0]: threshold 99999 is out of range"), "{m}");
     let m = corrupt(|v| {
+        let leaf =
+            tree(v, 3)["nodes"].as_array().unwrap().iter().position(|c| c.as_i64().unwrap() < 0).unwrap();
+        v["model"]["estimators"][3]["nodes"][leaf] = json!(-1_000_000);
+    });
+    assert!(m.contains("estimators[3]") && m.contains("leaf -1000000 is out of range"), "{m}");
+    let m = corrupt(|v| v["model"]["estimators"][3]["thresholds"][0][0] = json!(1e300));
+    assert!(m.contains("estimators[3]") && m.contains("thresholds[0][0]"), "{m}");
+    let m = corrupt(|v| v["model"]["estimators"][3]["thresholds"][0] = Value::Null);
+    assert!(m.contains("estimators[3]"), "{m}");
+    let m = corrupt(|v| v["model"]["estimators"][3]["thresholds"] = json!([[0.5]]));
+    assert!(m.contains("thresholds: 1 features, expected 3"), "{m}");
+    let m = corrupt(|v| v["model"]["estimators"][1]["mixed"] = json!([0.5, 0.5]));
+    assert!(m.contains("estimators[1]") && m.contains("mixed"), "{m}");
+    let m = corrupt(|v| v["model"]["estimators"][1]["mixed"] = json!([0.5, -0.5, 1.0]));
+    assert!(m.contains("estimators[1]") && m.contains("finite and >= 0"), "{m}");
+    // A tree cut short (its last leaf missing), and one with a node past its end.
+    let m = corrupt(|v| {
+        v["model"]["estimators"][2]["nodes"].as_array_mut().unwrap().pop();
+    });
+    assert!(m.contains("estimators[2]") && m.contains("before all its leaves"), "{m}");
+    let m = corrupt(|v| v["model"]["estimators"][2]["nodes"].as_array_mut().unwrap().push(json!(-1)));
+    assert!(m.contains("estimators[2]") && m.contains("ended before this node"), "{m}");
+    let m = corrupt(|v| v["model"]["estimators"][2]["nodes"] = json!([]));
+    assert!(m.contains("no nodes"), "{m}");
+    let m = corrupt(|v| v["model"]["estimators"][2]["n_classes"] = json!(4));
+    assert!(m.contains("estimators[2]"), "{m}");
+    let m = corrupt(|v| {
+        v["model"]["estimators"][2]["feature"] = json!([-1]);
+    });
+    assert!(m.contains("both `nodes`"), "{m}");
+    let m = corrupt(|v| v["model"]["estimators"] = json!([]));
+    assert!(m.contains("no estimators"), "{m}");
+}
+
+/// Version-1 trees (parallel node arrays) are still checked as before.
+#[test]
+fn corrupted_version_1_trees_are_invalid_model_errors_with_places() {
+    let v1 = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/persist_v1/forest.json"),
+    )
+    .unwrap();
+    let check = |edit: &dyn Fn(&mut Value)| {
+        let mut v: Value = serde_json::from_str(&v1).unwrap();
+        edit(&mut v);
+        from_json(&serde_json::to_string(&v).unwrap(), None).unwrap_err().to_string()
+    };
+    let internal = |v: &Value| {
+        v["model"]["estimators"][3]["feature"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .position(|f| f.as_i64() != Some(-1))
+            .unwrap()
+    };
+    let m = check(&|v| {
         let i = internal(v);
         v["model"]["estimators"][3]["left"][i] = json!(99_999);
     });
     assert!(m.contains("estimators[3]") && m.contains("].left"), "{m}");
-    let m = corrupt(|v| v["model"]["estimators"][3]["feature"][0] = json!(7));
+    let m = check(&|v| v["model"]["estimators"][3]["feature"][0] = json!(7));
     assert!(m.contains("estimators[3]") && m.contains("nodes[0].feature"), "{m}");
-    let m = corrupt(|v| v["model"]["estimators"][3]["threshold"][0] = json!(1e300));
+    let m = check(&|v| v["model"]["estimators"][3]["threshold"][0] = json!(1e300));
     assert!(m.contains("nodes[0].threshold"), "{m}");
-    let m = corrupt(|v| v["model"]["estimators"][3]["threshold"][0] = Value::Null);
-    assert!(m.contains("estimators[3]"), "{m}");
-    let m = corrupt(|v| v["model"]["estimators"][1]["leaves"][2] = json!([0.5, 0.5]));
+    let m = check(&|v| v["model"]["estimators"][1]["leaves"][2] = json!([0.5, 0.5]));
     assert!(m.contains("estimators[1]") && m.contains("leaves[2]"), "{m}");
-    let m = corrupt(|v| {
-        let t = tree3(v);
+    let m = check(&|v| {
+        let t = v["model"]["estimators"][3].clone();
         let leaf = t["feature"].as_array().unwrap().iter().position(|f| f.as_i64() == Some(-1)).unwrap();
         v["model"]["estimators"][3]["left"][leaf] = json!(1_000_000);
     });
     assert!(m.contains("leaf index"), "{m}");
-    let m = corrupt(|v| v["model"]["estimators"][2]["n_classes"] = json!(4));
-    assert!(m.contains("estimators[2]"), "{m}");
-    let m = corrupt(|v| v["model"]["estimators"] = json!([]));
-    assert!(m.contains("no estimators"), "{m}");
+    let m = check(&|v| {
+        v["model"]["estimators"][3].as_object_mut().unwrap().remove("right");
+    });
+    assert!(m.contains("missing field `right`"), "{m}");
+}
+
+/// Version 2 is several times smaller than version 1 for the same forest, and gzip smaller
+/// still; all three load to the same model.
+#[test]
+fn compact_and_compressed_files_load_to_the_same_model() {
+    let d = synth::blobs(3000, 4, 5, 2.5, 8);
+    let m: Model =
+        RandomForestParams::default().n_estimators(8).seed(1).check().unwrap().fit(&d).unwrap().into();
+    let dir = tempfile::tempdir().unwrap();
+    let (plain, gz) = (dir.path().join("m.json"), dir.path().join("m.json.gz"));
+    save(&m, &plain).unwrap();
+    save(&m, &gz).unwrap();
+    assert_eq!(load(&plain).unwrap(), m);
+    assert_eq!(load(&gz).unwrap(), m);
+    // The same trees in version 1's shape.
+    let Model::RandomForest(rf) = &m else { unreachable!() };
+    let v1_trees: Vec<Value> = rf
+        .trees()
+        .iter()
+        .map(|t| {
+            let mut leaves = Vec::new();
+            let mut feature = Vec::new();
+            let (mut left, mut right, mut threshold) = (Vec::new(), Vec::new(), Vec::new());
+            for n in t.nodes() {
+                if n.is_leaf() {
+                    feature.push(-1);
+                    left.push(n.left);
+                    right.push(0);
+                } else {
+                    feature.push(n.feature as i64);
+                    left.push(n.left);
+                    right.push(n.right);
+                }
+                threshold.push(n.threshold);
+            }
+            for l in 0..t.n_leaves() {
+                leaves.push(t.leaf_proba(l).to_vec());
+            }
+            json!({"n_features": 4, "n_classes": 5, "feature": feature, "threshold": threshold,
+                   "left": left, "right": right, "leaves": leaves})
+        })
+        .collect();
+    let v1 = serde_json::to_string(
+        &json!({"format": FORMAT, "version": 1, "model": {"kind": "random_forest", "estimators": v1_trees}}),
+    )
+    .unwrap();
+    assert_eq!(from_json(&v1, None).unwrap(), m);
+    let (v1_len, v2_len) = (v1.len() as u64, std::fs::metadata(&plain).unwrap().len());
+    let gz_len = std::fs::metadata(&gz).unwrap().len();
+    assert!(v2_len * 3 < v1_len, "version 2: {v2_len} bytes, version 1: {v1_len}");
+    assert!(gz_len * 2 < v2_len, "gzip: {gz_len} bytes, version 2: {v2_len}");
+    // A damaged gzip file is an InvalidModel error.
+    let bytes = std::fs::read(&gz).unwrap();
+    std::fs::write(&gz, &bytes[..bytes.len() / 2]).unwrap();
+    assert!(matches!(load(&gz), Err(MlError::InvalidModel { path: Some(_), .. })));
 }
 
 #[test]
@@ -123,7 +230,7 @@ fn kind_first_streams_and_kind_elsewhere_or_missing_is_handled() {
     let text = to_json(&m).unwrap();
     assert!(text.contains(r#""model":{"kind":"random_forest","#), "save writes kind first");
     // The streaming path keeps the parser's position in its errors.
-    let bad = text.replacen(r#""threshold":["#, r#""threshold":[true,"#, 1);
+    let bad = text.replacen(r#""nodes":["#, r#""nodes":[true,"#, 1);
     let e = from_json(&bad, None).unwrap_err().to_string();
     assert!(e.contains("line 1 column") && e.contains("estimators"), "{e}");
     // `kind` last (serde_json's map sorts keys): read through a collected value, same model.
@@ -134,8 +241,8 @@ fn kind_first_streams_and_kind_elsewhere_or_missing_is_handled() {
     v["model"].as_object_mut().unwrap().remove("kind");
     let e = from_json(&serde_json::to_string(&v).unwrap(), None).unwrap_err().to_string();
     assert!(e.contains("missing field `kind`"), "{e}");
-    let e = from_json(r#"{"format":"lfdnav-model","version":1,"model":{}}"#, None).unwrap_err().to_string();
+    let e = from_json(r#"{"format":"lfdnav-model","version":2,"model":{}}"#, None).unwrap_err().to_string();
     assert!(e.contains("missing field `kind`"), "{e}");
-    let e = from_json(r#"{"format":"lfdnav-model","version":1,"model":[1]}"#, None).unwrap_err().to_string();
+    let e = from_json(r#"{"format":"lfdnav-model","version":2,"model":[1]}"#, None).unwrap_err().to_string();
     assert!(e.contains("a model object"), "{e}");
 }

@@ -1,19 +1,26 @@
-//! A cache-line-blocked inference layout of a list of CART trees, built once from their arenas
-//! (at fit or load time) for fast single-row and batch prediction of forests.
+//! The portable inference layout of a forest: CART trees in cache-line blocks of three levels,
+//! built once from their arenas (at fit or load time), walked by single rows and batches.
+//!
+//! A forest that fits the four-level byte layout ([`RankedBlocks`]: at most 16 features and
+//! 255 distinct thresholds a feature, which every forest fitted here meets) on a CPU with AVX2
+//! walks that instead, and these float blocks are then not built. They are the one path of
+//! every other forest: a CPU without AVX2, more features or thresholds, a forest from a file
+//! edited by hand.
 //!
 //! A fully grown tree of a large forest is about twenty levels deep, and its nodes lie far apart
 //! in memory, so a descent is a chain of dependent loads, each a likely cache (and TLB) miss. This
 //! layout cuts the chain to one load per three levels:
 //!
-//! * Every 64-byte, line-aligned block (`Block`) holds a complete three-level subtree: 7 splits in heap
-//!   order (slot `s` has children `2s + 1` and `2s + 2`) and its 8 exits. One line load, then three
-//!   comparisons in the L1 cache, take a row three levels down.
+//! * Every 64-byte, line-aligned block (`Block`) holds a complete three-level subtree: 7 splits
+//!   (`f32` thresholds, `u16` features) in heap order (slot `s` has children `2s + 1` and
+//!   `2s + 2`) and its 8 exits. One line load, then three comparisons in the L1 cache, take a
+//!   row three levels down.
 //! * An exit either continues in a child block or is a leaf. The child blocks of a block are
 //!   stored next to each other, so one index (`first_child`) and a bit mask of the continuing exits
 //!   find the next block: `first_child + popcount(child_mask & below(exit))`.
-//! * A leaf exit holds its class when the leaf is pure (probability 1 for one class, 0 elsewhere,
-//!   which is what most fully grown trees end in), or says "mixed": its distribution is then a row
-//!   of one contiguous `f32` table, found the same way from `first_mixed` and a mask.
+//! * A leaf exit holds its class when the leaf is pure (probability 1 for one class below 255, 0
+//!   elsewhere, which is what most fully grown trees end in), or says "mixed": its distribution
+//!   is then a row of one contiguous `f32` table, found the same way from `first_mixed` and a mask.
 //! * A split slot below a leaf that sits less than three levels into a block is a placeholder
 //!   (feature 0, threshold 0) whose exits all hold that leaf, so every descent through a block is
 //!   the same three comparisons.
@@ -21,38 +28,21 @@
 //!   block per step each, and each lane prefetches its next block as soon as it knows it: by the
 //!   time the lane's turn comes round again the line is (usually) in the cache, so 16 lanes keep
 //!   16 loads in flight without the processor's reorder window having to hold them.
-//! * For one row, the row is first copied into 256 slots, so the `u8` feature indices read it
-//!   without bounds checks. On CPUs with AVX-512 and rows of at most 16 features, a block's 7
-//!   splits are instead decided at once: the row is two 8-lane vectors, one two-table permute
-//!   gathers the 7 splits' features, one compare into a mask register decides them, and the
-//!   exit is looked up from the 7 decisions (the crate's `three_levels` table), through `pulp`'s
-//!   safe dispatch. This took the 200k forest's single row from 10.3–10.5 µs to 9.1–9.6 µs
-//!   (alternating runs of the two builds on one saved model).
 //!
 //! Against the 8-byte depth-first node layout this replaced (left child next, right child far), a
 //! descent of a fully grown tree touches about a third as many cache lines as it has levels,
 //! instead of about half: on a 100-tree forest of 200,000 rows (17.6 levels per descent) the
-//! single-row walk took 7.0–8.7 µs against 12.8–14.5 µs in the same runs, at the price of a larger
-//! layout (56 MB against 32 MB) and batches about 15 % slower on one thread (the bench numbers
-//! are in the README).
-//!
-//! A forest whose splits use at most 255 distinct thresholds a feature (every forest fitted
-//! here: its trees share each feature's bins) over at most 16 features is laid out instead as
-//! [`RankedBlocks`], four levels a block with byte ranks,
-//! on CPUs with a SIMD kernel for it; the float blocks are then not built.
+//! single-row walk took 7.0–8.7 µs against 12.8–14.5 µs in the same runs.
 //!
 //! Predictions are bit-identical to the plain arena walk: the same `x <= threshold` test (a `NaN`
 //! feature goes right in both), and the same `f32` additions in the same tree order (adding 1 for a
 //! pure leaf's class equals adding its distribution, whose other entries are `+0`).
 
 use prefetch_index::prefetch_index;
-#[cfg(target_arch = "x86_64")]
-use pulp::{bytemuck::cast, x86::V4};
 
 use super::ranked_blocks::RankedBlocks;
 use super::{DecisionTree, Node, LEAF};
 use crate::kernel::Kernel;
-use crate::three_levels::exit_of;
 
 /// Split levels per block.
 const LEVELS: usize = 3;
@@ -60,8 +50,10 @@ const LEVELS: usize = 3;
 const SLOTS: usize = (1 << LEVELS) - 1;
 /// Exits per block.
 const EXITS: usize = 1 << LEVELS;
-/// The `leaves` entry of an exit that is a mixed leaf.
+/// The `leaves` entry of an exit that is a mixed leaf (classes from 255 on are always mixed).
 pub(super) const MIXED: u8 = u8::MAX;
+/// Most features (a split's feature is a `u16`).
+pub const MAX_FEATURES: usize = 1 << u16::BITS;
 /// Trees walked at once for one row.
 pub(super) const ROW_LANES: usize = 16;
 /// Rows walked at once through one tree in a batch.
@@ -71,11 +63,10 @@ pub(super) const BLOCK_LANES: usize = 16;
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(64))]
 struct Block {
-    /// Split thresholds, heap order (`x <= threshold` goes left); the eighth is unused, so that
-    /// the splits are one 8-lane vector.
-    thresholds: [f32; SLOTS + 1],
-    /// Split features, heap order; the eighth is unused.
-    features: [u8; SLOTS + 1],
+    /// Split thresholds, heap order (`x <= threshold` goes left).
+    thresholds: [f32; SLOTS],
+    /// Split features, heap order.
+    features: [u16; SLOTS],
     /// Bit `e` set: exit `e` continues in a child block.
     child_mask: u16,
     /// Index of the first child block.
@@ -90,14 +81,26 @@ struct Block {
 
 impl Block {
     const EMPTY: Block = Block {
-        thresholds: [0.0; SLOTS + 1],
-        features: [0; SLOTS + 1],
+        thresholds: [0.0; SLOTS],
+        features: [0; SLOTS],
         child_mask: 0,
         first_child: 0,
         leaves: [0; EXITS],
         first_mixed: 0,
         mixed_mask: 0,
     };
+
+    /// The exit (0..8) by which `row` leaves the block: three comparisons.
+    #[inline(always)]
+    fn exit(&self, row: &[f32]) -> usize {
+        let mut s = 0;
+        for _ in 0..LEVELS {
+            // Left is `x <= t`, so a NaN feature goes right, as in the arena walk.
+            let left = row[usize::from(self.features[s])] <= self.thresholds[s];
+            s = 2 * s + 2 - usize::from(left);
+        }
+        s - SLOTS
+    }
 }
 
 impl PartialEq for Block {
@@ -114,69 +117,6 @@ impl PartialEq for Block {
 }
 
 impl_tree_block!(Block);
-
-/// The feature values of one row, as a block's splits read them.
-trait RowValues: Copy {
-    /// The exit (0..8) by which the row leaves `block`.
-    fn exit(self, block: &Block) -> usize;
-}
-
-/// Three comparisons down a block, reading feature `f` of the row with `at(f)`.
-#[inline(always)]
-fn exit_by_steps(block: &Block, at: impl Fn(u8) -> f32) -> usize {
-    let mut s = 0;
-    for _ in 0..LEVELS {
-        // Left is `x <= t`, so a NaN feature goes right, as in the arena walk.
-        let left = at(block.features[s]) <= block.thresholds[s];
-        s = 2 * s + 2 - usize::from(left);
-    }
-    s - SLOTS
-}
-
-impl RowValues for &[f32] {
-    #[inline(always)]
-    fn exit(self, block: &Block) -> usize {
-        exit_by_steps(block, |f| self[f as usize])
-    }
-}
-
-/// A row copied into 256 slots: every `u8` index is in bounds, so reads need no check.
-impl RowValues for &[f32; 256] {
-    #[inline(always)]
-    fn exit(self, block: &Block) -> usize {
-        exit_by_steps(block, |f| self[f as usize])
-    }
-}
-
-/// A row of at most 16 features in two 8-lane vectors, for CPUs with AVX-512: a block's 7
-/// splits are decided at once (a two-table permute gathers their features, one compare into a
-/// mask register decides them) and the exit is looked up from the 7 decisions.
-#[cfg(target_arch = "x86_64")]
-#[derive(Clone, Copy)]
-struct Avx512Row {
-    simd: V4,
-    /// Features 0..8.
-    low: std::arch::x86_64::__m256,
-    /// Features 8..16.
-    high: std::arch::x86_64::__m256,
-}
-
-#[cfg(target_arch = "x86_64")]
-impl RowValues for Avx512Row {
-    #[inline(always)]
-    fn exit(self, block: &Block) -> usize {
-        use std::arch::x86_64::{__m256, _CMP_NLE_UQ};
-        let simd = self.simd;
-        let thresholds = cast::<_, __m256>(block.thresholds);
-        let features =
-            simd.avx2._mm256_cvtepu8_epi32(simd.sse2._mm_set_epi64x(0, i64::from_le_bytes(block.features)));
-        // Lanes pick feature `f & 15` of the two tables.
-        let values = simd.avx512f._mm256_permutex2var_ps(self.low, features, self.high);
-        // Right is "not `x <= t`", true for a NaN, as in the arena walk.
-        let right = simd.avx512f._mm256_cmp_ps_mask::<_CMP_NLE_UQ>(values, thresholds);
-        exit_of(u64::from(right))
-    }
-}
 
 /// Where one descent step through a block leads.
 pub(super) enum Step {
@@ -207,7 +147,7 @@ pub struct BlockedForest {
     n_classes: usize,
     n_features: usize,
     /// The four-level byte layout, used instead of the float blocks (then empty) when the
-    /// forest fits it and the CPU has a SIMD kernel for it.
+    /// forest fits it and the CPU has AVX2.
     ranked: Option<RankedBlocks>,
 }
 
@@ -224,25 +164,25 @@ impl std::fmt::Debug for BlockedForest {
 }
 
 impl BlockedForest {
-    /// Lays out `trees` (at least one; all with the first one's feature and class counts), or
-    /// `None` when they do not fit the layout (more than 256 features, 255 classes or 2^32
-    /// blocks) or an arena is malformed — callers then keep the plain arena walk.
+    /// Lays out `trees` (at least one; all with the first one's feature and class counts): the
+    /// four-level byte layout when the CPU has AVX2 and the forest fits it, else the float
+    /// blocks. `None` only when they do not fit the float blocks either (more than
+    /// [`MAX_FEATURES`] features, 2^32 blocks or mixed rows) or an arena is malformed — callers
+    /// then keep the plain arena walk.
     pub fn build(trees: &[DecisionTree]) -> Option<BlockedForest> {
         Self::build_with(trees, Kernel::detect())
     }
 
     /// [`BlockedForest::build`] for `kernel`: the four-level byte layout when `kernel` is a SIMD
     /// one (it must run on this CPU) and the forest fits it, else the float blocks
-    /// ([`Kernel::Portable`] always gives the float blocks: a portable walk of the byte layout
-    /// is no faster).
+    /// ([`Kernel::Portable`] always gives the float blocks, the layout of a CPU without AVX2).
     pub fn build_with(trees: &[DecisionTree], kernel: Kernel) -> Option<BlockedForest> {
         let first = trees.first()?;
         let (k, nf) = (first.n_classes, first.n_features);
         if trees.iter().any(|t| t.n_classes != k || t.n_features != nf)
             || nf == 0
-            || nf > 1 << u8::BITS
+            || nf > MAX_FEATURES
             || k == 0
-            || k >= MIXED as usize
         {
             return None;
         }
@@ -281,7 +221,7 @@ impl BlockedForest {
             if node.feature as usize >= nf {
                 return None;
             }
-            block.features[s] = node.feature as u8;
+            block.features[s] = node.feature as u16;
             block.thresholds[s] = node.threshold;
             Some(())
         })
@@ -309,9 +249,9 @@ impl BlockedForest {
 
     /// Takes `row` through block `b`: three comparisons, then the exit's child block or leaf.
     #[inline(always)]
-    fn step(&self, b: u32, row: impl RowValues) -> Step {
+    fn step(&self, b: u32, row: &[f32]) -> Step {
         let block = &self.blocks[b as usize];
-        let exit = row.exit(block);
+        let exit = block.exit(row);
         let leaf = block.leaves[exit];
         let children = (u32::from(block.child_mask), block.first_child);
         exit_step(exit, children, leaf, (u32::from(block.mixed_mask), block.first_mixed), self.n_classes)
@@ -326,11 +266,11 @@ impl BlockedForest {
     /// Walks `n` jobs (job `j` descends from block `root(j)` with row `row(j)`) `L` at a time
     /// ([`descend_lanes`]).
     #[inline(always)]
-    fn descend_jobs<R: RowValues, const L: usize>(
+    fn descend_jobs<'r, const L: usize>(
         &self,
         n: usize,
         root: impl Fn(usize) -> u32,
-        row: impl Fn(usize) -> R,
+        row: impl Fn(usize) -> &'r [f32],
         found: impl FnMut(usize, u32),
     ) {
         let step = |j: usize, b: u32| self.step(b, row(j));
@@ -347,34 +287,11 @@ impl BlockedForest {
         if let Some(ranked) = &self.ranked {
             return ranked.accumulate_row(row, out);
         }
-        let mut padded = [0f32; 256];
-        padded[..self.n_features].copy_from_slice(&row[..self.n_features]);
-        #[cfg(target_arch = "x86_64")]
-        if let Some(simd) = V4::try_new().filter(|_| self.n_features <= 16) {
-            let [low, high] =
-                [0, 8].map(|at| cast::<[f32; 8], _>(padded[at..at + 8].try_into().expect("8 lanes")));
-            let row = Avx512Row { simd, low, high };
-            simd.vectorize(
-                #[inline(always)]
-                || self.accumulate_row_with(row, out),
-            );
-            return;
-        }
-        self.accumulate_row_with(&padded, out);
-    }
-
-    /// [`BlockedForest::accumulate_row`] for a row read as `row`.
-    #[inline(always)]
-    fn accumulate_row_with(&self, row: impl RowValues, out: &mut [f32]) {
+        let row = &row[..self.n_features];
         const WINDOW: usize = 256;
         let mut leaves = [0u32; WINDOW];
         for window in self.roots.chunks(WINDOW) {
-            self.descend_jobs::<_, ROW_LANES>(
-                window.len(),
-                |t| window[t],
-                |_| row,
-                |t, leaf| leaves[t] = leaf,
-            );
+            self.descend_jobs::<ROW_LANES>(window.len(), |t| window[t], |_| row, |t, leaf| leaves[t] = leaf);
             for &leaf in &leaves[..window.len()] {
                 self.add_leaf(leaf, out);
             }
@@ -393,7 +310,7 @@ impl BlockedForest {
         let n = rows.len() / nf;
         debug_assert_eq!(out.len(), n * k);
         for &root in &self.roots {
-            self.descend_jobs::<_, BLOCK_LANES>(
+            self.descend_jobs::<BLOCK_LANES>(
                 n,
                 |_| root,
                 |r| -> &[f32] { &rows[r * nf..(r + 1) * nf] },
@@ -634,7 +551,7 @@ pub(super) fn visit_exits(
         }
         let leaf = node.left as usize;
         let proba = tree.values.get(leaf * k..(leaf + 1) * k)?;
-        match pure_class(proba) {
+        match pure_class(proba).filter(|&c| c < MIXED as usize) {
             Some(c) => on(e, BlockExit::Leaf(c as u8)),
             None => {
                 mixed.extend_from_slice(proba);
@@ -721,8 +638,8 @@ mod tests {
         }
     }
 
-    /// More than 16 features: the single row is walked split by split (no two-table permute),
-    /// still equal to the arena walk, also with a NaN feature.
+    /// More than 16 features (beyond the byte layout): the float blocks, equal to the arena
+    /// walk, also with a NaN feature.
     #[test]
     fn wide_rows_match_the_arena() {
         let d = synth::blobs(500, 21, 3, 0.9, 8);
@@ -733,6 +650,7 @@ mod tests {
             })
             .collect();
         let b = BlockedForest::build(&trees).unwrap();
+        assert!(b.ranked_blocks().is_none());
         assert!(trees.iter().any(|t| t.nodes().iter().any(|n| !n.is_leaf() && n.feature >= 16)));
         for r in 0..d.n_rows() {
             let mut row = d.features().row(r).to_vec();
@@ -747,6 +665,31 @@ mod tests {
                 got.map(f32::to_bits),
                 "row {r}"
             );
+        }
+    }
+
+    /// Beyond 256 features (`u16` feature indices) and 255 classes (every leaf of a class from
+    /// 255 on is a mixed one).
+    #[test]
+    fn many_features_and_classes_match_the_arena() {
+        let (n, nf, k) = (600usize, 300usize, 300usize);
+        let x: Vec<f32> = (0..n * nf).map(|i| ((i * 7919 % 1009) as f32 * 0.37).sin()).collect();
+        let y: Vec<u32> = (0..n as u32).map(|r| r / 2).collect();
+        let d = crate::Dataset::new(x, nf, y, k).unwrap();
+        let trees: Vec<DecisionTree> = (0..3)
+            .map(|t| {
+                let p = DecisionTreeParams::default().max_features(MaxFeatures::Count(40)).seed(t);
+                p.check().unwrap().fit(&d).unwrap()
+            })
+            .collect();
+        assert!(trees.iter().any(|t| t.nodes().iter().any(|n| !n.is_leaf() && n.feature >= 256)));
+        let b = BlockedForest::build(&trees).unwrap();
+        assert!(b.ranked_blocks().is_none());
+        for r in 0..n {
+            let want = plain(&trees, d.features().row(r), k);
+            let mut got = vec![0f32; k];
+            b.accumulate_row(d.features().row(r), &mut got);
+            assert_eq!(want, got, "row {r}");
         }
     }
 
@@ -778,14 +721,17 @@ mod tests {
 
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
-        /// The blocked walk equals the arena walk bit for bit, for random rows (outside the
-        /// training range, on thresholds, NaN).
+        /// Both layouts (whichever `build` chose and the float blocks) equal the arena walk bit
+        /// for bit, single row and batch, for random rows (outside the training range, on
+        /// thresholds, NaN, ±0, ±inf).
         #[test]
         fn blocked_equals_arena_on_random_rows(
             seed in 0u64..500,
             rows in proptest::collection::vec(proptest::collection::vec(-4f32..4.0, 5), 1..40),
             nan_at in 0usize..10,
             on_threshold in 0usize..10,
+            special_at in 0usize..10,
+            special in 0usize..4,
         ) {
             let (trees, _) = forest(18, seed);
             let b = BlockedForest::build(&trees).unwrap();
@@ -793,6 +739,9 @@ mod tests {
             let mut flat: Vec<f32> = rows.concat();
             if nan_at < flat.len() {
                 flat[nan_at] = f32::NAN;
+            }
+            if special_at < flat.len() {
+                flat[special_at] = [f32::INFINITY, f32::NEG_INFINITY, 0.0, -0.0][special];
             }
             if on_threshold < flat.len() {
                 let n = trees[0].nodes()[0];

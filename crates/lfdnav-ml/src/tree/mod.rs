@@ -168,29 +168,96 @@ impl WeightedFit for DecisionTreeValidParams {
     }
 }
 
-/// The serialized form of a tree: parallel node arrays (`feature` -1 marks a leaf, whose `left`
-/// is its index in `leaves`) and one probability vector per leaf.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+/// The serialized form of a tree, in one of two shapes (told apart by their fields).
+///
+/// Version 2 (written): the nodes in preorder (left subtree first), one integer each in `nodes`:
+/// a split is `g >= 0`, the index of its threshold in the tree's table `thresholds` (each
+/// feature's sorted distinct thresholds, `thresholds[f]`, concatenated: `g` names the feature
+/// and the threshold); a leaf is `-1 - c` for a pure leaf of class `c` (probability exactly 1
+/// for `c`, `+0` elsewhere) or `-1 - n_classes - m` for row `m` of `mixed`, the tree's distinct
+/// other distributions (`n_classes` values each). The children of a split are implicit (the
+/// next node and the node after its left subtree) and so are the leaf indices: the arena is
+/// rebuilt in the order a fit makes it (children allocated in pairs, leaves numbered in
+/// preorder), so a fitted tree reads back equal.
+///
+/// Version 1 (read): parallel node arrays `feature` (-1 marks a leaf, whose `left` is its index
+/// in `leaves`), `threshold`, `left`, `right`, and one probability vector per leaf.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 struct TreeRepr {
     n_features: usize,
     n_classes: usize,
-    feature: Vec<i64>,
-    threshold: Vec<f32>,
-    left: Vec<u32>,
-    right: Vec<u32>,
-    leaves: Vec<Vec<f32>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    thresholds: Option<Vec<Vec<f32>>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    nodes: Option<Vec<i64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    mixed: Option<Vec<f32>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    feature: Option<Vec<i64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    threshold: Option<Vec<f32>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    left: Option<Vec<u32>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    right: Option<Vec<u32>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    leaves: Option<Vec<Vec<f32>>>,
 }
 
 impl From<DecisionTree> for TreeRepr {
     fn from(t: DecisionTree) -> TreeRepr {
+        let k = t.n_classes.max(1);
+        // Each feature's distinct thresholds (by bits, so that -0.0 and 0.0 both stay exact).
+        let mut per_feature: Vec<Vec<f32>> = vec![Vec::new(); t.n_features];
+        for n in t.nodes.iter().filter(|n| !n.is_leaf()) {
+            per_feature[n.feature as usize].push(n.threshold);
+        }
+        for ts in &mut per_feature {
+            ts.sort_unstable_by(f32::total_cmp);
+            ts.dedup_by(|a, b| a.to_bits() == b.to_bits());
+        }
+        let mut starts = Vec::with_capacity(t.n_features);
+        let mut total = 0i64;
+        for ts in &per_feature {
+            starts.push(total);
+            total += ts.len() as i64;
+        }
+        let mut mixed: Vec<f32> = Vec::new();
+        let mut mixed_rows: std::collections::HashMap<Vec<u32>, i64> = std::collections::HashMap::new();
+        let mut codes = Vec::with_capacity(t.nodes.len());
+        let mut stack = vec![0usize];
+        while let Some(i) = stack.pop() {
+            let n = t.nodes[i];
+            if n.is_leaf() {
+                let proba = t.leaf_proba(n.left as usize);
+                let code = match blocked::pure_class(proba) {
+                    Some(c) => c as i64,
+                    None => {
+                        let key: Vec<u32> = proba.iter().map(|v| v.to_bits()).collect();
+                        let next = mixed_rows.len() as i64;
+                        let m = *mixed_rows.entry(key).or_insert_with(|| {
+                            mixed.extend_from_slice(proba);
+                            next
+                        });
+                        k as i64 + m
+                    }
+                };
+                codes.push(-1 - code);
+            } else {
+                let ts = &per_feature[n.feature as usize];
+                let r = ts.binary_search_by(|c| c.total_cmp(&n.threshold)).expect("collected above");
+                codes.push(starts[n.feature as usize] + r as i64);
+                stack.push(n.right as usize);
+                stack.push(n.left as usize);
+            }
+        }
         TreeRepr {
             n_features: t.n_features,
             n_classes: t.n_classes,
-            feature: t.nodes.iter().map(|n| if n.is_leaf() { -1 } else { n.feature as i64 }).collect(),
-            threshold: t.nodes.iter().map(|n| n.threshold).collect(),
-            left: t.nodes.iter().map(|n| n.left).collect(),
-            right: t.nodes.iter().map(|n| n.right).collect(),
-            leaves: t.values.chunks(t.n_classes.max(1)).map(|c| c.to_vec()).collect(),
+            thresholds: Some(per_feature),
+            nodes: Some(codes),
+            mixed: Some(mixed),
+            ..TreeRepr::default()
         }
     }
 }
@@ -198,61 +265,141 @@ impl From<DecisionTree> for TreeRepr {
 impl TryFrom<TreeRepr> for DecisionTree {
     type Error = String;
     fn try_from(r: TreeRepr) -> std::result::Result<DecisionTree, String> {
-        let n = r.feature.len();
-        if n == 0 {
-            return Err("the tree has no nodes".into());
-        }
         if r.n_features == 0 || r.n_classes == 0 {
             return Err("n_features and n_classes must be at least 1".into());
         }
-        for (name, len) in
-            [("threshold", r.threshold.len()), ("left", r.left.len()), ("right", r.right.len())]
-        {
-            if len != n {
-                return Err(format!("{name} has {len} entries, feature has {n}"));
-            }
+        match (r.nodes.is_some(), r.feature.is_some()) {
+            (true, false) => from_preorder(r),
+            (false, true) => from_arrays(r),
+            (true, true) => Err("both `nodes` (version 2) and `feature` (version 1) are present".into()),
+            (false, false) => Err("missing field `nodes`".into()),
         }
-        let mut nodes = Vec::with_capacity(n);
-        for i in 0..n {
-            let (f, thr, l, rt) = (r.feature[i], r.threshold[i], r.left[i], r.right[i]);
-            if f == -1 {
-                if l as usize >= r.leaves.len() {
-                    return Err(format!(
-                        "nodes[{i}].left: leaf index {l} is out of range ({} leaves)",
-                        r.leaves.len()
-                    ));
-                }
-                nodes.push(Node::leaf(l));
-                continue;
-            }
-            if f < 0 || f as usize >= r.n_features {
-                return Err(format!("nodes[{i}].feature: {f} is out of range ({} features)", r.n_features));
-            }
-            if !thr.is_finite() {
-                return Err(format!("nodes[{i}].threshold: {thr} is not finite"));
-            }
-            for (name, c) in [("left", l), ("right", rt)] {
-                if c as usize >= n || c as usize <= i {
-                    return Err(format!(
-                        "nodes[{i}].{name}: child {c} is out of range (must be in {}..{n})",
-                        i + 1
-                    ));
-                }
-            }
-            nodes.push(Node { feature: f as u32, threshold: thr, left: l, right: rt });
-        }
-        let mut values = Vec::with_capacity(r.leaves.len() * r.n_classes);
-        for (j, p) in r.leaves.iter().enumerate() {
-            if p.len() != r.n_classes {
-                return Err(format!("leaves[{j}]: {} probabilities, expected {}", p.len(), r.n_classes));
-            }
-            if p.iter().any(|v| !v.is_finite() || *v < 0.0) {
-                return Err(format!("leaves[{j}]: probabilities must be finite and >= 0"));
-            }
-            values.extend_from_slice(p);
-        }
-        Ok(DecisionTree { nodes, values, n_features: r.n_features, n_classes: r.n_classes })
     }
+}
+
+/// Rebuilds a tree from its version-2 form (see [`TreeRepr`]).
+fn from_preorder(r: TreeRepr) -> std::result::Result<DecisionTree, String> {
+    let (nf, k) = (r.n_features, r.n_classes);
+    let codes = r.nodes.unwrap_or_default();
+    let thresholds = r.thresholds.ok_or("missing field `thresholds`")?;
+    let mixed = r.mixed.unwrap_or_default();
+    if thresholds.len() != nf {
+        return Err(format!("thresholds: {} features, expected {nf}", thresholds.len()));
+    }
+    // (feature, threshold) of every split code.
+    let mut table: Vec<(u32, f32)> = Vec::new();
+    for (f, ts) in thresholds.iter().enumerate() {
+        for (j, &t) in ts.iter().enumerate() {
+            if !t.is_finite() {
+                return Err(format!("thresholds[{f}][{j}]: {t} is not finite"));
+            }
+            table.push((f as u32, t));
+        }
+    }
+    if mixed.len() % k != 0 {
+        return Err(format!("mixed: {} values, not a multiple of {k} classes", mixed.len()));
+    }
+    if mixed.iter().any(|v| !v.is_finite() || *v < 0.0) {
+        return Err("mixed: probabilities must be finite and >= 0".into());
+    }
+    let n_mixed = mixed.len() / k;
+    if codes.is_empty() {
+        return Err("the tree has no nodes".into());
+    }
+    let mut nodes = vec![Node::leaf(0)];
+    let mut values: Vec<f32> = Vec::new();
+    let mut stack = vec![0usize];
+    for (i, &code) in codes.iter().enumerate() {
+        let id = stack.pop().ok_or_else(|| format!("nodes[{i}]: the tree ended before this node"))?;
+        if code >= 0 {
+            let &(feature, threshold) = table.get(code as usize).ok_or_else(|| {
+                format!("nodes[{i}]: threshold {code} is out of range ({} thresholds)", table.len())
+            })?;
+            let left = nodes.len() as u32;
+            nodes.push(Node::leaf(0));
+            nodes.push(Node::leaf(0));
+            nodes[id] = Node { feature, threshold, left, right: left + 1 };
+            stack.push(left as usize + 1);
+            stack.push(left as usize);
+        } else {
+            let leaf = (-1 - code) as usize;
+            let index = (values.len() / k) as u32;
+            if leaf < k {
+                values.extend((0..k).map(|c| if c == leaf { 1.0 } else { 0.0 }));
+            } else if leaf - k < n_mixed {
+                values.extend_from_slice(&mixed[(leaf - k) * k..(leaf - k + 1) * k]);
+            } else {
+                return Err(format!(
+                    "nodes[{i}]: leaf {code} is out of range ({k} classes, {n_mixed} mixed leaves)"
+                ));
+            }
+            nodes[id] = Node::leaf(index);
+        }
+    }
+    if !stack.is_empty() {
+        return Err(format!("nodes: {} nodes end the tree before all its leaves", codes.len()));
+    }
+    Ok(DecisionTree { nodes, values, n_features: nf, n_classes: k })
+}
+
+/// Reads a tree of version 1 (see [`TreeRepr`]).
+fn from_arrays(r: TreeRepr) -> std::result::Result<DecisionTree, String> {
+    let feature = r.feature.unwrap_or_default();
+    let n = feature.len();
+    if n == 0 {
+        return Err("the tree has no nodes".into());
+    }
+    let (threshold, left, right) = (
+        r.threshold.ok_or("missing field `threshold`")?,
+        r.left.ok_or("missing field `left`")?,
+        r.right.ok_or("missing field `right`")?,
+    );
+    let leaves = r.leaves.ok_or("missing field `leaves`")?;
+    for (name, len) in [("threshold", threshold.len()), ("left", left.len()), ("right", right.len())] {
+        if len != n {
+            return Err(format!("{name} has {len} entries, feature has {n}"));
+        }
+    }
+    let mut nodes = Vec::with_capacity(n);
+    for i in 0..n {
+        let (f, thr, l, rt) = (feature[i], threshold[i], left[i], right[i]);
+        if f == -1 {
+            if l as usize >= leaves.len() {
+                return Err(format!(
+                    "nodes[{i}].left: leaf index {l} is out of range ({} leaves)",
+                    leaves.len()
+                ));
+            }
+            nodes.push(Node::leaf(l));
+            continue;
+        }
+        if f < 0 || f as usize >= r.n_features {
+            return Err(format!("nodes[{i}].feature: {f} is out of range ({} features)", r.n_features));
+        }
+        if !thr.is_finite() {
+            return Err(format!("nodes[{i}].threshold: {thr} is not finite"));
+        }
+        for (name, c) in [("left", l), ("right", rt)] {
+            if c as usize >= n || c as usize <= i {
+                return Err(format!(
+                    "nodes[{i}].{name}: child {c} is out of range (must be in {}..{n})",
+                    i + 1
+                ));
+            }
+        }
+        nodes.push(Node { feature: f as u32, threshold: thr, left: l, right: rt });
+    }
+    let mut values = Vec::with_capacity(leaves.len() * r.n_classes);
+    for (j, p) in leaves.iter().enumerate() {
+        if p.len() != r.n_classes {
+            return Err(format!("leaves[{j}]: {} probabilities, expected {}", p.len(), r.n_classes));
+        }
+        if p.iter().any(|v| !v.is_finite() || *v < 0.0) {
+            return Err(format!("leaves[{j}]: probabilities must be finite and >= 0"));
+        }
+        values.extend_from_slice(p);
+    }
+    Ok(DecisionTree { nodes, values, n_features: r.n_features, n_classes: r.n_classes })
 }
 
 #[cfg(test)]

@@ -13,13 +13,20 @@
 //! exits as in [`BlockedForest`](super::BlockedForest): 16-bit masks of the continuing and
 //! the mixed exits, the first child block and mixed row, and a class byte per exit. A descent
 //! of a fully grown tree touches a quarter as many lines as it has levels instead of a third.
-//! With SSSE3 (the AVX2 kernel) a byte shuffle looks up the row's ranks for all 15 splits, one
-//! compare and a byte-mask move give their 15 decisions, and the exit is two table lookups
-//! (the top three levels' exit, then the fourth level's split below it); the portable kernel
-//! makes the 4 decisions on the row's path one by one.
+//! A byte shuffle (SSSE3, run in the AVX2 context) looks up the row's ranks for all 15
+//! splits, one compare and a byte-mask move give their 15 decisions, and the exit is two table
+//! lookups (the top three levels' exit, then the fourth level's split below it).
+//!
+//! This is the forest's fast layout, built only for CPUs with AVX2 (x86-64 level v3): a portable
+//! walk of it, deciding the 4 splits on the row's path one by one, was no faster than the
+//! float blocks of [`BlockedForest`](super::BlockedForest), which are the one path of every
+//! other CPU and forest. On the 200k forest of the README's benchmarks the single row went from
+//! 8.55–8.70 µs (float blocks) to 6.39–6.95 µs.
 //!
 //! Predictions are bit-identical to the arena walk: the same decisions, and the same `f32`
 //! additions in tree order.
+
+#![cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 
 use prefetch_index::prefetch_index;
 #[cfg(target_arch = "x86_64")]
@@ -35,6 +42,7 @@ use crate::three_levels::exit_of;
 /// Split levels per block.
 const LEVELS: usize = 4;
 /// Split slots per block (the sixteenth byte is unused).
+#[cfg(test)]
 const SLOTS: usize = (1 << LEVELS) - 1;
 /// Exits per block.
 const EXITS: usize = 1 << LEVELS;
@@ -94,14 +102,16 @@ pub struct RankedBlocks {
 
 impl RankedBlocks {
     /// Lays out `trees` (at least one, all with the first one's feature and class counts) for
-    /// `kernel`, or `None` when the kernel does not run on this CPU, there are more than
+    /// `kernel`, or `None` when the kernel is [`Kernel::Portable`] or does not run on this CPU,
+    /// there are more than
     /// [`MAX_FEATURES`] features or 254 classes, a feature has more than
     /// [`MAX_FEATURE_THRESHOLDS`] distinct thresholds, a threshold is `NaN`, or an arena is
     /// malformed (callers then keep another layout).
     pub fn build(trees: &[DecisionTree], kernel: Kernel) -> Option<RankedBlocks> {
         let first = trees.first()?;
         let (k, nf) = (first.n_classes, first.n_features);
-        if !kernel.is_supported()
+        if kernel == Kernel::Portable
+            || !kernel.is_supported()
             || trees.iter().any(|t| t.n_classes != k || t.n_features != nf)
             || nf == 0
             || nf > MAX_FEATURES
@@ -200,14 +210,16 @@ impl RankedBlocks {
     /// afterwards.
     pub fn accumulate_row(&self, row: &[f32], out: &mut [f32]) {
         let ranks = self.rank_row(row);
-        match self.kernel {
-            #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2 | Kernel::Avx512 if let Some(simd) = V3::try_new() => simd.vectorize(
+        #[cfg(target_arch = "x86_64")]
+        {
+            let simd = simd();
+            simd.vectorize(
                 #[inline(always)]
                 || self.accumulate_row_with(Ssse3Exit(simd), &ranks, out),
-            ),
-            _ => self.accumulate_row_with(PortableExit, &ranks, out),
+            )
         }
+        #[cfg(not(target_arch = "x86_64"))]
+        unreachable!("RankedBlocks are built only for x86-64 CPUs with AVX2 ({ranks:?}, {out:?})")
     }
 
     /// Adds every tree's class distributions for each row of `rows` (row-major, `n_features`
@@ -218,14 +230,16 @@ impl RankedBlocks {
         let nf = self.starts.len() - 1;
         let ranks: Vec<[u8; MAX_FEATURES]> = rows.chunks_exact(nf).map(|r| self.rank_row(r)).collect();
         debug_assert_eq!(out.len(), ranks.len() * self.n_classes);
-        match self.kernel {
-            #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2 | Kernel::Avx512 if let Some(simd) = V3::try_new() => simd.vectorize(
+        #[cfg(target_arch = "x86_64")]
+        {
+            let simd = simd();
+            simd.vectorize(
                 #[inline(always)]
                 || self.accumulate_block_with(Ssse3Exit(simd), &ranks, out),
-            ),
-            _ => self.accumulate_block_with(PortableExit, &ranks, out),
+            )
         }
+        #[cfg(not(target_arch = "x86_64"))]
+        unreachable!("RankedBlocks are built only for x86-64 CPUs with AVX2 ({ranks:?}, {out:?})")
     }
 
     #[inline(always)]
@@ -282,25 +296,16 @@ impl RankedBlocks {
     }
 }
 
-/// How a kernel finds the exit (0..16) by which a row of ranks leaves a block.
-trait Exit: Copy {
-    fn exit(self, ranks: &[u8; MAX_FEATURES], block: &RankedBlock) -> usize;
+/// The AVX2 context the layout was built for ([`RankedBlocks::build`] refuses CPUs without it).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn simd() -> V3 {
+    V3::try_new().expect("RankedBlocks are built only for CPUs with AVX2")
 }
 
-/// The 4 decisions on the row's path, one by one.
-#[derive(Clone, Copy)]
-struct PortableExit;
-
-impl Exit for PortableExit {
-    #[inline(always)]
-    fn exit(self, ranks: &[u8; MAX_FEATURES], block: &RankedBlock) -> usize {
-        let mut s = 0;
-        for _ in 0..LEVELS {
-            let b = ranks[usize::from(block.features[s]) & (MAX_FEATURES - 1)] as i8;
-            s = 2 * s + 1 + usize::from(b > block.ranks[s] as i8);
-        }
-        s - SLOTS
-    }
+/// How the layout finds the exit (0..16) by which a row of ranks leaves a block.
+trait Exit: Copy {
+    fn exit(self, ranks: &[u8; MAX_FEATURES], block: &RankedBlock) -> usize;
 }
 
 /// All 15 decisions at once: a byte shuffle, a compare and a byte-mask move (SSSE3, run in
@@ -368,17 +373,19 @@ mod tests {
         }
     }
 
-    /// Every kernel equals the float blocked walk (and so the arena walk) bit for bit, on the
-    /// data, on thresholds exactly, beyond the range and with NaN features.
+    /// The layout (for every SIMD kernel the CPU runs) equals the arena walk and the float
+    /// blocks bit for bit, single row and batch, on the data, on thresholds exactly, beyond the
+    /// range, with ±0, ±inf and NaN features.
     #[test]
-    fn ranked_blocks_equal_the_blocked_walk() {
+    fn ranked_blocks_equal_the_arena_walk() {
         for (nf, seed) in [(5, 1), (16, 2), (1, 3)] {
             let (trees, d) = forest(23, nf, seed);
             let blocked = BlockedForest::build_with(&trees, Kernel::Portable).unwrap();
             assert!(blocked.ranked_blocks().is_none());
             let thresholds: Vec<f32> =
                 trees.iter().flat_map(|t| t.nodes()).filter(|n| !n.is_leaf()).map(|n| n.threshold).collect();
-            for kernel in Kernel::supported() {
+            assert!(RankedBlocks::build(&trees, Kernel::Portable).is_none(), "no portable byte walk");
+            for kernel in Kernel::supported().into_iter().filter(|&k| k != Kernel::Portable) {
                 let ranked = RankedBlocks::build(&trees, kernel).unwrap();
                 assert_eq!(ranked.kernel(), kernel);
                 assert!(ranked.n_blocks() < blocked.n_blocks(), "four levels a block");
@@ -388,12 +395,18 @@ mod tests {
                     match r % 5 {
                         0 => row[r % nf] = f32::NAN,
                         1 => row[r % nf] = thresholds[r % thresholds.len()],
-                        2 => row[r % nf] = [f32::INFINITY, f32::NEG_INFINITY, -0.0, 9.0][r % 4],
+                        2 => row[r % nf] = [f32::INFINITY, f32::NEG_INFINITY, -0.0, 0.0, 9.0][r % 5],
                         _ => {}
                     }
-                    let (mut want, mut got) = ([0.25f32; 4], [0.25f32; 4]);
-                    blocked.accumulate_row(&row, &mut want);
+                    let (mut want, mut float, mut got) = ([0.25f32; 4], [0.25f32; 4], [0.25f32; 4]);
+                    for t in &trees {
+                        for (o, &p) in want.iter_mut().zip(t.proba_of(&row)) {
+                            *o += p;
+                        }
+                    }
+                    blocked.accumulate_row(&row, &mut float);
                     ranked.accumulate_row(&row, &mut got);
+                    assert_eq!(want.map(f32::to_bits), float.map(f32::to_bits), "{nf} features, row {r}");
                     assert_eq!(
                         want.map(f32::to_bits),
                         got.map(f32::to_bits),
@@ -415,9 +428,13 @@ mod tests {
 
     #[test]
     fn forests_beyond_the_byte_limits_are_refused() {
+        let kernel = Kernel::detect();
+        if kernel == Kernel::Portable {
+            return; // No layout to build on this CPU.
+        }
         let (trees, _) = forest(3, 17, 4);
-        assert!(RankedBlocks::build(&trees, Kernel::Portable).is_none(), "17 features");
-        assert!(RankedBlocks::build(&[], Kernel::Portable).is_none());
+        assert!(RankedBlocks::build(&trees, kernel).is_none(), "17 features");
+        assert!(RankedBlocks::build(&[], kernel).is_none());
         // 256 distinct thresholds on one feature: 256 stumps.
         let d = crate::Dataset::new(
             (0..512).map(|i| i as f32).collect(),
@@ -435,13 +452,13 @@ mod tests {
         let distinct: std::collections::BTreeSet<u32> =
             stumps.iter().map(|t| t.nodes()[0].threshold.to_bits()).collect();
         assert_eq!(distinct.len(), 256);
-        assert!(RankedBlocks::build(&stumps, Kernel::Portable).is_none(), "256 thresholds");
-        assert!(RankedBlocks::build(&stumps[..255], Kernel::Portable).is_some());
+        assert!(RankedBlocks::build(&stumps, kernel).is_none(), "256 thresholds");
+        assert!(RankedBlocks::build(&stumps[..255], kernel).is_some());
         let (small, _) = forest(2, 4, 5);
-        assert!(RankedBlocks::build(&small, Kernel::Portable).is_some());
+        assert!(RankedBlocks::build(&small, kernel).is_some());
         let mut small_nan = small.clone();
         let split = small_nan[0].nodes.iter().position(|n| !n.is_leaf()).unwrap();
         small_nan[0].nodes[split].threshold = f32::NAN;
-        assert!(RankedBlocks::build(&small_nan, Kernel::Portable).is_none(), "a NaN threshold");
+        assert!(RankedBlocks::build(&small_nan, kernel).is_none(), "a NaN threshold");
     }
 }

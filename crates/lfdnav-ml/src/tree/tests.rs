@@ -97,7 +97,7 @@ fn serde_round_trip_and_bad_child() {
     let back: DecisionTree = serde_json::from_str(&json).unwrap();
     assert_eq!(back, t);
     let mut v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    v["left"][0] = serde_json::json!(0);
+    v["nodes"][0] = serde_json::json!(1_000_000);
     let err = serde_json::from_value::<DecisionTree>(v).unwrap_err().to_string();
-    assert!(err.contains("nodes[0].left"), "{err}");
+    assert!(err.contains("nodes[0]: threshold 1000000 is out of range"), "{err}");
 }
