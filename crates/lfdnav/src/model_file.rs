@@ -4,16 +4,18 @@
 use std::path::Path;
 
 use crate::core::memory::FeatureSet;
-use crate::error::{invalid, Error, Result};
+use crate::error::{invalid, Context, Error, Result};
 use crate::ml::persist::Model;
 use crate::ml::{Classifier, XgbClassifier};
 use crate::ml::ensemble::VotingMode;
 use crate::spec::{Base, ModelSpec, VoteKind};
 use crate::N_ACTIONS;
 
-/// A model file: lfdnav's envelope or a real XGBoost JSON model, told apart by content.
+/// A model file: lfdnav's envelope (plain or gzip-compressed) or a real XGBoost JSON model, told
+/// apart by content.
 pub fn load_model(path: &Path) -> Result<Model> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io("cannot read", path, e))?;
+    // Plain or gzip-compressed JSON.
+    let text = crate::ml::persist::read_text(path).context_with(|| format!("cannot read {}", path.display()))?;
     parse_model(&text, path)
 }
 
