@@ -311,14 +311,54 @@ pub const TURN_PREFERENCE: [i32; 8] = [0, 1, -1, 2, -2, 3, -3, 4];
 /// floating-point epsilon: two routes tie exactly when their integer costs are equal, which for
 /// the map sizes we use happens exactly when they have the same numbers of straight and diagonal
 /// steps. The expert's labels are therefore consistent: equal situations get equal actions.
+///
+/// A world keeps one field per goal its episodes use (12,000 on the training maps), so a field
+/// keeps only what its queries read, 5 bytes a cell: the optimal-direction mask and the step
+/// counts of an optimal path; lengths are recomputed from the counts, exactly as
+/// they were first computed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CostToGo {
     goal: Cell,
     width: usize,
-    fixed: Vec<u32>,
-    length: Vec<f64>,
-    steps: Vec<u32>,
+    height: usize,
+    counts: StepCounts,
     optimal: Vec<u8>,
+}
+
+/// The numbers of straight and diagonal steps of an optimal path from each cell to the goal.
+#[derive(Debug, Clone, PartialEq)]
+enum StepCounts {
+    /// `straight << 16 | diagonal`, [`u32::MAX`] where the goal is unreachable: maps of fewer
+    /// than 2¹⁶ cells, where a simple path has fewer than `0xFFFF` steps of either kind.
+    Packed(Vec<u32>),
+    /// `[straight, diagonal]`, `None` where the goal is unreachable: larger maps.
+    Wide(Vec<Option<[u32; 2]>>),
+}
+
+impl StepCounts {
+    fn new(fixed: &[u32], straight: &[u32], diagonal: &[u32]) -> Self {
+        let reachable = |i: usize| fixed[i] != u32::MAX;
+        if fixed.len() < 1 << 16 {
+            StepCounts::Packed(
+                (0..fixed.len())
+                    .map(|i| if reachable(i) { straight[i] << 16 | diagonal[i] } else { u32::MAX })
+                    .collect(),
+            )
+        } else {
+            StepCounts::Wide(
+                (0..fixed.len()).map(|i| reachable(i).then(|| [straight[i], diagonal[i]])).collect(),
+            )
+        }
+    }
+
+    /// `(straight, diagonal)` of cell `i`, `None` when the goal is unreachable from it.
+    #[inline]
+    fn get(&self, i: usize) -> Option<(u32, u32)> {
+        match self {
+            StepCounts::Packed(v) => Some(v[i]).filter(|&p| p != u32::MAX).map(|p| (p >> 16, p & 0xFFFF)),
+            StepCounts::Wide(v) => v[i].map(|[s, d]| (s, d)),
+        }
+    }
 }
 
 impl CostToGo {
@@ -379,13 +419,8 @@ impl CostToGo {
                 }
             }
         }
-        let length = (0..n)
-            .map(
-                |i| if fixed[i] == u32::MAX { f64::INFINITY } else { exact_length(straight[i], diagonal[i]) },
-            )
-            .collect();
-        let steps = (0..n).map(|i| straight[i] + diagonal[i]).collect();
-        CostToGo { goal, width: graph.width, fixed, length, steps, optimal }
+        let counts = StepCounts::new(&fixed, &straight, &diagonal);
+        CostToGo { goal, width: graph.width, height: graph.height, counts, optimal }
     }
 
     /// The goal of this field.
@@ -395,21 +430,22 @@ impl CostToGo {
 
     #[inline]
     fn index(&self, cell: Cell) -> Option<usize> {
-        let h = self.fixed.len() / self.width.max(1);
-        (cell.x >= 0 && cell.y >= 0 && (cell.x as usize) < self.width && (cell.y as usize) < h)
+        (cell.x >= 0 && cell.y >= 0 && (cell.x as usize) < self.width && (cell.y as usize) < self.height)
             .then(|| cell.y as usize * self.width + cell.x as usize)
     }
 
     /// The optimal length from `cell` to the goal, `None` when unreachable (or blocked/outside).
     #[inline]
     pub fn cost(&self, cell: Cell) -> Option<f64> {
-        self.index(cell).map(|i| self.length[i]).filter(|l| l.is_finite())
+        let (s, d) = self.counts.get(self.index(cell)?)?;
+        Some(exact_length(s, d))
     }
 
     /// The number of steps of an optimal path from `cell` to the goal, `None` when unreachable.
     #[inline]
     pub fn steps(&self, cell: Cell) -> Option<usize> {
-        self.index(cell).filter(|&i| self.fixed[i] != u32::MAX).map(|i| self.steps[i] as usize)
+        let (s, d) = self.counts.get(self.index(cell)?)?;
+        Some((s + d) as usize)
     }
 
     /// The directions whose step from `cell` begins an optimal path (bit `d` = heading `d`); 0 at
@@ -521,6 +557,32 @@ mod tests {
             Some(Action::Left90)
         );
         assert_eq!(f.expert_action(Pose::new(Cell::new(4, 0), north)), None, "at the goal");
+    }
+
+    #[test]
+    fn large_maps_keep_wide_step_counts() {
+        // 300 × 220 = 66,000 cells: past the packed counts' 2^16 cells.
+        let mut grid = random_grid(5, 300, 220, 0.2);
+        let goal = Cell::new(150, 110);
+        grid.set_blocked(goal, false).unwrap();
+        let graph = StepGraph::new(&grid);
+        let field = CostToGo::new(&graph, goal);
+        assert!(matches!(field.counts, StepCounts::Wide(_)));
+        let mut ws = AStar::new();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for _ in 0..40 {
+            let start = Cell::new(rng.random_range(0..300), rng.random_range(0..220));
+            match ws.search(&graph, start, goal) {
+                Some(p) => {
+                    assert!((field.cost(start).unwrap() - p.length).abs() < 1e-9, "{start:?}");
+                    assert_eq!(field.steps(start), Some(p.steps()));
+                }
+                None => assert_eq!((field.cost(start), field.steps(start)), (None, None), "{start:?}"),
+            }
+        }
+        assert_eq!(field.cost(Cell::new(300, 0)), None);
+        let small = CostToGo::new(&StepGraph::new(&OccupancyGrid::new(53, 53)), Cell::new(1, 1));
+        assert!(matches!(small.counts, StepCounts::Packed(_)));
     }
 
     #[test]

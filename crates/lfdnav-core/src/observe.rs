@@ -139,21 +139,28 @@ fn segment_touches_cell(a: Cell, b: Cell, c: Cell) -> bool {
     lo_n * hi_d <= hi_n * lo_d
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-struct GoalCell {
-    dr: f32,
-    sector: u8,
-    visible: bool,
+/// Bit of a [`GoalView`] cell byte set when the goal is visible (within range, line of sight).
+const VISIBLE: u8 = 1 << 3;
+
+/// The Euclidean distance between the centres of `c` and `goal`, in `f32` (DR).
+#[inline]
+fn goal_distance(c: Cell, goal: Cell) -> f32 {
+    let (dx, dy) = ((goal.x - c.x) as f32, (goal.y - c.y) as f32);
+    (dx * dx + dy * dy).sqrt()
 }
 
 /// GR/DG/DR of one goal for every cell of one map, precomputed for a given sonar range `R`.
+///
+/// One byte a cell (a world keeps a view per goal its episodes use): the absolute bearing sector
+/// of the goal (bits 0–2) and whether it is visible (bit 3). DR is recomputed from the two cells
+/// by the same `f32` arithmetic, so it is the same number as a stored one.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GoalView {
     goal: Cell,
     width: usize,
     height: usize,
     max_range: f32,
-    cells: Vec<GoalCell>,
+    cells: Vec<u8>,
 }
 
 impl GoalView {
@@ -175,13 +182,15 @@ impl GoalView {
             .iter_cells()
             .map(|c| {
                 if c == goal {
-                    return GoalCell::default();
+                    return 0;
                 }
-                let (dx, dy) = ((goal.x - c.x) as f32, (goal.y - c.y) as f32);
-                let dr = (dx * dx + dy * dy).sqrt();
-                let sector = sector_of(bearing(c, goal)) as u8;
-                let visible = dr <= max_range && line_of_sight(grid, c, goal);
-                GoalCell { dr, sector, visible }
+                let sector = sector_of(bearing(c, goal)) as u8 & 7;
+                let visible = goal_distance(c, goal) <= max_range && line_of_sight(grid, c, goal);
+                if visible {
+                    sector | VISIBLE
+                } else {
+                    sector
+                }
             })
             .collect();
         GoalView { goal, width: grid.width(), height: grid.height(), max_range, cells }
@@ -205,9 +214,9 @@ impl GoalView {
             return (0, 0, 0.0);
         }
         let gc = self.cells[c.y as usize * self.width + c.x as usize];
-        let gr = (gc.sector.wrapping_sub(pose.heading.index())) & 7;
-        let dg = if gc.visible { gr + 1 } else { 0 };
-        (gr, dg, gc.dr)
+        let gr = (gc.wrapping_sub(pose.heading.index())) & 7;
+        let dg = if gc & VISIBLE != 0 { gr + 1 } else { 0 };
+        (gr, dg, goal_distance(c, self.goal))
     }
 }
 

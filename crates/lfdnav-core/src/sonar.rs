@@ -6,8 +6,8 @@
 //!
 //! Because the robot always stands at a cell centre and the sonars always point along one of the 8
 //! grid directions, there are only `W·H·8` distinct rays per map. [`RangeTable::build`] casts each
-//! of them once (with parry2d) and stores the uncapped distance; a reading is then a table lookup
-//! followed by `min(·, R)`.
+//! of them once (by the grid march by default, or with parry2d) and stores the uncapped distance;
+//! a reading is then a table lookup followed by `min(·, R)`.
 //!
 //! ## Three ray casters
 //! [`CastMethod`] selects how the table is built: parry2d's [`Voxels`] shape (one voxel per blocked
@@ -17,9 +17,14 @@
 //! (see below); the benchmark `benches/sonar.rs` measures them. One run on a random 53×53 map
 //! (1,762 free cells, 14,096 rays; 2 shared cores, release): all rays cast with parry `Voxels`
 //! 14.8 ms, with the parry `Compound` 14.4 ms, by grid march 0.50 ms; a whole table build 17.9 ms,
-//! 13.3 ms and 0.59 ms. The default is parry `Voxels`; [`CastMethod::GridMarch`] gives the
-//! identical table about 30× faster. A reading, once the table exists, is a lookup (a full
-//! 11-number observation measured 13.7 ns).
+//! 13.3 ms and 0.59 ms. The default is therefore [`CastMethod::GridMarch`]: on a grid map it gives
+//! the identical table (the unit test below and the property test
+//! `parry_tables_equal_the_grid_march` in `tests/properties.rs` check the equality on random maps)
+//! about 30× faster, which takes the load of `lfdnav reproduce`'s 640 maps from 6–8 s to well
+//! under a second. parry2d stays the sensor model of reference — a ray cast against obstacle
+//! geometry, the one to use wherever the obstacles are not unit cells — and is selected with
+//! [`RangeTable::build_with`] or [`crate::World::with_cast_method`]. A reading, once the table
+//! exists, is a lookup (a full 11-number observation measured 13.7 ns).
 //!
 //! ## Corners: consistent with the no-corner-cutting rule
 //! A diagonal ray from a cell centre passes exactly through the corner points between cells. The
@@ -85,15 +90,17 @@ impl SonarConfig {
     }
 }
 
-/// How a [`RangeTable`] casts its rays.
+/// How a [`RangeTable`] casts its rays. All three give the same table on a grid map.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum CastMethod {
-    /// parry2d [`Voxels`]: one voxel per blocked cell and per border cell (the default).
-    #[default]
+    /// parry2d [`Voxels`]: one voxel per blocked cell and per border cell (the reference sensor
+    /// model: a ray cast against the obstacles' geometry).
     Voxels,
     /// parry2d [`Compound`] of cuboids: merged rectangles of blocked cells plus border slabs.
     Compound,
-    /// A plain walk along the grid with [`OccupancyGrid::can_step`] ([`grid_march`]).
+    /// A plain walk along the grid with [`OccupancyGrid::can_step`] ([`grid_march`]); the default,
+    /// about 30× faster than the parry casts for the identical table (module docs).
+    #[default]
     GridMarch,
 }
 
@@ -282,7 +289,7 @@ pub struct RangeTable {
 }
 
 impl RangeTable {
-    /// Builds the table with the default method (parry2d [`Voxels`]).
+    /// Builds the table with the default method ([`CastMethod::GridMarch`]).
     ///
     /// ```
     /// use lfdnav_core::{Cell, Heading, OccupancyGrid, RangeTable};

@@ -39,8 +39,8 @@ pub struct World {
 }
 
 impl World {
-    /// Builds the world of `grid` with sensor model `sonar` (checked), casting the sonar table with
-    /// parry2d voxels.
+    /// Builds the world of `grid` with sensor model `sonar` (checked), the sonar table cast by the
+    /// default [`CastMethod`] (the grid march; [`World::with_cast_method`] selects parry2d).
     ///
     /// ```
     /// use lfdnav_core::{Cell, Heading, OccupancyGrid, Pose, SonarConfig, World};
@@ -56,7 +56,8 @@ impl World {
         Self::with_cast_method(grid, sonar, CastMethod::default())
     }
 
-    /// As [`World::new`], choosing how the sonar table is cast (all methods give the same table).
+    /// As [`World::new`], choosing how the sonar table is cast (all methods give the same table on a
+    /// grid map; parry2d's [`CastMethod::Voxels`] is the sensor model of reference).
     pub fn with_cast_method(grid: OccupancyGrid, sonar: SonarConfig, method: CastMethod) -> Result<Self> {
         sonar.check()?;
         if grid.width() == 0 || grid.height() == 0 {

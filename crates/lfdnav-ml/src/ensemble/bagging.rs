@@ -2,6 +2,8 @@
 //! parallel, averaged by their class probabilities (scikit-learn's `BaggingClassifier`).
 //! Generic over any [`WeightedFit`] learner.
 
+use std::sync::Arc;
+
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -119,6 +121,9 @@ where
 
 /// A fitted bagging ensemble: the mean of its members' class probabilities.
 ///
+/// The members are shared (`Arc`): a clone — a model reused by several votes, a round-0 model
+/// kept beside later ones — costs no copy of the trees.
+///
 /// ```
 /// use lfdnav_ml::{ensemble::BaggingParams, synth, Classifier, Fit};
 /// let d = synth::blobs(300, 2, 3, 3.0, 1);
@@ -135,7 +140,7 @@ where
     deserialize = "M: serde::de::DeserializeOwned + Classifier"
 ))]
 pub struct BaggingClassifier<M> {
-    estimators: Vec<M>,
+    estimators: Arc<[M]>,
     n_features: usize,
     n_classes: usize,
 }
@@ -161,7 +166,7 @@ impl<M: serde::de::DeserializeOwned + Classifier> TryFrom<BaggingIn<M>> for Bagg
 
 impl<M: Clone> From<BaggingClassifier<M>> for BaggingRepr<M> {
     fn from(b: BaggingClassifier<M>) -> Self {
-        BaggingRepr { estimators: b.estimators }
+        BaggingRepr { estimators: b.estimators.to_vec() }
     }
 }
 
@@ -169,7 +174,7 @@ impl<M: Classifier> BaggingClassifier<M> {
     fn from_members(estimators: Vec<M>) -> std::result::Result<Self, String> {
         let (n_features, n_classes) =
             check_members(&estimators).map_err(|e| e.replace("members", "estimators"))?;
-        Ok(BaggingClassifier { estimators, n_features, n_classes })
+        Ok(BaggingClassifier { estimators: estimators.into(), n_features, n_classes })
     }
     /// An ensemble of fitted members (at least one, all with the same feature and class counts).
     pub fn new(estimators: Vec<M>) -> Result<Self> {
@@ -190,7 +195,7 @@ impl<M: Classifier> Classifier for BaggingClassifier<M> {
     }
     fn predict_proba_row(&self, row: &[f32], out: &mut [f32]) {
         out.iter_mut().for_each(|o| *o = 0.0);
-        for m in &self.estimators {
+        for m in self.estimators.iter() {
             add_proba(m, row, 1.0, out);
         }
         let inv = 1.0 / self.estimators.len() as f32;

@@ -2,6 +2,8 @@
 //! drawn per split), 100 trees by default, fitted in parallel on features binned once.
 //! Probabilities are the mean of the trees' (scikit-learn's rule).
 
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 
 use super::bagging::{BaggingClassifier, BaggingParams, BaggingValidParams};
@@ -127,11 +129,12 @@ impl Fit for RandomForestValidParams {
 ///
 /// Besides its trees (what is saved), it holds their [`BlockedForest`] layout, rebuilt whenever
 /// a forest is made (fitted, deserialized or built from trees), which every prediction walks.
+/// Trees and layout are shared (`Arc`): a clone (a forest reused by several votes) copies neither.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(from = "BaggingClassifier<DecisionTree>", into = "BaggingClassifier<DecisionTree>")]
 pub struct RandomForestClassifier {
     forest: BaggingClassifier<DecisionTree>,
-    layout: Option<BlockedForest>,
+    layout: Option<Arc<BlockedForest>>,
 }
 
 impl PartialEq for RandomForestClassifier {
@@ -143,7 +146,7 @@ impl PartialEq for RandomForestClassifier {
 
 impl From<BaggingClassifier<DecisionTree>> for RandomForestClassifier {
     fn from(forest: BaggingClassifier<DecisionTree>) -> Self {
-        let layout = BlockedForest::build(forest.estimators());
+        let layout = BlockedForest::build(forest.estimators()).map(Arc::new);
         RandomForestClassifier { forest, layout }
     }
 }
@@ -168,7 +171,7 @@ impl RandomForestClassifier {
     /// The blocked inference layout of the trees (`None` only for forests that do not fit it,
     /// which then predict by walking the tree arenas).
     pub fn layout(&self) -> Option<&BlockedForest> {
-        self.layout.as_ref()
+        self.layout.as_deref()
     }
 
     /// Sums of the trees' class distributions of `row` by walking each tree's arena: the
