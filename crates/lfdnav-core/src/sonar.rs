@@ -20,8 +20,10 @@
 //! 13.3 ms and 0.59 ms. The default is therefore [`CastMethod::GridMarch`]: on a grid map it gives
 //! the identical table (the unit test below and the property test
 //! `parry_tables_equal_the_grid_march` in `tests/properties.rs` check the equality on random maps)
-//! about 30× faster, which takes the load of `lfdnav reproduce`'s 640 maps from 6–8 s to well
-//! under a second. parry2d stays the sensor model of reference — a ray cast against obstacle
+//! about 30× faster. One pair of runs of `lfdnav reproduce --dagger-rounds 0` on a heavily shared
+//! machine (load average 12–15 on 2 cores, so both far above a quiet run): `load_s` of the 640
+//! maps 123.7 s with parry `Voxels`, 3.63 s with the grid march, identical `results.json`
+//! metrics and outcomes. parry2d stays the sensor model of reference — a ray cast against obstacle
 //! geometry, the one to use wherever the obstacles are not unit cells — and is selected with
 //! [`RangeTable::build_with`] or [`crate::World::with_cast_method`]. A reading, once the table
 //! exists, is a lookup (a full 11-number observation measured 13.7 ns).
