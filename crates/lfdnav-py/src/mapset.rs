@@ -89,7 +89,6 @@ fn build_worlds(py: Python<'_>, set: &Arc<MapSet>, sonar: SonarConfig) -> PyResu
     Ok(Arc::new(built))
 }
 
-
 /// A route from Python: `(map_name, (sx, sy), (gx, gy))`.
 pub type PyRoute = (String, (i64, i64), (i64, i64));
 

@@ -5,9 +5,9 @@ use std::path::Path;
 
 use crate::core::memory::FeatureSet;
 use crate::error::{invalid, Context, Error, Result};
+use crate::ml::ensemble::VotingMode;
 use crate::ml::persist::Model;
 use crate::ml::{Classifier, XgbClassifier};
-use crate::ml::ensemble::VotingMode;
 use crate::spec::{Base, ModelSpec, VoteKind};
 use crate::N_ACTIONS;
 
@@ -15,7 +15,8 @@ use crate::N_ACTIONS;
 /// apart by content.
 pub fn load_model(path: &Path) -> Result<Model> {
     // Plain or gzip-compressed JSON.
-    let text = crate::ml::persist::read_text(path).context_with(|| format!("cannot read {}", path.display()))?;
+    let text =
+        crate::ml::persist::read_text(path).context_with(|| format!("cannot read {}", path.display()))?;
     parse_model(&text, path)
 }
 
