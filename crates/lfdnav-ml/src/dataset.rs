@@ -23,7 +23,7 @@ impl<'a> FeaturesView<'a> {
         if n_features == 0 {
             return Err(MlError::InvalidData("n_features must be at least 1".into()));
         }
-        if data.len() % n_features != 0 {
+        if !data.len().is_multiple_of(n_features) {
             return Err(MlError::InvalidData(format!(
                 "{} values do not make whole rows of {n_features} features",
                 data.len()

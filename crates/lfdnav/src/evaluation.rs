@@ -2,7 +2,7 @@
 //! as the paper does.
 
 use crate::core::episode::{
-    derive_seed, evaluate, EpisodeConfig, EpisodeResult, ExpertPolicy, Outcome, Summary,
+    derive_seed, evaluate, EpisodeConfig, EpisodeResult, ExpertPolicy, Summary,
 };
 use crate::error::Result;
 use crate::ml::Classifier;
@@ -48,16 +48,6 @@ pub fn run_expert(set: &LoadedSet, config: &EpisodeConfig) -> Result<Vec<Episode
     Ok(evaluate(&set.jobs(), |_| ExpertPolicy, config)?)
 }
 
-/// The outcome's name in JSON.
-pub fn outcome_name(o: Outcome) -> &'static str {
-    match o {
-        Outcome::Success => "success",
-        Outcome::Collision => "collision",
-        Outcome::Loop => "loop",
-        Outcome::StepLimit => "step_limit",
-    }
-}
-
 /// `results.summary()`: the paper's TR/TE/TP and outcome counts of a slice of episodes.
 pub trait Episodes {
     /// [`Summary::from_results`] of these episodes.
@@ -94,7 +84,7 @@ pub fn episode_records(set: &LoadedSet, results: &[EpisodeResult]) -> Vec<Episod
                 sy: route.start.y,
                 gx: route.goal.x,
                 gy: route.goal.y,
-                outcome: outcome_name(r.outcome).into(),
+                outcome: r.outcome.name().into(),
                 steps: r.steps,
                 length: r.path_length,
                 time_s: r.wall_time.as_secs_f64(),

@@ -55,7 +55,7 @@ pub mod training;
 pub use error::{Error, Result};
 
 /// The number of actions, and so of classes a navigation policy predicts.
-pub const N_ACTIONS: usize = core::Action::ALL.len();
+pub const N_ACTIONS: usize = core::Action::COUNT;
 
 /// The names a navigation program uses most, in one `use`.
 pub mod prelude {

@@ -6,9 +6,8 @@ use std::path::Path;
 use crate::core::memory::FeatureSet;
 use crate::error::{invalid, Context, Result};
 use crate::ml::Dataset;
+use crate::N_ACTIONS;
 
-/// The paper's number of actions (classes).
-pub const N_ACTIONS: usize = 8;
 
 /// Rows of a feature set's features, and the `action` column when asked for.
 #[derive(Debug, Clone)]

@@ -9,7 +9,7 @@ use lfdnav_core::render::{write_render_png, RenderOptions, Trajectory, EXPERT_CO
 
 use crate::args::EvalArgs;
 use lfdnav::evaluation::{
-    episode_records, model_record, outcome_name, run_expert, run_model, run_model_sampled, scores,
+    episode_records, model_record, run_expert, run_model, run_model_sampled, scores,
 };
 use lfdnav::loaded::LoadedSet;
 use lfdnav::model_file::{check_policy_model, load_model, spec_of};
@@ -77,7 +77,7 @@ fn render(
         let stem = Path::new(map).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         let path = dir.join(format!("{safe}_{i:03}_{stem}.png"));
         let cells = |r: &EpisodeResult| r.trajectory.iter().map(|p| p.cell).collect::<Vec<_>>();
-        let label = format!("{model_name}: {}", outcome_name(r.outcome));
+        let label = format!("{model_name}: {}", r.outcome.name());
         write_render_png(
             &path,
             grid,

@@ -8,7 +8,6 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use lfdnav::core::episode::EpisodeResult;
-use lfdnav::evaluation::outcome_name;
 use lfdnav::loaded::LoadedSet;
 use lfdnav::protocols::reproduce::{reproduce, ReproduceRun};
 use lfdnav::report::{
@@ -104,7 +103,7 @@ fn trajectory_figure(
         let grid = val.worlds[r.map].grid();
         let cells = |e: &EpisodeResult| e.trajectory.iter().map(|p| (p.cell.x, p.cell.y)).collect::<Vec<_>>();
         panels.push(TrajectoryPanel {
-            title: format!("{name} ({})", outcome_name(results[i].outcome)),
+            title: format!("{name} ({})", results[i].outcome.name()),
             width: grid.width(),
             height: grid.height(),
             blocked: grid.cells().to_vec(),

@@ -10,7 +10,6 @@ use anyhow::{Context, Result};
 use lfdnav::core::episode::EpisodeResult;
 use lfdnav::core::episode::Summary;
 use lfdnav::core::render::{write_render_png, RenderOptions, Trajectory, EXPERT_COLOUR, POLICY_COLOUR};
-use lfdnav::evaluation::outcome_name;
 use lfdnav::protocols::unseen::{unseen, Failure, UnseenProtocol};
 
 use crate::args::UnseenArgs;
@@ -44,7 +43,7 @@ fn render_failure(path: &Path, f: &Failure, label: &str) -> Result<String> {
     let route = f.set.set.routes()[f.route].route;
     let grid = f.set.world_of(f.route).grid();
     let cells = |r: &EpisodeResult| r.trajectory.iter().map(|p| p.cell).collect::<Vec<_>>();
-    let outcome = outcome_name(f.episode.outcome);
+    let outcome = f.episode.outcome.name();
     write_render_png(
         path,
         grid,

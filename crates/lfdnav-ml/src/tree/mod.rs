@@ -296,7 +296,7 @@ fn from_preorder(r: TreeRepr) -> std::result::Result<DecisionTree, String> {
             table.push((f as u32, t));
         }
     }
-    if mixed.len() % k != 0 {
+    if !mixed.len().is_multiple_of(k) {
         return Err(format!("mixed: {} values, not a multiple of {k} classes", mixed.len()));
     }
     if mixed.iter().any(|v| !v.is_finite() || *v < 0.0) {
