@@ -85,6 +85,12 @@ fn ml_class(e: &lfdnav_ml::MlError, message: String) -> PyErr {
 /// the class (the core's and ml's as above, a bad file `ModelFormatError`, anything else
 /// `ValueError`); the message is the whole chain (`context: cause`).
 pub fn lib_err(e: lfdnav::Error) -> PyErr {
+    lib_err_with(e, |m| m)
+}
+
+/// [`lib_err`] with the message passed through `edit` (e.g. to name the settings as the caller
+/// spelled them).
+pub fn lib_err_with(e: lfdnav::Error, edit: impl FnOnce(String) -> String) -> PyErr {
     use lfdnav::Error as E;
     let mut message = e.to_string();
     let mut inner = &e;
@@ -92,6 +98,7 @@ pub fn lib_err(e: lfdnav::Error) -> PyErr {
         inner = source;
         message = format!("{message}: {inner}");
     }
+    let message = edit(message);
     match inner {
         E::Core(c) => core_class(c, message),
         E::Ml(m) => ml_class(m, message),

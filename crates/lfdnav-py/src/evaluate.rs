@@ -3,44 +3,30 @@
 
 use std::sync::Arc;
 
+use std::path::Path;
+
+use lfdnav::evaluation::outcome_name;
+use lfdnav::model_file::check_policy_model;
+use lfdnav::policy::{classifier_policy, mapped_policy};
 use lfdnav_core::episode::{
-    derive_seed, evaluate, run_episode, EpisodeConfig, EpisodeJob, EpisodeResult, Policy, StepContext,
+    derive_seed, evaluate, run_episode, EpisodeConfig, EpisodeResult, Policy, StepContext,
 };
-use lfdnav_core::{Action, MapSet, Outcome, Summary};
-use lfdnav_ml::persist::Model;
+use lfdnav_core::{Action, MapSet, Summary};
 use lfdnav_ml::Classifier;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::errors::core_err;
+use crate::errors::{core_err, lib_err};
 use crate::interrupt::run_interruptible;
 use crate::mapset::PyMapSet;
-use crate::model::{check_columns, NativeModel};
+use crate::model::NativeModel;
 
-/// A classifier driving the robot; class `k` means action `actions[k]`.
-struct MappedPolicy<'a> {
-    model: &'a Model,
-    actions: &'a [Action],
-}
-
-impl Policy for MappedPolicy<'_> {
-    fn act(&mut self, ctx: &StepContext<'_>) -> Action {
-        // `actions` has one entry per class (checked before the run).
-        self.actions[self.model.predict_row(ctx.observation.features())]
-    }
-}
-
-/// The action of each class index: `class_actions[k]` (defaults to `k`), each in 0..8.
+/// The action of each class index: `class_actions[k]` (defaults to `k`), each in 0..8 (that
+/// there is one per class is [`mapped_policy`]'s check).
 fn actions_of(n_classes: usize, class_actions: Option<Vec<i64>>) -> PyResult<Vec<Action>> {
     let list: Vec<i64> = class_actions.unwrap_or_else(|| (0..n_classes as i64).collect());
-    if list.len() != n_classes {
-        return Err(PyValueError::new_err(format!(
-            "the model has {n_classes} classes but {} class actions were given",
-            list.len()
-        )));
-    }
     list.iter()
         .map(|&a| {
             usize::try_from(a)
@@ -49,15 +35,6 @@ fn actions_of(n_classes: usize, class_actions: Option<Vec<i64>>) -> PyResult<Vec
                 .ok_or_else(|| PyValueError::new_err(format!("class label {a} is not an action index 0..7")))
         })
         .collect()
-}
-
-fn outcome_name(o: Outcome) -> &'static str {
-    match o {
-        Outcome::Success => "success",
-        Outcome::Collision => "collision",
-        Outcome::Loop => "loop",
-        Outcome::StepLimit => "step_limit",
-    }
 }
 
 /// The result dictionary: summary metrics and one record per episode.
@@ -99,14 +76,18 @@ pub fn evaluate_native<'py>(
     class_actions: Option<Vec<i64>>,
     seed: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    check_columns(model.model.n_features(), 11)?;
+    check_policy_model(&model.model, Path::new("the model")).map_err(lib_err)?;
     let actions = actions_of(model.model.n_classes(), class_actions)?;
-    let (set, worlds, m) = (maps.set.clone(), maps.worlds(py)?, Arc::clone(&model.model));
+    mapped_policy(&*model.model, &actions).map_err(lib_err)?;
+    let (loaded, m) = (maps.loaded(py)?, Arc::clone(&model.model));
     let results = run_interruptible(py, move || {
-        let jobs: Vec<EpisodeJob<'_>> =
-            set.routes().iter().map(|r| EpisodeJob { world: &worlds[r.map], route: r.route }).collect();
         let config = EpisodeConfig { seed, ..EpisodeConfig::default() };
-        evaluate(&jobs, |_| MappedPolicy { model: &m, actions: &actions }, &config)
+        // The actions were checked above: every policy is the mapped one.
+        evaluate(
+            &loaded.jobs(),
+            |_| mapped_policy(&*m, &actions).unwrap_or_else(|_| classifier_policy(&*m)),
+            &config,
+        )
     })?
     .map_err(core_err)?;
     report(py, &maps.set, &results)
@@ -162,12 +143,12 @@ pub fn evaluate_python<'py>(
     if !predict.is_callable() {
         return Err(PyTypeError::new_err("policy.predict must be callable"));
     }
-    let worlds = maps.worlds(py)?;
+    let loaded = maps.loaded(py)?;
     let config = EpisodeConfig { seed, ..EpisodeConfig::default() };
     let mut policy = PythonPolicy { predict, error: None };
-    let mut results = Vec::with_capacity(maps.set.routes().len());
-    for (i, r) in maps.set.routes().iter().enumerate() {
-        let res = run_episode(&worlds[r.map], &r.route, &mut policy, &config, derive_seed(seed, i as u64))
+    let mut results = Vec::with_capacity(loaded.n_routes());
+    for (i, job) in loaded.jobs().iter().enumerate() {
+        let res = run_episode(job.world, &job.route, &mut policy, &config, derive_seed(seed, i as u64))
             .map_err(core_err)?;
         if let Some(e) = policy.error.take() {
             return Err(e);

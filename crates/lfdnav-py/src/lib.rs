@@ -2,10 +2,12 @@
 //!
 //! The native module `lfdnav._lfdnav` behind the `lfdnav` Python package: maps ([`map`]), map
 //! sets with the shipped sets embedded ([`mapset`]), expert demonstrations ([`demos`]), fitted
-//! models ([`model`]), the validation protocol ([`evaluate`]) and a step-by-step simulator for the
-//! Gymnasium environment ([`sim`]). The bindings only convert: the work is done by `lfdnav-core`
-//! and `lfdnav-ml`, off the interpreter where it is long ([`interrupt`]); every Rust error becomes
-//! a specific Python exception ([`errors`]).
+//! models ([`model`]), the validation protocol ([`evaluate`]), the experiment protocols of the
+//! command line ([`protocols`]: reproduce, DAgger, robustness, unseen maps) and a step-by-step
+//! simulator for the Gymnasium environment ([`sim`]). The bindings only convert: the work is done
+//! by the `lfdnav` library crate (and `lfdnav-core`, `lfdnav-ml` under it), off the interpreter
+//! where it is long ([`interrupt`]); every Rust error becomes a specific Python exception
+//! ([`errors`]).
 
 use pyo3::prelude::*;
 
@@ -16,6 +18,7 @@ pub mod interrupt;
 pub mod map;
 pub mod mapset;
 pub mod model;
+pub mod protocols;
 pub mod sim;
 
 /// The native module `lfdnav._lfdnav`.
@@ -36,5 +39,10 @@ fn _lfdnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model::derive_seed, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::evaluate_native, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::evaluate_python, m)?)?;
+    m.add_function(wrap_pyfunction!(protocols::protocol_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(protocols::reproduce_native, m)?)?;
+    m.add_function(wrap_pyfunction!(protocols::dagger_native, m)?)?;
+    m.add_function(wrap_pyfunction!(protocols::robustness_native, m)?)?;
+    m.add_function(wrap_pyfunction!(protocols::unseen_native, m)?)?;
     Ok(())
 }

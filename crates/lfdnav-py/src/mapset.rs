@@ -4,18 +4,19 @@
 use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 
+use lfdnav::loaded::LoadedSet;
 use lfdnav_core::routes::RouteRecord;
 use lfdnav_core::{MapSet, Route, SonarConfig, World};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use rayon::prelude::*;
 
 use lfdnav::shipped::ShippedSet;
 
 use crate::errors::{core_err, lib_err};
 use crate::map::{cell_of, PyMap};
 
-/// A map set and, built on first use, one [`World`] per map (default sonar model).
+/// A map set and, built on first use, its [`LoadedSet`] (one [`World`] per map, default sonar
+/// model).
 #[pyclass(module = "lfdnav._lfdnav", name = "MapSet", frozen)]
 #[derive(Debug)]
 pub struct PyMapSet {
@@ -23,30 +24,30 @@ pub struct PyMapSet {
     pub set: Arc<MapSet>,
     /// Where it came from, for `repr`.
     pub origin: String,
-    worlds: OnceLock<Arc<Vec<World>>>,
+    loaded: OnceLock<Arc<LoadedSet>>,
 }
 
 impl PyMapSet {
     /// Wraps a set.
     pub fn new(set: MapSet, origin: String) -> Self {
-        PyMapSet { set: Arc::new(set), origin, worlds: OnceLock::new() }
+        PyMapSet { set: Arc::new(set), origin, loaded: OnceLock::new() }
     }
 
-    /// The worlds of the set's maps, in map order (built once, in parallel, interpreter released).
-    pub fn worlds(&self, py: Python<'_>) -> PyResult<Arc<Vec<World>>> {
-        if let Some(w) = self.worlds.get() {
-            return Ok(w.clone());
+    /// The set with its worlds ([`LoadedSet::from_set`], default sonar model), built once, in
+    /// parallel, with the interpreter released.
+    pub fn loaded(&self, py: Python<'_>) -> PyResult<Arc<LoadedSet>> {
+        if let Some(l) = self.loaded.get() {
+            return Ok(l.clone());
         }
-        let set = self.set.clone();
-        let built = py
-            .detach(move || {
-                set.maps()
-                    .par_iter()
-                    .map(|m| World::new((*m.grid).clone(), SonarConfig::default()))
-                    .collect::<lfdnav_core::Result<Vec<_>>>()
-            })
-            .map_err(core_err)?;
-        Ok(self.worlds.get_or_init(|| Arc::new(built)).clone())
+        let set = (*self.set).clone();
+        let built = py.detach(move || LoadedSet::from_set(set, SonarConfig::default())).map_err(lib_err)?;
+        Ok(self.loaded.get_or_init(|| Arc::new(built)).clone())
+    }
+
+    /// The worlds of the set's maps, in map order: [`PyMapSet::loaded`]'s, shared, for the
+    /// simulator and the demonstrations until they hold the [`LoadedSet`] itself.
+    pub fn worlds(&self, py: Python<'_>) -> PyResult<Arc<Vec<World>>> {
+        Ok(self.loaded(py)?.worlds.clone())
     }
 
     /// The set with its routes replaced by `routes` (each validated).

@@ -8,12 +8,11 @@ use std::sync::Arc;
 use lfdnav_ml::ensemble::{VotingClassifier, VotingMode};
 use lfdnav_ml::learner::{fit_learner, LearnerKind};
 use lfdnav_ml::persist::Model;
-use lfdnav_ml::{Classifier, Dataset, FeaturesView, MlError, XgbClassifier};
+use lfdnav_ml::{Classifier, Dataset, FeaturesView, XgbClassifier};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use crate::errors::{ml_err, InvalidDataError};
+use crate::errors::{lib_err, ml_err, InvalidDataError};
 use crate::interrupt::run_interruptible;
 
 /// A fitted model, shared (immutable) between Python objects and worker threads.
@@ -51,33 +50,6 @@ fn mode_of(name: &str) -> PyResult<VotingMode> {
         _ => Err(crate::errors::InvalidParameterError::new_err(format!(
             "invalid parameter voting: `{name}` is not hard or soft"
         ))),
-    }
-}
-
-/// A model file: lfdnav's JSON envelope or a real XGBoost JSON model, told apart by content.
-///
-/// ```
-/// let dir = std::env::temp_dir().join(format!("lfdnav-py-doc-{}", std::process::id()));
-/// std::fs::create_dir_all(&dir).unwrap();
-/// let p = dir.join("m.json");
-/// std::fs::write(&p, "{\"something\": 1}").unwrap();
-/// let e = _lfdnav::model::load_model_file(&p).unwrap_err().to_string();
-/// assert!(e.contains("neither an lfdnav model"), "{e}");
-/// assert!(_lfdnav::model::load_model_file(&dir.join("missing.json")).is_err());
-/// std::fs::remove_dir_all(&dir).unwrap();
-/// ```
-pub fn load_model_file(path: &std::path::Path) -> lfdnav_ml::Result<Model> {
-    let text =
-        std::fs::read_to_string(path).map_err(|source| MlError::Io { path: path.to_path_buf(), source })?;
-    if text.contains("\"format\"") && text.contains("lfdnav-model") {
-        lfdnav_ml::persist::from_json(&text, Some(path))
-    } else if text.contains("\"learner\"") {
-        Ok(Model::XgBoost(XgbClassifier::load(path)?))
-    } else {
-        Err(MlError::InvalidModel {
-            path: Some(path.to_path_buf()),
-            message: "neither an lfdnav model (no \"format\") nor an XGBoost model (no \"learner\")".into(),
-        })
     }
 }
 
@@ -133,7 +105,7 @@ impl NativeModel {
     /// Loads a model file written by `lfdnav train` / `save`, or a real XGBoost JSON model.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let model = py.detach(|| load_model_file(&path)).map_err(ml_err)?;
+        let model = py.detach(|| lfdnav::model_file::load_model(&path)).map_err(lib_err)?;
         Ok(NativeModel { model: Arc::new(model) })
     }
 
@@ -232,14 +204,4 @@ impl NativeModel {
 #[pyfunction]
 pub fn derive_seed(seed: u64, index: u64) -> u64 {
     lfdnav_core::episode::derive_seed(seed, index)
-}
-
-/// Errors unless `x` has `n` columns (used by the policy adapters).
-pub fn check_columns(n_features: usize, n: usize) -> PyResult<()> {
-    if n_features != n {
-        return Err(PyValueError::new_err(format!(
-            "the model takes {n_features} features; a navigation policy takes 11"
-        )));
-    }
-    Ok(())
 }

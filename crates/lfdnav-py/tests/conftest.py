@@ -43,3 +43,9 @@ def lfdnav_binary():
         if p.exists():
             return p
     return None
+
+
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers", "slow: runs the full paper pipeline (about 40 s of CPU); deselect with -m 'not slow'"
+    )

@@ -3,6 +3,7 @@
 //! model's episodes over it.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use rayon::prelude::*;
 
@@ -18,8 +19,9 @@ use crate::shipped::ShippedSet;
 pub struct LoadedSet {
     /// Maps and routes.
     pub set: MapSet,
-    /// One world per map.
-    pub worlds: Vec<World>,
+    /// One world per map, shared (a caller that keeps the worlds, such as the Python wheel's
+    /// simulator, holds them without copying or rebuilding them).
+    pub worlds: Arc<Vec<World>>,
     /// Each map's routes, in file order (the demonstration sources' routes).
     per_map: Vec<Vec<Route>>,
 }
@@ -56,7 +58,7 @@ impl LoadedSet {
         let per_map = (0..set.maps().len())
             .map(|m| set.routes().iter().filter(|r| r.map == m).map(|r| r.route).collect())
             .collect();
-        Ok(LoadedSet { set, worlds, per_map })
+        Ok(LoadedSet { set, worlds: Arc::new(worlds), per_map })
     }
 
     /// The sonar model the worlds were built with.
@@ -79,7 +81,7 @@ impl LoadedSet {
         self.set
             .maps()
             .iter()
-            .zip(&self.worlds)
+            .zip(self.worlds.iter())
             .zip(&self.per_map)
             .map(|((m, w), routes)| DemoSource { map: &m.name, world: w, routes })
             .collect()

@@ -5,6 +5,7 @@ paper's evaluation protocol and a Gymnasium environment, backed by Rust.
 >>> X, y = lfdnav.demos(lfdnav.validation_maps())
 >>> model = lfdnav.RandomForestClassifier(n_estimators=20, random_state=0).fit(X, y)
 >>> lfdnav.evaluate(model)["tr"]  # doctest: +SKIP
+>>> results, models = lfdnav.reproduce(seed=0, dagger_rounds=0)  # doctest: +SKIP
 """
 from ._lfdnav import (
     InvalidDataError,
@@ -21,6 +22,7 @@ from ._lfdnav import (
     validation_maps,
 )
 from ._api import ACTION_NAMES, FEATURE_NAMES, demos, evaluate
+from ._protocols import DaggerResult, ReproduceResult, dagger, reproduce, robustness, unseen
 from .estimators import (
     AdaBoostClassifier,
     BaggingClassifier,
@@ -39,6 +41,7 @@ __all__ = [
     "FEATURE_NAMES",
     "AdaBoostClassifier",
     "BaggingClassifier",
+    "DaggerResult",
     "DecisionTreeClassifier",
     "GradientBoostingClassifier",
     "InvalidDataError",
@@ -52,13 +55,18 @@ __all__ = [
     "NavEnv",
     "OutOfBoundsError",
     "RandomForestClassifier",
+    "ReproduceResult",
     "VotingClassifier",
     "XGBoostModel",
     "astar",
+    "dagger",
     "demos",
     "evaluate",
     "load_model",
+    "reproduce",
+    "robustness",
     "training_maps",
+    "unseen",
     "validation_maps",
 ]
 

@@ -1,0 +1,142 @@
+"""The command's experiment protocols: ``reproduce``, ``dagger``, ``robustness``, ``unseen``.
+
+Each takes the settings of its ``lfdnav`` subcommand as keyword arguments with the flags' names
+(``--dagger-rounds`` → ``dagger_rounds``) and defaults, and returns what the command prints with
+``--json`` as a dict, with the fitted models as estimators (:class:`lfdnav.LoadedModel`). The
+settings go to the Rust library as JSON and are read there into the protocol's config struct:
+an unknown keyword is a ``TypeError``, a value of the wrong type a ``TypeError``, a value out of
+range a ``ValueError``, each naming the argument. The run releases the interpreter; Ctrl-C stops
+it within 0.1 s.
+"""
+from __future__ import annotations
+
+import inspect
+import json
+import os
+from typing import Any, Callable, Dict, NamedTuple
+
+from . import _lfdnav
+from .estimators import LoadedModel
+
+
+class ReproduceResult(NamedTuple):
+    """What :func:`reproduce` returns."""
+
+    results: Dict[str, Any]
+    """``results.json`` (what ``lfdnav reproduce --json`` prints): ``seed``, ``episodes``,
+    ``expert``, ``models`` (one record per model: ``name``, ``kind``, ``members``, ``tr``, ``te_s``,
+    ``tp``, ``outcomes``, training metrics, ``fit_s``), ``dagger`` (when DAgger rows ran)."""
+    models: Dict[str, LoadedModel]
+    """The 26 fitted models keyed by spec (``rf``, ``xgb``, ``ada``, ``bag``, ``hard:rf+xgb``, ...),
+    in the paper's order."""
+
+
+class DaggerResult(NamedTuple):
+    """What :func:`dagger` returns."""
+
+    report: Dict[str, Any]
+    """What ``lfdnav dagger --json`` prints (``dagger.json``): the settings and ``rounds``."""
+    bc: LoadedModel
+    """The behaviour-cloning model (round 0; ``bc.json``)."""
+    model: LoadedModel
+    """The final round's model (``model.json``)."""
+
+
+def _json_value(value: Any) -> Any:
+    """A setting JSON cannot write as it is: a path as its text, a numpy scalar or array as its
+    value or list."""
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    tolist = getattr(value, "tolist", None)
+    if callable(tolist):
+        return tolist()
+    raise TypeError(f"a setting of type {type(value).__name__} is not a number, string, list or path")
+
+
+def _settings(kwargs: Dict[str, Any]) -> str:
+    return json.dumps(kwargs, default=_json_value, allow_nan=False)
+
+
+def _defaults(name: str) -> Dict[str, Any]:
+    return json.loads(_lfdnav.protocol_defaults(name))
+
+
+def _model(native: "_lfdnav.NativeModel") -> LoadedModel:
+    return LoadedModel._wrap(native, None)
+
+
+def _with_signature(name: str) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """Gives the function the keyword-only signature of protocol ``name``, defaults from Rust."""
+
+    def wrap(f: Callable[..., Any]) -> Callable[..., Any]:
+        params = [inspect.Parameter(k, inspect.Parameter.KEYWORD_ONLY, default=v) for k, v in _defaults(name).items()]
+        f.__signature__ = inspect.Signature(params, return_annotation=inspect.signature(f).return_annotation)  # type: ignore[attr-defined]
+        return f
+
+    return wrap
+
+
+@_with_signature("reproduce")
+def reproduce(**settings: Any) -> ReproduceResult:
+    """The paper in one run, as ``lfdnav reproduce``: the expert's demonstrations on the training
+    maps, the 26 models (4 base learners, 11 hard and 11 soft votes), their held-out metrics, 80
+    validation episodes each, and (``dagger_rounds`` > 0) DAgger rows for RF, XGB and the best vote.
+
+    Keyword arguments: the command's flags — ``maps`` (a folder with ``train/`` and ``validation/``;
+    ``None``: the shipped sets), ``seed``, ``sonar_range``, ``perturb``, ``rollouts``, ``restarts``,
+    ``set`` (a list of ``"key=value"`` / ``"learner.key=value"``), ``class_weight``,
+    ``test_fraction``, ``dagger_rounds``, ``dagger_beta``, ``dagger_fresh_maps``; defaults as the
+    command's (see ``inspect.signature(lfdnav.reproduce)``).
+
+    Returns ``(results, models)``: the ``results.json`` dict and the fitted models keyed by spec.
+    The same seed gives the command's records (``tests/test_protocols.py``).
+    """
+    text, models = _lfdnav.reproduce_native(_settings(settings))
+    return ReproduceResult(json.loads(text), {spec: _model(m) for spec, m in models})
+
+
+@_with_signature("dagger")
+def dagger(**settings: Any) -> DaggerResult:
+    """Behaviour cloning, then DAgger rounds, validated on the validation maps after each, as
+    ``lfdnav dagger``.
+
+    Keyword arguments: the command's flags — ``model`` (a spec: ``rf``, ``xgb``, ``ada``, ``bag``,
+    ``soft:rf+xgb``, ...), ``iterations``, ``beta_schedule``, ``set``, ``rollout_slip``,
+    ``rollout_sigma``, ``fresh_maps``, ``fresh_routes``, ``fresh_narrow``, ``features``, ``maps``,
+    ``sonar_range``, ``seed``.
+
+    Returns ``(report, bc, model)``: the ``--json`` report dict, the round-0 and the final model.
+    """
+    text, bc, model = _lfdnav.dagger_native(_settings(settings))
+    return DaggerResult(json.loads(text), _model(bc), _model(model))
+
+
+@_with_signature("robustness")
+def robustness(**settings: Any) -> Dict[str, Any]:
+    """TR of the behaviour-cloning and the DAgger model on the validation routes under sonar noise
+    (``sigmas``, no slip) and actuation slip (``slips``, no noise), as ``lfdnav robustness``.
+
+    Keyword arguments: the command's flags — ``models`` (a folder written by ``lfdnav dagger --out``
+    or ``None`` to train), ``sigmas``, ``slips`` (lists), ``repeats``, and flat, as the command takes
+    them, the training settings of :func:`dagger` (``iterations``, ``maps``, ``seed``, ...).
+
+    Returns the report: ``seed``, ``sonar_range``, ``routes`` (validation routes per repeat) and
+    ``points`` (``model``, ``sweep``, ``sigma``, ``slip``, ``episodes``, ``tr``, outcome counts).
+    """
+    return json.loads(_lfdnav.robustness_native(_settings(settings)))
+
+
+@_with_signature("unseen")
+def unseen(**settings: Any) -> Dict[str, Any]:
+    """TR on map families nothing was tuned on (generated rooms and mazes, MovingAI benchmark
+    maps) beside the validation set, for the behaviour-cloning and the DAgger model, as
+    ``lfdnav unseen``.
+
+    Keyword arguments: the command's flags — ``models``, ``maps_per_family``, ``routes_per_map``,
+    ``movingai`` (a folder; ``None``: the shipped benchmark maps), ``queries_per_map``, and flat
+    the training settings of :func:`dagger`.
+
+    Returns the report: ``seed``, ``sonar_range``, ``families``, ``rows`` (per family and model:
+    ``family``, ``model``, ``summary``) and ``maps`` (per family, map and model).
+    """
+    return json.loads(_lfdnav.unseen_native(_settings(settings)))

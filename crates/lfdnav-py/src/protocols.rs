@@ -1,0 +1,310 @@
+//! `lfdnav.reproduce`, `lfdnav.dagger`, `lfdnav.robustness`, `lfdnav.unseen`: the library's
+//! protocols ([`lfdnav::protocols`]) with the command's settings as keyword arguments.
+//!
+//! The Python layer passes the keyword arguments as one JSON object; each key is read into the
+//! protocol's config struct on its own first (so an unknown name or a value of the wrong type is
+//! an error naming that argument), then all of them together. `robustness` and `unseen` take
+//! the DAgger training settings flat, as their command does: a key that is not one of the
+//! protocol's own fields goes to its `train` config. The run happens on a worker thread with the
+//! interpreter released ([`crate::interrupt`]); the results come back as the JSON the command
+//! prints with `--json`, the fitted models as [`NativeModel`]s.
+
+use std::sync::Arc;
+
+use lfdnav::protocols::dagger::{dagger, DaggerProtocol};
+use lfdnav::protocols::reproduce::{reproduce, ReproduceProtocol};
+use lfdnav::protocols::robustness::{robustness, RobustnessProtocol};
+use lfdnav::protocols::unseen::{unseen, UnseenProtocol};
+use lfdnav::protocols::NoProgress;
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+use serde_json::{Map, Value};
+
+use crate::errors::lib_err_with;
+use crate::interrupt::run_interruptible;
+use crate::model::NativeModel;
+
+/// The key of the nested training settings of `robustness` and `unseen`.
+const TRAIN: &str = "train";
+
+/// The field names of a config struct (the keys of its default, serialised), sorted.
+fn field_names<P: Serialize + Default>() -> Vec<String> {
+    match serde_json::to_value(P::default()) {
+        Ok(Value::Object(m)) => m.keys().cloned().collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// The defaults of a config struct as a JSON object (keys sorted).
+fn defaults_of<P: Serialize + Default>() -> Map<String, Value> {
+    match serde_json::to_value(P::default()) {
+        Ok(Value::Object(m)) => m,
+        _ => Map::new(),
+    }
+}
+
+/// A keyword argument that cannot be used, and which Python exception it becomes.
+#[derive(Debug, Clone, PartialEq)]
+enum ArgError {
+    /// An unknown name or a value of the wrong type: `TypeError`.
+    Type(String),
+    /// A value of the right type that is out of range: `ValueError`.
+    Value(String),
+}
+
+impl From<ArgError> for PyErr {
+    fn from(e: ArgError) -> PyErr {
+        match e {
+            ArgError::Type(m) => PyTypeError::new_err(m),
+            ArgError::Value(m) => PyValueError::new_err(m),
+        }
+    }
+}
+
+/// A serde error of argument `key` of `func`: a type error for a value of the wrong type, a value
+/// error otherwise.
+fn bad_value(func: &str, key: &str, e: &serde_json::Error) -> ArgError {
+    let message = format!("{func}(): argument {key}: {e}");
+    if e.to_string().starts_with("invalid type") {
+        ArgError::Type(message)
+    } else {
+        ArgError::Value(message)
+    }
+}
+
+/// The error of an unknown keyword argument.
+fn unknown(func: &str, key: &str) -> ArgError {
+    ArgError::Type(format!("{func}() got an unexpected keyword argument '{key}'"))
+}
+
+/// Reads `kwargs` into `P`: each key alone first (an unknown key or a bad value is an error
+/// naming it), then all together (missing keys keep `P`'s defaults).
+fn read_config<P: DeserializeOwned + Serialize + Default>(
+    func: &str,
+    kwargs: Map<String, Value>,
+) -> Result<P, ArgError> {
+    let names = field_names::<P>();
+    for (key, value) in &kwargs {
+        if !names.iter().any(|n| n == key) {
+            return Err(unknown(func, key));
+        }
+        let mut one = Map::new();
+        one.insert(key.clone(), value.clone());
+        serde_json::from_value::<P>(Value::Object(one)).map_err(|e| bad_value(func, key, &e))?;
+    }
+    serde_json::from_value(Value::Object(kwargs)).map_err(|e| ArgError::Value(format!("{func}(): {e}")))
+}
+
+/// Reads flat `kwargs` into a protocol `P` whose DAgger settings nest under `train`: the keys of
+/// `P`'s own fields (but `train`) stay, the others are read into `train`'s [`DaggerProtocol`].
+fn read_nested<P: DeserializeOwned + Serialize + Default>(
+    func: &str,
+    kwargs: Map<String, Value>,
+) -> Result<P, ArgError> {
+    let own: Vec<String> = field_names::<P>().into_iter().filter(|n| n != TRAIN).collect();
+    let mut top = Map::new();
+    let mut train = Map::new();
+    for (key, value) in kwargs {
+        if key == TRAIN {
+            return Err(unknown(func, &key));
+        } else if own.contains(&key) {
+            top.insert(key, value);
+        } else {
+            train.insert(key, value);
+        }
+    }
+    let train: DaggerProtocol = read_config(func, train)?;
+    read_config::<P>(func, top.clone())?;
+    let train = serde_json::to_value(train).map_err(|e| ArgError::Value(format!("{func}(): {e}")))?;
+    top.insert(TRAIN.into(), train);
+    serde_json::from_value(Value::Object(top)).map_err(|e| ArgError::Value(format!("{func}(): {e}")))
+}
+
+/// The keyword arguments from their JSON text (an object).
+fn kwargs_of(func: &str, kwargs_json: &str) -> Result<Map<String, Value>, ArgError> {
+    match serde_json::from_str(kwargs_json) {
+        Ok(Value::Object(m)) => Ok(m),
+        Ok(_) => Err(ArgError::Type(format!("{func}(): the settings must be keyword arguments"))),
+        Err(e) => Err(ArgError::Type(format!("{func}(): settings that are not JSON values: {e}"))),
+    }
+}
+
+fn json_err(e: serde_json::Error) -> PyErr {
+    pyo3::exceptions::PyRuntimeError::new_err(format!("cannot write the results as JSON: {e}"))
+}
+
+/// `message` with the `--flag` names of `names` written as the keyword arguments
+/// (`--test-fraction` → `test_fraction`), longest first (so `--fresh-maps` is not rewritten
+/// inside `--dagger-fresh-maps`).
+fn flags_as_keywords(message: String, names: &[String]) -> String {
+    let mut sorted: Vec<&String> = names.iter().collect();
+    sorted.sort_by_key(|n| std::cmp::Reverse(n.len()));
+    sorted.into_iter().fold(message, |m, n| m.replace(&format!("--{}", n.replace('_', "-")), n))
+}
+
+/// A library error of protocol `func`'s run as a Python exception ([`lib_err_with`]), its flags
+/// named as the keyword arguments.
+fn run_err(func: &str, e: lfdnav::Error) -> PyErr {
+    let names = names_of(func);
+    lib_err_with(e, |m| flags_as_keywords(m, &names))
+}
+
+/// The defaults of protocol `name` (`reproduce`, `dagger`, `robustness`, `unseen`) as the JSON
+/// object of its keyword arguments (flat: `robustness` and `unseen` list the training settings
+/// beside their own).
+#[pyfunction]
+pub fn protocol_defaults(name: &str) -> PyResult<String> {
+    Ok(defaults_json(name)?)
+}
+
+/// [`protocol_defaults`] as a Rust result.
+fn defaults_json(name: &str) -> Result<String, ArgError> {
+    let flat = |mut own: Map<String, Value>| {
+        own.remove(TRAIN);
+        own.extend(defaults_of::<DaggerProtocol>());
+        own
+    };
+    let m = match name {
+        "reproduce" => defaults_of::<ReproduceProtocol>(),
+        "dagger" => defaults_of::<DaggerProtocol>(),
+        "robustness" => flat(defaults_of::<RobustnessProtocol>()),
+        "unseen" => flat(defaults_of::<UnseenProtocol>()),
+        _ => return Err(ArgError::Value(format!("no protocol {name:?}"))),
+    };
+    serde_json::to_string(&m).map_err(|e| ArgError::Value(e.to_string()))
+}
+
+/// The keyword names of protocol `name`, for renaming flags in its errors.
+fn names_of(name: &str) -> Vec<String> {
+    defaults_json(name)
+        .ok()
+        .and_then(|t| serde_json::from_str::<Map<String, Value>>(&t).ok())
+        .map(|m| m.keys().cloned().collect())
+        .unwrap_or_default()
+}
+
+fn native(model: lfdnav::ml::persist::Model) -> NativeModel {
+    NativeModel { model: Arc::new(model) }
+}
+
+/// `lfdnav reproduce`: returns the `results.json` record (JSON text, what `--json` prints) and
+/// the 26 fitted models as `(spec, model)` in the paper's order.
+#[pyfunction]
+pub fn reproduce_native(py: Python<'_>, kwargs_json: &str) -> PyResult<(String, Vec<(String, NativeModel)>)> {
+    let p: ReproduceProtocol = read_config("reproduce", kwargs_of("reproduce", kwargs_json)?)?;
+    let run =
+        run_interruptible(py, move || reproduce(&p, &NoProgress))?.map_err(|e| run_err("reproduce", e))?;
+    let json = serde_json::to_string(&run.results).map_err(json_err)?;
+    let models = run.trained.into_iter().map(|t| (t.spec.to_string(), native(t.model))).collect();
+    Ok((json, models))
+}
+
+/// `lfdnav dagger`: returns the report (JSON text, what `--json` prints), the behaviour-cloning
+/// model (round 0) and the final model.
+#[pyfunction]
+pub fn dagger_native(py: Python<'_>, kwargs_json: &str) -> PyResult<(String, NativeModel, NativeModel)> {
+    let p: DaggerProtocol = read_config("dagger", kwargs_of("dagger", kwargs_json)?)?;
+    let (report, trained) = run_interruptible(py, move || {
+        dagger(&p, &NoProgress).map(|t| {
+            let report = t.report(&p);
+            (report, t)
+        })
+    })?
+    .map_err(|e| run_err("dagger", e))?;
+    let json = serde_json::to_string(&report).map_err(json_err)?;
+    Ok((json, native(trained.run.behaviour_cloning), native(trained.run.model)))
+}
+
+/// `lfdnav robustness`: returns the report (JSON text): `seed`, `sonar_range`, `routes` and the
+/// grid `points`.
+#[pyfunction]
+pub fn robustness_native(py: Python<'_>, kwargs_json: &str) -> PyResult<String> {
+    let p: RobustnessProtocol = read_nested("robustness", kwargs_of("robustness", kwargs_json)?)?;
+    let report =
+        run_interruptible(py, move || robustness(&p, &NoProgress))?.map_err(|e| run_err("robustness", e))?;
+    serde_json::to_string(&report).map_err(json_err)
+}
+
+/// `lfdnav unseen`: returns the report (JSON text): `seed`, `sonar_range`, `families` and the
+/// per-family `rows` and per-map `maps`.
+#[pyfunction]
+pub fn unseen_native(py: Python<'_>, kwargs_json: &str) -> PyResult<String> {
+    let p: UnseenProtocol = read_nested("unseen", kwargs_of("unseen", kwargs_json)?)?;
+    let run = run_interruptible(py, move || unseen(&p, &NoProgress))?.map_err(|e| run_err("unseen", e))?;
+    let report = serde_json::json!({
+        "seed": run.seed,
+        "sonar_range": run.sonar_range,
+        "families": run.families,
+        "rows": run.rows,
+        "maps": run.maps,
+    });
+    serde_json::to_string(&report).map_err(json_err)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn kwargs(text: &str) -> Map<String, Value> {
+        serde_json::from_str(text).unwrap()
+    }
+
+    impl ArgError {
+        fn message(&self) -> &str {
+            match self {
+                ArgError::Type(m) | ArgError::Value(m) => m,
+            }
+        }
+    }
+
+    #[test]
+    fn flat_settings_split_into_the_protocol_and_its_training() {
+        let p: RobustnessProtocol =
+            read_nested("robustness", kwargs(r#"{"repeats": 2, "iterations": 1, "seed": 4}"#)).unwrap();
+        assert_eq!((p.repeats, p.train.iterations, p.train.seed), (2, 1, 4));
+        assert_eq!(p.sigmas, RobustnessProtocol::default().sigmas);
+        let p: UnseenProtocol = read_nested("unseen", kwargs(r#"{"maps_per_family": 1}"#)).unwrap();
+        assert_eq!((p.maps_per_family, p.train), (1, DaggerProtocol::default()));
+        let p: ReproduceProtocol = read_config("reproduce", kwargs(r#"{"dagger_rounds": 0}"#)).unwrap();
+        assert_eq!(p, ReproduceProtocol { dagger_rounds: 0, ..ReproduceProtocol::default() });
+    }
+
+    #[test]
+    fn unknown_names_and_bad_values_are_errors_naming_them() {
+        for (func, text, name, is_type) in [
+            ("reproduce", r#"{"sed": 1}"#, "sed", true),
+            ("reproduce", r#"{"seed": "a"}"#, "seed", true),
+            ("reproduce", r#"{"seed": -1}"#, "seed", false),
+            ("robustness", r#"{"train": {}}"#, "train", true),
+            ("robustness", r#"{"iteratons": 1}"#, "iteratons", true),
+            ("unseen", r#"{"maps_per_family": 1.5}"#, "maps_per_family", true),
+        ] {
+            let e = match func {
+                "reproduce" => read_config::<ReproduceProtocol>(func, kwargs(text)).map(|_| ()),
+                "robustness" => read_nested::<RobustnessProtocol>(func, kwargs(text)).map(|_| ()),
+                _ => read_nested::<UnseenProtocol>(func, kwargs(text)).map(|_| ()),
+            }
+            .unwrap_err();
+            assert!(e.message().contains(name), "{text}: {e:?}");
+            assert_eq!(matches!(e, ArgError::Type(_)), is_type, "{text}: {e:?}");
+        }
+    }
+
+    #[test]
+    fn defaults_are_the_config_structs_flat() {
+        let d: Map<String, Value> = serde_json::from_str(&defaults_json("robustness").unwrap()).unwrap();
+        assert!(d.contains_key("sigmas") && d.contains_key("iterations") && !d.contains_key(TRAIN));
+        assert_eq!(d["iterations"], 8);
+        let d: Map<String, Value> = serde_json::from_str(&defaults_json("reproduce").unwrap()).unwrap();
+        assert_eq!((d["dagger_rounds"].as_u64(), d["seed"].as_u64()), (Some(2), Some(0)));
+    }
+
+    #[test]
+    fn flags_in_messages_become_keyword_names() {
+        let names = names_of("reproduce");
+        let m = flags_as_keywords("--test-fraction 2: bad; --dagger-fresh-maps".into(), &names);
+        assert_eq!(m, "test_fraction 2: bad; dagger_fresh_maps");
+    }
+}

@@ -1,0 +1,181 @@
+"""lfdnav.reproduce / dagger / robustness / unseen: the command's protocols with its settings as
+keyword arguments; the same records as its --json for the same seed."""
+import inspect
+import json
+import shutil
+import subprocess
+
+import pytest
+
+import lfdnav
+from conftest import MAPS, lfdnav_binary
+
+BIN = lfdnav_binary()
+needs_bin = pytest.mark.skipif(BIN is None, reason="no lfdnav binary (set LFDNAV_BIN or cargo build -p lfdnav-cli)")
+
+# Small DAgger settings: few trees, one round.
+SMALL = {"iterations": 1, "set": ["n_estimators=5"]}
+SMALL_FLAGS = ["--iterations", "1", "--set", "n_estimators=5"]
+
+
+def cli_json(*args):
+    out = subprocess.run([str(BIN), *map(str, args), "--json"], check=True, capture_output=True, text=True)
+    return json.loads(out.stdout)
+
+
+def copy_subset(src, dst, maps, routes_per_map):
+    """`maps` of the folder `src` with their first routes, as a map folder `dst`."""
+    dst.mkdir(parents=True)
+    lines = (src / "routes.csv").read_text().splitlines()
+    kept, count = [lines[0]], {}
+    for line in lines[1:]:
+        name = line.split(",")[0]
+        if name in maps and count.get(name, 0) < routes_per_map:
+            count[name] = count.get(name, 0) + 1
+            kept.append(line)
+    (dst / "routes.csv").write_text("\n".join(kept) + "\n")
+    for m in maps:
+        shutil.copy(src / m, dst / m)
+
+
+@pytest.fixture(scope="module")
+def small_maps(tmp_path_factory):
+    """A map folder with `train/` (4 training maps, 2 routes each) and `validation/` (4
+    validation maps, their 8 routes)."""
+    root = tmp_path_factory.mktemp("maps")
+    copy_subset(MAPS / "train", root / "train", ["easy_001.png", "medium_001.png", "hard_001.png", "hard_002.png"], 2)
+    copy_subset(MAPS / "validation", root / "validation", ["easy_01.png", "medium_01.png", "hard_01.png", "empty.png"], 2)
+    return root
+
+
+@pytest.fixture(scope="module")
+def small_dagger(small_maps):
+    return lfdnav.dagger(maps=small_maps, **SMALL)
+
+
+@pytest.fixture(scope="module")
+def models_dir(small_dagger, tmp_path_factory):
+    """A folder as `lfdnav dagger --out` writes it (bc.json, model.json), from Python."""
+    d = tmp_path_factory.mktemp("models")
+    small_dagger.bc.save(d / "bc.json")
+    small_dagger.model.save(d / "model.json")
+    return d
+
+
+def without_times(rounds):
+    return [{k: v for k, v in r.items() if not k.endswith("_s") and k not in ("validation", "rollouts")}
+            | {"validation": {k: v for k, v in r["validation"].items() if k != "te"}} for r in rounds]
+
+
+def test_signatures_are_the_flags_with_their_defaults():
+    p = inspect.signature(lfdnav.reproduce).parameters
+    assert (p["seed"].default, p["dagger_rounds"].default, p["test_fraction"].default) == (0, 2, 0.05)
+    assert p["maps"].default is None and p["class_weight"].default == "none"
+    assert all(q.kind is inspect.Parameter.KEYWORD_ONLY for q in p.values())
+    d = inspect.signature(lfdnav.dagger).parameters
+    assert (d["model"].default, d["iterations"].default, d["beta_schedule"].default) == ("rf", 8, "exp:0.5")
+    r = inspect.signature(lfdnav.robustness).parameters
+    assert r["sigmas"].default == [0.0, 0.05, 0.1, 0.2] and r["iterations"].default == 8 and "train" not in r
+    u = inspect.signature(lfdnav.unseen).parameters
+    assert (u["maps_per_family"].default, u["queries_per_map"].default, u["seed"].default) == (10, 12, 0)
+
+
+def test_bad_keywords_and_values_name_the_argument(small_maps, models_dir):
+    with pytest.raises(TypeError, match="sed"):
+        lfdnav.reproduce(sed=1)
+    with pytest.raises(TypeError, match="positional"):
+        lfdnav.reproduce(0)
+    with pytest.raises(TypeError, match="iterations"):
+        lfdnav.dagger(iterations="one")
+    with pytest.raises(ValueError, match="iterations"):
+        lfdnav.dagger(iterations=-1)
+    with pytest.raises(TypeError, match="sigmas"):
+        lfdnav.robustness(sigmas=0.1)
+    with pytest.raises(TypeError, match="train"):
+        lfdnav.robustness(train={"iterations": 1})
+    with pytest.raises(TypeError, match="maps_per_famly"):
+        lfdnav.unseen(maps_per_famly=1)
+    # Values the protocol refuses name the keyword, not the command's flag.
+    with pytest.raises(ValueError, match="^test_fraction 2"):
+        lfdnav.reproduce(test_fraction=2.0)
+    with pytest.raises(ValueError, match="repeats"):
+        lfdnav.robustness(models=models_dir, maps=small_maps, repeats=0)
+    with pytest.raises(ValueError, match="beta_schedule"):
+        lfdnav.dagger(maps=small_maps, beta_schedule="sometimes", **SMALL)
+    with pytest.raises(FileNotFoundError, match="no-such-folder"):
+        lfdnav.dagger(maps=small_maps / "no-such-folder", **SMALL)
+
+
+def test_dagger_returns_the_report_and_both_models(small_maps, small_dagger):
+    report, bc, model = small_dagger
+    assert (report["model"], report["iterations"], report["seed"]) == ("rf", 1, 0)
+    assert [r["round"] for r in report["rounds"]] == [0, 1]
+    assert report["rounds"][1]["rows"] > report["rounds"][0]["rows"]
+    assert isinstance(bc, lfdnav.LoadedModel) and model.n_features_in_ == 11
+    # The models are the rounds': evaluated again on the validation routes, the same TR.
+    for m, r in ((bc, report["rounds"][0]), (model, report["rounds"][1])):
+        assert lfdnav.evaluate(m, str(small_maps / "validation"))["tr"] == r["validation"]["tr"]
+
+
+def test_robustness_sweeps_both_models(small_maps, models_dir, small_dagger):
+    rep = lfdnav.robustness(models=models_dir, maps=small_maps, sigmas=[0, 0.1], slips=[0.2])
+    assert (rep["seed"], rep["routes"]) == (0, 8)
+    assert [(p["model"], p["sweep"], p["sigma"], p["slip"]) for p in rep["points"]] == [
+        (m, s, sigma, slip) for m in ("bc", "dagger") for s, sigma, slip in
+        (("sigma", 0.0, 0.0), ("sigma", 0.1, 0.0), ("slip", 0.0, 0.2))]
+    # Without noise and slip, the episodes are the plain validation ones.
+    for p, r in ((rep["points"][0], small_dagger.report["rounds"][0]), (rep["points"][3], small_dagger.report["rounds"][1])):
+        assert (p["episodes"], p["tr"]) == (8, r["validation"]["tr"])
+
+
+def test_unseen_runs_every_family(small_maps, models_dir, small_dagger):
+    rep = lfdnav.unseen(models=models_dir, maps=small_maps, maps_per_family=1, routes_per_map=1, queries_per_map=1)
+    assert rep["families"] == ["validation", "rooms", "maze", "movingai"]
+    assert [(r["family"], r["model"]) for r in rep["rows"]] == [
+        (f, m) for f in rep["families"] for m in ("expert", "bc", "dagger")]
+    assert rep["rows"][1]["summary"]["tr"] == small_dagger.report["rounds"][0]["validation"]["tr"]
+    assert all(r["summary"]["episodes"] == 1 for r in rep["maps"] if r["family"] in ("rooms", "maze"))
+
+
+@needs_bin
+def test_dagger_robustness_unseen_equal_the_cli(small_maps, small_dagger, tmp_path):
+    out = tmp_path / "dagger"
+    cli = cli_json("dagger", "--maps", small_maps, *SMALL_FLAGS, "--out", out)
+    assert without_times(cli["rounds"]) == without_times(small_dagger.report["rounds"])
+    assert {k: v for k, v in cli.items() if k != "rounds"} == {
+        k: v for k, v in small_dagger.report.items() if k != "rounds"}
+    # The CLI's models folder, read by both.
+    grid = {"sigmas": [0, 0.1], "slips": [0.2]}
+    py = lfdnav.robustness(models=out, maps=small_maps, **grid)
+    cli = cli_json("robustness", "--models", out, "--maps", small_maps, "--sigmas", "0,0.1", "--slips", "0.2",
+                   "--out", tmp_path / "rob")
+    assert cli["points"] == py["points"] and cli["seed"] == py["seed"] and cli["sonar_range"] == py["sonar_range"]
+    small = {"maps_per_family": 1, "routes_per_map": 1, "queries_per_map": 1}
+    py = lfdnav.unseen(models=out, maps=small_maps, **small)
+    cli = cli_json("unseen", "--models", out, "--maps", small_maps, "--maps-per-family", "1", "--routes-per-map", "1",
+                   "--queries-per-map", "1", "--out", tmp_path / "unseen")
+
+    def outcomes(rows):
+        return [{k: v for k, v in r.items() if k != "summary"}
+                | {k: v for k, v in r["summary"].items() if k != "te"} for r in rows]
+
+    assert outcomes(cli["rows"]) == outcomes(py["rows"]) and outcomes(cli["maps"]) == outcomes(py["maps"])
+
+
+@pytest.mark.slow
+@needs_bin
+def test_reproduce_equals_the_cli(tmp_path):
+    """The full paper pipeline twice (Python, then the command): about 40 s of CPU each."""
+    results, models = lfdnav.reproduce(seed=0, dagger_rounds=0)
+    cli = cli_json("reproduce", "--seed", "0", "--dagger-rounds", "0", "--out", tmp_path / "results")
+    assert len(results["models"]) == len(cli["models"]) == len(models) == 26
+    keys = ("name", "kind", "members", "tr", "tp", "outcomes", "accuracy", "precision", "recall", "f1")
+    for ours, theirs in zip(results["models"], cli["models"]):
+        assert {k: ours[k] for k in keys} == {k: theirs[k] for k in keys}, ours["name"]
+    assert (results["seed"], results["episodes"], results["test_fraction"]) == (0, 80, 0.05)
+    assert results["expert"]["tr"] == cli["expert"]["tr"] and "dagger" not in results
+    # The returned models are the records': spec keys in the paper's order, the same TR again.
+    assert list(models)[:4] == ["rf", "xgb", "ada", "bag"]
+    rf = results["models"][0]
+    assert (rf["name"], rf["kind"]) == ("RF", "base")
+    assert lfdnav.evaluate(models["rf"])["tr"] == rf["tr"]
