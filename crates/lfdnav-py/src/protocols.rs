@@ -31,18 +31,13 @@ const TRAIN: &str = "train";
 
 /// The field names of a config struct (the keys of its default, serialised), sorted.
 fn field_names<P: Serialize + Default>() -> Vec<String> {
-    match serde_json::to_value(P::default()) {
-        Ok(Value::Object(m)) => m.keys().cloned().collect(),
-        _ => Vec::new(),
-    }
+    defaults_of::<P>().keys().cloned().collect()
 }
 
-/// The defaults of a config struct as a JSON object (keys sorted).
+/// The defaults of a config struct as a JSON object (keys sorted). Written as text and read
+/// back, so an `f32` default is its shortest decimal (`0.05`), not its widening to `f64`.
 fn defaults_of<P: Serialize + Default>() -> Map<String, Value> {
-    match serde_json::to_value(P::default()) {
-        Ok(Value::Object(m)) => m,
-        _ => Map::new(),
-    }
+    serde_json::to_string(&P::default()).ok().and_then(|t| serde_json::from_str(&t).ok()).unwrap_or_default()
 }
 
 /// A keyword argument that cannot be used, and which Python exception it becomes.

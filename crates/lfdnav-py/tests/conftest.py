@@ -47,5 +47,5 @@ def lfdnav_binary():
 
 def pytest_configure(config):
     config.addinivalue_line(
-        "markers", "slow: runs the full paper pipeline (about 40 s of CPU); deselect with -m 'not slow'"
+        "markers", "slow: runs the full paper pipeline (about 2 minutes of CPU); deselect with -m 'not slow'"
     )

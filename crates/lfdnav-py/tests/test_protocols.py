@@ -14,8 +14,8 @@ BIN = lfdnav_binary()
 needs_bin = pytest.mark.skipif(BIN is None, reason="no lfdnav binary (set LFDNAV_BIN or cargo build -p lfdnav-cli)")
 
 # Small DAgger settings: few trees, one round.
-SMALL = {"iterations": 1, "set": ["n_estimators=5"]}
-SMALL_FLAGS = ["--iterations", "1", "--set", "n_estimators=5"]
+SMALL = {"iterations": 1, "set": ["n_estimators=10"]}
+SMALL_FLAGS = ["--iterations", "1", "--set", "n_estimators=10"]
 
 
 def cli_json(*args):
@@ -40,10 +40,11 @@ def copy_subset(src, dst, maps, routes_per_map):
 
 @pytest.fixture(scope="module")
 def small_maps(tmp_path_factory):
-    """A map folder with `train/` (4 training maps, 2 routes each) and `validation/` (4
+    """A map folder with `train/` (12 training maps, 5 routes each) and `validation/` (4
     validation maps, their 8 routes)."""
     root = tmp_path_factory.mktemp("maps")
-    copy_subset(MAPS / "train", root / "train", ["easy_001.png", "medium_001.png", "hard_001.png", "hard_002.png"], 2)
+    train = [f"{c}_{i:03d}.png" for c in ("easy", "medium", "hard") for i in range(1, 5)]
+    copy_subset(MAPS / "train", root / "train", train, 5)
     copy_subset(MAPS / "validation", root / "validation", ["easy_01.png", "medium_01.png", "hard_01.png", "empty.png"], 2)
     return root
 
@@ -111,6 +112,7 @@ def test_dagger_returns_the_report_and_both_models(small_maps, small_dagger):
     assert (report["model"], report["iterations"], report["seed"]) == ("rf", 1, 0)
     assert [r["round"] for r in report["rounds"]] == [0, 1]
     assert report["rounds"][1]["rows"] > report["rounds"][0]["rows"]
+    assert report["rounds"][1]["validation"]["tr"] > 0
     assert isinstance(bc, lfdnav.LoadedModel) and model.n_features_in_ == 11
     # The models are the rounds': evaluated again on the validation routes, the same TR.
     for m, r in ((bc, report["rounds"][0]), (model, report["rounds"][1])):
@@ -149,7 +151,12 @@ def test_dagger_robustness_unseen_equal_the_cli(small_maps, small_dagger, tmp_pa
     py = lfdnav.robustness(models=out, maps=small_maps, **grid)
     cli = cli_json("robustness", "--models", out, "--maps", small_maps, "--sigmas", "0,0.1", "--slips", "0.2",
                    "--out", tmp_path / "rob")
-    assert cli["points"] == py["points"] and cli["seed"] == py["seed"] and cli["sonar_range"] == py["sonar_range"]
+    # The command's --json widens the f32 grid values (0.1 → 0.10000000149011612).
+    def grid_point(p):
+        return p | {"sigma": round(p["sigma"], 6), "slip": round(p["slip"], 6)}
+
+    assert [grid_point(p) for p in cli["points"]] == [grid_point(p) for p in py["points"]]
+    assert (cli["seed"], cli["sonar_range"]) == (py["seed"], py["sonar_range"])
     small = {"maps_per_family": 1, "routes_per_map": 1, "queries_per_map": 1}
     py = lfdnav.unseen(models=out, maps=small_maps, **small)
     cli = cli_json("unseen", "--models", out, "--maps", small_maps, "--maps-per-family", "1", "--routes-per-map", "1",
@@ -165,7 +172,7 @@ def test_dagger_robustness_unseen_equal_the_cli(small_maps, small_dagger, tmp_pa
 @pytest.mark.slow
 @needs_bin
 def test_reproduce_equals_the_cli(tmp_path):
-    """The full paper pipeline twice (Python, then the command): about 40 s of CPU each."""
+    """The full paper pipeline twice (Python, then the command): about 2 minutes of CPU each."""
     results, models = lfdnav.reproduce(seed=0, dagger_rounds=0)
     cli = cli_json("reproduce", "--seed", "0", "--dagger-rounds", "0", "--out", tmp_path / "results")
     assert len(results["models"]) == len(cli["models"]) == len(models) == 26

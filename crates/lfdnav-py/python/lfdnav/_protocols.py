@@ -6,7 +6,7 @@ Each takes the settings of its ``lfdnav`` subcommand as keyword arguments with t
 settings go to the Rust library as JSON and are read there into the protocol's config struct:
 an unknown keyword is a ``TypeError``, a value of the wrong type a ``TypeError``, a value out of
 range a ``ValueError``, each naming the argument. The run releases the interpreter; Ctrl-C stops
-it within 0.1 s.
+it within a second (``tests/test_interrupt.py``).
 """
 from __future__ import annotations
 
