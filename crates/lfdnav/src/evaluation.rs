@@ -1,9 +1,7 @@
 //! Driving models (and the expert) over every route of a map set, and summarising the episodes
 //! as the paper does.
 
-use crate::core::episode::{
-    derive_seed, evaluate, EpisodeConfig, EpisodeResult, ExpertPolicy, Summary,
-};
+use crate::core::episode::{derive_seed, evaluate, EpisodeConfig, EpisodeResult, ExpertPolicy, Summary};
 use crate::error::Result;
 use crate::ml::Classifier;
 use rand::SeedableRng;

@@ -8,7 +8,6 @@ use crate::error::{invalid, Context, Result};
 use crate::ml::Dataset;
 use crate::N_ACTIONS;
 
-
 /// Rows of a feature set's features, and the `action` column when asked for.
 #[derive(Debug, Clone)]
 pub struct Table {

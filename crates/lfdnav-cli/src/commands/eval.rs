@@ -8,9 +8,7 @@ use lfdnav_core::episode::{EpisodeConfig, EpisodeResult};
 use lfdnav_core::render::{write_render_png, RenderOptions, Trajectory, EXPERT_COLOUR, POLICY_COLOUR};
 
 use crate::args::EvalArgs;
-use lfdnav::evaluation::{
-    episode_records, model_record, run_expert, run_model, run_model_sampled, scores,
-};
+use lfdnav::evaluation::{episode_records, model_record, run_expert, run_model, run_model_sampled, scores};
 use lfdnav::loaded::LoadedSet;
 use lfdnav::model_file::{check_policy_model, load_model, spec_of};
 use lfdnav::policy::ActionSampling;
