@@ -37,10 +37,10 @@ pub fn parse_model(text: &str, path: &Path) -> Result<Model> {
     } else if head.learner.is_some() {
         Model::XgBoost(XgbClassifier::from_json_str(text, path)?)
     } else {
-        invalid!(
+        return Err(Error::BadFile(format!(
             "{}: neither an lfdnav model (no \"format\") nor an XGBoost model (no \"learner\")",
             path.display()
-        );
+        )));
     };
     Ok(model)
 }
