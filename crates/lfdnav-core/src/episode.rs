@@ -105,7 +105,7 @@ pub enum StepLimit {
     /// optimal path from the start; when the goal is unreachable, `factor × (W + H)` stands in
     /// for it.
     Auto {
-        /// Multiple of the optimal number of steps (default 4, as in PAPER.md).
+        /// Multiple of the optimal number of steps (default 4, as in the paper, `docs/paper.md`).
         factor: f64,
         /// Lower bound (default 64 ≈ the width of a 53×53 validation map), so that a short route
         /// still leaves room for a detour or two.

@@ -4,7 +4,7 @@
 //! E, NE, N, NW, W, SW, S, SE. A left turn adds, a right turn subtracts, modulo 8.
 //!
 //! A [`Pose`] is a cell plus a heading; [`step`] applies an [`Action`] to a pose under the
-//! collision rule of PAPER.md, and [`default_start_heading`] is the start heading of a route.
+//! collision rule of the paper (`docs/paper.md`), and [`default_start_heading`] is the start heading of a route.
 
 use crate::grid::{Cell, OccupancyGrid, NEIGHBOUR_OFFSETS};
 
