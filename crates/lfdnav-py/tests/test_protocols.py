@@ -151,12 +151,8 @@ def test_dagger_robustness_unseen_equal_the_cli(small_maps, small_dagger, tmp_pa
     py = lfdnav.robustness(models=out, maps=small_maps, **grid)
     cli = cli_json("robustness", "--models", out, "--maps", small_maps, "--sigmas", "0,0.1", "--slips", "0.2",
                    "--out", tmp_path / "rob")
-    # The command's --json widens the f32 grid values (0.1 → 0.10000000149011612).
-    def grid_point(p):
-        return p | {"sigma": round(p["sigma"], 6), "slip": round(p["slip"], 6)}
-
-    assert [grid_point(p) for p in cli["points"]] == [grid_point(p) for p in py["points"]]
-    assert (cli["seed"], cli["sonar_range"]) == (py["seed"], py["sonar_range"])
+    # The command prints the library's report itself: the same record, grid values unwidened.
+    assert cli == py
     small = {"maps_per_family": 1, "routes_per_map": 1, "queries_per_map": 1}
     py = lfdnav.unseen(models=out, maps=small_maps, **small)
     cli = cli_json("unseen", "--models", out, "--maps", small_maps, "--maps-per-family", "1", "--routes-per-map", "1",

@@ -52,9 +52,7 @@ pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
         )?;
     }
     if a.json {
-        print_json(
-            &serde_json::json!({ "seed": report.seed, "sonar_range": report.sonar_range, "points": points }),
-        )?;
+        print_json(&report)?;
     } else {
         outln!(
             "{} validation routes × {} repeat(s), sonar range {}",
