@@ -74,9 +74,10 @@ def test_signatures_are_the_flags_with_their_defaults():
     assert p["maps"].default is None and p["class_weight"].default == "none"
     assert all(q.kind is inspect.Parameter.KEYWORD_ONLY for q in p.values())
     d = inspect.signature(lfdnav.dagger).parameters
-    assert (d["model"].default, d["iterations"].default, d["beta_schedule"].default) == ("rf", 8, "exp:0.5")
+    assert (d["model"].default, d["iterations"].default, d["beta_schedule"].default) == ("rf", 2, "constant:0.5")
+    assert (d["fresh_maps"].default, d["fresh_routes"].default) == (20, 20)
     r = inspect.signature(lfdnav.robustness).parameters
-    assert r["sigmas"].default == [0.0, 0.05, 0.1, 0.2] and r["iterations"].default == 8 and "train" not in r
+    assert r["sigmas"].default == [0.0, 0.05, 0.1, 0.2] and r["iterations"].default == 2 and "train" not in r
     u = inspect.signature(lfdnav.unseen).parameters
     assert (u["maps_per_family"].default, u["queries_per_map"].default, u["seed"].default) == (10, 12, 0)
 
