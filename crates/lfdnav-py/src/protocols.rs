@@ -291,7 +291,7 @@ mod tests {
     fn defaults_are_the_config_structs_flat() {
         let d: Map<String, Value> = serde_json::from_str(&defaults_json("robustness").unwrap()).unwrap();
         assert!(d.contains_key("sigmas") && d.contains_key("iterations") && !d.contains_key(TRAIN));
-        assert_eq!(d["iterations"], 8);
+        assert_eq!(d["iterations"], lfdnav_core::dagger::DEFAULT_ITERATIONS as u64);
         let d: Map<String, Value> = serde_json::from_str(&defaults_json("reproduce").unwrap()).unwrap();
         assert_eq!((d["dagger_rounds"].as_u64(), d["seed"].as_u64()), (Some(2), Some(0)));
     }
