@@ -5,46 +5,16 @@
 //! filled in from [`DemoOptions::default`] (the command line's defaults), so an option added to
 //! or removed from the core crate needs no change here.
 
-use lfdnav_core::demos::{expert_demonstrations_with, DemoOptions, DemoRow, DemoSource};
+use lfdnav_core::demos::DemoOptions;
 use lfdnav_core::memory::FeatureSet;
-use lfdnav_core::{MapSet, Route, World};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt};
 
-use crate::errors::core_err;
+use crate::errors::lib_err;
 use crate::interrupt::run_interruptible;
 use crate::mapset::{sonar_config, PyMapSet};
-
-/// Every route's demonstration under `options`, rows grouped by map (set order), then route,
-/// then rollout and step — the order of the `lfdnav demos` command's CSV.
-///
-/// ```
-/// use lfdnav_core::demos::DemoOptions;
-/// use lfdnav_core::routes::RouteRecord;
-/// use lfdnav_core::{Action, Cell, MapSet, OccupancyGrid, Route, SonarConfig, World};
-/// let r = |gx| RouteRecord::new("open", Route::new(Cell::new(0, 0), Cell::new(gx, 0)));
-/// let set = MapSet::from_parts(vec![("open".into(), OccupancyGrid::new(8, 8))], vec![r(5), r(3)]).unwrap();
-/// let worlds = [World::new((*set.maps()[0].grid).clone(), SonarConfig::default()).unwrap()];
-/// let rows = _lfdnav::demos::demo_rows(&set, &worlds, &DemoOptions::default()).unwrap();
-/// assert_eq!(rows.len(), 5 + 3);
-/// assert!(rows.iter().all(|row| row.action == Action::Forward));
-/// assert_eq!((rows[5].route, rows[5].step), (1, 0));
-/// ```
-pub fn demo_rows(set: &MapSet, worlds: &[World], options: &DemoOptions) -> lfdnav_core::Result<Vec<DemoRow>> {
-    let per_map: Vec<Vec<Route>> = (0..set.maps().len())
-        .map(|m| set.routes().iter().filter(|r| r.map == m).map(|r| r.route).collect())
-        .collect();
-    let sources: Vec<DemoSource<'_>> = set
-        .maps()
-        .iter()
-        .zip(worlds)
-        .zip(&per_map)
-        .map(|((m, w), routes)| DemoSource { map: &m.name, world: w, routes })
-        .collect();
-    expert_demonstrations_with(&sources, options)
-}
 
 /// A Python number or bool as JSON (for serde), or `None` for any other type.
 fn json_of(value: &Bound<'_, PyAny>) -> Option<serde_json::Value> {
@@ -139,10 +109,10 @@ pub fn demos_arrays<'py>(
     let features = features.parse::<FeatureSet>().map_err(|_| {
         PyValueError::new_err(format!("features must be 'paper' or 'memory', not {features:?}"))
     })?;
-    let set = maps.set.clone();
-    let worlds = maps.worlds_with(py, sonar_config(sonar_range)?)?;
+    let loaded = maps.loaded_with(py, sonar_config(sonar_range)?)?;
     let (x, y, m, r, s) = run_interruptible(py, move || {
-        let rows = demo_rows(&set, &worlds, &options)?;
+        let rows = loaded.demonstrations(&options)?;
+        let set = &loaded.set;
         let index: std::collections::HashMap<&str, i64> =
             set.maps().iter().enumerate().map(|(i, m)| (m.name.as_str(), i as i64)).collect();
         let mut x = Vec::with_capacity(rows.len() * features.len());
@@ -159,9 +129,9 @@ pub fn demos_arrays<'py>(
         let m: Vec<i64> = rows.iter().map(|r| index[r.map.as_str()]).collect();
         let rt: Vec<i64> = rows.iter().map(|r| r.route as i64).collect();
         let st: Vec<i64> = rows.iter().map(|r| r.step as i64).collect();
-        Ok::<_, lfdnav_core::Error>((x, y, m, rt, st))
+        Ok::<_, lfdnav::Error>((x, y, m, rt, st))
     })?
-    .map_err(core_err)?;
+    .map_err(lib_err)?;
     let n = y.len();
     let x = PyArray1::from_vec(py, x).reshape([n, features.len()])?;
     Ok((

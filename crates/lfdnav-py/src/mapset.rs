@@ -50,15 +50,20 @@ impl PyMapSet {
         Ok(self.loaded(py)?.worlds.clone())
     }
 
-    /// The worlds of the set's maps with sensor model `sonar` (checked): the cached ones for the
-    /// default model, otherwise a [`LoadedSet`] built anew (in parallel, interpreter released).
-    pub fn worlds_with(&self, py: Python<'_>, sonar: SonarConfig) -> PyResult<Arc<Vec<World>>> {
+    /// The set with its worlds for sensor model `sonar` (checked): the cached [`PyMapSet::loaded`]
+    /// for the default model, otherwise a [`LoadedSet`] built anew (in parallel, interpreter
+    /// released).
+    pub fn loaded_with(&self, py: Python<'_>, sonar: SonarConfig) -> PyResult<Arc<LoadedSet>> {
         if sonar == SonarConfig::default() {
-            return self.worlds(py);
+            return self.loaded(py);
         }
         let set = (*self.set).clone();
-        let built = py.detach(move || LoadedSet::from_set(set, sonar)).map_err(lib_err)?;
-        Ok(built.worlds.clone())
+        Ok(Arc::new(py.detach(move || LoadedSet::from_set(set, sonar)).map_err(lib_err)?))
+    }
+
+    /// The worlds of [`PyMapSet::loaded_with`], shared.
+    pub fn worlds_with(&self, py: Python<'_>, sonar: SonarConfig) -> PyResult<Arc<Vec<World>>> {
+        Ok(self.loaded_with(py, sonar)?.worlds.clone())
     }
 
     /// The set with its routes replaced by `routes` (each validated).
