@@ -308,9 +308,9 @@ impl RangeTable {
     /// Builds the table casting with `method`. All methods give the same table.
     pub fn build_with(grid: &OccupancyGrid, method: CastMethod) -> Self {
         let shape = match method {
-            CastMethod::Voxels => Some(ObstacleShape::voxels(grid)),
-            CastMethod::Compound => Some(ObstacleShape::compound(grid)),
-            CastMethod::GridMarch => None,
+            CastMethod::Voxels => ObstacleShape::voxels(grid),
+            CastMethod::Compound => ObstacleShape::compound(grid),
+            CastMethod::GridMarch => return Self::build_by_steps(grid),
         };
         let ranges = grid
             .iter_cells()
@@ -318,16 +318,45 @@ impl RangeTable {
                 let mut ring = [0.0f32; 8];
                 if grid.is_free(cell) {
                     for d in Heading::ALL {
-                        ring[d.index() as usize] = match &shape {
-                            Some(s) => snap(s.cast(cell, d).unwrap_or(0.0), d),
-                            None => grid_march(grid, cell, d),
-                        };
+                        ring[d.index() as usize] = snap(shape.cast(cell, d).unwrap_or(0.0), d);
                     }
                 }
                 ring
             })
             .collect();
         RangeTable { width: grid.width(), height: grid.height(), ranges }
+    }
+
+    /// The grid march of every ray at once: the number of legal steps `k` from a cell along `d`
+    /// is `1 + k` of the next cell when the step is legal and 0 otherwise, so visiting the cells
+    /// so that `cell + d` comes before `cell` fills each direction in one pass over the map
+    /// (`W·H·8` steps instead of one walk per ray; equal to [`grid_march`] ray by ray, a unit test).
+    fn build_by_steps(grid: &OccupancyGrid) -> Self {
+        let (w, h) = (grid.width(), grid.height());
+        let mut ranges = vec![[0.0f32; 8]; w * h];
+        let mut steps = vec![0u32; w * h];
+        for d in Heading::ALL {
+            let (dx, dy) = d.offset();
+            // Rows (and, along a row, cells) in the order that visits `cell + d` first.
+            let rows: Vec<usize> = if dy > 0 { (0..h).rev().collect() } else { (0..h).collect() };
+            for &y in &rows {
+                for i in 0..w {
+                    let x = if dx > 0 { w - 1 - i } else { i };
+                    let cell = Cell::new(x as i32, y as i32);
+                    let here = y * w + x;
+                    steps[here] = if grid.is_free(cell) && grid.can_step(cell, dx, dy) {
+                        let next = cell.offset(dx, dy);
+                        1 + steps[next.y as usize * w + next.x as usize]
+                    } else {
+                        0
+                    };
+                    if grid.is_free(cell) {
+                        ranges[here][d.index() as usize] = lattice_distance(steps[here], d);
+                    }
+                }
+            }
+        }
+        RangeTable { width: w, height: h, ranges }
     }
 
     /// The uncapped distance from the centre of `cell` along absolute `direction`; 0 for a
@@ -420,6 +449,21 @@ mod tests {
                     }
                 }
                 assert_eq!(RangeTable::build_with(&g, method), march, "{method:?} seed {seed}");
+            }
+        }
+    }
+
+    #[test]
+    fn table_by_steps_equals_the_grid_march_ray_by_ray() {
+        for seed in 0..8 {
+            let (w, h) = (7 + 5 * seed as usize, 3 + 7 * seed as usize % 11);
+            let g = random_grid(100 + seed, w, h, 0.05 + 0.07 * seed as f64);
+            let t = RangeTable::build(&g);
+            for cell in g.iter_cells() {
+                for d in Heading::ALL {
+                    let exact = if g.is_free(cell) { grid_march(&g, cell, d) } else { 0.0 };
+                    assert_eq!(t.range(cell, d), exact, "seed {seed} {cell:?} {d:?}");
+                }
             }
         }
     }
