@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 
 use lfdnav::shipped::ShippedSet;
 
-use crate::errors::{core_err, lib_err};
+use crate::errors::{core_err, lib_err, lib_err_with};
 use crate::map::{cell_of, PyMap};
 
 /// A map set and, built on first use, its [`LoadedSet`] (one [`World`] per map, default sonar
@@ -74,19 +74,12 @@ impl PyMapSet {
     }
 }
 
-/// The sensor model with sonar range `sonar_range` (cells; `None` = the default 10), noise-free;
-/// a range that is not a positive number is a `ValueError` naming `sonar_range`.
+/// The sensor model with sonar range `sonar_range` (cells; `None` = the default 10), noise-free,
+/// checked by the library ([`lfdnav::protocols::sonar_config`]); a range that is not a positive
+/// number is a `ValueError` naming `sonar_range`.
 pub fn sonar_config(sonar_range: Option<f32>) -> PyResult<SonarConfig> {
-    let mut sonar = SonarConfig::default();
-    if let Some(r) = sonar_range {
-        if !(r.is_finite() && r > 0.0) {
-            return Err(PyValueError::new_err(format!(
-                "sonar_range must be a positive number of cells, not {r}"
-            )));
-        }
-        sonar.max_range = r;
-    }
-    Ok(sonar)
+    lfdnav::protocols::sonar_config(sonar_range)
+        .map_err(|e| lib_err_with(e, |m| m.replace("--sonar-range", "sonar_range")))
 }
 
 /// A route from Python: `(map_name, (sx, sy), (gx, gy))`.

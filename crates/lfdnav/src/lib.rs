@@ -46,6 +46,7 @@ pub mod loaded;
 pub mod model_file;
 pub mod policy;
 pub mod protocols;
+pub mod sim;
 pub mod report;
 pub mod shipped;
 pub mod spec;

@@ -197,6 +197,10 @@ where
                 }
             }
         };
+        // The rollouts were this model's last use: free it before the next fit (the round-0
+        // model lives on in `behaviour_cloning`), so at most one round's model is held while
+        // fitting the next.
+        drop(current.take());
         let rollout_s = t0.elapsed().as_secs_f64();
         let new_rows = done.rows.len();
         let outcomes = done.outcomes;
