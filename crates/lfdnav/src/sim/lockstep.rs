@@ -7,7 +7,9 @@
 
 use std::time::{Duration, Instant};
 
-use crate::core::episode::{derive_seed, Episode, EpisodeConfig, EpisodeJob, EpisodeResult, Outcome, Policy, StepContext};
+use crate::core::episode::{
+    derive_seed, Episode, EpisodeConfig, EpisodeJob, EpisodeResult, Outcome, Policy, StepContext,
+};
 use crate::core::memory::{FeatureSet, MAX_FEATURES};
 use crate::core::{Action, Pose, World};
 use crate::error::{invalid, Result};
@@ -125,7 +127,8 @@ pub fn drive_lockstep<B: BatchPolicy + ?Sized>(
         .iter()
         .enumerate()
         .map(|(i, job)| {
-            let episode = Episode::new(job.world, &job.route, config, derive_seed(config.seed, i as u64), true)?;
+            let episode =
+                Episode::new(job.world, &job.route, config, derive_seed(config.seed, i as u64), true)?;
             let rollout = record.then(|| Rollout {
                 job: i,
                 observations: Vec::new(),
@@ -149,7 +152,8 @@ pub fn drive_lockstep<B: BatchPolicy + ?Sized>(
         rows.clear();
         actions.clear();
         {
-            let contexts: Vec<StepContext<'_>> = active.iter().map(|&i| running[i].episode.context()).collect();
+            let contexts: Vec<StepContext<'_>> =
+                active.iter().map(|&i| running[i].episode.context()).collect();
             for c in &contexts {
                 rows.extend_from_slice(features.fill(c.observation, c.memory, &mut buf));
             }

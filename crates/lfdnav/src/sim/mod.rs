@@ -22,3 +22,6 @@ pub use lockstep::{drive_lockstep, Batch, BatchPolicy, EachEpisode, Rollout};
 pub use shared::SharedWorld;
 pub use stream::RouteStream;
 pub use vec_episodes::{Autoreset, EnvSlot, VecEpisodes};
+
+#[cfg(test)]
+mod tests;

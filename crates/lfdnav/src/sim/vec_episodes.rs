@@ -52,7 +52,10 @@ impl FromStr for Autoreset {
             "NextStep" | "next_step" => Ok(Autoreset::NextStep),
             "SameStep" | "same_step" => Ok(Autoreset::SameStep),
             "Disabled" | "disabled" => Ok(Autoreset::Disabled),
-            _ => Err(Error::Invalid(format!("autoreset mode {s:?}: expected one of {}", Self::NAMES.join(", ")))),
+            _ => Err(Error::Invalid(format!(
+                "autoreset mode {s:?}: expected one of {}",
+                Self::NAMES.join(", ")
+            ))),
         }
     }
 }
@@ -134,8 +137,9 @@ impl Shared {
     /// Episode `seed` on route `route`.
     fn episode(&self, route: usize, seed: u64) -> Result<Episode<SharedWorld>> {
         let r = self.routes[route];
-        let world = SharedWorld::new(self.worlds.clone(), r.map)
-            .ok_or_else(|| Error::Invalid(format!("route {route} names map {} of {}", r.map, self.worlds.len())))?;
+        let world = SharedWorld::new(self.worlds.clone(), r.map).ok_or_else(|| {
+            Error::Invalid(format!("route {route} names map {} of {}", r.map, self.worlds.len()))
+        })?;
         Ok(Episode::new(world, &r.route, &self.config, seed, true)?)
     }
 
@@ -222,7 +226,8 @@ impl VecEpisodes {
         if set.n_routes() == 0 {
             invalid!("the map set has no routes");
         }
-        let shared = Shared { worlds: set.worlds.clone(), routes: set.set.routes().to_vec(), config, features };
+        let shared =
+            Shared { worlds: set.worlds.clone(), routes: set.set.routes().to_vec(), config, features };
         let envs = (0..num_envs)
             .map(|i| {
                 let mut stream = RouteStream::new(i as u64);
@@ -264,7 +269,12 @@ impl VecEpisodes {
 
     /// [`VecEpisodes::reset`], every reset environment on route `route` (an index into the
     /// set's routes) instead of a drawn one; the streams still advance.
-    pub fn reset_routes(&mut self, seed: Option<u64>, mask: Option<&[bool]>, route: Option<usize>) -> Result<()> {
+    pub fn reset_routes(
+        &mut self,
+        seed: Option<u64>,
+        mask: Option<&[bool]>,
+        route: Option<usize>,
+    ) -> Result<()> {
         if let Some(m) = mask {
             if m.len() != self.envs.len() {
                 invalid!("reset mask of {} entries for {} environments", m.len(), self.envs.len());
@@ -299,7 +309,9 @@ impl VecEpisodes {
         }
         if self.autoreset == Autoreset::Disabled {
             if let Some(i) = self.envs.iter().position(|e| e.episode.is_done()) {
-                invalid!("environment {i} has ended and autoreset is disabled: reset it first (a reset mask)");
+                invalid!(
+                    "environment {i} has ended and autoreset is disabled: reset it first (a reset mask)"
+                );
             }
         }
         let (shared, mode) = (&self.shared, self.autoreset);
