@@ -5,14 +5,15 @@ use std::sync::Arc;
 
 use std::path::Path;
 
-use lfdnav::model_file::check_policy_model;
+use lfdnav::loaded::LoadedSet;
+use lfdnav::model_file::{check_policy_model, model_features};
 use lfdnav::policy::{classifier_policy, mapped_policy};
-use lfdnav_core::episode::{
-    derive_seed, evaluate, run_episode, EpisodeConfig, EpisodeResult, Policy, StepContext,
-};
+use lfdnav::sim::{drive_lockstep, Batch, BatchPolicy, EachEpisode, Rollout};
+use lfdnav_core::episode::{evaluate, EpisodeConfig, EpisodeResult, ExpertPolicy};
+use lfdnav_core::memory::FeatureSet;
 use lfdnav_core::{Action, MapSet, Summary};
 use lfdnav_ml::Classifier;
-use numpy::{PyArray1, PyArrayMethods};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -21,6 +22,7 @@ use crate::errors::{core_err, lib_err};
 use crate::interrupt::run_interruptible;
 use crate::mapset::PyMapSet;
 use crate::model::NativeModel;
+use crate::sim::EnvSettings;
 
 /// The action of each class index: `class_actions[k]` (defaults to `k`), each in 0..8 (that
 /// there is one per class is [`mapped_policy`]'s check).
@@ -92,45 +94,72 @@ pub fn evaluate_native<'py>(
     report(py, &maps.set, &results)
 }
 
-/// A Python callable `predict(X)` driving the robot, one (1, 11) float32 row per step.
-struct PythonPolicy<'py> {
+/// A Python batch `predict(X)` driving every running episode: `X` is `(n, n_features)` float32,
+/// and the callable (the package's checked wrapper) returns `n` int64 action indices.
+struct PythonBatch<'py> {
     predict: Bound<'py, PyAny>,
     error: Option<PyErr>,
 }
 
-impl PythonPolicy<'_> {
-    fn call(&self, features: &[f32; 11]) -> PyResult<Action> {
+impl PythonBatch<'_> {
+    fn call(&self, b: &Batch<'_>, out: &mut Vec<Action>) -> PyResult<()> {
         let py = self.predict.py();
-        let x = PyArray1::from_slice(py, features).reshape([1, 11])?;
-        let out = self.predict.call1((x,))?;
-        let first = out
-            .get_item(0)
-            .map_err(|_| PyTypeError::new_err("predict(X) must return a sequence with one label per row"))?;
-        let label: i64 = first.call_method0("__int__").and_then(|v| v.extract()).map_err(|_| {
-            PyTypeError::new_err(format!("predict(X) returned a label that is not an integer: {first}"))
+        py.check_signals()?;
+        let x = PyArray1::from_slice(py, b.rows).reshape([b.len(), b.n_features])?;
+        let labels = self.predict.call1((x,))?;
+        let labels: PyReadonlyArray1<'_, i64> = labels.extract().map_err(|_| {
+            PyTypeError::new_err(
+                "the policy's predict(X) must give a 1-d int64 array (lfdnav's wrapper converts it)",
+            )
         })?;
-        usize::try_from(label).ok().and_then(Action::from_index).ok_or_else(|| {
-            PyValueError::new_err(format!("predict(X) returned {label}, not an action index 0..7"))
+        let labels = labels.as_array();
+        if labels.len() != b.len() {
+            return Err(PyValueError::new_err(format!(
+                "predict(X) returned {} labels for {} rows",
+                labels.len(),
+                b.len()
+            )));
+        }
+        for &label in labels.iter() {
+            out.push(usize::try_from(label).ok().and_then(Action::from_index).ok_or_else(|| {
+                PyValueError::new_err(format!("predict(X) returned {label}, not an action index 0..7"))
+            })?);
+        }
+        Ok(())
+    }
+}
+
+impl BatchPolicy for PythonBatch<'_> {
+    fn act_batch(&mut self, b: &Batch<'_>, out: &mut Vec<Action>) -> lfdnav::Result<()> {
+        self.call(b, out).map_err(|e| {
+            self.error = Some(e);
+            lfdnav::Error::Invalid("the Python policy failed".into())
         })
     }
 }
 
-impl Policy for PythonPolicy<'_> {
-    fn act(&mut self, ctx: &StepContext<'_>) -> Action {
-        if self.error.is_some() {
-            return Action::Back;
-        }
-        match self.call(ctx.observation.features()) {
-            Ok(a) => a,
-            Err(e) => {
-                self.error = Some(e);
-                Action::Back
-            }
-        }
+/// Runs `drive_lockstep` with a Python batch policy, its Python error (if any) raised as is.
+fn drive_python(
+    predict: Bound<'_, PyAny>,
+    jobs: &[lfdnav_core::episode::EpisodeJob<'_>],
+    config: &EpisodeConfig,
+    features: FeatureSet,
+    record: bool,
+) -> PyResult<(Vec<EpisodeResult>, Option<Vec<Rollout>>)> {
+    if !predict.is_callable() {
+        return Err(PyTypeError::new_err("policy.predict must be callable"));
     }
+    let mut policy = PythonBatch { predict, error: None };
+    let out = drive_lockstep(jobs, config, features, &mut policy, record);
+    if let Some(e) = policy.error.take() {
+        return Err(e);
+    }
+    out.map_err(lib_err)
 }
 
-/// Evaluates a Python `predict` callable: the same episodes, serially, with the interpreter held.
+/// Evaluates a Python batch `predict` callable in lock-step: every episode advances together,
+/// one call per step on the rows of the episodes still running, with the results of one
+/// episode at a time (the same seeds and rules).
 #[pyfunction]
 #[pyo3(signature = (predict, maps, seed=0))]
 pub fn evaluate_python<'py>(
@@ -139,21 +168,89 @@ pub fn evaluate_python<'py>(
     maps: &PyMapSet,
     seed: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    if !predict.is_callable() {
-        return Err(PyTypeError::new_err("policy.predict must be callable"));
-    }
     let loaded = maps.loaded(py)?;
     let config = EpisodeConfig { seed, ..EpisodeConfig::default() };
-    let mut policy = PythonPolicy { predict, error: None };
-    let mut results = Vec::with_capacity(loaded.n_routes());
-    for (i, job) in loaded.jobs().iter().enumerate() {
-        let res = run_episode(job.world, &job.route, &mut policy, &config, derive_seed(seed, i as u64))
-            .map_err(core_err)?;
-        if let Some(e) = policy.error.take() {
-            return Err(e);
-        }
-        py.check_signals()?;
-        results.push(res);
-    }
+    let (results, _) = drive_python(predict, &loaded.jobs(), &config, FeatureSet::Paper, false)?;
     report(py, &maps.set, &results)
+}
+
+/// One rollout as the dict of numpy arrays `lfdnav.rollouts` returns.
+fn rollout_dict<'py>(py: Python<'py>, loaded: &LoadedSet, r: &Rollout) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let t = r.actions.len();
+    let code = |a: &Action| a.index() as i64;
+    d.set_item("obs", PyArray1::from_slice(py, &r.observations).reshape([t + 1, r.n_features])?)?;
+    d.set_item("acts", PyArray1::from_vec(py, r.actions.iter().map(code).collect()))?;
+    d.set_item("executed_acts", PyArray1::from_vec(py, r.executed.iter().map(code).collect()))?;
+    d.set_item(
+        "expert_acts",
+        PyArray1::from_vec(py, r.expert_actions.iter().map(|a| a.as_ref().map_or(-1, code)).collect()),
+    )?;
+    d.set_item("rews", PyArray1::from_slice(py, &r.rewards))?;
+    let poses: Vec<i32> =
+        r.poses.iter().flat_map(|p| [p.cell.x, p.cell.y, p.heading.index() as i32]).collect();
+    d.set_item("poses", PyArray1::from_vec(py, poses).reshape([t + 1, 3])?)?;
+    d.set_item("terminal", r.terminal())?;
+    d.set_item("outcome", r.outcome.name())?;
+    d.set_item("map", loaded.map_name(r.job))?;
+    d.set_item("route", r.job)?;
+    d.set_item("infos", py.None())?;
+    Ok(d)
+}
+
+/// Rollouts of `policy` on every route of `maps` (one episode each, episode `i` seeded
+/// `derive_seed(seed, i)`), driven in lock-step: `policy` is `"expert"`, a native model (run in
+/// Rust, off the interpreter) or a Python batch `predict`. Returns a list of dicts of arrays.
+#[pyfunction]
+#[pyo3(signature = (policy, maps, seed=0, max_steps=None, sonar_range=None, sonar_sigma=0.0, slip=0.0, features="paper", detect_loops=true, class_actions=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn rollouts_native<'py>(
+    py: Python<'py>,
+    policy: Bound<'py, PyAny>,
+    maps: &PyMapSet,
+    seed: u64,
+    max_steps: Option<usize>,
+    sonar_range: Option<f32>,
+    sonar_sigma: f32,
+    slip: f32,
+    features: &str,
+    detect_loops: bool,
+    class_actions: Option<Vec<i64>>,
+) -> PyResult<Bound<'py, PyList>> {
+    let s = EnvSettings::new(py, maps, max_steps, sonar_range, sonar_sigma, slip, features, detect_loops)?;
+    let config = EpisodeConfig { seed, ..s.config };
+    let (loaded, features) = (s.loaded.clone(), s.features);
+    let rollouts = if policy.extract::<String>().is_ok_and(|p| p == "expert") {
+        let l = loaded.clone();
+        run_interruptible(py, move || {
+            drive_lockstep(&l.jobs(), &config, features, &mut EachEpisode(ExpertPolicy), true)
+        })?
+        .map_err(lib_err)?
+        .1
+    } else if let Ok(model) = policy.extract::<PyRef<'_, NativeModel>>() {
+        check_policy_model(&model.model, Path::new("the model")).map_err(lib_err)?;
+        if model_features(&model.model, Path::new("the model")).map_err(lib_err)? != features {
+            return Err(PyValueError::new_err(format!(
+                "the model reads {} features but features={:?}",
+                model.model.n_features(),
+                features.name()
+            )));
+        }
+        let actions = actions_of(model.model.n_classes(), class_actions)?;
+        mapped_policy(&*model.model, &actions).map_err(lib_err)?;
+        let (l, m) = (loaded.clone(), Arc::clone(&model.model));
+        run_interruptible(py, move || {
+            let policy = mapped_policy(&*m, &actions).unwrap_or_else(|_| classifier_policy(&*m));
+            drive_lockstep(&l.jobs(), &config, features, &mut EachEpisode(policy), true)
+        })?
+        .map_err(lib_err)?
+        .1
+    } else {
+        drive_python(policy, &loaded.jobs(), &config, features, true)?.1
+    };
+    let list = PyList::empty(py);
+    for r in rollouts.unwrap_or_default() {
+        list.append(rollout_dict(py, &loaded, &r)?)?;
+    }
+    Ok(list)
 }

@@ -20,6 +20,7 @@ pub mod mapset;
 pub mod model;
 pub mod protocols;
 pub mod sim;
+pub mod vec_env;
 
 /// The native module `lfdnav._lfdnav`.
 #[pymodule]
@@ -34,6 +35,7 @@ fn _lfdnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<mapset::PyMapSet>()?;
     m.add_class::<model::NativeModel>()?;
     m.add_class::<sim::NavSim>()?;
+    m.add_class::<vec_env::VecNavSim>()?;
     m.add_function(wrap_pyfunction!(map::astar, m)?)?;
     m.add_function(wrap_pyfunction!(mapset::validation_maps, m)?)?;
     m.add_function(wrap_pyfunction!(mapset::training_maps, m)?)?;
@@ -42,6 +44,7 @@ fn _lfdnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model::derive_seed, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::evaluate_native, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::evaluate_python, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate::rollouts_native, m)?)?;
     m.add_function(wrap_pyfunction!(protocols::protocol_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(protocols::reproduce_native, m)?)?;
     m.add_function(wrap_pyfunction!(protocols::dagger_native, m)?)?;

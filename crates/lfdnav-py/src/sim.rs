@@ -1,74 +1,32 @@
-//! `lfdnav._lfdnav.NavSim`: one episode at a time, step by step — the engine of `lfdnav.NavEnv`.
+//! `lfdnav._lfdnav.NavSim`: one environment stepped from Python — the engine of `lfdnav.NavEnv`.
 //!
-//! Each episode is a [`lfdnav_core::episode::Episode`], the core crate's own stepper, so an
-//! episode here follows exactly the rules of `lfdnav eval` and `lfdnav.evaluate`: actuation slip,
-//! collisions, the goal, loop detection, the step limit, sonar noise and the memory features.
-//!
-//! Rewards: `+10` on entering the goal cell, `−10` on a collision, otherwise the progress along
-//! the expert's cost-to-go (cost before − cost after, in cells) minus `0.01` per step.
+//! It is a [`VecEpisodes`] of one environment (autoreset disabled), so a `NavEnv` episode is the
+//! episode of environment 0 of a `VecNavEnv` with the same seed, and both follow exactly the
+//! rules of `lfdnav eval` and `lfdnav.evaluate`: the core crate's own episode step (actuation
+//! slip, collisions, the goal, loop detection, the step limit, sonar noise, the memory features)
+//! and the library's step reward ([`lfdnav::sim::reward`]).
 //!
 //! Loop detection: an agent driving the simulator from outside may not be a deterministic
 //! function of what it sees, and then a repeated (cell, heading) does not mean it cycles forever;
 //! so it is off unless asked for (`detect_loops=True`), and then, as in the core crate, applies
 //! only with noise-free sonars and no slip.
 
-use std::ops::Deref;
 use std::sync::Arc;
 
-use lfdnav_core::episode::{run_episode, Episode, EpisodeConfig, ExpertPolicy, StepLimit};
-use lfdnav_core::memory::{FeatureSet, MAX_FEATURES};
+use lfdnav::loaded::LoadedSet;
+use lfdnav::sim::{Autoreset, EnvSlot, VecEpisodes};
+use lfdnav_core::episode::{run_episode, EpisodeConfig, ExpertPolicy, StepLimit};
+use lfdnav_core::memory::FeatureSet;
 use lfdnav_core::render::{render_rgb, RenderOptions, Trajectory, POLICY_COLOUR};
-use lfdnav_core::{Action, MapSet, Outcome, Pose, World};
+use lfdnav_core::{Action, Outcome, Pose};
 use numpy::{PyArray1, PyArray3, PyArrayMethods};
 use pyo3::exceptions::{PyIndexError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
 
-use crate::errors::core_err;
+use crate::errors::{core_err, lib_err};
 use crate::mapset::{sonar_config, PyMapSet};
-
-/// Reward for reaching the goal.
-const GOAL_REWARD: f64 = 10.0;
-/// Reward for a collision.
-const COLLISION_REWARD: f64 = -10.0;
-/// Cost of every step.
-const STEP_COST: f64 = 0.01;
-
-/// One world of a map set, as an episode holds it: the set's worlds and the map's index.
-#[derive(Debug, Clone)]
-struct MapWorld {
-    worlds: Arc<Vec<World>>,
-    map: usize,
-}
-
-impl Deref for MapWorld {
-    type Target = World;
-    fn deref(&self) -> &World {
-        &self.worlds[self.map]
-    }
-}
-
-/// The episode under way.
-#[derive(Debug)]
-struct Running {
-    route_index: usize,
-    map: usize,
-    episode: Episode<MapWorld>,
-}
-
-/// Steps the robot through episodes on the routes of a map set.
-#[pyclass(module = "lfdnav._lfdnav", name = "NavSim")]
-#[derive(Debug)]
-pub struct NavSim {
-    set: Arc<MapSet>,
-    worlds: Arc<Vec<World>>,
-    features: FeatureSet,
-    sonar_sigma: f32,
-    slip: f32,
-    detect_loops: bool,
-    running: Option<Running>,
-}
 
 /// Checks that `value` of argument `name` lies in `[0, 1]`.
 fn check_unit(name: &str, value: f32) -> PyResult<()> {
@@ -79,82 +37,23 @@ fn check_unit(name: &str, value: f32) -> PyResult<()> {
     }
 }
 
-/// `outcome` as its name, for Python.
-fn outcome_name(outcome: Option<Outcome>) -> Option<&'static str> {
-    outcome.map(Outcome::name)
+/// The settings every environment takes, checked, with their arguments' names in the errors.
+pub struct EnvSettings {
+    /// The map set, its worlds built with the sonar model.
+    pub loaded: Arc<LoadedSet>,
+    /// The episode rules (step limit, noise, slip, loop detection).
+    pub config: EpisodeConfig,
+    /// The observation's features.
+    pub features: FeatureSet,
 }
 
-impl NavSim {
-    fn current(&self) -> PyResult<&Running> {
-        self.running.as_ref().ok_or_else(|| PyRuntimeError::new_err("call reset() before step()"))
-    }
-
-    fn config(&self, max_steps: Option<usize>, seed: u64) -> PyResult<EpisodeConfig> {
-        let step_limit = match max_steps {
-            Some(0) => return Err(PyValueError::new_err("max_steps must be at least 1, not 0")),
-            Some(n) => StepLimit::Fixed(n),
-            None => StepLimit::default(),
-        };
-        Ok(EpisodeConfig {
-            step_limit,
-            loop_detection: self.detect_loops,
-            noise_sigma: Some(self.sonar_sigma),
-            seed,
-            slip: self.slip,
-        })
-    }
-
-    fn route(&self, route_index: usize) -> PyResult<lfdnav_core::MapRoute> {
-        self.set.routes().get(route_index).copied().ok_or_else(|| {
-            PyIndexError::new_err(format!("route {route_index} of {}", self.set.routes().len()))
-        })
-    }
-
-    fn observation<'py>(&self, py: Python<'py>, r: &Running) -> Bound<'py, PyArray1<f32>> {
-        let mut buf = [0.0; MAX_FEATURES];
-        PyArray1::from_slice(py, self.features.fill(r.episode.observation(), r.episode.memory(), &mut buf))
-    }
-
-    fn info<'py>(
-        &self,
-        py: Python<'py>,
-        r: &Running,
-        executed: Option<Action>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let e = &r.episode;
-        let d = PyDict::new(py);
-        let pose = e.pose();
-        d.set_item("expert_action", e.expert_action().map(|a| a.index() as i64).unwrap_or(-1))?;
-        d.set_item("executed_action", executed.map(Action::index))?;
-        d.set_item("pose", (pose.cell.x, pose.cell.y, pose.heading.index()))?;
-        d.set_item("goal", (e.route().goal.x, e.route().goal.y))?;
-        d.set_item("map", &self.set.maps()[r.map].name)?;
-        d.set_item("route", r.route_index)?;
-        d.set_item("steps", e.steps())?;
-        d.set_item("max_steps", e.step_limit())?;
-        d.set_item("path_length", e.path_length())?;
-        d.set_item("optimal_length", e.optimal_length())?;
-        d.set_item("outcome", outcome_name(e.outcome()))?;
-        Ok(d)
-    }
-}
-
-/// A pose as `(x, y, heading)`.
-fn pose_tuple(p: &Pose) -> (i32, i32, u8) {
-    (p.cell.x, p.cell.y, p.heading.index())
-}
-
-#[pymethods]
-impl NavSim {
-    /// A simulator over the routes of `maps`: sonar range `sonar_range` (cells, default 10),
-    /// sonar noise σ `sonar_sigma` (fraction of the range, in [0, 1]), actuation slip probability
-    /// `slip` (in [0, 1]), observations of feature set `features` (`"paper"`, 11 numbers, or
-    /// `"memory"`, 13), and loop detection when `detect_loops`.
-    #[new]
-    #[pyo3(signature = (maps, sonar_range=None, sonar_sigma=0.0, slip=0.0, features="paper", detect_loops=false))]
-    fn new(
+impl EnvSettings {
+    /// Checks and gathers the arguments shared by `NavSim` and `VecNavSim`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
         py: Python<'_>,
         maps: &PyMapSet,
+        max_steps: Option<usize>,
         sonar_range: Option<f32>,
         sonar_sigma: f32,
         slip: f32,
@@ -170,106 +69,198 @@ impl NavSim {
         let features = features.parse::<FeatureSet>().map_err(|_| {
             PyValueError::new_err(format!("features must be 'paper' or 'memory', not {features:?}"))
         })?;
-        Ok(NavSim {
-            set: maps.set.clone(),
-            worlds: maps.worlds_with(py, sonar)?,
-            features,
-            sonar_sigma,
+        let step_limit = match max_steps {
+            Some(0) => return Err(PyValueError::new_err("max_steps must be at least 1, not 0")),
+            Some(n) => StepLimit::Fixed(n),
+            None => StepLimit::default(),
+        };
+        let config = EpisodeConfig {
+            step_limit,
+            loop_detection: detect_loops,
+            noise_sigma: Some(sonar_sigma),
+            seed: 0,
             slip,
-            detect_loops,
-            running: None,
-        })
+        };
+        Ok(EnvSettings { loaded: maps.loaded_with(py, sonar)?, config, features })
     }
 
-    /// Number of routes.
-    #[getter]
-    fn n_routes(&self) -> usize {
-        self.set.routes().len()
-    }
-
-    /// Number of observation features (11 for `"paper"`, 13 for `"memory"`).
-    #[getter]
-    fn n_features(&self) -> usize {
-        self.features.len()
-    }
-
-    /// The feature set's name (`"paper"` or `"memory"`).
-    #[getter]
-    fn features(&self) -> &'static str {
-        self.features.name()
-    }
-
-    /// The observation's column names.
-    #[getter]
-    fn feature_names(&self) -> Vec<&'static str> {
-        self.features.names().to_vec()
-    }
-
-    /// The sonar range R in cells.
-    #[getter]
-    fn sonar_range(&self) -> f32 {
-        self.worlds[0].sonar_config().max_range
-    }
-
-    /// The sonar noise σ (fraction of R).
-    #[getter]
-    fn sonar_sigma(&self) -> f32 {
-        self.sonar_sigma
-    }
-
-    /// The actuation slip probability.
-    #[getter]
-    fn slip(&self) -> f32 {
-        self.slip
-    }
-
-    /// Whether loop detection was asked for.
-    #[getter]
-    fn detect_loops(&self) -> bool {
-        self.detect_loops
-    }
-
-    /// The largest step limit of any route (`max_steps` if given): a bound of the `visits`
-    /// feature, which never exceeds the steps taken.
-    #[pyo3(signature = (max_steps=None))]
-    fn max_step_limit(&self, py: Python<'_>, max_steps: Option<usize>) -> PyResult<usize> {
-        if let Some(n) = max_steps {
+    /// The largest step limit of any route: a bound of the `visits` feature, which never exceeds
+    /// the steps taken.
+    pub fn max_step_limit(&self, py: Python<'_>) -> PyResult<usize> {
+        if let StepLimit::Fixed(n) = self.config.step_limit {
             return Ok(n);
         }
-        let (set, worlds) = (self.set.clone(), self.worlds.clone());
+        let (loaded, limit) = (self.loaded.clone(), self.config.step_limit);
         py.detach(move || {
-            set.routes()
+            loaded
+                .set
+                .routes()
                 .par_iter()
                 .map(|r| {
-                    let world = &worlds[r.map];
+                    let world = &loaded.worlds[r.map];
                     let grid = world.grid();
                     let steps = world.goal(r.route.goal)?.field.steps(r.route.start);
-                    Ok(StepLimit::default().resolve(steps, grid.width(), grid.height()))
+                    Ok(limit.resolve(steps, grid.width(), grid.height()))
                 })
                 .try_reduce(|| 0, |a, b| Ok(a.max(b)))
         })
         .map_err(core_err)
     }
+}
 
-    /// Starts an episode on route `route_index`, its sonar noise and slip drawn from streams
-    /// seeded by `seed`; `max_steps` defaults to 4× the optimal number of steps (at least 64).
-    /// Returns `(observation, info)`.
-    #[pyo3(signature = (route_index, max_steps=None, seed=0))]
+/// The action of Python integer `action`, or a `ValueError`.
+pub fn action_of(action: i64) -> PyResult<Action> {
+    usize::try_from(action)
+        .ok()
+        .and_then(Action::from_index)
+        .ok_or_else(|| PyValueError::new_err(format!("action {action} is not in 0..{}", Action::COUNT - 1)))
+}
+
+/// A pose as `(x, y, heading)`.
+fn pose_tuple(p: &Pose) -> (i32, i32, u8) {
+    (p.cell.x, p.cell.y, p.heading.index())
+}
+
+/// Steps one environment through episodes on the routes of a map set.
+#[pyclass(module = "lfdnav._lfdnav", name = "NavSim")]
+#[derive(Debug)]
+pub struct NavSim {
+    loaded: Arc<LoadedSet>,
+    config: EpisodeConfig,
+    envs: VecEpisodes,
+    started: bool,
+}
+
+impl NavSim {
+    fn slot(&self) -> PyResult<&EnvSlot> {
+        if !self.started {
+            return Err(PyRuntimeError::new_err("call reset() before step()"));
+        }
+        Ok(&self.envs.slots()[0])
+    }
+
+    fn observation<'py>(&self, py: Python<'py>, s: &EnvSlot) -> Bound<'py, PyArray1<f32>> {
+        PyArray1::from_slice(py, &s.observation[..self.envs.features().len()])
+    }
+
+    fn info<'py>(&self, py: Python<'py>, s: &EnvSlot) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("expert_action", s.expert_action.map(|a| a.index() as i64).unwrap_or(-1))?;
+        d.set_item("executed_action", s.executed_action.map(Action::index))?;
+        d.set_item("pose", pose_tuple(&s.pose))?;
+        d.set_item("goal", (s.goal.x, s.goal.y))?;
+        d.set_item("map", &self.loaded.set.maps()[s.map].name)?;
+        d.set_item("route", s.route)?;
+        d.set_item("steps", s.steps)?;
+        d.set_item("max_steps", s.max_steps)?;
+        d.set_item("path_length", s.path_length)?;
+        d.set_item("optimal_length", s.optimal_length)?;
+        d.set_item("outcome", s.outcome.map(Outcome::name))?;
+        Ok(d)
+    }
+}
+
+#[pymethods]
+impl NavSim {
+    /// A simulator over the routes of `maps`: step limit `max_steps` (default 4× the optimal
+    /// number of steps, at least 64), sonar range `sonar_range` (cells, default 10), sonar noise σ
+    /// `sonar_sigma` (fraction of the range, in [0, 1]), actuation slip probability `slip` (in
+    /// [0, 1]), observations of feature set `features` (`"paper"`, 11 numbers, or `"memory"`, 13),
+    /// and loop detection when `detect_loops`.
+    #[new]
+    #[pyo3(signature = (maps, sonar_range=None, sonar_sigma=0.0, slip=0.0, features="paper", detect_loops=false, max_steps=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        maps: &PyMapSet,
+        sonar_range: Option<f32>,
+        sonar_sigma: f32,
+        slip: f32,
+        features: &str,
+        detect_loops: bool,
+        max_steps: Option<usize>,
+    ) -> PyResult<Self> {
+        let s =
+            EnvSettings::new(py, maps, max_steps, sonar_range, sonar_sigma, slip, features, detect_loops)?;
+        let envs =
+            VecEpisodes::new(&s.loaded, 1, s.config, s.features, Autoreset::Disabled).map_err(lib_err)?;
+        Ok(NavSim { loaded: s.loaded, config: s.config, envs, started: false })
+    }
+
+    /// Number of routes.
+    #[getter]
+    fn n_routes(&self) -> usize {
+        self.loaded.n_routes()
+    }
+
+    /// Number of observation features (11 for `"paper"`, 13 for `"memory"`).
+    #[getter]
+    fn n_features(&self) -> usize {
+        self.envs.features().len()
+    }
+
+    /// The feature set's name (`"paper"` or `"memory"`).
+    #[getter]
+    fn features(&self) -> &'static str {
+        self.envs.features().name()
+    }
+
+    /// The observation's column names.
+    #[getter]
+    fn feature_names(&self) -> Vec<&'static str> {
+        self.envs.features().names().to_vec()
+    }
+
+    /// The sonar range R in cells.
+    #[getter]
+    fn sonar_range(&self) -> f32 {
+        self.loaded.sonar().max_range
+    }
+
+    /// The sonar noise σ (fraction of R).
+    #[getter]
+    fn sonar_sigma(&self) -> f32 {
+        self.config.noise_sigma.unwrap_or(0.0)
+    }
+
+    /// The actuation slip probability.
+    #[getter]
+    fn slip(&self) -> f32 {
+        self.config.slip
+    }
+
+    /// Whether loop detection was asked for.
+    #[getter]
+    fn detect_loops(&self) -> bool {
+        self.config.loop_detection
+    }
+
+    /// The largest step limit of any route (`max_steps` if given): a bound of the `visits`
+    /// feature, which never exceeds the steps taken.
+    fn max_step_limit(&self, py: Python<'_>) -> PyResult<usize> {
+        let s =
+            EnvSettings { loaded: self.loaded.clone(), config: self.config, features: self.envs.features() };
+        s.max_step_limit(py)
+    }
+
+    /// Starts an episode: with `seed`, the first of the stream seeded `seed` (its sonar noise and
+    /// slip seeded by `seed` itself); without, the next of the current stream
+    /// ([`lfdnav::sim::RouteStream`]). On route `route_index` when given, else on the stream's
+    /// drawn route. Returns `(observation, info)`.
+    #[pyo3(signature = (route_index=None, seed=None))]
     fn reset<'py>(
         &mut self,
         py: Python<'py>,
-        route_index: usize,
-        max_steps: Option<usize>,
-        seed: u64,
+        route_index: Option<usize>,
+        seed: Option<u64>,
     ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
-        let r = self.route(route_index)?;
-        let config = self.config(max_steps, seed)?;
-        let world = MapWorld { worlds: self.worlds.clone(), map: r.map };
-        let episode = Episode::new(world, &r.route, &config, seed, true).map_err(core_err)?;
-        let running = Running { route_index, map: r.map, episode };
-        let out = (self.observation(py, &running), self.info(py, &running, None)?);
-        self.running = Some(running);
-        Ok(out)
+        if let Some(r) = route_index.filter(|&r| r >= self.loaded.n_routes()) {
+            return Err(PyIndexError::new_err(format!("route {r} of {}", self.loaded.n_routes())));
+        }
+        self.envs.reset_routes(seed, None, route_index).map_err(lib_err)?;
+        self.started = true;
+        let s = *self.slot()?;
+        Ok((self.observation(py, &s), self.info(py, &s)?))
     }
 
     /// Takes action `action` (0..7): `(observation, reward, terminated, truncated, info)`.
@@ -280,60 +271,32 @@ impl NavSim {
         py: Python<'py>,
         action: i64,
     ) -> PyResult<(Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, PyDict>)> {
-        let a = usize::try_from(action).ok().and_then(Action::from_index).ok_or_else(|| {
-            PyValueError::new_err(format!("action {action} is not in 0..{}", Action::COUNT - 1))
-        })?;
-        let mut running =
-            self.running.take().ok_or_else(|| PyRuntimeError::new_err("call reset() before step()"))?;
-        if running.episode.is_done() {
-            self.running = Some(running);
+        let a = action_of(action)?;
+        if self.slot()?.outcome.is_some() {
             return Err(PyRuntimeError::new_err("the episode has ended; call reset()"));
         }
-        let cost = |e: &Episode<MapWorld>| e.goal().field.cost(e.pose().cell);
-        let before = cost(&running.episode).unwrap_or(0.0);
-        let report = running.episode.step(a);
-        let report = match report {
-            Ok(r) => r,
-            Err(e) => {
-                self.running = Some(running);
-                return Err(core_err(e));
-            }
-        };
-        let reward = match report.outcome {
-            Some(Outcome::Success) => GOAL_REWARD,
-            Some(Outcome::Collision) => COLLISION_REWARD,
-            _ => before - cost(&running.episode).unwrap_or(before) - STEP_COST,
-        };
-        let terminated = report.outcome.is_some_and(Outcome::is_terminal);
-        let truncated = report.outcome.is_some_and(|o| !o.is_terminal());
-        let out = (
-            self.observation(py, &running),
-            reward,
-            terminated,
-            truncated,
-            self.info(py, &running, Some(report.executed))?,
-        );
-        self.running = Some(running);
-        Ok(out)
+        self.envs.step(&[a]).map_err(lib_err)?;
+        let s = *self.slot()?;
+        Ok((self.observation(py, &s), s.reward, s.terminated, s.truncated, self.info(py, &s)?))
     }
 
     /// The core crate's own episode of the A\* expert on route `route_index` with this
-    /// simulator's sonar, noise and slip (`run_episode` with the expert policy, seeded by
-    /// `seed`): a dict with `outcome`, `steps`, `path_length`, `optimal_length` and
-    /// `trajectory` (the poses `(x, y, heading)`, the start first). The reference an episode
-    /// stepped with `info["expert_action"]` and the same seed reproduces.
-    #[pyo3(signature = (route_index, max_steps=None, seed=0))]
+    /// simulator's sonar, noise, slip and step limit (`run_episode` with the expert policy, its
+    /// noise and slip seeded by `seed`): a dict with `outcome`, `steps`, `path_length`,
+    /// `optimal_length` and `trajectory` (the poses `(x, y, heading)`, the start first). The
+    /// reference that `reset(route_index, seed)` stepped with `info["expert_action"]` reproduces.
+    #[pyo3(signature = (route_index, seed=0))]
     fn expert_episode<'py>(
         &self,
         py: Python<'py>,
         route_index: usize,
-        max_steps: Option<usize>,
         seed: u64,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let r = self.route(route_index)?;
-        let config = self.config(max_steps, seed)?;
-        let res =
-            run_episode(&self.worlds[r.map], &r.route, &mut ExpertPolicy, &config, seed).map_err(core_err)?;
+        let r = self.loaded.set.routes().get(route_index).copied().ok_or_else(|| {
+            PyIndexError::new_err(format!("route {route_index} of {}", self.loaded.n_routes()))
+        })?;
+        let res = run_episode(&self.loaded.worlds[r.map], &r.route, &mut ExpertPolicy, &self.config, seed)
+            .map_err(core_err)?;
         let d = PyDict::new(py);
         d.set_item("outcome", res.outcome.name())?;
         d.set_item("steps", res.steps)?;
@@ -343,16 +306,22 @@ impl NavSim {
         Ok(d)
     }
 
+    /// The A\* expert's action at the current pose (−1 at the goal or where it is unreachable).
+    fn expert_action(&self) -> PyResult<i64> {
+        Ok(self.slot()?.expert_action.map_or(-1, |a| a.index() as i64))
+    }
+
     /// The poses of the current episode so far, `(x, y, heading)`, the start first.
     fn trajectory(&self) -> PyResult<Vec<(i32, i32, u8)>> {
-        Ok(self.current()?.episode.trajectory().iter().map(pose_tuple).collect())
+        self.slot()?;
+        Ok(self.envs.episode(0).map(|e| e.trajectory().iter().map(pose_tuple).collect()).unwrap_or_default())
     }
 
     /// The map with the trajectory so far, start and goal: uint8 `(H, W, 3)`, `scale` pixels per cell.
     #[pyo3(signature = (scale=8))]
     fn render<'py>(&self, py: Python<'py>, scale: usize) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        let r = self.current()?;
-        let e = &r.episode;
+        self.slot()?;
+        let e = self.envs.episode(0).ok_or_else(|| PyRuntimeError::new_err("no episode"))?;
         let cells = e.trajectory().iter().map(|p| p.cell).collect();
         let traj = Trajectory::new(cells, POLICY_COLOUR, "");
         let opts = RenderOptions { scale, legend: false, ..RenderOptions::default() };

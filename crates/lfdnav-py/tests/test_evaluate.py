@@ -18,8 +18,9 @@ class PythonSide:
         self.model, self.calls = model, 0
 
     def predict(self, X):
-        assert X.shape == (1, 11) and X.dtype == np.float32
+        assert X.ndim == 2 and X.shape[1] == 11 and X.dtype == np.float32
         self.calls += 1
+        self.rows = getattr(self, "rows", 0) + len(X)
         return self.model.predict(X)
 
 
@@ -28,7 +29,9 @@ def test_native_and_python_loops_agree(small_rf, validation):
     wrapper = PythonSide(small_rf)
     python = lfdnav.evaluate(wrapper, validation)
     assert native["episodes"] == python["episodes"] == 80
-    assert wrapper.calls == sum(o["steps"] + (o["outcome"] == "collision") for o in python["outcomes"])
+    # Lock-step: one call per action of the longest episode, one row per action of every episode.
+    actions = [o["steps"] + (o["outcome"] == "collision") for o in python["outcomes"]]
+    assert (wrapper.calls, wrapper.rows) == (max(actions), sum(actions))
     for a, b in zip(native["outcomes"], python["outcomes"]):
         assert (a["map"], a["outcome"], a["steps"], a["path_length"]) == (b["map"], b["outcome"], b["steps"],
                                                                            b["path_length"])
@@ -61,7 +64,13 @@ def test_expert_imitation_is_perfect_on_its_own_states():
 
 def test_policy_errors_propagate(validation):
     with pytest.raises(ValueError, match="not an action index"):
-        lfdnav.evaluate(lambda X: [9], validation)
+        lfdnav.evaluate(lambda X: np.full(len(X), 9), validation)
+    with pytest.raises(ValueError, match="non-integer"):
+        lfdnav.evaluate(lambda X: np.full(len(X), 0.7), validation)
+    with pytest.raises(ValueError, match="shape"):
+        lfdnav.evaluate(lambda X: [0], validation)
+    with pytest.raises(TypeError, match="labels"):
+        lfdnav.evaluate(lambda X: np.array(["forward"] * len(X)), validation)
 
     class Boom:
         def predict(self, X):
@@ -78,3 +87,20 @@ def test_constant_policy_outcomes(validation):
     r = lfdnav.evaluate(lambda X: np.zeros(len(X), dtype=int), validation)
     assert r["loops"] == 0 and r["collisions"] + r["successes"] + r["step_limits"] == 80
     assert r["collisions"] > 0
+
+
+def test_lockstep_equals_an_episode_at_a_time_loop_in_python(small_rf, validation):
+    """The lock-step evaluation against the plain loop a user would write: NavEnv, one episode per
+    route (episode i seeded derive_seed(0, i), as evaluate does), one predict call per step."""
+    pytest.importorskip("gymnasium")
+    env = lfdnav.NavEnv(validation, detect_loops=True)
+    loop = []
+    for i in range(80):
+        obs, info = env.reset(seed=lfdnav._lfdnav.derive_seed(0, i), options={"route": i})
+        done = False
+        while not done:
+            obs, _, terminated, truncated, info = env.step(int(small_rf.predict(obs[None, :])[0]))
+            done = terminated or truncated
+        loop.append((info["outcome"], info["steps"], info["path_length"]))
+    lock = lfdnav.evaluate(PythonSide(small_rf), validation)
+    assert [(o["outcome"], o["steps"], o["path_length"]) for o in lock["outcomes"]] == loop

@@ -21,7 +21,7 @@ from ._lfdnav import (
     training_maps,
     validation_maps,
 )
-from ._api import ACTION_NAMES, FEATURE_NAMES, OUTCOME_NAMES, demos, evaluate
+from ._api import ACTION_NAMES, FEATURE_NAMES, OUTCOME_NAMES, ExpertPolicy, demos, evaluate, expert_policy, rollouts
 from ._protocols import DaggerResult, ReproduceResult, dagger, reproduce, robustness, unseen
 from .estimators import (
     AdaBoostClassifier,
@@ -43,6 +43,7 @@ __all__ = [
     "BaggingClassifier",
     "DaggerResult",
     "DecisionTreeClassifier",
+    "ExpertPolicy",
     "GradientBoostingClassifier",
     "InvalidDataError",
     "InvalidParameterError",
@@ -63,12 +64,15 @@ __all__ = [
     "dagger",
     "demos",
     "evaluate",
+    "expert_policy",
     "load_model",
     "reproduce",
+    "rollouts",
     "robustness",
     "training_maps",
     "unseen",
     "validation_maps",
+    "VecNavEnv",
 ]
 
 
@@ -77,4 +81,8 @@ def __getattr__(name: str):
         from .env import NavEnv
 
         return NavEnv
+    if name == "VecNavEnv":
+        from .vec_env import VecNavEnv
+
+        return VecNavEnv
     raise AttributeError(f"module 'lfdnav' has no attribute {name!r}")

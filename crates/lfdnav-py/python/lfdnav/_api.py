@@ -1,7 +1,7 @@
 """Demonstrations and evaluation: thin wrappers over the native functions."""
 from __future__ import annotations
 
-from typing import Any, Dict, Optional, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -56,27 +56,132 @@ def _native_of(policy: Any):
     return None, None
 
 
+def _labels(out: Any, n: int) -> np.ndarray:
+    """``predict``'s output for ``n`` rows as int64 action indices, or a clear error: integers
+    (or floats that are whole numbers), one per row, each in 0..7."""
+    a = np.asarray(out)
+    if a.ndim == 2 and a.shape[1] == 1:
+        a = a[:, 0]
+    if a.shape != (n,):
+        raise ValueError(f"predict(X) returned shape {a.shape} for {n} rows; expected ({n},)")
+    if a.dtype.kind == "f":
+        if not np.all(np.isfinite(a)) or not np.all(a == np.floor(a)):
+            raise ValueError(f"predict(X) returned non-integer labels such as {a[a != np.floor(a)][:1]}: "
+                             "expected action indices 0..7")
+    elif a.dtype.kind not in "iu":
+        raise TypeError(f"predict(X) returned {a.dtype} labels; expected integer action indices 0..7")
+    a = a.astype(np.int64)
+    bad = a[(a < 0) | (a >= len(ACTION_NAMES))]
+    if bad.size:
+        raise ValueError(f"predict(X) returned {int(bad[0])}, not an action index 0..7")
+    return a
+
+
+def _batch_predict(policy: Any):
+    """A checked batch ``predict(X) -> int64 array`` of ``policy`` (an object with ``predict`` or a
+    callable), or None."""
+    predict = getattr(policy, "predict", None)
+    if predict is None and callable(policy):
+        predict = policy
+    if predict is None or not callable(predict):
+        return None
+    return lambda X: _labels(predict(X), len(X))
+
+
 def evaluate(policy: Any, maps: Any = None, routes: Any = None, *, seed: int = 0) -> Dict[str, Any]:
     """The paper's validation protocol: one episode per route of ``maps`` (default: the embedded
     validation set, 80 routes).
 
     ``policy`` is a fitted lfdnav estimator (run entirely in Rust, in parallel), or any object with
-    ``predict(X)`` (X of shape ``(1, 11)``, float32; returns one action index 0..7 per row), or a
-    plain callable with that signature (driven from Python, one call per step).
+    ``predict(X)``, or a plain callable with that signature. Those are driven in lock-step: all
+    episodes advance together, with one ``predict`` call per step on the ``(n, 11)`` float32 rows of
+    the ``n`` episodes still running; it must return one integer action index 0..7 per row. The
+    outcomes and paths equal those of driving the episodes one at a time.
 
-    Returns a dict: ``tr`` (success rate, %), ``te_s`` (mean wall time of successful episodes, s),
-    ``tp`` (mean path length of successful episodes, cells) — ``None`` without successes —,
-    ``episodes``, ``successes``, ``collisions``, ``loops``, ``step_limits`` and ``outcomes``, one
-    dict per episode (``map``, ``start``, ``goal``, ``outcome``, ``steps``, ``path_length``,
-    ``optimal_length``, ``wall_time_s``).
+    Returns a dict: ``tr`` (success rate, %), ``te_s`` (mean wall time of successful episodes, s;
+    in lock-step an episode's share of each step it took part in), ``tp`` (mean path length of
+    successful episodes, cells) — ``None`` without successes —, ``episodes``, ``successes``,
+    ``collisions``, ``loops``, ``step_limits`` and ``outcomes``, one dict per episode (``map``,
+    ``start``, ``goal``, ``outcome``, ``steps``, ``path_length``, ``optimal_length``,
+    ``wall_time_s``).
     """
     ms = as_mapset(maps, routes)
     native, actions = _native_of(policy)
     if native is not None:
         return _lfdnav.evaluate_native(native, ms, actions, int(seed))
-    predict = getattr(policy, "predict", None)
-    if predict is None and callable(policy):
-        predict = policy
+    predict = _batch_predict(policy)
     if predict is None:
         raise TypeError(f"policy must be an lfdnav estimator or have predict(X); got {type(policy).__name__}")
     return _lfdnav.evaluate_python(predict, ms, int(seed))
+
+
+def rollouts(policy: Any = "expert", env_or_maps: Any = None, routes: Any = None, *, seed: int = 0,
+             max_steps: Optional[int] = None, sonar_range: Optional[float] = None,
+             sonar_sigma: float = 0.0, slip: float = 0.0, features: str = "paper",
+             detect_loops: bool = True) -> List[Dict[str, Any]]:
+    """One episode per route, recorded in the layout of ``imitation``'s ``Trajectory``.
+
+    ``policy``: ``"expert"`` (the A* expert), an lfdnav estimator (run in Rust), or any batch
+    ``predict(X)`` / callable (driven in lock-step, one call per step on the running episodes).
+    ``env_or_maps``: a :class:`lfdnav.NavEnv` or :class:`lfdnav.VecNavEnv` (its map set and
+    settings are used, and the keyword settings here are ignored), or maps as for
+    :func:`evaluate` (default: the embedded validation set). Episode ``i`` has sonar noise and slip
+    seeded ``derive_seed(seed, i)``, as in :func:`evaluate`.
+
+    Returns a list of dicts, one per route in order: ``obs`` float32 ``(T + 1, n_features)``,
+    ``acts`` int64 ``(T,)`` (the policy's actions), ``infos`` (``None``), ``terminal`` (the episode
+    ended on the goal or a collision, not at the step limit or a loop), and beside them
+    ``executed_acts`` (after slip), ``expert_acts`` (the expert's label of each state but the
+    last, −1 where the goal is unreachable: what a DAgger trainer aggregates), ``rews``,
+    ``poses`` ``(T + 1, 3)``, ``outcome``, ``map`` and ``route``.
+    ``imitation.data.types.Trajectory(obs=r["obs"], acts=r["acts"], infos=None,
+    terminal=r["terminal"])`` takes one as it is.
+    """
+    settings = dict(max_steps=max_steps, sonar_range=sonar_range, sonar_sigma=sonar_sigma, slip=slip,
+                    features=features, detect_loops=detect_loops)
+    env = getattr(env_or_maps, "unwrapped", env_or_maps)
+    if hasattr(env, "mapset") and hasattr(env, "sonar_sigma"):
+        ms = env.mapset
+        settings = dict(max_steps=env.max_steps, sonar_range=env.sonar_range, sonar_sigma=env.sonar_sigma,
+                        slip=env.slip, features=env.features, detect_loops=env.detect_loops)
+    else:
+        ms = as_mapset(env_or_maps, routes)
+    if isinstance(policy, str):
+        if policy != "expert":
+            raise ValueError(f"policy must be 'expert', an estimator or a predict callable, not {policy!r}")
+        driver, actions = "expert", None
+    else:
+        native, actions = _native_of(policy)
+        driver = native if native is not None else _batch_predict(policy)
+        if driver is None:
+            raise TypeError(f"policy must be 'expert', an lfdnav estimator or have predict(X); "
+                            f"got {type(policy).__name__}")
+    s = settings
+    return _lfdnav.rollouts_native(
+        driver, ms, int(seed), None if s["max_steps"] is None else int(s["max_steps"]),
+        None if s["sonar_range"] is None else float(s["sonar_range"]), float(s["sonar_sigma"]),
+        float(s["slip"]), s["features"], bool(s["detect_loops"]), actions)
+
+
+class ExpertPolicy:
+    """The A* expert's actions for the current states of a :class:`lfdnav.VecNavEnv` (or a
+    :class:`lfdnav.NavEnv`), read from the environments' true poses: ``policy(obs)`` and, in the
+    Stable-Baselines3 style that ``imitation``'s DAgger trainers call, ``policy.predict(obs)``
+    → ``(actions, None)``. ``obs`` is not read: the expert sees the map, not the sonars."""
+
+    def __init__(self, env: Any) -> None:
+        self.env = getattr(env, "unwrapped", env)
+        if not hasattr(self.env, "expert_actions"):
+            raise TypeError(f"expert_policy needs an lfdnav NavEnv or VecNavEnv, not {type(env).__name__}")
+
+    def __call__(self, obs: Any = None) -> np.ndarray:
+        return self.env.expert_actions()
+
+    def predict(self, obs: Any = None, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True):
+        return self(obs), None
+
+
+def expert_policy(env: Any) -> ExpertPolicy:
+    """The expert's batch policy for ``env`` (see :class:`ExpertPolicy`)."""
+    return ExpertPolicy(env)

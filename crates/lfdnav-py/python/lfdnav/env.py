@@ -14,11 +14,14 @@ Sensors and actuators: ``sonar_range`` is the sonar range R in cells (default 10
 with the range it was trained on), ``sonar_sigma`` the Gaussian sonar noise σ as a fraction of R
 (in [0, 1], default 0), ``slip`` the probability (in [0, 1], default 0) that the executed action is
 a neighbour (±45°) of the chosen one. ``reset(seed=s)`` seeds the noise and slip streams with
-``s`` (without a seed, they are seeded from the environment's generator), so the same seed and
-actions give the same episode.
+``s`` (see the episode stream below), so the same seed and actions give the same episode.
 
 An episode drives one route: ``reset`` picks a random route of the map set (or
-``options={"route": i}``). It ends (``terminated``) on entering the goal or on a collision, and is
+``options={"route": i}``). The episodes of an environment form a seeded stream
+(the ``lfdnav`` crate's ``sim::RouteStream``): ``reset(seed=s)`` starts the stream of seed ``s``
+— its first episode has sonar noise and slip seeded by ``s`` itself —, and each ``reset()`` without
+a seed takes the stream's next episode, so a ``NavEnv`` seeded ``s`` runs the episodes of
+environment 0 of a :class:`lfdnav.VecNavEnv` seeded ``s``. It ends (``terminated``) on entering the goal or on a collision, and is
 ``truncated`` at ``max_steps`` (default 4× the optimal number of steps, at least 64) or, with
 ``detect_loops=True``, when the robot reaches a (cell, heading) for the second time. Loop
 detection is off by default because the environment cannot know whether the agent is a
@@ -58,6 +61,18 @@ OUTCOME_NAMES: Tuple[str, ...] = tuple(_lfdnav.OUTCOME_NAMES)
 NO_PREVIOUS_ACTION = float(len(_lfdnav.ACTION_NAMES))
 
 
+def _action_index(action: Any) -> int:
+    """``action`` as an action index: an integer (Python or numpy, or a 0-d integer array) in
+    0..7; anything else (a float such as ``2.5``, a bool, a string) is refused."""
+    a = np.asarray(action)
+    if a.shape != () or a.dtype.kind not in "iu":
+        raise TypeError(f"an action is an integer in 0..7, not {action!r}")
+    a = int(a)
+    if not 0 <= a < len(_lfdnav.ACTION_NAMES):
+        raise ValueError(f"action {a} is not in 0..7")
+    return a
+
+
 class NavEnv(gym.Env):
     """A Gymnasium environment over the routes of a map set (default: the embedded validation set)."""
 
@@ -75,7 +90,9 @@ class NavEnv(gym.Env):
             raise ValueError(f"features must be 'paper' or 'memory', not {features!r}")
         self.mapset = as_mapset(maps, routes)
         self._sim = _lfdnav.NavSim(self.mapset, None if sonar_range is None else float(sonar_range),
-                                   float(sonar_sigma), float(slip), features, bool(detect_loops))
+                                   float(sonar_sigma), float(slip), features, bool(detect_loops),
+                                   None if max_steps is None else int(max_steps))
+        self._seeded = False
         self.max_steps = None if max_steps is None else int(max_steps)
         self.render_mode = render_mode
         self.sonar_range = self._sim.sonar_range
@@ -90,7 +107,7 @@ class NavEnv(gym.Env):
         high = [self.sonar_range] * 8 + [7.0, 8.0, diagonal]
         if self.features == "memory":
             # visits never exceeds the steps taken, so the largest step limit bounds it.
-            high += [NO_PREVIOUS_ACTION, float(self._sim.max_step_limit(self.max_steps))]
+            high += [NO_PREVIOUS_ACTION, float(self._sim.max_step_limit())]
         self.observation_space = spaces.Box(low=np.array(low, dtype=np.float32),
                                             high=np.array(high, dtype=np.float32), dtype=np.float32)
         self.action_space = spaces.Discrete(len(_lfdnav.ACTION_NAMES))
@@ -98,16 +115,14 @@ class NavEnv(gym.Env):
     def reset(self, *, seed: Optional[int] = None,
               options: Optional[Dict[str, Any]] = None) -> Tuple[np.ndarray, Dict[str, Any]]:
         super().reset(seed=seed)
-        if options and "route" in options:
-            route = int(options["route"])
-        else:
-            route = int(self.np_random.integers(self._sim.n_routes))
-        episode_seed = int(seed) if seed is not None else int(self.np_random.integers(2**63))
-        obs, info = self._sim.reset(route, self.max_steps, episode_seed)
-        return obs, info
+        route = int(options["route"]) if options and "route" in options else None
+        if seed is None and not self._seeded:
+            seed = int(self.np_random.integers(2**63))
+        self._seeded = True
+        return self._sim.reset(route, None if seed is None else int(seed))
 
     def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
-        obs, reward, terminated, truncated, info = self._sim.step(int(action))
+        obs, reward, terminated, truncated, info = self._sim.step(_action_index(action))
         return obs, float(reward), bool(terminated), bool(truncated), info
 
     def expert_episode(self, route: int, seed: int = 0) -> Dict[str, Any]:
@@ -116,7 +131,12 @@ class NavEnv(gym.Env):
         ``outcome``, ``steps``, ``path_length``, ``optimal_length`` and ``trajectory`` (poses
         ``(x, y, heading)``, the start first) — what ``reset(seed=seed, options={"route": route})``
         and stepping with ``info["expert_action"]`` reproduce."""
-        return self._sim.expert_episode(int(route), self.max_steps, int(seed))
+        return self._sim.expert_episode(int(route), int(seed))
+
+    def expert_actions(self) -> np.ndarray:
+        """The A* expert's action in the current state, as a one-entry int64 array (−1 at the
+        goal): the interface :func:`lfdnav.expert_policy` shares with :class:`lfdnav.VecNavEnv`."""
+        return np.array([self._sim.expert_action()], dtype=np.int64)
 
     def trajectory(self) -> list:
         """The poses ``(x, y, heading)`` of the current episode so far, the start first."""
@@ -131,4 +151,4 @@ class NavEnv(gym.Env):
 #: The id under which ``gymnasium.make`` finds the environment (after ``import lfdnav.env``).
 ENV_ID = "lfdnav/Nav-v0"
 if ENV_ID not in gym.registry:
-    gym.register(id=ENV_ID, entry_point="lfdnav.env:NavEnv")
+    gym.register(id=ENV_ID, entry_point="lfdnav.env:NavEnv", vector_entry_point="lfdnav.vec_env:VecNavEnv")
