@@ -346,6 +346,14 @@ pub struct Episode<W> {
     outcome: Option<Outcome>,
 }
 
+/// The allocations an [`Episode`] can hand to the next one ([`Episode::restart`]).
+#[derive(Debug)]
+struct Buffers {
+    memory: MemoryTracker,
+    trajectory: Vec<Pose>,
+    visited: Vec<u64>,
+}
+
 impl<W: std::ops::Deref<Target = World>> Episode<W> {
     /// An episode on `route` in `world` at its start pose, with the sonar noise and slip
     /// streams seeded by `seed` (episode `i` of [`evaluate`] uses [`derive_seed`]`(config.seed, i)`).
@@ -364,40 +372,110 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
         seed: u64,
         deterministic: bool,
     ) -> Result<Self> {
+        Self::with_buffers(world, route, config, seed, deterministic, None)
+    }
+
+    /// Replaces this episode by [`Episode::new`]`(world, route, config, seed, deterministic)`,
+    /// reusing its buffers (the memory counts, the trajectory, the loop bits), so a simulator that
+    /// runs many short episodes does not allocate and clear a map-sized array for each. On an
+    /// error this episode is left as it was.
+    ///
+    /// ```
+    /// use lfdnav_core::episode::{Episode, EpisodeConfig};
+    /// use lfdnav_core::{Action, Cell, OccupancyGrid, Route, SonarConfig, World};
+    /// let world = World::new(OccupancyGrid::new(10, 10), SonarConfig::default()).unwrap();
+    /// let (a, b) = (Route::new(Cell::new(1, 1), Cell::new(8, 1)), Route::new(Cell::new(2, 5), Cell::new(8, 8)));
+    /// let mut ep = Episode::new(&world, &a, &EpisodeConfig::default(), 0, true).unwrap();
+    /// ep.step(Action::Forward).unwrap();
+    /// ep.restart(&world, &b, &EpisodeConfig::default(), 3, true).unwrap();
+    /// let fresh = Episode::new(&world, &b, &EpisodeConfig::default(), 3, true).unwrap();
+    /// assert_eq!((ep.pose(), ep.steps(), ep.memory()), (fresh.pose(), 0, fresh.memory()));
+    /// assert_eq!(ep.trajectory(), fresh.trajectory());
+    /// assert!(ep.restart(&world, &Route::new(Cell::new(20, 1), Cell::new(8, 8)), &EpisodeConfig::default(), 3, true).is_err());
+    /// assert_eq!(ep.steps(), 0); // unchanged by the failed restart
+    /// ```
+    pub fn restart(
+        &mut self,
+        world: W,
+        route: &Route,
+        config: &EpisodeConfig,
+        seed: u64,
+        deterministic: bool,
+    ) -> Result<()> {
+        Self::check(&world, route, config)?;
+        let mut memory = std::mem::replace(&mut self.memory, MemoryTracker::new(0, 0, route.start));
         let grid = world.grid();
-        let goal = world.goal(route.goal)?;
-        let start_index = grid.index(route.start).ok_or(Error::OutOfBounds {
-            x: route.start.x as i64,
-            y: route.start.y as i64,
-            width: grid.width(),
-            height: grid.height(),
-        })?;
+        memory.restart(grid.width(), grid.height(), route.start, self.trajectory.iter().map(|p| p.cell));
+        let buffers = Buffers {
+            memory,
+            trajectory: std::mem::take(&mut self.trajectory),
+            visited: std::mem::take(&mut self.visited),
+        };
+        *self = Self::with_buffers(world, route, config, seed, deterministic, Some(buffers))?;
+        Ok(())
+    }
+
+    /// The checks of [`Episode::new`] that can fail.
+    fn check(world: &W, route: &Route, config: &EpisodeConfig) -> Result<()> {
+        let grid = world.grid();
+        world.goal(route.goal)?;
+        if grid.index(route.start).is_none() {
+            return Err(Error::OutOfBounds {
+                x: route.start.x as i64,
+                y: route.start.y as i64,
+                width: grid.width(),
+                height: grid.height(),
+            });
+        }
         if grid.is_blocked(route.start) {
             return Err(Error::Invalid(format!(
                 "route start ({}, {}) is an obstacle",
                 route.start.x, route.start.y
             )));
         }
-        let optimal_length = goal.field.cost(route.start);
-        let limit = config.step_limit.resolve(goal.field.steps(route.start), grid.width(), grid.height());
         let noise_sigma = config.noise_sigma.unwrap_or(world.sonar_config().noise_sigma);
         if !(noise_sigma.is_finite() && noise_sigma >= 0.0) {
             return Err(Error::Invalid(format!(
                 "sonar noise sigma must be finite and >= 0, got {noise_sigma}"
             )));
         }
-        let slip = config.slip;
-        if !(0.0..=1.0).contains(&slip) {
-            return Err(Error::Invalid(format!("slip must be a probability in 0..=1, got {slip}")));
+        if !(0.0..=1.0).contains(&config.slip) {
+            return Err(Error::Invalid(format!("slip must be a probability in 0..=1, got {}", config.slip)));
         }
+        Ok(())
+    }
+
+    /// [`Episode::new`], with the buffers of an earlier episode when given (its memory tracker
+    /// already restarted at `route.start`).
+    fn with_buffers(
+        world: W,
+        route: &Route,
+        config: &EpisodeConfig,
+        seed: u64,
+        deterministic: bool,
+        buffers: Option<Buffers>,
+    ) -> Result<Self> {
+        Self::check(&world, route, config)?;
+        let grid = world.grid();
+        let goal = world.goal(route.goal)?;
+        let start_index = grid.index(route.start).unwrap_or_default();
+        let optimal_length = goal.field.cost(route.start);
+        let limit = config.step_limit.resolve(goal.field.steps(route.start), grid.width(), grid.height());
+        let noise_sigma = config.noise_sigma.unwrap_or(world.sonar_config().noise_sigma);
+        let slip = config.slip;
         let detect_loops = config.loop_detection && noise_sigma == 0.0 && slip == 0.0 && deterministic;
-        let visited = if detect_loops {
-            vec![0u64; (grid.width() * grid.height() * Heading::COUNT).div_ceil(64)]
-        } else {
-            vec![]
-        };
         let pose = world.start_pose(route);
-        let memory = MemoryTracker::new(grid.width(), grid.height(), pose.cell);
+        let Buffers { memory, mut trajectory, mut visited } = buffers.unwrap_or_else(|| Buffers {
+            memory: MemoryTracker::new(grid.width(), grid.height(), pose.cell),
+            trajectory: Vec::new(),
+            visited: Vec::new(),
+        });
+        visited.clear();
+        if detect_loops {
+            visited.resize((grid.width() * grid.height() * Heading::COUNT).div_ceil(64), 0);
+        }
+        trajectory.clear();
+        trajectory.push(pose);
         let mut noise_rng = ChaCha8Rng::seed_from_u64(seed);
         let observation = read_sensors(&world, goal, pose, noise_sigma, &mut noise_rng);
         let outcome = if pose.cell == route.goal {
@@ -420,7 +498,7 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
             pose,
             observation,
             memory,
-            trajectory: vec![pose],
+            trajectory,
             path_length: 0.0,
             steps: 0,
             outcome,

@@ -215,12 +215,52 @@ impl MemoryTracker {
         t
     }
 
+    /// Starts over at the first step of an episode on a `width`×`height` map that starts in
+    /// `start`, as [`MemoryTracker::new`] would, reusing the counts: `visited` must hold every
+    /// cell counted since the tracker was made or last restarted (an episode's trajectory), and
+    /// only those are cleared.
+    ///
+    /// ```
+    /// use lfdnav_core::memory::MemoryTracker;
+    /// use lfdnav_core::{Action, Cell};
+    /// let mut t = MemoryTracker::new(4, 4, Cell::new(0, 0));
+    /// t.record(Action::Forward, Cell::new(1, 0));
+    /// t.restart(4, 4, Cell::new(1, 0), [Cell::new(0, 0), Cell::new(1, 0)]);
+    /// assert_eq!(t, MemoryTracker::new(4, 4, Cell::new(1, 0)));
+    /// ```
+    pub fn restart(
+        &mut self,
+        width: usize,
+        height: usize,
+        start: Cell,
+        visited: impl IntoIterator<Item = Cell>,
+    ) {
+        if (width, height) == (self.width, self.height) {
+            for cell in visited {
+                if let Some(i) = self.index(cell) {
+                    self.counts[i] = 0;
+                }
+            }
+        } else {
+            self.counts.clear();
+            self.counts.resize(width * height, 0);
+            (self.width, self.height) = (width, height);
+        }
+        self.state = MemoryState::default();
+        self.state.visits = self.enter(start);
+    }
+
+    /// The row-major index of `cell`, `None` outside the map.
+    fn index(&self, cell: Cell) -> Option<usize> {
+        let inside =
+            cell.x >= 0 && cell.y >= 0 && (cell.x as usize) < self.width && (cell.y as usize) < self.height;
+        inside.then(|| cell.y as usize * self.width + cell.x as usize)
+    }
+
     /// Counts a visit of `cell` and returns the visits before this one (0 outside the map).
     fn enter(&mut self, cell: Cell) -> u32 {
-        if cell.x < 0 || cell.y < 0 || cell.x as usize >= self.width || cell.y as usize >= self.height {
-            return 0;
-        }
-        let c = &mut self.counts[cell.y as usize * self.width + cell.x as usize];
+        let Some(i) = self.index(cell) else { return 0 };
+        let c = &mut self.counts[i];
         let before = *c;
         *c = c.saturating_add(1);
         before

@@ -92,7 +92,7 @@ impl World {
     /// The cached information about `goal`, built on first use. Errors when `goal` is outside
     /// the map; a blocked goal is allowed (it is simply unreachable from everywhere).
     pub fn goal(&self, goal: Cell) -> Result<&GoalInfo> {
-        let i = self.grid.index(goal).ok_or(Error::OutOfBounds {
+        let i = self.grid.index(goal).ok_or_else(|| Error::OutOfBounds {
             x: goal.x as i64,
             y: goal.y as i64,
             width: self.grid.width(),

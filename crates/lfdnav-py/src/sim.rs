@@ -146,7 +146,7 @@ impl NavSim {
     fn info<'py>(&self, py: Python<'py>, s: &EnvSlot) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("expert_action", s.expert_action.map(|a| a.index() as i64).unwrap_or(-1))?;
-        d.set_item("executed_action", s.executed_action.map(Action::index))?;
+        d.set_item("executed_action", s.executed_action.map_or(-1, |a| a.index() as i64))?;
         d.set_item("pose", pose_tuple(&s.pose))?;
         d.set_item("goal", (s.goal.x, s.goal.y))?;
         d.set_item("map", &self.loaded.set.maps()[s.map].name)?;

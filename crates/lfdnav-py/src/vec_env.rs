@@ -37,13 +37,17 @@ impl Columns<'_> {
         self.0.iter().map(f).collect::<Vec<T>>().into_pyarray(py)
     }
 
+    /// A `(N, width)` array whose row `i` is what `f` pushes for slot `i` (`width` values).
     fn rows<'py, T: numpy::Element + Copy>(
         &self,
         py: Python<'py>,
         width: usize,
-        f: impl Fn(&EnvSlot) -> Vec<T>,
+        f: impl Fn(&EnvSlot, &mut Vec<T>),
     ) -> PyResult<Bound<'py, PyArray2<T>>> {
-        let flat: Vec<T> = self.0.iter().flat_map(f).collect();
+        let mut flat: Vec<T> = Vec::with_capacity(self.0.len() * width);
+        for s in self.0 {
+            f(s, &mut flat);
+        }
         let a = Array2::from_shape_vec((self.0.len(), width), flat)
             .map_err(|e| PyRuntimeError::new_err(format!("internal shape error: {e}")))?;
         Ok(a.into_pyarray(py))
@@ -68,7 +72,7 @@ impl VecNavSim {
     fn observations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let envs = self.envs()?;
         let n = envs.features().len();
-        Columns(envs.slots()).rows(py, n, |s| s.observation[..n].to_vec())
+        Columns(envs.slots()).rows(py, n, |s, out| out.extend_from_slice(&s.observation[..n]))
     }
 
     /// `info`: one array per key, one entry per environment.
@@ -80,9 +84,11 @@ impl VecNavSim {
         d.set_item("executed_action", c.map(py, |s| s.executed_action.map_or(-1, |a| a.index() as i64)))?;
         d.set_item(
             "pose",
-            c.rows(py, 3, |s| vec![s.pose.cell.x, s.pose.cell.y, s.pose.heading.index() as i32])?,
+            c.rows(py, 3, |s, out| {
+                out.extend([s.pose.cell.x, s.pose.cell.y, s.pose.heading.index() as i32])
+            })?,
         )?;
-        d.set_item("goal", c.rows(py, 2, |s| vec![s.goal.x, s.goal.y])?)?;
+        d.set_item("goal", c.rows(py, 2, |s, out| out.extend([s.goal.x, s.goal.y]))?)?;
         d.set_item("map", c.map(py, |s| s.map as i64))?;
         d.set_item("route", c.map(py, |s| s.route as i64))?;
         d.set_item("steps", c.map(py, |s| s.steps as i64))?;
@@ -93,8 +99,10 @@ impl VecNavSim {
         if envs.autoreset() == Autoreset::SameStep {
             let n = envs.features().len();
             let ended: Vec<bool> = envs.slots().iter().map(|s| s.ended.is_some()).collect();
-            let final_obs =
-                c.rows(py, n, |s| s.ended.map_or(vec![0.0; n], |e| e.observation[..n].to_vec()))?;
+            let final_obs = c.rows(py, n, |s, out| match &s.ended {
+                Some(e) => out.extend_from_slice(&e.observation[..n]),
+                None => out.extend(std::iter::repeat_n(0.0, n)),
+            })?;
             d.set_item("final_obs", final_obs)?;
             d.set_item("_final_obs", ended.clone().into_pyarray(py))?;
             d.set_item("final_outcome", c.map(py, |s| outcome_code(s.ended.map(|e| e.outcome))))?;

@@ -186,3 +186,11 @@ def test_expert_policy_drives_a_vector_env_to_its_goals():
     assert len(outcomes) > 8 and set(outcomes) == {lfdnav.OUTCOME_NAMES.index("success")}
     with pytest.raises(TypeError):
         lfdnav.expert_policy(object())
+
+
+def test_gymnasium_sync_vector_env_runs_over_nav_env():
+    env = gym.vector.SyncVectorEnv([lambda: lfdnav.NavEnv() for _ in range(3)])
+    env.reset(seed=0)
+    for s in range(40):  # random actions end episodes, so autoreset mixes reset and step infos
+        obs, rew, term, trunc, info = env.step(scripted(s, 3))
+    assert obs.shape == (3, 11) and info["executed_action"].dtype.kind == "i"

@@ -30,8 +30,8 @@ it applies only with noise-free sonars and no slip, as in ``lfdnav.evaluate``.
 
 Reward: +10 on reaching the goal, −10 on a collision, otherwise the progress along the expert's
 cost-to-go (cells) minus 0.01 per step. ``info`` holds ``expert_action`` (the A* expert's action at
-the new pose, −1 at the goal), ``executed_action`` (the action the wheels executed, ``None`` after
-``reset``), ``pose`` ``(x, y, heading)``, ``goal``, ``map``, ``route``, ``steps``, ``max_steps``,
+the new pose, −1 at the goal), ``executed_action`` (the action the wheels executed, −1 after
+``reset``: an integer always, so Gymnasium's ``SyncVectorEnv`` can stack it), ``pose`` ``(x, y, heading)``, ``goal``, ``map``, ``route``, ``steps``, ``max_steps``,
 ``path_length``, ``optimal_length`` and ``outcome`` (``None`` while running, else one of
 :data:`OUTCOME_NAMES`: ``"success"``, ``"collision"``, ``"loop"`` or ``"step_limit"``).
 """

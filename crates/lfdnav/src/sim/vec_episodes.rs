@@ -150,6 +150,24 @@ impl Shared {
         Ok((self.episode(route, seed)?, route))
     }
 
+    /// Restarts `episode` on the environment's next episode from its stream (on `route` when given),
+    /// reusing its buffers; returns the route.
+    fn restart(
+        &self,
+        episode: &mut Episode<SharedWorld>,
+        stream: &mut RouteStream,
+        route: Option<usize>,
+    ) -> Result<usize> {
+        let (drawn, seed) = stream.next_episode(self.routes.len());
+        let route = route.unwrap_or(drawn);
+        let r = self.routes[route];
+        let world = SharedWorld::new(self.worlds.clone(), r.map).ok_or_else(|| {
+            Error::Invalid(format!("route {route} names map {} of {}", r.map, self.worlds.len()))
+        })?;
+        episode.restart(world, &r.route, &self.config, seed, true)?;
+        Ok(route)
+    }
+
     /// The slot of `episode` after a reset (`executed`, `reward` unset) or a step.
     fn slot(&self, episode: &Episode<SharedWorld>, route: usize) -> EnvSlot {
         let mut observation = [0.0; MAX_FEATURES];
@@ -291,9 +309,9 @@ impl VecEpisodes {
             if let Some(s) = seed {
                 env.stream = RouteStream::new(s.wrapping_add(i as u64));
             }
-            let (episode, r) = shared.start(&mut env.stream, route)?;
-            env.slot = shared.slot(&episode, r);
-            (env.episode, env.route, env.pending_reset) = (episode, r, false);
+            let r = shared.restart(&mut env.episode, &mut env.stream, route)?;
+            env.slot = shared.slot(&env.episode, r);
+            (env.route, env.pending_reset) = (r, false);
         }
         self.collect_slots();
         Ok(())
@@ -344,9 +362,9 @@ impl Env {
     /// One step of this environment under autoreset `mode`.
     fn advance(&mut self, shared: &Shared, mode: Autoreset, action: Action) -> Result<()> {
         if self.pending_reset {
-            let (episode, route) = shared.start(&mut self.stream, None)?;
-            self.slot = shared.slot(&episode, route);
-            (self.episode, self.route, self.pending_reset) = (episode, route, false);
+            self.route = shared.restart(&mut self.episode, &mut self.stream, None)?;
+            self.slot = shared.slot(&self.episode, self.route);
+            self.pending_reset = false;
             return Ok(());
         }
         let (report, reward) = step_with_reward(&mut self.episode, action)?;
@@ -365,9 +383,8 @@ impl Env {
                         steps: slot.steps,
                         path_length: slot.path_length,
                     };
-                    let (episode, route) = shared.start(&mut self.stream, None)?;
-                    let fresh = shared.slot(&episode, route);
-                    (self.episode, self.route) = (episode, route);
+                    self.route = shared.restart(&mut self.episode, &mut self.stream, None)?;
+                    let fresh = shared.slot(&self.episode, self.route);
                     slot = EnvSlot {
                         reward,
                         terminated: slot.terminated,
