@@ -14,7 +14,9 @@
 //!   the 22 votes composed from them, class weights, held-out metrics;
 //! - [`evaluation`] and [`report`]: episodes over a set, TR/TE/TP, the `results.json` schema;
 //! - [`protocols`]: the paper reproduction, DAgger, the robustness sweep and the unseen map
-//!   families, as functions over plain config structs returning serde-serialisable results.
+//!   families, as functions over plain config structs returning serde-serialisable results;
+//! - [`sim`]: episodes driven from outside — `N` environments stepped together with Gymnasium's
+//!   autoreset modes, the step reward, lock-step driving by a batch policy, recorded rollouts.
 //!
 //! Nothing here prints or parses command-line flags: the `lfdnav` command and the Python wheel
 //! are thin layers over these functions.
