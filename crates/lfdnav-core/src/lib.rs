@@ -12,12 +12,14 @@
 //! a [`MapSet`] is maps plus validated routes, loaded from a folder such as the repository's
 //! `maps/` ([`shipped`] writes those). [`render`] draws a map with trajectories.
 
+pub mod clearance;
 pub mod components;
 pub mod dagger;
 pub mod demos;
 pub mod episode;
 pub mod error;
 pub mod expert;
+pub mod frame;
 pub mod generate;
 pub mod grid;
 pub mod io;
@@ -27,6 +29,7 @@ pub mod narrow;
 pub mod observe;
 pub mod render;
 pub mod robot;
+pub mod robotmap;
 pub mod route;
 pub mod routes;
 pub mod shipped;
@@ -42,9 +45,10 @@ pub use episode::{
 };
 pub use error::{Error, Result};
 pub use expert::{astar, AStar, CostToGo, Path, StepGraph};
+pub use frame::{Length, MapFrame};
 pub use generate::{generate, Category, GeneratorConfig};
 pub use grid::{Cell, OccupancyGrid};
-pub use io::ros::{RosMap, RosMapInfo, RosMode};
+pub use io::ros::{CellState, RosCells, RosMap, RosMapInfo, RosMode, UnknownCells};
 pub use io::{load_map, write_map};
 pub use mapset::{MapRoute, MapSet, NamedMap};
 pub use memory::{FeaturePolicy, FeatureSet, MemoryState, MemoryTracker};

@@ -11,18 +11,23 @@ use std::sync::Arc;
 
 use crate::components::Components;
 use crate::error::{Error, Result};
+use crate::frame::MapFrame;
 use crate::grid::OccupancyGrid;
-use crate::io::load_map;
+use crate::robotmap::{MapOptions, RobotMap};
 use crate::route::Route;
 use crate::routes::{read_routes_numbered, validate_route_in, RouteRecord};
 
 /// A named map of a [`MapSet`].
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct NamedMap {
     /// The name as written in the routes file (a relative path such as `easy_01.png`).
     pub name: String,
     /// The grid, shared by the set's routes.
     pub grid: Arc<OccupancyGrid>,
+    /// The metric frame, for a map with a resolution (ROS maps).
+    pub frame: Option<MapFrame>,
+    /// The robot's radius on this map, in cells (0: the point robot).
+    pub robot_radius: f64,
 }
 
 /// A route of a [`MapSet`], pointing at its map by index.
@@ -35,7 +40,7 @@ pub struct MapRoute {
 }
 
 /// Maps with validated routes.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct MapSet {
     maps: Vec<NamedMap>,
     routes: Vec<MapRoute>,
@@ -65,19 +70,48 @@ impl MapSet {
     /// Loads the routes file `routes_path` and the maps it names (relative to its folder).
     /// Errors name the routes file and line for a bad route, the map file for a bad map.
     pub fn load_routes_file(routes_path: impl AsRef<Path>) -> Result<MapSet> {
+        Self::load_routes_file_with(routes_path, &MapOptions::default())
+    }
+
+    /// [`MapSet::load`] for a robot of a size and with unknown cells as `options` say.
+    pub fn load_with(dir: impl AsRef<Path>, options: &MapOptions) -> Result<MapSet> {
+        Self::load_routes_file_with(dir.as_ref().join(ROUTES_FILE), options)
+    }
+
+    /// [`MapSet::load_routes_file`] with `options`: every route is checked against the
+    /// configuration space of its map (start and goal must be more than the robot radius from
+    /// every obstacle, and connected there); routes in metres become cells of their map's frame.
+    /// Errors name the routes file and line, or the map file (a radius in metres on a map without
+    /// a resolution, a radius that blocks every cell).
+    ///
+    /// ```
+    /// # let dir = tempfile::tempdir().unwrap();
+    /// use lfdnav_core::{Cell, Length, OccupancyGrid, MapSet};
+    /// use lfdnav_core::robotmap::MapOptions;
+    /// let mut g = OccupancyGrid::new(10, 10);
+    /// g.fill_rect(5, 0, 5, 6, true);
+    /// lfdnav_core::io::png::write_png(dir.path().join("a.png"), &g).unwrap();
+    /// std::fs::write(dir.path().join("routes.csv"), "map,sx,sy,gx,gy\na.png,3,2,8,2\n").unwrap();
+    /// assert!(MapSet::load(dir.path()).is_ok());
+    /// let fat = MapOptions { robot_radius: Length::Cells(2.0), ..MapOptions::default() };
+    /// let err = MapSet::load_with(dir.path(), &fat).unwrap_err().to_string();
+    /// assert!(err.ends_with("routes.csv:2: start (3, 2) is within the robot radius (2 cells) of an obstacle or the map's edge on map a.png"), "{err}");
+    /// ```
+    pub fn load_routes_file_with(routes_path: impl AsRef<Path>, options: &MapOptions) -> Result<MapSet> {
         let routes_path = routes_path.as_ref();
         let dir = routes_path.parent().unwrap_or(Path::new(""));
         let rows = read_routes_numbered(routes_path)?;
         let mut index: HashMap<String, usize> = HashMap::new();
         let mut maps: Vec<NamedMap> = Vec::new();
+        let mut spaces: Vec<RobotMap> = Vec::new();
         let mut components: Vec<Components> = Vec::new();
         let mut routes = Vec::with_capacity(rows.len());
-        for row in rows {
+        for mut row in rows {
             let map = match index.get(&row.record.map) {
                 Some(&i) => i,
                 None => {
                     let path: PathBuf = dir.join(&row.record.map);
-                    let grid = load_map(&path).map_err(|e| match e {
+                    let loaded = RobotMap::load(&path, options).map_err(|e| match e {
                         Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
                             Error::parse(
                                 routes_path,
@@ -87,14 +121,28 @@ impl MapSet {
                         }
                         other => other,
                     })?;
-                    components.push(Components::of(&grid));
-                    maps.push(NamedMap { name: row.record.map.clone(), grid: Arc::new(grid) });
+                    components.push(Components::of(&loaded.space));
+                    maps.push(NamedMap {
+                        name: row.record.map.clone(),
+                        grid: Arc::new(loaded.map.clone()),
+                        frame: loaded.frame,
+                        robot_radius: loaded.robot_radius,
+                    });
+                    spaces.push(loaded);
                     index.insert(row.record.map.clone(), maps.len() - 1);
                     maps.len() - 1
                 }
             };
-            validate_route_in(&maps[map].grid, &components[map], &row.record.route, routes_path, row.line)
-                .map_err(|e| annotate_map(e, &row.record.map))?;
+            row.resolve(maps[map].frame.as_ref(), routes_path)?;
+            let route = &row.record.route;
+            let problem = [(route.start, "start"), (route.goal, "goal")]
+                .into_iter()
+                .find_map(|(cell, what)| spaces[map].endpoint_problem(cell, what));
+            match problem {
+                Some(message) => Err(Error::parse(routes_path, row.line, message)),
+                None => validate_route_in(&spaces[map].space, &components[map], route, routes_path, row.line),
+            }
+            .map_err(|e| annotate_map(e, &row.record.map))?;
             routes.push(MapRoute { map, route: row.record.route });
         }
         Ok(MapSet { maps, routes })
@@ -121,7 +169,7 @@ impl MapSet {
                 return Err(Error::Invalid(format!("map name {name:?} given twice")));
             }
             components.push(Components::of(&grid));
-            named.push(NamedMap { name, grid: Arc::new(grid) });
+            named.push(NamedMap { name, grid: Arc::new(grid), frame: None, robot_radius: 0.0 });
         }
         let mut out = Vec::with_capacity(routes.len());
         for (i, rec) in routes.into_iter().enumerate() {

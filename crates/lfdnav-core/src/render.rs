@@ -47,6 +47,11 @@ pub struct RenderOptions {
     pub goal_colour: Rgb,
     /// Whether to add a legend strip below the map when some trajectory has a label (default on).
     pub legend: bool,
+    /// A robot's configuration space (see [`crate::clearance`]): cells free on the map but
+    /// blocked here (the band the robot's centre keeps off) are painted `inflated_colour`.
+    pub inflated: Option<OccupancyGrid>,
+    /// Colour of that band (default light blue-grey).
+    pub inflated_colour: Rgb,
 }
 
 impl Default for RenderOptions {
@@ -58,6 +63,8 @@ impl Default for RenderOptions {
             start_colour: [0, 170, 0],
             goal_colour: [220, 0, 0],
             legend: true,
+            inflated: None,
+            inflated_colour: [200, 210, 225],
         }
     }
 }
@@ -164,6 +171,12 @@ pub fn render_rgb(
         return Err(Error::Invalid(format!("a {width}x{height} picture is too large")));
     }
     let mut img = RgbImage::new(width, height, options.free);
+    if let Some(space) = &options.inflated {
+        for c in grid.iter_cells().filter(|&c| grid.is_free(c) && space.is_blocked(c)) {
+            let (x, y) = (c.x as i64 * s as i64, c.y as i64 * s as i64);
+            img.rect(x, y, x + s as i64 - 1, y + s as i64 - 1, options.inflated_colour);
+        }
+    }
     for c in grid.iter_cells().filter(|&c| grid.is_blocked(c)) {
         let (x, y) = (c.x as i64 * s as i64, c.y as i64 * s as i64);
         img.rect(x, y, x + s as i64 - 1, y + s as i64 - 1, options.obstacle);

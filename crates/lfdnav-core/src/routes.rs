@@ -6,7 +6,11 @@
 //! easy_01.png,49,2,3,50,6
 //! ```
 //!
-//! Columns are found by name in the header; `map`, `sx`, `sy`, `gx`, `gy` are required, `heading`
+//! Columns are found by name in the header; `map`, `sx`, `sy`, `gx`, `gy` are required (or,
+//! instead of the four cells, `sx_m`, `sy_m`, `gx_m`, `gy_m`: start and goal in metres in the
+//! map frame of a map with a resolution, see [`crate::MapFrame`]; a file gives one or the
+//! other, and its routes become cells when their maps are loaded, [`NumberedRoute::resolve`]),
+//! `heading`
 //! (0..7, see [`Heading`]) is optional and an empty value means the default start rule
 //! (`Route::heading = None`). Other columns are ignored. `map` is a path relative to the routes
 //! file's folder. The writer always writes the six columns above, `heading` empty for `None`.
@@ -19,6 +23,7 @@ use std::path::Path;
 
 use crate::components::Components;
 use crate::error::{Error, Result};
+use crate::frame::MapFrame;
 use crate::grid::{Cell, OccupancyGrid};
 use crate::io::write_atomically;
 use crate::robot::Heading;
@@ -41,20 +46,71 @@ impl RouteRecord {
 }
 
 /// A [`RouteRecord`] with the 1-based line it was read from, for error messages.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct NumberedRoute {
     /// 1-based line in the routes file.
     pub line: usize,
-    /// The record.
+    /// The record. For a row in metres its start and goal are `(0, 0)` until
+    /// [`NumberedRoute::resolve`] converts `metres`.
     pub record: RouteRecord,
+    /// Start and goal `[sx, sy, gx, gy]` in metres in the map frame, for a file with the
+    /// metric columns.
+    pub metres: Option<[f64; 4]>,
+}
+
+impl NumberedRoute {
+    /// Converts the metric start and goal (if any) to cells of the map with frame `frame`; a
+    /// row in cells is unchanged. Errors naming `path` and the line when the row is in metres and
+    /// the map has no frame.
+    ///
+    /// ```
+    /// use lfdnav_core::{Cell, MapFrame};
+    /// use lfdnav_core::routes::parse_routes;
+    /// let mut rows = parse_routes(b"map,sx_m,sy_m,gx_m,gy_m\nm.yaml,0.26,0.74,1.0,0.0\n", "r.csv").unwrap();
+    /// let frame = MapFrame::new(0.5, [0.0; 3], 4, 2).unwrap();
+    /// rows[0].resolve(Some(&frame), "r.csv").unwrap();
+    /// assert_eq!((rows[0].record.route.start, rows[0].record.route.goal), (Cell::new(0, 0), Cell::new(2, 1)));
+    /// let err = rows[0].resolve(None, "r.csv").unwrap_err().to_string();
+    /// assert!(err.starts_with("r.csv:2: the route is in metres (sx_m,sy_m,gx_m,gy_m) but map m.yaml has no resolution"), "{err}");
+    /// ```
+    pub fn resolve(&mut self, frame: Option<&MapFrame>, path: impl AsRef<Path>) -> Result<()> {
+        let Some([sx, sy, gx, gy]) = self.metres else { return Ok(()) };
+        let Some(frame) = frame else {
+            return Err(Error::parse(
+                path.as_ref(),
+                self.line,
+                format!(
+                    "the route is in metres (sx_m,sy_m,gx_m,gy_m) but map {} has no resolution (use a ROS .yaml map, or cells sx,sy,gx,gy)",
+                    self.record.map
+                ),
+            ));
+        };
+        let cell = |x, y| frame.to_cell(x, y).expect("finite metres, checked when parsed");
+        self.record.route.start = cell(sx, sy);
+        self.record.route.goal = cell(gx, gy);
+        Ok(())
+    }
 }
 
 /// The header the writer produces.
 pub const ROUTES_HEADER: [&str; 6] = ["map", "sx", "sy", "gx", "gy", "heading"];
 
 /// Reads a routes file.
+/// A file in metres is an error here (its cells depend on the maps: load it with
+/// [`crate::MapSet`], or resolve each row with [`NumberedRoute::resolve`]).
 pub fn read_routes(path: impl AsRef<Path>) -> Result<Vec<RouteRecord>> {
-    Ok(read_routes_numbered(path)?.into_iter().map(|n| n.record).collect())
+    let path = path.as_ref();
+    read_routes_numbered(path)?
+        .into_iter()
+        .map(|n| match n.metres {
+            None => Ok(n.record),
+            Some(_) => Err(Error::parse(
+                path,
+                n.line,
+                "a route in metres needs its map's frame to become cells (load the routes with their maps)",
+            )),
+        })
+        .collect()
 }
 
 /// Reads a routes file, keeping each record's line number.
@@ -89,8 +145,18 @@ pub fn parse_routes(bytes: &[u8], path: impl AsRef<Path>) -> Result<Vec<Numbered
             .position(|h| h == name)
             .ok_or_else(|| Error::parse(path, 1, format!("missing column `{name}` in the header")))
     };
+    let has = |name: &str| headers.iter().any(|h| h == name);
+    let metric = has("sx_m") || has("sy_m") || has("gx_m") || has("gy_m");
+    if metric && (has("sx") || has("sy") || has("gx") || has("gy")) {
+        return Err(Error::parse(
+            path,
+            1,
+            "the header gives both cells (sx,sy,gx,gy) and metres (sx_m,sy_m,gx_m,gy_m): keep one",
+        ));
+    }
+    let names = if metric { ["sx_m", "sy_m", "gx_m", "gy_m"] } else { ["sx", "sy", "gx", "gy"] };
     let (map_c, sx_c, sy_c, gx_c, gy_c) =
-        (column("map")?, column("sx")?, column("sy")?, column("gx")?, column("gy")?);
+        (column("map")?, column(names[0])?, column(names[1])?, column(names[2])?, column(names[3])?);
     let heading_c = headers.iter().position(|h| h == "heading");
 
     let mut out = Vec::new();
@@ -109,8 +175,22 @@ pub fn parse_routes(bytes: &[u8], path: impl AsRef<Path>) -> Result<Vec<Numbered
         if map.is_empty() {
             return Err(Error::parse(path, line, "empty `map` value"));
         }
-        let start = Cell::new(int(sx_c, "sx")?, int(sy_c, "sy")?);
-        let goal = Cell::new(int(gx_c, "gx")?, int(gy_c, "gy")?);
+        let metre = |c: usize, name: &str| -> Result<f64> {
+            let s = field(c, name)?;
+            s.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+                Error::parse(path, line, format!("`{name}` must be a number of metres, got {s:?}"))
+            })
+        };
+        let (start, goal, metres) = if metric {
+            let m = [metre(sx_c, "sx_m")?, metre(sy_c, "sy_m")?, metre(gx_c, "gx_m")?, metre(gy_c, "gy_m")?];
+            (Cell::new(0, 0), Cell::new(0, 0), Some(m))
+        } else {
+            (
+                Cell::new(int(sx_c, "sx")?, int(sy_c, "sy")?),
+                Cell::new(int(gx_c, "gx")?, int(gy_c, "gy")?),
+                None,
+            )
+        };
         let heading = match heading_c.and_then(|c| rec.get(c)) {
             None | Some("") => None,
             Some(s) => {
@@ -124,6 +204,7 @@ pub fn parse_routes(bytes: &[u8], path: impl AsRef<Path>) -> Result<Vec<Numbered
         out.push(NumberedRoute {
             line,
             record: RouteRecord { map: map.to_string(), route: Route { start, goal, heading } },
+            metres,
         });
     }
     Ok(out)

@@ -2,6 +2,12 @@
 //! range table, and lazily built per-goal caches ([`GoalInfo`]: the goal view and the cost-to-go
 //! field).
 //!
+//! A world is built for a robot of a given radius ([`World::with_robot`]; 0 by default, the
+//! point robot): [`World::grid`] is then the configuration space of [`crate::clearance`] (the
+//! cells the robot's centre may stand on), which the step rule, the expert and every validity
+//! check use, while the sonar ring and the goal's line of sight are measured from the robot's
+//! centre to the real obstacles of [`World::obstacles`].
+//!
 //! A `World` is `Send + Sync`: build it once per map and share `&World` across rayon threads. The
 //! per-goal caches are `OnceLock`s, built on first use by whichever thread asks first and then
 //! read without locking; their content does not depend on who built them, so results stay
@@ -11,6 +17,7 @@ use std::sync::OnceLock;
 
 use rand::Rng;
 
+use crate::clearance::configuration_space;
 use crate::error::{Error, Result};
 use crate::expert::{CostToGo, StepGraph};
 use crate::grid::{Cell, OccupancyGrid};
@@ -32,6 +39,8 @@ pub struct GoalInfo {
 #[derive(Debug)]
 pub struct World {
     grid: OccupancyGrid,
+    obstacles: OccupancyGrid,
+    radius: f64,
     graph: StepGraph,
     ranges: RangeTable,
     sonar: SonarConfig,
@@ -59,19 +68,54 @@ impl World {
     /// As [`World::new`], choosing how the sonar table is cast (all methods give the same table on a
     /// grid map; parry2d's [`CastMethod::Voxels`] is the sensor model of reference).
     pub fn with_cast_method(grid: OccupancyGrid, sonar: SonarConfig, method: CastMethod) -> Result<Self> {
-        sonar.check()?;
-        if grid.width() == 0 || grid.height() == 0 {
-            return Err(Error::Invalid(format!("empty {}x{} map", grid.width(), grid.height())));
-        }
-        let graph = StepGraph::new(&grid);
-        let ranges = RangeTable::build_with(&grid, method);
-        let goals = (0..grid.width() * grid.height()).map(|_| OnceLock::new()).collect();
-        Ok(World { grid, graph, ranges, sonar, goals })
+        Self::build(grid, sonar, method, 0.0)
     }
 
-    /// The occupancy grid.
+    /// The world of a robot of radius `radius` cells on the map `grid` (see the module docs):
+    /// its centre keeps more than `radius` from the centre of every blocked cell and of the
+    /// outside of the map. Errors when the radius is negative or not finite, or blocks every
+    /// cell. `radius = 0` (indeed any `radius < 1`) is [`World::new`].
+    ///
+    /// ```
+    /// use lfdnav_core::{Cell, OccupancyGrid, SonarConfig, World};
+    /// let mut g = OccupancyGrid::new(12, 12);
+    /// g.fill_rect(6, 0, 6, 7, true);
+    /// let w = World::with_robot(g.clone(), SonarConfig::default(), 2.0).unwrap();
+    /// assert!(w.grid().is_blocked(Cell::new(4, 3)), "2 cells from the wall");
+    /// assert!(w.obstacles().is_free(Cell::new(4, 3)), "the map itself is unchanged");
+    /// assert_eq!(w.robot_radius(), 2.0);
+    /// assert!(World::with_robot(g, SonarConfig::default(), 6.0).is_err(), "no cell is 6 from the border");
+    /// ```
+    pub fn with_robot(grid: OccupancyGrid, sonar: SonarConfig, radius: f64) -> Result<Self> {
+        Self::build(grid, sonar, CastMethod::default(), radius)
+    }
+
+    fn build(obstacles: OccupancyGrid, sonar: SonarConfig, method: CastMethod, radius: f64) -> Result<Self> {
+        sonar.check()?;
+        if obstacles.width() == 0 || obstacles.height() == 0 {
+            return Err(Error::Invalid(format!("empty {}x{} map", obstacles.width(), obstacles.height())));
+        }
+        let grid = configuration_space(&obstacles, radius, "map")?;
+        let graph = StepGraph::new(&grid);
+        let ranges = RangeTable::build_with(&obstacles, method);
+        let goals = (0..grid.width() * grid.height()).map(|_| OnceLock::new()).collect();
+        Ok(World { grid, obstacles, radius, graph, ranges, sonar, goals })
+    }
+
+    /// The configuration space: the cells the robot's centre may stand on (the map itself for
+    /// the point robot). The step rule, the expert and start/goal checks use this grid.
     pub fn grid(&self) -> &OccupancyGrid {
         &self.grid
+    }
+
+    /// The map as loaded: the real obstacles, which the sonars measure and renders draw.
+    pub fn obstacles(&self) -> &OccupancyGrid {
+        &self.obstacles
+    }
+
+    /// The robot's radius in cells.
+    pub fn robot_radius(&self) -> f64 {
+        self.radius
     }
 
     /// The legal-move masks.
@@ -100,7 +144,7 @@ impl World {
         })?;
         Ok(self.goals[i].get_or_init(|| {
             Box::new(GoalInfo {
-                view: GoalView::new(&self.grid, goal, self.sonar.max_range),
+                view: GoalView::new(&self.obstacles, goal, self.sonar.max_range),
                 field: CostToGo::new(&self.graph, goal),
             })
         }))

@@ -15,7 +15,56 @@ pub mod ros;
 use std::path::Path;
 
 use crate::error::{Error, Result};
+use crate::frame::MapFrame;
 use crate::grid::OccupancyGrid;
+use crate::io::ros::UnknownCells;
+
+/// A map read with everything its file says: the grid to drive on, its metric frame (ROS maps
+/// have one) and how many cells the file marks unknown (ROS maps; 0 for the other formats).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadedMap {
+    /// The grid, unknown cells as asked.
+    pub grid: OccupancyGrid,
+    /// The metric frame, for maps with a resolution and an origin.
+    pub frame: Option<MapFrame>,
+    /// Cells the file marks unknown (blocked or free in `grid` as asked).
+    pub unknown_cells: usize,
+}
+
+/// Loads a map as [`load_map`] does, keeping its frame, with unknown cells as `unknown` says.
+/// A ROS map whose origin is rotated (yaw ≠ 0) is an error naming the YAML file and the
+/// `origin` line.
+///
+/// ```
+/// # let dir = tempfile::tempdir().unwrap();
+/// use lfdnav_core::io::{load_map_with, ros::UnknownCells};
+/// std::fs::write(dir.path().join("m.pgm"), b"P2\n3 1\n255\n0 205 255\n").unwrap();
+/// std::fs::write(dir.path().join("m.yaml"), "image: m.pgm\nresolution: 0.1\norigin: [-1, 2, 0]\n").unwrap();
+/// let m = load_map_with(dir.path().join("m.yaml"), UnknownCells::Free).unwrap();
+/// assert_eq!((m.grid.cells(), m.unknown_cells), (&[true, false, false][..], 1));
+/// assert_eq!(m.frame.unwrap().to_metres(lfdnav_core::Cell::new(0, 0)), (-0.95, 2.05));
+/// std::fs::write(dir.path().join("r.yaml"), "image: m.pgm\nresolution: 0.1\norigin: [0, 0, 0.5]\n").unwrap();
+/// let err = load_map_with(dir.path().join("r.yaml"), UnknownCells::Blocked).unwrap_err().to_string();
+/// assert!(err.ends_with("r.yaml:3: origin yaw 0.5 is not supported: lfdnav needs an unrotated map frame (yaw 0)"), "{err}");
+/// ```
+pub fn load_map_with(path: impl AsRef<Path>, unknown: UnknownCells) -> Result<LoadedMap> {
+    let path = path.as_ref();
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    if ext != "yaml" && ext != "yml" {
+        return Ok(LoadedMap { grid: load_map(path)?, frame: None, unknown_cells: 0 });
+    }
+    let cells = ros::read_ros_cells(path)?;
+    let (w, h) = (cells.occupied.width(), cells.occupied.height());
+    let frame = cells.info.frame(w, h).map_err(|e| {
+        let line = std::fs::read(path).map_or(0, |t| ros::yaml_line(&t, path, "origin"));
+        Error::parse(path, line, e.to_string())
+    })?;
+    Ok(LoadedMap {
+        grid: cells.grid(unknown),
+        frame: Some(frame),
+        unknown_cells: cells.unknown.blocked_count(),
+    })
+}
 
 /// Loads a map from `path`, choosing the format by extension (case-insensitive):
 /// `.png` (and `.pgm`/`.ppm`/`.pbm`) → [`png::read_png`], `.yaml`/`.yml` → [`ros::read_ros_map`],

@@ -15,36 +15,41 @@
 //! `key: value` lines, `#` comments, quoted scalars, and `origin` as a flow (`[a, b, c]`) or block
 //! (`- a` lines) sequence; nested mappings are rejected with the line.
 //!
-//! # Pixel semantics (as `map_server`)
-//! The pixel value `v` is the mean of its colour channels (alpha excluded). With `negate: 0` the
-//! occupancy is `p = (255 − v) / 255`, with `negate: 1` it is `p = v / 255`. Then
-//! * `trinary`: `p > occupied_thresh` → occupied, `p < free_thresh` → free, otherwise unknown;
-//! * `scale`: as trinary, except that a pixel with alpha < 255 is unknown; the in-between values,
-//!   which ROS keeps as graded occupancy, are obstacles here;
-//! * `raw`: the (negated if asked) value is itself the ROS cell value: `0..=100` is an occupancy
-//!   percentage judged with the thresholds as `p = v / 100`, anything above 100 is unknown.
+//! # Pixel semantics (as Nav2's `map_server`, `nav2_map_server/src/map_io.cpp`)
+//! Each pixel becomes one of three [`CellState`]s. The grey value `v` is the pixel's value for a
+//! grey image (8-bit, or 16-bit scaled to 8 bits) and the mean of its colour channels for a
+//! colour one (alpha excluded).
+//! * `trinary` and `scale`: `p = v / 255` with `negate: 1`, `p = 1 − v / 255` with `negate: 0`
+//!   (in `f32`, as map_server); `p ≥ occupied_thresh` is occupied, `p ≤ free_thresh` is free,
+//!   anything between is unknown in `trinary`. In `scale` the in-between values are graded
+//!   occupancy in ROS; our grid is binary, so they count as occupied (a robot never plans
+//!   through a cell ROS calls partly occupied). A pixel whose alpha is below 255 is unknown in
+//!   both modes.
+//! * `raw`: the grey byte is itself the ROS cell value, as map_server reads it (`negate` is not
+//!   applied, as in map_server); values above 100 (negative as ROS's `int8`) are unknown. A
+//!   value `0..=100` is an occupancy percentage: free when `value / 100 ≤ free_thresh`,
+//!   otherwise occupied (graded values are obstacles, as in `scale`).
 //!
-//! Our grid is binary: **unknown counts as obstacle**, like the outside of the map.
+//! The image path is resolved as map_server does: an absolute path as written, a relative one
+//! against the YAML file's folder (so `../shared/map.pgm` leaves the folder because the YAML
+//! says so). Unlike map_server, `occupied_thresh` and `free_thresh` may be left out (defaults
+//! below), and they must satisfy `0 ≤ free_thresh < occupied_thresh ≤ 1`.
+//!
+//! Unknown cells are blocked by default (the robot does not drive where the map knows
+//! nothing, like the outside of the map); [`read_ros_cells`] keeps them as their own state and
+//! [`RosCells::grid`] decides with [`UnknownCells`].
 //!
 //! # Coordinates
 //! Our grid row 0 is the image's **top** row (the first row stored in the file); column `x` is the
-//! image column. ROS's `OccupancyGrid` flips the image vertically: its row `j = H − 1 − y`, so its
-//! row 0 is the image's bottom row, and `origin` is the world pose of the bottom-left corner of
-//! that bottom-left cell. With resolution `r` and origin `(ox, oy, θ)`, the centre of our cell
-//! `(x, y)` lies at
-//!
-//! ```text
-//! u = (x + 0.5)·r,   v = (H − y − 0.5)·r              (in the map's own frame)
-//! world = (ox + u·cos θ − v·sin θ,  oy + u·sin θ + v·cos θ)
-//! ```
-//!
-//! [`RosMapInfo::cell_to_world`] and [`RosMapInfo::world_to_cell`] implement this and its inverse.
+//! image column. [`RosMapInfo::frame`] gives the metric [`MapFrame`] (ROS's row 0 is the image's
+//! bottom row; the frame converts).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::grid::{Cell, OccupancyGrid};
+use crate::frame::MapFrame;
+use crate::grid::OccupancyGrid;
 use crate::io::{png, write_atomically};
 
 /// How pixel values become occupancy (`mode:` in the YAML).
@@ -103,62 +108,147 @@ impl RosMapInfo {
         }
     }
 
-    /// The world coordinates of the centre of our cell `cell` on a map `height` cells tall.
+    /// The metric frame of a `width` × `height` map with this resolution and origin; errors
+    /// on a non-zero yaw (see [`MapFrame::new`]).
     ///
     /// ```
     /// use lfdnav_core::Cell;
     /// use lfdnav_core::io::ros::RosMapInfo;
-    /// let info = RosMapInfo::new("m.png", 0.5, [10.0, 20.0, 0.0]);
-    /// // Bottom-left cell of a 4-row map: row 3 in our top-left convention.
-    /// assert_eq!(info.cell_to_world(Cell::new(0, 3), 4), (10.25, 20.25));
-    /// assert_eq!(info.cell_to_world(Cell::new(1, 0), 4), (10.75, 21.75));
-    /// assert_eq!(info.world_to_cell(10.75, 21.75, 4), Some(Cell::new(1, 0)));
-    /// assert_eq!(info.world_to_cell(f64::NAN, 0.0, 4), None);
+    /// let f = RosMapInfo::new("m.png", 0.5, [10.0, 20.0, 0.0]).frame(2, 4).unwrap();
+    /// assert_eq!(f.to_metres(Cell::new(0, 3)), (10.25, 20.25));
     /// ```
-    pub fn cell_to_world(&self, cell: Cell, height: usize) -> (f64, f64) {
-        let r = self.resolution;
-        let u = (cell.x as f64 + 0.5) * r;
-        let v = (height as f64 - cell.y as f64 - 0.5) * r;
-        let (s, c) = self.origin[2].sin_cos();
-        (self.origin[0] + u * c - v * s, self.origin[1] + u * s + v * c)
+    pub fn frame(&self, width: usize, height: usize) -> Result<MapFrame> {
+        MapFrame::new(self.resolution, self.origin, width, height)
     }
 
-    /// Our cell containing world point `(wx, wy)` on a map `height` cells tall; it may lie
-    /// outside the map (check with [`OccupancyGrid::contains`]). `None` for a non-finite point.
-    pub fn world_to_cell(&self, wx: f64, wy: f64, height: usize) -> Option<Cell> {
-        if !(wx.is_finite() && wy.is_finite()) {
-            return None;
-        }
-        let (dx, dy) = (wx - self.origin[0], wy - self.origin[1]);
-        let (s, c) = self.origin[2].sin_cos();
-        let (u, v) = (dx * c + dy * s, -dx * s + dy * c);
-        let col = (u / self.resolution).floor();
-        let ros_row = (v / self.resolution).floor();
-        let row = height as f64 - 1.0 - ros_row;
-        Some(Cell::new(clamp_i32(col), clamp_i32(row)))
-    }
-
-    /// Whether a pixel (mean colour `v`, alpha `alpha`) is an obstacle under these settings.
+    /// Whether a pixel (grey value `v`, alpha `alpha`) is not free under these settings.
     pub fn pixel_is_obstacle(&self, v: f64, alpha: u8) -> bool {
-        let v = if self.negate { 255.0 - v } else { v };
-        let p = match self.mode {
-            RosMode::Raw => {
-                let raw = v.round();
-                if raw > 100.0 {
-                    return true;
+        self.classify(v, alpha) != CellState::Free
+    }
+
+    /// The state of a pixel with grey value `v` (0..=255) and alpha `alpha` under these settings
+    /// (see the module docs).
+    ///
+    /// ```
+    /// use lfdnav_core::io::ros::{CellState, RosMapInfo};
+    /// let i = RosMapInfo::new("m.pgm", 0.05, [0.0; 3]);
+    /// assert_eq!(i.classify(0.0, 255), CellState::Occupied);
+    /// assert_eq!(i.classify(205.0, 255), CellState::Unknown); // map_saver's unknown grey
+    /// assert_eq!(i.classify(254.0, 255), CellState::Free);
+    /// assert_eq!(i.classify(254.0, 0), CellState::Unknown); // transparent
+    /// ```
+    pub fn classify(&self, v: f64, alpha: u8) -> CellState {
+        match self.mode {
+            RosMode::Raw => match v.round() as i64 {
+                raw @ 0..=100 if raw as f32 / 100.0 <= self.free_thresh as f32 => CellState::Free,
+                0..=100 => CellState::Occupied,
+                _ => CellState::Unknown,
+            },
+            RosMode::Trinary | RosMode::Scale => {
+                if alpha < 255 {
+                    return CellState::Unknown;
                 }
-                raw / 100.0
+                let n = v as f32 / 255.0;
+                let p = if self.negate { n } else { 1.0 - n };
+                if p >= self.occupied_thresh as f32 {
+                    CellState::Occupied
+                } else if p <= self.free_thresh as f32 {
+                    CellState::Free
+                } else if self.mode == RosMode::Scale {
+                    CellState::Occupied
+                } else {
+                    CellState::Unknown
+                }
             }
-            RosMode::Scale if alpha < 255 => return true,
-            RosMode::Trinary | RosMode::Scale => (255.0 - v) / 255.0,
-        };
-        // Occupied (p > occupied) and unknown (free <= p <= occupied) are both obstacles.
-        p >= self.free_thresh
+        }
     }
 }
 
-fn clamp_i32(v: f64) -> i32 {
-    v.clamp(i32::MIN as f64, i32::MAX as f64) as i32
+/// What a map cell is, as map_server reads it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum CellState {
+    /// Free space (ROS value 0).
+    Free,
+    /// An obstacle (ROS values 1..=100: occupied, or graded occupancy).
+    Occupied,
+    /// Unknown (ROS value −1).
+    Unknown,
+}
+
+/// How unknown cells are driven: blocked (the default, like the outside of the map) or free.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum UnknownCells {
+    /// Unknown cells are obstacles.
+    #[default]
+    Blocked,
+    /// Unknown cells are free space.
+    Free,
+}
+
+impl UnknownCells {
+    /// `"blocked"` or `"free"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            UnknownCells::Blocked => "blocked",
+            UnknownCells::Free => "free",
+        }
+    }
+}
+
+impl std::str::FromStr for UnknownCells {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "blocked" => Ok(UnknownCells::Blocked),
+            "free" => Ok(UnknownCells::Free),
+            other => Err(Error::Invalid(format!("unknown cells must be `blocked` or `free`, got {other:?}"))),
+        }
+    }
+}
+
+/// A ROS map with unknown cells kept as their own state: its occupied cells, its unknown cells
+/// (each a grid, `true` = occupied / unknown; never both) and its YAML settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RosCells {
+    /// The occupied cells.
+    pub occupied: OccupancyGrid,
+    /// The unknown cells.
+    pub unknown: OccupancyGrid,
+    /// The YAML settings.
+    pub info: RosMapInfo,
+}
+
+impl RosCells {
+    /// The grid to drive on: occupied cells blocked, unknown cells as `unknown` says.
+    ///
+    /// ```
+    /// use lfdnav_core::OccupancyGrid;
+    /// use lfdnav_core::io::ros::{RosCells, RosMapInfo, UnknownCells};
+    /// let occupied = OccupancyGrid::from_cells(3, 1, vec![true, false, false]).unwrap();
+    /// let unknown = OccupancyGrid::from_cells(3, 1, vec![false, true, false]).unwrap();
+    /// let c = RosCells { occupied, unknown, info: RosMapInfo::new("m.pgm", 0.05, [0.0; 3]) };
+    /// assert_eq!(c.grid(UnknownCells::Blocked).cells(), &[true, true, false]);
+    /// assert_eq!(c.grid(UnknownCells::Free).cells(), &[true, false, false]);
+    /// ```
+    pub fn grid(&self, unknown: UnknownCells) -> OccupancyGrid {
+        match unknown {
+            UnknownCells::Free => self.occupied.clone(),
+            UnknownCells::Blocked => {
+                let cells = self.occupied.cells().iter().zip(self.unknown.cells()).map(|(&o, &u)| o || u);
+                OccupancyGrid::from_cells(self.occupied.width(), self.occupied.height(), cells.collect())
+                    .expect("same size")
+            }
+        }
+    }
+
+    /// The state of every cell, row-major.
+    pub fn states(&self) -> impl Iterator<Item = CellState> + '_ {
+        self.occupied.cells().iter().zip(self.unknown.cells()).map(|(&o, &u)| match (o, u) {
+            (true, _) => CellState::Occupied,
+            (false, true) => CellState::Unknown,
+            (false, false) => CellState::Free,
+        })
+    }
 }
 
 /// `map_server`'s default `occupied_thresh`.
@@ -395,46 +485,87 @@ fn unquote(s: &str) -> &str {
     s
 }
 
-/// Reads a ROS map: the YAML at `yaml_path` and the image it names.
+/// Reads a ROS map: the YAML at `yaml_path` and the image it names, unknown cells blocked.
 ///
 /// Errors name the YAML file and line (missing key, bad value, image file missing) or the image
 /// file (undecodable image).
 pub fn read_ros_map(yaml_path: impl AsRef<Path>) -> Result<RosMap> {
+    let cells = read_ros_cells(yaml_path)?;
+    Ok(RosMap { grid: cells.grid(UnknownCells::Blocked), info: cells.info })
+}
+
+/// Reads a ROS map keeping unknown cells as their own state (see [`read_ros_map`]).
+pub fn read_ros_cells(yaml_path: impl AsRef<Path>) -> Result<RosCells> {
     let yaml_path = yaml_path.as_ref();
     let text = std::fs::read(yaml_path).map_err(|e| Error::io(yaml_path, e))?;
     let info = parse_ros_yaml(&text, yaml_path)?;
-    let image_path = yaml_path.parent().unwrap_or(Path::new("")).join(&info.image);
+    let image_path = image_path(yaml_path, &info);
     let bytes = std::fs::read(&image_path).map_err(|e| {
-        let (keys, _) = parse_flat_yaml(&text, yaml_path).unwrap_or_default();
-        let line = keys.get("image").map_or(0, |(l, _)| *l);
+        let line = yaml_line(&text, yaml_path, "image");
         Error::parse(yaml_path, line, format!("cannot read image file {}: {e}", image_path.display()))
     })?;
     let img = png::decode(&bytes, &image_path)?;
-    let grid = grid_from_image(&img, &info)?;
-    Ok(RosMap { grid, info })
+    let (occupied, unknown) = cells_from_image(&img, &info)?;
+    Ok(RosCells { occupied, unknown, info })
 }
 
-/// Converts a decoded image to a grid with `map_server`'s semantics (see the module docs).
+/// The line of `key` in the YAML `text` (0 when it is not there), for error messages.
+pub(crate) fn yaml_line(text: &[u8], yaml_path: &Path, key: &str) -> usize {
+    let (keys, _) = parse_flat_yaml(text, yaml_path).unwrap_or_default();
+    keys.get(key).map_or(0, |(l, _)| *l)
+}
+
+/// The image file of a map, resolved as map_server does: an absolute `image` as written, a
+/// relative one against the YAML file's folder.
+///
+/// ```
+/// use std::path::Path;
+/// use lfdnav_core::io::ros::{image_path, RosMapInfo};
+/// let yaml = Path::new("maps/office/office.yaml");
+/// assert_eq!(image_path(yaml, &RosMapInfo::new("office.pgm", 0.05, [0.0; 3])), Path::new("maps/office/office.pgm"));
+/// assert_eq!(image_path(yaml, &RosMapInfo::new("../a.pgm", 0.05, [0.0; 3])), Path::new("maps/office/../a.pgm"));
+/// assert_eq!(image_path(yaml, &RosMapInfo::new("/srv/b.pgm", 0.05, [0.0; 3])), Path::new("/srv/b.pgm"));
+/// ```
+pub fn image_path(yaml_path: &Path, info: &RosMapInfo) -> PathBuf {
+    yaml_path.parent().unwrap_or(Path::new("")).join(&info.image)
+}
+
+/// Converts a decoded image to a grid with map_server's semantics (see the module docs),
+/// unknown cells blocked.
 pub fn grid_from_image(img: &image::DynamicImage, info: &RosMapInfo) -> Result<OccupancyGrid> {
+    let (occupied, unknown) = cells_from_image(img, info)?;
+    Ok(RosCells { occupied, unknown, info: info.clone() }.grid(UnknownCells::Blocked))
+}
+
+/// The occupied and the unknown cells of a decoded image under `info` (see the module docs).
+pub fn cells_from_image(
+    img: &image::DynamicImage,
+    info: &RosMapInfo,
+) -> Result<(OccupancyGrid, OccupancyGrid)> {
     let has_alpha = img.color().has_alpha();
+    let colour = img.color().has_color();
     let rgba = img.to_rgba8();
-    let channels = if img.color().has_color() { 3.0 } else { 1.0 };
-    let blocked = rgba
+    let states: Vec<CellState> = rgba
         .pixels()
         .map(|p| {
             let [r, g, b, a] = p.0;
-            let v = if channels == 3.0 { (r as f64 + g as f64 + b as f64) / 3.0 } else { r as f64 };
-            info.pixel_is_obstacle(v, if has_alpha { a } else { 255 })
+            let v = if colour { (r as f64 + g as f64 + b as f64) / 3.0 } else { r as f64 };
+            info.classify(v, if has_alpha { a } else { 255 })
         })
         .collect();
-    OccupancyGrid::from_cells(rgba.width() as usize, rgba.height() as usize, blocked)
+    let (w, h) = (rgba.width() as usize, rgba.height() as usize);
+    let occupied =
+        OccupancyGrid::from_cells(w, h, states.iter().map(|&s| s == CellState::Occupied).collect())?;
+    let unknown = OccupancyGrid::from_cells(w, h, states.iter().map(|&s| s == CellState::Unknown).collect())?;
+    Ok((occupied, unknown))
 }
 
 /// Writes `map` as a YAML file at `yaml_path` and its image at `map.info.image` (relative to
 /// the YAML's folder), both through a temporary file and a rename.
 ///
-/// The image is an 8-bit grey PNG whose pixel values read back as `map.grid` under `map.info`
-/// (black obstacles / white free for `negate: 0` trinary or scale; raw values 100 / 0 for `raw`).
+/// The image (`.pgm`: 8-bit binary P5 as map_saver writes; `.png`: 8-bit grey) has pixel values
+/// that read back as `map.grid` under `map.info` (black obstacles / white free for `negate: 0`
+/// trinary or scale; raw values 100 / 0 for `raw`).
 ///
 /// ```
 /// # let dir = tempfile::tempdir().unwrap();
@@ -448,11 +579,39 @@ pub fn grid_from_image(img: &image::DynamicImage, info: &RosMapInfo) -> Result<O
 /// assert_eq!(read_ros_map(&yaml).unwrap(), map);
 /// ```
 pub fn write_ros_map(yaml_path: impl AsRef<Path>, map: &RosMap) -> Result<()> {
+    let g = &map.grid;
+    let cells = RosCells {
+        occupied: map.grid.clone(),
+        unknown: OccupancyGrid::new(g.width(), g.height()),
+        info: map.info.clone(),
+    };
+    write_ros_cells(yaml_path, &cells)
+}
+
+/// Writes `cells` as a YAML + image pair (see [`write_ros_map`]), unknown cells as a grey that
+/// map_server reads as unknown under the map's thresholds (205 with the defaults, 255 = −1 in
+/// `raw`), so that [`read_ros_cells`] reads back `cells` exactly.
+///
+/// ```
+/// # let dir = tempfile::tempdir().unwrap();
+/// use lfdnav_core::OccupancyGrid;
+/// use lfdnav_core::io::ros::{read_ros_cells, write_ros_cells, RosCells, RosMapInfo};
+/// let occupied = OccupancyGrid::from_cells(3, 1, vec![true, false, false]).unwrap();
+/// let unknown = OccupancyGrid::from_cells(3, 1, vec![false, true, false]).unwrap();
+/// let c = RosCells { occupied, unknown, info: RosMapInfo::new("m.pgm", 0.05, [0.0; 3]) };
+/// write_ros_cells(dir.path().join("m.yaml"), &c).unwrap();
+/// assert_eq!(std::fs::read(dir.path().join("m.pgm")).unwrap(), b"P5\n3 1\n255\n\x00\xcd\xff");
+/// assert_eq!(read_ros_cells(dir.path().join("m.yaml")).unwrap(), c);
+/// ```
+pub fn write_ros_cells(yaml_path: impl AsRef<Path>, cells: &RosCells) -> Result<()> {
     let yaml_path = yaml_path.as_ref();
-    let info = &map.info;
-    let ext = info.image.extension().and_then(|e| e.to_str()).unwrap_or("");
-    if !ext.eq_ignore_ascii_case("png") {
-        return Err(Error::Invalid(format!("{}: the image must be a .png file", info.image.display())));
+    let info = &cells.info;
+    let ext = info.image.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    if ext != "png" && ext != "pgm" {
+        return Err(Error::Invalid(format!(
+            "{}: the image must be a .pgm or .png file",
+            info.image.display()
+        )));
     }
     let ok_thresh =
         0.0 < info.free_thresh && info.free_thresh < info.occupied_thresh && info.occupied_thresh < 1.0;
@@ -465,21 +624,54 @@ pub fn write_ros_map(yaml_path: impl AsRef<Path>, map: &RosMap) -> Result<()> {
             yaml_path.display()
         )));
     }
-    let (obstacle, free) = match info.mode {
-        RosMode::Raw => (100u8, 0u8),
-        RosMode::Trinary | RosMode::Scale => (0, 255),
-    };
-    let pixels: Vec<u8> = map
-        .grid
-        .cells()
-        .iter()
-        .map(|&b| {
-            let v = if b { obstacle } else { free };
-            if info.negate {
-                255 - v
-            } else {
-                v
+    let (w, h) = (cells.occupied.width(), cells.occupied.height());
+    if (cells.unknown.width(), cells.unknown.height()) != (w, h) {
+        return Err(Error::Invalid(format!(
+            "{}: the unknown layer is not the map's size",
+            yaml_path.display()
+        )));
+    }
+    let value = |state: CellState| -> Result<u8> {
+        let v = match (info.mode, state) {
+            (RosMode::Raw, CellState::Occupied) => 100,
+            (RosMode::Raw, CellState::Free) => 0,
+            (RosMode::Raw, CellState::Unknown) => 255,
+            (_, CellState::Occupied) => 0,
+            (_, CellState::Free) => 255,
+            (_, CellState::Unknown) => {
+                // map_saver's grey 205 when these thresholds read it as unknown, else the grey
+                // whose occupancy lies midway between the thresholds.
+                let saver = if info.negate { 50 } else { 205 };
+                if info.classify(f64::from(saver), 255) == CellState::Unknown {
+                    return Ok(saver);
+                }
+                let p = (info.free_thresh + info.occupied_thresh) / 2.0;
+                (255.0 * (1.0 - p)).round() as u8
             }
+        };
+        let v = if info.negate && info.mode != RosMode::Raw { 255 - v } else { v };
+        if info.classify(v as f64, 255) != state {
+            return Err(Error::Invalid(format!(
+                "{}: no grey value reads back as {state:?} under mode {} with these thresholds",
+                yaml_path.display(),
+                info.mode.name()
+            )));
+        }
+        Ok(v)
+    };
+    let lut = [value(CellState::Free)?, value(CellState::Occupied)?, {
+        if cells.unknown.blocked_count() > 0 {
+            value(CellState::Unknown)?
+        } else {
+            0
+        }
+    }];
+    let pixels: Vec<u8> = cells
+        .states()
+        .map(|s| match s {
+            CellState::Free => lut[0],
+            CellState::Occupied => lut[1],
+            CellState::Unknown => lut[2],
         })
         .collect();
     let image_name = info
@@ -498,9 +690,16 @@ pub fn write_ros_map(yaml_path: impl AsRef<Path>, map: &RosMap) -> Result<()> {
         info.occupied_thresh,
         info.free_thresh,
     );
-    let image_path = yaml_path.parent().unwrap_or(Path::new("")).join(&info.image);
-    write_atomically(&image_path, &png::encode_grey(&pixels, map.grid.width(), map.grid.height())?)?;
+    let bytes = if ext == "pgm" { encode_pgm(&pixels, w, h) } else { png::encode_grey(&pixels, w, h)? };
+    write_atomically(&image_path(yaml_path, info), &bytes)?;
     write_atomically(yaml_path, yaml.as_bytes())
+}
+
+/// An 8-bit binary PGM (P5), the format map_saver writes.
+fn encode_pgm(pixels: &[u8], width: usize, height: usize) -> Vec<u8> {
+    let mut out = format!("P5\n{width} {height}\n255\n").into_bytes();
+    out.extend_from_slice(pixels);
+    out
 }
 
 #[cfg(test)]
@@ -609,19 +808,5 @@ mod tests {
                 assert_eq!(read_ros_map(&yaml).unwrap(), map, "{mode:?} negate={negate}");
             }
         }
-    }
-
-    #[test]
-    fn world_conversion_inverts_with_rotation() {
-        let i = RosMapInfo::new("m.png", 0.05, [3.0, -1.0, 0.7]);
-        for y in 0..6 {
-            for x in 0..6 {
-                let (wx, wy) = i.cell_to_world(Cell::new(x, y), 6);
-                assert_eq!(i.world_to_cell(wx, wy, 6), Some(Cell::new(x, y)));
-            }
-        }
-        // Without rotation, our row 0 (image top) is the highest world y.
-        let flat = RosMapInfo::new("m.png", 1.0, [0.0; 3]);
-        assert!(flat.cell_to_world(Cell::new(0, 0), 6).1 > flat.cell_to_world(Cell::new(0, 5), 6).1);
     }
 }
