@@ -94,6 +94,9 @@ pub enum MapsCommand {
         /// Pixels per cell.
         #[arg(long, default_value_t = 8)]
         scale: u32,
+        /// The robot's size (routes are planned for it; the inflated band is drawn) and unknown cells.
+        #[command(flatten)]
+        robot: RobotArgs,
         /// Accepted for uniformity; rendering is deterministic.
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -110,11 +113,20 @@ pub struct ExpertArgs {
     #[arg(long)]
     pub map: PathBuf,
     /// Start cell `X,Y`.
-    #[arg(long, value_name = "X,Y", requires = "to", conflicts_with = "scen")]
+    #[arg(long, value_name = "X,Y", conflicts_with_all = ["scen", "from_m"])]
     pub from: Option<String>,
     /// Goal cell `X,Y`.
-    #[arg(long, value_name = "X,Y", requires = "from", conflicts_with = "scen")]
+    #[arg(long, value_name = "X,Y", conflicts_with_all = ["scen", "to_m"])]
     pub to: Option<String>,
+    /// Start in metres `X,Y` in the map frame (as RViz shows it), on maps with a resolution.
+    #[arg(long, value_name = "X,Y", conflicts_with = "scen", allow_hyphen_values = true)]
+    pub from_m: Option<String>,
+    /// Goal in metres `X,Y` in the map frame, on maps with a resolution.
+    #[arg(long, value_name = "X,Y", conflicts_with = "scen", allow_hyphen_values = true)]
+    pub to_m: Option<String>,
+    /// The robot's size and unknown cells.
+    #[command(flatten)]
+    pub robot: RobotArgs,
     /// A MovingAI scenario file: run every query, compare with its optimal lengths.
     #[arg(long, value_name = "FILE.scen")]
     pub scen: Option<PathBuf>,
@@ -124,6 +136,19 @@ pub struct ExpertArgs {
     /// Accepted for uniformity; A* is deterministic.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+}
+
+/// The robot and how it reads a map, shared by the commands that plan or drive on map files.
+#[derive(Debug, Args, Clone)]
+pub struct RobotArgs {
+    /// The robot's radius: cells (`2.5`), or metres with an `m` (`0.105m`) on maps with a
+    /// resolution (ROS .yaml). Its centre keeps more than R from every obstacle's centre and
+    /// from the map's edge (0: the point robot).
+    #[arg(long, value_name = "R", default_value = "0")]
+    pub robot_radius: String,
+    /// Unknown cells of ROS maps: `blocked` (as the outside of the map) or `free`.
+    #[arg(long, value_name = "STATE", default_value = "blocked", value_parser = ["blocked", "free"])]
+    pub unknown: String,
 }
 
 /// World options shared by every command that observes: the sonar ring.
@@ -157,6 +182,9 @@ pub struct DemosArgs {
     /// Sonar options.
     #[command(flatten)]
     pub world: WorldArgs,
+    /// The robot's size and unknown cells (maps given with `--maps`).
+    #[command(flatten)]
+    pub robot: RobotArgs,
     /// Demonstration options.
     #[command(flatten)]
     pub demo: DemoArgs,
@@ -245,6 +273,9 @@ pub struct EvalArgs {
     /// Sonar options.
     #[command(flatten)]
     pub world: WorldArgs,
+    /// The robot's size and unknown cells (maps given with `--maps`).
+    #[command(flatten)]
+    pub robot: RobotArgs,
     /// Seed (sonar noise, when enabled, and action sampling).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

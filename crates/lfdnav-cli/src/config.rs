@@ -5,13 +5,14 @@ use std::path::Path;
 
 use anyhow::Result;
 use lfdnav::core::demos::DemoOptions;
-use lfdnav::core::SonarConfig;
+use lfdnav::core::robotmap::MapOptions;
+use lfdnav::core::{Length, SonarConfig};
 use lfdnav::loaded::LoadedSet;
 use lfdnav::protocols::dagger::DaggerProtocol;
 use lfdnav::protocols::reproduce::ReproduceProtocol;
 use lfdnav::shipped::ShippedSet;
 
-use crate::args::{DaggerTrainArgs, DemoArgs, ReproduceArgs, WorldArgs};
+use crate::args::{DaggerTrainArgs, DemoArgs, ReproduceArgs, RobotArgs, WorldArgs};
 
 /// The sensor model the command line asks for (default: the core crate's default range).
 pub fn sonar_config(args: &WorldArgs) -> Result<SonarConfig> {
@@ -23,20 +24,37 @@ pub fn demo_options(args: &DemoArgs, seed: u64) -> DemoOptions {
     DemoOptions { restarts: args.restarts.unwrap_or(DemoOptions::default().restarts), seed }
 }
 
+/// The robot and map reading the command line asks for.
+pub fn map_options(args: &RobotArgs) -> Result<MapOptions> {
+    let robot_radius: Length = args
+        .robot_radius
+        .parse()
+        .map_err(|e| anyhow::anyhow!("--robot-radius {}: {e}", args.robot_radius))?;
+    Ok(MapOptions { robot_radius, unknown: args.unknown.parse()? })
+}
+
 /// The map set of `--maps DIR` (with `--routes`), or the shipped set `which` when no folder is
-/// given. A folder that does not exist is an error that says how to use the shipped maps.
+/// given, for the robot of `options`. A folder that does not exist is an error that says how to
+/// use the shipped maps; the shipped maps are the paper's, for its point robot only.
 pub fn map_set(
     dir: Option<&Path>,
     routes: Option<&Path>,
     which: ShippedSet,
     sonar: SonarConfig,
+    options: &MapOptions,
 ) -> Result<LoadedSet> {
     match (dir, routes) {
-        (None, None) => Ok(LoadedSet::shipped(which, sonar)?),
+        (None, None) => {
+            anyhow::ensure!(
+                options.robot_radius.is_zero(),
+                "--robot-radius applies to maps given with --maps (the shipped maps are the paper's, one cell per robot)"
+            );
+            Ok(LoadedSet::shipped(which, sonar)?)
+        }
         (dir, routes) => {
             let dir = dir.unwrap_or_else(|| Path::new("."));
             check_folder(dir, routes.is_none())?;
-            Ok(LoadedSet::load(dir, routes, sonar)?)
+            Ok(LoadedSet::load_with(dir, routes, sonar, options)?)
         }
     }
 }

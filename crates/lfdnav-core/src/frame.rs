@@ -105,9 +105,16 @@ impl MapFrame {
         cells * self.resolution
     }
 
-    /// A length in metres as cells.
+    /// A length in metres as cells, rounded to 9 decimals so that `0.105 m / 0.05 m` is 2.1
+    /// cells, not 2.0999999999999996.
     pub fn cells(&self, metres: f64) -> f64 {
-        metres / self.resolution
+        let c = metres / self.resolution;
+        let rounded = (c * 1e9).round() / 1e9;
+        if rounded.is_finite() {
+            rounded
+        } else {
+            c
+        }
     }
 }
 
@@ -117,7 +124,7 @@ impl MapFrame {
 /// use lfdnav_core::{Length, MapFrame};
 /// let f = MapFrame::new(0.05, [0.0; 3], 10, 10).unwrap();
 /// let r: Length = "0.105m".parse().unwrap();
-/// assert!((r.in_cells(Some(&f), "--robot-radius").unwrap() - 2.1).abs() < 1e-12);
+/// assert_eq!(r.in_cells(Some(&f), "--robot-radius").unwrap(), 2.1);
 /// assert_eq!("2".parse::<Length>().unwrap().in_cells(None, "--robot-radius").unwrap(), 2.0);
 /// assert!(r.in_cells(None, "--robot-radius").is_err(), "metres need a resolution");
 /// assert!("-1".parse::<Length>().is_err() && "xm".parse::<Length>().is_err());

@@ -9,6 +9,7 @@ use rayon::prelude::*;
 
 use crate::core::demos::{expert_demonstrations_with, DemoOptions, DemoRow, DemoSource};
 use crate::core::episode::{EpisodeConfig, EpisodeJob, EpisodeResult};
+use crate::core::robotmap::MapOptions;
 use crate::core::{MapSet, Route, SonarConfig, World};
 use crate::error::{Context, Result};
 use crate::ml::Classifier;
@@ -30,13 +31,24 @@ impl LoadedSet {
     /// Loads `dir` (with `routes`, or `dir/routes.csv`) and builds the worlds in parallel. A
     /// missing folder is an error that names it.
     pub fn load(dir: &Path, routes: Option<&Path>, sonar: SonarConfig) -> Result<Self> {
+        Self::load_with(dir, routes, sonar, &MapOptions::default())
+    }
+
+    /// [`LoadedSet::load`] for a robot of a size, unknown cells as `options` say (see
+    /// [`MapSet::load_routes_file_with`]).
+    pub fn load_with(
+        dir: &Path,
+        routes: Option<&Path>,
+        sonar: SonarConfig,
+        options: &MapOptions,
+    ) -> Result<Self> {
         let set = match routes {
-            Some(r) => MapSet::load_routes_file(r),
+            Some(r) => MapSet::load_routes_file_with(r, options),
             None if !dir.is_dir() => Err(crate::core::Error::io(
                 dir,
                 std::io::Error::new(std::io::ErrorKind::NotFound, "no such folder"),
             )),
-            None => MapSet::load(dir),
+            None => MapSet::load_with(dir, options),
         }
         .context_with(|| format!("cannot load the map set {}", dir.display()))?;
         Self::from_set(set, sonar)
@@ -47,13 +59,17 @@ impl LoadedSet {
         Self::from_set(which.map_set()?, sonar)
     }
 
-    /// Builds the worlds of an already loaded set.
+    /// Builds the worlds of an already loaded set, each for the robot radius its map was loaded
+    /// with.
     pub fn from_set(set: MapSet, sonar: SonarConfig) -> Result<Self> {
         sonar.check()?;
         let worlds = set
             .maps()
             .par_iter()
-            .map(|m| World::new((*m.grid).clone(), sonar).context_with(|| format!("map {}", m.name)))
+            .map(|m| {
+                World::with_robot((*m.grid).clone(), sonar, m.robot_radius)
+                    .context_with(|| format!("map {}", m.name))
+            })
             .collect::<Result<Vec<_>>>()?;
         let per_map = (0..set.maps().len())
             .map(|m| set.routes().iter().filter(|r| r.map == m).map(|r| r.route).collect())

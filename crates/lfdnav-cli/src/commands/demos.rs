@@ -9,13 +9,20 @@ use lfdnav_core::demos::write_demos_csv;
 use lfdnav_core::Action;
 
 use crate::args::DemosArgs;
-use crate::config::{demo_options, map_set, sonar_config};
+use crate::config::{demo_options, map_options, map_set, sonar_config};
 use crate::output::{out, outln, print_json, Table};
 
 /// Runs `lfdnav demos`.
 pub fn run(a: DemosArgs) -> Result<ExitCode> {
     let t0 = std::time::Instant::now();
-    let set = map_set(a.maps.as_deref(), a.routes.as_deref(), ShippedSet::Train, sonar_config(&a.world)?)?;
+    let options = map_options(&a.robot)?;
+    let set = map_set(
+        a.maps.as_deref(),
+        a.routes.as_deref(),
+        ShippedSet::Train,
+        sonar_config(&a.world)?,
+        &options,
+    )?;
     let rows = set.demonstrations(&demo_options(&a.demo, a.seed))?;
     write_demos_csv(&a.out, &rows).with_context(|| format!("cannot write {}", a.out.display()))?;
     let counts = action_counts(&rows);

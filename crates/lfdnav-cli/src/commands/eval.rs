@@ -16,7 +16,7 @@ use lfdnav::report::{ModelRecord, Scores};
 use lfdnav::shipped::ShippedSet;
 use lfdnav::spec::ModelSpec;
 
-use crate::config::{map_set, sonar_config};
+use crate::config::{map_options, map_set, sonar_config};
 use crate::output::{fmt_f, out, outln, print_json, Table};
 
 /// The model files named by `path`: the file itself, or every `*.json` in the folder, sorted.
@@ -70,7 +70,7 @@ fn render(
         model_name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect();
     for (i, (r, e)) in results.iter().zip(expert).enumerate() {
         let route = set.set.routes()[i].route;
-        let grid = set.worlds[set.set.routes()[i].map].grid();
+        let grid = set.worlds[set.set.routes()[i].map].obstacles();
         let map = set.map_name(i);
         let stem = Path::new(map).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         let path = dir.join(format!("{safe}_{i:03}_{stem}.png"));
@@ -131,8 +131,13 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
             Ok(m)
         })
         .collect::<Result<Vec<_>>>()?;
-    let set =
-        map_set(a.maps.as_deref(), a.routes.as_deref(), ShippedSet::Validation, sonar_config(&a.world)?)?;
+    let set = map_set(
+        a.maps.as_deref(),
+        a.routes.as_deref(),
+        ShippedSet::Validation,
+        sonar_config(&a.world)?,
+        &map_options(&a.robot)?,
+    )?;
     let config = EpisodeConfig { seed: a.seed, ..EpisodeConfig::default() };
     let expert = run_expert(&set, &config)?;
     let pb = crate::progress::bar(models.len() as u64, "models", false);

@@ -4,10 +4,12 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use lfdnav_core::expert::{AStar, StepGraph};
+use lfdnav_core::robotmap::RobotMap;
 use lfdnav_core::Cell;
 use serde::Serialize;
 
 use crate::args::ExpertArgs;
+use crate::config::map_options;
 use crate::output::{out, outln, print_json, Table};
 
 /// Parses `X,Y`.
@@ -16,6 +18,19 @@ pub fn parse_cell(s: &str, flag: &str) -> Result<Cell> {
     let x: i32 = x.trim().parse().with_context(|| format!("{flag} `{s}`: X is not an integer"))?;
     let y: i32 = y.trim().parse().with_context(|| format!("{flag} `{s}`: Y is not an integer"))?;
     Ok(Cell::new(x, y))
+}
+
+/// Parses `X,Y` in metres.
+pub fn parse_metres(s: &str, flag: &str) -> Result<(f64, f64)> {
+    let (x, y) = s.split_once(',').with_context(|| format!("{flag} `{s}`: expected X,Y in metres"))?;
+    let num = |v: &str, which: &str| -> Result<f64> {
+        v.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .with_context(|| format!("{flag} `{s}`: {which} is not a number"))
+    };
+    Ok((num(x, "X")?, num(y, "Y")?))
 }
 
 #[derive(Serialize)]
@@ -28,12 +43,40 @@ struct QueryReport {
     optimal: Option<f64>,
     matches: Option<bool>,
     path: Option<Vec<[i32; 2]>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    robot_radius: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    resolution: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    start_m: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    goal_m: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    length_m: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    path_m: Option<Vec<[f64; 2]>>,
+}
+
+/// The start or goal of a query: `--from`/`--to` in cells or `--from-m`/`--to-m` in metres.
+fn endpoint(map: &RobotMap, cells: Option<&String>, metres: Option<&String>, flag: &str) -> Result<Cell> {
+    match (cells, metres) {
+        (Some(c), _) => parse_cell(c, flag),
+        (None, Some(m)) => {
+            let flag_m = format!("{flag}-m");
+            let (x, y) = parse_metres(m, &flag_m)?;
+            Ok(map.cell_at_metres(x, y, &flag_m)?)
+        }
+        (None, None) => {
+            bail!("give --from X,Y --to X,Y (cells), --from-m X,Y --to-m X,Y (metres), or --scen FILE.scen")
+        }
+    }
 }
 
 /// Runs `lfdnav expert`.
 pub fn run(a: ExpertArgs) -> Result<ExitCode> {
-    let grid = lfdnav_core::io::load_map(&a.map)?;
-    let graph = StepGraph::new(&grid);
+    let map = RobotMap::load(&a.map, &map_options(&a.robot)?)?;
+    let grid = &map.space;
+    let graph = StepGraph::new(grid);
     let mut search = AStar::new();
     if let Some(scen) = &a.scen {
         let entries = lfdnav_core::io::movingai::read_scen(scen)?;
@@ -64,6 +107,12 @@ pub fn run(a: ExpertArgs) -> Result<ExitCode> {
                 optimal: Some(q.optimal_length),
                 matches: Some(ok),
                 path: None,
+                robot_radius: None,
+                resolution: None,
+                start_m: None,
+                goal_m: None,
+                length_m: None,
+                path_m: None,
             });
         }
         if a.json {
@@ -87,16 +136,16 @@ pub fn run(a: ExpertArgs) -> Result<ExitCode> {
         }
         return Ok(if mismatches == 0 { ExitCode::SUCCESS } else { ExitCode::from(1) });
     }
-    let (Some(from), Some(to)) = (&a.from, &a.to) else {
-        bail!("give --from X,Y --to X,Y, or --scen FILE.scen");
-    };
-    let (start, goal) = (parse_cell(from, "--from")?, parse_cell(to, "--to")?);
+    let start = endpoint(&map, a.from.as_ref(), a.from_m.as_ref(), "--from")?;
+    let goal = endpoint(&map, a.to.as_ref(), a.to_m.as_ref(), "--to")?;
     for (c, flag) in [(start, "--from"), (goal, "--to")] {
-        if !grid.contains(c) {
-            bail!("{flag} {c} is outside the {}x{} map {}", grid.width(), grid.height(), a.map.display());
-        }
-        if grid.is_blocked(c) {
-            bail!("{flag} {c} is an obstacle in {}", a.map.display());
+        if let Some(problem) = map.endpoint_problem(c, "cell") {
+            let at = map
+                .frame
+                .map(|f| f.to_metres(c))
+                .map(|(x, y)| format!(" (at {x:.3},{y:.3} m)"))
+                .unwrap_or_default();
+            bail!("{flag}: {problem}{at} in {}", a.map.display());
         }
     }
     let path = search.search(&graph, start, goal);
@@ -110,10 +159,22 @@ pub fn run(a: ExpertArgs) -> Result<ExitCode> {
             optimal: None,
             matches: None,
             path: path.as_ref().map(|p| p.cells.iter().map(|c| [c.x, c.y]).collect()),
+            robot_radius: Some(map.robot_radius),
+            resolution: map.frame.map(|f| f.resolution()),
+            start_m: map.frame.map(|f| f.to_metres(start).into()),
+            goal_m: map.frame.map(|f| f.to_metres(goal).into()),
+            length_m: map.frame.zip(path.as_ref()).map(|(f, p)| f.metres(p.length)),
+            path_m: map
+                .frame
+                .zip(path.as_ref())
+                .map(|(f, p)| p.cells.iter().map(|&c| f.to_metres(c).into()).collect()),
         })?;
     } else {
         match &path {
-            Some(p) => outln!("{start} -> {goal}: length {:.5}, {} steps", p.length, p.cells.len() - 1),
+            Some(p) => {
+                let metres = map.frame.map(|f| format!(" ({:.3} m)", f.metres(p.length))).unwrap_or_default();
+                outln!("{start} -> {goal}: length {:.5}{metres}, {} steps", p.length, p.cells.len() - 1)
+            }
             None => outln!("{start} -> {goal}: no path"),
         }
     }

@@ -4,9 +4,11 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use lfdnav_core::render::{write_render_png, RenderOptions};
-use lfdnav_core::routes::read_routes;
+use lfdnav_core::robotmap::RobotMap;
+use lfdnav_core::routes::{read_routes, read_routes_numbered};
 
 use crate::args::MapsCommand;
+use crate::config::map_options;
 use crate::output::{outln, print_json};
 
 /// Runs a `maps` subcommand.
@@ -45,23 +47,29 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        MapsCommand::Show { map, routes, out, scale, seed: _, json } => {
-            let grid = lfdnav_core::io::load_map(&map)?;
+        MapsCommand::Show { map, routes, out, scale, robot, seed: _, json } => {
+            let options = map_options(&robot)?;
+            let loaded = RobotMap::load(&map, &options)?;
+            let grid = &loaded.map;
             let out = out.unwrap_or_else(|| map.with_extension("render.png"));
             let name = map.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
             let mut trajectories = Vec::new();
             let mut endpoints = Vec::new();
             let mut drawn = Vec::new();
             if let Some(r) = &routes {
-                for rec in read_routes(r)?.into_iter().filter(|rec| {
-                    rec.map == name || std::path::Path::new(&rec.map).file_name() == map.file_name()
+                for mut row in read_routes_numbered(r)?.into_iter().filter(|row| {
+                    row.record.map == name
+                        || std::path::Path::new(&row.record.map).file_name() == map.file_name()
                 }) {
-                    endpoints.push((rec.route.start, rec.route.goal));
-                    let path = lfdnav_core::astar(&grid, rec.route.start, rec.route.goal);
+                    row.resolve(loaded.frame.as_ref(), r)?;
+                    let route = row.record.route;
+                    endpoints.push((route.start, route.goal));
+                    let path = lfdnav_core::astar(&loaded.space, route.start, route.goal);
                     drawn.push(serde_json::json!({
-                        "sx": rec.route.start.x, "sy": rec.route.start.y,
-                        "gx": rec.route.goal.x, "gy": rec.route.goal.y,
+                        "sx": route.start.x, "sy": route.start.y,
+                        "gx": route.goal.x, "gy": route.goal.y,
                         "optimal_length": path.as_ref().map(|p| p.length),
+                        "optimal_length_m": loaded.frame.zip(path.as_ref()).map(|(f, p)| f.metres(p.length)),
                     }));
                     if let Some(p) = path {
                         trajectories.push(lfdnav_core::render::Trajectory::new(
@@ -72,22 +80,52 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
                     }
                 }
             }
-            let opts = RenderOptions { scale: scale as usize, ..RenderOptions::default() };
+            let opts = RenderOptions {
+                scale: scale as usize,
+                inflated: (loaded.robot_radius >= 1.0).then(|| loaded.space.clone()),
+                ..RenderOptions::default()
+            };
             let (start, goal) = endpoints.first().map(|&(s, g)| (Some(s), Some(g))).unwrap_or((None, None));
-            write_render_png(&out, &grid, &trajectories, start, goal, &opts)?;
+            write_render_png(&out, grid, &trajectories, start, goal, &opts)?;
             if json {
                 print_json(&serde_json::json!({
                     "map": map,
                     "width": grid.width(),
                     "height": grid.height(),
                     "blocked": grid.blocked_count(),
+                    "unknown_cells": loaded.unknown_cells,
+                    "unknown": options.unknown.name(),
+                    "robot_radius": loaded.robot_radius,
+                    "free_for_robot": loaded.space.cells().len() - loaded.space.blocked_count(),
+                    "frame": loaded.frame,
                     "routes": drawn,
                     "out": out,
                 }))?;
                 return Ok(ExitCode::SUCCESS);
             }
+            let frame = loaded
+                .frame
+                .map(|f| {
+                    let [ox, oy] = f.origin();
+                    format!(", {} m/cell, origin ({ox}, {oy}) m", f.resolution())
+                })
+                .unwrap_or_default();
+            let unknown = if loaded.unknown_cells > 0 {
+                format!(", {} unknown ({})", loaded.unknown_cells, options.unknown.name())
+            } else {
+                String::new()
+            };
+            let robot = if loaded.robot_radius > 0.0 {
+                format!(
+                    "; robot radius {} cells: {} cells free for its centre",
+                    loaded.robot_radius,
+                    loaded.space.cells().len() - loaded.space.blocked_count()
+                )
+            } else {
+                String::new()
+            };
             outln!(
-                "{}: {}x{} cells, {} blocked; {} route(s) drawn -> {}",
+                "{}: {}x{} cells{frame}, {} blocked{unknown}{robot}; {} route(s) drawn -> {}",
                 map.display(),
                 grid.width(),
                 grid.height(),
