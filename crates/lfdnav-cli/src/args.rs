@@ -81,6 +81,28 @@ pub enum MapsCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Coarsen a ROS map (.yaml) to a robot-sized cell, conservatively, in the same map frame:
+    /// a coarse cell is occupied if any fine cell under it is, else unknown if any is.
+    Resample {
+        /// The ROS map (.yaml).
+        map: PathBuf,
+        /// The coarse cell's side: metres with `m` (`0.2m`) or a whole number of fine cells (`4`).
+        #[arg(long, value_name = "SIZE")]
+        cell_size: String,
+        /// Output YAML; its image is written beside it as `<stem>.pgm`.
+        #[arg(long)]
+        out: PathBuf,
+        /// A routes CSV on the fine map (cells or metres); its rows for this map are written for
+        /// the coarse map to `--routes-out`.
+        #[arg(long, requires = "routes_out")]
+        routes: Option<PathBuf>,
+        /// Where to write the coarse routes (cells, `map` = the output YAML's file name).
+        #[arg(long, requires = "routes")]
+        routes_out: Option<PathBuf>,
+        /// Print JSON instead of a line.
+        #[arg(long)]
+        json: bool,
+    },
     /// Render a map (PNG, MovingAI .map, ROS .yaml) to PNG, with its routes if given.
     Show {
         /// The map file.

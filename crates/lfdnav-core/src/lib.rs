@@ -28,6 +28,7 @@ pub mod memory;
 pub mod narrow;
 pub mod observe;
 pub mod render;
+pub mod resample;
 pub mod robot;
 pub mod robotmap;
 pub mod route;

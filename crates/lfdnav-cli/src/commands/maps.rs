@@ -47,6 +47,55 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
+        MapsCommand::Resample { map, cell_size, out, routes, routes_out, json } => {
+            let size: lfdnav_core::Length =
+                cell_size.parse().map_err(|e| anyhow::anyhow!("--cell-size {cell_size}: {e}"))?;
+            let r = lfdnav_core::resample::resample_map_file(&map, size, &out)?;
+            let coarse_name = out.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            let mut n_routes = None;
+            if let (Some(routes), Some(routes_out)) = (&routes, &routes_out) {
+                let fine = RobotMap::load(&map, &Default::default())?;
+                let fine_name = map.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+                let records = lfdnav_core::resample::resample_routes(
+                    routes,
+                    &fine_name,
+                    fine.frame.as_ref(),
+                    r.fine_size.1,
+                    r.factor,
+                    &coarse_name,
+                )?;
+                lfdnav_core::routes::write_routes(routes_out, &records)?;
+                n_routes = Some(records.len());
+            }
+            let c = &r.coarse;
+            let (w, h) = (c.occupied.width(), c.occupied.height());
+            if json {
+                print_json(&serde_json::json!({
+                    "map": map, "out": out, "factor": r.factor, "resolution": c.info.resolution,
+                    "origin": c.info.origin, "fine": [r.fine_size.0, r.fine_size.1], "width": w, "height": h,
+                    "occupied": c.occupied.blocked_count(), "unknown": c.unknown.blocked_count(),
+                    "routes": n_routes, "routes_out": routes_out,
+                }))?;
+            } else {
+                let routes = n_routes
+                    .zip(routes_out.as_ref())
+                    .map(|(n, p)| format!("; {n} route(s) -> {}", p.display()))
+                    .unwrap_or_default();
+                outln!(
+                    "{}: {}x{} cells at {} m -> {}: {w}x{h} cells at {} m ({} fine cells a side), {} occupied, {} unknown{routes}",
+                    map.display(),
+                    r.fine_size.0,
+                    r.fine_size.1,
+                    c.info.resolution / r.factor as f64,
+                    out.display(),
+                    c.info.resolution,
+                    r.factor,
+                    c.occupied.blocked_count(),
+                    c.unknown.blocked_count(),
+                );
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         MapsCommand::Show { map, routes, out, scale, robot, seed: _, json } => {
             let options = map_options(&robot)?;
             let loaded = RobotMap::load(&map, &options)?;
