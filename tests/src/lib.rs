@@ -51,3 +51,22 @@ pub fn stdout(o: &Output) -> String {
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
+
+/// Stdout of a command that must succeed (panics with its output otherwise).
+pub fn ok(o: &Output) -> String {
+    assert!(o.status.success(), "exit {:?}\nstdout:\n{}\nstderr:\n{}", o.status, stdout(o), stderr(o));
+    stdout(o)
+}
+
+/// Stdout of a command that must succeed, parsed as JSON.
+pub fn json(o: &Output) -> serde_json::Value {
+    serde_json::from_str(&ok(o)).unwrap_or_else(|e| panic!("not JSON ({e}):\n{}", stdout(o)))
+}
+
+/// Asserts that a command failed with `needle` in its stderr and without a panic.
+pub fn fails_cleanly(o: &Output, needle: &str) {
+    assert!(!o.status.success(), "should fail:\n{}", stdout(o));
+    let err = stderr(o);
+    assert!(err.contains(needle), "stderr lacks `{needle}`:\n{err}");
+    assert!(!err.contains("panicked"), "panic:\n{err}");
+}

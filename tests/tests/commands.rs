@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use lfdnav_core::OccupancyGrid;
-use lfdnav_tests::{run, stderr, stdout, workspace_root};
+use lfdnav_tests::{fails_cleanly, json, ok, run, stderr, stdout, workspace_root};
 use serde_json::Value;
 
 /// Two 20x20 maps with walls and six routes, written as `dir/{train,validation}/`.
@@ -27,22 +27,6 @@ fn small_maps(dir: &Path) -> PathBuf {
         .unwrap();
     }
     root
-}
-
-fn ok(o: &std::process::Output) -> String {
-    assert!(o.status.success(), "exit {:?}\nstdout:\n{}\nstderr:\n{}", o.status, stdout(o), stderr(o));
-    stdout(o)
-}
-
-fn json(o: &std::process::Output) -> Value {
-    serde_json::from_str(&ok(o)).unwrap_or_else(|e| panic!("not JSON ({e}):\n{}", stdout(o)))
-}
-
-fn fails_cleanly(o: &std::process::Output, needle: &str) {
-    assert!(!o.status.success(), "should fail:\n{}", stdout(o));
-    let err = stderr(o);
-    assert!(err.contains(needle), "stderr lacks `{needle}`:\n{err}");
-    assert!(!err.contains("panicked"), "panic:\n{err}");
 }
 
 #[test]

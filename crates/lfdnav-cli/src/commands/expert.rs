@@ -139,7 +139,7 @@ pub fn run(a: ExpertArgs) -> Result<ExitCode> {
     let start = endpoint(&map, a.from.as_ref(), a.from_m.as_ref(), "--from")?;
     let goal = endpoint(&map, a.to.as_ref(), a.to_m.as_ref(), "--to")?;
     for (c, flag) in [(start, "--from"), (goal, "--to")] {
-        if let Some(problem) = map.endpoint_problem(c, "cell") {
+        if let Some(problem) = map.endpoint_problem(c, if flag == "--from" { "start" } else { "goal" }) {
             let at = map
                 .frame
                 .map(|f| f.to_metres(c))
