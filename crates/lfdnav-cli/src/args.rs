@@ -166,7 +166,7 @@ pub struct RobotArgs {
     /// The robot's radius: cells (`2.5`), or metres with an `m` (`0.105m`) on maps with a
     /// resolution (ROS .yaml). Its centre keeps more than R from every obstacle's centre and
     /// from the map's edge (0: the point robot).
-    #[arg(long, value_name = "R", default_value = "0")]
+    #[arg(long, value_name = "R", default_value = "0", allow_hyphen_values = true)]
     pub robot_radius: String,
     /// Unknown cells of ROS maps: `blocked` (as the outside of the map) or `free`.
     #[arg(long, value_name = "STATE", default_value = "blocked", value_parser = ["blocked", "free"])]
