@@ -73,7 +73,7 @@ pub fn squared_clearance(grid: &OccupancyGrid) -> Vec<i64> {
 /// free in `grid` and its centre is more than `radius` from the centre of every blocked cell and
 /// of every cell outside the map (see the module docs). `radius < 1` returns `grid` unchanged.
 pub fn inflate(grid: &OccupancyGrid, radius: f64) -> OccupancyGrid {
-    if !(radius >= 1.0) {
+    if radius.is_nan() || radius < 1.0 {
         return grid.clone();
     }
     let r2 = radius * radius;
