@@ -195,6 +195,10 @@ fn resampled_floor_plan_runs_the_papers_policy() {
         ],
     ));
     assert_eq!(e["episodes"], 2);
+    let first = &e["models"][0]["episodes"][0];
+    assert_eq!(first["endpoints_m"], serde_json::json!([2.125, 2.125, 10.125, 12.125]));
+    let (l, lm) = (first["length"].as_f64().unwrap(), first["length_m"].as_f64().unwrap());
+    assert!((lm - 0.25 * l).abs() < 1e-9, "{first}");
     assert_eq!(e["expert"]["tr"], 100.0);
     assert_eq!(std::fs::read_dir(dir.join("renders")).unwrap().count(), 2);
     // Routes in metres need a map with a resolution.

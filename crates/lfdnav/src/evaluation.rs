@@ -76,6 +76,11 @@ pub fn episode_records(set: &LoadedSet, results: &[EpisodeResult]) -> Vec<Episod
         .enumerate()
         .map(|(i, r)| {
             let route = set.set.routes()[i].route;
+            let frame = set.set.maps()[set.set.routes()[i].map].frame;
+            let endpoints_m = frame.map(|f| {
+                let ((sx, sy), (gx, gy)) = (f.to_metres(route.start), f.to_metres(route.goal));
+                [sx, sy, gx, gy]
+            });
             EpisodeRecord {
                 map: set.map_name(i).to_string(),
                 sx: route.start.x,
@@ -86,6 +91,8 @@ pub fn episode_records(set: &LoadedSet, results: &[EpisodeResult]) -> Vec<Episod
                 steps: r.steps,
                 length: r.path_length,
                 time_s: r.wall_time.as_secs_f64(),
+                endpoints_m,
+                length_m: frame.map(|f| f.metres(r.path_length)),
             }
         })
         .collect()

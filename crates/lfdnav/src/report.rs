@@ -60,6 +60,12 @@ pub struct EpisodeRecord {
     pub length: f64,
     /// Wall time of the episode, inference included.
     pub time_s: f64,
+    /// Start and goal `[sx, sy, gx, gy]` in metres in the map frame (maps with a resolution).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub endpoints_m: Option<[f64; 4]>,
+    /// Path length in metres (maps with a resolution).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length_m: Option<f64>,
 }
 
 /// One model's entry in `results.json` / `eval --json`.
