@@ -29,4 +29,4 @@ set -x
 "$lfdnav" demos --maps "$work/gen/train" --out "$work/demos.csv" --quiet
 "$lfdnav" train --data "$work/demos.csv" --model rf --out "$work/rf.json" --quiet
 rm -f "$out"/episodes/*.png
-"$lfdnav" eval --model "$work/rf.json" --maps "$out/coarse" --render "$out/episodes" --quiet
+"$lfdnav" eval --model "$work/rf.json" --maps "$out/coarse" --render "$out/episodes" --render-on "$map" --quiet

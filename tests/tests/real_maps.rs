@@ -191,6 +191,8 @@ fn resampled_floor_plan_runs_the_papers_policy() {
             "0",
             "--render",
             "renders",
+            "--render-on",
+            &ros("depot"),
             "--json",
         ],
     ));
@@ -200,7 +202,22 @@ fn resampled_floor_plan_runs_the_papers_policy() {
     let (l, lm) = (first["length"].as_f64().unwrap(), first["length_m"].as_f64().unwrap());
     assert!((lm - 0.25 * l).abs() < 1e-9, "{first}");
     assert_eq!(e["expert"]["tr"], 100.0);
-    assert_eq!(std::fs::read_dir(dir.join("renders")).unwrap().count(), 2);
+    let mut renders: Vec<String> = std::fs::read_dir(dir.join("renders"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    renders.sort();
+    assert_eq!(
+        renders,
+        [
+            "RF_000_depot_025.png",
+            "RF_000_depot_025_fine.png",
+            "RF_001_depot_025.png",
+            "RF_001_depot_025_fine.png"
+        ]
+    );
+    let fine = lfdnav_core::io::png::read_png(dir.join("renders/RF_000_depot_025_fine.png")).unwrap();
+    assert_eq!(fine.width(), 604 * 2, "drawn on the 0.05 m map at 2 px a cell");
     // Routes in metres need a map with a resolution.
     std::fs::write(train.join("routes.csv"), "map,sx_m,sy_m,gx_m,gy_m\nopen.png,1,1,10,10\n").unwrap();
     fails_cleanly(

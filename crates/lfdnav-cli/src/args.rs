@@ -292,6 +292,10 @@ pub struct EvalArgs {
     /// Write one PNG per episode (policy and expert trajectories) into this folder.
     #[arg(long)]
     pub render: Option<PathBuf>,
+    /// With `--render`: also draw each episode on this fine ROS map, of which the evaluated maps
+    /// are `lfdnav maps resample` coarsenings (`<name>_fine.png`).
+    #[arg(long, value_name = "FINE.yaml", requires = "render")]
+    pub render_on: Option<PathBuf>,
     /// Sonar options.
     #[command(flatten)]
     pub world: WorldArgs,

@@ -198,6 +198,50 @@ pub fn resample_routes(
     Ok(out)
 }
 
+/// The factor `k` by which the map with frame `coarse` coarsens the one with frame `fine`, as
+/// [`resample`] makes it: the same origin, a resolution `k` times the fine one, and
+/// `⌈fine size / k⌉` cells a side. Errors say which of these fails.
+///
+/// ```
+/// use lfdnav_core::MapFrame;
+/// use lfdnav_core::resample::factor_between;
+/// let fine = MapFrame::new(0.05, [1.0, 2.0, 0.0], 604, 307).unwrap();
+/// let coarse = MapFrame::new(0.4, [1.0, 2.0, 0.0], 76, 39).unwrap();
+/// assert_eq!(factor_between(&coarse, &fine).unwrap(), 8);
+/// assert!(factor_between(&MapFrame::new(0.4, [0.0; 3], 76, 39).unwrap(), &fine).is_err());
+/// ```
+pub fn factor_between(coarse: &MapFrame, fine: &MapFrame) -> Result<usize> {
+    let ratio = coarse.resolution() / fine.resolution();
+    let k = ratio.round();
+    if !(k >= 1.0 && (ratio - k).abs() <= 1e-6 * k) {
+        return Err(Error::Invalid(format!(
+            "a {} m map is not a whole-number coarsening of a {} m map",
+            coarse.resolution(),
+            fine.resolution()
+        )));
+    }
+    let k = k as usize;
+    let same_origin = coarse
+        .origin()
+        .iter()
+        .zip(fine.origin())
+        .all(|(a, b)| (a - b).abs() <= 1e-9 * fine.resolution().max(1.0));
+    let same_size =
+        (coarse.width(), coarse.height()) == (fine.width().div_ceil(k), fine.height().div_ceil(k));
+    if !(same_origin && same_size) {
+        return Err(Error::Invalid(format!(
+            "the {}x{} map at {:?} is not the {}x{} map at {:?} coarsened by {k} (lfdnav maps resample makes one)",
+            coarse.width(),
+            coarse.height(),
+            coarse.origin(),
+            fine.width(),
+            fine.height(),
+            fine.origin()
+        )));
+    }
+    Ok(k)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

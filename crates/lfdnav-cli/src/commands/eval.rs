@@ -6,6 +6,8 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use lfdnav_core::episode::{EpisodeConfig, EpisodeResult};
 use lfdnav_core::render::{write_render_png, RenderOptions, Trajectory, EXPERT_COLOUR, POLICY_COLOUR};
+use lfdnav_core::resample::{factor_between, fine_cell};
+use lfdnav_core::robotmap::RobotMap;
 
 use crate::args::EvalArgs;
 use lfdnav::evaluation::{episode_records, model_record, run_expert, run_model, run_model_sampled, scores};
@@ -56,13 +58,15 @@ fn describe(path: &Path, model: &lfdnav_ml::persist::Model) -> (String, String, 
     (stem, kind.to_string(), vec![])
 }
 
-/// Writes one PNG per episode: the policy's trajectory and the expert's.
+/// Writes one PNG per episode: the policy's trajectory and the expert's, on the evaluated map
+/// and, with `fine`, also on the fine map it was coarsened from.
 fn render(
     dir: &Path,
     model_name: &str,
     set: &LoadedSet,
     results: &[EpisodeResult],
     expert: &[EpisodeResult],
+    fine: Option<&RobotMap>,
 ) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let opts = RenderOptions::default();
@@ -87,6 +91,32 @@ fn render(
             Some(route.goal),
             &opts,
         )?;
+        if let Some(fine) = fine {
+            let coarse_frame = set.set.maps()[set.set.routes()[i].map].frame;
+            let (Some(cf), Some(ff)) = (coarse_frame.as_ref(), fine.frame.as_ref()) else {
+                bail!("--render-on needs maps with a resolution ({map} has none)");
+            };
+            let k = factor_between(cf, ff).with_context(|| format!("--render-on: map {map}"))?;
+            let h = fine.map.height();
+            let up = |cells: Vec<lfdnav_core::Cell>| {
+                cells.into_iter().map(|c| fine_cell(c, h, k)).collect::<Vec<_>>()
+            };
+            write_render_png(
+                dir.join(format!("{safe}_{i:03}_{stem}_fine.png")),
+                &fine.map,
+                &[
+                    Trajectory::new(up(cells(e)), EXPERT_COLOUR, "expert"),
+                    Trajectory::new(
+                        up(cells(r)),
+                        POLICY_COLOUR,
+                        format!("{model_name}: {}", r.outcome.name()),
+                    ),
+                ],
+                Some(fine_cell(route.start, h, k)),
+                Some(fine_cell(route.goal, h, k)),
+                &RenderOptions { scale: 2, ..RenderOptions::default() },
+            )?;
+        }
     }
     Ok(())
 }
@@ -138,6 +168,10 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
         sonar_config(&a.world)?,
         &map_options(&a.robot)?,
     )?;
+    let fine = match &a.render_on {
+        Some(p) => Some(RobotMap::load(p, &map_options(&a.robot)?)?),
+        None => None,
+    };
     let config = EpisodeConfig { seed: a.seed, ..EpisodeConfig::default() };
     let expert = run_expert(&set, &config)?;
     let pb = crate::progress::bar(models.len() as u64, "models", false);
@@ -149,7 +183,7 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
         };
         let (name, kind, members) = describe(f, m);
         if let Some(dir) = &a.render {
-            render(dir, &name, &set, &results, &expert)?;
+            render(dir, &name, &set, &results, &expert, fine.as_ref())?;
         }
         let mut rec = model_record(name, &kind, members, &results);
         rec.episodes = Some(episode_records(&set, &results));
