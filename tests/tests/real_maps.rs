@@ -226,3 +226,37 @@ fn resampled_floor_plan_runs_the_papers_policy() {
     );
     assert!(!dir.join("m.csv").exists());
 }
+
+#[test]
+fn demonstrations_for_a_sized_robot() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let maps = dir.join("m");
+    std::fs::create_dir_all(&maps).unwrap();
+    // A 24 x 16 room with a wall from the top; the gap below it is 5 cells high.
+    let mut g = lfdnav_core::OccupancyGrid::new(24, 16);
+    g.fill_rect(11, 0, 12, 10, true);
+    lfdnav_core::io::png::write_png(maps.join("room.png"), &g).unwrap();
+    std::fs::write(maps.join("routes.csv"), "map,sx,sy,gx,gy\nroom.png,4,4,19,4\n").unwrap();
+    let m = maps.to_str().unwrap();
+    let rows = |radius: &str| {
+        let d =
+            json(&run(dir, &["demos", "--maps", m, "--out", "d.csv", "--robot-radius", radius, "--json"]));
+        d["rows"].as_u64().unwrap()
+    };
+    let (point, sized) = (rows("0"), rows("2"));
+    assert!(
+        sized > point,
+        "the sized robot keeps 2 cells off the wall's end: a longer way ({sized} vs {point} rows)"
+    );
+    // Radius 3 closes the gap below the wall (rows 11..15 are 5 cells; the centre needs 3 on each side).
+    fails_cleanly(
+        &run(dir, &["demos", "--maps", m, "--out", "x.csv", "--robot-radius", "3"]),
+        "routes.csv:2: goal (19, 4) cannot be reached from start (4, 4) on map room.png",
+    );
+    assert!(!dir.join("x.csv").exists());
+    fails_cleanly(
+        &run(dir, &["demos", "--robot-radius", "1"]),
+        "--robot-radius applies to maps given with --maps",
+    );
+}
