@@ -44,8 +44,13 @@
 //! image column. [`RosMapInfo::frame`] gives the metric [`MapFrame`] (ROS's row 0 is the image's
 //! bottom row; the frame converts).
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+
+mod cells;
+mod yaml;
+
+pub use cells::{cells_from_image, grid_from_image, CellState, RosCells, UnknownCells};
+pub use yaml::parse_ros_yaml;
 
 use crate::error::{Error, Result};
 use crate::frame::MapFrame;
@@ -120,135 +125,6 @@ impl RosMapInfo {
     pub fn frame(&self, width: usize, height: usize) -> Result<MapFrame> {
         MapFrame::new(self.resolution, self.origin, width, height)
     }
-
-    /// Whether a pixel (grey value `v`, alpha `alpha`) is not free under these settings.
-    pub fn pixel_is_obstacle(&self, v: f64, alpha: u8) -> bool {
-        self.classify(v, alpha) != CellState::Free
-    }
-
-    /// The state of a pixel with grey value `v` (0..=255) and alpha `alpha` under these settings
-    /// (see the module docs).
-    ///
-    /// ```
-    /// use lfdnav_core::io::ros::{CellState, RosMapInfo};
-    /// let i = RosMapInfo::new("m.pgm", 0.05, [0.0; 3]);
-    /// assert_eq!(i.classify(0.0, 255), CellState::Occupied);
-    /// assert_eq!(i.classify(205.0, 255), CellState::Unknown); // map_saver's unknown grey
-    /// assert_eq!(i.classify(254.0, 255), CellState::Free);
-    /// assert_eq!(i.classify(254.0, 0), CellState::Unknown); // transparent
-    /// ```
-    pub fn classify(&self, v: f64, alpha: u8) -> CellState {
-        match self.mode {
-            RosMode::Raw => match v.round() as i64 {
-                raw @ 0..=100 if raw as f32 / 100.0 <= self.free_thresh as f32 => CellState::Free,
-                0..=100 => CellState::Occupied,
-                _ => CellState::Unknown,
-            },
-            RosMode::Trinary | RosMode::Scale => {
-                if alpha < 255 {
-                    return CellState::Unknown;
-                }
-                let n = v as f32 / 255.0;
-                let p = if self.negate { n } else { 1.0 - n };
-                if p >= self.occupied_thresh as f32 {
-                    CellState::Occupied
-                } else if p <= self.free_thresh as f32 {
-                    CellState::Free
-                } else if self.mode == RosMode::Scale {
-                    CellState::Occupied
-                } else {
-                    CellState::Unknown
-                }
-            }
-        }
-    }
-}
-
-/// What a map cell is, as map_server reads it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum CellState {
-    /// Free space (ROS value 0).
-    Free,
-    /// An obstacle (ROS values 1..=100: occupied, or graded occupancy).
-    Occupied,
-    /// Unknown (ROS value −1).
-    Unknown,
-}
-
-/// How unknown cells are driven: blocked (the default, like the outside of the map) or free.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub enum UnknownCells {
-    /// Unknown cells are obstacles.
-    #[default]
-    Blocked,
-    /// Unknown cells are free space.
-    Free,
-}
-
-impl UnknownCells {
-    /// `"blocked"` or `"free"`.
-    pub fn name(self) -> &'static str {
-        match self {
-            UnknownCells::Blocked => "blocked",
-            UnknownCells::Free => "free",
-        }
-    }
-}
-
-impl std::str::FromStr for UnknownCells {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "blocked" => Ok(UnknownCells::Blocked),
-            "free" => Ok(UnknownCells::Free),
-            other => Err(Error::Invalid(format!("unknown cells must be `blocked` or `free`, got {other:?}"))),
-        }
-    }
-}
-
-/// A ROS map with unknown cells kept as their own state: its occupied cells, its unknown cells
-/// (each a grid, `true` = occupied / unknown; never both) and its YAML settings.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RosCells {
-    /// The occupied cells.
-    pub occupied: OccupancyGrid,
-    /// The unknown cells.
-    pub unknown: OccupancyGrid,
-    /// The YAML settings.
-    pub info: RosMapInfo,
-}
-
-impl RosCells {
-    /// The grid to drive on: occupied cells blocked, unknown cells as `unknown` says.
-    ///
-    /// ```
-    /// use lfdnav_core::OccupancyGrid;
-    /// use lfdnav_core::io::ros::{RosCells, RosMapInfo, UnknownCells};
-    /// let occupied = OccupancyGrid::from_cells(3, 1, vec![true, false, false]).unwrap();
-    /// let unknown = OccupancyGrid::from_cells(3, 1, vec![false, true, false]).unwrap();
-    /// let c = RosCells { occupied, unknown, info: RosMapInfo::new("m.pgm", 0.05, [0.0; 3]) };
-    /// assert_eq!(c.grid(UnknownCells::Blocked).cells(), &[true, true, false]);
-    /// assert_eq!(c.grid(UnknownCells::Free).cells(), &[true, false, false]);
-    /// ```
-    pub fn grid(&self, unknown: UnknownCells) -> OccupancyGrid {
-        match unknown {
-            UnknownCells::Free => self.occupied.clone(),
-            UnknownCells::Blocked => {
-                let cells = self.occupied.cells().iter().zip(self.unknown.cells()).map(|(&o, &u)| o || u);
-                OccupancyGrid::from_cells(self.occupied.width(), self.occupied.height(), cells.collect())
-                    .expect("same size")
-            }
-        }
-    }
-
-    /// The state of every cell, row-major.
-    pub fn states(&self) -> impl Iterator<Item = CellState> + '_ {
-        self.occupied.cells().iter().zip(self.unknown.cells()).map(|(&o, &u)| match (o, u) {
-            (true, _) => CellState::Occupied,
-            (false, true) => CellState::Unknown,
-            (false, false) => CellState::Free,
-        })
-    }
 }
 
 /// `map_server`'s default `occupied_thresh`.
@@ -263,226 +139,6 @@ pub struct RosMap {
     pub grid: OccupancyGrid,
     /// The YAML settings.
     pub info: RosMapInfo,
-}
-
-/// Keys of a flat YAML file with the line each was on.
-type YamlKeys = BTreeMap<String, (usize, Value)>;
-
-#[derive(Debug)]
-enum Value {
-    Scalar(String),
-    List(Vec<String>),
-}
-
-/// Parses the YAML text of a `map_server` map; `path` names the file in errors. Does not read
-/// the image.
-///
-/// ```
-/// use lfdnav_core::io::ros::{parse_ros_yaml, RosMode};
-/// let info = parse_ros_yaml(b"image: a.png\nresolution: 0.1\norigin: [1, 2, 0]\nmode: raw\n", "a.yaml").unwrap();
-/// assert_eq!((info.resolution, info.origin, info.mode), (0.1, [1.0, 2.0, 0.0], RosMode::Raw));
-/// let err = parse_ros_yaml(b"resolution: 0.1\n", "b.yaml").unwrap_err();
-/// assert_eq!(err.to_string(), "b.yaml:1: missing key `image`");
-/// ```
-pub fn parse_ros_yaml(text: &[u8], path: impl AsRef<Path>) -> Result<RosMapInfo> {
-    let path = path.as_ref();
-    let (keys, last_line) = parse_flat_yaml(text, path)?;
-    let err = |line: usize, msg: String| Error::parse(path, line, msg);
-    let scalar = |key: &str| -> Result<Option<(usize, &str)>> {
-        match keys.get(key) {
-            None => Ok(None),
-            Some((line, Value::Scalar(s))) => Ok(Some((*line, s.as_str()))),
-            Some((line, Value::List(_))) => Err(err(*line, format!("`{key}` must be a single value"))),
-        }
-    };
-    let number = |key: &str| -> Result<Option<(usize, f64)>> {
-        match scalar(key)? {
-            None => Ok(None),
-            Some((line, s)) => match s.parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok(Some((line, v))),
-                _ => Err(err(line, format!("`{key}` must be a finite number, got {s:?}"))),
-            },
-        }
-    };
-
-    let (_, image) = scalar("image")?.ok_or_else(|| err(last_line, "missing key `image`".to_string()))?;
-    if image.is_empty() {
-        return Err(err(keys["image"].0, "`image` is empty".into()));
-    }
-    let (res_line, resolution) =
-        number("resolution")?.ok_or_else(|| err(last_line, "missing key `resolution`".to_string()))?;
-    if resolution <= 0.0 {
-        return Err(err(res_line, format!("`resolution` must be positive, got {resolution}")));
-    }
-    let origin = match keys.get("origin") {
-        None => [0.0; 3],
-        Some((line, Value::Scalar(_))) => {
-            return Err(err(*line, "`origin` must be a list [x, y, yaw]".into()))
-        }
-        Some((line, Value::List(items))) => {
-            if items.len() != 3 {
-                return Err(err(
-                    *line,
-                    format!("`origin` must have 3 numbers [x, y, yaw], got {}", items.len()),
-                ));
-            }
-            let mut o = [0.0; 3];
-            for (slot, item) in o.iter_mut().zip(items) {
-                *slot = match item.parse::<f64>() {
-                    Ok(v) if v.is_finite() => v,
-                    _ => return Err(err(*line, format!("`origin` entry {item:?} is not a finite number"))),
-                };
-            }
-            o
-        }
-    };
-    let negate = match scalar("negate")? {
-        None => false,
-        Some((_, "0" | "false" | "False" | "FALSE")) => false,
-        Some((_, "1" | "true" | "True" | "TRUE")) => true,
-        Some((line, other)) => return Err(err(line, format!("`negate` must be 0 or 1, got {other:?}"))),
-    };
-    let thresh = |key: &str, default: f64| -> Result<(usize, f64)> {
-        let (line, v) = number(key)?.unwrap_or((last_line, default));
-        if !(0.0..=1.0).contains(&v) {
-            return Err(err(line, format!("`{key}` must be in [0, 1], got {v}")));
-        }
-        Ok((line, v))
-    };
-    let (_, occupied_thresh) = thresh("occupied_thresh", DEFAULT_OCCUPIED_THRESH)?;
-    let (free_line, free_thresh) = thresh("free_thresh", DEFAULT_FREE_THRESH)?;
-    if free_thresh >= occupied_thresh {
-        return Err(err(
-            free_line,
-            format!("`free_thresh` ({free_thresh}) must be below `occupied_thresh` ({occupied_thresh})"),
-        ));
-    }
-    let mode = match scalar("mode")? {
-        None => RosMode::Trinary,
-        Some((_, "trinary")) => RosMode::Trinary,
-        Some((_, "scale")) => RosMode::Scale,
-        Some((_, "raw")) => RosMode::Raw,
-        Some((line, other)) => {
-            return Err(err(line, format!("`mode` must be trinary, scale or raw, got {other:?}")))
-        }
-    };
-    Ok(RosMapInfo {
-        image: PathBuf::from(image),
-        resolution,
-        origin,
-        negate,
-        occupied_thresh,
-        free_thresh,
-        mode,
-    })
-}
-
-/// Splits the flat YAML into keys with their line numbers; also returns the last line number
-/// (at least 1), used for "missing key" errors.
-fn parse_flat_yaml(text: &[u8], path: &Path) -> Result<(YamlKeys, usize)> {
-    let text = std::str::from_utf8(text).map_err(|e| {
-        let line = 1 + text[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count();
-        Error::parse(path, line, "not valid UTF-8")
-    })?;
-    let mut keys = YamlKeys::new();
-    let mut open_block: Option<String> = None; // a key whose value is an indented `- item` list
-    let mut last_line = 1;
-    for (i, raw) in text.lines().enumerate() {
-        let line_no = i + 1;
-        last_line = line_no;
-        let line = strip_comment(raw);
-        let trimmed = line.trim();
-        if trimmed.is_empty() || trimmed == "---" || trimmed == "..." {
-            continue;
-        }
-        if let Some(item) = trimmed.strip_prefix("- ").or(if trimmed == "-" { Some("") } else { None }) {
-            let Some(key) = &open_block else {
-                return Err(Error::parse(path, line_no, "list item outside a list"));
-            };
-            if let Some((_, Value::List(items))) = keys.get_mut(key) {
-                items.push(unquote(item.trim()).to_string());
-            }
-            continue;
-        }
-        if line.starts_with([' ', '\t']) {
-            return Err(Error::parse(path, line_no, "nested mappings are not supported in a map YAML"));
-        }
-        open_block = None;
-        let Some((key, value)) = split_key(trimmed) else {
-            return Err(Error::parse(path, line_no, format!("expected `key: value`, got {trimmed:?}")));
-        };
-        let key = unquote(key.trim()).to_string();
-        let value = value.trim();
-        let parsed = if value.is_empty() {
-            open_block = Some(key.clone());
-            Value::List(Vec::new())
-        } else if let Some(inner) = value.strip_prefix('[') {
-            let Some(inner) = inner.strip_suffix(']') else {
-                return Err(Error::parse(
-                    path,
-                    line_no,
-                    "unterminated `[` list (lists must fit on one line)",
-                ));
-            };
-            let items: Vec<String> = if inner.trim().is_empty() {
-                Vec::new()
-            } else {
-                inner.split(',').map(|s| unquote(s.trim()).to_string()).collect()
-            };
-            Value::List(items)
-        } else {
-            Value::Scalar(unquote(value).to_string())
-        };
-        if keys.contains_key(&key) {
-            return Err(Error::parse(path, line_no, format!("duplicate key `{key}`")));
-        }
-        keys.insert(key, (line_no, parsed));
-    }
-    Ok((keys, last_line))
-}
-
-/// Removes a `#` comment (a `#` at the start or after whitespace, outside quotes).
-fn strip_comment(line: &str) -> &str {
-    let mut quote: Option<char> = None;
-    let mut prev_space = true;
-    for (i, ch) in line.char_indices() {
-        match quote {
-            Some(q) if ch == q => quote = None,
-            Some(_) => {}
-            None if ch == '"' || ch == '\'' => quote = Some(ch),
-            None if ch == '#' && prev_space => return &line[..i],
-            None => {}
-        }
-        prev_space = ch.is_whitespace();
-    }
-    line
-}
-
-/// Splits at the first `:` followed by a space or the end of the line, outside quotes.
-fn split_key(line: &str) -> Option<(&str, &str)> {
-    let bytes = line.as_bytes();
-    let mut quote: Option<u8> = None;
-    for (i, &b) in bytes.iter().enumerate() {
-        match quote {
-            Some(q) if b == q => quote = None,
-            Some(_) => {}
-            None if b == b'"' || b == b'\'' => quote = Some(b),
-            None if b == b':' && (i + 1 == bytes.len() || bytes[i + 1] == b' ' || bytes[i + 1] == b'\t') => {
-                return Some((&line[..i], &line[i + 1..]));
-            }
-            None => {}
-        }
-    }
-    None
-}
-
-fn unquote(s: &str) -> &str {
-    for q in ['"', '\''] {
-        if s.len() >= 2 && s.starts_with(q) && s.ends_with(q) {
-            return &s[1..s.len() - 1];
-        }
-    }
-    s
 }
 
 /// Reads a ROS map: the YAML at `yaml_path` and the image it names, unknown cells blocked.
@@ -511,7 +167,7 @@ pub fn read_ros_cells(yaml_path: impl AsRef<Path>) -> Result<RosCells> {
 
 /// The line of `key` in the YAML `text` (0 when it is not there), for error messages.
 pub(crate) fn yaml_line(text: &[u8], yaml_path: &Path, key: &str) -> usize {
-    let (keys, _) = parse_flat_yaml(text, yaml_path).unwrap_or_default();
+    let (keys, _) = yaml::parse_flat_yaml(text, yaml_path).unwrap_or_default();
     keys.get(key).map_or(0, |(l, _)| *l)
 }
 
@@ -528,36 +184,6 @@ pub(crate) fn yaml_line(text: &[u8], yaml_path: &Path, key: &str) -> usize {
 /// ```
 pub fn image_path(yaml_path: &Path, info: &RosMapInfo) -> PathBuf {
     yaml_path.parent().unwrap_or(Path::new("")).join(&info.image)
-}
-
-/// Converts a decoded image to a grid with map_server's semantics (see the module docs),
-/// unknown cells blocked.
-pub fn grid_from_image(img: &image::DynamicImage, info: &RosMapInfo) -> Result<OccupancyGrid> {
-    let (occupied, unknown) = cells_from_image(img, info)?;
-    Ok(RosCells { occupied, unknown, info: info.clone() }.grid(UnknownCells::Blocked))
-}
-
-/// The occupied and the unknown cells of a decoded image under `info` (see the module docs).
-pub fn cells_from_image(
-    img: &image::DynamicImage,
-    info: &RosMapInfo,
-) -> Result<(OccupancyGrid, OccupancyGrid)> {
-    let has_alpha = img.color().has_alpha();
-    let colour = img.color().has_color();
-    let rgba = img.to_rgba8();
-    let states: Vec<CellState> = rgba
-        .pixels()
-        .map(|p| {
-            let [r, g, b, a] = p.0;
-            let v = if colour { (r as f64 + g as f64 + b as f64) / 3.0 } else { r as f64 };
-            info.classify(v, if has_alpha { a } else { 255 })
-        })
-        .collect();
-    let (w, h) = (rgba.width() as usize, rgba.height() as usize);
-    let occupied =
-        OccupancyGrid::from_cells(w, h, states.iter().map(|&s| s == CellState::Occupied).collect())?;
-    let unknown = OccupancyGrid::from_cells(w, h, states.iter().map(|&s| s == CellState::Unknown).collect())?;
-    Ok((occupied, unknown))
 }
 
 /// Writes `map` as a YAML file at `yaml_path` and its image at `map.info.image` (relative to
