@@ -11,6 +11,11 @@
 //! from the seeded [`generate`](mod@generate) module; [`routes`] files list start → goal queries;
 //! a [`MapSet`] is maps plus validated routes, loaded from a folder such as the repository's
 //! `maps/` ([`shipped`] writes those). [`render`] draws a map with trajectories.
+//!
+//! A robot with a size: [`clearance`] (exact distance transform, configuration space),
+//! [`World::with_robot`], and [`robotmap`] (a map file prepared for a radius, with the start/goal
+//! checks); metres: [`MapFrame`] and [`Length`]; [`resample`] coarsens a fine map to the
+//! robot's scale.
 
 pub mod clearance;
 pub mod components;
