@@ -81,6 +81,28 @@ pub enum MapsCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Coarsen a ROS map (.yaml) to a robot-sized cell, conservatively, in the same map frame:
+    /// a coarse cell is occupied if any fine cell under it is, else unknown if any is.
+    Resample {
+        /// The ROS map (.yaml).
+        map: PathBuf,
+        /// The coarse cell's side: metres with `m` (`0.2m`) or a whole number of fine cells (`4`).
+        #[arg(long, value_name = "SIZE")]
+        cell_size: String,
+        /// Output YAML; its image is written beside it as `<stem>.pgm`.
+        #[arg(long)]
+        out: PathBuf,
+        /// A routes CSV on the fine map (cells or metres); its rows for this map are written for
+        /// the coarse map to `--routes-out`.
+        #[arg(long, requires = "routes_out")]
+        routes: Option<PathBuf>,
+        /// Where to write the coarse routes (cells, `map` = the output YAML's file name).
+        #[arg(long, requires = "routes")]
+        routes_out: Option<PathBuf>,
+        /// Print JSON instead of a line.
+        #[arg(long)]
+        json: bool,
+    },
     /// Render a map (PNG, MovingAI .map, ROS .yaml) to PNG, with its routes if given.
     Show {
         /// The map file.
@@ -94,6 +116,9 @@ pub enum MapsCommand {
         /// Pixels per cell.
         #[arg(long, default_value_t = 8)]
         scale: u32,
+        /// The robot's size (routes are planned for it; the inflated band is drawn) and unknown cells.
+        #[command(flatten)]
+        robot: RobotArgs,
         /// Accepted for uniformity; rendering is deterministic.
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -110,11 +135,20 @@ pub struct ExpertArgs {
     #[arg(long)]
     pub map: PathBuf,
     /// Start cell `X,Y`.
-    #[arg(long, value_name = "X,Y", requires = "to", conflicts_with = "scen")]
+    #[arg(long, value_name = "X,Y", conflicts_with_all = ["scen", "from_m"])]
     pub from: Option<String>,
     /// Goal cell `X,Y`.
-    #[arg(long, value_name = "X,Y", requires = "from", conflicts_with = "scen")]
+    #[arg(long, value_name = "X,Y", conflicts_with_all = ["scen", "to_m"])]
     pub to: Option<String>,
+    /// Start in metres `X,Y` in the map frame (as RViz shows it), on maps with a resolution.
+    #[arg(long, value_name = "X,Y", conflicts_with = "scen", allow_hyphen_values = true)]
+    pub from_m: Option<String>,
+    /// Goal in metres `X,Y` in the map frame, on maps with a resolution.
+    #[arg(long, value_name = "X,Y", conflicts_with = "scen", allow_hyphen_values = true)]
+    pub to_m: Option<String>,
+    /// The robot's size and unknown cells.
+    #[command(flatten)]
+    pub robot: RobotArgs,
     /// A MovingAI scenario file: run every query, compare with its optimal lengths.
     #[arg(long, value_name = "FILE.scen")]
     pub scen: Option<PathBuf>,
@@ -124,6 +158,19 @@ pub struct ExpertArgs {
     /// Accepted for uniformity; A* is deterministic.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+}
+
+/// The robot and how it reads a map, shared by the commands that plan or drive on map files.
+#[derive(Debug, Args, Clone)]
+pub struct RobotArgs {
+    /// The robot's radius: cells (`2.5`), or metres with an `m` (`0.105m`) on maps with a
+    /// resolution (ROS .yaml). Its centre keeps more than R from every obstacle's centre and
+    /// from the map's edge (0: the point robot).
+    #[arg(long, value_name = "R", default_value = "0", allow_hyphen_values = true)]
+    pub robot_radius: String,
+    /// Unknown cells of ROS maps: `blocked` (as the outside of the map) or `free`.
+    #[arg(long, value_name = "STATE", default_value = "blocked", value_parser = ["blocked", "free"])]
+    pub unknown: String,
 }
 
 /// World options shared by every command that observes: the sonar ring.
@@ -157,6 +204,9 @@ pub struct DemosArgs {
     /// Sonar options.
     #[command(flatten)]
     pub world: WorldArgs,
+    /// The robot's size and unknown cells (maps given with `--maps`).
+    #[command(flatten)]
+    pub robot: RobotArgs,
     /// Demonstration options.
     #[command(flatten)]
     pub demo: DemoArgs,
@@ -242,9 +292,16 @@ pub struct EvalArgs {
     /// Write one PNG per episode (policy and expert trajectories) into this folder.
     #[arg(long)]
     pub render: Option<PathBuf>,
+    /// With `--render`: also draw each episode on this fine ROS map, of which the evaluated maps
+    /// are `lfdnav maps resample` coarsenings (`<name>_fine.png`).
+    #[arg(long, value_name = "FINE.yaml", requires = "render")]
+    pub render_on: Option<PathBuf>,
     /// Sonar options.
     #[command(flatten)]
     pub world: WorldArgs,
+    /// The robot's size and unknown cells (maps given with `--maps`).
+    #[command(flatten)]
+    pub robot: RobotArgs,
     /// Seed (sonar noise, when enabled, and action sampling).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

@@ -11,13 +11,20 @@
 //! from the seeded [`generate`](mod@generate) module; [`routes`] files list start → goal queries;
 //! a [`MapSet`] is maps plus validated routes, loaded from a folder such as the repository's
 //! `maps/` ([`shipped`] writes those). [`render`] draws a map with trajectories.
+//!
+//! A robot with a size: [`clearance`] (exact distance transform, configuration space),
+//! [`World::with_robot`], and [`robotmap`] (a map file prepared for a radius, with the start/goal
+//! checks); metres: [`MapFrame`] and [`Length`]; [`resample`] coarsens a fine map to the
+//! robot's scale.
 
+pub mod clearance;
 pub mod components;
 pub mod dagger;
 pub mod demos;
 pub mod episode;
 pub mod error;
 pub mod expert;
+pub mod frame;
 pub mod generate;
 pub mod grid;
 pub mod io;
@@ -26,7 +33,9 @@ pub mod memory;
 pub mod narrow;
 pub mod observe;
 pub mod render;
+pub mod resample;
 pub mod robot;
+pub mod robotmap;
 pub mod route;
 pub mod routes;
 pub mod shipped;
@@ -42,9 +51,10 @@ pub use episode::{
 };
 pub use error::{Error, Result};
 pub use expert::{astar, AStar, CostToGo, Path, StepGraph};
+pub use frame::{Length, MapFrame};
 pub use generate::{generate, Category, GeneratorConfig};
 pub use grid::{Cell, OccupancyGrid};
-pub use io::ros::{RosMap, RosMapInfo, RosMode};
+pub use io::ros::{CellState, RosCells, RosMap, RosMapInfo, RosMode, UnknownCells};
 pub use io::{load_map, write_map};
 pub use mapset::{MapRoute, MapSet, NamedMap};
 pub use memory::{FeaturePolicy, FeatureSet, MemoryState, MemoryTracker};
