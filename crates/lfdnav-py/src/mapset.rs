@@ -5,8 +5,9 @@ use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 
 use lfdnav::loaded::LoadedSet;
+use lfdnav_core::robotmap::MapOptions;
 use lfdnav_core::routes::RouteRecord;
-use lfdnav_core::{MapSet, Route, SonarConfig, World};
+use lfdnav_core::{Length, MapSet, Route, SonarConfig, UnknownCells, World};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -68,6 +69,12 @@ impl PyMapSet {
 
     /// The set with its routes replaced by `routes` (each validated).
     pub fn with_routes(&self, routes: Vec<RouteRecord>) -> PyResult<PyMapSet> {
+        if self.set.maps().iter().any(|m| m.robot_radius > 0.0) {
+            return Err(PyValueError::new_err(
+                "this map set was loaded for a robot with a radius: give the routes to \
+                 MapSet.load(dir, routes=FILE, robot_radius=...) so they are checked against it",
+            ));
+        }
         let maps = self.set.maps().iter().map(|m| (m.name.clone(), (*m.grid).clone())).collect();
         let set = MapSet::from_parts(maps, routes).map_err(core_err)?;
         Ok(PyMapSet::new(set, format!("{} (custom routes)", self.origin)))
@@ -92,14 +99,42 @@ pub fn route_record(t: PyRoute) -> PyResult<RouteRecord> {
 
 #[pymethods]
 impl PyMapSet {
-    /// Loads `dir/routes.csv` (or the routes file `routes`) and the maps it names.
+    /// Loads `dir/routes.csv` (or the routes file `routes`) and the maps it names, for a robot of
+    /// radius `robot_radius` (cells as a number, or metres as a string such as `"0.105m"` on maps
+    /// with a resolution; 0, the default, is the point robot) with a map_server map's unknown
+    /// cells `unknown` (`"blocked"`, the default, or `"free"`). Every episode, demonstration and
+    /// evaluation on the set then keeps the robot's centre more than the radius from every
+    /// obstacle; starts and goals too close are errors naming the routes file and line.
     #[staticmethod]
-    #[pyo3(signature = (dir, routes=None))]
-    fn load(py: Python<'_>, dir: PathBuf, routes: Option<PathBuf>) -> PyResult<Self> {
+    #[pyo3(signature = (dir, routes=None, robot_radius=None, unknown="blocked"))]
+    fn load(
+        py: Python<'_>,
+        dir: PathBuf,
+        routes: Option<PathBuf>,
+        robot_radius: Option<Bound<'_, PyAny>>,
+        unknown: &str,
+    ) -> PyResult<Self> {
+        let robot_radius = match robot_radius {
+            None => Length::Cells(0.0),
+            Some(r) => match r.extract::<String>() {
+                Ok(text) => {
+                    text.parse::<Length>().map_err(|e| PyValueError::new_err(format!("robot_radius: {e}")))?
+                }
+                Err(_) => Length::Cells(r.extract::<f64>().map_err(|_| {
+                    pyo3::exceptions::PyTypeError::new_err(
+                        "robot_radius must be a number of cells or a string such as '0.105m'",
+                    )
+                })?),
+            },
+        };
+        let unknown: UnknownCells = unknown
+            .parse()
+            .map_err(|e: lfdnav_core::Error| PyValueError::new_err(format!("unknown: {e}")))?;
+        let options = MapOptions { robot_radius, unknown };
         let origin = dir.display().to_string();
         let set = py
             .detach(move || match routes {
-                Some(r) => MapSet::load_routes_file(r),
+                Some(r) => MapSet::load_routes_file_with(r, &options),
                 None => {
                     if !dir.is_dir() {
                         return Err(lfdnav_core::Error::io(
@@ -107,7 +142,7 @@ impl PyMapSet {
                             std::io::Error::new(std::io::ErrorKind::NotFound, "no such folder"),
                         ));
                     }
-                    MapSet::load(&dir)
+                    MapSet::load_with(&dir, &options)
                 }
             })
             .map_err(core_err)?;
