@@ -48,7 +48,8 @@ class Map:
 
 class MapSet:
     @staticmethod
-    def load(dir: _Path, routes: Optional[_Path] = None) -> "MapSet": ...
+    def load(dir: _Path, routes: Optional[_Path] = None, robot_radius: Union[float, str, None] = None,
+             unknown: str = "blocked") -> "MapSet": ...
     @staticmethod
     def from_maps(maps: Sequence[Tuple[str, Map]], routes: Sequence[_Route]) -> "MapSet": ...
     @property
