@@ -40,7 +40,7 @@ def test_spaces_and_make_vec():
 
 
 def test_seeding_does_not_depend_on_num_envs():
-    wide = run(lfdnav.VecNavEnv(130), 60, seed=3)  # enough environments to step in parallel
+    wide = run(lfdnav.VecNavEnv(1100), 60, seed=3)  # enough environments to step in parallel
     narrow = run(lfdnav.VecNavEnv(2), 60, seed=3)
     for w, n in zip(wide, narrow):
         np.testing.assert_array_equal(w[:2], n)

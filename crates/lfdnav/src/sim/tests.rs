@@ -49,7 +49,7 @@ fn an_environment_runs_the_same_episodes_whatever_the_number_of_environments_and
         v
     };
     let wide = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(|| {
-        let mut v = make(130); // above the per-task minimum: stepped in parallel
+        let mut v = make(1100); // above twice the per-task minimum: stepped in parallel
         trace(&mut v, 120)
     });
     let narrow = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| {
@@ -59,7 +59,7 @@ fn an_environment_runs_the_same_episodes_whatever_the_number_of_environments_and
     let resets = wide.iter().flatten().filter(|s| s.steps == 0).count();
     assert!(resets > 100, "the scripted actions end many episodes ({resets} resets)");
     for (w, n) in wide.iter().zip(&narrow) {
-        assert_eq!(&w[..3], &n[..], "environments 0..3 of 130 and of 3");
+        assert_eq!(&w[..3], &n[..], "environments 0..3 of 1,100 and of 3");
     }
 }
 
