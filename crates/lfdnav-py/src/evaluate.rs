@@ -22,7 +22,7 @@ use crate::errors::{core_err, lib_err};
 use crate::interrupt::run_interruptible;
 use crate::mapset::PyMapSet;
 use crate::model::NativeModel;
-use crate::sim::EnvSettings;
+use crate::sim::{EnvArgs, EnvSettings};
 
 /// The action of each class index: `class_actions[k]` (defaults to `k`), each in 0..8 (that
 /// there is one per class is [`mapped_policy`]'s check).
@@ -202,22 +202,16 @@ fn rollout_dict<'py>(py: Python<'py>, loaded: &LoadedSet, r: &Rollout) -> PyResu
 /// `derive_seed(seed, i)`), driven in lock-step: `policy` is `"expert"`, a native model (run in
 /// Rust, off the interpreter) or a Python batch `predict`. Returns a list of dicts of arrays.
 #[pyfunction]
-#[pyo3(signature = (policy, maps, seed=0, max_steps=None, sonar_range=None, sonar_sigma=0.0, slip=0.0, features="paper", detect_loops=true, class_actions=None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (policy, maps, seed, settings, class_actions=None))]
 pub fn rollouts_native<'py>(
     py: Python<'py>,
     policy: Bound<'py, PyAny>,
     maps: &PyMapSet,
     seed: u64,
-    max_steps: Option<usize>,
-    sonar_range: Option<f32>,
-    sonar_sigma: f32,
-    slip: f32,
-    features: &str,
-    detect_loops: bool,
+    settings: EnvArgs,
     class_actions: Option<Vec<i64>>,
 ) -> PyResult<Bound<'py, PyList>> {
-    let s = EnvSettings::new(py, maps, max_steps, sonar_range, sonar_sigma, slip, features, detect_loops)?;
+    let s = EnvSettings::new(py, maps, &settings)?;
     let config = EpisodeConfig { seed, ..s.config };
     let (loaded, features) = (s.loaded.clone(), s.features);
     let rollouts = if policy.extract::<String>().is_ok_and(|p| p == "expert") {

@@ -37,6 +37,25 @@ fn check_unit(name: &str, value: f32) -> PyResult<()> {
     }
 }
 
+/// The settings every environment takes, as the Python package passes them: a dict with every
+/// key (`lfdnav.env._env_settings` builds it).
+#[derive(Debug, Clone, FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct EnvArgs {
+    /// Step limit (`None`: 4× the optimal number of steps, at least 64).
+    pub max_steps: Option<usize>,
+    /// Sonar range in cells (`None`: 10).
+    pub sonar_range: Option<f32>,
+    /// Sonar noise σ, a fraction of the range in [0, 1].
+    pub sonar_sigma: f32,
+    /// Actuation slip probability in [0, 1].
+    pub slip: f32,
+    /// `"paper"` or `"memory"`.
+    pub features: String,
+    /// Whether loops are detected (deterministic drivers, noise-free, no slip).
+    pub detect_loops: bool,
+}
+
 /// The settings every environment takes, checked, with their arguments' names in the errors.
 pub struct EnvSettings {
     /// The map set, its worlds built with the sonar model.
@@ -48,38 +67,28 @@ pub struct EnvSettings {
 }
 
 impl EnvSettings {
-    /// Checks and gathers the arguments shared by `NavSim` and `VecNavSim`.
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        py: Python<'_>,
-        maps: &PyMapSet,
-        max_steps: Option<usize>,
-        sonar_range: Option<f32>,
-        sonar_sigma: f32,
-        slip: f32,
-        features: &str,
-        detect_loops: bool,
-    ) -> PyResult<Self> {
+    /// Checks and gathers the settings shared by `NavSim`, `VecNavSim` and the rollouts.
+    pub fn new(py: Python<'_>, maps: &PyMapSet, a: &EnvArgs) -> PyResult<Self> {
         if maps.set.routes().is_empty() {
             return Err(PyValueError::new_err("the map set has no routes"));
         }
-        let sonar = sonar_config(sonar_range)?;
-        check_unit("sonar_sigma", sonar_sigma)?;
-        check_unit("slip", slip)?;
-        let features = features.parse::<FeatureSet>().map_err(|_| {
-            PyValueError::new_err(format!("features must be 'paper' or 'memory', not {features:?}"))
+        let sonar = sonar_config(a.sonar_range)?;
+        check_unit("sonar_sigma", a.sonar_sigma)?;
+        check_unit("slip", a.slip)?;
+        let features = a.features.parse::<FeatureSet>().map_err(|_| {
+            PyValueError::new_err(format!("features must be 'paper' or 'memory', not {:?}", a.features))
         })?;
-        let step_limit = match max_steps {
+        let step_limit = match a.max_steps {
             Some(0) => return Err(PyValueError::new_err("max_steps must be at least 1, not 0")),
             Some(n) => StepLimit::Fixed(n),
             None => StepLimit::default(),
         };
         let config = EpisodeConfig {
             step_limit,
-            loop_detection: detect_loops,
-            noise_sigma: Some(sonar_sigma),
+            loop_detection: a.detect_loops,
+            noise_sigma: Some(a.sonar_sigma),
             seed: 0,
-            slip,
+            slip: a.slip,
         };
         Ok(EnvSettings { loaded: maps.loaded_with(py, sonar)?, config, features })
     }
@@ -162,26 +171,12 @@ impl NavSim {
 
 #[pymethods]
 impl NavSim {
-    /// A simulator over the routes of `maps`: step limit `max_steps` (default 4× the optimal
-    /// number of steps, at least 64), sonar range `sonar_range` (cells, default 10), sonar noise σ
-    /// `sonar_sigma` (fraction of the range, in [0, 1]), actuation slip probability `slip` (in
-    /// [0, 1]), observations of feature set `features` (`"paper"`, 11 numbers, or `"memory"`, 13),
-    /// and loop detection when `detect_loops`.
+    /// A simulator over the routes of `maps` with `settings` ([`EnvArgs`]): step limit, sonar
+    /// range and noise, actuation slip, the feature set (`"paper"`, 11 numbers, or `"memory"`,
+    /// 13) and loop detection.
     #[new]
-    #[pyo3(signature = (maps, sonar_range=None, sonar_sigma=0.0, slip=0.0, features="paper", detect_loops=false, max_steps=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        py: Python<'_>,
-        maps: &PyMapSet,
-        sonar_range: Option<f32>,
-        sonar_sigma: f32,
-        slip: f32,
-        features: &str,
-        detect_loops: bool,
-        max_steps: Option<usize>,
-    ) -> PyResult<Self> {
-        let s =
-            EnvSettings::new(py, maps, max_steps, sonar_range, sonar_sigma, slip, features, detect_loops)?;
+    fn new(py: Python<'_>, maps: &PyMapSet, settings: EnvArgs) -> PyResult<Self> {
+        let s = EnvSettings::new(py, maps, &settings)?;
         let envs =
             VecEpisodes::new(&s.loaded, 1, s.config, s.features, Autoreset::Disabled).map_err(lib_err)?;
         Ok(NavSim { loaded: s.loaded, config: s.config, envs, started: false })

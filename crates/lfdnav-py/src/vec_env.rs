@@ -12,7 +12,7 @@ use pyo3::types::PyDict;
 
 use crate::errors::lib_err;
 use crate::mapset::PyMapSet;
-use crate::sim::{action_of, EnvSettings};
+use crate::sim::{action_of, EnvArgs, EnvSettings};
 
 /// The largest number of environments of one vector (each holds an episode of a few kB).
 pub const MAX_ENVS: usize = 1 << 20;
@@ -117,31 +117,24 @@ impl VecNavSim {
 
 #[pymethods]
 impl VecNavSim {
-    /// `num_envs` environments over the routes of `maps` (the other settings as `NavSim`'s),
-    /// with autoreset mode `autoreset` (`"NextStep"`, `"SameStep"` or `"Disabled"`, Gymnasium's
+    /// `num_envs` environments over the routes of `maps` with `settings` (as `NavSim`'s), with
+    /// autoreset mode `autoreset` (`"NextStep"`, `"SameStep"` or `"Disabled"`, Gymnasium's
     /// names), started reset with `seed` (environment `i` on the stream seeded `seed + i`).
     #[new]
-    #[pyo3(signature = (maps, num_envs, seed, max_steps=None, sonar_range=None, sonar_sigma=0.0, slip=0.0, features="paper", detect_loops=false, autoreset="NextStep"))]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (maps, num_envs, seed, settings, autoreset="NextStep"))]
     fn new(
         py: Python<'_>,
         maps: &PyMapSet,
         num_envs: i64,
         seed: u64,
-        max_steps: Option<usize>,
-        sonar_range: Option<f32>,
-        sonar_sigma: f32,
-        slip: f32,
-        features: &str,
-        detect_loops: bool,
+        settings: EnvArgs,
         autoreset: &str,
     ) -> PyResult<Self> {
         let n = usize::try_from(num_envs).ok().filter(|n| (1..=MAX_ENVS).contains(n)).ok_or_else(|| {
             PyValueError::new_err(format!("num_envs must be in 1..={MAX_ENVS}, not {num_envs}"))
         })?;
         let mode: Autoreset = autoreset.parse().map_err(lib_err)?;
-        let s =
-            EnvSettings::new(py, maps, max_steps, sonar_range, sonar_sigma, slip, features, detect_loops)?;
+        let s = EnvSettings::new(py, maps, &settings)?;
         let mut envs = VecEpisodes::new(&s.loaded, n, s.config, s.features, mode).map_err(lib_err)?;
         envs.reset(Some(seed), None).map_err(lib_err)?;
         Ok(VecNavSim { set: s.loaded, envs: Some(envs), actions: Vec::with_capacity(n) })

@@ -56,6 +56,15 @@ def _native_of(policy: Any):
     return None, None
 
 
+def _env_settings(max_steps: Optional[int], sonar_range: Optional[float], sonar_sigma: float, slip: float,
+                  features: str, detect_loops: bool) -> Dict[str, Any]:
+    """The settings every environment takes, as the native simulators read them (every key)."""
+    return {"max_steps": None if max_steps is None else int(max_steps),
+            "sonar_range": None if sonar_range is None else float(sonar_range),
+            "sonar_sigma": float(sonar_sigma), "slip": float(slip), "features": str(features),
+            "detect_loops": bool(detect_loops)}
+
+
 def _labels(out: Any, n: int) -> np.ndarray:
     """``predict``'s output for ``n`` rows as int64 action indices, or a clear error: integers
     (or floats that are whole numbers), one per row, each in 0..7."""
@@ -157,10 +166,9 @@ def rollouts(policy: Any = "expert", env_or_maps: Any = None, routes: Any = None
             raise TypeError(f"policy must be 'expert', an lfdnav estimator or have predict(X); "
                             f"got {type(policy).__name__}")
     s = settings
-    return _lfdnav.rollouts_native(
-        driver, ms, int(seed), None if s["max_steps"] is None else int(s["max_steps"]),
-        None if s["sonar_range"] is None else float(s["sonar_range"]), float(s["sonar_sigma"]),
-        float(s["slip"]), s["features"], bool(s["detect_loops"]), actions)
+    return _lfdnav.rollouts_native(driver, ms, int(seed),
+                                   _env_settings(s["max_steps"], s["sonar_range"], s["sonar_sigma"], s["slip"],
+                                                 s["features"], s["detect_loops"]), actions)
 
 
 class ExpertPolicy:

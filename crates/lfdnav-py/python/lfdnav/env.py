@@ -49,6 +49,7 @@ except ImportError as e:  # pragma: no cover
     raise ImportError("lfdnav.NavEnv needs gymnasium: pip install 'lfdnav[gym]'") from e
 
 from . import _lfdnav
+from ._api import _env_settings
 from ._maps import as_mapset
 
 #: Sonar range R of the default sensor model (cells).
@@ -89,9 +90,8 @@ class NavEnv(gym.Env):
         if features not in ("paper", "memory"):
             raise ValueError(f"features must be 'paper' or 'memory', not {features!r}")
         self.mapset = as_mapset(maps, routes)
-        self._sim = _lfdnav.NavSim(self.mapset, None if sonar_range is None else float(sonar_range),
-                                   float(sonar_sigma), float(slip), features, bool(detect_loops),
-                                   None if max_steps is None else int(max_steps))
+        self._sim = _lfdnav.NavSim(self.mapset, _env_settings(max_steps, sonar_range, sonar_sigma, slip,
+                                                              features, detect_loops))
         self._seeded = False
         self.max_steps = None if max_steps is None else int(max_steps)
         self.render_mode = render_mode

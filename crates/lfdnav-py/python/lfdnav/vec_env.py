@@ -39,6 +39,7 @@ except ImportError as e:  # pragma: no cover
     raise ImportError("lfdnav.VecNavEnv needs gymnasium>=1.1: pip install 'lfdnav[gym]'") from e
 
 from . import _lfdnav
+from ._api import _env_settings
 from .env import NavEnv
 
 
@@ -76,9 +77,8 @@ class VecNavEnv(VectorEnv):
         self.feature_names = single.feature_names
         if seed is None:
             seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0])
-        self._sim = _lfdnav.VecNavSim(self.mapset, int(num_envs), int(seed), self.max_steps,
-                                      sonar_range, float(sonar_sigma), float(slip), features,
-                                      bool(detect_loops), mode.value)
+        settings = _env_settings(self.max_steps, sonar_range, sonar_sigma, slip, features, detect_loops)
+        self._sim = _lfdnav.VecNavSim(self.mapset, int(num_envs), int(seed), settings, mode.value)
         self.num_envs = int(num_envs)
         self.metadata = {**self.metadata, "autoreset_mode": mode}
         self.autoreset_mode = mode
