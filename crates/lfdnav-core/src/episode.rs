@@ -372,6 +372,7 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
         seed: u64,
         deterministic: bool,
     ) -> Result<Self> {
+        Self::check(&world, route, config)?;
         Self::with_buffers(world, route, config, seed, deterministic, None)
     }
 
@@ -445,8 +446,8 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
         Ok(())
     }
 
-    /// [`Episode::new`], with the buffers of an earlier episode when given (its memory tracker
-    /// already restarted at `route.start`).
+    /// [`Episode::new`] once [`Episode::check`] has passed, with the buffers of an earlier
+    /// episode when given (its memory tracker already restarted at `route.start`).
     fn with_buffers(
         world: W,
         route: &Route,
@@ -455,7 +456,6 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
         deterministic: bool,
         buffers: Option<Buffers>,
     ) -> Result<Self> {
-        Self::check(&world, route, config)?;
         let grid = world.grid();
         let goal = world.goal(route.goal)?;
         let start_index = grid.index(route.start).unwrap_or_default();

@@ -92,29 +92,6 @@ impl EnvSettings {
         };
         Ok(EnvSettings { loaded: maps.loaded_with(py, sonar)?, config, features })
     }
-
-    /// The largest step limit of any route: a bound of the `visits` feature, which never exceeds
-    /// the steps taken.
-    pub fn max_step_limit(&self, py: Python<'_>) -> PyResult<usize> {
-        if let StepLimit::Fixed(n) = self.config.step_limit {
-            return Ok(n);
-        }
-        let (loaded, limit) = (self.loaded.clone(), self.config.step_limit);
-        py.detach(move || {
-            loaded
-                .set
-                .routes()
-                .par_iter()
-                .map(|r| {
-                    let world = &loaded.worlds[r.map];
-                    let grid = world.grid();
-                    let steps = world.goal(r.route.goal)?.field.steps(r.route.start);
-                    Ok(limit.resolve(steps, grid.width(), grid.height()))
-                })
-                .try_reduce(|| 0, |a, b| Ok(a.max(b)))
-        })
-        .map_err(core_err)
-    }
 }
 
 /// The action of Python integer `action`, or a `ValueError`.
@@ -233,9 +210,24 @@ impl NavSim {
     /// The largest step limit of any route (`max_steps` if given): a bound of the `visits`
     /// feature, which never exceeds the steps taken.
     fn max_step_limit(&self, py: Python<'_>) -> PyResult<usize> {
-        let s =
-            EnvSettings { loaded: self.loaded.clone(), config: self.config, features: self.envs.features() };
-        s.max_step_limit(py)
+        if let StepLimit::Fixed(n) = self.config.step_limit {
+            return Ok(n);
+        }
+        let (loaded, limit) = (self.loaded.clone(), self.config.step_limit);
+        py.detach(move || {
+            loaded
+                .set
+                .routes()
+                .par_iter()
+                .map(|r| {
+                    let world = &loaded.worlds[r.map];
+                    let grid = world.grid();
+                    let steps = world.goal(r.route.goal)?.field.steps(r.route.start);
+                    Ok(limit.resolve(steps, grid.width(), grid.height()))
+                })
+                .try_reduce(|| 0, |a, b| Ok(a.max(b)))
+        })
+        .map_err(core_err)
     }
 
     /// Starts an episode: with `seed`, the first of the stream seeded `seed` (its sonar noise and

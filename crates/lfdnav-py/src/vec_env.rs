@@ -22,7 +22,6 @@ pub const MAX_ENVS: usize = 1 << 20;
 pub struct VecNavSim {
     set: std::sync::Arc<lfdnav::loaded::LoadedSet>,
     envs: Option<VecEpisodes>,
-    actions: Vec<Action>,
 }
 
 /// Columns of the slots as numpy arrays.
@@ -137,7 +136,7 @@ impl VecNavSim {
         let s = EnvSettings::new(py, maps, &settings)?;
         let mut envs = VecEpisodes::new(&s.loaded, n, s.config, s.features, mode).map_err(lib_err)?;
         envs.reset(Some(seed), None).map_err(lib_err)?;
-        Ok(VecNavSim { set: s.loaded, envs: Some(envs), actions: Vec::with_capacity(n) })
+        Ok(VecNavSim { set: s.loaded, envs: Some(envs) })
     }
 
     /// The number of environments.
@@ -185,21 +184,9 @@ impl VecNavSim {
         if view.len() != n {
             return Err(PyValueError::new_err(format!("{} actions for {n} environments", view.len())));
         }
-        let mut buf = std::mem::take(&mut self.actions);
-        buf.clear();
-        for &a in view.iter() {
-            match action_of(a) {
-                Ok(a) => buf.push(a),
-                Err(e) => {
-                    self.actions = buf;
-                    return Err(e);
-                }
-            }
-        }
+        let actions = view.iter().map(|&a| action_of(a)).collect::<PyResult<Vec<Action>>>()?;
         let envs = self.envs.as_mut().ok_or_else(|| PyRuntimeError::new_err("the environment is closed"))?;
-        let result = py.detach(|| envs.step(&buf));
-        self.actions = buf;
-        result.map_err(lib_err)?;
+        py.detach(|| envs.step(&actions)).map_err(lib_err)?;
         let c = Columns(self.envs()?.slots());
         Ok((
             self.observations(py)?,

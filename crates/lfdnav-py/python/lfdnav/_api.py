@@ -146,15 +146,14 @@ def rollouts(policy: Any = "expert", env_or_maps: Any = None, routes: Any = None
     ``imitation.data.types.Trajectory(obs=r["obs"], acts=r["acts"], infos=None,
     terminal=r["terminal"])`` takes one as it is.
     """
-    settings = dict(max_steps=max_steps, sonar_range=sonar_range, sonar_sigma=sonar_sigma, slip=slip,
-                    features=features, detect_loops=detect_loops)
     env = getattr(env_or_maps, "unwrapped", env_or_maps)
     if hasattr(env, "mapset") and hasattr(env, "sonar_sigma"):
         ms = env.mapset
-        settings = dict(max_steps=env.max_steps, sonar_range=env.sonar_range, sonar_sigma=env.sonar_sigma,
-                        slip=env.slip, features=env.features, detect_loops=env.detect_loops)
+        settings = _env_settings(env.max_steps, env.sonar_range, env.sonar_sigma, env.slip, env.features,
+                                 env.detect_loops)
     else:
         ms = as_mapset(env_or_maps, routes)
+        settings = _env_settings(max_steps, sonar_range, sonar_sigma, slip, features, detect_loops)
     if isinstance(policy, str):
         if policy != "expert":
             raise ValueError(f"policy must be 'expert', an estimator or a predict callable, not {policy!r}")
@@ -165,10 +164,7 @@ def rollouts(policy: Any = "expert", env_or_maps: Any = None, routes: Any = None
         if driver is None:
             raise TypeError(f"policy must be 'expert', an lfdnav estimator or have predict(X); "
                             f"got {type(policy).__name__}")
-    s = settings
-    return _lfdnav.rollouts_native(driver, ms, int(seed),
-                                   _env_settings(s["max_steps"], s["sonar_range"], s["sonar_sigma"], s["slip"],
-                                                 s["features"], s["detect_loops"]), actions)
+    return _lfdnav.rollouts_native(driver, ms, int(seed), settings, actions)
 
 
 class ExpertPolicy:

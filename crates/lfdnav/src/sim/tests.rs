@@ -24,7 +24,7 @@ fn greedy(row: &[f32]) -> Action {
 
 /// Random-looking but reproducible actions: a hash of the step and the environment.
 fn scripted(step: usize, env: usize) -> Action {
-    Action::ALL[(step.wrapping_mul(2654435761) ^ env.wrapping_mul(40503)) % 8 % Action::COUNT]
+    Action::ALL[(step.wrapping_mul(2654435761) ^ env.wrapping_mul(40503)) % Action::COUNT]
 }
 
 /// Steps `envs` for `steps` steps with [`scripted`] actions; returns every slot of every step.

@@ -137,24 +137,21 @@ struct Shared {
 }
 
 impl Shared {
-    /// Episode `seed` on route `route`.
-    fn episode(&self, route: usize, seed: u64) -> Result<Episode<SharedWorld>> {
-        let r = self.routes[route];
-        let world = SharedWorld::new(self.worlds.clone(), r.map).ok_or_else(|| {
-            Error::Invalid(format!("route {route} names map {} of {}", r.map, self.worlds.len()))
-        })?;
-        Ok(Episode::new(world, &r.route, &self.config, seed, true)?)
+    /// The world of route `route`.
+    fn world(&self, route: usize) -> Result<SharedWorld> {
+        let map = self.routes[route].map;
+        SharedWorld::new(self.worlds.clone(), map)
+            .ok_or_else(|| Error::Invalid(format!("route {route} names map {map} of {}", self.worlds.len())))
     }
 
-    /// Starts environment `env`'s next episode from its stream (on `route` when given).
-    fn start(&self, stream: &mut RouteStream, route: Option<usize>) -> Result<(Episode<SharedWorld>, usize)> {
-        let (drawn, seed) = stream.next_episode(self.routes.len());
-        let route = route.unwrap_or(drawn);
-        Ok((self.episode(route, seed)?, route))
+    /// The environment's first episode, from its stream.
+    fn start(&self, stream: &mut RouteStream) -> Result<(Episode<SharedWorld>, usize)> {
+        let (route, seed) = stream.next_episode(self.routes.len());
+        Ok((Episode::new(self.world(route)?, &self.routes[route].route, &self.config, seed, true)?, route))
     }
 
-    /// Restarts `episode` on the environment's next episode from its stream (on `route` when given),
-    /// reusing its buffers; returns the route.
+    /// Restarts `episode` on the environment's next episode from its stream (on `route` when
+    /// given), reusing its buffers; returns the route.
     fn restart(
         &self,
         episode: &mut Episode<SharedWorld>,
@@ -163,11 +160,7 @@ impl Shared {
     ) -> Result<usize> {
         let (drawn, seed) = stream.next_episode(self.routes.len());
         let route = route.unwrap_or(drawn);
-        let r = self.routes[route];
-        let world = SharedWorld::new(self.worlds.clone(), r.map).ok_or_else(|| {
-            Error::Invalid(format!("route {route} names map {} of {}", r.map, self.worlds.len()))
-        })?;
-        episode.restart(world, &r.route, &self.config, seed, true)?;
+        episode.restart(self.world(route)?, &self.routes[route].route, &self.config, seed, true)?;
         Ok(route)
     }
 
@@ -252,7 +245,7 @@ impl VecEpisodes {
         let envs = (0..num_envs)
             .map(|i| {
                 let mut stream = RouteStream::new(i as u64);
-                let (episode, route) = shared.start(&mut stream, None)?;
+                let (episode, route) = shared.start(&mut stream)?;
                 let slot = shared.slot(&episode, route);
                 Ok(Env { stream, episode, route, pending_reset: false, slot })
             })
