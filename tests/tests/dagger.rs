@@ -382,3 +382,82 @@ fn dagger_fresh_narrow_maps_are_driven_and_bad_values_are_refused() {
         ],
     );
 }
+
+#[test]
+fn a_robot_with_a_size_trains_and_is_validated_on_its_configuration_space() {
+    let dir = tempfile::tempdir().unwrap();
+    let maps = dir.path().join("maps");
+    // Every start and goal at least 2 cells from the obstacles and the edge.
+    write_set(
+        &maps.join("train"),
+        "map,sx,sy,gx,gy,heading\na.map,10,2,13,14,\na.map,13,2,2,13,\nb.map,2,1,13,14,\nb.map,13,14,2,6,\n",
+    );
+    write_set(&maps.join("validation"), "map,sx,sy,gx,gy,heading\na.map,2,13,13,1,\nb.map,13,1,2,14,\n");
+    let o =
+        run(dir.path(), &one_round_args("sized", &["--robot-radius", "1", "--fresh-maps", "0", "--json"]));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let report: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(report["robot_radius"], 1.0);
+    let point = run(dir.path(), &one_round_args("point", &["--fresh-maps", "0", "--json"]));
+    let point: serde_json::Value = serde_json::from_str(&stdout(&point)).unwrap();
+    assert_eq!(point["robot_radius"], 0.0);
+    assert_ne!(
+        report["rounds"][0]["rows"], point["rounds"][0]["rows"],
+        "the sized expert drives other paths"
+    );
+    // Robustness and unseen take the radius too: the validation routes on the --maps folder,
+    // the generated and MovingAI maps in cells.
+    let o = run(
+        dir.path(),
+        &[
+            "robustness",
+            "--models",
+            "sized",
+            "--maps",
+            "maps",
+            "--robot-radius",
+            "1",
+            "--sigmas",
+            "0",
+            "--slips",
+            "0",
+            "--json",
+            "--quiet",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Unseen's generated mazes have one-cell corridors: a robot of radius 1 does not fit
+    // (`protocols::unseen`'s unit tests show the families drawn for a robot that fits).
+    let o = run(
+        dir.path(),
+        &[
+            "unseen",
+            "--models",
+            "sized",
+            "--maps",
+            "maps",
+            "--robot-radius",
+            "1",
+            "--out",
+            "unseen",
+            "--quiet",
+        ],
+    );
+    assert!(!o.status.success() && stderr(&o).contains("for a robot of radius 1 cells"), "{}", stderr(&o));
+    assert!(!dir.path().join("unseen").exists());
+
+    // A start within the radius of an obstacle names the route; the radius is refused on the
+    // shipped maps and with fresh maps, before any work.
+    write_set(&maps.join("validation"), "map,sx,sy,gx,gy,heading\na.map,5,3,13,1,\n");
+    assert_refused(
+        dir.path(),
+        &[
+            (&["--robot-radius", "1", "--fresh-maps", "0"], "within the robot radius"),
+            (&["--robot-radius", "1"], "add --fresh-maps 0"),
+        ],
+    );
+    let o = run(dir.path(), &["reproduce", "--robot-radius", "1", "--dagger-rounds", "0", "--quiet"]);
+    assert!(!o.status.success() && stderr(&o).contains("the shipped maps are the paper's"), "{}", stderr(&o));
+    let o = run(dir.path(), &["reproduce", "--maps", "maps", "--robot-radius", "1", "--quiet"]);
+    assert!(!o.status.success() && stderr(&o).contains("--dagger-fresh-maps 0"), "{}", stderr(&o));
+}

@@ -333,6 +333,10 @@ pub struct ReproduceArgs {
     /// Sonar options.
     #[command(flatten)]
     pub world: WorldArgs,
+    /// The robot's size and unknown cells (maps given with `--maps`; with a radius, the DAgger
+    /// rows need `--dagger-fresh-maps 0`).
+    #[command(flatten)]
+    pub robot: RobotArgs,
     /// Demonstration options.
     #[command(flatten)]
     pub demo: DemoArgs,
@@ -412,6 +416,10 @@ pub struct DaggerTrainArgs {
     /// memory policies are not loop-detected, a cycle ends at the step limit).
     #[arg(long, default_value = "paper", value_parser = ["paper", "memory"])]
     pub features: String,
+    /// The robot's size and unknown cells (maps given with `--maps`; with a radius, DAgger needs
+    /// `--fresh-maps 0`; `unseen` uses it, in cells, on its generated and MovingAI maps too).
+    #[command(flatten)]
+    pub robot: RobotArgs,
 }
 
 /// `lfdnav dagger`

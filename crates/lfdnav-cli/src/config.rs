@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::Result;
 use lfdnav::core::demos::DemoOptions;
 use lfdnav::core::robotmap::MapOptions;
-use lfdnav::core::{Length, SonarConfig};
+use lfdnav::core::SonarConfig;
 use lfdnav::loaded::LoadedSet;
 use lfdnav::protocols::dagger::DaggerProtocol;
 use lfdnav::protocols::reproduce::ReproduceProtocol;
@@ -26,11 +26,7 @@ pub fn demo_options(args: &DemoArgs, seed: u64) -> DemoOptions {
 
 /// The robot and map reading the command line asks for.
 pub fn map_options(args: &RobotArgs) -> Result<MapOptions> {
-    let robot_radius: Length = args
-        .robot_radius
-        .parse()
-        .map_err(|e| anyhow::anyhow!("--robot-radius {}: {e}", args.robot_radius))?;
-    Ok(MapOptions { robot_radius, unknown: args.unknown.parse()? })
+    Ok(lfdnav::protocols::map_options(&args.robot_radius, &args.unknown)?)
 }
 
 /// The map set of `--maps DIR` (with `--routes`), or the shipped set `which` when no folder is
@@ -45,10 +41,7 @@ pub fn map_set(
 ) -> Result<LoadedSet> {
     match (dir, routes) {
         (None, None) => {
-            anyhow::ensure!(
-                options.robot_radius.is_zero(),
-                "--robot-radius applies to maps given with --maps (the shipped maps are the paper's, one cell per robot)"
-            );
+            lfdnav::protocols::refuse_radius_on("the shipped maps", options)?;
             Ok(LoadedSet::shipped(which, sonar)?)
         }
         (dir, routes) => {
@@ -93,6 +86,8 @@ pub fn dagger_protocol(t: &DaggerTrainArgs, world: &WorldArgs, seed: u64) -> Res
         features: t.features.clone(),
         maps: maps_root(t.maps.as_deref())?,
         sonar_range: world.sonar_range,
+        robot_radius: t.robot.robot_radius.clone(),
+        unknown: t.robot.unknown.clone(),
         seed,
     })
 }
@@ -103,6 +98,8 @@ pub fn reproduce_protocol(a: &ReproduceArgs) -> Result<ReproduceProtocol> {
         maps: maps_root(a.maps.as_deref())?,
         seed: a.seed,
         sonar_range: a.world.sonar_range,
+        robot_radius: a.robot.robot_radius.clone(),
+        unknown: a.robot.unknown.clone(),
         restarts: a.demo.restarts.unwrap_or(DemoOptions::default().restarts),
         set: a.set.clone(),
         class_weight: a.class_weight.clone(),

@@ -187,6 +187,39 @@ impl MapSet {
         Ok(MapSet { maps: named, routes: out })
     }
 
+    /// This set for a robot of `radius` cells on every map: each route's start and goal must be
+    /// in the configuration space ([`crate::clearance`]) and joined there (errors say `<memory>`
+    /// and the route's 1-based position). 0 is the point robot.
+    ///
+    /// ```
+    /// use lfdnav_core::{Cell, OccupancyGrid, Route, MapSet};
+    /// use lfdnav_core::routes::RouteRecord;
+    /// let maps = vec![("open".to_string(), OccupancyGrid::new(9, 9))];
+    /// let route = |x| vec![RouteRecord::new("open", Route::new(Cell::new(x, 4), Cell::new(6, 4)))];
+    /// let set = MapSet::from_parts(maps.clone(), route(2)).unwrap().with_robot_radius(2.0).unwrap();
+    /// assert_eq!(set.maps()[0].robot_radius, 2.0);
+    /// let e = MapSet::from_parts(maps, route(1)).unwrap().with_robot_radius(2.0).unwrap_err();
+    /// assert!(e.to_string().contains("start (1, 4)"), "{e}");
+    /// ```
+    pub fn with_robot_radius(mut self, radius: f64) -> Result<MapSet> {
+        if radius == 0.0 {
+            for m in &mut self.maps {
+                m.robot_radius = 0.0;
+            }
+            return Ok(self);
+        }
+        for (i, m) in self.maps.iter_mut().enumerate() {
+            let space = crate::clearance::configuration_space(&m.grid, radius, &m.name)?;
+            let components = Components::of(&space);
+            for (k, r) in self.routes.iter().enumerate().filter(|(_, r)| r.map == i) {
+                validate_route_in(&space, &components, &r.route, "<memory>", k + 1)
+                    .map_err(|e| annotate_map(e, &m.name))?;
+            }
+            m.robot_radius = radius;
+        }
+        Ok(self)
+    }
+
     /// The maps, in order of first mention.
     pub fn maps(&self) -> &[NamedMap] {
         &self.maps

@@ -126,6 +126,54 @@ pub fn validation_set(seed: u64, config: &ShippedConfig) -> Result<MapSet> {
     MapSet::from_parts(maps, routes)
 }
 
+/// The seed stream of [`paper_style_set`]'s selection maps (disjoint from the validation maps'
+/// stream 0, the training maps' 1 and routes' 2, and DAgger's fresh maps).
+pub const SELECTION_STREAM: u64 = 10;
+
+/// The seed stream of [`paper_style_set`]'s extra validation maps.
+pub const EXTRA_VALIDATION_STREAM: u64 = 11;
+
+/// Paper-style maps beyond the shipped 40: `per_tier` maps of each obstacle tier (easy, medium,
+/// hard), drawn like the validation maps (route endpoints kept clear) from the seeds of `stream`,
+/// each with the paper's two [`VALIDATION_ROUTES`]. Maps are named `{prefix}_{tier}_{i}.png`.
+///
+/// ```
+/// use lfdnav_core::shipped::{paper_style_set, validation_set, ShippedConfig, SELECTION_STREAM};
+/// let cfg = ShippedConfig::default();
+/// let set = paper_style_set(2023, SELECTION_STREAM, 2, "sel", &cfg).unwrap();
+/// assert_eq!((set.maps().len(), set.routes().len()), (6, 12));
+/// assert_eq!(set.maps()[0].name, "sel_easy_01.png");
+/// let shipped = validation_set(2023, &cfg).unwrap();
+/// assert!(set.maps().iter().all(|m| shipped.maps().iter().all(|v| v.grid != m.grid)));
+/// ```
+pub fn paper_style_set(
+    seed: u64,
+    stream: u64,
+    per_tier: usize,
+    prefix: &str,
+    config: &ShippedConfig,
+) -> Result<MapSet> {
+    if matches!(stream, 0..=2) {
+        return Err(Error::Invalid(format!("seed stream {stream} is the shipped sets' own")));
+    }
+    let ends: Vec<Cell> = VALIDATION_ROUTES.iter().flat_map(|&(s, g)| [s, g]).collect();
+    let width = per_tier.to_string().len().max(2);
+    let mut maps = Vec::with_capacity(3 * per_tier);
+    let mut routes = Vec::with_capacity(6 * per_tier);
+    for cat in Category::TRAINING {
+        for i in 1..=per_tier {
+            let name = format!("{prefix}_{}_{i:0width$}.png", cat.name());
+            let grid =
+                generate(cat, &config.generator, &ends, derive_seed(seed, stream, category_index(cat), i as u64))?;
+            routes.extend(
+                VALIDATION_ROUTES.iter().map(|&(s, g)| RouteRecord::new(name.clone(), Route::new(s, g))),
+            );
+            maps.push((name, grid));
+        }
+    }
+    MapSet::from_parts(maps, routes)
+}
+
 /// The training set in memory: [`ShippedConfig::train_maps_per_category`] maps of each obstacle
 /// category (and [`ShippedConfig::train_empty_maps`] empty ones), each with
 /// [`ShippedConfig::routes_per_train_map`] random routes ([`random_route`]).

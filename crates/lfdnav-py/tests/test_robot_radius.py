@@ -54,3 +54,23 @@ def test_bad_radius_and_routes_are_clear_errors(depot):
     fat = lfdnav.MapSet.load(depot, robot_radius=4)
     with pytest.raises(ValueError, match="loaded for a robot with a radius"):
         lfdnav.NavEnv(fat, routes=[("depot.yaml", (40, 266), (540, 66))])
+
+
+def test_dagger_trains_a_sized_robot_on_a_map_folder(depot, tmp_path):
+    maps = tmp_path / "maps"
+    for split in ("train", "validation"):
+        (maps / split).mkdir(parents=True)
+        for f in ("depot.yaml", "depot.pgm", "routes.csv"):
+            shutil.copy(depot / f, maps / split / f)
+    common = dict(maps=maps, iterations=0, fresh_maps=0, set=["rf.n_estimators=4"])
+    sized = lfdnav.dagger(robot_radius="0.2m", **common)
+    assert sized.report["robot_radius"] == 4.0
+    same = lfdnav.dagger(robot_radius=4, **common).report["rounds"][0]
+    assert (same["rows"], same["validation"]) == (sized.report["rounds"][0]["rows"], sized.report["rounds"][0]["validation"])
+    point = lfdnav.dagger(**common)
+    assert point.report["robot_radius"] == 0.0
+    assert point.report["rounds"][0]["rows"] != sized.report["rounds"][0]["rows"]
+    with pytest.raises(ValueError, match="add fresh_maps 0"):
+        lfdnav.dagger(maps=maps, robot_radius=4, iterations=1)
+    with pytest.raises(ValueError, match="the shipped maps are the paper's"):
+        lfdnav.reproduce(robot_radius=1, dagger_rounds=0)

@@ -52,6 +52,7 @@ pub mod report;
 pub mod shipped;
 pub mod sim;
 pub mod spec;
+pub mod stats;
 pub mod table;
 pub mod training;
 

@@ -85,8 +85,9 @@ def reproduce(**settings: Any) -> ReproduceResult:
     Keyword arguments: the command's flags — ``maps`` (a folder with ``train/`` and ``validation/``;
     ``None``: the shipped sets), ``seed``, ``sonar_range``, ``perturb``, ``rollouts``, ``restarts``,
     ``set`` (a list of ``"key=value"`` / ``"learner.key=value"``), ``class_weight``,
-    ``test_fraction``, ``dagger_rounds``, ``dagger_beta``, ``dagger_fresh_maps``; defaults as the
-    command's (see ``inspect.signature(lfdnav.reproduce)``).
+    ``test_fraction``, ``dagger_rounds``, ``dagger_beta``, ``dagger_fresh_maps``, ``robot_radius``
+    (cells as a number or ``"2.5"``, metres as ``"0.105m"``; maps given with ``maps`` only) and
+    ``unknown``; defaults as the command's (see ``inspect.signature(lfdnav.reproduce)``).
 
     Returns ``(results, models)``: the ``results.json`` dict and the fitted models keyed by spec.
     The same seed gives the command's records (``tests/test_protocols.py``).
@@ -103,7 +104,8 @@ def dagger(**settings: Any) -> DaggerResult:
     Keyword arguments: the command's flags — ``model`` (a spec: ``rf``, ``xgb``, ``ada``, ``bag``,
     ``soft:rf+xgb``, ...), ``iterations``, ``beta_schedule``, ``set``, ``rollout_slip``,
     ``rollout_sigma``, ``fresh_maps``, ``fresh_routes``, ``fresh_narrow``, ``features``, ``maps``,
-    ``sonar_range``, ``seed``.
+    ``sonar_range``, ``robot_radius`` (as for :func:`reproduce`; needs ``fresh_maps=0``),
+    ``unknown``, ``seed``.
 
     Returns ``(report, bc, model)``: the ``--json`` report dict, the round-0 and the final model.
     """

@@ -57,6 +57,12 @@ pub struct DaggerProtocol {
     pub maps: Option<PathBuf>,
     /// Maximum sonar range in cells (`None`: the default, 10).
     pub sonar_range: Option<f32>,
+    /// The robot's radius on the `maps` folder's maps: cells (`2.5`), or metres on maps with a
+    /// resolution (`0.105m`); `0` is the point robot (see [`super::map_options`]).
+    #[serde(deserialize_with = "super::radius_text")]
+    pub robot_radius: String,
+    /// Unknown cells of ROS maps in `maps`: `blocked` or `free`.
+    pub unknown: String,
     /// Seed of the learners, the mixture coins and the episodes.
     pub seed: u64,
 }
@@ -76,6 +82,8 @@ impl Default for DaggerProtocol {
             features: "paper".into(),
             maps: None,
             sonar_range: None,
+            robot_radius: "0".into(),
+            unknown: "blocked".into(),
             seed: 0,
         }
     }
@@ -93,6 +101,8 @@ pub struct Trained {
     pub run: DaggerRun<Model>,
     /// The sensor model (a model must be evaluated with the range it was trained on).
     pub sonar: SonarConfig,
+    /// The robot's radius in cells on the training maps (0: the point robot).
+    pub robot_radius: f64,
 }
 
 /// What `lfdnav dagger --json` prints (and `dagger.json` holds): the settings and every round.
@@ -128,6 +138,8 @@ pub struct DaggerReport {
     pub sonar_range: f32,
     /// The map folder (`None`: the shipped sets).
     pub maps: Option<PathBuf>,
+    /// The robot's radius in cells on those maps (0: the point robot).
+    pub robot_radius: f64,
     /// One record per round, round 0 first.
     pub rounds: Vec<RoundRecord>,
 }
@@ -152,8 +164,16 @@ impl Trained {
             seed: t.seed,
             sonar_range: self.sonar.max_range,
             maps: t.maps.clone(),
+            robot_radius: self.robot_radius,
             rounds: self.run.rounds.clone(),
         }
+    }
+}
+
+impl DaggerProtocol {
+    /// The robot and map reading of `robot_radius` and `unknown`.
+    pub fn map_options(&self) -> Result<crate::core::robotmap::MapOptions> {
+        super::map_options(&self.robot_radius, &self.unknown)
     }
 }
 
@@ -163,8 +183,11 @@ pub fn dagger(protocol: &DaggerProtocol, progress: &dyn Progress) -> Result<Trai
     let spec = ModelSpec::parse(&protocol.model)?;
     let sonar = sonar_config(protocol.sonar_range)?;
     let maps = protocol.maps.as_deref();
-    let train_set = load_set(maps, ShippedSet::Train, sonar)?;
-    let val = load_set(maps, ShippedSet::Validation, sonar)?;
+    let options = protocol.map_options()?;
+    let r = options.robot_radius;
+    check_fresh_maps_radius(&r, r.is_zero(), protocol.fresh_maps, "--fresh-maps")?;
+    let train_set = load_set(maps, ShippedSet::Train, sonar, &options)?;
+    let val = load_set(maps, ShippedSet::Validation, sonar, &options)?;
     train_loaded(spec, protocol, &train_set, &val, None, progress)
 }
 
@@ -185,6 +208,8 @@ pub fn train_loaded(
     let hyper = HyperParams::parse(&t.set)?;
     let beta: BetaSchedule = t.beta_schedule.parse().context_with(|| "--beta-schedule")?;
     let features: FeatureSet = t.features.parse().context_with(|| "--features")?;
+    let robot_radius = train_set.worlds.iter().map(|w| w.robot_radius()).fold(0.0, f64::max);
+    check_fresh_maps_radius(&robot_radius, robot_radius == 0.0, t.fresh_maps, "--fresh-maps")?;
     if t.fresh_maps > 0 && t.fresh_routes == 0 {
         invalid!("--fresh-routes must be at least 1");
     }
@@ -241,7 +266,23 @@ pub fn train_loaded(
     };
     let sources = train_set.sources();
     let run = run_dagger(&sources, &config, fit, boxed_policy, validate)?;
-    Ok(Trained { spec, beta, features, run, sonar })
+    Ok(Trained { spec, beta, features, run, sonar, robot_radius })
+}
+
+/// The fresh maps DAgger generates are the paper's, one cell per robot: a robot radius (shown
+/// as `radius`, zero when `is_zero`) needs them off (`flag` 0).
+pub(crate) fn check_fresh_maps_radius(
+    radius: &dyn std::fmt::Display,
+    is_zero: bool,
+    fresh_maps: usize,
+    flag: &str,
+) -> Result<()> {
+    if !is_zero && fresh_maps > 0 {
+        invalid!(
+            "--robot-radius {radius}: the fresh maps of DAgger are the paper's, one cell per robot; add {flag} 0 to roll out on the training routes"
+        );
+    }
+    Ok(())
 }
 
 /// A model as a boxed robot policy.
@@ -366,5 +407,26 @@ mod tests {
         assert_eq!((p.model.as_str(), p.seed, p.iterations), ("xgb", 3, DEFAULT_ITERATIONS));
         let e = serde_json::from_str::<DaggerProtocol>(r#"{"iteratons": 2}"#).unwrap_err().to_string();
         assert!(e.contains("iteratons"), "{e}");
+    }
+
+    #[test]
+    fn robot_radius_reads_as_text_or_as_a_number_of_cells() {
+        for (json, radius) in [(r#"{"robot_radius": 2.5}"#, "2.5"), (r#"{"robot_radius": "0.1m"}"#, "0.1m")] {
+            let p: DaggerProtocol = serde_json::from_str(json).unwrap();
+            assert_eq!(p.robot_radius, radius);
+            p.map_options().unwrap();
+        }
+        assert!(serde_json::from_str::<DaggerProtocol>(r#"{"robot_radius": [1]}"#).is_err());
+    }
+
+    #[test]
+    fn a_robot_radius_is_refused_on_the_shipped_maps_and_with_fresh_maps() {
+        let p = DaggerProtocol { robot_radius: "1".into(), fresh_maps: 0, ..DaggerProtocol::default() };
+        let e = dagger(&p, &crate::protocols::NoProgress).err().unwrap().to_string();
+        assert!(e.contains("the shipped maps are the paper's"), "{e}");
+        let e = check_fresh_maps_radius(&"1", false, 20, "--fresh-maps").unwrap_err().to_string();
+        assert!(e.contains("--fresh-maps 0"), "{e}");
+        check_fresh_maps_radius(&"0", true, 20, "--fresh-maps").unwrap();
+        check_fresh_maps_radius(&"1", false, 0, "--fresh-maps").unwrap();
     }
 }

@@ -17,8 +17,8 @@ use crate::error::{invalid, Context, Result};
 use crate::evaluation::{model_record, run_expert, run_model, scores};
 use crate::loaded::LoadedSet;
 use crate::ml::synth::train_test_split;
-use crate::protocols::dagger::{train_loaded, DaggerProtocol};
-use crate::protocols::{load_set, sonar_config, Progress};
+use crate::protocols::dagger::{check_fresh_maps_radius, train_loaded, DaggerProtocol};
+use crate::protocols::{load_set, map_options, sonar_config, Progress};
 use crate::report::{DaggerRecord, DaggerRoundRecord, ModelRecord, OutcomeCounts, Results};
 use crate::shipped::ShippedSet;
 use crate::spec::{HyperParams, ModelSpec};
@@ -41,6 +41,12 @@ pub struct ReproduceProtocol {
     pub seed: u64,
     /// Maximum sonar range in cells (`None`: the default, 10).
     pub sonar_range: Option<f32>,
+    /// The robot's radius on the `maps` folder's maps: cells (`2.5`), or metres on maps with a
+    /// resolution (`0.105m`); `0` is the point robot (see [`super::map_options`]).
+    #[serde(deserialize_with = "super::radius_text")]
+    pub robot_radius: String,
+    /// Unknown cells of ROS maps in `maps`: `blocked` or `free`.
+    pub unknown: String,
     /// Extra expert runs per training route from random poses near its path.
     pub restarts: usize,
     /// Hyper-parameters of the base learners (`key=value`, `learner.key=value`), also used by
@@ -64,6 +70,8 @@ impl Default for ReproduceProtocol {
             maps: None,
             seed: 0,
             sonar_range: None,
+            robot_radius: "0".into(),
+            unknown: "blocked".into(),
             restarts: DemoOptions::default().restarts,
             set: Vec::new(),
             class_weight: "none".into(),
@@ -143,11 +151,17 @@ pub fn reproduce(p: &ReproduceProtocol, progress: &dyn Progress) -> Result<Repro
     let train_fraction = train_fraction(p.test_fraction)?;
     let demo = DemoOptions { restarts: p.restarts, seed: p.seed };
     let sonar = sonar_config(p.sonar_range)?;
+    let options = map_options(&p.robot_radius, &p.unknown)?;
+    // Checked before any work: the DAgger rows come last.
+    if p.dagger_rounds > 0 {
+        let r = options.robot_radius;
+        check_fresh_maps_radius(&r, r.is_zero(), p.dagger_fresh_maps, "--dagger-fresh-maps")?;
+    }
 
     progress.stage("loading maps", 0);
     let t = Instant::now();
-    let train_set = load_set(p.maps.as_deref(), ShippedSet::Train, sonar)?;
-    let val = load_set(p.maps.as_deref(), ShippedSet::Validation, sonar)?;
+    let train_set = load_set(p.maps.as_deref(), ShippedSet::Train, sonar, &options)?;
+    let val = load_set(p.maps.as_deref(), ShippedSet::Validation, sonar, &options)?;
     timing.load_s = t.elapsed().as_secs_f64();
     progress.finish();
 
@@ -274,6 +288,8 @@ fn dagger_rows(
             beta_schedule: p.dagger_beta.clone(),
             set: sets_for(&spec, &p.set)?,
             fresh_maps: p.dagger_fresh_maps,
+            robot_radius: p.robot_radius.clone(),
+            unknown: p.unknown.clone(),
             seed: p.seed,
             ..DaggerProtocol::default()
         };

@@ -89,7 +89,7 @@ pub fn robustness(p: &RobustnessProtocol, progress: &dyn Progress) -> Result<Rob
         }
     }
     let pair = load_or_train(p.models.as_deref(), &p.train, progress)?;
-    let val = load_set(p.train.maps.as_deref(), ShippedSet::Validation, pair.sonar)?;
+    let val = load_set(p.train.maps.as_deref(), ShippedSet::Validation, pair.sonar, &p.train.map_options()?)?;
     let models: [(&str, &Model); 2] = [("bc", &pair.behaviour_cloning), ("dagger", &pair.dagger)];
     let grid: Vec<(&str, f32, f32)> = p
         .sigmas

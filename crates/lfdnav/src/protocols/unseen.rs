@@ -7,17 +7,20 @@ use std::path::{Path, PathBuf};
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 
+use crate::core::clearance::configuration_space;
 use crate::core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Outcome, Summary};
 use crate::core::io::movingai::{parse_map, parse_scen};
 use crate::core::routes::RouteRecord;
 use crate::core::shipped::random_route;
-use crate::core::{generate, Category, GeneratorConfig, MapSet, OccupancyGrid, Route, SonarConfig};
+use crate::core::{
+    generate, Category, Components, GeneratorConfig, MapSet, OccupancyGrid, Route, SonarConfig,
+};
 use crate::error::{invalid, Context, Error, Result};
 use crate::evaluation::{run_expert, run_model};
 use crate::loaded::LoadedSet;
 use crate::ml::persist::Model;
 use crate::protocols::dagger::{load_or_train, DaggerProtocol};
-use crate::protocols::{load_set, Progress};
+use crate::protocols::{load_set, radius_in_cells, Progress};
 use crate::shipped::{movingai_files, ShippedSet};
 
 /// Seeds of the unseen maps are derived under this stream, apart from the shipped maps' seeds.
@@ -111,13 +114,16 @@ pub struct UnseenRun {
     pub maze_failure: Option<Failure>,
 }
 
-/// `n` generated maps of `category`, `routes` random routes each (start heading: towards the goal).
+/// `n` generated maps of `category`, `routes` random routes each (start heading: towards the goal),
+/// for a robot of `robot_radius` cells (its routes drawn in the configuration space; 0: the point
+/// robot).
 pub fn generated_family(
     category: Category,
     n: usize,
     routes: usize,
     seed: u64,
     sonar: SonarConfig,
+    robot_radius: f64,
 ) -> Result<LoadedSet> {
     let config = GeneratorConfig::default();
     let mut maps = Vec::new();
@@ -126,34 +132,52 @@ pub fn generated_family(
         let map_seed = derive_seed(seed ^ UNSEEN_STREAM, (category as u64) << 32 | k as u64);
         let grid = generate(category, &config, &[], map_seed)?;
         let name = format!("{}_{:02}", category.name(), k + 1);
+        let space = configuration_space(&grid, robot_radius, &name)?;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(derive_seed(map_seed, 1));
         for r in 0..routes {
-            let route = random_route(&grid, MIN_ROUTE_DISTANCE, &mut rng)
-                .context_with(|| format!("{name}: no route {r} of length ≥ {MIN_ROUTE_DISTANCE}"))?;
+            let route = random_route(&space, MIN_ROUTE_DISTANCE, &mut rng).context_with(|| {
+                let robot = if robot_radius > 0.0 {
+                    format!(" for a robot of radius {robot_radius} cells")
+                } else {
+                    String::new()
+                };
+                format!("{name}: no route {r} of length ≥ {MIN_ROUTE_DISTANCE}{robot}")
+            })?;
             records.push(RouteRecord::new(&name, Route::new(route.start, route.goal)));
         }
         maps.push((name, grid));
     }
-    let set = MapSet::from_parts(maps, records)?;
+    let set = MapSet::from_parts(maps, records)?.with_robot_radius(robot_radius)?;
     LoadedSet::from_set(set, sonar)
 }
 
 /// MovingAI maps with `per_map` queries each from their `.scen` files (`X.map` with `X*.scen`),
 /// spread evenly over each file (whose queries run from short to long). `files` are (file name,
-/// text, path for errors), sorted by name.
+/// text, path for errors), sorted by name. For a robot of `robot_radius` cells, only the queries
+/// whose start and goal it fits on are kept.
 fn movingai_set(
     files: &[(String, String, PathBuf)],
     per_map: usize,
     sonar: SonarConfig,
+    robot_radius: f64,
 ) -> Result<LoadedSet> {
     let mut maps: Vec<(String, OccupancyGrid)> = Vec::new();
     let mut records = Vec::new();
     for (name, text, path) in files.iter().filter(|f| f.0.ends_with(".map")) {
         let stem = name.trim_end_matches(".map");
         let grid = parse_map(text, path)?;
+        let space = configuration_space(&grid, robot_radius, name)?;
+        // For a sized robot, the queries it fits on (start and goal free and joined in its
+        // configuration space). Out-of-map queries are kept, for the set's validation to report.
+        let components = (robot_radius > 0.0).then(|| Components::of(&space));
+        let fits = |q: &crate::core::io::movingai::ScenarioEntry| match &components {
+            None => true,
+            Some(_) if !(space.contains(q.start) && space.contains(q.goal)) => true,
+            Some(c) => space.is_free(q.start) && space.is_free(q.goal) && c.connected(q.start, q.goal),
+        };
         let mut queries = Vec::new();
         for (_, scen, scen_path) in files.iter().filter(|f| f.0.ends_with(".scen") && f.0.starts_with(stem)) {
-            queries.extend(parse_scen(scen, scen_path)?.into_iter().filter(|q| q.start != q.goal));
+            queries.extend(parse_scen(scen, scen_path)?.into_iter().filter(|q| q.start != q.goal && fits(q)));
         }
         if queries.is_empty() {
             continue;
@@ -166,13 +190,19 @@ fn movingai_set(
         maps.push((name.clone(), grid));
     }
     if maps.is_empty() {
-        invalid!("no MovingAI .map with a matching .scen file");
+        invalid!("no MovingAI .map with a matching .scen file (and a query the robot fits on)");
     }
-    LoadedSet::from_set(MapSet::from_parts(maps, records)?, sonar)
+    LoadedSet::from_set(MapSet::from_parts(maps, records)?.with_robot_radius(robot_radius)?, sonar)
 }
 
-/// The MovingAI family: the maps of `dir`, or the shipped benchmark maps.
-pub fn movingai_family(dir: Option<&Path>, per_map: usize, sonar: SonarConfig) -> Result<LoadedSet> {
+/// The MovingAI family: the maps of `dir`, or the shipped benchmark maps, for a robot of
+/// `robot_radius` cells.
+pub fn movingai_family(
+    dir: Option<&Path>,
+    per_map: usize,
+    sonar: SonarConfig,
+    robot_radius: f64,
+) -> Result<LoadedSet> {
     let files: Vec<(String, String, PathBuf)> = match dir {
         None => movingai_files()
             .iter()
@@ -200,7 +230,7 @@ pub fn movingai_family(dir: Option<&Path>, per_map: usize, sonar: SonarConfig) -
         }
     };
     let label = dir.map(|d| d.display().to_string()).unwrap_or_else(|| "<shipped movingai>".into());
-    movingai_set(&files, per_map, sonar).context_with(|| label)
+    movingai_set(&files, per_map, sonar, robot_radius).context_with(|| label)
 }
 
 /// The results of `set`'s episodes (in route order) summarised per map, maps in set order.
@@ -226,14 +256,15 @@ pub fn unseen(p: &UnseenProtocol, progress: &dyn Progress) -> Result<UnseenRun> 
     let seed = p.train.seed;
     let pair = load_or_train(p.models.as_deref(), &p.train, progress)?;
     let sonar = pair.sonar;
+    let options = p.train.map_options()?;
+    // The generated and MovingAI maps have no resolution: the radius is in cells there.
+    let radius = radius_in_cells(&options)?;
+    let (n, k) = (p.maps_per_family, p.routes_per_map);
     let families: Vec<(String, LoadedSet)> = vec![
-        ("validation".into(), load_set(p.train.maps.as_deref(), ShippedSet::Validation, sonar)?),
-        (
-            "rooms".into(),
-            generated_family(Category::Rooms, p.maps_per_family, p.routes_per_map, seed, sonar)?,
-        ),
-        ("maze".into(), generated_family(Category::Maze, p.maps_per_family, p.routes_per_map, seed, sonar)?),
-        ("movingai".into(), movingai_family(p.movingai.as_deref(), p.queries_per_map, sonar)?),
+        ("validation".into(), load_set(p.train.maps.as_deref(), ShippedSet::Validation, sonar, &options)?),
+        ("rooms".into(), generated_family(Category::Rooms, n, k, seed, sonar, radius)?),
+        ("maze".into(), generated_family(Category::Maze, n, k, seed, sonar, radius)?),
+        ("movingai".into(), movingai_family(p.movingai.as_deref(), p.queries_per_map, sonar, radius)?),
     ];
     let config = EpisodeConfig { seed, ..EpisodeConfig::default() };
     let models: [(&str, &Model); 2] = [("bc", &pair.behaviour_cloning), ("dagger", &pair.dagger)];
@@ -294,6 +325,40 @@ mod tests {
     }
 
     #[test]
+    fn generated_families_are_drawn_for_the_robots_size() {
+        let sonar = SonarConfig::default();
+        let point = generated_family(Category::Rooms, 2, 3, 5, sonar, 0.0).unwrap();
+        let sized = generated_family(Category::Rooms, 2, 3, 5, sonar, 1.5).unwrap();
+        assert!(point.worlds.iter().all(|w| w.robot_radius() == 0.0));
+        for (i, r) in sized.set.routes().iter().enumerate() {
+            let w = sized.world_of(i);
+            assert_eq!(w.robot_radius(), 1.5);
+            assert!(w.grid().is_free(r.route.start) && w.grid().is_free(r.route.goal));
+            assert!(w.grid().is_reachable(r.route.start, r.route.goal));
+        }
+        assert_eq!(
+            point.set.maps().iter().map(|m| &m.grid).collect::<Vec<_>>(),
+            sized.set.maps().iter().map(|m| &m.grid).collect::<Vec<_>>(),
+            "the same maps, the routes drawn where the robot fits"
+        );
+        // The corridors of a maze are one cell wide: a robot of radius 1 fits nowhere long enough.
+        let e = generated_family(Category::Maze, 1, 1, 5, sonar, 1.0).unwrap_err().to_string();
+        assert!(e.contains("for a robot of radius 1 cells"), "{e}");
+    }
+
+    #[test]
+    fn movingai_queries_are_kept_where_the_robot_fits() {
+        let sonar = SonarConfig::default();
+        let point = movingai_family(None, 1000, sonar, 0.0).unwrap();
+        let sized = movingai_family(None, 1000, sonar, 1.0).unwrap();
+        assert!(sized.n_routes() < point.n_routes(), "{} vs {}", sized.n_routes(), point.n_routes());
+        for (i, r) in sized.set.routes().iter().enumerate() {
+            let w = sized.world_of(i);
+            assert!(w.grid().is_free(r.route.start) && w.grid().is_free(r.route.goal));
+        }
+    }
+
+    #[test]
     fn per_map_groups_episodes_by_their_map() {
         let maps =
             vec![("a".to_string(), OccupancyGrid::new(8, 8)), ("b".to_string(), OccupancyGrid::new(8, 8))];
@@ -314,7 +379,7 @@ mod tests {
 
     #[test]
     fn the_shipped_movingai_family_has_every_map_with_its_queries() {
-        let set = movingai_family(None, 3, SonarConfig::default()).unwrap();
+        let set = movingai_family(None, 3, SonarConfig::default(), 0.0).unwrap();
         assert!(set.set.maps().len() >= 5, "{}", set.set.maps().len());
         assert_eq!(set.n_routes(), 3 * set.set.maps().len());
     }
