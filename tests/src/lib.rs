@@ -70,3 +70,53 @@ pub fn fails_cleanly(o: &Output, needle: &str) {
     assert!(err.contains(needle), "stderr lacks `{needle}`:\n{err}");
     assert!(!err.contains("panicked"), "panic:\n{err}");
 }
+
+/// A MovingAI map text: `rows` of `.` (free) and `@` (blocked).
+fn map_text(rows: &[&str]) -> String {
+    format!("type octile\nheight {}\nwidth {}\nmap\n{}\n", rows.len(), rows[0].len(), rows.join("\n"))
+}
+
+/// Writes two 16×16 MovingAI maps, `a.map` and `b.map`, and `routes` as `routes.csv` into `dir`:
+/// a tiny map set for end-to-end runs.
+pub fn write_set(dir: &Path, routes: &str) {
+    std::fs::create_dir_all(dir).unwrap();
+    let a = [
+        "................",
+        "................",
+        "......@@........",
+        "......@@........",
+        "......@@...@@@..",
+        "......@@........",
+        "......@@........",
+        "................",
+        "..@@@@..........",
+        "................",
+        "..........@@....",
+        "..........@@....",
+        "..........@@....",
+        "................",
+        "................",
+        "................",
+    ];
+    let b = [
+        "................",
+        "................",
+        "................",
+        "...@@@@@@@@.....",
+        "................",
+        "................",
+        "........@.......",
+        "........@.......",
+        "........@.......",
+        "........@.......",
+        "................",
+        "................",
+        "....@@@@@@@@@...",
+        "................",
+        "................",
+        "................",
+    ];
+    std::fs::write(dir.join("a.map"), map_text(&a)).unwrap();
+    std::fs::write(dir.join("b.map"), map_text(&b)).unwrap();
+    std::fs::write(dir.join("routes.csv"), routes).unwrap();
+}

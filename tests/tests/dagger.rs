@@ -4,55 +4,7 @@
 
 use std::path::Path;
 
-use lfdnav_tests::{run, stderr, stdout};
-
-/// A MovingAI map text: `rows` of `.` (free) and `@` (blocked).
-fn map_text(rows: &[&str]) -> String {
-    format!("type octile\nheight {}\nwidth {}\nmap\n{}\n", rows.len(), rows[0].len(), rows.join("\n"))
-}
-
-fn write_set(dir: &Path, routes: &str) {
-    std::fs::create_dir_all(dir).unwrap();
-    let a = [
-        "................",
-        "................",
-        "......@@........",
-        "......@@........",
-        "......@@...@@@..",
-        "......@@........",
-        "......@@........",
-        "................",
-        "..@@@@..........",
-        "................",
-        "..........@@....",
-        "..........@@....",
-        "..........@@....",
-        "................",
-        "................",
-        "................",
-    ];
-    let b = [
-        "................",
-        "................",
-        "................",
-        "...@@@@@@@@.....",
-        "................",
-        "................",
-        "........@.......",
-        "........@.......",
-        "........@.......",
-        "........@.......",
-        "................",
-        "................",
-        "....@@@@@@@@@...",
-        "................",
-        "................",
-        "................",
-    ];
-    std::fs::write(dir.join("a.map"), map_text(&a)).unwrap();
-    std::fs::write(dir.join("b.map"), map_text(&b)).unwrap();
-    std::fs::write(dir.join("routes.csv"), routes).unwrap();
-}
+use lfdnav_tests::{run, stderr, stdout, write_set};
 
 /// `lfdnav dagger` arguments for one β = 0.5 round of an 8-tree forest on `maps/`, written to
 /// `out`, followed by `extra`.

@@ -328,13 +328,27 @@ pub struct ReproduceArgs {
     #[arg(long)]
     pub maps: Option<PathBuf>,
     /// Seed of the split and every learner.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, conflicts_with = "seeds")]
     pub seed: u64,
+    /// Run the whole pipeline once per seed: `N` (seeds 0..N-1), `A..B` (B excluded) or `A..=B`.
+    /// Each seed's outputs go to `OUT/seed-S/`; `OUT/summary.json`, `summary.csv` and the tables
+    /// give every model's mean with its 95 % interval over the seeds.
+    #[arg(long, value_name = "N|A..B")]
+    pub seeds: Option<String>,
+    /// Selection maps per tier (easy, medium, hard; generated, the paper's two routes on each,
+    /// seeds apart from training and validation): the "selected" model is the one with the
+    /// highest TR there, then reported on the validation episodes. 0: no selection.
+    #[arg(long, value_name = "K", default_value_t = lfdnav::protocols::reproduce::DEFAULT_SELECTION_MAPS)]
+    pub selection_maps: usize,
+    /// Extra validation maps per tier (generated like the selection maps, from seeds of their
+    /// own), reported apart from the paper's 80 episodes. 0: none.
+    #[arg(long, value_name = "K", default_value_t = 0)]
+    pub validation_maps: usize,
     /// Sonar options.
     #[command(flatten)]
     pub world: WorldArgs,
     /// The robot's size and unknown cells (maps given with `--maps`; with a radius, the DAgger
-    /// rows need `--dagger-fresh-maps 0`).
+    /// rows need `--dagger-fresh-maps 0` and the selection `--selection-maps 0`).
     #[command(flatten)]
     pub robot: RobotArgs,
     /// Demonstration options.

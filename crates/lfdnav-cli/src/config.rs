@@ -107,5 +107,11 @@ pub fn reproduce_protocol(a: &ReproduceArgs) -> Result<ReproduceProtocol> {
         dagger_rounds: a.dagger_rounds,
         dagger_beta: a.dagger_beta.clone(),
         dagger_fresh_maps: a.dagger_fresh_maps,
+        seeds: match &a.seeds {
+            Some(text) => lfdnav::protocols::seeds::parse_seeds(text)?,
+            None => Vec::new(),
+        },
+        selection_maps: a.selection_maps,
+        validation_maps: a.validation_maps,
     })
 }

@@ -163,8 +163,12 @@ pub fn paper_style_set(
     for cat in Category::TRAINING {
         for i in 1..=per_tier {
             let name = format!("{prefix}_{}_{i:0width$}.png", cat.name());
-            let grid =
-                generate(cat, &config.generator, &ends, derive_seed(seed, stream, category_index(cat), i as u64))?;
+            let grid = generate(
+                cat,
+                &config.generator,
+                &ends,
+                derive_seed(seed, stream, category_index(cat), i as u64),
+            )?;
             routes.extend(
                 VALIDATION_ROUTES.iter().map(|&(s, g)| RouteRecord::new(name.clone(), Route::new(s, g))),
             );

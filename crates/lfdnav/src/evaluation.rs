@@ -119,6 +119,9 @@ pub fn model_record(
         te_s: s.te_s,
         tp: s.tp,
         outcomes: counts(results),
+        tiers: None,
+        selection_tr: None,
+        extra_validation: None,
         episodes: None,
     }
 }

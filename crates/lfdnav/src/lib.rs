@@ -49,11 +49,13 @@ pub mod model_file;
 pub mod policy;
 pub mod protocols;
 pub mod report;
+pub mod results_md;
 pub mod shipped;
 pub mod sim;
 pub mod spec;
 pub mod stats;
 pub mod table;
+pub mod tiers;
 pub mod training;
 
 pub use error::{Error, Result};

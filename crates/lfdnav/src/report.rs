@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::tiers::{EpisodeScores, SetScores, Tiers};
+
 /// TR/TE/TP of a set of episodes (TE and TP are `null` in JSON when no episode succeeded).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 pub struct Scores {
@@ -100,9 +102,36 @@ pub struct ModelRecord {
     pub tp: Option<f64>,
     /// Outcome counts.
     pub outcomes: OutcomeCounts,
+    /// TR, TE and TP per tier of the episodes (maps whose names name a tier).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tiers: Option<Tiers>,
+    /// TR on the selection episodes ([`Results::selected`] is chosen by it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub selection_tr: Option<f64>,
+    /// The scores on the extra validation maps (`--validation-maps`), apart from the paper's 80.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extra_validation: Option<SetScores>,
     /// Every episode (only in `eval --json`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub episodes: Option<Vec<EpisodeRecord>>,
+}
+
+/// A model chosen among the 26 by a rule: its name and the rule.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Choice {
+    /// The paper's name.
+    pub name: String,
+    /// `base`, `hard` or `soft`.
+    pub kind: String,
+    /// How it was chosen.
+    pub rule: String,
+    /// Its TR on the selection episodes.
+    pub selection_tr: Option<f64>,
+    /// Its TR on the validation episodes.
+    pub tr: f64,
+    /// Its TR on the extra validation maps (when asked for).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extra_validation_tr: Option<f64>,
 }
 
 /// `results.json` as `lfdnav reproduce` writes it.
@@ -128,6 +157,27 @@ pub struct Results {
     /// Beyond the paper: DAgger runs beside the behaviour-cloning rows (absent when none ran).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub dagger: Vec<DaggerRecord>,
+    /// The expert's scores per tier.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub expert_tiers: Option<Tiers>,
+    /// Episodes of the selection set (generated paper-style maps with the paper's two routes,
+    /// seeds apart from training and validation); 0 when none ran.
+    #[serde(default)]
+    pub selection_episodes: usize,
+    /// The model with the highest TR on the selection episodes (the first in the paper's order
+    /// on ties), reported on the validation episodes: the honest "best".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub selected: Option<Choice>,
+    /// The model with the highest TR on the validation episodes themselves: optimistic, since it
+    /// is chosen on the episodes it is reported on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub best_optimistic: Option<Choice>,
+    /// Episodes of the extra validation maps (`--validation-maps`); 0 when none ran.
+    #[serde(default)]
+    pub extra_validation_episodes: usize,
+    /// The expert on the extra validation maps.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub expert_extra_validation: Option<SetScores>,
 }
 
 /// One round of a DAgger run, as `results.json` records it.
@@ -188,25 +238,56 @@ fn opt(v: Option<f64>, digits: usize) -> String {
     v.map(|x| format!("{x:.digits$}")).unwrap_or_default()
 }
 
+/// A metric of Tables 2 and 3.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Metric {
+    /// Success rate, percent.
+    Tr,
+    /// Mean time of the successful episodes, seconds.
+    Te,
+    /// Mean path length of the successful episodes, cells.
+    Tp,
+}
+
+impl Metric {
+    /// Digits the tables print this metric with.
+    pub fn digits(self) -> usize {
+        match self {
+            Metric::Tr | Metric::Tp => 2,
+            Metric::Te => 4,
+        }
+    }
+}
+
+/// A record's value of `metric`, as the tables print it (empty when it has none).
+fn record_cell(models: &[ModelRecord], name: &str, kind: &str, metric: Metric) -> String {
+    let m = models.iter().find(|m| m.name == name && m.kind == kind);
+    let v = m.and_then(|m| match metric {
+        Metric::Tr => Some(m.tr),
+        Metric::Te => m.te_s,
+        Metric::Tp => m.tp,
+    });
+    opt(v, metric.digits())
+}
+
 /// `table2.csv`: rows TR, TE, TP; for each base model our value and the paper's.
 pub fn table2_csv(models: &[ModelRecord]) -> String {
-    let find = |n: &str| models.iter().find(|m| m.name == n && m.kind == "base");
+    table2_csv_with(&|name, kind, metric| record_cell(models, name, kind, metric))
+}
+
+/// `table2.csv` with our cells from `cell(name, kind, metric)` (one run's value, or a mean with
+/// its interval over seeds).
+pub fn table2_csv_with(cell: &dyn Fn(&str, &str, Metric) -> String) -> String {
     let mut s = String::from("metric");
     for (_, label, ..) in PAPER_TABLE2 {
         s.push_str(&format!(",{label},{label} (paper)"));
     }
     s.push('\n');
-    for (row, idx) in [("TR", 0usize), ("TE (s)", 1), ("TP", 2)] {
+    for (row, idx, metric) in [("TR", 0usize, Metric::Tr), ("TE (s)", 1, Metric::Te), ("TP", 2, Metric::Tp)] {
         s.push_str(row);
         for (name, _, tr, te, tp) in PAPER_TABLE2 {
-            let m = find(name);
-            let ours = match idx {
-                0 => m.map(|m| format!("{:.2}", m.tr)).unwrap_or_default(),
-                1 => opt(m.and_then(|m| m.te_s), 4),
-                _ => opt(m.and_then(|m| m.tp), 2),
-            };
             let paper = [tr, te, tp][idx];
-            s.push_str(&format!(",{ours},{paper}"));
+            s.push_str(&format!(",{},{paper}", cell(name, "base", metric)));
         }
         s.push('\n');
     }
@@ -215,6 +296,11 @@ pub fn table2_csv(models: &[ModelRecord]) -> String {
 
 /// `table3.csv`: one row per combination, hard then soft TR/TE/TP, each beside the paper's.
 pub fn table3_csv(models: &[ModelRecord]) -> String {
+    table3_csv_with(&|name, kind, metric| record_cell(models, name, kind, metric))
+}
+
+/// `table3.csv` with our cells from `cell(name, kind, metric)`.
+pub fn table3_csv_with(cell: &dyn Fn(&str, &str, Metric) -> String) -> String {
     let mut s = String::from(
         "combination,hard TR,hard TR (paper),hard TE,hard TE (paper),hard TP,hard TP (paper),\
 soft TR,soft TR (paper),soft TE,soft TE (paper),soft TP,soft TP (paper)\n",
@@ -222,14 +308,8 @@ soft TR,soft TR (paper),soft TE,soft TE (paper),soft TP,soft TP (paper)\n",
     for (name, label, paper) in PAPER_TABLE3 {
         s.push_str(label);
         for (k, kind) in ["hard", "soft"].iter().enumerate() {
-            let m = models.iter().find(|m| m.name == name && m.kind == *kind);
-            let ours = [
-                m.map(|m| format!("{:.2}", m.tr)).unwrap_or_default(),
-                opt(m.and_then(|m| m.te_s), 4),
-                opt(m.and_then(|m| m.tp), 2),
-            ];
-            for (i, o) in ours.iter().enumerate() {
-                s.push_str(&format!(",{o},{}", paper[k * 3 + i]));
+            for (i, metric) in [Metric::Tr, Metric::Te, Metric::Tp].into_iter().enumerate() {
+                s.push_str(&format!(",{},{}", cell(name, kind, metric), paper[k * 3 + i]));
             }
         }
         s.push('\n');
@@ -265,6 +345,9 @@ mod tests {
             te_s: Some(0.01),
             tp: Some(70.0),
             outcomes: OutcomeCounts::default(),
+            tiers: None,
+            selection_tr: None,
+            extra_validation: None,
             episodes: None,
         }
     }

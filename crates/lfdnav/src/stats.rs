@@ -96,12 +96,7 @@ impl PooledRate {
         // Exactly 0 and 100 at the ends (rounding would leave 99.999...).
         let low = if successes == 0 { 0.0 } else { (100.0 * (centre - half)).max(0.0) };
         let high = if successes == episodes { 100.0 } else { (100.0 * (centre + half)).min(100.0) };
-        Some(PooledRate {
-            rate: 100.0 * p,
-            wilson95: [low, high],
-            successes,
-            episodes,
-        })
+        Some(PooledRate { rate: 100.0 * p, wilson95: [low, high], successes, episodes })
     }
 }
 

@@ -9,10 +9,14 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use lfdnav::core::episode::EpisodeResult;
 use lfdnav::loaded::LoadedSet;
-use lfdnav::protocols::reproduce::{reproduce, ReproduceRun};
+use lfdnav::protocols::reproduce::{ReproduceRun, ReproduceSets};
+use lfdnav::protocols::seeds::{reproduce_seeds, summary_csv, SeedsSummary};
 use lfdnav::report::{
-    paper_tr, table2_csv, table3_csv, DaggerRecord, ModelRecord, PAPER_TABLE2, PAPER_TABLE3,
+    paper_tr, table2_csv, table2_csv_with, table3_csv, table3_csv_with, DaggerRecord, Metric, ModelRecord,
+    PAPER_TABLE2, PAPER_TABLE3,
 };
+use lfdnav::results_md::results_md;
+use lfdnav::tiers::Tier;
 use lfdnav::training::Trained;
 
 use crate::args::ReproduceArgs;
@@ -220,7 +224,7 @@ fn training_csv(trained: &[Trained]) -> String {
 }
 
 /// Writes `results.json`, the tables, the figures and `timing.json` of a run into `out`.
-fn write_outputs(out: &Path, run: &mut ReproduceRun, t_all: Instant) -> Result<()> {
+fn write_outputs(out: &Path, run: &mut ReproduceRun, sets: &ReproduceSets, t_all: Instant) -> Result<()> {
     let t = Instant::now();
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let records = &run.results.models;
@@ -234,19 +238,143 @@ fn write_outputs(out: &Path, run: &mut ReproduceRun, t_all: Instant) -> Result<(
     }
     let best = &records[run.best];
     let best_name = format!("{} {}", best.kind, best.name);
-    trajectory_figure(out, &run.validation, &best_name, &run.episodes[run.best], &run.expert)?;
+    trajectory_figure(out, &sets.validation, &best_name, &run.episodes[run.best], &run.expert)?;
     run.timing.outputs_s = t.elapsed().as_secs_f64();
     run.timing.total_s = t_all.elapsed().as_secs_f64();
     write_json(&out.join("timing.json"), &run.timing)?;
     Ok(())
 }
 
-/// Runs `lfdnav reproduce`.
+/// Runs `lfdnav reproduce`: one seed into `--out`, or with `--seeds` each seed into
+/// `--out/seed-S/` and the summary over the seeds into `--out`.
 pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     let t_all = Instant::now();
     let protocol = reproduce_protocol(&a)?;
-    let mut run = reproduce(&protocol, &Bars::new(a.json))?;
-    write_outputs(&a.out, &mut run, t_all)?;
+    let multi = !protocol.seeds.is_empty();
+    let mut last: Option<ReproduceRun> = None;
+    let summary = reproduce_seeds(&protocol, &Bars::new(a.json), &mut |sets, mut run| {
+        let dir = if multi { a.out.join(format!("seed-{}", run.results.seed)) } else { a.out.clone() };
+        write_outputs(&dir, &mut run, sets, t_all).map_err(|e| lfdnav::Error::Invalid(format!("{e:#}")))?;
+        last = Some(run);
+        Ok(())
+    })?;
+    // The command as typed, the program by its name.
+    let command: Vec<String> =
+        std::iter::once("lfdnav".to_string()).chain(std::env::args().skip(1)).collect();
+    let md = results_md(&summary, &command.join(" "));
+    write_atomic(&a.out.join("results.md"), |w| Ok(w.write_all(md.as_bytes())?))?;
+    if multi {
+        return print_summary(&a, summary);
+    }
+    let mut run = last.context("no run")?;
+    print_run(&a, &mut run)
+}
+
+/// Writes and prints the summary of a multi-seed run.
+fn print_summary(a: &ReproduceArgs, summary: SeedsSummary) -> Result<ExitCode> {
+    let out = &a.out;
+    write_json(&out.join("summary.json"), &summary)?;
+    write_atomic(&out.join("summary.csv"), |w| Ok(w.write_all(summary_csv(&summary).as_bytes())?))?;
+    let cell = |name: &str, kind: &str, metric: Metric| {
+        let m = summary.models.iter().find(|m| m.name == name && m.kind == kind);
+        let x = m.map(|m| &m.validation.all);
+        let i = x.and_then(|x| match metric {
+            Metric::Tr => Some(x.tr),
+            Metric::Te => x.te_s,
+            Metric::Tp => x.tp,
+        });
+        i.map(|i| format!("{:.d$} ± {:.d$}", i.mean, i.half_width(), d = metric.digits())).unwrap_or_default()
+    };
+    write_atomic(&out.join("table2.csv"), |w| Ok(w.write_all(table2_csv_with(&cell).as_bytes())?))?;
+    write_atomic(&out.join("table3.csv"), |w| Ok(w.write_all(table3_csv_with(&cell).as_bytes())?))?;
+    if a.json {
+        print_json(&summary)?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    outln!(
+        "{} seeds ({}), {} validation episodes per model and seed{}; TR % mean ± 95 % half-width over the seeds (Student t), \
+         pooled over the episodes [Wilson 95 %]\n",
+        summary.seeds.len(),
+        seed_list(&summary.seeds),
+        summary.episodes,
+        if summary.extra_validation_episodes > 0 {
+            format!(", {} on the extra validation maps", summary.extra_validation_episodes)
+        } else {
+            String::new()
+        }
+    );
+    let mut head = vec!["model".to_string(), "TR %".into(), "pooled [Wilson]".into(), "paper".into()];
+    head.extend(Tier::ALL.iter().map(|t| t.name().to_string()));
+    if summary.extra_validation_episodes > 0 {
+        head.push("extra TR %".into());
+    }
+    let mut t = Table::new(head);
+    for m in std::iter::once(&summary.expert).chain(&summary.models).chain(&summary.dagger) {
+        let v = &m.validation;
+        let mut row = vec![
+            if m.kind == "base" || m.kind == "expert" {
+                m.name.clone()
+            } else {
+                format!("{} {}", m.kind, m.name)
+            },
+            format!("{:.2} ± {:.2}", v.all.tr.mean, v.all.tr.half_width()),
+            format!(
+                "{:.2} [{:.1}, {:.1}]",
+                v.all.tr_pooled.rate, v.all.tr_pooled.wilson95[0], v.all.tr_pooled.wilson95[1]
+            ),
+            paper_tr(&m.name, &m.kind).map(|p| format!("{p}")).unwrap_or_default(),
+        ];
+        row.extend(Tier::ALL.iter().map(|&tier| {
+            v.tiers
+                .get(tier)
+                .map(|x| format!("{:.1} ± {:.1}", x.tr.mean, x.tr.half_width()))
+                .unwrap_or_default()
+        }));
+        if summary.extra_validation_episodes > 0 {
+            row.push(
+                m.extra_validation
+                    .as_ref()
+                    .map(|x| format!("{:.2} ± {:.2}", x.all.tr.mean, x.all.tr.half_width()))
+                    .unwrap_or_default(),
+            );
+        }
+        t.row(row);
+    }
+    out!("{}", t.render());
+    for (label, c) in [("selected", &summary.selected), ("best (optimistic)", &summary.best_optimistic)] {
+        if let Some(c) = c {
+            let extra = c
+                .extra_validation_tr
+                .map(|x| format!("; extra validation {:.2} ± {:.2} %", x.mean, x.half_width()))
+                .unwrap_or_default();
+            outln!(
+                "\n{label}: TR {:.2} ± {:.2} % (pooled {:.2} % [{:.1}, {:.1}]){extra}; paper's best 87.5 %\n  {}\n  chosen: {}",
+                c.tr.mean,
+                c.tr.half_width(),
+                c.tr_pooled.rate,
+                c.tr_pooled.wilson95[0],
+                c.tr_pooled.wilson95[1],
+                c.rule,
+                c.per_seed.iter().map(|(s, m)| format!("{s}: {m}")).collect::<Vec<_>>().join(", ")
+            );
+        }
+    }
+    outln!("total {:.1} s; wrote {}", summary.total_s, out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `0..10` for consecutive seeds, else the list.
+fn seed_list(seeds: &[u64]) -> String {
+    match (seeds.first(), seeds.last()) {
+        (Some(&a), Some(&b)) if seeds.windows(2).all(|w| w[1] == w[0] + 1) && seeds.len() > 1 => {
+            format!("{a}..={b}")
+        }
+        _ => seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", "),
+    }
+}
+
+/// Prints a one-seed run.
+fn print_run(a: &ReproduceArgs, run: &mut ReproduceRun) -> Result<ExitCode> {
     let (results, records, timing) = (&run.results, &run.results.models, &run.timing);
     if a.json {
         print_json(&results)?;
@@ -297,6 +425,25 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
         ]);
     }
     out!("{}", t3.render());
+    if records.iter().any(|r| r.tiers.is_some()) {
+        outln!("\nTR % per tier (validation episodes; the paper reports the tiers together)");
+        let mut head = vec!["model".to_string()];
+        head.extend(Tier::ALL.iter().map(|t| t.name().to_string()));
+        let mut t = Table::new(head);
+        let tier_cells = |tiers: Option<&lfdnav::tiers::Tiers>| {
+            Tier::ALL.map(|tier| tiers.and_then(|x| x.get(tier)).map(|x| fmt_f(x.tr, 2)).unwrap_or_default())
+        };
+        let mut row = vec!["expert".to_string()];
+        row.extend(tier_cells(results.expert_tiers.as_ref()));
+        t.row(row);
+        for r in records {
+            let mut row =
+                vec![if r.kind == "base" { r.name.clone() } else { format!("{} {}", r.kind, r.name) }];
+            row.extend(tier_cells(r.tiers.as_ref()));
+            t.row(row);
+        }
+        out!("{}", t.render());
+    }
     let mut diffs: Vec<(f64, String)> = records
         .iter()
         .filter_map(|r| paper_tr(&r.name, &r.kind).map(|p| (r.tr - p, format!("{} {}", r.kind, r.name))))
@@ -309,9 +456,19 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     if !results.dagger.is_empty() {
         print_dagger(&results.dagger, records)?;
     }
+    if let Some(c) = &results.selected {
+        outln!(
+            "\nselected: {} {} TR {:.2}% (selection TR {:.2}% on {} episodes; paper's best 87.5%)",
+            c.kind,
+            c.name,
+            c.tr,
+            c.selection_tr.unwrap_or(f64::NAN),
+            results.selection_episodes
+        );
+    }
     let r = &records[run.best];
     outln!(
-        "\nbest: {} {} TR {:.2}% (paper's best 87.5%); expert TR {:.2}%",
+        "best (optimistic, chosen on these episodes): {} {} TR {:.2}%; expert TR {:.2}%",
         r.kind,
         r.name,
         r.tr,

@@ -21,6 +21,7 @@ use crate::shipped::ShippedSet;
 pub mod dagger;
 pub mod reproduce;
 pub mod robustness;
+pub mod seeds;
 pub mod unseen;
 
 /// What a long protocol tells its caller as it goes. Every method has an empty default.

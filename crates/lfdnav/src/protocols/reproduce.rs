@@ -12,16 +12,20 @@ use crate::core::dagger::{DEFAULT_BETA, DEFAULT_FRESH_MAPS, DEFAULT_ITERATIONS};
 use crate::core::demos::DemoOptions;
 use crate::core::episode::{EpisodeConfig, EpisodeResult};
 use crate::core::memory::FeatureSet;
+use crate::core::shipped::{
+    paper_style_set, ShippedConfig, EXTRA_VALIDATION_STREAM, SELECTION_STREAM, SHIPPED_SEED,
+};
 use crate::dataset::rows_dataset;
 use crate::error::{invalid, Context, Result};
 use crate::evaluation::{model_record, run_expert, run_model, scores};
 use crate::loaded::LoadedSet;
 use crate::ml::synth::train_test_split;
 use crate::protocols::dagger::{check_fresh_maps_radius, train_loaded, DaggerProtocol};
-use crate::protocols::{load_set, map_options, sonar_config, Progress};
-use crate::report::{DaggerRecord, DaggerRoundRecord, ModelRecord, OutcomeCounts, Results};
+use crate::protocols::{load_set, map_options, refuse_radius_on, sonar_config, Progress};
+use crate::report::{Choice, DaggerRecord, DaggerRoundRecord, ModelRecord, OutcomeCounts, Results};
 use crate::shipped::ShippedSet;
 use crate::spec::{HyperParams, ModelSpec};
+use crate::tiers::{SetScores, Tiers};
 use crate::training::{train_all, ClassWeight, Trained};
 
 /// The fraction of the demonstration rows `train` and `reproduce` hold out for their metrics by
@@ -62,7 +66,17 @@ pub struct ReproduceProtocol {
     pub dagger_beta: String,
     /// Fresh maps per category each DAgger round ≥ 1 drives (0: the training routes).
     pub dagger_fresh_maps: usize,
+    /// Seeds of a multi-seed run ([`super::seeds`]); empty: the one run of `seed`.
+    pub seeds: Vec<u64>,
+    /// Selection maps per tier (easy, medium, hard; the paper's two routes on each) that choose
+    /// [`Results::selected`]; 0: no selection.
+    pub selection_maps: usize,
+    /// Extra validation maps per tier, reported apart from the paper's 80 episodes; 0: none.
+    pub validation_maps: usize,
 }
+
+/// Selection maps per tier by default: 60 maps, 120 episodes.
+pub const DEFAULT_SELECTION_MAPS: usize = 20;
 
 impl Default for ReproduceProtocol {
     fn default() -> Self {
@@ -79,6 +93,9 @@ impl Default for ReproduceProtocol {
             dagger_rounds: DEFAULT_ITERATIONS,
             dagger_beta: DEFAULT_BETA.to_string(),
             dagger_fresh_maps: DEFAULT_FRESH_MAPS,
+            seeds: Vec::new(),
+            selection_maps: DEFAULT_SELECTION_MAPS,
+            validation_maps: 0,
         }
     }
 }
@@ -114,8 +131,6 @@ pub struct ReproduceRun {
     pub episodes: Vec<Vec<EpisodeResult>>,
     /// The expert's validation episodes.
     pub expert: Vec<EpisodeResult>,
-    /// The validation set.
-    pub validation: LoadedSet,
     /// Demonstration rows (all), training rows, held-out rows, training routes.
     pub rows: usize,
     /// Rows the models were fitted on.
@@ -124,9 +139,11 @@ pub struct ReproduceRun {
     pub test_rows: usize,
     /// Training routes.
     pub training_routes: usize,
-    /// The index in `trained` of the model with the highest TR (the first in the paper's order
-    /// on ties).
+    /// The index in `trained` of the model with the highest validation TR (the first in the
+    /// paper's order on ties): [`Results::best_optimistic`].
     pub best: usize,
+    /// The index in `trained` of [`Results::selected`], when a selection set ran.
+    pub selected: Option<usize>,
     /// Where the time went.
     pub timing: Timing,
 }
@@ -140,60 +157,134 @@ pub fn train_fraction(test_fraction: f64) -> Result<f64> {
     Ok(1.0 - test_fraction)
 }
 
-/// Runs the paper's pipeline, then the DAgger rows.
+/// The map sets of a run, loaded (and their worlds built) once for every seed.
+pub struct ReproduceSets {
+    /// The training maps.
+    pub train: LoadedSet,
+    /// The validation maps (the paper's 80 episodes by default).
+    pub validation: LoadedSet,
+    /// The selection maps, when `selection_maps` > 0.
+    pub selection: Option<LoadedSet>,
+    /// The extra validation maps, when `validation_maps` > 0.
+    pub extra: Option<LoadedSet>,
+}
+
+impl ReproduceSets {
+    /// Loads the sets `p` asks for.
+    pub fn load(p: &ReproduceProtocol) -> Result<Self> {
+        let sonar = sonar_config(p.sonar_range)?;
+        let options = map_options(&p.robot_radius, &p.unknown)?;
+        let train = load_set(p.maps.as_deref(), ShippedSet::Train, sonar, &options)?;
+        let validation = load_set(p.maps.as_deref(), ShippedSet::Validation, sonar, &options)?;
+        let generated = |n: usize, stream: u64, prefix: &str, what: &str| -> Result<Option<LoadedSet>> {
+            if n == 0 {
+                return Ok(None);
+            }
+            refuse_radius_on(what, &options)?;
+            let set = paper_style_set(SHIPPED_SEED, stream, n, prefix, &ShippedConfig::default())?;
+            Ok(Some(LoadedSet::from_set(set, sonar)?))
+        };
+        let selection = generated(
+            p.selection_maps,
+            SELECTION_STREAM,
+            "sel",
+            "the selection maps (--selection-maps 0 turns them off)",
+        )?;
+        let extra =
+            generated(p.validation_maps, EXTRA_VALIDATION_STREAM, "val", "the extra validation maps")?;
+        Ok(ReproduceSets { train, validation, selection, extra })
+    }
+}
+
+/// Runs the paper's pipeline, then the DAgger rows, for `p.seed`.
 pub fn reproduce(p: &ReproduceProtocol, progress: &dyn Progress) -> Result<ReproduceRun> {
-    let t_all = Instant::now();
-    let mut timing = Timing::default();
-    // Checked before any work: the DAgger rows come last.
+    check(p)?;
+    if !p.seeds.is_empty() {
+        invalid!(
+            "--seeds: one run takes one seed; several seeds run through `protocols::seeds::reproduce_seeds`"
+        );
+    }
+    progress.stage("loading maps", 0);
+    let t = Instant::now();
+    let sets = ReproduceSets::load(p)?;
+    let load_s = t.elapsed().as_secs_f64();
+    progress.finish();
+    let mut run = reproduce_on(p, &sets, p.seed, &mut DemoCache::default(), progress)?;
+    run.timing.load_s = load_s;
+    run.timing.paper_s += load_s;
+    Ok(run)
+}
+
+/// Checks the settings that need no maps, so that a bad one fails before any work (the DAgger
+/// rows come last).
+pub fn check(p: &ReproduceProtocol) -> Result<()> {
     let _: crate::core::dagger::BetaSchedule = p.dagger_beta.parse().context_with(|| "--dagger-beta")?;
-    let hyper = HyperParams::parse(&p.set)?;
-    let class_weight: ClassWeight = p.class_weight.parse().context_with(|| "--class-weight")?;
-    let train_fraction = train_fraction(p.test_fraction)?;
-    let demo = DemoOptions { restarts: p.restarts, seed: p.seed };
-    let sonar = sonar_config(p.sonar_range)?;
+    HyperParams::parse(&p.set)?;
+    let _: ClassWeight = p.class_weight.parse().context_with(|| "--class-weight")?;
+    train_fraction(p.test_fraction)?;
+    sonar_config(p.sonar_range)?;
     let options = map_options(&p.robot_radius, &p.unknown)?;
-    // Checked before any work: the DAgger rows come last.
     if p.dagger_rounds > 0 {
         let r = options.robot_radius;
         check_fresh_maps_radius(&r, r.is_zero(), p.dagger_fresh_maps, "--dagger-fresh-maps")?;
     }
+    Ok(())
+}
 
-    progress.stage("loading maps", 0);
-    let t = Instant::now();
-    let train_set = load_set(p.maps.as_deref(), ShippedSet::Train, sonar, &options)?;
-    let val = load_set(p.maps.as_deref(), ShippedSet::Validation, sonar, &options)?;
-    timing.load_s = t.elapsed().as_secs_f64();
-    progress.finish();
+/// The demonstrations of a multi-seed run: without restarts they do not depend on the seed, so
+/// they are collected once.
+#[derive(Default)]
+pub struct DemoCache {
+    rows: Option<(crate::ml::Dataset, usize)>,
+}
+
+/// One seed of the pipeline on sets already loaded: demonstrations (from `cache` when they do not
+/// depend on the seed), the split and the 26 models seeded with `seed`, their episodes on every
+/// set, then the DAgger rows.
+pub fn reproduce_on(
+    p: &ReproduceProtocol,
+    sets: &ReproduceSets,
+    seed: u64,
+    cache: &mut DemoCache,
+    progress: &dyn Progress,
+) -> Result<ReproduceRun> {
+    let t_all = Instant::now();
+    let mut timing = Timing::default();
+    let hyper = HyperParams::parse(&p.set)?;
+    let class_weight: ClassWeight = p.class_weight.parse().context_with(|| "--class-weight")?;
+    let train_fraction = train_fraction(p.test_fraction)?;
+    let (train_set, val) = (&sets.train, &sets.validation);
 
     progress.stage("demonstrations", 0);
     let t = Instant::now();
-    let demo_rows = train_set.demonstrations(&demo)?;
-    let data = rows_dataset(&demo_rows, FeatureSet::Paper)?;
-    let rows = demo_rows.len();
-    drop(demo_rows);
+    if p.restarts > 0 || cache.rows.is_none() {
+        let demo = DemoOptions { restarts: p.restarts, seed };
+        let demo_rows = train_set.demonstrations(&demo)?;
+        let n = demo_rows.len();
+        cache.rows = Some((rows_dataset(&demo_rows, FeatureSet::Paper)?, n));
+    }
+    let (data, rows) = cache.rows.as_ref().map(|(d, n)| (d, *n)).expect("filled above");
     timing.demos_s = t.elapsed().as_secs_f64();
     progress.finish();
 
     progress.stage("fitting", 0);
-    let (train, test) = train_test_split(&data, train_fraction, p.seed);
-    drop(data);
+    let (train, test) = train_test_split(data, train_fraction, seed);
     let train = class_weight.apply(train)?;
     let t = Instant::now();
-    let trained = train_all(&ModelSpec::paper_models(), &train, &test, &hyper, p.seed)?;
+    let trained = train_all(&ModelSpec::paper_models(), &train, &test, &hyper, seed)?;
     let (train_rows, test_rows) = (train.n_rows(), test.n_rows());
     drop((train, test));
     timing.fit_s = t.elapsed().as_secs_f64();
     progress.finish();
 
     let t = Instant::now();
-    let config = EpisodeConfig { seed: p.seed, ..EpisodeConfig::default() };
-    let expert = run_expert(&val, &config)?;
+    let config = EpisodeConfig { seed, ..EpisodeConfig::default() };
+    let expert = run_expert(val, &config)?;
     progress.stage("episodes", trained.len() as u64);
     let mut episodes = Vec::with_capacity(trained.len());
     let mut records = Vec::with_capacity(trained.len());
     for tm in &trained {
-        let results = run_model(&val, &tm.model, &config)?;
-        let mut rec = model_record(tm.spec.name(), tm.spec.kind(), member_tokens(&tm.spec), &results);
+        let (results, mut rec) = drive_sets(&tm.spec, &tm.model, sets, &config)?;
         rec.fit_s = Some(tm.fit_s);
         rec.accuracy = Some(tm.metrics.accuracy);
         rec.precision = Some(tm.metrics.precision);
@@ -208,17 +299,40 @@ pub fn reproduce(p: &ReproduceProtocol, progress: &dyn Progress) -> Result<Repro
     timing.paper_s = t_all.elapsed().as_secs_f64();
 
     let t = Instant::now();
-    let dagger = dagger_rows(p, &records, &trained, &train_set, &val, &config, progress)?;
+    let mut p_seed = p.clone();
+    p_seed.seed = seed;
+    let dagger = dagger_rows(&p_seed, &records, &trained, sets, &config, progress)?;
     timing.dagger_s = t.elapsed().as_secs_f64();
 
-    let best = best_index(&records);
+    let best = best_index(&records, |r| Some(r.tr));
+    let selected = sets.selection.as_ref().map(|_| best_index(&records, |r| r.selection_tr));
+    let choice = |i: usize, rule: &str| {
+        let r = &records[i];
+        Choice {
+            name: r.name.clone(),
+            kind: r.kind.clone(),
+            rule: rule.into(),
+            selection_tr: r.selection_tr,
+            tr: r.tr,
+            extra_validation_tr: r.extra_validation.map(|e| e.all.tr),
+        }
+    };
     let results = Results {
         lfdnav_version: env!("CARGO_PKG_VERSION").into(),
-        seed: p.seed,
+        seed,
         episodes: val.n_routes(),
         test_fraction: Some(p.test_fraction),
         class_weight: Some(class_weight.to_string()),
         expert: scores(&expert),
+        expert_tiers: Some(Tiers::of(val, &expert)).filter(|t| !t.is_empty()),
+        selection_episodes: sets.selection.as_ref().map_or(0, LoadedSet::n_routes),
+        selected: selected.map(|i| choice(i, SELECTED_RULE)),
+        best_optimistic: Some(choice(best, OPTIMISTIC_RULE)),
+        extra_validation_episodes: sets.extra.as_ref().map_or(0, LoadedSet::n_routes),
+        expert_extra_validation: match &sets.extra {
+            Some(x) => Some(SetScores::of(x, &run_expert(x, &config)?)),
+            None => None,
+        },
         models: records,
         dagger,
     };
@@ -228,13 +342,41 @@ pub fn reproduce(p: &ReproduceProtocol, progress: &dyn Progress) -> Result<Repro
         episodes,
         expert,
         training_routes: train_set.n_routes(),
-        validation: val,
         rows,
         train_rows,
         test_rows,
         best,
+        selected,
         timing,
     })
+}
+
+/// How [`Results::selected`] is chosen.
+pub const SELECTED_RULE: &str =
+    "highest TR on the selection episodes (generated paper-style maps, seeds apart from training and validation), first in the paper's order on ties";
+
+/// How [`Results::best_optimistic`] is chosen.
+pub const OPTIMISTIC_RULE: &str =
+    "highest TR on the validation episodes themselves: optimistic, chosen on the episodes it is reported on";
+
+/// `model` (of `spec`) on every set of `sets`: its validation episodes, and its record with the
+/// tiers, the selection TR and the extra validation scores.
+fn drive_sets(
+    spec: &ModelSpec,
+    model: &crate::ml::persist::Model,
+    sets: &ReproduceSets,
+    config: &EpisodeConfig,
+) -> Result<(Vec<EpisodeResult>, ModelRecord)> {
+    let results = run_model(&sets.validation, model, config)?;
+    let mut rec = model_record(spec.name(), spec.kind(), member_tokens(spec), &results);
+    rec.tiers = Some(Tiers::of(&sets.validation, &results)).filter(|t| !t.is_empty());
+    if let Some(sel) = &sets.selection {
+        rec.selection_tr = Some(scores(&run_model(sel, model, config)?).tr);
+    }
+    if let Some(x) = &sets.extra {
+        rec.extra_validation = Some(SetScores::of(x, &run_model(x, model, config)?));
+    }
+    Ok((results, rec))
 }
 
 /// A spec's member tokens (`rf`, `xgb`, ...).
@@ -242,12 +384,13 @@ fn member_tokens(spec: &ModelSpec) -> Vec<String> {
     spec.members().iter().map(|b| b.token().to_string()).collect()
 }
 
-/// The index of the highest TR (the first on ties).
-fn best_index(records: &[ModelRecord]) -> usize {
+/// The index of the highest `key` (the first on ties; records without one never win).
+fn best_index(records: &[ModelRecord], key: impl Fn(&ModelRecord) -> Option<f64>) -> usize {
+    let k = |r: &ModelRecord| key(r).unwrap_or(f64::NEG_INFINITY);
     records
         .iter()
         .enumerate()
-        .max_by(|x, y| x.1.tr.partial_cmp(&y.1.tr).unwrap_or(std::cmp::Ordering::Equal).then(y.0.cmp(&x.0)))
+        .max_by(|x, y| k(x.1).partial_cmp(&k(y.1)).unwrap_or(std::cmp::Ordering::Equal).then(y.0.cmp(&x.0)))
         .map(|(i, _)| i)
         .unwrap_or(0)
 }
@@ -272,8 +415,7 @@ fn dagger_rows(
     p: &ReproduceProtocol,
     records: &[ModelRecord],
     bc: &[Trained],
-    train_set: &LoadedSet,
-    val: &LoadedSet,
+    sets: &ReproduceSets,
     config: &EpisodeConfig,
     progress: &dyn Progress,
 ) -> Result<Vec<DaggerRecord>> {
@@ -295,10 +437,9 @@ fn dagger_rows(
         };
         // Round 0 is the behaviour-cloning row's own model (fitted on the training split).
         let initial = bc.iter().find(|b| b.spec == spec).map(|b| b.model.clone());
-        let trained = train_loaded(spec.clone(), &t, train_set, val, initial, progress)
+        let trained = train_loaded(spec.clone(), &t, &sets.train, &sets.validation, initial, progress)
             .context_with(|| format!("DAgger of {spec}"))?;
-        let results = run_model(val, &trained.run.model, config)?;
-        let mut model = model_record(spec.name(), spec.kind(), member_tokens(&spec), &results);
+        let (_, mut model) = drive_sets(&spec, &trained.run.model, sets, config)?;
         model.fit_s = trained.run.rounds.last().map(|r| r.fit_s);
         let rounds = trained
             .run
@@ -360,6 +501,28 @@ mod tests {
         let p = ReproduceProtocol::default();
         assert_eq!(p.test_fraction, 0.05);
         assert_eq!(p.class_weight.parse::<ClassWeight>().unwrap(), ClassWeight::None);
+    }
+
+    #[test]
+    fn selection_and_extra_validation_maps_are_disjoint_from_training_validation_and_each_other() {
+        let p = ReproduceProtocol { selection_maps: 20, validation_maps: 20, ..ReproduceProtocol::default() };
+        let sets = ReproduceSets::load(&p).unwrap();
+        let grids = |s: &LoadedSet| s.set.maps().iter().map(|m| m.grid.cells().to_vec()).collect::<Vec<_>>();
+        let (train, val) = (grids(&sets.train), grids(&sets.validation));
+        let (sel, extra) = (grids(sets.selection.as_ref().unwrap()), grids(sets.extra.as_ref().unwrap()));
+        assert_eq!((train.len(), val.len(), sel.len(), extra.len()), (600, 40, 60, 60));
+        for g in &sel {
+            assert!(!train.contains(g) && !val.contains(g) && !extra.contains(g));
+        }
+        for g in &extra {
+            assert!(!train.contains(g) && !val.contains(g));
+        }
+        // The paper's two routes on every map; tiers from the names.
+        let sel = sets.selection.as_ref().unwrap();
+        assert_eq!(sel.n_routes(), 120);
+        let tiers: Vec<_> =
+            (0..sel.n_routes()).map(|i| crate::tiers::Tier::of_map(sel.map_name(i)).unwrap()).collect();
+        assert_eq!(tiers.iter().filter(|&&t| t == crate::tiers::Tier::Hard).count(), 40);
     }
 
     #[test]
