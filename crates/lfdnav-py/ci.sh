@@ -26,7 +26,7 @@ echo "== building the lfdnav binary (for the CLI-equality tests)"
 
 echo "== installing $(basename "$wheel") into a fresh venv"
 "$python" -m venv "$tmp/venv"
-"$tmp/venv/bin/pip" install -q "${wheel}[test]"
+"$tmp/venv/bin/pip" install -q "${wheel}[test,ray]"
 
 echo "== pytest"
 cd "$tmp"

@@ -14,6 +14,7 @@ use std::sync::Arc;
 use lfdnav::protocols::dagger::{dagger, DaggerProtocol};
 use lfdnav::protocols::reproduce::{reproduce, ReproduceProtocol};
 use lfdnav::protocols::robustness::{robustness, RobustnessProtocol};
+use lfdnav::protocols::seeds::{summary_csv, SeedsSummary};
 use lfdnav::protocols::unseen::{unseen, UnseenProtocol};
 use lfdnav::protocols::NoProgress;
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -194,6 +195,17 @@ pub fn reproduce_native(py: Python<'_>, kwargs_json: &str) -> PyResult<(String, 
     let json = serde_json::to_string(&run.results).map_err(json_err)?;
     let models = run.trained.into_iter().map(|t| (t.spec.to_string(), native(t.model))).collect();
     Ok((json, models))
+}
+
+/// The summary over seeds of `reproduce` runs, as `lfdnav reproduce --seeds` writes it: from the
+/// runs' `results.json` records (a JSON list), returns `summary.json` and `summary.csv` (text).
+#[pyfunction]
+pub fn summarize_native(results_json: &str) -> PyResult<(String, String)> {
+    let runs: Vec<lfdnav::report::Results> = serde_json::from_str(results_json)
+        .map_err(|e| PyValueError::new_err(format!("summarize(): not a list of reproduce results: {e}")))?;
+    let summary = SeedsSummary::of(&runs).map_err(|e| PyValueError::new_err(format!("summarize(): {e}")))?;
+    let json = serde_json::to_string(&summary).map_err(json_err)?;
+    Ok((json, summary_csv(&summary)))
 }
 
 /// `lfdnav dagger`: returns the report (JSON text, what `--json` prints), the behaviour-cloning

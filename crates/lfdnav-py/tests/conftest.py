@@ -1,5 +1,6 @@
 """Shared fixtures: small demonstration data sets and the repository paths."""
 import os
+import shutil
 import pathlib
 
 import numpy as np
@@ -49,3 +50,18 @@ def pytest_configure(config):
     config.addinivalue_line(
         "markers", "slow: runs the full paper pipeline (about 2 minutes of CPU); deselect with -m 'not slow'"
     )
+
+
+def copy_subset(src, dst, maps, routes_per_map):
+    """`maps` of the folder `src` with their first routes, as a map folder `dst`."""
+    dst.mkdir(parents=True)
+    lines = (src / "routes.csv").read_text().splitlines()
+    kept, count = [lines[0]], {}
+    for line in lines[1:]:
+        name = line.split(",")[0]
+        if name in maps and count.get(name, 0) < routes_per_map:
+            count[name] = count.get(name, 0) + 1
+            kept.append(line)
+    (dst / "routes.csv").write_text("\n".join(kept) + "\n")
+    for m in maps:
+        shutil.copy(src / m, dst / m)

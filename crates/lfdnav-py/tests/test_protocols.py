@@ -8,7 +8,7 @@ import subprocess
 import pytest
 
 import lfdnav
-from conftest import MAPS, lfdnav_binary
+from conftest import MAPS, copy_subset, lfdnav_binary
 
 BIN = lfdnav_binary()
 needs_bin = pytest.mark.skipif(BIN is None, reason="no lfdnav binary (set LFDNAV_BIN or cargo build -p lfdnav-cli)")
@@ -21,21 +21,6 @@ SMALL_FLAGS = ["--iterations", "1", "--set", "n_estimators=10"]
 def cli_json(*args):
     out = subprocess.run([str(BIN), *map(str, args), "--json"], check=True, capture_output=True, text=True)
     return json.loads(out.stdout)
-
-
-def copy_subset(src, dst, maps, routes_per_map):
-    """`maps` of the folder `src` with their first routes, as a map folder `dst`."""
-    dst.mkdir(parents=True)
-    lines = (src / "routes.csv").read_text().splitlines()
-    kept, count = [lines[0]], {}
-    for line in lines[1:]:
-        name = line.split(",")[0]
-        if name in maps and count.get(name, 0) < routes_per_map:
-            count[name] = count.get(name, 0) + 1
-            kept.append(line)
-    (dst / "routes.csv").write_text("\n".join(kept) + "\n")
-    for m in maps:
-        shutil.copy(src / m, dst / m)
 
 
 @pytest.fixture(scope="module")
@@ -183,3 +168,12 @@ def test_reproduce_equals_the_cli(tmp_path):
     rf = results["models"][0]
     assert (rf["name"], rf["kind"]) == ("RF", "base")
     assert lfdnav.evaluate(models["rf"])["tr"] == rf["tr"]
+
+
+def test_summarize_refuses_what_is_not_a_list_of_results():
+    with pytest.raises(TypeError, match="list of reproduce"):
+        lfdnav.summarize("results.json")
+    with pytest.raises(ValueError, match="no runs"):
+        lfdnav.summarize([])
+    with pytest.raises(ValueError, match="not a list of reproduce results"):
+        lfdnav.summarize([{"seed": 0}])

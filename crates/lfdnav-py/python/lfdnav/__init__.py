@@ -22,7 +22,7 @@ from ._lfdnav import (
     validation_maps,
 )
 from ._api import ACTION_NAMES, FEATURE_NAMES, OUTCOME_NAMES, ExpertPolicy, demos, evaluate, expert_policy, rollouts
-from ._protocols import DaggerResult, ReproduceResult, dagger, reproduce, robustness, unseen
+from ._protocols import DaggerResult, ReproduceResult, Summary, dagger, reproduce, robustness, summarize, unseen
 from .estimators import (
     AdaBoostClassifier,
     BaggingClassifier,
@@ -67,6 +67,8 @@ __all__ = [
     "expert_policy",
     "load_model",
     "reproduce",
+    "summarize",
+    "Summary",
     "rollouts",
     "robustness",
     "training_maps",

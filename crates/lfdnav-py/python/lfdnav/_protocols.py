@@ -13,7 +13,7 @@ from __future__ import annotations
 import inspect
 import json
 import os
-from typing import Any, Callable, Dict, NamedTuple
+from typing import Any, Callable, Dict, List, NamedTuple
 
 from . import _lfdnav
 from .estimators import LoadedModel
@@ -94,6 +94,26 @@ def reproduce(**settings: Any) -> ReproduceResult:
     """
     text, models = _lfdnav.reproduce_native(_settings(settings))
     return ReproduceResult(json.loads(text), {spec: _model(m) for spec, m in models})
+
+
+class Summary(NamedTuple):
+    """What :func:`summarize` returns."""
+
+    summary: Dict[str, Any]
+    """``summary.json``: every model's TR, TE and TP over the seeds (``mean``, ``sd``, ``ci95``),
+    TR pooled over the episodes (``tr_pooled``, Wilson interval), per tier, ``selected``."""
+    csv: str
+    """``summary.csv``: one line per model, set and tier."""
+
+
+def summarize(results: List[Dict[str, Any]]) -> Summary:
+    """The summary over seeds of :func:`reproduce` runs (their ``results`` dicts, one per seed, all
+    of one setting), as ``lfdnav reproduce --seeds`` writes it. The runs may come from anywhere —
+    one machine, or Ray tasks (``examples/ray_sweep.py``)."""
+    if not isinstance(results, (list, tuple)) or not all(isinstance(r, dict) for r in results):
+        raise TypeError("summarize() takes a list of reproduce() results dicts")
+    text, csv = _lfdnav.summarize_native(json.dumps(list(results), allow_nan=False))
+    return Summary(json.loads(text), csv)
 
 
 @_with_signature("dagger")
