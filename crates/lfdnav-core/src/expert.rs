@@ -27,7 +27,7 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-use crate::grid::{Cell, OccupancyGrid, NEIGHBOUR_OFFSETS};
+use crate::grid::{step_footprint, Cell, OccupancyGrid, NEIGHBOUR_OFFSETS};
 use crate::robot::{Action, Heading, Pose, DIAGONAL_STEP};
 
 /// The legal moves of one map, one bit mask per cell, plus the fixed-point step costs.
@@ -104,6 +104,59 @@ impl StepGraph {
     pub fn index(&self, cell: Cell) -> Option<usize> {
         (cell.x >= 0 && cell.y >= 0 && (cell.x as usize) < self.width && (cell.y as usize) < self.height)
             .then(|| cell.y as usize * self.width + cell.x as usize)
+    }
+
+    /// Makes `cell` an obstacle: removes every step into it, out of it and past its corners (the
+    /// diagonal steps it is a side cell of), as [`StepGraph::new`] of the grid with `cell`
+    /// blocked would have them; steps removed by [`StepGraph::forbid`] stay removed. For a map
+    /// learned while driving, without rebuilding the graph. Nothing happens outside the map.
+    ///
+    /// ```
+    /// use lfdnav_core::{expert::StepGraph, Cell, OccupancyGrid};
+    /// let mut g = OccupancyGrid::new(5, 4);
+    /// let mut graph = StepGraph::new(&g);
+    /// graph.block(Cell::new(2, 1));
+    /// g.set_blocked(Cell::new(2, 1), true).unwrap();
+    /// assert_eq!(graph, StepGraph::new(&g));
+    /// ```
+    pub fn block(&mut self, cell: Cell) {
+        let Some(i) = self.index(cell) else { return };
+        self.free[i] = false;
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                let a = cell.offset(dx, dy);
+                let Some(j) = self.index(a) else { continue };
+                let mut keep = 0u8;
+                for (d, &(ox, oy)) in NEIGHBOUR_OFFSETS.iter().enumerate() {
+                    let legal =
+                        step_footprint(a, ox, oy).all(|c| self.index(c).is_some_and(|k| self.free[k]));
+                    keep |= (legal as u8) << d;
+                }
+                self.masks[j] &= keep;
+            }
+        }
+    }
+
+    /// Removes the step from `cell` along `direction` and the step back, for a map whose legal
+    /// moves are known beyond its cells (a diagonal step a sensor saw blocked without knowing
+    /// which of its three cells is the obstacle). Nothing happens outside the map.
+    ///
+    /// ```
+    /// use lfdnav_core::{expert::{AStar, StepGraph}, Cell, Heading, OccupancyGrid};
+    /// let mut graph = StepGraph::new(&OccupancyGrid::new(2, 2));
+    /// graph.forbid(Cell::new(0, 1), Heading::new(1).unwrap()); // (0,1) -> (1,0) and back
+    /// let path = AStar::new().search(&graph, Cell::new(1, 0), Cell::new(0, 1)).unwrap();
+    /// assert_eq!(path.steps(), 2);
+    /// ```
+    pub fn forbid(&mut self, cell: Cell, direction: Heading) {
+        let (dx, dy) = direction.offset();
+        let d = direction.index();
+        if let Some(i) = self.index(cell) {
+            self.masks[i] &= !(1 << d);
+        }
+        if let Some(j) = self.index(cell.offset(dx, dy)) {
+            self.masks[j] &= !(1 << direction.turned(4).index());
+        }
     }
 
     #[inline]

@@ -180,14 +180,7 @@ impl OccupancyGrid {
     /// ```
     #[inline]
     pub fn can_step(&self, from: Cell, dx: i32, dy: i32) -> bool {
-        let to = from.offset(dx, dy);
-        if self.is_blocked(to) {
-            return false;
-        }
-        if dx != 0 && dy != 0 {
-            return self.is_free(from.offset(dx, 0)) && self.is_free(from.offset(0, dy));
-        }
-        true
+        step_footprint(from, dx, dy).all(|c| self.is_free(c))
     }
 
     /// Which cells can be reached from `start` by legal 8-connected steps (no corner cutting),
@@ -222,6 +215,25 @@ impl OccupancyGrid {
             None => false,
         }
     }
+}
+
+/// The cells a one-cell step from `from` by `(dx, dy)` needs free, the rule of
+/// [`OccupancyGrid::can_step`]: the target first, then, for a diagonal step, the two orthogonal
+/// neighbours whose shared corner it passes (no corner cutting). A sensor model that learns a step
+/// is legal learns these cells are free.
+///
+/// ```
+/// use lfdnav_core::{grid::step_footprint, Cell};
+/// let c = Cell::new(3, 3);
+/// assert_eq!(step_footprint(c, 1, 0).collect::<Vec<_>>(), [Cell::new(4, 3)]);
+/// assert_eq!(step_footprint(c, 1, -1).collect::<Vec<_>>(), [Cell::new(4, 2), Cell::new(4, 3), Cell::new(3, 2)]);
+/// ```
+#[inline]
+pub fn step_footprint(from: Cell, dx: i32, dy: i32) -> impl Iterator<Item = Cell> {
+    let diagonal = dx != 0 && dy != 0;
+    [Some(from.offset(dx, dy)), diagonal.then(|| from.offset(dx, 0)), diagonal.then(|| from.offset(0, dy))]
+        .into_iter()
+        .flatten()
 }
 
 /// The 8 grid offsets `(dx, dy)`, in heading order: E, NE, N, NW, W, SW, S, SE (screen

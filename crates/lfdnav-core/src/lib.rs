@@ -16,7 +16,11 @@
 //! [`World::with_robot`], and [`robotmap`] (a map file prepared for a radius, with the start/goal
 //! checks); metres: [`MapFrame`] and [`Length`]; [`resample`] coarsens a fine map to the
 //! robot's scale.
+//!
+//! [`baseline`]: sensor-only navigators to compare a learned policy with — Bug2 and A\* replanning
+//! on the sensed map.
 
+pub mod baseline;
 pub mod clearance;
 pub mod components;
 pub mod dagger;
@@ -42,6 +46,7 @@ pub mod shipped;
 pub mod sonar;
 pub mod world;
 
+pub use baseline::{Bug2Policy, ReplanPolicy, SensedMap};
 pub use components::Components;
 pub use dagger::{dagger, Aggregate, BetaSchedule, DaggerConfig, DaggerRun, RoundRecord};
 pub use demos::{expert_demonstrations, read_demos_csv, write_demos_csv, DemoRow, DemoSource, DEMO_HEADER};

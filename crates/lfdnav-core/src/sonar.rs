@@ -123,17 +123,43 @@ pub fn grid_march(grid: &OccupancyGrid, cell: Cell, direction: Heading) -> f32 {
         return 0.0;
     }
     let (dx, dy) = direction.offset();
-    let mut c = cell;
+    let mut from = cell;
     let mut k = 0u32;
-    while grid.can_step(c, dx, dy) {
-        c = c.offset(dx, dy);
+    for next in ray_cells(cell, direction) {
+        if !grid.can_step(from, dx, dy) {
+            break;
+        }
+        from = next;
         k += 1;
     }
     lattice_distance(k, direction)
 }
 
+/// The cell centres a sonar ray from the centre of `cell` along `direction` passes, in order:
+/// `cell + d`, `cell + 2d`, ... (endless; a caller takes as many as the reading allows). Between
+/// two of them a diagonal ray passes the corner point of the two side cells of
+/// [`crate::grid::step_footprint`].
+///
+/// ```
+/// use lfdnav_core::{sonar::ray_cells, Cell, Heading};
+/// let cells: Vec<Cell> = ray_cells(Cell::new(2, 2), Heading::new(1).unwrap()).take(2).collect();
+/// assert_eq!(cells, [Cell::new(3, 1), Cell::new(4, 0)]);
+/// ```
+pub fn ray_cells(cell: Cell, direction: Heading) -> impl Iterator<Item = Cell> {
+    let (dx, dy) = direction.offset();
+    (1i32..).map(move |k| cell.offset(k * dx, k * dy))
+}
+
+/// The exact sonar distance of `k` legal steps along `direction`: `k + ½` straight, `(k + ½)·√2`
+/// diagonal (module docs).
+///
+/// ```
+/// use lfdnav_core::{sonar::lattice_distance, Heading};
+/// assert_eq!(lattice_distance(3, Heading::new(0).unwrap()), 3.5);
+/// assert!((lattice_distance(0, Heading::new(3).unwrap()) - 0.5 * 2f32.sqrt()).abs() < 1e-6);
+/// ```
 #[inline]
-fn lattice_distance(k: u32, direction: Heading) -> f32 {
+pub fn lattice_distance(k: u32, direction: Heading) -> f32 {
     let d = k as f32 + 0.5;
     if direction.is_diagonal() {
         d * std::f32::consts::SQRT_2
@@ -142,12 +168,64 @@ fn lattice_distance(k: u32, direction: Heading) -> f32 {
     }
 }
 
+/// The number of legal steps `k` whose [`lattice_distance`] is nearest to `distance` (0 for a
+/// negative or non-finite distance).
+#[inline]
+fn lattice_steps(distance: f32, direction: Heading) -> u32 {
+    let unit = if direction.is_diagonal() { std::f32::consts::SQRT_2 } else { 1.0 };
+    let k = (distance / unit - 0.5).round().max(0.0);
+    if k.is_finite() {
+        k as u32
+    } else {
+        0
+    }
+}
+
 /// Snaps a cast distance to the lattice `k + ½` (straight) or `(k + ½)·√2` (diagonal).
 #[inline]
 fn snap(distance: f32, direction: Heading) -> f32 {
-    let unit = if direction.is_diagonal() { std::f32::consts::SQRT_2 } else { 1.0 };
-    let k = (distance / unit - 0.5).round().max(0.0) as u32;
-    lattice_distance(k, direction)
+    lattice_distance(lattice_steps(distance, direction), direction)
+}
+
+/// What one sonar reading proves about the grid along its ray: the inverse of the reading rule
+/// (module docs), for a sensor model built from readings alone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RayExtent {
+    /// Legal steps the robot could take along the ray, at least: every cell of
+    /// [`crate::grid::step_footprint`] of each of these steps is free.
+    pub steps: u32,
+    /// Whether the step after them is known to be illegal (the reading is below the maximum
+    /// range): the next cell is blocked (straight ray) or one of the three cells of the next
+    /// diagonal step is.
+    pub blocked: bool,
+}
+
+/// Reads a sonar `reading` along `direction` back into legal steps, for a sensor of maximum range
+/// `max_range`. A reading below the range is exact: `k` steps, then an illegal one. A reading at
+/// the range (capped) proves only the steps whose whole distance lies within it, `k ≥ ⌈R/u − ½⌉`
+/// with `u` = 1 straight and √2 diagonal, and nothing beyond. Noisy readings go to the nearest
+/// lattice distance; a non-finite reading proves nothing.
+///
+/// ```
+/// use lfdnav_core::sonar::{ray_extent, RayExtent};
+/// use lfdnav_core::Heading;
+/// let (e, ne) = (Heading::new(0).unwrap(), Heading::new(1).unwrap());
+/// assert_eq!(ray_extent(3.5, e, 10.0), RayExtent { steps: 3, blocked: true });
+/// assert_eq!(ray_extent(0.5, e, 10.0), RayExtent { steps: 0, blocked: true });
+/// assert_eq!(ray_extent(10.0, e, 10.0), RayExtent { steps: 10, blocked: false }); // 10.5 or more
+/// assert_eq!(ray_extent(10.0, ne, 10.0), RayExtent { steps: 7, blocked: false }); // 7.5·√2 or more
+/// assert_eq!(ray_extent(f32::NAN, e, 10.0), RayExtent { steps: 0, blocked: false });
+/// ```
+pub fn ray_extent(reading: f32, direction: Heading, max_range: f32) -> RayExtent {
+    if !reading.is_finite() || !max_range.is_finite() {
+        return RayExtent { steps: 0, blocked: false };
+    }
+    if reading >= max_range * (1.0 - 1e-6) {
+        let unit = if direction.is_diagonal() { std::f32::consts::SQRT_2 } else { 1.0 };
+        let steps = (max_range / unit - 0.5 - 1e-3).ceil().max(0.0) as u32;
+        return RayExtent { steps, blocked: false };
+    }
+    RayExtent { steps: lattice_steps(reading, direction), blocked: true }
 }
 
 /// Obstacles of one map as a parry2d shape, for casting sonar rays (before snapping).

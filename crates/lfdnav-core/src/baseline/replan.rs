@@ -1,0 +1,140 @@
+//! [`ReplanPolicy`]: replanning on the sensed map — A\* with the freespace assumption.
+//!
+//! Each step the policy adds the sonar readings to its [`SensedMap`], then checks the rest of its
+//! plan: when the plan no longer starts at the robot's cell, or one of its steps crosses a cell or
+//! a diagonal step the sonars have now seen blocked, it searches again with [`AStar`] on
+//! [`SensedMap::step_graph`] (unknown cells free, the robot's step rule: 8-connected, no corner
+//! cutting, costs 1 and √2). It then turns onto the plan's first step.
+//!
+//! Replanning only when the plan is hit equals replanning every step up to ties: knowledge only
+//! adds obstacles, so path costs on the sensed map only grow and a plan that is still free is
+//! still optimal. The eight sonars cover the eight directions a step can take, so the first step
+//! of a plan is always one the sensors have just proved legal: with noise-free sensors the robot
+//! never collides. Each step either follows an optimal plan of the unchanged sensed map, whose
+//! cost then falls by that step, or learns a new obstacle fact; there are finitely many of those,
+//! so on a finite map the goal is reached whenever it is reachable.
+//!
+//! When the sensed map has no path left (the goal is unreachable from here: the sensed map only
+//! ever blocks what really is blocked), the policy keeps moving by the first step the sensors
+//! prove legal, in the expert's turn preference, until the step limit ends the episode.
+//!
+//! It reads only the pose, the route's goal, the sonar readings, the map's size and the sonar's
+//! maximum range: never the world's occupancy grid or the goal's cost-to-go field.
+
+use crate::baseline::sensed::SensedMap;
+use crate::episode::{Policy, StepContext};
+use crate::expert::{AStar, TURN_PREFERENCE};
+use crate::grid::Cell;
+use crate::robot::{Action, Heading};
+use crate::route::Route;
+
+/// Replanning on the sensed map (module docs).
+///
+/// ```
+/// use lfdnav_core::baseline::ReplanPolicy;
+/// use lfdnav_core::episode::{run_episode, EpisodeConfig, Outcome};
+/// use lfdnav_core::{Cell, OccupancyGrid, Route, SonarConfig, World};
+/// // A wall with one gap at the bottom, out of sonar range from the start.
+/// let mut g = OccupancyGrid::new(40, 30);
+/// g.fill_rect(20, 0, 21, 26, true);
+/// let world = World::new(g, SonarConfig::default()).unwrap();
+/// let route = Route::new(Cell::new(2, 3), Cell::new(37, 3));
+/// let mut policy = ReplanPolicy::new();
+/// let r = run_episode(&world, &route, &mut policy, &EpisodeConfig::default(), 0).unwrap();
+/// assert_eq!(r.outcome, Outcome::Success);
+/// assert!(r.path_length > r.optimal_length.unwrap()); // it learned the wall on the way
+/// assert!(policy.replans() > 1);
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct ReplanPolicy {
+    map: Option<SensedMap>,
+    goal: Option<Cell>,
+    /// The current plan, start to goal; `plan[here]` is the robot's cell at the last step.
+    plan: Vec<Cell>,
+    here: usize,
+    astar: AStar,
+    replans: usize,
+}
+
+impl ReplanPolicy {
+    /// A policy that knows nothing yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The rest of the current plan, from the robot's cell at the last [`Policy::act`] to the
+    /// goal; empty before the first step and when the sensed map has no path to the goal.
+    pub fn plan(&self) -> &[Cell] {
+        self.plan.get(self.here..).unwrap_or_default()
+    }
+
+    /// The sensed map of the current episode (`None` before its first step).
+    pub fn sensed(&self) -> Option<&SensedMap> {
+        self.map.as_ref()
+    }
+
+    /// How many A\* searches the current episode has run.
+    pub fn replans(&self) -> usize {
+        self.replans
+    }
+
+    /// Whether `plan[from..]` still starts at `cell` and avoids everything seen blocked.
+    fn plan_holds(&self, map: &SensedMap, from: usize, cell: Cell) -> bool {
+        let rest = self.plan.get(from..).unwrap_or_default();
+        rest.first() == Some(&cell)
+            && rest.windows(2).all(|w| {
+                Heading::from_offset(w[1].x - w[0].x, w[1].y - w[0].y)
+                    .is_some_and(|d| !map.is_step_forbidden(w[0], d))
+            })
+    }
+}
+
+impl Policy for ReplanPolicy {
+    fn act(&mut self, ctx: &StepContext<'_>) -> Action {
+        let (width, height) = (ctx.world.grid().width(), ctx.world.grid().height());
+        let goal = ctx.route.goal;
+        let fresh = self.goal != Some(goal)
+            || self.map.as_ref().is_none_or(|m| (m.width(), m.height()) != (width, height));
+        if fresh {
+            self.reset(ctx.route);
+            self.goal = Some(goal);
+        }
+        let mut map = self.map.take().unwrap_or_else(|| SensedMap::new(width, height));
+        map.update(ctx.pose, ctx.observation.sonars(), ctx.world.sonar_config().max_range);
+        let cell = ctx.pose.cell;
+        // The robot should stand on the plan's next cell (it stays on plan[here] after a refused
+        // step, which cannot happen noise-free, and elsewhere after a slip).
+        let next = self.here + 1;
+        if self.plan_holds(&map, next, cell) {
+            self.here = next;
+        } else if !self.plan_holds(&map, self.here, cell) {
+            self.replans += 1;
+            self.plan = self.astar.search(map.step_graph(), cell, goal).map(|p| p.cells).unwrap_or_default();
+            self.here = 0;
+        }
+        let step =
+            self.plan.get(self.here + 1).and_then(|n| Heading::from_offset(n.x - cell.x, n.y - cell.y));
+        let heading = step.or_else(|| {
+            // No path on the sensed map: the first step the sensors prove legal.
+            TURN_PREFERENCE
+                .iter()
+                .map(|&t| ctx.pose.heading.turned(t))
+                .find(|&d| map.is_step_known_legal(cell, d))
+        });
+        self.map = Some(map);
+        heading.map_or(Action::Forward, |h| Action::turning(ctx.pose.heading, h))
+    }
+
+    fn reset(&mut self, route: &Route) {
+        self.map = None;
+        self.goal = Some(route.goal);
+        self.plan.clear();
+        self.here = 0;
+        self.replans = 0;
+    }
+
+    /// `false`: the action depends on the sensed map, i.e. on the whole history.
+    fn is_deterministic(&self) -> bool {
+        false
+    }
+}
