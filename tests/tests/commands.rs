@@ -384,3 +384,39 @@ fn bad_inputs_give_clear_errors_and_no_output() {
     );
     fails_cleanly(&run(dir, &["--threads", "0", "demos"]), "--threads");
 }
+
+#[test]
+fn eval_drives_the_baselines() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let maps = small_maps(dir);
+    let v = maps.join("validation");
+    let v = v.to_str().unwrap();
+    for name in ["expert", "bug2", "replan"] {
+        let o = json(&run(dir, &["eval", "--policy", name, "--maps", v, "--render", name, "--json"]));
+        let m = &o["models"][0];
+        assert_eq!((m["name"].as_str(), m["kind"].as_str()), (Some(name), Some("baseline")), "{o}");
+        assert_eq!(m["episodes"].as_array().unwrap().len(), 6);
+        assert_eq!(m["outcomes"]["collision"].as_u64(), Some(0), "{o}");
+        let pngs = std::fs::read_dir(dir.join(name)).unwrap().count();
+        assert_eq!(pngs, 6);
+        if name != "bug2" {
+            assert_eq!(m["tr"].as_f64(), Some(100.0), "{o}");
+        }
+    }
+    let table = ok(&run(dir, &["eval", "--policy", "replan", "--maps", v]));
+    assert!(table.contains("replan") && table.contains("baseline"), "{table}");
+    fails_cleanly(&run(dir, &["eval", "--policy", "replan", "--model", "m.json"]), "cannot be used with");
+    fails_cleanly(&run(dir, &["eval", "--policy", "dijkstra"]), "expected one of expert, bug2, replan");
+    // The sensor-only baselines plan for a point robot: a robot radius is refused, the expert's not.
+    let open = dir.join("open");
+    std::fs::create_dir_all(&open).unwrap();
+    lfdnav_core::io::png::write_png(open.join("o.png"), &OccupancyGrid::new(20, 20)).unwrap();
+    std::fs::write(open.join("routes.csv"), "map,sx,sy,gx,gy,heading\no.png,5,5,14,14,\n").unwrap();
+    let o = open.to_str().unwrap();
+    ok(&run(dir, &["eval", "--policy", "expert", "--maps", o, "--robot-radius", "1"]));
+    fails_cleanly(
+        &run(dir, &["eval", "--policy", "bug2", "--maps", o, "--robot-radius", "1"]),
+        "point robot",
+    );
+}

@@ -283,6 +283,10 @@ pub struct EvalArgs {
     /// A model file, or a folder of model files (`*.json`, as `train --all` writes).
     #[arg(long, default_value = "models")]
     pub model: PathBuf,
+    /// Drive a navigator that needs no model instead of `--model`: `bug2` (Bug2 on the sonars),
+    /// `replan` (A* replanning on the map the sonars have seen) or `expert` (A* on the true map).
+    #[arg(long, value_name = "NAME", conflicts_with_all = ["model", "sample_temperature"])]
+    pub policy: Option<lfdnav::evaluation::Baseline>,
     /// Map folder (default: the shipped validation maps, built in).
     #[arg(long)]
     pub maps: Option<PathBuf>,

@@ -1,8 +1,9 @@
 //! Driving models (and the expert) over every route of a map set, and summarising the episodes
 //! as the paper does.
 
+use crate::core::baseline::{Bug2Policy, ReplanPolicy};
 use crate::core::episode::{derive_seed, evaluate, EpisodeConfig, EpisodeResult, ExpertPolicy, Summary};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::ml::Classifier;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -43,7 +44,88 @@ pub fn run_model_sampled(
 
 /// Runs the A* expert on every route of `set`.
 pub fn run_expert(set: &LoadedSet, config: &EpisodeConfig) -> Result<Vec<EpisodeResult>> {
-    Ok(evaluate(&set.jobs(), |_| ExpertPolicy, config)?)
+    run_baseline(set, Baseline::Expert, config)
+}
+
+/// A navigator that needs no model: the A\* expert, or one of the sensor-only baselines of
+/// [`crate::core::baseline`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Baseline {
+    /// The A\* expert on the true map ([`ExpertPolicy`]).
+    Expert,
+    /// Bug2 on the sonars ([`Bug2Policy`]).
+    Bug2,
+    /// A\* replanning on the sensed map ([`ReplanPolicy`]).
+    Replan,
+}
+
+impl Baseline {
+    /// Every baseline, in declaration order.
+    pub const ALL: [Baseline; 3] = [Baseline::Expert, Baseline::Bug2, Baseline::Replan];
+
+    /// The name: `expert`, `bug2` or `replan`.
+    ///
+    /// ```
+    /// use lfdnav::evaluation::Baseline;
+    /// assert_eq!(Baseline::Bug2.name(), "bug2");
+    /// assert_eq!("replan".parse::<Baseline>().unwrap(), Baseline::Replan);
+    /// assert!("bug1".parse::<Baseline>().is_err());
+    /// ```
+    pub const fn name(self) -> &'static str {
+        match self {
+            Baseline::Expert => "expert",
+            Baseline::Bug2 => "bug2",
+            Baseline::Replan => "replan",
+        }
+    }
+}
+
+impl std::fmt::Display for Baseline {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Baseline {
+    type Err = Error;
+
+    /// Parses one of the names of [`Baseline::name`].
+    fn from_str(s: &str) -> Result<Self> {
+        Baseline::ALL.into_iter().find(|b| b.name() == s.trim()).ok_or_else(|| {
+            let names: Vec<&str> = Baseline::ALL.iter().map(|b| b.name()).collect();
+            Error::invalid(format!("baseline {s:?}: expected one of {}", names.join(", ")))
+        })
+    }
+}
+
+/// Runs baseline `b` on every route of `set` in parallel (results in route order, as
+/// [`run_expert`]). The sensor-only baselines plan for the point robot the sonars measure, so a
+/// set loaded for a robot radius above 0 is refused for them.
+///
+/// ```
+/// use lfdnav::evaluation::{run_baseline, Baseline, Episodes};
+/// use lfdnav::prelude::*;
+/// let set = LoadedSet::shipped(ShippedSet::Validation, SonarConfig::default()).unwrap();
+/// let results = run_baseline(&set, Baseline::Replan, &EpisodeConfig::default()).unwrap();
+/// assert_eq!(results.len(), 80);
+/// assert_eq!(results.summary().collisions, 0);
+/// ```
+pub fn run_baseline(set: &LoadedSet, b: Baseline, config: &EpisodeConfig) -> Result<Vec<EpisodeResult>> {
+    if b != Baseline::Expert {
+        if let Some(m) = set.set.maps().iter().find(|m| m.robot_radius > 0.0) {
+            return Err(Error::invalid(format!(
+                "the {b} baseline plans for a point robot; map {} was loaded for a robot radius of {} cells",
+                m.name, m.robot_radius
+            )));
+        }
+    }
+    let jobs = set.jobs();
+    Ok(match b {
+        Baseline::Expert => evaluate(&jobs, |_| ExpertPolicy, config)?,
+        Baseline::Bug2 => evaluate(&jobs, |_| Bug2Policy::new(), config)?,
+        Baseline::Replan => evaluate(&jobs, |_| ReplanPolicy::new(), config)?,
+    })
 }
 
 /// `results.summary()`: the paper's TR/TE/TP and outcome counts of a slice of episodes.
@@ -120,5 +202,51 @@ pub fn model_record(
         tp: s.tp,
         outcomes: counts(results),
         episodes: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::episode::Outcome;
+    use crate::core::SonarConfig;
+    use crate::shipped::ShippedSet;
+
+    #[test]
+    fn baselines_on_the_validation_set() {
+        let set = LoadedSet::shipped(ShippedSet::Validation, SonarConfig::default()).unwrap();
+        let config = EpisodeConfig::default();
+        let expert = run_expert(&set, &config).unwrap();
+        let again = run_baseline(&set, Baseline::Expert, &config).unwrap();
+        assert!(expert.iter().zip(&again).all(|(a, b)| a.same_run(b)));
+        assert_eq!(expert.summary().tr, 100.0);
+        // Replanning never fails; Bug2 never collides and fails 20 routes by the step limit
+        // (docs/baselines.md). Results come back in route order: the route's start begins each
+        // trajectory.
+        let replan = run_baseline(&set, Baseline::Replan, &config).unwrap();
+        let bug2 = run_baseline(&set, Baseline::Bug2, &config).unwrap();
+        let (r, b) = (replan.summary(), bug2.summary());
+        assert_eq!((r.successes, r.collisions), (80, 0));
+        assert_eq!((b.successes, b.collisions, b.step_limits), (60, 0, 20));
+        for (i, route) in set.set.routes().iter().enumerate() {
+            assert_eq!(replan[i].trajectory[0].cell, route.route.start);
+            assert_eq!(bug2[i].trajectory[0].cell, route.route.start);
+            assert_eq!(replan[i].trajectory.last().unwrap().cell, route.route.goal);
+            if bug2[i].outcome == Outcome::Success {
+                assert!(bug2[i].path_length >= expert[i].path_length - 1e-9);
+            }
+        }
+        assert!(r.tp.unwrap() > expert.summary().tp.unwrap());
+    }
+
+    #[test]
+    fn baseline_names() {
+        for b in Baseline::ALL {
+            assert_eq!(b.to_string().parse::<Baseline>().unwrap(), b);
+            assert_eq!(serde_json::to_string(&b).unwrap(), format!("\"{b}\""));
+        }
+        assert_eq!(" bug2 ".parse::<Baseline>().unwrap(), Baseline::Bug2);
+        let e = "astar".parse::<Baseline>().unwrap_err().to_string();
+        assert!(e.contains("expert, bug2, replan"), "{e}");
     }
 }

@@ -1,4 +1,5 @@
-//! `lfdnav eval`: every route of a map set with each model, TR/TE/TP per model and the expert's.
+//! `lfdnav eval`: every route of a map set with each model (or a baseline, `--policy`), TR/TE/TP
+//! per model and the expert's.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -10,7 +11,9 @@ use lfdnav_core::resample::{factor_between, fine_cell};
 use lfdnav_core::robotmap::RobotMap;
 
 use crate::args::EvalArgs;
-use lfdnav::evaluation::{episode_records, model_record, run_expert, run_model, run_model_sampled, scores};
+use lfdnav::evaluation::{
+    episode_records, model_record, run_baseline, run_expert, run_model, run_model_sampled, scores,
+};
 use lfdnav::loaded::LoadedSet;
 use lfdnav::model_file::{check_policy_model, load_model, spec_of};
 use lfdnav::policy::ActionSampling;
@@ -152,7 +155,7 @@ pub fn print_table(expert: &Scores, records: &[ModelRecord]) -> Result<()> {
 /// Runs `lfdnav eval`.
 pub fn run(a: EvalArgs) -> Result<ExitCode> {
     let sampling = a.sample_temperature.map(|t| ActionSampling::new(t, a.sample_floor)).transpose()?;
-    let files = model_files(&a.model)?;
+    let files = if a.policy.is_some() { vec![] } else { model_files(&a.model)? };
     let models = files
         .iter()
         .map(|f| {
@@ -174,20 +177,25 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
     };
     let config = EpisodeConfig { seed: a.seed, ..EpisodeConfig::default() };
     let expert = run_expert(&set, &config)?;
-    let pb = crate::progress::bar(models.len() as u64, "models", false);
-    let mut records = Vec::new();
-    for (f, m) in files.iter().zip(&models) {
-        let results = match sampling {
-            Some(s) => run_model_sampled(&set, m, &config, s)?,
-            None => run_model(&set, m, &config)?,
-        };
-        let (name, kind, members) = describe(f, m);
+    let record = |(name, kind, members): (String, String, Vec<String>), results: Vec<EpisodeResult>| {
         if let Some(dir) = &a.render {
             render(dir, &name, &set, &results, &expert, fine.as_ref())?;
         }
         let mut rec = model_record(name, &kind, members, &results);
         rec.episodes = Some(episode_records(&set, &results));
-        records.push(rec);
+        anyhow::Ok(rec)
+    };
+    let mut records = Vec::new();
+    if let Some(b) = a.policy {
+        records.push(record((b.to_string(), "baseline".into(), vec![]), run_baseline(&set, b, &config)?)?);
+    }
+    let pb = crate::progress::bar(models.len() as u64, "models", false);
+    for (f, m) in files.iter().zip(&models) {
+        let results = match sampling {
+            Some(s) => run_model_sampled(&set, m, &config, s)?,
+            None => run_model(&set, m, &config)?,
+        };
+        records.push(record(describe(f, m), results)?);
         pb.inc(1);
     }
     pb.finish_and_clear();
@@ -209,4 +217,35 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
         print_table(&expert_scores, &records)?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+    use lfdnav::evaluation::Baseline;
+
+    use crate::args::{Cli, Command};
+
+    fn parse(args: &[&str]) -> Result<Option<Baseline>, clap::Error> {
+        let cli = Cli::try_parse_from([&["lfdnav", "eval"], args].concat())?;
+        match cli.command {
+            Command::Eval(a) => Ok(a.policy),
+            other => panic!("parsed as {other:?}"),
+        }
+    }
+
+    #[test]
+    fn policy_flag() {
+        assert_eq!(parse(&[]).unwrap(), None);
+        assert_eq!(parse(&["--policy", "bug2"]).unwrap(), Some(Baseline::Bug2));
+        assert_eq!(parse(&["--policy", "replan", "--render", "r"]).unwrap(), Some(Baseline::Replan));
+        assert_eq!(parse(&["--policy", "expert"]).unwrap(), Some(Baseline::Expert));
+        for bad in [
+            &["--policy", "bug3"][..],
+            &["--policy", "bug2", "--model", "m.json"],
+            &["--policy", "bug2", "--sample-temperature", "1"],
+        ] {
+            assert!(parse(bad).is_err(), "{bad:?}");
+        }
+    }
 }

@@ -21,16 +21,22 @@
 //!   then "proved" the goal unreachable ([`Bug2Policy::gave_up`]). The robot keeps following the
 //!   wall, so the episode ends at the step limit.
 //!
-//! ## Where Bug2 fails on this grid
-//! In the plane, Bug2 is complete: the boundary of the obstacle hit meets the m-line again closer
-//! to the goal whenever the goal is reachable. On the 8-connected grid with the no-corner-cutting
-//! rule this holds for each *wall* but not for what the robot treats as one obstacle: blocked
-//! cells that touch only at a corner form one obstacle for the robot (it cannot pass between
-//! them), while the m-line passes diagonally between them. The m-line then runs through a
-//! "corner gap" that the boundary walk never visits from the hit side, the walk closes its loop
-//! without meeting the line closer to the goal, and Bug2 gives up on a reachable goal; or the
-//! loop is long enough that the step limit ends the episode first. `docs/baselines.md` counts
-//! these failures on the validation set and draws one.
+//! ## Completeness on this grid, and where Bug2 fails
+//! Carried over naively, Bug2 is not complete on the 8-connected grid: two 8-connected paths can
+//! cross without sharing a cell (the two diagonals of a 2×2 block), so a wall walk with diagonal
+//! steps can cross the m-line without standing on it and never leave the wall. Hence the walk by
+//! straight steps above. It goes round the whole 8-connected obstacle — blocked cells touching
+//! only at a corner are one obstacle for the robot, and the map border is part of any obstacle
+//! touching it — whose boundary on the robot's side is one closed ring of cells; the m-line's last
+//! exit from the obstacle lies on that ring, so the walk meets the m-line closer to the goal
+//! whenever the goal is reachable. On the validation set and random maps Bug2 never gave up on a
+//! reachable goal (tested).
+//!
+//! What remains is Bug2's own weakness, a fixed hand: the robot turns right at every hit, whichever
+//! way round is shorter, and an obstacle joined to the map border is walked round along the whole
+//! border. On 20 of the 80 validation routes (6 medium, 14 hard maps) such a walk exceeds the step
+//! limit (4× the optimal steps); with one step per cell of the map all 20 succeed.
+//! `docs/baselines.md` has the numbers and a picture.
 //!
 //! With noise-free sensors every step Bug2 takes is one its sonars have proved legal, so it never
 //! collides. After a slip (the executed action differs from the chosen one) the robot is off its

@@ -9,8 +9,9 @@
 //! cost-to-go field or the expert.
 //!
 //! * [`Bug2Policy`] ([`bug2`]): head along the start–goal line, follow a wall (left hand) on a hit
-//!   until the line is met again closer to the goal. Not complete on the 8-connected grid; the
-//!   module docs say where and why.
+//!   until the line is met again closer to the goal. Its walks can be as long as an obstacle's
+//!   perimeter, the map border included, so the step limit cuts some short; the module docs say
+//!   where and why, and how the grid walk keeps it from missing the line.
 //! * [`ReplanPolicy`] ([`replan`]): keep a [`SensedMap`] ([`sensed`]) of what the sonars have
 //!   shown, plan A\* on it with unknown cells taken as free, replan when the sonars reveal an
 //!   obstacle on the plan. Complete: it reaches every reachable goal, given the steps.
