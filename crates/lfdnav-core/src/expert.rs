@@ -135,6 +135,7 @@ impl StepGraph {
                 self.masks[j] &= keep;
             }
         }
+        self.masks[i] = 0;
     }
 
     /// Removes the step from `cell` along `direction` and the step back, for a map whose legal
@@ -636,6 +637,23 @@ mod tests {
         assert_eq!(field.cost(Cell::new(300, 0)), None);
         let small = CostToGo::new(&StepGraph::new(&OccupancyGrid::new(53, 53)), Cell::new(1, 1));
         assert!(matches!(small.counts, StepCounts::Packed(_)));
+    }
+
+    #[test]
+    fn blocking_cells_one_by_one_builds_the_same_graph() {
+        for seed in 0..6 {
+            let target = random_grid(40 + seed, 17, 13, 0.3);
+            let mut graph = StepGraph::new(&OccupancyGrid::new(17, 13));
+            let mut cells: Vec<Cell> = target.iter_cells().filter(|&c| target.is_blocked(c)).collect();
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            for i in (1..cells.len()).rev() {
+                cells.swap(i, rng.random_range(0..=i));
+            }
+            for c in cells {
+                graph.block(c);
+            }
+            assert_eq!(graph, StepGraph::new(&target), "seed {seed}");
+        }
     }
 
     #[test]

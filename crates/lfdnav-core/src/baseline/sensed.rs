@@ -107,12 +107,14 @@ impl SensedMap {
             .map(|i| Cell::new((i % self.width) as i32, (i / self.width) as i32))
     }
 
-    /// Whether the step from `from` along `direction` is known illegal: a cell of its footprint is
-    /// known blocked, or the step itself was seen blocked.
+    /// Whether the step from `from` along `direction` is known illegal: `from` or a cell of its
+    /// footprint is known blocked (outside the map counts as blocked), or the step itself was seen
+    /// blocked.
     pub fn is_step_forbidden(&self, from: Cell, direction: Heading) -> bool {
         let (dx, dy) = direction.offset();
-        self.index(from).is_none_or(|i| self.forbidden[i] & (1 << direction.index()) != 0)
-            || step_footprint(from, dx, dy).any(|c| self.is_blocked(c))
+        self.index(from).is_none_or(|i| {
+            self.cells[i] == Sensed::Blocked || self.forbidden[i] & (1 << direction.index()) != 0
+        }) || step_footprint(from, dx, dy).any(|c| self.is_blocked(c))
     }
 
     /// Whether the step from `from` along `direction` is known legal: every cell of its footprint
