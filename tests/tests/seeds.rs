@@ -25,6 +25,11 @@ fn read(path: &Path) -> Value {
 
 /// A results.json's models without their timings (which differ run to run), at any depth.
 fn models(v: &Value) -> Value {
+    untimed(&v["models"])
+}
+
+/// `v` without its timings, at any depth.
+fn untimed(v: &Value) -> Value {
     fn strip(v: &mut Value) {
         match v {
             Value::Object(m) => {
@@ -35,7 +40,7 @@ fn models(v: &Value) -> Value {
             _ => {}
         }
     }
-    let mut m = v["models"].clone();
+    let mut m = v.clone();
     strip(&mut m);
     m
 }
@@ -103,6 +108,12 @@ fn seeds_write_each_run_and_a_summary_of_them() {
         assert!(s["best_optimistic"]["rule"].as_str().unwrap().contains("optimistic"));
     }
     assert_eq!(summary["selected"]["per_seed"].as_array().unwrap().len(), 2);
+    // The sensor-only baselines beside the models, on every set; the same in every seed.
+    let names: Vec<&str> =
+        seeds[0]["baselines"].as_array().unwrap().iter().map(|b| b["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["bug2", "replan"]);
+    assert!(untimed(&seeds[0]["baselines"]) == untimed(&seeds[1]["baselines"]), "no seed in a baseline");
+    assert_eq!(summary["baselines"][1]["extra_validation"]["tr_pooled"]["episodes"], 12);
     let csv = std::fs::read_to_string(dir.join("r/summary.csv")).unwrap();
     assert!(csv.starts_with("model,kind,members,set,tier,seeds,tr_mean,tr_sd,tr_ci95_low"));
     assert!(csv.lines().any(|l| l.starts_with("RF,base,rf,extra_validation,easy,2,")), "{csv}");

@@ -240,14 +240,7 @@ pub fn robustness_native(py: Python<'_>, kwargs_json: &str) -> PyResult<String> 
 pub fn unseen_native(py: Python<'_>, kwargs_json: &str) -> PyResult<String> {
     let p: UnseenProtocol = read_nested("unseen", kwargs_of("unseen", kwargs_json)?)?;
     let run = run_interruptible(py, move || unseen(&p, &NoProgress))?.map_err(|e| run_err("unseen", e))?;
-    let report = serde_json::json!({
-        "seed": run.seed,
-        "sonar_range": run.sonar_range,
-        "families": run.families,
-        "rows": run.rows,
-        "maps": run.maps,
-    });
-    serde_json::to_string(&report).map_err(json_err)
+    serde_json::to_string(&run.report()).map_err(json_err)
 }
 
 #[cfg(test)]

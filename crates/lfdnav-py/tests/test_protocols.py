@@ -120,8 +120,13 @@ def test_unseen_runs_every_family(small_maps, models_dir, small_dagger):
     rep = lfdnav.unseen(models=models_dir, maps=small_maps, maps_per_family=1, routes_per_map=1, queries_per_map=1)
     assert rep["families"] == ["validation", "rooms", "maze", "movingai"]
     assert [(r["family"], r["model"]) for r in rep["rows"]] == [
-        (f, m) for f in rep["families"] for m in ("expert", "bc", "dagger")]
-    assert rep["rows"][1]["summary"]["tr"] == small_dagger.report["rounds"][0]["validation"]["tr"]
+        (f, m) for f in rep["families"] for m in ("expert", "bug2", "replan", "bc", "dagger")]
+    assert rep["rows"][3]["summary"]["tr"] == small_dagger.report["rounds"][0]["validation"]["tr"]
+    gaps = {(g["family"], g["model"]): g for g in rep["gaps"]}
+    replan = {r["family"]: r["summary"]["tr"] for r in rep["rows"] if r["model"] == "replan"}
+    for (family, model), g in gaps.items():
+        assert g["gap"] == replan[family] - g["tr"] and model in ("bc", "dagger")
+    assert len(gaps) == 8
     assert all(r["summary"]["episodes"] == 1 for r in rep["maps"] if r["family"] in ("rooms", "maze"))
 
 

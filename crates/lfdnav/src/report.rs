@@ -154,6 +154,9 @@ pub struct Results {
     pub expert: Scores,
     /// The 26 models (and any extra rows).
     pub models: Vec<ModelRecord>,
+    /// The sensor-only baselines (`bug2`, `replan`; kind `baseline`) on the same episodes.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub baselines: Vec<ModelRecord>,
     /// Beyond the paper: DAgger runs beside the behaviour-cloning rows (absent when none ran).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub dagger: Vec<DaggerRecord>,

@@ -29,6 +29,7 @@ fn pooled(x: &ScoreSummary) -> String {
 fn label(m: &ModelSummary) -> String {
     match m.kind.as_str() {
         "base" | "expert" => m.name.clone(),
+        "baseline" => format!("baseline {}", m.name),
         "dagger" => format!("DAgger {}", m.name),
         k => format!("{k} {}", m.name),
     }
@@ -80,7 +81,28 @@ pub fn results_md(s: &SeedsSummary, command: &str) -> String {
         );
     }
     let e = &s.expert.validation.all;
-    let _ = writeln!(o, "- The A* expert: TR {} %, TP {}.\n", pm(&e.tr, 2), opt_pm(e.tp.as_ref(), 2));
+    let _ = writeln!(
+        o,
+        "- The A* expert (the full map): TR {} %, TP {}.",
+        pm(&e.tr, 2),
+        opt_pm(e.tp.as_ref(), 2)
+    );
+    for b in &s.baselines {
+        let v = &b.validation.all;
+        let extra = b
+            .extra_validation
+            .as_ref()
+            .map(|x| format!(", on the extra validation maps {} %", pm(&x.all.tr, 2)))
+            .unwrap_or_default();
+        let _ = writeln!(
+            o,
+            "- Sensor-only baseline {} (the robot's sonars and the goal's position only): TR {} %, TP {}{extra}.",
+            b.name,
+            pm(&v.tr, 2),
+            opt_pm(v.tp.as_ref(), 2)
+        );
+    }
+    let _ = writeln!(o);
 
     let find = |name: &str, kind: &str| s.models.iter().find(|m| m.name == name && m.kind == kind);
     let _ = writeln!(o, "## Table 2: base models\n");
@@ -145,7 +167,7 @@ pub fn results_md(s: &SeedsSummary, command: &str) -> String {
         rule.push_str("---|---|---|---|");
     }
     let _ = writeln!(o, "{head}\n{rule}");
-    for m in std::iter::once(&s.expert).chain(&s.models).chain(&s.dagger) {
+    for m in std::iter::once(&s.expert).chain(&s.baselines).chain(&s.models).chain(&s.dagger) {
         let v = &m.validation;
         let mut row = format!(
             "| {} | {} | {} |",

@@ -309,7 +309,11 @@ fn print_summary(a: &ReproduceArgs, summary: SeedsSummary) -> Result<ExitCode> {
         head.push("extra TR %".into());
     }
     let mut t = Table::new(head);
-    for m in std::iter::once(&summary.expert).chain(&summary.models).chain(&summary.dagger) {
+    for m in std::iter::once(&summary.expert)
+        .chain(&summary.baselines)
+        .chain(&summary.models)
+        .chain(&summary.dagger)
+    {
         let v = &m.validation;
         let mut row = vec![
             if m.kind == "base" || m.kind == "expert" {
@@ -436,7 +440,7 @@ fn print_run(a: &ReproduceArgs, run: &mut ReproduceRun) -> Result<ExitCode> {
         let mut row = vec!["expert".to_string()];
         row.extend(tier_cells(results.expert_tiers.as_ref()));
         t.row(row);
-        for r in records {
+        for r in results.baselines.iter().chain(records) {
             let mut row =
                 vec![if r.kind == "base" { r.name.clone() } else { format!("{} {}", r.kind, r.name) }];
             row.extend(tier_cells(r.tiers.as_ref()));
@@ -464,6 +468,14 @@ fn print_run(a: &ReproduceArgs, run: &mut ReproduceRun) -> Result<ExitCode> {
             c.tr,
             c.selection_tr.unwrap_or(f64::NAN),
             results.selection_episodes
+        );
+    }
+    for b in &results.baselines {
+        outln!(
+            "sensor-only baseline {}: TR {:.2}%, TP {}",
+            b.name,
+            b.tr,
+            b.tp.map(|v| format!("{v:.2}")).unwrap_or("-".into())
         );
     }
     let r = &records[run.best];

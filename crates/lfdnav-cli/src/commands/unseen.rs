@@ -98,19 +98,28 @@ pub fn run(a: UnseenArgs) -> Result<ExitCode> {
         .collect();
     write_atomic(&a.out.join("unseen_maps.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
     let categories = run.families.clone();
-    let series: Vec<Series> = ["bc", "dagger"]
-        .iter()
-        .map(|m| Series {
-            name: if *m == "bc" { "behaviour cloning".into() } else { "DAgger".into() },
-            values: rows.iter().filter(|r| r.model == *m).map(|r| r.summary.tr).collect(),
-        })
-        .collect();
+    let series: Vec<Series> = [
+        ("bc", "behaviour cloning"),
+        ("dagger", "DAgger"),
+        ("replan", "replan (sonars)"),
+        ("bug2", "Bug2 (sonars)"),
+    ]
+    .iter()
+    .filter(|(m, _)| rows.iter().any(|r| r.model == *m))
+    .map(|(m, name)| Series {
+        name: name.to_string(),
+        values: rows.iter().filter(|r| r.model == *m).map(|r| r.summary.tr).collect(),
+    })
+    .collect();
     grouped_bars(&a.out.join("unseen.png"), "TR per map family", "TR %", &categories, &series, Some(105.0))?;
     if a.json {
-        print_json(&serde_json::json!({
-            "seed": run.seed, "sonar_range": run.sonar_range, "rows": rows, "maps": map_rows,
-            "rendered": rendered.iter().map(|(p, w)| serde_json::json!({"path": p, "episode": w})).collect::<Vec<_>>(),
-        }))?;
+        let mut report = run.report();
+        report["rendered"] = rendered
+            .iter()
+            .map(|(p, w)| serde_json::json!({"path": p, "episode": w}))
+            .collect::<Vec<_>>()
+            .into();
+        print_json(&report)?;
     } else {
         outln!("sonar range {}; unseen maps from seed {}", run.sonar_range, run.seed);
         let mut t = Table::new(["family", "model"].into_iter().chain(OUTCOME_COLUMNS));
@@ -118,6 +127,20 @@ pub fn run(a: UnseenArgs) -> Result<ExitCode> {
             t.row([r.family.clone(), r.model.clone()].into_iter().chain(outcome_cells(&r.summary)));
         }
         out!("{}", t.render());
+        if !run.gaps.is_empty() {
+            outln!("Gap to the replanning baseline (replan TR − model TR, points):");
+            let mut t = Table::new(["family", "model", "TR %", "replan TR %", "gap"]);
+            for g in &run.gaps {
+                t.row([
+                    g.family.clone(),
+                    g.model.clone(),
+                    format!("{:.2}", g.tr),
+                    format!("{:.2}", g.replan_tr),
+                    format!("{:+.2}", g.gap),
+                ]);
+            }
+            out!("{}", t.render());
+        }
         outln!("MovingAI per map:");
         let mut t = Table::new(["map", "model"].into_iter().chain(OUTCOME_COLUMNS));
         for r in map_rows.iter().filter(|r| r.family == "movingai") {

@@ -17,7 +17,7 @@ use crate::core::shipped::{
 };
 use crate::dataset::rows_dataset;
 use crate::error::{invalid, Context, Result};
-use crate::evaluation::{model_record, run_expert, run_model, scores};
+use crate::evaluation::{model_record, run_baseline, run_expert, run_model, scores, Baseline};
 use crate::loaded::LoadedSet;
 use crate::ml::synth::train_test_split;
 use crate::protocols::dagger::{check_fresh_maps_radius, train_loaded, DaggerProtocol};
@@ -294,6 +294,7 @@ pub fn reproduce_on(
         episodes.push(results);
         progress.advance();
     }
+    let baselines = baseline_rows(sets, &config)?;
     progress.finish();
     timing.episodes_s = t.elapsed().as_secs_f64();
     timing.paper_s = t_all.elapsed().as_secs_f64();
@@ -334,6 +335,7 @@ pub fn reproduce_on(
             None => None,
         },
         models: records,
+        baselines,
         dagger,
     };
     Ok(ReproduceRun {
@@ -367,16 +369,45 @@ fn drive_sets(
     sets: &ReproduceSets,
     config: &EpisodeConfig,
 ) -> Result<(Vec<EpisodeResult>, ModelRecord)> {
-    let results = run_model(&sets.validation, model, config)?;
-    let mut rec = model_record(spec.name(), spec.kind(), member_tokens(spec), &results);
+    scored_on_sets(spec.name(), spec.kind(), member_tokens(spec), sets, |set| run_model(set, model, config))
+}
+
+/// A record of `drive` (a model or a baseline driving a set) on every set of `sets`, with the
+/// validation episodes.
+fn scored_on_sets(
+    name: String,
+    kind: &str,
+    members: Vec<String>,
+    sets: &ReproduceSets,
+    drive: impl Fn(&LoadedSet) -> Result<Vec<EpisodeResult>>,
+) -> Result<(Vec<EpisodeResult>, ModelRecord)> {
+    let results = drive(&sets.validation)?;
+    let mut rec = model_record(name, kind, members, &results);
     rec.tiers = Some(Tiers::of(&sets.validation, &results)).filter(|t| !t.is_empty());
     if let Some(sel) = &sets.selection {
-        rec.selection_tr = Some(scores(&run_model(sel, model, config)?).tr);
+        rec.selection_tr = Some(scores(&drive(sel)?).tr);
     }
     if let Some(x) = &sets.extra {
-        rec.extra_validation = Some(SetScores::of(x, &run_model(x, model, config)?));
+        rec.extra_validation = Some(SetScores::of(x, &drive(x)?));
     }
     Ok((results, rec))
+}
+
+/// The sensor-only baselines (Bug2, replanning on the sensed map) on every set, beside the
+/// learned models; none for a robot with a radius (they plan for the point robot).
+fn baseline_rows(sets: &ReproduceSets, config: &EpisodeConfig) -> Result<Vec<ModelRecord>> {
+    if !crate::protocols::is_point_robot(&sets.validation) {
+        return Ok(Vec::new());
+    }
+    [Baseline::Bug2, Baseline::Replan]
+        .into_iter()
+        .map(|b| {
+            let (_, rec) = scored_on_sets(b.name().into(), "baseline", Vec::new(), sets, |set| {
+                run_baseline(set, b, config)
+            })?;
+            Ok(rec)
+        })
+        .collect()
 }
 
 /// A spec's member tokens (`rf`, `xgb`, ...).

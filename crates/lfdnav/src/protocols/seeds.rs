@@ -185,6 +185,9 @@ pub struct SeedsSummary {
     pub expert: ModelSummary,
     /// The 26 models, in the paper's order.
     pub models: Vec<ModelSummary>,
+    /// The sensor-only baselines.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub baselines: Vec<ModelSummary>,
     /// The DAgger rows.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub dagger: Vec<ModelSummary>,
@@ -218,6 +221,11 @@ impl SeedsSummary {
             .map(|m| {
                 model(&|r| r.models.iter().find(|x| x.name == m.name && x.kind == m.kind), &m.name, &m.kind)
             })
+            .collect::<Result<Vec<_>>>()?;
+        let baselines = first
+            .baselines
+            .iter()
+            .map(|m| model(&|r| r.baselines.iter().find(|x| x.name == m.name), &m.name, &m.kind))
             .collect::<Result<Vec<_>>>()?;
         let dagger = first
             .dagger
@@ -259,6 +267,7 @@ impl SeedsSummary {
             extra_validation_episodes: first.extra_validation_episodes,
             expert,
             models,
+            baselines,
             dagger,
             selected: choice_summary(runs, |r| r.selected.as_ref()),
             best_optimistic: choice_summary(runs, |r| r.best_optimistic.as_ref()),
@@ -379,7 +388,7 @@ tr_wilson95_high,episodes,te_s_mean,te_s_ci95_low,te_s_ci95_high,tp_mean,tp_ci95
             interval(x.tp.as_ref(), 4),
         ));
     };
-    for m in std::iter::once(&s.expert).chain(&s.models).chain(&s.dagger) {
+    for m in std::iter::once(&s.expert).chain(&s.models).chain(&s.baselines).chain(&s.dagger) {
         for (set, summary) in
             [("validation", Some(&m.validation)), ("extra_validation", m.extra_validation.as_ref())]
         {
@@ -440,6 +449,7 @@ mod tests {
             class_weight: None,
             expert: Scores { tr: 100.0, te_s: None, tp: Some(60.0) },
             models: vec![rec],
+            baselines: vec![],
             dagger: vec![],
             expert_tiers: None,
             selection_episodes: 120,

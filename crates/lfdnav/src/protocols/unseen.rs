@@ -16,7 +16,7 @@ use crate::core::{
     generate, Category, Components, GeneratorConfig, MapSet, OccupancyGrid, Route, SonarConfig,
 };
 use crate::error::{invalid, Context, Error, Result};
-use crate::evaluation::{run_expert, run_model};
+use crate::evaluation::{run_baseline, run_expert, run_model, Baseline};
 use crate::loaded::LoadedSet;
 use crate::ml::persist::Model;
 use crate::protocols::dagger::{load_or_train, DaggerProtocol};
@@ -112,6 +112,39 @@ pub struct UnseenRun {
     pub maps: Vec<MapRow>,
     /// The DAgger model's first maze failure, if any.
     pub maze_failure: Option<Failure>,
+    /// Per family and learned model: its TR beside the replanning baseline's.
+    pub gaps: Vec<GapRow>,
+}
+
+impl UnseenRun {
+    /// What `lfdnav unseen --json` prints and `lfdnav.unseen()` returns: `seed`, `sonar_range`,
+    /// `families`, `rows`, `maps` and `gaps`.
+    pub fn report(&self) -> serde_json::Value {
+        serde_json::json!({
+            "seed": self.seed,
+            "sonar_range": self.sonar_range,
+            "families": self.families,
+            "rows": self.rows,
+            "maps": self.maps,
+            "gaps": self.gaps,
+        })
+    }
+}
+
+/// How far a learned model is from the sensor-only replanner on a family: the number future work
+/// should close.
+#[derive(Debug, Clone, Serialize)]
+pub struct GapRow {
+    /// Family name.
+    pub family: String,
+    /// `bc` or `dagger`.
+    pub model: String,
+    /// The model's TR, percent.
+    pub tr: f64,
+    /// The replanning baseline's TR, percent.
+    pub replan_tr: f64,
+    /// `replan_tr − tr`, points.
+    pub gap: f64,
 }
 
 /// `n` generated maps of `category`, `routes` random routes each (start heading: towards the goal),
@@ -280,6 +313,20 @@ pub fn unseen(p: &UnseenProtocol, progress: &dyn Progress) -> Result<UnseenRun> 
             model: "expert".into(),
             summary: Summary::from_results(&expert),
         });
+        // The sensor-only baselines plan for the point robot.
+        if crate::protocols::is_point_robot(&set) {
+            for b in [Baseline::Bug2, Baseline::Replan] {
+                let results = run_baseline(&set, b, &config)?;
+                rows.push(FamilyRow {
+                    family: family.clone(),
+                    model: b.name().into(),
+                    summary: Summary::from_results(&results),
+                });
+                for (map, summary) in per_map(&set, &results) {
+                    map_rows.push(MapRow { family: family.clone(), map, model: b.name().into(), summary });
+                }
+            }
+        }
         let mut failure = None;
         for (name, m) in models {
             let results = run_model(&set, m, &config)?;
@@ -305,7 +352,36 @@ pub fn unseen(p: &UnseenProtocol, progress: &dyn Progress) -> Result<UnseenRun> 
         progress.advance();
     }
     progress.finish();
-    Ok(UnseenRun { seed, sonar_range: sonar.max_range, families: names, rows, maps: map_rows, maze_failure })
+    let gaps = gaps(&rows);
+    Ok(UnseenRun {
+        seed,
+        sonar_range: sonar.max_range,
+        families: names,
+        rows,
+        maps: map_rows,
+        maze_failure,
+        gaps,
+    })
+}
+
+/// Each learned model's gap to the replanner, per family (none where the replanner did not run).
+fn gaps(rows: &[FamilyRow]) -> Vec<GapRow> {
+    let tr = |family: &str, model: &str| {
+        rows.iter().find(|r| r.family == family && r.model == model).map(|r| r.summary.tr)
+    };
+    rows.iter()
+        .filter(|r| r.model == "bc" || r.model == "dagger")
+        .filter_map(|r| {
+            let replan_tr = tr(&r.family, "replan")?;
+            Some(GapRow {
+                family: r.family.clone(),
+                model: r.model.clone(),
+                tr: r.summary.tr,
+                replan_tr,
+                gap: replan_tr - r.summary.tr,
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]
