@@ -50,6 +50,9 @@ pub fn print_rounds(rounds: &[RoundRecord]) -> Result<()> {
 /// Runs `lfdnav dagger`.
 pub fn run(a: DaggerArgs) -> Result<ExitCode> {
     let protocol = dagger_protocol(&a.train, &a.world, a.seed)?;
+    if let Some(out) = &a.out {
+        crate::guard::check_dir_out("--out", out)?;
+    }
     let trained = dagger(&protocol, &Bars::new(a.json))?;
     let rounds = &trained.run.rounds;
     let meta = trained.report(&protocol);

@@ -16,6 +16,12 @@ use crate::output::{out, outln, print_json, Table};
 pub fn run(a: DemosArgs) -> Result<ExitCode> {
     let t0 = std::time::Instant::now();
     let options = map_options(&a.robot)?;
+    crate::guard::check_file_out("--out", &a.out)?;
+    let routes_file =
+        a.routes.clone().or_else(|| a.maps.as_ref().map(|m| m.join(lfdnav_core::mapset::ROUTES_FILE)));
+    if let Some(r) = &routes_file {
+        crate::guard::refuse_overwriting_inputs("--out", &a.out, &[("routes file", r)])?;
+    }
     let set = map_set(
         a.maps.as_deref(),
         a.routes.as_deref(),

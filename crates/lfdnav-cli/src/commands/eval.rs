@@ -154,6 +154,9 @@ pub fn print_table(expert: &Scores, records: &[ModelRecord]) -> Result<()> {
 
 /// Runs `lfdnav eval`.
 pub fn run(a: EvalArgs) -> Result<ExitCode> {
+    if let Some(r) = &a.render {
+        crate::guard::check_dir_out("--render", r)?;
+    }
     let sampling = a.sample_temperature.map(|t| ActionSampling::new(t, a.sample_floor)).transpose()?;
     let files = if a.policy.is_some() { vec![] } else { model_files(&a.model)? };
     let models = files

@@ -50,6 +50,14 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
         MapsCommand::Resample { map, cell_size, out, routes, routes_out, json } => {
             let size: lfdnav_core::Length =
                 cell_size.parse().map_err(|e| anyhow::anyhow!("--cell-size {cell_size}: {e}"))?;
+            crate::guard::check_file_out("--out", &out)?;
+            crate::guard::refuse_overwriting_inputs("--out", &out, &[("--map", &map)])?;
+            if let Some(ro) = &routes_out {
+                crate::guard::check_file_out("--routes-out", ro)?;
+                let mut inputs = vec![("--map", map.as_path())];
+                inputs.extend(routes.as_deref().map(|r| ("--routes", r)));
+                crate::guard::refuse_overwriting_inputs("--routes-out", ro, &inputs)?;
+            }
             let r = lfdnav_core::resample::resample_map_file(&map, size, &out)?;
             let coarse_name = out.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
             let mut n_routes = None;
@@ -101,6 +109,10 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
             let loaded = RobotMap::load(&map, &options)?;
             let grid = &loaded.map;
             let out = out.unwrap_or_else(|| map.with_extension("render.png"));
+            crate::guard::check_file_out("--out", &out)?;
+            let mut inputs = vec![("--map", map.as_path())];
+            inputs.extend(routes.as_deref().map(|r| ("--routes", r)));
+            crate::guard::refuse_overwriting_inputs("--out", &out, &inputs)?;
             let name = map.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
             let mut trajectories = Vec::new();
             let mut endpoints = Vec::new();

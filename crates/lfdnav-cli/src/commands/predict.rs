@@ -13,6 +13,10 @@ use lfdnav::table::read_table;
 
 /// Runs `lfdnav predict`.
 pub fn run(a: PredictArgs) -> Result<ExitCode> {
+    if let Some(out) = &a.out {
+        crate::guard::check_file_out("--out", out)?;
+        crate::guard::refuse_overwriting_inputs("--out", out, &[("--model", &a.model), ("--data", &a.data)])?;
+    }
     let model = load_model(&a.model)?;
     // The model's feature set (by its number of features) says which columns to read.
     let set = model_features(&model, &a.model)?;

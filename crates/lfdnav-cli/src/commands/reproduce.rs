@@ -250,6 +250,7 @@ fn write_outputs(out: &Path, run: &mut ReproduceRun, sets: &ReproduceSets, t_all
 pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     let t_all = Instant::now();
     let protocol = reproduce_protocol(&a)?;
+    crate::guard::check_dir_out("--out", &a.out)?;
     let multi = !protocol.seeds.is_empty();
     let mut last: Option<ReproduceRun> = None;
     let summary = reproduce_seeds(&protocol, &Bars::new(a.json), &mut |sets, mut run| {

@@ -15,6 +15,7 @@ use crate::progress::Bars;
 
 /// Runs `lfdnav robustness`.
 pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
+    crate::guard::check_dir_out("--out", &a.out)?;
     let protocol = RobustnessProtocol {
         models: a.models.clone(),
         sigmas: a.sigmas.clone(),

@@ -26,6 +26,15 @@ pub fn run(a: TrainArgs) -> Result<ExitCode> {
         bail!("--test-fraction must lie strictly between 0 and 1, not {}", a.test_fraction);
     }
     let set: FeatureSet = a.features.parse()?;
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from(if a.all { "models" } else { "model.json" }));
+    if a.all {
+        crate::guard::check_dir_out("--out", &out)?;
+    } else {
+        crate::guard::check_file_out("--out", &out)?;
+    }
+    let mut inputs = vec![("--data", a.data.as_path())];
+    inputs.extend(a.test.as_deref().map(|t| ("--test", t)));
+    crate::guard::refuse_overwriting_inputs("--out", &out, &inputs)?;
     let data = read_table(&a.data, true, set)?.dataset(&a.data)?;
     let (train, test) = match &a.test {
         Some(t) => (data, read_table(t, true, set)?.dataset(t)?),
@@ -36,7 +45,6 @@ pub fn run(a: TrainArgs) -> Result<ExitCode> {
             train_test_split(&data, 1.0 - a.test_fraction, a.seed)
         }
     };
-    let out = a.out.clone().unwrap_or_else(|| PathBuf::from(if a.all { "models" } else { "model.json" }));
     let trained = train_all(&specs, &train, &test, &hyper, a.seed)?;
     let mut written = Vec::new();
     for t in &trained {

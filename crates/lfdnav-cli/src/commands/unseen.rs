@@ -68,6 +68,7 @@ fn render_failure(path: &Path, f: &Failure, label: &str) -> Result<String> {
 
 /// Runs `lfdnav unseen`.
 pub fn run(a: UnseenArgs) -> Result<ExitCode> {
+    crate::guard::check_dir_out("--out", &a.out)?;
     let protocol = UnseenProtocol {
         models: a.models.clone(),
         maps_per_family: a.maps_per_family,

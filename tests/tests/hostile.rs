@@ -1,0 +1,83 @@
+//! End-to-end hostile input against the real binary: outputs that would destroy an input are
+//! refused before any work, and the input is left byte for byte as it was.
+
+use std::path::Path;
+
+use lfdnav_tests::{run, stderr, write_set};
+
+/// Runs `args` in `dir`, asserts it fails naming `needle`, and that `kept` is unchanged.
+fn refused(dir: &Path, args: &[&str], needle: &str, kept: &str) {
+    let before = std::fs::read(dir.join(kept)).unwrap();
+    let o = run(dir, args);
+    assert!(!o.status.success(), "{args:?} should fail");
+    assert!(stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+    assert_eq!(std::fs::read(dir.join(kept)).unwrap(), before, "{args:?} changed {kept}");
+}
+
+#[test]
+fn an_out_that_is_an_input_is_refused_and_the_input_kept() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    write_set(&dir.join("maps"), "map,sx,sy,gx,gy,heading\na.map,1,1,14,14,\nb.map,1,1,14,14,\n");
+    let o = run(dir, &["demos", "--maps", "maps", "--out", "d.csv", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(
+        dir,
+        &[
+            "train",
+            "--data",
+            "d.csv",
+            "--model",
+            "rf",
+            "--set",
+            "n_estimators=2",
+            "--out",
+            "m.json",
+            "--quiet",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::create_dir(dir.join("sub")).unwrap();
+    let same = "same file as the input";
+    refused(dir, &["train", "--data", "d.csv", "--model", "rf", "--out", "d.csv", "--quiet"], same, "d.csv");
+    refused(
+        dir,
+        &["train", "--data", "d.csv", "--model", "rf", "--out", "sub/../d.csv", "--quiet"],
+        same,
+        "d.csv",
+    );
+    refused(dir, &["predict", "--model", "m.json", "--data", "d.csv", "--out", "m.json"], same, "m.json");
+    refused(dir, &["predict", "--model", "m.json", "--data", "d.csv", "--out", "./d.csv"], same, "d.csv");
+    refused(
+        dir,
+        &["demos", "--maps", "maps", "--out", "maps/routes.csv", "--quiet"],
+        same,
+        "maps/routes.csv",
+    );
+    refused(dir, &["maps", "show", "maps/a.map", "--out", "maps/a.map"], same, "maps/a.map");
+    #[cfg(unix)]
+    {
+        std::os::unix::fs::symlink(dir.join("d.csv"), dir.join("link.csv")).unwrap();
+        refused(
+            dir,
+            &["train", "--data", "d.csv", "--model", "rf", "--out", "link.csv", "--quiet"],
+            same,
+            "d.csv",
+        );
+    }
+    // An output of the wrong kind fails at once, before the work.
+    refused(
+        dir,
+        &["train", "--data", "d.csv", "--model", "rf", "--out", "sub", "--quiet"],
+        "is a folder",
+        "d.csv",
+    );
+    refused(
+        dir,
+        &["train", "--data", "d.csv", "--model", "rf", "--out", "d.csv/m.json", "--quiet"],
+        "is a file, not a folder",
+        "d.csv",
+    );
+    refused(dir, &["reproduce", "--maps", "maps", "--out", "m.json", "--quiet"], "is a file", "m.json");
+    refused(dir, &["dagger", "--maps", "maps", "--out", "m.json", "--quiet"], "is a file", "m.json");
+}
