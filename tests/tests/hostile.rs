@@ -80,4 +80,30 @@ fn an_out_that_is_an_input_is_refused_and_the_input_kept() {
     );
     refused(dir, &["reproduce", "--maps", "maps", "--out", "m.json", "--quiet"], "is a file", "m.json");
     refused(dir, &["dagger", "--maps", "maps", "--out", "m.json", "--quiet"], "is a file", "m.json");
+
+    // Counts and flags validated where they enter, before any work.
+    for (args, needle) in [
+        (&["--threads", "100000", "maps", "show", "maps/a.map"][..], "give 1 to 1024"),
+        (
+            &[
+                "train",
+                "--data",
+                "d.csv",
+                "--model",
+                "rf",
+                "--set",
+                "rf.n_estimators=4000000000",
+                "--out",
+                "x.json",
+            ],
+            "n_estimators",
+        ),
+        (&["dagger", "--maps", "maps", "--rollout-sigma", "nan", "--quiet"], "--rollout-sigma"),
+        (&["dagger", "--maps", "maps", "--rollout-sigma=-0.5", "--quiet"], "--rollout-sigma"),
+        (&["dagger", "--maps", "maps", "--rollout-slip", "inf", "--quiet"], "--rollout-slip"),
+    ] {
+        let o = run(dir, args);
+        assert!(!o.status.success() && stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
+    }
+    assert!(!dir.join("x.json").exists());
 }

@@ -5,6 +5,10 @@ mod args;
 mod commands;
 mod config;
 mod guard;
+
+/// The most worker threads `--threads` takes: beyond this, spawning them costs more than any
+/// machine gains (results never depend on the count).
+const MAX_THREADS: usize = 1024;
 mod output;
 mod plots;
 mod progress;
@@ -38,7 +42,11 @@ fn main() -> ExitCode {
 fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
     progress::set_quiet(cli.quiet);
     if let Some(n) = cli.threads {
-        anyhow::ensure!(n >= 1, "--threads must be at least 1");
+        anyhow::ensure!(
+            (1..=MAX_THREADS).contains(&n),
+            "--threads {n}: give 1 to {MAX_THREADS} (this machine has {} cores; results do not depend on it)",
+            std::thread::available_parallelism().map_or(1, |c| c.get())
+        );
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global()?;
     }
     match cli.command {

@@ -32,6 +32,11 @@
 //! # Ok::<(), lfdnav_ml::MlError>(())
 //! ```
 
+/// The most trees (or boosting rounds) an ensemble takes: checked by every ensemble's `check()`,
+/// so that a mistyped `n_estimators=4000000000` fails at once instead of growing memory for
+/// hours (the paper's forest has 100 trees; 100,000 of them on its data would need tens of GB).
+pub const MAX_ESTIMATORS: usize = 100_000;
+
 pub mod boost;
 pub mod classifier;
 pub mod dataset;

@@ -77,8 +77,11 @@ impl GradientBoostingParams {
     /// ```
     pub fn check(self) -> Result<GradientBoostingValidParams> {
         let p = &self;
-        if p.n_rounds == 0 {
-            return Err(invalid("n_rounds", "must be at least 1".into()));
+        if !(1..=crate::MAX_ESTIMATORS).contains(&p.n_rounds) {
+            return Err(invalid(
+                "n_rounds",
+                format!("{} is not in 1..={}", p.n_rounds, crate::MAX_ESTIMATORS),
+            ));
         }
         if !(p.learning_rate > 0.0 && p.learning_rate <= 1.0) {
             return Err(invalid("learning_rate", format!("{} is not in (0, 1]", p.learning_rate)));

@@ -52,10 +52,10 @@ impl<P> BaggingParams<P> {
     }
     /// Validates the parameters.
     pub fn check(self) -> Result<BaggingValidParams<P>> {
-        if self.n_estimators == 0 {
+        if !(1..=crate::MAX_ESTIMATORS).contains(&self.n_estimators) {
             return Err(MlError::InvalidParam {
                 name: "n_estimators".into(),
-                message: "must be >= 1".into(),
+                message: format!("{} is not in 1..={}", self.n_estimators, crate::MAX_ESTIMATORS),
             });
         }
         Ok(BaggingValidParams(self))

@@ -171,6 +171,30 @@ impl Trained {
 }
 
 impl DaggerProtocol {
+    /// Checks the settings that need no maps (so that a bad one fails before any loading) and
+    /// returns the parsed hyper-parameters, β schedule and feature set.
+    pub fn check(&self) -> Result<(HyperParams, BetaSchedule, FeatureSet)> {
+        let t = self;
+        let hyper = HyperParams::parse(&t.set)?;
+        let beta: BetaSchedule = t.beta_schedule.parse().context_with(|| "--beta-schedule")?;
+        let features: FeatureSet = t.features.parse().context_with(|| "--features")?;
+        if t.fresh_maps > 0 && t.fresh_routes == 0 {
+            invalid!("--fresh-routes must be at least 1");
+        }
+        if t.fresh_narrow > 0 && t.fresh_maps == 0 {
+            invalid!(
+                "--fresh-narrow {} needs --fresh-maps K (K ≥ 1): the narrow maps are added to the fresh maps",
+                t.fresh_narrow
+            );
+        }
+        for (name, v) in [("--rollout-slip", t.rollout_slip), ("--rollout-sigma", t.rollout_sigma)] {
+            if !(0.0..=1.0).contains(&v) {
+                invalid!("{name} must be a number in 0..=1, got {v}");
+            }
+        }
+        Ok((hyper, beta, features))
+    }
+
     /// The robot and map reading of `robot_radius` and `unknown`.
     pub fn map_options(&self) -> Result<crate::core::robotmap::MapOptions> {
         super::map_options(&self.robot_radius, &self.unknown)
@@ -181,6 +205,7 @@ impl DaggerProtocol {
 /// validation maps.
 pub fn dagger(protocol: &DaggerProtocol, progress: &dyn Progress) -> Result<Trained> {
     let spec = ModelSpec::parse(&protocol.model)?;
+    protocol.check()?;
     let sonar = sonar_config(protocol.sonar_range)?;
     let maps = protocol.maps.as_deref();
     let options = protocol.map_options()?;
@@ -205,25 +230,9 @@ pub fn train_loaded(
     progress: &dyn Progress,
 ) -> Result<Trained> {
     let seed = t.seed;
-    let hyper = HyperParams::parse(&t.set)?;
-    let beta: BetaSchedule = t.beta_schedule.parse().context_with(|| "--beta-schedule")?;
-    let features: FeatureSet = t.features.parse().context_with(|| "--features")?;
+    let (hyper, beta, features) = t.check()?;
     let robot_radius = train_set.worlds.iter().map(|w| w.robot_radius()).fold(0.0, f64::max);
     check_fresh_maps_radius(&robot_radius, robot_radius == 0.0, t.fresh_maps, "--fresh-maps")?;
-    if t.fresh_maps > 0 && t.fresh_routes == 0 {
-        invalid!("--fresh-routes must be at least 1");
-    }
-    if t.fresh_narrow > 0 && t.fresh_maps == 0 {
-        invalid!(
-            "--fresh-narrow {} needs --fresh-maps K (K ≥ 1): the narrow maps are added to the fresh maps",
-            t.fresh_narrow
-        );
-    }
-    for (name, v) in [("--rollout-slip", t.rollout_slip), ("--rollout-sigma", t.rollout_sigma)] {
-        if !(0.0..=1.0).contains(&v) {
-            invalid!("{name} must be a number in 0..=1, got {v}");
-        }
-    }
     let sonar = train_set.sonar();
     let config = DaggerConfig {
         iterations: t.iterations,
