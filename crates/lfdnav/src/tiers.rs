@@ -79,40 +79,37 @@ impl EpisodeScores {
     }
 }
 
-/// Scores per tier (a tier without episodes is absent).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-pub struct Tiers {
+/// One value per tier (a tier without episodes is absent): [`Tiers`] of one run's scores, or
+/// their summaries over seeds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PerTier<T> {
     /// The easy maps.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub easy: Option<EpisodeScores>,
+    #[serde(default = "none", skip_serializing_if = "Option::is_none")]
+    pub easy: Option<T>,
     /// The medium maps.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub medium: Option<EpisodeScores>,
+    #[serde(default = "none", skip_serializing_if = "Option::is_none")]
+    pub medium: Option<T>,
     /// The hard maps.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub hard: Option<EpisodeScores>,
+    #[serde(default = "none", skip_serializing_if = "Option::is_none")]
+    pub hard: Option<T>,
     /// The empty map.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub empty: Option<EpisodeScores>,
+    #[serde(default = "none", skip_serializing_if = "Option::is_none")]
+    pub empty: Option<T>,
 }
 
-impl Tiers {
-    /// The scores per tier of `results`, the episodes of `set`'s routes in route order.
-    pub fn of(set: &LoadedSet, results: &[EpisodeResult]) -> Tiers {
-        let tiers: Vec<Option<Tier>> = (0..set.n_routes()).map(|i| Tier::of_map(set.map_name(i))).collect();
-        let mut out = Tiers::default();
-        for t in Tier::ALL {
-            let mine: Vec<EpisodeResult> =
-                results.iter().zip(&tiers).filter(|(_, &x)| x == Some(t)).map(|(r, _)| r.clone()).collect();
-            if !mine.is_empty() {
-                *out.slot(t) = Some(EpisodeScores::of(&mine));
-            }
-        }
-        out
-    }
+fn none<T>() -> Option<T> {
+    None
+}
 
-    /// The scores of tier `t`.
-    pub fn get(&self, t: Tier) -> Option<&EpisodeScores> {
+impl<T> Default for PerTier<T> {
+    fn default() -> Self {
+        PerTier { easy: None, medium: None, hard: None, empty: None }
+    }
+}
+
+impl<T> PerTier<T> {
+    /// The value of tier `t`.
+    pub fn get(&self, t: Tier) -> Option<&T> {
         match t {
             Tier::Easy => self.easy.as_ref(),
             Tier::Medium => self.medium.as_ref(),
@@ -121,18 +118,29 @@ impl Tiers {
         }
     }
 
-    fn slot(&mut self, t: Tier) -> &mut Option<EpisodeScores> {
-        match t {
-            Tier::Easy => &mut self.easy,
-            Tier::Medium => &mut self.medium,
-            Tier::Hard => &mut self.hard,
-            Tier::Empty => &mut self.empty,
-        }
+    /// The tiers' values from `f` of each tier.
+    pub fn from_fn(mut f: impl FnMut(Tier) -> Option<T>) -> Self {
+        PerTier { easy: f(Tier::Easy), medium: f(Tier::Medium), hard: f(Tier::Hard), empty: f(Tier::Empty) }
     }
 
-    /// Whether no tier has episodes.
+    /// Whether no tier has a value.
     pub fn is_empty(&self) -> bool {
         Tier::ALL.iter().all(|&t| self.get(t).is_none())
+    }
+}
+
+/// Scores per tier of one set of episodes.
+pub type Tiers = PerTier<EpisodeScores>;
+
+impl Tiers {
+    /// The scores per tier of `results`, the episodes of `set`'s routes in route order.
+    pub fn of(set: &LoadedSet, results: &[EpisodeResult]) -> Tiers {
+        let tiers: Vec<Option<Tier>> = (0..set.n_routes()).map(|i| Tier::of_map(set.map_name(i))).collect();
+        PerTier::from_fn(|t| {
+            let mine: Vec<EpisodeResult> =
+                results.iter().zip(&tiers).filter(|(_, &x)| x == Some(t)).map(|(r, _)| r.clone()).collect();
+            (!mine.is_empty()).then(|| EpisodeScores::of(&mine))
+        })
     }
 }
 

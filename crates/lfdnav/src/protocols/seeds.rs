@@ -14,7 +14,7 @@ use crate::protocols::reproduce::{
 use crate::protocols::Progress;
 use crate::report::{Choice, ModelRecord, Results};
 use crate::stats::{PooledRate, SeedInterval};
-use crate::tiers::{EpisodeScores, Tier, Tiers};
+use crate::tiers::{EpisodeScores, PerTier, Tier, Tiers};
 
 /// The most seeds one run takes.
 pub const MAX_SEEDS: usize = 10_000;
@@ -80,45 +80,13 @@ impl ScoreSummary {
 }
 
 /// Per tier, summarised over seeds.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct TierSummaries {
-    /// The easy maps.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub easy: Option<ScoreSummary>,
-    /// The medium maps.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub medium: Option<ScoreSummary>,
-    /// The hard maps.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub hard: Option<ScoreSummary>,
-    /// The empty map.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub empty: Option<ScoreSummary>,
-}
+pub type TierSummaries = PerTier<ScoreSummary>;
 
-impl TierSummaries {
-    /// The summary per tier of one `Tiers` per seed.
-    pub fn of(per_seed: &[Tiers]) -> TierSummaries {
-        let tier = |t: Tier| {
-            ScoreSummary::of(&per_seed.iter().filter_map(|x| x.get(t).copied()).collect::<Vec<_>>())
-        };
-        TierSummaries {
-            easy: tier(Tier::Easy),
-            medium: tier(Tier::Medium),
-            hard: tier(Tier::Hard),
-            empty: tier(Tier::Empty),
-        }
-    }
-
-    /// The summary of tier `t`.
-    pub fn get(&self, t: Tier) -> Option<&ScoreSummary> {
-        match t {
-            Tier::Easy => self.easy.as_ref(),
-            Tier::Medium => self.medium.as_ref(),
-            Tier::Hard => self.hard.as_ref(),
-            Tier::Empty => self.empty.as_ref(),
-        }
-    }
+/// The summary per tier of one [`Tiers`] per seed.
+fn tier_summaries(per_seed: &[Tiers]) -> TierSummaries {
+    PerTier::from_fn(|t| {
+        ScoreSummary::of(&per_seed.iter().filter_map(|x| x.get(t).copied()).collect::<Vec<_>>())
+    })
 }
 
 /// A set's summary over seeds, overall and per tier.
@@ -254,7 +222,7 @@ impl SeedsSummary {
             members: Vec::new(),
             validation: SetSummary {
                 all: ScoreSummary::of(&expert_scores).expect("at least one run"),
-                tiers: TierSummaries::of(&expert_tiers),
+                tiers: tier_summaries(&expert_tiers),
             },
             selection_tr: None,
             extra_validation: set_summary(&expert_extra.iter().map(|x| (x.all, x.tiers)).collect::<Vec<_>>()),
@@ -278,7 +246,7 @@ impl SeedsSummary {
 
 fn set_summary(per_seed: &[(EpisodeScores, Tiers)]) -> Option<SetSummary> {
     let all = ScoreSummary::of(&per_seed.iter().map(|x| x.0).collect::<Vec<_>>())?;
-    Some(SetSummary { all, tiers: TierSummaries::of(&per_seed.iter().map(|x| x.1).collect::<Vec<_>>()) })
+    Some(SetSummary { all, tiers: tier_summaries(&per_seed.iter().map(|x| x.1).collect::<Vec<_>>()) })
 }
 
 fn model_summary(name: &str, kind: &str, members: &[String], recs: &[&ModelRecord]) -> ModelSummary {
