@@ -379,6 +379,10 @@ pub struct ReproduceArgs {
     /// the training routes (see `lfdnav dagger --fresh-maps`); 0 = the training routes.
     #[arg(long, value_name = "K", default_value_t = DEFAULT_FRESH_MAPS)]
     pub dagger_fresh_maps: usize,
+    /// Keep the 26 fitted models: `DIR/<spec>.json`, the files `lfdnav train --all` writes (with
+    /// `--seeds`, `DIR/seed-S/`). The folder is created and checked before any work.
+    #[arg(long, value_name = "DIR")]
+    pub save_models: Option<PathBuf>,
     /// Print results.json to stdout instead of the tables.
     #[arg(long)]
     pub json: bool,

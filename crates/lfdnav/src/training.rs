@@ -89,18 +89,25 @@ impl fmt::Display for ClassWeight {
     }
 }
 
-/// Held-out scores in percent (precision, recall and F1 weighted by class support).
+/// Held-out scores in percent: precision, recall and F1 weighted by class support, and their
+/// macro averages (every action counts the same). The support-weighted recall equals the
+/// accuracy by construction; the macro recall is the mean of the actions' recalls.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Metrics {
     /// Accuracy %.
     pub accuracy: f64,
     /// Support-weighted precision %.
     pub precision: f64,
-    /// Support-weighted recall %.
+    /// Support-weighted recall % (equal to the accuracy).
     pub recall: f64,
     /// Support-weighted F1 %.
     pub f1: f64,
-    /// Macro-averaged F1 % (every action counts the same).
+    /// Macro-averaged precision % (a class never predicted counts 0, scikit-learn's
+    /// `zero_division=0`).
+    pub macro_precision: f64,
+    /// Macro-averaged recall %.
+    pub macro_recall: f64,
+    /// Macro-averaged F1 %.
     pub macro_f1: f64,
 }
 
@@ -113,6 +120,8 @@ fn metrics(pred: &[usize], test: &Dataset) -> Result<Metrics> {
         precision: 100.0 * w.precision,
         recall: 100.0 * w.recall,
         f1: 100.0 * w.f1,
+        macro_precision: 100.0 * m.precision,
+        macro_recall: 100.0 * m.recall,
         macro_f1: 100.0 * m.f1,
     })
 }

@@ -7,6 +7,7 @@ pub mod expert;
 pub mod maps;
 pub mod predict;
 pub mod reproduce;
+pub mod reproduce_figures;
 pub mod robustness;
 pub mod train;
 pub mod unseen;

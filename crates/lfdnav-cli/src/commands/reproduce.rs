@@ -7,8 +7,6 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use lfdnav::core::episode::EpisodeResult;
-use lfdnav::loaded::LoadedSet;
 use lfdnav::protocols::reproduce::{ReproduceRun, ReproduceSets};
 use lfdnav::protocols::seeds::{reproduce_seeds, summary_csv, SeedsSummary};
 use lfdnav::report::{
@@ -17,111 +15,13 @@ use lfdnav::report::{
 };
 use lfdnav::results_md::results_md;
 use lfdnav::tiers::Tier;
-use lfdnav::training::Trained;
 
 use crate::args::ReproduceArgs;
+use crate::commands::reproduce_figures::{check_models_dir, figures, save_models, training_csv};
 use crate::config::reproduce_protocol;
 use crate::output::{fmt_f, out, outln, print_json, write_atomic, write_json, Table};
-use crate::plots::{grouped_bars, lines, trajectory_sheet, Series, TrajectoryPanel};
+use crate::plots::{lines, Series};
 use crate::progress::Bars;
-
-/// The training-metric figures (paper Figures 6–8) and TR per model.
-fn figures(out: &Path, trained: &[Trained], records: &[ModelRecord]) -> Result<()> {
-    let metric_series = |ts: &[&Trained]| {
-        vec![
-            Series { name: "accuracy".into(), values: ts.iter().map(|t| t.metrics.accuracy).collect() },
-            Series { name: "precision".into(), values: ts.iter().map(|t| t.metrics.precision).collect() },
-            Series { name: "recall".into(), values: ts.iter().map(|t| t.metrics.recall).collect() },
-            Series { name: "F1".into(), values: ts.iter().map(|t| t.metrics.f1).collect() },
-        ]
-    };
-    let label = |t: &Trained| {
-        if t.spec.kind() == "base" {
-            t.spec.name()
-        } else {
-            format!("{} {}", t.spec.kind(), t.spec.name())
-        }
-    };
-    let base: Vec<&Trained> = trained.iter().filter(|t| t.spec.kind() == "base").collect();
-    let votes: Vec<&Trained> = trained.iter().filter(|t| t.spec.kind() != "base").collect();
-    grouped_bars(
-        &out.join("fig6_training_base.png"),
-        "Training metrics of the base models (held-out split)",
-        "%",
-        &base.iter().map(|t| label(t)).collect::<Vec<_>>(),
-        &metric_series(&base),
-        Some(100.0),
-    )?;
-    grouped_bars(
-        &out.join("fig7_training_votes.png"),
-        "Training metrics of the voting ensembles (held-out split)",
-        "%",
-        &votes.iter().map(|t| label(t)).collect::<Vec<_>>(),
-        &metric_series(&votes),
-        Some(100.0),
-    )?;
-    grouped_bars(
-        &out.join("fig8_training_times.png"),
-        "Training time (votes: sum of their members')",
-        "seconds",
-        &trained.iter().map(label).collect::<Vec<_>>(),
-        &[Series { name: "fit seconds".into(), values: trained.iter().map(|t| t.fit_s).collect() }],
-        None,
-    )?;
-    let names: Vec<String> = records
-        .iter()
-        .map(|r| if r.kind == "base" { r.name.clone() } else { format!("{} {}", r.kind, r.name) })
-        .collect();
-    grouped_bars(
-        &out.join("tr_per_model.png"),
-        "Success rate TR on the 80 validation episodes",
-        "TR %",
-        &names,
-        &[
-            Series { name: "lfdnav".into(), values: records.iter().map(|r| r.tr).collect() },
-            Series {
-                name: "paper".into(),
-                values: records.iter().map(|r| paper_tr(&r.name, &r.kind).unwrap_or(f64::NAN)).collect(),
-            },
-        ],
-        Some(100.0),
-    )?;
-    Ok(())
-}
-
-/// Figure 9: trajectories of the best model and the expert on a few validation maps.
-fn trajectory_figure(
-    out: &Path,
-    val: &LoadedSet,
-    best: &str,
-    results: &[EpisodeResult],
-    expert: &[EpisodeResult],
-) -> Result<()> {
-    let wanted = ["easy_01.png", "medium_01.png", "hard_01.png", "empty.png"];
-    let mut panels = Vec::new();
-    for (i, r) in val.set.routes().iter().enumerate() {
-        let name = val.map_name(i);
-        if !wanted.contains(&name) || panels.iter().any(|p: &TrajectoryPanel| p.title.starts_with(name)) {
-            continue;
-        }
-        let grid = val.worlds[r.map].grid();
-        let cells = |e: &EpisodeResult| e.trajectory.iter().map(|p| (p.cell.x, p.cell.y)).collect::<Vec<_>>();
-        panels.push(TrajectoryPanel {
-            title: format!("{name} ({})", results[i].outcome.name()),
-            width: grid.width(),
-            height: grid.height(),
-            blocked: grid.cells().to_vec(),
-            paths: vec![(best.to_string(), cells(&results[i])), ("expert (A*)".into(), cells(&expert[i]))],
-            goal: (r.route.goal.x, r.route.goal.y),
-        });
-    }
-    trajectory_sheet(
-        &out.join("fig9_trajectories.png"),
-        &format!("Trajectories of {best} and the expert"),
-        &panels,
-        2,
-    )
-}
 
 fn dagger_label(r: &DaggerRecord) -> String {
     if r.model.kind == "base" {
@@ -202,27 +102,6 @@ fn print_dagger(runs: &[DaggerRecord], records: &[ModelRecord]) -> Result<()> {
     Ok(())
 }
 
-/// The training rows, the CSV of each model's held-out metrics.
-fn training_csv(trained: &[Trained]) -> String {
-    let mut s = String::from("model,kind,members,accuracy,precision,recall,f1,macro_f1,fit_s\n");
-    for t in trained {
-        let m = &t.metrics;
-        s.push_str(&format!(
-            "{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}\n",
-            t.spec.name(),
-            t.spec.kind(),
-            t.spec.members().iter().map(|b| b.token()).collect::<Vec<_>>().join("+"),
-            m.accuracy,
-            m.precision,
-            m.recall,
-            m.f1,
-            m.macro_f1,
-            t.fit_s
-        ));
-    }
-    s
-}
-
 /// Writes `results.json`, the tables, the figures and `timing.json` of a run into `out`.
 fn write_outputs(out: &Path, run: &mut ReproduceRun, sets: &ReproduceSets, t_all: Instant) -> Result<()> {
     let t = Instant::now();
@@ -232,13 +111,10 @@ fn write_outputs(out: &Path, run: &mut ReproduceRun, sets: &ReproduceSets, t_all
     write_atomic(&out.join("table2.csv"), |w| Ok(w.write_all(table2_csv(records).as_bytes())?))?;
     write_atomic(&out.join("table3.csv"), |w| Ok(w.write_all(table3_csv(records).as_bytes())?))?;
     write_atomic(&out.join("training.csv"), |w| Ok(w.write_all(training_csv(&run.trained).as_bytes())?))?;
-    figures(out, &run.trained, records)?;
+    figures(out, run, sets)?;
     if !run.results.dagger.is_empty() {
         dagger_outputs(out, &run.results.dagger)?;
     }
-    let best = &records[run.best];
-    let best_name = format!("{} {}", best.kind, best.name);
-    trajectory_figure(out, &sets.validation, &best_name, &run.episodes[run.best], &run.expert)?;
     run.timing.outputs_s = t.elapsed().as_secs_f64();
     run.timing.total_s = t_all.elapsed().as_secs_f64();
     write_json(&out.join("timing.json"), &run.timing)?;
@@ -251,10 +127,18 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     let t_all = Instant::now();
     let protocol = reproduce_protocol(&a)?;
     let multi = !protocol.seeds.is_empty();
+    if let Some(dir) = &a.save_models {
+        check_models_dir(dir)?;
+    }
     let mut last: Option<ReproduceRun> = None;
     let summary = reproduce_seeds(&protocol, &Bars::new(a.json), &mut |sets, mut run| {
         let dir = if multi { a.out.join(format!("seed-{}", run.results.seed)) } else { a.out.clone() };
         write_outputs(&dir, &mut run, sets, t_all).map_err(|e| lfdnav::Error::Invalid(format!("{e:#}")))?;
+        if let Some(models) = &a.save_models {
+            let models =
+                if multi { models.join(format!("seed-{}", run.results.seed)) } else { models.clone() };
+            save_models(&models, &run.trained).map_err(|e| lfdnav::Error::Invalid(format!("{e:#}")))?;
+        }
         last = Some(run);
         Ok(())
     })?;
