@@ -1,0 +1,153 @@
+//! End-to-end: the figures `lfdnav reproduce` writes are real pictures, `training.csv` carries the
+//! paper's values in its `paper_*` columns, and `--save-models` keeps 26 models that
+//! `lfdnav eval --model DIR` runs.
+
+use std::path::Path;
+
+use lfdnav_tests::{fails_cleanly, json, ok, run, write_set};
+
+/// A tiny training set and a validation set whose maps name tiers (`easy_a.map`, `hard_b.map`).
+fn tiny_maps(dir: &Path) {
+    let maps = dir.join("maps");
+    write_set(
+        &maps.join("train"),
+        "map,sx,sy,gx,gy,heading\na.map,1,1,14,14,\na.map,14,1,1,14,\na.map,1,12,13,2,\n\
+         b.map,1,1,14,14,\nb.map,14,14,1,1,\nb.map,2,8,14,6,\n",
+    );
+    let val = maps.join("validation");
+    write_set(&val, "");
+    std::fs::rename(val.join("a.map"), val.join("easy_a.map")).unwrap();
+    std::fs::rename(val.join("b.map"), val.join("hard_b.map")).unwrap();
+    std::fs::write(
+        val.join("routes.csv"),
+        "map,sx,sy,gx,gy,heading\neasy_a.map,1,14,14,1,\neasy_a.map,14,1,1,14,\n\
+         hard_b.map,14,1,1,14,\nhard_b.map,1,1,14,14,\n",
+    )
+    .unwrap();
+}
+
+const FAST: [&str; 8] =
+    ["--maps", "maps", "--dagger-rounds", "0", "--set", "n_estimators=3", "--selection-maps", "0"];
+
+/// The figures of one run's folder.
+const FIGURES: [&str; 7] = [
+    "fig1_2_sensing.png",
+    "fig5_validation_maps.png",
+    "fig6_training_base.png",
+    "fig7_training_votes.png",
+    "fig8_training_times.png",
+    "fig9_trajectories.png",
+    "tr_per_model.png",
+];
+
+/// Decodes a PNG: at least `min` pixels each way, and no colour covering 99.5 % of it.
+fn assert_picture(path: &Path, min: (u32, u32)) {
+    let img = image::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).to_rgb8();
+    let (w, h) = img.dimensions();
+    assert!(w >= min.0 && h >= min.1, "{}: {w}x{h}", path.display());
+    let mut counts = std::collections::HashMap::new();
+    for p in img.pixels() {
+        *counts.entry(p.0).or_insert(0usize) += 1;
+    }
+    let top = counts.values().max().copied().unwrap_or(0);
+    assert!(counts.len() > 8, "{}: {} colours", path.display(), counts.len());
+    assert!((top as f64) < 0.995 * (w * h) as f64, "{}: one colour covers nearly all of it", path.display());
+}
+
+fn csv_rows(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    let head: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines.map(|l| head.iter().cloned().zip(l.split(',').map(String::from)).collect()).collect()
+}
+
+#[test]
+fn reproduce_writes_every_figure_the_paper_columns_and_the_models() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    tiny_maps(dir);
+    let mut args = vec!["reproduce", "--out", "out", "--save-models", "models", "--quiet"];
+    args.extend(FAST);
+    ok(&run(dir, &args));
+    let sizes = [(1000, 500), (800, 300), (1000, 300), (1000, 600), (1000, 600), (800, 800), (1000, 600)];
+    for (f, min) in FIGURES.iter().zip(sizes) {
+        assert_picture(&dir.join("out").join(f), min);
+    }
+    // No temporary file left beside them.
+    for e in std::fs::read_dir(dir.join("out")).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!name.starts_with('.'), "left behind: {name}");
+    }
+
+    let rows = csv_rows(&dir.join("out/training.csv"));
+    assert_eq!(rows.len(), 26);
+    let head = std::fs::read_to_string(dir.join("out/training.csv")).unwrap();
+    assert!(
+        head.starts_with(
+            "model,kind,members,accuracy,precision_macro,recall_macro,f1_macro,precision_weighted,f1_weighted,\
+             fit_s,paper_accuracy,paper_precision,paper_fit_s\n"
+        ),
+        "{head}"
+    );
+    let cell = |name: &str, kind: &str, col: &str| {
+        let r = rows
+            .iter()
+            .find(|r| r["model"] == name && r["kind"] == kind)
+            .unwrap_or_else(|| panic!("{kind} {name}"));
+        r[col].clone()
+    };
+    assert_eq!(cell("RF", "base", "paper_accuracy"), "95.4");
+    assert_eq!(cell("RF", "base", "paper_fit_s"), "2.36");
+    assert_eq!(cell("XGB", "base", "paper_accuracy"), "95.2");
+    assert_eq!(cell("RF-XGB", "soft", "paper_precision"), "96");
+    assert_eq!(cell("ADA-BAC", "soft", "paper_precision"), "82");
+    assert_eq!(cell("RF-XGB-ADA", "hard", "paper_precision"), "95.6");
+    assert_eq!(cell("ADA-BAC", "hard", "paper_precision"), "73.5");
+    let given: usize = rows
+        .iter()
+        .map(|r| {
+            ["paper_accuracy", "paper_precision", "paper_fit_s"].iter().filter(|c| !r[**c].is_empty()).count()
+        })
+        .sum();
+    assert_eq!(given, 7, "only the paper's seven values are filled in");
+    // The macro recall is not the accuracy (the support-weighted recall would be).
+    assert!(rows.iter().any(|r| r["recall_macro"] != r["accuracy"]));
+
+    // The 26 models, loadable by `eval`.
+    let models: Vec<_> = std::fs::read_dir(dir.join("models")).unwrap().map(|e| e.unwrap().path()).collect();
+    assert_eq!(
+        models.iter().filter(|p| p.extension().is_some_and(|e| e == "json")).count(),
+        26,
+        "{models:?}"
+    );
+    assert!(dir.join("models/rf.json").exists() && dir.join("models/soft_rf+xgb.json").exists());
+    let e = json(&run(dir, &["eval", "--model", "models", "--maps", "maps/validation", "--json", "--quiet"]));
+    let evaluated = e["models"].as_array().unwrap();
+    assert_eq!(evaluated.len(), 26, "{e}");
+    assert!(evaluated.iter().all(|m| m["tr"].is_number()), "{e}");
+}
+
+#[test]
+fn save_models_is_checked_before_the_work_and_splits_by_seed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    tiny_maps(dir);
+    // A folder that cannot be created (its parent is a file): refused before any work.
+    std::fs::write(dir.join("file"), "").unwrap();
+    let mut args = vec!["reproduce", "--out", "out", "--save-models", "file/models", "--quiet"];
+    args.extend(FAST);
+    let o = run(dir, &args);
+    fails_cleanly(&o, "file/models");
+    assert!(!dir.join("out").exists(), "work started before the check");
+
+    let mut args = vec!["reproduce", "--out", "out", "--save-models", "models", "--seeds", "2", "--quiet"];
+    args.extend(FAST);
+    ok(&run(dir, &args));
+    for s in ["seed-0", "seed-1"] {
+        let n = std::fs::read_dir(dir.join("models").join(s)).unwrap().count();
+        assert_eq!(n, 26, "{s}");
+        for f in FIGURES {
+            assert!(dir.join("out").join(s).join(f).exists(), "{s}/{f}");
+        }
+    }
+}
