@@ -23,20 +23,48 @@ use crate::plots::{
     Mark, MeanLines, SensingScene, Series, PALETTE,
 };
 
-/// The paper's training figures (its text, section "Results"): model name, kind, accuracy %,
-/// precision %, fit seconds. The paper does not say how its precision is averaged.
-pub const PAPER_TRAINING: [(&str, &str, Option<f64>, Option<f64>, Option<f64>); 6] = [
-    ("RF", "base", Some(95.4), None, Some(2.36)),
-    ("XGB", "base", Some(95.2), None, None),
-    ("RF-XGB", "soft", None, Some(96.0), None),
-    ("ADA-BAC", "soft", None, Some(82.0), None),
-    ("RF-XGB-ADA", "hard", None, Some(95.6), None),
-    ("ADA-BAC", "hard", None, Some(73.5), None),
+/// One of the paper's training figures (its text, section "Results"), where it gives one.
+#[derive(Debug, Clone, Copy)]
+pub struct PaperTraining {
+    /// The model's name (`RF`, `RF-XGB`, ...).
+    pub name: &'static str,
+    /// `base`, `hard` or `soft`.
+    pub kind: &'static str,
+    /// Accuracy %.
+    pub accuracy: Option<f64>,
+    /// Precision % (the paper does not say how it is averaged).
+    pub precision: Option<f64>,
+    /// Fit seconds on the paper's machine.
+    pub fit_s: Option<f64>,
+}
+
+const fn paper(
+    name: &'static str,
+    kind: &'static str,
+    accuracy: Option<f64>,
+    precision: Option<f64>,
+    fit_s: Option<f64>,
+) -> PaperTraining {
+    PaperTraining { name, kind, accuracy, precision, fit_s }
+}
+
+/// The paper's training figures: RF and XGB accuracy, the best and worst soft and hard
+/// precision, RF's fit time.
+pub const PAPER_TRAINING: [PaperTraining; 6] = [
+    paper("RF", "base", Some(95.4), None, Some(2.36)),
+    paper("XGB", "base", Some(95.2), None, None),
+    paper("RF-XGB", "soft", None, Some(96.0), None),
+    paper("ADA-BAC", "soft", None, Some(82.0), None),
+    paper("RF-XGB-ADA", "hard", None, Some(95.6), None),
+    paper("ADA-BAC", "hard", None, Some(73.5), None),
 ];
 
 /// The paper's accuracy %, precision % and fit seconds of a model, where it gives them.
 pub fn paper_training(name: &str, kind: &str) -> (Option<f64>, Option<f64>, Option<f64>) {
-    PAPER_TRAINING.iter().find(|r| r.0 == name && r.1 == kind).map_or((None, None, None), |r| (r.2, r.3, r.4))
+    PAPER_TRAINING
+        .iter()
+        .find(|r| r.name == name && r.kind == kind)
+        .map_or((None, None, None), |r| (r.accuracy, r.precision, r.fit_s))
 }
 
 fn opt(v: Option<f64>) -> String {
@@ -500,7 +528,8 @@ fn sensing(out: &Path, val: &LoadedSet, expert: &[EpisodeResult]) -> Result<()> 
     // (score, route, pose): a sonar that sees the goal first, then more sonars on an obstacle
     // (up to 6), then a medium or hard map, then a goal at least 4 cells away; the first such
     // pose on ties.
-    let mut best: Option<((bool, usize, bool, bool), usize, Pose)> = None;
+    type Score = (bool, usize, bool, bool);
+    let mut best: Option<(Score, usize, Pose)> = None;
     for (i, e) in expert.iter().enumerate() {
         let world = val.world_of(i);
         let goal = routes[i].route.goal;
@@ -552,4 +581,66 @@ fn sensing(out: &Path, val: &LoadedSet, expert: &[EpisodeResult]) -> Result<()> 
             dr: o.dr(),
         },
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lfdnav::ml::Dataset;
+    use lfdnav::spec::{HyperParams, ModelSpec};
+    use lfdnav::training::train_all;
+
+    fn trained() -> Vec<Trained> {
+        let n = 300;
+        let x: Vec<f32> = (0..n * 11).map(|i| ((i * 7919) % 1000) as f32 / 100.0).collect();
+        let y: Vec<u32> = (0..n).map(|i| ((x[i * 11] + x[i * 11 + 3]) as u32) % 8).collect();
+        let data = Dataset::new(x, 11, y, 8).unwrap();
+        let hyper = HyperParams::parse(&["n_estimators=2".to_string()]).unwrap();
+        train_all(&ModelSpec::paper_models(), &data, &data, &hyper, 0).unwrap()
+    }
+
+    #[test]
+    fn models_follow_the_tables_and_the_csv_carries_the_papers_values() {
+        let t = trained();
+        let order = Order::of(&t);
+        let labels = |v: &[(usize, String)]| v.iter().map(|(_, l)| l.clone()).collect::<Vec<_>>();
+        assert_eq!(labels(&order.base), ["XGB", "ADA", "BAC", "RF"]);
+        let table3: Vec<String> = PAPER_TABLE3.iter().map(|r| r.1.to_string()).collect();
+        assert_eq!(labels(&order.hard), table3);
+        assert_eq!(labels(&order.soft), table3);
+        assert!(order.hard.iter().all(|(i, _)| t[*i].spec.kind() == "hard"));
+
+        let csv = training_csv(&t);
+        let mut lines = csv.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        assert_eq!(&head[10..], ["paper_accuracy", "paper_precision", "paper_fit_s"]);
+        let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+        assert_eq!(rows.len(), 26);
+        let row =
+            |name: &str, kind: &str| rows.iter().find(|r| r[0] == name && r[1] == kind).unwrap().clone();
+        assert_eq!(&row("RF", "base")[10..], ["95.4", "", "2.36"]);
+        assert_eq!(&row("RF-XGB-ADA", "hard")[10..], ["", "95.6", ""]);
+        assert_eq!(&row("RF-BAC", "soft")[10..], ["", "", ""]);
+        // Macro precision and recall are what their columns say.
+        let rf = t.iter().find(|t| t.spec.name() == "RF").unwrap();
+        assert_eq!(row("RF", "base")[4], format!("{:.4}", rf.metrics.macro_precision));
+        assert_eq!(row("RF", "base")[5], format!("{:.4}", rf.metrics.macro_recall));
+    }
+
+    #[test]
+    fn models_dir_is_checked_and_filled() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("file"), "").unwrap();
+        let e = check_models_dir(&dir.path().join("file/sub")).unwrap_err();
+        assert!(format!("{e:#}").contains("file/sub"), "{e:#}");
+        let models = dir.path().join("models");
+        check_models_dir(&models).unwrap();
+        assert_eq!(std::fs::read_dir(&models).unwrap().count(), 0, "the probe is removed");
+        let t = trained();
+        save_models(&models, &t[..2]).unwrap();
+        for x in &t[..2] {
+            let path = models.join(format!("{}.json", x.spec.file_stem()));
+            lfdnav::model_file::load_model(&path).unwrap();
+        }
+    }
 }
