@@ -433,13 +433,10 @@ fn draw_bar_panel(
                     // The mean's value above the bars, one line per series, beside its line.
                     let (px, py) = c.backend_coord(&(m.clamp(lo, hi), -pad));
                     let y = py + 3 + (MEAN_LABEL_PX * si as u32) as i32;
-                    let (x, h) = if px < mid { (px + 5, HPos::Left) } else { (px - 5, HPos::Right) };
-                    root.draw(&Text::new(
-                        format!("mean {}: {m:.digits$}", s.name),
-                        (x, y),
-                        font(13).color(&colour).pos(Pos::new(h, VPos::Top)),
-                    ))
-                    .map_err(err(path))?;
+                    let text = format!("mean {}: {m:.digits$}", s.name);
+                    let w = text_width(root, &text, 12) as i32;
+                    let x = if px < mid { px + 5 } else { px - 5 - w };
+                    deferred.push(Deferred::Text(text, (x, y + 7), colour, true));
                 }
             }
         }
@@ -474,7 +471,7 @@ fn draw_bar_panel(
                     let (w, h) = root.estimate_text_size(&text, &font(12)).map_err(err(path))?;
                     root.draw(&Rectangle::new(
                         [(at.0 - 1, at.1 - h as i32 / 2 - 1), (at.0 + w as i32 + 1, at.1 + h as i32 / 2 + 1)],
-                        WHITE.mix(0.85).filled(),
+                        WHITE.filled(),
                     ))
                     .map_err(err(path))?;
                 }
