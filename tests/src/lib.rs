@@ -120,3 +120,20 @@ pub fn write_set(dir: &Path, routes: &str) {
     std::fs::write(dir.join("b.map"), map_text(&b)).unwrap();
     std::fs::write(dir.join("routes.csv"), routes).unwrap();
 }
+
+/// `v` without its timings (`te_s`, `fit_s`: wall times differ run to run), at any depth.
+pub fn untimed(v: &serde_json::Value) -> serde_json::Value {
+    fn strip(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(m) => {
+                m.retain(|k, _| k != "te_s" && k != "fit_s");
+                m.values_mut().for_each(strip);
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    let mut m = v.clone();
+    strip(&mut m);
+    m
+}

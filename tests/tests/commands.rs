@@ -173,22 +173,11 @@ fn reproduce_is_thread_count_independent() {
         ] {
             assert!(dir.join(&out).join(f).exists(), "{out}/{f} missing");
         }
-        let mut v: Value =
+        let v: Value =
             serde_json::from_str(&std::fs::read_to_string(dir.join(&out).join("results.json")).unwrap())
                 .unwrap();
         // Timings differ between runs; everything else must not.
-        v["expert"]["te_s"] = Value::Null;
-        for m in v["models"].as_array_mut().unwrap() {
-            m["te_s"] = Value::Null;
-            m["fit_s"] = Value::Null;
-        }
-        for d in v["dagger"].as_array_mut().unwrap() {
-            d["model"]["te_s"] = Value::Null;
-            d["model"]["fit_s"] = Value::Null;
-            for r in d["rounds"].as_array_mut().unwrap() {
-                r["fit_s"] = Value::Null;
-            }
-        }
+        let v = lfdnav_tests::untimed(&v);
         outs.push(v);
     }
     assert_eq!(outs[0], outs[1]);

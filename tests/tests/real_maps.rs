@@ -257,6 +257,6 @@ fn demonstrations_for_a_sized_robot() {
     assert!(!dir.join("x.csv").exists());
     fails_cleanly(
         &run(dir, &["demos", "--robot-radius", "1"]),
-        "--robot-radius applies to maps given with --maps",
+        "the radius applies to maps given with --maps",
     );
 }

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use lfdnav_tests::{run, stderr, write_set};
+use lfdnav_tests::{run, stderr, untimed, write_set};
 use serde_json::Value;
 
 fn tiny_maps(dir: &Path) {
@@ -26,23 +26,6 @@ fn read(path: &Path) -> Value {
 /// A results.json's models without their timings (which differ run to run), at any depth.
 fn models(v: &Value) -> Value {
     untimed(&v["models"])
-}
-
-/// `v` without its timings, at any depth.
-fn untimed(v: &Value) -> Value {
-    fn strip(v: &mut Value) {
-        match v {
-            Value::Object(m) => {
-                m.retain(|k, _| k != "te_s" && k != "fit_s");
-                m.values_mut().for_each(strip);
-            }
-            Value::Array(a) => a.iter_mut().for_each(strip),
-            _ => {}
-        }
-    }
-    let mut m = v.clone();
-    strip(&mut m);
-    m
 }
 
 const FAST: [&str; 12] = [

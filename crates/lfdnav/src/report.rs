@@ -85,13 +85,14 @@ pub struct ModelRecord {
     /// Held-out accuracy, percent.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub accuracy: Option<f64>,
-    /// Held-out macro precision, percent.
+    /// Held-out precision, support-weighted (scikit-learn's `average="weighted"`), percent;
+    /// `training.csv` has the macro averages too.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub precision: Option<f64>,
-    /// Held-out macro recall, percent.
+    /// Held-out recall, support-weighted: equal to the accuracy by construction, percent.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub recall: Option<f64>,
-    /// Held-out macro F1, percent.
+    /// Held-out F1, support-weighted, percent.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub f1: Option<f64>,
     /// Success rate, percent.
