@@ -426,14 +426,15 @@ fn best_index(records: &[ModelRecord], key: impl Fn(&ModelRecord) -> Option<f64>
         .unwrap_or(0)
 }
 
-/// The specs DAgger runs on: RF, XGB and the best behaviour-cloning vote (highest TR, the first
-/// in the paper's order on ties).
+/// The specs DAgger runs on: RF, XGB and the best behaviour-cloning vote (highest selection TR,
+/// or validation TR without a selection set; the first in the paper's order on ties).
 fn dagger_specs(records: &[ModelRecord]) -> Result<Vec<ModelSpec>> {
     let mut specs = vec![ModelSpec::parse("rf")?, ModelSpec::parse("xgb")?];
-    let best_vote =
-        records.iter().enumerate().filter(|(_, r)| r.kind != "base").max_by(|x, y| {
-            x.1.tr.partial_cmp(&y.1.tr).unwrap_or(std::cmp::Ordering::Equal).then(y.0.cmp(&x.0))
-        });
+    // Chosen like `selected`: on the selection episodes when they ran, else on the validation ones.
+    let key = |r: &ModelRecord| r.selection_tr.unwrap_or(r.tr);
+    let best_vote = records.iter().enumerate().filter(|(_, r)| r.kind != "base").max_by(|x, y| {
+        key(x.1).partial_cmp(&key(y.1)).unwrap_or(std::cmp::Ordering::Equal).then(y.0.cmp(&x.0))
+    });
     if let Some((_, r)) = best_vote {
         specs.push(ModelSpec::parse(&format!("{}:{}", r.kind, r.members.join("+")))?);
     }

@@ -117,6 +117,9 @@ pub struct ModelSummary {
     /// On the extra validation maps.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub extra_validation: Option<SetSummary>,
+    /// For a row whose model differs by seed (DAgger's best vote): each seed's `(seed, "kind name")`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub per_seed: Vec<(u64, String)>,
 }
 
 /// A chosen model (selected, or the optimistic best) over the seeds: which model each seed chose
@@ -195,15 +198,22 @@ impl SeedsSummary {
             .iter()
             .map(|m| model(&|r| r.baselines.iter().find(|x| x.name == m.name), &m.name, &m.kind))
             .collect::<Result<Vec<_>>>()?;
-        let dagger = first
-            .dagger
-            .iter()
-            .map(|d| {
-                model(
-                    &|r| r.dagger.iter().find(|x| x.spec == d.spec).map(|x| &x.model),
-                    &d.model.name,
-                    "dagger",
-                )
+        // DAgger rows by their place (RF, XGB, the best vote): the best vote may differ by seed.
+        let dagger = (0..first.dagger.len())
+            .map(|i| {
+                let recs: Vec<&ModelRecord> =
+                    runs.iter().filter_map(|r| r.dagger.get(i).map(|d| &d.model)).collect();
+                if recs.len() != runs.len() {
+                    invalid!("DAgger row {i}: in {} of {} runs", recs.len(), runs.len());
+                }
+                let same = recs.iter().all(|m| m.name == recs[0].name && m.kind == recs[0].kind);
+                if same {
+                    return Ok(model_summary(&recs[0].name, "dagger", &recs[0].members, &recs));
+                }
+                let mut m = model_summary("best vote", "dagger", &[], &recs);
+                m.per_seed =
+                    runs.iter().zip(&recs).map(|(r, x)| (r.seed, format!("{} {}", x.kind, x.name))).collect();
+                Ok(m)
             })
             .collect::<Result<Vec<_>>>()?;
         let expert_scores: Vec<EpisodeScores> = runs
@@ -225,6 +235,7 @@ impl SeedsSummary {
                 tiers: tier_summaries(&expert_tiers),
             },
             selection_tr: None,
+            per_seed: Vec::new(),
             extra_validation: set_summary(&expert_extra.iter().map(|x| (x.all, x.tiers)).collect::<Vec<_>>()),
         };
         Ok(SeedsSummary {
@@ -269,6 +280,7 @@ fn model_summary(name: &str, kind: &str, members: &[String], recs: &[&ModelRecor
         validation: set_summary(&validation).expect("one record per run"),
         selection_tr: SeedInterval::of(&selection),
         extra_validation: set_summary(&extra),
+        per_seed: Vec::new(),
     }
 }
 
@@ -426,6 +438,28 @@ mod tests {
             extra_validation_episodes: 0,
             expert_extra_validation: None,
         }
+    }
+
+    #[test]
+    fn a_dagger_row_whose_model_differs_by_seed_is_summarised_by_its_place() {
+        let mut runs = [results(0, 85.0, 68), results(1, 87.5, 70)];
+        for (r, name) in runs.iter_mut().zip(["RF-BAC", "RF-ADA"]) {
+            let mut model = r.models[0].clone();
+            model.name = name.into();
+            model.kind = "soft".into();
+            r.dagger.push(crate::report::DaggerRecord {
+                spec: format!("soft:{name}"),
+                beta_schedule: "constant:0.5".into(),
+                rounds: vec![],
+                model,
+            });
+        }
+        let s = SeedsSummary::of(&runs).unwrap();
+        assert_eq!(s.dagger.len(), 1);
+        assert_eq!((s.dagger[0].name.as_str(), s.dagger[0].validation.all.tr.mean), ("best vote", 86.25));
+        assert_eq!(s.dagger[0].per_seed, [(0, "soft RF-BAC".to_string()), (1, "soft RF-ADA".into())]);
+        runs[1].dagger.clear();
+        assert!(SeedsSummary::of(&runs).unwrap_err().to_string().contains("DAgger row 0: in 1 of 2 runs"));
     }
 
     #[test]
