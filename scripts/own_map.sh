@@ -30,3 +30,6 @@ set -x
 "$lfdnav" train --data "$work/demos.csv" --model rf --out "$work/rf.json" --quiet
 rm -f "$out"/episodes/*.png
 "$lfdnav" eval --model "$work/rf.json" --maps "$out/coarse" --render "$out/episodes" --render-on "$map" --quiet
+# 4. The sensor-only baselines on the same floor plan.
+"$lfdnav" eval --policy replan --maps "$out/coarse"
+"$lfdnav" eval --policy bug2 --maps "$out/coarse"

@@ -202,6 +202,17 @@ fn resampled_floor_plan_runs_the_papers_policy() {
     let (l, lm) = (first["length"].as_f64().unwrap(), first["length_m"].as_f64().unwrap());
     assert!((lm - 0.25 * l).abs() < 1e-9, "{first}");
     assert_eq!(e["expert"]["tr"], 100.0);
+    // The sensor-only baselines drive the same coarse floor plan, with its path lengths in metres.
+    for policy in ["replan", "bug2"] {
+        let b = json(&run(dir, &["eval", "--policy", policy, "--maps", plan.to_str().unwrap(), "--json"]));
+        let row = &b["models"][0];
+        assert_eq!((row["name"].as_str(), row["kind"].as_str()), (Some(policy), Some("baseline")), "{b}");
+        assert_eq!(row["outcomes"]["collision"], 0, "{policy} never collides: {b}");
+        if policy == "replan" {
+            assert_eq!(row["tr"], 100.0, "{b}");
+        }
+        assert!(row["episodes"][0]["length_m"].as_f64().is_some(), "{b}");
+    }
     let mut renders: Vec<String> = std::fs::read_dir(dir.join("renders"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
