@@ -30,7 +30,7 @@ const FAST: [&str; 8] =
     ["--maps", "maps", "--dagger-rounds", "0", "--set", "n_estimators=3", "--selection-maps", "0"];
 
 /// The figures of one run's folder.
-const FIGURES: [&str; 7] = [
+const FIGURES: [&str; 8] = [
     "fig1_2_sensing.png",
     "fig5_validation_maps.png",
     "fig6_training_base.png",
@@ -38,6 +38,7 @@ const FIGURES: [&str; 7] = [
     "fig8_training_times.png",
     "fig9_trajectories.png",
     "tr_per_model.png",
+    "tr_per_tier.png",
 ];
 
 /// Decodes a PNG: at least `min` pixels each way, and no colour covering 99.5 % of it.

@@ -175,6 +175,7 @@ pub fn figures(out: &Path, run: &ReproduceRun, sets: &ReproduceSets) -> Result<(
     let order = Order::of(&run.trained);
     training_figures(out, &run.trained, &order)?;
     tr_figure(out, &run.results.models, &order)?;
+    tier_figure(out, &run.results, &order)?;
     maps_figure(out, &sets.validation)?;
     let chosen = run.selected.unwrap_or(run.best);
     let how =
@@ -313,6 +314,54 @@ fn training_figures(out: &Path, trained: &[Trained], order: &Order) -> Result<()
         },
     )?;
     Ok(())
+}
+
+/// `tr_per_tier.png`: TR of every model (and of the sensor-only baselines) per tier of the
+/// validation episodes; nothing when the maps' names name no tier.
+fn tier_figure(out: &Path, results: &lfdnav::report::Results, order: &Order) -> Result<()> {
+    let records = &results.models;
+    if records.iter().all(|r| r.tiers.is_none()) {
+        return Ok(());
+    }
+    let tier_series = |rows: &[&ModelRecord]| -> Vec<Series> {
+        Tier::ALL
+            .iter()
+            .map(|&t| Series {
+                name: t.name().into(),
+                values: rows
+                    .iter()
+                    .map(|r| r.tiers.as_ref().and_then(|x| x.get(t)).map_or(f64::NAN, |x| x.tr))
+                    .collect(),
+            })
+            .collect()
+    };
+    let panel = |title: &str, rows: Vec<&ModelRecord>| BarPanel {
+        title: title.into(),
+        categories: rows.iter().map(|r| record_label(r)).collect(),
+        series: tier_series(&rows),
+        paper: Vec::new(),
+    };
+    let pick = |idx: &[(usize, String)]| idx.iter().map(|(i, _)| &records[*i]).collect::<Vec<_>>();
+    let mut panels = Vec::new();
+    if !results.baselines.is_empty() {
+        panels.push(panel("sensor-only baselines (no learning)", results.baselines.iter().collect()));
+    }
+    panels.push(panel("base models", pick(&order.base)));
+    panels.push(panel("hard voting", pick(&order.hard)));
+    panels.push(panel("soft voting", pick(&order.soft)));
+    bar_chart(
+        &out.join("tr_per_tier.png"),
+        &BarChart {
+            title: "Success rate TR per tier of the validation maps (26 episodes a tier, 2 on the empty map)"
+                .into(),
+            value_desc: "TR %, axis from 0 to 100 %".into(),
+            range: (0.0, 100.0),
+            panels,
+            means: MeanLines::None,
+            digits: 0,
+            paper_label: String::new(),
+        },
+    )
 }
 
 /// `tr_per_model.png`: TR of every model on the validation episodes beside the paper's.
