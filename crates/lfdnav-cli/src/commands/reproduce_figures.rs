@@ -342,6 +342,12 @@ fn tier_figure(out: &Path, results: &lfdnav::report::Results, order: &Order) -> 
         paper: Vec::new(),
     };
     let pick = |idx: &[(usize, String)]| idx.iter().map(|(i, _)| &records[*i]).collect::<Vec<_>>();
+    let counts = Tier::ALL
+        .iter()
+        .filter_map(|&t| records[0].tiers.as_ref()?.get(t).map(|x| format!("{} {}", t.name(), x.episodes)))
+        .collect::<Vec<_>>()
+        .join(", ")
+        + " episodes";
     let mut panels = Vec::new();
     if !results.baselines.is_empty() {
         panels.push(panel("sensor-only baselines (no learning)", results.baselines.iter().collect()));
@@ -352,8 +358,7 @@ fn tier_figure(out: &Path, results: &lfdnav::report::Results, order: &Order) -> 
     bar_chart(
         &out.join("tr_per_tier.png"),
         &BarChart {
-            title: "Success rate TR per tier of the validation maps (26 episodes a tier, 2 on the empty map)"
-                .into(),
+            title: format!("Success rate TR per tier of the validation maps ({counts})"),
             value_desc: "TR %, axis from 0 to 100 %".into(),
             range: (0.0, 100.0),
             panels,
