@@ -208,7 +208,10 @@ impl SeedsSummary {
                 }
                 let same = recs.iter().all(|m| m.name == recs[0].name && m.kind == recs[0].kind);
                 if same {
-                    return Ok(model_summary(&recs[0].name, "dagger", &recs[0].members, &recs));
+                    let m = recs[0];
+                    let name =
+                        if m.kind == "base" { m.name.clone() } else { format!("{} {}", m.kind, m.name) };
+                    return Ok(model_summary(&name, "dagger", &m.members, &recs));
                 }
                 let mut m = model_summary("best vote", "dagger", &[], &recs);
                 m.per_seed =
