@@ -19,12 +19,13 @@ use crate::plots::{grouped_bars, Series};
 use crate::progress::Bars;
 
 /// The outcome columns that end every table of `unseen`, and their cells for one summary.
-const OUTCOME_COLUMNS: [&str; 5] = ["episodes", "TR %", "collision", "loop", "step limit"];
+const OUTCOME_COLUMNS: [&str; 6] = ["episodes", "TR %", "TP", "collision", "loop", "step limit"];
 
-fn outcome_cells(s: &Summary) -> [String; 5] {
+fn outcome_cells(s: &Summary) -> [String; 6] {
     [
         s.episodes.to_string(),
         fmt_f(s.tr, 2),
+        s.tp.map(|v| fmt_f(v, 2)).unwrap_or_else(|| "-".into()),
         s.collisions.to_string(),
         s.loops.to_string(),
         s.step_limits.to_string(),
@@ -32,10 +33,11 @@ fn outcome_cells(s: &Summary) -> [String; 5] {
 }
 
 /// The outcome columns that end every CSV of `unseen`, and their values for one summary.
-const OUTCOME_CSV_HEADER: &str = "episodes,tr,collisions,loops,step_limits";
+const OUTCOME_CSV_HEADER: &str = "episodes,tr,collisions,loops,step_limits,tp";
 
 fn outcome_csv(s: &Summary) -> String {
-    format!("{},{},{},{},{}", s.episodes, s.tr, s.collisions, s.loops, s.step_limits)
+    let tp = s.tp.map(|v| v.to_string()).unwrap_or_default();
+    format!("{},{},{},{},{},{tp}", s.episodes, s.tr, s.collisions, s.loops, s.step_limits)
 }
 
 /// Draws a failing episode beside the expert's, and says which it is.
