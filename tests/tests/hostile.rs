@@ -106,4 +106,13 @@ fn an_out_that_is_an_input_is_refused_and_the_input_kept() {
         assert!(!o.status.success() && stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));
     }
     assert!(!dir.join("x.json").exists());
+    // A size from a file's header is checked before anything is allocated.
+    std::fs::write(dir.join("huge.map"), "type octile\nheight 1000000000\nwidth 1000000000\nmap\n").unwrap();
+    let o = run(dir, &["maps", "show", "huge.map", "--out", "huge.png"]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("huge.map:4: a 1000000000x1000000000 map is too large"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.join("huge.png").exists());
 }

@@ -63,8 +63,32 @@ pub struct OccupancyGrid {
     blocked: Vec<bool>,
 }
 
+/// The most cells a map may have: 10⁸, a 10,000 × 10,000 map. Sizes read from a file or given by
+/// a caller are checked against it ([`OccupancyGrid::check_size`]) before anything is allocated.
+pub const MAX_MAP_CELLS: usize = 100_000_000;
+
 impl OccupancyGrid {
-    /// An all-free grid of `width` × `height` cells.
+    /// Errors unless a `width` × `height` map is non-empty and within [`MAX_MAP_CELLS`] (checked
+    /// arithmetic: sizes whose product overflows are refused, not wrapped).
+    ///
+    /// ```
+    /// use lfdnav_core::OccupancyGrid;
+    /// assert!(OccupancyGrid::check_size(10_000, 10_000).is_ok());
+    /// assert!(OccupancyGrid::check_size(1 << 40, 1 << 40).unwrap_err().to_string().contains("at most 100000000 cells"));
+    /// assert!(OccupancyGrid::check_size(0, 5).is_err());
+    /// ```
+    pub fn check_size(width: usize, height: usize) -> Result<()> {
+        match width.checked_mul(height) {
+            Some(0) => Err(Error::Invalid(format!("a map needs at least one cell, not {width}x{height}"))),
+            Some(n) if n <= MAX_MAP_CELLS => Ok(()),
+            _ => Err(Error::Invalid(format!(
+                "a {width}x{height} map is too large: at most {MAX_MAP_CELLS} cells (10,000 x 10,000)"
+            ))),
+        }
+    }
+
+    /// An all-free grid of `width` × `height` cells (sizes from outside are first checked with
+    /// [`OccupancyGrid::check_size`]).
     pub fn new(width: usize, height: usize) -> Self {
         OccupancyGrid { width, height, blocked: vec![false; width * height] }
     }

@@ -33,11 +33,7 @@ impl PyMap {
     /// An empty (obstacle-free) map of `width × height` cells.
     #[new]
     fn new(width: usize, height: usize) -> PyResult<Self> {
-        if width == 0 || height == 0 {
-            return Err(PyValueError::new_err(format!(
-                "a map needs at least one cell, not {width}x{height}"
-            )));
-        }
+        OccupancyGrid::check_size(width, height).map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(PyMap { grid: OccupancyGrid::new(width, height) })
     }
 

@@ -78,6 +78,7 @@ pub fn parse_map(text: &str, path: &Path) -> Result<OccupancyGrid> {
     let (Some(w), Some(h)) = (width, height) else {
         return Err(Error::parse(path, last_line, "header lacks `width` or `height`"));
     };
+    OccupancyGrid::check_size(w, h).map_err(|e| Error::parse(path, last_line, e.to_string()))?;
     let mut cells = Vec::with_capacity(w * h);
     let mut rows = 0;
     for (no, line) in lines {
