@@ -115,4 +115,22 @@ fn an_out_that_is_an_input_is_refused_and_the_input_kept() {
         stderr(&o)
     );
     assert!(!dir.join("huge.png").exists());
+    // A scenario must be for the map it is run on, its queries inside it.
+    let data = lfdnav_tests::workspace_root().join("crates/lfdnav-core/tests/data/movingai");
+    let scen = std::fs::read_to_string(data.join("arena.map.scen")).unwrap();
+    let other: String =
+        scen.lines().take(2).map(|l| l.replacen("arena.map", "lak303d.map", 1) + "\n").collect();
+    std::fs::write(dir.join("other.scen"), other).unwrap();
+    let arena = data.join("arena.map");
+    let o = run(dir, &["expert", "--map", arena.to_str().unwrap(), "--scen", "other.scen"]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("other.scen:2: query is for map lak303d.map"),
+        "{}",
+        stderr(&o)
+    );
+    let mut fields: Vec<String> = scen.lines().nth(1).unwrap().split('\t').map(String::from).collect();
+    fields[4] = "4000".into();
+    std::fs::write(dir.join("outside.scen"), format!("version 1\n{}\n", fields.join("\t"))).unwrap();
+    let o = run(dir, &["expert", "--map", arena.to_str().unwrap(), "--scen", "outside.scen"]);
+    assert!(!o.status.success() && stderr(&o).contains("outside.scen:2: start (4000,"), "{}", stderr(&o));
 }

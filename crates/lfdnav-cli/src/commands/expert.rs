@@ -95,6 +95,29 @@ pub fn run(a: ExpertArgs) -> Result<ExitCode> {
                     grid.height()
                 );
             }
+            let file = a.map.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            if q.map_name() != file {
+                bail!(
+                    "{}:{}: query is for map {}, not {} (give the scenario of this map)",
+                    scen.display(),
+                    i + 2,
+                    q.map_name(),
+                    a.map.display()
+                );
+            }
+            for (cell, what) in [(q.start, "start"), (q.goal, "goal")] {
+                if !grid.contains(cell) {
+                    bail!(
+                        "{}:{}: {what} ({}, {}) is outside the {}x{} map",
+                        scen.display(),
+                        i + 2,
+                        cell.x,
+                        cell.y,
+                        grid.width(),
+                        grid.height()
+                    );
+                }
+            }
             let length = search.search(&graph, q.start, q.goal).map(|p| p.length);
             let ok = length.is_some_and(|l| (l - q.optimal_length).abs() <= 1e-4 * q.optimal_length.max(1.0));
             mismatches += usize::from(!ok);
