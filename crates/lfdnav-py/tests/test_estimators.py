@@ -201,3 +201,27 @@ def test_check_estimator(est):
     passed = [r for r in results if r["status"] == "passed"]
     assert len(passed) >= 50, f"only {len(passed)} checks ran"
     assert all(r["status"] == "skipped" for r in results if r["status"] != "passed")
+
+
+def test_fits_from_two_threads_leave_one_consistent_model():
+    """fit releases the interpreter: two threads fitting one estimator with different label sets
+    must each leave classes_ and the model from the same fit (the estimator's lock)."""
+    import threading
+
+    rng = np.random.RandomState(0)
+    X = rng.rand(3000, 4)
+    y2 = (X[:, 0] > 0.5).astype(int)
+    y3 = np.minimum((X[:, 1] * 3).astype(int), 2) + 10
+    est = lfdnav.RandomForestClassifier(n_estimators=20, random_state=0)
+    # Without the lock 4 of 20 rounds came out inconsistent.
+    for _ in range(20):
+        threads = [threading.Thread(target=est.fit, args=(X, y)) for y in (y2, y3)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        proba = est.predict_proba(X[:10])
+        assert proba.shape[1] == len(est.classes_) == est._native.n_classes
+        assert set(est.predict(X)) <= set(est.classes_)
+    import pickle
+    assert pickle.loads(pickle.dumps(est)).predict(X[:5]).tolist() == est.predict(X[:5]).tolist()

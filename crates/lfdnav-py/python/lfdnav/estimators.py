@@ -16,6 +16,9 @@ from __future__ import annotations
 import inspect
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
+import threading
+import weakref
+
 import numpy as np
 
 from . import _lfdnav
@@ -144,6 +147,22 @@ def _as_float32(X: np.ndarray) -> np.ndarray:
     return X32
 
 
+_LOCKS: "weakref.WeakKeyDictionary[Any, threading.RLock]" = weakref.WeakKeyDictionary()
+_LOCKS_GUARD = threading.Lock()
+
+
+def _lock_of(estimator: Any) -> "threading.RLock":
+    """The lock that makes one estimator's ``fit`` and its readers one at a time: a fit releases
+    the interpreter while Rust works, so without it two threads fitting one estimator could leave
+    one fit's ``classes_`` beside the other's model (``tests/test_estimators.py``). Kept outside
+    the instance, so that cloning and pickling see only the estimator's own state."""
+    with _LOCKS_GUARD:
+        lock = _LOCKS.get(estimator)
+        if lock is None:
+            lock = _LOCKS[estimator] = threading.RLock()
+        return lock
+
+
 class _NativeClassifier(ClassifierMixin, BaseEstimator):
     """Common machinery: validation, label mapping, the native model, pickling, saving."""
 
@@ -202,24 +221,28 @@ class _NativeClassifier(ClassifierMixin, BaseEstimator):
 
     # ---- scikit-learn API -------------------------------------------------------------------
     def fit(self, X: Any, y: Any) -> "_NativeClassifier":
-        """Fits on ``X`` (n, k) and labels ``y`` (n,); returns ``self``."""
-        X32, y = self._validate_Xy(X, y)
-        self.classes_, y_idx = np.unique(y, return_inverse=True)
-        if len(self.classes_) < self._min_classes:
-            raise ValueError(f"{type(self).__name__} needs at least {self._min_classes} classes; y has one class "
-                             f"({self.classes_[0]!r})")
-        self._native = self._fit_native(X32, y_idx.reshape(-1), len(self.classes_))
-        return self
+        """Fits on ``X`` (n, k) and labels ``y`` (n,); returns ``self``. Safe to call from several
+        threads on one estimator: the fits run one at a time and each leaves a consistent model."""
+        with _lock_of(self):
+            X32, y = self._validate_Xy(X, y)
+            self.classes_, y_idx = np.unique(y, return_inverse=True)
+            if len(self.classes_) < self._min_classes:
+                raise ValueError(f"{type(self).__name__} needs at least {self._min_classes} classes; y has one "
+                                 f"class ({self.classes_[0]!r})")
+            self._native = self._fit_native(X32, y_idx.reshape(-1), len(self.classes_))
+            return self
 
     def predict_proba(self, X: Any) -> np.ndarray:
         """Class probabilities, shape (n, len(classes_)), columns in ``classes_`` order."""
-        check_is_fitted(self, "_native")
-        return self._native.predict_proba(self._validate_X(X, reset=False))
+        with _lock_of(self):
+            check_is_fitted(self, "_native")
+            return self._native.predict_proba(self._validate_X(X, reset=False))
 
     def predict(self, X: Any) -> np.ndarray:
         """Predicted labels (values of ``classes_``)."""
-        check_is_fitted(self, "_native")
-        return self.classes_[self._native.predict(self._validate_X(X, reset=False))]
+        with _lock_of(self):
+            check_is_fitted(self, "_native")
+            return self.classes_[self._native.predict(self._validate_X(X, reset=False))]
 
     # ---- persistence ------------------------------------------------------------------------
     def save(self, path: str) -> None:
@@ -378,6 +401,10 @@ class VotingClassifier(_NativeClassifier):
 
     def fit(self, X: Any, y: Any) -> "VotingClassifier":
         """Fits a clone of every member on ``(X, y)`` and composes the vote; returns ``self``."""
+        with _lock_of(self):
+            return self._fit_vote(X, y)
+
+    def _fit_vote(self, X: Any, y: Any) -> "VotingClassifier":
         if self.voting not in ("hard", "soft"):
             raise ValueError(f"voting must be 'hard' or 'soft', not {self.voting!r}")
         named = self._named()
