@@ -94,6 +94,8 @@ fn corrupted_files_are_invalid_model_errors_with_places() {
     assert!(m.contains("estimators[1]") && m.contains("mixed"), "{m}");
     let m = corrupt(|v| v["model"]["estimators"][1]["mixed"] = json!([0.5, -0.5, 1.0]));
     assert!(m.contains("estimators[1]") && m.contains("finite and >= 0"), "{m}");
+    let m = corrupt(|v| v["model"]["estimators"][1]["mixed"] = json!([0.5, 0.5, 0.5]));
+    assert!(m.contains("estimators[1]") && m.contains("mixed[0]: probabilities sum to 1.5, not 1"), "{m}");
     // A tree cut short (its last leaf missing), and one with a node past its end.
     let m = corrupt(|v| {
         v["model"]["estimators"][2]["nodes"].as_array_mut().unwrap().pop();

@@ -302,6 +302,12 @@ fn from_preorder(r: TreeRepr) -> std::result::Result<DecisionTree, String> {
     if mixed.iter().any(|v| !v.is_finite() || *v < 0.0) {
         return Err("mixed: probabilities must be finite and >= 0".into());
     }
+    if let Some(j) = mixed.chunks(k).position(|p| !sums_to_one(p)) {
+        return Err(format!(
+            "mixed[{j}]: probabilities sum to {}, not 1",
+            mixed[j * k..(j + 1) * k].iter().sum::<f32>()
+        ));
+    }
     let n_mixed = mixed.len() / k;
     if codes.is_empty() {
         return Err("the tree has no nodes".into());
@@ -397,9 +403,17 @@ fn from_arrays(r: TreeRepr) -> std::result::Result<DecisionTree, String> {
         if p.iter().any(|v| !v.is_finite() || *v < 0.0) {
             return Err(format!("leaves[{j}]: probabilities must be finite and >= 0"));
         }
+        if !sums_to_one(p) {
+            return Err(format!("leaves[{j}]: probabilities sum to {}, not 1", p.iter().sum::<f32>()));
+        }
         values.extend_from_slice(p);
     }
     Ok(DecisionTree { nodes, values, n_features: r.n_features, n_classes: r.n_classes })
+}
+
+/// Whether a leaf's class probabilities sum to 1 (within 1e-3: they are stored as `f32`).
+fn sums_to_one(p: &[f32]) -> bool {
+    (p.iter().map(|&v| f64::from(v)).sum::<f64>() - 1.0).abs() <= 1e-3
 }
 
 #[cfg(test)]
