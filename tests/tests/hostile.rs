@@ -133,4 +133,27 @@ fn an_out_that_is_an_input_is_refused_and_the_input_kept() {
     std::fs::write(dir.join("outside.scen"), format!("version 1\n{}\n", fields.join("\t"))).unwrap();
     let o = run(dir, &["expert", "--map", arena.to_str().unwrap(), "--scen", "outside.scen"]);
     assert!(!o.status.success() && stderr(&o).contains("outside.scen:2: start (4000,"), "{}", stderr(&o));
+    // Inputs must be regular files: a device or a FIFO is refused before any read (no hang, no
+    // unbounded memory).
+    #[cfg(unix)]
+    {
+        assert!(std::process::Command::new("mkfifo").arg(dir.join("fifo.map")).status().unwrap().success());
+        let fifo = dir.join("fifo.map");
+        std::os::unix::fs::symlink("/dev/zero", dir.join("zero.png")).unwrap();
+        for args in [
+            vec!["train", "--data", "/dev/zero", "--model", "rf", "--out", "z.json"],
+            vec!["maps", "show", "zero.png", "--out", "z.png"],
+            vec!["maps", "show", fifo.to_str().unwrap(), "--out", "z.png"],
+            vec!["predict", "--model", "/dev/zero", "--data", "d.csv"],
+            vec!["eval", "--model", "/dev/zero"],
+            vec!["demos", "--maps", "maps", "--routes", fifo.to_str().unwrap(), "--out", "z.csv"],
+        ] {
+            let o = run(dir, &args);
+            assert!(
+                !o.status.success() && stderr(&o).contains("not a regular file"),
+                "{args:?}: {}",
+                stderr(&o)
+            );
+        }
+    }
 }

@@ -264,7 +264,7 @@ pub fn write_demos_csv(path: &Path, rows: &[DemoRow]) -> Result<()> {
 /// [`DemoRow::memory`] `None`, as do rows whose two memory cells are empty). A malformed row is an
 /// [`Error::Parse`] naming the file and the 1-based line.
 pub fn read_demos_csv(path: &Path) -> Result<Vec<DemoRow>> {
-    let file = File::open(path).map_err(|e| Error::io(path, e))?;
+    let file = crate::io::open_input(path, crate::io::MAX_DEMOS_CSV_BYTES)?;
     let mut reader = csv::ReaderBuilder::new().has_headers(true).flexible(true).from_reader(file);
     let headers = reader.headers().map_err(|e| csv_parse_error(path, e))?.clone();
     let find = |name: &str| headers.iter().position(|h| h.trim() == name);

@@ -116,7 +116,7 @@ pub fn read_routes(path: impl AsRef<Path>) -> Result<Vec<RouteRecord>> {
 /// Reads a routes file, keeping each record's line number.
 pub fn read_routes_numbered(path: impl AsRef<Path>) -> Result<Vec<NumberedRoute>> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = crate::io::read_input(path, crate::io::MAX_TEXT_FILE_BYTES)?;
     parse_routes(&bytes, path)
 }
 

@@ -267,15 +267,40 @@ pub fn load(path: &Path) -> Result<Model> {
     from_json(&read_text(path)?, Some(path))
 }
 
+/// The most bytes a model file may have, and may decompress to (a 200-tree forest of the paper's
+/// data is 32 MB).
+pub const MAX_MODEL_BYTES: u64 = 4 << 30;
+
 /// The JSON text of a file, decompressed when it is gzip (it starts with the gzip magic bytes
 /// `1f 8b`, which no JSON text does).
 pub fn read_text(path: &Path) -> Result<String> {
+    use std::io::Read;
     let io = |source| MlError::Io { path: path.to_path_buf(), source };
-    let bytes = std::fs::read(path).map_err(io)?;
+    // A regular file of at most MAX_MODEL_BYTES, decompressed to at most as much: a device, a FIFO
+    // or a gzip bomb is an error, not unbounded memory or a hang.
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        return Err(invalid(
+            Some(path),
+            "not a regular file (a folder, device or FIFO); give a model file".into(),
+        ));
+    }
+    let too_large =
+        || invalid(Some(path), format!("larger than the limit of {MAX_MODEL_BYTES} bytes for a model"));
+    if meta.len() > MAX_MODEL_BYTES {
+        return Err(too_large());
+    }
+    let mut bytes = Vec::new();
+    std::fs::File::open(path).map_err(io)?.take(MAX_MODEL_BYTES + 1).read_to_end(&mut bytes).map_err(io)?;
     let bytes = if bytes.starts_with(&[0x1f, 0x8b]) {
         let mut out = Vec::new();
-        std::io::Read::read_to_end(&mut flate2::read::MultiGzDecoder::new(&bytes[..]), &mut out)
+        flate2::read::MultiGzDecoder::new(&bytes[..])
+            .take(MAX_MODEL_BYTES + 1)
+            .read_to_end(&mut out)
             .map_err(|e| invalid(Some(path), format!("not a valid gzip file: {e}")))?;
+        if out.len() as u64 > MAX_MODEL_BYTES {
+            return Err(too_large());
+        }
         out
     } else {
         bytes

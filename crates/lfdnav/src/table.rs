@@ -32,10 +32,9 @@ impl Table {
 /// `labels`, the `action` column must hold whole numbers 0..7 and features must be finite;
 /// without, `NaN` (or an empty cell) is allowed as a missing value.
 pub fn read_table(path: &Path, labels: bool, set: FeatureSet) -> Result<Table> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_path(path)
+    let file = crate::core::io::open_input(path, crate::core::io::MAX_DEMOS_CSV_BYTES)
         .context_with(|| format!("cannot read {}", path.display()))?;
+    let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(file);
     let header =
         rdr.headers().context_with(|| format!("{}:1: cannot read the header", path.display()))?.clone();
     let find = |name: &str| header.iter().position(|h| h == name);

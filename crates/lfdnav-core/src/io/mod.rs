@@ -19,6 +19,71 @@ use crate::frame::MapFrame;
 use crate::grid::OccupancyGrid;
 use crate::io::ros::UnknownCells;
 
+/// The most bytes an image file (PNG, PGM) may have: as much as its decoder may allocate.
+pub const MAX_IMAGE_FILE_BYTES: u64 = 256 << 20;
+
+/// The most bytes a text input (a MovingAI map or scenario, a routes CSV, a map_server YAML) may
+/// have: a MovingAI map of [`crate::grid::MAX_MAP_CELLS`] cells with its newlines fits.
+pub const MAX_TEXT_FILE_BYTES: u64 = 512 << 20;
+
+/// The most bytes a demonstrations CSV may have (the shipped 410,716 rows are 40 MB).
+pub const MAX_DEMOS_CSV_BYTES: u64 = 8 << 30;
+
+/// Opens `path` for reading if it is a regular file (a link to one is fine) of at most `limit`
+/// bytes; the reader stops at the limit, so a file that grows while read cannot go past it.
+/// A device, a FIFO or a folder is an error that says so, before any read (`/dev/zero` would
+/// never end, a FIFO could block forever).
+///
+/// ```
+/// use std::io::Read;
+/// # let dir = tempfile::tempdir().unwrap();
+/// let p = dir.path().join("r.csv");
+/// std::fs::write(&p, "abc").unwrap();
+/// let mut s = String::new();
+/// lfdnav_core::io::open_input(&p, 10).unwrap().read_to_string(&mut s).unwrap();
+/// assert_eq!(s, "abc");
+/// assert!(lfdnav_core::io::open_input(&p, 2).unwrap_err().to_string().contains("limit of 2 bytes"));
+/// assert!(lfdnav_core::io::open_input(dir.path(), 10).unwrap_err().to_string().contains("not a regular file"));
+/// # #[cfg(unix)]
+/// assert!(lfdnav_core::io::open_input("/dev/zero".as_ref(), 10).unwrap_err().to_string().contains("not a regular file"));
+/// ```
+pub fn open_input(path: &Path, limit: u64) -> Result<std::io::Take<std::fs::File>> {
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if !meta.is_file() {
+        return Err(Error::io(
+            path,
+            std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "not a regular file (a folder, device or FIFO); give a file",
+            ),
+        ));
+    }
+    if meta.len() > limit {
+        return Err(Error::io(
+            path,
+            std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("{} bytes, over the limit of {limit} bytes for this kind of file", meta.len()),
+            ),
+        ));
+    }
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    Ok(std::io::Read::take(file, limit))
+}
+
+/// The bytes of `path`, read through [`open_input`].
+pub fn read_input(path: &Path, limit: u64) -> Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(&mut open_input(path, limit)?, &mut bytes).map_err(|e| Error::io(path, e))?;
+    Ok(bytes)
+}
+
+/// The text of `path` (UTF-8), read through [`open_input`].
+pub fn read_input_text(path: &Path, limit: u64) -> Result<String> {
+    String::from_utf8(read_input(path, limit)?)
+        .map_err(|_| Error::io(path, std::io::Error::new(std::io::ErrorKind::InvalidData, "not UTF-8 text")))
+}
+
 /// A map read with everything its file says: the grid to drive on, its metric frame (ROS maps
 /// have one) and how many cells the file marks unknown (ROS maps; 0 for the other formats).
 #[derive(Debug, Clone, PartialEq)]

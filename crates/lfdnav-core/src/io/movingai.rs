@@ -113,7 +113,7 @@ pub fn parse_map(text: &str, path: &Path) -> Result<OccupancyGrid> {
 
 /// Reads a `.map` file.
 pub fn read_map(path: &Path) -> Result<OccupancyGrid> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::io::read_input_text(path, crate::io::MAX_TEXT_FILE_BYTES)?;
     parse_map(&text, path)
 }
 
@@ -242,7 +242,7 @@ pub fn parse_scen(text: &str, path: &Path) -> Result<Vec<ScenarioEntry>> {
 
 /// Reads a `.scen` file.
 pub fn read_scen(path: &Path) -> Result<Vec<ScenarioEntry>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::io::read_input_text(path, crate::io::MAX_TEXT_FILE_BYTES)?;
     parse_scen(&text, path)
 }
 

@@ -30,7 +30,7 @@ pub const MAX_DECODE_BYTES: u64 = 256 << 20;
 /// larger than [`MAX_SIDE`] on a side.
 pub fn read_png(path: impl AsRef<Path>) -> Result<OccupancyGrid> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = crate::io::read_input(path, crate::io::MAX_IMAGE_FILE_BYTES)?;
     parse_png(&bytes, path)
 }
 

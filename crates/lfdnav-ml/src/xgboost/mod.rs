@@ -61,11 +61,11 @@ pub struct XgbBooster {
 }
 
 impl XgbBooster {
-    /// Loads `path`; errors name the file.
+    /// Loads `path` (a regular file within [`crate::persist::MAX_MODEL_BYTES`], plain or gzip);
+    /// errors name the file.
     pub fn load(path: impl AsRef<Path>) -> Result<XgbBooster> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| MlError::Io { path: path.to_path_buf(), source })?;
+        let text = crate::persist::read_text(path)?;
         Self::from_json_str(&text).map_err(|e| with_path(e, path))
     }
 

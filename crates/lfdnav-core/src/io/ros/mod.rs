@@ -153,10 +153,10 @@ pub fn read_ros_map(yaml_path: impl AsRef<Path>) -> Result<RosMap> {
 /// Reads a ROS map keeping unknown cells as their own state (see [`read_ros_map`]).
 pub fn read_ros_cells(yaml_path: impl AsRef<Path>) -> Result<RosCells> {
     let yaml_path = yaml_path.as_ref();
-    let text = std::fs::read(yaml_path).map_err(|e| Error::io(yaml_path, e))?;
+    let text = crate::io::read_input(yaml_path, crate::io::MAX_TEXT_FILE_BYTES)?;
     let info = parse_ros_yaml(&text, yaml_path)?;
     let image_path = image_path(yaml_path, &info);
-    let bytes = std::fs::read(&image_path).map_err(|e| {
+    let bytes = crate::io::read_input(&image_path, crate::io::MAX_IMAGE_FILE_BYTES).map_err(|e| {
         let line = yaml_line(&text, yaml_path, "image");
         Error::parse(yaml_path, line, format!("cannot read image file {}: {e}", image_path.display()))
     })?;
