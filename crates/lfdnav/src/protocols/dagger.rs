@@ -334,7 +334,7 @@ pub fn load_or_train(
     let mut range = protocol.sonar_range;
     if range.is_none() {
         let meta = dir.join("dagger.json");
-        if let Ok(text) = std::fs::read_to_string(&meta) {
+        if let Ok(text) = crate::core::io::read_input_text(&meta, crate::core::io::MAX_TEXT_FILE_BYTES) {
             let v: serde_json::Value = serde_json::from_str(&text)
                 .map_err(|e| Error::BadFile(format!("{}: {e}", meta.display())))?;
             range = v.get("sonar_range").and_then(|r| r.as_f64()).map(|r| r as f32);

@@ -209,7 +209,7 @@ pub fn reproduce(p: &ReproduceProtocol, progress: &dyn Progress) -> Result<Repro
     let sets = ReproduceSets::load(p)?;
     let load_s = t.elapsed().as_secs_f64();
     progress.finish();
-    let mut run = reproduce_on(p, &sets, p.seed, &mut DemoCache::default(), progress)?;
+    let mut run = reproduce_on(p, &sets, p.seed, &mut SeedCache::default(), progress)?;
     run.timing.load_s = load_s;
     run.timing.paper_s += load_s;
     Ok(run)
@@ -231,11 +231,12 @@ pub fn check(p: &ReproduceProtocol) -> Result<()> {
     Ok(())
 }
 
-/// The demonstrations of a multi-seed run: without restarts they do not depend on the seed, so
-/// they are collected once.
+/// What a multi-seed run computes once: the demonstrations (without restarts they do not depend
+/// on the seed) and the sensor-only baselines' records (their episodes have no noise, so no seed).
 #[derive(Default)]
-pub struct DemoCache {
+pub struct SeedCache {
     rows: Option<(crate::ml::Dataset, usize)>,
+    baselines: Option<Vec<ModelRecord>>,
 }
 
 /// One seed of the pipeline on sets already loaded: demonstrations (from `cache` when they do not
@@ -245,7 +246,7 @@ pub fn reproduce_on(
     p: &ReproduceProtocol,
     sets: &ReproduceSets,
     seed: u64,
-    cache: &mut DemoCache,
+    cache: &mut SeedCache,
     progress: &dyn Progress,
 ) -> Result<ReproduceRun> {
     let t_all = Instant::now();
@@ -294,7 +295,10 @@ pub fn reproduce_on(
         episodes.push(results);
         progress.advance();
     }
-    let baselines = baseline_rows(sets, &config)?;
+    let baselines = match &cache.baselines {
+        Some(b) => b.clone(),
+        None => cache.baselines.insert(baseline_rows(sets, &config)?).clone(),
+    };
     progress.finish();
     timing.episodes_s = t.elapsed().as_secs_f64();
     timing.paper_s = t_all.elapsed().as_secs_f64();

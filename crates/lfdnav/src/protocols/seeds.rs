@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{invalid, Result};
 use crate::protocols::reproduce::{
-    check, reproduce_on, DemoCache, ReproduceProtocol, ReproduceRun, ReproduceSets,
+    check, reproduce_on, ReproduceProtocol, ReproduceRun, ReproduceSets, SeedCache,
 };
 use crate::protocols::Progress;
 use crate::report::{Choice, ModelRecord, Results};
@@ -321,7 +321,7 @@ pub fn reproduce_seeds(
     let sets = ReproduceSets::load(p)?;
     let load_s = t.elapsed().as_secs_f64();
     progress.finish();
-    let mut cache = DemoCache::default();
+    let mut cache = SeedCache::default();
     let mut results = Vec::with_capacity(seeds.len());
     for (k, &seed) in seeds.iter().enumerate() {
         if seeds.len() > 1 {

@@ -256,7 +256,7 @@ pub fn movingai_family(
             paths
                 .into_iter()
                 .map(|p| {
-                    let text = std::fs::read_to_string(&p).map_err(|e| Error::io("cannot read", &p, e))?;
+                    let text = crate::core::io::read_input_text(&p, crate::core::io::MAX_TEXT_FILE_BYTES)?;
                     Ok((p.file_name().unwrap_or_default().to_string_lossy().into_owned(), text, p))
                 })
                 .collect::<Result<_>>()?
