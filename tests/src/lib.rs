@@ -137,3 +137,7 @@ pub fn untimed(v: &serde_json::Value) -> serde_json::Value {
     strip(&mut m);
     m
 }
+
+/// Six training routes on [`write_set`]'s two maps, the tiny training set of the end-to-end runs.
+pub const TINY_TRAIN_ROUTES: &str = "map,sx,sy,gx,gy,heading\na.map,1,1,14,14,\na.map,14,1,1,14,\n\
+     a.map,1,12,13,2,\nb.map,1,1,14,14,\nb.map,14,14,1,1,\nb.map,2,8,14,6,\n";

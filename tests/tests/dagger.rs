@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use lfdnav_tests::{run, stderr, stdout, write_set};
+use lfdnav_tests::{run, stderr, stdout, write_set, TINY_TRAIN_ROUTES};
 
 /// `lfdnav dagger` arguments for one β = 0.5 round of an 8-tree forest on `maps/`, written to
 /// `out`, followed by `extra`.
@@ -43,11 +43,7 @@ fn assert_refused(dir: &Path, cases: &[(&[&'static str], &str)]) {
 fn dagger_writes_growing_rounds_and_a_usable_model() {
     let dir = tempfile::tempdir().unwrap();
     let maps = dir.path().join("maps");
-    write_set(
-        &maps.join("train"),
-        "map,sx,sy,gx,gy,heading\na.map,1,1,14,14,\na.map,14,1,1,14,\na.map,1,12,13,2,\n\
-         b.map,1,1,14,14,\nb.map,14,14,1,1,\nb.map,2,8,14,6,\n",
-    );
+    write_set(&maps.join("train"), TINY_TRAIN_ROUTES);
     write_set(&maps.join("validation"), "map,sx,sy,gx,gy,heading\na.map,1,14,14,1,\nb.map,14,1,1,14,\n");
     let out = dir.path().join("run");
     let o = run(

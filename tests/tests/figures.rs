@@ -4,16 +4,12 @@
 
 use std::path::Path;
 
-use lfdnav_tests::{fails_cleanly, json, ok, run, write_set};
+use lfdnav_tests::{fails_cleanly, json, ok, run, write_set, TINY_TRAIN_ROUTES};
 
 /// A tiny training set and a validation set whose maps name tiers (`easy_a.map`, `hard_b.map`).
 fn tiny_maps(dir: &Path) {
     let maps = dir.join("maps");
-    write_set(
-        &maps.join("train"),
-        "map,sx,sy,gx,gy,heading\na.map,1,1,14,14,\na.map,14,1,1,14,\na.map,1,12,13,2,\n\
-         b.map,1,1,14,14,\nb.map,14,14,1,1,\nb.map,2,8,14,6,\n",
-    );
+    write_set(&maps.join("train"), TINY_TRAIN_ROUTES);
     let val = maps.join("validation");
     write_set(&val, "");
     std::fs::rename(val.join("a.map"), val.join("easy_a.map")).unwrap();

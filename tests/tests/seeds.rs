@@ -5,16 +5,12 @@
 
 use std::path::Path;
 
-use lfdnav_tests::{run, stderr, untimed, write_set};
+use lfdnav_tests::{run, stderr, untimed, write_set, TINY_TRAIN_ROUTES};
 use serde_json::Value;
 
 fn tiny_maps(dir: &Path) {
     let maps = dir.join("maps");
-    write_set(
-        &maps.join("train"),
-        "map,sx,sy,gx,gy,heading\na.map,1,1,14,14,\na.map,14,1,1,14,\na.map,1,12,13,2,\n\
-         b.map,1,1,14,14,\nb.map,14,14,1,1,\nb.map,2,8,14,6,\n",
-    );
+    write_set(&maps.join("train"), TINY_TRAIN_ROUTES);
     write_set(&maps.join("validation"), "map,sx,sy,gx,gy,heading\na.map,1,14,14,1,\nb.map,14,1,1,14,\n");
 }
 
