@@ -28,20 +28,11 @@ import lfdnav
 
 
 def parse_seeds(text: str) -> List[int]:
-    """``N`` (0..N-1), ``A..B`` (B excluded) or ``A..=B``, as ``lfdnav reproduce --seeds``."""
+    """``N`` (0..N-1), ``A..B`` (B excluded) or ``A..=B``: the command's own rule, from Rust."""
     try:
-        if "..=" in text:
-            a, b = (int(x) for x in text.split("..="))
-            b += 1
-        elif ".." in text:
-            a, b = (int(x) for x in text.split(".."))
-        else:
-            a, b = 0, int(text)
-    except ValueError:
-        raise SystemExit(f"--seeds {text!r}: give a count N, a range A..B (B excluded) or A..=B")
-    if not 0 <= a < b or b - a > 10_000:
-        raise SystemExit(f"--seeds {text!r}: give between 1 and 10000 seeds")
-    return list(range(a, b))
+        return lfdnav._protocols._lfdnav.parse_seeds_native(text)
+    except ValueError as e:
+        raise SystemExit(str(e))
 
 
 def settings_grid(sets: List[str]) -> List[List[str]]:
