@@ -3,8 +3,8 @@
 //! * [`StepGraph`]: the legal moves of one map as one byte per cell (bit `d` set when the step
 //!   along heading `d` is legal under [`OccupancyGrid::can_step`], i.e. no corner cutting). Built
 //!   once per map; every search reads only these masks.
-//! * [`AStar`]: a reusable search workspace (flat arrays stamped with a generation counter, so a
-//!   new query costs no clearing; a binary heap of packed `u64` keys, and a LIFO stack for
+//! * [`AStar`]: a reusable search workspace (flat arrays, 6 bytes a cell, stamped with a
+//!   generation counter, so a new query costs no clearing; a binary heap of packed `u64` keys, and a LIFO stack for
 //!   neighbours whose `f` equals the current minimum, which are expanded without touching the
 //!   heap — on grids most steps towards the goal keep `f` constant). [`AStar::search`] returns an
 //!   optimal [`Path`] or `None`.
@@ -16,7 +16,11 @@
 //! Straight steps cost 1 and diagonal steps √2; the heuristic is the octile distance. Internally
 //! costs are fixed-point integers: one cell = `S = 2^k`, a diagonal = `round(√2·S)`, with `k`
 //! chosen per map as large as possible while every path cost fits in 31 bits (`k = 18` on a 53×53
-//! map, `k = 20` on 32×32). Integer costs make the search exact and deterministic; the octile
+//! map, `k = 20` on 32×32, `k = 11` on a 512×512 MovingAI map: a diagonal is then within 10⁻⁴
+//! of √2, and any two paths whose lengths differ by more than that are ordered right). On very
+//! large maps the scale coarsens: `k = 2` at 10⁸ cells, where a diagonal costs 1.5 and a path
+//! is optimal for those costs, its reported length exact but possibly up to 6 % above the
+//! shortest. Integer costs make the search exact and deterministic; the octile
 //! heuristic in the same integers is consistent. Lengths reported to callers are recomputed in
 //! `f64` as `straight + diagonal·√2` from the step counts. The heap key is `f << 32 | cell index`
 //! (one `u64`), so the heap orders by `f`, then by the smaller index; neighbours generated with
@@ -37,7 +41,6 @@ pub struct StepGraph {
     height: usize,
     masks: Vec<u8>,
     free: Vec<bool>,
-    coords: Vec<[i32; 2]>,
     offsets: [isize; 8],
     straight: u32,
     diagonal: u32,
@@ -76,7 +79,6 @@ impl StepGraph {
             height: h,
             masks,
             free: grid.cells().iter().map(|&b| !b).collect(),
-            coords: grid.iter_cells().map(|c| [c.x, c.y]).collect(),
             offsets,
             straight,
             diagonal,
@@ -174,9 +176,9 @@ impl StepGraph {
         }
     }
 
+    /// The octile distance from cell `(x, y)` to the goal, in fixed point.
     #[inline]
-    fn octile(&self, a: usize, goal_x: i32, goal_y: i32) -> u32 {
-        let [x, y] = self.coords[a];
+    fn octile(&self, (x, y): (i32, i32), goal_x: i32, goal_y: i32) -> u32 {
         let dx = (x - goal_x).unsigned_abs();
         let dy = (y - goal_y).unsigned_abs();
         let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
@@ -206,21 +208,21 @@ fn exact_length(straight: u32, diagonal: u32) -> f64 {
     straight as f64 + diagonal as f64 * DIAGONAL_STEP
 }
 
-/// Per-cell search record; `stamp` is `2·generation` once the cell has been reached in the
-/// current search and `2·generation + 1` once it is closed.
-#[derive(Debug, Default, Clone, Copy)]
-struct Node {
-    g: u32,
-    parent: u32,
-    stamp: u32,
-}
+/// The largest search generation a cell's 13-bit stamp holds (`2·generation + 1 < 2¹³`); the
+/// stamps are cleared once every this many searches.
+const MAX_GENERATION: u16 = (1 << 12) - 1;
 
-/// A reusable A\* workspace. Node records are sized to the largest graph seen and stamped with a
-/// generation counter, so successive queries neither allocate nor clear.
+/// A reusable A\* workspace: 6 bytes a cell. Per cell, `g` is the best cost found and `state`
+/// packs the parent's direction (bits 0–2: the step from the parent was heading `d`) with a
+/// stamp (bits 3–15): `2·generation` once the cell has been reached in the current search and
+/// `2·generation + 1` once it is closed. The records are sized to the largest graph seen and
+/// stamped, so successive queries neither allocate nor clear (but once every
+/// [`MAX_GENERATION`] searches).
 #[derive(Debug, Default, Clone)]
 pub struct AStar {
-    nodes: Vec<Node>,
-    generation: u32,
+    g: Vec<u32>,
+    state: Vec<u16>,
+    generation: u16,
     heap: BinaryHeap<Reverse<u64>>,
     stack: Vec<u32>,
     expanded: usize,
@@ -238,11 +240,12 @@ impl AStar {
     }
 
     fn begin(&mut self, n: usize) {
-        if self.nodes.len() < n {
-            self.nodes.resize(n, Node::default());
+        if self.g.len() < n {
+            self.g.resize(n, 0);
+            self.state.resize(n, 0);
         }
-        if self.generation >= u32::MAX / 2 - 1 {
-            self.nodes.fill(Node::default());
+        if self.generation >= MAX_GENERATION {
+            self.state.fill(0);
             self.generation = 0;
         }
         self.generation += 1;
@@ -275,44 +278,48 @@ impl AStar {
         let open = self.generation * 2;
         let closed = open + 1;
         let (gx, gy) = (goal.x, goal.y);
-        self.nodes[s] = Node { g: 0, parent: s as u32, stamp: open };
-        self.heap.push(Reverse((graph.octile(s, gx, gy) as u64) << 32 | s as u64));
+        self.g[s] = 0;
+        self.state[s] = open << 3;
+        self.heap.push(Reverse((graph.octile((start.x, start.y), gx, gy) as u64) << 32 | s as u64));
         let mut f_cur = 0u32;
         loop {
             // Neighbours generated with f equal to the current minimum go on a LIFO stack and are
             // expanded before the heap is touched again (any open node of minimal f may be
             // expanded; with a consistent heuristic its g is optimal).
             let (i, g) = if let Some(i) = self.stack.pop() {
-                (i as usize, self.nodes[i as usize].g)
+                (i as usize, self.g[i as usize])
             } else if let Some(Reverse(key)) = self.heap.pop() {
                 // A popped entry of an open node is its latest one (a better g would have pushed
                 // a smaller key, popped and closed first), so the node record holds its g.
                 f_cur = (key >> 32) as u32;
                 let i = key as u32 as usize;
-                (i, self.nodes[i].g)
+                (i, self.g[i])
             } else {
                 return None;
             };
-            if self.nodes[i].stamp == closed {
+            if self.state[i] >> 3 == closed {
                 continue;
             }
-            self.nodes[i].stamp = closed;
+            self.state[i] = closed << 3 | (self.state[i] & 7);
             self.expanded += 1;
             if i == t {
                 return Some(self.reconstruct(graph, s, t));
             }
+            let (x, y) = ((i % graph.width) as i32, (i / graph.width) as i32);
             let mut mask = graph.masks[i];
             while mask != 0 {
                 let d = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 let n = (i as isize + graph.offsets[d]) as usize;
                 let ng = g + graph.step_cost(d);
-                let node = &mut self.nodes[n];
-                if node.stamp == closed || (node.stamp == open && ng >= node.g) {
+                let stamp = self.state[n] >> 3;
+                if stamp == closed || (stamp == open && ng >= self.g[n]) {
                     continue;
                 }
-                *node = Node { g: ng, parent: i as u32, stamp: open };
-                let f = ng + graph.octile(n, gx, gy);
+                self.g[n] = ng;
+                self.state[n] = open << 3 | d as u16;
+                let (dx, dy) = NEIGHBOUR_OFFSETS[d];
+                let f = ng + graph.octile((x + dx, y + dy), gx, gy);
                 if f == f_cur {
                     self.stack.push(n as u32);
                 } else {
@@ -326,7 +333,7 @@ impl AStar {
         let mut idx = vec![t];
         let mut cur = t;
         while cur != s {
-            cur = self.nodes[cur].parent as usize;
+            cur = (cur as isize - graph.offsets[(self.state[cur] & 7) as usize]) as usize;
             idx.push(cur);
         }
         idx.reverse();
@@ -367,9 +374,12 @@ pub const TURN_PREFERENCE: [i32; 8] = [0, 1, -1, 2, -2, 3, -3, 4];
 /// steps. The expert's labels are therefore consistent: equal situations get equal actions.
 ///
 /// A world keeps one field per goal its episodes use (12,000 on the training maps), so a field
-/// keeps only what its queries read, 5 bytes a cell: the optimal-direction mask and the step
-/// counts of an optimal path; lengths are recomputed from the counts, exactly as
-/// they were first computed.
+/// keeps only what its queries read, 5 bytes a cell: the optimal-direction mask and, on maps
+/// of fewer than 2¹⁶ cells, the step counts of an optimal path (lengths are recomputed from the
+/// counts, exactly as they were first computed); on larger maps the fixed-point cost instead,
+/// the counts being read off the optimal path when asked for (one step per cell of it). Building
+/// a field of a large map takes those 5 bytes a cell and the Dijkstra frontier: 10⁸ cells cost
+/// about 500 MB.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CostToGo {
     goal: Cell,
@@ -379,40 +389,18 @@ pub struct CostToGo {
     optimal: Vec<u8>,
 }
 
+/// Maps of fewer cells than this keep the step counts of every cell ([`StepCounts::Packed`]).
+const PACKED_CELLS: usize = 1 << 16;
+
 /// The numbers of straight and diagonal steps of an optimal path from each cell to the goal.
 #[derive(Debug, Clone, PartialEq)]
 enum StepCounts {
     /// `straight << 16 | diagonal`, [`u32::MAX`] where the goal is unreachable: maps of fewer
     /// than 2¹⁶ cells, where a simple path has fewer than `0xFFFF` steps of either kind.
     Packed(Vec<u32>),
-    /// `[straight, diagonal]`, `None` where the goal is unreachable: larger maps.
-    Wide(Vec<Option<[u32; 2]>>),
-}
-
-impl StepCounts {
-    fn new(fixed: &[u32], straight: &[u32], diagonal: &[u32]) -> Self {
-        let reachable = |i: usize| fixed[i] != u32::MAX;
-        if fixed.len() < 1 << 16 {
-            StepCounts::Packed(
-                (0..fixed.len())
-                    .map(|i| if reachable(i) { straight[i] << 16 | diagonal[i] } else { u32::MAX })
-                    .collect(),
-            )
-        } else {
-            StepCounts::Wide(
-                (0..fixed.len()).map(|i| reachable(i).then(|| [straight[i], diagonal[i]])).collect(),
-            )
-        }
-    }
-
-    /// `(straight, diagonal)` of cell `i`, `None` when the goal is unreachable from it.
-    #[inline]
-    fn get(&self, i: usize) -> Option<(u32, u32)> {
-        match self {
-            StepCounts::Packed(v) => Some(v[i]).filter(|&p| p != u32::MAX).map(|p| (p >> 16, p & 0xFFFF)),
-            StepCounts::Wide(v) => v[i].map(|[s, d]| (s, d)),
-        }
-    }
+    /// The fixed-point costs, [`u32::MAX`] where the goal is unreachable: larger maps, whose
+    /// counts are read off the optimal path.
+    Fixed(Vec<u32>),
 }
 
 impl CostToGo {
@@ -430,29 +418,34 @@ impl CostToGo {
     pub fn new(graph: &StepGraph, goal: Cell) -> Self {
         let n = graph.masks.len();
         let mut fixed = vec![u32::MAX; n];
-        let mut straight = vec![0u32; n];
-        let mut diagonal = vec![0u32; n];
-        let mut done = vec![false; n];
+        // The step counts are followed along only on small maps (see `StepCounts`).
+        let track = n < PACKED_CELLS;
+        let mut straight = vec![0u32; if track { n } else { 0 }];
+        let mut diagonal = vec![0u32; if track { n } else { 0 }];
         if let Some(t) = graph.index(goal).filter(|&t| graph.free[t]) {
             let mut heap = BinaryHeap::new();
             fixed[t] = 0;
             heap.push(Reverse((0u32, t as u32)));
             while let Some(Reverse((c, idx))) = heap.pop() {
                 let i = idx as usize;
-                if done[i] {
+                // A cell's entries are pushed at strictly falling costs: only the one at its
+                // final cost is current, and it is popped once. A closed neighbour's cost is at
+                // most `c`, so it is never relaxed again.
+                if c > fixed[i] {
                     continue;
                 }
-                done[i] = true;
                 let mut mask = graph.masks[i];
                 while mask != 0 {
                     let d = mask.trailing_zeros() as usize;
                     mask &= mask - 1;
                     let m = (i as isize + graph.offsets[d]) as usize;
                     let nc = c + graph.step_cost(d);
-                    if !done[m] && nc < fixed[m] {
+                    if nc < fixed[m] {
                         fixed[m] = nc;
-                        straight[m] = straight[i] + (d & 1 == 0) as u32;
-                        diagonal[m] = diagonal[i] + (d & 1) as u32;
+                        if track {
+                            straight[m] = straight[i] + (d & 1 == 0) as u32;
+                            diagonal[m] = diagonal[i] + (d & 1) as u32;
+                        }
                         heap.push(Reverse((nc, m as u32)));
                     }
                 }
@@ -473,7 +466,15 @@ impl CostToGo {
                 }
             }
         }
-        let counts = StepCounts::new(&fixed, &straight, &diagonal);
+        let counts = if track {
+            StepCounts::Packed(
+                (0..n)
+                    .map(|i| if fixed[i] != u32::MAX { straight[i] << 16 | diagonal[i] } else { u32::MAX })
+                    .collect(),
+            )
+        } else {
+            StepCounts::Fixed(fixed)
+        };
         CostToGo { goal, width: graph.width, height: graph.height, counts, optimal }
     }
 
@@ -488,17 +489,48 @@ impl CostToGo {
             .then(|| cell.y as usize * self.width + cell.x as usize)
     }
 
+    /// `(straight, diagonal)` steps of an optimal path from cell `i`, `None` when the goal is
+    /// unreachable from it. On large maps they are counted along the path that always takes the
+    /// lowest optimal direction.
+    fn counts(&self, i: usize) -> Option<(u32, u32)> {
+        match &self.counts {
+            StepCounts::Packed(v) => Some(v[i]).filter(|&p| p != u32::MAX).map(|p| (p >> 16, p & 0xFFFF)),
+            StepCounts::Fixed(fixed) => {
+                if fixed[i] == u32::MAX {
+                    return None;
+                }
+                let (mut straight, mut diagonal) = (0u32, 0u32);
+                let (mut x, mut y) = ((i % self.width) as i32, (i / self.width) as i32);
+                loop {
+                    let mask = self.optimal[y as usize * self.width + x as usize];
+                    if mask == 0 {
+                        // Only the goal has no optimal direction among the reachable cells.
+                        return Some((straight, diagonal));
+                    }
+                    let d = mask.trailing_zeros() as usize;
+                    if d & 1 == 1 {
+                        diagonal += 1;
+                    } else {
+                        straight += 1;
+                    }
+                    let (dx, dy) = NEIGHBOUR_OFFSETS[d];
+                    (x, y) = (x + dx, y + dy);
+                }
+            }
+        }
+    }
+
     /// The optimal length from `cell` to the goal, `None` when unreachable (or blocked/outside).
     #[inline]
     pub fn cost(&self, cell: Cell) -> Option<f64> {
-        let (s, d) = self.counts.get(self.index(cell)?)?;
+        let (s, d) = self.counts(self.index(cell)?)?;
         Some(exact_length(s, d))
     }
 
     /// The number of steps of an optimal path from `cell` to the goal, `None` when unreachable.
     #[inline]
     pub fn steps(&self, cell: Cell) -> Option<usize> {
-        let (s, d) = self.counts.get(self.index(cell)?)?;
+        let (s, d) = self.counts(self.index(cell)?)?;
         Some((s + d) as usize)
     }
 
@@ -587,6 +619,47 @@ mod tests {
     }
 
     #[test]
+    fn a_large_maps_field_keeps_costs_and_reads_its_counts_off_the_path() {
+        // 320 × 240 = 76,800 cells: past `PACKED_CELLS`, so the field keeps fixed-point costs.
+        let grid = random_grid(3, 320, 240, 0.2);
+        let graph = StepGraph::new(&grid);
+        let goal = grid.iter_cells().find(|&c| grid.is_free(c) && c.x >= 200 && c.y >= 150).unwrap();
+        let field = CostToGo::new(&graph, goal);
+        assert!(matches!(field.counts, StepCounts::Fixed(_)));
+        let mut ws = AStar::new();
+        let (mut reached, mut unreached) = (0, 0);
+        for start in grid.iter_cells().filter(|&c| grid.is_free(c)).step_by(97) {
+            match (ws.search(&graph, start, goal), field.cost(start)) {
+                (Some(p), Some(c)) => {
+                    assert!((p.length - c).abs() < 1e-9, "{start:?}: {} vs {c}", p.length);
+                    assert_eq!(Some(p.steps()), field.steps(start), "{start:?}");
+                    reached += 1;
+                }
+                (None, None) => unreached += 1,
+                (p, c) => panic!("{start:?}: A* {p:?} vs field {c:?}"),
+            }
+        }
+        assert!(reached > 400, "{reached} reached, {unreached} not");
+        assert_eq!(field.cost(goal), Some(0.0));
+        assert_eq!(field.steps(goal), Some(0));
+    }
+
+    #[test]
+    fn the_search_stamps_wrap_without_stale_records() {
+        // More searches than a stamp generation holds, on one workspace: every answer stays the
+        // fresh one's.
+        let grid = random_grid(5, 12, 9, 0.2);
+        let graph = StepGraph::new(&grid);
+        let free: Vec<Cell> = grid.iter_cells().filter(|&c| grid.is_free(c)).collect();
+        let mut ws = AStar::new();
+        for k in 0..(MAX_GENERATION as usize * 2 + 7) {
+            let (a, b) = (free[k % free.len()], free[(k * 7 + 3) % free.len()]);
+            let fresh = AStar::new().search(&graph, a, b);
+            assert_eq!(ws.search(&graph, a, b), fresh, "search {k}");
+        }
+    }
+
+    #[test]
     fn expert_prefers_forward_then_left() {
         // Open map, goal straight up-right diagonal... at (0,4) facing N with goal (4,0): only NE is
         // optimal -> right45. On an open 5x1 corridor facing E with goal E -> forward.
@@ -611,32 +684,6 @@ mod tests {
             Some(Action::Left90)
         );
         assert_eq!(f.expert_action(Pose::new(Cell::new(4, 0), north)), None, "at the goal");
-    }
-
-    #[test]
-    fn large_maps_keep_wide_step_counts() {
-        // 300 × 220 = 66,000 cells: past the packed counts' 2^16 cells.
-        let mut grid = random_grid(5, 300, 220, 0.2);
-        let goal = Cell::new(150, 110);
-        grid.set_blocked(goal, false).unwrap();
-        let graph = StepGraph::new(&grid);
-        let field = CostToGo::new(&graph, goal);
-        assert!(matches!(field.counts, StepCounts::Wide(_)));
-        let mut ws = AStar::new();
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
-        for _ in 0..40 {
-            let start = Cell::new(rng.random_range(0..300), rng.random_range(0..220));
-            match ws.search(&graph, start, goal) {
-                Some(p) => {
-                    assert!((field.cost(start).unwrap() - p.length).abs() < 1e-9, "{start:?}");
-                    assert_eq!(field.steps(start), Some(p.steps()));
-                }
-                None => assert_eq!((field.cost(start), field.steps(start)), (None, None), "{start:?}"),
-            }
-        }
-        assert_eq!(field.cost(Cell::new(300, 0)), None);
-        let small = CostToGo::new(&StepGraph::new(&OccupancyGrid::new(53, 53)), Cell::new(1, 1));
-        assert!(matches!(small.counts, StepCounts::Packed(_)));
     }
 
     #[test]
