@@ -101,6 +101,19 @@ fn an_out_that_is_an_input_is_refused_and_the_input_kept() {
         (&["dagger", "--maps", "maps", "--rollout-sigma", "nan", "--quiet"], "--rollout-sigma"),
         (&["dagger", "--maps", "maps", "--rollout-sigma=-0.5", "--quiet"], "--rollout-sigma"),
         (&["dagger", "--maps", "maps", "--rollout-slip", "inf", "--quiet"], "--rollout-slip"),
+        (
+            &["dagger", "--maps", "maps", "--iterations", "1000000000", "--quiet"],
+            "--iterations 1000000000 is too many",
+        ),
+        (&["dagger", "--maps", "maps", "--fresh-maps", "1000000000000", "--quiet"], "--fresh-maps"),
+        (
+            &["reproduce", "--maps", "maps", "--validation-maps", "1000000000000", "--quiet"],
+            "--validation-maps",
+        ),
+        (&["reproduce", "--maps", "maps", "--dagger-rounds", "100000", "--quiet"], "--dagger-rounds"),
+        (&["demos", "--maps", "maps", "--restarts", "1000000000", "--out", "r.csv"], "--restarts"),
+        (&["unseen", "--maps-per-family", "1000000000", "--quiet"], "--maps-per-family"),
+        (&["robustness", "--repeats", "1000000000000", "--quiet"], "--repeats"),
     ] {
         let o = run(dir, args);
         assert!(!o.status.success() && stderr(&o).contains(needle), "{args:?}: {}", stderr(&o));

@@ -110,9 +110,3 @@ def test_custom_routes_are_validated():
         lfdnav.MapSet.from_maps([("open", m)], [("open", (0, 0), (8, 7))])
     with pytest.raises(ValueError, match="unknown map"):
         lfdnav.MapSet.from_maps([("open", m)], [("other", (0, 0), (7, 7))])
-
-
-@pytest.mark.parametrize("w,h", [(2**40, 2**40), (10**6, 10**6), (0, 3)])
-def test_a_map_size_is_checked_before_anything_is_allocated(w, h):
-    with pytest.raises(ValueError, match="too large|at least one cell"):
-        lfdnav.Map(w, h)

@@ -44,6 +44,7 @@ pub mod dataset;
 pub mod error;
 pub mod evaluation;
 pub mod fit;
+pub mod limits;
 pub mod loaded;
 pub mod model_file;
 pub mod policy;

@@ -22,6 +22,7 @@ pub fn run(a: DemosArgs) -> Result<ExitCode> {
     if let Some(r) = &routes_file {
         crate::guard::refuse_overwriting_inputs("--out", &a.out, &[("routes file", r)])?;
     }
+    let demo = demo_options(&a.demo, a.seed)?;
     let set = map_set(
         a.maps.as_deref(),
         a.routes.as_deref(),
@@ -29,7 +30,7 @@ pub fn run(a: DemosArgs) -> Result<ExitCode> {
         sonar_config(&a.world)?,
         &options,
     )?;
-    let rows = set.demonstrations(&demo_options(&a.demo, a.seed))?;
+    let rows = set.demonstrations(&demo)?;
     write_demos_csv(&a.out, &rows).with_context(|| format!("cannot write {}", a.out.display()))?;
     let counts = action_counts(&rows);
     if a.json {

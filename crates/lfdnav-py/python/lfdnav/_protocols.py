@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import inspect
 import json
+import math
 import os
 from typing import Any, Callable, Dict, List, NamedTuple
 
@@ -54,6 +55,9 @@ def _json_value(value: Any) -> Any:
 
 
 def _settings(kwargs: Dict[str, Any]) -> str:
+    for name, value in kwargs.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ValueError(f"{name} must be a finite number, got {value}")
     return json.dumps(kwargs, default=_json_value, allow_nan=False)
 
 

@@ -178,6 +178,11 @@ impl DaggerProtocol {
         let hyper = HyperParams::parse(&t.set)?;
         let beta: BetaSchedule = t.beta_schedule.parse().context_with(|| "--beta-schedule")?;
         let features: FeatureSet = t.features.parse().context_with(|| "--features")?;
+        use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_PER_MAP, MAX_ROUNDS};
+        check_count("--iterations", t.iterations, MAX_ROUNDS)?;
+        check_count("--fresh-maps", t.fresh_maps, MAX_GENERATED_MAPS)?;
+        check_count("--fresh-narrow", t.fresh_narrow, MAX_GENERATED_MAPS)?;
+        check_count("--fresh-routes", t.fresh_routes, MAX_PER_MAP)?;
         if t.fresh_maps > 0 && t.fresh_routes == 0 {
             invalid!("--fresh-routes must be at least 1");
         }

@@ -286,6 +286,10 @@ pub fn unseen(p: &UnseenProtocol, progress: &dyn Progress) -> Result<UnseenRun> 
     if p.maps_per_family == 0 || p.routes_per_map == 0 || p.queries_per_map == 0 {
         invalid!("--maps-per-family, --routes-per-map and --queries-per-map must be at least 1");
     }
+    use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_PER_MAP};
+    check_count("--maps-per-family", p.maps_per_family, MAX_GENERATED_MAPS)?;
+    check_count("--routes-per-map", p.routes_per_map, MAX_PER_MAP)?;
+    check_count("--queries-per-map", p.queries_per_map, MAX_PER_MAP)?;
     let seed = p.train.seed;
     let pair = load_or_train(p.models.as_deref(), &p.train, progress)?;
     let sonar = pair.sonar;

@@ -1,0 +1,37 @@
+//! The documented limits on the counts a run is given (rounds, maps, routes, repeats), checked
+//! where each enters — the protocol's `check`, hence the flag and the Python argument — before
+//! anything is allocated or computed. The limits on sizes read from files live beside their
+//! readers: [`MAX_MAP_CELLS`](crate::core::grid::MAX_MAP_CELLS), the readers' byte bounds in
+//! [`core::io`](crate::core::io), [`MAX_ESTIMATORS`](crate::ml::MAX_ESTIMATORS),
+//! [`MAX_SEEDS`](crate::protocols::seeds::MAX_SEEDS).
+
+use crate::error::{invalid, Result};
+
+/// The most DAgger rounds a run takes (`--iterations`, `--dagger-rounds`).
+pub const MAX_ROUNDS: usize = 1_000;
+
+/// The most maps a run generates for one purpose: fresh DAgger maps per round, selection or
+/// extra validation maps per tier, maps per unseen family (a generated map with its sonar table
+/// and fields costs about 100 kB).
+pub const MAX_GENERATED_MAPS: usize = 10_000;
+
+/// The most routes or queries a run draws on one map, and the most expert restarts per route.
+pub const MAX_PER_MAP: usize = 10_000;
+
+/// The most repeats of one noise setting (`robustness --repeats`).
+pub const MAX_REPEATS: u64 = 10_000;
+
+/// Fails naming `flag` when `value` exceeds `max`.
+///
+/// ```
+/// use lfdnav::limits::{check_count, MAX_ROUNDS};
+/// assert!(check_count("--iterations", 5, MAX_ROUNDS).is_ok());
+/// let e = check_count("--iterations", 1_000_000_000, MAX_ROUNDS).unwrap_err().to_string();
+/// assert!(e.contains("--iterations") && e.contains("at most 1000"), "{e}");
+/// ```
+pub fn check_count(flag: &str, value: usize, max: usize) -> Result<()> {
+    if value > max {
+        invalid!("{flag} {value} is too many: at most {max}");
+    }
+    Ok(())
+}
