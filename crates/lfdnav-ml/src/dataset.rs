@@ -79,12 +79,15 @@ impl Dataset {
     /// A data set from row-major `features`, one label per row, and the number of classes.
     ///
     /// Errors: ragged features, a label count that differs from the row count, a label
-    /// `>= n_classes`, a non-finite feature value, or no rows.
+    /// `>= n_classes`, `n_classes` outside `1..=`[`MAX_CLASSES`](crate::MAX_CLASSES), a
+    /// non-finite feature value, or no rows.
     ///
     /// ```
     /// let d = lfdnav_ml::Dataset::new(vec![0.0, 1.0, 2.0, 3.0], 1, vec![0, 0, 1, 1], 2).unwrap();
     /// assert_eq!(d.n_rows(), 4);
     /// assert!(lfdnav_ml::Dataset::new(vec![0.0], 1, vec![5], 2).is_err());
+    /// let huge = lfdnav_ml::Dataset::new(vec![0.0], 1, vec![0], 1 << 40).unwrap_err().to_string();
+    /// assert!(huge.contains("n_classes must be in 1..=4096"), "{huge}");
     /// ```
     pub fn new(features: Vec<f32>, n_features: usize, labels: Vec<u32>, n_classes: usize) -> Result<Self> {
         let view = FeaturesView::new(&features, n_features)?;
@@ -94,8 +97,11 @@ impl Dataset {
         if labels.len() != view.n_rows() {
             return Err(MlError::InvalidData(format!("{} labels for {} rows", labels.len(), view.n_rows())));
         }
-        if n_classes == 0 {
-            return Err(MlError::InvalidData("n_classes must be at least 1".into()));
+        if n_classes == 0 || n_classes > crate::MAX_CLASSES {
+            return Err(MlError::InvalidData(format!(
+                "n_classes must be in 1..={}, got {n_classes}",
+                crate::MAX_CLASSES
+            )));
         }
         if let Some((i, &l)) = labels.iter().enumerate().find(|(_, &l)| l as usize >= n_classes) {
             return Err(MlError::InvalidData(format!(

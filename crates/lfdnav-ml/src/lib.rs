@@ -37,6 +37,11 @@
 /// hours (the paper's forest has 100 trees; 100,000 of them on its data would need tens of GB).
 pub const MAX_ESTIMATORS: usize = 100_000;
 
+/// The most classes a data set or a model has: checked where the count enters (a data set, a
+/// model file's trees, an XGBoost model's `num_class`) before anything is sized by it (a tree's
+/// split search keeps `256 × classes` sums; the paper has 8 actions).
+pub const MAX_CLASSES: usize = 4_096;
+
 pub mod boost;
 pub mod classifier;
 pub mod dataset;

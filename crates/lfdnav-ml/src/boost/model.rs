@@ -123,6 +123,9 @@ impl GradientBoosting {
         if self.n_features == 0 || self.n_classes == 0 {
             return Err(bad("n_features and n_classes must be at least 1".into()));
         }
+        if self.n_classes > crate::MAX_CLASSES {
+            return Err(bad(format!("n_classes {} is more than {}", self.n_classes, crate::MAX_CLASSES)));
+        }
         if !self.base_score.is_finite() {
             return Err(bad(format!("base_score {} is not finite", self.base_score)));
         }

@@ -268,6 +268,9 @@ impl TryFrom<TreeRepr> for DecisionTree {
         if r.n_features == 0 || r.n_classes == 0 {
             return Err("n_features and n_classes must be at least 1".into());
         }
+        if r.n_classes > crate::MAX_CLASSES {
+            return Err(format!("n_classes {} is more than {}", r.n_classes, crate::MAX_CLASSES));
+        }
         match (r.nodes.is_some(), r.feature.is_some()) {
             (true, false) => from_preorder(r),
             (false, true) => from_arrays(r),

@@ -178,7 +178,7 @@ pub(super) fn convert(file: ModelFile) -> Result<XgbBooster> {
     };
     let n_outputs = match objective {
         XgbObjective::MultiSoftprob | XgbObjective::MultiSoftmax => {
-            if num_class < 2 {
+            if !(2..=crate::MAX_CLASSES).contains(&num_class) {
                 return Err(bad(format!(
                     "learner.learner_model_param.num_class: {num_class} classes for {}",
                     objective.name()
