@@ -19,9 +19,7 @@
 //! [`read_demos_csv`] finds columns by name; a file written before `prev,visits` existed (15
 //! columns) still loads, with [`DemoRow::memory`] `None`.
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use rayon::prelude::*;
 
@@ -212,19 +210,12 @@ pub fn expert_demonstrations(sources: &[DemoSource<'_>]) -> Result<Vec<DemoRow>>
     Ok(per_route.into_iter().flatten().collect())
 }
 
-fn temp_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
-}
-
 /// Writes `rows` as CSV with [`DEMO_HEADER`] to `path`, through a temporary file in the same
 /// folder renamed into place. A row without memory gets empty `prev,visits` cells.
 pub fn write_demos_csv(path: &Path, rows: &[DemoRow]) -> Result<()> {
-    let tmp = temp_path(path);
-    let result = (|| -> Result<()> {
-        let file = File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
-        let mut w = csv::Writer::from_writer(BufWriter::new(file));
-        let csv_err = |e: csv::Error| Error::Invalid(format!("{}: {e}", tmp.display()));
+    crate::io::atomic::write_atomically(path, |out| {
+        let mut w = csv::Writer::from_writer(out);
+        let csv_err = |e: csv::Error| Error::Invalid(format!("{}: {e}", path.display()));
         w.write_record(DEMO_HEADER).map_err(csv_err)?;
         let mut record: Vec<String> = Vec::with_capacity(DEMO_HEADER.len());
         for r in rows {
@@ -244,18 +235,7 @@ pub fn write_demos_csv(path: &Path, rows: &[DemoRow]) -> Result<()> {
             record.push(r.action.index().to_string());
             w.write_record(&record).map_err(csv_err)?;
         }
-        let mut inner = w.into_inner().map_err(|e| Error::Invalid(format!("{}: {e}", tmp.display())))?;
-        inner.flush().map_err(|e| Error::io(&tmp, e))?;
-        inner.get_ref().sync_all().map_err(|e| Error::io(&tmp, e))?;
-        Ok(())
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e);
-    }
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::io(path, e)
+        w.flush().map_err(|e| Error::io(path, e))
     })
 }
 

@@ -9,7 +9,8 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::grid::{Cell, OccupancyGrid};
-use crate::io::{png, write_atomically};
+use crate::io::atomic::write_bytes;
+use crate::io::png;
 
 /// An RGB colour.
 pub type Rgb = [u8; 3];
@@ -223,7 +224,7 @@ pub fn write_render_png(
     options: &RenderOptions,
 ) -> Result<RgbImage> {
     let img = render_rgb(grid, trajectories, start, goal, options)?;
-    write_atomically(path.as_ref(), &png::encode_rgb(&img.pixels, img.width, img.height)?)?;
+    write_bytes(path.as_ref(), &png::encode_rgb(&img.pixels, img.width, img.height)?)?;
     Ok(img)
 }
 

@@ -25,7 +25,7 @@ use crate::components::Components;
 use crate::error::{Error, Result};
 use crate::frame::MapFrame;
 use crate::grid::{Cell, OccupancyGrid};
-use crate::io::write_atomically;
+use crate::io::atomic::write_bytes;
 use crate::robot::Heading;
 use crate::route::Route;
 
@@ -244,7 +244,7 @@ pub fn encode_routes(records: &[RouteRecord]) -> Result<Vec<u8>> {
 /// assert_eq!(read_routes(&p).unwrap(), recs);
 /// ```
 pub fn write_routes(path: impl AsRef<Path>, records: &[RouteRecord]) -> Result<()> {
-    write_atomically(path.as_ref(), &encode_routes(records)?)
+    write_bytes(path.as_ref(), &encode_routes(records)?)
 }
 
 /// Checks `route` against `grid`: start and goal inside the map and free, and the goal

@@ -4,10 +4,11 @@
 //! * [`ros`]: ROS `map_server` maps (a YAML file beside an image).
 //! * [`movingai`]: MovingAI `.map` grids and `.scen` scenario files.
 //!
-//! [`load_map`] and [`write_map`] pick the format by file extension. Every writer in this crate goes through
-//! [`write_atomically`]: the bytes go to a temporary file in the destination folder, which is then
-//! renamed over the destination, so a reader never sees a half-written file.
+//! [`load_map`] and [`write_map`] pick the format by file extension. Every writer of the workspace
+//! goes through [`atomic::write_atomically`]: the bytes go to a temporary file in the destination
+//! folder, which is then renamed over the destination, so a reader never sees a half-written file.
 
+pub mod atomic;
 pub mod movingai;
 pub mod png;
 pub mod ros;
@@ -193,48 +194,5 @@ pub fn write_map(path: impl AsRef<Path>, grid: &OccupancyGrid) -> Result<()> {
             "{}: unknown map format {ext:?} (expected .png, .map, .yaml or .yml)",
             path.display()
         ))),
-    }
-}
-
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename.
-///
-/// The temporary name is `.<file name>.tmp-<process id>`; it is removed again if writing fails.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let name =
-        path.file_name().ok_or_else(|| Error::Invalid(format!("{}: not a file path", path.display())))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".tmp-{}", std::process::id()));
-    let tmp = path.with_file_name(tmp_name);
-    if let Err(e) = std::fs::write(&tmp, bytes) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(Error::io(path, e));
-    }
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::io(path, e)
-    })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn atomic_write_replaces_and_leaves_no_temp() {
-        let dir = tempfile::tempdir().unwrap();
-        let p = dir.path().join("a.txt");
-        write_atomically(&p, b"one").unwrap();
-        write_atomically(&p, b"two").unwrap();
-        assert_eq!(std::fs::read(&p).unwrap(), b"two");
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
-    }
-
-    #[test]
-    fn atomic_write_into_missing_folder_names_the_file() {
-        let dir = tempfile::tempdir().unwrap();
-        let p = dir.path().join("no/such/a.txt");
-        let msg = write_atomically(&p, b"x").unwrap_err().to_string();
-        assert!(msg.contains("no/such/a.txt"), "{msg}");
     }
 }

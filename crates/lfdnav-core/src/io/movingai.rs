@@ -14,7 +14,6 @@
 //! Reference: N. Sturtevant, "Benchmarks for Grid-Based Pathfinding", IEEE TCIAIG 4(2), 2012,
 //! <https://movingai.com/benchmarks/>.
 
-use std::io::Write;
 use std::path::Path;
 
 use crate::error::{Error, Result};
@@ -138,21 +137,7 @@ pub fn format_map(grid: &OccupancyGrid) -> String {
 
 /// Writes `grid` as a `.map` file through a temporary file in the same folder renamed into place.
 pub fn write_map(path: &Path, grid: &OccupancyGrid) -> Result<()> {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-    let write = || -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(format_map(grid).as_bytes())?;
-        f.sync_all()
-    };
-    if let Err(e) = write() {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(Error::io(&tmp, e));
-    }
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::io(path, e)
-    })
+    crate::io::atomic::write_bytes(path, format_map(grid).as_bytes())
 }
 
 /// One query of a `.scen` file.

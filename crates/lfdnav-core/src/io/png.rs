@@ -14,7 +14,7 @@ use image::{ExtendedColorType, ImageEncoder};
 
 use crate::error::{Error, Result};
 use crate::grid::OccupancyGrid;
-use crate::io::write_atomically;
+use crate::io::atomic::write_bytes;
 
 /// Luma values below this are obstacles.
 pub const OBSTACLE_LUMA_BELOW: u8 = 128;
@@ -118,7 +118,7 @@ fn encode_raw(pixels: &[u8], width: usize, height: usize, colour: ExtendedColorT
 pub fn write_png(path: impl AsRef<Path>, grid: &OccupancyGrid) -> Result<()> {
     let path = path.as_ref();
     let bytes = encode_png(grid)?;
-    write_atomically(path, &bytes)
+    write_bytes(path, &bytes)
 }
 
 #[cfg(test)]

@@ -55,7 +55,8 @@ pub use yaml::parse_ros_yaml;
 use crate::error::{Error, Result};
 use crate::frame::MapFrame;
 use crate::grid::OccupancyGrid;
-use crate::io::{png, write_atomically};
+use crate::io::atomic::write_bytes;
+use crate::io::png;
 
 /// How pixel values become occupancy (`mode:` in the YAML).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -317,8 +318,8 @@ pub fn write_ros_cells(yaml_path: impl AsRef<Path>, cells: &RosCells) -> Result<
         info.free_thresh,
     );
     let bytes = if ext == "pgm" { encode_pgm(&pixels, w, h) } else { png::encode_grey(&pixels, w, h)? };
-    write_atomically(&image_path(yaml_path, info), &bytes)?;
-    write_atomically(yaml_path, yaml.as_bytes())
+    write_bytes(&image_path(yaml_path, info), &bytes)?;
+    write_bytes(yaml_path, yaml.as_bytes())
 }
 
 /// An 8-bit binary PGM (P5), the format map_saver writes.
