@@ -54,18 +54,29 @@ fn unregister(list: &mut Vec<PathBuf>, path: &Path) {
 /// when `hold` is true, so no writer renames or swaps after the cleanup.
 pub fn remove_registered(hold: bool) -> Vec<PathBuf> {
     let mut list = live();
-    let mut removed = Vec::new();
-    for p in list.drain(..) {
-        let gone = if p.is_dir() { std::fs::remove_dir_all(&p) } else { std::fs::remove_file(&p) };
-        if gone.is_ok() {
-            removed.push(p);
-        }
-    }
+    let removed = remove_from(&mut list, |_| true);
     if hold {
         // The caller exits the process next: keep the registry locked so that another thread's
         // rename or swap (which takes this lock) cannot run between the cleanup and the exit.
         std::mem::forget(list);
     }
+    removed
+}
+
+/// Removes the registered paths that `pick` selects, from the disk and from `list`; returns
+/// those that existed.
+fn remove_from(list: &mut Vec<PathBuf>, pick: impl Fn(&Path) -> bool) -> Vec<PathBuf> {
+    let mut removed = Vec::new();
+    list.retain(|p| {
+        if !pick(p) {
+            return true;
+        }
+        let gone = if p.is_dir() { std::fs::remove_dir_all(p) } else { std::fs::remove_file(p) };
+        if gone.is_ok() {
+            removed.push(p.clone());
+        }
+        false
+    });
     removed
 }
 

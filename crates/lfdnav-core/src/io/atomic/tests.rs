@@ -64,7 +64,8 @@ fn the_signal_cleanup_removes_a_file_being_written_and_the_rename_then_fails() {
     write_bytes(&p, b"previous").unwrap();
     let r = write_atomically(&p, |w| {
         w.write_all(b"half").map_err(|e| Error::io(&p, e))?;
-        let removed = remove_registered(false);
+        // What remove_registered does, limited to this test's folder (other tests write too).
+        let removed = remove_from(&mut live(), |r| r.starts_with(dir.path()));
         assert!(removed.iter().any(|r| r.starts_with(dir.path())), "{removed:?}");
         Ok::<(), Error>(())
     });
