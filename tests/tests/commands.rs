@@ -339,7 +339,7 @@ fn bad_inputs_give_clear_errors_and_no_output() {
         &d,
     )
     .unwrap();
-    lfdnav_ml::persist::save(&tree, &dir.join("two.json")).unwrap();
+    std::fs::write(dir.join("two.json"), lfdnav_ml::persist::to_json(&tree).unwrap()).unwrap();
     fails_cleanly(
         &run(dir, &["predict", "--model", "two.json", "--data", "ok.csv", "--out", "p.csv"]),
         "2 features",

@@ -233,7 +233,7 @@ fn dagger_with_memory_features_writes_a_13_feature_model_that_eval_and_predict_u
         &d,
     )
     .unwrap();
-    lfdnav_ml::persist::save(&tree, &dir.path().join("twelve.json")).unwrap();
+    std::fs::write(dir.path().join("twelve.json"), lfdnav_ml::persist::to_json(&tree).unwrap()).unwrap();
     for cmd in [
         vec!["eval", "--model", "twelve.json", "--maps", "maps/validation"],
         vec!["predict", "--model", "twelve.json", "--data", "d.csv"],

@@ -41,6 +41,23 @@ pub fn refuse_overwriting_inputs(flag: &str, out: &Path, inputs: &[(&str, &Path)
     Ok(())
 }
 
+/// Refuses a folder `out` (the value of `flag`) that is replaced whole at the end of the run
+/// when it is, or holds, one of `inputs`: the swap would delete the input.
+pub fn refuse_replacing_inputs(flag: &str, out: &Path, inputs: &[(&str, &Path)]) -> Result<()> {
+    let Ok(out_real) = std::fs::canonicalize(out) else { return Ok(()) };
+    for (what, input) in inputs {
+        if std::fs::canonicalize(input).is_ok_and(|i| i.starts_with(&out_real)) {
+            bail!(
+                "{flag} {}: this folder is replaced whole by the run and holds the input {what} {}; \
+                 give another folder",
+                out.display(),
+                input.display()
+            );
+        }
+    }
+    Ok(())
+}
+
 /// Checks that a file can be written at `out` (the value of `flag`): not an existing folder, and
 /// no file where its folder would be.
 pub fn check_file_out(flag: &str, out: &Path) -> Result<()> {
@@ -108,5 +125,12 @@ mod tests {
         assert!(check_file_out("--out", &under).unwrap_err().to_string().contains("is a file, not a folder"));
         assert!(check_file_out("--out", &dir.path().join("a/b/m.json")).is_ok());
         assert!(check_dir_out("--out", &dir.path().join("a/b")).is_ok());
+        // A folder replaced whole may not hold an input; a sibling is fine.
+        std::fs::create_dir_all(dir.path().join("res/models")).unwrap();
+        let models = dir.path().join("res/models");
+        let e = refuse_replacing_inputs("--out", &dir.path().join("res"), &[("--models", &models)]).unwrap_err();
+        assert!(e.to_string().contains("holds the input --models"), "{e}");
+        assert!(refuse_replacing_inputs("--out", &models, &[("--models", &models)]).is_err());
+        assert!(refuse_replacing_inputs("--out", &dir.path().join("other"), &[("--models", &models)]).is_ok());
     }
 }

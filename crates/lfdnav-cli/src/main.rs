@@ -12,6 +12,7 @@ const MAX_THREADS: usize = 1024;
 mod output;
 mod plots;
 mod progress;
+mod signals;
 
 use std::process::ExitCode;
 
@@ -19,6 +20,10 @@ use clap::{CommandFactory, Parser};
 
 fn main() -> ExitCode {
     let cli = args::Cli::parse();
+    if let Err(e) = signals::install() {
+        eprintln!("lfdnav: error: {e:#}");
+        return ExitCode::from(2);
+    }
     match run(cli) {
         Ok(code) => code,
         Err(e) => {

@@ -5,7 +5,7 @@
 use std::io::Write;
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 
 /// A plain-text table with a header row; columns are padded to their widest cell, numbers
 /// right-aligned.
@@ -70,25 +70,12 @@ impl Table {
     }
 }
 
-/// Writes a file atomically: the content goes to a temporary file in the same folder, which is
-/// renamed over `path` only when `write` succeeded. No half-written output is ever left behind.
+/// Writes a file atomically through the workspace's one writer
+/// ([`lfdnav_core::io::atomic::write_atomically`]): the content goes to `.<name>.lfdnav-tmp-<pid>`
+/// in the same folder, which is renamed over `path` only when `write` succeeded, and removed on
+/// an error or a signal. No half-written output is ever left behind.
 pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create folder {}", dir.display()))?;
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let result = (|| {
-        let file = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-        let mut w = std::io::BufWriter::new(file);
-        write(&mut w)?;
-        w.flush().with_context(|| format!("cannot write {}", tmp.display()))?;
-        drop(w);
-        std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    lfdnav_core::io::atomic::write_atomically(path, write)
 }
 
 /// Writes `value` as pretty JSON to `path`, atomically.

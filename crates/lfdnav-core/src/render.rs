@@ -9,7 +9,6 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::grid::{Cell, OccupancyGrid};
-use crate::io::atomic::write_bytes;
 use crate::io::png;
 
 /// An RGB colour.
@@ -224,7 +223,7 @@ pub fn write_render_png(
     options: &RenderOptions,
 ) -> Result<RgbImage> {
     let img = render_rgb(grid, trajectories, start, goal, options)?;
-    write_bytes(path.as_ref(), &png::encode_rgb(&img.pixels, img.width, img.height)?)?;
+    png::write_rgb(path.as_ref(), &img.pixels, img.width, img.height)?;
     Ok(img)
 }
 

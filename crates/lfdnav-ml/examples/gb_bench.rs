@@ -93,10 +93,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let model = params.fit(&data)?;
     let fit_s = t0.elapsed().as_secs_f64();
     if let Some(path) = &save {
-        // A model file (temporary file, then rename), as `lfdnav train` writes one.
-        lfdnav_ml::persist::save(
+        // A model file as `lfdnav train` writes one (written directly: a bench output; the atomic
+        // path writer is `lfdnav::model_file`).
+        let mut file = std::io::BufWriter::new(std::fs::File::create(path)?);
+        lfdnav_ml::persist::write_model(
             &lfdnav_ml::persist::Model::GradientBoosting(model.clone()),
-            std::path::Path::new(path),
+            &mut file,
+            lfdnav_ml::persist::gzip_for(path.as_ref()),
         )?;
     }
     let view = lfdnav_ml::FeaturesView::new(&tx, nf)?;

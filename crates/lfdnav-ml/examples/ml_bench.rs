@@ -308,7 +308,10 @@ fn run() -> Result<(), String> {
     };
     let fit_s = t0.elapsed().as_secs_f64();
     if let (Some(m), Some(path)) = (&ours, &a.save) {
-        persist::save(m, std::path::Path::new(path)).map_err(err)?;
+        // A bench output, written directly (the atomic path writer is `lfdnav::model_file`).
+        let file = std::fs::File::create(path).map_err(|e| format!("{path}: {e}"))?;
+        persist::write_model(m, &mut std::io::BufWriter::new(file), persist::gzip_for(path.as_ref()))
+            .map_err(|e| format!("{path}: {e}"))?;
     }
     let file_mb = match a.save.as_ref().or(a.load.as_ref()) {
         Some(p) => std::fs::metadata(p).map_err(|e| e.to_string())?.len() as f64 / 1e6,

@@ -5,9 +5,9 @@
 //! feature and leaf indices, finite thresholds, probability vector lengths, member shapes — and
 //! reports a failure as [`MlError::InvalidModel`] naming the file and the place (for example
 //! `model: estimators[3]: nodes[17]: threshold 99 is out of range`), never by panicking.
-//! Files are written to a temporary file in the same folder and renamed into place; a path
-//! ending in `.gz` is written gzip-compressed, and [`load`] reads either (it looks at the
-//! first bytes, not the name).
+//! [`write_model`] writes to a stream (the path-level, atomic writer is
+//! `lfdnav::model_file::save_model`); a path ending in `.gz` is written gzip-compressed
+//! ([`gzip_for`]), and [`load`] reads either (it looks at the first bytes, not the name).
 //!
 //! Version 2 (written since the compact format) stores what a prediction needs and nothing
 //! else: a CART tree is one integer a node in preorder (a split's index into the tree's table of
@@ -232,34 +232,40 @@ impl Model {
     }
 }
 
-/// Writes `model` to `path` (via a temporary file in the same folder, then a rename),
-/// gzip-compressed when the path ends in `.gz`.
-pub fn save(model: &Model, path: &Path) -> Result<()> {
-    let io = |source| MlError::Io { path: path.to_path_buf(), source };
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().ok_or_else(|| io(std::io::Error::other("no file name")))?;
-    let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
-    let write = || -> std::io::Result<()> {
-        let envelope = EnvelopeOut { format: FORMAT, version: VERSION, model };
-        let file = std::fs::File::create(&tmp)?;
-        let file = if path.extension().is_some_and(|e| e == "gz") {
-            let mut w =
-                flate2::write::GzEncoder::new(std::io::BufWriter::new(file), flate2::Compression::default());
-            serde_json::to_writer(&mut w, &envelope)?;
-            w.finish()?.into_inner().map_err(|e| e.into_error())?
-        } else {
-            let mut w = std::io::BufWriter::new(file);
-            serde_json::to_writer(&mut w, &envelope)?;
-            w.flush()?;
-            w.into_inner().map_err(|e| e.into_error())?
-        };
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    };
-    write().map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })
+/// Whether a model file at `path` is written gzip-compressed: its name ends in `.gz`.
+pub fn gzip_for(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e == "gz")
+}
+
+/// Writes the envelope of `model` to `w`, gzip-compressed when `gzip` (see [`gzip_for`]).
+///
+/// This crate writes to a stream, not to a path: the path-level writer (a temporary file beside
+/// the destination, renamed into place, removed on a signal) is `lfdnav::model_file::save_model`,
+/// built on the workspace's one atomic writer in `lfdnav-core`.
+///
+/// ```
+/// use lfdnav_ml::persist::{self, Model};
+/// use lfdnav_ml::tree::DecisionTreeParams;
+/// use lfdnav_ml::{synth, Fit};
+/// let data = synth::blobs(60, 2, 3, 1.5, 1);
+/// let m: Model = DecisionTreeParams::default().check().unwrap().fit(&data).unwrap().into();
+/// let mut plain = Vec::new();
+/// persist::write_model(&m, &mut plain, false).unwrap();
+/// assert_eq!(persist::from_json(std::str::from_utf8(&plain).unwrap(), None).unwrap(), m);
+/// let mut gz = Vec::new();
+/// persist::write_model(&m, &mut gz, true).unwrap();
+/// assert!(gz.starts_with(&[0x1f, 0x8b]));
+/// ```
+pub fn write_model(model: &Model, w: &mut dyn Write, gzip: bool) -> std::io::Result<()> {
+    let envelope = EnvelopeOut { format: FORMAT, version: VERSION, model };
+    if gzip {
+        let mut z = flate2::write::GzEncoder::new(w, flate2::Compression::default());
+        serde_json::to_writer(&mut z, &envelope)?;
+        z.finish()?.flush()
+    } else {
+        serde_json::to_writer(&mut *w, &envelope)?;
+        w.flush()
+    }
 }
 
 /// Reads and checks a model file (plain or gzip-compressed JSON).

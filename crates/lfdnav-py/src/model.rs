@@ -128,9 +128,9 @@ impl NativeModel {
         lfdnav_ml::persist::to_json(&self.model).map_err(ml_err)
     }
 
-    /// Writes the model file (temporary file + rename).
+    /// Writes the model file (a temporary file beside it, then a rename; gzip on `.gz`).
     fn save(&self, path: PathBuf) -> PyResult<()> {
-        lfdnav_ml::persist::save(&self.model, &path).map_err(ml_err)
+        lfdnav::model_file::save_model(&self.model, &path).map_err(lib_err)
     }
 
     /// Predicted class indices (int64) of every row of `x` (float32, (n, n_features)).

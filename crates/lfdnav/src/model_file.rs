@@ -1,5 +1,5 @@
 //! Loading any model file by its content (an lfdnav model or vote, or a real XGBoost JSON model)
-//! and checking that it can drive the robot.
+//! and checking that it can drive the robot; saving one atomically.
 
 use std::path::Path;
 
@@ -10,6 +10,29 @@ use crate::ml::persist::Model;
 use crate::ml::{Classifier, XgbClassifier};
 use crate::spec::{Base, ModelSpec, VoteKind};
 use crate::N_ACTIONS;
+
+/// Writes `model` to `path` through the workspace's atomic writer
+/// ([`lfdnav_core::io::atomic::write_atomically`]: a `.<name>.lfdnav-tmp-<pid>` file beside it,
+/// renamed into place, removed on error or on a signal), gzip-compressed when the path ends in
+/// `.gz`.
+///
+/// ```
+/// use lfdnav::ml::persist::Model;
+/// use lfdnav::ml::{synth, tree::DecisionTreeParams, Fit};
+/// # let dir = tempfile::tempdir().unwrap();
+/// let m: Model = DecisionTreeParams::default().check().unwrap().fit(&synth::blobs(60, 2, 3, 1.5, 1)).unwrap().into();
+/// let path = dir.path().join("m.json.gz");
+/// lfdnav::model_file::save_model(&m, &path).unwrap();
+/// assert_eq!(lfdnav::model_file::load_model(&path).unwrap(), m);
+/// assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+/// ```
+pub fn save_model(model: &Model, path: &Path) -> Result<()> {
+    let gzip = crate::ml::persist::gzip_for(path);
+    crate::core::io::atomic::write_atomically(path, |w| {
+        crate::ml::persist::write_model(model, w, gzip).map_err(|e| lfdnav_core::Error::io(path, e))
+    })
+    .map_err(Error::from)
+}
 
 /// A model file: lfdnav's envelope (plain or gzip-compressed) or a real XGBoost JSON model, told
 /// apart by content.

@@ -3,7 +3,7 @@
 
 use std::process::ExitCode;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use lfdnav::core::dagger::RoundRecord;
 use lfdnav::protocols::dagger::{dagger, rounds_csv};
 
@@ -52,14 +52,18 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
     let protocol = dagger_protocol(&a.train, &a.world, a.seed)?;
     if let Some(out) = &a.out {
         crate::guard::check_dir_out("--out", out)?;
+        let inputs: Vec<(&str, &std::path::Path)> = a.train.maps.iter().map(|m| ("--maps", m.as_path())).collect();
+        crate::guard::refuse_replacing_inputs("--out", out, &inputs)?;
     }
+    // Written beside --out and swapped in whole at the end: the folder is always one run's.
+    let stage = a.out.as_deref().map(lfdnav_core::io::atomic::Staging::new).transpose()?;
     let trained = dagger(&protocol, &Bars::new(a.json))?;
     let rounds = &trained.run.rounds;
     let meta = trained.report(&protocol);
-    if let Some(dir) = &a.out {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        lfdnav_ml::persist::save(&trained.run.model, &dir.join("model.json"))?;
-        lfdnav_ml::persist::save(&trained.run.behaviour_cloning, &dir.join("bc.json"))?;
+    if let Some(stage) = stage {
+        let dir = stage.path();
+        lfdnav::model_file::save_model(&trained.run.model, &dir.join("model.json"))?;
+        lfdnav::model_file::save_model(&trained.run.behaviour_cloning, &dir.join("bc.json"))?;
         let csv = rounds_csv(rounds);
         write_atomic(&dir.join("rounds.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
         write_json(&dir.join("dagger.json"), &meta)?;
@@ -82,6 +86,7 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
             &xs,
             &series,
         )?;
+        stage.commit()?;
     }
     if a.json {
         print_json(&meta)?;

@@ -71,7 +71,6 @@ fn render(
     expert: &[EpisodeResult],
     fine: Option<&RobotMap>,
 ) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let opts = RenderOptions::default();
     let safe: String =
         model_name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect();
@@ -156,7 +155,13 @@ pub fn print_table(expert: &Scores, records: &[ModelRecord]) -> Result<()> {
 pub fn run(a: EvalArgs) -> Result<ExitCode> {
     if let Some(r) = &a.render {
         crate::guard::check_dir_out("--render", r)?;
+        let mut inputs = vec![("--model", a.model.as_path())];
+        inputs.extend(a.maps.as_deref().map(|m| ("--maps", m)));
+        inputs.extend(a.render_on.as_deref().map(|m| ("--render-on", m)));
+        crate::guard::refuse_replacing_inputs("--render", r, &inputs)?;
     }
+    // The renders are written beside --render and swapped in whole at the end.
+    let stage = a.render.as_deref().map(lfdnav_core::io::atomic::Staging::new).transpose()?;
     let sampling = a.sample_temperature.map(|t| ActionSampling::new(t, a.sample_floor)).transpose()?;
     let files = if a.policy.is_some() { vec![] } else { model_files(&a.model)? };
     let models = files
@@ -181,8 +186,8 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
     let config = EpisodeConfig { seed: a.seed, ..EpisodeConfig::default() };
     let expert = run_expert(&set, &config)?;
     let record = |(name, kind, members): (String, String, Vec<String>), results: Vec<EpisodeResult>| {
-        if let Some(dir) = &a.render {
-            render(dir, &name, &set, &results, &expert, fine.as_ref())?;
+        if let Some(stage) = &stage {
+            render(stage.path(), &name, &set, &results, &expert, fine.as_ref())?;
         }
         let mut rec = model_record(name, &kind, members, &results);
         rec.episodes = Some(episode_records(&set, &results));
@@ -202,6 +207,9 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
         pb.inc(1);
     }
     pb.finish_and_clear();
+    if let Some(stage) = stage {
+        stage.commit()?;
+    }
     let expert_scores = scores(&expert);
     if a.json {
         print_json(&serde_json::json!({

@@ -13,6 +13,7 @@ use lfdnav::report::{
     paper_tr, table2_csv, table2_csv_with, table3_csv, table3_csv_with, DaggerRecord, Metric, ModelRecord,
     PAPER_TABLE2, PAPER_TABLE3,
 };
+use lfdnav::core::io::atomic::Staging;
 use lfdnav::results_md::results_md;
 use lfdnav::tiers::Tier;
 
@@ -131,11 +132,26 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     if let Some(dir) = &a.save_models {
         check_models_dir(dir)?;
     }
+    // --out (and --save-models) are written beside their place and swapped in whole at the end,
+    // so each folder is always one run's; --save-models inside --out goes into --out's staging.
+    let stage = Staging::new(&a.out)?;
+    let out = stage.path().to_path_buf();
+    let (models_stage, models_dir) = match &a.save_models {
+        None => (None, None),
+        Some(m) => match m.strip_prefix(&a.out) {
+            Ok(rel) => (None, Some(out.join(rel))),
+            Err(_) => {
+                let s = Staging::new(m)?;
+                let p = s.path().to_path_buf();
+                (Some(s), Some(p))
+            }
+        },
+    };
     let mut last: Option<ReproduceRun> = None;
     let summary = reproduce_seeds(&protocol, &Bars::new(a.json), &mut |sets, mut run| {
-        let dir = if multi { a.out.join(format!("seed-{}", run.results.seed)) } else { a.out.clone() };
+        let dir = if multi { out.join(format!("seed-{}", run.results.seed)) } else { out.clone() };
         write_outputs(&dir, &mut run, sets, t_all).map_err(|e| lfdnav::Error::Invalid(format!("{e:#}")))?;
-        if let Some(models) = &a.save_models {
+        if let Some(models) = &models_dir {
             let models =
                 if multi { models.join(format!("seed-{}", run.results.seed)) } else { models.clone() };
             save_models(&models, &run.trained).map_err(|e| lfdnav::Error::Invalid(format!("{e:#}")))?;
@@ -147,7 +163,14 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     let command: Vec<String> =
         std::iter::once("lfdnav".to_string()).chain(std::env::args().skip(1)).collect();
     let md = results_md(&summary, &command.join(" "));
-    write_atomic(&a.out.join("results.md"), |w| Ok(w.write_all(md.as_bytes())?))?;
+    write_atomic(&out.join("results.md"), |w| Ok(w.write_all(md.as_bytes())?))?;
+    if multi {
+        write_summary(&out, &summary)?;
+    }
+    if let Some(s) = models_stage {
+        s.commit()?;
+    }
+    stage.commit()?;
     if multi {
         return print_summary(&a, summary);
     }
@@ -155,11 +178,10 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     print_run(&a, &mut run)
 }
 
-/// Writes and prints the summary of a multi-seed run.
-fn print_summary(a: &ReproduceArgs, summary: SeedsSummary) -> Result<ExitCode> {
-    let out = &a.out;
-    write_json(&out.join("summary.json"), &summary)?;
-    write_atomic(&out.join("summary.csv"), |w| Ok(w.write_all(summary_csv(&summary).as_bytes())?))?;
+/// Writes the summary files of a multi-seed run into `out`.
+fn write_summary(out: &Path, summary: &SeedsSummary) -> Result<()> {
+    write_json(&out.join("summary.json"), summary)?;
+    write_atomic(&out.join("summary.csv"), |w| Ok(w.write_all(summary_csv(summary).as_bytes())?))?;
     let cell = |name: &str, kind: &str, metric: Metric| {
         let m = summary.models.iter().find(|m| m.name == name && m.kind == kind);
         let x = m.map(|m| &m.validation.all);
@@ -172,6 +194,12 @@ fn print_summary(a: &ReproduceArgs, summary: SeedsSummary) -> Result<ExitCode> {
     };
     write_atomic(&out.join("table2.csv"), |w| Ok(w.write_all(table2_csv_with(&cell).as_bytes())?))?;
     write_atomic(&out.join("table3.csv"), |w| Ok(w.write_all(table3_csv_with(&cell).as_bytes())?))?;
+    Ok(())
+}
+
+/// Prints the summary of a multi-seed run.
+fn print_summary(a: &ReproduceArgs, summary: SeedsSummary) -> Result<ExitCode> {
+    let out = &a.out;
     if a.json {
         print_json(&summary)?;
         return Ok(ExitCode::SUCCESS);

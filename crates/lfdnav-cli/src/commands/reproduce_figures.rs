@@ -120,7 +120,7 @@ pub fn save_models(dir: &Path, trained: &[Trained]) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     for t in trained {
         let path = dir.join(format!("{}.json", t.spec.file_stem()));
-        lfdnav::ml::persist::save(&t.model, &path)
+        lfdnav::model_file::save_model(&t.model, &path)
             .with_context(|| format!("cannot save {}", path.display()))?;
     }
     Ok(())

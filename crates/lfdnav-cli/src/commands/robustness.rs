@@ -16,6 +16,11 @@ use crate::progress::Bars;
 /// Runs `lfdnav robustness`.
 pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
     crate::guard::check_dir_out("--out", &a.out)?;
+    let inputs: Vec<(&str, &std::path::Path)> = a.models.iter().map(|m| ("--models", m.as_path())).collect();
+    crate::guard::refuse_replacing_inputs("--out", &a.out, &inputs)?;
+    // Written beside --out and swapped in whole at the end: the folder is always one run's.
+    let stage = lfdnav_core::io::atomic::Staging::new(&a.out)?;
+    let dir = stage.path();
     let protocol = RobustnessProtocol {
         models: a.models.clone(),
         sigmas: a.sigmas.clone(),
@@ -26,7 +31,7 @@ pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
     let report = robustness(&protocol, &Bars::new(a.json))?;
     let points = &report.points;
     let csv = points_csv(points);
-    write_atomic(&a.out.join("robustness.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
+    write_atomic(&dir.join("robustness.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
     for (sweep, label, xs) in [
         ("sigma", "sonar noise σ (fraction of range)", &a.sigmas),
         ("slip", "actuation slip probability p", &a.slips),
@@ -44,7 +49,7 @@ pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
             })
             .collect();
         lines(
-            &a.out.join(format!("robustness_{sweep}.png")),
+            &dir.join(format!("robustness_{sweep}.png")),
             &format!("TR on the validation routes against {sweep}"),
             label,
             "TR %",
@@ -52,6 +57,7 @@ pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
             &series,
         )?;
     }
+    stage.commit()?;
     if a.json {
         print_json(&report)?;
     } else {

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use lfdnav_core::memory::FeatureSet;
 use lfdnav_ml::synth::train_test_split;
 
@@ -49,10 +49,7 @@ pub fn run(a: TrainArgs) -> Result<ExitCode> {
     let mut written = Vec::new();
     for t in &trained {
         let path = if a.all { out.join(format!("{}.json", t.spec.file_stem())) } else { out.clone() };
-        if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        }
-        lfdnav_ml::persist::save(&t.model, &path)?;
+        lfdnav::model_file::save_model(&t.model, &path)?;
         written.push(path);
     }
     if a.json {

@@ -6,7 +6,7 @@
 use std::path::Path;
 use std::process::ExitCode;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use lfdnav::core::episode::EpisodeResult;
 use lfdnav::core::episode::Summary;
 use lfdnav::core::render::{write_render_png, RenderOptions, Trajectory, EXPERT_COLOUR, POLICY_COLOUR};
@@ -71,6 +71,12 @@ fn render_failure(path: &Path, f: &Failure, label: &str) -> Result<String> {
 /// Runs `lfdnav unseen`.
 pub fn run(a: UnseenArgs) -> Result<ExitCode> {
     crate::guard::check_dir_out("--out", &a.out)?;
+    let mut inputs: Vec<(&str, &Path)> = a.models.iter().map(|m| ("--models", m.as_path())).collect();
+    inputs.extend(a.movingai.as_deref().map(|m| ("--movingai", m)));
+    crate::guard::refuse_replacing_inputs("--out", &a.out, &inputs)?;
+    // Written beside --out and swapped in whole at the end: the folder is always one run's.
+    let stage = lfdnav_core::io::atomic::Staging::new(&a.out)?;
+    let dir = stage.path();
     let protocol = UnseenProtocol {
         models: a.models.clone(),
         maps_per_family: a.maps_per_family,
@@ -80,18 +86,16 @@ pub fn run(a: UnseenArgs) -> Result<ExitCode> {
         train: dagger_protocol(&a.train, &a.world, a.seed)?,
     };
     let run = unseen(&protocol, &Bars::new(a.json))?;
-    std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
     let (rows, map_rows) = (&run.rows, &run.maps);
     let mut rendered = Vec::new();
     if let Some(f) = &run.maze_failure {
-        let path = a.out.join("maze_failure.png");
-        let what = render_failure(&path, f, "DAgger")?;
-        rendered.push((path, what));
+        let what = render_failure(&dir.join("maze_failure.png"), f, "DAgger")?;
+        rendered.push((a.out.join("maze_failure.png"), what));
     }
     let csv: String = std::iter::once(format!("family,model,{OUTCOME_CSV_HEADER}\n"))
         .chain(rows.iter().map(|r| format!("{},{},{}\n", r.family, r.model, outcome_csv(&r.summary))))
         .collect();
-    write_atomic(&a.out.join("unseen.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
+    write_atomic(&dir.join("unseen.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
     let csv: String = std::iter::once(format!("family,map,model,{OUTCOME_CSV_HEADER}\n"))
         .chain(
             map_rows
@@ -99,7 +103,7 @@ pub fn run(a: UnseenArgs) -> Result<ExitCode> {
                 .map(|r| format!("{},{},{},{}\n", r.family, r.map, r.model, outcome_csv(&r.summary))),
         )
         .collect();
-    write_atomic(&a.out.join("unseen_maps.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
+    write_atomic(&dir.join("unseen_maps.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
     let categories = run.families.clone();
     let series: Vec<Series> = [
         ("bc", "behaviour cloning"),
@@ -114,7 +118,8 @@ pub fn run(a: UnseenArgs) -> Result<ExitCode> {
         values: rows.iter().filter(|r| r.model == *m).map(|r| r.summary.tr).collect(),
     })
     .collect();
-    grouped_bars(&a.out.join("unseen.png"), "TR per map family", "TR %", &categories, &series, Some(105.0))?;
+    grouped_bars(&dir.join("unseen.png"), "TR per map family", "TR %", &categories, &series, Some(105.0))?;
+    stage.commit()?;
     if a.json {
         let mut report = run.report();
         report["rendered"] = rendered

@@ -92,6 +92,12 @@ pub(crate) fn encode_rgb(pixels: &[u8], width: usize, height: usize) -> Result<V
     encode_raw(pixels, width, height, ExtendedColorType::Rgb8)
 }
 
+/// Writes 8-bit RGB pixels (row-major, `width` × `height`) as a PNG file through the atomic
+/// writer (what the renderer and the command's figures write).
+pub fn write_rgb(path: &Path, pixels: &[u8], width: usize, height: usize) -> Result<()> {
+    write_bytes(path, &encode_rgb(pixels, width, height)?)
+}
+
 fn encode_raw(pixels: &[u8], width: usize, height: usize, colour: ExtendedColorType) -> Result<Vec<u8>> {
     let (w, h) = (u32::try_from(width), u32::try_from(height));
     let (Ok(w), Ok(h)) = (w, h) else {

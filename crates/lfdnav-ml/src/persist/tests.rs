@@ -5,6 +5,11 @@ use crate::tree::DecisionTreeParams;
 use crate::{synth, Fit};
 use serde_json::{json, Value};
 
+/// A model file written through the stream writer (the atomic path writer lives in `lfdnav`).
+fn save(m: &Model, path: &Path) -> std::io::Result<()> {
+    write_model(m, &mut std::fs::File::create(path)?, gzip_for(path))
+}
+
 fn data() -> crate::Dataset {
     synth::blobs(400, 3, 3, 1.5, 21)
 }
@@ -46,7 +51,6 @@ fn save_load_round_trip_predicts_identically() {
         let (a, b) = (m.predict_proba(d.features()).unwrap(), back.predict_proba(d.features()).unwrap());
         assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()), "model {i}");
     }
-    // No temporary file is left behind.
     let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names.len(), 7, "{names:?}");
 }
