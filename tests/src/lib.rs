@@ -138,6 +138,14 @@ pub fn untimed(v: &serde_json::Value) -> serde_json::Value {
     m
 }
 
+/// `maps/train` ([`TINY_TRAIN_ROUTES`]) and `maps/validation` (two routes) under `dir`: the
+/// smallest map folder `reproduce --maps maps` runs on.
+pub fn write_tiny_sets(dir: &Path) {
+    let maps = dir.join("maps");
+    write_set(&maps.join("train"), TINY_TRAIN_ROUTES);
+    write_set(&maps.join("validation"), "map,sx,sy,gx,gy,heading\na.map,1,14,14,1,\nb.map,14,1,1,14,\n");
+}
+
 /// Six training routes on [`write_set`]'s two maps, the tiny training set of the end-to-end runs.
 pub const TINY_TRAIN_ROUTES: &str = "map,sx,sy,gx,gy,heading\na.map,1,1,14,14,\na.map,14,1,1,14,\n\
      a.map,1,12,13,2,\nb.map,1,1,14,14,\nb.map,14,14,1,1,\nb.map,2,8,14,6,\n";

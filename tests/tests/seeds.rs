@@ -5,14 +5,8 @@
 
 use std::path::Path;
 
-use lfdnav_tests::{run, stderr, untimed, write_set, TINY_TRAIN_ROUTES};
+use lfdnav_tests::{run, stderr, untimed, write_tiny_sets};
 use serde_json::Value;
-
-fn tiny_maps(dir: &Path) {
-    let maps = dir.join("maps");
-    write_set(&maps.join("train"), TINY_TRAIN_ROUTES);
-    write_set(&maps.join("validation"), "map,sx,sy,gx,gy,heading\na.map,1,14,14,1,\nb.map,14,1,1,14,\n");
-}
 
 fn read(path: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())))
@@ -43,7 +37,7 @@ const FAST: [&str; 12] = [
 fn seeds_write_each_run_and_a_summary_of_them() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    tiny_maps(dir);
+    write_tiny_sets(dir);
     let mut args = vec!["reproduce", "--seeds", "2", "--out", "r"];
     args.extend(FAST);
     let o = run(dir, &args);
