@@ -69,7 +69,8 @@ fn wait_for(child: &mut Child, dir: &Path, marker: &str) {
 
 /// Sends `signal` (`INT`, `TERM`) to `child` with kill(1), and returns its exit code and stderr.
 fn interrupt(child: Child, signal: &str) -> (Option<i32>, String) {
-    let sent = std::process::Command::new("kill").arg(format!("-{signal}")).arg(child.id().to_string()).status();
+    let sent =
+        std::process::Command::new("kill").arg(format!("-{signal}")).arg(child.id().to_string()).status();
     assert!(sent.unwrap().success(), "kill -{signal} failed");
     let o = child.wait_with_output().unwrap();
     (o.status.code(), stderr(&o))
@@ -89,7 +90,8 @@ fn a_reproduce_interrupted_mid_run_leaves_the_last_folder_whole() {
 
         let mut again = args.clone();
         again.extend(["--seed", "7"]);
-        let mut child = lfdnav(dir).args(&again).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+        let mut child =
+            lfdnav(dir).args(&again).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
         wait_for(&mut child, dir, "lfdnav-staging");
         let (got, err) = interrupt(child, signal);
         assert_eq!(got, Some(code), "SIG{signal}: stderr:\n{err}");
@@ -111,8 +113,10 @@ fn a_train_interrupted_while_it_writes_leaves_the_last_model() {
     ok(&run(dir, &[&train[..], &["--quiet"]].concat()));
     let before = std::fs::read(dir.join("m.json")).unwrap();
     // Many trees: the run is still fitting when the signal arrives.
-    let big = ["train", "--data", "d.csv", "--model", "rf", "--set", "n_estimators=100000", "--out", "m.json"];
-    let child = lfdnav(dir).args(big).arg("--quiet").stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
+    let big =
+        ["train", "--data", "d.csv", "--model", "rf", "--set", "n_estimators=100000", "--out", "m.json"];
+    let child =
+        lfdnav(dir).args(big).arg("--quiet").stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();
     std::thread::sleep(Duration::from_millis(300));
     let (got, err) = interrupt(child, "TERM");
     assert_eq!(got, Some(143), "{err}");

@@ -128,7 +128,8 @@ mod tests {
         // A folder replaced whole may not hold an input; a sibling is fine.
         std::fs::create_dir_all(dir.path().join("res/models")).unwrap();
         let models = dir.path().join("res/models");
-        let e = refuse_replacing_inputs("--out", &dir.path().join("res"), &[("--models", &models)]).unwrap_err();
+        let e =
+            refuse_replacing_inputs("--out", &dir.path().join("res"), &[("--models", &models)]).unwrap_err();
         assert!(e.to_string().contains("holds the input --models"), "{e}");
         assert!(refuse_replacing_inputs("--out", &models, &[("--models", &models)]).is_err());
         assert!(refuse_replacing_inputs("--out", &dir.path().join("other"), &[("--models", &models)]).is_ok());

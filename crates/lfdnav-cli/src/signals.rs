@@ -13,7 +13,12 @@ fn report(signal: &str, removed: &[PathBuf]) -> String {
         "no temporary file to remove".to_string()
     } else {
         let list: Vec<String> = removed.iter().map(|p| p.display().to_string()).collect();
-        format!("removed {} temporary {}: {}", list.len(), if list.len() == 1 { "entry" } else { "entries" }, list.join(", "))
+        format!(
+            "removed {} temporary {}: {}",
+            list.len(),
+            if list.len() == 1 { "entry" } else { "entries" },
+            list.join(", ")
+        )
     };
     format!("lfdnav: interrupted by {signal}; {what}")
 }
@@ -22,10 +27,10 @@ fn report(signal: &str, removed: &[PathBuf]) -> String {
 #[cfg(unix)]
 pub fn install() -> anyhow::Result<()> {
     use anyhow::Context;
-    use std::io::Write;
     use signal_hook::consts::{SIGINT, SIGTERM};
-    let mut signals =
-        signal_hook::iterator::Signals::new([SIGINT, SIGTERM]).context("cannot install the SIGINT/SIGTERM handler")?;
+    use std::io::Write;
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])
+        .context("cannot install the SIGINT/SIGTERM handler")?;
     std::thread::Builder::new()
         .name("lfdnav-signals".into())
         .spawn(move || {
@@ -55,7 +60,11 @@ mod tests {
     fn the_line_says_what_was_removed() {
         assert_eq!(report("SIGINT", &[]), "lfdnav: interrupted by SIGINT; no temporary file to remove");
         let one = report("SIGTERM", &[PathBuf::from("out/.m.json.lfdnav-tmp-7")]);
-        assert_eq!(one, "lfdnav: interrupted by SIGTERM; removed 1 temporary entry: out/.m.json.lfdnav-tmp-7");
-        assert!(report("SIGINT", &[PathBuf::from("a"), PathBuf::from("b")]).ends_with("2 temporary entries: a, b"));
+        assert_eq!(
+            one,
+            "lfdnav: interrupted by SIGTERM; removed 1 temporary entry: out/.m.json.lfdnav-tmp-7"
+        );
+        assert!(report("SIGINT", &[PathBuf::from("a"), PathBuf::from("b")])
+            .ends_with("2 temporary entries: a, b"));
     }
 }

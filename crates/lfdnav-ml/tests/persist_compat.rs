@@ -58,8 +58,8 @@ fn old_files_load_and_predict_the_recorded_probabilities() {
         // Saved again in the current version, plain and compressed: the same model, smaller.
         for file in [format!("{name}.json"), format!("{name}.json.gz")] {
             let path = dir.path().join(&file);
-            let mut file = std::fs::File::create(&path).unwrap();
-            persist::write_model(&model, &mut file, persist::gzip_for(&path)).unwrap();
+            let mut out = std::fs::File::create(&path).unwrap();
+            persist::write_model(&model, &mut out, persist::gzip_for(&path)).unwrap();
             let again = persist::load(&path).unwrap();
             assert_eq!(again, model, "{file}: re-saved");
             assert_predicts(&again, &rows, &want, &file);

@@ -52,7 +52,8 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
     let protocol = dagger_protocol(&a.train, &a.world, a.seed)?;
     if let Some(out) = &a.out {
         crate::guard::check_dir_out("--out", out)?;
-        let inputs: Vec<(&str, &std::path::Path)> = a.train.maps.iter().map(|m| ("--maps", m.as_path())).collect();
+        let inputs: Vec<(&str, &std::path::Path)> =
+            a.train.maps.iter().map(|m| ("--maps", m.as_path())).collect();
         crate::guard::refuse_replacing_inputs("--out", out, &inputs)?;
     }
     // Written beside --out and swapped in whole at the end: the folder is always one run's.

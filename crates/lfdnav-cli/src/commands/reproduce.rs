@@ -7,13 +7,13 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
+use lfdnav::core::io::atomic::Staging;
 use lfdnav::protocols::reproduce::{ReproduceRun, ReproduceSets};
 use lfdnav::protocols::seeds::{reproduce_seeds, summary_csv, SeedsSummary};
 use lfdnav::report::{
     paper_tr, table2_csv, table2_csv_with, table3_csv, table3_csv_with, DaggerRecord, Metric, ModelRecord,
     PAPER_TABLE2, PAPER_TABLE3,
 };
-use lfdnav::core::io::atomic::Staging;
 use lfdnav::results_md::results_md;
 use lfdnav::tiers::Tier;
 

@@ -254,7 +254,10 @@ impl Staging {
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         cleanup_stale(dir);
         if target.exists() && !target.is_dir() {
-            return Err(Error::Invalid(format!("{}: is a file, and a folder is written here", target.display())));
+            return Err(Error::Invalid(format!(
+                "{}: is a file, and a folder is written here",
+                target.display()
+            )));
         }
         // A leftover of this same pid (a reused pid) is not ours to keep.
         if staging.exists() {

@@ -1,13 +1,13 @@
-use std::io::Write;
-
 use super::*;
 
 /// A pid above Linux's largest `pid_max` (2^22): never a live process.
 const DEAD_PID: u32 = 4_999_999;
 
 fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> =
-        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     v.sort();
     v
 }
@@ -92,8 +92,12 @@ fn stale_entries_of_dead_pids_go_live_ones_and_other_names_stay() {
     std::fs::write(d.join(format!(".results.lfdnav-staging-{DEAD_PID}/table2.csv")), "").unwrap();
     let done = cleanup_stale(d);
     assert_eq!(done.len(), 2, "{done:?}");
-    let mut kept =
-        vec![format!(".m.json.lfdnav-tmp-{me}"), ".m.json.lfdnav-tmp-12x".into(), ".m.json.tmp123".into(), "m.json".into()];
+    let mut kept = vec![
+        format!(".m.json.lfdnav-tmp-{me}"),
+        ".m.json.lfdnav-tmp-12x".into(),
+        ".m.json.tmp123".into(),
+        "m.json".into(),
+    ];
     kept.sort();
     assert_eq!(names(d), kept);
     assert!(cleanup_stale(&d.join("missing")).is_empty());
