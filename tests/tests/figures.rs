@@ -70,10 +70,10 @@ fn reproduce_writes_every_figure_the_paper_columns_and_the_models() {
     for (f, min) in FIGURES.iter().zip(sizes) {
         assert_picture(&dir.join("out").join(f), min);
     }
-    // No temporary file left beside them.
+    // No temporary file left beside them (the one hidden file marks the folder as a run's).
     for e in std::fs::read_dir(dir.join("out")).unwrap() {
         let name = e.unwrap().file_name().to_string_lossy().into_owned();
-        assert!(!name.starts_with('.'), "left behind: {name}");
+        assert!(!name.starts_with('.') || name == ".lfdnav-folder", "left behind: {name}");
     }
 
     let rows = csv_rows(&dir.join("out/training.csv"));

@@ -79,6 +79,15 @@ fn an_out_that_is_an_input_is_refused_and_the_input_kept() {
         "d.csv",
     );
     refused(dir, &["reproduce", "--maps", "maps", "--out", "m.json", "--quiet"], "is a file", "m.json");
+    // A folder replaced whole by the run: one made by hand is refused before the work.
+    std::fs::write(dir.join("sub/notes.txt"), "by hand").unwrap();
+    refused(
+        dir,
+        &["reproduce", "--maps", "maps", "--out", "sub", "--quiet"],
+        "lfdnav did not write it",
+        "sub/notes.txt",
+    );
+    assert_eq!(std::fs::read_dir(dir.join("sub")).unwrap().count(), 1, "nothing written into sub/");
     refused(dir, &["dagger", "--maps", "maps", "--out", "m.json", "--quiet"], "is a file", "m.json");
 
     // Counts and flags validated where they enter, before any work.

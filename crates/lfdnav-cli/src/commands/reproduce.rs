@@ -128,8 +128,11 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     let t_all = Instant::now();
     let protocol = reproduce_protocol(&a)?;
     crate::guard::check_dir_out("--out", &a.out)?;
+    let inputs: Vec<(&str, &Path)> = a.maps.iter().map(|m| ("--maps", m.as_path())).collect();
+    crate::guard::refuse_replacing_inputs("--out", &a.out, &inputs)?;
     let multi = !protocol.seeds.is_empty();
-    if let Some(dir) = &a.save_models {
+    // A --save-models inside --out is written into --out's staging folder (checked with it).
+    if let Some(dir) = a.save_models.as_ref().filter(|m| !m.starts_with(&a.out)) {
         check_models_dir(dir)?;
     }
     // --out (and --save-models) are written beside their place and swapped in whole at the end,

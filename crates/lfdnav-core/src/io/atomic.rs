@@ -28,6 +28,10 @@ pub const STAGING_MARKER: &str = "lfdnav-staging";
 /// `.<name>.lfdnav-old-<pid>`.
 pub const OLD_MARKER: &str = "lfdnav-old";
 
+/// The file every staged folder holds: it marks a folder as one run's output, which the next run
+/// may replace whole. A folder without it (made by hand, or holding other files) is not replaced.
+pub const FOLDER_MARKER: &str = ".lfdnav-folder";
+
 /// The live temporary files and staging folders of this process.
 static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
@@ -219,6 +223,10 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
 /// and removes the old one. Dropped without a commit, the staging folder is removed and the
 /// destination is untouched.
 ///
+/// Only a folder that a staged run wrote (it holds [`FOLDER_MARKER`], which every staging folder
+/// gets) and that holds no other run's folder, or an empty or missing one, is replaced:
+/// [`Staging::new`] refuses any other before the work starts.
+///
 /// The window: between the two renames of a commit (two `rename` calls, microseconds) the
 /// destination does not exist. A SIGINT or SIGTERM waits for the swap to finish; after a SIGKILL
 /// in that window the next writer into the parent folder ([`cleanup_stale`]) renames the old
@@ -228,8 +236,9 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
 /// use lfdnav_core::io::atomic::{write_bytes, Staging};
 /// # let dir = tempfile::tempdir().unwrap();
 /// let out = dir.path().join("results");
-/// std::fs::create_dir(&out).unwrap();
-/// std::fs::write(out.join("old.csv"), "from the last run").unwrap();
+/// let first = Staging::new(&out).unwrap();
+/// write_bytes(&first.path().join("old.csv"), b"from the last run").unwrap();
+/// first.commit().unwrap();
 /// let stage = Staging::new(&out).unwrap();
 /// write_bytes(&stage.path().join("new.csv"), b"this run").unwrap();
 /// assert!(out.join("old.csv").exists()); // untouched until the commit
@@ -259,12 +268,18 @@ impl Staging {
                 target.display()
             )));
         }
+        check_replaceable(target)?;
         // A leftover of this same pid (a reused pid) is not ours to keep.
         if staging.exists() {
             std::fs::remove_dir_all(&staging).map_err(|e| Error::io(&staging, e))?;
         }
         create_registered(&staging, |p| std::fs::create_dir(p)).map_err(|e| Error::io(&staging, e))?;
-        Ok(Staging { target: target.to_path_buf(), staging, committed: false })
+        let stage = Staging { target: target.to_path_buf(), staging, committed: false };
+        write_bytes(
+            &stage.staging.join(FOLDER_MARKER),
+            b"lfdnav output folder: the next run writing here replaces it whole\n",
+        )?;
+        Ok(stage)
     }
 
     /// Where the folder's files are written until the commit.
@@ -309,6 +324,39 @@ impl Staging {
         }
         Ok(())
     }
+}
+
+/// Whether `target` may be replaced whole: missing, empty, or a folder a staged run wrote (it
+/// holds [`FOLDER_MARKER`]) that holds no other run's folder (a marker deeper down).
+fn check_replaceable(target: &Path) -> Result<()> {
+    let Ok(entries) = std::fs::read_dir(target) else { return Ok(()) };
+    let entries: Vec<_> = entries.flatten().collect();
+    if entries.is_empty() {
+        return Ok(());
+    }
+    if !target.join(FOLDER_MARKER).is_file() {
+        return Err(Error::Invalid(format!(
+            "{}: this folder is replaced whole by the run, and lfdnav did not write it (no {FOLDER_MARKER} \
+             in it); give a new or empty folder, or remove this one",
+            target.display()
+        )));
+    }
+    let mut todo: Vec<PathBuf> =
+        entries.iter().map(|e| e.path()).filter(|p| p.is_dir() && !p.is_symlink()).collect();
+    while let Some(dir) = todo.pop() {
+        if dir.join(FOLDER_MARKER).is_file() {
+            return Err(Error::Invalid(format!(
+                "{}: this folder is replaced whole by the run, and it holds another run's folder {}; \
+                 move that one out, or give another folder",
+                target.display(),
+                dir.display()
+            )));
+        }
+        if let Ok(inner) = std::fs::read_dir(&dir) {
+            todo.extend(inner.flatten().map(|e| e.path()).filter(|p| p.is_dir() && !p.is_symlink()));
+        }
+    }
+    Ok(())
 }
 
 impl Drop for Staging {

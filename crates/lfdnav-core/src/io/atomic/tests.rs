@@ -124,6 +124,7 @@ fn staging_swaps_the_folder_in_whole_or_leaves_it_alone() {
     let out = dir.path().join("results");
     std::fs::create_dir(&out).unwrap();
     std::fs::write(out.join("fig.png"), "old run").unwrap();
+    std::fs::write(out.join(FOLDER_MARKER), "").unwrap();
     {
         let stage = Staging::new(&out).unwrap();
         assert!(registered().contains(&stage.path().to_path_buf()));
@@ -131,13 +132,13 @@ fn staging_swaps_the_folder_in_whole_or_leaves_it_alone() {
         // Dropped without a commit (an error in the run): the old folder is as it was.
     }
     assert_eq!(names(dir.path()), ["results"]);
-    assert_eq!(names(&out), ["fig.png"]);
+    assert_eq!(names(&out), [FOLDER_MARKER, "fig.png"]);
     let stage = Staging::new(&out).unwrap();
     let staged = stage.path().to_path_buf();
     assert_eq!(stage.target(), out);
     write_bytes(&staged.join("table2.csv"), b"new run").unwrap();
     stage.commit().unwrap();
-    assert_eq!(names(&out), ["table2.csv"]);
+    assert_eq!(names(&out), [FOLDER_MARKER, "table2.csv"]);
     assert_eq!(names(dir.path()), ["results"]);
     assert!(!registered().iter().any(|p| p.starts_with(dir.path())));
     // A first run: no old folder to replace.
@@ -145,7 +146,28 @@ fn staging_swaps_the_folder_in_whole_or_leaves_it_alone() {
     let stage = Staging::new(&fresh).unwrap();
     write_bytes(&stage.path().join("a"), b"1").unwrap();
     stage.commit().unwrap();
-    assert_eq!(names(&fresh), ["a"]);
+    assert_eq!(names(&fresh), [FOLDER_MARKER, "a"]);
+}
+
+#[test]
+fn only_a_folder_a_run_wrote_and_holding_no_other_run_is_replaced() {
+    let dir = tempfile::tempdir().unwrap();
+    let mine = dir.path().join("mine");
+    std::fs::create_dir(&mine).unwrap();
+    std::fs::write(mine.join("notes.txt"), "by hand").unwrap();
+    let e = Staging::new(&mine).unwrap_err().to_string();
+    assert!(e.contains("lfdnav did not write it"), "{e}");
+    assert_eq!(names(dir.path()), ["mine"], "refused before anything is made");
+    // An empty folder is fine.
+    let empty = dir.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    Staging::new(&empty).unwrap().commit().unwrap();
+    // A run's folder holding another run's folder is refused.
+    let inner = Staging::new(&empty.join("dagger/rf")).unwrap();
+    inner.commit().unwrap();
+    let e = Staging::new(&empty).unwrap_err().to_string();
+    assert!(e.contains("holds another run's folder"), "{e}");
+    assert_eq!(names(&empty.join("dagger/rf")), [FOLDER_MARKER]);
 }
 
 #[test]
