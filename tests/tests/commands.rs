@@ -29,6 +29,14 @@ fn small_maps(dir: &Path) -> PathBuf {
     root
 }
 
+/// The PNG files in `dir` (a staged folder also holds its `.lfdnav-folder` marker).
+fn pngs_in(dir: &Path) -> usize {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "png"))
+        .count()
+}
+
 #[test]
 fn demos_train_predict_eval() {
     let tmp = tempfile::tempdir().unwrap();
@@ -104,7 +112,7 @@ fn demos_train_predict_eval() {
             "renders",
         ],
     ));
-    assert_eq!(std::fs::read_dir(dir.join("renders")).unwrap().count(), 6);
+    assert_eq!(pngs_in(&dir.join("renders")), 6);
 
     // Actions drawn from the probabilities: seeded, the same with 1 and 2 threads.
     let v = maps.join("validation");
@@ -387,8 +395,7 @@ fn eval_drives_the_baselines() {
         assert_eq!((m["name"].as_str(), m["kind"].as_str()), (Some(name), Some("baseline")), "{o}");
         assert_eq!(m["episodes"].as_array().unwrap().len(), 6);
         assert_eq!(m["outcomes"]["collision"].as_u64(), Some(0), "{o}");
-        let pngs = std::fs::read_dir(dir.join(name)).unwrap().count();
-        assert_eq!(pngs, 6);
+        assert_eq!(pngs_in(&dir.join(name)), 6);
         if name != "bug2" {
             assert_eq!(m["tr"].as_f64(), Some(100.0), "{o}");
         }
