@@ -216,6 +216,7 @@ fn resampled_floor_plan_runs_the_papers_policy() {
     let mut renders: Vec<String> = std::fs::read_dir(dir.join("renders"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != ".lfdnav-folder")
         .collect();
     renders.sort();
     assert_eq!(

@@ -223,9 +223,11 @@ pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
 /// and removes the old one. Dropped without a commit, the staging folder is removed and the
 /// destination is untouched.
 ///
-/// Only a folder that a staged run wrote (it holds [`FOLDER_MARKER`], which every staging folder
-/// gets) and that holds no other run's folder, or an empty or missing one, is replaced:
-/// [`Staging::new`] refuses any other before the work starts.
+/// Every staging folder gets a [`FOLDER_MARKER`]. Only a folder a staged run wrote (it has the
+/// marker), or one holding nothing but other runs' folders, or an empty or missing one, is
+/// replaced: [`Staging::new`] refuses any other before the work starts. Other runs' folders
+/// inside the old one (a marker deeper down, say `results/robustness` in `results`) are moved
+/// into the new folder by the commit, not removed.
 ///
 /// The window: between the two renames of a commit (two `rename` calls, microseconds) the
 /// destination does not exist. A SIGINT or SIGTERM waits for the swap to finish; after a SIGKILL
@@ -299,6 +301,19 @@ impl Staging {
             let mut list = live();
             let had_old = self.target.exists();
             if had_old {
+                // Other runs' folders inside (say `results/robustness` in `results`) are not this
+                // run's to replace: they move into the new folder, unless it wrote the same path.
+                for rel in contents(&self.target).runs {
+                    let to = self.staging.join(&rel);
+                    if to.exists() {
+                        continue;
+                    }
+                    if let Some(parent) = to.parent() {
+                        std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, e))?;
+                    }
+                    let from = self.target.join(&rel);
+                    std::fs::rename(&from, &to).map_err(|e| Error::io(&from, e))?;
+                }
                 if old.exists() {
                     std::fs::remove_dir_all(&old).map_err(|e| Error::io(&old, e))?;
                 }
@@ -326,37 +341,55 @@ impl Staging {
     }
 }
 
-/// Whether `target` may be replaced whole: missing, empty, or a folder a staged run wrote (it
-/// holds [`FOLDER_MARKER`]) that holds no other run's folder (a marker deeper down).
+/// What an existing folder holds, for a swap: the folders of other runs in it (each with its
+/// own [`FOLDER_MARKER`], the topmost ones, relative to it) and the first file or folder that
+/// belongs to no run (outside those folders), if any.
+struct Contents {
+    runs: Vec<PathBuf>,
+    foreign: Option<PathBuf>,
+}
+
+fn contents(target: &Path) -> Contents {
+    let mut c = Contents { runs: Vec::new(), foreign: None };
+    let mut todo = vec![PathBuf::new()];
+    while let Some(rel) = todo.pop() {
+        let Ok(entries) = std::fs::read_dir(target.join(&rel)) else { continue };
+        for e in entries.flatten() {
+            let sub = rel.join(e.file_name());
+            let path = e.path();
+            let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
+            if rel.as_os_str().is_empty() && e.file_name() == FOLDER_MARKER {
+                continue;
+            }
+            if is_dir && path.join(FOLDER_MARKER).is_file() {
+                c.runs.push(sub);
+            } else if is_dir {
+                todo.push(sub);
+            } else if c.foreign.is_none() {
+                c.foreign = Some(sub);
+            }
+        }
+    }
+    c.runs.sort();
+    c
+}
+
+/// Whether `target` may be replaced whole: missing, a folder a staged run wrote (it holds
+/// [`FOLDER_MARKER`]), or one that holds nothing but other runs' folders (made as their parent,
+/// say `results/` of `results/robustness`).
 fn check_replaceable(target: &Path) -> Result<()> {
-    let Ok(entries) = std::fs::read_dir(target) else { return Ok(()) };
-    let entries: Vec<_> = entries.flatten().collect();
-    if entries.is_empty() {
+    if !target.is_dir() || target.join(FOLDER_MARKER).is_file() {
         return Ok(());
     }
-    if !target.join(FOLDER_MARKER).is_file() {
-        return Err(Error::Invalid(format!(
-            "{}: this folder is replaced whole by the run, and lfdnav did not write it (no {FOLDER_MARKER} \
-             in it); give a new or empty folder, or remove this one",
-            target.display()
-        )));
+    match contents(target).foreign {
+        None => Ok(()),
+        Some(f) => Err(Error::Invalid(format!(
+            "{}: this folder is replaced whole by the run, and lfdnav did not write it ({} is in it, \
+             and no {FOLDER_MARKER}); give a new or empty folder, or remove this one",
+            target.display(),
+            f.display()
+        ))),
     }
-    let mut todo: Vec<PathBuf> =
-        entries.iter().map(|e| e.path()).filter(|p| p.is_dir() && !p.is_symlink()).collect();
-    while let Some(dir) = todo.pop() {
-        if dir.join(FOLDER_MARKER).is_file() {
-            return Err(Error::Invalid(format!(
-                "{}: this folder is replaced whole by the run, and it holds another run's folder {}; \
-                 move that one out, or give another folder",
-                target.display(),
-                dir.display()
-            )));
-        }
-        if let Ok(inner) = std::fs::read_dir(&dir) {
-            todo.extend(inner.flatten().map(|e| e.path()).filter(|p| p.is_dir() && !p.is_symlink()));
-        }
-    }
-    Ok(())
 }
 
 impl Drop for Staging {

@@ -150,24 +150,29 @@ fn staging_swaps_the_folder_in_whole_or_leaves_it_alone() {
 }
 
 #[test]
-fn only_a_folder_a_run_wrote_and_holding_no_other_run_is_replaced() {
+fn only_a_folder_of_runs_is_replaced_and_other_runs_inside_are_kept() {
     let dir = tempfile::tempdir().unwrap();
     let mine = dir.path().join("mine");
     std::fs::create_dir(&mine).unwrap();
     std::fs::write(mine.join("notes.txt"), "by hand").unwrap();
     let e = Staging::new(&mine).unwrap_err().to_string();
-    assert!(e.contains("lfdnav did not write it"), "{e}");
+    assert!(e.contains("lfdnav did not write it (notes.txt is in it"), "{e}");
     assert_eq!(names(dir.path()), ["mine"], "refused before anything is made");
-    // An empty folder is fine.
-    let empty = dir.path().join("empty");
-    std::fs::create_dir(&empty).unwrap();
-    Staging::new(&empty).unwrap().commit().unwrap();
-    // A run's folder holding another run's folder is refused.
-    let inner = Staging::new(&empty.join("dagger/rf")).unwrap();
+    // Another run's folder made `results/` as its parent: the outer run may write there, and the
+    // inner run's folder is kept across the outer run's swaps.
+    let results = dir.path().join("results");
+    let inner = Staging::new(&results.join("dagger/rf")).unwrap();
+    write_bytes(&inner.path().join("model.json"), b"inner").unwrap();
     inner.commit().unwrap();
-    let e = Staging::new(&empty).unwrap_err().to_string();
-    assert!(e.contains("holds another run's folder"), "{e}");
-    assert_eq!(names(&empty.join("dagger/rf")), [FOLDER_MARKER]);
+    for run in ["first", "second"] {
+        let outer = Staging::new(&results).unwrap();
+        write_bytes(&outer.path().join("table2.csv"), run.as_bytes()).unwrap();
+        outer.commit().unwrap();
+        assert_eq!(std::fs::read(results.join("table2.csv")).unwrap(), run.as_bytes());
+        assert_eq!(std::fs::read(results.join("dagger/rf/model.json")).unwrap(), b"inner");
+    }
+    assert_eq!(names(&results), [FOLDER_MARKER, "dagger", "table2.csv"]);
+    assert_eq!(names(dir.path()), ["mine", "results"]);
 }
 
 #[test]
