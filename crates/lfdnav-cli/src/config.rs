@@ -19,12 +19,11 @@ pub fn sonar_config(args: &WorldArgs) -> Result<SonarConfig> {
     Ok(lfdnav::protocols::sonar_config(args.sonar_range)?)
 }
 
-/// The demonstration options the command line asks for, seeded with `seed` (`--restarts` at
-/// most [`MAX_PER_MAP`](lfdnav::limits::MAX_PER_MAP)).
+/// The demonstration options the command line asks for, seeded with `seed` and checked.
 pub fn demo_options(args: &DemoArgs, seed: u64) -> Result<DemoOptions> {
-    let restarts = args.restarts.unwrap_or(DemoOptions::default().restarts);
-    lfdnav::limits::check_count("--restarts", restarts, lfdnav::limits::MAX_PER_MAP)?;
-    Ok(DemoOptions { restarts, seed })
+    let options = DemoOptions { restarts: args.restarts.unwrap_or(DemoOptions::default().restarts), seed };
+    options.check()?;
+    Ok(options)
 }
 
 /// The robot and map reading the command line asks for.

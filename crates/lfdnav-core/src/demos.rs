@@ -137,9 +137,34 @@ pub struct DemoOptions {
     pub seed: u64,
 }
 
+/// The most restart runs per route ([`DemoOptions::restarts`]).
+pub const MAX_RESTARTS: usize = 10_000;
+
+impl DemoOptions {
+    /// Checks the options before any work: at most [`MAX_RESTARTS`] restarts.
+    ///
+    /// ```
+    /// use lfdnav_core::demos::DemoOptions;
+    /// assert!(DemoOptions { restarts: 5, seed: 0 }.check().is_ok());
+    /// let e = DemoOptions { restarts: 1 << 40, seed: 0 }.check().unwrap_err().to_string();
+    /// assert!(e.contains("--restarts") && e.contains("at most 10000"), "{e}");
+    /// ```
+    pub fn check(&self) -> Result<()> {
+        if self.restarts > MAX_RESTARTS {
+            return Err(Error::Invalid(format!(
+                "--restarts {} is too many: at most {MAX_RESTARTS}",
+                self.restarts
+            )));
+        }
+        Ok(())
+    }
+}
+
 /// As [`expert_demonstrations`], with the restart runs of `options` after each route's clean run.
-/// Deterministic for a seed, whatever the number of threads.
+/// Deterministic for a seed, whatever the number of threads. Fails when `options` do not
+/// [`check`](DemoOptions::check).
 pub fn expert_demonstrations_with(sources: &[DemoSource<'_>], options: &DemoOptions) -> Result<Vec<DemoRow>> {
+    options.check()?;
     let jobs: Vec<(usize, usize)> =
         sources.iter().enumerate().flat_map(|(s, src)| (0..src.routes.len()).map(move |r| (s, r))).collect();
     let per_route: Vec<Vec<DemoRow>> = jobs

@@ -80,11 +80,17 @@ def test_an_xgboost_model_claiming_a_huge_class_count_is_refused(tmp_path):
         lfdnav.load_model(str(path))
 
 
-def test_estimator_counts_are_bounded_where_they_enter():
+def test_counts_are_bounded_where_they_enter():
     X = np.zeros((4, 11), dtype=np.float32)
     y = np.array([0, 1, 0, 1])
     with pytest.raises(ValueError, match="n_estimators"):
         lfdnav.RandomForestClassifier(n_estimators=4_000_000_000).fit(X, y)
+    with pytest.raises(lfdnav.InvalidDataError, match="n_classes must be in 1..=4096"):
+        lfdnav.NativeModel.fit("rf", {}, 0, X, y, 10**12)
+    with pytest.raises(ValueError, match="restarts"):
+        lfdnav.demos(lfdnav.validation_maps(), restarts=10**9)
+    with pytest.raises(ValueError, match="num_envs"):
+        lfdnav.VecNavEnv(10**9)
 
 
 # --- reads ---------------------------------------------------------------------------------

@@ -15,7 +15,8 @@ pub const MAX_ROUNDS: usize = 1_000;
 /// and fields costs about 100 kB).
 pub const MAX_GENERATED_MAPS: usize = 10_000;
 
-/// The most routes or queries a run draws on one map, and the most expert restarts per route.
+/// The most routes or queries a run draws on one map (the expert's restarts per route are
+/// bounded by [`MAX_RESTARTS`](crate::core::demos::MAX_RESTARTS)).
 pub const MAX_PER_MAP: usize = 10_000;
 
 /// The most repeats of one noise setting (`robustness --repeats`).

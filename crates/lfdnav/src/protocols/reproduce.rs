@@ -218,12 +218,12 @@ pub fn reproduce(p: &ReproduceProtocol, progress: &dyn Progress) -> Result<Repro
 /// Checks the settings that need no maps, so that a bad one fails before any work (the DAgger
 /// rows come last).
 pub fn check(p: &ReproduceProtocol) -> Result<()> {
-    use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_PER_MAP, MAX_ROUNDS};
+    use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_ROUNDS};
     check_count("--dagger-rounds", p.dagger_rounds, MAX_ROUNDS)?;
     check_count("--dagger-fresh-maps", p.dagger_fresh_maps, MAX_GENERATED_MAPS)?;
     check_count("--selection-maps", p.selection_maps, MAX_GENERATED_MAPS)?;
     check_count("--validation-maps", p.validation_maps, MAX_GENERATED_MAPS)?;
-    check_count("--restarts", p.restarts, MAX_PER_MAP)?;
+    crate::core::demos::DemoOptions { restarts: p.restarts, seed: p.seed }.check()?;
     let _: crate::core::dagger::BetaSchedule = p.dagger_beta.parse().context_with(|| "--dagger-beta")?;
     HyperParams::parse(&p.set)?;
     let _: ClassWeight = p.class_weight.parse().context_with(|| "--class-weight")?;
