@@ -142,12 +142,15 @@ def test_a_routes_file_that_is_a_fifo_is_refused(tmp_path):
 
 def test_a_save_that_fails_leaves_nothing(tmp_path, tiny_model_json):
     model = lfdnav.NativeModel.from_json(json.dumps(tiny_model_json))
-    target = tmp_path / "missing" / "m.json"
+    (tmp_path / "file").write_text("kept")
     with pytest.raises((OSError, ValueError)):
-        model.save(target)
+        model.save(tmp_path / "file" / "m.json")
     with pytest.raises((OSError, ValueError)):
-        lfdnav.Map(8, 8).save(tmp_path / "missing" / "m.png")
-    assert list(tmp_path.iterdir()) == []
+        lfdnav.Map(8, 8).save(tmp_path / "file" / "m.png")
+    with pytest.raises((OSError, ValueError)):
+        model.save(tmp_path)  # a folder, not a file
+    assert [p.name for p in tmp_path.iterdir()] == ["file"]
+    assert (tmp_path / "file").read_text() == "kept"
 
 
 def test_a_save_replaces_the_old_file_whole(tmp_path, tiny_model_json):
