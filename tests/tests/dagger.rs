@@ -178,6 +178,15 @@ fn dagger_with_memory_features_writes_a_13_feature_model_that_eval_and_predict_u
     use lfdnav_ml::Classifier;
     assert_eq!(model("mem/model.json").n_features(), 13);
     assert_eq!(model("mem/bc.json").n_features(), 13);
+    // Both files record what they need: the memory features and the range they were trained with.
+    for f in ["mem/model.json", "mem/bc.json"] {
+        let text = std::fs::read_to_string(dir.path().join(f)).unwrap();
+        assert!(
+            text.contains(r#""trained_on":{"actions":8,"features":"memory","sonar_range":10.0},"model":"#),
+            "{f}: {}",
+            &text[..120]
+        );
+    }
     let csv = std::fs::read_to_string(dir.path().join("mem/rounds.csv")).unwrap();
     let last: Vec<String> = csv.lines().last().unwrap().split(',').map(str::to_string).collect();
     // A memory policy is never loop-detected: a cycle is a step limit.

@@ -66,6 +66,13 @@ fn reproduce_writes_every_figure_the_paper_columns_and_the_models() {
     let mut args = vec!["reproduce", "--out", "out", "--save-models", "models", "--quiet"];
     args.extend(FAST);
     ok(&run(dir, &args));
+    // The saved models record the range and features they were trained with.
+    let rf = std::fs::read_to_string(dir.join("models/rf.json")).unwrap();
+    assert!(
+        rf.contains(r#""trained_on":{"actions":8,"features":"paper","sonar_range":10.0}"#),
+        "{}",
+        &rf[..120]
+    );
     let sizes = [(1000, 500), (800, 300), (1000, 300), (1000, 600), (1000, 600), (800, 800), (1000, 600)];
     for (f, min) in FIGURES.iter().zip(sizes) {
         assert_picture(&dir.join("out").join(f), min);

@@ -176,7 +176,9 @@ pub struct RobotArgs {
 /// World options shared by every command that observes: the sonar ring.
 #[derive(Debug, Args, Clone)]
 pub struct WorldArgs {
-    /// Maximum sonar range R in cells (a model must be evaluated with the range it was trained on).
+    /// Maximum sonar range R in cells (default 10, the paper's). `train` records it in the model
+    /// file (give the range the demonstrations were sensed with); `eval` uses the model's range
+    /// and refuses another.
     #[arg(long, value_name = "CELLS")]
     pub sonar_range: Option<f32>,
 }
@@ -251,6 +253,10 @@ pub struct TrainArgs {
     /// the previous action and the current cell's earlier visits; see README "Memory features").
     #[arg(long, default_value = "paper", value_parser = ["paper", "memory"])]
     pub features: String,
+    /// The sonar range `--data` was sensed with (`lfdnav demos --sonar-range`), recorded in the
+    /// model file; a reading beyond it is an error.
+    #[command(flatten)]
+    pub world: WorldArgs,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,

@@ -18,6 +18,12 @@
 //! gzip-compressed), its boosting model from 4.8 MB to 1.4 MB. Version 1 files (parallel node arrays and a probability vector per
 //! leaf; an object per boosting node) still load, into the same models: every shape is read by
 //! the same types, told apart by its fields.
+//!
+//! An envelope may also carry `"trained_on"`, a free JSON object written before the model
+//! ([`save_with`], [`to_json_with`]) and read back unchanged ([`load_with`], [`from_json_with`]).
+//! This crate gives it no meaning (it knows nothing of robots); lfdnav records there what the
+//! model needs to be used (its sonar range, its feature set). Files without it load as before,
+//! and readers that do not know it skip it, so it needs no new version.
 
 use std::io::Write;
 use std::path::Path;
@@ -144,10 +150,15 @@ impl From<Pipeline<Box<Model>>> for Model {
     }
 }
 
+/// The free JSON object a model file may carry under `"trained_on"` (see the module docs).
+pub type Metadata = serde_json::Map<String, serde_json::Value>;
+
 #[derive(Serialize)]
 struct EnvelopeOut<'a> {
     format: &'static str,
     version: u32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    trained_on: Option<&'a Metadata>,
     model: &'a Model,
 }
 
@@ -157,6 +168,8 @@ struct EnvelopeOut<'a> {
 struct EnvelopeHead {
     format: String,
     version: u32,
+    #[serde(default)]
+    trained_on: Option<serde_json::Value>,
 }
 
 /// The whole envelope, parsed in one pass straight into the model (no intermediate
@@ -182,12 +195,34 @@ fn invalid(path: Option<&Path>, message: String) -> MlError {
 /// assert_eq!(persist::from_json(&json, None).unwrap(), m);
 /// ```
 pub fn to_json(model: &Model) -> Result<String> {
-    serde_json::to_string(&EnvelopeOut { format: FORMAT, version: VERSION, model })
+    to_json_with(model, None)
+}
+
+/// [`to_json`] with a `"trained_on"` object (none when `None`).
+///
+/// ```
+/// use lfdnav_ml::{persist, tree::DecisionTreeParams, Dataset, Fit};
+/// let d = Dataset::new(vec![0.0, 1.0], 1, vec![0, 1], 2).unwrap();
+/// let m = persist::Model::from(DecisionTreeParams::default().check().unwrap().fit(&d).unwrap());
+/// let mut meta = persist::Metadata::new();
+/// meta.insert("source".into(), "demos.csv".into());
+/// let json = persist::to_json_with(&m, Some(&meta)).unwrap();
+/// assert!(json.starts_with(r#"{"format":"lfdnav-model","version":2,"trained_on":{"source":"demos.csv"},"model":"#));
+/// assert_eq!(persist::from_json_with(&json, None).unwrap(), (m, Some(meta)));
+/// ```
+pub fn to_json_with(model: &Model, trained_on: Option<&Metadata>) -> Result<String> {
+    serde_json::to_string(&EnvelopeOut { format: FORMAT, version: VERSION, trained_on, model })
         .map_err(|e| invalid(None, format!("cannot serialize: {e}")))
 }
 
 /// Parses and checks a model envelope; `path` only names the source in errors.
 pub fn from_json(text: &str, path: Option<&Path>) -> Result<Model> {
+    from_json_with(text, path).map(|(model, _)| model)
+}
+
+/// [`from_json`], and the envelope's `"trained_on"` object (`None` when the file has none; a
+/// value that is not an object is an error).
+pub fn from_json_with(text: &str, path: Option<&Path>) -> Result<(Model, Option<Metadata>)> {
     let env: EnvelopeHead = serde_json::from_str(text).map_err(|e| invalid(path, e.to_string()))?;
     if env.format != FORMAT {
         return Err(invalid(path, format!("format: expected \"{FORMAT}\", found \"{}\"", env.format)));
@@ -198,13 +233,20 @@ pub fn from_json(text: &str, path: Option<&Path>) -> Result<Model> {
             format!("version: this build reads versions {READS:?}, found {}", env.version),
         ));
     }
+    let trained_on = match env.trained_on {
+        None | Some(serde_json::Value::Null) => None,
+        Some(serde_json::Value::Object(m)) => Some(m),
+        Some(other) => {
+            return Err(invalid(path, format!("trained_on: expected a JSON object, found {other}")));
+        }
+    };
     let model =
         serde_json::from_str::<EnvelopeIn>(text).map_err(|e| invalid(path, format!("model: {e}")))?.model;
     model.validate_boosters("model").map_err(|e| match e {
         MlError::InvalidModel { message, .. } => invalid(path, message),
         e => e,
     })?;
-    Ok(model)
+    Ok((model, trained_on))
 }
 
 impl Model {
@@ -235,12 +277,17 @@ impl Model {
 /// Writes `model` to `path` (via a temporary file in the same folder, then a rename),
 /// gzip-compressed when the path ends in `.gz`.
 pub fn save(model: &Model, path: &Path) -> Result<()> {
+    save_with(model, None, path)
+}
+
+/// [`save`] with a `"trained_on"` object (none when `None`).
+pub fn save_with(model: &Model, trained_on: Option<&Metadata>, path: &Path) -> Result<()> {
     let io = |source| MlError::Io { path: path.to_path_buf(), source };
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().ok_or_else(|| io(std::io::Error::other("no file name")))?;
     let tmp = dir.join(format!(".{}.tmp{}", name.to_string_lossy(), std::process::id()));
     let write = || -> std::io::Result<()> {
-        let envelope = EnvelopeOut { format: FORMAT, version: VERSION, model };
+        let envelope = EnvelopeOut { format: FORMAT, version: VERSION, trained_on, model };
         let file = std::fs::File::create(&tmp)?;
         let file = if path.extension().is_some_and(|e| e == "gz") {
             let mut w =
@@ -264,7 +311,12 @@ pub fn save(model: &Model, path: &Path) -> Result<()> {
 
 /// Reads and checks a model file (plain or gzip-compressed JSON).
 pub fn load(path: &Path) -> Result<Model> {
-    from_json(&read_text(path)?, Some(path))
+    load_with(path).map(|(model, _)| model)
+}
+
+/// [`load`], and the file's `"trained_on"` object ([`from_json_with`]).
+pub fn load_with(path: &Path) -> Result<(Model, Option<Metadata>)> {
+    from_json_with(&read_text(path)?, Some(path))
 }
 
 /// The most bytes a model file may have, and may decompress to (a 200-tree forest of the paper's

@@ -7,6 +7,7 @@
 //!
 //! - [`policy`]: a fitted model drives the robot (the paper's 11 features or the 13 with memory);
 //! - [`model_file`]: any model file loaded by its content (ours, a vote, a real XGBoost JSON);
+//! - [`model_needs`]: what a model needs (its sonar range, its feature set), recorded in its file;
 //! - [`dataset`] and [`table`]: demonstrations and feature CSVs as an ml [`ml::Dataset`];
 //! - [`loaded`]: a map set with its worlds built, its demonstration sources and episode jobs,
 //!   including the [`shipped`] sets compiled into the crate;
@@ -46,6 +47,7 @@ pub mod evaluation;
 pub mod fit;
 pub mod loaded;
 pub mod model_file;
+pub mod model_needs;
 pub mod policy;
 pub mod protocols;
 pub mod report;

@@ -1,27 +1,63 @@
-//! Loading any model file by its content (an lfdnav model or vote, or a real XGBoost JSON model)
-//! and checking that it can drive the robot.
+//! Loading any model file by its content (an lfdnav model or vote, or a real XGBoost JSON model),
+//! checking that it can drive the robot, and saving a policy with what it needs
+//! ([`ModelNeeds`]).
 
 use std::path::Path;
 
 use crate::core::memory::FeatureSet;
 use crate::error::{invalid, Context, Error, Result};
 use crate::ml::ensemble::VotingMode;
-use crate::ml::persist::Model;
+use crate::ml::persist::{Metadata, Model};
 use crate::ml::{Classifier, XgbClassifier};
+use crate::model_needs::ModelNeeds;
 use crate::spec::{Base, ModelSpec, VoteKind};
 use crate::N_ACTIONS;
 
 /// A model file: lfdnav's envelope (plain or gzip-compressed) or a real XGBoost JSON model, told
 /// apart by content.
 pub fn load_model(path: &Path) -> Result<Model> {
+    load_model_with_metadata(path).map(|(model, _)| model)
+}
+
+/// A navigation policy loaded from its file.
+#[derive(Debug, Clone)]
+pub struct PolicyFile {
+    /// The model, checked to be a policy ([`check_policy_model`]).
+    pub model: Model,
+    /// What it needs ([`ModelNeeds::of`]: its record, or the defaults for a file without one).
+    pub needs: ModelNeeds,
+    /// Whether the file records them (`false`: an older file, or XGBoost's JSON).
+    pub recorded: bool,
+}
+
+/// A navigation policy's file, with what it needs.
+pub fn load_policy_model(path: &Path) -> Result<PolicyFile> {
+    let (model, trained_on) = load_model_with_metadata(path)?;
+    let needs = ModelNeeds::of(&model, trained_on.as_ref(), path)?;
+    Ok(PolicyFile { model, needs, recorded: trained_on.is_some() })
+}
+
+/// Writes a navigation policy's file: `model` with the record of what it `needs` (through a
+/// temporary file and a rename; gzip-compressed when `path` ends in `.gz`).
+pub fn save_policy_model(model: &Model, needs: &ModelNeeds, path: &Path) -> Result<()> {
+    Ok(crate::ml::persist::save_with(model, Some(&needs.to_metadata()), path)?)
+}
+
+/// [`load_model`], and the envelope's `"trained_on"` object (always `None` for XGBoost's JSON),
+/// for any model (a navigation policy or not; [`ModelNeeds::of`] reads the object of a policy).
+pub fn load_model_with_metadata(path: &Path) -> Result<(Model, Option<Metadata>)> {
     // Plain or gzip-compressed JSON.
     let text =
         crate::ml::persist::read_text(path).context_with(|| format!("cannot read {}", path.display()))?;
-    parse_model(&text, path)
+    parse_with_metadata(&text, path)
 }
 
 /// [`load_model`] of a file's text already read (`path` names it in errors).
 pub fn parse_model(text: &str, path: &Path) -> Result<Model> {
+    parse_with_metadata(text, path).map(|(model, _)| model)
+}
+
+fn parse_with_metadata(text: &str, path: &Path) -> Result<(Model, Option<Metadata>)> {
     // Which top-level keys are there, read without building the model (values are skipped).
     #[derive(serde::Deserialize)]
     struct Head {
@@ -32,17 +68,17 @@ pub fn parse_model(text: &str, path: &Path) -> Result<Model> {
         context: format!("{}: not a JSON model file", path.display()),
         source: Box::new(Error::BadFile(e.to_string())),
     })?;
-    let model = if head.format.is_some() {
-        crate::ml::persist::from_json(text, Some(path))?
+    let loaded = if head.format.is_some() {
+        crate::ml::persist::from_json_with(text, Some(path))?
     } else if head.learner.is_some() {
-        Model::XgBoost(XgbClassifier::from_json_str(text, path)?)
+        (Model::XgBoost(XgbClassifier::from_json_str(text, path)?), None)
     } else {
         return Err(Error::BadFile(format!(
             "{}: neither an lfdnav model (no \"format\") nor an XGBoost model (no \"learner\")",
             path.display()
         )));
     };
-    Ok(model)
+    Ok(loaded)
 }
 
 /// The feature set a model takes, recognised by its number of features: 11 = the paper's
@@ -62,7 +98,8 @@ pub fn model_features(model: &Model, path: &Path) -> Result<FeatureSet> {
 }
 
 /// Checks that `model` can drive the robot: 11 (paper) or 13 (memory) features in, at most 8
-/// classes out.
+/// classes out (class `k` is action `k`). This is the one class-count rule: every command and
+/// binding that takes a model calls it (through [`load_policy_model`] or directly).
 pub fn check_policy_model(model: &Model, path: &Path) -> Result<()> {
     model_features(model, path)?;
     if model.n_classes() > N_ACTIONS {

@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use crate::core::memory::FeatureSet;
+use crate::core::observe::GR;
 use crate::error::{invalid, Context, Result};
 use crate::ml::Dataset;
 use crate::N_ACTIONS;
@@ -25,6 +26,30 @@ impl Table {
         let labels = self.labels.clone().context_with(|| format!("{}: no action column", path.display()))?;
         Dataset::new(self.features.clone(), self.set.len(), labels, N_ACTIONS)
             .context_with(|| format!("{}: not a valid training table", path.display()))
+    }
+
+    /// The first sonar reading (`d1..d8`) above `range` cells, as its CSV line, column name and
+    /// value: a row sensed with a longer range than `range` (readings are capped at the range).
+    pub fn reading_beyond(&self, range: f32) -> Option<(usize, &'static str, f32)> {
+        let names = self.set.names();
+        self.features.chunks(self.set.len()).enumerate().find_map(|(i, row)| {
+            let c = row[..GR].iter().position(|&v| v > range)?;
+            Some((i + 2, names[c], row[c]))
+        })
+    }
+
+    /// Checks that every sonar reading is within `range` cells ([`Table::reading_beyond`]);
+    /// `limit` names the range in the error (`--sonar-range 5`), which names `path`, the line
+    /// and the column.
+    pub fn check_readings_within(&self, range: f32, path: &Path, limit: &str) -> Result<()> {
+        if let Some((line, name, v)) = self.reading_beyond(range) {
+            invalid!(
+                "{}:{line}: column {name}: {v} is beyond {limit}: these rows were sensed with a longer \
+                 sonar range",
+                path.display()
+            );
+        }
+        Ok(())
     }
 }
 
@@ -132,6 +157,19 @@ mod tests {
         let d = t.dataset(&p).unwrap();
         assert_eq!(d.n_features(), 13);
         assert_eq!(read_table(&p, true, FeatureSet::Paper).unwrap().dataset(&p).unwrap().n_features(), 11);
+    }
+
+    #[test]
+    fn readings_beyond_the_range_are_found_by_line_and_column() {
+        let header = crate::core::observe::FEATURE_NAMES.join(",");
+        let (_d, p) = write(&format!("{header}\n1,2,3,4,5,5,5,5,0,9,1\n1,2,3,4,5,5.5,5,5,0,9,1\n"));
+        let t = read_table(&p, false, FeatureSet::Paper).unwrap();
+        assert_eq!(t.reading_beyond(5.0), Some((3, "d6", 5.5)));
+        assert_eq!(t.reading_beyond(5.5), None, "dg (9) is no reading");
+        t.check_readings_within(10.0, &p, "--sonar-range 10").unwrap();
+        let e = t.check_readings_within(5.0, &p, "--sonar-range 5").unwrap_err().to_string();
+        assert!(e.ends_with(":3: column d6: 5.5 is beyond --sonar-range 5: these rows were sensed with a longer sonar range"), "{e}");
+        assert!(e.contains(&p.display().to_string()), "{e}");
     }
 
     #[test]

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, Result};
 use lfdnav::core::dagger::RoundRecord;
+use lfdnav::model_file::save_policy_model;
 use lfdnav::protocols::dagger::{dagger, rounds_csv};
 
 use crate::args::DaggerArgs;
@@ -58,8 +59,9 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
     let meta = trained.report(&protocol);
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        lfdnav_ml::persist::save(&trained.run.model, &dir.join("model.json"))?;
-        lfdnav_ml::persist::save(&trained.run.behaviour_cloning, &dir.join("bc.json"))?;
+        let needs = trained.needs();
+        save_policy_model(&trained.run.model, &needs, &dir.join("model.json"))?;
+        save_policy_model(&trained.run.behaviour_cloning, &needs, &dir.join("bc.json"))?;
         let csv = rounds_csv(rounds);
         write_atomic(&dir.join("rounds.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
         write_json(&dir.join("dagger.json"), &meta)?;

@@ -15,13 +15,14 @@ use lfdnav::evaluation::{
     episode_records, model_record, run_baseline, run_expert, run_model, run_model_sampled, scores,
 };
 use lfdnav::loaded::LoadedSet;
-use lfdnav::model_file::{check_policy_model, load_model, spec_of};
+use lfdnav::model_file::{load_policy_model, spec_of};
+use lfdnav::model_needs::sonar_for;
 use lfdnav::policy::ActionSampling;
 use lfdnav::report::{ModelRecord, Scores};
 use lfdnav::shipped::ShippedSet;
 use lfdnav::spec::ModelSpec;
 
-use crate::config::{map_options, map_set, sonar_config};
+use crate::config::{map_options, map_set};
 use crate::output::{fmt_f, out, outln, print_json, Table};
 
 /// The model files named by `path`: the file itself, or every `*.json` in the folder, sorted.
@@ -159,19 +160,19 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
     }
     let sampling = a.sample_temperature.map(|t| ActionSampling::new(t, a.sample_floor)).transpose()?;
     let files = if a.policy.is_some() { vec![] } else { model_files(&a.model)? };
-    let models = files
-        .iter()
-        .map(|f| {
-            let m = load_model(f)?;
-            check_policy_model(&m, f)?;
-            Ok(m)
-        })
-        .collect::<Result<Vec<_>>>()?;
+    let (mut models, mut needs) = (Vec::new(), Vec::new());
+    for f in &files {
+        let p = load_policy_model(f)?;
+        models.push(p.model);
+        needs.push((f.as_path(), p.needs));
+    }
+    // The sonar range the models were trained with (a `--sonar-range` may only repeat it).
+    let sonar = sonar_for(&needs, a.world.sonar_range, "--sonar-range")?;
     let set = map_set(
         a.maps.as_deref(),
         a.routes.as_deref(),
         ShippedSet::Validation,
-        sonar_config(&a.world)?,
+        sonar,
         &map_options(&a.robot)?,
     )?;
     let fine = match &a.render_on {
@@ -206,6 +207,7 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
     if a.json {
         print_json(&serde_json::json!({
             "lfdnav_version": env!("CARGO_PKG_VERSION"), "seed": a.seed, "episodes": set.set.routes().len(),
+            "sonar_range": sonar.max_range,
             "sample_temperature": a.sample_temperature, "sample_floor": sampling.map(|s| s.floor),
             "expert": expert_scores, "models": records,
         }))?;
@@ -216,7 +218,7 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
             })
             .unwrap_or_default();
         let maps = a.maps.as_ref().map_or("the shipped validation maps".into(), |m| m.display().to_string());
-        outln!("{} episodes on {maps}{how}", set.set.routes().len());
+        outln!("{} episodes on {maps}, sonar range {} cells{how}", set.set.routes().len(), sonar.max_range);
         print_table(&expert_scores, &records)?;
     }
     Ok(ExitCode::SUCCESS)

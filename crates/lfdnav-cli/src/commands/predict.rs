@@ -8,7 +8,7 @@ use lfdnav_ml::{Classifier, FeaturesView};
 
 use crate::args::PredictArgs;
 use crate::output::write_atomic;
-use lfdnav::model_file::{load_model, model_features};
+use lfdnav::model_file::load_policy_model;
 use lfdnav::table::read_table;
 
 /// Runs `lfdnav predict`.
@@ -17,10 +17,16 @@ pub fn run(a: PredictArgs) -> Result<ExitCode> {
         crate::guard::check_file_out("--out", out)?;
         crate::guard::refuse_overwriting_inputs("--out", out, &[("--model", &a.model), ("--data", &a.data)])?;
     }
-    let model = load_model(&a.model)?;
-    // The model's feature set (by its number of features) says which columns to read.
-    let set = model_features(&model, &a.model)?;
+    // A navigation policy (the class-count rule of eval), with what it needs: its feature set
+    // says which columns to read, its sonar range how far a reading may reach.
+    let lfdnav::model_file::PolicyFile { model, needs, .. } = load_policy_model(&a.model)?;
+    let set = needs.features;
     let table = read_table(&a.data, false, set)?;
+    table.check_readings_within(
+        needs.sonar_range,
+        &a.data,
+        &format!("the sonar range of {} cells {} was trained with", needs.sonar_range, a.model.display()),
+    )?;
     let x = FeaturesView::new(&table.features, set.len())?;
     let k = model.n_classes();
     let actions = model.predict(x)?;

@@ -138,7 +138,8 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
         if let Some(models) = &a.save_models {
             let models =
                 if multi { models.join(format!("seed-{}", run.results.seed)) } else { models.clone() };
-            save_models(&models, &run.trained).map_err(|e| lfdnav::Error::Invalid(format!("{e:#}")))?;
+            save_models(&models, &run.trained, &sets.needs())
+                .map_err(|e| lfdnav::Error::Invalid(format!("{e:#}")))?;
         }
         last = Some(run);
         Ok(())

@@ -12,6 +12,7 @@ use anyhow::{Context, Result};
 use lfdnav::core::episode::{EpisodeResult, Outcome};
 use lfdnav::core::robot::Pose;
 use lfdnav::loaded::LoadedSet;
+use lfdnav::model_needs::ModelNeeds;
 use lfdnav::protocols::reproduce::{ReproduceRun, ReproduceSets};
 use lfdnav::report::{paper_tr, ModelRecord, PAPER_TABLE2, PAPER_TABLE3};
 use lfdnav::tiers::Tier;
@@ -114,13 +115,13 @@ pub fn check_models_dir(dir: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Saves every fitted model as `dir/<spec>.json`, the files `lfdnav train --all` writes (each
-/// through a temporary file and a rename).
-pub fn save_models(dir: &Path, trained: &[Trained]) -> Result<()> {
+/// Saves every fitted model as `dir/<spec>.json` with what it `needs`, the files
+/// `lfdnav train --all` writes (each through a temporary file and a rename).
+pub fn save_models(dir: &Path, trained: &[Trained], needs: &ModelNeeds) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     for t in trained {
         let path = dir.join(format!("{}.json", t.spec.file_stem()));
-        lfdnav::ml::persist::save(&t.model, &path)
+        lfdnav::model_file::save_policy_model(&t.model, needs, &path)
             .with_context(|| format!("cannot save {}", path.display()))?;
     }
     Ok(())
@@ -691,10 +692,15 @@ mod tests {
         check_models_dir(&models).unwrap();
         assert_eq!(std::fs::read_dir(&models).unwrap().count(), 0, "the probe is removed");
         let t = trained();
-        save_models(&models, &t[..2]).unwrap();
+        let needs = ModelNeeds::new(
+            &lfdnav::core::SonarConfig { max_range: 7.0, ..Default::default() },
+            lfdnav::core::memory::FeatureSet::Paper,
+        );
+        save_models(&models, &t[..2], &needs).unwrap();
         for x in &t[..2] {
             let path = models.join(format!("{}.json", x.spec.file_stem()));
-            lfdnav::model_file::load_model(&path).unwrap();
+            let p = lfdnav::model_file::load_policy_model(&path).unwrap();
+            assert_eq!((p.needs, p.recorded), (needs, true));
         }
     }
 }

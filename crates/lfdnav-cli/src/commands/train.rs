@@ -8,6 +8,9 @@ use lfdnav_core::memory::FeatureSet;
 use lfdnav_ml::synth::train_test_split;
 
 use crate::args::TrainArgs;
+use crate::config::sonar_config;
+use lfdnav::model_file::save_policy_model;
+use lfdnav::model_needs::ModelNeeds;
 use lfdnav::spec::{HyperParams, ModelSpec};
 use lfdnav::table::read_table;
 use lfdnav::training::train_all;
@@ -35,9 +38,18 @@ pub fn run(a: TrainArgs) -> Result<ExitCode> {
     let mut inputs = vec![("--data", a.data.as_path())];
     inputs.extend(a.test.as_deref().map(|t| ("--test", t)));
     crate::guard::refuse_overwriting_inputs("--out", &out, &inputs)?;
-    let data = read_table(&a.data, true, set)?.dataset(&a.data)?;
+    let sonar = sonar_config(&a.world)?;
+    let needs = ModelNeeds::new(&sonar, set);
+    // Demonstrations sensed with a longer range than the one recorded are refused.
+    let limit = format!("--sonar-range {}", sonar.max_range);
+    let read = |path: &std::path::Path| -> Result<_> {
+        let table = read_table(path, true, set)?;
+        table.check_readings_within(sonar.max_range, path, &limit)?;
+        Ok(table.dataset(path)?)
+    };
+    let data = read(&a.data)?;
     let (train, test) = match &a.test {
-        Some(t) => (data, read_table(t, true, set)?.dataset(t)?),
+        Some(t) => (data, read(t)?),
         None => {
             if data.n_rows() < 2 {
                 bail!("{}: need at least 2 rows to hold some out", a.data.display());
@@ -52,7 +64,7 @@ pub fn run(a: TrainArgs) -> Result<ExitCode> {
         if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
         }
-        lfdnav_ml::persist::save(&t.model, &path)?;
+        save_policy_model(&t.model, &needs, &path)?;
         written.push(path);
     }
     if a.json {
@@ -69,14 +81,15 @@ pub fn run(a: TrainArgs) -> Result<ExitCode> {
             })
             .collect();
         print_json(&serde_json::json!({
-            "features": set, "train_rows": train.n_rows(), "test_rows": test.n_rows(), "seed": a.seed, "models": rows
+            "features": set, "sonar_range": sonar.max_range, "train_rows": train.n_rows(), "test_rows": test.n_rows(), "seed": a.seed, "models": rows
         }))?;
     } else {
         outln!(
-            "trained on {} rows ({} features: {}), scored on {} held-out rows",
+            "trained on {} rows ({} features: {}; sonar range {} cells), scored on {} held-out rows",
             train.n_rows(),
             set,
             set.names().join(","),
+            sonar.max_range,
             test.n_rows()
         );
         let mut table =

@@ -248,3 +248,31 @@ fn kind_first_streams_and_kind_elsewhere_or_missing_is_handled() {
     let e = from_json(r#"{"format":"lfdnav-model","version":2,"model":[1]}"#, None).unwrap_err().to_string();
     assert!(e.contains("a model object"), "{e}");
 }
+
+#[test]
+fn trained_on_round_trips_unchanged_and_is_optional() {
+    let dir = tempfile::tempdir().unwrap();
+    let meta: Metadata =
+        serde_json::from_value(json!({"sonar_range": 5.0, "features": "memory", "x": [1, {}]})).unwrap();
+    for (i, m) in all_models().into_iter().enumerate() {
+        for name in [format!("m{i}.json"), format!("m{i}.json.gz")] {
+            let path = dir.path().join(&name);
+            save_with(&m, Some(&meta), &path).unwrap();
+            assert_eq!(load_with(&path).unwrap(), (m.clone(), Some(meta.clone())), "{name}");
+            assert_eq!(load(&path).unwrap(), m, "{name}: load ignores it");
+            save(&m, &path).unwrap();
+            assert_eq!(load_with(&path).unwrap(), (m.clone(), None), "{name}: none written, none read");
+        }
+    }
+    // Written before the model, absent when there is none.
+    let text = to_json_with(&forest(), Some(&meta)).unwrap();
+    assert!(text.starts_with(r#"{"format":"lfdnav-model","version":2,"trained_on":{"#), "{}", &text[..80]);
+    assert!(!to_json(&forest()).unwrap().contains("trained_on"));
+    // A value that is not an object is refused, naming the key; null means none.
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    v["trained_on"] = json!([10]);
+    let e = from_json_with(&v.to_string(), Some(Path::new("m.json"))).unwrap_err().to_string();
+    assert!(e.contains("m.json") && e.contains("trained_on: expected a JSON object, found [10]"), "{e}");
+    v["trained_on"] = Value::Null;
+    assert_eq!(from_json_with(&v.to_string(), None).unwrap(), (forest(), None));
+}

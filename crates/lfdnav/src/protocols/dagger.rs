@@ -20,7 +20,8 @@ use crate::evaluation::run_model;
 use crate::fit::{compose, fit_bases};
 use crate::loaded::LoadedSet;
 use crate::ml::persist::Model;
-use crate::model_file::{check_policy_model, load_model};
+use crate::model_file::load_policy_model;
+use crate::model_needs::{sonar_for, ModelNeeds};
 use crate::policy::classifier_policy;
 use crate::protocols::{load_set, sonar_config, Progress};
 use crate::shipped::ShippedSet;
@@ -145,6 +146,11 @@ pub struct DaggerReport {
 }
 
 impl Trained {
+    /// What its models need: the sonar range and feature set they were trained with.
+    pub fn needs(&self) -> ModelNeeds {
+        ModelNeeds::new(&self.sonar, self.features)
+    }
+
     /// The report of this training under `protocol`.
     pub fn report(&self, protocol: &DaggerProtocol) -> DaggerReport {
         let t = protocol;
@@ -310,8 +316,9 @@ pub struct ModelPair {
 }
 
 /// The behaviour-cloning and DAgger models from `dir` written by `lfdnav dagger --out dir`
-/// (`bc.json`, `model.json`; the sonar range from its `dagger.json` unless `sonar_range` is
-/// given), or freshly trained by [`dagger`] when `dir` is `None`.
+/// (`bc.json`, `model.json`, with the sonar range they record, which `sonar_range` may repeat
+/// but not change; for files written before they recorded it, the range of its `dagger.json`
+/// unless `sonar_range` is given), or freshly trained by [`dagger`] when `dir` is `None`.
 pub fn load_or_train(
     dir: Option<&Path>,
     protocol: &DaggerProtocol,
@@ -325,26 +332,28 @@ pub fn load_or_train(
             sonar: tr.sonar,
         });
     };
-    let load = |name: &str| -> Result<Model> {
-        let p = dir.join(name);
-        let m = load_model(&p)?;
-        check_policy_model(&m, &p)?;
-        Ok(m)
-    };
-    let mut range = protocol.sonar_range;
-    if range.is_none() {
-        let meta = dir.join("dagger.json");
-        if let Ok(text) = crate::core::io::read_input_text(&meta, crate::core::io::MAX_TEXT_FILE_BYTES) {
-            let v: serde_json::Value = serde_json::from_str(&text)
-                .map_err(|e| Error::BadFile(format!("{}: {e}", meta.display())))?;
-            range = v.get("sonar_range").and_then(|r| r.as_f64()).map(|r| r as f32);
+    let (bc_path, dagger_path) = (dir.join("bc.json"), dir.join("model.json"));
+    let (bc, da) = (load_policy_model(&bc_path)?, load_policy_model(&dagger_path)?);
+    let sonar = if bc.recorded && da.recorded {
+        sonar_for(
+            &[(bc_path.as_path(), bc.needs), (dagger_path.as_path(), da.needs)],
+            protocol.sonar_range,
+            "--sonar-range",
+        )?
+    } else {
+        // Files written before models recorded their range: the one of `dagger.json`.
+        let mut range = protocol.sonar_range;
+        if range.is_none() {
+            let meta = dir.join("dagger.json");
+            if let Ok(text) = crate::core::io::read_input_text(&meta, crate::core::io::MAX_TEXT_FILE_BYTES) {
+                let v: serde_json::Value = serde_json::from_str(&text)
+                    .map_err(|e| Error::BadFile(format!("{}: {e}", meta.display())))?;
+                range = v.get("sonar_range").and_then(|r| r.as_f64()).map(|r| r as f32);
+            }
         }
-    }
-    Ok(ModelPair {
-        behaviour_cloning: load("bc.json")?,
-        dagger: load("model.json")?,
-        sonar: sonar_config(range)?,
-    })
+        sonar_config(range)?
+    };
+    Ok(ModelPair { behaviour_cloning: bc.model, dagger: da.model, sonar })
 }
 
 /// `rounds.csv`: one line per round.

@@ -20,6 +20,7 @@ use crate::error::{invalid, Context, Result};
 use crate::evaluation::{model_record, run_baseline, run_expert, run_model, scores, Baseline};
 use crate::loaded::LoadedSet;
 use crate::ml::synth::train_test_split;
+use crate::model_needs::ModelNeeds;
 use crate::protocols::dagger::{check_fresh_maps_radius, train_loaded, DaggerProtocol};
 use crate::protocols::{load_set, map_options, refuse_radius_on, sonar_config, Progress};
 use crate::report::{Choice, DaggerRecord, DaggerRoundRecord, ModelRecord, OutcomeCounts, Results};
@@ -169,7 +170,16 @@ pub struct ReproduceSets {
     pub extra: Option<LoadedSet>,
 }
 
+/// The feature set the paper's pipeline learns on (the paper's 11).
+pub const FEATURES: FeatureSet = FeatureSet::Paper;
+
 impl ReproduceSets {
+    /// What the models trained on these sets need: the training maps' sonar range and
+    /// [`FEATURES`] (recorded in the files `--save-models` writes).
+    pub fn needs(&self) -> ModelNeeds {
+        ModelNeeds::new(&self.train.sonar(), FEATURES)
+    }
+
     /// Loads the sets `p` asks for.
     pub fn load(p: &ReproduceProtocol) -> Result<Self> {
         let sonar = sonar_config(p.sonar_range)?;
@@ -262,7 +272,7 @@ pub fn reproduce_on(
         let demo = DemoOptions { restarts: p.restarts, seed };
         let demo_rows = train_set.demonstrations(&demo)?;
         let n = demo_rows.len();
-        cache.rows = Some((rows_dataset(&demo_rows, FeatureSet::Paper)?, n));
+        cache.rows = Some((rows_dataset(&demo_rows, FEATURES)?, n));
     }
     let (data, rows) = cache.rows.as_ref().map(|(d, n)| (d, *n)).expect("filled above");
     timing.demos_s = t.elapsed().as_secs_f64();

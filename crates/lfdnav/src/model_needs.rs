@@ -1,0 +1,270 @@
+//! What a navigation model needs to be used — the sonar range its observations were sensed with,
+//! its feature set, the actions its classes stand for — recorded in its file under the
+//! envelope's `"trained_on"` object and checked wherever the model is used.
+//!
+//! The ml crate only carries the object ([`crate::ml::persist::Metadata`]); its meaning is here.
+//! A file without it (written before it existed, or a real XGBoost model) means today's
+//! defaults: the paper's sonar range of 10 cells, the feature set its width implies, 8 actions.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::core::memory::FeatureSet;
+use crate::core::SonarConfig;
+use crate::error::{invalid, Error, Result};
+use crate::ml::persist::{Metadata, Model};
+use crate::ml::Classifier;
+use crate::model_file::{check_policy_model, model_features};
+use crate::N_ACTIONS;
+
+/// What a model needs, as its file records it (`"trained_on":{"sonar_range":10.0,...}`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ModelNeeds {
+    /// The maximum sonar range R, in cells, its observations were sensed with.
+    pub sonar_range: f32,
+    /// The feature set it reads (`paper`, 11 features, or `memory`, 13).
+    pub features: FeatureSet,
+    /// The number of actions its class indices stand for (class `k` is action `k`): a model
+    /// has at most this many classes.
+    pub actions: usize,
+}
+
+/// The record as a file holds it: every field may be missing (then it means the default).
+#[derive(Deserialize)]
+struct Recorded {
+    sonar_range: Option<f32>,
+    features: Option<FeatureSet>,
+    actions: Option<usize>,
+}
+
+impl ModelNeeds {
+    /// The needs of a model trained on observations of `sonar` with `features`.
+    pub fn new(sonar: &SonarConfig, features: FeatureSet) -> ModelNeeds {
+        ModelNeeds { sonar_range: sonar.max_range, features, actions: N_ACTIONS }
+    }
+
+    /// The record for a file's `"trained_on"` object.
+    pub fn to_metadata(&self) -> Metadata {
+        match serde_json::to_value(self) {
+            Ok(serde_json::Value::Object(m)) => m,
+            _ => unreachable!("a struct of numbers and a name serializes to an object"),
+        }
+    }
+
+    /// The needs of `model` loaded from `path` with its file's `"trained_on"` object (`None`:
+    /// the defaults), checked against the model: it must be a navigation policy
+    /// ([`check_policy_model`]), its recorded feature set must be the one its width implies,
+    /// its recorded action count this build's, and its sonar range a valid one. Every error
+    /// names `path`.
+    ///
+    /// ```
+    /// use lfdnav::model_needs::ModelNeeds;
+    /// use lfdnav::prelude::*;
+    /// use std::path::Path;
+    /// let data = Dataset::new(vec![1.0; 22], 11, vec![0, 3], 8)?;
+    /// let model = fit_base(Base::Rf, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
+    /// let path = Path::new("m.json");
+    /// let old = ModelNeeds::of(&model, None, path)?;
+    /// assert_eq!((old.sonar_range, old.features), (10.0, FeatureSet::Paper));
+    /// let needs = ModelNeeds::new(&SonarConfig { max_range: 5.0, ..SonarConfig::default() }, FeatureSet::Paper);
+    /// assert_eq!(ModelNeeds::of(&model, Some(&needs.to_metadata()), path)?, needs);
+    /// let memory = ModelNeeds { features: FeatureSet::Memory, ..needs };
+    /// let e = ModelNeeds::of(&model, Some(&memory.to_metadata()), path).unwrap_err().to_string();
+    /// assert!(e.contains("m.json") && e.contains("memory"), "{e}");
+    /// # Ok::<(), lfdnav::Error>(())
+    /// ```
+    pub fn of(model: &Model, trained_on: Option<&Metadata>, path: &Path) -> Result<ModelNeeds> {
+        check_policy_model(model, path)?;
+        let by_width = model_features(model, path)?;
+        let recorded: Recorded = match trained_on {
+            Some(m) => serde_json::from_value(serde_json::Value::Object(m.clone()))
+                .map_err(|e| Error::BadFile(format!("{}: trained_on: {e}", path.display())))?,
+            None => Recorded { sonar_range: None, features: None, actions: None },
+        };
+        let needs = ModelNeeds {
+            sonar_range: recorded.sonar_range.unwrap_or(SonarConfig::default().max_range),
+            features: recorded.features.unwrap_or(by_width),
+            actions: recorded.actions.unwrap_or(N_ACTIONS),
+        };
+        if needs.features != by_width {
+            invalid!(
+                "{}: trained_on says the {} feature set ({} features), but the model takes {}",
+                path.display(),
+                needs.features,
+                needs.features.len(),
+                model.n_features()
+            );
+        }
+        if needs.actions != N_ACTIONS {
+            invalid!(
+                "{}: trained_on says {} actions; this robot has {N_ACTIONS}",
+                path.display(),
+                needs.actions
+            );
+        }
+        SonarConfig { max_range: needs.sonar_range, ..SonarConfig::default() }
+            .check()
+            .map_err(|e| Error::BadFile(format!("{}: trained_on: {e}", path.display())))?;
+        Ok(needs)
+    }
+}
+
+/// The one sonar model a run over `models` (each with the file it came from) must use: the
+/// range they were all trained with, which `asked` (the user's `setting`, e.g. `--sonar-range`)
+/// may repeat but not change; with no models, `asked` or the default. Models trained with
+/// different ranges, or a range other than theirs asked, are errors naming the files and both
+/// ranges.
+///
+/// ```
+/// use lfdnav::core::memory::FeatureSet;
+/// use lfdnav::core::SonarConfig;
+/// use lfdnav::model_needs::{sonar_for, ModelNeeds};
+/// use std::path::Path;
+/// let ten = ModelNeeds::new(&SonarConfig::default(), FeatureSet::Paper);
+/// let a = (Path::new("a.json"), ten);
+/// assert_eq!(sonar_for(&[a], None, "--sonar-range").unwrap().max_range, 10.0);
+/// assert_eq!(sonar_for(&[], Some(3.0), "--sonar-range").unwrap().max_range, 3.0);
+/// let e = sonar_for(&[a], Some(3.0), "--sonar-range").unwrap_err().to_string();
+/// assert!(e.contains("a.json: the model was trained with sonar range 10 cells; --sonar-range 3 asked"), "{e}");
+/// ```
+pub fn sonar_for(models: &[(&Path, ModelNeeds)], asked: Option<f32>, setting: &str) -> Result<SonarConfig> {
+    let Some((first, needs)) = models.first() else {
+        return crate::protocols::sonar_config(asked);
+    };
+    if let Some((other, o)) = models.iter().find(|(_, o)| o.sonar_range != needs.sonar_range) {
+        invalid!(
+            "{} was trained with sonar range {} cells and {} with {}: evaluate them separately",
+            first.display(),
+            needs.sonar_range,
+            other.display(),
+            o.sonar_range
+        );
+    }
+    if let Some(r) = asked.filter(|&r| r != needs.sonar_range) {
+        invalid!(
+            "{}: the model was trained with sonar range {} cells; {setting} {r} asked (leave {setting} \
+             out to use the model's)",
+            first.display(),
+            needs.sonar_range
+        );
+    }
+    crate::protocols::sonar_config(Some(needs.sonar_range))
+}
+
+/// The needs every member of a vote shares: members trained with other sonar ranges or feature
+/// sets do not agree, and are an error naming the first two that differ (`what` names the
+/// members, e.g. `members[2]`).
+///
+/// ```
+/// use lfdnav::core::memory::FeatureSet;
+/// use lfdnav::core::SonarConfig;
+/// use lfdnav::model_needs::{agreed, ModelNeeds};
+/// let ten = ModelNeeds::new(&SonarConfig::default(), FeatureSet::Paper);
+/// let five = ModelNeeds { sonar_range: 5.0, ..ten };
+/// assert_eq!(agreed(&[ten, ten]).unwrap(), Some(ten));
+/// assert_eq!(agreed(&[]).unwrap(), None);
+/// let e = agreed(&[ten, five]).unwrap_err().to_string();
+/// assert!(e.contains("members[0]") && e.contains("members[1]") && e.contains("sonar range 5"), "{e}");
+/// ```
+pub fn agreed(members: &[ModelNeeds]) -> Result<Option<ModelNeeds>> {
+    let Some(first) = members.first() else { return Ok(None) };
+    if let Some((i, o)) = members.iter().enumerate().find(|(_, o)| *o != first) {
+        invalid!(
+            "the members of a vote must be trained alike: members[0] with sonar range {} cells and {} \
+             features, members[{i}] with sonar range {} cells and {} features",
+            first.sonar_range,
+            first.features,
+            o.sonar_range,
+            o.features
+        );
+    }
+    Ok(Some(*first))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ml::{Dataset, Fit};
+
+    fn model(width: usize, classes: usize) -> Model {
+        let rows = classes.max(2);
+        let x: Vec<f32> = (0..rows * width).map(|i| (i / width) as f32).collect();
+        let y: Vec<u32> = (0..rows as u32).map(|i| i % classes as u32).collect();
+        let d = Dataset::new(x, width, y, classes).unwrap();
+        crate::ml::tree::DecisionTreeParams::default().check().unwrap().fit(&d).unwrap().into()
+    }
+
+    #[test]
+    fn record_round_trips_through_a_file_and_old_files_mean_the_defaults() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.json");
+        let m = model(13, 8);
+        let needs = ModelNeeds::new(&SonarConfig { max_range: 4.5, noise_sigma: 0.1 }, FeatureSet::Memory);
+        crate::ml::persist::save_with(&m, Some(&needs.to_metadata()), &path).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            text.contains(r#""trained_on":{"actions":8,"features":"memory","sonar_range":4.5}"#),
+            "{}",
+            &text[..120]
+        );
+        let (back, meta) = crate::ml::persist::load_with(&path).unwrap();
+        assert_eq!(back, m);
+        assert_eq!(ModelNeeds::of(&back, meta.as_ref(), &path).unwrap(), needs);
+        // Without a record (an old file): range 10, the set by width, 8 actions.
+        let old = ModelNeeds::of(&m, None, &path).unwrap();
+        assert_eq!(old, ModelNeeds { sonar_range: 10.0, features: FeatureSet::Memory, actions: 8 });
+        // Missing fields are defaults too; unknown ones are ignored (a later build's additions).
+        let partial: Metadata = serde_json::from_str(r#"{"sonar_range":6,"robot_radius":1.5}"#).unwrap();
+        let p = ModelNeeds::of(&m, Some(&partial), &path).unwrap();
+        assert_eq!((p.sonar_range, p.features, p.actions), (6.0, FeatureSet::Memory, 8));
+    }
+
+    #[test]
+    fn records_that_contradict_the_model_are_refused_naming_the_file() {
+        let path = Path::new("dir/m.json");
+        let m = model(11, 8);
+        let bad = |json: &str| {
+            let meta: Metadata = serde_json::from_str(json).unwrap();
+            ModelNeeds::of(&m, Some(&meta), path).unwrap_err().to_string()
+        };
+        for (json, needle) in [
+            (
+                r#"{"features":"memory"}"#,
+                "trained_on says the memory feature set (13 features), but the model takes 11",
+            ),
+            (r#"{"actions":12}"#, "trained_on says 12 actions; this robot has 8"),
+            (r#"{"sonar_range":-1}"#, "trained_on: sonar max_range must be > 0, got -1"),
+            (r#"{"sonar_range":"ten"}"#, "trained_on: invalid type"),
+            (r#"{"features":"both"}"#, "trained_on: unknown variant"),
+        ] {
+            let e = bad(json);
+            assert!(e.contains("dir/m.json") && e.contains(needle), "{json}: {e}");
+        }
+    }
+
+    #[test]
+    fn one_class_count_rule() {
+        let path = Path::new("twelve.json");
+        let e = ModelNeeds::of(&model(11, 12), None, path).unwrap_err().to_string();
+        assert_eq!(e, "twelve.json: the model has 12 classes; there are 8 actions");
+        assert!(ModelNeeds::of(&model(11, 8), None, path).is_ok());
+        assert!(ModelNeeds::of(&model(11, 3), None, path).is_ok(), "fewer classes than actions is fine");
+    }
+
+    #[test]
+    fn sonar_for_models_that_disagree_names_both() {
+        let ten = ModelNeeds::new(&SonarConfig::default(), FeatureSet::Paper);
+        let five = ModelNeeds { sonar_range: 5.0, ..ten };
+        let e = sonar_for(&[(Path::new("a.json"), ten), (Path::new("b.json"), five)], None, "--sonar-range")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "a.json was trained with sonar range 10 cells and b.json with 5: evaluate them separately"
+        );
+        let s = sonar_for(&[(Path::new("b.json"), five)], Some(5.0), "--sonar-range").unwrap();
+        assert_eq!(s.max_range, 5.0);
+        assert_eq!(s.noise_sigma, 0.0);
+    }
+}
