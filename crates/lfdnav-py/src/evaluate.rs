@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::path::Path;
 
 use lfdnav::loaded::LoadedSet;
-use lfdnav::model_file::{check_policy_model, model_features};
+use lfdnav::model_needs::sonar_for;
 use lfdnav::policy::{classifier_policy, mapped_policy};
 use lfdnav::sim::{drive_lockstep, Batch, BatchPolicy, EachEpisode, Rollout};
 use lfdnav_core::episode::{evaluate, EpisodeConfig, EpisodeResult, ExpertPolicy};
@@ -77,10 +77,12 @@ pub fn evaluate_native<'py>(
     class_actions: Option<Vec<i64>>,
     seed: u64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    check_policy_model(&model.model, Path::new("the model")).map_err(lib_err)?;
+    // On the sonar range the model was trained with (10 when it does not say).
+    let needs = model.policy_needs("the model")?;
+    let sonar = sonar_for(&[(Path::new("the model"), needs)], None, "sonar_range").map_err(lib_err)?;
     let actions = actions_of(model.model.n_classes(), class_actions)?;
     mapped_policy(&*model.model, &actions).map_err(lib_err)?;
-    let (loaded, m) = (maps.loaded(py)?, Arc::clone(&model.model));
+    let (loaded, m) = (maps.loaded_with(py, sonar)?, Arc::clone(&model.model));
     let results = run_interruptible(py, move || {
         let config = EpisodeConfig { seed, ..EpisodeConfig::default() };
         // The actions were checked above: every policy is the mapped one.
@@ -208,9 +210,18 @@ pub fn rollouts_native<'py>(
     policy: Bound<'py, PyAny>,
     maps: &PyMapSet,
     seed: u64,
-    settings: EnvArgs,
+    mut settings: EnvArgs,
     class_actions: Option<Vec<i64>>,
 ) -> PyResult<Bound<'py, PyList>> {
+    let native = policy.extract::<PyRef<'_, NativeModel>>().ok();
+    if let Some(model) = &native {
+        // A native model runs on the sonar range it was trained with: `sonar_range` may repeat
+        // it, not change it.
+        let needs = model.policy_needs("the model")?;
+        let sonar = sonar_for(&[(Path::new("the model"), needs)], settings.sonar_range, "sonar_range")
+            .map_err(lib_err)?;
+        settings.sonar_range = Some(sonar.max_range);
+    }
     let s = EnvSettings::new(py, maps, &settings)?;
     let config = EpisodeConfig { seed, ..s.config };
     let (loaded, features) = (s.loaded.clone(), s.features);
@@ -221,11 +232,12 @@ pub fn rollouts_native<'py>(
         })?
         .map_err(lib_err)?
         .1
-    } else if let Ok(model) = policy.extract::<PyRef<'_, NativeModel>>() {
-        check_policy_model(&model.model, Path::new("the model")).map_err(lib_err)?;
-        if model_features(&model.model, Path::new("the model")).map_err(lib_err)? != features {
+    } else if let Some(model) = native {
+        let needs = model.policy_needs("the model")?;
+        if needs.features != features {
             return Err(PyValueError::new_err(format!(
-                "the model reads {} features but features={:?}",
+                "the model reads the {} features ({}) but features={:?}",
+                needs.features,
                 model.model.n_features(),
                 features.name()
             )));

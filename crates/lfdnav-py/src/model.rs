@@ -2,14 +2,16 @@
 //! learner name with string-keyed hyper-parameters, predict on float32 arrays, JSON round trip.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use lfdnav::model_needs::{agreed, ModelNeeds};
 use lfdnav_ml::ensemble::{VotingClassifier, VotingMode};
 use lfdnav_ml::learner::{fit_learner, LearnerKind};
-use lfdnav_ml::persist::Model;
+use lfdnav_ml::persist::{Metadata, Model};
 use lfdnav_ml::{Classifier, Dataset, FeaturesView, XgbClassifier};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use crate::errors::{lib_err, ml_err, InvalidDataError};
@@ -21,6 +23,55 @@ use crate::interrupt::run_interruptible;
 pub struct NativeModel {
     /// The model.
     pub model: Arc<Model>,
+    /// What it needs, when known: read from its file, given by the protocol that trained it,
+    /// or agreed by the members of a vote (`None`: fitted on arrays, or an XGBoost model).
+    pub needs: Option<ModelNeeds>,
+}
+
+impl NativeModel {
+    /// A model with what it needs (if known).
+    pub fn new(model: Model, needs: Option<ModelNeeds>) -> Self {
+        NativeModel { model: Arc::new(model), needs }
+    }
+
+    /// What it needs as a navigation policy (`what` names it in errors): its record, else the
+    /// defaults ([`ModelNeeds::of`], which also applies the one class-count rule).
+    pub fn policy_needs(&self, what: &str) -> PyResult<ModelNeeds> {
+        let record = self.needs.map(|n| n.to_metadata());
+        ModelNeeds::of(&self.model, record.as_ref(), Path::new(what)).map_err(lib_err)
+    }
+
+    /// The `trained_on` record its file gets: what it needs, when known; else, for a navigation
+    /// policy, the defaults with `sonar_range` if given; nothing for other models.
+    fn record(&self, sonar_range: Option<f32>) -> PyResult<Option<Metadata>> {
+        let needs = match (self.needs, sonar_range) {
+            (Some(n), None) => Some(n),
+            (known, Some(r)) => {
+                let base = match known {
+                    Some(n) => n,
+                    None => self.policy_needs("the model")?,
+                };
+                if known.is_some_and(|n| n.sonar_range != r) {
+                    return Err(PyValueError::new_err(format!(
+                        "the model was trained with sonar range {} cells; sonar_range={r} asked",
+                        base.sonar_range
+                    )));
+                }
+                crate::mapset::sonar_config(Some(r))?;
+                Some(ModelNeeds { sonar_range: r, ..base })
+            }
+            (None, None) => self.policy_needs("the model").ok(),
+        };
+        Ok(needs.map(|n| n.to_metadata()))
+    }
+
+    /// A model read with its file's `trained_on` record (`path` names it in errors): the needs
+    /// it records when it is a navigation policy; `None` without a record.
+    fn read(model: Model, trained_on: Option<Metadata>, path: &Path) -> PyResult<Self> {
+        let needs =
+            trained_on.map(|t| ModelNeeds::of(&model, Some(&t), path)).transpose().map_err(lib_err)?;
+        Ok(NativeModel::new(model, needs))
+    }
 }
 
 /// The rows of a C-contiguous float32 array, checked finite, as a flat copy.
@@ -83,7 +134,7 @@ impl NativeModel {
         let data = Dataset::new(flat, k, labels, n_classes).map_err(ml_err)?;
         let model =
             run_interruptible(py, move || fit_learner(kind, &params, seed, &data))?.map_err(ml_err)?;
-        Ok(NativeModel { model: Arc::new(model) })
+        Ok(NativeModel::new(model, None))
     }
 
     /// The hyper-parameters learner `kind` takes, with their defaults, as strings.
@@ -98,39 +149,62 @@ impl NativeModel {
     fn vote(members: Vec<PyRef<'_, NativeModel>>, voting: &str, weights: Option<Vec<f32>>) -> PyResult<Self> {
         let mode = mode_of(voting)?;
         let ms: Vec<Model> = members.iter().map(|m| (*m.model).clone()).collect();
+        // Members that record what they need must all need the same (the others: the defaults).
+        let needs = if members.iter().any(|m| m.needs.is_some()) {
+            let all = members
+                .iter()
+                .enumerate()
+                .map(|(i, m)| m.policy_needs(&format!("members[{i}]")))
+                .collect::<PyResult<Vec<_>>>()?;
+            agreed(&all).map_err(lib_err)?
+        } else {
+            None
+        };
         let v = VotingClassifier::new(ms, mode, weights).map_err(ml_err)?;
-        Ok(NativeModel { model: Arc::new(Model::Voting(v)) })
+        Ok(NativeModel::new(Model::Voting(v), needs))
     }
 
     /// Loads a model file written by `lfdnav train` / `save`, or a real XGBoost JSON model.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let model = py.detach(|| lfdnav::model_file::load_model(&path)).map_err(lib_err)?;
-        Ok(NativeModel { model: Arc::new(model) })
+        let (model, trained_on) =
+            py.detach(|| lfdnav::model_file::load_model_with_metadata(&path)).map_err(lib_err)?;
+        NativeModel::read(model, trained_on, &path)
     }
 
     /// Loads a real XGBoost JSON model (`Booster.save_model("m.json")`).
     #[staticmethod]
     fn load_xgboost(path: PathBuf) -> PyResult<Self> {
         let m = XgbClassifier::load(&path).map_err(ml_err)?;
-        Ok(NativeModel { model: Arc::new(Model::XgBoost(m)) })
+        Ok(NativeModel::new(Model::XgBoost(m), None))
     }
 
     /// The model from its JSON envelope.
     #[staticmethod]
     fn from_json(text: &str) -> PyResult<Self> {
-        let model = lfdnav_ml::persist::from_json(text, None).map_err(ml_err)?;
-        Ok(NativeModel { model: Arc::new(model) })
+        let (model, trained_on) = lfdnav_ml::persist::from_json_with(text, None).map_err(ml_err)?;
+        NativeModel::read(model, trained_on, Path::new("the JSON text"))
     }
 
-    /// The model in lfdnav's JSON envelope (what `lfdnav train` writes).
-    fn to_json(&self) -> PyResult<String> {
-        lfdnav_ml::persist::to_json(&self.model).map_err(ml_err)
+    /// The model in lfdnav's JSON envelope (what `lfdnav train` writes), with its `trained_on`
+    /// record as `save` writes it.
+    #[pyo3(signature = (sonar_range=None))]
+    fn to_json(&self, sonar_range: Option<f32>) -> PyResult<String> {
+        lfdnav_ml::persist::to_json_with(&self.model, self.record(sonar_range)?.as_ref()).map_err(ml_err)
     }
 
-    /// Writes the model file (temporary file + rename).
-    fn save(&self, path: PathBuf) -> PyResult<()> {
-        lfdnav_ml::persist::save(&self.model, &path).map_err(ml_err)
+    /// Writes the model file (temporary file + rename) with its `trained_on` record: what it
+    /// needs when known; else, for a navigation policy, the sonar range `sonar_range` (default
+    /// 10) its data was sensed with and the feature set of its width.
+    #[pyo3(signature = (path, sonar_range=None))]
+    fn save(&self, path: PathBuf, sonar_range: Option<f32>) -> PyResult<()> {
+        lfdnav_ml::persist::save_with(&self.model, self.record(sonar_range)?.as_ref(), &path).map_err(ml_err)
+    }
+
+    /// The sonar range in cells it was trained with, when known (`None`: not recorded).
+    #[getter]
+    fn sonar_range(&self) -> Option<f32> {
+        self.needs.map(|n| n.sonar_range)
     }
 
     /// Predicted class indices (int64) of every row of `x` (float32, (n, n_features)).

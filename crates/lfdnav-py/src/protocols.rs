@@ -9,8 +9,7 @@
 //! interpreter released ([`crate::interrupt`]); the results come back as the JSON the command
 //! prints with `--json`, the fitted models as [`NativeModel`]s.
 
-use std::sync::Arc;
-
+use lfdnav::model_needs::ModelNeeds;
 use lfdnav::protocols::dagger::{dagger, DaggerProtocol};
 use lfdnav::protocols::reproduce::{reproduce, ReproduceProtocol};
 use lfdnav::protocols::robustness::{robustness, RobustnessProtocol};
@@ -181,8 +180,8 @@ fn names_of(name: &str) -> Vec<String> {
         .unwrap_or_default()
 }
 
-fn native(model: lfdnav::ml::persist::Model) -> NativeModel {
-    NativeModel { model: Arc::new(model) }
+fn native(model: lfdnav::ml::persist::Model, needs: ModelNeeds) -> NativeModel {
+    NativeModel::new(model, Some(needs))
 }
 
 /// `lfdnav reproduce`: returns the `results.json` record (JSON text, what `--json` prints) and
@@ -190,10 +189,12 @@ fn native(model: lfdnav::ml::persist::Model) -> NativeModel {
 #[pyfunction]
 pub fn reproduce_native(py: Python<'_>, kwargs_json: &str) -> PyResult<(String, Vec<(String, NativeModel)>)> {
     let p: ReproduceProtocol = read_config("reproduce", kwargs_of("reproduce", kwargs_json)?)?;
+    let sonar = lfdnav::protocols::sonar_config(p.sonar_range).map_err(|e| run_err("reproduce", e))?;
+    let needs = ModelNeeds::new(&sonar, lfdnav::protocols::reproduce::FEATURES);
     let run =
         run_interruptible(py, move || reproduce(&p, &NoProgress))?.map_err(|e| run_err("reproduce", e))?;
     let json = serde_json::to_string(&run.results).map_err(json_err)?;
-    let models = run.trained.into_iter().map(|t| (t.spec.to_string(), native(t.model))).collect();
+    let models = run.trained.into_iter().map(|t| (t.spec.to_string(), native(t.model, needs))).collect();
     Ok((json, models))
 }
 
@@ -227,7 +228,8 @@ pub fn dagger_native(py: Python<'_>, kwargs_json: &str) -> PyResult<(String, Nat
     })?
     .map_err(|e| run_err("dagger", e))?;
     let json = serde_json::to_string(&report).map_err(json_err)?;
-    Ok((json, native(trained.run.behaviour_cloning), native(trained.run.model)))
+    let needs = trained.needs();
+    Ok((json, native(trained.run.behaviour_cloning, needs), native(trained.run.model, needs)))
 }
 
 /// `lfdnav robustness`: returns the report (JSON text): `seed`, `sonar_range`, `routes` and the

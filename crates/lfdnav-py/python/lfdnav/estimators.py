@@ -245,16 +245,21 @@ class _NativeClassifier(ClassifierMixin, BaseEstimator):
             return self.classes_[self._native.predict(self._validate_X(X, reset=False))]
 
     # ---- persistence ------------------------------------------------------------------------
-    def save(self, path: str) -> None:
+    def save(self, path: str, *, sonar_range: Optional[float] = None) -> None:
         """Writes the fitted model as an lfdnav model file (``lfdnav predict``/``eval`` read it).
-        The file holds class indices; they are actions when ``classes_`` is ``0..7``."""
-        check_is_fitted(self, "_native")
-        self._native.save(str(path))
+        The file holds class indices; they are actions when ``classes_`` is ``0..7``.
 
-    def to_json(self) -> str:
-        """The fitted model in lfdnav's JSON envelope."""
+        A navigation policy's file records what it needs (``trained_on``): the sonar range its
+        data was sensed with — ``sonar_range`` (``lfdnav.demos(sonar_range=...)``; default 10),
+        or the one a loaded model or a protocol's model already records — and its feature set;
+        ``lfdnav eval`` and :func:`lfdnav.evaluate` then run it on that range."""
         check_is_fitted(self, "_native")
-        return self._native.to_json()
+        self._native.save(str(path), None if sonar_range is None else float(sonar_range))
+
+    def to_json(self, *, sonar_range: Optional[float] = None) -> str:
+        """The fitted model in lfdnav's JSON envelope, with the record :meth:`save` writes."""
+        check_is_fitted(self, "_native")
+        return self._native.to_json(None if sonar_range is None else float(sonar_range))
 
     def __getstate__(self) -> Dict[str, Any]:
         state = super().__getstate__() if hasattr(super(), "__getstate__") else self.__dict__.copy()
