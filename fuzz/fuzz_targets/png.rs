@@ -1,8 +1,8 @@
 //! Any bytes: the image reader returns a grid or an error, never panics; a grid it returns
 //! survives a write → read round trip.
 #![no_main]
-use libfuzzer_sys::fuzz_target;
 use lfdnav_core::io::png::{encode_png, parse_png};
+use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(grid) = parse_png(data, "fuzz.png") {

@@ -1,8 +1,8 @@
 //! Any bytes: the ROS map YAML parser returns settings or an error, never panics; accepted
 //! settings satisfy the documented invariants.
 #![no_main]
-use libfuzzer_sys::fuzz_target;
 use lfdnav_core::io::ros::parse_ros_yaml;
+use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(info) = parse_ros_yaml(data, "fuzz.yaml") {

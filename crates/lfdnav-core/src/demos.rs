@@ -223,28 +223,7 @@ pub fn write_demos_csv(path: &Path, rows: &[DemoRow]) -> Result<()> {
     let tmp = temp_path(path);
     let result = (|| -> Result<()> {
         let file = File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
-        let mut w = csv::Writer::from_writer(BufWriter::new(file));
-        let csv_err = |e: csv::Error| Error::Invalid(format!("{}: {e}", tmp.display()));
-        w.write_record(DEMO_HEADER).map_err(csv_err)?;
-        let mut record: Vec<String> = Vec::with_capacity(DEMO_HEADER.len());
-        for r in rows {
-            record.clear();
-            record.push(r.map.clone());
-            record.push(r.route.to_string());
-            record.push(r.step.to_string());
-            record.extend(r.features.iter().map(|f| f.to_string()));
-            match r.memory {
-                Some(m) => {
-                    let [prev, visits] = m.features();
-                    record.push(prev.to_string());
-                    record.push(visits.to_string());
-                }
-                None => record.extend([String::new(), String::new()]),
-            }
-            record.push(r.action.index().to_string());
-            w.write_record(&record).map_err(csv_err)?;
-        }
-        let mut inner = w.into_inner().map_err(|e| Error::Invalid(format!("{}: {e}", tmp.display())))?;
+        let mut inner = write_demos_to(BufWriter::new(file), rows, &tmp)?;
         inner.flush().map_err(|e| Error::io(&tmp, e))?;
         inner.get_ref().sync_all().map_err(|e| Error::io(&tmp, e))?;
         Ok(())
@@ -259,13 +238,64 @@ pub fn write_demos_csv(path: &Path, rows: &[DemoRow]) -> Result<()> {
     })
 }
 
+/// Writes `rows` as CSV with [`DEMO_HEADER`] to `out` and hands `out` back (flushed by the CSV
+/// writer); `path` only names the destination in errors. [`write_demos_csv`] writes a file with it.
+///
+/// ```
+/// use std::path::Path;
+/// use lfdnav_core::demos::{parse_demos_csv, write_demos_to, DemoRow};
+/// use lfdnav_core::Action;
+/// let row = DemoRow {
+///     map: "m.png".into(), route: 0, step: 3, features: [0.5; 11], memory: None,
+///     action: Action::from_index(2).unwrap(),
+/// };
+/// let bytes = write_demos_to(Vec::new(), &[row.clone()], Path::new("mem.csv")).unwrap();
+/// assert_eq!(parse_demos_csv(&bytes[..], Path::new("mem.csv")).unwrap(), vec![row]);
+/// ```
+pub fn write_demos_to<W: Write>(out: W, rows: &[DemoRow], path: &Path) -> Result<W> {
+    let mut w = csv::Writer::from_writer(out);
+    let csv_err = |e: csv::Error| Error::Invalid(format!("{}: {e}", path.display()));
+    w.write_record(DEMO_HEADER).map_err(csv_err)?;
+    let mut record: Vec<String> = Vec::with_capacity(DEMO_HEADER.len());
+    for r in rows {
+        record.clear();
+        record.push(r.map.clone());
+        record.push(r.route.to_string());
+        record.push(r.step.to_string());
+        record.extend(r.features.iter().map(|f| f.to_string()));
+        match r.memory {
+            Some(m) => {
+                let [prev, visits] = m.features();
+                record.push(prev.to_string());
+                record.push(visits.to_string());
+            }
+            None => record.extend([String::new(), String::new()]),
+        }
+        record.push(r.action.index().to_string());
+        w.write_record(&record).map_err(csv_err)?;
+    }
+    w.into_inner().map_err(|e| Error::Invalid(format!("{}: {e}", path.display())))
+}
+
 /// Reads a demonstrations CSV. Columns are found by name (others are ignored); every column of
 /// [`DEMO_HEADER`] must be present except `prev,visits`, which older files lack (their rows get
 /// [`DemoRow::memory`] `None`, as do rows whose two memory cells are empty). A malformed row is an
 /// [`Error::Parse`] naming the file and the 1-based line.
 pub fn read_demos_csv(path: &Path) -> Result<Vec<DemoRow>> {
-    let file = crate::io::open_input(path, crate::io::MAX_DEMOS_CSV_BYTES)?;
-    let mut reader = csv::ReaderBuilder::new().has_headers(true).flexible(true).from_reader(file);
+    parse_demos_csv(crate::io::open_input(path, crate::io::MAX_DEMOS_CSV_BYTES)?, path)
+}
+
+/// Parses a demonstrations CSV from `input` (bytes in memory, or a file) as [`read_demos_csv`]
+/// does; `path` only names the source in errors.
+///
+/// ```
+/// use std::path::Path;
+/// use lfdnav_core::demos::parse_demos_csv;
+/// let e = parse_demos_csv(&b"map,route\n"[..], Path::new("d.csv")).unwrap_err();
+/// assert!(e.to_string().starts_with("d.csv:1: header"), "{e}");
+/// ```
+pub fn parse_demos_csv(input: impl std::io::Read, path: &Path) -> Result<Vec<DemoRow>> {
+    let mut reader = csv::ReaderBuilder::new().has_headers(true).flexible(true).from_reader(input);
     let headers = reader.headers().map_err(|e| csv_parse_error(path, e))?.clone();
     let find = |name: &str| headers.iter().position(|h| h.trim() == name);
     let missing: Vec<&str> = REQUIRED_COLUMNS.iter().copied().filter(|c| find(c).is_none()).collect();

@@ -199,7 +199,11 @@ fn with_path(e: MlError, path: &Path) -> MlError {
 }
 
 /// A loaded XGBoost classification model (any objective but `reg:squarederror`).
+///
+/// Serialized as its booster's fields (transparent), so that inside a model file
+/// (`{"kind":"xg_boost",...}`, read by the streaming deserializer) it reads back as written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
 pub struct XgbClassifier(XgbBooster);
 
 impl XgbClassifier {

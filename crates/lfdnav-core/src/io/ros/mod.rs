@@ -160,7 +160,25 @@ pub fn read_ros_cells(yaml_path: impl AsRef<Path>) -> Result<RosCells> {
         let line = yaml_line(&text, yaml_path, "image");
         Error::parse(yaml_path, line, format!("cannot read image file {}: {e}", image_path.display()))
     })?;
-    let img = png::decode(&bytes, &image_path)?;
+    parse_ros_image(&bytes, &image_path, info)
+}
+
+/// Decodes a map image held in memory (PGM as map_saver writes, PNG, or any image the readers
+/// take) under the YAML settings `info`, keeping unknown cells as their own state; `image_path`
+/// only names the image in errors. [`read_ros_cells`] reads the two files and calls this.
+///
+/// ```
+/// use std::path::Path;
+/// use lfdnav_core::io::ros::{parse_ros_image, CellState, RosMapInfo};
+/// let info = RosMapInfo::new("m.pgm", 0.05, [0.0; 3]);
+/// let c = parse_ros_image(b"P5\n3 1\n255\n\x00\xcd\xff", Path::new("m.pgm"), info).unwrap();
+/// let states: Vec<CellState> = c.states().collect();
+/// assert_eq!(states, [CellState::Occupied, CellState::Unknown, CellState::Free]);
+/// let e = parse_ros_image(b"P5\n3 1\n255\n\x00", Path::new("cut.pgm"), c.info).unwrap_err();
+/// assert!(e.to_string().starts_with("cut.pgm"), "{e}");
+/// ```
+pub fn parse_ros_image(bytes: &[u8], image_path: &Path, info: RosMapInfo) -> Result<RosCells> {
+    let img = png::decode(bytes, image_path)?;
     let (occupied, unknown) = cells_from_image(&img, &info)?;
     Ok(RosCells { occupied, unknown, info })
 }
@@ -321,8 +339,16 @@ pub fn write_ros_cells(yaml_path: impl AsRef<Path>, cells: &RosCells) -> Result<
     write_atomically(yaml_path, yaml.as_bytes())
 }
 
-/// An 8-bit binary PGM (P5), the format map_saver writes.
-fn encode_pgm(pixels: &[u8], width: usize, height: usize) -> Vec<u8> {
+/// An 8-bit binary PGM (P5), the format map_saver writes, of `width × height` grey `pixels`
+/// (row-major, row 0 at the top).
+///
+/// ```
+/// use lfdnav_core::io::{png::parse_png, ros::encode_pgm};
+/// let bytes = encode_pgm(&[0, 255, 255, 0], 2, 2);
+/// assert_eq!(bytes, b"P5\n2 2\n255\n\x00\xff\xff\x00");
+/// assert_eq!(parse_png(&bytes, "m.pgm").unwrap().cells(), &[true, false, false, true]);
+/// ```
+pub fn encode_pgm(pixels: &[u8], width: usize, height: usize) -> Vec<u8> {
     let mut out = format!("P5\n{width} {height}\n255\n").into_bytes();
     out.extend_from_slice(pixels);
     out
