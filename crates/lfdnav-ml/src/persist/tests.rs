@@ -260,3 +260,35 @@ fn imported_xgboost_model_survives_a_write_and_read() {
     let vote: Model = VotingClassifier::new(vec![xgb.clone(), xgb], VotingMode::Soft, None).unwrap().into();
     assert_eq!(from_json(&to_json(&vote).unwrap(), None).unwrap(), vote);
 }
+
+/// Found by the `model_json` fuzz target (its crashing input is `fuzz_shared_child.json`: the
+/// version-1 `tree.json` with node 7's right child changed from 10 to 20, so node 20 had two
+/// parents and node 10 none): a version-1 "tree" that shares a subtree was accepted and came back
+/// from a write as another tree. Such files, and ones with a node no parent reaches, are refused.
+#[test]
+fn version_1_tree_must_be_a_tree() {
+    let shared = include_str!("../../tests/data/persist_v1/fuzz_shared_child.json");
+    let e = from_json(shared, None).unwrap_err().to_string();
+    assert!(e.contains("nodes[17].right: node 20 already has a parent"), "{e}");
+    let tree = |left: &str, right: &str| {
+        format!(
+            r#"{{"format":"lfdnav-model","version":1,"model":{{"kind":"decision_tree","n_features":1,
+            "n_classes":2,"feature":[0,-1,-1,-1],"threshold":[0.5,0,0,0],"left":{left},"right":{right},
+            "leaves":[[1.0,0.0],[0.0,1.0]]}}}}"#
+        )
+    };
+    assert!(from_json(&tree("[1,0,1,0]", "[2,0,0,0]"), None)
+        .unwrap_err()
+        .to_string()
+        .contains("nodes[3] is not reached"));
+    assert!(from_json(&tree("[1,0,1,1]", "[3,0,0,0]"), None).is_err());
+    from_json(
+        &tree("[1,0,1,0]", "[2,0,0,0]")
+            .replace("[0,-1,-1,-1]", "[0,-1,-1]")
+            .replace("[0.5,0,0,0]", "[0.5,0,0]")
+            .replace("[1,0,1,0]", "[1,0,1]")
+            .replace("[2,0,0,0]", "[2,0,0]"),
+        None,
+    )
+    .unwrap();
+}

@@ -367,6 +367,9 @@ fn from_arrays(r: TreeRepr) -> std::result::Result<DecisionTree, String> {
         }
     }
     let mut nodes = Vec::with_capacity(n);
+    // Every node but the root is the child of exactly one node: a tree, not a graph that shares
+    // subtrees (which the version-2 writer would unfold into another, possibly huge, tree).
+    let mut has_parent = vec![false; n];
     for i in 0..n {
         let (f, thr, l, rt) = (feature[i], threshold[i], left[i], right[i]);
         if f == -1 {
@@ -392,8 +395,16 @@ fn from_arrays(r: TreeRepr) -> std::result::Result<DecisionTree, String> {
                     i + 1
                 ));
             }
+            if std::mem::replace(&mut has_parent[c as usize], true) {
+                return Err(format!(
+                    "nodes[{i}].{name}: node {c} already has a parent (a tree node has one)"
+                ));
+            }
         }
         nodes.push(Node { feature: f as u32, threshold: thr, left: l, right: rt });
+    }
+    if let Some(orphan) = (1..n).find(|&i| !has_parent[i]) {
+        return Err(format!("nodes[{orphan}] is not reached from the root (no node has it as a child)"));
     }
     let mut values = Vec::with_capacity(leaves.len() * r.n_classes);
     for (j, p) in leaves.iter().enumerate() {
