@@ -12,6 +12,6 @@ mod check;
 fuzz_target!(|data: &[u8]| {
     let text = &*String::from_utf8_lossy(data);
     if let Ok(model) = XgbClassifier::from_json_str(text, Path::new("fuzz.json")) {
-        check::predicts_a_distribution(&model);
+        check::distribution(&model);
     }
 });

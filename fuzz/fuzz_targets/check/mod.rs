@@ -5,12 +5,13 @@ use lfdnav_ml::Classifier;
 /// only be memory).
 const MAX_CHECKED_FEATURES: usize = 1 << 16;
 
-/// `model` predicts, on a fixed row of its width, probabilities that are finite, in `[0, 1]` and
-/// sum to 1 (within `1e-3`).
-pub fn predicts_a_distribution(model: &dyn Classifier) {
+/// The probabilities `model` predicts on a fixed row of its width, checked to be finite, in
+/// `[0, 1]` and to sum to 1 (within `1e-3`); `None` for a model wider than
+/// [`MAX_CHECKED_FEATURES`].
+pub fn distribution(model: &dyn Classifier) -> Option<Vec<f32>> {
     let n = model.n_features();
     if n > MAX_CHECKED_FEATURES {
-        return;
+        return None;
     }
     let row: Vec<f32> = (0..n).map(|i| ((i as f32) * 0.37).sin() * 10.0).collect();
     let mut out = vec![0.0f32; model.n_classes()];
@@ -18,4 +19,5 @@ pub fn predicts_a_distribution(model: &dyn Classifier) {
     assert!(out.iter().all(|p| p.is_finite() && (0.0..=1.0).contains(p)), "{out:?}");
     let sum: f32 = out.iter().sum();
     assert!((sum - 1.0).abs() < 1e-3, "sum {sum}: {out:?}");
+    Some(out)
 }
