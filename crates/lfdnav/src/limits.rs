@@ -20,7 +20,7 @@ pub const MAX_GENERATED_MAPS: usize = 10_000;
 pub const MAX_PER_MAP: usize = 10_000;
 
 /// The most repeats of one noise setting (`robustness --repeats`).
-pub const MAX_REPEATS: u64 = 10_000;
+pub const MAX_REPEATS: usize = 10_000;
 
 /// Fails naming `flag` when `value` exceeds `max`.
 ///

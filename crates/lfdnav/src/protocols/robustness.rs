@@ -83,9 +83,8 @@ pub fn robustness(p: &RobustnessProtocol, progress: &dyn Progress) -> Result<Rob
     if p.repeats == 0 {
         invalid!("--repeats must be at least 1");
     }
-    if p.repeats > crate::limits::MAX_REPEATS {
-        invalid!("--repeats {} is too many: at most {}", p.repeats, crate::limits::MAX_REPEATS);
-    }
+    let repeats = usize::try_from(p.repeats).unwrap_or(usize::MAX);
+    crate::limits::check_count("--repeats", repeats, crate::limits::MAX_REPEATS)?;
     for &s in p.sigmas.iter().chain(&p.slips) {
         if !(0.0..=1.0).contains(&s) || !s.is_finite() {
             invalid!("--sigmas and --slips take values in 0..=1, got {s}");
