@@ -16,6 +16,14 @@ use super::{DecisionTree, Node, LEAF};
 /// than by a 256-bin histogram.
 const SMALL_NODE: usize = 256;
 
+/// A row of the tree with its class and weight.
+#[derive(Clone, Copy)]
+struct Entry {
+    row: u32,
+    label: u32,
+    weight: f32,
+}
+
 /// The best split of a node found so far.
 #[derive(Clone, Copy)]
 struct Split {
@@ -65,15 +73,20 @@ pub(crate) fn grow(
     let max_depth = params.max_depth().unwrap_or(usize::MAX);
     let criterion = params.criterion();
 
-    let mut rows: Vec<u32> = (0..binned.n_rows() as u32).filter(|&r| weights[r as usize] > 0.0).collect();
+    // Each present row with its class and weight: partitioned together, so that a node's
+    // passes read classes and weights in order and gather only the feature codes.
+    let mut rows: Vec<Entry> = (0..binned.n_rows() as u32)
+        .filter(|&r| weights[r as usize] > 0.0)
+        .map(|r| Entry { row: r, label: labels[r as usize], weight: weights[r as usize] })
+        .collect();
     let mut nodes: Vec<Node> = Vec::with_capacity(2 * rows.len() / min_leaf.max(1) + 1);
     let mut values: Vec<f32> = Vec::new();
-    let mut hist = vec![0f64; 256 * k];
-    let mut counts = vec![0u32; 256];
+    let mut hist = vec![0f64; 2 * 256 * k];
+    let mut counts = vec![0u32; 2 * 256];
     let mut class_w = vec![0f64; k];
     let mut left_w = vec![0f64; k];
     let mut features: Vec<usize> = (0..nf).collect();
-    let mut scratch: Vec<u32> = Vec::with_capacity(rows.len());
+    let mut scratch: Vec<Entry> = Vec::with_capacity(rows.len());
     let mut small: Vec<u32> = Vec::with_capacity(SMALL_NODE);
     // Keeps the split if it beats the best so far (the first of equals wins).
     let consider =
@@ -93,8 +106,8 @@ pub(crate) fn grow(
     // the parent's rows were partitioned: no pass of its own per node.
     let mut stack: Vec<(usize, usize, usize, usize)> = vec![(0, 0, rows.len(), 0)];
     let mut stack_w: Vec<f64> = vec![0.0; k];
-    for &r in &rows {
-        stack_w[labels[r as usize] as usize] += weights[r as usize] as f64;
+    for e in &rows {
+        stack_w[e.label as usize] += e.weight as f64;
     }
     let mut right_w = vec![0f64; k];
     nodes.push(Node::leaf(0));
@@ -124,7 +137,7 @@ pub(crate) fn grow(
                         node_rows
                             .iter()
                             .enumerate()
-                            .map(|(i, &r)| u32::from(column[r as usize]) << 24 | i as u32),
+                            .map(|(i, e)| u32::from(column[e.row as usize]) << 24 | i as u32),
                     );
                     small.sort_unstable();
                     let code_of = |key: u32| (key >> 24) as u8;
@@ -134,8 +147,8 @@ pub(crate) fn grow(
                     visited += 1;
                     left_w.iter_mut().for_each(|c| *c = 0.0);
                     for (i, &key) in small[..n_node - 1].iter().enumerate() {
-                        let r = node_rows[(key & 0xFF_FFFF) as usize] as usize;
-                        left_w[labels[r] as usize] += weights[r] as f64;
+                        let e = node_rows[(key & 0xFF_FFFF) as usize];
+                        left_w[e.label as usize] += e.weight as f64;
                         let (code, n_left) = (code_of(key), i + 1);
                         if code_of(small[i + 1]) == code || n_left < min_leaf {
                             continue;
@@ -149,12 +162,33 @@ pub(crate) fn grow(
                 }
                 let (mut lo, mut hi) = (255usize, 0usize);
                 let column = binned.column(f);
-                for &r in node_rows {
-                    let b = column[r as usize] as usize;
-                    hist[b * k + labels[r as usize] as usize] += weights[r as usize] as f64;
-                    counts[b] += 1;
+                let (hist0, hist1) = hist.split_at_mut(256 * k);
+                let (counts0, counts1) = counts.split_at_mut(256);
+                let mut pairs = node_rows.chunks_exact(2);
+                for pair in &mut pairs {
+                    let (e0, e1) = (pair[0], pair[1]);
+                    let (b0, b1) = (column[e0.row as usize] as usize, column[e1.row as usize] as usize);
+                    hist0[b0 * k + e0.label as usize] += e0.weight as f64;
+                    hist1[b1 * k + e1.label as usize] += e1.weight as f64;
+                    counts0[b0] += 1;
+                    counts1[b1] += 1;
+                    lo = lo.min(b0.min(b1));
+                    hi = hi.max(b0.max(b1));
+                }
+                if let [e] = *pairs.remainder() {
+                    let b = column[e.row as usize] as usize;
+                    hist0[b * k + e.label as usize] += e.weight as f64;
+                    counts0[b] += 1;
                     lo = lo.min(b);
                     hi = hi.max(b);
+                }
+                for (h0, h1) in hist0[lo * k..(hi + 1) * k].iter_mut().zip(&mut hist1[lo * k..(hi + 1) * k]) {
+                    *h0 += *h1;
+                    *h1 = 0.0;
+                }
+                for (c0, c1) in counts0[lo..=hi].iter_mut().zip(&mut counts1[lo..=hi]) {
+                    *c0 += *c1;
+                    *c1 = 0;
                 }
                 if lo < hi {
                     visited += 1;
@@ -197,14 +231,14 @@ pub(crate) fn grow(
                 let column = binned.column(split.feature);
                 let mut i = 0usize;
                 for j in 0..seg.len() {
-                    let r = seg[j];
-                    let (label, w) = (labels[r as usize] as usize, weights[r as usize] as f64);
-                    if column[r as usize] <= split.bin {
-                        seg[i] = r;
+                    let e = seg[j];
+                    let (label, w) = (e.label as usize, e.weight as f64);
+                    if column[e.row as usize] <= split.bin {
+                        seg[i] = e;
                         i += 1;
                         left_w[label] += w;
                     } else {
-                        scratch.push(r);
+                        scratch.push(e);
                         right_w[label] += w;
                     }
                 }
