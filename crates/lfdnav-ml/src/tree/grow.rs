@@ -8,20 +8,24 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::binning::BinnedFeatures;
 use super::params::{Criterion, DecisionTreeValidParams};
+use super::PreparedBins;
 use super::{DecisionTree, Node, LEAF};
 
 /// Nodes with at most this many rows (at most 2^24) find splits by sorting their codes rather
 /// than by a 256-bin histogram.
 const SMALL_NODE: usize = 256;
 
-/// A row of the tree with its class and weight.
+/// A group of alike rows in the tree, with its class, weight and row count.
 #[derive(Clone, Copy)]
 struct Entry {
+    /// The group's first row (its codes are the group's).
     row: u32,
     label: u32,
+    /// The group's summed weight.
     weight: f32,
+    /// The group's rows with a positive weight.
+    rows: u32,
 }
 
 /// The best split of a node found so far.
@@ -60,11 +64,12 @@ fn score(criterion: Criterion, left: &[f64], total: &[f64], wl: f64, wr: f64) ->
 /// `labels` and `weights` have one entry per binned row; at least one weight is positive.
 pub(crate) fn grow(
     params: &DecisionTreeValidParams,
-    binned: &BinnedFeatures,
+    prepared: &PreparedBins,
     labels: &[u32],
     weights: &[f32],
     n_classes: usize,
 ) -> DecisionTree {
+    let (binned, alike) = (&prepared.bins, &prepared.alike);
     let nf = binned.n_features();
     let k = n_classes;
     let mut rng = ChaCha8Rng::seed_from_u64(params.seed());
@@ -73,12 +78,25 @@ pub(crate) fn grow(
     let max_depth = params.max_depth().unwrap_or(usize::MAX);
     let criterion = params.criterion();
 
-    // Each present row with its class and weight: partitioned together, so that a node's
-    // passes read classes and weights in order and gather only the feature codes.
-    let mut rows: Vec<Entry> = (0..binned.n_rows() as u32)
-        .filter(|&r| weights[r as usize] > 0.0)
-        .map(|r| Entry { row: r, label: labels[r as usize], weight: weights[r as usize] })
+    // One entry per group of alike rows with a positive weight: its first row, class, summed
+    // weight and count of such rows. Entries are partitioned with their class and weight, so that
+    // a node's passes read those in order and gather only the feature codes.
+    let mut group_w = vec![0f64; alike.n_groups()];
+    let mut group_n = vec![0u32; alike.n_groups()];
+    for (&g, &w) in alike.groups().iter().zip(weights) {
+        if w > 0.0 {
+            group_w[g as usize] += w as f64;
+            group_n[g as usize] += 1;
+        }
+    }
+    let mut rows: Vec<Entry> = (0..alike.n_groups())
+        .filter(|&g| group_n[g] > 0)
+        .map(|g| {
+            let r = alike.first_row(g);
+            Entry { row: r as u32, label: labels[r], weight: group_w[g] as f32, rows: group_n[g] }
+        })
         .collect();
+    let n_present: usize = rows.iter().map(|e| e.rows as usize).sum();
     let mut nodes: Vec<Node> = Vec::with_capacity(2 * rows.len() / min_leaf.max(1) + 1);
     let mut values: Vec<f32> = Vec::new();
     let mut hist = vec![0f64; 2 * 256 * k];
@@ -101,10 +119,10 @@ pub(crate) fn grow(
                 *best = Some(Split { score: s, feature: f, bin });
             }
         };
-    // (node index, rows start, rows end, depth); `stack_w` holds each entry's class weights (k
-    // values per entry, in the same order), summed over its rows in ascending row order while
-    // the parent's rows were partitioned: no pass of its own per node.
-    let mut stack: Vec<(usize, usize, usize, usize)> = vec![(0, 0, rows.len(), 0)];
+    // (node index, entries start, entries end, depth, rows); `stack_w` holds each entry's class
+    // weights (k values per entry, in the same order), summed over its entries in ascending
+    // order while the parent's entries were partitioned: no pass of its own per node.
+    let mut stack: Vec<(usize, usize, usize, usize, usize)> = vec![(0, 0, rows.len(), 0, n_present)];
     let mut stack_w: Vec<f64> = vec![0.0; k];
     for e in &rows {
         stack_w[e.label as usize] += e.weight as f64;
@@ -112,9 +130,9 @@ pub(crate) fn grow(
     let mut right_w = vec![0f64; k];
     nodes.push(Node::leaf(0));
 
-    while let Some((id, start, end, depth)) = stack.pop() {
+    while let Some((id, start, end, depth, n_node)) = stack.pop() {
         let node_rows = &rows[start..end];
-        let n_node = end - start;
+        let n_entries = end - start;
         class_w.copy_from_slice(&stack_w[stack_w.len() - k..]);
         stack_w.truncate(stack_w.len() - k);
         let total_w: f64 = class_w.iter().sum();
@@ -128,7 +146,7 @@ pub(crate) fn grow(
                 features.swap(drawn, j);
                 let f = features[drawn];
                 drawn += 1;
-                if n_node <= SMALL_NODE {
+                if n_entries <= SMALL_NODE {
                     // Few rows: sort them by code instead of scanning 256 bins.
                     // Keys `code << 24 | position in the node`: plain `u32`s sort fastest.
                     small.clear();
@@ -141,15 +159,17 @@ pub(crate) fn grow(
                     );
                     small.sort_unstable();
                     let code_of = |key: u32| (key >> 24) as u8;
-                    if code_of(small[0]) == code_of(small[n_node - 1]) {
+                    if code_of(small[0]) == code_of(small[n_entries - 1]) {
                         continue;
                     }
                     visited += 1;
                     left_w.iter_mut().for_each(|c| *c = 0.0);
-                    for (i, &key) in small[..n_node - 1].iter().enumerate() {
+                    let mut n_left = 0usize;
+                    for (i, &key) in small[..n_entries - 1].iter().enumerate() {
                         let e = node_rows[(key & 0xFF_FFFF) as usize];
                         left_w[e.label as usize] += e.weight as f64;
-                        let (code, n_left) = (code_of(key), i + 1);
+                        n_left += e.rows as usize;
+                        let code = code_of(key);
                         if code_of(small[i + 1]) == code || n_left < min_leaf {
                             continue;
                         }
@@ -170,15 +190,15 @@ pub(crate) fn grow(
                     let (b0, b1) = (column[e0.row as usize] as usize, column[e1.row as usize] as usize);
                     hist0[b0 * k + e0.label as usize] += e0.weight as f64;
                     hist1[b1 * k + e1.label as usize] += e1.weight as f64;
-                    counts0[b0] += 1;
-                    counts1[b1] += 1;
+                    counts0[b0] += e0.rows;
+                    counts1[b1] += e1.rows;
                     lo = lo.min(b0.min(b1));
                     hi = hi.max(b0.max(b1));
                 }
                 if let [e] = *pairs.remainder() {
                     let b = column[e.row as usize] as usize;
                     hist0[b * k + e.label as usize] += e.weight as f64;
-                    counts0[b] += 1;
+                    counts0[b] += e.rows;
                     lo = lo.min(b);
                     hi = hi.max(b);
                 }
@@ -229,13 +249,14 @@ pub(crate) fn grow(
                 left_w.iter_mut().for_each(|c| *c = 0.0);
                 right_w.iter_mut().for_each(|c| *c = 0.0);
                 let column = binned.column(split.feature);
-                let mut i = 0usize;
+                let (mut i, mut n_left) = (0usize, 0usize);
                 for j in 0..seg.len() {
                     let e = seg[j];
                     let (label, w) = (e.label as usize, e.weight as f64);
                     if column[e.row as usize] <= split.bin {
                         seg[i] = e;
                         i += 1;
+                        n_left += e.rows as usize;
                         left_w[label] += w;
                     } else {
                         scratch.push(e);
@@ -253,9 +274,9 @@ pub(crate) fn grow(
                     left: left as u32,
                     right: left as u32 + 1,
                 };
-                stack.push((left + 1, mid, end, depth + 1));
+                stack.push((left + 1, mid, end, depth + 1, n_node - n_left));
                 stack_w.extend_from_slice(&right_w);
-                stack.push((left, start, mid, depth + 1));
+                stack.push((left, start, mid, depth + 1, n_left));
                 stack_w.extend_from_slice(&left_w);
             }
         }

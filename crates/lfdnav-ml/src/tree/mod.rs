@@ -6,6 +6,7 @@
 //! (children are allocated in pairs after their parent, so a child index is always larger than
 //! its parent's); leaf class distributions live in one flat `Vec<f32>`.
 
+pub mod alike;
 pub mod binning;
 pub mod blocked;
 mod grow;
@@ -14,6 +15,7 @@ pub mod ranked_blocks;
 
 use serde::{Deserialize, Serialize};
 
+pub use alike::AlikeRows;
 pub use binning::BinnedFeatures;
 pub use blocked::BlockedForest;
 pub use params::{Criterion, DecisionTreeParams, DecisionTreeValidParams, MaxFeatures};
@@ -127,8 +129,24 @@ impl Classifier for DecisionTree {
     }
 }
 
-/// Data prepared once for tree fitting: the binned features.
-pub type PreparedBins = BinnedFeatures;
+/// Data prepared once for tree fitting (and shared by the trees of an ensemble): the binned
+/// features and the groups of rows alike in their codes and class, which are grown as one row.
+#[derive(Debug, Clone)]
+pub struct PreparedBins {
+    /// The binned features.
+    pub bins: BinnedFeatures,
+    /// The rows alike to a tree.
+    pub alike: AlikeRows,
+}
+
+impl PreparedBins {
+    /// Bins `data`'s features into at most `max_bins` bins and groups its alike rows.
+    pub fn new(data: &Dataset, max_bins: usize) -> Self {
+        let bins = BinnedFeatures::new(data.features(), max_bins);
+        let alike = AlikeRows::new(&bins, data.labels());
+        PreparedBins { bins, alike }
+    }
+}
 
 impl Fit for DecisionTreeValidParams {
     type Model = DecisionTree;
@@ -147,19 +165,23 @@ impl Fit for DecisionTreeValidParams {
 }
 
 impl WeightedFit for DecisionTreeValidParams {
-    type Prepared = BinnedFeatures;
-    fn prepare(&self, data: &Dataset) -> Result<BinnedFeatures> {
-        Ok(BinnedFeatures::new(data.features(), self.max_bins()))
+    type Prepared = PreparedBins;
+    fn prepare(&self, data: &Dataset) -> Result<PreparedBins> {
+        Ok(PreparedBins::new(data, self.max_bins()))
     }
     fn fit_weighted(
         &self,
-        prepared: &BinnedFeatures,
+        prepared: &PreparedBins,
         data: &Dataset,
         weights: &[f32],
         seed: u64,
     ) -> Result<DecisionTree> {
         check_weights(weights, data.n_rows())?;
-        if prepared.n_rows() != data.n_rows() || prepared.n_features() != data.n_features() {
+        let bins = &prepared.bins;
+        if bins.n_rows() != data.n_rows()
+            || bins.n_features() != data.n_features()
+            || prepared.alike.n_rows() != data.n_rows()
+        {
             return Err(crate::MlError::InvalidData(
                 "the prepared bins do not belong to this data set".into(),
             ));

@@ -101,3 +101,51 @@ fn serde_round_trip_and_bad_child() {
     let err = serde_json::from_value::<DecisionTree>(v).unwrap_err().to_string();
     assert!(err.contains("nodes[0]: threshold 1000000 is out of range"), "{err}");
 }
+
+/// `grid_data` with row `i` repeated `1 + i % 3` times (the copies after all the originals),
+/// and the same rows once each weighted by their copies.
+fn duplicated_and_weighted() -> (Dataset, Dataset) {
+    let d = grid_data();
+    let copies = |i: usize| 1 + i % 3;
+    let (mut f, mut l) = (Vec::new(), Vec::new());
+    for round in 0..3 {
+        for i in (0..d.n_rows()).filter(|&i| copies(i) > round) {
+            f.extend_from_slice(d.features().row(i));
+            l.push(d.labels()[i]);
+        }
+    }
+    let duplicated = Dataset::new(f, 2, l, 3).unwrap();
+    let weights = (0..d.n_rows()).map(|i| copies(i) as f32).collect();
+    (duplicated, d.with_weights(weights).unwrap())
+}
+
+#[test]
+fn repeated_rows_grow_the_tree_their_summed_weights_grow() {
+    // Repeated rows are grown as one group; the tree is the one of the rows weighted by their
+    // copies, with the random feature draws (one feature a node) in the same order.
+    let (duplicated, weighted) = duplicated_and_weighted();
+    for seed in 0..4 {
+        let p = DecisionTreeParams::default().max_features(MaxFeatures::Count(1)).seed(seed).check().unwrap();
+        let (a, b) = (p.fit(&duplicated).unwrap(), p.fit(&weighted).unwrap());
+        assert_eq!(a, b, "seed {seed}");
+        assert!(a.n_leaves() > 10);
+    }
+}
+
+#[test]
+fn min_samples_leaf_counts_repeated_rows_one_by_one() {
+    let (duplicated, _) = duplicated_and_weighted();
+    let t = DecisionTreeParams::default().min_samples_leaf(4).check().unwrap().fit(&duplicated).unwrap();
+    let mut per_leaf = vec![0usize; t.n_leaves()];
+    for r in duplicated.features().rows() {
+        per_leaf[t.leaf_of(r)] += 1;
+    }
+    assert!(per_leaf.iter().all(|&c| c >= 4), "{:?}", per_leaf.iter().min());
+    // Some leaf holds fewer than 4 distinct rows: the repeats counted.
+    let distinct = grid_data();
+    let mut distinct_per_leaf = vec![0usize; t.n_leaves()];
+    for r in distinct.features().rows() {
+        distinct_per_leaf[t.leaf_of(r)] += 1;
+    }
+    assert!(distinct_per_leaf.iter().any(|&c| c < 4));
+}
