@@ -196,12 +196,24 @@ fn reproduce_is_thread_count_independent() {
     assert_eq!(models.len(), 26);
     assert_eq!(models.iter().filter(|m| m["kind"] == "base").count(), 4);
     assert!(models.iter().any(|m| m["name"] == "RF-ADA-BAC-XGB" && m["kind"] == "hard"));
-    // Beyond the paper: DAgger rows for RF, XGB and the best vote (1 round after BC here).
+    // Beyond the paper: DAgger rows for the default `--dagger-models xgb,vote` (1 round after
+    // BC here): XGB, then the best behaviour-cloning vote on the selection episodes.
     let dagger = v["dagger"].as_array().unwrap();
-    assert_eq!(dagger.len(), 3);
-    assert_eq!(dagger[0]["spec"], "rf");
-    assert_eq!(dagger[1]["spec"], "xgb");
-    assert!(dagger[2]["model"]["kind"] == "hard" || dagger[2]["model"]["kind"] == "soft");
+    assert_eq!(dagger.len(), 2);
+    assert_eq!(dagger[0]["spec"], "xgb");
+    assert!(dagger[1]["model"]["kind"] == "hard" || dagger[1]["model"]["kind"] == "soft");
+    // The first vote (paper order) of the highest selection TR.
+    let mut best_vote: Option<&Value> = None;
+    for m in models.iter().filter(|m| m["kind"] != "base") {
+        if best_vote.is_none_or(|b| m["selection_tr"].as_f64() > b["selection_tr"].as_f64()) {
+            best_vote = Some(m);
+        }
+    }
+    let best_vote = best_vote.unwrap();
+    assert_eq!(
+        (&dagger[1]["model"]["kind"], &dagger[1]["model"]["members"]),
+        (&best_vote["kind"], &best_vote["members"])
+    );
     for d in dagger {
         let rounds = d["rounds"].as_array().unwrap();
         assert_eq!(rounds.len(), 2);
@@ -212,7 +224,7 @@ fn reproduce_is_thread_count_independent() {
         assert_eq!(total, 6);
     }
     let csv = std::fs::read_to_string(dir.join("results1/dagger.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 3 * 2);
+    assert_eq!(csv.lines().count(), 1 + 2 * 2);
     let t3 = std::fs::read_to_string(dir.join("results1/table3.csv")).unwrap();
     assert_eq!(t3.lines().count(), 12);
     assert!(t3.lines().nth(3).unwrap().starts_with("RF-XGB,"));

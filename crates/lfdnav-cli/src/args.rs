@@ -378,10 +378,15 @@ pub struct ReproduceArgs {
     /// "Choices the paper leaves open" has the sweep).
     #[arg(long, value_name = "F", default_value_t = lfdnav::protocols::reproduce::DEFAULT_TEST_FRACTION)]
     pub test_fraction: f64,
-    /// Beyond the paper: DAgger rounds after behaviour cloning for RF, XGB and the best
-    /// behaviour-cloning vote, reported beside the paper's rows; 0 skips DAgger.
+    /// Beyond the paper: DAgger rounds after behaviour cloning for each of `--dagger-models`,
+    /// reported beside the paper's rows; 0 skips DAgger.
     #[arg(long, value_name = "N", default_value_t = DEFAULT_ITERATIONS)]
     pub dagger_rounds: usize,
+    /// The models DAgger runs on, comma-separated: specs of the paper's 26 (`rf`, `xgb`,
+    /// `soft:rf+ada`, ...) or `vote`, the behaviour-cloning vote with the highest selection TR.
+    /// RF is not in the default: over five seeds DAgger left it where it was (docs/experiments.md §3.3)
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = lfdnav::protocols::reproduce::DEFAULT_DAGGER_MODELS.map(String::from))]
+    pub dagger_models: Vec<String>,
     /// β schedule of those DAgger runs: `constant:P`, `linear`, `exp:P`.
     #[arg(long, value_name = "SCHEDULE", default_value = DAGGER_BETA)]
     pub dagger_beta: String,

@@ -107,6 +107,7 @@ pub fn reproduce_protocol(a: &ReproduceArgs) -> Result<ReproduceProtocol> {
         class_weight: a.class_weight.clone(),
         test_fraction: a.test_fraction,
         dagger_rounds: a.dagger_rounds,
+        dagger_models: a.dagger_models.clone(),
         dagger_beta: a.dagger_beta.clone(),
         dagger_fresh_maps: a.dagger_fresh_maps,
         seeds: match &a.seeds {

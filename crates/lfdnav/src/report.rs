@@ -71,7 +71,7 @@ pub struct EpisodeRecord {
 }
 
 /// One model's entry in `results.json` / `eval --json`.
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
 pub struct ModelRecord {
     /// The paper's name (`RF`, `RF-XGB`, ...) or the file stem for other models.
     pub name: String,

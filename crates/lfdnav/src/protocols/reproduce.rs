@@ -61,8 +61,11 @@ pub struct ReproduceProtocol {
     pub class_weight: String,
     /// Fraction of the demonstration rows held out for the training metrics.
     pub test_fraction: f64,
-    /// DAgger rounds after behaviour cloning for RF, XGB and the best vote (0: no DAgger rows).
+    /// DAgger rounds after behaviour cloning for each of `dagger_models` (0: no DAgger rows).
     pub dagger_rounds: usize,
+    /// The models DAgger runs on: specs of the paper's 26 (`xgb`, `soft:rf+ada`, ...) or
+    /// [`BEST_VOTE`], the behaviour-cloning vote with the highest selection TR.
+    pub dagger_models: Vec<String>,
     /// β schedule of those DAgger runs.
     pub dagger_beta: String,
     /// Fresh maps per category each DAgger round ≥ 1 drives (0: the training routes).
@@ -75,6 +78,16 @@ pub struct ReproduceProtocol {
     /// Extra validation maps per tier, reported apart from the paper's 80 episodes; 0: none.
     pub validation_maps: usize,
 }
+
+/// The `dagger_models` entry that stands for the best behaviour-cloning vote (highest TR on the
+/// selection episodes, or on the validation ones without a selection set).
+pub const BEST_VOTE: &str = "vote";
+
+/// The models DAgger runs on by default: XGB and the best vote. Over five seeds
+/// (`docs/reproduce/dagger-5`) two rounds lifted XGB from 78.75 ± 3.29 to 90.50 ± 3.22 % and the
+/// vote from 88.25 ± 2.35 to 90.25 ± 3.71 %, and left RF where it was (88.50 ± 2.30 → 88.25 ±
+/// 2.35 %), so RF's row (a third of the run's time) is asked for with `rf` in the list.
+pub const DEFAULT_DAGGER_MODELS: [&str; 2] = ["xgb", BEST_VOTE];
 
 /// Selection maps per tier by default: 60 maps, 120 episodes.
 pub const DEFAULT_SELECTION_MAPS: usize = 20;
@@ -92,6 +105,7 @@ impl Default for ReproduceProtocol {
             class_weight: "none".into(),
             test_fraction: DEFAULT_TEST_FRACTION,
             dagger_rounds: DEFAULT_ITERATIONS,
+            dagger_models: DEFAULT_DAGGER_MODELS.iter().map(|m| m.to_string()).collect(),
             dagger_beta: DEFAULT_BETA.to_string(),
             dagger_fresh_maps: DEFAULT_FRESH_MAPS,
             seeds: Vec::new(),
@@ -230,6 +244,12 @@ pub fn reproduce(p: &ReproduceProtocol, progress: &dyn Progress) -> Result<Repro
 pub fn check(p: &ReproduceProtocol) -> Result<()> {
     use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_ROUNDS};
     check_count("--dagger-rounds", p.dagger_rounds, MAX_ROUNDS)?;
+    dagger_model_choices(&p.dagger_models)?;
+    if p.dagger_rounds > 0 && p.dagger_models.is_empty() {
+        invalid!(
+            "--dagger-models is empty: give at least one model, or --dagger-rounds 0 for no DAgger rows"
+        );
+    }
     check_count("--dagger-fresh-maps", p.dagger_fresh_maps, MAX_GENERATED_MAPS)?;
     check_count("--selection-maps", p.selection_maps, MAX_GENERATED_MAPS)?;
     check_count("--validation-maps", p.validation_maps, MAX_GENERATED_MAPS)?;
@@ -446,17 +466,49 @@ fn best_index(records: &[ModelRecord], key: impl Fn(&ModelRecord) -> Option<f64>
         .unwrap_or(0)
 }
 
-/// The specs DAgger runs on: RF, XGB and the best behaviour-cloning vote (highest selection TR,
-/// or validation TR without a selection set; the first in the paper's order on ties).
-fn dagger_specs(records: &[ModelRecord]) -> Result<Vec<ModelSpec>> {
-    let mut specs = vec![ModelSpec::parse("rf")?, ModelSpec::parse("xgb")?];
+/// `dagger_models` parsed: `None` for [`BEST_VOTE`], else a spec of the paper's 26 models. A
+/// model named twice is an error.
+fn dagger_model_choices(models: &[String]) -> Result<Vec<Option<ModelSpec>>> {
+    let paper = ModelSpec::paper_models();
+    let mut choices = Vec::new();
+    for m in models {
+        let choice = if m.trim() == BEST_VOTE {
+            None
+        } else {
+            let spec = ModelSpec::parse(m).context_with(|| format!("--dagger-models `{m}`"))?;
+            if !paper.contains(&spec) {
+                invalid!("--dagger-models `{m}`: not one of the paper's 26 models (rf, xgb, ada, bag, or a hard or soft vote of two or more of them), nor `{BEST_VOTE}`");
+            }
+            Some(spec)
+        };
+        if choices.contains(&choice) {
+            invalid!("--dagger-models names `{m}` twice");
+        }
+        choices.push(choice);
+    }
+    Ok(choices)
+}
+
+/// The specs DAgger runs on: `models` in their order, [`BEST_VOTE`] resolved to the
+/// behaviour-cloning vote with the highest selection TR (or validation TR without a selection
+/// set; the first in the paper's order on ties). A spec may come twice (the best vote also
+/// named): the rows keep their places, so that seeds line up.
+fn dagger_specs(models: &[String], records: &[ModelRecord]) -> Result<Vec<ModelSpec>> {
     // Chosen like `selected`: on the selection episodes when they ran, else on the validation ones.
     let key = |r: &ModelRecord| r.selection_tr.unwrap_or(r.tr);
     let best_vote = records.iter().enumerate().filter(|(_, r)| r.kind != "base").max_by(|x, y| {
         key(x.1).partial_cmp(&key(y.1)).unwrap_or(std::cmp::Ordering::Equal).then(y.0.cmp(&x.0))
     });
-    if let Some((_, r)) = best_vote {
-        specs.push(ModelSpec::parse(&format!("{}:{}", r.kind, r.members.join("+")))?);
+    let mut specs: Vec<ModelSpec> = Vec::new();
+    for choice in dagger_model_choices(models)? {
+        let spec = match choice {
+            Some(spec) => spec,
+            None => match best_vote {
+                Some((_, r)) => ModelSpec::parse(&format!("{}:{}", r.kind, r.members.join("+")))?,
+                None => continue,
+            },
+        };
+        specs.push(spec);
     }
     Ok(specs)
 }
@@ -474,8 +526,13 @@ fn dagger_rows(
     if p.dagger_rounds == 0 {
         return Ok(Vec::new());
     }
-    let mut rows = Vec::new();
-    for spec in dagger_specs(records)? {
+    let mut rows: Vec<DaggerRecord> = Vec::new();
+    for spec in dagger_specs(&p.dagger_models, records)? {
+        // The best vote also named: its row again, not a second run.
+        if let Some(done) = rows.iter().find(|r| r.spec == spec.to_string()) {
+            rows.push(done.clone());
+            continue;
+        }
         let t = DaggerProtocol {
             model: spec.to_string(),
             iterations: p.dagger_rounds,
@@ -575,6 +632,48 @@ mod tests {
         let tiers: Vec<_> =
             (0..sel.n_routes()).map(|i| crate::tiers::Tier::of_map(sel.map_name(i)).unwrap()).collect();
         assert_eq!(tiers.iter().filter(|&&t| t == crate::tiers::Tier::Hard).count(), 40);
+    }
+
+    #[test]
+    fn dagger_models_are_paper_specs_or_the_best_vote_each_once() {
+        let names = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        let c = dagger_model_choices(&names(&["xgb", "vote", "soft:rf+ada"])).unwrap();
+        assert_eq!(
+            c,
+            [Some(ModelSpec::parse("xgb").unwrap()), None, Some(ModelSpec::parse("soft:rf+ada").unwrap())]
+        );
+        for (bad, says) in [
+            (&["xgb", "xgb"][..], "twice"),
+            (&["vote", "vote"][..], "twice"),
+            (&["soft:rf"][..], "--dagger-models `soft:rf`"),
+            (&["nn"][..], "--dagger-models `nn`"),
+        ] {
+            let e = dagger_model_choices(&names(bad)).unwrap_err().to_string();
+            assert!(e.contains(says), "{bad:?}: {e}");
+        }
+        let p = ReproduceProtocol { dagger_models: Vec::new(), ..ReproduceProtocol::default() };
+        assert!(check(&p).unwrap_err().to_string().contains("--dagger-rounds 0"));
+        check(&ReproduceProtocol { dagger_rounds: 0, ..p }).unwrap();
+    }
+
+    #[test]
+    fn the_best_vote_is_resolved_on_the_selection_episodes_and_keeps_its_place() {
+        let record = |kind: &str, members: &[&str], tr: f64, selection_tr: f64| ModelRecord {
+            kind: kind.into(),
+            members: members.iter().map(|m| m.to_string()).collect(),
+            tr,
+            selection_tr: Some(selection_tr),
+            ..ModelRecord::default()
+        };
+        let records = [
+            record("base", &["rf"], 99.0, 99.0),
+            record("hard", &["rf", "xgb"], 99.0, 80.0),
+            record("soft", &["rf", "ada"], 70.0, 90.0),
+        ];
+        let models = ["xgb", "vote", "soft:rf+ada"].map(String::from);
+        let specs: Vec<String> =
+            dagger_specs(&models, &records).unwrap().iter().map(|s| s.to_string()).collect();
+        assert_eq!(specs, ["xgb", "soft:rf+ada", "soft:rf+ada"]);
     }
 
     #[test]

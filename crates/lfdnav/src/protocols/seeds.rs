@@ -198,7 +198,7 @@ impl SeedsSummary {
             .iter()
             .map(|m| model(&|r| r.baselines.iter().find(|x| x.name == m.name), &m.name, &m.kind))
             .collect::<Result<Vec<_>>>()?;
-        // DAgger rows by their place (RF, XGB, the best vote): the best vote may differ by seed.
+        // DAgger rows by their place (`--dagger-models`): the best vote may differ by seed.
         let dagger = (0..first.dagger.len())
             .map(|i| {
                 let recs: Vec<&ModelRecord> =
