@@ -57,6 +57,7 @@ def test_signatures_are_the_flags_with_their_defaults():
     p = inspect.signature(lfdnav.reproduce).parameters
     assert (p["seed"].default, p["dagger_rounds"].default, p["test_fraction"].default) == (0, 2, 0.05)
     assert p["maps"].default is None and p["class_weight"].default == "none"
+    assert p["dagger_models"].default == ["xgb", "vote"]
     assert all(q.kind is inspect.Parameter.KEYWORD_ONLY for q in p.values())
     d = inspect.signature(lfdnav.dagger).parameters
     assert (d["model"].default, d["iterations"].default, d["beta_schedule"].default) == ("rf", 2, "constant:0.5")
@@ -85,6 +86,10 @@ def test_bad_keywords_and_values_name_the_argument(small_maps, models_dir):
     # Values the protocol refuses name the keyword, not the command's flag.
     with pytest.raises(ValueError, match="^test_fraction 2"):
         lfdnav.reproduce(test_fraction=2.0)
+    with pytest.raises(ValueError, match="dagger_models `mlp`"):
+        lfdnav.reproduce(dagger_models=["xgb", "mlp"])
+    with pytest.raises(TypeError, match="dagger_models"):
+        lfdnav.reproduce(dagger_models="xgb")
     with pytest.raises(ValueError, match="repeats"):
         lfdnav.robustness(models=models_dir, maps=small_maps, repeats=0)
     with pytest.raises(ValueError, match="beta_schedule"):

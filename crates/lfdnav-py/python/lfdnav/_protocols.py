@@ -84,12 +84,14 @@ def _with_signature(name: str) -> Callable[[Callable[..., Any]], Callable[..., A
 def reproduce(**settings: Any) -> ReproduceResult:
     """The paper in one run, as ``lfdnav reproduce``: the expert's demonstrations on the training
     maps, the 26 models (4 base learners, 11 hard and 11 soft votes), their held-out metrics, 80
-    validation episodes each, and (``dagger_rounds`` > 0) DAgger rows for RF, XGB and the best vote.
+    validation episodes each, and (``dagger_rounds`` > 0) DAgger rows for each of ``dagger_models``
+    (default ``["xgb", "vote"]``: XGB and the best behaviour-cloning vote).
 
     Keyword arguments: the command's flags — ``maps`` (a folder with ``train/`` and ``validation/``;
     ``None``: the shipped sets), ``seed``, ``sonar_range``, ``perturb``, ``rollouts``, ``restarts``,
     ``set`` (a list of ``"key=value"`` / ``"learner.key=value"``), ``class_weight``,
-    ``test_fraction``, ``dagger_rounds``, ``dagger_beta``, ``dagger_fresh_maps``, ``robot_radius``
+    ``test_fraction``, ``dagger_rounds``, ``dagger_models`` (a list of specs or ``"vote"``),
+    ``dagger_beta``, ``dagger_fresh_maps``, ``robot_radius``
     (cells as a number or ``"2.5"``, metres as ``"0.105m"``; maps given with ``maps`` only) and
     ``unknown``; defaults as the command's (see ``inspect.signature(lfdnav.reproduce)``).
 

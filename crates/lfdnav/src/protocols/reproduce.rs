@@ -1,7 +1,7 @@
 //! `lfdnav reproduce`: the paper in one run — the expert's demonstrations on the training maps,
 //! the 26 models (each base learner fitted once, the 22 votes composed from them), their
 //! held-out metrics and fit times, the validation episodes of each — and, beyond the paper,
-//! DAgger rows for RF, XGB and the best behaviour-cloning vote.
+//! DAgger rows for each of `dagger_models` (by default XGB and the best behaviour-cloning vote).
 
 use std::path::PathBuf;
 use std::time::Instant;
