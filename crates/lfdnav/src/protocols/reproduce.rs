@@ -244,8 +244,7 @@ pub fn reproduce(p: &ReproduceProtocol, progress: &dyn Progress) -> Result<Repro
 pub fn check(p: &ReproduceProtocol) -> Result<()> {
     use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_ROUNDS};
     check_count("--dagger-rounds", p.dagger_rounds, MAX_ROUNDS)?;
-    dagger_model_choices(&p.dagger_models)?;
-    if p.dagger_rounds > 0 && p.dagger_models.is_empty() {
+    if p.dagger_rounds > 0 && dagger_model_choices(&p.dagger_models)?.is_empty() {
         invalid!(
             "--dagger-models is empty: give at least one model, or --dagger-rounds 0 for no DAgger rows"
         );
@@ -466,13 +465,13 @@ fn best_index(records: &[ModelRecord], key: impl Fn(&ModelRecord) -> Option<f64>
         .unwrap_or(0)
 }
 
-/// `dagger_models` parsed: `None` for [`BEST_VOTE`], else a spec of the paper's 26 models. A
-/// model named twice is an error.
+/// `dagger_models` parsed: `None` for [`BEST_VOTE`], else a spec of the paper's 26 models (blank
+/// entries skipped). A model named twice is an error.
 fn dagger_model_choices(models: &[String]) -> Result<Vec<Option<ModelSpec>>> {
     let paper = ModelSpec::paper_models();
     let mut choices = Vec::new();
-    for m in models {
-        let choice = if m.trim() == BEST_VOTE {
+    for m in models.iter().map(|m| m.trim()).filter(|m| !m.is_empty()) {
+        let choice = if m == BEST_VOTE {
             None
         } else {
             let spec = ModelSpec::parse(m).context_with(|| format!("--dagger-models `{m}`"))?;
@@ -651,8 +650,11 @@ mod tests {
             let e = dagger_model_choices(&names(bad)).unwrap_err().to_string();
             assert!(e.contains(says), "{bad:?}: {e}");
         }
+        for empty in [names(&[]), names(&[""]), names(&[" ", ""])] {
+            let p = ReproduceProtocol { dagger_models: empty, ..ReproduceProtocol::default() };
+            assert!(check(&p).unwrap_err().to_string().contains("--dagger-rounds 0"));
+        }
         let p = ReproduceProtocol { dagger_models: Vec::new(), ..ReproduceProtocol::default() };
-        assert!(check(&p).unwrap_err().to_string().contains("--dagger-rounds 0"));
         check(&ReproduceProtocol { dagger_rounds: 0, ..p }).unwrap();
     }
 
