@@ -57,6 +57,8 @@ proptest! {
     fn a_sized_robots_expert_keeps_its_clearance(grid in grid_strategy(), r in 1.0f64..3.0, a in 0usize..600, b in 0usize..600) {
         let Ok(world) = World::with_robot(grid.clone(), SonarConfig::default(), r) else { return Ok(()) };
         let free: Vec<Cell> = world.grid().iter_cells().filter(|&c| world.grid().is_free(c)).collect();
+        // A robot too wide for every cell of a small map has no route to drive.
+        prop_assume!(!free.is_empty());
         let (start, goal) = (free[a % free.len()], free[b % free.len()]);
         let route = Route::new(start, goal);
         let e = run_episode(&world, &route, &mut ExpertPolicy, &EpisodeConfig::default(), 0).unwrap();
