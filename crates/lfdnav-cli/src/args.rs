@@ -576,6 +576,7 @@ mod tests {
         let cli = Cli::try_parse_from(["lfdnav", "reproduce"]).unwrap();
         let Command::Reproduce(r) = cli.command else { panic!("not reproduce") };
         assert_eq!((r.dagger_rounds, r.dagger_beta.as_str(), r.dagger_fresh_maps), (2, DAGGER_BETA, 20));
+        assert_eq!(r.dagger_models, lfdnav::protocols::reproduce::ReproduceProtocol::default().dagger_models);
         let cli = Cli::try_parse_from(["lfdnav", "train", "--model", "rf"]).unwrap();
         let Command::Train(t) = cli.command else { panic!("not train") };
         let want = lfdnav::protocols::reproduce::DEFAULT_TEST_FRACTION;

@@ -9,6 +9,7 @@
 use std::collections::HashMap;
 
 use super::binning::BinnedFeatures;
+use crate::error::{MlError, Result};
 
 /// A partition of a data set's rows into groups of alike rows, numbered in order of their
 /// first row.
@@ -18,7 +19,8 @@ use super::binning::BinnedFeatures;
 /// use lfdnav_ml::Dataset;
 /// // Rows 0 and 2 have the same features and class; row 1 differs in a feature.
 /// let data = Dataset::new(vec![1.0, 1.0, 1.0, 2.0, 1.0, 1.0], 2, vec![0, 1, 0], 2)?;
-/// let alike = AlikeRows::new(&BinnedFeatures::new(data.features(), 256), data.labels());
+/// let alike = AlikeRows::new(&BinnedFeatures::new(data.features(), 256), data.labels())?;
+/// assert!(AlikeRows::new(&BinnedFeatures::new(data.features(), 256), &[0]).is_err());
 /// assert_eq!(alike.n_groups(), 2);
 /// assert_eq!((alike.group_of(0), alike.group_of(1), alike.group_of(2)), (0, 1, 0));
 /// assert_eq!((alike.first_row(0), alike.first_row(1)), (0, 1));
@@ -33,10 +35,12 @@ pub struct AlikeRows {
 }
 
 impl AlikeRows {
-    /// Groups the rows of `binned` with their `labels` (one per row).
-    pub fn new(binned: &BinnedFeatures, labels: &[u32]) -> Self {
+    /// Groups the rows of `binned` with their `labels`. Errors unless there is one label a row.
+    pub fn new(binned: &BinnedFeatures, labels: &[u32]) -> Result<Self> {
         let (n, nf) = (binned.n_rows(), binned.n_features());
-        assert_eq!(labels.len(), n, "one label a row");
+        if labels.len() != n {
+            return Err(MlError::InvalidData(format!("{} labels for {n} binned rows", labels.len())));
+        }
         // Each row's key, row-major: its codes, then its class.
         let width = nf + 4;
         let mut keys = vec![0u8; n * width];
@@ -60,7 +64,7 @@ impl AlikeRows {
                 })
             })
             .collect();
-        AlikeRows { group, first }
+        Ok(AlikeRows { group, first })
     }
 
     /// Number of groups.
@@ -104,7 +108,7 @@ mod tests {
         let labels: Vec<u32> = (0..40).map(|i| (i / 3 % 2) as u32).collect();
         let data = Dataset::new(features, 2, labels, 2).unwrap();
         let binned = BinnedFeatures::new(data.features(), 4);
-        let alike = AlikeRows::new(&binned, data.labels());
+        let alike = AlikeRows::new(&binned, data.labels()).unwrap();
         let key = |r: usize| (binned.code(r, 0), binned.code(r, 1), data.labels()[r]);
         let mut merged_values = false;
         for i in 0..40 {

@@ -12,7 +12,7 @@ use super::params::{Criterion, DecisionTreeValidParams};
 use super::PreparedBins;
 use super::{DecisionTree, Node, LEAF};
 
-/// Nodes with at most this many rows (at most 2^24) find splits by sorting their codes rather
+/// Nodes with at most this many entries (at most 2^24) find splits by sorting their codes rather
 /// than by a 256-bin histogram.
 const SMALL_NODE: usize = 256;
 
@@ -22,7 +22,7 @@ struct Entry {
     /// The group's first row (its codes are the group's).
     row: u32,
     label: u32,
-    /// The group's summed weight.
+    /// The group's summed weight (summed in `f64`, kept as `f32` like the rows' weights).
     weight: f32,
     /// The group's rows with a positive weight.
     rows: u32,
@@ -69,7 +69,7 @@ pub(crate) fn grow(
     weights: &[f32],
     n_classes: usize,
 ) -> DecisionTree {
-    let (binned, alike) = (&prepared.bins, &prepared.alike);
+    let (binned, alike) = (prepared.bins(), prepared.alike());
     let nf = binned.n_features();
     let k = n_classes;
     let mut rng = ChaCha8Rng::seed_from_u64(params.seed());
@@ -182,6 +182,9 @@ pub(crate) fn grow(
                 }
                 let (mut lo, mut hi) = (255usize, 0usize);
                 let column = binned.column(f);
+                // Alternate entries fill two histograms (and counts), folded into the first after
+                // the pass: entries of one bin and class often follow each other, and with one
+                // histogram each addition would wait for the previous one's store.
                 let (hist0, hist1) = hist.split_at_mut(256 * k);
                 let (counts0, counts1) = counts.split_at_mut(256);
                 let mut pairs = node_rows.chunks_exact(2);

@@ -133,18 +133,26 @@ impl Classifier for DecisionTree {
 /// features and the groups of rows alike in their codes and class, which are grown as one row.
 #[derive(Debug, Clone)]
 pub struct PreparedBins {
-    /// The binned features.
-    pub bins: BinnedFeatures,
-    /// The rows alike to a tree.
-    pub alike: AlikeRows,
+    bins: BinnedFeatures,
+    alike: AlikeRows,
 }
 
 impl PreparedBins {
     /// Bins `data`'s features into at most `max_bins` bins and groups its alike rows.
-    pub fn new(data: &Dataset, max_bins: usize) -> Self {
+    pub fn new(data: &Dataset, max_bins: usize) -> Result<Self> {
         let bins = BinnedFeatures::new(data.features(), max_bins);
-        let alike = AlikeRows::new(&bins, data.labels());
-        PreparedBins { bins, alike }
+        let alike = AlikeRows::new(&bins, data.labels())?;
+        Ok(PreparedBins { bins, alike })
+    }
+
+    /// The binned features.
+    pub fn bins(&self) -> &BinnedFeatures {
+        &self.bins
+    }
+
+    /// The groups of rows alike to a tree.
+    pub fn alike(&self) -> &AlikeRows {
+        &self.alike
     }
 }
 
@@ -167,7 +175,7 @@ impl Fit for DecisionTreeValidParams {
 impl WeightedFit for DecisionTreeValidParams {
     type Prepared = PreparedBins;
     fn prepare(&self, data: &Dataset) -> Result<PreparedBins> {
-        Ok(PreparedBins::new(data, self.max_bins()))
+        PreparedBins::new(data, self.max_bins())
     }
     fn fit_weighted(
         &self,

@@ -244,7 +244,8 @@ pub fn reproduce(p: &ReproduceProtocol, progress: &dyn Progress) -> Result<Repro
 pub fn check(p: &ReproduceProtocol) -> Result<()> {
     use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_ROUNDS};
     check_count("--dagger-rounds", p.dagger_rounds, MAX_ROUNDS)?;
-    if p.dagger_rounds > 0 && dagger_model_choices(&p.dagger_models)?.is_empty() {
+    let dagger_models = dagger_model_choices(&p.dagger_models)?;
+    if p.dagger_rounds > 0 && dagger_models.is_empty() {
         invalid!(
             "--dagger-models is empty: give at least one model, or --dagger-rounds 0 for no DAgger rows"
         );
@@ -656,6 +657,13 @@ mod tests {
         }
         let p = ReproduceProtocol { dagger_models: Vec::new(), ..ReproduceProtocol::default() };
         check(&ReproduceProtocol { dagger_rounds: 0, ..p }).unwrap();
+        // Checked even when no DAgger row runs.
+        let p = ReproduceProtocol {
+            dagger_rounds: 0,
+            dagger_models: names(&["nn"]),
+            ..ReproduceProtocol::default()
+        };
+        assert!(check(&p).unwrap_err().to_string().contains("--dagger-models `nn`"));
     }
 
     #[test]
