@@ -126,7 +126,7 @@ pub fn untimed(v: &serde_json::Value) -> serde_json::Value {
     fn strip(v: &mut serde_json::Value) {
         match v {
             serde_json::Value::Object(m) => {
-                m.retain(|k, _| k != "te_s" && k != "fit_s");
+                m.retain(|k, _| !matches!(k.as_str(), "te_s" | "fit_s" | "us_per_step" | "time_s"));
                 m.values_mut().for_each(strip);
             }
             serde_json::Value::Array(a) => a.iter_mut().for_each(strip),

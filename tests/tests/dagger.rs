@@ -333,7 +333,10 @@ fn dagger_fresh_narrow_maps_are_driven_and_bad_values_are_refused() {
     assert_refused(
         dir.path(),
         &[
-            (&["--fresh-maps", "0", "--fresh-narrow", "3"][..], "--fresh-narrow 3 needs --fresh-maps"),
+            (
+                &["--fresh-maps", "0", "--fresh-narrow", "3"][..],
+                "--fresh-narrow 3 needs `--fresh-maps` at least 1",
+            ),
             (&["--fresh-maps", "1", "--fresh-narrow", "many"][..], "--fresh-narrow"),
             (&["--fresh-maps", "1", "--fresh-narrow=-1"][..], "--fresh-narrow"),
         ],
@@ -410,11 +413,11 @@ fn a_robot_with_a_size_trains_and_is_validated_on_its_configuration_space() {
         dir.path(),
         &[
             (&["--robot-radius", "1", "--fresh-maps", "0"], "within the robot radius"),
-            (&["--robot-radius", "1"], "add --fresh-maps 0"),
+            (&["--robot-radius", "1"], "set `--fresh-maps` to 0"),
         ],
     );
     let o = run(dir.path(), &["reproduce", "--robot-radius", "1", "--dagger-rounds", "0", "--quiet"]);
     assert!(!o.status.success() && stderr(&o).contains("the shipped maps are the paper's"), "{}", stderr(&o));
     let o = run(dir.path(), &["reproduce", "--maps", "maps", "--robot-radius", "1", "--quiet"]);
-    assert!(!o.status.success() && stderr(&o).contains("--dagger-fresh-maps 0"), "{}", stderr(&o));
+    assert!(!o.status.success() && stderr(&o).contains("set `--dagger-fresh-maps` to 0"), "{}", stderr(&o));
 }

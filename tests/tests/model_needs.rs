@@ -75,10 +75,13 @@ fn the_sonar_range_is_recorded_used_and_enforced() {
     // range-10 model evaluated with --sonar-range 3).
     fails_cleanly(
         &eval("m10.json", &["--sonar-range", "3"]),
-        "m10.json: the model was trained with sonar range 10 cells; --sonar-range 3 asked (leave \
-         --sonar-range out to use the model's)",
+        "--sonar-range 3: m10.json was trained with sonar range 10 cells (leave `--sonar-range` out \
+         to use the model's)",
     );
-    fails_cleanly(&eval("m5.json", &["--sonar-range", "10"]), "sonar range 5 cells; --sonar-range 10 asked");
+    fails_cleanly(
+        &eval("m5.json", &["--sonar-range", "10"]),
+        "--sonar-range 10: m5.json was trained with sonar range 5 cells",
+    );
     // A folder of models trained with different ranges is refused, naming both.
     std::fs::create_dir(dir.join("mixed")).unwrap();
     std::fs::copy(dir.join("m5.json"), dir.join("mixed/a.json")).unwrap();
@@ -138,7 +141,7 @@ fn an_old_model_file_loads_with_the_defaults_and_drives_as_it_did() {
     assert_eq!(m["outcomes"]["collision"].as_u64(), Some(72));
     fails_cleanly(
         &run(dir, &["eval", "--model", old, "--sonar-range", "3"]),
-        "old_rf_v2.json: the model was trained with sonar range 10 cells; --sonar-range 3 asked",
+        "old_rf_v2.json was trained with sonar range 10 cells",
     );
     // `predict` reads it too.
     let header = "d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr\n";

@@ -87,7 +87,7 @@ fn expert_in_metres_with_a_robot_radius() {
     );
     fails_cleanly(
         &run(dir, &["expert", "--map", png, "--from", "2,2", "--to", "9,9", "--robot-radius", "-1"]),
-        "--robot-radius -1",
+        "'-1' for '--robot-radius",
     );
 }
 
@@ -269,6 +269,6 @@ fn demonstrations_for_a_sized_robot() {
     assert!(!dir.join("x.csv").exists());
     fails_cleanly(
         &run(dir, &["demos", "--robot-radius", "1"]),
-        "the radius applies to maps given with --maps",
+        "the radius applies to a folder given with `--maps`",
     );
 }

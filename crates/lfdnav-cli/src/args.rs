@@ -4,11 +4,25 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
-use lfdnav_core::dagger::{DEFAULT_FRESH_MAPS, DEFAULT_FRESH_ROUTES, DEFAULT_ITERATIONS};
+use lfdnav::core::dagger::BetaSchedule;
+use lfdnav::core::memory::FeatureSet;
+use lfdnav::core::{Length, UnknownCells};
+use lfdnav::protocols::dagger::DaggerProtocol;
+use lfdnav::protocols::reproduce::ReproduceProtocol;
+use lfdnav::protocols::robustness::RobustnessProtocol;
+use lfdnav::protocols::unseen::UnseenProtocol;
+use lfdnav::spec::ModelSpec;
+use lfdnav::training::ClassWeight;
 
-/// The β schedule of `dagger` and `reproduce`'s DAgger rows by default: `lfdnav_core`'s
-/// [`lfdnav_core::dagger::DEFAULT_BETA`] as a flag value.
-pub const DAGGER_BETA: &str = "constant:0.5";
+/// The defaults of `dagger`'s training settings: the library's.
+fn dagger_default() -> DaggerProtocol {
+    DaggerProtocol::default()
+}
+
+/// The defaults of `reproduce`: the library's.
+fn reproduce_default() -> ReproduceProtocol {
+    ReproduceProtocol::default()
+}
 
 /// lfdnav: teach a mobile robot to navigate by learning from an A* expert's demonstrations.
 ///
@@ -67,8 +81,12 @@ pub enum MapsCommand {
         #[arg(long, default_value = "maps")]
         out: PathBuf,
         /// Base seed of the generator (the shipped maps use the default).
-        #[arg(long, default_value_t = lfdnav_core::SHIPPED_SEED)]
+        #[arg(long, default_value_t = lfdnav::core::SHIPPED_SEED)]
         seed: u64,
+        /// Side of the maps in cells: paper-style sets at N×N, obstacle counts scaled by the area
+        /// and route distances by the side (the shipped sets are 53; 16 to 4096).
+        #[arg(long, value_name = "N", default_value_t = lfdnav::core::shipped::PAPER_SIZE)]
+        size: usize,
         /// Training maps per category (easy, medium, hard); the shipped set has 200. The first
         /// N maps of a category are the same for any N.
         #[arg(long, value_name = "N", default_value_t = 200)]
@@ -166,11 +184,11 @@ pub struct RobotArgs {
     /// The robot's radius: cells (`2.5`), or metres with an `m` (`0.105m`) on maps with a
     /// resolution (ROS .yaml). Its centre keeps more than R from every obstacle's centre and
     /// from the map's edge (0: the point robot).
-    #[arg(long, value_name = "R", default_value = "0", allow_hyphen_values = true)]
-    pub robot_radius: String,
+    #[arg(long, value_name = "R", default_value_t = dagger_default().robot_radius, allow_hyphen_values = true)]
+    pub robot_radius: Length,
     /// Unknown cells of ROS maps: `blocked` (as the outside of the map) or `free`.
-    #[arg(long, value_name = "STATE", default_value = "blocked", value_parser = ["blocked", "free"])]
-    pub unknown: String,
+    #[arg(long, value_name = "STATE", default_value_t = dagger_default().unknown)]
+    pub unknown: UnknownCells,
 }
 
 /// World options shared by every command that observes: the sonar ring.
@@ -183,7 +201,7 @@ pub struct WorldArgs {
     pub sonar_range: Option<f32>,
 }
 
-/// How demonstrations are collected (see `lfdnav_core::demos::DemoOptions`).
+/// How demonstrations are collected (see `lfdnav::core::demos::DemoOptions`).
 #[derive(Debug, Args, Clone)]
 pub struct DemoArgs {
     /// Extra expert runs per training route from random poses near its optimal path.
@@ -244,15 +262,15 @@ pub struct TrainArgs {
     pub test: Option<PathBuf>,
     /// Fraction of rows held out for the metrics when no `--test` is given (the same default
     /// as `reproduce`'s).
-    #[arg(long, value_name = "F", default_value_t = lfdnav::protocols::reproduce::DEFAULT_TEST_FRACTION)]
+    #[arg(long, value_name = "F", default_value_t = reproduce_default().test_fraction)]
     pub test_fraction: f64,
     /// Seed of the split and of every learner.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Feature set: `paper` (the 11 of `d1..d8,gr,dg,dr`) or `memory` (those and `prev,visits`,
-    /// the previous action and the current cell's earlier visits; see README "Memory features").
-    #[arg(long, default_value = "paper", value_parser = ["paper", "memory"])]
-    pub features: String,
+    /// the previous action and the current cell's earlier visits; docs/experiments.md).
+    #[arg(long, value_name = "SET", default_value_t = dagger_default().features)]
+    pub features: FeatureSet,
     /// The sonar range `--data` was sensed with (`lfdnav demos --sonar-range`), recorded in the
     /// model file; a reading beyond it is an error.
     #[command(flatten)]
@@ -348,11 +366,11 @@ pub struct ReproduceArgs {
     /// Selection maps per tier (easy, medium, hard; generated, the paper's two routes on each,
     /// seeds apart from training and validation): the "selected" model is the one with the
     /// highest TR there, then reported on the validation episodes. 0: no selection.
-    #[arg(long, value_name = "K", default_value_t = lfdnav::protocols::reproduce::DEFAULT_SELECTION_MAPS)]
+    #[arg(long, value_name = "K", default_value_t = reproduce_default().selection_maps)]
     pub selection_maps: usize,
     /// Extra validation maps per tier (generated like the selection maps, from seeds of their
     /// own), reported apart from the paper's 80 episodes. 0: none.
-    #[arg(long, value_name = "K", default_value_t = 0)]
+    #[arg(long, value_name = "K", default_value_t = reproduce_default().validation_maps)]
     pub validation_maps: usize,
     /// Sonar options.
     #[command(flatten)]
@@ -371,28 +389,28 @@ pub struct ReproduceArgs {
     /// Weights of the training rows by their action: `none`, `balanced` (scikit-learn's
     /// `class_weight="balanced"`) or `balanced:P` (those weights to the power P, 0 < P ≤ 1). The
     /// held-out rows are scored unweighted.
-    #[arg(long, value_name = "WEIGHTS", default_value = "none")]
-    pub class_weight: String,
+    #[arg(long, value_name = "WEIGHTS", default_value_t = reproduce_default().class_weight)]
+    pub class_weight: ClassWeight,
     /// Fraction of the demonstration rows held out for the training metrics; the models are
-    /// fitted on the rest (the default, 5 % of 410,716 rows, scores on about 20,500; README
-    /// "Choices the paper leaves open" has the sweep).
-    #[arg(long, value_name = "F", default_value_t = lfdnav::protocols::reproduce::DEFAULT_TEST_FRACTION)]
+    /// fitted on the rest (the default, 5 % of 410,716 rows, scores on about 20,500;
+    /// docs/experiments.md, "Choices the paper leaves open", has the sweep).
+    #[arg(long, value_name = "F", default_value_t = reproduce_default().test_fraction)]
     pub test_fraction: f64,
     /// Beyond the paper: DAgger rounds after behaviour cloning for each of `--dagger-models`,
     /// reported beside the paper's rows; 0 skips DAgger.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_ITERATIONS)]
+    #[arg(long, value_name = "N", default_value_t = reproduce_default().dagger_rounds)]
     pub dagger_rounds: usize,
     /// The models DAgger runs on, comma-separated: specs of the paper's 26 (`rf`, `xgb`,
     /// `soft:rf+ada`, ...) or `vote`, the behaviour-cloning vote with the highest selection TR.
     /// RF is not in the default: over five seeds DAgger left it where it was (docs/experiments.md §3.3)
-    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = lfdnav::protocols::reproduce::DEFAULT_DAGGER_MODELS.map(String::from))]
+    #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = reproduce_default().dagger_models)]
     pub dagger_models: Vec<String>,
     /// β schedule of those DAgger runs: `constant:P`, `linear`, `exp:P`.
-    #[arg(long, value_name = "SCHEDULE", default_value = DAGGER_BETA)]
-    pub dagger_beta: String,
+    #[arg(long, value_name = "SCHEDULE", default_value_t = reproduce_default().dagger_beta)]
+    pub dagger_beta: BetaSchedule,
     /// Fresh maps per category (easy, medium, hard) that each DAgger round ≥ 1 drives instead of
     /// the training routes (see `lfdnav dagger --fresh-maps`); 0 = the training routes.
-    #[arg(long, value_name = "K", default_value_t = DEFAULT_FRESH_MAPS)]
+    #[arg(long, value_name = "K", default_value_t = reproduce_default().dagger_fresh_maps)]
     pub dagger_fresh_maps: usize,
     /// Keep the 26 fitted models: `DIR/<spec>.json`, the files `lfdnav train --all` writes (with
     /// `--seeds`, `DIR/seed-S/`). The folder is created and checked before any work.
@@ -404,51 +422,51 @@ pub struct ReproduceArgs {
 }
 
 /// How DAgger trains: the model, its hyper-parameters, rounds and β schedule. The defaults are
-/// the best measured setting (`lfdnav_core::dagger`'s module docs and README): RF, 2 rounds of
+/// the best measured setting (`lfdnav::core::dagger`'s module docs and README): RF, 2 rounds of
 /// `constant:0.5` on 20 fresh maps per category with 20 routes each.
 #[derive(Debug, Args, Clone)]
 pub struct DaggerTrainArgs {
     /// Model spec: `rf`, `xgb`, `ada`, `bag`, or a vote such as `soft:rf+xgb`.
-    #[arg(long, default_value = "rf")]
-    pub model: String,
+    #[arg(long, value_name = "SPEC", default_value_t = dagger_default().model)]
+    pub model: ModelSpec,
     /// DAgger rounds after behaviour cloning (round 0).
-    #[arg(long, default_value_t = DEFAULT_ITERATIONS)]
+    #[arg(long, default_value_t = dagger_default().iterations)]
     pub iterations: usize,
     /// β schedule (probability that the expert's action is executed): `constant:P`, `linear`,
-    /// `exp:P`. A decaying β (`exp:0.5`) lets the loops grow on fresh maps (README).
-    #[arg(long, default_value = DAGGER_BETA)]
-    pub beta_schedule: String,
+    /// `exp:P`. A decaying β (`exp:0.5`) lets the loops grow on fresh maps (docs/experiments.md).
+    #[arg(long, value_name = "SCHEDULE", default_value_t = dagger_default().beta_schedule)]
+    pub beta_schedule: BetaSchedule,
     /// A hyper-parameter, `key=value` or `learner.key=value`. Repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
     /// Actuation slip during the training rollouts of rounds ≥ 1 (pushes the robot off the
     /// expert's paths so the expert labels recoveries); validation always runs without.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = dagger_default().rollout_slip)]
     pub rollout_slip: f32,
     /// Sonar noise σ during the training rollouts of rounds ≥ 1 (fraction of the range).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = dagger_default().rollout_sigma)]
     pub rollout_sigma: f32,
     /// Drive this many newly generated maps per category (easy, medium, hard) in each round ≥ 1
     /// instead of the training routes (0 = the training routes every round). Fresh maps show the
     /// learner unseen maps every round; the training routes it has memorised add few new states.
-    #[arg(long, value_name = "K", default_value_t = DEFAULT_FRESH_MAPS)]
+    #[arg(long, value_name = "K", default_value_t = dagger_default().fresh_maps)]
     pub fresh_maps: usize,
     /// Random routes per fresh map.
-    #[arg(long, value_name = "N", default_value_t = DEFAULT_FRESH_ROUTES)]
+    #[arg(long, value_name = "N", default_value_t = dagger_default().fresh_routes)]
     pub fresh_routes: usize,
     /// Beyond the paper, off by default: also drive this many "narrow" maps in each round ≥ 1,
     /// besides the `--fresh-maps` ones (needs `--fresh-maps`): random one-cell-thick walls with
     /// one-cell gaps, one-cell-wide corridors with side exits, and small blocks
-    /// (`lfdnav_core::narrow`), a geometry the shipped styles rarely have. 0 = none.
-    #[arg(long, value_name = "N", default_value_t = 0)]
+    /// (`lfdnav::core::narrow`), a geometry the shipped styles rarely have. 0 = none.
+    #[arg(long, value_name = "N", default_value_t = dagger_default().fresh_narrow)]
     pub fresh_narrow: usize,
     /// Folder holding `train/` and `validation/` map sets (default: the shipped ones, built in).
     #[arg(long)]
     pub maps: Option<PathBuf>,
     /// Feature set the policy learns on: `paper` (the 11) or `memory` (the 11 and `prev,visits`;
     /// memory policies are not loop-detected, a cycle ends at the step limit).
-    #[arg(long, default_value = "paper", value_parser = ["paper", "memory"])]
-    pub features: String,
+    #[arg(long, value_name = "SET", default_value_t = dagger_default().features)]
+    pub features: FeatureSet,
     /// The robot's size and unknown cells (maps given with `--maps`; with a radius, DAgger needs
     /// `--fresh-maps 0`; `unseen` uses it, in cells, on its generated and MovingAI maps too).
     #[command(flatten)]
@@ -489,13 +507,13 @@ pub struct RobustnessArgs {
     #[command(flatten)]
     pub train: DaggerTrainArgs,
     /// Sonar noise σ values (fraction of the range), comma-separated.
-    #[arg(long, default_value = "0,0.05,0.1,0.2", value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', default_values_t = RobustnessProtocol::default().sigmas)]
     pub sigmas: Vec<f32>,
     /// Actuation slip probabilities, comma-separated.
-    #[arg(long, default_value = "0,0.05,0.1,0.2", value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', default_values_t = RobustnessProtocol::default().slips)]
     pub slips: Vec<f32>,
     /// Episode seeds per grid point (each runs all validation routes).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = RobustnessProtocol::default().repeats)]
     pub repeats: u64,
     /// Output folder for `robustness.csv` and the plots.
     #[arg(long, default_value = "results/robustness")]
@@ -521,17 +539,17 @@ pub struct UnseenArgs {
     #[command(flatten)]
     pub train: DaggerTrainArgs,
     /// Generated maps per family (rooms, maze).
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = UnseenProtocol::default().maps_per_family)]
     pub maps_per_family: usize,
     /// Random routes per generated map.
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = UnseenProtocol::default().routes_per_map)]
     pub routes_per_map: usize,
     /// Folder of MovingAI `.map` files with their `.scen` files (`X.map` + `X*.scen`)
     /// (default: the benchmark maps shipped with lfdnav, built in).
     #[arg(long)]
     pub movingai: Option<PathBuf>,
     /// Scenario queries per MovingAI map (taken evenly across each file's buckets).
-    #[arg(long, default_value_t = 12)]
+    #[arg(long, default_value_t = UnseenProtocol::default().queries_per_map)]
     pub queries_per_map: usize,
     /// Output folder (`unseen.csv`, `unseen.png`, a rendered failing maze episode).
     #[arg(long, default_value = "results/unseen")]
@@ -560,27 +578,39 @@ mod tests {
     use clap::CommandFactory;
 
     #[test]
-    fn dagger_defaults_are_the_cores() {
-        let beta: lfdnav_core::dagger::BetaSchedule = DAGGER_BETA.parse().unwrap();
-        assert_eq!(beta, lfdnav_core::dagger::DEFAULT_BETA);
+    fn every_default_is_the_protocol_s() {
         let cli = Cli::try_parse_from(["lfdnav", "dagger"]).unwrap();
         let Command::Dagger(a) = cli.command else { panic!("not dagger") };
-        let core = lfdnav_core::dagger::DaggerConfig::default();
-        assert_eq!(a.train.iterations, core.iterations);
-        assert_eq!(a.train.beta_schedule.parse::<lfdnav_core::dagger::BetaSchedule>().unwrap(), core.beta);
-        let fresh = core.fresh_maps.unwrap();
-        assert_eq!(
-            (a.train.fresh_maps, a.train.fresh_routes, a.train.fresh_narrow),
-            (fresh.maps_per_category, fresh.routes_per_map, fresh.narrow_maps)
-        );
+        let p = crate::config::dagger_protocol(&a.train, &a.world, 0).unwrap();
+        assert_eq!(p, DaggerProtocol::default());
         let cli = Cli::try_parse_from(["lfdnav", "reproduce"]).unwrap();
         let Command::Reproduce(r) = cli.command else { panic!("not reproduce") };
-        assert_eq!((r.dagger_rounds, r.dagger_beta.as_str(), r.dagger_fresh_maps), (2, DAGGER_BETA, 20));
-        assert_eq!(r.dagger_models, lfdnav::protocols::reproduce::ReproduceProtocol::default().dagger_models);
+        assert_eq!(crate::config::reproduce_protocol(&r).unwrap(), ReproduceProtocol::default());
+        let cli = Cli::try_parse_from(["lfdnav", "robustness"]).unwrap();
+        let Command::Robustness(r) = cli.command else { panic!("not robustness") };
+        assert_eq!(crate::config::robustness_protocol(&r).unwrap(), RobustnessProtocol::default());
+        let cli = Cli::try_parse_from(["lfdnav", "unseen"]).unwrap();
+        let Command::Unseen(u) = cli.command else { panic!("not unseen") };
+        assert_eq!(crate::config::unseen_protocol(&u).unwrap(), UnseenProtocol::default());
         let cli = Cli::try_parse_from(["lfdnav", "train", "--model", "rf"]).unwrap();
         let Command::Train(t) = cli.command else { panic!("not train") };
-        let want = lfdnav::protocols::reproduce::DEFAULT_TEST_FRACTION;
-        assert_eq!((t.test_fraction, r.test_fraction), (want, want));
+        assert_eq!(t.test_fraction, ReproduceProtocol::default().test_fraction);
+    }
+
+    #[test]
+    fn typed_settings_are_refused_by_clap_naming_the_flag() {
+        for (args, flag) in [
+            (&["lfdnav", "dagger", "--beta-schedule", "sigmoid"][..], "--beta-schedule"),
+            (&["lfdnav", "dagger", "--features", "both"][..], "--features"),
+            (&["lfdnav", "dagger", "--model", "nn"][..], "--model"),
+            (&["lfdnav", "dagger", "--robot-radius", "-1"][..], "--robot-radius"),
+            (&["lfdnav", "dagger", "--unknown", "maybe"][..], "--unknown"),
+            (&["lfdnav", "reproduce", "--class-weight", "heavy"][..], "--class-weight"),
+            (&["lfdnav", "reproduce", "--dagger-beta", "constant:2"][..], "--dagger-beta"),
+        ] {
+            let e = Cli::try_parse_from(args).unwrap_err().to_string();
+            assert!(e.contains(flag), "{args:?}: {e}");
+        }
     }
 
     #[test]

@@ -10,13 +10,17 @@ use lfdnav::core::SonarConfig;
 use lfdnav::loaded::LoadedSet;
 use lfdnav::protocols::dagger::DaggerProtocol;
 use lfdnav::protocols::reproduce::ReproduceProtocol;
+use lfdnav::protocols::robustness::RobustnessProtocol;
+use lfdnav::protocols::unseen::UnseenProtocol;
 use lfdnav::shipped::ShippedSet;
 
-use crate::args::{DaggerTrainArgs, DemoArgs, ReproduceArgs, RobotArgs, WorldArgs};
+use crate::args::{
+    DaggerTrainArgs, DemoArgs, ReproduceArgs, RobotArgs, RobustnessArgs, UnseenArgs, WorldArgs,
+};
 
 /// The sensor model the command line asks for (default: the core crate's default range).
 pub fn sonar_config(args: &WorldArgs) -> Result<SonarConfig> {
-    Ok(lfdnav::protocols::sonar_config(args.sonar_range)?)
+    Ok(lfdnav::settings::sonar_config(args.sonar_range)?)
 }
 
 /// The demonstration options the command line asks for, seeded with `seed` and checked.
@@ -27,8 +31,8 @@ pub fn demo_options(args: &DemoArgs, seed: u64) -> Result<DemoOptions> {
 }
 
 /// The robot and map reading the command line asks for.
-pub fn map_options(args: &RobotArgs) -> Result<MapOptions> {
-    Ok(lfdnav::protocols::map_options(&args.robot_radius, &args.unknown)?)
+pub fn map_options(args: &RobotArgs) -> MapOptions {
+    MapOptions { robot_radius: args.robot_radius, unknown: args.unknown }
 }
 
 /// The map set of `--maps DIR` (with `--routes`), or the shipped set `which` when no folder is
@@ -78,18 +82,18 @@ pub fn dagger_protocol(t: &DaggerTrainArgs, world: &WorldArgs, seed: u64) -> Res
     Ok(DaggerProtocol {
         model: t.model.clone(),
         iterations: t.iterations,
-        beta_schedule: t.beta_schedule.clone(),
+        beta_schedule: t.beta_schedule,
         set: t.set.clone(),
         rollout_slip: t.rollout_slip,
         rollout_sigma: t.rollout_sigma,
         fresh_maps: t.fresh_maps,
         fresh_routes: t.fresh_routes,
         fresh_narrow: t.fresh_narrow,
-        features: t.features.clone(),
+        features: t.features,
         maps: maps_root(t.maps.as_deref())?,
         sonar_range: world.sonar_range,
-        robot_radius: t.robot.robot_radius.clone(),
-        unknown: t.robot.unknown.clone(),
+        robot_radius: t.robot.robot_radius,
+        unknown: t.robot.unknown,
         seed,
     })
 }
@@ -100,15 +104,15 @@ pub fn reproduce_protocol(a: &ReproduceArgs) -> Result<ReproduceProtocol> {
         maps: maps_root(a.maps.as_deref())?,
         seed: a.seed,
         sonar_range: a.world.sonar_range,
-        robot_radius: a.robot.robot_radius.clone(),
-        unknown: a.robot.unknown.clone(),
+        robot_radius: a.robot.robot_radius,
+        unknown: a.robot.unknown,
         restarts: a.demo.restarts.unwrap_or(DemoOptions::default().restarts),
         set: a.set.clone(),
-        class_weight: a.class_weight.clone(),
+        class_weight: a.class_weight,
         test_fraction: a.test_fraction,
         dagger_rounds: a.dagger_rounds,
         dagger_models: a.dagger_models.clone(),
-        dagger_beta: a.dagger_beta.clone(),
+        dagger_beta: a.dagger_beta,
         dagger_fresh_maps: a.dagger_fresh_maps,
         seeds: match &a.seeds {
             Some(text) => lfdnav::protocols::seeds::parse_seeds(text)?,
@@ -116,5 +120,28 @@ pub fn reproduce_protocol(a: &ReproduceArgs) -> Result<ReproduceProtocol> {
         },
         selection_maps: a.selection_maps,
         validation_maps: a.validation_maps,
+    })
+}
+
+/// `lfdnav robustness`'s options as the library's protocol.
+pub fn robustness_protocol(a: &RobustnessArgs) -> Result<RobustnessProtocol> {
+    Ok(RobustnessProtocol {
+        models: a.models.clone(),
+        sigmas: a.sigmas.clone(),
+        slips: a.slips.clone(),
+        repeats: a.repeats,
+        train: dagger_protocol(&a.train, &a.world, a.seed)?,
+    })
+}
+
+/// `lfdnav unseen`'s options as the library's protocol.
+pub fn unseen_protocol(a: &UnseenArgs) -> Result<UnseenProtocol> {
+    Ok(UnseenProtocol {
+        models: a.models.clone(),
+        maps_per_family: a.maps_per_family,
+        routes_per_map: a.routes_per_map,
+        movingai: a.movingai.clone(),
+        queries_per_map: a.queries_per_map,
+        train: dagger_protocol(&a.train, &a.world, a.seed)?,
     })
 }

@@ -35,13 +35,33 @@ fn main() -> ExitCode {
             }) {
                 return ExitCode::SUCCESS;
             }
-            eprintln!("lfdnav: error: {e}");
-            for cause in e.chain().skip(1) {
+            let lines = error_lines(&e);
+            eprintln!("lfdnav: error: {}", lines[0]);
+            for cause in &lines[1..] {
                 eprintln!("  caused by: {cause}");
             }
             ExitCode::from(2)
         }
     }
+}
+
+/// A setting's flag: `beta_schedule` → `--beta-schedule`.
+fn flag(setting: &str) -> String {
+    format!("--{}", setting.replace('_', "-"))
+}
+
+/// The lines of an error chain, outermost first; the library's errors name their settings as
+/// flags ([`lfdnav::Error::render_parts`]).
+fn error_lines(e: &anyhow::Error) -> Vec<String> {
+    let mut lines = Vec::new();
+    for cause in e.chain() {
+        if let Some(lib) = cause.downcast_ref::<lfdnav::Error>() {
+            lines.extend(lib.render_parts(&flag));
+            break;
+        }
+        lines.push(cause.to_string());
+    }
+    lines
 }
 
 fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {

@@ -71,11 +71,11 @@ impl Table {
 }
 
 /// Writes a file atomically through the workspace's one writer
-/// ([`lfdnav_core::io::atomic::write_atomically`]): the content goes to `.<name>.lfdnav-tmp-<pid>`
+/// ([`lfdnav::core::io::atomic::write_atomically`]): the content goes to `.<name>.lfdnav-tmp-<pid>`
 /// in the same folder, which is renamed over `path` only when `write` succeeded, and removed on
 /// an error or a signal. No half-written output is ever left behind.
 pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
-    lfdnav_core::io::atomic::write_atomically(path, write)
+    lfdnav::core::io::atomic::write_atomically(path, write)
 }
 
 /// Writes `value` as pretty JSON to `path`, atomically.

@@ -65,7 +65,7 @@ fn draw_atomic(path: &Path, size: (u32, u32), draw: impl FnOnce(&Area<'_>) -> Re
         draw(&root)?;
         root.present().map_err(err(path))?;
     }
-    lfdnav_core::io::png::write_rgb(path, &pixels, size.0 as usize, size.1 as usize)?;
+    lfdnav::core::io::png::write_rgb(path, &pixels, size.0 as usize, size.1 as usize)?;
     Ok(())
 }
 

@@ -1,5 +1,5 @@
 //! SIGINT and SIGTERM: the command removes every temporary file and staging folder it has open
-//! (the registry of [`lfdnav_core::io::atomic`]), says so in one line on stderr and exits with
+//! (the registry of [`lfdnav::core::io::atomic`]), says so in one line on stderr and exits with
 //! 130 (SIGINT) or 143 (SIGTERM), the shell's 128 + signal number. Nothing half-written stays,
 //! and the previous output is untouched: the renames that replace it wait for the registry's
 //! lock, which the cleanup keeps until the exit. The Python wheel installs no handler (SIGINT
@@ -35,7 +35,7 @@ pub fn install() -> anyhow::Result<()> {
         .name("lfdnav-signals".into())
         .spawn(move || {
             if let Some(signal) = signals.forever().next() {
-                let removed = lfdnav_core::io::atomic::remove_registered(true);
+                let removed = lfdnav::core::io::atomic::remove_registered(true);
                 let name = if signal == SIGINT { "SIGINT" } else { "SIGTERM" };
                 // A closed stderr loses the line, never the cleanup or the exit code.
                 let _ = writeln!(std::io::stderr(), "{}", report(name, &removed));

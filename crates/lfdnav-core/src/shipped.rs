@@ -41,6 +41,18 @@ pub const VALIDATION_ROUTES: [(Cell, Cell); 2] =
 /// Maps per obstacle category in the validation set (the paper's 13).
 pub const VALIDATION_MAPS_PER_CATEGORY: usize = 13;
 
+/// The side of the paper's maps, in cells.
+pub const PAPER_SIZE: usize = 53;
+
+/// The smallest side of a paper-style set ([`ShippedConfig::sized`]): the two validation routes
+/// keep their ends 2 to 5 cells from the edges, with a 5×5 clear zone around each, and their
+/// distance apart stays above the training routes'.
+pub const MIN_SIZE: usize = 16;
+
+/// The largest side of a paper-style set ([`ShippedConfig::sized`]): the 600 training maps of
+/// 4096×4096 cells would already take about 10 GB.
+pub const MAX_SIZE: usize = 4096;
+
 /// What to write; see [`ShippedConfig::default`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShippedConfig {
@@ -65,6 +77,68 @@ impl Default for ShippedConfig {
             routes_per_train_map: 20,
             min_route_distance: 20.0,
         }
+    }
+}
+
+impl ShippedConfig {
+    /// The paper-style sets at `size`×`size` cells: the obstacle counts of every tier scaled by
+    /// the area (`(size / 53)²`, the densities kept), the training routes' least distance by the
+    /// side, the validation routes' ends at the same distances from their edges
+    /// ([`ShippedConfig::validation_routes`]). `sized(53)` is the default, the shipped sets.
+    ///
+    /// ```
+    /// use lfdnav_core::shipped::{ShippedConfig, PAPER_SIZE};
+    /// assert_eq!(ShippedConfig::sized(PAPER_SIZE).unwrap(), ShippedConfig::default());
+    /// let big = ShippedConfig::sized(106).unwrap();
+    /// assert_eq!((big.generator.width, big.generator.hard.max_obstacles), (106, 120));
+    /// assert_eq!(big.min_route_distance, 40.0);
+    /// assert!(ShippedConfig::sized(8).is_err() && ShippedConfig::sized(5000).is_err());
+    /// ```
+    pub fn sized(size: usize) -> Result<ShippedConfig> {
+        if !(MIN_SIZE..=MAX_SIZE).contains(&size) {
+            return Err(Error::Invalid(format!(
+                "map size {size}: paper-style sets are {MIN_SIZE} to {MAX_SIZE} cells a side"
+            )));
+        }
+        let base = ShippedConfig::default();
+        let (side, area) = (size as f64 / PAPER_SIZE as f64, (size as f64 / PAPER_SIZE as f64).powi(2));
+        let scale = |r: crate::generate::Recipe| crate::generate::Recipe {
+            min_obstacles: ((r.min_obstacles as f64 * area).round() as usize).max(1),
+            max_obstacles: ((r.max_obstacles as f64 * area).round() as usize).max(1),
+            max_density: r.max_density,
+        };
+        let g = base.generator;
+        Ok(ShippedConfig {
+            generator: GeneratorConfig {
+                width: size,
+                height: size,
+                easy: scale(g.easy),
+                medium: scale(g.medium),
+                hard: scale(g.hard),
+                ..g
+            },
+            min_route_distance: base.min_route_distance * side,
+            ..base
+        })
+    }
+
+    /// The paper's two validation routes ([`VALIDATION_ROUTES`]) on this config's maps: each
+    /// coordinate keeps its distance to the nearer edge, so on 53×53 maps they are the paper's.
+    ///
+    /// ```
+    /// use lfdnav_core::shipped::{ShippedConfig, VALIDATION_ROUTES};
+    /// use lfdnav_core::Cell;
+    /// assert_eq!(ShippedConfig::default().validation_routes(), VALIDATION_ROUTES);
+    /// let r = ShippedConfig::sized(106).unwrap().validation_routes();
+    /// assert_eq!(r[0], (Cell::new(2, 2), Cell::new(101, 101)));
+    /// assert_eq!(r[1], (Cell::new(102, 2), Cell::new(3, 103)));
+    /// ```
+    pub fn validation_routes(&self) -> [(Cell, Cell); 2] {
+        let (w, h) = (self.generator.width as i32, self.generator.height as i32);
+        let half = PAPER_SIZE as i32 / 2;
+        let at = |v: i32, side: i32| if v <= half { v } else { side - (PAPER_SIZE as i32 - v) };
+        let cell = |c: Cell| Cell::new(at(c.x, w), at(c.y, h));
+        VALIDATION_ROUTES.map(|(s, g)| (cell(s), cell(g)))
     }
 }
 
@@ -106,7 +180,8 @@ fn category_index(c: Category) -> u64 {
 /// assert_eq!(set.maps()[39].name, "empty.png");
 /// ```
 pub fn validation_set(seed: u64, config: &ShippedConfig) -> Result<MapSet> {
-    let ends: Vec<Cell> = VALIDATION_ROUTES.iter().flat_map(|&(s, g)| [s, g]).collect();
+    let paper_routes = config.validation_routes();
+    let ends: Vec<Cell> = paper_routes.iter().flat_map(|&(s, g)| [s, g]).collect();
     let mut list: Vec<(String, Category, usize)> = Vec::new();
     for cat in Category::TRAINING {
         for i in 1..=VALIDATION_MAPS_PER_CATEGORY {
@@ -119,8 +194,7 @@ pub fn validation_set(seed: u64, config: &ShippedConfig) -> Result<MapSet> {
     for (name, cat, i) in list {
         let grid =
             generate(cat, &config.generator, &ends, derive_seed(seed, 0, category_index(cat), i as u64))?;
-        routes
-            .extend(VALIDATION_ROUTES.iter().map(|&(s, g)| RouteRecord::new(name.clone(), Route::new(s, g))));
+        routes.extend(paper_routes.iter().map(|&(s, g)| RouteRecord::new(name.clone(), Route::new(s, g))));
         maps.push((name, grid));
     }
     MapSet::from_parts(maps, routes)
@@ -156,7 +230,8 @@ pub fn paper_style_set(
     if matches!(stream, 0..=2) {
         return Err(Error::Invalid(format!("seed stream {stream} is the shipped sets' own")));
     }
-    let ends: Vec<Cell> = VALIDATION_ROUTES.iter().flat_map(|&(s, g)| [s, g]).collect();
+    let paper_routes = config.validation_routes();
+    let ends: Vec<Cell> = paper_routes.iter().flat_map(|&(s, g)| [s, g]).collect();
     let width = per_tier.to_string().len().max(2);
     let mut maps = Vec::with_capacity(3 * per_tier);
     let mut routes = Vec::with_capacity(6 * per_tier);
@@ -169,9 +244,8 @@ pub fn paper_style_set(
                 &ends,
                 derive_seed(seed, stream, category_index(cat), i as u64),
             )?;
-            routes.extend(
-                VALIDATION_ROUTES.iter().map(|&(s, g)| RouteRecord::new(name.clone(), Route::new(s, g))),
-            );
+            routes
+                .extend(paper_routes.iter().map(|&(s, g)| RouteRecord::new(name.clone(), Route::new(s, g))));
             maps.push((name, grid));
         }
     }

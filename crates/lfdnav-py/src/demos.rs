@@ -5,8 +5,8 @@
 //! filled in from [`DemoOptions::default`] (the command line's defaults), so an option added to
 //! or removed from the core crate needs no change here.
 
-use lfdnav_core::demos::DemoOptions;
-use lfdnav_core::memory::FeatureSet;
+use lfdnav::core::demos::DemoOptions;
+use lfdnav::core::memory::FeatureSet;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -118,7 +118,7 @@ pub fn demos_arrays<'py>(
         let mut x = Vec::with_capacity(rows.len() * features.len());
         for row in &rows {
             let memory = row.memory.ok_or_else(|| {
-                lfdnav_core::Error::Invalid(format!(
+                lfdnav::core::Error::Invalid(format!(
                     "map {} route {}: a row without memory",
                     row.map, row.route
                 ))

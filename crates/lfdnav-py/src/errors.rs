@@ -49,13 +49,13 @@ fn io_error(message: String, kind: std::io::ErrorKind) -> PyErr {
 }
 
 /// The Python exception for a core error, carrying its message.
-pub fn core_err(e: lfdnav_core::Error) -> PyErr {
+pub fn core_err(e: lfdnav::core::Error) -> PyErr {
     core_class(&e, e.to_string())
 }
 
 /// The exception class of a core error, with `message`.
-fn core_class(e: &lfdnav_core::Error, message: String) -> PyErr {
-    use lfdnav_core::Error as E;
+fn core_class(e: &lfdnav::core::Error, message: String) -> PyErr {
+    use lfdnav::core::Error as E;
     match e {
         E::Io { source, .. } => io_error(message, source.kind()),
         E::Parse { .. } | E::ParseAt { .. } => MapFormatError::new_err(message),
@@ -65,13 +65,13 @@ fn core_class(e: &lfdnav_core::Error, message: String) -> PyErr {
 }
 
 /// The Python exception for an ml error, carrying its message.
-pub fn ml_err(e: lfdnav_ml::MlError) -> PyErr {
+pub fn ml_err(e: lfdnav::ml::MlError) -> PyErr {
     ml_class(&e, e.to_string())
 }
 
 /// The exception class of an ml error, with `message`.
-fn ml_class(e: &lfdnav_ml::MlError, message: String) -> PyErr {
-    use lfdnav_ml::MlError as E;
+fn ml_class(e: &lfdnav::ml::MlError, message: String) -> PyErr {
+    use lfdnav::ml::MlError as E;
     match e {
         E::Io { source, .. } => io_error(message, source.kind()),
         E::InvalidParam { .. } => InvalidParameterError::new_err(message),
@@ -83,23 +83,12 @@ fn ml_class(e: &lfdnav_ml::MlError, message: String) -> PyErr {
 
 /// The Python exception for an error of the `lfdnav` library crate: the innermost cause decides
 /// the class (the core's and ml's as above, a bad file `ModelFormatError`, anything else
-/// `ValueError`); the message is the whole chain (`context: cause`).
+/// `ValueError`); the message is the whole chain (`context: cause`), each setting named as its
+/// keyword argument ([`lfdnav::Error::render`]).
 pub fn lib_err(e: lfdnav::Error) -> PyErr {
-    lib_err_with(e, |m| m)
-}
-
-/// [`lib_err`] with the message passed through `edit` (e.g. to name the settings as the caller
-/// spelled them).
-pub fn lib_err_with(e: lfdnav::Error, edit: impl FnOnce(String) -> String) -> PyErr {
     use lfdnav::Error as E;
-    let mut message = e.to_string();
-    let mut inner = &e;
-    while let E::Context { source, .. } = inner {
-        inner = source;
-        message = format!("{message}: {inner}");
-    }
-    let message = edit(message);
-    match inner {
+    let message = e.render(&|setting: &str| setting.to_string());
+    match e.innermost() {
         E::Core(c) => core_class(c, message),
         E::Ml(m) => ml_class(m, message),
         E::Io { source, .. } => io_error(message, source.kind()),

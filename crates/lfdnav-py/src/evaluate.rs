@@ -5,20 +5,21 @@ use std::sync::Arc;
 
 use std::path::Path;
 
+use lfdnav::core::episode::{EpisodeConfig, EpisodeResult, ExpertPolicy};
+use lfdnav::core::memory::FeatureSet;
+use lfdnav::core::Action;
+use lfdnav::evaluation::{evaluation_record, model_identity, run_model_mapped};
 use lfdnav::loaded::LoadedSet;
+use lfdnav::ml::Classifier;
 use lfdnav::model_needs::sonar_for;
 use lfdnav::policy::{classifier_policy, mapped_policy};
 use lfdnav::sim::{drive_lockstep, Batch, BatchPolicy, EachEpisode, Rollout};
-use lfdnav_core::episode::{evaluate, EpisodeConfig, EpisodeResult, ExpertPolicy};
-use lfdnav_core::memory::FeatureSet;
-use lfdnav_core::{Action, MapSet, Summary};
-use lfdnav_ml::Classifier;
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::errors::{core_err, lib_err};
+use crate::errors::lib_err;
 use crate::interrupt::run_interruptible;
 use crate::mapset::PyMapSet;
 use crate::model::NativeModel;
@@ -38,33 +39,18 @@ fn actions_of(n_classes: usize, class_actions: Option<Vec<i64>>) -> PyResult<Vec
         .collect()
 }
 
-/// The result dictionary: summary metrics and one record per episode.
-fn report<'py>(py: Python<'py>, set: &MapSet, results: &[EpisodeResult]) -> PyResult<Bound<'py, PyDict>> {
-    let s = Summary::from_results(results);
-    let d = PyDict::new(py);
-    d.set_item("tr", s.tr)?;
-    d.set_item("te_s", s.te)?;
-    d.set_item("tp", s.tp)?;
-    d.set_item("episodes", s.episodes)?;
-    d.set_item("successes", s.successes)?;
-    d.set_item("collisions", s.collisions)?;
-    d.set_item("loops", s.loops)?;
-    d.set_item("step_limits", s.step_limits)?;
-    let list = PyList::empty(py);
-    for ((m, route), r) in set.iter().zip(results) {
-        let e = PyDict::new(py);
-        e.set_item("map", &m.name)?;
-        e.set_item("start", (route.start.x, route.start.y))?;
-        e.set_item("goal", (route.goal.x, route.goal.y))?;
-        e.set_item("outcome", r.outcome.name())?;
-        e.set_item("steps", r.steps)?;
-        e.set_item("path_length", r.path_length)?;
-        e.set_item("optimal_length", r.optimal_length)?;
-        e.set_item("wall_time_s", r.wall_time.as_secs_f64())?;
-        list.append(e)?;
-    }
-    d.set_item("outcomes", list)?;
-    Ok(d)
+/// The evaluation record of `results` on `set` ([`evaluation_record`], the one `lfdnav eval
+/// --json` prints per model) as a Python dict.
+fn record_dict<'py>(
+    py: Python<'py>,
+    set: &LoadedSet,
+    (name, kind, members): (String, String, Vec<String>),
+    results: &[EpisodeResult],
+) -> PyResult<Bound<'py, PyAny>> {
+    let record = evaluation_record(set, name, &kind, members, results);
+    let text = serde_json::to_string(&record)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("cannot write the record: {e}")))?;
+    py.import("json")?.call_method1("loads", (text,))
 }
 
 /// Evaluates a native model on every route of `maps` in parallel (Ctrl-C interrupts it).
@@ -76,24 +62,18 @@ pub fn evaluate_native<'py>(
     maps: &PyMapSet,
     class_actions: Option<Vec<i64>>,
     seed: u64,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<Bound<'py, PyAny>> {
     // On the sonar range the model was trained with (10 when it does not say).
     let needs = model.policy_needs("the model")?;
-    let sonar = sonar_for(&[(Path::new("the model"), needs)], None, "sonar_range").map_err(lib_err)?;
+    let sonar = sonar_for(&[(Path::new("the model"), needs)], None).map_err(lib_err)?;
     let actions = actions_of(model.model.n_classes(), class_actions)?;
     mapped_policy(&*model.model, &actions).map_err(lib_err)?;
     let (loaded, m) = (maps.loaded_with(py, sonar)?, Arc::clone(&model.model));
-    let results = run_interruptible(py, move || {
-        let config = EpisodeConfig { seed, ..EpisodeConfig::default() };
-        // The actions were checked above: every policy is the mapped one.
-        evaluate(
-            &loaded.jobs(),
-            |_| mapped_policy(&*m, &actions).unwrap_or_else(|_| classifier_policy(&*m)),
-            &config,
-        )
-    })?
-    .map_err(core_err)?;
-    report(py, &maps.set, &results)
+    let set = Arc::clone(&loaded);
+    let config = EpisodeConfig { seed, ..EpisodeConfig::default() };
+    let results =
+        run_interruptible(py, move || run_model_mapped(&set, &*m, &actions, &config))?.map_err(lib_err)?;
+    record_dict(py, &loaded, model_identity(Some(&model.model), "model"), &results)
 }
 
 /// A Python batch `predict(X)` driving every running episode: `X` is `(n, n_features)` float32,
@@ -143,7 +123,7 @@ impl BatchPolicy for PythonBatch<'_> {
 /// Runs `drive_lockstep` with a Python batch policy, its Python error (if any) raised as is.
 fn drive_python(
     predict: Bound<'_, PyAny>,
-    jobs: &[lfdnav_core::episode::EpisodeJob<'_>],
+    jobs: &[lfdnav::core::episode::EpisodeJob<'_>],
     config: &EpisodeConfig,
     features: FeatureSet,
     record: bool,
@@ -169,11 +149,11 @@ pub fn evaluate_python<'py>(
     predict: Bound<'py, PyAny>,
     maps: &PyMapSet,
     seed: u64,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<Bound<'py, PyAny>> {
     let loaded = maps.loaded(py)?;
     let config = EpisodeConfig { seed, ..EpisodeConfig::default() };
     let (results, _) = drive_python(predict, &loaded.jobs(), &config, FeatureSet::Paper, false)?;
-    report(py, &maps.set, &results)
+    record_dict(py, &loaded, ("policy".into(), "python".into(), vec![]), &results)
 }
 
 /// One rollout as the dict of numpy arrays `lfdnav.rollouts` returns.
@@ -218,8 +198,7 @@ pub fn rollouts_native<'py>(
         // A native model runs on the sonar range it was trained with: `sonar_range` may repeat
         // it, not change it.
         let needs = model.policy_needs("the model")?;
-        let sonar = sonar_for(&[(Path::new("the model"), needs)], settings.sonar_range, "sonar_range")
-            .map_err(lib_err)?;
+        let sonar = sonar_for(&[(Path::new("the model"), needs)], settings.sonar_range).map_err(lib_err)?;
         settings.sonar_range = Some(sonar.max_range);
     }
     let s = EnvSettings::new(py, maps, &settings)?;

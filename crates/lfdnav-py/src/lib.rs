@@ -26,10 +26,10 @@ pub mod vec_env;
 #[pymodule]
 fn _lfdnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("FEATURE_NAMES", lfdnav_core::FEATURE_NAMES.to_vec())?;
-    m.add("ACTION_NAMES", lfdnav_core::Action::NAMES.to_vec())?;
-    m.add("MEMORY_FEATURE_NAMES", lfdnav_core::memory::MEMORY_FEATURE_NAMES.to_vec())?;
-    m.add("OUTCOME_NAMES", lfdnav_core::Outcome::NAMES.to_vec())?;
+    m.add("FEATURE_NAMES", lfdnav::core::FEATURE_NAMES.to_vec())?;
+    m.add("ACTION_NAMES", lfdnav::core::Action::NAMES.to_vec())?;
+    m.add("MEMORY_FEATURE_NAMES", lfdnav::core::memory::MEMORY_FEATURE_NAMES.to_vec())?;
+    m.add("OUTCOME_NAMES", lfdnav::core::Outcome::NAMES.to_vec())?;
     errors::register(m)?;
     m.add_class::<map::PyMap>()?;
     m.add_class::<mapset::PyMapSet>()?;

@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
-use lfdnav_core::generate::{generate, Category, GeneratorConfig};
-use lfdnav_core::shipped::VALIDATION_ROUTES;
-use lfdnav_core::{Cell, OccupancyGrid};
+use lfdnav::core::generate::{generate, Category, GeneratorConfig};
+use lfdnav::core::shipped::VALIDATION_ROUTES;
+use lfdnav::core::{Cell, OccupancyGrid};
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -40,25 +40,25 @@ impl PyMap {
     /// Loads a map, choosing the format by extension (`.png`, `.map`, `.yaml`).
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        py.detach(|| lfdnav_core::load_map(&path)).map(|grid| PyMap { grid }).map_err(core_err)
+        py.detach(|| lfdnav::core::load_map(&path)).map(|grid| PyMap { grid }).map_err(core_err)
     }
 
     /// Reads a PNG (a pixel darker than mid-grey is an obstacle).
     #[staticmethod]
     fn from_png(path: PathBuf) -> PyResult<Self> {
-        lfdnav_core::io::png::read_png(&path).map(|grid| PyMap { grid }).map_err(core_err)
+        lfdnav::core::io::png::read_png(&path).map(|grid| PyMap { grid }).map_err(core_err)
     }
 
     /// Reads a MovingAI `.map` file.
     #[staticmethod]
     fn from_movingai(path: PathBuf) -> PyResult<Self> {
-        lfdnav_core::io::movingai::read_map(&path).map(|grid| PyMap { grid }).map_err(core_err)
+        lfdnav::core::io::movingai::read_map(&path).map(|grid| PyMap { grid }).map_err(core_err)
     }
 
     /// Reads a ROS `map_server` YAML file and the image it names (unknown cells blocked).
     #[staticmethod]
     fn from_ros(path: PathBuf) -> PyResult<Self> {
-        lfdnav_core::io::ros::read_ros_map(&path).map(|m| PyMap { grid: m.grid }).map_err(core_err)
+        lfdnav::core::io::ros::read_ros_map(&path).map(|m| PyMap { grid: m.grid }).map_err(core_err)
     }
 
     /// A seeded 53×53 map of `category` (`easy`, `medium`, `hard`, `empty`, `rooms`, `maze`), the
@@ -107,7 +107,7 @@ impl PyMap {
 
     /// Writes the map (format by extension).
     fn save(&self, path: PathBuf) -> PyResult<()> {
-        lfdnav_core::write_map(&path, &self.grid).map_err(core_err)
+        lfdnav::core::write_map(&path, &self.grid).map_err(core_err)
     }
 
     /// `(height, width)`, as numpy does.
@@ -165,7 +165,7 @@ pub fn astar(map: &PyMap, start: (i64, i64), goal: (i64, i64)) -> PyResult<Optio
     let (s, g) = (cell_of(start, "start")?, cell_of(goal, "goal")?);
     for (c, what) in [(s, "start"), (g, "goal")] {
         if !map.grid.contains(c) {
-            return Err(core_err(lfdnav_core::Error::OutOfBounds {
+            return Err(core_err(lfdnav::core::Error::OutOfBounds {
                 x: c.x as i64,
                 y: c.y as i64,
                 width: map.grid.width(),
@@ -176,5 +176,5 @@ pub fn astar(map: &PyMap, start: (i64, i64), goal: (i64, i64)) -> PyResult<Optio
             return Err(PyValueError::new_err(format!("{what} ({}, {}) is an obstacle", c.x, c.y)));
         }
     }
-    Ok(lfdnav_core::astar(&map.grid, s, g).map(|p| (p.cells.iter().map(|c| (c.x, c.y)).collect(), p.length)))
+    Ok(lfdnav::core::astar(&map.grid, s, g).map(|p| (p.cells.iter().map(|c| (c.x, c.y)).collect(), p.length)))
 }

@@ -4,16 +4,16 @@
 use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 
+use lfdnav::core::robotmap::MapOptions;
+use lfdnav::core::routes::RouteRecord;
+use lfdnav::core::{Length, MapSet, Route, SonarConfig, UnknownCells, World};
 use lfdnav::loaded::LoadedSet;
-use lfdnav_core::robotmap::MapOptions;
-use lfdnav_core::routes::RouteRecord;
-use lfdnav_core::{Length, MapSet, Route, SonarConfig, UnknownCells, World};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use lfdnav::shipped::ShippedSet;
 
-use crate::errors::{core_err, lib_err, lib_err_with};
+use crate::errors::{core_err, lib_err};
 use crate::map::{cell_of, PyMap};
 
 /// A map set and, built on first use, its [`LoadedSet`] (one [`World`] per map, default sonar
@@ -82,11 +82,10 @@ impl PyMapSet {
 }
 
 /// The sensor model with sonar range `sonar_range` (cells; `None` = the default 10), noise-free,
-/// checked by the library ([`lfdnav::protocols::sonar_config`]); a range that is not a positive
+/// checked by the library ([`lfdnav::settings::sonar_config`]); a range that is not a positive
 /// number is a `ValueError` naming `sonar_range`.
 pub fn sonar_config(sonar_range: Option<f32>) -> PyResult<SonarConfig> {
-    lfdnav::protocols::sonar_config(sonar_range)
-        .map_err(|e| lib_err_with(e, |m| m.replace("--sonar-range", "sonar_range")))
+    lfdnav::settings::sonar_config(sonar_range).map_err(lib_err)
 }
 
 /// A route from Python: `(map_name, (sx, sy), (gx, gy))`.
@@ -129,7 +128,7 @@ impl PyMapSet {
         };
         let unknown: UnknownCells = unknown
             .parse()
-            .map_err(|e: lfdnav_core::Error| PyValueError::new_err(format!("unknown: {e}")))?;
+            .map_err(|e: lfdnav::core::Error| PyValueError::new_err(format!("unknown: {e}")))?;
         let options = MapOptions { robot_radius, unknown };
         let origin = dir.display().to_string();
         let set = py
@@ -137,7 +136,7 @@ impl PyMapSet {
                 Some(r) => MapSet::load_routes_file_with(r, &options),
                 None => {
                     if !dir.is_dir() {
-                        return Err(lfdnav_core::Error::io(
+                        return Err(lfdnav::core::Error::io(
                             &dir,
                             std::io::Error::new(std::io::ErrorKind::NotFound, "no such folder"),
                         ));
@@ -166,7 +165,7 @@ impl PyMapSet {
     /// Routes as `(map_name, (sx, sy), (gx, gy))`, in order.
     #[getter]
     fn routes(&self) -> Vec<PyRoute> {
-        let xy = |c: lfdnav_core::Cell| (c.x as i64, c.y as i64);
+        let xy = |c: lfdnav::core::Cell| (c.x as i64, c.y as i64);
         self.set.iter().map(|(m, r)| (m.name.clone(), xy(r.start), xy(r.goal))).collect()
     }
 

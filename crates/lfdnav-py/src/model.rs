@@ -5,11 +5,11 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use lfdnav::ml::ensemble::{VotingClassifier, VotingMode};
+use lfdnav::ml::learner::{fit_learner, LearnerKind};
+use lfdnav::ml::persist::{Metadata, Model};
+use lfdnav::ml::{Classifier, Dataset, FeaturesView, XgbClassifier};
 use lfdnav::model_needs::{agreed, ModelNeeds};
-use lfdnav_ml::ensemble::{VotingClassifier, VotingMode};
-use lfdnav_ml::learner::{fit_learner, LearnerKind};
-use lfdnav_ml::persist::{Metadata, Model};
-use lfdnav_ml::{Classifier, Dataset, FeaturesView, XgbClassifier};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -182,7 +182,7 @@ impl NativeModel {
     /// The model from its JSON envelope.
     #[staticmethod]
     fn from_json(text: &str) -> PyResult<Self> {
-        let (model, trained_on) = lfdnav_ml::persist::from_json_with(text, None).map_err(ml_err)?;
+        let (model, trained_on) = lfdnav::ml::persist::from_json_with(text, None).map_err(ml_err)?;
         NativeModel::read(model, trained_on, Path::new("the JSON text"))
     }
 
@@ -190,7 +190,7 @@ impl NativeModel {
     /// record as `save` writes it.
     #[pyo3(signature = (sonar_range=None))]
     fn to_json(&self, sonar_range: Option<f32>) -> PyResult<String> {
-        lfdnav_ml::persist::to_json_with(&self.model, self.record(sonar_range)?.as_ref()).map_err(ml_err)
+        lfdnav::ml::persist::to_json_with(&self.model, self.record(sonar_range)?.as_ref()).map_err(ml_err)
     }
 
     /// Writes the model file (a temporary file beside it, then a rename; gzip on `.gz`) with its
@@ -274,9 +274,9 @@ impl NativeModel {
     }
 }
 
-/// The seed `lfdnav_core::episode::derive_seed(seed, index)` (SplitMix64); the CLI seeds base
+/// The seed `lfdnav::core::episode::derive_seed(seed, index)` (SplitMix64); the CLI seeds base
 /// learner `b` (rf 0, xgb 1, ada 2, bag 3) with `derive_seed(seed, b + 1)`.
 #[pyfunction]
 pub fn derive_seed(seed: u64, index: u64) -> u64 {
-    lfdnav_core::episode::derive_seed(seed, index)
+    lfdnav::core::episode::derive_seed(seed, index)
 }

@@ -22,7 +22,7 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 use serde_json::{Map, Value};
 
-use crate::errors::lib_err_with;
+use crate::errors::lib_err;
 use crate::interrupt::run_interruptible;
 use crate::model::NativeModel;
 
@@ -130,22 +130,6 @@ fn json_err(e: serde_json::Error) -> PyErr {
     pyo3::exceptions::PyRuntimeError::new_err(format!("cannot write the results as JSON: {e}"))
 }
 
-/// `message` with the `--flag` names of `names` written as the keyword arguments
-/// (`--test-fraction` → `test_fraction`), longest first (so `--fresh-maps` is not rewritten
-/// inside `--dagger-fresh-maps`).
-fn flags_as_keywords(message: String, names: &[String]) -> String {
-    let mut sorted: Vec<&String> = names.iter().collect();
-    sorted.sort_by_key(|n| std::cmp::Reverse(n.len()));
-    sorted.into_iter().fold(message, |m, n| m.replace(&format!("--{}", n.replace('_', "-")), n))
-}
-
-/// A library error of protocol `func`'s run as a Python exception ([`lib_err_with`]), its flags
-/// named as the keyword arguments.
-fn run_err(func: &str, e: lfdnav::Error) -> PyErr {
-    let names = names_of(func);
-    lib_err_with(e, |m| flags_as_keywords(m, &names))
-}
-
 /// The defaults of protocol `name` (`reproduce`, `dagger`, `robustness`, `unseen`) as the JSON
 /// object of its keyword arguments (flat: `robustness` and `unseen` list the training settings
 /// beside their own).
@@ -171,15 +155,6 @@ fn defaults_json(name: &str) -> Result<String, ArgError> {
     serde_json::to_string(&m).map_err(|e| ArgError::Value(e.to_string()))
 }
 
-/// The keyword names of protocol `name`, for renaming flags in its errors.
-fn names_of(name: &str) -> Vec<String> {
-    defaults_json(name)
-        .ok()
-        .and_then(|t| serde_json::from_str::<Map<String, Value>>(&t).ok())
-        .map(|m| m.keys().cloned().collect())
-        .unwrap_or_default()
-}
-
 fn native(model: lfdnav::ml::persist::Model, needs: ModelNeeds) -> NativeModel {
     NativeModel::new(model, Some(needs))
 }
@@ -189,10 +164,9 @@ fn native(model: lfdnav::ml::persist::Model, needs: ModelNeeds) -> NativeModel {
 #[pyfunction]
 pub fn reproduce_native(py: Python<'_>, kwargs_json: &str) -> PyResult<(String, Vec<(String, NativeModel)>)> {
     let p: ReproduceProtocol = read_config("reproduce", kwargs_of("reproduce", kwargs_json)?)?;
-    let sonar = lfdnav::protocols::sonar_config(p.sonar_range).map_err(|e| run_err("reproduce", e))?;
+    let sonar = lfdnav::settings::sonar_config(p.sonar_range).map_err(lib_err)?;
     let needs = ModelNeeds::new(&sonar, lfdnav::protocols::reproduce::FEATURES);
-    let run =
-        run_interruptible(py, move || reproduce(&p, &NoProgress))?.map_err(|e| run_err("reproduce", e))?;
+    let run = run_interruptible(py, move || reproduce(&p, &NoProgress))?.map_err(lib_err)?;
     let json = serde_json::to_string(&run.results).map_err(json_err)?;
     let models = run.trained.into_iter().map(|t| (t.spec.to_string(), native(t.model, needs))).collect();
     Ok((json, models))
@@ -226,7 +200,7 @@ pub fn dagger_native(py: Python<'_>, kwargs_json: &str) -> PyResult<(String, Nat
             (report, t)
         })
     })?
-    .map_err(|e| run_err("dagger", e))?;
+    .map_err(lib_err)?;
     let json = serde_json::to_string(&report).map_err(json_err)?;
     let needs = trained.needs();
     Ok((json, native(trained.run.behaviour_cloning, needs), native(trained.run.model, needs)))
@@ -237,8 +211,7 @@ pub fn dagger_native(py: Python<'_>, kwargs_json: &str) -> PyResult<(String, Nat
 #[pyfunction]
 pub fn robustness_native(py: Python<'_>, kwargs_json: &str) -> PyResult<String> {
     let p: RobustnessProtocol = read_nested("robustness", kwargs_of("robustness", kwargs_json)?)?;
-    let report =
-        run_interruptible(py, move || robustness(&p, &NoProgress))?.map_err(|e| run_err("robustness", e))?;
+    let report = run_interruptible(py, move || robustness(&p, &NoProgress))?.map_err(lib_err)?;
     serde_json::to_string(&report).map_err(json_err)
 }
 
@@ -247,7 +220,7 @@ pub fn robustness_native(py: Python<'_>, kwargs_json: &str) -> PyResult<String> 
 #[pyfunction]
 pub fn unseen_native(py: Python<'_>, kwargs_json: &str) -> PyResult<String> {
     let p: UnseenProtocol = read_nested("unseen", kwargs_of("unseen", kwargs_json)?)?;
-    let run = run_interruptible(py, move || unseen(&p, &NoProgress))?.map_err(|e| run_err("unseen", e))?;
+    let run = run_interruptible(py, move || unseen(&p, &NoProgress))?.map_err(lib_err)?;
     serde_json::to_string(&run.report()).map_err(json_err)
 }
 
@@ -304,15 +277,20 @@ mod tests {
     fn defaults_are_the_config_structs_flat() {
         let d: Map<String, Value> = serde_json::from_str(&defaults_json("robustness").unwrap()).unwrap();
         assert!(d.contains_key("sigmas") && d.contains_key("iterations") && !d.contains_key(TRAIN));
-        assert_eq!(d["iterations"], lfdnav_core::dagger::DEFAULT_ITERATIONS as u64);
+        assert_eq!(d["iterations"], lfdnav::core::dagger::DEFAULT_ITERATIONS as u64);
         let d: Map<String, Value> = serde_json::from_str(&defaults_json("reproduce").unwrap()).unwrap();
         assert_eq!((d["dagger_rounds"].as_u64(), d["seed"].as_u64()), (Some(2), Some(0)));
     }
 
     #[test]
-    fn flags_in_messages_become_keyword_names() {
-        let names = names_of("reproduce");
-        let m = flags_as_keywords("--test-fraction 2: bad; --dagger-fresh-maps".into(), &names);
-        assert_eq!(m, "test_fraction 2: bad; dagger_fresh_maps");
+    fn typed_settings_are_read_from_their_text_and_refused_naming_the_argument() {
+        let p: DaggerProtocol =
+            read_config("dagger", kwargs(r#"{"beta_schedule": "exp:0.5", "robot_radius": 0}"#)).unwrap();
+        assert_eq!(p.beta_schedule, lfdnav::core::dagger::BetaSchedule::Exponential(0.5));
+        let e =
+            read_config::<DaggerProtocol>("dagger", kwargs(r#"{"beta_schedule": "sigmoid"}"#)).unwrap_err();
+        assert!(e.message().starts_with("dagger(): argument beta_schedule: "), "{e:?}");
+        let e = read_config::<ReproduceProtocol>("reproduce", kwargs(r#"{"class_weight": 3}"#)).unwrap_err();
+        assert!(matches!(e, ArgError::Type(_)), "{e:?}");
     }
 }

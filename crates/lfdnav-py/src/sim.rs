@@ -13,12 +13,12 @@
 
 use std::sync::Arc;
 
+use lfdnav::core::episode::{run_episode, EpisodeConfig, ExpertPolicy, StepLimit};
+use lfdnav::core::memory::FeatureSet;
+use lfdnav::core::render::{render_rgb, RenderOptions, Trajectory, POLICY_COLOUR};
+use lfdnav::core::{Action, Outcome, Pose};
 use lfdnav::loaded::LoadedSet;
 use lfdnav::sim::{Autoreset, EnvSlot, VecEpisodes};
-use lfdnav_core::episode::{run_episode, EpisodeConfig, ExpertPolicy, StepLimit};
-use lfdnav_core::memory::FeatureSet;
-use lfdnav_core::render::{render_rgb, RenderOptions, Trajectory, POLICY_COLOUR};
-use lfdnav_core::{Action, Outcome, Pose};
 use numpy::{PyArray1, PyArray3, PyArrayMethods};
 use pyo3::exceptions::{PyIndexError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;

@@ -2,8 +2,8 @@
 //! `lfdnav.VecNavEnv`. A thin layer over [`lfdnav::sim::VecEpisodes`]: it checks the arguments,
 //! steps the environments off the interpreter and writes what they report into numpy arrays.
 
+use lfdnav::core::Action;
 use lfdnav::sim::{Autoreset, EnvSlot, VecEpisodes};
-use lfdnav_core::Action;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -54,7 +54,7 @@ impl Columns<'_> {
 }
 
 /// The outcome's code in `info["outcome"]`: its index in `OUTCOME_NAMES`, −1 while running.
-fn outcome_code(o: Option<lfdnav_core::Outcome>) -> i8 {
+fn outcome_code(o: Option<lfdnav::core::Outcome>) -> i8 {
     o.map_or(-1, |o| o.index() as i8)
 }
 

@@ -90,6 +90,8 @@ def test_evaluate_equals_cli_eval(cli_train_demos, tmp_path):
     cli = json.loads(out)["models"][0]
     ours = lfdnav.evaluate(tree)
     assert cli["tr"] == pytest.approx(ours["tr"])
-    got = [(o["map"], o["start"], o["goal"], o["outcome"], o["steps"]) for o in ours["outcomes"]]
-    want = [(e["map"], (e["sx"], e["sy"]), (e["gx"], e["gy"]), e["outcome"], e["steps"]) for e in cli["episodes"]]
-    assert got == want
+    # One record for both: the same keys, the same episodes (times aside).
+    assert set(ours) == set(cli)
+    untimed = lambda es: [{k: v for k, v in e.items() if k != "time_s"} for e in es]
+    assert untimed(ours["episodes"]) == untimed(cli["episodes"])
+    assert (ours["outcomes"], ours["name"]) == (cli["outcomes"], cli["name"])

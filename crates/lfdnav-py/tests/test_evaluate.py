@@ -28,26 +28,29 @@ def test_native_and_python_loops_agree(small_rf, validation):
     native = lfdnav.evaluate(small_rf, validation)
     wrapper = PythonSide(small_rf)
     python = lfdnav.evaluate(wrapper, validation)
-    assert native["episodes"] == python["episodes"] == 80
+    assert len(native["episodes"]) == len(python["episodes"]) == 80
     # Lock-step: one call per action of the longest episode, one row per action of every episode.
-    actions = [o["steps"] + (o["outcome"] == "collision") for o in python["outcomes"]]
+    actions = [o["steps"] + (o["outcome"] == "collision") for o in python["episodes"]]
     assert (wrapper.calls, wrapper.rows) == (max(actions), sum(actions))
-    for a, b in zip(native["outcomes"], python["outcomes"]):
-        assert (a["map"], a["outcome"], a["steps"], a["path_length"]) == (b["map"], b["outcome"], b["steps"],
-                                                                           b["path_length"])
+    for a, b in zip(native["episodes"], python["episodes"]):
+        assert (a["map"], a["outcome"], a["steps"], a["length"]) == (b["map"], b["outcome"], b["steps"], b["length"])
     assert native["tr"] == python["tr"] and native["tp"] == pytest.approx(python["tp"])
 
 
 def test_summary_is_consistent(small_rf):
     r = lfdnav.evaluate(small_rf)  # default: the embedded validation set
-    outs = [o["outcome"] for o in r["outcomes"]]
-    assert r["successes"] == outs.count("success")
-    assert r["successes"] + r["collisions"] + r["loops"] + r["step_limits"] == r["episodes"] == 80
-    assert r["tr"] == pytest.approx(100 * r["successes"] / 80)
-    ok = [o for o in r["outcomes"] if o["outcome"] == "success"]
+    outs = [o["outcome"] for o in r["episodes"]]
+    n = r["outcomes"]
+    assert n["success"] == outs.count("success") and n["collision"] == outs.count("collision")
+    assert n["success"] + n["collision"] + n["loop"] + n["step_limit"] == len(r["episodes"]) == 80
+    assert r["tr"] == pytest.approx(100 * n["success"] / 80)
+    assert r["us_per_step"] == pytest.approx(1e6 * sum(o["time_s"] for o in r["episodes"])
+                                             / sum(o["steps"] for o in r["episodes"]))
+    assert (r["kind"], r["members"]) == ("base", ["rf"])
+    ok = [o for o in r["episodes"] if o["outcome"] == "success"]
     if ok:
-        assert r["tp"] == pytest.approx(np.mean([o["path_length"] for o in ok]))
-        assert all(o["path_length"] >= o["optimal_length"] - 1e-9 for o in ok)
+        assert r["tp"] == pytest.approx(np.mean([o["length"] for o in ok]))
+        assert all(o["length"] >= o["optimal_length"] - 1e-9 for o in ok)
 
 
 def test_expert_imitation_is_perfect_on_its_own_states():
@@ -58,8 +61,8 @@ def test_expert_imitation_is_perfect_on_its_own_states():
     tree = lfdnav.DecisionTreeClassifier().fit(X, y)
     r = lfdnav.evaluate(tree, m, routes)
     assert r["tr"] == 100.0
-    for o, (s, g) in zip(r["outcomes"], routes):
-        assert o["path_length"] == pytest.approx(lfdnav.astar(m, s, g)[1])
+    for o, (s, g) in zip(r["episodes"], routes):
+        assert o["length"] == pytest.approx(lfdnav.astar(m, s, g)[1])
 
 
 def test_policy_errors_propagate(validation):
@@ -85,8 +88,9 @@ def test_policy_errors_propagate(validation):
 def test_constant_policy_outcomes(validation):
     """Always 'forward' never loops (it moves) and ends by a collision or at the goal."""
     r = lfdnav.evaluate(lambda X: np.zeros(len(X), dtype=int), validation)
-    assert r["loops"] == 0 and r["collisions"] + r["successes"] + r["step_limits"] == 80
-    assert r["collisions"] > 0
+    n = r["outcomes"]
+    assert n["loop"] == 0 and n["collision"] + n["success"] + n["step_limit"] == 80
+    assert n["collision"] > 0 and r["kind"] == "python"
 
 
 def test_lockstep_equals_an_episode_at_a_time_loop_in_python(small_rf, validation):
@@ -103,4 +107,4 @@ def test_lockstep_equals_an_episode_at_a_time_loop_in_python(small_rf, validatio
             done = terminated or truncated
         loop.append((info["outcome"], info["steps"], info["path_length"]))
     lock = lfdnav.evaluate(PythonSide(small_rf), validation)
-    assert [(o["outcome"], o["steps"], o["path_length"]) for o in lock["outcomes"]] == loop
+    assert [(o["outcome"], o["steps"], o["length"]) for o in lock["episodes"]] == loop

@@ -43,11 +43,11 @@ def test_evaluate_and_rollouts_run_the_model_on_its_range(five):
     model = lfdnav.load_model(str(five))
     scores = lfdnav.evaluate(model)
     runs = lfdnav.rollouts(model, lfdnav.validation_maps(), sonar_range=5)
-    assert [r["outcome"] for r in runs] == [o["outcome"] for o in scores["outcomes"]]
+    assert [r["outcome"] for r in runs] == [o["outcome"] for o in scores["episodes"]]
     assert all(r["obs"][:, :8].max() <= 5.0 for r in runs)
     assert [r["outcome"] for r in lfdnav.rollouts(model, lfdnav.validation_maps())] == \
         [r["outcome"] for r in runs]
-    with pytest.raises(ValueError, match="trained with sonar range 5 cells; sonar_range 3 asked"):
+    with pytest.raises(ValueError, match="sonar_range 3: the model was trained with sonar range 5 cells"):
         lfdnav.rollouts(model, lfdnav.validation_maps(), sonar_range=3)
 
 

@@ -70,7 +70,7 @@ def test_dagger_trains_a_sized_robot_on_a_map_folder(depot, tmp_path):
     point = lfdnav.dagger(**common)
     assert point.report["robot_radius"] == 0.0
     assert point.report["rounds"][0]["rows"] != sized.report["rounds"][0]["rows"]
-    with pytest.raises(ValueError, match="add fresh_maps 0"):
+    with pytest.raises(ValueError, match="set `fresh_maps` to 0"):
         lfdnav.dagger(maps=maps, robot_radius=4, iterations=1)
     with pytest.raises(ValueError, match="the shipped maps are the paper's"):
         lfdnav.reproduce(robot_radius=1, dagger_rounds=0)

@@ -167,7 +167,7 @@ def test_rollouts_of_a_model_and_of_a_predict_callable_agree(val_demos):
         assert a["terminal"] == b["terminal"] and a["outcome"] == b["outcome"]
     # The same episodes as lfdnav.evaluate.
     r = lfdnav.evaluate(rf)
-    assert [o["outcome"] for o in r["outcomes"]] == [x["outcome"] for x in native]
+    assert [o["outcome"] for o in r["episodes"]] == [x["outcome"] for x in native]
     env = lfdnav.NavEnv(features="memory", slip=0.2)
     mem = lfdnav.rollouts("expert", env, seed=1)
     assert mem[0]["obs"].shape[1] == 13 and any(not np.array_equal(m["acts"], m["executed_acts"]) for m in mem)

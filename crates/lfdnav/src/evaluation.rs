@@ -8,9 +8,13 @@ use crate::ml::Classifier;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use crate::core::Action;
 use crate::loaded::LoadedSet;
-use crate::policy::{classifier_policy, ActionSampling, SampledPolicy};
+use crate::ml::persist::Model;
+use crate::model_file::spec_of;
+use crate::policy::{classifier_policy, mapped_policy, ActionSampling, SampledPolicy};
 use crate::report::{EpisodeRecord, ModelRecord, OutcomeCounts, Scores};
+use crate::spec::ModelSpec;
 
 /// Runs `model` on every route of `set` in parallel (results in route order).
 pub fn run_model(
@@ -19,6 +23,22 @@ pub fn run_model(
     config: &EpisodeConfig,
 ) -> Result<Vec<EpisodeResult>> {
     Ok(evaluate(&set.jobs(), |_| classifier_policy(model), config)?)
+}
+
+/// Runs `model` on every route of `set` in parallel, its class `k` meaning action `actions[k]`
+/// ([`mapped_policy`]: one action per class, else an error before any episode).
+pub fn run_model_mapped(
+    set: &LoadedSet,
+    model: &(dyn Classifier + Sync + '_),
+    actions: &[Action],
+    config: &EpisodeConfig,
+) -> Result<Vec<EpisodeResult>> {
+    mapped_policy(model, actions)?;
+    Ok(evaluate(
+        &set.jobs(),
+        |_| mapped_policy(model, actions).unwrap_or_else(|_| classifier_policy(model)),
+        config,
+    )?)
 }
 
 /// The stream of [`EpisodeConfig::seed`] the sampling generators are derived from (apart from the
@@ -172,12 +192,59 @@ pub fn episode_records(set: &LoadedSet, results: &[EpisodeResult]) -> Vec<Episod
                 outcome: r.outcome.name().into(),
                 steps: r.steps,
                 length: r.path_length,
+                optimal_length: r.optimal_length,
                 time_s: r.wall_time.as_secs_f64(),
                 endpoints_m,
                 length_m: frame.map(|f| f.metres(r.path_length)),
             }
         })
         .collect()
+}
+
+/// The name, kind and members a model is reported under: the paper's when it is one of its
+/// learners or votes (whatever its file is called) or `stem` is a spec (`hard_rf+xgb`);
+/// otherwise `stem` and `xgboost` (an imported XGBoost model) or `model`.
+///
+/// ```
+/// use lfdnav::evaluation::model_identity;
+/// // A stem that is a spec names the model; an unknown stem is kept.
+/// let (name, kind, members) = model_identity(None, "soft_rf+ada");
+/// assert_eq!((name.as_str(), kind.as_str(), members), ("RF-ADA", "soft", vec!["rf".to_string(), "ada".into()]));
+/// assert_eq!(model_identity(None, "mine"), ("mine".to_string(), "model".to_string(), vec![]));
+/// ```
+pub fn model_identity(model: Option<&Model>, stem: &str) -> (String, String, Vec<String>) {
+    let spec = model.and_then(spec_of).or_else(|| ModelSpec::parse(&stem.replacen('_', ":", 1)).ok());
+    if let Some(spec) = spec {
+        let members = spec.members().iter().map(|b| b.token().to_string()).collect();
+        return (spec.name(), spec.kind().to_string(), members);
+    }
+    let kind = match model {
+        Some(Model::XgBoost(_)) => "xgboost",
+        _ => "model",
+    };
+    (stem.to_string(), kind.to_string(), vec![])
+}
+
+/// Microseconds per step over all `results`: their wall time over their steps (`None` without
+/// steps). The cost of a policy at run time, the episode step included.
+pub fn us_per_step(results: &[EpisodeResult]) -> Option<f64> {
+    let steps: usize = results.iter().map(|r| r.steps).sum();
+    let time: f64 = results.iter().map(|r| r.wall_time.as_secs_f64()).sum();
+    (steps > 0).then(|| time * 1e6 / steps as f64)
+}
+
+/// The record of one evaluation, what `lfdnav eval --json` prints per model and
+/// `lfdnav.evaluate` returns: [`model_record`] with every episode.
+pub fn evaluation_record(
+    set: &LoadedSet,
+    name: String,
+    kind: &str,
+    members: Vec<String>,
+    results: &[EpisodeResult],
+) -> ModelRecord {
+    let mut record = model_record(name, kind, members, results);
+    record.episodes = Some(episode_records(set, results));
+    record
 }
 
 /// A results entry without training metrics.
@@ -200,6 +267,7 @@ pub fn model_record(
         tr: s.tr,
         te_s: s.te_s,
         tp: s.tp,
+        us_per_step: us_per_step(results),
         outcomes: counts(results),
         tiers: None,
         selection_tr: None,

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-use crate::error::{invalid, Context, Result};
+use crate::error::{Context, Result};
 use crate::ml::ensemble::{VotingClassifier, VotingMode};
 use crate::ml::learner::{fit_learner, LearnerKind};
 use crate::ml::persist::Model;
@@ -52,7 +52,7 @@ pub fn fit_bases(
             let who = learner
                 .map(|b| b.token().to_string())
                 .unwrap_or_else(|| bases.iter().map(|b| b.token()).collect::<Vec<_>>().join("/"));
-            invalid!("--set {key}: no parameter `{key}` for {who}");
+            return Err(crate::Error::setting("set", format!("{key}: no parameter `{key}` for {who}")));
         }
     }
     let mut out = BTreeMap::new();

@@ -53,6 +53,7 @@ pub mod policy;
 pub mod protocols;
 pub mod report;
 pub mod results_md;
+pub mod settings;
 pub mod shipped;
 pub mod sim;
 pub mod spec;

@@ -5,7 +5,7 @@
 //! [`core::io`](crate::core::io), [`MAX_ESTIMATORS`](crate::ml::MAX_ESTIMATORS),
 //! [`MAX_SEEDS`](crate::protocols::seeds::MAX_SEEDS).
 
-use crate::error::{invalid, Result};
+use crate::error::{bad_setting, Result};
 
 /// The most DAgger rounds a run takes (`--iterations`, `--dagger-rounds`).
 pub const MAX_ROUNDS: usize = 1_000;
@@ -22,17 +22,17 @@ pub const MAX_PER_MAP: usize = 10_000;
 /// The most repeats of one noise setting (`robustness --repeats`).
 pub const MAX_REPEATS: usize = 10_000;
 
-/// Fails naming `flag` when `value` exceeds `max`.
+/// Fails naming the setting `setting` (its neutral name) when `value` exceeds `max`.
 ///
 /// ```
 /// use lfdnav::limits::{check_count, MAX_ROUNDS};
-/// assert!(check_count("--iterations", 5, MAX_ROUNDS).is_ok());
-/// let e = check_count("--iterations", 1_000_000_000, MAX_ROUNDS).unwrap_err().to_string();
-/// assert!(e.contains("--iterations") && e.contains("at most 1000"), "{e}");
+/// assert!(check_count("iterations", 5, MAX_ROUNDS).is_ok());
+/// let e = check_count("iterations", 1_000_000_000, MAX_ROUNDS).unwrap_err().to_string();
+/// assert_eq!(e, "iterations 1000000000 is too many: at most 1000");
 /// ```
-pub fn check_count(flag: &str, value: usize, max: usize) -> Result<()> {
+pub fn check_count(setting: &'static str, value: usize, max: usize) -> Result<()> {
     if value > max {
-        invalid!("{flag} {value} is too many: at most {max}");
+        bad_setting!(setting, "{value} is too many: at most {max}");
     }
     Ok(())
 }

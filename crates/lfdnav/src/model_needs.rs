@@ -12,10 +12,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::core::memory::FeatureSet;
 use crate::core::SonarConfig;
-use crate::error::{invalid, Error, Result};
+use crate::error::{invalid, Error, Result, SettingError};
 use crate::ml::persist::{Metadata, Model};
 use crate::ml::Classifier;
 use crate::model_file::{check_policy_model, model_features};
+use crate::settings::sonar_config;
 use crate::N_ACTIONS;
 
 /// What a model needs, as its file records it (`"trained_on":{"sonar_range":10.0,...}`).
@@ -123,14 +124,14 @@ impl ModelNeeds {
 /// use std::path::Path;
 /// let ten = ModelNeeds::new(&SonarConfig::default(), FeatureSet::Paper);
 /// let a = (Path::new("a.json"), ten);
-/// assert_eq!(sonar_for(&[a], None, "--sonar-range").unwrap().max_range, 10.0);
-/// assert_eq!(sonar_for(&[], Some(3.0), "--sonar-range").unwrap().max_range, 3.0);
-/// let e = sonar_for(&[a], Some(3.0), "--sonar-range").unwrap_err().to_string();
-/// assert!(e.contains("a.json: the model was trained with sonar range 10 cells; --sonar-range 3 asked"), "{e}");
+/// assert_eq!(sonar_for(&[a], None).unwrap().max_range, 10.0);
+/// assert_eq!(sonar_for(&[], Some(3.0)).unwrap().max_range, 3.0);
+/// let e = sonar_for(&[a], Some(3.0)).unwrap_err().to_string();
+/// assert!(e.starts_with("sonar_range 3: a.json was trained with sonar range 10 cells"), "{e}");
 /// ```
-pub fn sonar_for(models: &[(&Path, ModelNeeds)], asked: Option<f32>, setting: &str) -> Result<SonarConfig> {
+pub fn sonar_for(models: &[(&Path, ModelNeeds)], asked: Option<f32>) -> Result<SonarConfig> {
     let Some((first, needs)) = models.first() else {
-        return crate::protocols::sonar_config(asked);
+        return sonar_config(asked);
     };
     if let Some((other, o)) = models.iter().find(|(_, o)| o.sonar_range != needs.sonar_range) {
         invalid!(
@@ -142,14 +143,14 @@ pub fn sonar_for(models: &[(&Path, ModelNeeds)], asked: Option<f32>, setting: &s
         );
     }
     if let Some(r) = asked.filter(|&r| r != needs.sonar_range) {
-        invalid!(
-            "{}: the model was trained with sonar range {} cells; {setting} {r} asked (leave {setting} \
-             out to use the model's)",
+        let message = format!(
+            "{r}: {} was trained with sonar range {} cells (leave `sonar_range` out to use the model's)",
             first.display(),
             needs.sonar_range
         );
+        return Err(SettingError::new("sonar_range", message).mentioning(&["sonar_range"]).into());
     }
-    crate::protocols::sonar_config(Some(needs.sonar_range))
+    sonar_config(Some(needs.sonar_range))
 }
 
 /// The needs every member of a vote shares: members trained with other sonar ranges or feature
@@ -256,14 +257,14 @@ mod tests {
     fn sonar_for_models_that_disagree_names_both() {
         let ten = ModelNeeds::new(&SonarConfig::default(), FeatureSet::Paper);
         let five = ModelNeeds { sonar_range: 5.0, ..ten };
-        let e = sonar_for(&[(Path::new("a.json"), ten), (Path::new("b.json"), five)], None, "--sonar-range")
+        let e = sonar_for(&[(Path::new("a.json"), ten), (Path::new("b.json"), five)], None)
             .unwrap_err()
             .to_string();
         assert_eq!(
             e,
             "a.json was trained with sonar range 10 cells and b.json with 5: evaluate them separately"
         );
-        let s = sonar_for(&[(Path::new("b.json"), five)], Some(5.0), "--sonar-range").unwrap();
+        let s = sonar_for(&[(Path::new("b.json"), five)], Some(5.0)).unwrap();
         assert_eq!(s.max_range, 5.0);
         assert_eq!(s.noise_sigma, 0.0);
     }

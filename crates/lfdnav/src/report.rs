@@ -60,6 +60,9 @@ pub struct EpisodeRecord {
     pub steps: usize,
     /// Path length (1 per straight step, √2 per diagonal).
     pub length: f64,
+    /// The A\* expert's optimal path length of the route (`None`: the goal is unreachable).
+    #[serde(default)]
+    pub optimal_length: Option<f64>,
     /// Wall time of the episode, inference included.
     pub time_s: f64,
     /// Start and goal `[sx, sy, gx, gy]` in metres in the map frame (maps with a resolution).
@@ -101,6 +104,10 @@ pub struct ModelRecord {
     pub te_s: Option<f64>,
     /// Mean path length of successful episodes.
     pub tp: Option<f64>,
+    /// Microseconds per step over all the episodes (wall time over steps, the episode step and
+    /// the policy's inference included; [`crate::evaluation::us_per_step`]).
+    #[serde(default)]
+    pub us_per_step: Option<f64>,
     /// Outcome counts.
     pub outcomes: OutcomeCounts,
     /// TR, TE and TP per tier of the episodes (maps whose names name a tier).
@@ -341,6 +348,7 @@ mod tests {
             kind: kind.into(),
             members: vec![],
             fit_s: None,
+            us_per_step: None,
             accuracy: None,
             precision: None,
             recall: None,

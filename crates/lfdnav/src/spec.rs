@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
-use crate::error::{invalid, Context, Result};
+use crate::error::{invalid, Context, Error, Result};
 
 /// One of the paper's four base learners.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -196,6 +196,15 @@ impl ModelSpec {
     }
 }
 
+impl std::str::FromStr for ModelSpec {
+    type Err = crate::Error;
+
+    /// [`ModelSpec::parse`].
+    fn from_str(s: &str) -> Result<Self> {
+        ModelSpec::parse(s)
+    }
+}
+
 impl fmt::Display for ModelSpec {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -223,16 +232,19 @@ impl HyperParams {
     pub fn parse(sets: &[String]) -> Result<Self> {
         let mut entries = Vec::new();
         for s in sets {
-            let (k, v) = s
-                .split_once('=')
-                .context_with(|| format!("--set `{s}`: expected KEY=VALUE, e.g. rf.n_estimators=200"))?;
+            let (k, v) = s.split_once('=').ok_or_else(|| {
+                Error::setting("set", format!("`{s}`: expected KEY=VALUE, e.g. rf.n_estimators=200"))
+            })?;
             let (learner, key) = match k.split_once('.') {
-                Some((l, key)) => (Some(Base::parse(l).context_with(|| format!("--set `{s}`"))?), key),
+                Some((l, key)) => {
+                    let base = Base::parse(l).map_err(|e| Error::setting("set", format!("`{s}`: {e}")))?;
+                    (Some(base), key)
+                }
                 None => (None, k),
             };
             let key = key.trim();
             if key.is_empty() || v.trim().is_empty() {
-                invalid!("--set `{s}`: empty key or value");
+                return Err(Error::setting("set", format!("`{s}`: empty key or value")));
             }
             entries.push((learner, key.to_string(), v.trim().to_string()));
         }

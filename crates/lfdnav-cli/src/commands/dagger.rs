@@ -58,7 +58,7 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
         crate::guard::refuse_replacing_inputs("--out", out, &inputs)?;
     }
     // Written beside --out and swapped in whole at the end: the folder is always one run's.
-    let stage = a.out.as_deref().map(lfdnav_core::io::atomic::Staging::new).transpose()?;
+    let stage = a.out.as_deref().map(lfdnav::core::io::atomic::Staging::new).transpose()?;
     let trained = dagger(&protocol, &Bars::new(a.json))?;
     let rounds = &trained.run.rounds;
     let meta = trained.report(&protocol);
@@ -71,7 +71,7 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
         write_atomic(&dir.join("rounds.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
         write_json(&dir.join("dagger.json"), &meta)?;
         if a.save_data {
-            lfdnav_core::demos::write_demos_csv(&dir.join("data.csv"), &trained.run.data.rows)?;
+            lfdnav::core::demos::write_demos_csv(&dir.join("data.csv"), &trained.run.data.rows)?;
         }
         let xs: Vec<f64> = rounds.iter().map(|r| r.round as f64).collect();
         let series = [

@@ -3,10 +3,10 @@
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
+use lfdnav::core::demos::write_demos_csv;
+use lfdnav::core::Action;
 use lfdnav::dataset::action_counts;
 use lfdnav::shipped::ShippedSet;
-use lfdnav_core::demos::write_demos_csv;
-use lfdnav_core::Action;
 
 use crate::args::DemosArgs;
 use crate::config::{demo_options, map_options, map_set, sonar_config};
@@ -15,10 +15,10 @@ use crate::output::{out, outln, print_json, Table};
 /// Runs `lfdnav demos`.
 pub fn run(a: DemosArgs) -> Result<ExitCode> {
     let t0 = std::time::Instant::now();
-    let options = map_options(&a.robot)?;
+    let options = map_options(&a.robot);
     crate::guard::check_file_out("--out", &a.out)?;
     let routes_file =
-        a.routes.clone().or_else(|| a.maps.as_ref().map(|m| m.join(lfdnav_core::mapset::ROUTES_FILE)));
+        a.routes.clone().or_else(|| a.maps.as_ref().map(|m| m.join(lfdnav::core::mapset::ROUTES_FILE)));
     if let Some(r) = &routes_file {
         crate::guard::refuse_overwriting_inputs("--out", &a.out, &[("routes file", r)])?;
     }

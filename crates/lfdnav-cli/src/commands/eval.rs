@@ -5,22 +5,21 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
-use lfdnav_core::episode::{EpisodeConfig, EpisodeResult};
-use lfdnav_core::render::{write_render_png, RenderOptions, Trajectory, EXPERT_COLOUR, POLICY_COLOUR};
-use lfdnav_core::resample::{factor_between, fine_cell};
-use lfdnav_core::robotmap::RobotMap;
+use lfdnav::core::episode::{EpisodeConfig, EpisodeResult};
+use lfdnav::core::render::{write_render_png, RenderOptions, Trajectory, EXPERT_COLOUR, POLICY_COLOUR};
+use lfdnav::core::resample::{factor_between, fine_cell};
+use lfdnav::core::robotmap::RobotMap;
 
 use crate::args::EvalArgs;
 use lfdnav::evaluation::{
-    episode_records, model_record, run_baseline, run_expert, run_model, run_model_sampled, scores,
+    evaluation_record, model_identity, run_baseline, run_expert, run_model, run_model_sampled, scores,
 };
 use lfdnav::loaded::LoadedSet;
-use lfdnav::model_file::{load_policy_model, spec_of};
+use lfdnav::model_file::load_policy_model;
 use lfdnav::model_needs::sonar_for;
 use lfdnav::policy::ActionSampling;
 use lfdnav::report::{ModelRecord, Scores};
 use lfdnav::shipped::ShippedSet;
-use lfdnav::spec::ModelSpec;
 
 use crate::config::{map_options, map_set};
 use crate::output::{fmt_f, out, outln, print_json, Table};
@@ -45,21 +44,10 @@ pub fn model_files(path: &Path) -> Result<Vec<PathBuf>> {
     }
 }
 
-/// Name, kind and members for a model file: the paper's when the model is one of its learners or
-/// votes (whatever the file is called) or its stem is a spec (`hard_rf+xgb`); otherwise the stem
-/// and `xgboost` (an imported XGBoost model) or `model`.
-fn describe(path: &Path, model: &lfdnav_ml::persist::Model) -> (String, String, Vec<String>) {
+/// Name, kind and members for a model file ([`model_identity`] of its stem).
+fn describe(path: &Path, model: &lfdnav::ml::persist::Model) -> (String, String, Vec<String>) {
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let spec = spec_of(model).or_else(|| ModelSpec::parse(&stem.replacen('_', ":", 1)).ok());
-    if let Some(spec) = spec {
-        let members = spec.members().iter().map(|b| b.token().to_string()).collect();
-        return (spec.name(), spec.kind().to_string(), members);
-    }
-    let kind = match model {
-        lfdnav_ml::persist::Model::XgBoost(_) => "xgboost",
-        _ => "model",
-    };
-    (stem, kind.to_string(), vec![])
+    model_identity(Some(model), &stem)
 }
 
 /// Writes one PNG per episode: the policy's trajectory and the expert's, on the evaluated map
@@ -101,7 +89,7 @@ fn render(
             };
             let k = factor_between(cf, ff).with_context(|| format!("--render-on: map {map}"))?;
             let h = fine.map.height();
-            let up = |cells: Vec<lfdnav_core::Cell>| {
+            let up = |cells: Vec<lfdnav::core::Cell>| {
                 cells.into_iter().map(|c| fine_cell(c, h, k)).collect::<Vec<_>>()
             };
             write_render_png(
@@ -162,7 +150,7 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
         crate::guard::refuse_replacing_inputs("--render", r, &inputs)?;
     }
     // The renders are written beside --render and swapped in whole at the end.
-    let stage = a.render.as_deref().map(lfdnav_core::io::atomic::Staging::new).transpose()?;
+    let stage = a.render.as_deref().map(lfdnav::core::io::atomic::Staging::new).transpose()?;
     let sampling = a.sample_temperature.map(|t| ActionSampling::new(t, a.sample_floor)).transpose()?;
     let files = if a.policy.is_some() { vec![] } else { model_files(&a.model)? };
     let (mut models, mut needs) = (Vec::new(), Vec::new());
@@ -172,16 +160,16 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
         needs.push((f.as_path(), p.needs));
     }
     // The sonar range the models were trained with (a `--sonar-range` may only repeat it).
-    let sonar = sonar_for(&needs, a.world.sonar_range, "--sonar-range")?;
+    let sonar = sonar_for(&needs, a.world.sonar_range)?;
     let set = map_set(
         a.maps.as_deref(),
         a.routes.as_deref(),
         ShippedSet::Validation,
         sonar,
-        &map_options(&a.robot)?,
+        &map_options(&a.robot),
     )?;
     let fine = match &a.render_on {
-        Some(p) => Some(RobotMap::load(p, &map_options(&a.robot)?)?),
+        Some(p) => Some(RobotMap::load(p, &map_options(&a.robot))?),
         None => None,
     };
     let config = EpisodeConfig { seed: a.seed, ..EpisodeConfig::default() };
@@ -190,9 +178,7 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
         if let Some(stage) = &stage {
             render(stage.path(), &name, &set, &results, &expert, fine.as_ref())?;
         }
-        let mut rec = model_record(name, &kind, members, &results);
-        rec.episodes = Some(episode_records(&set, &results));
-        anyhow::Ok(rec)
+        anyhow::Ok(evaluation_record(&set, name, &kind, members, &results))
     };
     let mut records = Vec::new();
     if let Some(b) = a.policy {

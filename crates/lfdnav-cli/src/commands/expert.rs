@@ -3,9 +3,9 @@
 use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
-use lfdnav_core::expert::{AStar, StepGraph};
-use lfdnav_core::robotmap::RobotMap;
-use lfdnav_core::Cell;
+use lfdnav::core::expert::{AStar, StepGraph};
+use lfdnav::core::robotmap::RobotMap;
+use lfdnav::core::Cell;
 use serde::Serialize;
 
 use crate::args::ExpertArgs;
@@ -74,12 +74,12 @@ fn endpoint(map: &RobotMap, cells: Option<&String>, metres: Option<&String>, fla
 
 /// Runs `lfdnav expert`.
 pub fn run(a: ExpertArgs) -> Result<ExitCode> {
-    let map = RobotMap::load(&a.map, &map_options(&a.robot)?)?;
+    let map = RobotMap::load(&a.map, &map_options(&a.robot))?;
     let grid = &map.space;
     let graph = StepGraph::new(grid);
     let mut search = AStar::new();
     if let Some(scen) = &a.scen {
-        let entries = lfdnav_core::io::movingai::read_scen(scen)?;
+        let entries = lfdnav::core::io::movingai::read_scen(scen)?;
         let mut reports = Vec::with_capacity(entries.len());
         let mut mismatches = 0;
         for (i, q) in entries.iter().enumerate() {

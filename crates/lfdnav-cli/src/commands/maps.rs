@@ -3,9 +3,9 @@
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
-use lfdnav_core::render::{write_render_png, RenderOptions};
-use lfdnav_core::robotmap::RobotMap;
-use lfdnav_core::routes::{read_routes, read_routes_numbered};
+use lfdnav::core::render::{write_render_png, RenderOptions};
+use lfdnav::core::robotmap::RobotMap;
+use lfdnav::core::routes::{read_routes, read_routes_numbered};
 
 use crate::args::MapsCommand;
 use crate::config::map_options;
@@ -14,15 +14,17 @@ use crate::output::{outln, print_json};
 /// Runs a `maps` subcommand.
 pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
     match cmd {
-        MapsCommand::Generate { out, seed, train_maps, train_routes, json } => {
+        MapsCommand::Generate { out, seed, size, train_maps, train_routes, json } => {
             anyhow::ensure!(train_maps >= 1, "--train-maps must be at least 1");
             anyhow::ensure!(train_routes >= 1, "--train-routes must be at least 1");
-            let config = lfdnav_core::shipped::ShippedConfig {
+            let sized = lfdnav::core::shipped::ShippedConfig::sized(size)
+                .with_context(|| format!("--size {size}"))?;
+            let config = lfdnav::core::shipped::ShippedConfig {
                 train_maps_per_category: train_maps,
                 routes_per_train_map: train_routes,
-                ..Default::default()
+                ..sized
             };
-            let files = lfdnav_core::shipped::write_shipped_maps_with(&out, seed, &config)
+            let files = lfdnav::core::shipped::write_shipped_maps_with(&out, seed, &config)
                 .with_context(|| format!("cannot generate maps into {}", out.display()))?;
             if json {
                 let count = |folder: &str, ext: &str| {
@@ -32,12 +34,13 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
                         .count()
                 };
                 let routes = |folder: &str| -> Result<usize> {
-                    let path = out.join(folder).join(lfdnav_core::mapset::ROUTES_FILE);
+                    let path = out.join(folder).join(lfdnav::core::mapset::ROUTES_FILE);
                     Ok(read_routes(&path)?.len())
                 };
                 print_json(&serde_json::json!({
                     "out": out,
                     "seed": seed,
+                    "size": size,
                     "files": files,
                     "validation": {"maps": count("validation", "png"), "routes": routes("validation")?},
                     "train": {"maps": count("train", "png"), "routes": routes("train")?},
@@ -48,7 +51,7 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         MapsCommand::Resample { map, cell_size, out, routes, routes_out, json } => {
-            let size: lfdnav_core::Length =
+            let size: lfdnav::core::Length =
                 cell_size.parse().map_err(|e| anyhow::anyhow!("--cell-size {cell_size}: {e}"))?;
             crate::guard::check_file_out("--out", &out)?;
             crate::guard::refuse_overwriting_inputs("--out", &out, &[("--map", &map)])?;
@@ -58,13 +61,13 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
                 inputs.extend(routes.as_deref().map(|r| ("--routes", r)));
                 crate::guard::refuse_overwriting_inputs("--routes-out", ro, &inputs)?;
             }
-            let r = lfdnav_core::resample::resample_map_file(&map, size, &out)?;
+            let r = lfdnav::core::resample::resample_map_file(&map, size, &out)?;
             let coarse_name = out.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
             let mut n_routes = None;
             if let (Some(routes), Some(routes_out)) = (&routes, &routes_out) {
                 let fine = RobotMap::load(&map, &Default::default())?;
                 let fine_name = map.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-                let records = lfdnav_core::resample::resample_routes(
+                let records = lfdnav::core::resample::resample_routes(
                     routes,
                     &fine_name,
                     fine.frame.as_ref(),
@@ -72,7 +75,7 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
                     r.factor,
                     &coarse_name,
                 )?;
-                lfdnav_core::routes::write_routes(routes_out, &records)?;
+                lfdnav::core::routes::write_routes(routes_out, &records)?;
                 n_routes = Some(records.len());
             }
             let c = &r.coarse;
@@ -105,7 +108,7 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         MapsCommand::Show { map, routes, out, scale, robot, seed: _, json } => {
-            let options = map_options(&robot)?;
+            let options = map_options(&robot);
             let loaded = RobotMap::load(&map, &options)?;
             let grid = &loaded.map;
             let out = out.unwrap_or_else(|| map.with_extension("render.png"));
@@ -125,7 +128,7 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
                     row.resolve(loaded.frame.as_ref(), r)?;
                     let route = row.record.route;
                     endpoints.push((route.start, route.goal));
-                    let path = lfdnav_core::astar(&loaded.space, route.start, route.goal);
+                    let path = lfdnav::core::astar(&loaded.space, route.start, route.goal);
                     drawn.push(serde_json::json!({
                         "sx": route.start.x, "sy": route.start.y,
                         "gx": route.goal.x, "gy": route.goal.y,
@@ -133,9 +136,9 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
                         "optimal_length_m": loaded.frame.zip(path.as_ref()).map(|(f, p)| f.metres(p.length)),
                     }));
                     if let Some(p) = path {
-                        trajectories.push(lfdnav_core::render::Trajectory::new(
+                        trajectories.push(lfdnav::core::render::Trajectory::new(
                             p.cells,
-                            lfdnav_core::render::EXPERT_COLOUR,
+                            lfdnav::core::render::EXPERT_COLOUR,
                             "",
                         ));
                     }

@@ -4,7 +4,7 @@ use std::io::Write;
 use std::process::ExitCode;
 
 use anyhow::Result;
-use lfdnav_ml::{Classifier, FeaturesView};
+use lfdnav::ml::{Classifier, FeaturesView};
 
 use crate::args::PredictArgs;
 use crate::output::write_atomic;

@@ -5,10 +5,10 @@
 use std::process::ExitCode;
 
 use anyhow::Result;
-use lfdnav::protocols::robustness::{points_csv, robustness, RobustnessProtocol};
+use lfdnav::protocols::robustness::{points_csv, robustness};
 
 use crate::args::RobustnessArgs;
-use crate::config::dagger_protocol;
+use crate::config::robustness_protocol;
 use crate::output::{fmt_f, out, outln, print_json, write_atomic, Table};
 use crate::plots::{lines, Series};
 use crate::progress::Bars;
@@ -19,15 +19,9 @@ pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
     let inputs: Vec<(&str, &std::path::Path)> = a.models.iter().map(|m| ("--models", m.as_path())).collect();
     crate::guard::refuse_replacing_inputs("--out", &a.out, &inputs)?;
     // Written beside --out and swapped in whole at the end: the folder is always one run's.
-    let stage = lfdnav_core::io::atomic::Staging::new(&a.out)?;
+    let stage = lfdnav::core::io::atomic::Staging::new(&a.out)?;
     let dir = stage.path();
-    let protocol = RobustnessProtocol {
-        models: a.models.clone(),
-        sigmas: a.sigmas.clone(),
-        slips: a.slips.clone(),
-        repeats: a.repeats,
-        train: dagger_protocol(&a.train, &a.world, a.seed)?,
-    };
+    let protocol = robustness_protocol(&a)?;
     let report = robustness(&protocol, &Bars::new(a.json))?;
     let points = &report.points;
     let csv = points_csv(points);

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{bail, Result};
-use lfdnav_core::memory::FeatureSet;
-use lfdnav_ml::synth::train_test_split;
+use lfdnav::core::memory::FeatureSet;
+use lfdnav::ml::synth::train_test_split;
 
 use crate::args::TrainArgs;
 use crate::config::sonar_config;
@@ -28,7 +28,7 @@ pub fn run(a: TrainArgs) -> Result<ExitCode> {
     if !(0.0 < a.test_fraction && a.test_fraction < 1.0) {
         bail!("--test-fraction must lie strictly between 0 and 1, not {}", a.test_fraction);
     }
-    let set: FeatureSet = a.features.parse()?;
+    let set: FeatureSet = a.features;
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from(if a.all { "models" } else { "model.json" }));
     if a.all {
         crate::guard::check_dir_out("--out", &out)?;

@@ -10,10 +10,9 @@ use anyhow::Result;
 use lfdnav::core::episode::EpisodeResult;
 use lfdnav::core::episode::Summary;
 use lfdnav::core::render::{write_render_png, RenderOptions, Trajectory, EXPERT_COLOUR, POLICY_COLOUR};
-use lfdnav::protocols::unseen::{unseen, Failure, UnseenProtocol};
+use lfdnav::protocols::unseen::{unseen, Failure};
 
 use crate::args::UnseenArgs;
-use crate::config::dagger_protocol;
 use crate::output::{fmt_f, out, outln, print_json, write_atomic, Table};
 use crate::plots::{grouped_bars, Series};
 use crate::progress::Bars;
@@ -75,16 +74,9 @@ pub fn run(a: UnseenArgs) -> Result<ExitCode> {
     inputs.extend(a.movingai.as_deref().map(|m| ("--movingai", m)));
     crate::guard::refuse_replacing_inputs("--out", &a.out, &inputs)?;
     // Written beside --out and swapped in whole at the end: the folder is always one run's.
-    let stage = lfdnav_core::io::atomic::Staging::new(&a.out)?;
+    let stage = lfdnav::core::io::atomic::Staging::new(&a.out)?;
     let dir = stage.path();
-    let protocol = UnseenProtocol {
-        models: a.models.clone(),
-        maps_per_family: a.maps_per_family,
-        routes_per_map: a.routes_per_map,
-        movingai: a.movingai.clone(),
-        queries_per_map: a.queries_per_map,
-        train: dagger_protocol(&a.train, &a.world, a.seed)?,
-    };
+    let protocol = crate::config::unseen_protocol(&a)?;
     let run = unseen(&protocol, &Bars::new(a.json))?;
     let (rows, map_rows) = (&run.rows, &run.maps);
     let mut rendered = Vec::new();

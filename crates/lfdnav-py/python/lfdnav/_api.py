@@ -107,12 +107,14 @@ def evaluate(policy: Any, maps: Any = None, routes: Any = None, *, seed: int = 0
     the ``n`` episodes still running; it must return one integer action index 0..7 per row. The
     outcomes and paths equal those of driving the episodes one at a time.
 
-    Returns a dict: ``tr`` (success rate, %), ``te_s`` (mean wall time of successful episodes, s;
-    in lock-step an episode's share of each step it took part in), ``tp`` (mean path length of
-    successful episodes, cells) — ``None`` without successes —, ``episodes``, ``successes``,
-    ``collisions``, ``loops``, ``step_limits`` and ``outcomes``, one dict per episode (``map``,
-    ``start``, ``goal``, ``outcome``, ``steps``, ``path_length``, ``optimal_length``,
-    ``wall_time_s``).
+    Returns the record ``lfdnav eval --json`` prints for each model, as a dict: ``name``,
+    ``kind`` and ``members`` (the paper's name of a native model, ``"policy"``/``"python"`` for a
+    Python one), ``tr`` (success rate, %), ``te_s`` (mean wall time of successful episodes, s; in
+    lock-step an episode's share of each step it took part in), ``tp`` (mean path length of
+    successful episodes, cells) — ``None`` without successes —, ``us_per_step`` (microseconds
+    per step over all episodes), ``outcomes`` (counts: ``success``, ``collision``, ``loop``,
+    ``step_limit``) and ``episodes``, one dict per episode (``map``, ``sx``, ``sy``, ``gx``,
+    ``gy``, ``outcome``, ``steps``, ``length``, ``optimal_length``, ``time_s``).
     """
     ms = as_mapset(maps, routes)
     native, actions = _native_of(policy)

@@ -13,9 +13,11 @@ use crate::core::dagger::{
 use crate::core::demos::DemoRow;
 use crate::core::episode::{EpisodeConfig, Policy, Summary};
 use crate::core::memory::FeatureSet;
+use crate::core::robotmap::MapOptions;
 use crate::core::SonarConfig;
+use crate::core::{Length, UnknownCells};
 use crate::dataset::rows_dataset;
-use crate::error::{invalid, Context, Error, Result};
+use crate::error::{bad_setting, Error, Result, SettingError};
 use crate::evaluation::run_model;
 use crate::fit::{compose, fit_bases};
 use crate::loaded::LoadedSet;
@@ -23,22 +25,25 @@ use crate::ml::persist::Model;
 use crate::model_file::load_policy_model;
 use crate::model_needs::{sonar_for, ModelNeeds};
 use crate::policy::classifier_policy;
-use crate::protocols::{load_set, sonar_config, Progress};
+use crate::protocols::{load_set, Progress};
+use crate::settings::sonar_config;
 use crate::shipped::ShippedSet;
-use crate::spec::{HyperParams, ModelSpec};
+use crate::spec::{Base, HyperParams, ModelSpec};
 
 /// `lfdnav dagger`'s configuration: the model, its hyper-parameters, rounds, β schedule,
 /// rollouts, maps, sonar range and seed. The field names and defaults are those of the flags.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DaggerProtocol {
-    /// Model spec: `rf`, `xgb`, `ada`, `bag`, or a vote such as `soft:rf+xgb`.
-    pub model: String,
+    /// The model: `rf`, `xgb`, `ada`, `bag`, or a vote such as `soft:rf+xgb`.
+    #[serde(with = "crate::settings::text")]
+    pub model: ModelSpec,
     /// DAgger rounds after behaviour cloning (round 0).
     pub iterations: usize,
     /// β schedule (probability that the expert's action is executed): `constant:P`, `linear`,
     /// `exp:P`.
-    pub beta_schedule: String,
+    #[serde(with = "crate::settings::text")]
+    pub beta_schedule: BetaSchedule,
     /// Hyper-parameters, `key=value` or `learner.key=value`.
     pub set: Vec<String>,
     /// Actuation slip during the training rollouts of rounds ≥ 1 (validation runs without).
@@ -52,18 +57,19 @@ pub struct DaggerProtocol {
     pub fresh_routes: usize,
     /// Narrow maps added to the fresh maps each round ≥ 1 (needs `fresh_maps`).
     pub fresh_narrow: usize,
-    /// Feature set the policy learns on: `paper` or `memory`.
-    pub features: String,
+    /// Feature set the policy learns on.
+    pub features: FeatureSet,
     /// Folder holding `train/` and `validation/` (`None`: the shipped sets).
     pub maps: Option<PathBuf>,
     /// Maximum sonar range in cells (`None`: the default, 10).
     pub sonar_range: Option<f32>,
     /// The robot's radius on the `maps` folder's maps: cells (`2.5`), or metres on maps with a
-    /// resolution (`0.105m`); `0` is the point robot (see [`super::map_options`]).
-    #[serde(deserialize_with = "super::radius_text")]
-    pub robot_radius: String,
+    /// resolution (`0.105m`); `0` is the point robot.
+    #[serde(with = "crate::settings::length")]
+    pub robot_radius: Length,
     /// Unknown cells of ROS maps in `maps`: `blocked` or `free`.
-    pub unknown: String,
+    #[serde(with = "crate::settings::text")]
+    pub unknown: UnknownCells,
     /// Seed of the learners, the mixture coins and the episodes.
     pub seed: u64,
 }
@@ -71,20 +77,20 @@ pub struct DaggerProtocol {
 impl Default for DaggerProtocol {
     fn default() -> Self {
         DaggerProtocol {
-            model: "rf".into(),
+            model: ModelSpec::Base(Base::Rf),
             iterations: DEFAULT_ITERATIONS,
-            beta_schedule: DEFAULT_BETA.to_string(),
+            beta_schedule: DEFAULT_BETA,
             set: Vec::new(),
             rollout_slip: 0.0,
             rollout_sigma: 0.0,
             fresh_maps: DEFAULT_FRESH_MAPS,
             fresh_routes: DEFAULT_FRESH_ROUTES,
             fresh_narrow: 0,
-            features: "paper".into(),
+            features: FeatureSet::Paper,
             maps: None,
             sonar_range: None,
-            robot_radius: "0".into(),
-            unknown: "blocked".into(),
+            robot_radius: Length::default(),
+            unknown: UnknownCells::default(),
             seed: 0,
         }
     }
@@ -178,53 +184,58 @@ impl Trained {
 
 impl DaggerProtocol {
     /// Checks the settings that need no maps (so that a bad one fails before any loading) and
-    /// returns the parsed hyper-parameters, β schedule and feature set.
-    pub fn check(&self) -> Result<(HyperParams, BetaSchedule, FeatureSet)> {
+    /// returns the parsed hyper-parameters.
+    pub fn check(&self) -> Result<HyperParams> {
         let t = self;
         let hyper = HyperParams::parse(&t.set)?;
-        let beta: BetaSchedule = t.beta_schedule.parse().context_with(|| "--beta-schedule")?;
-        let features: FeatureSet = t.features.parse().context_with(|| "--features")?;
+        t.beta_schedule
+            .check()
+            .map_err(|e| Error::setting("beta_schedule", format!("{}: {e}", t.beta_schedule)))?;
         use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_PER_MAP, MAX_ROUNDS};
-        check_count("--iterations", t.iterations, MAX_ROUNDS)?;
-        check_count("--fresh-maps", t.fresh_maps, MAX_GENERATED_MAPS)?;
-        check_count("--fresh-narrow", t.fresh_narrow, MAX_GENERATED_MAPS)?;
-        check_count("--fresh-routes", t.fresh_routes, MAX_PER_MAP)?;
+        check_count("iterations", t.iterations, MAX_ROUNDS)?;
+        check_count("fresh_maps", t.fresh_maps, MAX_GENERATED_MAPS)?;
+        check_count("fresh_narrow", t.fresh_narrow, MAX_GENERATED_MAPS)?;
+        check_count("fresh_routes", t.fresh_routes, MAX_PER_MAP)?;
         if t.fresh_maps > 0 && t.fresh_routes == 0 {
-            invalid!("--fresh-routes must be at least 1");
+            bad_setting!("fresh_routes", "must be at least 1");
         }
         if t.fresh_narrow > 0 && t.fresh_maps == 0 {
-            invalid!(
-                "--fresh-narrow {} needs --fresh-maps K (K ≥ 1): the narrow maps are added to the fresh maps",
-                t.fresh_narrow
-            );
+            return Err(SettingError::new(
+                "fresh_narrow",
+                format!(
+                    "{} needs `fresh_maps` at least 1: the narrow maps are added to the fresh maps",
+                    t.fresh_narrow
+                ),
+            )
+            .mentioning(&["fresh_maps"])
+            .into());
         }
-        for (name, v) in [("--rollout-slip", t.rollout_slip), ("--rollout-sigma", t.rollout_sigma)] {
+        for (name, v) in [("rollout_slip", t.rollout_slip), ("rollout_sigma", t.rollout_sigma)] {
             if !(0.0..=1.0).contains(&v) {
-                invalid!("{name} must be a number in 0..=1, got {v}");
+                bad_setting!(name, "must be a number in 0..=1, got {v}");
             }
         }
-        Ok((hyper, beta, features))
+        Ok(hyper)
     }
 
     /// The robot and map reading of `robot_radius` and `unknown`.
-    pub fn map_options(&self) -> Result<crate::core::robotmap::MapOptions> {
-        super::map_options(&self.robot_radius, &self.unknown)
+    pub fn map_options(&self) -> MapOptions {
+        MapOptions { robot_radius: self.robot_radius, unknown: self.unknown }
     }
 }
 
 /// Trains `protocol.train.model` by DAgger on the training maps, scoring each round on the
 /// validation maps.
 pub fn dagger(protocol: &DaggerProtocol, progress: &dyn Progress) -> Result<Trained> {
-    let spec = ModelSpec::parse(&protocol.model)?;
     protocol.check()?;
     let sonar = sonar_config(protocol.sonar_range)?;
     let maps = protocol.maps.as_deref();
-    let options = protocol.map_options()?;
+    let options = protocol.map_options();
     let r = options.robot_radius;
-    check_fresh_maps_radius(&r, r.is_zero(), protocol.fresh_maps, "--fresh-maps")?;
+    check_fresh_maps_radius(&r, r.is_zero(), protocol.fresh_maps, "fresh_maps")?;
     let train_set = load_set(maps, ShippedSet::Train, sonar, &options)?;
     let val = load_set(maps, ShippedSet::Validation, sonar, &options)?;
-    train_loaded(spec, protocol, &train_set, &val, None, progress)
+    train_loaded(protocol.model.clone(), protocol, &train_set, &val, None, progress)
 }
 
 /// [`dagger`] on map sets already loaded (with the same sonar model): DAgger of `spec` with the
@@ -241,9 +252,10 @@ pub fn train_loaded(
     progress: &dyn Progress,
 ) -> Result<Trained> {
     let seed = t.seed;
-    let (hyper, beta, features) = t.check()?;
+    let hyper = t.check()?;
+    let (beta, features) = (t.beta_schedule, t.features);
     let robot_radius = train_set.worlds.iter().map(|w| w.robot_radius()).fold(0.0, f64::max);
-    check_fresh_maps_radius(&robot_radius, robot_radius == 0.0, t.fresh_maps, "--fresh-maps")?;
+    check_fresh_maps_radius(&robot_radius, robot_radius == 0.0, t.fresh_maps, "fresh_maps")?;
     let sonar = train_set.sonar();
     let config = DaggerConfig {
         iterations: t.iterations,
@@ -290,17 +302,22 @@ pub fn train_loaded(
 }
 
 /// The fresh maps DAgger generates are the paper's, one cell per robot: a robot radius (shown
-/// as `radius`, zero when `is_zero`) needs them off (`flag` 0).
+/// as `radius`, zero when `is_zero`) needs them off (the setting `fresh_maps` 0).
 pub(crate) fn check_fresh_maps_radius(
     radius: &dyn std::fmt::Display,
     is_zero: bool,
     fresh_maps: usize,
-    flag: &str,
+    fresh_maps_setting: &'static str,
 ) -> Result<()> {
     if !is_zero && fresh_maps > 0 {
-        invalid!(
-            "--robot-radius {radius}: the fresh maps of DAgger are the paper's, one cell per robot; add {flag} 0 to roll out on the training routes"
-        );
+        return Err(SettingError::new(
+            "robot_radius",
+            format!(
+                "{radius}: the fresh maps of DAgger are the paper's, one cell per robot; set `{fresh_maps_setting}` to 0 to roll out on the training routes"
+            ),
+        )
+        .mentioning(&[fresh_maps_setting])
+        .into());
     }
     Ok(())
 }
@@ -340,11 +357,7 @@ pub fn load_or_train(
     let (bc_path, dagger_path) = (dir.join("bc.json"), dir.join("model.json"));
     let (bc, da) = (load_policy_model(&bc_path)?, load_policy_model(&dagger_path)?);
     let sonar = if bc.recorded && da.recorded {
-        sonar_for(
-            &[(bc_path.as_path(), bc.needs), (dagger_path.as_path(), da.needs)],
-            protocol.sonar_range,
-            "--sonar-range",
-        )?
+        sonar_for(&[(bc_path.as_path(), bc.needs), (dagger_path.as_path(), da.needs)], protocol.sonar_range)?
     } else {
         // Files written before models recorded their range: the one of `dagger.json`.
         let mut range = protocol.sonar_range;
@@ -427,7 +440,13 @@ mod tests {
     #[test]
     fn settings_read_from_json_with_defaults_and_refuse_unknown_keys() {
         let p: DaggerProtocol = serde_json::from_str(r#"{"model": "xgb", "seed": 3}"#).unwrap();
-        assert_eq!((p.model.as_str(), p.seed, p.iterations), ("xgb", 3, DEFAULT_ITERATIONS));
+        assert_eq!((p.model.to_string().as_str(), p.seed, p.iterations), ("xgb", 3, DEFAULT_ITERATIONS));
+        let e = serde_json::from_str::<DaggerProtocol>(r#"{"beta_schedule": "sigmoid"}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("sigmoid"), "{e}");
+        let e = serde_json::from_str::<DaggerProtocol>(r#"{"features": "both"}"#).unwrap_err().to_string();
+        assert!(e.contains("both"), "{e}");
         let e = serde_json::from_str::<DaggerProtocol>(r#"{"iteratons": 2}"#).unwrap_err().to_string();
         assert!(e.contains("iteratons"), "{e}");
     }
@@ -436,20 +455,43 @@ mod tests {
     fn robot_radius_reads_as_text_or_as_a_number_of_cells() {
         for (json, radius) in [(r#"{"robot_radius": 2.5}"#, "2.5"), (r#"{"robot_radius": "0.1m"}"#, "0.1m")] {
             let p: DaggerProtocol = serde_json::from_str(json).unwrap();
-            assert_eq!(p.robot_radius, radius);
-            p.map_options().unwrap();
+            assert_eq!(p.robot_radius.to_string(), radius);
+            assert_eq!(p.map_options().robot_radius, p.robot_radius);
         }
         assert!(serde_json::from_str::<DaggerProtocol>(r#"{"robot_radius": [1]}"#).is_err());
     }
 
     #[test]
     fn a_robot_radius_is_refused_on_the_shipped_maps_and_with_fresh_maps() {
-        let p = DaggerProtocol { robot_radius: "1".into(), fresh_maps: 0, ..DaggerProtocol::default() };
+        let p =
+            DaggerProtocol { robot_radius: Length::Cells(1.0), fresh_maps: 0, ..DaggerProtocol::default() };
         let e = dagger(&p, &crate::protocols::NoProgress).err().unwrap().to_string();
-        assert!(e.contains("the shipped maps are the paper's"), "{e}");
-        let e = check_fresh_maps_radius(&"1", false, 20, "--fresh-maps").unwrap_err().to_string();
-        assert!(e.contains("--fresh-maps 0"), "{e}");
-        check_fresh_maps_radius(&"0", true, 20, "--fresh-maps").unwrap();
-        check_fresh_maps_radius(&"1", false, 0, "--fresh-maps").unwrap();
+        assert!(e.contains("robot_radius 1: the shipped maps are the paper's"), "{e}");
+        let e = check_fresh_maps_radius(&"1", false, 20, "fresh_maps").unwrap_err();
+        let flag = |n: &str| format!("--{}", n.replace('_', "-"));
+        assert!(
+            e.render(&flag).contains("--robot-radius 1: the fresh maps")
+                && e.render(&flag).contains("`--fresh-maps` to 0"),
+            "{e}"
+        );
+        check_fresh_maps_radius(&"0", true, 20, "fresh_maps").unwrap();
+        check_fresh_maps_radius(&"1", false, 0, "fresh_maps").unwrap();
+    }
+
+    #[test]
+    fn check_errors_name_the_setting() {
+        let bad = |p: DaggerProtocol| p.check().unwrap_err();
+        let e = bad(DaggerProtocol { iterations: 5_000, ..DaggerProtocol::default() });
+        assert!(matches!(&e, Error::Setting(s) if s.setting == "iterations"), "{e}");
+        let e = bad(DaggerProtocol { fresh_narrow: 2, fresh_maps: 0, ..DaggerProtocol::default() });
+        assert_eq!(
+            e.to_string(),
+            "fresh_narrow 2 needs `fresh_maps` at least 1: the narrow maps are added to the fresh maps"
+        );
+        let e = bad(DaggerProtocol { rollout_slip: 2.0, ..DaggerProtocol::default() });
+        assert!(e.to_string().starts_with("rollout_slip "), "{e}");
+        let e =
+            bad(DaggerProtocol { beta_schedule: BetaSchedule::Constant(2.0), ..DaggerProtocol::default() });
+        assert!(e.to_string().starts_with("beta_schedule constant:2"), "{e}");
     }
 }

@@ -13,8 +13,8 @@
 use std::path::{Path, PathBuf};
 
 use crate::core::robotmap::MapOptions;
-use crate::core::SonarConfig;
-use crate::error::{invalid, Context, Result};
+use crate::core::{Length, SonarConfig};
+use crate::error::{Error, Result, SettingError};
 use crate::loaded::LoadedSet;
 use crate::shipped::ShippedSet;
 
@@ -42,63 +42,32 @@ pub struct NoProgress;
 
 impl Progress for NoProgress {}
 
-/// The sonar model of a protocol: the default one with `range` as its maximum range when given.
-pub fn sonar_config(range: Option<f32>) -> Result<SonarConfig> {
-    let mut s = SonarConfig::default();
-    if let Some(r) = range {
-        s.max_range = r;
-    }
-    s.check().context_with(|| "--sonar-range")?;
-    Ok(s)
-}
-
-/// The robot and map reading of a protocol's `robot_radius` (cells, `2.5`, or metres on maps
-/// with a resolution, `0.105m`) and `unknown` (`blocked` or `free`) settings.
-///
-/// ```
-/// use lfdnav::core::Length;
-/// let o = lfdnav::protocols::map_options("0.2m", "free").unwrap();
-/// assert_eq!(o.robot_radius, Length::Metres(0.2));
-/// assert!(lfdnav::protocols::map_options("-1", "blocked").unwrap_err().to_string().contains("--robot-radius"));
-/// assert!(lfdnav::protocols::map_options("0", "maybe").unwrap_err().to_string().contains("--unknown"));
-/// ```
-pub fn map_options(robot_radius: &str, unknown: &str) -> Result<MapOptions> {
-    Ok(MapOptions {
-        robot_radius: robot_radius.parse().context_with(|| format!("--robot-radius {robot_radius}"))?,
-        unknown: unknown.parse().context_with(|| "--unknown")?,
-    })
-}
-
-/// Reads a `robot_radius` setting written as text (`"0.105m"`, `"2.5"`) or as a number of cells
-/// (`2.5`, from Python or JSON).
-pub(crate) fn radius_text<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<String, D::Error> {
-    #[derive(serde::Deserialize)]
-    #[serde(untagged)]
-    enum Text {
-        Number(f64),
-        Text(String),
-    }
-    Ok(match <Text as serde::Deserialize>::deserialize(d)? {
-        Text::Number(v) => v.to_string(),
-        Text::Text(s) => s,
-    })
-}
-
 /// The one rule for the shipped sets and the generated maps: they are the paper's, one cell per
 /// robot, so a robot radius other than 0 is refused there (`what` names them in the error).
 pub fn refuse_radius_on(what: &str, options: &MapOptions) -> Result<()> {
     if !options.robot_radius.is_zero() {
-        invalid!(
-            "--robot-radius {}: {what} are the paper's maps, one cell per robot; the radius applies to maps given with --maps",
-            options.robot_radius
-        );
+        return Err(SettingError::new(
+            "robot_radius",
+            format!(
+                "{}: {what} are the paper's maps, one cell per robot; the radius applies to a folder given with `maps`",
+                options.robot_radius
+            ),
+        )
+        .mentioning(&["maps"])
+        .into());
     }
     Ok(())
 }
 
 /// A robot radius in cells on maps without a resolution (generated maps, MovingAI maps).
 pub fn radius_in_cells(options: &MapOptions) -> Result<f64> {
-    Ok(options.robot_radius.in_cells(None, "--robot-radius")?)
+    match options.robot_radius {
+        Length::Cells(c) => Ok(c),
+        Length::Metres(m) => Err(Error::setting(
+            "robot_radius",
+            format!("{m}m is in metres, but these maps have no resolution: give it in cells"),
+        )),
+    }
 }
 
 /// One of the two map sets of a protocol: `dir/train` or `dir/validation` when a folder is given

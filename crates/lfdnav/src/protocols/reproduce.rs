@@ -8,22 +8,25 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::core::dagger::{DEFAULT_BETA, DEFAULT_FRESH_MAPS, DEFAULT_ITERATIONS};
+use crate::core::dagger::{BetaSchedule, DEFAULT_BETA, DEFAULT_FRESH_MAPS, DEFAULT_ITERATIONS};
 use crate::core::demos::DemoOptions;
 use crate::core::episode::{EpisodeConfig, EpisodeResult};
 use crate::core::memory::FeatureSet;
+use crate::core::robotmap::MapOptions;
 use crate::core::shipped::{
     paper_style_set, ShippedConfig, EXTRA_VALIDATION_STREAM, SELECTION_STREAM, SHIPPED_SEED,
 };
+use crate::core::{Length, UnknownCells};
 use crate::dataset::rows_dataset;
-use crate::error::{invalid, Context, Result};
+use crate::error::{bad_setting, Context, Error, Result, SettingError};
 use crate::evaluation::{model_record, run_baseline, run_expert, run_model, scores, Baseline};
 use crate::loaded::LoadedSet;
 use crate::ml::synth::train_test_split;
 use crate::model_needs::ModelNeeds;
 use crate::protocols::dagger::{check_fresh_maps_radius, train_loaded, DaggerProtocol};
-use crate::protocols::{load_set, map_options, refuse_radius_on, sonar_config, Progress};
+use crate::protocols::{load_set, refuse_radius_on, Progress};
 use crate::report::{Choice, DaggerRecord, DaggerRoundRecord, ModelRecord, OutcomeCounts, Results};
+use crate::settings::sonar_config;
 use crate::shipped::ShippedSet;
 use crate::spec::{HyperParams, ModelSpec};
 use crate::tiers::{SetScores, Tiers};
@@ -47,18 +50,20 @@ pub struct ReproduceProtocol {
     /// Maximum sonar range in cells (`None`: the default, 10).
     pub sonar_range: Option<f32>,
     /// The robot's radius on the `maps` folder's maps: cells (`2.5`), or metres on maps with a
-    /// resolution (`0.105m`); `0` is the point robot (see [`super::map_options`]).
-    #[serde(deserialize_with = "super::radius_text")]
-    pub robot_radius: String,
+    /// resolution (`0.105m`); `0` is the point robot.
+    #[serde(with = "crate::settings::length")]
+    pub robot_radius: Length,
     /// Unknown cells of ROS maps in `maps`: `blocked` or `free`.
-    pub unknown: String,
+    #[serde(with = "crate::settings::text")]
+    pub unknown: UnknownCells,
     /// Extra expert runs per training route from random poses near its path.
     pub restarts: usize,
     /// Hyper-parameters of the base learners (`key=value`, `learner.key=value`), also used by
     /// the DAgger rows.
     pub set: Vec<String>,
     /// Weights of the training rows by their action: `none`, `balanced`, `balanced:P`.
-    pub class_weight: String,
+    #[serde(with = "crate::settings::text")]
+    pub class_weight: ClassWeight,
     /// Fraction of the demonstration rows held out for the training metrics.
     pub test_fraction: f64,
     /// DAgger rounds after behaviour cloning for each of `dagger_models` (0: no DAgger rows).
@@ -67,7 +72,8 @@ pub struct ReproduceProtocol {
     /// [`BEST_VOTE`], the behaviour-cloning vote with the highest selection TR.
     pub dagger_models: Vec<String>,
     /// β schedule of those DAgger runs.
-    pub dagger_beta: String,
+    #[serde(with = "crate::settings::text")]
+    pub dagger_beta: BetaSchedule,
     /// Fresh maps per category each DAgger round ≥ 1 drives (0: the training routes).
     pub dagger_fresh_maps: usize,
     /// Seeds of a multi-seed run ([`super::seeds`]); empty: the one run of `seed`.
@@ -98,15 +104,15 @@ impl Default for ReproduceProtocol {
             maps: None,
             seed: 0,
             sonar_range: None,
-            robot_radius: "0".into(),
-            unknown: "blocked".into(),
+            robot_radius: Length::default(),
+            unknown: UnknownCells::default(),
             restarts: DemoOptions::default().restarts,
             set: Vec::new(),
-            class_weight: "none".into(),
+            class_weight: ClassWeight::None,
             test_fraction: DEFAULT_TEST_FRACTION,
             dagger_rounds: DEFAULT_ITERATIONS,
             dagger_models: DEFAULT_DAGGER_MODELS.iter().map(|m| m.to_string()).collect(),
-            dagger_beta: DEFAULT_BETA.to_string(),
+            dagger_beta: DEFAULT_BETA,
             dagger_fresh_maps: DEFAULT_FRESH_MAPS,
             seeds: Vec::new(),
             selection_maps: DEFAULT_SELECTION_MAPS,
@@ -167,7 +173,7 @@ pub struct ReproduceRun {
 /// between 0 and 1).
 pub fn train_fraction(test_fraction: f64) -> Result<f64> {
     if !(test_fraction > 0.0 && test_fraction < 1.0) {
-        invalid!("--test-fraction {test_fraction}: must be strictly between 0 and 1");
+        bad_setting!("test_fraction", "{test_fraction}: must be strictly between 0 and 1");
     }
     Ok(1.0 - test_fraction)
 }
@@ -197,7 +203,7 @@ impl ReproduceSets {
     /// Loads the sets `p` asks for.
     pub fn load(p: &ReproduceProtocol) -> Result<Self> {
         let sonar = sonar_config(p.sonar_range)?;
-        let options = map_options(&p.robot_radius, &p.unknown)?;
+        let options = MapOptions { robot_radius: p.robot_radius, unknown: p.unknown };
         let train = load_set(p.maps.as_deref(), ShippedSet::Train, sonar, &options)?;
         let validation = load_set(p.maps.as_deref(), ShippedSet::Validation, sonar, &options)?;
         let generated = |n: usize, stream: u64, prefix: &str, what: &str| -> Result<Option<LoadedSet>> {
@@ -212,7 +218,7 @@ impl ReproduceSets {
             p.selection_maps,
             SELECTION_STREAM,
             "sel",
-            "the selection maps (--selection-maps 0 turns them off)",
+            "the selection maps (`selection_maps` 0 turns them off)",
         )?;
         let extra =
             generated(p.validation_maps, EXTRA_VALIDATION_STREAM, "val", "the extra validation maps")?;
@@ -224,8 +230,9 @@ impl ReproduceSets {
 pub fn reproduce(p: &ReproduceProtocol, progress: &dyn Progress) -> Result<ReproduceRun> {
     check(p)?;
     if !p.seeds.is_empty() {
-        invalid!(
-            "--seeds: one run takes one seed; several seeds run through `protocols::seeds::reproduce_seeds`"
+        bad_setting!(
+            "seeds",
+            ": one run takes one seed; several seeds run through `protocols::seeds::reproduce_seeds`"
         );
     }
     progress.stage("loading maps", 0);
@@ -243,26 +250,27 @@ pub fn reproduce(p: &ReproduceProtocol, progress: &dyn Progress) -> Result<Repro
 /// rows come last).
 pub fn check(p: &ReproduceProtocol) -> Result<()> {
     use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_ROUNDS};
-    check_count("--dagger-rounds", p.dagger_rounds, MAX_ROUNDS)?;
+    check_count("dagger_rounds", p.dagger_rounds, MAX_ROUNDS)?;
     let dagger_models = dagger_model_choices(&p.dagger_models)?;
     if p.dagger_rounds > 0 && dagger_models.is_empty() {
-        invalid!(
-            "--dagger-models is empty: give at least one model, or --dagger-rounds 0 for no DAgger rows"
-        );
+        return Err(SettingError::new(
+            "dagger_models",
+            "is empty: give at least one model, or `dagger_rounds` 0 for no DAgger rows",
+        )
+        .mentioning(&["dagger_rounds"])
+        .into());
     }
-    check_count("--dagger-fresh-maps", p.dagger_fresh_maps, MAX_GENERATED_MAPS)?;
-    check_count("--selection-maps", p.selection_maps, MAX_GENERATED_MAPS)?;
-    check_count("--validation-maps", p.validation_maps, MAX_GENERATED_MAPS)?;
-    crate::core::demos::DemoOptions { restarts: p.restarts, seed: p.seed }.check()?;
-    let _: crate::core::dagger::BetaSchedule = p.dagger_beta.parse().context_with(|| "--dagger-beta")?;
+    check_count("dagger_fresh_maps", p.dagger_fresh_maps, MAX_GENERATED_MAPS)?;
+    check_count("selection_maps", p.selection_maps, MAX_GENERATED_MAPS)?;
+    check_count("validation_maps", p.validation_maps, MAX_GENERATED_MAPS)?;
+    check_count("restarts", p.restarts, crate::core::demos::MAX_RESTARTS)?;
+    p.dagger_beta.check().map_err(|e| Error::setting("dagger_beta", format!("{}: {e}", p.dagger_beta)))?;
     HyperParams::parse(&p.set)?;
-    let _: ClassWeight = p.class_weight.parse().context_with(|| "--class-weight")?;
     train_fraction(p.test_fraction)?;
     sonar_config(p.sonar_range)?;
-    let options = map_options(&p.robot_radius, &p.unknown)?;
     if p.dagger_rounds > 0 {
-        let r = options.robot_radius;
-        check_fresh_maps_radius(&r, r.is_zero(), p.dagger_fresh_maps, "--dagger-fresh-maps")?;
+        let r = p.robot_radius;
+        check_fresh_maps_radius(&r, r.is_zero(), p.dagger_fresh_maps, "dagger_fresh_maps")?;
     }
     Ok(())
 }
@@ -288,7 +296,7 @@ pub fn reproduce_on(
     let t_all = Instant::now();
     let mut timing = Timing::default();
     let hyper = HyperParams::parse(&p.set)?;
-    let class_weight: ClassWeight = p.class_weight.parse().context_with(|| "--class-weight")?;
+    let class_weight = p.class_weight;
     let train_fraction = train_fraction(p.test_fraction)?;
     let (train_set, val) = (&sets.train, &sets.validation);
 
@@ -475,14 +483,15 @@ fn dagger_model_choices(models: &[String]) -> Result<Vec<Option<ModelSpec>>> {
         let choice = if m == BEST_VOTE {
             None
         } else {
-            let spec = ModelSpec::parse(m).context_with(|| format!("--dagger-models `{m}`"))?;
+            let spec =
+                ModelSpec::parse(m).map_err(|e| Error::setting("dagger_models", format!("`{m}`: {e}")))?;
             if !paper.contains(&spec) {
-                invalid!("--dagger-models `{m}`: not one of the paper's 26 models (rf, xgb, ada, bag, or a hard or soft vote of two or more of them), nor `{BEST_VOTE}`");
+                bad_setting!("dagger_models", "`{m}`: not one of the paper's 26 models (rf, xgb, ada, bag, or a hard or soft vote of two or more of them), nor `{BEST_VOTE}`");
             }
             Some(spec)
         };
         if choices.contains(&choice) {
-            invalid!("--dagger-models names `{m}` twice");
+            bad_setting!("dagger_models", "names `{m}` twice");
         }
         choices.push(choice);
     }
@@ -534,13 +543,13 @@ fn dagger_rows(
             continue;
         }
         let t = DaggerProtocol {
-            model: spec.to_string(),
+            model: spec.clone(),
             iterations: p.dagger_rounds,
-            beta_schedule: p.dagger_beta.clone(),
+            beta_schedule: p.dagger_beta,
             set: sets_for(&spec, &p.set)?,
             fresh_maps: p.dagger_fresh_maps,
-            robot_radius: p.robot_radius.clone(),
-            unknown: p.unknown.clone(),
+            robot_radius: p.robot_radius,
+            unknown: p.unknown,
             seed: p.seed,
             ..DaggerProtocol::default()
         };
@@ -601,7 +610,7 @@ mod tests {
         assert!((train_fraction(0.05).unwrap() - 0.95).abs() < 1e-12);
         for bad in [0.0, 1.0, -0.1, 1.5, f64::NAN] {
             let e = train_fraction(bad).unwrap_err().to_string();
-            assert!(e.contains("--test-fraction"), "{bad}: {e}");
+            assert!(e.starts_with("test_fraction "), "{bad}: {e}");
         }
     }
 
@@ -609,7 +618,7 @@ mod tests {
     fn defaults_are_the_95_5_split_and_unit_weights() {
         let p = ReproduceProtocol::default();
         assert_eq!(p.test_fraction, 0.05);
-        assert_eq!(p.class_weight.parse::<ClassWeight>().unwrap(), ClassWeight::None);
+        assert_eq!(p.class_weight, ClassWeight::None);
     }
 
     #[test]
@@ -645,15 +654,19 @@ mod tests {
         for (bad, says) in [
             (&["xgb", "xgb"][..], "twice"),
             (&["vote", "vote"][..], "twice"),
-            (&["soft:rf"][..], "--dagger-models `soft:rf`"),
-            (&["nn"][..], "--dagger-models `nn`"),
+            (&["soft:rf"][..], "dagger_models `soft:rf`"),
+            (&["nn"][..], "dagger_models `nn`"),
         ] {
             let e = dagger_model_choices(&names(bad)).unwrap_err().to_string();
             assert!(e.contains(says), "{bad:?}: {e}");
         }
         for empty in [names(&[]), names(&[""]), names(&[" ", ""])] {
             let p = ReproduceProtocol { dagger_models: empty, ..ReproduceProtocol::default() };
-            assert!(check(&p).unwrap_err().to_string().contains("--dagger-rounds 0"));
+            let e = check(&p).unwrap_err();
+            assert!(
+                e.render(&|n: &str| format!("--{}", n.replace('_', "-"))).contains("`--dagger-rounds` 0"),
+                "{e}"
+            );
         }
         let p = ReproduceProtocol { dagger_models: Vec::new(), ..ReproduceProtocol::default() };
         check(&ReproduceProtocol { dagger_rounds: 0, ..p }).unwrap();
@@ -663,7 +676,7 @@ mod tests {
             dagger_models: names(&["nn"]),
             ..ReproduceProtocol::default()
         };
-        assert!(check(&p).unwrap_err().to_string().contains("--dagger-models `nn`"));
+        assert!(check(&p).unwrap_err().to_string().contains("dagger_models `nn`"));
     }
 
     #[test]

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use crate::core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Summary};
-use crate::error::{invalid, Result};
+use crate::error::{bad_setting, Result};
 use crate::evaluation::run_model;
 use crate::ml::persist::Model;
 use crate::protocols::dagger::{load_or_train, DaggerProtocol};
@@ -81,17 +81,17 @@ pub struct RobustnessReport {
 /// Runs the sweep.
 pub fn robustness(p: &RobustnessProtocol, progress: &dyn Progress) -> Result<RobustnessReport> {
     if p.repeats == 0 {
-        invalid!("--repeats must be at least 1");
+        bad_setting!("repeats", "must be at least 1");
     }
     let repeats = usize::try_from(p.repeats).unwrap_or(usize::MAX);
-    crate::limits::check_count("--repeats", repeats, crate::limits::MAX_REPEATS)?;
-    for &s in p.sigmas.iter().chain(&p.slips) {
-        if !(0.0..=1.0).contains(&s) || !s.is_finite() {
-            invalid!("--sigmas and --slips take values in 0..=1, got {s}");
+    crate::limits::check_count("repeats", repeats, crate::limits::MAX_REPEATS)?;
+    for (name, values) in [("sigmas", &p.sigmas), ("slips", &p.slips)] {
+        if let Some(s) = values.iter().find(|s| !(0.0..=1.0).contains(*s)) {
+            bad_setting!(name, "take values in 0..=1, got {s}");
         }
     }
     let pair = load_or_train(p.models.as_deref(), &p.train, progress)?;
-    let val = load_set(p.train.maps.as_deref(), ShippedSet::Validation, pair.sonar, &p.train.map_options()?)?;
+    let val = load_set(p.train.maps.as_deref(), ShippedSet::Validation, pair.sonar, &p.train.map_options())?;
     let models: [(&str, &Model); 2] = [("bc", &pair.behaviour_cloning), ("dagger", &pair.dagger)];
     let grid: Vec<(&str, f32, f32)> = p
         .sigmas

@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{invalid, Result};
+use crate::error::{bad_setting, invalid, Result};
 use crate::protocols::reproduce::{
     check, reproduce_on, ReproduceProtocol, ReproduceRun, ReproduceSets, SeedCache,
 };
@@ -27,7 +27,7 @@ pub const MAX_SEEDS: usize = 10_000;
 /// assert_eq!(parse_seeds("5..8").unwrap(), [5, 6, 7]);
 /// assert_eq!(parse_seeds("5..=6").unwrap(), [5, 6]);
 /// for bad in ["0", "8..5", "x", "1..", "99999999"] {
-///     assert!(parse_seeds(bad).unwrap_err().to_string().contains("--seeds"), "{bad}");
+///     assert!(parse_seeds(bad).unwrap_err().to_string().starts_with("seeds "), "{bad}");
 /// }
 /// ```
 pub fn parse_seeds(text: &str) -> Result<Vec<u64>> {
@@ -41,10 +41,10 @@ pub fn parse_seeds(text: &str) -> Result<Vec<u64>> {
         num(t).map(|n| (0, n))
     };
     let Some((a, b)) = range else {
-        invalid!("--seeds {text:?}: give a count N, a range A..B (B excluded) or A..=B");
+        bad_setting!("seeds", "{text:?}: give a count N, a range A..B (B excluded) or A..=B");
     };
     if b <= a || b - a > MAX_SEEDS as u64 {
-        invalid!("--seeds {text:?}: give between 1 and {MAX_SEEDS} seeds");
+        bad_setting!("seeds", "{text:?}: give between 1 and {MAX_SEEDS} seeds");
     }
     Ok((a..b).collect())
 }
@@ -398,6 +398,7 @@ mod tests {
             kind: "base".into(),
             members: vec!["rf".into()],
             fit_s: None,
+            us_per_step: None,
             accuracy: None,
             precision: None,
             recall: None,

@@ -15,7 +15,7 @@ use crate::core::shipped::random_route;
 use crate::core::{
     generate, Category, Components, GeneratorConfig, MapSet, OccupancyGrid, Route, SonarConfig,
 };
-use crate::error::{invalid, Context, Error, Result};
+use crate::error::{bad_setting, invalid, Context, Error, Result};
 use crate::evaluation::{run_baseline, run_expert, run_model, Baseline};
 use crate::loaded::LoadedSet;
 use crate::ml::persist::Model;
@@ -283,17 +283,21 @@ pub fn per_map(set: &LoadedSet, results: &[EpisodeResult]) -> Vec<(String, Summa
 
 /// Runs the families.
 pub fn unseen(p: &UnseenProtocol, progress: &dyn Progress) -> Result<UnseenRun> {
-    if p.maps_per_family == 0 || p.routes_per_map == 0 || p.queries_per_map == 0 {
-        invalid!("--maps-per-family, --routes-per-map and --queries-per-map must be at least 1");
-    }
     use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_PER_MAP};
-    check_count("--maps-per-family", p.maps_per_family, MAX_GENERATED_MAPS)?;
-    check_count("--routes-per-map", p.routes_per_map, MAX_PER_MAP)?;
-    check_count("--queries-per-map", p.queries_per_map, MAX_PER_MAP)?;
+    for (name, value, max) in [
+        ("maps_per_family", p.maps_per_family, MAX_GENERATED_MAPS),
+        ("routes_per_map", p.routes_per_map, MAX_PER_MAP),
+        ("queries_per_map", p.queries_per_map, MAX_PER_MAP),
+    ] {
+        if value == 0 {
+            bad_setting!(name, "must be at least 1");
+        }
+        check_count(name, value, max)?;
+    }
     let seed = p.train.seed;
     let pair = load_or_train(p.models.as_deref(), &p.train, progress)?;
     let sonar = pair.sonar;
-    let options = p.train.map_options()?;
+    let options = p.train.map_options();
     // The generated and MovingAI maps have no resolution: the radius is in cells there.
     let radius = radius_in_cells(&options)?;
     let (n, k) = (p.maps_per_family, p.routes_per_map);

@@ -80,6 +80,12 @@ impl UnknownCells {
     }
 }
 
+impl std::fmt::Display for UnknownCells {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 impl std::str::FromStr for UnknownCells {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {

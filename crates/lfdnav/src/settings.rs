@@ -1,0 +1,116 @@
+//! Typed settings shared by the protocols, the model files' needs and the front ends: the sonar
+//! model of a range, the robot and map reading, and the serde form of settings written as text.
+//!
+//! A setting is parsed once, where its text enters (clap's value parser, serde when Python or a
+//! JSON config gives it); the config structs hold the typed value. What a type cannot check alone
+//! (a range between two settings, a count limit) is checked by the protocol's `check`, and its
+//! error names the setting by its neutral name ([`crate::Error::Setting`]).
+
+use crate::core::SonarConfig;
+use crate::error::{Error, Result};
+
+/// The sonar model of a setting `sonar_range`: the default one with `range` as its maximum range
+/// when given. An error names the setting `sonar_range`.
+///
+/// ```
+/// let s = lfdnav::settings::sonar_config(Some(5.0)).unwrap();
+/// assert_eq!(s.max_range, 5.0);
+/// let e = lfdnav::settings::sonar_config(Some(-1.0)).unwrap_err().to_string();
+/// assert!(e.starts_with("sonar_range"), "{e}");
+/// ```
+pub fn sonar_config(range: Option<f32>) -> Result<SonarConfig> {
+    let mut s = SonarConfig::default();
+    if let Some(r) = range {
+        s.max_range = r;
+    }
+    if s.check().is_err() {
+        return Err(Error::setting(
+            "sonar_range",
+            format!("{}: must be a number of cells above 0", s.max_range),
+        ));
+    }
+    Ok(s)
+}
+
+/// A setting written as text in serde (JSON, Python): serialised with `Display`, read with
+/// `FromStr`, so `"constant:0.5"` stays that text in every config and results file.
+pub mod text {
+    use std::fmt::Display;
+    use std::str::FromStr;
+
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    /// Writes `value` as its `Display` text.
+    pub fn serialize<T: Display, S: Serializer>(value: &T, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(value)
+    }
+
+    /// Reads a value from its text.
+    pub fn deserialize<'de, T, D>(d: D) -> Result<T, D::Error>
+    where
+        T: FromStr,
+        T::Err: Display,
+        D: Deserializer<'de>,
+    {
+        let text = String::deserialize(d)?;
+        text.parse().map_err(serde::de::Error::custom)
+    }
+}
+
+/// A [`crate::core::Length`] setting in serde: text (`"0.105m"`, `"2.5"`) or a number of cells
+/// (`2.5`, from Python or JSON); written as text.
+pub mod length {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    use crate::core::Length;
+
+    /// Writes the length as its text (`2.5`, `0.105m`).
+    pub fn serialize<S: Serializer>(value: &Length, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(value)
+    }
+
+    /// Reads a length from text or a number of cells.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Length, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Text {
+            Number(f64),
+            Text(String),
+        }
+        let text = match Text::deserialize(d)? {
+            Text::Number(v) => v.to_string(),
+            Text::Text(s) => s,
+        };
+        text.parse().map_err(serde::de::Error::custom)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use serde::{Deserialize, Serialize};
+
+    use crate::core::dagger::BetaSchedule;
+    use crate::core::Length;
+
+    #[derive(Debug, PartialEq, Serialize, Deserialize)]
+    struct Both {
+        #[serde(with = "super::text")]
+        beta: BetaSchedule,
+        #[serde(with = "super::length")]
+        radius: Length,
+    }
+
+    #[test]
+    fn text_settings_round_trip_and_refuse_bad_text() {
+        let b: Both = serde_json::from_str(r#"{"beta": "exp:0.5", "radius": 2.5}"#).unwrap();
+        assert_eq!(b, Both { beta: BetaSchedule::Exponential(0.5), radius: Length::Cells(2.5) });
+        let text = serde_json::to_string(&b).unwrap();
+        assert_eq!(text, r#"{"beta":"exp:0.5","radius":"2.5"}"#);
+        assert_eq!(serde_json::from_str::<Both>(&text).unwrap(), b);
+        let m: Both = serde_json::from_str(r#"{"beta": "linear", "radius": "0.1m"}"#).unwrap();
+        assert_eq!(m.radius, Length::Metres(0.1));
+        let e = serde_json::from_str::<Both>(r#"{"beta": "sigmoid", "radius": 0}"#).unwrap_err();
+        assert!(e.to_string().contains("sigmoid"), "{e}");
+        assert!(serde_json::from_str::<Both>(r#"{"beta": "linear", "radius": -1}"#).is_err());
+    }
+}
