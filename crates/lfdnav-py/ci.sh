@@ -30,4 +30,4 @@ echo "== installing $(basename "$wheel") into a fresh venv"
 
 echo "== pytest"
 cd "$tmp"
-LFDNAV_BIN="$root/target/release/lfdnav" "$tmp/venv/bin/python" -m pytest -q -p no:cacheprovider "$here/tests"
+LFDNAV_NO_SKIPS=1 LFDNAV_BIN="$root/target/release/lfdnav" "$tmp/venv/bin/python" -m pytest -q -p no:cacheprovider "$here/tests"

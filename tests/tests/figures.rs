@@ -125,10 +125,43 @@ fn reproduce_writes_every_figure_the_paper_columns_and_the_models() {
         "{models:?}"
     );
     assert!(dir.join("models/rf.json").exists() && dir.join("models/soft_rf+xgb.json").exists());
-    let e = json(&run(dir, &["eval", "--model", "models", "--maps", "maps/validation", "--json", "--quiet"]));
+    let e = json(&run(
+        dir,
+        &[
+            "eval",
+            "--model",
+            "models",
+            "--maps",
+            "maps/validation",
+            "--render",
+            "renders",
+            "--json",
+            "--quiet",
+        ],
+    ));
     let evaluated = e["models"].as_array().unwrap();
     assert_eq!(evaluated.len(), 26, "{e}");
-    assert!(evaluated.iter().all(|m| m["tr"].is_number()), "{e}");
+    // Each saved model drives as it did in the run: the TR `reproduce` reported.
+    let reported: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("out/results.json")).unwrap()).unwrap();
+    for m in evaluated {
+        let r = reported["models"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["name"] == m["name"] && r["kind"] == m["kind"])
+            .unwrap_or_else(|| panic!("{} {} not in results.json", m["kind"], m["name"]));
+        assert_eq!(m["tr"], r["tr"], "{} {}", m["kind"], m["name"]);
+    }
+    // One render per model and episode: a hard and a soft vote of the same learners (`RF-ADA`)
+    // write files of their own, and their legends say which.
+    let renders = std::fs::read_dir(dir.join("renders"))
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "png"))
+        .count();
+    assert_eq!(renders, 26 * 4, "a render replaced another");
+    assert!(dir.join("renders/hard_RF-ADA_000_easy_a.png").exists());
+    assert!(dir.join("renders/soft_RF-ADA_000_easy_a.png").exists());
 }
 
 #[test]

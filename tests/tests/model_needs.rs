@@ -134,15 +134,18 @@ fn an_old_model_file_loads_with_the_defaults_and_drives_as_it_did() {
     let old = fixture.to_str().unwrap();
     // On the shipped validation maps (range 10, the default it stands for), the scores that
     // build's `eval` printed: TR 10 %, 8 successes, 72 collisions.
-    let v = json(&run(dir, &["eval", "--model", old, "--json"]));
+    let o = run(dir, &["eval", "--model", old, "--json"]);
+    let v = json(&o);
     assert_eq!(v["sonar_range"].as_f64(), Some(10.0));
     let m = &v["models"][0];
     assert_eq!((m["tr"].as_f64(), m["outcomes"]["success"].as_u64()), (Some(10.0), Some(8)));
     assert_eq!(m["outcomes"]["collision"].as_u64(), Some(72));
-    fails_cleanly(
-        &run(dir, &["eval", "--model", old, "--sonar-range", "3"]),
-        "old_rf_v2.json was trained with sonar range 10 cells",
-    );
+    // The file records no range: the default is said to be assumed, not to be the model's, and
+    // another one may be given.
+    let err = stderr(&o);
+    assert!(err.contains("old_rf_v2.json records no sonar range: the default 10 cells is assumed (give another with --sonar-range)"), "{err}");
+    let v = json(&run(dir, &["eval", "--model", old, "--sonar-range", "3", "--json"]));
+    assert_eq!(v["sonar_range"].as_f64(), Some(3.0));
     // `predict` reads it too.
     let header = "d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr\n";
     std::fs::write(

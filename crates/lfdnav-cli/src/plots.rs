@@ -565,6 +565,13 @@ pub fn grouped_bars(
     })
 }
 
+/// A tick's label: the value to 6 decimals at most, without the float noise of the tick's
+/// arithmetic (`0.15000000000000002` is `0.15`).
+fn tick_label(x: f64) -> String {
+    let rounded = (x * 1e6).round() / 1e6;
+    format!("{}", if rounded == 0.0 { 0.0 } else { rounded })
+}
+
 /// A line chart of several series over shared x values.
 #[allow(dead_code)] // drawn by the commands beyond the paper (DAgger rounds, robustness)
 pub fn lines(
@@ -598,7 +605,7 @@ pub fn lines(
             .x_desc(x_label)
             .y_desc(y_label)
             .x_labels(ticks)
-            .x_label_formatter(&|x| if whole { format!("{x:.0}") } else { format!("{x}") })
+            .x_label_formatter(&|x| if whole { format!("{x:.0}") } else { tick_label(*x) })
             .label_style(font(13))
             .draw()
             .map_err(err(path))?;
@@ -1035,6 +1042,15 @@ pub fn sensing_figure(path: &Path, s: &SensingScene) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tick_labels_have_no_float_noise() {
+        assert_eq!(tick_label(0.05 + 0.1), "0.15");
+        assert_eq!(0.05f64 + 0.1, 0.15000000000000002, "the noise the label drops");
+        assert_eq!(tick_label(0.2), "0.2");
+        assert_eq!(tick_label(-0.0), "0");
+        assert_eq!(tick_label(12.5), "12.5");
+    }
 
     /// Decodes a PNG and checks its size and that it is not one colour.
     pub(crate) fn assert_real_png(path: &Path, min_w: u32, min_h: u32) {

@@ -30,7 +30,7 @@ import lfdnav
 def parse_seeds(text: str) -> List[int]:
     """``N`` (0..N-1), ``A..B`` (B excluded) or ``A..=B``: the command's own rule, from Rust."""
     try:
-        return lfdnav._protocols._lfdnav.parse_seeds_native(text)
+        return lfdnav.parse_seeds(text)
     except ValueError as e:
         raise SystemExit(str(e))
 

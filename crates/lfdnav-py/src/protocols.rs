@@ -186,7 +186,7 @@ pub fn summarize_native(results_json: &str) -> PyResult<(String, String)> {
 /// The seeds of `lfdnav reproduce --seeds`: `N`, `A..B` or `A..=B` (the library's rule).
 #[pyfunction]
 pub fn parse_seeds_native(text: &str) -> PyResult<Vec<u64>> {
-    lfdnav::protocols::seeds::parse_seeds(text).map_err(|e| PyValueError::new_err(e.to_string()))
+    lfdnav::protocols::seeds::parse_seeds(text).map_err(lib_err)
 }
 
 /// `lfdnav dagger`: returns the report (JSON text, what `--json` prints), the behaviour-cloning

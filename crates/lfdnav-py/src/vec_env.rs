@@ -184,7 +184,14 @@ impl VecNavSim {
         if view.len() != n {
             return Err(PyValueError::new_err(format!("{} actions for {n} environments", view.len())));
         }
-        let actions = view.iter().map(|&a| action_of(a)).collect::<PyResult<Vec<Action>>>()?;
+        let envs = self.envs()?;
+        // An environment about to be reset (NEXT_STEP autoreset) ignores its action: any value
+        // is accepted there, a loop feeding back `info["expert_action"]` (-1 once it ended) too.
+        let actions = view
+            .iter()
+            .enumerate()
+            .map(|(i, &a)| if envs.ignores_next_action(i) { Ok(Action::Forward) } else { action_of(a) })
+            .collect::<PyResult<Vec<Action>>>()?;
         let envs = self.envs.as_mut().ok_or_else(|| PyRuntimeError::new_err("the environment is closed"))?;
         py.detach(|| envs.step(&actions)).map_err(lib_err)?;
         let c = Columns(self.envs()?.slots());

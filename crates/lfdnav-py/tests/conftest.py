@@ -46,6 +46,30 @@ def lfdnav_binary():
     return None
 
 
+#: With this environment variable set (CI sets it), a skipped test fails the run: the CLI,
+#: gymnasium and Ray suites skip silently in a bare local ``pytest``, never in CI.
+NO_SKIPS = "LFDNAV_NO_SKIPS"
+
+
+def _fail_skip(report):
+    if os.environ.get(NO_SKIPS) and report.skipped and not hasattr(report, "wasxfail"):
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else report.longrepr
+        report.outcome = "failed"
+        report.longrepr = f"skipped with {NO_SKIPS} set: {reason}"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    _fail_skip(outcome.get_result())
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector):
+    outcome = yield
+    _fail_skip(outcome.get_result())
+
+
 def pytest_configure(config):
     config.addinivalue_line(
         "markers", "slow: runs the full paper pipeline (about 2 minutes of CPU); deselect with -m 'not slow'"

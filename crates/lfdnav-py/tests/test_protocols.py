@@ -92,8 +92,11 @@ def test_bad_keywords_and_values_name_the_argument(small_maps, models_dir):
         lfdnav.reproduce(dagger_models="xgb")
     with pytest.raises(ValueError, match="repeats"):
         lfdnav.robustness(models=models_dir, maps=small_maps, repeats=0)
-    with pytest.raises(ValueError, match="beta_schedule"):
+    with pytest.raises(ValueError, match=r'^dagger\(\): argument beta_schedule: beta schedule "sometimes": '
+                                         r'expected constant:P, linear or exp:P'):
         lfdnav.dagger(maps=small_maps, beta_schedule="sometimes", **SMALL)
+    with pytest.raises(ValueError, match=r"^dagger\(\): argument beta_schedule: beta schedule parameter must lie in 0\.\.=1, got 2"):
+        lfdnav.dagger(maps=small_maps, beta_schedule="constant:2", **SMALL)
     with pytest.raises(FileNotFoundError, match="no-such-folder"):
         lfdnav.dagger(maps=small_maps / "no-such-folder", **SMALL)
 
@@ -187,3 +190,11 @@ def test_summarize_refuses_what_is_not_a_list_of_results():
         lfdnav.summarize([])
     with pytest.raises(ValueError, match="not a list of reproduce results"):
         lfdnav.summarize([{"seed": 0}])
+
+
+def test_parse_seeds_is_public_and_names_the_setting():
+    assert lfdnav.parse_seeds("3") == [0, 1, 2]
+    assert lfdnav.parse_seeds("5..8") == [5, 6, 7] and lfdnav.parse_seeds("5..=6") == [5, 6]
+    for bad in ["0", "8..5", "x", "99999999"]:
+        with pytest.raises(ValueError, match="^seeds "):
+            lfdnav.parse_seeds(bad)

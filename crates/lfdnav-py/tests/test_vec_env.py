@@ -194,3 +194,21 @@ def test_gymnasium_sync_vector_env_runs_over_nav_env():
     for s in range(40):  # random actions end episodes, so autoreset mixes reset and step infos
         obs, rew, term, trunc, info = env.step(scripted(s, 3))
     assert obs.shape == (3, 11) and info["executed_action"].dtype.kind == "i"
+
+
+def test_feeding_back_the_expert_action_for_1000_steps():
+    """The loop a DAgger user writes: step with ``info["expert_action"]``. An environment that
+    has just ended reports −1 there; under NEXT_STEP autoreset its next action is ignored, so −1
+    is accepted for it (and only for it)."""
+    envs = lfdnav.VecNavEnv(16, seed=0)
+    _, info = envs.reset(seed=0)
+    ended = 0
+    for _ in range(1000):
+        actions = info["expert_action"]
+        _, _, terminated, truncated, info = envs.step(actions)
+        ended += int(np.sum(terminated | truncated))
+    assert ended > 16, "every environment ran through several episodes"
+    # A running environment refuses −1.
+    envs.reset(seed=1)
+    with pytest.raises(ValueError, match="-1"):
+        envs.step(np.full(16, -1))

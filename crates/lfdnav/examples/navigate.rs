@@ -13,6 +13,6 @@ fn main() -> Result<(), lfdnav::Error> {
     let forest = fit_base(Base::Rf, &data, &HyperParams::default(), 0)?;
     let summary = validation.drive(&forest, &EpisodeConfig::default())?.summary();
     println!("random forest: TR {:.2} % on {} episodes", summary.tr, summary.episodes);
-    assert!(summary.tr > 70.0);
+    assert!(summary.tr >= 85.0, "the forest scored {:.2} %", summary.tr);
     Ok(())
 }

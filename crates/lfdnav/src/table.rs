@@ -28,28 +28,33 @@ impl Table {
             .context_with(|| format!("{}: not a valid training table", path.display()))
     }
 
-    /// The first sonar reading (`d1..d8`) above `range` cells, as its CSV line, column name and
-    /// value: a row sensed with a longer range than `range` (readings are capped at the range).
-    pub fn reading_beyond(&self, range: f32) -> Option<(usize, &'static str, f32)> {
+    /// The first sonar reading (`d1..d8`) outside `0..=range` cells, as its CSV line, column
+    /// name and value: below 0 no distance, above `range` a row sensed with a longer range
+    /// (readings are capped at the range). A missing value (`NaN`) is not outside.
+    pub fn reading_outside(&self, range: f32) -> Option<(usize, &'static str, f32)> {
         let names = self.set.names();
         self.features.chunks(self.set.len()).enumerate().find_map(|(i, row)| {
-            let c = row[..GR].iter().position(|&v| v > range)?;
+            let c = row[..GR].iter().position(|&v| v > range || v < 0.0)?;
             Some((i + 2, names[c], row[c]))
         })
     }
 
-    /// Checks that every sonar reading is within `range` cells ([`Table::reading_beyond`]);
+    /// Checks that every sonar reading is within `0..=range` cells ([`Table::reading_outside`]);
     /// `limit` names the range in the error (`--sonar-range 5`), which names `path`, the line
     /// and the column.
     pub fn check_readings_within(&self, range: f32, path: &Path, limit: &str) -> Result<()> {
-        if let Some((line, name, v)) = self.reading_beyond(range) {
-            invalid!(
+        match self.reading_outside(range) {
+            Some((line, name, v)) if v < 0.0 => invalid!(
+                "{}:{line}: column {name}: {v} is below 0: a sonar reading is a distance in cells",
+                path.display()
+            ),
+            Some((line, name, v)) => invalid!(
                 "{}:{line}: column {name}: {v} is beyond {limit}: these rows were sensed with a longer \
                  sonar range",
                 path.display()
-            );
+            ),
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 
@@ -164,12 +169,18 @@ mod tests {
         let header = crate::core::observe::FEATURE_NAMES.join(",");
         let (_d, p) = write(&format!("{header}\n1,2,3,4,5,5,5,5,0,9,1\n1,2,3,4,5,5.5,5,5,0,9,1\n"));
         let t = read_table(&p, false, FeatureSet::Paper).unwrap();
-        assert_eq!(t.reading_beyond(5.0), Some((3, "d6", 5.5)));
-        assert_eq!(t.reading_beyond(5.5), None, "dg (9) is no reading");
+        assert_eq!(t.reading_outside(5.0), Some((3, "d6", 5.5)));
+        assert_eq!(t.reading_outside(5.5), None, "dg (9) is no reading");
         t.check_readings_within(10.0, &p, "--sonar-range 10").unwrap();
         let e = t.check_readings_within(5.0, &p, "--sonar-range 5").unwrap_err().to_string();
         assert!(e.ends_with(":3: column d6: 5.5 is beyond --sonar-range 5: these rows were sensed with a longer sonar range"), "{e}");
         assert!(e.contains(&p.display().to_string()), "{e}");
+        // Both sides: a negative reading is refused whatever the range.
+        let (_d, p) = write(&format!("{header}1,2,3,4,5,5,5,5,0,9,1\n1,2,-0.5,4,5,5,5,5,0,9,1\n"));
+        let t = read_table(&p, false, FeatureSet::Paper).unwrap();
+        assert_eq!(t.reading_outside(10.0), Some((3, "d3", -0.5)));
+        let e = t.check_readings_within(10.0, &p, "--sonar-range 10").unwrap_err().to_string();
+        assert!(e.ends_with(":3: column d3: -0.5 is below 0: a sonar reading is a distance in cells"), "{e}");
     }
 
     #[test]

@@ -50,6 +50,29 @@ fn describe(path: &Path, model: &lfdnav::ml::persist::Model) -> (String, String,
     model_identity(Some(model), &stem)
 }
 
+/// The label each model's renders carry, in their legend and file names: the paper's name with
+/// its vote kind (`hard RF-ADA` and `soft RF-ADA` are two models), and the model file's stem
+/// after it where two files would still share one, so that no render replaces another.
+fn render_labels(files: &[PathBuf], identities: &[(String, String, Vec<String>)]) -> Vec<String> {
+    let label = |(name, kind, _): &(String, String, Vec<String>)| match kind.as_str() {
+        "hard" | "soft" => format!("{kind} {name}"),
+        _ => name.clone(),
+    };
+    let first: Vec<String> = identities.iter().map(label).collect();
+    first
+        .iter()
+        .zip(files)
+        .map(|(l, f)| {
+            if first.iter().filter(|o| *o == l).count() > 1 {
+                let stem = f.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+                format!("{l} ({stem})")
+            } else {
+                l.clone()
+            }
+        })
+        .collect()
+}
+
 /// Writes one PNG per episode: the policy's trajectory and the expert's, on the evaluated map
 /// and, with `fine`, also on the fine map it was coarsened from.
 fn render(
@@ -153,14 +176,28 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
     let stage = a.render.as_deref().map(lfdnav::core::io::atomic::Staging::new).transpose()?;
     let sampling = a.sample_temperature.map(|t| ActionSampling::new(t, a.sample_floor)).transpose()?;
     let files = if a.policy.is_some() { vec![] } else { model_files(&a.model)? };
-    let (mut models, mut needs) = (Vec::new(), Vec::new());
+    let (mut models, mut needs, mut unrecorded) = (Vec::new(), Vec::new(), Vec::new());
     for f in &files {
         let p = load_policy_model(f)?;
         models.push(p.model);
-        needs.push((f.as_path(), p.needs));
+        if p.recorded {
+            needs.push((f.as_path(), p.needs));
+        } else {
+            unrecorded.push(f.display().to_string());
+        }
     }
-    // The sonar range the models were trained with (a `--sonar-range` may only repeat it).
+    // The sonar range the models were trained with (a `--sonar-range` may only repeat it); a
+    // file that records none (XGBoost's own JSON, an older file) is driven with the range asked
+    // for, else the default, and says so.
     let sonar = sonar_for(&needs, a.world.sonar_range)?;
+    if !unrecorded.is_empty() && a.world.sonar_range.is_none() {
+        eprintln!(
+            "lfdnav: {} {} no sonar range: the default {} cells is assumed (give another with --sonar-range)",
+            unrecorded.join(", "),
+            if unrecorded.len() == 1 { "records" } else { "record" },
+            sonar.max_range
+        );
+    }
     let set = map_set(
         a.maps.as_deref(),
         a.routes.as_deref(),
@@ -174,23 +211,27 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
     };
     let config = EpisodeConfig { seed: a.seed, ..EpisodeConfig::default() };
     let expert = run_expert(&set, &config)?;
-    let record = |(name, kind, members): (String, String, Vec<String>), results: Vec<EpisodeResult>| {
-        if let Some(stage) = &stage {
-            render(stage.path(), &name, &set, &results, &expert, fine.as_ref())?;
-        }
-        anyhow::Ok(evaluation_record(&set, name, &kind, members, &results))
-    };
+    let identities: Vec<_> = files.iter().zip(&models).map(|(f, m)| describe(f, m)).collect();
+    let labels = render_labels(&files, &identities);
+    let record =
+        |(name, kind, members): (String, String, Vec<String>), label: &str, results: Vec<EpisodeResult>| {
+            if let Some(stage) = &stage {
+                render(stage.path(), label, &set, &results, &expert, fine.as_ref())?;
+            }
+            anyhow::Ok(evaluation_record(&set, name, &kind, members, &results))
+        };
     let mut records = Vec::new();
     if let Some(b) = a.policy {
-        records.push(record((b.to_string(), "baseline".into(), vec![]), run_baseline(&set, b, &config)?)?);
+        let results = run_baseline(&set, b, &config)?;
+        records.push(record((b.to_string(), "baseline".into(), vec![]), &b.to_string(), results)?);
     }
     let pb = crate::progress::bar(models.len() as u64, "models", false);
-    for (f, m) in files.iter().zip(&models) {
+    for ((m, identity), label) in models.iter().zip(identities).zip(&labels) {
         let results = match sampling {
             Some(s) => run_model_sampled(&set, m, &config, s)?,
             None => run_model(&set, m, &config)?,
         };
-        records.push(record(describe(f, m), results)?);
+        records.push(record(identity, label, results)?);
         pb.inc(1);
     }
     pb.finish_and_clear();

@@ -22,7 +22,17 @@ from ._lfdnav import (
     validation_maps,
 )
 from ._api import ACTION_NAMES, FEATURE_NAMES, OUTCOME_NAMES, ExpertPolicy, demos, evaluate, expert_policy, rollouts
-from ._protocols import DaggerResult, ReproduceResult, Summary, dagger, reproduce, robustness, summarize, unseen
+from ._protocols import (
+    DaggerResult,
+    ReproduceResult,
+    Summary,
+    dagger,
+    parse_seeds,
+    reproduce,
+    robustness,
+    summarize,
+    unseen,
+)
 from .estimators import (
     AdaBoostClassifier,
     BaggingClassifier,
@@ -66,6 +76,7 @@ __all__ = [
     "evaluate",
     "expert_policy",
     "load_model",
+    "parse_seeds",
     "reproduce",
     "summarize",
     "Summary",

@@ -81,6 +81,17 @@ def _with_signature(name: str) -> Callable[[Callable[..., Any]], Callable[..., A
 
 
 @_with_signature("reproduce")
+def parse_seeds(text: str) -> List[int]:
+    """The seeds of a multi-seed run written as text, by the command's own rule (``--seeds``):
+    ``"N"`` (seeds 0..N-1), ``"A..B"`` (B excluded) or ``"A..=B"``. A text that is none of these,
+    or more seeds than a run takes, is a ``ValueError`` naming ``seeds``.
+
+    >>> parse_seeds("3"), parse_seeds("5..=6")
+    ([0, 1, 2], [5, 6])
+    """
+    return list(_lfdnav.parse_seeds_native(str(text)))
+
+
 def reproduce(**settings: Any) -> ReproduceResult:
     """The paper in one run, as ``lfdnav reproduce``: the expert's demonstrations on the training
     maps, the 26 models (4 base learners, 11 hard and 11 soft votes), their held-out metrics, 80

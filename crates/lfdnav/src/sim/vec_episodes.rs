@@ -338,6 +338,13 @@ impl VecEpisodes {
         Ok(())
     }
 
+    /// Whether environment `i` ignores its action at the next [`VecEpisodes::step`]: its episode
+    /// ended at the last step under [`Autoreset::NextStep`], so the next step resets it (an
+    /// action fed back from its last report, such as an expert action of −1, is not read).
+    pub fn ignores_next_action(&self, i: usize) -> bool {
+        self.envs.get(i).is_some_and(|e| e.pending_reset)
+    }
+
     /// What each environment reports after the last reset or step, in environment order.
     pub fn slots(&self) -> &[EnvSlot] {
         &self.slots
