@@ -16,13 +16,13 @@ use crate::policy::{classifier_policy, mapped_policy, ActionSampling, SampledPol
 use crate::report::{EpisodeRecord, ModelRecord, OutcomeCounts, Scores};
 use crate::spec::ModelSpec;
 
-/// Runs `model` on every route of `set` in parallel (results in route order).
+/// Runs `model` on every route of `set` in parallel (results in route order; [`LoadedSet::drive`]).
 pub fn run_model(
     set: &LoadedSet,
     model: &(dyn Classifier + Sync + '_),
     config: &EpisodeConfig,
 ) -> Result<Vec<EpisodeResult>> {
-    Ok(evaluate(&set.jobs(), |_| classifier_policy(model), config)?)
+    set.drive(model, config)
 }
 
 /// Runs `model` on every route of `set` in parallel, its class `k` meaning action `actions[k]`

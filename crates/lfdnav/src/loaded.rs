@@ -118,13 +118,12 @@ impl LoadedSet {
         Ok(expert_demonstrations_with(&self.sources(), options)?)
     }
 
-    /// `model` driving every route in parallel (results in route order; see
-    /// [`crate::evaluation::run_model`]).
+    /// `model` driving every route in parallel (results in route order).
     pub fn drive(
         &self,
         model: &(dyn Classifier + Sync + '_),
         config: &EpisodeConfig,
     ) -> Result<Vec<EpisodeResult>> {
-        crate::evaluation::run_model(self, model, config)
+        Ok(crate::core::episode::evaluate(&self.jobs(), |_| crate::policy::classifier_policy(model), config)?)
     }
 }

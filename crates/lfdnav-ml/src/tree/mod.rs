@@ -8,6 +8,7 @@
 
 pub mod alike;
 pub mod binning;
+mod block_layout;
 pub mod blocked;
 mod grow;
 pub mod params;
@@ -260,7 +261,7 @@ impl From<DecisionTree> for TreeRepr {
             let n = t.nodes[i];
             if n.is_leaf() {
                 let proba = t.leaf_proba(n.left as usize);
-                let code = match blocked::pure_class(proba) {
+                let code = match block_layout::pure_class(proba) {
                     Some(c) => c as i64,
                     None => {
                         let key: Vec<u32> = proba.iter().map(|v| v.to_bits()).collect();

@@ -32,7 +32,7 @@ use prefetch_index::prefetch_index;
 #[cfg(target_arch = "x86_64")]
 use pulp::{bytemuck::cast, x86::V3};
 
-use super::blocked::{
+use super::block_layout::{
     add_leaf, descend_lanes, exit_step, impl_tree_block, lay_out_tree, Step, BLOCK_LANES, MIXED, ROW_LANES,
 };
 use super::{DecisionTree, LEAF};
