@@ -5,7 +5,7 @@
 //! since no action is taken there):
 //!
 //! ```text
-//! map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,prev,visits,action
+//! map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,prev,visits,action,v1,...,v8,r1,...,r8,u1,...,u8,stall
 //! ```
 //!
 //! `route` is the route's index within its map's route list, `step` the 0-based step index, the
@@ -13,11 +13,17 @@
 //! and `visits` the episode's memory ([`crate::memory::MemoryState::features`]: the previous
 //! executed action 0..7, 8 at the first step; earlier visits of the current cell — not among the
 //! paper's features, recorded so that [`crate::memory::FeatureSet::Memory`] can be trained on the
-//! same file), and `action` the paper's action index 0..7. Floats are written in Rust's shortest
-//! round-trip form, so reading a file back gives bit-identical features.
+//! same file), and `action` the paper's action index 0..7. The columns after `action` are the rest
+//! of the memory ([`crate::memory::Recall`]: `v1..v8, r1..r8, u1..u8, stall`, whole numbers),
+//! placed last so that the first 17 columns are those of the files written before they existed.
+//! Floats are written in Rust's shortest round-trip form, so reading a file back gives
+//! bit-identical features.
 //!
-//! [`read_demos_csv`] finds columns by name; a file written before `prev,visits` existed (15
-//! columns) still loads, with [`DemoRow::memory`] `None`.
+//! [`read_demos_csv`] finds columns by name. A file written before `prev,visits` existed (15
+//! columns) still loads, with [`DemoRow::memory`] `None`: it serves the paper's feature set only.
+//! One written before the recall columns existed (17 columns) loads with
+//! [`crate::memory::MemoryState::recall`] `None`: it serves the `paper` and `memory` sets;
+//! [`crate::memory::FeatureSet::first_missing`] names the column another set would lack.
 
 use std::io::Write;
 use std::path::Path;
@@ -25,16 +31,21 @@ use std::path::Path;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::memory::{MemoryState, MemoryTracker};
+use crate::memory::{MemoryState, MemoryTracker, Recall};
 use crate::robot::{step, Action, StepOutcome};
 use crate::route::Route;
 use crate::world::World;
 
-/// The CSV header of a demonstrations file.
-pub const DEMO_HEADER: [&str; 17] = [
+/// The CSV header of a demonstrations file: the 17 columns of the files written before the
+/// recall columns existed, then [`crate::memory::MEMORY_COLUMNS`] from `v1` on.
+pub const DEMO_HEADER: [&str; 42] = [
     "map", "route", "step", "d1", "d2", "d3", "d4", "d5", "d6", "d7", "d8", "gr", "dg", "dr", "prev",
-    "visits", "action",
+    "visits", "action", "v1", "v2", "v3", "v4", "v5", "v6", "v7", "v8", "r1", "r2", "r3", "r4", "r5",
+    "r6", "r7", "r8", "u1", "u2", "u3", "u4", "u5", "u6", "u7", "u8", "stall",
 ];
+
+/// The position in [`DEMO_HEADER`] of the first recall column (`v1`).
+const RECALL_COLUMN: usize = 17;
 
 /// The columns a demonstrations file must have (older files lack `prev,visits`).
 const REQUIRED_COLUMNS: [&str; 15] =
@@ -53,7 +64,8 @@ pub struct DemoRow {
     /// The observation `[d1..d8, gr, dg, dr]`.
     pub features: [f32; 11],
     /// The episode's memory in this state (previous action of the driving policy, earlier
-    /// visits of the cell); `None` only for rows read from a file without `prev,visits`.
+    /// visits of the cell, and the rest of [`crate::memory`]); `None` only for rows read from a
+    /// file without `prev,visits` (and its recall `None` for a file without `v1..stall`).
     pub memory: Option<MemoryState>,
     /// The expert's action.
     pub action: Action,
@@ -89,7 +101,9 @@ pub fn demonstrate_route(
     let limit = 4 * steps + 64;
     let mut rows = Vec::with_capacity(steps);
     let mut pose = world.start_pose(route);
-    let mut memory = MemoryTracker::new(world.grid().width(), world.grid().height(), pose.cell);
+    let mut observation = world.observe(pose, goal);
+    let (width, height, range) = (world.grid().width(), world.grid().height(), world.sonar_config().max_range);
+    let mut memory = MemoryTracker::new(width, height, pose, &observation, range);
     while pose.cell != route.goal && rows.len() < limit {
         let action = goal.field.expert_action(pose).ok_or_else(|| {
             Error::Invalid(format!("map {map} route {route_index}: no expert action at {pose:?}"))
@@ -98,14 +112,15 @@ pub fn demonstrate_route(
             map: map.to_string(),
             route: route_index,
             step: rows.len(),
-            features: world.observe(pose, goal).0,
+            features: observation.0,
             memory: Some(memory.state()),
             action,
         });
         match step(world.grid(), pose, action) {
             StepOutcome::Moved { pose: next, .. } => {
                 pose = next;
-                memory.record(action, pose.cell);
+                observation = world.observe(pose, goal);
+                memory.record(action, pose, &observation);
             }
             StepOutcome::Collision => {
                 return Err(Error::Invalid(format!("map {map} route {route_index}: collided at {pose:?}")))
@@ -237,7 +252,8 @@ pub fn expert_demonstrations(sources: &[DemoSource<'_>]) -> Result<Vec<DemoRow>>
 }
 
 /// Writes `rows` as CSV with [`DEMO_HEADER`] to `path`, through a temporary file in the same
-/// folder renamed into place. A row without memory gets empty `prev,visits` cells.
+/// folder renamed into place. A row without memory (or without its recall) gets empty cells
+/// there.
 pub fn write_demos_csv(path: &Path, rows: &[DemoRow]) -> Result<()> {
     crate::io::atomic::write_atomically(path, |out| write_demos_to(out, rows, path).map(|_| ()))
 }
@@ -276,15 +292,22 @@ pub fn write_demos_to<W: Write>(out: W, rows: &[DemoRow], path: &Path) -> Result
             None => record.extend([String::new(), String::new()]),
         }
         record.push(r.action.index().to_string());
+        match r.memory.and_then(|m| m.recall) {
+            Some(recall) => record.extend(recall.counts().iter().map(|c| c.to_string())),
+            None => record.resize(DEMO_HEADER.len(), String::new()),
+        }
         w.write_record(&record).map_err(csv_err)?;
     }
     w.into_inner().map_err(|e| Error::Invalid(format!("{}: {e}", path.display())))
 }
 
 /// Reads a demonstrations CSV. Columns are found by name (others are ignored); every column of
-/// [`DEMO_HEADER`] must be present except `prev,visits`, which older files lack (their rows get
-/// [`DemoRow::memory`] `None`, as do rows whose two memory cells are empty). A malformed row is an
-/// [`Error::Parse`] naming the file and the 1-based line.
+/// [`DEMO_HEADER`] must be present except the memory columns, which older files lack: without
+/// `prev,visits` the rows get [`DemoRow::memory`] `None` (as do rows whose memory cells are all
+/// empty), without `v1..stall` a memory whose recall is `None` (as do rows whose recall cells are
+/// all empty). A header with only some of a group's columns, or a row with only some of a
+/// group's cells, is an error. A malformed row is an [`Error::Parse`] naming the file and the
+/// 1-based line.
 pub fn read_demos_csv(path: &Path) -> Result<Vec<DemoRow>> {
     parse_demos_csv(crate::io::open_input(path, crate::io::MAX_DEMOS_CSV_BYTES)?, path)
 }
@@ -321,6 +344,20 @@ pub fn parse_demos_csv(input: impl std::io::Read, path: &Path) -> Result<Vec<Dem
     if prev_col.is_some() != visits_col.is_some() {
         return Err(Error::parse(path, 1, "the header has only one of prev, visits"));
     }
+    let recall_cols = &cols[RECALL_COLUMN..];
+    let lacking: Vec<&str> =
+        DEMO_HEADER[RECALL_COLUMN..].iter().zip(recall_cols).filter(|(_, c)| c.is_none()).map(|(n, _)| *n).collect();
+    let has_recall = lacking.is_empty();
+    if !has_recall && lacking.len() < recall_cols.len() {
+        return Err(Error::parse(
+            path,
+            1,
+            format!("the header has some of the recall columns but lacks {}", lacking.join(",")),
+        ));
+    }
+    if has_recall && prev_col.is_none() {
+        return Err(Error::parse(path, 1, "the header has the recall columns v1..stall but not prev, visits"));
+    }
     let mut rows = Vec::new();
     for record in reader.records() {
         let record = record.map_err(|e| csv_parse_error(path, e))?;
@@ -348,9 +385,32 @@ pub fn parse_demos_csv(input: impl std::io::Read, path: &Path) -> Result<Vec<Dem
                     a => Some(Action::from_index(a).ok_or_else(|| bad(format!("prev {a} is not in 0..8")))?),
                 };
                 let visits = u32::try_from(int(15)?).map_err(|_| bad("visits is too large".into()))?;
-                Some(MemoryState { prev, visits })
+                Some(MemoryState { prev, visits, recall: None })
             }
             _ => None,
+        };
+        let recall = if has_recall {
+            let cells: Vec<&str> = recall_cols.iter().map(|c| record[c.expect("checked")].trim()).collect();
+            let filled = cells.iter().filter(|c| !c.is_empty()).count();
+            if filled == 0 {
+                None
+            } else {
+                let mut counts = [0u32; 25];
+                for (k, (count, field)) in counts.iter_mut().zip(&cells).enumerate() {
+                    let name = DEMO_HEADER[RECALL_COLUMN + k];
+                    *count = field
+                        .parse()
+                        .map_err(|_| bad(format!("{name} = {field:?} is not a whole number of at most 32 bits")))?;
+                }
+                Some(Recall::from_counts(counts))
+            }
+        } else {
+            None
+        };
+        let memory = match (memory, recall) {
+            (Some(m), recall) => Some(MemoryState { recall, ..m }),
+            (None, None) => None,
+            (None, Some(_)) => return Err(bad("the recall cells are filled but prev, visits are empty".into())),
         };
         let a = int(16)?;
         let action = Action::from_index(a).ok_or_else(|| bad(format!("action {a} is not in 0..7")))?;
@@ -449,7 +509,9 @@ mod tests {
         write_demos_csv(&path, &rows).unwrap();
         assert_eq!(read_demos_csv(&path).unwrap(), rows);
         let text = std::fs::read_to_string(&path).unwrap();
-        assert!(text.starts_with("map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,prev,visits,action\n"));
+        assert!(text.starts_with("map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,prev,visits,action,v1,"));
+        assert!(text.starts_with(&(DEMO_HEADER.join(",") + "\n")));
+        assert!(rows.iter().all(|r| r.memory.is_some_and(|m| m.recall.is_some())));
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary file left");
 
         let bad = dir.path().join("bad.csv");
@@ -468,8 +530,8 @@ mod tests {
         std::fs::write(&bad, "map,route\n").unwrap();
         assert!(read_demos_csv(&bad).unwrap_err().to_string().contains("bad.csv:1"));
         // Memory columns: read by name, 8 = no previous action, out of range is an error.
-        let full = DEMO_HEADER.join(",");
-        std::fs::write(&bad, format!("{full}\nm,0,0,1,1,1,1,1,1,1,1,0,0,3,9,0,2\n")).unwrap();
+        let v17 = DEMO_HEADER[..RECALL_COLUMN].join(",");
+        std::fs::write(&bad, format!("{v17}\nm,0,0,1,1,1,1,1,1,1,1,0,0,3,9,0,2\n")).unwrap();
         let e = read_demos_csv(&bad).unwrap_err().to_string();
         assert!(e.contains("bad.csv:2") && e.contains("prev 9"), "{e}");
         std::fs::write(&bad, format!("{header},prev\nm,0,0,1,1,1,1,1,1,1,1,0,0,3,2,8\n")).unwrap();
@@ -478,7 +540,7 @@ mod tests {
         std::fs::write(&bad, format!("{reordered}\n2,3,8,5,0,1,8,7,6,5,4,3,2,1,4,0,m\n")).unwrap();
         let row = &read_demos_csv(&bad).unwrap()[0];
         assert_eq!(row.features, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 1.0, 0.0, 5.0]);
-        assert_eq!(row.memory, Some(MemoryState { prev: None, visits: 3 }));
+        assert_eq!(row.memory, Some(MemoryState { prev: None, visits: 3, recall: None }));
         assert_eq!((row.step, row.action), (4, Action::from_index(2).unwrap()));
     }
 
@@ -518,5 +580,78 @@ mod tests {
                 assert_eq!(m.prev, Some(rows[i - 1].action), "row {i}");
             }
         }
+    }
+
+    #[test]
+    fn the_recall_columns_are_the_memory_columns_after_visits() {
+        assert_eq!(&DEMO_HEADER[RECALL_COLUMN..], &crate::memory::MEMORY_COLUMNS[2..]);
+        assert_eq!(&DEMO_HEADER[14..16], &crate::memory::MEMORY_COLUMNS[..2]);
+        assert_eq!(DEMO_HEADER[16], "action");
+    }
+
+    #[test]
+    fn files_without_the_recall_columns_load_for_the_sets_they_serve() {
+        use crate::memory::FeatureSet;
+        let (w, routes) = sample();
+        let rows = expert_demonstrations(&[DemoSource { map: "m", world: &w, routes: &routes }]).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("v17.csv");
+        // A file of the 17 columns written before the recall columns existed.
+        let mut text = DEMO_HEADER[..RECALL_COLUMN].join(",") + "\n";
+        for r in &rows {
+            let f: Vec<String> = r.features.iter().map(|v| v.to_string()).collect();
+            let [p, v] = r.memory.unwrap().features();
+            text += &format!("{},{},{},{},{p},{v},{}\n", r.map, r.route, r.step, f.join(","), r.action.index());
+        }
+        std::fs::write(&path, text).unwrap();
+        let old = read_demos_csv(&path).unwrap();
+        for (o, r) in old.iter().zip(&rows) {
+            let m = o.memory.expect("prev, visits are there");
+            assert_eq!((m.prev, m.visits, m.recall), (r.memory.unwrap().prev, r.memory.unwrap().visits, None));
+            assert_eq!(FeatureSet::Memory.first_missing(o.memory.as_ref()), None);
+            assert_eq!(FeatureSet::Sensed.first_missing(o.memory.as_ref()), Some("r1"));
+        }
+        // Written back, the recall cells are empty, and read back as None.
+        write_demos_csv(&path, &old).unwrap();
+        assert_eq!(read_demos_csv(&path).unwrap(), old);
+    }
+
+    #[test]
+    fn bad_recall_columns_are_errors_naming_file_line_and_column() {
+        let dir = tempfile::tempdir().unwrap();
+        let bad = dir.path().join("bad.csv");
+        let paper = "m,0,0,1,1,1,1,1,1,1,1,0,0,3";
+        let zeros = vec!["0"; 25].join(",");
+        // Only some of the recall columns in the header.
+        let header = DEMO_HEADER[..RECALL_COLUMN + 3].join(",");
+        std::fs::write(&bad, format!("{header}\n{paper},8,0,2,0,0,0\n")).unwrap();
+        let e = read_demos_csv(&bad).unwrap_err().to_string();
+        assert!(e.contains("bad.csv:1") && e.contains("lacks v4,v5"), "{e}");
+        // Recall columns without prev, visits.
+        let mut names: Vec<&str> = DEMO_HEADER.to_vec();
+        names.retain(|n| *n != "prev" && *n != "visits");
+        std::fs::write(&bad, format!("{}\n{paper},2,{zeros}\n", names.join(","))).unwrap();
+        let e = read_demos_csv(&bad).unwrap_err().to_string();
+        assert!(e.contains("bad.csv:1") && e.contains("not prev, visits"), "{e}");
+        // A bad cell, an empty cell among filled ones, recall without memory.
+        let full = DEMO_HEADER.join(",");
+        let mut cells = vec!["0"; 25];
+        cells[9] = "-1";
+        std::fs::write(&bad, format!("{full}\n{paper},8,0,2,{zeros}\n{paper},8,0,2,{}\n", cells.join(","))).unwrap();
+        let e = read_demos_csv(&bad).unwrap_err().to_string();
+        assert!(e.contains("bad.csv:3") && e.contains("r2 = \"-1\""), "{e}");
+        cells[9] = "";
+        std::fs::write(&bad, format!("{full}\n{paper},8,0,2,{}\n", cells.join(","))).unwrap();
+        let e = read_demos_csv(&bad).unwrap_err().to_string();
+        assert!(e.contains("bad.csv:2") && e.contains("r2"), "{e}");
+        std::fs::write(&bad, format!("{full}\n{paper},,,2,{zeros}\n")).unwrap();
+        let e = read_demos_csv(&bad).unwrap_err().to_string();
+        assert!(e.contains("bad.csv:2") && e.contains("prev, visits are empty"), "{e}");
+        // All well: the counts land in their fields.
+        let counts: Vec<String> = (0..25).map(|i| i.to_string()).collect();
+        std::fs::write(&bad, format!("{full}\n{paper},8,1,2,{}\n", counts.join(","))).unwrap();
+        let m = read_demos_csv(&bad).unwrap()[0].memory.unwrap();
+        let r = m.recall.unwrap();
+        assert_eq!((r.neighbour_visits[0], r.free_run[0], r.unknown[7], r.stall), (0, 8, 23, 24));
     }
 }

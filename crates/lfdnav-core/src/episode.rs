@@ -22,81 +22,10 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::memory::{MemoryState, MemoryTracker};
 use crate::observe::Observation;
+pub use crate::policy::{ExpertPolicy, Policy, StepContext};
 use crate::robot::{step, Action, Heading, Pose, StepOutcome};
 use crate::route::Route;
 use crate::world::{GoalInfo, World};
-
-/// Everything a policy may look at when choosing an action.
-#[derive(Debug, Clone, Copy)]
-pub struct StepContext<'a> {
-    /// The 11-number state (possibly with sonar noise). All a learned policy on the paper's
-    /// features should use (a memory policy also reads [`StepContext::memory`]).
-    pub observation: &'a Observation,
-    /// The true pose of the robot.
-    pub pose: Pose,
-    /// The world the episode runs in.
-    pub world: &'a World,
-    /// The goal's cached view and cost-to-go field.
-    pub goal: &'a GoalInfo,
-    /// The route being driven.
-    pub route: &'a Route,
-    /// The 0-based index of the step about to be taken.
-    pub step: usize,
-    /// The episode's history so far: the previous chosen action and the current cell's earlier
-    /// visits ([`crate::memory`]). Only policies on [`crate::memory::FeatureSet::Memory`] read it.
-    pub memory: MemoryState,
-}
-
-/// A state → action map driven by the episode runner.
-pub trait Policy {
-    /// The action to take in `ctx`.
-    fn act(&mut self, ctx: &StepContext<'_>) -> Action;
-
-    /// Called once before the first step of each episode. Default: nothing.
-    fn reset(&mut self, _route: &Route) {}
-
-    /// Whether the action depends only on the current observation/pose, deterministically. Loop
-    /// detection is applied only to such policies (default `true`).
-    fn is_deterministic(&self) -> bool {
-        true
-    }
-}
-
-impl<P: Policy + ?Sized> Policy for &mut P {
-    fn act(&mut self, ctx: &StepContext<'_>) -> Action {
-        (**self).act(ctx)
-    }
-    fn reset(&mut self, route: &Route) {
-        (**self).reset(route)
-    }
-    fn is_deterministic(&self) -> bool {
-        (**self).is_deterministic()
-    }
-}
-
-impl<P: Policy + ?Sized> Policy for Box<P> {
-    fn act(&mut self, ctx: &StepContext<'_>) -> Action {
-        (**self).act(ctx)
-    }
-    fn reset(&mut self, route: &Route) {
-        (**self).reset(route)
-    }
-    fn is_deterministic(&self) -> bool {
-        (**self).is_deterministic()
-    }
-}
-
-/// The A\* expert as a policy: the action of [`crate::CostToGo::expert_action`] (the smallest turn
-/// onto an optimal path). Where the goal is unreachable it answers [`Action::Forward`].
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct ExpertPolicy;
-
-impl Policy for ExpertPolicy {
-    #[inline]
-    fn act(&mut self, ctx: &StepContext<'_>) -> Action {
-        ctx.goal.field.expert_action(ctx.pose).unwrap_or(Action::Forward)
-    }
-}
 
 /// How many steps an episode may take.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -294,11 +223,11 @@ pub struct StepReport {
 ///    chosen one ([`slipped`]);
 /// 2. a step into an obstacle, off the map or across a corner ends the episode with
 ///    [`Outcome::Collision`] (the robot stays, the step is not counted);
-/// 3. otherwise the robot moves and its [`MemoryTracker`] records the *chosen* action and the new
-///    cell; then, in this order: entering the goal is [`Outcome::Success`]; reaching a
+/// 3. otherwise the robot moves; then, in this order: entering the goal is [`Outcome::Success`]; reaching a
 ///    (cell, heading) for the second time is [`Outcome::Loop`] when loop detection applies (see
 ///    [`Episode::new`]); having taken the step limit's number of steps is [`Outcome::StepLimit`];
-/// 4. the sensors read the new pose ([`Episode::observation`], with sonar noise if σ > 0).
+/// 4. the sensors read the new pose ([`Episode::observation`], with sonar noise if σ > 0), and
+///    the [`MemoryTracker`] records the *chosen* action, the new pose and that reading.
 ///
 /// An episode that starts on its goal has already succeeded; one with a step limit of 0 has
 /// already hit it. The sonar noise is drawn from a ChaCha8 generator seeded with the episode
@@ -404,11 +333,8 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
         deterministic: bool,
     ) -> Result<()> {
         Self::check(&world, route, config)?;
-        let mut memory = std::mem::replace(&mut self.memory, MemoryTracker::new(0, 0, route.start));
-        let grid = world.grid();
-        memory.restart(grid.width(), grid.height(), route.start, self.trajectory.iter().map(|p| p.cell));
         let buffers = Buffers {
-            memory,
+            memory: std::mem::replace(&mut self.memory, MemoryTracker::empty()),
             trajectory: std::mem::take(&mut self.trajectory),
             visited: std::mem::take(&mut self.visited),
         };
@@ -447,7 +373,8 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
     }
 
     /// [`Episode::new`] once [`Episode::check`] has passed, with the buffers of an earlier
-    /// episode when given (its memory tracker already restarted at `route.start`).
+    /// episode when given (its memory tracker still on that episode, whose cells the trajectory
+    /// holds).
     fn with_buffers(
         world: W,
         route: &Route,
@@ -465,19 +392,23 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
         let slip = config.slip;
         let detect_loops = config.loop_detection && noise_sigma == 0.0 && slip == 0.0 && deterministic;
         let pose = world.start_pose(route);
-        let Buffers { memory, mut trajectory, mut visited } = buffers.unwrap_or_else(|| Buffers {
-            memory: MemoryTracker::new(grid.width(), grid.height(), pose.cell),
-            trajectory: Vec::new(),
-            visited: Vec::new(),
-        });
+        let mut noise_rng = ChaCha8Rng::seed_from_u64(seed);
+        let observation = read_sensors(&world, goal, pose, noise_sigma, &mut noise_rng);
+        let range = world.sonar_config().max_range;
+        let (width, height) = (grid.width(), grid.height());
+        let (memory, mut trajectory, mut visited) = match buffers {
+            Some(Buffers { mut memory, trajectory, visited }) => {
+                memory.restart(width, height, pose, &observation, range, trajectory.iter().map(|p| p.cell));
+                (memory, trajectory, visited)
+            }
+            None => (MemoryTracker::new(width, height, pose, &observation, range), Vec::new(), Vec::new()),
+        };
         visited.clear();
         if detect_loops {
-            visited.resize((grid.width() * grid.height() * Heading::COUNT).div_ceil(64), 0);
+            visited.resize((width * height * Heading::COUNT).div_ceil(64), 0);
         }
         trajectory.clear();
         trajectory.push(pose);
-        let mut noise_rng = ChaCha8Rng::seed_from_u64(seed);
-        let observation = read_sensors(&world, goal, pose, noise_sigma, &mut noise_rng);
         let outcome = if pose.cell == route.goal {
             Some(Outcome::Success)
         } else if limit == 0 {
@@ -532,7 +463,6 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
             StepOutcome::Collision => (None, Some(Outcome::Collision)),
             StepOutcome::Moved { pose, length } => {
                 self.pose = pose;
-                self.memory.record(chosen, pose.cell);
                 self.path_length += length;
                 self.steps += 1;
                 self.trajectory.push(pose);
@@ -551,6 +481,7 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
                 let world = &*self.world;
                 let goal = world.goal(self.route.goal)?;
                 self.observation = read_sensors(world, goal, pose, self.noise_sigma, &mut self.noise_rng);
+                self.memory.record(chosen, pose, &self.observation);
                 (Some(length), outcome)
             }
         };
@@ -593,9 +524,16 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
         &self.observation
     }
 
-    /// The episode's memory at the current step (previous chosen action, earlier visits).
+    /// The episode's memory at the current step (previous chosen action, earlier visits, and
+    /// the rest of [`crate::memory`]).
     pub fn memory(&self) -> MemoryState {
         self.memory.state()
+    }
+
+    /// The map this episode's readings have sensed so far (its memory tracker's, which the
+    /// `r1..r8` and `u1..u8` memory columns are read from).
+    pub fn sensed(&self) -> &crate::baseline::SensedMap {
+        self.memory.sensed()
     }
 
     /// The robot's true pose.

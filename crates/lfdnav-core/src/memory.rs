@@ -1,59 +1,142 @@
-//! Optional memory features beyond the paper's 11: the previous action and a visit count of the
-//! current cell. **Off by default**; the paper's feature set is [`FeatureSet::Paper`].
+//! Optional memory features beyond the paper's 11, computed from the episode's own history in
+//! constant time per step. **Off by default**; the paper's feature set is [`FeatureSet::Paper`].
 //!
 //! A memoryless policy on `d1..d8, gr, dg, dr` cannot tell the first pass through a junction
-//! from the fifth, so in dead ends and mazes it re-enters the same cycle. [`FeatureSet::Memory`]
-//! appends two numbers that let it tell them apart:
+//! from the fifth, so in dead ends and mazes it re-enters the same cycle. The other sets append
+//! numbers that let it tell them apart ([`MEMORY_COLUMNS`], in this order; `k` = 1..8 names the
+//! direction of sonar `k`, i.e. heading + (k−1)·45°, so every column is in the robot's frame, as
+//! the sonars and `gr` are):
 //!
 //! * **`prev`**: the index 0..7 of the action the driving policy chose at the previous step
 //!   (the commanded action — with actuation slip the executed one may differ, and the robot does
 //!   not know that), [`NO_PREVIOUS_ACTION`] = 8 at the first step;
 //! * **`visits`**: how many times the robot was in the current cell before (0 on the first
-//!   visit; the start cell counts as visited once at step 0).
+//!   visit; the start cell counts as visited once at step 0);
+//! * **`v1..v8`**: how many times the robot has been in the neighbouring cell along direction `k`
+//!   (0 outside the map) — the marks of a Trémaux rule ("leave by the least-used passage");
+//! * **`r1..r8`**: the remembered free run along direction `k`: how many consecutive steps from
+//!   the current cell the map sensed so far ([`SensedMap`], every reading of the episode, not
+//!   only the current one) proves legal, capped at [`FREE_RUN_CAP`] steps (a count of steps, not a
+//!   distance: a diagonal step is one);
+//! * **`u1..u8`**: how many cells within [`FRONTIER_RADIUS`] of the robot (Euclidean, its own
+//!   cell excluded) no reading has covered yet, per 45° sector centred on direction `k` — the pull
+//!   of the frontier;
+//! * **`stall`**: steps since `dr` last reached a new minimum of the episode (0 at the start and
+//!   at every step that comes closer to the goal than ever before).
+//!
+//! The named sets ([`FeatureSet`]) are the paper's 11 followed by one contiguous run of those
+//! columns ([`FeatureSet::memory_columns`]).
 //!
 //! Every [`crate::Episode`] (the step rule of every episode) owns one [`MemoryTracker`] and
 //! hands its [`MemoryState`] to the policy in [`crate::StepContext::memory`], so every policy —
 //! the expert, a learner, DAgger's learner/expert mixture — sees the same, true history of the
-//! episode; the demonstrations ([`crate::DemoRow::memory`]) record it for every row, so any
-//! feature set can be chosen at training time.
+//! episode; the demonstrations ([`crate::DemoRow::memory`]) record all of it for every row, so
+//! any feature set can be chosen at training time.
+//!
+//! The tracker's work per step is bounded by the sonar range, [`FREE_RUN_CAP`] and
+//! [`FRONTIER_RADIUS`], never by the map's size, and plans nothing (its cost is measured in
+//! `docs/experiments.md`, "Memory features: cost per step"); only creating a tracker for a new
+//! map size allocates map-sized arrays.
 //!
 //! A policy whose action depends on [`MemoryState`] is not a function of (cell, heading): the
 //! runner's loop detection (same (cell, heading) twice ⇒ the cycle repeats forever) does not
-//! apply to it, and [`FeaturePolicy`] reports [`Policy::is_deterministic`]` == false` for the
-//! memory set. A cycling memory policy therefore runs until the step limit and is counted as
-//! [`crate::Outcome::StepLimit`], never hidden.
+//! apply to it, and [`crate::FeaturePolicy`] reports
+//! [`crate::Policy::is_deterministic`]` == false` for every set but the paper's. A cycling memory
+//! policy therefore runs until the step limit and is counted as [`crate::Outcome::StepLimit`],
+//! never hidden.
 
-use crate::episode::{Policy, StepContext};
+use std::ops::Range;
+use std::sync::OnceLock;
+
+use crate::baseline::sensed::{Sensed, SensedMap};
 use crate::error::{Error, Result};
 use crate::grid::Cell;
 use crate::observe::{Observation, FEATURE_NAMES};
-use crate::robot::Action;
+use crate::robot::{bearing, sector_of, Action, Heading, Pose};
 
 /// The value of `prev` at an episode's first step (no previous action): [`Action::COUNT`], one
 /// past the last action index.
 pub const NO_PREVIOUS_ACTION: f32 = Action::COUNT as f32;
 
+/// The most steps a remembered free run (`r1..r8`) counts.
+pub const FREE_RUN_CAP: u32 = 32;
+
+/// The radius, in cells, of the disc whose unknown cells `u1..u8` count: cells whose centre
+/// offset `(dx, dy)` from the robot's has `0 < dx² + dy² ≤ FRONTIER_RADIUS²`.
+pub const FRONTIER_RADIUS: i32 = 8;
+
+/// Every memory column, in row order: `prev, visits, v1..v8, r1..r8, u1..u8, stall` (also the
+/// CSV column names). Each [`FeatureSet`] appends one contiguous run of them to the paper's 11.
+pub const MEMORY_COLUMNS: [&str; 27] = [
+    "prev", "visits", "v1", "v2", "v3", "v4", "v5", "v6", "v7", "v8", "r1", "r2", "r3", "r4", "r5", "r6",
+    "r7", "r8", "u1", "u2", "u3", "u4", "u5", "u6", "u7", "u8", "stall",
+];
+
+/// The columns of [`MEMORY_COLUMNS`] that only a [`Recall`] holds (all but `prev, visits`).
+const RECALL_START: usize = 2;
+
+/// `a` followed by `b[start..end]`, as an array of `N` names (checked at compile time).
+const fn concat<const N: usize>(a: &[&'static str], b: &[&'static str], start: usize, end: usize) -> [&'static str; N] {
+    assert!(N == a.len() + end - start, "wrong length");
+    let mut out = [""; N];
+    let mut i = 0;
+    while i < a.len() {
+        out[i] = a[i];
+        i += 1;
+    }
+    while i < N {
+        out[i] = b[start + i - a.len()];
+        i += 1;
+    }
+    out
+}
+
 /// Names of the memory set's 13 features, in row order (also the CSV column names).
-pub const MEMORY_FEATURE_NAMES: [&str; 13] =
-    ["d1", "d2", "d3", "d4", "d5", "d6", "d7", "d8", "gr", "dg", "dr", "prev", "visits"];
+pub const MEMORY_FEATURE_NAMES: [&str; 13] = concat(&FEATURE_NAMES, &MEMORY_COLUMNS, 0, 2);
+const TREMAUX_NAMES: [&str; 21] = concat(&FEATURE_NAMES, &MEMORY_COLUMNS, 0, 10);
+const SENSED_NAMES: [&str; 19] = concat(&FEATURE_NAMES, &MEMORY_COLUMNS, 10, 18);
+const FRONTIER_NAMES: [&str; 19] = concat(&FEATURE_NAMES, &MEMORY_COLUMNS, 18, 26);
+const STALL_NAMES: [&str; 12] = concat(&FEATURE_NAMES, &MEMORY_COLUMNS, 26, 27);
+const FULL_NAMES: [&str; 38] = concat(&FEATURE_NAMES, &MEMORY_COLUMNS, 0, 27);
 
-/// The most features any [`FeatureSet`] has.
-pub const MAX_FEATURES: usize = MEMORY_FEATURE_NAMES.len();
+/// The most features any [`FeatureSet`] has (the paper's 11 and every memory column).
+pub const MAX_FEATURES: usize = FULL_NAMES.len();
 
-/// Which numbers a policy sees.
+/// Which numbers a policy sees: the paper's 11, then the memory columns of
+/// [`FeatureSet::memory_columns`]. Names (`Display`, `FromStr`, serde) are lowercase.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum FeatureSet {
     /// The paper's 11: `d1..d8, gr, dg, dr` (the default).
     #[default]
     Paper,
-    /// The paper's 11, then `prev` and `visits` ([`MemoryState`]): 13.
+    /// The paper's 11, then `prev, visits`: 13.
     Memory,
+    /// The memory set, then `v1..v8` (visits of the 8 neighbouring cells): 21. The neighbours are
+    /// in the robot's frame, as the sonars: a rule "avoid the neighbour visited most" then reads the
+    /// same at every heading, and an action is a turn relative to the heading too.
+    Tremaux,
+    /// The paper's 11, then `r1..r8` (remembered free runs): 19.
+    Sensed,
+    /// The paper's 11, then `u1..u8` (unknown cells per sector): 19.
+    Frontier,
+    /// The paper's 11, then `stall` (steps since the last new minimum of `dr`): 12.
+    Stall,
+    /// The paper's 11, then every memory column: 38.
+    Full,
 }
 
 impl FeatureSet {
-    /// Both sets, paper first.
-    pub const ALL: [FeatureSet; 2] = [FeatureSet::Paper, FeatureSet::Memory];
+    /// Every set, in declaration order (paper first).
+    pub const ALL: [FeatureSet; 7] = [
+        FeatureSet::Paper,
+        FeatureSet::Memory,
+        FeatureSet::Tremaux,
+        FeatureSet::Sensed,
+        FeatureSet::Frontier,
+        FeatureSet::Stall,
+        FeatureSet::Full,
+    ];
 
     /// The column names, in row order.
     ///
@@ -61,15 +144,42 @@ impl FeatureSet {
     /// use lfdnav_core::memory::FeatureSet;
     /// assert_eq!(FeatureSet::Paper.names().last(), Some(&"dr"));
     /// assert_eq!(&FeatureSet::Memory.names()[11..], &["prev", "visits"]);
+    /// assert_eq!(&FeatureSet::Sensed.names()[11..13], &["r1", "r2"]);
+    /// assert_eq!(FeatureSet::Stall.names()[11], "stall");
     /// ```
     pub fn names(self) -> &'static [&'static str] {
         match self {
             FeatureSet::Paper => &FEATURE_NAMES,
             FeatureSet::Memory => &MEMORY_FEATURE_NAMES,
+            FeatureSet::Tremaux => &TREMAUX_NAMES,
+            FeatureSet::Sensed => &SENSED_NAMES,
+            FeatureSet::Frontier => &FRONTIER_NAMES,
+            FeatureSet::Stall => &STALL_NAMES,
+            FeatureSet::Full => &FULL_NAMES,
         }
     }
 
-    /// The number of features (11 or 13).
+    /// The run of [`MEMORY_COLUMNS`] that follows the paper's 11 in a row of this set (empty for
+    /// the paper's set).
+    ///
+    /// ```
+    /// use lfdnav_core::memory::{FeatureSet, MEMORY_COLUMNS};
+    /// assert_eq!(FeatureSet::Paper.memory_columns(), 0..0);
+    /// assert_eq!(&MEMORY_COLUMNS[FeatureSet::Frontier.memory_columns()][..2], &["u1", "u2"]);
+    /// ```
+    pub const fn memory_columns(self) -> Range<usize> {
+        match self {
+            FeatureSet::Paper => 0..0,
+            FeatureSet::Memory => 0..2,
+            FeatureSet::Tremaux => 0..10,
+            FeatureSet::Sensed => 10..18,
+            FeatureSet::Frontier => 18..26,
+            FeatureSet::Stall => 26..27,
+            FeatureSet::Full => 0..27,
+        }
+    }
+
+    /// The number of features (11 for the paper's set, 38 for the full one).
     pub fn len(self) -> usize {
         self.names().len()
     }
@@ -79,38 +189,89 @@ impl FeatureSet {
         false
     }
 
-    /// The set whose rows have `n` features, if any (how a model file's set is recognised).
+    /// Whether a row of this set is a function of the current observation alone: only the
+    /// paper's set; every other set reads the episode's history.
+    pub fn is_memoryless(self) -> bool {
+        self == FeatureSet::Paper
+    }
+
+    /// The one set whose rows have `n` features, `None` when no set or several sets have that
+    /// many (the sensed and frontier sets both have 19). How a model file without a recorded
+    /// feature set is read; a recorded name always wins.
     ///
     /// ```
     /// use lfdnav_core::memory::FeatureSet;
     /// assert_eq!(FeatureSet::from_len(11), Some(FeatureSet::Paper));
     /// assert_eq!(FeatureSet::from_len(13), Some(FeatureSet::Memory));
-    /// assert_eq!(FeatureSet::from_len(12), None);
+    /// assert_eq!(FeatureSet::from_len(21), Some(FeatureSet::Tremaux));
+    /// assert_eq!(FeatureSet::from_len(19), None); // sensed or frontier
+    /// assert_eq!(FeatureSet::from_len(14), None);
     /// ```
     pub fn from_len(n: usize) -> Option<FeatureSet> {
-        FeatureSet::ALL.into_iter().find(|s| s.len() == n)
+        let mut sets = FeatureSet::ALL.into_iter().filter(|s| s.len() == n);
+        match (sets.next(), sets.next()) {
+            (Some(s), None) => Some(s),
+            _ => None,
+        }
     }
 
-    /// The set's name: `paper` or `memory`.
+    /// The sets whose rows have `n` features, in [`FeatureSet::ALL`] order.
+    pub fn all_of_len(n: usize) -> Vec<FeatureSet> {
+        FeatureSet::ALL.into_iter().filter(|s| s.len() == n).collect()
+    }
+
+    /// The set's name: `paper`, `memory`, `tremaux`, `sensed`, `frontier`, `stall` or `full`.
     pub fn name(self) -> &'static str {
         match self {
             FeatureSet::Paper => "paper",
             FeatureSet::Memory => "memory",
+            FeatureSet::Tremaux => "tremaux",
+            FeatureSet::Sensed => "sensed",
+            FeatureSet::Frontier => "frontier",
+            FeatureSet::Stall => "stall",
+            FeatureSet::Full => "full",
         }
     }
 
-    /// Writes the row of `observation` and `memory` into the front of `out` and returns it
-    /// (`len()` numbers).
+    /// The first column of this set that `memory` cannot fill, `None` when it fills them all:
+    /// without memory (a row from a file with no memory columns) every set but the paper's lacks
+    /// its first memory column; without a [`Recall`] (a file with only `prev, visits`) the sets
+    /// beyond `memory` lack their first column past `visits`.
     ///
     /// ```
-    /// use lfdnav_core::memory::{FeatureSet, MemoryState, MAX_FEATURES};
+    /// use lfdnav_core::memory::{FeatureSet, MemoryState};
+    /// let old = MemoryState { prev: None, visits: 1, recall: None };
+    /// assert_eq!(FeatureSet::Memory.first_missing(Some(&old)), None);
+    /// assert_eq!(FeatureSet::Tremaux.first_missing(Some(&old)), Some("v1"));
+    /// assert_eq!(FeatureSet::Stall.first_missing(None), Some("stall"));
+    /// assert_eq!(FeatureSet::Paper.first_missing(None), None);
+    /// ```
+    pub fn first_missing(self, memory: Option<&MemoryState>) -> Option<&'static str> {
+        let cols = self.memory_columns();
+        let from = match memory {
+            None => cols.start,
+            Some(m) if m.recall.is_none() => cols.start.max(RECALL_START),
+            Some(_) => return None,
+        };
+        (from < cols.end).then(|| MEMORY_COLUMNS[from])
+    }
+
+    /// Writes the row of `observation` and `memory` into the front of `out` and returns it
+    /// (`len()` numbers). A column `memory` cannot fill ([`FeatureSet::first_missing`]) is `NaN`,
+    /// the missing value of a feature table.
+    ///
+    /// ```
+    /// use lfdnav_core::memory::{FeatureSet, MemoryState, Recall, MAX_FEATURES};
     /// use lfdnav_core::{Action, Observation};
     /// let obs = Observation([1.0; 11]);
-    /// let mem = MemoryState { prev: Some(Action::Left90), visits: 2 };
+    /// let mem = MemoryState { prev: Some(Action::Left90), visits: 2, recall: None };
     /// let mut buf = [0.0; MAX_FEATURES];
     /// assert_eq!(FeatureSet::Paper.fill(&obs, mem, &mut buf), &[1.0; 11]);
     /// let row = FeatureSet::Memory.fill(&obs, mem, &mut buf);
     /// assert_eq!(&row[11..], &[3.0, 2.0]);
+    /// assert!(FeatureSet::Stall.fill(&obs, mem, &mut buf)[11].is_nan());
+    /// let mem = MemoryState { recall: Some(Recall { stall: 4, ..Recall::default() }), ..mem };
+    /// assert_eq!(FeatureSet::Stall.fill(&obs, mem, &mut buf), &[1., 1., 1., 1., 1., 1., 1., 1., 1., 1., 1., 4.]);
     /// ```
     pub fn fill<'b>(
         self,
@@ -119,17 +280,21 @@ impl FeatureSet {
         out: &'b mut [f32; MAX_FEATURES],
     ) -> &'b [f32] {
         out[..11].copy_from_slice(&observation.0);
-        if self == FeatureSet::Memory {
-            out[11..13].copy_from_slice(&memory.features());
+        let cols = self.memory_columns();
+        if !cols.is_empty() {
+            let values = memory.values();
+            out[11..11 + cols.len()].copy_from_slice(&values[cols.clone()]);
         }
         &out[..self.len()]
     }
 
-    /// Appends the row of 11 paper features `features` and `memory` to `out`.
+    /// Appends the row of 11 paper features `features` and `memory` to `out` (as
+    /// [`FeatureSet::fill`]).
     pub fn extend_row(self, features: &[f32; 11], memory: MemoryState, out: &mut Vec<f32>) {
         out.extend_from_slice(features);
-        if self == FeatureSet::Memory {
-            out.extend_from_slice(&memory.features());
+        let cols = self.memory_columns();
+        if !cols.is_empty() {
+            out.extend_from_slice(&memory.values()[cols]);
         }
     }
 }
@@ -143,29 +308,50 @@ impl std::fmt::Display for FeatureSet {
 impl std::str::FromStr for FeatureSet {
     type Err = Error;
 
-    /// Parses `paper` or `memory`.
+    /// Parses one of the names of [`FeatureSet::ALL`] (surrounding blanks ignored); the error
+    /// lists them.
     ///
     /// ```
     /// use lfdnav_core::memory::FeatureSet;
     /// assert_eq!("memory".parse::<FeatureSet>().unwrap(), FeatureSet::Memory);
-    /// assert!("both".parse::<FeatureSet>().is_err());
+    /// assert_eq!(" frontier".parse::<FeatureSet>().unwrap(), FeatureSet::Frontier);
+    /// let e = "both".parse::<FeatureSet>().unwrap_err().to_string();
+    /// assert!(e.contains("paper, memory, tremaux, sensed, frontier, stall, full"), "{e}");
     /// ```
     fn from_str(s: &str) -> Result<Self> {
-        FeatureSet::ALL
-            .into_iter()
-            .find(|f| f.name() == s.trim())
-            .ok_or_else(|| Error::Invalid(format!("feature set {s:?}: expected paper or memory")))
+        FeatureSet::ALL.into_iter().find(|f| f.name() == s.trim()).ok_or_else(|| {
+            let names: Vec<&str> = FeatureSet::ALL.iter().map(|f| f.name()).collect();
+            Error::Invalid(format!("feature set {s:?}: expected one of {}", names.join(", ")))
+        })
     }
 }
 
-/// The memory of an episode at one step: the previous chosen action and the current cell's
-/// earlier visits.
+/// What the robot recalls beyond `prev, visits`: the columns `v1..v8, r1..r8, u1..u8, stall`
+/// (module docs), each array indexed by sonar `k − 1`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
+pub struct Recall {
+    /// `v1..v8`: visits of the neighbouring cell along each sonar's direction.
+    pub neighbour_visits: [u32; 8],
+    /// `r1..r8`: known-legal steps along each sonar's direction, at most [`FREE_RUN_CAP`].
+    pub free_run: [u32; 8],
+    /// `u1..u8`: unknown cells within [`FRONTIER_RADIUS`] in each sonar's 45° sector.
+    pub unknown: [u32; 8],
+    /// `stall`: steps since `dr` last reached a new minimum.
+    pub stall: u32,
+}
+
+/// The memory of an episode at one step: the previous chosen action, the current cell's earlier
+/// visits, and the rest of what the robot recalls.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
 pub struct MemoryState {
     /// The action the driving policy chose at the previous step (`None` at the first step).
     pub prev: Option<Action>,
     /// Times the robot was in the current cell before now (0 on the first visit).
     pub visits: u32,
+    /// The other memory columns: always `Some` from a [`MemoryTracker`]; `None` only for a row
+    /// read from a demonstrations file written before they existed.
+    #[serde(default)]
+    pub recall: Option<Recall>,
 }
 
 impl MemoryState {
@@ -176,63 +362,175 @@ impl MemoryState {
     /// use lfdnav_core::memory::MemoryState;
     /// use lfdnav_core::Action;
     /// assert_eq!(MemoryState::default().features(), [8.0, 0.0]);
-    /// assert_eq!(MemoryState { prev: Some(Action::Back), visits: 3 }.features(), [7.0, 3.0]);
+    /// assert_eq!(MemoryState { prev: Some(Action::Back), visits: 3, recall: None }.features(), [7.0, 3.0]);
     /// ```
     pub fn features(self) -> [f32; 2] {
         let prev = self.prev.map_or(NO_PREVIOUS_ACTION, |a| a.index() as f32);
         [prev, self.visits as f32]
     }
+
+    /// Every memory column as a feature, in [`MEMORY_COLUMNS`] order; the columns of a missing
+    /// [`Recall`] are `NaN`.
+    ///
+    /// ```
+    /// use lfdnav_core::memory::{MemoryState, Recall, MEMORY_COLUMNS};
+    /// let v = MemoryState { recall: Some(Recall { free_run: [5; 8], ..Recall::default() }), ..MemoryState::default() };
+    /// let v = v.values();
+    /// assert_eq!(v[MEMORY_COLUMNS.iter().position(|&c| c == "r3").unwrap()], 5.0);
+    /// assert!(MemoryState::default().values()[2..].iter().all(|x| x.is_nan()));
+    /// ```
+    pub fn values(self) -> [f32; MEMORY_COLUMNS.len()] {
+        let mut out = [f32::NAN; MEMORY_COLUMNS.len()];
+        out[..RECALL_START].copy_from_slice(&self.features());
+        if let Some(r) = self.recall {
+            let groups = [&r.neighbour_visits, &r.free_run, &r.unknown];
+            for (g, values) in groups.iter().enumerate() {
+                for (k, &v) in values.iter().enumerate() {
+                    out[RECALL_START + 8 * g + k] = v as f32;
+                }
+            }
+            out[RECALL_START + 24] = r.stall as f32;
+        }
+        out
+    }
 }
 
-/// Tracks [`MemoryState`] over one episode on a `width`×`height` map.
+impl Recall {
+    /// The columns `v1..v8, r1..r8, u1..u8, stall` as whole numbers, in [`MEMORY_COLUMNS`] order
+    /// (the inverse of [`Recall::from_counts`]).
+    pub fn counts(&self) -> [u32; 25] {
+        let mut out = [0; 25];
+        out[..8].copy_from_slice(&self.neighbour_visits);
+        out[8..16].copy_from_slice(&self.free_run);
+        out[16..24].copy_from_slice(&self.unknown);
+        out[24] = self.stall;
+        out
+    }
+
+    /// The recall of the columns `v1..v8, r1..r8, u1..u8, stall` given as whole numbers in
+    /// [`MEMORY_COLUMNS`] order.
+    ///
+    /// ```
+    /// use lfdnav_core::memory::Recall;
+    /// let counts: [u32; 25] = std::array::from_fn(|i| i as u32);
+    /// let r = Recall::from_counts(counts);
+    /// assert_eq!((r.free_run[0], r.stall), (8, 24));
+    /// assert_eq!(r.counts(), counts);
+    /// ```
+    pub fn from_counts(c: [u32; 25]) -> Recall {
+        let part = |g: usize| -> [u32; 8] { std::array::from_fn(|k| c[8 * g + k]) };
+        Recall { neighbour_visits: part(0), free_run: part(1), unknown: part(2), stall: c[24] }
+    }
+}
+
+/// The cells of the frontier disc ([`FRONTIER_RADIUS`]): offset `(dx, dy)` and the world-frame
+/// 45° sector (0 = East, counting left) its centre lies in, computed once.
+fn frontier_disc() -> &'static [(i32, i32, u8)] {
+    static DISC: OnceLock<Vec<(i32, i32, u8)>> = OnceLock::new();
+    DISC.get_or_init(|| {
+        let r = FRONTIER_RADIUS;
+        let mut disc = Vec::new();
+        for dy in -r..=r {
+            for dx in -r..=r {
+                if (dx, dy) != (0, 0) && dx * dx + dy * dy <= r * r {
+                    // No offset lies on a sector boundary (tan 22.5° is irrational).
+                    let sector = sector_of(bearing(Cell::new(0, 0), Cell::new(dx, dy))) as u8;
+                    disc.push((dx, dy, sector));
+                }
+            }
+        }
+        disc
+    })
+}
+
+/// Tracks [`MemoryState`] over one episode on a `width`×`height` map, sensed with sonars of
+/// range `max_range`.
 ///
-/// Created at the start cell (which then counts as visited once); after each step,
-/// [`MemoryTracker::record`] the action the policy chose and the cell the robot is in now.
+/// Created at the start pose with the first observation (the start cell then counts as visited
+/// once); after each step, [`MemoryTracker::record`] the action the policy chose, the pose the
+/// robot is in now and what its sensors read there.
 ///
 /// ```
 /// use lfdnav_core::memory::MemoryTracker;
-/// use lfdnav_core::{Action, Cell};
-/// let mut t = MemoryTracker::new(4, 4, Cell::new(0, 0));
+/// use lfdnav_core::{Action, Cell, Heading, Observation, Pose};
+/// let east = |x| Pose::new(Cell::new(x, 0), Heading::new(0).unwrap());
+/// let obs = Observation([0.5; 11]);
+/// let mut t = MemoryTracker::new(4, 4, east(0), &obs, 10.0);
 /// assert_eq!((t.state().prev, t.state().visits), (None, 0));
-/// t.record(Action::Forward, Cell::new(1, 0));
-/// t.record(Action::Back, Cell::new(0, 0));
+/// t.record(Action::Forward, east(1), &obs);
+/// t.record(Action::Back, east(0), &obs);
 /// assert_eq!((t.state().prev, t.state().visits), (Some(Action::Back), 1));
+/// assert_eq!(t.state().recall.unwrap().stall, 2); // dr never improved
 /// ```
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct MemoryTracker {
     width: usize,
     height: usize,
     counts: Vec<u32>,
+    max_range: f32,
+    sensed: SensedMap,
+    /// An empty sensed map of this size, copied at a restart.
+    blank: SensedMap,
+    best_dr: f32,
     state: MemoryState,
 }
 
 impl MemoryTracker {
-    /// A tracker at the first step of an episode that starts in `start`.
-    pub fn new(width: usize, height: usize, start: Cell) -> Self {
-        let mut t =
-            MemoryTracker { width, height, counts: vec![0; width * height], state: MemoryState::default() };
-        t.state.visits = t.enter(start);
+    /// A tracker at the first step of an episode on a `width`×`height` map that starts at
+    /// `start`, where the sensors (of range `max_range`) read `observation`.
+    pub fn new(width: usize, height: usize, start: Pose, observation: &Observation, max_range: f32) -> Self {
+        let blank = SensedMap::new(width, height);
+        let mut t = MemoryTracker {
+            width,
+            height,
+            counts: vec![0; width * height],
+            max_range,
+            sensed: blank.clone(),
+            blank,
+            best_dr: f32::INFINITY,
+            state: MemoryState::default(),
+        };
+        t.begin(start, observation);
         t
     }
 
-    /// Starts over at the first step of an episode on a `width`×`height` map that starts in
-    /// `start`, as [`MemoryTracker::new`] would, reusing the counts: `visited` must hold every
-    /// cell counted since the tracker was made or last restarted (an episode's trajectory), and
-    /// only those are cleared.
+    /// A tracker of a 0×0 map that has sensed nothing: a placeholder while an episode's tracker
+    /// is handed to the next one.
+    pub(crate) fn empty() -> Self {
+        let blank = SensedMap::new(0, 0);
+        MemoryTracker {
+            width: 0,
+            height: 0,
+            counts: Vec::new(),
+            max_range: 0.0,
+            sensed: blank.clone(),
+            blank,
+            best_dr: f32::INFINITY,
+            state: MemoryState::default(),
+        }
+    }
+
+    /// Starts over at the first step of an episode, as [`MemoryTracker::new`] would, reusing the
+    /// allocations: `visited` must hold every cell counted since the tracker was made or last
+    /// restarted (an episode's trajectory), and only those counts are cleared.
     ///
     /// ```
     /// use lfdnav_core::memory::MemoryTracker;
-    /// use lfdnav_core::{Action, Cell};
-    /// let mut t = MemoryTracker::new(4, 4, Cell::new(0, 0));
-    /// t.record(Action::Forward, Cell::new(1, 0));
-    /// t.restart(4, 4, Cell::new(1, 0), [Cell::new(0, 0), Cell::new(1, 0)]);
-    /// assert_eq!(t, MemoryTracker::new(4, 4, Cell::new(1, 0)));
+    /// use lfdnav_core::{Action, Cell, Heading, Observation, Pose};
+    /// let east = |x| Pose::new(Cell::new(x, 0), Heading::new(0).unwrap());
+    /// let obs = Observation([0.5; 11]);
+    /// let mut t = MemoryTracker::new(4, 4, east(0), &obs, 10.0);
+    /// t.record(Action::Forward, east(1), &obs);
+    /// t.restart(4, 4, east(1), &obs, 10.0, [Cell::new(0, 0), Cell::new(1, 0)]);
+    /// assert_eq!(t, MemoryTracker::new(4, 4, east(1), &obs, 10.0));
     /// ```
     pub fn restart(
         &mut self,
         width: usize,
         height: usize,
-        start: Cell,
+        start: Pose,
+        observation: &Observation,
+        max_range: f32,
         visited: impl IntoIterator<Item = Cell>,
     ) {
         if (width, height) == (self.width, self.height) {
@@ -241,13 +539,24 @@ impl MemoryTracker {
                     self.counts[i] = 0;
                 }
             }
+            self.sensed.clone_from(&self.blank);
         } else {
             self.counts.clear();
             self.counts.resize(width * height, 0);
             (self.width, self.height) = (width, height);
+            self.blank = SensedMap::new(width, height);
+            self.sensed = self.blank.clone();
         }
+        self.max_range = max_range;
+        self.best_dr = f32::INFINITY;
         self.state = MemoryState::default();
-        self.state.visits = self.enter(start);
+        self.begin(start, observation);
+    }
+
+    /// The first step's memory: the start cell entered, the first readings sensed.
+    fn begin(&mut self, start: Pose, observation: &Observation) {
+        self.state.visits = self.enter(start.cell);
+        self.sense(start, observation);
     }
 
     /// The row-major index of `cell`, `None` outside the map.
@@ -266,82 +575,76 @@ impl MemoryTracker {
         before
     }
 
+    /// Adds the readings at `pose` to the sensed map and recomputes the [`Recall`].
+    fn sense(&mut self, pose: Pose, observation: &Observation) {
+        self.sensed.update(pose, observation.sonars(), self.max_range);
+        let dr = observation.dr();
+        let stall = match self.state.recall {
+            _ if dr < self.best_dr => 0,
+            Some(r) => r.stall.saturating_add(1),
+            None => 0,
+        };
+        self.best_dr = self.best_dr.min(dr);
+        let cell = pose.cell;
+        let mut recall = Recall { stall, ..Recall::default() };
+        for k in 0..Heading::COUNT {
+            let direction = pose.heading.turned(k as i32);
+            let (dx, dy) = direction.offset();
+            recall.neighbour_visits[k] = self.index(cell.offset(dx, dy)).map_or(0, |i| self.counts[i]);
+            let (mut from, mut run) = (cell, 0);
+            while run < FREE_RUN_CAP && self.sensed.is_step_known_legal(from, direction) {
+                from = from.offset(dx, dy);
+                run += 1;
+            }
+            recall.free_run[k] = run;
+        }
+        let heading = pose.heading.index();
+        for &(dx, dy, sector) in frontier_disc() {
+            if self.sensed.get(cell.offset(dx, dy)) == Sensed::Unknown {
+                recall.unknown[(sector + 8 - heading) as usize % 8] += 1;
+            }
+        }
+        self.state.recall = Some(recall);
+    }
+
     /// The memory at the current step.
     #[inline]
     pub fn state(&self) -> MemoryState {
         self.state
     }
 
-    /// After a step: the policy chose `action`, and the robot is now in `cell`.
-    pub fn record(&mut self, action: Action, cell: Cell) {
-        let visits = self.enter(cell);
-        self.state = MemoryState { prev: Some(action), visits };
-    }
-}
-
-/// A policy that predicts from the row of a [`FeatureSet`]: `predict(row)` maps the row
-/// (observation, then for [`FeatureSet::Memory`] the context's [`MemoryState`]) to an action.
-///
-/// It reports [`Policy::is_deterministic`] only for [`FeatureSet::Paper`]: with memory its action
-/// depends on the history, so loop detection is off and a cycle ends at the step limit.
-///
-/// ```
-/// use lfdnav_core::episode::{run_episode, EpisodeConfig, Outcome, Policy};
-/// use lfdnav_core::memory::{FeaturePolicy, FeatureSet};
-/// use lfdnav_core::{Action, Cell, OccupancyGrid, Route, SonarConfig, World};
-/// let world = World::new(OccupancyGrid::new(10, 10), SonarConfig::default()).unwrap();
-/// let route = Route::new(Cell::new(1, 1), Cell::new(8, 1));
-/// // Back and forth, unless memory says the robot has been here before or went forward last.
-/// let back = |row: &[f32]| {
-///     if row.len() == 13 && (row[11] == 0.0 || row[12] >= 1.0) { Action::Forward } else { Action::Back }
-/// };
-/// let mut paper = FeaturePolicy::new(FeatureSet::Paper, back);
-/// let r = run_episode(&world, &route, &mut paper, &EpisodeConfig::default(), 0).unwrap();
-/// assert_eq!(r.outcome, Outcome::Loop);
-/// let mut memory = FeaturePolicy::new(FeatureSet::Memory, back);
-/// assert!(!memory.is_deterministic());
-/// let r = run_episode(&world, &route, &mut memory, &EpisodeConfig::default(), 0).unwrap();
-/// assert_eq!(r.outcome, Outcome::Success); // the visit count broke the cycle
-/// assert_eq!(r.steps, 2 + 7);
-/// ```
-#[derive(Debug, Clone)]
-pub struct FeaturePolicy<F> {
-    set: FeatureSet,
-    predict: F,
-}
-
-impl<F: FnMut(&[f32]) -> Action> FeaturePolicy<F> {
-    /// A policy on the rows of `set`.
-    pub fn new(set: FeatureSet, predict: F) -> Self {
-        FeaturePolicy { set, predict }
+    /// The map the readings of this episode have sensed so far.
+    pub fn sensed(&self) -> &SensedMap {
+        &self.sensed
     }
 
-    /// The feature set it predicts from.
-    pub fn features(&self) -> FeatureSet {
-        self.set
-    }
-}
-
-impl<F: FnMut(&[f32]) -> Action> Policy for FeaturePolicy<F> {
-    fn act(&mut self, ctx: &StepContext<'_>) -> Action {
-        let mut buf = [0.0; MAX_FEATURES];
-        let row = self.set.fill(ctx.observation, ctx.memory, &mut buf);
-        (self.predict)(row)
+    /// How many times the robot has been in `cell` so far this episode (0 outside the map).
+    pub fn visits_of(&self, cell: Cell) -> u32 {
+        self.index(cell).map_or(0, |i| self.counts[i])
     }
 
-    fn is_deterministic(&self) -> bool {
-        self.set == FeatureSet::Paper
+    /// After a step: the policy chose `action`, the robot is now at `pose`, and its sensors read
+    /// `observation` there.
+    pub fn record(&mut self, action: Action, pose: Pose, observation: &Observation) {
+        self.state.visits = self.enter(pose.cell);
+        self.state.prev = Some(action);
+        self.sense(pose, observation);
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::episode::{run_episode, EpisodeConfig, Outcome, StepLimit};
+    use crate::episode::{run_episode, Episode, EpisodeConfig, Outcome, StepLimit};
     use crate::grid::OccupancyGrid;
+    use crate::policy::{Policy, StepContext};
     use crate::route::Route;
     use crate::sonar::SonarConfig;
     use crate::world::World;
+
+    fn east(cell: Cell) -> Pose {
+        Pose::new(cell, Heading::new(0).unwrap())
+    }
 
     #[test]
     fn tracker_on_a_hand_made_episode() {
@@ -356,10 +659,11 @@ mod tests {
             (Action::Right90, Cell::new(0, 1)),
             (Action::Right90, Cell::new(0, 0)),
         ];
-        let mut t = MemoryTracker::new(3, 2, Cell::new(0, 0));
+        let obs = Observation([0.5; 11]);
+        let mut t = MemoryTracker::new(3, 2, east(Cell::new(0, 0)), &obs, 10.0);
         let mut seen = vec![t.state()];
         for (a, c) in steps {
-            t.record(a, c);
+            t.record(a, east(c), &obs);
             seen.push(t.state());
         }
         let prev: Vec<Option<Action>> = seen.iter().map(|s| s.prev).collect();
@@ -372,9 +676,122 @@ mod tests {
         assert_eq!(feats[0], [8.0, 0.0]);
         assert_eq!(feats[3], [7.0, 1.0]);
         assert_eq!(feats[6], [3.0, 0.0]);
+        // dr never changes: it stalls from the first step on.
+        let stall: Vec<u32> = seen.iter().map(|s| s.recall.unwrap().stall).collect();
+        assert_eq!(stall, (0..9).collect::<Vec<u32>>());
         // Outside the map counts nothing (and does not panic).
-        t.record(Action::Forward, Cell::new(-1, 0));
-        assert_eq!(t.state(), MemoryState { prev: Some(Action::Forward), visits: 0 });
+        t.record(Action::Forward, east(Cell::new(-1, 0)), &obs);
+        assert_eq!((t.state().prev, t.state().visits), (Some(Action::Forward), 0));
+    }
+
+    /// An episode on `grid` from `start` facing East towards `goal`, sonar range `range`.
+    fn world(grid: OccupancyGrid, range: f32) -> World {
+        World::new(grid, SonarConfig { max_range: range, ..SonarConfig::default() }).unwrap()
+    }
+
+    fn recall<W: std::ops::Deref<Target = World>>(ep: &Episode<W>) -> Recall {
+        ep.memory().recall.expect("an episode's memory has a recall")
+    }
+
+    #[test]
+    fn tremaux_counts_the_neighbours_in_the_robot_s_frame() {
+        let w = world(OccupancyGrid::new(10, 10), 10.0);
+        let route = Route { start: Cell::new(4, 4), goal: Cell::new(9, 9), heading: Some(Heading::new(0).unwrap()) };
+        let mut ep = Episode::new(&w, &route, &EpisodeConfig::default(), 0, false).unwrap();
+        assert_eq!(recall(&ep).neighbour_visits, [0; 8]);
+        // East to (5, 4), back West to (4, 4), on West to (3, 4), then back East to (4, 4).
+        for a in [Action::Forward, Action::Back, Action::Forward, Action::Back] {
+            ep.step(a).unwrap();
+        }
+        assert_eq!(ep.pose(), east(Cell::new(4, 4)));
+        // Facing East: ahead (5, 4) once, behind (3, 4) once; the robot's own cell is `visits`.
+        assert_eq!(recall(&ep).neighbour_visits, [1, 0, 0, 0, 1, 0, 0, 0]);
+        assert_eq!(ep.memory().visits, 2);
+        // Left 90° (now North) to (4, 3): (4, 4) is behind (sonar 5), visited 3 times now.
+        ep.step(Action::Left90).unwrap();
+        let v = recall(&ep).neighbour_visits;
+        assert_eq!(v[4], 3);
+        assert_eq!(v.iter().sum::<u32>(), 3 + 1 + 1, "(5, 4) and (3, 4) are diagonal-behind");
+        assert_eq!((v[3], v[5]), (1, 1));
+    }
+
+    #[test]
+    fn the_free_run_remembers_a_wall_beyond_the_sonar_range() {
+        // One row, an obstacle at x = 14; the sonars reach 4 cells.
+        let mut g = OccupancyGrid::new(20, 1);
+        g.fill_rect(14, 0, 14, 0, true);
+        let w = world(g, 4.0);
+        let route = Route { start: Cell::new(3, 0), goal: Cell::new(0, 0), heading: Some(Heading::new(0).unwrap()) };
+        let mut ep = Episode::new(&w, &route, &EpisodeConfig::default(), 0, false).unwrap();
+        // Facing East at x = 3: the reading is capped (4 steps known), West 3 cells to the border.
+        let r = recall(&ep).free_run;
+        assert_eq!((r[0], r[4]), (4, 3));
+        assert_eq!(r[1] + r[2] + r[3] + r[5] + r[6] + r[7], 0, "off the row is off the map");
+        // East to x = 10, where the wall (3 cells ahead) comes within range.
+        for _ in 0..7 {
+            ep.step(Action::Forward).unwrap();
+        }
+        assert_eq!(recall(&ep).free_run[0], 3);
+        // Turn away and drive West to x = 6: the wall is 8 cells behind, beyond the sonar range.
+        ep.step(Action::Back).unwrap();
+        for _ in 0..3 {
+            ep.step(Action::Forward).unwrap();
+        }
+        assert_eq!(ep.pose(), Pose::new(Cell::new(6, 0), Heading::new(4).unwrap()));
+        assert_eq!(ep.observation().sonars()[0], 4.0, "the current readings only say `at least 4`");
+        assert_eq!(ep.observation().sonars()[4], 4.0);
+        let r = recall(&ep).free_run;
+        assert_eq!((r[0], r[4]), (6, 7), "West to the border, East up to the wall: both remembered");
+        // A fresh episode there knows only the current readings' 4 steps each way.
+        let fresh = Route { start: Cell::new(6, 0), heading: Some(Heading::new(4).unwrap()), ..route };
+        let fresh = Episode::new(&w, &fresh, &EpisodeConfig::default(), 0, false).unwrap();
+        assert_eq!((recall(&fresh).free_run[0], recall(&fresh).free_run[4]), (4, 4));
+    }
+
+    #[test]
+    fn the_frontier_counts_unknown_cells_per_sector() {
+        // One row of 30: off the row is off the map (known), so only row cells can be unknown.
+        let w = world(OccupancyGrid::new(30, 1), 4.0);
+        let route = Route { start: Cell::new(10, 0), goal: Cell::new(29, 0), heading: Some(Heading::new(0).unwrap()) };
+        let mut ep = Episode::new(&w, &route, &EpisodeConfig::default(), 0, false).unwrap();
+        // Seen: x = 6..=14. Within 8 cells, unknown: x = 15..=18 ahead, x = 2..=5 behind.
+        assert_eq!(recall(&ep).unknown, [4, 0, 0, 0, 4, 0, 0, 0]);
+        ep.step(Action::Forward).unwrap(); // x = 11 sees x = 15
+        assert_eq!(recall(&ep).unknown, [4, 0, 0, 0, 3, 0, 0, 0]);
+        ep.step(Action::Back).unwrap(); // back at x = 10, facing West: ahead is West now
+        assert_eq!(recall(&ep).unknown, [4, 0, 0, 0, 3, 0, 0, 0]);
+        // On an open map from the centre, the 8 sonar rays leave every other disc cell unknown.
+        let w = world(OccupancyGrid::new(40, 40), 10.0);
+        let route = Route { start: Cell::new(20, 20), goal: Cell::new(39, 39), heading: Some(Heading::new(0).unwrap()) };
+        let ep = Episode::new(&w, &route, &EpisodeConfig::default(), 0, false).unwrap();
+        let u = recall(&ep).unknown;
+        let disc = frontier_disc().len() as u32;
+        let known = ep.world().grid().iter_cells().filter(|&c| {
+            c != Cell::new(20, 20)
+                && (c.x - 20).pow(2) + (c.y - 20).pow(2) <= FRONTIER_RADIUS.pow(2)
+                && ep_sensed_known(&ep, c)
+        });
+        assert_eq!(u.iter().sum::<u32>(), disc - known.count() as u32);
+        assert!(u.iter().all(|&n| n == u[0] || n == u[1]), "symmetric: {u:?}");
+    }
+
+    fn ep_sensed_known<W: std::ops::Deref<Target = World>>(ep: &Episode<W>, c: Cell) -> bool {
+        ep.sensed().get(c) != Sensed::Unknown
+    }
+
+    #[test]
+    fn stall_counts_steps_since_the_closest_approach() {
+        let w = world(OccupancyGrid::new(12, 3), 10.0);
+        let route = Route { start: Cell::new(5, 1), goal: Cell::new(11, 1), heading: Some(Heading::new(0).unwrap()) };
+        let mut ep = Episode::new(&w, &route, &EpisodeConfig::default(), 0, false).unwrap();
+        let mut stall = vec![recall(&ep).stall];
+        // Closer, away, away, closer (back to the best: no new minimum), closer (new), closer.
+        for a in [Action::Forward, Action::Back, Action::Forward, Action::Back, Action::Forward, Action::Forward] {
+            ep.step(a).unwrap();
+            stall.push(recall(&ep).stall);
+        }
+        // x: 5, 6, 5, 4, 5, 6, 7.
+        assert_eq!(stall, [0, 0, 1, 2, 3, 4, 0]);
     }
 
     /// Records what the runner hands the policy.
@@ -404,13 +821,23 @@ mod tests {
         assert!(p.1[1..].iter().enumerate().all(|(i, m)| m.prev == Some(p.0[i % 2])));
     }
 
-    /// Random actions (seeded), never loop-detected.
-    struct Random(rand_chacha::ChaCha8Rng, Vec<MemoryState>, Vec<Action>);
+    /// Random actions (seeded), never loop-detected; records the context of every step. With
+    /// `.4`, only actions whose step is legal (when there is one), so episodes run long.
+    struct Random(rand_chacha::ChaCha8Rng, Vec<MemoryState>, Vec<Action>, Vec<Observation>, bool);
     impl Policy for Random {
         fn act(&mut self, ctx: &StepContext<'_>) -> Action {
             use rand::Rng;
             self.1.push(ctx.memory);
-            let a = Action::ALL[self.0.random_range(0..Action::COUNT)];
+            self.3.push(*ctx.observation);
+            let legal: Vec<Action> = Action::ALL
+                .into_iter()
+                .filter(|a| {
+                    let (dx, dy) = ctx.pose.heading.turned(a.heading_offset()).offset();
+                    !self.4 || ctx.world.grid().can_step(ctx.pose.cell, dx, dy)
+                })
+                .collect();
+            let choice = if legal.is_empty() { &Action::ALL[..] } else { &legal[..] };
+            let a = choice[self.0.random_range(0..choice.len())];
             self.2.push(a);
             a
         }
@@ -427,7 +854,7 @@ mod tests {
         let world = World::new(g, SonarConfig::default()).unwrap();
         let route = Route::new(Cell::new(1, 1), Cell::new(10, 10));
         for seed in 0..20 {
-            let mut p = Random(rand_chacha::ChaCha8Rng::seed_from_u64(seed), vec![], vec![]);
+            let mut p = Random(rand_chacha::ChaCha8Rng::seed_from_u64(seed), vec![], vec![], vec![], false);
             let cfg =
                 EpisodeConfig { slip: 0.3, step_limit: StepLimit::Fixed(60), ..EpisodeConfig::default() };
             let r = run_episode(&world, &route, &mut p, &cfg, seed).unwrap();
@@ -442,19 +869,141 @@ mod tests {
         }
     }
 
+    /// The recall at step `i` computed from scratch from the history: the poses and readings of
+    /// steps `0..=i`, by plain scans of the whole map.
+    fn brute_recall(width: usize, height: usize, range: f32, poses: &[Pose], readings: &[Observation]) -> Recall {
+        let mut sensed = SensedMap::new(width, height);
+        for (p, o) in poses.iter().zip(readings) {
+            sensed.update(*p, o.sonars(), range);
+        }
+        let here = *poses.last().unwrap();
+        let visits = |c: Cell| poses.iter().filter(|p| p.cell == c).count() as u32;
+        let legal = |from: Cell, (dx, dy): (i32, i32)| {
+            let mut cells = vec![from.offset(dx, dy)];
+            if dx != 0 && dy != 0 {
+                cells.extend([from.offset(dx, 0), from.offset(0, dy)]);
+            }
+            cells.iter().all(|&c| sensed.get(c) == Sensed::Free)
+        };
+        let mut r = Recall::default();
+        for k in 0..8 {
+            let d = here.heading.turned(k as i32).offset();
+            r.neighbour_visits[k] = visits(here.cell.offset(d.0, d.1));
+            let mut n = 0;
+            while n < FREE_RUN_CAP && legal(here.cell.offset(d.0 * n as i32, d.1 * n as i32), d) {
+                n += 1;
+            }
+            r.free_run[k] = n;
+        }
+        for y in 0..height as i32 {
+            for x in 0..width as i32 {
+                let (dx, dy) = (x - here.cell.x, y - here.cell.y);
+                if (dx, dy) == (0, 0) || dx * dx + dy * dy > FRONTIER_RADIUS * FRONTIER_RADIUS {
+                    continue;
+                }
+                if sensed.get(Cell::new(x, y)) == Sensed::Unknown {
+                    let angle = (-dy as f64).atan2(dx as f64).to_degrees() - 45.0 * here.heading.index() as f64;
+                    let sector = (angle / 45.0).round().rem_euclid(8.0) as usize;
+                    r.unknown[sector] += 1;
+                }
+            }
+        }
+        let dr: Vec<f32> = readings.iter().map(|o| o.dr()).collect();
+        let last_best = (0..dr.len()).rev().find(|&j| dr[..j].iter().all(|&b| dr[j] < b)).unwrap();
+        r.stall = (dr.len() - 1 - last_best) as u32;
+        r
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig { cases: 48, ..Default::default() })]
+
+        /// On random maps, under random actions with slip and sonar noise, the tracker's recall
+        /// equals the one recomputed from the whole history at every step.
+        #[test]
+        fn the_tracker_agrees_with_a_brute_force_replay(
+            cells in proptest::collection::vec(proptest::bool::weighted(0.25), 18 * 14),
+            seed in 0u64..1000,
+            noise in proptest::prop_oneof![proptest::strategy::Just(0.0f32), 0.0f32..0.1],
+            range in 2.0f32..12.0,
+        ) {
+            use rand::SeedableRng;
+            let (width, height) = (18usize, 14usize);
+            let mut grid = OccupancyGrid::from_cells(width, height, cells).unwrap();
+            let (start, goal) = (Cell::new(1, 1), Cell::new(16, 12));
+            grid.set_blocked(start, false).unwrap();
+            grid.set_blocked(goal, false).unwrap();
+            let w = World::new(grid, SonarConfig { max_range: range, noise_sigma: noise }).unwrap();
+            let mut p = Random(rand_chacha::ChaCha8Rng::seed_from_u64(seed), vec![], vec![], vec![], true);
+            let cfg = EpisodeConfig { slip: 0.1, step_limit: StepLimit::Fixed(80), ..EpisodeConfig::default() };
+            let r = run_episode(&w, &Route::new(start, goal), &mut p, &cfg, seed).unwrap();
+            for (i, m) in p.1.iter().enumerate() {
+                let want = brute_recall(width, height, range, &r.trajectory[..=i], &p.3[..=i]);
+                proptest::prop_assert_eq!(m.recall, Some(want), "step {}", i);
+            }
+        }
+    }
+
+    #[test]
+    fn a_restarted_tracker_equals_a_new_one() {
+        let mut g = OccupancyGrid::new(15, 15);
+        g.fill_rect(7, 0, 7, 10, true);
+        let w = world(g, 5.0);
+        let (a, b) = (Route::new(Cell::new(1, 1), Cell::new(13, 1)), Route::new(Cell::new(2, 12), Cell::new(13, 13)));
+        let mut ep = Episode::new(&w, &a, &EpisodeConfig::default(), 0, false).unwrap();
+        for _ in 0..4 {
+            ep.step(Action::Forward).unwrap();
+        }
+        ep.restart(&w, &b, &EpisodeConfig::default(), 0, false).unwrap();
+        let fresh = Episode::new(&w, &b, &EpisodeConfig::default(), 0, false).unwrap();
+        assert_eq!(ep.memory(), fresh.memory());
+        assert_eq!(ep.sensed(), fresh.sensed());
+    }
+
     #[test]
     fn names_and_parsing() {
         for s in FeatureSet::ALL {
             assert_eq!(s.to_string().parse::<FeatureSet>().unwrap(), s);
-            assert_eq!(FeatureSet::from_len(s.len()), Some(s));
+            assert_eq!(serde_json::to_string(&s).unwrap(), format!("\"{s}\""));
             assert_eq!(&s.names()[..11], &FEATURE_NAMES);
+            assert_eq!(&s.names()[11..], &MEMORY_COLUMNS[s.memory_columns()], "{s}");
+            assert_eq!(s.len(), 11 + s.memory_columns().len());
+            assert!(s.len() <= MAX_FEATURES);
+            assert_eq!(s.is_memoryless(), s == FeatureSet::Paper);
+            let same = FeatureSet::all_of_len(s.len());
+            assert!(same.contains(&s));
+            assert_eq!(FeatureSet::from_len(s.len()), (same.len() == 1).then_some(s));
         }
+        assert_eq!(FeatureSet::all_of_len(19), [FeatureSet::Sensed, FeatureSet::Frontier]);
         assert_eq!(FeatureSet::default(), FeatureSet::Paper);
-        assert_eq!(serde_json::to_string(&FeatureSet::Memory).unwrap(), "\"memory\"");
+        let e = "Memory".parse::<FeatureSet>().unwrap_err().to_string();
+        assert!(!e.contains("--"), "names no flag: {e}");
         let mut v = Vec::new();
-        FeatureSet::Memory.extend_row(&[0.5; 11], MemoryState { prev: None, visits: 4 }, &mut v);
+        FeatureSet::Memory.extend_row(&[0.5; 11], MemoryState { prev: None, visits: 4, recall: None }, &mut v);
         FeatureSet::Paper.extend_row(&[0.5; 11], MemoryState::default(), &mut v);
         assert_eq!(v.len(), 24);
         assert_eq!(&v[11..13], &[8.0, 4.0]);
+    }
+
+    #[test]
+    fn every_set_s_row_is_a_slice_of_the_full_row() {
+        let recall = Recall::from_counts(std::array::from_fn(|i| 100 + i as u32));
+        let m = MemoryState { prev: Some(Action::Left45), visits: 3, recall: Some(recall) };
+        let obs = Observation(std::array::from_fn(|i| i as f32));
+        let mut buf = [0.0; MAX_FEATURES];
+        let full = FeatureSet::Full.fill(&obs, m, &mut buf).to_vec();
+        assert_eq!(full[11..13], [4.0, 3.0]);
+        assert_eq!(full[13], 100.0);
+        assert_eq!(full[37], 124.0);
+        for s in FeatureSet::ALL {
+            let mut buf = [0.0; MAX_FEATURES];
+            let row = s.fill(&obs, m, &mut buf).to_vec();
+            let cols = s.memory_columns();
+            assert_eq!(row[..11], full[..11]);
+            assert_eq!(row[11..], full[11 + cols.start..11 + cols.end], "{s}");
+            let mut v = Vec::new();
+            s.extend_row(&obs.0, m, &mut v);
+            assert_eq!(v, row, "{s}");
+            assert_eq!(s.first_missing(Some(&m)), None);
+        }
     }
 }

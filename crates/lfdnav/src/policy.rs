@@ -6,7 +6,8 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::core::episode::{Policy, StepContext};
-use crate::core::memory::{FeaturePolicy, FeatureSet, MAX_FEATURES};
+use crate::core::memory::{FeatureSet, MAX_FEATURES};
+use crate::core::policy::FeaturePolicy;
 use crate::core::Action;
 use crate::error::{invalid, Result};
 use crate::ml::Classifier;

@@ -84,7 +84,8 @@ fn routes() -> Vec<Route> {
 /// A memory learner: at the first step it backs up, and after backing up onto a new cell it
 /// backs up again (returning to a cell it has been in); otherwise the lookup's answer.
 fn memory_policy(m: &Lookup) -> Box<dyn Policy + '_> {
-    use crate::memory::{FeaturePolicy, FeatureSet};
+    use crate::memory::FeatureSet;
+    use crate::policy::FeaturePolicy;
     Box::new(FeaturePolicy::new(FeatureSet::Memory, move |row: &[f32]| {
         let f: [f32; 11] = row[..11].try_into().unwrap();
         let (prev, visits) = (row[11], row[12]);

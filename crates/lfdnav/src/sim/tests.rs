@@ -1,7 +1,8 @@
 //! Tests of the vector environments and lock-step driving against the one-episode runners.
 
 use crate::core::episode::{evaluate, run_episode, Episode, EpisodeConfig, ExpertPolicy, Outcome, StepLimit};
-use crate::core::memory::{FeaturePolicy, FeatureSet};
+use crate::core::memory::FeatureSet;
+use crate::core::policy::FeaturePolicy;
 use crate::core::{Action, SonarConfig};
 use crate::loaded::LoadedSet;
 use crate::shipped::ShippedSet;
