@@ -250,8 +250,9 @@ pub struct TrainArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Feature set: `paper` (the 11 of `d1..d8,gr,dg,dr`) or `memory` (those and `prev,visits`,
-    /// the previous action and the current cell's earlier visits; see README "Memory features").
-    #[arg(long, default_value = "paper", value_parser = ["paper", "memory"])]
+    /// the previous action and the current cell's earlier visits; see README "Memory features"),
+    /// or `tremaux`, `sensed`, `frontier`, `stall`, `full` (docs/experiments.md, "Memory features").
+    #[arg(long, default_value = "paper", value_parser = ["paper", "memory", "tremaux", "sensed", "frontier", "stall", "full"])]
     pub features: String,
     /// The sonar range `--data` was sensed with (`lfdnav demos --sonar-range`), recorded in the
     /// model file; a reading beyond it is an error.

@@ -40,8 +40,8 @@ use crate::world::World;
 /// recall columns existed, then [`crate::memory::MEMORY_COLUMNS`] from `v1` on.
 pub const DEMO_HEADER: [&str; 42] = [
     "map", "route", "step", "d1", "d2", "d3", "d4", "d5", "d6", "d7", "d8", "gr", "dg", "dr", "prev",
-    "visits", "action", "v1", "v2", "v3", "v4", "v5", "v6", "v7", "v8", "r1", "r2", "r3", "r4", "r5",
-    "r6", "r7", "r8", "u1", "u2", "u3", "u4", "u5", "u6", "u7", "u8", "stall",
+    "visits", "action", "v1", "v2", "v3", "v4", "v5", "v6", "v7", "v8", "r1", "r2", "r3", "r4", "r5", "r6",
+    "r7", "r8", "u1", "u2", "u3", "u4", "u5", "u6", "u7", "u8", "stall",
 ];
 
 /// The position in [`DEMO_HEADER`] of the first recall column (`v1`).
@@ -102,7 +102,8 @@ pub fn demonstrate_route(
     let mut rows = Vec::with_capacity(steps);
     let mut pose = world.start_pose(route);
     let mut observation = world.observe(pose, goal);
-    let (width, height, range) = (world.grid().width(), world.grid().height(), world.sonar_config().max_range);
+    let (width, height, range) =
+        (world.grid().width(), world.grid().height(), world.sonar_config().max_range);
     let mut memory = MemoryTracker::new(width, height, pose, &observation, range);
     while pose.cell != route.goal && rows.len() < limit {
         let action = goal.field.expert_action(pose).ok_or_else(|| {
@@ -345,8 +346,12 @@ pub fn parse_demos_csv(input: impl std::io::Read, path: &Path) -> Result<Vec<Dem
         return Err(Error::parse(path, 1, "the header has only one of prev, visits"));
     }
     let recall_cols = &cols[RECALL_COLUMN..];
-    let lacking: Vec<&str> =
-        DEMO_HEADER[RECALL_COLUMN..].iter().zip(recall_cols).filter(|(_, c)| c.is_none()).map(|(n, _)| *n).collect();
+    let lacking: Vec<&str> = DEMO_HEADER[RECALL_COLUMN..]
+        .iter()
+        .zip(recall_cols)
+        .filter(|(_, c)| c.is_none())
+        .map(|(n, _)| *n)
+        .collect();
     let has_recall = lacking.is_empty();
     if !has_recall && lacking.len() < recall_cols.len() {
         return Err(Error::parse(
@@ -356,7 +361,11 @@ pub fn parse_demos_csv(input: impl std::io::Read, path: &Path) -> Result<Vec<Dem
         ));
     }
     if has_recall && prev_col.is_none() {
-        return Err(Error::parse(path, 1, "the header has the recall columns v1..stall but not prev, visits"));
+        return Err(Error::parse(
+            path,
+            1,
+            "the header has the recall columns v1..stall but not prev, visits",
+        ));
     }
     let mut rows = Vec::new();
     for record in reader.records() {
@@ -398,9 +407,9 @@ pub fn parse_demos_csv(input: impl std::io::Read, path: &Path) -> Result<Vec<Dem
                 let mut counts = [0u32; 25];
                 for (k, (count, field)) in counts.iter_mut().zip(&cells).enumerate() {
                     let name = DEMO_HEADER[RECALL_COLUMN + k];
-                    *count = field
-                        .parse()
-                        .map_err(|_| bad(format!("{name} = {field:?} is not a whole number of at most 32 bits")))?;
+                    *count = field.parse().map_err(|_| {
+                        bad(format!("{name} = {field:?} is not a whole number of at most 32 bits"))
+                    })?;
                 }
                 Some(Recall::from_counts(counts))
             }
@@ -410,7 +419,9 @@ pub fn parse_demos_csv(input: impl std::io::Read, path: &Path) -> Result<Vec<Dem
         let memory = match (memory, recall) {
             (Some(m), recall) => Some(MemoryState { recall, ..m }),
             (None, None) => None,
-            (None, Some(_)) => return Err(bad("the recall cells are filled but prev, visits are empty".into())),
+            (None, Some(_)) => {
+                return Err(bad("the recall cells are filled but prev, visits are empty".into()))
+            }
         };
         let a = int(16)?;
         let action = Action::from_index(a).ok_or_else(|| bad(format!("action {a} is not in 0..7")))?;
@@ -601,13 +612,17 @@ mod tests {
         for r in &rows {
             let f: Vec<String> = r.features.iter().map(|v| v.to_string()).collect();
             let [p, v] = r.memory.unwrap().features();
-            text += &format!("{},{},{},{},{p},{v},{}\n", r.map, r.route, r.step, f.join(","), r.action.index());
+            text +=
+                &format!("{},{},{},{},{p},{v},{}\n", r.map, r.route, r.step, f.join(","), r.action.index());
         }
         std::fs::write(&path, text).unwrap();
         let old = read_demos_csv(&path).unwrap();
         for (o, r) in old.iter().zip(&rows) {
             let m = o.memory.expect("prev, visits are there");
-            assert_eq!((m.prev, m.visits, m.recall), (r.memory.unwrap().prev, r.memory.unwrap().visits, None));
+            assert_eq!(
+                (m.prev, m.visits, m.recall),
+                (r.memory.unwrap().prev, r.memory.unwrap().visits, None)
+            );
             assert_eq!(FeatureSet::Memory.first_missing(o.memory.as_ref()), None);
             assert_eq!(FeatureSet::Sensed.first_missing(o.memory.as_ref()), Some("r1"));
         }
@@ -637,7 +652,8 @@ mod tests {
         let full = DEMO_HEADER.join(",");
         let mut cells = vec!["0"; 25];
         cells[9] = "-1";
-        std::fs::write(&bad, format!("{full}\n{paper},8,0,2,{zeros}\n{paper},8,0,2,{}\n", cells.join(","))).unwrap();
+        std::fs::write(&bad, format!("{full}\n{paper},8,0,2,{zeros}\n{paper},8,0,2,{}\n", cells.join(",")))
+            .unwrap();
         let e = read_demos_csv(&bad).unwrap_err().to_string();
         assert!(e.contains("bad.csv:3") && e.contains("r2 = \"-1\""), "{e}");
         cells[9] = "";

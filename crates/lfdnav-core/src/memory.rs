@@ -76,7 +76,12 @@ pub const MEMORY_COLUMNS: [&str; 27] = [
 const RECALL_START: usize = 2;
 
 /// `a` followed by `b[start..end]`, as an array of `N` names (checked at compile time).
-const fn concat<const N: usize>(a: &[&'static str], b: &[&'static str], start: usize, end: usize) -> [&'static str; N] {
+const fn concat<const N: usize>(
+    a: &[&'static str],
+    b: &[&'static str],
+    start: usize,
+    end: usize,
+) -> [&'static str; N] {
     assert!(N == a.len() + end - start, "wrong length");
     let mut out = [""; N];
     let mut i = 0;
@@ -696,7 +701,8 @@ mod tests {
     #[test]
     fn tremaux_counts_the_neighbours_in_the_robot_s_frame() {
         let w = world(OccupancyGrid::new(10, 10), 10.0);
-        let route = Route { start: Cell::new(4, 4), goal: Cell::new(9, 9), heading: Some(Heading::new(0).unwrap()) };
+        let route =
+            Route { start: Cell::new(4, 4), goal: Cell::new(9, 9), heading: Some(Heading::new(0).unwrap()) };
         let mut ep = Episode::new(&w, &route, &EpisodeConfig::default(), 0, false).unwrap();
         assert_eq!(recall(&ep).neighbour_visits, [0; 8]);
         // East to (5, 4), back West to (4, 4), on West to (3, 4), then back East to (4, 4).
@@ -721,7 +727,8 @@ mod tests {
         let mut g = OccupancyGrid::new(20, 1);
         g.fill_rect(14, 0, 14, 0, true);
         let w = world(g, 4.0);
-        let route = Route { start: Cell::new(3, 0), goal: Cell::new(0, 0), heading: Some(Heading::new(0).unwrap()) };
+        let route =
+            Route { start: Cell::new(3, 0), goal: Cell::new(0, 0), heading: Some(Heading::new(0).unwrap()) };
         let mut ep = Episode::new(&w, &route, &EpisodeConfig::default(), 0, false).unwrap();
         // Facing East at x = 3: the reading is capped (4 steps known), West 3 cells to the border.
         let r = recall(&ep).free_run;
@@ -752,7 +759,11 @@ mod tests {
     fn the_frontier_counts_unknown_cells_per_sector() {
         // One row of 30: off the row is off the map (known), so only row cells can be unknown.
         let w = world(OccupancyGrid::new(30, 1), 4.0);
-        let route = Route { start: Cell::new(10, 0), goal: Cell::new(29, 0), heading: Some(Heading::new(0).unwrap()) };
+        let route = Route {
+            start: Cell::new(10, 0),
+            goal: Cell::new(29, 0),
+            heading: Some(Heading::new(0).unwrap()),
+        };
         let mut ep = Episode::new(&w, &route, &EpisodeConfig::default(), 0, false).unwrap();
         // Seen: x = 6..=14. Within 8 cells, unknown: x = 15..=18 ahead, x = 2..=5 behind.
         assert_eq!(recall(&ep).unknown, [4, 0, 0, 0, 4, 0, 0, 0]);
@@ -762,7 +773,11 @@ mod tests {
         assert_eq!(recall(&ep).unknown, [4, 0, 0, 0, 3, 0, 0, 0]);
         // On an open map from the centre, the 8 sonar rays leave every other disc cell unknown.
         let w = world(OccupancyGrid::new(40, 40), 10.0);
-        let route = Route { start: Cell::new(20, 20), goal: Cell::new(39, 39), heading: Some(Heading::new(0).unwrap()) };
+        let route = Route {
+            start: Cell::new(20, 20),
+            goal: Cell::new(39, 39),
+            heading: Some(Heading::new(0).unwrap()),
+        };
         let ep = Episode::new(&w, &route, &EpisodeConfig::default(), 0, false).unwrap();
         let u = recall(&ep).unknown;
         let disc = frontier_disc().len() as u32;
@@ -782,11 +797,14 @@ mod tests {
     #[test]
     fn stall_counts_steps_since_the_closest_approach() {
         let w = world(OccupancyGrid::new(12, 3), 10.0);
-        let route = Route { start: Cell::new(5, 1), goal: Cell::new(11, 1), heading: Some(Heading::new(0).unwrap()) };
+        let route =
+            Route { start: Cell::new(5, 1), goal: Cell::new(11, 1), heading: Some(Heading::new(0).unwrap()) };
         let mut ep = Episode::new(&w, &route, &EpisodeConfig::default(), 0, false).unwrap();
         let mut stall = vec![recall(&ep).stall];
         // Closer, away, away, closer (back to the best: no new minimum), closer (new), closer.
-        for a in [Action::Forward, Action::Back, Action::Forward, Action::Back, Action::Forward, Action::Forward] {
+        for a in
+            [Action::Forward, Action::Back, Action::Forward, Action::Back, Action::Forward, Action::Forward]
+        {
             ep.step(a).unwrap();
             stall.push(recall(&ep).stall);
         }
@@ -871,7 +889,13 @@ mod tests {
 
     /// The recall at step `i` computed from scratch from the history: the poses and readings of
     /// steps `0..=i`, by plain scans of the whole map.
-    fn brute_recall(width: usize, height: usize, range: f32, poses: &[Pose], readings: &[Observation]) -> Recall {
+    fn brute_recall(
+        width: usize,
+        height: usize,
+        range: f32,
+        poses: &[Pose],
+        readings: &[Observation],
+    ) -> Recall {
         let mut sensed = SensedMap::new(width, height);
         for (p, o) in poses.iter().zip(readings) {
             sensed.update(*p, o.sonars(), range);
@@ -902,7 +926,8 @@ mod tests {
                     continue;
                 }
                 if sensed.get(Cell::new(x, y)) == Sensed::Unknown {
-                    let angle = (-dy as f64).atan2(dx as f64).to_degrees() - 45.0 * here.heading.index() as f64;
+                    let angle =
+                        (-dy as f64).atan2(dx as f64).to_degrees() - 45.0 * here.heading.index() as f64;
                     let sector = (angle / 45.0).round().rem_euclid(8.0) as usize;
                     r.unknown[sector] += 1;
                 }
@@ -948,7 +973,8 @@ mod tests {
         let mut g = OccupancyGrid::new(15, 15);
         g.fill_rect(7, 0, 7, 10, true);
         let w = world(g, 5.0);
-        let (a, b) = (Route::new(Cell::new(1, 1), Cell::new(13, 1)), Route::new(Cell::new(2, 12), Cell::new(13, 13)));
+        let (a, b) =
+            (Route::new(Cell::new(1, 1), Cell::new(13, 1)), Route::new(Cell::new(2, 12), Cell::new(13, 13)));
         let mut ep = Episode::new(&w, &a, &EpisodeConfig::default(), 0, false).unwrap();
         for _ in 0..4 {
             ep.step(Action::Forward).unwrap();
@@ -978,7 +1004,11 @@ mod tests {
         let e = "Memory".parse::<FeatureSet>().unwrap_err().to_string();
         assert!(!e.contains("--"), "names no flag: {e}");
         let mut v = Vec::new();
-        FeatureSet::Memory.extend_row(&[0.5; 11], MemoryState { prev: None, visits: 4, recall: None }, &mut v);
+        FeatureSet::Memory.extend_row(
+            &[0.5; 11],
+            MemoryState { prev: None, visits: 4, recall: None },
+            &mut v,
+        );
         FeatureSet::Paper.extend_row(&[0.5; 11], MemoryState::default(), &mut v);
         assert_eq!(v.len(), 24);
         assert_eq!(&v[11..13], &[8.0, 4.0]);

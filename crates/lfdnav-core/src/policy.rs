@@ -29,8 +29,9 @@ pub struct StepContext<'a> {
     pub route: &'a Route,
     /// The 0-based index of the step about to be taken.
     pub step: usize,
-    /// The episode's history so far: the previous chosen action and the current cell's earlier
-    /// visits ([`crate::memory`]). Only policies on [`crate::memory::FeatureSet::Memory`] read it.
+    /// The episode's history so far: the previous chosen action, the current cell's earlier
+    /// visits and the rest of [`crate::memory`] (always with its recall). Only policies on a
+    /// feature set other than [`crate::memory::FeatureSet::Paper`] read it.
     pub memory: MemoryState,
 }
 
@@ -93,7 +94,8 @@ impl Policy for ExpertPolicy {
 ///
 /// ```
 /// use lfdnav_core::episode::{run_episode, EpisodeConfig, Outcome, Policy};
-/// use lfdnav_core::memory::{FeaturePolicy, FeatureSet};
+/// use lfdnav_core::memory::FeatureSet;
+/// use lfdnav_core::policy::FeaturePolicy;
 /// use lfdnav_core::{Action, Cell, OccupancyGrid, Route, SonarConfig, World};
 /// let world = World::new(OccupancyGrid::new(10, 10), SonarConfig::default()).unwrap();
 /// let route = Route::new(Cell::new(1, 1), Cell::new(8, 1));
@@ -136,7 +138,6 @@ impl<F: FnMut(&[f32]) -> Action> Policy for FeaturePolicy<F> {
     }
 
     fn is_deterministic(&self) -> bool {
-        self.set == FeatureSet::Paper
+        self.set.is_memoryless()
     }
 }
-

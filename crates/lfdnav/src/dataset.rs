@@ -7,23 +7,23 @@ use crate::error::{invalid, Result};
 use crate::ml::Dataset;
 use crate::N_ACTIONS;
 
-/// The rows of `rows` as a data set on the features of `set`, in order (the memory set needs
-/// every row's [`DemoRow::memory`]; the paper's set ignores it).
+/// The rows of `rows` as a data set on the features of `set`, in order. Every set but the
+/// paper's needs each row's [`DemoRow::memory`], and the sets beyond `memory` its recall
+/// ([`FeatureSet::first_missing`]): a row without them is an error naming the row and the column.
 pub fn rows_dataset(rows: &[DemoRow], set: FeatureSet) -> Result<Dataset> {
     let mut features = Vec::with_capacity(rows.len() * set.len());
     let mut labels = Vec::with_capacity(rows.len());
     for r in rows {
-        let memory = match (set, r.memory) {
-            (_, Some(m)) => m,
-            (FeatureSet::Paper, None) => Default::default(),
-            (FeatureSet::Memory, None) => invalid!(
-                "map {} route {} step {}: the row has no memory (prev, visits)",
+        if let Some(column) = set.first_missing(r.memory.as_ref()) {
+            invalid!(
+                "map {} route {} step {}: the row has no {column} column, which the {set} feature set \
+                 needs (demonstrations recorded before it existed: rerun `lfdnav demos`)",
                 r.map,
                 r.route,
                 r.step
-            ),
-        };
-        set.extend_row(&r.features, memory, &mut features);
+            );
+        }
+        set.extend_row(&r.features, r.memory.unwrap_or_default(), &mut features);
         labels.push(r.action.index() as u32);
     }
     Ok(Dataset::new(features, set.len(), labels, N_ACTIONS)?)
@@ -57,7 +57,7 @@ mod tests {
 
     #[test]
     fn rows_become_a_dataset_in_order() {
-        let memory = Some(MemoryState { prev: Some(Action::Right45), visits: 2 });
+        let memory = Some(MemoryState { prev: Some(Action::Right45), visits: 2, recall: None });
         let row = |a: Action, x: f32| DemoRow {
             map: "m".into(),
             route: 0,
@@ -77,6 +77,15 @@ mod tests {
         let old = DemoRow { memory: None, ..row(Action::Back, 1.0) };
         assert_eq!(rows_dataset(std::slice::from_ref(&old), FeatureSet::Paper).unwrap().n_features(), 11);
         let e = rows_dataset(&[old], FeatureSet::Memory).unwrap_err().to_string();
-        assert!(e.contains("no memory"), "{e}");
+        assert!(e.contains("map m route 0 step 0: the row has no prev column, which the memory"), "{e}");
+        let e = rows_dataset(&rows, FeatureSet::Frontier).unwrap_err().to_string();
+        assert!(e.contains("no u1 column, which the frontier feature set needs"), "{e}");
+        let recall = crate::core::memory::Recall { stall: 6, ..Default::default() };
+        let full = DemoRow {
+            memory: memory.map(|m| MemoryState { recall: Some(recall), ..m }),
+            ..row(Action::Back, 1.0)
+        };
+        let d = rows_dataset(&[full], FeatureSet::Stall).unwrap();
+        assert_eq!(d.features().row(0)[11..], [6.0]);
     }
 }

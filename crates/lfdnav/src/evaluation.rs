@@ -8,17 +8,33 @@ use crate::ml::Classifier;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use crate::core::memory::FeatureSet;
 use crate::loaded::LoadedSet;
-use crate::policy::{classifier_policy, ActionSampling, SampledPolicy};
+use crate::model_file::features_by_width;
+use crate::policy::{argmax_policy, classifier_policy_on, ActionSampling, SampledPolicy};
 use crate::report::{EpisodeRecord, ModelRecord, OutcomeCounts, Scores};
 
-/// Runs `model` on every route of `set` in parallel (results in route order).
+/// Runs `model` on every route of `set` in parallel (results in route order), on the feature
+/// set its width implies ([`features_by_width`]: an error for a width several sets share — use
+/// [`run_model_on`] with the set its file records).
 pub fn run_model(
     set: &LoadedSet,
     model: &(dyn Classifier + Sync + '_),
     config: &EpisodeConfig,
 ) -> Result<Vec<EpisodeResult>> {
-    Ok(evaluate(&set.jobs(), |_| classifier_policy(model), config)?)
+    run_model_on(set, model, features_by_width(model.n_features(), "the model")?, config)
+}
+
+/// Runs `model`, reading the rows of `features`, on every route of `set` in parallel (results
+/// in route order). Errors when the model does not take `features.len()` features.
+pub fn run_model_on(
+    set: &LoadedSet,
+    model: &(dyn Classifier + Sync + '_),
+    features: FeatureSet,
+    config: &EpisodeConfig,
+) -> Result<Vec<EpisodeResult>> {
+    classifier_policy_on(model, features)?;
+    Ok(evaluate(&set.jobs(), |_| argmax_policy(model, features), config)?)
 }
 
 /// The stream of [`EpisodeConfig::seed`] the sampling generators are derived from (apart from the
@@ -27,17 +43,36 @@ const SAMPLING_STREAM: u64 = 0x5A4D_504C;
 
 /// Runs `model` on every route of `set` in parallel with its actions drawn by `sampling`; episode
 /// `i`'s generator is seeded from `config.seed` and `i`, so results are the same for any number
-/// of threads.
+/// of threads. Its feature set is the one its width implies, as for [`run_model`].
 pub fn run_model_sampled(
     set: &LoadedSet,
     model: &(dyn Classifier + Sync + '_),
     config: &EpisodeConfig,
     sampling: ActionSampling,
 ) -> Result<Vec<EpisodeResult>> {
+    let features = features_by_width(model.n_features(), "the model")?;
+    run_model_sampled_on(set, model, features, config, sampling)
+}
+
+/// [`run_model_sampled`] with the rows of `features` (the set the model's file records). Errors
+/// when the model does not take `features.len()` features.
+pub fn run_model_sampled_on(
+    set: &LoadedSet,
+    model: &(dyn Classifier + Sync + '_),
+    features: FeatureSet,
+    config: &EpisodeConfig,
+    sampling: ActionSampling,
+) -> Result<Vec<EpisodeResult>> {
+    classifier_policy_on(model, features)?;
     let stream = derive_seed(config.seed, SAMPLING_STREAM);
     Ok(evaluate(
         &set.jobs(),
-        |i| SampledPolicy { model, sampling, rng: ChaCha8Rng::seed_from_u64(derive_seed(stream, i as u64)) },
+        |i| SampledPolicy {
+            model,
+            features,
+            sampling,
+            rng: ChaCha8Rng::seed_from_u64(derive_seed(stream, i as u64)),
+        },
         config,
     )?)
 }

@@ -110,27 +110,56 @@ fn parse_with_metadata(text: &str, path: &Path) -> Result<(Model, Option<Metadat
     Ok(loaded)
 }
 
-/// The feature set a model takes, recognised by its number of features: 11 = the paper's
-/// (`d1..d8,gr,dg,dr`), 13 = with memory (`...,prev,visits`); anything else is an error naming
-/// `path`.
-pub fn model_features(model: &Model, path: &Path) -> Result<FeatureSet> {
-    let n = model.n_features();
-    FeatureSet::from_len(n).ok_or_else(|| {
-        Error::BadFile(format!(
-            "{}: the model takes {n} features; a navigation policy takes the 11 of {} (paper) or the 13 of \
-             {} (--features memory)",
-            path.display(),
-            FeatureSet::Paper.names().join(","),
-            FeatureSet::Memory.names().join(",")
-        ))
-    })
+/// The feature set a model of `n_features` takes when nothing records its name: the one
+/// [`FeatureSet`] of that width ([`FeatureSet::from_len`]: 11 = the paper's, 13 = memory, ...).
+/// A width no set has, or one several sets share (19: `sensed` and `frontier`), is an error that
+/// starts with `what` (the file, or "the model").
+///
+/// ```
+/// use lfdnav::core::memory::FeatureSet;
+/// use lfdnav::model_file::features_by_width;
+/// assert_eq!(features_by_width(13, "m.json").unwrap(), FeatureSet::Memory);
+/// let e = features_by_width(19, "m.json").unwrap_err().to_string();
+/// assert!(e.starts_with("m.json: the model takes 19 features, as the sensed and frontier feature sets do"), "{e}");
+/// let e = features_by_width(14, "m.json").unwrap_err().to_string();
+/// assert!(e.contains("11 (paper), 13 (memory), 21 (tremaux)"), "{e}");
+/// ```
+pub fn features_by_width(n_features: usize, what: &str) -> Result<FeatureSet> {
+    if let Some(set) = FeatureSet::from_len(n_features) {
+        return Ok(set);
+    }
+    let same = FeatureSet::all_of_len(n_features);
+    if same.is_empty() {
+        let widths: Vec<String> = FeatureSet::ALL.iter().map(|s| format!("{} ({s})", s.len())).collect();
+        return Err(Error::BadFile(format!(
+            "{what}: the model takes {n_features} features; a navigation policy takes those of one feature \
+             set: {}",
+            widths.join(", ")
+        )));
+    }
+    let names: Vec<&str> = same.iter().map(|s| s.name()).collect();
+    Err(Error::BadFile(format!(
+        "{what}: the model takes {n_features} features, as the {} feature sets do, and nothing records \
+         which of them it was trained on (a model file records it as trained_on.features)",
+        names.join(" and ")
+    )))
 }
 
-/// Checks that `model` can drive the robot: 11 (paper) or 13 (memory) features in, at most 8
-/// classes out (class `k` is action `k`). This is the one class-count rule: every command and
-/// binding that takes a model calls it (through [`load_policy_model`] or directly).
+/// The feature set a model takes by its width alone ([`features_by_width`]; errors name `path`).
+/// A file's recorded name ([`ModelNeeds::of`]) is authoritative; this is the fallback for files
+/// without one.
+pub fn model_features(model: &Model, path: &Path) -> Result<FeatureSet> {
+    features_by_width(model.n_features(), &path.display().to_string())
+}
+
+/// Checks that `model` can drive the robot: the features of some [`FeatureSet`] in (which one
+/// its file records, [`ModelNeeds`]), at most 8 classes out (class `k` is action `k`). This is
+/// the one class-count rule: every command and binding that takes a model calls it (through
+/// [`load_policy_model`] or directly).
 pub fn check_policy_model(model: &Model, path: &Path) -> Result<()> {
-    model_features(model, path)?;
+    if FeatureSet::all_of_len(model.n_features()).is_empty() {
+        model_features(model, path)?;
+    }
     if model.n_classes() > N_ACTIONS {
         invalid!(
             "{}: the model has {} classes; there are {N_ACTIONS} actions",

@@ -4,7 +4,9 @@
 //!
 //! The ml crate only carries the object ([`crate::ml::persist::Metadata`]); its meaning is here.
 //! A file without it (written before it existed, or a real XGBoost model) means today's
-//! defaults: the paper's sonar range of 10 cells, the feature set its width implies, 8 actions.
+//! defaults: the paper's sonar range of 10 cells, the feature set its width implies (when only
+//! one set has that width), 8 actions. A recorded feature set is authoritative: it is how two
+//! sets of the same width (`sensed`, `frontier`) are told apart.
 
 use std::path::Path;
 
@@ -23,7 +25,7 @@ use crate::N_ACTIONS;
 pub struct ModelNeeds {
     /// The maximum sonar range R, in cells, its observations were sensed with.
     pub sonar_range: f32,
-    /// The feature set it reads (`paper`, 11 features, or `memory`, 13).
+    /// The feature set it reads ([`FeatureSet`]: `paper`, 11 features, `memory`, 13, ...).
     pub features: FeatureSet,
     /// The number of actions its class indices stand for (class `k` is action `k`): a model
     /// has at most this many classes.
@@ -54,9 +56,10 @@ impl ModelNeeds {
 
     /// The needs of `model` loaded from `path` with its file's `"trained_on"` object (`None`:
     /// the defaults), checked against the model: it must be a navigation policy
-    /// ([`check_policy_model`]), its recorded feature set must be the one its width implies,
-    /// its recorded action count this build's, and its sonar range a valid one. Every error
-    /// names `path`.
+    /// ([`check_policy_model`]), its recorded feature set must have as many features as the
+    /// model takes (without a record, the one set of that width, [`model_features`]), its
+    /// recorded action count this build's, and its sonar range a valid one. Every error names
+    /// `path`.
     ///
     /// ```
     /// use lfdnav::model_needs::ModelNeeds;
@@ -76,7 +79,6 @@ impl ModelNeeds {
     /// ```
     pub fn of(model: &Model, trained_on: Option<&Metadata>, path: &Path) -> Result<ModelNeeds> {
         check_policy_model(model, path)?;
-        let by_width = model_features(model, path)?;
         let recorded: Recorded = match trained_on {
             Some(m) => serde_json::from_value(serde_json::Value::Object(m.clone()))
                 .map_err(|e| Error::BadFile(format!("{}: trained_on: {e}", path.display())))?,
@@ -84,10 +86,13 @@ impl ModelNeeds {
         };
         let needs = ModelNeeds {
             sonar_range: recorded.sonar_range.unwrap_or(SonarConfig::default().max_range),
-            features: recorded.features.unwrap_or(by_width),
+            features: match recorded.features {
+                Some(set) => set,
+                None => model_features(model, path)?,
+            },
             actions: recorded.actions.unwrap_or(N_ACTIONS),
         };
-        if needs.features != by_width {
+        if needs.features.len() != model.n_features() {
             invalid!(
                 "{}: trained_on says the {} feature set ({} features), but the model takes {}",
                 path.display(),
@@ -241,6 +246,34 @@ mod tests {
             let e = bad(json);
             assert!(e.contains("dir/m.json") && e.contains(needle), "{json}: {e}");
         }
+    }
+
+    #[test]
+    fn the_recorded_name_tells_sets_of_one_width_apart() {
+        let path = Path::new("dir/wide.json");
+        let m = model(19, 8);
+        for set in [FeatureSet::Sensed, FeatureSet::Frontier] {
+            let needs = ModelNeeds::new(&SonarConfig::default(), set);
+            assert_eq!(ModelNeeds::of(&m, Some(&needs.to_metadata()), path).unwrap().features, set);
+        }
+        // Without a record the width alone cannot say which.
+        let e = ModelNeeds::of(&m, None, path).unwrap_err().to_string();
+        assert!(
+            e.starts_with("dir/wide.json: the model takes 19 features, as the sensed and frontier"),
+            "{e}"
+        );
+        // A recorded set of another width is refused; a width no set has is refused by name.
+        let meta: Metadata = serde_json::from_str(r#"{"features":"tremaux"}"#).unwrap();
+        let e = ModelNeeds::of(&m, Some(&meta), path).unwrap_err().to_string();
+        assert!(
+            e.contains("trained_on says the tremaux feature set (21 features), but the model takes 19"),
+            "{e}"
+        );
+        let e = ModelNeeds::of(&model(14, 8), None, path).unwrap_err().to_string();
+        assert!(e.contains("dir/wide.json: the model takes 14 features") && e.contains("38 (full)"), "{e}");
+        // Unambiguous widths still load without a record (old files).
+        assert_eq!(ModelNeeds::of(&model(21, 8), None, path).unwrap().features, FeatureSet::Tremaux);
+        assert_eq!(ModelNeeds::of(&model(12, 8), None, path).unwrap().features, FeatureSet::Stall);
     }
 
     #[test]

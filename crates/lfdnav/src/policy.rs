@@ -1,6 +1,10 @@
-//! The model → policy adapter: a classifier drives the robot on the paper's 11 features or the 13
-//! of the memory set, by its argmax ([`ClassifierPolicy`]) or by drawing from its class
-//! probabilities ([`SampledPolicy`]).
+//! The model → policy adapter: a classifier drives the robot on the row of its feature set (the
+//! paper's 11, or one of the memory sets of [`FeatureSet`]), by its argmax ([`ClassifierPolicy`])
+//! or by drawing from its class probabilities ([`SampledPolicy`]).
+//!
+//! Which set a model reads is what its file records ([`crate::model_needs::ModelNeeds`]); the
+//! `_on` constructors take it. The others recognise it by the model's width, which only works
+//! where one set has that width.
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -14,7 +18,7 @@ use crate::ml::Classifier;
 use crate::N_ACTIONS;
 
 /// A classifier driving the robot: the row of its feature set in (the observation's 11 numbers,
-/// then `prev,visits` for a 13-feature model), the predicted class's action out. It is the core
+/// then the set's memory columns), the predicted class's action out. It is the core
 /// crate's [`FeaturePolicy`] (one rule for the row and for determinism) over the model.
 ///
 /// A memory model's action depends on the episode's history, so it reports
@@ -22,14 +26,64 @@ use crate::N_ACTIONS;
 /// the step limit (counted as a step limit).
 pub type ClassifierPolicy<'a> = FeaturePolicy<Box<dyn FnMut(&[f32]) -> Action + Send + 'a>>;
 
-/// The feature set of a model by its number of features ([`crate::model_file::check_policy_model`]
-/// guarantees 11 or 13; anything else is read as the paper's).
+/// The feature set of a model by its number of features: the one set of that width; where
+/// several sets share it (19), the first of them; for a width no set has, the paper's (no model
+/// [`crate::model_file::check_policy_model`] accepts has one).
 fn feature_set(model: &(impl Classifier + ?Sized)) -> FeatureSet {
-    FeatureSet::from_len(model.n_features()).unwrap_or(FeatureSet::Paper)
+    let n = model.n_features();
+    FeatureSet::from_len(n)
+        .or_else(|| FeatureSet::all_of_len(n).first().copied())
+        .unwrap_or(FeatureSet::Paper)
+}
+
+/// Checks that `model` takes the features of `set`.
+fn check_width(model: &(impl Classifier + ?Sized), set: FeatureSet) -> Result<()> {
+    if model.n_features() != set.len() {
+        invalid!(
+            "the model takes {} features, but the {set} feature set has {}",
+            model.n_features(),
+            set.len()
+        );
+    }
+    Ok(())
+}
+
+/// `model` as a policy on the rows of `set` (the set its file records), as
+/// [`classifier_policy`]; errors when the model does not take `set.len()` features.
+///
+/// ```
+/// use lfdnav::core::memory::FeatureSet;
+/// use lfdnav::prelude::*;
+/// let data = Dataset::new(vec![0.0; 19 * 2], 19, vec![0, 0], 8)?;
+/// let model = fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
+/// let policy = lfdnav::policy::classifier_policy_on(&model, FeatureSet::Frontier)?;
+/// assert_eq!(policy.features(), FeatureSet::Frontier);
+/// assert!(lfdnav::policy::classifier_policy_on(&model, FeatureSet::Memory).is_err());
+/// # Ok::<(), lfdnav::Error>(())
+/// ```
+pub fn classifier_policy_on<'a, C: Classifier + Sync + ?Sized>(
+    model: &'a C,
+    set: FeatureSet,
+) -> Result<ClassifierPolicy<'a>> {
+    check_width(model, set)?;
+    Ok(argmax_policy(model, set))
+}
+
+/// `model`'s argmax on the rows of `set` (its width already checked or implied).
+pub(crate) fn argmax_policy<'a, C: Classifier + Sync + ?Sized>(
+    model: &'a C,
+    set: FeatureSet,
+) -> ClassifierPolicy<'a> {
+    FeaturePolicy::new(
+        set,
+        Box::new(move |row: &[f32]| Action::from_index(model.predict_row(row)).unwrap_or(Action::Forward)),
+    )
 }
 
 /// `model` as a policy: class `k` is action `k` (a class beyond the actions drives forward;
-/// [`crate::model_file::check_policy_model`] refuses such models up front).
+/// [`crate::model_file::check_policy_model`] refuses such models up front), on the feature set
+/// its width implies — for a model of a width several sets share, the first of them: use
+/// [`classifier_policy_on`] with the set its file records.
 ///
 /// ```
 /// use lfdnav::core::episode::{run_episode, EpisodeConfig, Outcome};
@@ -45,14 +99,12 @@ fn feature_set(model: &(impl Classifier + ?Sized)) -> FeatureSet {
 /// # Ok::<(), lfdnav::Error>(())
 /// ```
 pub fn classifier_policy<'a, C: Classifier + Sync + ?Sized>(model: &'a C) -> ClassifierPolicy<'a> {
-    FeaturePolicy::new(
-        feature_set(model),
-        Box::new(move |row: &[f32]| Action::from_index(model.predict_row(row)).unwrap_or(Action::Forward)),
-    )
+    argmax_policy(model, feature_set(model))
 }
 
 /// `model` as a policy whose class `k` means action `actions[k]` (a scikit-learn style model
-/// whose `classes_` are a subset of the actions); `actions` must have one entry per class.
+/// whose `classes_` are a subset of the actions); `actions` must have one entry per class. Its
+/// feature set is the one its width implies, as for [`classifier_policy`].
 pub fn mapped_policy<'a, C: Classifier + Sync + ?Sized>(
     model: &'a C,
     actions: &'a [Action],
@@ -115,8 +167,10 @@ impl ActionSampling {
 /// A classifier driving the robot with its action drawn from its class probabilities
 /// ([`ActionSampling`]) by a generator of its own (seed it per episode).
 pub struct SampledPolicy<'a, C: Classifier + ?Sized> {
-    /// The model (its feature set as for [`ClassifierPolicy`]).
+    /// The model, taking the features of `features`.
     pub model: &'a C,
+    /// The feature set whose rows the model reads.
+    pub features: FeatureSet,
     /// How the action is drawn.
     pub sampling: ActionSampling,
     /// The episode's generator.
@@ -126,7 +180,7 @@ pub struct SampledPolicy<'a, C: Classifier + ?Sized> {
 impl<C: Classifier + ?Sized> Policy for SampledPolicy<'_, C> {
     fn act(&mut self, ctx: &StepContext<'_>) -> Action {
         let mut buf = [0.0; MAX_FEATURES];
-        let row = feature_set(self.model).fill(ctx.observation, ctx.memory, &mut buf);
+        let row = self.features.fill(ctx.observation, ctx.memory, &mut buf);
         let mut proba = [0f32; N_ACTIONS];
         let k = self.model.n_classes().min(N_ACTIONS);
         self.model.predict_proba_row(row, &mut proba[..k]);

@@ -1,5 +1,5 @@
 //! Reading feature tables from CSV by column name: the columns of a feature set (`d1..d8,gr,dg,dr`,
-//! and `prev,visits` for the memory set) and, for training, `action`.
+//! then its memory columns, e.g. `prev,visits` for the memory set) and, for training, `action`.
 
 use std::path::Path;
 
@@ -67,13 +67,14 @@ pub fn read_table(path: &Path, labels: bool, set: FeatureSet) -> Result<Table> {
     let mut cols = Vec::with_capacity(names.len());
     let missing: Vec<&str> = names.iter().copied().filter(|n| find(n).is_none()).collect();
     if !missing.is_empty() {
-        let hint = match set {
-            FeatureSet::Paper => String::new(),
-            FeatureSet::Memory => {
-                "; demonstrations written before the memory columns existed have no prev,visits: \
-                 rerun `lfdnav demos`"
-                    .into()
-            }
+        let hint = if set.is_memoryless() {
+            String::new()
+        } else {
+            format!(
+                "; demonstrations written before the memory columns existed have no {}: rerun \
+                 `lfdnav demos`",
+                missing.join(",")
+            )
         };
         invalid!(
             "{}:1: missing column(s) {} (the {set} feature set needs {}){hint}",
@@ -144,6 +145,8 @@ mod tests {
         // The memory set needs prev,visits; an old file without them is refused by name.
         let e = format!("{:#}", read_table(&p, true, FeatureSet::Memory).unwrap_err());
         assert!(e.contains("missing column(s) prev, visits") && e.contains("lfdnav demos"), "{e}");
+        let e = format!("{:#}", read_table(&p, true, FeatureSet::Stall).unwrap_err());
+        assert!(e.contains("t.csv:1: missing column(s) stall (the stall feature set needs"), "{e}");
     }
 
     #[test]

@@ -12,7 +12,7 @@ use lfdnav_core::robotmap::RobotMap;
 
 use crate::args::EvalArgs;
 use lfdnav::evaluation::{
-    episode_records, model_record, run_baseline, run_expert, run_model, run_model_sampled, scores,
+    episode_records, model_record, run_baseline, run_expert, run_model_on, run_model_sampled_on, scores,
 };
 use lfdnav::loaded::LoadedSet;
 use lfdnav::model_file::{load_policy_model, spec_of};
@@ -199,10 +199,11 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
         records.push(record((b.to_string(), "baseline".into(), vec![]), run_baseline(&set, b, &config)?)?);
     }
     let pb = crate::progress::bar(models.len() as u64, "models", false);
-    for (f, m) in files.iter().zip(&models) {
+    for ((f, m), (_, need)) in files.iter().zip(&models).zip(&needs) {
+        // The feature set its file records (or its width implies, for an older file).
         let results = match sampling {
-            Some(s) => run_model_sampled(&set, m, &config, s)?,
-            None => run_model(&set, m, &config)?,
+            Some(s) => run_model_sampled_on(&set, m, need.features, &config, s)?,
+            None => run_model_on(&set, m, need.features, &config)?,
         };
         records.push(record(describe(f, m), results)?);
         pb.inc(1);
