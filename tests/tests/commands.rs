@@ -47,8 +47,9 @@ fn demos_train_predict_eval() {
     let rows = d["rows"].as_u64().unwrap();
     assert!(rows > 50, "{d}");
     let csv = std::fs::read_to_string(dir.join("demos.csv")).unwrap();
-    // The paper's columns, then the (off-by-default) memory features prev,visits, then the label.
-    assert!(csv.starts_with("map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,prev,visits,action\n"));
+    // The paper's columns, then the (off-by-default) memory features prev,visits, the label, and
+    // the other memory columns (v1..v8, r1..r8, u1..u8, stall).
+    assert!(csv.starts_with("map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,prev,visits,action,v1,"));
     assert_eq!(csv.lines().count() as u64, rows + 1);
     // Restarts add rows; the noise-injected rollouts (`--perturb`, `--rollouts`) measured no gain
     // and are gone, from `demos` and `reproduce` alike.

@@ -203,7 +203,7 @@ fn dagger_with_memory_features_writes_a_13_feature_model_that_eval_and_predict_u
     let o = run(dir.path(), &["demos", "--maps", "maps/train", "--out", "d.csv", "--quiet"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let demos = std::fs::read_to_string(dir.path().join("d.csv")).unwrap();
-    assert!(demos.starts_with("map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,prev,visits,action\n"));
+    assert!(demos.starts_with("map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,prev,visits,action,v1,"));
     let o = run(dir.path(), &["predict", "--model", "mem/model.json", "--data", "d.csv", "--out", "p.csv"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let p = std::fs::read_to_string(dir.path().join("p.csv")).unwrap();

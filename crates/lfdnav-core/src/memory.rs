@@ -35,7 +35,7 @@
 //!
 //! The tracker's work per step is bounded by the sonar range, [`FREE_RUN_CAP`] and
 //! [`FRONTIER_RADIUS`], never by the map's size, and plans nothing (its cost is measured in
-//! `docs/experiments.md`, "Memory features: cost per step"); only creating a tracker for a new
+//! `docs/experiments.md`, section 5.3, by the `memory_step` bench); only creating a tracker for a new
 //! map size allocates map-sized arrays.
 //!
 //! A policy whose action depends on [`MemoryState`] is not a function of (cell, heading): the

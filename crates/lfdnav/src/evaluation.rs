@@ -10,8 +10,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::core::memory::FeatureSet;
 use crate::loaded::LoadedSet;
-use crate::model_file::features_by_width;
-use crate::policy::{argmax_policy, classifier_policy_on, ActionSampling, SampledPolicy};
+use crate::policy::{argmax_policy, classifier_policy_on, features_by_width, ActionSampling, SampledPolicy};
 use crate::report::{EpisodeRecord, ModelRecord, OutcomeCounts, Scores};
 
 /// Runs `model` on every route of `set` in parallel (results in route order), on the feature

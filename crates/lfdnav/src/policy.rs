@@ -13,7 +13,7 @@ use crate::core::episode::{Policy, StepContext};
 use crate::core::memory::{FeatureSet, MAX_FEATURES};
 use crate::core::policy::FeaturePolicy;
 use crate::core::Action;
-use crate::error::{invalid, Result};
+use crate::error::{invalid, Error, Result};
 use crate::ml::Classifier;
 use crate::N_ACTIONS;
 
@@ -34,6 +34,41 @@ fn feature_set(model: &(impl Classifier + ?Sized)) -> FeatureSet {
     FeatureSet::from_len(n)
         .or_else(|| FeatureSet::all_of_len(n).first().copied())
         .unwrap_or(FeatureSet::Paper)
+}
+
+/// The feature set a model of `n_features` takes when nothing records its name: the one
+/// [`FeatureSet`] of that width ([`FeatureSet::from_len`]: 11 = the paper's, 13 = memory, ...).
+/// A width no set has, or one several sets share (19: `sensed` and `frontier`), is an error that
+/// starts with `what` (the file, or "the model").
+///
+/// ```
+/// use lfdnav::core::memory::FeatureSet;
+/// use lfdnav::policy::features_by_width;
+/// assert_eq!(features_by_width(13, "m.json").unwrap(), FeatureSet::Memory);
+/// let e = features_by_width(19, "m.json").unwrap_err().to_string();
+/// assert!(e.starts_with("m.json: the model takes 19 features, as the sensed and frontier feature sets do"), "{e}");
+/// let e = features_by_width(14, "m.json").unwrap_err().to_string();
+/// assert!(e.contains("11 (paper), 13 (memory), 21 (tremaux)"), "{e}");
+/// ```
+pub fn features_by_width(n_features: usize, what: &str) -> Result<FeatureSet> {
+    if let Some(set) = FeatureSet::from_len(n_features) {
+        return Ok(set);
+    }
+    let same = FeatureSet::all_of_len(n_features);
+    if same.is_empty() {
+        let widths: Vec<String> = FeatureSet::ALL.iter().map(|s| format!("{} ({s})", s.len())).collect();
+        return Err(Error::BadFile(format!(
+            "{what}: the model takes {n_features} features; a navigation policy takes those of one feature \
+             set: {}",
+            widths.join(", ")
+        )));
+    }
+    let names: Vec<&str> = same.iter().map(|s| s.name()).collect();
+    Err(Error::BadFile(format!(
+        "{what}: the model takes {n_features} features, as the {} feature sets do, and nothing records \
+         which of them it was trained on (a model file records it as trained_on.features)",
+        names.join(" and ")
+    )))
 }
 
 /// Checks that `model` takes the features of `set`.
