@@ -234,7 +234,8 @@ fn dagger_with_memory_features_writes_a_13_feature_model_that_eval_and_predict_u
     let o = run(dir.path(), &args("paper", "paper"));
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(model("paper/model.json").n_features(), 11);
-    let d = lfdnav_ml::Dataset::new(vec![0.0; 24], 12, vec![0, 1], 2).unwrap();
+    // 14 features: no feature set has that many (12 is the stall set's).
+    let d = lfdnav_ml::Dataset::new(vec![0.0; 28], 14, vec![0, 1], 2).unwrap();
     let tree = lfdnav_ml::learner::fit_learner(
         lfdnav_ml::learner::LearnerKind::DecisionTree,
         &Default::default(),
@@ -242,15 +243,18 @@ fn dagger_with_memory_features_writes_a_13_feature_model_that_eval_and_predict_u
         &d,
     )
     .unwrap();
-    std::fs::write(dir.path().join("twelve.json"), lfdnav_ml::persist::to_json(&tree).unwrap()).unwrap();
+    std::fs::write(dir.path().join("fourteen.json"), lfdnav_ml::persist::to_json(&tree).unwrap()).unwrap();
     for cmd in [
-        vec!["eval", "--model", "twelve.json", "--maps", "maps/validation"],
-        vec!["predict", "--model", "twelve.json", "--data", "d.csv"],
+        vec!["eval", "--model", "fourteen.json", "--maps", "maps/validation"],
+        vec!["predict", "--model", "fourteen.json", "--data", "d.csv"],
     ] {
         let o = run(dir.path(), &cmd);
         assert!(!o.status.success());
         let e = stderr(&o);
-        assert!(e.contains("twelve.json") && e.contains("takes 12 features") && e.contains("13 of"), "{e}");
+        assert!(
+            e.contains("fourteen.json") && e.contains("takes 14 features") && e.contains("13 (memory)"),
+            "{e}"
+        );
     }
     let o = run(dir.path(), &["dagger", "--features", "both", "--maps", "maps", "--quiet"]);
     assert!(!o.status.success());
