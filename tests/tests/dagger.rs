@@ -203,7 +203,7 @@ fn dagger_with_memory_features_writes_a_13_feature_model_that_eval_and_predict_u
     let o = run(dir.path(), &["demos", "--maps", "maps/train", "--out", "d.csv", "--quiet"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let demos = std::fs::read_to_string(dir.path().join("d.csv")).unwrap();
-    assert!(demos.starts_with("map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,prev,visits,action\n"));
+    assert!(demos.starts_with("map,route,step,d1,d2,d3,d4,d5,d6,d7,d8,gr,dg,dr,prev,visits,action,v1,"));
     let o = run(dir.path(), &["predict", "--model", "mem/model.json", "--data", "d.csv", "--out", "p.csv"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let p = std::fs::read_to_string(dir.path().join("p.csv")).unwrap();
@@ -234,7 +234,8 @@ fn dagger_with_memory_features_writes_a_13_feature_model_that_eval_and_predict_u
     let o = run(dir.path(), &args("paper", "paper"));
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(model("paper/model.json").n_features(), 11);
-    let d = lfdnav_ml::Dataset::new(vec![0.0; 24], 12, vec![0, 1], 2).unwrap();
+    // 14 features: no feature set has that many (12 is the stall set's).
+    let d = lfdnav_ml::Dataset::new(vec![0.0; 28], 14, vec![0, 1], 2).unwrap();
     let tree = lfdnav_ml::learner::fit_learner(
         lfdnav_ml::learner::LearnerKind::DecisionTree,
         &Default::default(),
@@ -242,15 +243,18 @@ fn dagger_with_memory_features_writes_a_13_feature_model_that_eval_and_predict_u
         &d,
     )
     .unwrap();
-    std::fs::write(dir.path().join("twelve.json"), lfdnav_ml::persist::to_json(&tree).unwrap()).unwrap();
+    std::fs::write(dir.path().join("fourteen.json"), lfdnav_ml::persist::to_json(&tree).unwrap()).unwrap();
     for cmd in [
-        vec!["eval", "--model", "twelve.json", "--maps", "maps/validation"],
-        vec!["predict", "--model", "twelve.json", "--data", "d.csv"],
+        vec!["eval", "--model", "fourteen.json", "--maps", "maps/validation"],
+        vec!["predict", "--model", "fourteen.json", "--data", "d.csv"],
     ] {
         let o = run(dir.path(), &cmd);
         assert!(!o.status.success());
         let e = stderr(&o);
-        assert!(e.contains("twelve.json") && e.contains("takes 12 features") && e.contains("13 of"), "{e}");
+        assert!(
+            e.contains("fourteen.json") && e.contains("takes 14 features") && e.contains("13 (memory)"),
+            "{e}"
+        );
     }
     let o = run(dir.path(), &["dagger", "--features", "both", "--maps", "maps", "--quiet"]);
     assert!(!o.status.success());

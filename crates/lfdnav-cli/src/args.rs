@@ -268,7 +268,8 @@ pub struct TrainArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Feature set: `paper` (the 11 of `d1..d8,gr,dg,dr`) or `memory` (those and `prev,visits`,
-    /// the previous action and the current cell's earlier visits; docs/experiments.md).
+    /// the previous action and the current cell's earlier visits), or `tremaux`, `sensed`,
+    /// `frontier`, `stall`, `full` (docs/experiments.md, "Memory features").
     #[arg(long, value_name = "SET", default_value_t = dagger_default().features)]
     pub features: FeatureSet,
     /// The sonar range `--data` was sensed with (`lfdnav demos --sonar-range`), recorded in the

@@ -67,12 +67,13 @@ pub fn evaluate_native<'py>(
     let needs = model.policy_needs("the model")?;
     let sonar = sonar_for(&[(Path::new("the model"), needs)], None).map_err(lib_err)?;
     let actions = actions_of(model.model.n_classes(), class_actions)?;
-    mapped_policy(&*model.model, &actions).map_err(lib_err)?;
+    let features = needs.features;
+    mapped_policy(&*model.model, features, &actions).map_err(lib_err)?;
     let (loaded, m) = (maps.loaded_with(py, sonar)?, Arc::clone(&model.model));
     let set = Arc::clone(&loaded);
     let config = EpisodeConfig { seed, ..EpisodeConfig::default() };
-    let results =
-        run_interruptible(py, move || run_model_mapped(&set, &*m, &actions, &config))?.map_err(lib_err)?;
+    let results = run_interruptible(py, move || run_model_mapped(&set, &*m, features, &actions, &config))?
+        .map_err(lib_err)?;
     record_dict(py, &loaded, model_identity(Some(&model.model), "model"), &results)
 }
 
@@ -222,10 +223,10 @@ pub fn rollouts_native<'py>(
             )));
         }
         let actions = actions_of(model.model.n_classes(), class_actions)?;
-        mapped_policy(&*model.model, &actions).map_err(lib_err)?;
+        mapped_policy(&*model.model, features, &actions).map_err(lib_err)?;
         let (l, m) = (loaded.clone(), Arc::clone(&model.model));
         run_interruptible(py, move || {
-            let policy = mapped_policy(&*m, &actions).unwrap_or_else(|_| classifier_policy(&*m));
+            let policy = mapped_policy(&*m, features, &actions).unwrap_or_else(|_| classifier_policy(&*m));
             drive_lockstep(&l.jobs(), &config, features, &mut EachEpisode(policy), true)
         })?
         .map_err(lib_err)?

@@ -10,6 +10,7 @@ use crate::ml::ensemble::VotingMode;
 use crate::ml::persist::{Metadata, Model};
 use crate::ml::{Classifier, XgbClassifier};
 use crate::model_needs::ModelNeeds;
+use crate::policy::features_by_width;
 use crate::spec::{Base, ModelSpec, VoteKind};
 use crate::N_ACTIONS;
 
@@ -110,27 +111,21 @@ fn parse_with_metadata(text: &str, path: &Path) -> Result<(Model, Option<Metadat
     Ok(loaded)
 }
 
-/// The feature set a model takes, recognised by its number of features: 11 = the paper's
-/// (`d1..d8,gr,dg,dr`), 13 = with memory (`...,prev,visits`); anything else is an error naming
-/// `path`.
+/// The feature set a model takes by its width alone ([`features_by_width`]; errors name `path`).
+/// A file's recorded name ([`ModelNeeds::of`]) is authoritative; this is the fallback for files
+/// without one.
 pub fn model_features(model: &Model, path: &Path) -> Result<FeatureSet> {
-    let n = model.n_features();
-    FeatureSet::from_len(n).ok_or_else(|| {
-        Error::BadFile(format!(
-            "{}: the model takes {n} features; a navigation policy takes the 11 of {} (paper) or the 13 of \
-             {} (--features memory)",
-            path.display(),
-            FeatureSet::Paper.names().join(","),
-            FeatureSet::Memory.names().join(",")
-        ))
-    })
+    features_by_width(model.n_features(), &path.display().to_string())
 }
 
-/// Checks that `model` can drive the robot: 11 (paper) or 13 (memory) features in, at most 8
-/// classes out (class `k` is action `k`). This is the one class-count rule: every command and
-/// binding that takes a model calls it (through [`load_policy_model`] or directly).
+/// Checks that `model` can drive the robot: the features of some [`FeatureSet`] in (which one
+/// its file records, [`ModelNeeds`]), at most 8 classes out (class `k` is action `k`). This is
+/// the one class-count rule: every command and binding that takes a model calls it (through
+/// [`load_policy_model`] or directly).
 pub fn check_policy_model(model: &Model, path: &Path) -> Result<()> {
-    model_features(model, path)?;
+    if FeatureSet::all_of_len(model.n_features()).is_empty() {
+        model_features(model, path)?;
+    }
     if model.n_classes() > N_ACTIONS {
         invalid!(
             "{}: the model has {} classes; there are {N_ACTIONS} actions",

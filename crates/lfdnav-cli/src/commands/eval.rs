@@ -12,7 +12,7 @@ use lfdnav::core::robotmap::RobotMap;
 
 use crate::args::EvalArgs;
 use lfdnav::evaluation::{
-    evaluation_record, model_identity, run_baseline, run_expert, run_model, run_model_sampled, scores,
+    evaluation_record, model_identity, run_baseline, run_expert, run_model_on, run_model_sampled_on, scores,
 };
 use lfdnav::loaded::LoadedSet;
 use lfdnav::model_file::load_policy_model;
@@ -176,12 +176,14 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
     let stage = a.render.as_deref().map(lfdnav::core::io::atomic::Staging::new).transpose()?;
     let sampling = a.sample_temperature.map(|t| ActionSampling::new(t, a.sample_floor)).transpose()?;
     let files = if a.policy.is_some() { vec![] } else { model_files(&a.model)? };
-    let (mut models, mut needs, mut unrecorded) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut models, mut needs, mut recorded, mut unrecorded) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for f in &files {
         let p = load_policy_model(f)?;
         models.push(p.model);
+        needs.push((f.as_path(), p.needs));
         if p.recorded {
-            needs.push((f.as_path(), p.needs));
+            recorded.push((f.as_path(), p.needs));
         } else {
             unrecorded.push(f.display().to_string());
         }
@@ -189,7 +191,7 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
     // The sonar range the models were trained with (a `--sonar-range` may only repeat it); a
     // file that records none (XGBoost's own JSON, an older file) is driven with the range asked
     // for, else the default, and says so.
-    let sonar = sonar_for(&needs, a.world.sonar_range)?;
+    let sonar = sonar_for(&recorded, a.world.sonar_range)?;
     if !unrecorded.is_empty() && a.world.sonar_range.is_none() {
         eprintln!(
             "lfdnav: {} {} no sonar range: the default {} cells is assumed (give another with --sonar-range)",
@@ -226,10 +228,11 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
         records.push(record((b.to_string(), "baseline".into(), vec![]), &b.to_string(), results)?);
     }
     let pb = crate::progress::bar(models.len() as u64, "models", false);
-    for ((m, identity), label) in models.iter().zip(identities).zip(&labels) {
+    for (((m, identity), label), (_, need)) in models.iter().zip(identities).zip(&labels).zip(&needs) {
+        // The feature set its file records (or its width implies, for an older file).
         let results = match sampling {
-            Some(s) => run_model_sampled(&set, m, &config, s)?,
-            None => run_model(&set, m, &config)?,
+            Some(s) => run_model_sampled_on(&set, m, need.features, &config, s)?,
+            None => run_model_on(&set, m, need.features, &config)?,
         };
         records.push(record(identity, label, results)?);
         pb.inc(1);
