@@ -41,6 +41,8 @@ pub mod replan;
 pub mod sensed;
 
 #[cfg(test)]
+mod reference;
+#[cfg(test)]
 mod tests;
 
 pub use bug2::Bug2Policy;
