@@ -21,7 +21,11 @@ pub fn sonar_config(args: &WorldArgs) -> Result<SonarConfig> {
 
 /// The demonstration options the command line asks for, seeded with `seed` and checked.
 pub fn demo_options(args: &DemoArgs, seed: u64) -> Result<DemoOptions> {
-    let options = DemoOptions { restarts: args.restarts.unwrap_or(DemoOptions::default().restarts), seed };
+    let options = DemoOptions {
+        restarts: args.restarts.unwrap_or(DemoOptions::default().restarts),
+        seed,
+        ..Default::default()
+    };
     options.check()?;
     Ok(options)
 }

@@ -1,5 +1,7 @@
 //! Expert demonstrations: the A\* expert drives every route of a set of maps, and every state it
-//! visits is recorded with the expert's action ([`DemoRow`]).
+//! visits is recorded with the expert's action ([`DemoRow`]). [`DemoOptions::teacher`] may make
+//! the replanner on the sensed map the teacher instead ([`crate::teacher`]): it then drives, and
+//! labels each state with its own action.
 //!
 //! CSV schema ([`DEMO_HEADER`]), one row per visited state (the goal state itself is not a row,
 //! since no action is taken there):
@@ -24,10 +26,12 @@ use std::path::Path;
 
 use rayon::prelude::*;
 
+use crate::episode::StepContext;
 use crate::error::{Error, Result};
 use crate::memory::{MemoryState, MemoryTracker};
 use crate::robot::{step, Action, StepOutcome};
 use crate::route::Route;
+use crate::teacher::Teacher;
 use crate::world::World;
 
 /// The CSV header of a demonstrations file.
@@ -73,11 +77,44 @@ pub struct DemoSource<'a> {
 /// The expert's demonstration of one route: every visited state with its action, until the goal.
 /// Errors when the goal cannot be reached from the start (or either is outside the map).
 /// Stops after `4 × optimal steps + 64` steps at the latest; errors when an action collides.
+/// [`demonstrate_route_with`] with [`Teacher::Expert`].
 pub fn demonstrate_route(
     map: &str,
     world: &World,
     route_index: usize,
     route: &Route,
+) -> Result<Vec<DemoRow>> {
+    demonstrate_route_with(map, world, route_index, route, Teacher::Expert)
+}
+
+/// The demonstration of one route by `teacher`: the teacher drives from the start, and every
+/// visited state is a row labelled with the teacher's action there, until the goal. Errors when
+/// the goal cannot be reached from the start (or either is outside the map), when the teacher has
+/// no action in a state, or when an action collides. Stops after `4 × optimal steps + 64` steps at
+/// the latest (the replanner, which learns the map as it drives, may take more than that).
+///
+/// ```
+/// use lfdnav_core::demos::demonstrate_route_with;
+/// use lfdnav_core::teacher::Teacher;
+/// use lfdnav_core::{Cell, OccupancyGrid, Route, SonarConfig, World};
+/// // A wall across the middle with a gap at the bottom, out of sonar range of the start.
+/// let mut g = OccupancyGrid::new(30, 30);
+/// g.fill_rect(15, 0, 15, 25, true);
+/// let world = World::new(g, SonarConfig::default()).unwrap();
+/// let route = Route::new(Cell::new(2, 3), Cell::new(27, 3));
+/// let expert = demonstrate_route_with("m", &world, 0, &route, Teacher::Expert).unwrap();
+/// let replan = demonstrate_route_with("m", &world, 0, &route, Teacher::Replan).unwrap();
+/// // The replanner heads for the wall it does not know yet; the expert goes round it at once.
+/// assert!(replan.len() > expert.len());
+/// assert_eq!(expert[0].features, replan[0].features);
+/// assert_ne!(expert[0].action, replan[0].action);
+/// ```
+pub fn demonstrate_route_with(
+    map: &str,
+    world: &World,
+    route_index: usize,
+    route: &Route,
+    teacher: Teacher,
 ) -> Result<Vec<DemoRow>> {
     let goal = world.goal(route.goal)?;
     let steps = goal.field.steps(route.start).ok_or_else(|| {
@@ -90,16 +127,28 @@ pub fn demonstrate_route(
     let mut rows = Vec::with_capacity(steps);
     let mut pose = world.start_pose(route);
     let mut memory = MemoryTracker::new(world.grid().width(), world.grid().height(), pose.cell);
+    let mut labeller = teacher.labeller();
+    labeller.reset(route);
     while pose.cell != route.goal && rows.len() < limit {
-        let action = goal.field.expert_action(pose).ok_or_else(|| {
-            Error::Invalid(format!("map {map} route {route_index}: no expert action at {pose:?}"))
+        let observation = world.observe(pose, goal);
+        let ctx = StepContext {
+            observation: &observation,
+            pose,
+            world,
+            goal,
+            route,
+            step: rows.len(),
+            memory: memory.state(),
+        };
+        let action = labeller.label(&ctx).ok_or_else(|| {
+            Error::Invalid(format!("map {map} route {route_index}: no {teacher} action at {pose:?}"))
         })?;
         rows.push(DemoRow {
             map: map.to_string(),
             route: route_index,
             step: rows.len(),
-            features: world.observe(pose, goal).0,
-            memory: Some(memory.state()),
+            features: observation.0,
+            memory: Some(ctx.memory),
             action,
         });
         match step(world.grid(), pose, action) {
@@ -136,6 +185,10 @@ pub struct DemoOptions {
     /// Seed of the restart poses; route `i` of the set uses
     /// [`crate::episode::derive_seed`]`(seed, i)`.
     pub seed: u64,
+    /// Who drives every run and labels its states ([`Teacher::Expert`] by default; a file
+    /// without the field reads as that).
+    #[serde(default)]
+    pub teacher: Teacher,
 }
 
 /// The most restart runs per route ([`DemoOptions::restarts`]).
@@ -146,8 +199,8 @@ impl DemoOptions {
     ///
     /// ```
     /// use lfdnav_core::demos::DemoOptions;
-    /// assert!(DemoOptions { restarts: 5, seed: 0 }.check().is_ok());
-    /// let e = DemoOptions { restarts: 1 << 40, seed: 0 }.check().unwrap_err().to_string();
+    /// assert!(DemoOptions { restarts: 5, ..DemoOptions::default() }.check().is_ok());
+    /// let e = DemoOptions { restarts: 1 << 40, ..DemoOptions::default() }.check().unwrap_err().to_string();
     /// assert!(e.contains("--restarts") && e.contains("at most 10000"), "{e}");
     /// ```
     pub fn check(&self) -> Result<()> {
@@ -161,7 +214,8 @@ impl DemoOptions {
     }
 }
 
-/// As [`expert_demonstrations`], with the restart runs of `options` after each route's clean run.
+/// As [`expert_demonstrations`], with the restart runs of `options` after each route's clean run,
+/// every run driven and labelled by [`DemoOptions::teacher`] ([`demonstrate_route_with`]).
 /// Deterministic for a seed, whatever the number of threads. Fails when `options` do not
 /// [`check`](DemoOptions::check).
 pub fn expert_demonstrations_with(sources: &[DemoSource<'_>], options: &DemoOptions) -> Result<Vec<DemoRow>> {
@@ -173,7 +227,7 @@ pub fn expert_demonstrations_with(sources: &[DemoSource<'_>], options: &DemoOpti
         .enumerate()
         .map(|(j, &(s, r))| {
             let src = &sources[s];
-            let mut rows = demonstrate_route(src.map, src.world, r, &src.routes[r])?;
+            let mut rows = demonstrate_route_with(src.map, src.world, r, &src.routes[r], options.teacher)?;
             let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(
                 crate::episode::derive_seed(options.seed, j as u64),
             );
@@ -200,7 +254,13 @@ pub fn expert_demonstrations_with(sources: &[DemoSource<'_>], options: &DemoOpti
                         use rand::Rng;
                         let heading = crate::robot::Heading::new(rng.random_range(0..8)).expect("0..8");
                         let restart = Route { start: c, goal: route.goal, heading: Some(heading) };
-                        rows.extend(demonstrate_route(src.map, src.world, r, &restart)?);
+                        rows.extend(demonstrate_route_with(
+                            src.map,
+                            src.world,
+                            r,
+                            &restart,
+                            options.teacher,
+                        )?);
                     }
                 }
             }
@@ -398,7 +458,7 @@ mod tests {
         let (w, routes) = sample();
         let src = [DemoSource { map: "m", world: &w, routes: &routes }];
         let clean = expert_demonstrations(&src).unwrap();
-        let opts = DemoOptions { restarts: 3, seed: 9 };
+        let opts = DemoOptions { restarts: 3, seed: 9, ..DemoOptions::default() };
         let more = expert_demonstrations_with(&src, &opts).unwrap();
         assert!(more.len() > clean.len());
         assert_eq!(more, expert_demonstrations_with(&src, &opts).unwrap(), "seeded");

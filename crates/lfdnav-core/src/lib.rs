@@ -44,6 +44,7 @@ pub mod route;
 pub mod routes;
 pub mod shipped;
 pub mod sonar;
+pub mod teacher;
 pub mod world;
 
 pub use baseline::{Bug2Policy, ReplanPolicy, SensedMap};
@@ -71,4 +72,5 @@ pub use route::Route;
 pub use routes::{read_routes, write_routes, RouteRecord};
 pub use shipped::{write_shipped_maps, SHIPPED_SEED};
 pub use sonar::{CastMethod, RangeTable, SonarConfig};
+pub use teacher::Teacher;
 pub use world::{GoalInfo, World};

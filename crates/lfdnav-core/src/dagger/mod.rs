@@ -7,7 +7,9 @@
 //! field, [`crate::CostToGo::expert_action`]), so DAgger labels exactly those states.
 //!
 //! * Round 0 is behaviour cloning: the expert drives every training route (β = 1) and every state
-//!   it visits is a row, exactly the rows of [`crate::expert_demonstrations`].
+//!   it visits is a row, exactly the rows of [`crate::expert_demonstrations`] (with the replanner
+//!   as teacher, those of [`crate::demos::expert_demonstrations_with`] and that teacher, as long
+//!   as it reaches each goal within the episode's step limit).
 //! * Round `i ≥ 1`: every rollout route is driven by the β mixture ([`rollouts()`]): at each
 //!   step a coin (a ChaCha8 generator seeded per round and route) executes the expert's action
 //!   with probability β_i ([`BetaSchedule`]), the current policy's otherwise. Every visited state —
@@ -20,6 +22,11 @@
 //!   round) by default, or the training routes themselves with [`DaggerConfig::fresh_maps`]
 //!   `None`. [`DaggerConfig::episode`] may perturb those rollouts (slip, sonar noise) so that the
 //!   expert labels recoveries.
+//! * "Expert" above is [`DaggerConfig::teacher`]: the A\* expert by default. With
+//!   [`Teacher::Replan`] the replanner on the sensed map drives round 0 and the β share of each
+//!   rollout, and labels every visited state as a *shadow*: one replanner per episode sees every
+//!   step's observation and pose whoever drives, so its label is what it would do given the
+//!   robot's actual history ([`crate::teacher`]).
 //! * The crate knows no machine learning: a caller-supplied `train` closure fits a model on
 //!   `&[DemoRow]`, a `policy` closure turns a model into a [`Policy`], and a `validate` closure
 //!   scores each round's model (typically TR on a validation set, as a [`Summary`]).
@@ -72,6 +79,7 @@ use crate::demos::{DemoRow, DemoSource};
 use crate::episode::{derive_seed, EpisodeConfig, Policy, Summary};
 use crate::error::Error;
 use crate::sonar::SonarConfig;
+use crate::teacher::Teacher;
 
 /// DAgger rounds after behaviour cloning of the best measured setting (see the module docs).
 pub const DEFAULT_ITERATIONS: usize = 2;
@@ -92,11 +100,14 @@ pub struct DaggerConfig {
     /// Roll out rounds ≥ 1 on newly generated maps ([`FreshMaps::default`] by default); `None`
     /// rolls out on the training routes every round.
     pub fresh_maps: Option<FreshMaps>,
+    /// Who drives round 0 and the β share of every rollout, and labels every visited state
+    /// ([`Teacher::Expert`] by default; [`crate::teacher`]).
+    pub teacher: Teacher,
 }
 
 impl Default for DaggerConfig {
     /// The best measured setting (see the module docs): [`DEFAULT_ITERATIONS`] rounds of
-    /// [`DEFAULT_BETA`] on [`FreshMaps::default`], clean rollouts, seed 0.
+    /// [`DEFAULT_BETA`] on [`FreshMaps::default`], clean rollouts, seed 0, the expert teacher.
     ///
     /// ```
     /// use lfdnav_core::dagger::{BetaSchedule, DaggerConfig, FreshMaps};
@@ -112,6 +123,7 @@ impl Default for DaggerConfig {
             episode: EpisodeConfig::default(),
             seed: 0,
             fresh_maps: Some(FreshMaps::default()),
+            teacher: Teacher::Expert,
         }
     }
 }
@@ -178,12 +190,14 @@ where
         let done = match &current {
             None => {
                 let clean = EpisodeConfig { slip: 0.0, noise_sigma: Some(0.0), ..config.episode };
-                rollouts(sources, None, 1.0, &clean, round_seed)?
+                rollouts(sources, None, 1.0, config.teacher, &clean, round_seed)?
             }
             Some(m) => {
                 let make = || policy(m);
                 match &config.fresh_maps {
-                    None => rollouts(sources, Some(&make), beta, &config.episode, round_seed)?,
+                    None => {
+                        rollouts(sources, Some(&make), beta, config.teacher, &config.episode, round_seed)?
+                    }
                     Some(fresh) => {
                         let sonar =
                             sources.first().map_or_else(SonarConfig::default, |s| *s.world.sonar_config());
@@ -192,7 +206,14 @@ where
                             .iter()
                             .map(|(name, world, routes)| DemoSource { map: name, world, routes })
                             .collect();
-                        rollouts(&fresh_sources, Some(&make), beta, &config.episode, round_seed)?
+                        rollouts(
+                            &fresh_sources,
+                            Some(&make),
+                            beta,
+                            config.teacher,
+                            &config.episode,
+                            round_seed,
+                        )?
                     }
                 }
             }

@@ -1,5 +1,5 @@
 //! Rollouts: every route of a set of maps driven by the β mixture (the `mixture` module), the
-//! visited states labelled by the expert, in parallel and seeded per route.
+//! visited states labelled by the teacher, in parallel and seeded per route.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -11,12 +11,13 @@ use crate::demos::{DemoRow, DemoSource};
 use crate::episode::{derive_seed, run_episode, EpisodeConfig, Outcome, Policy};
 use crate::error::{Error, Result};
 use crate::robot::Pose;
+use crate::teacher::Teacher;
 
 /// The labelled states of [`rollouts`]: rows (in source, route, step order) and, for each, where
 /// it came from (the `round` field is left 0 for the caller to set), and how the episodes ended.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Rollouts {
-    /// The visited states with the expert's labels.
+    /// The visited states with the teacher's labels.
     pub rows: Vec<DemoRow>,
     /// `origins[k]` describes `rows[k]`.
     pub origins: Vec<RowOrigin>,
@@ -24,16 +25,18 @@ pub struct Rollouts {
     pub outcomes: Vec<Outcome>,
 }
 
-/// Drives every route of `sources` with the mixture of `learner` (none = the expert alone) and the
-/// expert, which executes its action with probability `beta` at each step (a coin seeded by
-/// `seed` and the route's index); returns the labelled states and how the episodes ended. The
-/// result is the same for any number of rayon threads.
+/// Drives every route of `sources` with the mixture of `learner` (none = the teacher alone) and
+/// `teacher`, which executes its action with probability `beta` at each step (a coin seeded by
+/// `seed` and the route's index) and labels every visited state, having seen every step of the
+/// episode ([`crate::teacher::Labeller`]); returns the labelled states and how the episodes
+/// ended. The result is the same for any number of rayon threads.
 ///
 /// Errors when a route's goal is unreachable from its start or the episode runner fails.
 pub fn rollouts<'p>(
     sources: &[DemoSource<'_>],
     learner: Option<&(dyn Fn() -> Box<dyn Policy + 'p> + Sync)>,
     beta: f64,
+    teacher: Teacher,
     episode: &EpisodeConfig,
     seed: u64,
 ) -> Result<Rollouts> {
@@ -56,6 +59,7 @@ pub fn rollouts<'p>(
             let job_seed = derive_seed(seed, j as u64);
             let mut mixture = Mixture::new(
                 learner.map(|f| f()),
+                teacher.labeller(),
                 beta,
                 ChaCha8Rng::seed_from_u64(job_seed),
                 src.map.to_string(),

@@ -313,3 +313,79 @@ fn bad_schedule_is_an_error() {
     );
     assert!(e.is_err());
 }
+
+/// DAgger with the replanner as teacher, β = 0.3, seed 5, on the training routes.
+fn run_replan_teacher(ws: &[World], rs: &[Route], beta: BetaSchedule) -> DaggerRun<Lookup> {
+    let config = DaggerConfig {
+        iterations: 2,
+        beta,
+        seed: 5,
+        fresh_maps: None,
+        teacher: crate::teacher::Teacher::Replan,
+        ..DaggerConfig::default()
+    };
+    run_lookup(&sources(ws, rs), &config)
+}
+
+/// With the replanner as teacher, round 0 is the replanner's own demonstration, and every row of
+/// a learner's rollout is labelled by a shadow replanner that saw the whole episode: replaying a
+/// fresh replanner along the recorded states (readings, pose, memory) gives every label again.
+/// Some of those labels differ from the expert's (the replanner does not know what it has not
+/// sensed).
+#[test]
+fn replan_teacher_labels_every_state_with_the_robot_s_own_history() {
+    use crate::baseline::ReplanPolicy;
+    use crate::demos::{expert_demonstrations_with, DemoOptions};
+    use crate::observe::Observation;
+    use crate::teacher::Teacher;
+    let ws = worlds();
+    let rs = routes();
+    let r = run_replan_teacher(&ws, &rs, BetaSchedule::Constant(0.3));
+    let demos = expert_demonstrations_with(
+        &sources(&ws, &rs),
+        &DemoOptions { teacher: Teacher::Replan, ..DemoOptions::default() },
+    )
+    .unwrap();
+    let n0 = r.rounds[0].rows;
+    assert_eq!(&r.data.rows[..n0], &demos[..], "round 0: the replanner's demonstration");
+    assert_eq!(r.rounds[0].rollouts.successes, 6);
+    let (mut differ, mut learner_rows, mut k) = (0, 0, 0);
+    while k < r.data.rows.len() {
+        let mut end = k + 1;
+        while end < r.data.rows.len() && r.data.rows[end].step > r.data.rows[end - 1].step {
+            end += 1;
+        }
+        let row = &r.data.rows[k];
+        let world = &ws[if row.map == "a" { 0 } else { 1 }];
+        let route = &rs[row.route];
+        let goal = world.goal(route.goal).unwrap();
+        let mut shadow = ReplanPolicy::new();
+        shadow.reset(route);
+        for i in k..end {
+            let (row, o) = (&r.data.rows[i], &r.data.origins[i]);
+            let observation = Observation(row.features);
+            let ctx = StepContext {
+                observation: &observation,
+                pose: o.pose,
+                world,
+                goal,
+                route,
+                step: row.step,
+                memory: row.memory.unwrap(),
+            };
+            assert_eq!(row.action, shadow.act(&ctx), "row {i}");
+            differ += (goal.field.expert_action(o.pose) != Some(row.action)) as usize;
+            learner_rows += (r.data.origins[i].round > 0) as usize;
+        }
+        k = end;
+    }
+    assert!(
+        learner_rows > 0 && differ > 0,
+        "{learner_rows} learner rows, {differ} labels unlike the expert's"
+    );
+    // β = 1 with a learner: the teacher executes every step, so every round repeats round 0.
+    let all_teacher = run_replan_teacher(&ws, &rs, BetaSchedule::Constant(1.0));
+    let n = all_teacher.rounds[0].rows;
+    assert_eq!(all_teacher.rounds[1].new_rows, n);
+    assert_eq!(&all_teacher.data.rows[n..2 * n], &all_teacher.data.rows[..n]);
+}

@@ -260,6 +260,7 @@ pub fn train_loaded(
             routes_per_map: t.fresh_routes,
             narrow_maps: t.fresh_narrow,
         }),
+        teacher: Default::default(),
     };
     let bases = spec.members();
     let mut initial = initial;

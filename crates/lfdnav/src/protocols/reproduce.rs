@@ -253,7 +253,7 @@ pub fn check(p: &ReproduceProtocol) -> Result<()> {
     check_count("--dagger-fresh-maps", p.dagger_fresh_maps, MAX_GENERATED_MAPS)?;
     check_count("--selection-maps", p.selection_maps, MAX_GENERATED_MAPS)?;
     check_count("--validation-maps", p.validation_maps, MAX_GENERATED_MAPS)?;
-    crate::core::demos::DemoOptions { restarts: p.restarts, seed: p.seed }.check()?;
+    crate::core::demos::DemoOptions { restarts: p.restarts, seed: p.seed, ..Default::default() }.check()?;
     let _: crate::core::dagger::BetaSchedule = p.dagger_beta.parse().context_with(|| "--dagger-beta")?;
     HyperParams::parse(&p.set)?;
     let _: ClassWeight = p.class_weight.parse().context_with(|| "--class-weight")?;
@@ -295,7 +295,7 @@ pub fn reproduce_on(
     progress.stage("demonstrations", 0);
     let t = Instant::now();
     if p.restarts > 0 || cache.rows.is_none() {
-        let demo = DemoOptions { restarts: p.restarts, seed };
+        let demo = DemoOptions { restarts: p.restarts, seed, ..Default::default() };
         let demo_rows = train_set.demonstrations(&demo)?;
         let n = demo_rows.len();
         cache.rows = Some((rows_dataset(&demo_rows, FEATURES)?, n));
