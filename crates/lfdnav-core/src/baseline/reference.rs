@@ -248,8 +248,8 @@ fn is_sound(map: &SensedMap, grid: &OccupancyGrid) -> bool {
 
 /// The comparison of `docs/baselines.md` ("The replanner against a plain one"): success counts of
 /// the replanner and the two plain replanners on the same episodes (default episode config: step
-/// limit 4× optimal, at least 64). Prints a table row per set, and the episodes whose outcomes
-/// differ.
+/// limit 4× optimal, at least 64), and the replanner's with one step per cell of a 53×53 map.
+/// Prints a table row per set, and the episodes whose outcomes differ.
 #[test]
 #[ignore = "measurement for docs/baselines.md; run with --ignored --nocapture"]
 fn replanner_against_the_plain_one() {
@@ -258,7 +258,11 @@ fn replanner_against_the_plain_one() {
     sets.extend((0..5).map(|seed| unseen_family(Category::Maze, 10, 2, seed)));
     sets.extend((0..3).map(|seed| unseen_family(Category::Rooms, 10, 2, seed)));
     sets.extend((0..2).map(|seed| narrow_family(10, 2, seed)));
-    println!("| set | episodes | replan | plain (same A*) | plain (pathfinding's A*) | replan steps | plain steps | replan searches |");
+    let long = EpisodeConfig { step_limit: crate::episode::StepLimit::Fixed(53 * 53), ..config };
+    println!(
+        "| set | episodes | replan | plain (same A*) | plain (pathfinding's A*) | replan steps | plain steps \
+         | replan searches | replan, 2,809-step limit |"
+    );
     for set in &sets {
         let replan = set.run(ReplanPolicy::new, &config);
         let plain = set.run(PlainReplan::default, &config);
@@ -274,7 +278,7 @@ fn replanner_against_the_plain_one() {
             })
             .sum();
         println!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             set.name,
             set.routes.len(),
             successes(&replan),
@@ -282,7 +286,8 @@ fn replanner_against_the_plain_one() {
             successes(&pf),
             steps(&replan),
             steps(&plain),
-            searches
+            searches,
+            successes(&set.run(ReplanPolicy::new, &long))
         );
         for (i, ((a, b), c)) in replan.iter().zip(&plain).zip(&pf).enumerate() {
             if a.outcome != b.outcome || a.outcome != c.outcome {
