@@ -303,7 +303,7 @@ pub fn reproduce_on(
     progress.stage("demonstrations", 0);
     let t = Instant::now();
     if p.restarts > 0 || cache.rows.is_none() {
-        let demo = DemoOptions { restarts: p.restarts, seed };
+        let demo = DemoOptions { restarts: p.restarts, seed, ..Default::default() };
         let demo_rows = train_set.demonstrations(&demo)?;
         let n = demo_rows.len();
         cache.rows = Some((rows_dataset(&demo_rows, FEATURES)?, n));
