@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand};
 use lfdnav::core::dagger::BetaSchedule;
 use lfdnav::core::memory::FeatureSet;
+use lfdnav::core::teacher::Teacher;
 use lfdnav::core::{Length, UnknownCells};
 use lfdnav::protocols::dagger::DaggerProtocol;
 use lfdnav::protocols::reproduce::ReproduceProtocol;
@@ -230,6 +231,10 @@ pub struct DemosArgs {
     /// Demonstration options.
     #[command(flatten)]
     pub demo: DemoArgs,
+    /// Who drives the routes and labels every state: `expert` (A* on the true map, the paper's)
+    /// or `replan` (A* replanning on the map the sonars have shown, unknown cells free).
+    #[arg(long, value_name = "NAME", default_value_t = Teacher::default())]
+    pub teacher: Teacher,
     /// Seed of the restart poses (`--restarts`).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -409,6 +414,10 @@ pub struct ReproduceArgs {
     /// β schedule of those DAgger runs: `constant:P`, `linear`, `exp:P`.
     #[arg(long, value_name = "SCHEDULE", default_value_t = reproduce_default().dagger_beta)]
     pub dagger_beta: BetaSchedule,
+    /// Who labels the states of those DAgger runs: `expert` or `replan` (see `lfdnav dagger
+    /// --teacher`); the paper's rows are always the expert's.
+    #[arg(long, value_name = "NAME", default_value_t = reproduce_default().dagger_teacher)]
+    pub dagger_teacher: Teacher,
     /// Fresh maps per category (easy, medium, hard) that each DAgger round ≥ 1 drives instead of
     /// the training routes (see `lfdnav dagger --fresh-maps`); 0 = the training routes.
     #[arg(long, value_name = "K", default_value_t = reproduce_default().dagger_fresh_maps)]
@@ -468,6 +477,14 @@ pub struct DaggerTrainArgs {
     /// memory policies are not loop-detected, a cycle ends at the step limit).
     #[arg(long, value_name = "SET", default_value_t = dagger_default().features)]
     pub features: FeatureSet,
+    /// Who labels the visited states: `expert` (A* on the true map, the paper's) or `replan`
+    /// (A* replanning on the map the sonars have shown, a decision the robot's own history fixes).
+    #[arg(long, value_name = "NAME", default_value_t = dagger_default().teacher)]
+    pub teacher: Teacher,
+    /// Depth of the one tree distilled from the final model (`distilled.json`): trained on the
+    /// aggregated states labelled by the final model, a policy a few comparisons a step.
+    #[arg(long, value_name = "D", default_value_t = dagger_default().distil_depth)]
+    pub distil_depth: usize,
     /// The robot's size and unknown cells (maps given with `--maps`; with a radius, DAgger needs
     /// `--fresh-maps 0`; `unseen` uses it, in cells, on its generated and MovingAI maps too).
     #[command(flatten)]

@@ -24,12 +24,13 @@ pub fn sonar_config(args: &WorldArgs) -> Result<SonarConfig> {
 }
 
 /// The demonstration options the command line asks for, seeded with `seed` and checked.
-pub fn demo_options(args: &DemoArgs, seed: u64) -> Result<DemoOptions> {
-    let options = DemoOptions {
-        restarts: args.restarts.unwrap_or(DemoOptions::default().restarts),
-        seed,
-        ..Default::default()
-    };
+pub fn demo_options(
+    args: &DemoArgs,
+    seed: u64,
+    teacher: lfdnav::core::teacher::Teacher,
+) -> Result<DemoOptions> {
+    let options =
+        DemoOptions { restarts: args.restarts.unwrap_or(DemoOptions::default().restarts), seed, teacher };
     options.check()?;
     Ok(options)
 }
@@ -94,6 +95,8 @@ pub fn dagger_protocol(t: &DaggerTrainArgs, world: &WorldArgs, seed: u64) -> Res
         fresh_routes: t.fresh_routes,
         fresh_narrow: t.fresh_narrow,
         features: t.features,
+        teacher: t.teacher,
+        distil_depth: t.distil_depth,
         maps: maps_root(t.maps.as_deref())?,
         sonar_range: world.sonar_range,
         robot_radius: t.robot.robot_radius,
@@ -117,6 +120,7 @@ pub fn reproduce_protocol(a: &ReproduceArgs) -> Result<ReproduceProtocol> {
         dagger_rounds: a.dagger_rounds,
         dagger_models: a.dagger_models.clone(),
         dagger_beta: a.dagger_beta,
+        dagger_teacher: a.dagger_teacher,
         dagger_fresh_maps: a.dagger_fresh_maps,
         seeds: match &a.seeds {
             Some(text) => lfdnav::protocols::seeds::parse_seeds(text)?,

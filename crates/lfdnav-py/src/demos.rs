@@ -10,7 +10,7 @@ use lfdnav::core::memory::FeatureSet;
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyInt};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 
 use crate::errors::lib_err;
 use crate::interrupt::run_interruptible;
@@ -18,6 +18,9 @@ use crate::mapset::{sonar_config, PyMapSet};
 
 /// A Python number or bool as JSON (for serde), or `None` for any other type.
 fn json_of(value: &Bound<'_, PyAny>) -> Option<serde_json::Value> {
+    if value.is_instance_of::<PyString>() {
+        return value.extract::<String>().ok().map(serde_json::Value::String);
+    }
     if value.is_instance_of::<PyBool>() {
         return value.extract::<bool>().ok().map(serde_json::Value::Bool);
     }
@@ -55,7 +58,7 @@ pub fn demo_options(given: Option<&Bound<'_, PyDict>>) -> PyResult<DemoOptions> 
             )));
         }
         let bad = |why: String| PyValueError::new_err(format!("demonstration option {key}={value}: {why}"));
-        let json = json_of(&value).ok_or_else(|| bad("not a number".into()))?;
+        let json = json_of(&value).ok_or_else(|| bad("not a number or a name".into()))?;
         // Check the one field alone, so that an error names it.
         let mut one = fields.clone();
         one.insert(key.clone(), json.clone());
@@ -66,6 +69,13 @@ pub fn demo_options(given: Option<&Bound<'_, PyDict>>) -> PyResult<DemoOptions> 
     let options: DemoOptions = serde_json::from_value(serde_json::Value::Object(fields))
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok(options)
+}
+
+/// The column names of feature set `features` (`"paper"`, `"sensed"`, ...), in row order.
+#[pyfunction]
+pub fn feature_names(features: &str) -> PyResult<Vec<&'static str>> {
+    let set = features.parse::<FeatureSet>().map_err(|e| PyValueError::new_err(format!("features: {e}")))?;
+    Ok(set.names().to_vec())
 }
 
 /// The demonstration options and their defaults (those of `lfdnav demos`), by name.
@@ -80,6 +90,7 @@ pub fn demo_option_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>
             serde_json::Value::Number(n) if n.is_u64() => d.set_item(k, n.as_u64())?,
             serde_json::Value::Number(n) if n.is_i64() => d.set_item(k, n.as_i64())?,
             serde_json::Value::Number(n) => d.set_item(k, n.as_f64())?,
+            serde_json::Value::String(name) => d.set_item(k, name)?,
             other => d.set_item(k, other.to_string())?,
         }
     }
@@ -106,9 +117,8 @@ pub fn demos_arrays<'py>(
     Bound<'py, PyArray1<i64>>,
 )> {
     let options = demo_options(options)?;
-    let features = features.parse::<FeatureSet>().map_err(|_| {
-        PyValueError::new_err(format!("features must be 'paper' or 'memory', not {features:?}"))
-    })?;
+    let features =
+        features.parse::<FeatureSet>().map_err(|e| PyValueError::new_err(format!("features: {e}")))?;
     let loaded = maps.loaded_with(py, sonar_config(sonar_range)?)?;
     let (x, y, m, r, s) = run_interruptible(py, move || {
         let rows = loaded.demonstrations(&options)?;

@@ -50,7 +50,7 @@ pub struct EnvArgs {
     pub sonar_sigma: f32,
     /// Actuation slip probability in [0, 1].
     pub slip: f32,
-    /// `"paper"` or `"memory"`.
+    /// A feature set's name (`"paper"`, `"memory"`, `"sensed"`, ...).
     pub features: String,
     /// Whether loops are detected (deterministic drivers, noise-free, no slip).
     pub detect_loops: bool,
@@ -75,9 +75,8 @@ impl EnvSettings {
         let sonar = sonar_config(a.sonar_range)?;
         check_unit("sonar_sigma", a.sonar_sigma)?;
         check_unit("slip", a.slip)?;
-        let features = a.features.parse::<FeatureSet>().map_err(|_| {
-            PyValueError::new_err(format!("features must be 'paper' or 'memory', not {:?}", a.features))
-        })?;
+        let features =
+            a.features.parse::<FeatureSet>().map_err(|e| PyValueError::new_err(format!("features: {e}")))?;
         let step_limit = match a.max_steps {
             Some(0) => return Err(PyValueError::new_err("max_steps must be at least 1, not 0")),
             Some(n) => StepLimit::Fixed(n),

@@ -94,4 +94,5 @@ def test_evaluate_equals_cli_eval(cli_train_demos, tmp_path):
     assert set(ours) == set(cli)
     untimed = lambda es: [{k: v for k, v in e.items() if k != "time_s"} for e in es]
     assert untimed(ours["episodes"]) == untimed(cli["episodes"])
-    assert (ours["outcomes"], ours["name"]) == (cli["outcomes"], cli["name"])
+    assert ours["outcomes"] == cli["outcomes"]
+    assert (ours["name"], cli["name"]) == ("model", "tree"), "a file is named by its stem"

@@ -42,6 +42,7 @@ pub use lfdnav_core as core;
 pub use lfdnav_ml as ml;
 
 pub mod dataset;
+pub mod distil;
 pub mod error;
 pub mod evaluation;
 pub mod fit;

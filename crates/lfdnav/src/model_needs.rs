@@ -13,6 +13,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::core::memory::FeatureSet;
+use crate::core::teacher::Teacher;
 use crate::core::SonarConfig;
 use crate::error::{invalid, Error, Result, SettingError};
 use crate::ml::persist::{Metadata, Model};
@@ -31,6 +32,11 @@ pub struct ModelNeeds {
     /// The number of actions its class indices stand for (class `k` is action `k`): a model
     /// has at most this many classes.
     pub actions: usize,
+    /// Who labelled the states it learned from (`None`: not recorded — a model fitted on a
+    /// table, or a file from before teachers were recorded). Not a need: what a command given a
+    /// teacher checks a model file against.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub teacher: Option<Teacher>,
 }
 
 /// The record as a file holds it: every field may be missing (then it means the default).
@@ -39,12 +45,18 @@ struct Recorded {
     sonar_range: Option<f32>,
     features: Option<FeatureSet>,
     actions: Option<usize>,
+    teacher: Option<Teacher>,
 }
 
 impl ModelNeeds {
     /// The needs of a model trained on observations of `sonar` with `features`.
     pub fn new(sonar: &SonarConfig, features: FeatureSet) -> ModelNeeds {
-        ModelNeeds { sonar_range: sonar.max_range, features, actions: N_ACTIONS }
+        ModelNeeds { sonar_range: sonar.max_range, features, actions: N_ACTIONS, teacher: None }
+    }
+
+    /// The same needs, recording that `teacher` labelled the training states.
+    pub fn taught_by(self, teacher: Teacher) -> ModelNeeds {
+        ModelNeeds { teacher: Some(teacher), ..self }
     }
 
     /// The record for a file's `"trained_on"` object.
@@ -83,7 +95,7 @@ impl ModelNeeds {
         let recorded: Recorded = match trained_on {
             Some(m) => serde_json::from_value(serde_json::Value::Object(m.clone()))
                 .map_err(|e| Error::BadFile(format!("{}: trained_on: {e}", path.display())))?,
-            None => Recorded { sonar_range: None, features: None, actions: None },
+            None => Recorded { sonar_range: None, features: None, actions: None, teacher: None },
         };
         let needs = ModelNeeds {
             sonar_range: recorded.sonar_range.unwrap_or(SonarConfig::default().max_range),
@@ -92,6 +104,7 @@ impl ModelNeeds {
                 None => model_features(model, path)?,
             },
             actions: recorded.actions.unwrap_or(N_ACTIONS),
+            teacher: recorded.teacher,
         };
         if needs.features.len() != model.n_features() {
             invalid!(
@@ -219,7 +232,10 @@ mod tests {
         assert_eq!(ModelNeeds::of(&back, meta.as_ref(), &path).unwrap(), needs);
         // Without a record (an old file): range 10, the set by width, 8 actions.
         let old = ModelNeeds::of(&m, None, &path).unwrap();
-        assert_eq!(old, ModelNeeds { sonar_range: 10.0, features: FeatureSet::Memory, actions: 8 });
+        assert_eq!(
+            old,
+            ModelNeeds { sonar_range: 10.0, features: FeatureSet::Memory, actions: 8, teacher: None }
+        );
         // Missing fields are defaults too; unknown ones are ignored (a later build's additions).
         let partial: Metadata = serde_json::from_str(r#"{"sonar_range":6,"robot_radius":1.5}"#).unwrap();
         let p = ModelNeeds::of(&m, Some(&partial), &path).unwrap();

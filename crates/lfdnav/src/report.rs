@@ -215,6 +215,9 @@ pub struct DaggerRecord {
     pub spec: String,
     /// The β schedule.
     pub beta_schedule: String,
+    /// Who labelled the states (`expert` in files from before teachers were recorded).
+    #[serde(default)]
+    pub teacher: crate::core::teacher::Teacher,
     /// Every round, round 0 first.
     pub rounds: Vec<DaggerRoundRecord>,
     /// The final round's model on the validation episodes (`fit_s`: its last fit).

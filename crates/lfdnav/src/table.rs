@@ -179,7 +179,7 @@ mod tests {
         assert!(e.ends_with(":3: column d6: 5.5 is beyond --sonar-range 5: these rows were sensed with a longer sonar range"), "{e}");
         assert!(e.contains(&p.display().to_string()), "{e}");
         // Both sides: a negative reading is refused whatever the range.
-        let (_d, p) = write(&format!("{header}1,2,3,4,5,5,5,5,0,9,1\n1,2,-0.5,4,5,5,5,5,0,9,1\n"));
+        let (_d, p) = write(&format!("{header}\n1,2,3,4,5,5,5,5,0,9,1\n1,2,-0.5,4,5,5,5,5,0,9,1\n"));
         let t = read_table(&p, false, FeatureSet::Paper).unwrap();
         assert_eq!(t.reading_outside(10.0), Some((3, "d3", -0.5)));
         let e = t.check_readings_within(10.0, &p, "--sonar-range 10").unwrap_err().to_string();

@@ -22,7 +22,7 @@ pub fn run(a: DemosArgs) -> Result<ExitCode> {
     if let Some(r) = &routes_file {
         crate::guard::refuse_overwriting_inputs("--out", &a.out, &[("routes file", r)])?;
     }
-    let demo = demo_options(&a.demo, a.seed)?;
+    let demo = demo_options(&a.demo, a.seed, a.teacher)?;
     let set = map_set(
         a.maps.as_deref(),
         a.routes.as_deref(),
@@ -35,16 +35,17 @@ pub fn run(a: DemosArgs) -> Result<ExitCode> {
     let counts = action_counts(&rows);
     if a.json {
         print_json(&serde_json::json!({
-            "out": a.out, "rows": rows.len(), "routes": set.set.routes().len(), "maps": set.set.maps().len(),
+            "out": a.out, "teacher": a.teacher, "rows": rows.len(), "routes": set.set.routes().len(), "maps": set.set.maps().len(),
             "action_counts": Action::NAMES.iter().zip(counts).map(|(n, c)| (n.to_string(), c)).collect::<std::collections::BTreeMap<_, _>>(),
             "seconds": t0.elapsed().as_secs_f64(),
         }))?;
     } else {
         outln!(
-            "{} rows from {} routes on {} maps -> {} ({:.2} s)",
+            "{} rows from {} routes on {} maps, labelled by the {} teacher -> {} ({:.2} s)",
             rows.len(),
             set.set.routes().len(),
             set.set.maps().len(),
+            a.teacher,
             a.out.display(),
             t0.elapsed().as_secs_f64()
         );

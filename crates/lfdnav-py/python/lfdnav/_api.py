@@ -14,31 +14,34 @@ OUTCOME_NAMES: Tuple[str, ...] = tuple(_lfdnav.OUTCOME_NAMES)
 
 
 def demos(maps: Any = None, routes: Any = None, *, sonar_range: Optional[float] = None,
-          restarts: int = 0, seed: int = 0,
+          restarts: int = 0, seed: int = 0, teacher: str = "expert",
           features: str = "paper", return_meta: bool = False):
-    """The A* expert's demonstrations on every route of ``maps`` — the rows of ``lfdnav demos``
-    for the same options (grouped by map, then route; within a route the expert's own run, then
+    """The teacher's demonstrations on every route of ``maps`` — the rows of ``lfdnav demos``
+    for the same options (grouped by map, then route; within a route the teacher's own run, then
     the restarts, each by step).
 
     Options, with the command's defaults (the fields of ``lfdnav_core::demos::DemoOptions``):
 
     * ``sonar_range``: the sonar range R in cells (``--sonar-range``; default 10);
     * ``restarts``: extra expert runs per route from random poses near its optimal path (``--restarts``);
-    * ``seed``: seed of the restart poses (``--seed``).
+    * ``seed``: seed of the restart poses (``--seed``);
+    * ``teacher``: who drives and labels, ``"expert"`` (A* on the true map) or ``"replan"`` (A*
+      replanning on the map the sonars have shown) (``--teacher``).
 
     Returns ``(X, y)``: ``X`` float32 of shape ``(n, 11)`` with columns :data:`FEATURE_NAMES`
-    (``d1..d8, gr, dg, dr``) — or ``(n, 13)`` with ``features="memory"``, followed by ``prev`` and
-    ``visits``, the CSV's memory columns —, ``y`` int64 action indices 0..7 (:data:`ACTION_NAMES`).
+    (``d1..d8, gr, dg, dr``) — or, with another ``features`` set (``"memory"``, ``"tremaux"``,
+    ``"sensed"``, ``"frontier"``, ``"stall"``, ``"full"``), followed by that set's memory columns —,
+    ``y`` int64 action indices 0..7 (:data:`ACTION_NAMES`).
     With ``return_meta=True`` a third item: a dict with ``feature_names``, ``map_names`` and per-row
     ``map`` (index into ``map_names``), ``route`` (index among the map's routes) and ``step`` arrays.
     """
     ms = as_mapset(maps, routes)
-    options = {"restarts": int(restarts), "seed": int(seed)}
+    options = {"restarts": int(restarts), "seed": int(seed), "teacher": str(teacher)}
     X, y, m, r, s = _lfdnav.demos_arrays(ms, options, None if sonar_range is None else float(sonar_range),
                                          features)
     if not return_meta:
         return X, y
-    names = list(FEATURE_NAMES) if features == "paper" else list(_lfdnav.MEMORY_FEATURE_NAMES)
+    names = list(_lfdnav.feature_names(features))
     meta = {"feature_names": names, "map_names": ms.map_names, "map": m, "route": r, "step": s}
     return X, y, meta
 

@@ -80,7 +80,6 @@ def _with_signature(name: str) -> Callable[[Callable[..., Any]], Callable[..., A
     return wrap
 
 
-@_with_signature("reproduce")
 def parse_seeds(text: str) -> List[int]:
     """The seeds of a multi-seed run written as text, by the command's own rule (``--seeds``):
     ``"N"`` (seeds 0..N-1), ``"A..B"`` (B excluded) or ``"A..=B"``. A text that is none of these,
@@ -92,6 +91,7 @@ def parse_seeds(text: str) -> List[int]:
     return list(_lfdnav.parse_seeds_native(str(text)))
 
 
+@_with_signature("reproduce")
 def reproduce(**settings: Any) -> ReproduceResult:
     """The paper in one run, as ``lfdnav reproduce``: the expert's demonstrations on the training
     maps, the 26 models (4 base learners, 11 hard and 11 soft votes), their held-out metrics, 80

@@ -87,8 +87,6 @@ class NavEnv(gym.Env):
             raise ValueError(f"render_mode must be None or 'rgb_array', not {render_mode!r}")
         if max_steps is not None and int(max_steps) < 1:
             raise ValueError(f"max_steps must be at least 1, not {max_steps}")
-        if features not in ("paper", "memory"):
-            raise ValueError(f"features must be 'paper' or 'memory', not {features!r}")
         self.mapset = as_mapset(maps, routes)
         self._sim = _lfdnav.NavSim(self.mapset, _env_settings(max_steps, sonar_range, sonar_sigma, slip,
                                                               features, detect_loops))

@@ -14,17 +14,19 @@ use crate::core::demos::DemoRow;
 use crate::core::episode::{EpisodeConfig, Policy, Summary};
 use crate::core::memory::FeatureSet;
 use crate::core::robotmap::MapOptions;
+use crate::core::teacher::Teacher;
 use crate::core::SonarConfig;
 use crate::core::{Length, UnknownCells};
 use crate::dataset::rows_dataset;
+use crate::distil::{distil, DistilledRecord, DEFAULT_DISTIL_DEPTH, MAX_DISTIL_DEPTH};
 use crate::error::{bad_setting, Error, Result, SettingError};
-use crate::evaluation::run_model;
+use crate::evaluation::{run_model_on, us_per_step};
 use crate::fit::{compose, fit_bases};
 use crate::loaded::LoadedSet;
 use crate::ml::persist::Model;
 use crate::model_file::load_policy_model;
 use crate::model_needs::{sonar_for, ModelNeeds};
-use crate::policy::classifier_policy;
+use crate::policy::argmax_policy;
 use crate::protocols::{load_set, Progress};
 use crate::settings::sonar_config;
 use crate::shipped::ShippedSet;
@@ -59,6 +61,10 @@ pub struct DaggerProtocol {
     pub fresh_narrow: usize,
     /// Feature set the policy learns on.
     pub features: FeatureSet,
+    /// Who labels the states: the full-map A\* expert or the replanner on the sensed map.
+    pub teacher: Teacher,
+    /// Depth of the tree distilled from the final model ([`crate::distil`]).
+    pub distil_depth: usize,
     /// Folder holding `train/` and `validation/` (`None`: the shipped sets).
     pub maps: Option<PathBuf>,
     /// Maximum sonar range in cells (`None`: the default, 10).
@@ -87,6 +93,8 @@ impl Default for DaggerProtocol {
             fresh_routes: DEFAULT_FRESH_ROUTES,
             fresh_narrow: 0,
             features: FeatureSet::Paper,
+            teacher: Teacher::Expert,
+            distil_depth: DEFAULT_DISTIL_DEPTH,
             maps: None,
             sonar_range: None,
             robot_radius: Length::default(),
@@ -104,8 +112,14 @@ pub struct Trained {
     pub beta: BetaSchedule,
     /// The feature set the models learn on.
     pub features: FeatureSet,
+    /// Who labelled the states.
+    pub teacher: Teacher,
     /// Rounds, data and the round-0 and final models.
     pub run: DaggerRun<Model>,
+    /// One tree distilled from the final model ([`crate::distil`]).
+    pub distilled: Model,
+    /// What it is and how it drove the validation episodes.
+    pub distilled_record: DistilledRecord,
     /// The sensor model (a model must be evaluated with the range it was trained on).
     pub sonar: SonarConfig,
     /// The robot's radius in cells on the training maps (0: the point robot).
@@ -129,6 +143,8 @@ pub struct DaggerReport {
     pub features: FeatureSet,
     /// Its column names.
     pub feature_names: &'static [&'static str],
+    /// Who labelled the states.
+    pub teacher: Teacher,
     /// Actuation slip of the training rollouts.
     pub rollout_slip: f32,
     /// Sonar noise σ of the training rollouts.
@@ -149,12 +165,14 @@ pub struct DaggerReport {
     pub robot_radius: f64,
     /// One record per round, round 0 first.
     pub rounds: Vec<RoundRecord>,
+    /// The final model's distilled tree on the validation episodes.
+    pub distilled: DistilledRecord,
 }
 
 impl Trained {
     /// What its models need: the sonar range and feature set they were trained with.
     pub fn needs(&self) -> ModelNeeds {
-        ModelNeeds::new(&self.sonar, self.features)
+        ModelNeeds::new(&self.sonar, self.features).taught_by(self.teacher)
     }
 
     /// The report of this training under `protocol`.
@@ -168,6 +186,7 @@ impl Trained {
             beta_schedule: self.beta.to_string(),
             features: self.features,
             feature_names: self.features.names(),
+            teacher: self.teacher,
             rollout_slip: t.rollout_slip,
             rollout_sigma: t.rollout_sigma,
             fresh_maps: t.fresh_maps,
@@ -178,6 +197,7 @@ impl Trained {
             maps: t.maps.clone(),
             robot_radius: self.robot_radius,
             rounds: self.run.rounds.clone(),
+            distilled: self.distilled_record.clone(),
         }
     }
 }
@@ -193,6 +213,9 @@ impl DaggerProtocol {
             .map_err(|e| Error::setting("beta_schedule", format!("{}: {e}", t.beta_schedule)))?;
         use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_PER_MAP, MAX_ROUNDS};
         check_count("iterations", t.iterations, MAX_ROUNDS)?;
+        if !(1..=MAX_DISTIL_DEPTH).contains(&t.distil_depth) {
+            bad_setting!("distil_depth", "{}: give 1 to {MAX_DISTIL_DEPTH}", t.distil_depth);
+        }
         check_count("fresh_maps", t.fresh_maps, MAX_GENERATED_MAPS)?;
         check_count("fresh_narrow", t.fresh_narrow, MAX_GENERATED_MAPS)?;
         check_count("fresh_routes", t.fresh_routes, MAX_PER_MAP)?;
@@ -272,7 +295,7 @@ pub fn train_loaded(
             routes_per_map: t.fresh_routes,
             narrow_maps: t.fresh_narrow,
         }),
-        teacher: Default::default(),
+        teacher: t.teacher,
     };
     let bases = spec.members();
     let mut initial = initial;
@@ -286,10 +309,11 @@ pub fn train_loaded(
     };
     let val_config = EpisodeConfig { seed, ..EpisodeConfig::default() };
     let validate = |round: usize, m: &Model| -> Result<Summary> {
-        let s = Summary::from_results(&run_model(val, m, &val_config)?);
+        let s = Summary::from_results(&run_model_on(val, m, features, &val_config)?);
         progress.note(&format!(
-            "dagger {} ({features} features): round {round}: validation TR {:.2}% ({} collisions, {} loops, {} step limits)",
+            "dagger {} ({features} features, {} teacher): round {round}: validation TR {:.2}% ({} collisions, {} loops, {} step limits)",
             spec.name(),
+            t.teacher,
             s.tr,
             s.collisions,
             s.loops,
@@ -298,8 +322,34 @@ pub fn train_loaded(
         Ok(s)
     };
     let sources = train_set.sources();
-    let run = run_dagger(&sources, &config, fit, boxed_policy, validate)?;
-    Ok(Trained { spec, beta, features, run, sonar, robot_radius })
+    let run = run_dagger(&sources, &config, fit, boxed_policy_on(features), validate)?;
+    progress.note(&format!("distilling one tree of depth {} from the final model", t.distil_depth));
+    let states = rows_dataset(&run.data.rows, features)?;
+    let (distilled, agreement) = distil(&run.model, &states, t.distil_depth, seed)?;
+    let big = run_model_on(val, &run.model, features, &val_config)?;
+    let small = run_model_on(val, &distilled, features, &val_config)?;
+    let distilled_record = DistilledRecord {
+        max_depth: t.distil_depth,
+        leaves: match &distilled {
+            Model::DecisionTree(tree) => tree.n_leaves(),
+            _ => 0,
+        },
+        agreement,
+        tr: Summary::from_results(&small).tr,
+        us_per_step: us_per_step(&small),
+        big_us_per_step: us_per_step(&big),
+    };
+    Ok(Trained {
+        spec,
+        beta,
+        features,
+        teacher: t.teacher,
+        run,
+        distilled,
+        distilled_record,
+        sonar,
+        robot_radius,
+    })
 }
 
 /// The fresh maps DAgger generates are the paper's, one cell per robot: a robot radius (shown
@@ -323,9 +373,9 @@ pub(crate) fn check_fresh_maps_radius(
     Ok(())
 }
 
-/// A model as a boxed robot policy.
-fn boxed_policy(m: &Model) -> Box<dyn Policy + '_> {
-    Box::new(classifier_policy(m))
+/// A model as a boxed robot policy on the rows of `features`.
+fn boxed_policy_on(features: FeatureSet) -> impl for<'m> Fn(&'m Model) -> Box<dyn Policy + 'm> {
+    move |m| Box::new(argmax_policy(m, features))
 }
 
 /// The two models `robustness` and `unseen` compare, with the sonar model they were trained with.
@@ -336,6 +386,8 @@ pub struct ModelPair {
     pub dagger: Model,
     /// The sonar model.
     pub sonar: SonarConfig,
+    /// The feature set both read.
+    pub features: FeatureSet,
 }
 
 /// The behaviour-cloning and DAgger models from `dir` written by `lfdnav dagger --out dir`
@@ -353,10 +405,14 @@ pub fn load_or_train(
             behaviour_cloning: tr.run.behaviour_cloning,
             dagger: tr.run.model,
             sonar: tr.sonar,
+            features: tr.features,
         });
     };
     let (bc_path, dagger_path) = (dir.join("bc.json"), dir.join("model.json"));
     let (bc, da) = (load_policy_model(&bc_path)?, load_policy_model(&dagger_path)?);
+    for (path, needs) in [(&bc_path, &bc.needs), (&dagger_path, &da.needs)] {
+        check_taught_as_asked(path, needs, protocol)?;
+    }
     let sonar = if bc.recorded && da.recorded {
         sonar_for(&[(bc_path.as_path(), bc.needs), (dagger_path.as_path(), da.needs)], protocol.sonar_range)?
     } else {
@@ -372,7 +428,32 @@ pub fn load_or_train(
         }
         sonar_config(range)?
     };
-    Ok(ModelPair { behaviour_cloning: bc.model, dagger: da.model, sonar })
+    Ok(ModelPair { behaviour_cloning: bc.model, dagger: da.model, sonar, features: da.needs.features })
+}
+
+/// A model file loaded for a protocol must have been trained on the protocol's feature set and,
+/// when its file records one, by its teacher: a file that names others is refused, naming the
+/// file and the settings that would match it.
+fn check_taught_as_asked(path: &Path, needs: &ModelNeeds, protocol: &DaggerProtocol) -> Result<()> {
+    if needs.features != protocol.features {
+        let message = format!(
+            "{}: {} was trained on the {} features; set `features` to {} to use it",
+            protocol.features,
+            path.display(),
+            needs.features,
+            needs.features
+        );
+        return Err(SettingError::new("features", message).mentioning(&["features"]).into());
+    }
+    if let Some(t) = needs.teacher.filter(|&t| t != protocol.teacher) {
+        let message = format!(
+            "{}: {} was taught by the {t} teacher; set `teacher` to {t} to use it",
+            protocol.teacher,
+            path.display()
+        );
+        return Err(SettingError::new("teacher", message).mentioning(&["teacher"]).into());
+    }
+    Ok(())
 }
 
 /// `rounds.csv`: one line per round.

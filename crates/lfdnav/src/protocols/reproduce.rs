@@ -16,6 +16,7 @@ use crate::core::robotmap::MapOptions;
 use crate::core::shipped::{
     paper_style_set, ShippedConfig, EXTRA_VALIDATION_STREAM, SELECTION_STREAM, SHIPPED_SEED,
 };
+use crate::core::teacher::Teacher;
 use crate::core::{Length, UnknownCells};
 use crate::dataset::rows_dataset;
 use crate::error::{bad_setting, Context, Error, Result, SettingError};
@@ -74,6 +75,8 @@ pub struct ReproduceProtocol {
     /// β schedule of those DAgger runs.
     #[serde(with = "crate::settings::text")]
     pub dagger_beta: BetaSchedule,
+    /// Who labels the states of those DAgger runs.
+    pub dagger_teacher: Teacher,
     /// Fresh maps per category each DAgger round ≥ 1 drives (0: the training routes).
     pub dagger_fresh_maps: usize,
     /// Seeds of a multi-seed run ([`super::seeds`]); empty: the one run of `seed`.
@@ -113,6 +116,7 @@ impl Default for ReproduceProtocol {
             dagger_rounds: DEFAULT_ITERATIONS,
             dagger_models: DEFAULT_DAGGER_MODELS.iter().map(|m| m.to_string()).collect(),
             dagger_beta: DEFAULT_BETA,
+            dagger_teacher: Teacher::Expert,
             dagger_fresh_maps: DEFAULT_FRESH_MAPS,
             seeds: Vec::new(),
             selection_maps: DEFAULT_SELECTION_MAPS,
@@ -197,7 +201,7 @@ impl ReproduceSets {
     /// What the models trained on these sets need: the training maps' sonar range and
     /// [`FEATURES`] (recorded in the files `--save-models` writes).
     pub fn needs(&self) -> ModelNeeds {
-        ModelNeeds::new(&self.train.sonar(), FEATURES)
+        ModelNeeds::new(&self.train.sonar(), FEATURES).taught_by(Teacher::Expert)
     }
 
     /// Loads the sets `p` asks for.
@@ -546,6 +550,7 @@ fn dagger_rows(
             model: spec.clone(),
             iterations: p.dagger_rounds,
             beta_schedule: p.dagger_beta,
+            teacher: p.dagger_teacher,
             set: sets_for(&spec, &p.set)?,
             fresh_maps: p.dagger_fresh_maps,
             robot_radius: p.robot_radius,
@@ -554,7 +559,10 @@ fn dagger_rows(
             ..DaggerProtocol::default()
         };
         // Round 0 is the behaviour-cloning row's own model (fitted on the training split).
-        let initial = bc.iter().find(|b| b.spec == spec).map(|b| b.model.clone());
+        // With another teacher, round 0 is fitted on that teacher's demonstrations instead.
+        let initial = (p.dagger_teacher == Teacher::Expert)
+            .then(|| bc.iter().find(|b| b.spec == spec).map(|b| b.model.clone()))
+            .flatten();
         let trained = train_loaded(spec.clone(), &t, &sets.train, &sets.validation, initial, progress)
             .context_with(|| format!("DAgger of {spec}"))?;
         let (_, mut model) = drive_sets(&spec, &trained.run.model, sets, config)?;
@@ -575,6 +583,7 @@ fn dagger_rows(
         rows.push(DaggerRecord {
             spec: spec.to_string(),
             beta_schedule: trained.beta.to_string(),
+            teacher: trained.teacher,
             rounds,
             model,
         });

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Summary};
 use crate::error::{bad_setting, Result};
-use crate::evaluation::run_model;
+use crate::evaluation::run_model_on;
 use crate::ml::persist::Model;
 use crate::protocols::dagger::{load_or_train, DaggerProtocol};
 use crate::protocols::{load_set, Progress};
@@ -72,6 +72,10 @@ pub struct RobustnessReport {
     pub seed: u64,
     /// The sonar range of the models.
     pub sonar_range: f32,
+    /// The feature set the models read.
+    pub features: crate::core::memory::FeatureSet,
+    /// Who labelled the states they learned from.
+    pub teacher: crate::core::teacher::Teacher,
     /// Validation routes per repeat.
     pub routes: usize,
     /// Every grid point: `bc` first, then `dagger`; the σ sweep, then the slip sweep.
@@ -111,7 +115,7 @@ pub fn robustness(p: &RobustnessProtocol, progress: &dyn Progress) -> Result<Rob
                     seed: derive_seed(p.train.seed, k),
                     ..EpisodeConfig::default()
                 };
-                results.extend(run_model(&val, m, &config)?);
+                results.extend(run_model_on(&val, m, pair.features, &config)?);
             }
             let s = Summary::from_results(&results);
             points.push(Point {
@@ -132,6 +136,8 @@ pub fn robustness(p: &RobustnessProtocol, progress: &dyn Progress) -> Result<Rob
     Ok(RobustnessReport {
         seed: p.train.seed,
         sonar_range: pair.sonar.max_range,
+        features: pair.features,
+        teacher: p.train.teacher,
         routes: val.n_routes(),
         points,
     })

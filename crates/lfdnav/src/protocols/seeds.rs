@@ -454,6 +454,7 @@ mod tests {
             r.dagger.push(crate::report::DaggerRecord {
                 spec: format!("soft:{name}"),
                 beta_schedule: "constant:0.5".into(),
+                teacher: Default::default(),
                 rounds: vec![],
                 model,
             });

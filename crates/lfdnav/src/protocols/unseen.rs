@@ -10,13 +10,15 @@ use serde::{Deserialize, Serialize};
 use crate::core::clearance::configuration_space;
 use crate::core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Outcome, Summary};
 use crate::core::io::movingai::{parse_map, parse_scen};
+use crate::core::memory::FeatureSet;
 use crate::core::routes::RouteRecord;
 use crate::core::shipped::random_route;
+use crate::core::teacher::Teacher;
 use crate::core::{
     generate, Category, Components, GeneratorConfig, MapSet, OccupancyGrid, Route, SonarConfig,
 };
 use crate::error::{bad_setting, invalid, Context, Error, Result};
-use crate::evaluation::{run_baseline, run_expert, run_model, Baseline};
+use crate::evaluation::{run_baseline, run_expert, run_model_on, Baseline};
 use crate::loaded::LoadedSet;
 use crate::ml::persist::Model;
 use crate::protocols::dagger::{load_or_train, DaggerProtocol};
@@ -104,6 +106,10 @@ pub struct UnseenRun {
     pub seed: u64,
     /// The sonar range of the models.
     pub sonar_range: f32,
+    /// The feature set the models read.
+    pub features: FeatureSet,
+    /// Who labelled the states they learned from.
+    pub teacher: Teacher,
     /// The families, in order: validation, rooms, maze, movingai.
     pub families: Vec<String>,
     /// Per family: the expert, then `bc`, then `dagger`.
@@ -123,6 +129,8 @@ impl UnseenRun {
         serde_json::json!({
             "seed": self.seed,
             "sonar_range": self.sonar_range,
+            "features": self.features,
+            "teacher": self.teacher,
             "families": self.families,
             "rows": self.rows,
             "maps": self.maps,
@@ -337,7 +345,7 @@ pub fn unseen(p: &UnseenProtocol, progress: &dyn Progress) -> Result<UnseenRun> 
         }
         let mut failure = None;
         for (name, m) in models {
-            let results = run_model(&set, m, &config)?;
+            let results = run_model_on(&set, m, pair.features, &config)?;
             if family == "maze" && name == "dagger" {
                 failure = results
                     .iter()
@@ -364,6 +372,8 @@ pub fn unseen(p: &UnseenProtocol, progress: &dyn Progress) -> Result<UnseenRun> 
     Ok(UnseenRun {
         seed,
         sonar_range: sonar.max_range,
+        features: pair.features,
+        teacher: p.train.teacher,
         families: names,
         rows,
         maps: map_rows,
