@@ -9,6 +9,7 @@ use lfdnav::core::memory::FeatureSet;
 use lfdnav::core::teacher::Teacher;
 use lfdnav::core::{Length, UnknownCells};
 use lfdnav::protocols::dagger::DaggerProtocol;
+use lfdnav::protocols::regimes::RegimesProtocol;
 use lfdnav::protocols::reproduce::ReproduceProtocol;
 use lfdnav::protocols::robustness::RobustnessProtocol;
 use lfdnav::protocols::unseen::UnseenProtocol;
@@ -65,10 +66,14 @@ pub enum Command {
     Reproduce(ReproduceArgs),
     /// DAgger: behaviour cloning, then rounds of driving, expert labelling and retraining.
     Dagger(DaggerArgs),
-    /// TR of a behaviour-cloning and a DAgger model under sonar noise and actuation slip.
+    /// TR of a behaviour-cloning and a DAgger model, and of Bug2 and the replanner, under sonar
+    /// noise, actuation slip and sonar dropout.
     Robustness(RobustnessArgs),
     /// TR on map families nothing was tuned on: rooms, mazes and MovingAI benchmark maps.
     Unseen(UnseenArgs),
+    /// Where learning wins: TR, TP and µs/step of the planners and learned policies per map
+    /// family, map size and sonar noise, in one table.
+    Regimes(RegimesArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell) to stdout.
     Completions(CompletionsArgs),
 }
@@ -530,6 +535,10 @@ pub struct RobustnessArgs {
     /// Actuation slip probabilities, comma-separated.
     #[arg(long, value_delimiter = ',', default_values_t = RobustnessProtocol::default().slips)]
     pub slips: Vec<f32>,
+    /// Sonar dropout probabilities, comma-separated: each reading is lost with probability p
+    /// and reads as the full range.
+    #[arg(long, value_delimiter = ',', default_values_t = RobustnessProtocol::default().dropouts)]
+    pub dropouts: Vec<f32>,
     /// Episode seeds per grid point (each runs all validation routes).
     #[arg(long, default_value_t = RobustnessProtocol::default().repeats)]
     pub repeats: u64,
@@ -579,6 +588,40 @@ pub struct UnseenArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `lfdnav regimes`
+#[derive(Debug, Args)]
+pub struct RegimesArgs {
+    /// A learned policy folder, `NAME=DIR` (what `lfdnav dagger --out DIR` wrote: its
+    /// behaviour-cloning, DAgger and distilled models are rows `NAME bc`, `NAME dagger`,
+    /// `NAME distilled`). Repeatable; none: the planners alone.
+    #[arg(long = "models", value_name = "NAME=DIR")]
+    pub models: Vec<String>,
+    /// Map sides of the paper-style sets, comma-separated (16 to 4096).
+    #[arg(long, value_delimiter = ',', default_values_t = RegimesProtocol::default().sizes)]
+    pub sizes: Vec<usize>,
+    /// Sonar noise σ values (fraction of the range), comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = RegimesProtocol::default().sigmas)]
+    pub sigmas: Vec<f32>,
+    /// Generated maps per family (rooms, maze, narrow) and per tier of a sized set.
+    #[arg(long, default_value_t = RegimesProtocol::default().maps_per_family)]
+    pub maps_per_family: usize,
+    /// Random routes per generated rooms, maze or narrow map.
+    #[arg(long, default_value_t = RegimesProtocol::default().routes_per_map)]
+    pub routes_per_map: usize,
+    /// Scenario queries per MovingAI map.
+    #[arg(long, default_value_t = RegimesProtocol::default().queries_per_map)]
+    pub queries_per_map: usize,
+    /// Output folder (`regimes.md`, `regimes.csv`, `regimes.json`).
+    #[arg(long, default_value = "results/regimes")]
+    pub out: PathBuf,
+    /// Seed of the generated maps, routes and the sonar noise.
+    #[arg(long, default_value_t = RegimesProtocol::default().seed)]
+    pub seed: u64,
+    /// Print JSON instead of the table.
     #[arg(long)]
     pub json: bool,
 }

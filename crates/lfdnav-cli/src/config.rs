@@ -137,6 +137,7 @@ pub fn robustness_protocol(a: &RobustnessArgs) -> Result<RobustnessProtocol> {
         models: a.models.clone(),
         sigmas: a.sigmas.clone(),
         slips: a.slips.clone(),
+        dropouts: a.dropouts.clone(),
         repeats: a.repeats,
         train: dagger_protocol(&a.train, &a.world, a.seed)?,
     })

@@ -92,5 +92,6 @@ fn run(cli: args::Cli) -> anyhow::Result<ExitCode> {
         args::Command::Dagger(a) => commands::dagger::run(a),
         args::Command::Robustness(a) => commands::robustness::run(a),
         args::Command::Unseen(a) => commands::unseen::run(a),
+        args::Command::Regimes(a) => commands::regimes::run(a),
     }
 }

@@ -92,6 +92,11 @@ pub struct EpisodeConfig {
     /// does not change with `slip`, and `slip = 0` draws nothing.
     #[serde(default)]
     pub slip: f32,
+    /// Sonar dropout: the probability (0..=1) that each of the 8 readings of a step is lost and
+    /// reads as the full range R (an echo that never came back). Default 0. Drawn from its own
+    /// generator, so the noise and slip of a run do not change with it.
+    #[serde(default)]
+    pub dropout: f32,
 }
 
 impl Default for EpisodeConfig {
@@ -102,6 +107,7 @@ impl Default for EpisodeConfig {
             noise_sigma: None,
             seed: 0,
             slip: 0.0,
+            dropout: 0.0,
         }
     }
 }
@@ -258,12 +264,11 @@ pub struct StepReport {
 pub struct Episode<W> {
     world: W,
     route: Route,
-    noise_sigma: f32,
+    sensors: Sensors,
     slip: f32,
     limit: usize,
     optimal_length: Option<f64>,
     detect_loops: bool,
-    noise_rng: ChaCha8Rng,
     slip_rng: ChaCha8Rng,
     visited: Vec<u64>,
     pose: Pose,
@@ -369,6 +374,12 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
         if !(0.0..=1.0).contains(&config.slip) {
             return Err(Error::Invalid(format!("slip must be a probability in 0..=1, got {}", config.slip)));
         }
+        if !(0.0..=1.0).contains(&config.dropout) {
+            return Err(Error::Invalid(format!(
+                "sonar dropout must be a probability in 0..=1, got {}",
+                config.dropout
+            )));
+        }
         Ok(())
     }
 
@@ -390,10 +401,19 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
         let limit = config.step_limit.resolve(goal.field.steps(route.start), grid.width(), grid.height());
         let noise_sigma = config.noise_sigma.unwrap_or(world.sonar_config().noise_sigma);
         let slip = config.slip;
-        let detect_loops = config.loop_detection && noise_sigma == 0.0 && slip == 0.0 && deterministic;
+        let detect_loops = config.loop_detection
+            && noise_sigma == 0.0
+            && slip == 0.0
+            && config.dropout == 0.0
+            && deterministic;
         let pose = world.start_pose(route);
-        let mut noise_rng = ChaCha8Rng::seed_from_u64(seed);
-        let observation = read_sensors(&world, goal, pose, noise_sigma, &mut noise_rng);
+        let mut sensors = Sensors {
+            sigma: noise_sigma,
+            dropout: config.dropout,
+            noise_rng: ChaCha8Rng::seed_from_u64(seed),
+            dropout_rng: ChaCha8Rng::seed_from_u64(derive_seed(seed, DROPOUT_STREAM)),
+        };
+        let observation = sensors.read(&world, goal, pose);
         let range = world.sonar_config().max_range;
         let (width, height) = (grid.width(), grid.height());
         let (memory, mut trajectory, mut visited) = match buffers {
@@ -418,12 +438,11 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
         };
         let mut episode = Episode {
             route: *route,
-            noise_sigma,
+            sensors,
             slip,
             limit,
             optimal_length,
             detect_loops,
-            noise_rng,
             slip_rng: ChaCha8Rng::seed_from_u64(derive_seed(seed, SLIP_STREAM)),
             visited,
             pose,
@@ -480,7 +499,7 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
                 };
                 let world = &*self.world;
                 let goal = world.goal(self.route.goal)?;
-                self.observation = read_sensors(world, goal, pose, self.noise_sigma, &mut self.noise_rng);
+                self.observation = self.sensors.read(world, goal, pose);
                 self.memory.record(chosen, pose, &self.observation);
                 (Some(length), outcome)
             }
@@ -601,12 +620,33 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
     }
 }
 
-/// The observation at `pose`: noise-free, or with sonar noise `sigma` drawn from `rng`.
-fn read_sensors(world: &World, goal: &GoalInfo, pose: Pose, sigma: f32, rng: &mut ChaCha8Rng) -> Observation {
-    if sigma > 0.0 {
-        world.observe_noisy(pose, goal, sigma, rng)
-    } else {
-        world.observe(pose, goal)
+/// How an episode's sonars read: noise σ and dropout, each from a generator of its own.
+#[derive(Debug, Clone)]
+struct Sensors {
+    sigma: f32,
+    dropout: f32,
+    noise_rng: ChaCha8Rng,
+    dropout_rng: ChaCha8Rng,
+}
+
+impl Sensors {
+    /// The observation at `pose`: noise-free, or with sonar noise σ; then each reading lost
+    /// with probability `dropout` reads as the full range (nothing drawn when it is 0).
+    fn read(&mut self, world: &World, goal: &GoalInfo, pose: Pose) -> Observation {
+        let mut o = if self.sigma > 0.0 {
+            world.observe_noisy(pose, goal, self.sigma, &mut self.noise_rng)
+        } else {
+            world.observe(pose, goal)
+        };
+        if self.dropout > 0.0 {
+            let range = world.sonar_config().max_range;
+            for d in &mut o.0[..8] {
+                if self.dropout_rng.random::<f32>() < self.dropout {
+                    *d = range;
+                }
+            }
+        }
+        o
     }
 }
 
@@ -649,6 +689,9 @@ pub fn run_episode<P: Policy + ?Sized>(
 /// The stream index under which an [`Episode`] derives the seed of its slip generator from the
 /// episode seed.
 pub const SLIP_STREAM: u64 = 0x5111_9000;
+
+/// The stream of an episode's seed its sonar dropout is drawn from ([`EpisodeConfig::dropout`]).
+pub const DROPOUT_STREAM: u64 = 0xD209_0000;
 
 /// The action executed instead of `action` at `pose` when the wheels slip: its neighbour one
 /// heading step (45°) to the left (`left`) or to the right.
@@ -895,6 +938,38 @@ mod tests {
         for (job, r) in jobs.iter().zip(&expert) {
             let reachable = job.world.grid().is_reachable(job.route.start, job.route.goal);
             assert_eq!(r.outcome == Outcome::Success, reachable);
+        }
+    }
+
+    #[test]
+    fn dropout_reads_lost_sonars_as_the_full_range_and_is_seeded() {
+        let mut g = OccupancyGrid::new(20, 20);
+        g.fill_rect(0, 9, 19, 9, true);
+        let w = World::new(g, SonarConfig::default()).unwrap();
+        let route = Route::new(Cell::new(3, 5), Cell::new(16, 5));
+        let read = |dropout: f32, seed: u64| {
+            let cfg = EpisodeConfig { dropout, ..EpisodeConfig::default() };
+            *Episode::new(&w, &route, &cfg, seed, true).unwrap().observation()
+        };
+        let clean = read(0.0, 0);
+        assert!(clean.sonars().iter().any(|&d| d < 10.0), "the wall is in range");
+        // All lost: every reading is the range; the goal features are untouched.
+        let all = read(1.0, 0);
+        assert!(all.sonars().iter().all(|&d| d == 10.0));
+        assert_eq!(all.0[8..], clean.0[8..]);
+        // Some lost, the same ones for the same seed; the rest read as without dropout.
+        let half = read(0.5, 3);
+        assert_eq!(half, read(0.5, 3));
+        for (h, c) in half.sonars().iter().zip(clean.sonars()) {
+            assert!(h == c || *h == 10.0);
+        }
+        // Loop detection does not apply under dropout, and a probability outside 0..=1 is refused.
+        let cfg = EpisodeConfig { dropout: 0.1, ..EpisodeConfig::default() };
+        assert!(!Episode::new(&w, &route, &cfg, 0, true).unwrap().detects_loops());
+        for bad in [-0.1, 1.5, f32::NAN] {
+            let cfg = EpisodeConfig { dropout: bad, ..EpisodeConfig::default() };
+            let e = Episode::new(&w, &route, &cfg, 0, true).unwrap_err().to_string();
+            assert!(e.contains("sonar dropout must be a probability in 0..=1"), "{e}");
         }
     }
 

@@ -88,6 +88,7 @@ impl EnvSettings {
             noise_sigma: Some(a.sonar_sigma),
             seed: 0,
             slip: a.slip,
+            ..EpisodeConfig::default()
         };
         Ok(EnvSettings { loaded: maps.loaded_with(py, sonar)?, config, features })
     }

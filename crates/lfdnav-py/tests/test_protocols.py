@@ -114,14 +114,18 @@ def test_dagger_returns_the_report_and_both_models(small_maps, small_dagger):
 
 
 def test_robustness_sweeps_both_models(small_maps, models_dir, small_dagger):
-    rep = lfdnav.robustness(models=models_dir, maps=small_maps, sigmas=[0, 0.1], slips=[0.2])
-    assert (rep["seed"], rep["routes"]) == (0, 8)
-    assert [(p["model"], p["sweep"], p["sigma"], p["slip"]) for p in rep["points"]] == [
-        (m, s, sigma, slip) for m in ("bc", "dagger") for s, sigma, slip in
-        (("sigma", 0.0, 0.0), ("sigma", 0.1, 0.0), ("slip", 0.0, 0.2))]
-    # Without noise and slip, the episodes are the plain validation ones.
-    for p, r in ((rep["points"][0], small_dagger.report["rounds"][0]), (rep["points"][3], small_dagger.report["rounds"][1])):
+    rep = lfdnav.robustness(models=models_dir, maps=small_maps, sigmas=[0, 0.1], slips=[0.2], dropouts=[1.0])
+    assert (rep["seed"], rep["routes"], rep["teacher"], rep["features"]) == (0, 8, "expert", "paper")
+    assert [(p["model"], p["sweep"], p["sigma"], p["slip"], p["dropout"]) for p in rep["points"]] == [
+        (m, s, sigma, slip, dropout) for m in ("bc", "dagger", "bug2", "replan") for s, sigma, slip, dropout in
+        (("sigma", 0.0, 0.0, 0.0), ("sigma", 0.1, 0.0, 0.0), ("slip", 0.0, 0.2, 0.0), ("dropout", 0.0, 0.0, 1.0))]
+    # Without noise, slip and dropout, the episodes are the plain validation ones.
+    for p, r in ((rep["points"][0], small_dagger.report["rounds"][0]), (rep["points"][4], small_dagger.report["rounds"][1])):
         assert (p["episodes"], p["tr"]) == (8, r["validation"]["tr"])
+    # Every reading lost: the sonars show open space everywhere; the replanner, which trusts them,
+    # drives into the walls it cannot see.
+    replan = {p["sweep"] + str(p["dropout"]): p for p in rep["points"] if p["model"] == "replan"}
+    assert replan["sigma0.0"]["tr"] == 100.0 and replan["dropout1.0"]["collisions"] > 0
 
 
 def test_unseen_runs_every_family(small_maps, models_dir, small_dagger):

@@ -6,6 +6,7 @@ pub mod eval;
 pub mod expert;
 pub mod maps;
 pub mod predict;
+pub mod regimes;
 pub mod reproduce;
 pub mod reproduce_figures;
 pub mod robustness;

@@ -1,5 +1,5 @@
 //! `lfdnav robustness`: TR of the behaviour-cloning and the DAgger model on the validation routes
-//! under sonar noise (σ sweep, no slip) and actuation slip (p sweep, no noise)
+//! and of Bug2 and the replanner beside them, under sonar noise, actuation slip and sonar dropout
 //! ([`lfdnav::protocols::robustness`]).
 
 use std::process::ExitCode;
@@ -29,19 +29,21 @@ pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
     for (sweep, label, xs) in [
         ("sigma", "sonar noise σ (fraction of range)", &a.sigmas),
         ("slip", "actuation slip probability p", &a.slips),
+        ("dropout", "sonar dropout probability p (a lost reading reads as the full range)", &a.dropouts),
     ] {
         let xs: Vec<f64> = xs.iter().map(|&x| x as f64).collect();
-        let series: Vec<Series> = [("bc", "behaviour cloning"), ("dagger", "DAgger")]
-            .iter()
-            .map(|(model, name)| Series {
-                name: name.to_string(),
-                values: points
-                    .iter()
-                    .filter(|p| p.model == *model && p.sweep == sweep)
-                    .map(|p| p.tr)
-                    .collect(),
-            })
-            .collect();
+        let series: Vec<Series> = [
+            ("bc", "behaviour cloning"),
+            ("dagger", "DAgger"),
+            ("bug2", "Bug2 (sonars only)"),
+            ("replan", "replanning on the sensed map"),
+        ]
+        .iter()
+        .map(|(model, name)| Series {
+            name: name.to_string(),
+            values: points.iter().filter(|p| p.model == *model && p.sweep == sweep).map(|p| p.tr).collect(),
+        })
+        .collect();
         lines(
             &dir.join(format!("robustness_{sweep}.png")),
             &format!("TR on the validation routes against {sweep}"),
@@ -61,20 +63,35 @@ pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
             a.repeats,
             report.sonar_range
         );
-        let mut t = Table::new(["model", "sigma", "slip", "TR %", "collision", "loop", "step limit"]);
+        let mut t = Table::new([
+            "model",
+            "sigma",
+            "slip",
+            "dropout",
+            "TR %",
+            "collision",
+            "loop",
+            "step limit",
+            "us/step",
+        ]);
         for p in points {
             t.row([
                 p.model.clone(),
                 p.sigma.to_string(),
                 p.slip.to_string(),
+                p.dropout.to_string(),
                 fmt_f(p.tr, 2),
                 p.collisions.to_string(),
                 p.loops.to_string(),
                 p.step_limits.to_string(),
+                p.us_per_step.map_or("-".into(), |v| fmt_f(v, 2)),
             ]);
         }
         out!("{}", t.render());
-        outln!("wrote {}/{{robustness.csv,robustness_sigma.png,robustness_slip.png}}", a.out.display());
+        outln!(
+            "wrote {}/{{robustness.csv,robustness_sigma.png,robustness_slip.png,robustness_dropout.png}}",
+            a.out.display()
+        );
     }
     Ok(ExitCode::SUCCESS)
 }

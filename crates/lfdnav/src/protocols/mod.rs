@@ -19,6 +19,7 @@ use crate::loaded::LoadedSet;
 use crate::shipped::ShippedSet;
 
 pub mod dagger;
+pub mod regimes;
 pub mod reproduce;
 pub mod robustness;
 pub mod seeds;

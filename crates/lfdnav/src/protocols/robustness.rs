@@ -1,5 +1,8 @@
-//! `lfdnav robustness`: TR of the behaviour-cloning and the DAgger model on the validation routes
-//! under sonar noise (a σ sweep without slip) and actuation slip (a p sweep without noise).
+//! `lfdnav robustness`: TR of the behaviour-cloning and the DAgger model, and of the sensor-only
+//! baselines (Bug2, the replanner on the sensed map) beside them, on the validation routes under
+//! sonar noise (a σ sweep), actuation slip (a p sweep) and sonar dropout (a reading lost with
+//! probability p reads as the full range), one disturbance at a time. A planner that trusts
+//! every reading may break where a reactive policy does not: the sweep measures it.
 
 use std::path::PathBuf;
 
@@ -7,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Summary};
 use crate::error::{bad_setting, Result};
-use crate::evaluation::run_model_on;
+use crate::evaluation::{run_baseline, run_model_on, us_per_step, Baseline};
 use crate::ml::persist::Model;
 use crate::protocols::dagger::{load_or_train, DaggerProtocol};
 use crate::protocols::{load_set, Progress};
@@ -23,6 +26,8 @@ pub struct RobustnessProtocol {
     pub sigmas: Vec<f32>,
     /// Actuation slip probabilities, each in `[0, 1]`.
     pub slips: Vec<f32>,
+    /// Sonar dropout probabilities (a reading lost reads as the full range), each in `[0, 1]`.
+    pub dropouts: Vec<f32>,
     /// Episode seeds per grid point (each runs all validation routes).
     pub repeats: u64,
     /// How the two models are trained when no `models` folder is given; its maps, sonar range
@@ -36,6 +41,7 @@ impl Default for RobustnessProtocol {
             models: None,
             sigmas: vec![0.0, 0.05, 0.1, 0.2],
             slips: vec![0.0, 0.05, 0.1, 0.2],
+            dropouts: vec![0.0, 0.05, 0.1, 0.2],
             repeats: 1,
             train: DaggerProtocol::default(),
         }
@@ -45,14 +51,17 @@ impl Default for RobustnessProtocol {
 /// One grid point of one model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Point {
-    /// `bc` or `dagger`.
+    /// `bc`, `dagger`, or a baseline: `bug2`, `replan`.
     pub model: String,
-    /// Which sweep: `sigma` or `slip`.
+    /// Which sweep: `sigma`, `slip` or `dropout`.
     pub sweep: String,
     /// Sonar noise σ (fraction of range).
     pub sigma: f32,
     /// Slip probability.
     pub slip: f32,
+    /// Sonar dropout probability.
+    #[serde(default)]
+    pub dropout: f32,
     /// Episodes (routes × repeats).
     pub episodes: usize,
     /// TR %.
@@ -63,6 +72,9 @@ pub struct Point {
     pub loops: usize,
     /// Step limits.
     pub step_limits: usize,
+    /// Microseconds per step over the point's episodes.
+    #[serde(default)]
+    pub us_per_step: Option<f64>,
 }
 
 /// What `lfdnav robustness --json` prints.
@@ -78,56 +90,77 @@ pub struct RobustnessReport {
     pub teacher: crate::core::teacher::Teacher,
     /// Validation routes per repeat.
     pub routes: usize,
-    /// Every grid point: `bc` first, then `dagger`; the σ sweep, then the slip sweep.
+    /// Every grid point: `bc`, `dagger`, `bug2`, then `replan`; for each the σ sweep, the slip
+    /// sweep, then the dropout sweep.
     pub points: Vec<Point>,
 }
 
-/// Runs the sweep.
+/// What drives the episodes of a grid point: a model, or a baseline that needs none.
+enum Driver<'a> {
+    Model(&'a Model),
+    Baseline(Baseline),
+}
+
+/// Runs the sweep: every grid point (each σ without slip or dropout, each slip probability
+/// without noise or dropout, each dropout probability without noise or slip) for the two models
+/// and the sensor-only baselines Bug2 and the replanner, under the same episode seeds.
 pub fn robustness(p: &RobustnessProtocol, progress: &dyn Progress) -> Result<RobustnessReport> {
     if p.repeats == 0 {
         bad_setting!("repeats", "must be at least 1");
     }
     let repeats = usize::try_from(p.repeats).unwrap_or(usize::MAX);
     crate::limits::check_count("repeats", repeats, crate::limits::MAX_REPEATS)?;
-    for (name, values) in [("sigmas", &p.sigmas), ("slips", &p.slips)] {
+    for (name, values) in [("sigmas", &p.sigmas), ("slips", &p.slips), ("dropouts", &p.dropouts)] {
         if let Some(s) = values.iter().find(|s| !(0.0..=1.0).contains(*s)) {
             bad_setting!(name, "take values in 0..=1, got {s}");
         }
     }
     let pair = load_or_train(p.models.as_deref(), &p.train, progress)?;
     let val = load_set(p.train.maps.as_deref(), ShippedSet::Validation, pair.sonar, &p.train.map_options())?;
-    let models: [(&str, &Model); 2] = [("bc", &pair.behaviour_cloning), ("dagger", &pair.dagger)];
-    let grid: Vec<(&str, f32, f32)> = p
+    let drivers: [(&str, Driver<'_>); 4] = [
+        ("bc", Driver::Model(&pair.behaviour_cloning)),
+        ("dagger", Driver::Model(&pair.dagger)),
+        ("bug2", Driver::Baseline(Baseline::Bug2)),
+        ("replan", Driver::Baseline(Baseline::Replan)),
+    ];
+    let grid: Vec<(&str, f32, f32, f32)> = p
         .sigmas
         .iter()
-        .map(|&s| ("sigma", s, 0.0))
-        .chain(p.slips.iter().map(|&q| ("slip", 0.0, q)))
+        .map(|&s| ("sigma", s, 0.0, 0.0))
+        .chain(p.slips.iter().map(|&q| ("slip", 0.0, q, 0.0)))
+        .chain(p.dropouts.iter().map(|&d| ("dropout", 0.0, 0.0, d)))
         .collect();
-    progress.stage("grid points", (models.len() * grid.len()) as u64);
+    progress.stage("grid points", (drivers.len() * grid.len()) as u64);
     let mut points = Vec::new();
-    for (name, m) in models {
-        for &(sweep, sigma, slip) in &grid {
+    for (name, driver) in &drivers {
+        for &(sweep, sigma, slip, dropout) in &grid {
             let mut results: Vec<EpisodeResult> = Vec::new();
             for k in 0..p.repeats {
                 let config = EpisodeConfig {
                     noise_sigma: Some(sigma),
                     slip,
+                    dropout,
                     seed: derive_seed(p.train.seed, k),
                     ..EpisodeConfig::default()
                 };
-                results.extend(run_model_on(&val, m, pair.features, &config)?);
+                results.extend(match driver {
+                    Driver::Model(m) => run_model_on(&val, *m, pair.features, &config)?,
+                    Driver::Baseline(b) => run_baseline(&val, *b, &config)?,
+                });
             }
             let s = Summary::from_results(&results);
             points.push(Point {
-                model: name.into(),
+                model: name.to_string(),
                 sweep: sweep.into(),
                 sigma,
                 slip,
+                dropout,
                 episodes: s.episodes,
                 tr: s.tr,
                 collisions: s.collisions,
                 loops: s.loops,
                 step_limits: s.step_limits,
+                us_per_step: us_per_step(&results),
             });
             progress.advance();
         }
@@ -145,11 +178,22 @@ pub fn robustness(p: &RobustnessProtocol, progress: &dyn Progress) -> Result<Rob
 
 /// `robustness.csv`: one line per point.
 pub fn points_csv(points: &[Point]) -> String {
-    let mut csv = String::from("model,sweep,sigma,slip,episodes,tr,collisions,loops,step_limits\n");
+    let mut csv =
+        String::from("model,sweep,sigma,slip,dropout,episodes,tr,collisions,loops,step_limits,us_per_step\n");
     for p in points {
         csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{}\n",
-            p.model, p.sweep, p.sigma, p.slip, p.episodes, p.tr, p.collisions, p.loops, p.step_limits
+            "{},{},{},{},{},{},{},{},{},{},{}\n",
+            p.model,
+            p.sweep,
+            p.sigma,
+            p.slip,
+            p.dropout,
+            p.episodes,
+            p.tr,
+            p.collisions,
+            p.loops,
+            p.step_limits,
+            p.us_per_step.map_or(String::new(), |v| format!("{v:.3}"))
         ));
     }
     csv

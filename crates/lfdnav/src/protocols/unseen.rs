@@ -167,12 +167,31 @@ pub fn generated_family(
     robot_radius: f64,
 ) -> Result<LoadedSet> {
     let config = GeneratorConfig::default();
+    family_of(category.name(), category as u64, n, routes, seed, sonar, robot_radius, |map_seed| {
+        Ok(generate(category, &config, &[], map_seed)?)
+    })
+}
+
+/// `n` maps drawn by `draw` (from seeds derived from `seed` and `stream`), named
+/// `{name}_{k:02}`, each with `routes` random routes at least [`MIN_ROUTE_DISTANCE`] apart, for a
+/// robot of `robot_radius` cells: the one way every generated family is built.
+#[allow(clippy::too_many_arguments)]
+pub fn family_of(
+    name: &str,
+    stream: u64,
+    n: usize,
+    routes: usize,
+    seed: u64,
+    sonar: SonarConfig,
+    robot_radius: f64,
+    draw: impl Fn(u64) -> Result<OccupancyGrid>,
+) -> Result<LoadedSet> {
     let mut maps = Vec::new();
     let mut records = Vec::new();
     for k in 0..n {
-        let map_seed = derive_seed(seed ^ UNSEEN_STREAM, (category as u64) << 32 | k as u64);
-        let grid = generate(category, &config, &[], map_seed)?;
-        let name = format!("{}_{:02}", category.name(), k + 1);
+        let map_seed = derive_seed(seed ^ UNSEEN_STREAM, stream << 32 | k as u64);
+        let grid = draw(map_seed)?;
+        let name = format!("{name}_{:02}", k + 1);
         let space = configuration_space(&grid, robot_radius, &name)?;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(derive_seed(map_seed, 1));
         for r in 0..routes {

@@ -1,0 +1,45 @@
+//! `lfdnav regimes`: family × map size × sonar noise → TR, TP and µs/step for the planners and
+//! the learned policies of `lfdnav dagger --out` folders ([`lfdnav::protocols::regimes`]).
+
+use std::process::ExitCode;
+
+use anyhow::Result;
+use lfdnav::protocols::regimes::{regimes, regimes_csv, regimes_md, RegimesProtocol};
+
+use crate::args::RegimesArgs;
+use crate::output::{outln, print_json, write_atomic, write_json};
+use crate::progress::Bars;
+
+/// Runs `lfdnav regimes`.
+pub fn run(a: RegimesArgs) -> Result<ExitCode> {
+    crate::guard::check_dir_out("--out", &a.out)?;
+    let protocol = RegimesProtocol {
+        models: a.models.clone(),
+        sizes: a.sizes.clone(),
+        sigmas: a.sigmas.clone(),
+        maps_per_family: a.maps_per_family,
+        routes_per_map: a.routes_per_map,
+        queries_per_map: a.queries_per_map,
+        seed: a.seed,
+    };
+    // Written beside --out and swapped in whole at the end: the folder is always one run's.
+    let stage = lfdnav::core::io::atomic::Staging::new(&a.out)?;
+    let dir = stage.path();
+    let report = regimes(&protocol, &Bars::new(a.json))?;
+    let command =
+        std::env::args().map(|s| if s.contains(' ') { format!("'{s}'") } else { s }).collect::<Vec<_>>();
+    let command = format!("lfdnav {}", command.get(1..).unwrap_or_default().join(" "));
+    let csv = regimes_csv(&report.rows);
+    write_atomic(&dir.join("regimes.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
+    let md = regimes_md(&report, &command);
+    write_atomic(&dir.join("regimes.md"), |w| Ok(w.write_all(md.as_bytes())?))?;
+    write_json(&dir.join("regimes.json"), &report)?;
+    stage.commit()?;
+    if a.json {
+        print_json(&report)?;
+    } else {
+        outln!("{md}");
+        outln!("wrote {}/{{regimes.md,regimes.csv,regimes.json}}", a.out.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}

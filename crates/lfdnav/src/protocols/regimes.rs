@@ -1,0 +1,388 @@
+//! `lfdnav regimes`: where a learned policy is the better choice and where it is not — one table
+//! of map family × map size × sonar noise → TR, TP and µs/step for the A\* expert (the full map),
+//! the replanner on the sensed map and Bug2 (the sonars only), and every learned policy given:
+//! for each `lfdnav dagger --out` folder, its behaviour-cloning model, its DAgger model and its
+//! distilled tree, each on the feature set its file records.
+//!
+//! The families at the paper's size are the shipped validation set and the generated rooms,
+//! mazes and narrow maps and the MovingAI maps of [`super::unseen`]; each size `N` of `sizes`
+//! adds paper-style maps at `N`×`N` ([`crate::core::shipped::ShippedConfig::sized`]: obstacle
+//! counts scaled by the area, the paper's two routes per map). Every family runs at every σ of
+//! `sigmas`; the episodes of one row all share the run's seed, so each policy meets the same
+//! noise on the same routes.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Summary};
+use crate::core::memory::FeatureSet;
+use crate::core::narrow::{generate_narrow, NarrowConfig};
+use crate::core::shipped::{paper_style_set, ShippedConfig, MAX_SIZE, MIN_SIZE, PAPER_SIZE, SHIPPED_SEED};
+use crate::core::teacher::Teacher;
+use crate::core::{Category, SonarConfig};
+use crate::error::{bad_setting, Error, Result};
+use crate::evaluation::{run_baseline, run_model_on, us_per_step, Baseline};
+use crate::loaded::LoadedSet;
+use crate::ml::persist::Model;
+use crate::model_file::load_policy_model;
+use crate::model_needs::sonar_for;
+use crate::protocols::unseen::{family_of, generated_family, movingai_family};
+use crate::protocols::Progress;
+use crate::shipped::ShippedSet;
+
+/// The seed stream of the paper-style maps at other sizes (apart from the shipped, selection and
+/// extra validation streams).
+const SIZED_STREAM: u64 = 12;
+
+/// The stream of the narrow family's map seeds.
+const NARROW_STREAM: u64 = 0x4E41;
+
+/// The most sizes or noise levels a run takes.
+pub const MAX_GRID: usize = 16;
+
+/// `lfdnav regimes`'s configuration (field names and defaults those of its flags).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RegimesProtocol {
+    /// The learned policies: `NAME=DIR` of `lfdnav dagger --out` folders (`bc.json`,
+    /// `model.json`, and `distilled.json` when there).
+    pub models: Vec<String>,
+    /// Map sides of the paper-style sets, cells (each in 16..=4096).
+    pub sizes: Vec<usize>,
+    /// Sonar noise σ values (fraction of the range), each in `[0, 1]`.
+    pub sigmas: Vec<f32>,
+    /// Generated maps per family (rooms, maze, narrow) and per tier of a sized set.
+    pub maps_per_family: usize,
+    /// Random routes per generated rooms, maze or narrow map.
+    pub routes_per_map: usize,
+    /// Scenario queries per MovingAI map.
+    pub queries_per_map: usize,
+    /// Seed of the generated maps, routes and episodes.
+    pub seed: u64,
+}
+
+impl Default for RegimesProtocol {
+    fn default() -> Self {
+        RegimesProtocol {
+            models: Vec::new(),
+            sizes: vec![53, 106, 212, 424],
+            sigmas: vec![0.0, 0.5],
+            maps_per_family: 10,
+            routes_per_map: 2,
+            queries_per_map: 12,
+            seed: 0,
+        }
+    }
+}
+
+/// One row of the table: a family at a size and a noise level, driven by one policy.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RegimeRow {
+    /// The family: `validation`, `rooms`, `maze`, `narrow`, `movingai` or `paper`.
+    pub family: String,
+    /// The maps' side, cells (the largest side for MovingAI maps).
+    pub size: usize,
+    /// Sonar noise σ.
+    pub sigma: f32,
+    /// The policy: `expert`, `replan`, `bug2`, or `NAME bc`, `NAME dagger`, `NAME distilled`.
+    pub policy: String,
+    /// Who labelled a learned policy's states (`None` for the planners).
+    pub teacher: Option<Teacher>,
+    /// The feature set a learned policy reads (`None` for the planners).
+    pub features: Option<FeatureSet>,
+    /// Episodes.
+    pub episodes: usize,
+    /// Success rate, percent.
+    pub tr: f64,
+    /// Mean path length of the successful episodes, cells.
+    pub tp: Option<f64>,
+    /// Microseconds per step over all the episodes.
+    pub us_per_step: Option<f64>,
+    /// Collisions.
+    pub collisions: usize,
+    /// Loops.
+    pub loops: usize,
+    /// Step limits.
+    pub step_limits: usize,
+}
+
+/// What `lfdnav regimes --json` prints.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RegimesReport {
+    /// The version of lfdnav that ran.
+    pub lfdnav_version: String,
+    /// The settings.
+    pub protocol: RegimesProtocol,
+    /// Every row: family by family (sizes in order), σ by σ, the planners first.
+    pub rows: Vec<RegimeRow>,
+}
+
+/// A learned policy of a model folder.
+struct Learned {
+    name: String,
+    model: Model,
+    features: FeatureSet,
+    teacher: Option<Teacher>,
+}
+
+/// The policies of the `NAME=DIR` entries, and the sonar model they were all trained with.
+fn load_folders(entries: &[String]) -> Result<(Vec<Learned>, SonarConfig)> {
+    let mut learned = Vec::new();
+    let mut needs = Vec::new();
+    let mut paths: Vec<PathBuf> = Vec::new();
+    for entry in entries {
+        let Some((name, dir)) = entry.split_once('=').filter(|(n, d)| !n.trim().is_empty() && !d.is_empty())
+        else {
+            bad_setting!("models", "`{entry}`: give NAME=DIR, a name and an `lfdnav dagger --out` folder");
+        };
+        if learned.iter().any(|l: &Learned| l.name.starts_with(&format!("{} ", name.trim()))) {
+            bad_setting!("models", "`{entry}`: the name {} is given twice", name.trim());
+        }
+        let dir = Path::new(dir);
+        for (file, kind, needed) in
+            [("bc.json", "bc", true), ("model.json", "dagger", true), ("distilled.json", "distilled", false)]
+        {
+            let path = dir.join(file);
+            if !needed && !path.exists() {
+                continue;
+            }
+            let p = load_policy_model(&path)?;
+            needs.push(p.needs);
+            paths.push(path);
+            learned.push(Learned {
+                name: format!("{} {kind}", name.trim()),
+                model: p.model,
+                features: p.needs.features,
+                teacher: p.needs.teacher,
+            });
+        }
+    }
+    let pairs: Vec<(&Path, _)> = paths.iter().map(PathBuf::as_path).zip(needs).collect();
+    Ok((learned, sonar_for(&pairs, None)?))
+}
+
+/// Checks the settings that need no maps.
+fn check(p: &RegimesProtocol) -> Result<()> {
+    use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_PER_MAP};
+    for (name, value, max) in [
+        ("maps_per_family", p.maps_per_family, MAX_GENERATED_MAPS),
+        ("routes_per_map", p.routes_per_map, MAX_PER_MAP),
+        ("queries_per_map", p.queries_per_map, MAX_PER_MAP),
+    ] {
+        if value == 0 {
+            bad_setting!(name, "must be at least 1");
+        }
+        check_count(name, value, max)?;
+    }
+    check_count("sizes", p.sizes.len(), MAX_GRID)?;
+    check_count("sigmas", p.sigmas.len(), MAX_GRID)?;
+    if let Some(n) = p.sizes.iter().find(|n| !(MIN_SIZE..=MAX_SIZE).contains(*n)) {
+        bad_setting!("sizes", "take map sides of {MIN_SIZE} to {MAX_SIZE} cells, got {n}");
+    }
+    if let Some(s) = p.sigmas.iter().find(|s| !(0.0..=1.0).contains(*s)) {
+        bad_setting!("sigmas", "take values in 0..=1, got {s}");
+    }
+    Ok(())
+}
+
+/// The families of the run, each with its maps' side.
+fn families(p: &RegimesProtocol, sonar: SonarConfig) -> Result<Vec<(String, usize, LoadedSet)>> {
+    let (n, k) = (p.maps_per_family, p.routes_per_map);
+    let narrow = NarrowConfig::default();
+    let mut out = vec![
+        ("validation".to_string(), PAPER_SIZE, LoadedSet::shipped(ShippedSet::Validation, sonar)?),
+        ("rooms".into(), PAPER_SIZE, generated_family(Category::Rooms, n, k, p.seed, sonar, 0.0)?),
+        ("maze".into(), PAPER_SIZE, generated_family(Category::Maze, n, k, p.seed, sonar, 0.0)?),
+        (
+            "narrow".into(),
+            PAPER_SIZE,
+            family_of("narrow", NARROW_STREAM, n, k, p.seed, sonar, 0.0, |s| {
+                Ok(generate_narrow(&narrow, s)?)
+            })?,
+        ),
+    ];
+    let movingai = movingai_family(None, p.queries_per_map, sonar, 0.0)?;
+    let side = movingai.set.maps().iter().map(|m| m.grid.width().max(m.grid.height())).max().unwrap_or(0);
+    out.push(("movingai".into(), side, movingai));
+    for &size in &p.sizes {
+        let config = ShippedConfig::sized(size)?;
+        let set = paper_style_set(SHIPPED_SEED ^ p.seed, SIZED_STREAM, n, &format!("paper{size}"), &config)?;
+        out.push(("paper".into(), size, LoadedSet::from_set(set, sonar)?));
+    }
+    Ok(out)
+}
+
+/// Runs the table.
+pub fn regimes(p: &RegimesProtocol, progress: &dyn Progress) -> Result<RegimesReport> {
+    check(p)?;
+    let (learned, sonar) = load_folders(&p.models)?;
+    progress.stage("map families", 0);
+    let families = families(p, sonar)?;
+    progress.finish();
+    let planners = [("expert", Baseline::Expert), ("replan", Baseline::Replan), ("bug2", Baseline::Bug2)];
+    progress.stage("rows", (families.len() * p.sigmas.len() * (planners.len() + learned.len())) as u64);
+    let mut rows = Vec::new();
+    for (fi, (family, size, set)) in families.iter().enumerate() {
+        for (si, &sigma) in p.sigmas.iter().enumerate() {
+            // One seed per family and noise level: every policy meets the same noise there.
+            let config = EpisodeConfig {
+                noise_sigma: Some(sigma),
+                seed: derive_seed(p.seed, (fi as u64) << 16 | si as u64),
+                ..EpisodeConfig::default()
+            };
+            let row = |policy: String, teacher, features, results: &[EpisodeResult]| {
+                let s = Summary::from_results(results);
+                RegimeRow {
+                    family: family.clone(),
+                    size: *size,
+                    sigma,
+                    policy,
+                    teacher,
+                    features,
+                    episodes: s.episodes,
+                    tr: s.tr,
+                    tp: s.tp,
+                    us_per_step: us_per_step(results),
+                    collisions: s.collisions,
+                    loops: s.loops,
+                    step_limits: s.step_limits,
+                }
+            };
+            for (name, b) in planners {
+                rows.push(row(name.into(), None, None, &run_baseline(set, b, &config)?));
+                progress.advance();
+            }
+            for l in &learned {
+                let results = run_model_on(set, &l.model, l.features, &config).map_err(|e| {
+                    Error::Context { context: format!("{} on {family}", l.name), source: Box::new(e) }
+                })?;
+                rows.push(row(l.name.clone(), l.teacher, Some(l.features), &results));
+                progress.advance();
+            }
+        }
+    }
+    progress.finish();
+    Ok(RegimesReport { lfdnav_version: env!("CARGO_PKG_VERSION").into(), protocol: p.clone(), rows })
+}
+
+/// `regimes.csv`: one line per row.
+pub fn regimes_csv(rows: &[RegimeRow]) -> String {
+    let mut csv = String::from(
+        "family,size,sigma,policy,teacher,features,episodes,tr,tp,us_per_step,collisions,loops,step_limits\n",
+    );
+    let opt = |v: Option<f64>, d: usize| v.map_or(String::new(), |v| format!("{v:.d$}"));
+    for r in rows {
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            r.family,
+            r.size,
+            r.sigma,
+            r.policy,
+            r.teacher.map_or(String::new(), |t| t.to_string()),
+            r.features.map_or(String::new(), |f| f.to_string()),
+            r.episodes,
+            r.tr,
+            opt(r.tp, 3),
+            opt(r.us_per_step, 3),
+            r.collisions,
+            r.loops,
+            r.step_limits
+        ));
+    }
+    csv
+}
+
+/// `regimes.md`: for each family, size and σ, each policy's TR and µs/step (`TR % / µs`), the
+/// planners first, with the command that made it.
+pub fn regimes_md(report: &RegimesReport, command: &str) -> String {
+    let mut policies: Vec<&str> = Vec::new();
+    for r in &report.rows {
+        if !policies.contains(&r.policy.as_str()) {
+            policies.push(&r.policy);
+        }
+    }
+    let mut md = format!(
+        "# Where learning wins: TR % / µs per step\n\nWritten by `{command}` (lfdnav {}). Each cell is \
+         the policy's success rate on the family's episodes and its microseconds per step over them \
+         (the episode step and the policy's decision; one machine, one run).\n\n| family | size | σ | episodes |",
+        report.lfdnav_version
+    );
+    for p in &policies {
+        md.push_str(&format!(" {p} |"));
+    }
+    md.push_str("\n|---|---:|---:|---:|");
+    md.push_str(&"---:|".repeat(policies.len()));
+    md.push('\n');
+    let mut keys: Vec<(String, usize, String)> = Vec::new();
+    for r in &report.rows {
+        let k = (r.family.clone(), r.size, r.sigma.to_string());
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    for (family, size, sigma) in keys {
+        let here: Vec<&RegimeRow> = report
+            .rows
+            .iter()
+            .filter(|r| r.family == family && r.size == size && r.sigma.to_string() == sigma)
+            .collect();
+        let episodes = here.first().map_or(0, |r| r.episodes);
+        md.push_str(&format!("| {family} | {size} | {sigma} | {episodes} |"));
+        for p in &policies {
+            match here.iter().find(|r| r.policy == *p) {
+                Some(r) => md.push_str(&format!(
+                    " {:.1} / {} |",
+                    r.tr,
+                    r.us_per_step.map_or("–".into(), |v| format!("{v:.1}"))
+                )),
+                None => md.push_str(" – |"),
+            }
+        }
+        md.push('\n');
+    }
+    md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_settings_are_refused_naming_them() {
+        let bad = |p: RegimesProtocol| check(&p).unwrap_err().to_string();
+        assert!(bad(RegimesProtocol { sizes: vec![8], ..Default::default() }).starts_with("sizes "));
+        assert!(bad(RegimesProtocol { sigmas: vec![2.0], ..Default::default() }).starts_with("sigmas "));
+        assert!(
+            bad(RegimesProtocol { maps_per_family: 0, ..Default::default() }).starts_with("maps_per_family ")
+        );
+        let e = load_folders(&["nodir".into()]).err().unwrap().to_string();
+        assert!(e.starts_with("models `nodir`: give NAME=DIR"), "{e}");
+        let e = load_folders(&["a=/no/such/folder".into()]).err().unwrap().to_string();
+        assert!(e.contains("/no/such/folder/bc.json"), "{e}");
+    }
+
+    #[test]
+    fn the_planners_fill_a_small_table_and_the_markdown_lays_it_out() {
+        let p = RegimesProtocol {
+            sizes: vec![32],
+            sigmas: vec![0.0],
+            maps_per_family: 1,
+            routes_per_map: 1,
+            queries_per_map: 1,
+            ..Default::default()
+        };
+        let r = regimes(&p, &crate::protocols::NoProgress).unwrap();
+        let families: Vec<&str> = r.rows.iter().map(|r| r.family.as_str()).collect();
+        assert_eq!(families.iter().filter(|f| **f == "validation").count(), 3);
+        assert!(families.contains(&"narrow") && families.contains(&"paper"));
+        let expert = r.rows.iter().find(|r| r.family == "paper" && r.policy == "expert").unwrap();
+        assert_eq!((expert.size, expert.tr, expert.episodes), (32, 100.0, 6));
+        let replan_val = r.rows.iter().find(|r| r.family == "validation" && r.policy == "replan").unwrap();
+        assert_eq!(replan_val.tr, 100.0);
+        let md = regimes_md(&r, "lfdnav regimes");
+        assert!(md.contains("| family | size | σ | episodes | expert | replan | bug2 |"), "{md}");
+        assert!(md.contains("| paper | 32 | 0 | 6 | 100.0 / "), "{md}");
+        assert_eq!(regimes_csv(&r.rows).lines().count(), r.rows.len() + 1);
+    }
+}
