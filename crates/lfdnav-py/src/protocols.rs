@@ -11,6 +11,7 @@
 
 use lfdnav::model_needs::ModelNeeds;
 use lfdnav::protocols::dagger::{dagger, DaggerProtocol};
+use lfdnav::protocols::regimes::{regimes, RegimesProtocol};
 use lfdnav::protocols::reproduce::{reproduce, ReproduceProtocol};
 use lfdnav::protocols::robustness::{robustness, RobustnessProtocol};
 use lfdnav::protocols::seeds::{summary_csv, SeedsSummary};
@@ -150,6 +151,7 @@ fn defaults_json(name: &str) -> Result<String, ArgError> {
         "dagger" => defaults_of::<DaggerProtocol>(),
         "robustness" => flat(defaults_of::<RobustnessProtocol>()),
         "unseen" => flat(defaults_of::<UnseenProtocol>()),
+        "regimes" => defaults_of::<RegimesProtocol>(),
         _ => return Err(ArgError::Value(format!("no protocol {name:?}"))),
     };
     serde_json::to_string(&m).map_err(|e| ArgError::Value(e.to_string()))
@@ -222,6 +224,14 @@ pub fn unseen_native(py: Python<'_>, kwargs_json: &str) -> PyResult<String> {
     let p: UnseenProtocol = read_nested("unseen", kwargs_of("unseen", kwargs_json)?)?;
     let run = run_interruptible(py, move || unseen(&p, &NoProgress))?.map_err(lib_err)?;
     serde_json::to_string(&run.report()).map_err(json_err)
+}
+
+/// `lfdnav regimes`: the report (JSON text, what `--json` prints).
+#[pyfunction]
+pub fn regimes_native(py: Python<'_>, kwargs_json: &str) -> PyResult<String> {
+    let p: RegimesProtocol = read_config("regimes", kwargs_of("regimes", kwargs_json)?)?;
+    let report = run_interruptible(py, move || regimes(&p, &NoProgress))?.map_err(lib_err)?;
+    serde_json::to_string(&report).map_err(json_err)
 }
 
 #[cfg(test)]

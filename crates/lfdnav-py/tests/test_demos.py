@@ -85,9 +85,25 @@ def test_memory_features_and_sonar_range(validation):
     ({"seed": -1}, "seed"),
     ({"sonar_range": 0.0}, "sonar_range"),
     ({"features": "both"}, "features"),
+    ({"teacher": "oracle"}, "teacher"),
 ])
 def test_bad_options_name_the_option(kwargs, name):
     with pytest.raises(ValueError, match=name):
         lfdnav.demos(lfdnav.Map(12, 12), [((1, 5), (9, 5))], **kwargs)
     with pytest.raises(ValueError, match="unknown demonstration option"):
         lfdnav._lfdnav.demos_arrays(lfdnav.validation_maps(), {"no_such_option": 1})
+
+
+def test_the_replan_teacher_labels_by_what_the_sonars_showed():
+    """A wall with a gap at the bottom, beyond sonar range from the start: the expert goes round
+    it at once, the replanner heads for the goal until it sees the wall."""
+    grid = np.zeros((30, 30), dtype=bool)
+    grid[:26, 15] = True
+    m = lfdnav.Map.from_numpy(grid)
+    route = [((2, 3), (27, 3))]
+    Xe, ye = lfdnav.demos(m, route)
+    Xr, yr, meta = lfdnav.demos(m, route, teacher="replan", features="sensed", return_meta=True)
+    assert len(yr) > len(ye) and ye[0] != yr[0]
+    np.testing.assert_array_equal(Xe[0], Xr[0, :11])
+    assert meta["feature_names"][11:] == [f"r{k}" for k in range(1, 9)]
+    assert lfdnav._lfdnav.demo_option_defaults()["teacher"] == "expert"

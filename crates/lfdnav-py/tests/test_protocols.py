@@ -202,3 +202,31 @@ def test_parse_seeds_is_public_and_names_the_setting():
     for bad in ["0", "8..5", "x", "99999999"]:
         with pytest.raises(ValueError, match="^seeds "):
             lfdnav.parse_seeds(bad)
+
+
+def test_regimes_tables_the_planners_and_a_folder_s_policies(models_dir, small_dagger):
+    rep = lfdnav.regimes(models=[f"small={models_dir}"], sizes=[32], sigmas=[0.0], maps_per_family=1,
+                         routes_per_map=1, queries_per_map=1)
+    policies = [r["policy"] for r in rep["rows"] if r["family"] == "validation"]
+    assert policies == ["expert", "replan", "bug2", "small bc", "small dagger"]
+    bc = next(r for r in rep["rows"] if r["family"] == "paper" and r["policy"] == "small bc")
+    assert (bc["size"], bc["episodes"], bc["teacher"], bc["features"]) == (32, 6, "expert", "paper")
+    assert all(r["us_per_step"] > 0 for r in rep["rows"])
+    with pytest.raises(ValueError, match="^sizes "):
+        lfdnav.regimes(sizes=[8])
+    with pytest.raises(ValueError, match="models `x`: give NAME=DIR"):
+        lfdnav.regimes(models=["x"])
+
+
+def test_dagger_with_the_replan_teacher_records_it_and_its_features(small_maps, tmp_path):
+    report, bc, model = lfdnav.dagger(maps=small_maps, teacher="replan", features="sensed", **SMALL)
+    assert (report["teacher"], report["features"], model.n_features_in_) == ("replan", "sensed", 19)
+    path = tmp_path / "m.json"
+    model.save(str(path))
+    assert json.loads(path.read_text())["trained_on"]["teacher"] == "replan"
+    # Driven on the set its file records (19 features could be sensed or frontier).
+    again = lfdnav.evaluate(lfdnav.load_model(str(path)), str(small_maps / "validation"))
+    assert again["tr"] == report["rounds"][-1]["validation"]["tr"]
+    assert 0 < report["distilled"]["leaves"] and report["distilled"]["max_depth"] == 12
+    with pytest.raises(ValueError, match=r'argument teacher: teacher "oracle": expected one of expert, replan'):
+        lfdnav.dagger(maps=small_maps, teacher="oracle", **SMALL)

@@ -179,3 +179,18 @@ def unseen(**settings: Any) -> Dict[str, Any]:
     ``family``, ``model``, ``summary``) and ``maps`` (per family, map and model).
     """
     return json.loads(_lfdnav.unseen_native(_settings(settings)))
+
+
+@_with_signature("regimes")
+def regimes(**settings: Any) -> Dict[str, Any]:
+    """Where learning wins, as ``lfdnav regimes``: per map family (the validation set, rooms,
+    mazes, narrow maps, MovingAI maps, and paper-style maps at each of ``sizes``) and sonar noise
+    σ (``sigmas``), the TR, TP and µs/step of the A* expert, the replanner on the sensed map,
+    Bug2, and the learned policies of ``models`` (``["NAME=DIR", ...]`` of ``lfdnav dagger
+    --out`` folders: each folder's ``bc``, ``dagger`` and ``distilled`` models).
+
+    Returns the report: ``lfdnav_version``, ``protocol`` (the settings) and ``rows`` (``family``,
+    ``size``, ``sigma``, ``policy``, ``teacher``, ``features``, ``episodes``, ``tr``, ``tp``,
+    ``us_per_step``, ``collisions``, ``loops``, ``step_limits``).
+    """
+    return json.loads(_lfdnav.regimes_native(_settings(settings)))
