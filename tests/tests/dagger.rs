@@ -182,7 +182,7 @@ fn dagger_with_memory_features_writes_a_13_feature_model_that_eval_and_predict_u
     for f in ["mem/model.json", "mem/bc.json"] {
         let text = std::fs::read_to_string(dir.path().join(f)).unwrap();
         assert!(
-            text.contains(r#""trained_on":{"actions":8,"features":"memory","sonar_range":10.0},"model":"#),
+            text.contains(r#""trained_on":{"actions":8,"features":"memory","sonar_range":10.0,"teacher":"expert"},"model":"#),
             "{f}: {}",
             &text[..120]
         );

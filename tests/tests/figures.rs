@@ -69,7 +69,7 @@ fn reproduce_writes_every_figure_the_paper_columns_and_the_models() {
     // The saved models record the range and features they were trained with.
     let rf = std::fs::read_to_string(dir.join("models/rf.json")).unwrap();
     assert!(
-        rf.contains(r#""trained_on":{"actions":8,"features":"paper","sonar_range":10.0}"#),
+        rf.contains(r#""trained_on":{"actions":8,"features":"paper","sonar_range":10.0,"teacher":"expert"}"#),
         "{}",
         &rf[..120]
     );

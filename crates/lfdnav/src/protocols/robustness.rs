@@ -13,7 +13,7 @@ use crate::error::{bad_setting, Result};
 use crate::evaluation::{run_baseline, run_model_on, us_per_step, Baseline};
 use crate::ml::persist::Model;
 use crate::protocols::dagger::{load_or_train, DaggerProtocol};
-use crate::protocols::{load_set, Progress};
+use crate::protocols::{is_point_robot, load_set, Progress};
 use crate::shipped::ShippedSet;
 
 /// `lfdnav robustness`'s configuration (field names and defaults those of its flags).
@@ -90,8 +90,8 @@ pub struct RobustnessReport {
     pub teacher: crate::core::teacher::Teacher,
     /// Validation routes per repeat.
     pub routes: usize,
-    /// Every grid point: `bc`, `dagger`, `bug2`, then `replan`; for each the σ sweep, the slip
-    /// sweep, then the dropout sweep.
+    /// Every grid point: `bc`, `dagger`, `bug2`, then `replan` (the baselines only for the point
+    /// robot); for each the σ sweep, the slip sweep, then the dropout sweep.
     pub points: Vec<Point>,
 }
 
@@ -117,12 +117,14 @@ pub fn robustness(p: &RobustnessProtocol, progress: &dyn Progress) -> Result<Rob
     }
     let pair = load_or_train(p.models.as_deref(), &p.train, progress)?;
     let val = load_set(p.train.maps.as_deref(), ShippedSet::Validation, pair.sonar, &p.train.map_options())?;
-    let drivers: [(&str, Driver<'_>); 4] = [
-        ("bc", Driver::Model(&pair.behaviour_cloning)),
-        ("dagger", Driver::Model(&pair.dagger)),
-        ("bug2", Driver::Baseline(Baseline::Bug2)),
-        ("replan", Driver::Baseline(Baseline::Replan)),
-    ];
+    let mut drivers: Vec<(&str, Driver<'_>)> =
+        vec![("bc", Driver::Model(&pair.behaviour_cloning)), ("dagger", Driver::Model(&pair.dagger))];
+    // The baselines plan for the point robot the sonars measure: maps for a robot radius run
+    // the models alone.
+    if is_point_robot(&val) {
+        drivers.push(("bug2", Driver::Baseline(Baseline::Bug2)));
+        drivers.push(("replan", Driver::Baseline(Baseline::Replan)));
+    }
     let grid: Vec<(&str, f32, f32, f32)> = p
         .sigmas
         .iter()
