@@ -279,7 +279,7 @@ pub struct TrainArgs {
     pub seed: u64,
     /// Feature set: `paper` (the 11 of `d1..d8,gr,dg,dr`) or `memory` (those and `prev,visits`,
     /// the previous action and the current cell's earlier visits), or `tremaux`, `sensed`,
-    /// `frontier`, `stall`, `full` (docs/experiments.md, "Memory features").
+    /// `frontier`, `stall`, `full` (docs/experiments.md §5).
     #[arg(long, value_name = "SET", default_value_t = dagger_default().features)]
     pub features: FeatureSet,
     /// The sonar range `--data` was sensed with (`lfdnav demos --sonar-range`), recorded in the
@@ -404,7 +404,7 @@ pub struct ReproduceArgs {
     pub class_weight: ClassWeight,
     /// Fraction of the demonstration rows held out for the training metrics; the models are
     /// fitted on the rest (the default, 5 % of 410,716 rows, scores on about 20,500;
-    /// docs/experiments.md, "Choices the paper leaves open", has the sweep).
+    /// docs/experiments.md §2.2 has the sweep).
     #[arg(long, value_name = "F", default_value_t = reproduce_default().test_fraction)]
     pub test_fraction: f64,
     /// Beyond the paper: DAgger rounds after behaviour cloning for each of `--dagger-models`,
@@ -413,7 +413,8 @@ pub struct ReproduceArgs {
     pub dagger_rounds: usize,
     /// The models DAgger runs on, comma-separated: specs of the paper's 26 (`rf`, `xgb`,
     /// `soft:rf+ada`, ...) or `vote`, the behaviour-cloning vote with the highest selection TR.
-    /// RF is not in the default: over five seeds DAgger left it where it was (docs/experiments.md §3.3)
+    /// RF is not in the default: over five seeds DAgger left it where it was (docs/experiments.md
+    /// §3.3).
     #[arg(long, value_name = "LIST", value_delimiter = ',', default_values_t = reproduce_default().dagger_models)]
     pub dagger_models: Vec<String>,
     /// β schedule of those DAgger runs: `constant:P`, `linear`, `exp:P`.
@@ -437,8 +438,8 @@ pub struct ReproduceArgs {
 }
 
 /// How DAgger trains: the model, its hyper-parameters, rounds and β schedule. The defaults are
-/// the best measured setting (`lfdnav::core::dagger`'s module docs and README): RF, 2 rounds of
-/// `constant:0.5` on 20 fresh maps per category with 20 routes each.
+/// the best measured setting (`lfdnav::core::dagger`'s module docs; docs/experiments.md §4): RF,
+/// 2 rounds of `constant:0.5` on 20 fresh maps per category with 20 routes each.
 #[derive(Debug, Args, Clone)]
 pub struct DaggerTrainArgs {
     /// Model spec: `rf`, `xgb`, `ada`, `bag`, or a vote such as `soft:rf+xgb`.
@@ -448,7 +449,7 @@ pub struct DaggerTrainArgs {
     #[arg(long, default_value_t = dagger_default().iterations)]
     pub iterations: usize,
     /// β schedule (probability that the expert's action is executed): `constant:P`, `linear`,
-    /// `exp:P`. A decaying β (`exp:0.5`) lets the loops grow on fresh maps (docs/experiments.md).
+    /// `exp:P`. A decaying β (`exp:0.5`) lets the loops grow on fresh maps (docs/experiments.md §3.2).
     #[arg(long, value_name = "SCHEDULE", default_value_t = dagger_default().beta_schedule)]
     pub beta_schedule: BetaSchedule,
     /// A hyper-parameter, `key=value` or `learner.key=value`. Repeatable.

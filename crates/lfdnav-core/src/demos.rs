@@ -184,13 +184,9 @@ pub fn demonstrate_route_with(
 /// The paper records the states of the expert's own optimal runs, one per route (the default,
 /// `restarts = 0`). With `restarts > 0` each route is also driven by the expert from that many
 /// random poses near its optimal path, so the data holds the states a robot is in after a wrong
-/// turn. Measured (README, "Choices the paper leaves open"; 60 maps × 20 routes, `lfdnav reproduce
-/// --dagger-rounds 0 --restarts 5`): RF 75.00 % against 60.00 % without, the best of the 26
-/// models 75.00 % against 71.25 %, with 143,509 rows instead of 40,170.
-///
-/// Noise-injected expert rollouts (a random legal action instead of the expert's with some
-/// probability per step) were removed: `--perturb 0.2 --rollouts 4` measured no gain (best of the
-/// 26 models 68.75 % against 71.25 % without, on 255,772 rows).
+/// turn; on the 60-map set this raised TR where noise-injected expert rollouts did not, which is
+/// why those were removed (measured: `docs/experiments.md`, "Training set, sensor range, extra
+/// expert states").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct DemoOptions {
     /// Extra expert runs per route that start from a random pose near the route's optimal path

@@ -33,8 +33,8 @@ use crate::grid::{Cell, OccupancyGrid};
 
 /// Parameters of [`generate_narrow`]; every range is inclusive and drawn uniformly. The defaults
 /// (documented on each field) are the ones DAgger's fresh narrow maps use; they are the denser
-/// of the two settings measured (README, "Narrow fresh maps": half as many walls and corridors
-/// helped the MovingAI room map less).
+/// of the two settings measured, because half as many walls and corridors helped the MovingAI
+/// room map less (measured: `docs/experiments.md`, "Narrow fresh maps").
 #[derive(Debug, Clone, PartialEq)]
 pub struct NarrowConfig {
     /// Map width in cells (default 53, as the shipped maps).

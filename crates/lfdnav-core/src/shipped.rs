@@ -8,9 +8,9 @@
 //! * `out_dir/train/`: a training set of its own, drawn from different seeds: by default 200 easy,
 //!   200 medium and 200 hard maps (`easy_001.png` .. `hard_200.png`), and `routes.csv` with 20
 //!   random routes per map, start and goal free and at least 20 cells apart (Euclidean), each with
-//!   a random start heading 0..7. (The paper does not publish its training set; the number of
-//!   maps is the choice that decides behaviour cloning's TR, see the README: 60 maps × 20 routes
-//!   gave a best TR of 71.25 %, 600 × 20 gives 86.25–91.25 % over three seeds.)
+//!   a random start heading 0..7. (The paper does not publish its training set; ours has 600
+//!   maps because the number of maps is the choice that decides behaviour cloning's TR, measured
+//!   in `docs/experiments.md`, "Training set, sensor range, extra expert states".)
 //!
 //! Every map seed and route seed is derived from `seed` ([`derive_seed`]), so the output is the
 //! same byte for byte for the same seed (and `Cargo.lock`). The shipped files were made with

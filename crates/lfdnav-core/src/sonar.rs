@@ -14,19 +14,13 @@
 //! cell plus a ring of border voxels), a parry2d [`Compound`] of cuboids (blocked cells merged
 //! into maximal horizontal runs, runs of equal extent stacked vertically, four border slabs), or a
 //! plain grid march ([`grid_march`], the exact reference). All three agree exactly after snapping
-//! (see below); the benchmark `benches/sonar.rs` measures them. One run on a random 53×53 map
-//! (1,762 free cells, 14,096 rays; 2 shared cores, release): all rays cast with parry `Voxels`
-//! 14.8 ms, with the parry `Compound` 14.4 ms, by grid march 0.50 ms; a whole table build 17.9 ms,
-//! 13.3 ms and 0.59 ms. The default is therefore [`CastMethod::GridMarch`]: on a grid map it gives
-//! the identical table (the unit test below and the property test
-//! `parry_tables_equal_the_grid_march` in `tests/properties.rs` check the equality on random maps)
-//! about 30× faster. One pair of runs of `lfdnav reproduce --dagger-rounds 0` on a heavily shared
-//! machine (load average 12–15 on 2 cores, so both far above a quiet run): `load_s` of the 640
-//! maps 123.7 s with parry `Voxels`, 3.63 s with the grid march, identical `results.json`
-//! metrics and outcomes. parry2d stays the sensor model of reference — a ray cast against obstacle
-//! geometry, the one to use wherever the obstacles are not unit cells — and is selected with
-//! [`RangeTable::build_with`] or [`crate::World::with_cast_method`]. A reading, once the table
-//! exists, is a lookup (a full 11-number observation measured 13.7 ns).
+//! (see below; the unit test below and the property test `parry_tables_equal_the_grid_march` in
+//! `tests/properties.rs` check the equality on random maps). The default is
+//! [`CastMethod::GridMarch`] because it builds the identical table far faster than either parry
+//! cast (measured by `benches/sonar.rs`: `docs/benchmarks.md`, "World: A\* and sonars"). parry2d
+//! stays the sensor model of reference — a ray cast against obstacle geometry, the one to use
+//! wherever the obstacles are not unit cells — and is selected with [`RangeTable::build_with`] or
+//! [`crate::World::with_cast_method`]. A reading, once the table exists, is a lookup.
 //!
 //! ## Corners: consistent with the no-corner-cutting rule
 //! A diagonal ray from a cell centre passes exactly through the corner points between cells. The
@@ -44,8 +38,9 @@
 //! ## Default range
 //! `R = 10` cells by default: the validation maps are 53×53, so 10 cells is about a fifth of the
 //! width — long enough to see the obstacle ahead a few steps early, short enough that the readings
-//! describe the local neighbourhood rather than the whole map. It is a parameter and will be
-//! revisited once learning exists.
+//! describe the local neighbourhood rather than the whole map. It is a parameter; other ranges
+//! move TR by a few points either way (measured: `docs/experiments.md`, "Training set, sensor
+//! range, extra expert states").
 
 use nalgebra::{Isometry2, Point2, Vector2};
 use parry2d::query::{Ray, RayCast};
@@ -101,7 +96,7 @@ pub enum CastMethod {
     /// parry2d [`Compound`] of cuboids: merged rectangles of blocked cells plus border slabs.
     Compound,
     /// A plain walk along the grid with [`OccupancyGrid::can_step`] ([`grid_march`]); the default,
-    /// about 30× faster than the parry casts for the identical table (module docs).
+    /// because it builds the identical table far faster than the parry casts (module docs).
     #[default]
     GridMarch,
 }

@@ -13,9 +13,9 @@
 //! else: a CART tree is one integer a node in preorder (a split's index into the tree's table of
 //! each feature's distinct thresholds, or a leaf's class when it is pure, or its row in the
 //! tree's table of distinct mixed distributions; children and leaf indices are implicit), and a
-//! boosting arena is one array per field (no key per node, no `left` for a leaf): the 100-tree
-//! forest of the README's 200k benchmark set went from 191.7 MB (version 1) to 22.9 MB (8.9 MB
-//! gzip-compressed), its boosting model from 4.8 MB to 1.4 MB. Version 1 files (parallel node arrays and a probability vector per
+//! boosting arena is one array per field (no key per node, no `left` for a leaf), so files are
+//! several times smaller than in version 1 (measured: `docs/benchmarks.md`, "Inference layouts and
+//! model files"). Version 1 files (parallel node arrays and a probability vector per
 //! leaf; an object per boosting node) still load, into the same models: every shape is read by
 //! the same types, told apart by its fields.
 //!
@@ -330,8 +330,8 @@ pub fn load_with(path: &Path) -> Result<(Model, Option<Metadata>)> {
     from_json_with(&read_text(path)?, Some(path))
 }
 
-/// The most bytes a model file may have, and may decompress to (a 200-tree forest of the paper's
-/// data is 32 MB).
+/// The most bytes a model file may have, and may decompress to: far above the largest model of the
+/// paper's data (sizes in `docs/benchmarks.md`, "Inference layouts and model files").
 pub const MAX_MODEL_BYTES: u64 = 4 << 30;
 
 /// The JSON text of a file, decompressed when it is gzip (it starts with the gzip magic bytes

@@ -1,10 +1,9 @@
 //! The β schedule: how the probability that the expert's action is executed falls with the round.
 //!
-//! The default is the schedule measured best (README, "Fresh maps every round"; 60-map set, fresh
-//! maps, seed 0): `constant:0.5` held the plateau (`--iterations 4`: TR 63.75, 87.50, 91.25, 87.50,
-//! 87.50 % per round, 10 loops at the end) while `exp:0.5` let the loops grow (`--iterations 6`:
-//! 63.75, 87.50, 83.75, 82.50, 78.75, 68.75, 68.75 %, 25 loops), because with a decaying β the
-//! rollouts become pure learner runs whose labels conflict at states that look alike.
+//! The default, [`DEFAULT_BETA`] (`constant:0.5`), is the schedule measured best: it holds the TR
+//! plateau, while a decaying β lets the loops grow because its rollouts become pure learner runs
+//! whose labels conflict at states that look alike (measured: `docs/experiments.md`, "Fresh maps
+//! every round (60-map set)").
 
 use crate::error::{Error, Result};
 

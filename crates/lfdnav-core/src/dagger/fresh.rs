@@ -2,22 +2,18 @@
 //! routes.
 //!
 //! A forest of full-depth trees memorises its training maps, so its rollouts there retrace the
-//! expert's paths (rollout TR 96–100 % from round 0 on) and add states the data already has. With
-//! fresh maps the learner meets unseen maps every round, as it will in validation: the shipped
-//! generator's easy/medium/hard styles, seeds derived from the run's seed and the round, never the
-//! shipped maps. Measured (README, "Fresh maps every round"; 60-map set, `--model rf
-//! --beta-schedule constant:0.5`, seed 0): one round on 20 fresh maps per category lifts
-//! validation TR from 63.75 to 87.50 %, what ten rounds on the training routes did, and
-//! collisions are gone by round 2; 40 maps per category is no better (63.75, 85.00, 88.75, 87.50,
-//! 90.00 % against 63.75, 87.50, 91.25, 87.50, 87.50 %), so the default is
-//! [`FreshMaps::default`]: 20 maps per category with 20 routes each.
+//! expert's paths and add states the data already has. With fresh maps the learner meets unseen
+//! maps every round, as it will in validation: the shipped generator's easy/medium/hard styles,
+//! seeds derived from the run's seed and the round, never the shipped maps. [`FreshMaps::default`]
+//! is 20 maps per category with 20 routes each, because one round on them does what ten rounds on
+//! the training routes did and more maps per category are no better (measured:
+//! `docs/experiments.md`, "Rollouts on the training routes (60-map set)" and "Fresh maps every
+//! round (60-map set)").
 //!
 //! [`FreshMaps::narrow_maps`] (0 by default) adds maps of the [`crate::narrow`] style: one-cell
-//! gaps and one-cell-wide corridors, which the shipped styles rarely have. Measured (README,
-//! "Narrow fresh maps"; 600-map set, 2 rounds, seeds 0 / 1): 20 narrow maps per round raise
-//! MovingAI's room-32-32-4 from 33.33 / 33.33 to 66.67 / 58.33 % (collisions 6 / 6 → 1 / 0) and
-//! the MovingAI family from 75.00 / 75.00 to 78.33 / 78.33 %, while validation stays within its
-//! noise (93.75 / 88.75 against 93.75 / 91.25 %); so it stays an option, off by default.
+//! gaps and one-cell-wide corridors, which the shipped styles rarely have. It stays an option, off
+//! by default, because it fixes collisions on MovingAI's room map but does not raise validation TR
+//! (measured: `docs/experiments.md`, "Narrow fresh maps").
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

@@ -35,29 +35,19 @@
 //!
 //! # Defaults: the best measured setting
 //!
-//! [`DaggerConfig::default`] is the setting the README measured best on the shipped 600-map
-//! training set: 2 rounds of `constant:0.5` on 20 fresh maps per category with 20 routes each
-//! (README, "Why the loops stay": `lfdnav dagger --model rf --iterations 2 --beta-schedule
-//! constant:0.5 --fresh-maps 20` gave validation TR 87.50, 85.00, **93.75** % per round at seed 0,
-//! 85.00, 87.50, 91.25 % at seed 1, 86.25, 90.00, 86.25 % at seed 2; more rounds did not help,
-//! e.g. 8 rounds at R = 20 on the 60-map set: 58.75, 85.00, 90.00, 90.00, 95.00, 91.25, 87.50,
-//! 90.00, 85.00 %). Why constant β: [`beta`]; why fresh maps: [`fresh`].
+//! [`DaggerConfig::default`] is the setting measured best on the shipped 600-map training set: 2
+//! rounds of `constant:0.5` on 20 fresh maps per category with 20 routes each, because more rounds
+//! did not raise validation TR beyond the noise of its 80 episodes (measured, per seed and round:
+//! `docs/experiments.md`, "Why the loops stay: failure analysis (600-map set)" and "Fresh maps
+//! every round (60-map set)"). Why constant β: [`beta`]; why fresh maps: [`fresh`].
 //!
-//! Rollout slip and sonar noise ([`DaggerConfig::episode`]) stay, off by default: they did not
-//! raise clean validation TR (60-map set, 6 rounds `exp:0.5`: slip 0.2 ended at 72.50 % against
-//! 85.00 % without), but they make the model robust to noise (README, "Robustness": XGB DAgger
-//! with `--rollout-slip 0.1` keeps 82.92 / 74.58 % at σ = 0.05 / 0.1, the unperturbed RF DAgger
-//! 61.25 / 55.42 %).
+//! Rollout slip and sonar noise ([`DaggerConfig::episode`]) stay, off by default, because they
+//! make the model robust to noise without raising clean validation TR (measured:
+//! `docs/experiments.md`, "Rollouts on the training routes (60-map set)" and "Robustness").
 //!
-//! Removed after measurement, because they showed no gain (README, "Why the loops stay" and
-//! "Exploration restarts and segments", 600-map set, `--iterations 2 --beta-schedule constant:0.5
-//! --fresh-maps 20`): *expert takeover* (the expert drives the rest of a rollout once the robot
-//! revisits a (cell, heading) or would collide; β = 0.5: 87.50, 82.50, 93.75, 91.25 % over 3
-//! rounds, the plain run's rounds; β = 0: TR fell from 90.00 to 78.75 % over six rounds, loops 8 →
-//! 17), *exploration restarts* (extra rollouts from random poses; best variant 92.50 / 87.50 /
-//! 88.75 % over seeds 0 / 1 / 2, mean 89.6 %, against the plain run's 93.75 / 91.25 / 86.25 %, mean
-//! 90.4 %) and *segments* (a coin every K steps; K = 4: 87.50, 85.00, 90.00 %; K = 8: 87.50,
-//! 83.75, 87.50 %, against 87.50, 85.00, 93.75 % for K = 1).
+//! Expert takeover, exploration restarts and segments are not options: they were measured and
+//! showed no gain (`docs/experiments.md`, "Why the loops stay" and "Exploration restarts and
+//! segments").
 
 pub mod beta;
 pub mod fresh;

@@ -26,10 +26,11 @@
 //! The layout is built only for CPUs with AVX2 (x86-64 level v3), through `pulp`'s safe
 //! dispatch (so the crate keeps `forbid(unsafe_code)`): AVX-512 computes the mask with one
 //! 64-byte shuffle and one compare into a mask register, AVX2 with two 32-byte shuffles,
-//! compares and byte-mask moves (AVX-512 took the single row from 3.84 to 3.33 µs, minima of
-//! alternating runs). Any other CPU or model (deeper trees, more features or thresholds) walks
-//! the arena ([`TreeArena::accumulate_complete`]), as rows with missing values always do: the
-//! sums here are bit-identical to it, tree after tree in `f32`, a `NaN` going right.
+//! compares and byte-mask moves; AVX-512 is taken where present because it is the faster kernel
+//! (measured: `docs/benchmarks.md`, "Boosting single row: masked trees against the ranked walk").
+//! Any other CPU or model (deeper trees, more features or thresholds) walks the arena
+//! ([`TreeArena::accumulate_complete`]), as rows with missing values always do: the sums here are
+//! bit-identical to it, tree after tree in `f32`, a `NaN` going right.
 
 #![cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 

@@ -2,12 +2,12 @@
 //! one streaming pass.
 //!
 //! serde's derived internally tagged enums buffer a whole object in a generic value tree before
-//! they look at the tag. For a forest of 100 fully grown trees (a 190 MB file) that tree took
-//! about 1.7 GB at load. Files written by [`super::write_model`] put `kind` first, so this deserializer
-//! reads that key and hands the rest of the same object straight to the variant's own
-//! deserializer: loading then takes about the memory of the model itself, and errors keep the
-//! parser's line and column. An object whose `kind` is not first (edited by hand) is still read,
-//! through a `serde_json::Value`.
+//! they look at the tag, which for a large forest takes many times the file's size (measured:
+//! `docs/benchmarks.md`, "Loading a large model"). Files written by [`super::write_model`] put
+//! `kind` first, so this deserializer reads that key and hands the rest of the same object
+//! straight to the variant's own deserializer: loading then takes about the memory of the model
+//! itself, and errors keep the parser's line and column. An object whose `kind` is not first
+//! (edited by hand) is still read, through a `serde_json::Value`.
 
 use std::fmt;
 

@@ -31,8 +31,8 @@
 //!
 //! Against the 8-byte depth-first node layout this replaced (left child next, right child far), a
 //! descent of a fully grown tree touches about a third as many cache lines as it has levels,
-//! instead of about half: on a 100-tree forest of 200,000 rows (17.6 levels per descent) the
-//! single-row walk took 7.0–8.7 µs against 12.8–14.5 µs in the same runs.
+//! instead of about half, which is why a single row is faster (measured: `docs/benchmarks.md`,
+//! "Forest single row").
 //!
 //! Predictions are bit-identical to the plain arena walk: the same `x <= threshold` test (a `NaN`
 //! feature goes right in both), and the same `f32` additions in the same tree order (adding 1 for a

@@ -17,11 +17,10 @@
 //! splits, one compare and a byte-mask move give their 15 decisions, and the exit is two table
 //! lookups (the top three levels' exit, then the fourth level's split below it).
 //!
-//! This is the forest's fast layout, built only for CPUs with AVX2 (x86-64 level v3): a portable
-//! walk of it, deciding the 4 splits on the row's path one by one, was no faster than the
-//! float blocks of [`BlockedForest`](super::BlockedForest), which are the one path of every
-//! other CPU and forest. On the 200k forest of the README's benchmarks the single row went from
-//! 8.55–8.70 µs (float blocks) to 6.39–6.95 µs.
+//! This is the forest's fast layout, built only for CPUs with AVX2 (x86-64 level v3), because
+//! only the SIMD lookup makes it faster than the float blocks of
+//! [`BlockedForest`](super::BlockedForest), which are the one path of every other CPU and forest
+//! (measured: `docs/benchmarks.md`, "Forest single row" and "Inference layouts and model files").
 //!
 //! Predictions are bit-identical to the arena walk: the same decisions, and the same `f32`
 //! additions in tree order.

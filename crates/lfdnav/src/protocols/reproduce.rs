@@ -34,10 +34,9 @@ use crate::tiers::{SetScores, Tiers};
 use crate::training::{train_all, ClassWeight, Trained};
 
 /// The fraction of the demonstration rows `train` and `reproduce` hold out for their metrics by
-/// default. Measured (`docs/experiments.md`, "Choices the paper leaves open", `lfdnav reproduce
-/// --dagger-rounds 0 --seed S`): fitting on 95 % instead of 80 % raised the random forest's TR
-/// from 85.14 to 87.64 % on the mean of seeds 0–8 (the best of the 26: 88.33 → 88.47 %), and 0.1
-/// and 0.02 landed lower (best 86.67 % over seeds 0–2; 85.00 % at seed 0).
+/// default, because fitting on 95 % of the rows raised the random forest's TR over the seeds
+/// measured and still leaves enough held-out rows to pin the accuracy (measured:
+/// `docs/experiments.md`, "Behaviour-cloning options on the shipped set").
 pub const DEFAULT_TEST_FRACTION: f64 = 0.05;
 
 /// `lfdnav reproduce`'s configuration (field names and defaults those of its flags).
@@ -92,10 +91,10 @@ pub struct ReproduceProtocol {
 /// selection episodes, or on the validation ones without a selection set).
 pub const BEST_VOTE: &str = "vote";
 
-/// The models DAgger runs on by default: XGB and the best vote. Over five seeds
-/// (`docs/reproduce/dagger-5`) two rounds lifted XGB from 78.75 ± 3.29 to 90.50 ± 3.22 % and the
-/// vote from 88.25 ± 2.35 to 90.25 ± 3.71 %, and left RF where it was (88.50 ± 2.30 → 88.25 ±
-/// 2.35 %), so RF's row (a third of the run's time) is asked for with `rf` in the list.
+/// The models DAgger runs on by default: XGB and the best vote, because two rounds lift them and
+/// leave RF where it was, so RF's row (a third of the run's time) is asked for with `rf` in the
+/// list (measured over five seeds: `docs/experiments.md`, "DAgger rows in `lfdnav reproduce`
+/// (shipped set)", outputs in `docs/reproduce/dagger-5/`).
 pub const DEFAULT_DAGGER_MODELS: [&str; 2] = ["xgb", BEST_VOTE];
 
 /// Selection maps per tier by default: 60 maps, 120 episodes.

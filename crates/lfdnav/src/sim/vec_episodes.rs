@@ -14,11 +14,9 @@ use crate::loaded::LoadedSet;
 use crate::sim::reward::step_with_reward;
 use crate::sim::{RouteStream, SharedWorld};
 
-/// Environments per rayon task: below twice this a step runs on the calling thread. A step of
-/// one environment costs well under a microsecond, and waking the pool for every call costs more
-/// than it saves below about a thousand environments: `VecNavEnv(n).step` on 2 cores measured
-/// 1.33 M steps/s on one thread against 1.19 M on two at n = 256, and 1.14 M against 1.74 M at
-/// n = 1,024 (`crates/lfdnav-py/README.md`).
+/// Environments per rayon task: below twice this a step runs on the calling thread, because a
+/// step of one environment is so cheap that waking the pool for every call costs more than it
+/// saves below about a thousand environments (measured: `docs/benchmarks.md`, "Python").
 const MIN_ENVS_PER_TASK: usize = 512;
 
 /// What happens to an environment whose episode ended, as Gymnasium 1.x defines it
