@@ -182,7 +182,7 @@ fn dagger_with_memory_features_writes_a_13_feature_model_that_eval_and_predict_u
     for f in ["mem/model.json", "mem/bc.json"] {
         let text = std::fs::read_to_string(dir.path().join(f)).unwrap();
         assert!(
-            text.contains(r#""trained_on":{"actions":8,"features":"memory","sonar_range":10.0,"teacher":"expert"},"model":"#),
+            text.contains(r#""trained_on":{"actions":8,"features":"memory","sonar_range":10.0,"teacher":"replan"},"model":"#),
             "{f}: {}",
             &text[..120]
         );
@@ -230,7 +230,7 @@ fn dagger_with_memory_features_writes_a_13_feature_model_that_eval_and_predict_u
     assert!(o.status.success(), "old tables still train the paper set: {}", stderr(&o));
     assert_eq!(model("paper.json").n_features(), 11);
 
-    // The default is the paper set, and a 12-feature model is refused with a clear message.
+    // The paper set, and a model of a width no set has is refused with a clear message.
     let o = run(dir.path(), &args("paper", "paper"));
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(model("paper/model.json").n_features(), 11);

@@ -280,7 +280,7 @@ pub struct TrainArgs {
     /// Feature set: `paper` (the 11 of `d1..d8,gr,dg,dr`) or `memory` (those and `prev,visits`,
     /// the previous action and the current cell's earlier visits), or `tremaux`, `sensed`,
     /// `frontier`, `stall`, `full` (docs/experiments.md §5).
-    #[arg(long, value_name = "SET", default_value_t = dagger_default().features)]
+    #[arg(long, value_name = "SET", default_value_t = FeatureSet::default())]
     pub features: FeatureSet,
     /// The sonar range `--data` was sensed with (`lfdnav demos --sonar-range`), recorded in the
     /// model file; a reading beyond it is an error.
@@ -437,9 +437,10 @@ pub struct ReproduceArgs {
     pub json: bool,
 }
 
-/// How DAgger trains: the model, its hyper-parameters, rounds and β schedule. The defaults are
-/// the best measured setting (`lfdnav::core::dagger`'s module docs; docs/experiments.md §4): RF,
-/// 2 rounds of `constant:0.5` on 20 fresh maps per category with 20 routes each.
+/// How DAgger trains: the model, its hyper-parameters, rounds, β schedule, teacher and feature
+/// set. The defaults are the best measured setting (docs/learning-vs-planning.md): RF, 2 rounds
+/// of `constant:0.5` on 20 fresh maps per category with 20 routes each, the replanner as the
+/// teacher, the `full` features.
 #[derive(Debug, Args, Clone)]
 pub struct DaggerTrainArgs {
     /// Model spec: `rf`, `xgb`, `ada`, `bag`, or a vote such as `soft:rf+xgb`.
@@ -479,8 +480,10 @@ pub struct DaggerTrainArgs {
     /// Folder holding `train/` and `validation/` map sets (default: the shipped ones, built in).
     #[arg(long)]
     pub maps: Option<PathBuf>,
-    /// Feature set the policy learns on: `paper` (the 11) or `memory` (the 11 and `prev,visits`;
-    /// memory policies are not loop-detected, a cycle ends at the step limit).
+    /// Feature set the policy learns on: `paper` (the 11), `memory` (and `prev,visits`),
+    /// `tremaux` (and the 8 neighbours' visit counts), `sensed`, `frontier`, `stall` or `full`
+    /// (docs/experiments.md §5.3); policies with memory are not loop-detected, a cycle ends at the
+    /// step limit.
     #[arg(long, value_name = "SET", default_value_t = dagger_default().features)]
     pub features: FeatureSet,
     /// Who labels the visited states: `expert` (A* on the true map, the paper's) or `replan`

@@ -217,7 +217,7 @@ const MAX_GENERATION: u16 = (1 << 12) - 1;
 /// stamp (bits 3–15): `2·generation` once the cell has been reached in the current search and
 /// `2·generation + 1` once it is closed. The records are sized to the largest graph seen and
 /// stamped, so successive queries neither allocate nor clear (but once every
-/// [`MAX_GENERATION`] searches).
+/// 4,095 searches).
 #[derive(Debug, Default, Clone)]
 pub struct AStar {
     g: Vec<u32>,

@@ -107,7 +107,9 @@ def test_dagger_returns_the_report_and_both_models(small_maps, small_dagger):
     assert [r["round"] for r in report["rounds"]] == [0, 1]
     assert report["rounds"][1]["rows"] > report["rounds"][0]["rows"]
     assert report["rounds"][1]["validation"]["tr"] > 0
-    assert isinstance(bc, lfdnav.LoadedModel) and model.n_features_in_ == 11
+    # The defaults: the replanner teaches, the full features (the paper's 11 and every memory column).
+    assert (report["teacher"], report["features"]) == ("replan", "full")
+    assert isinstance(bc, lfdnav.LoadedModel) and model.n_features_in_ == 38
     # The models are the rounds': evaluated again on the validation routes, the same TR.
     for m, r in ((bc, report["rounds"][0]), (model, report["rounds"][1])):
         assert lfdnav.evaluate(m, str(small_maps / "validation"))["tr"] == r["validation"]["tr"]
@@ -115,7 +117,7 @@ def test_dagger_returns_the_report_and_both_models(small_maps, small_dagger):
 
 def test_robustness_sweeps_both_models(small_maps, models_dir, small_dagger):
     rep = lfdnav.robustness(models=models_dir, maps=small_maps, sigmas=[0, 0.1], slips=[0.2], dropouts=[1.0])
-    assert (rep["seed"], rep["routes"], rep["teacher"], rep["features"]) == (0, 8, "expert", "paper")
+    assert (rep["seed"], rep["routes"], rep["teacher"], rep["features"]) == (0, 8, "replan", "full")
     assert [(p["model"], p["sweep"], p["sigma"], p["slip"], p["dropout"]) for p in rep["points"]] == [
         (m, s, sigma, slip, dropout) for m in ("bc", "dagger", "bug2", "replan") for s, sigma, slip, dropout in
         (("sigma", 0.0, 0.0, 0.0), ("sigma", 0.1, 0.0, 0.0), ("slip", 0.0, 0.2, 0.0), ("dropout", 0.0, 0.0, 1.0))]
@@ -210,7 +212,7 @@ def test_regimes_tables_the_planners_and_a_folder_s_policies(models_dir, small_d
     policies = [r["policy"] for r in rep["rows"] if r["family"] == "validation"]
     assert policies == ["expert", "replan", "bug2", "small bc", "small dagger"]
     bc = next(r for r in rep["rows"] if r["family"] == "paper" and r["policy"] == "small bc")
-    assert (bc["size"], bc["episodes"], bc["teacher"], bc["features"]) == (32, 6, "expert", "paper")
+    assert (bc["size"], bc["episodes"], bc["teacher"], bc["features"]) == (32, 6, "replan", "full")
     assert all(r["us_per_step"] > 0 for r in rep["rows"])
     with pytest.raises(ValueError, match="^sizes "):
         lfdnav.regimes(sizes=[8])

@@ -1,5 +1,5 @@
 //! `lfdnav dagger`: behaviour cloning on the training maps, then DAgger rounds
-//! ([`crate::core::dagger`]); validation TR on the validation maps after every round. Also the
+//! ([`mod@crate::core::dagger`]); validation TR on the validation maps after every round. Also the
 //! training (or loading) of the two models that `robustness` and `unseen` compare.
 
 use std::path::{Path, PathBuf};
@@ -92,8 +92,8 @@ impl Default for DaggerProtocol {
             fresh_maps: DEFAULT_FRESH_MAPS,
             fresh_routes: DEFAULT_FRESH_ROUTES,
             fresh_narrow: 0,
-            features: FeatureSet::Paper,
-            teacher: Teacher::Expert,
+            features: DEFAULT_FEATURES,
+            teacher: DEFAULT_TEACHER,
             distil_depth: DEFAULT_DISTIL_DEPTH,
             maps: None,
             sonar_range: None,
@@ -103,6 +103,18 @@ impl Default for DaggerProtocol {
         }
     }
 }
+
+/// The feature set `lfdnav dagger` learns on by default: the paper's 11 with every memory column
+/// (the previous action, the visit counts of the current and the 8 neighbouring cells, the free
+/// runs remembered on the sensed map, the unknown cells per sector, the steps since the goal
+/// last came closer), all computed in constant time per step. With the replanner as the teacher
+/// it measured best of the sets and teachers (`docs/learning-vs-planning.md`, "Teachers ×
+/// feature sets").
+pub const DEFAULT_FEATURES: FeatureSet = FeatureSet::Full;
+
+/// The teacher `lfdnav dagger` learns from by default: the replanner on the sensed map, whose
+/// label depends only on the robot's own history (measured as [`DEFAULT_FEATURES`]).
+pub const DEFAULT_TEACHER: Teacher = Teacher::Replan;
 
 /// A finished DAgger training.
 pub struct Trained {

@@ -550,6 +550,8 @@ fn dagger_rows(
             iterations: p.dagger_rounds,
             beta_schedule: p.dagger_beta,
             teacher: p.dagger_teacher,
+            // The paper's features: round 0 is the behaviour-cloning row's model.
+            features: FEATURES,
             set: sets_for(&spec, &p.set)?,
             fresh_maps: p.dagger_fresh_maps,
             robot_radius: p.robot_radius,

@@ -173,7 +173,7 @@ pub fn generated_family(
 }
 
 /// `n` maps drawn by `draw` (from seeds derived from `seed` and `stream`), named
-/// `{name}_{k:02}`, each with `routes` random routes at least [`MIN_ROUTE_DISTANCE`] apart, for a
+/// `{name}_{k:02}`, each with `routes` random routes at least 30 cells apart, for a
 /// robot of `robot_radius` cells: the one way every generated family is built.
 #[allow(clippy::too_many_arguments)]
 pub fn family_of(
