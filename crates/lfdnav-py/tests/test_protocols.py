@@ -48,6 +48,15 @@ def models_dir(small_dagger, tmp_path_factory):
     return d
 
 
+def untimed(v):
+    """`v` without its timings (µs/step and wall times differ run to run)."""
+    if isinstance(v, dict):
+        return {k: untimed(x) for k, x in v.items() if not (k.endswith("us_per_step") or k.endswith("_s") or k == "te")}
+    if isinstance(v, list):
+        return [untimed(x) for x in v]
+    return v
+
+
 def without_times(rounds):
     return [{k: v for k, v in r.items() if not k.endswith("_s") and k not in ("validation", "rollouts")}
             | {"validation": {k: v for k, v in r["validation"].items() if k != "te"}} for r in rounds]
@@ -126,8 +135,8 @@ def test_robustness_sweeps_both_models(small_maps, models_dir, small_dagger):
         assert (p["episodes"], p["tr"]) == (8, r["validation"]["tr"])
     # Every reading lost: the sonars show open space everywhere; the replanner, which trusts them,
     # drives into the walls it cannot see.
-    replan = {p["sweep"] + str(p["dropout"]): p for p in rep["points"] if p["model"] == "replan"}
-    assert replan["sigma0.0"]["tr"] == 100.0 and replan["dropout1.0"]["collisions"] > 0
+    replan = [p for p in rep["points"] if p["model"] == "replan"]
+    assert replan[0]["tr"] == 100.0 and replan[3]["dropout"] == 1.0 and replan[3]["collisions"] > 0
 
 
 def test_unseen_runs_every_family(small_maps, models_dir, small_dagger):
@@ -149,15 +158,15 @@ def test_dagger_robustness_unseen_equal_the_cli(small_maps, small_dagger, tmp_pa
     out = tmp_path / "dagger"
     cli = cli_json("dagger", "--maps", small_maps, *SMALL_FLAGS, "--out", out)
     assert without_times(cli["rounds"]) == without_times(small_dagger.report["rounds"])
-    assert {k: v for k, v in cli.items() if k != "rounds"} == {
-        k: v for k, v in small_dagger.report.items() if k != "rounds"}
+    assert untimed({k: v for k, v in cli.items() if k != "rounds"}) == untimed(
+        {k: v for k, v in small_dagger.report.items() if k != "rounds"})
     # The CLI's models folder, read by both.
     grid = {"sigmas": [0, 0.1], "slips": [0.2]}
     py = lfdnav.robustness(models=out, maps=small_maps, **grid)
     cli = cli_json("robustness", "--models", out, "--maps", small_maps, "--sigmas", "0,0.1", "--slips", "0.2",
                    "--out", tmp_path / "rob")
     # The command prints the library's report itself: the same record, grid values unwidened.
-    assert cli == py
+    assert untimed(cli) == untimed(py)
     small = {"maps_per_family": 1, "routes_per_map": 1, "queries_per_map": 1}
     py = lfdnav.unseen(models=out, maps=small_maps, **small)
     cli = cli_json("unseen", "--models", out, "--maps", small_maps, "--maps-per-family", "1", "--routes-per-map", "1",
@@ -230,5 +239,5 @@ def test_dagger_with_the_replan_teacher_records_it_and_its_features(small_maps, 
     again = lfdnav.evaluate(lfdnav.load_model(str(path)), str(small_maps / "validation"))
     assert again["tr"] == report["rounds"][-1]["validation"]["tr"]
     assert 0 < report["distilled"]["leaves"] and report["distilled"]["max_depth"] == 12
-    with pytest.raises(ValueError, match=r'argument teacher: teacher "oracle": expected one of expert, replan'):
+    with pytest.raises(ValueError, match=r"^dagger\(\): argument teacher: unknown variant `oracle`, expected `expert` or `replan`"):
         lfdnav.dagger(maps=small_maps, teacher="oracle", **SMALL)
