@@ -12,8 +12,8 @@ use crate::ml::tree::DecisionTreeParams;
 use crate::ml::{Classifier, Dataset, Fit};
 use crate::N_ACTIONS;
 
-/// The depth of the distilled tree by default: a step in at most 12 comparisons
-/// (`scripts/teacher_features.sh` reports the tree's TR and µs/step beside the big model's).
+/// The depth of the distilled tree by default: a step in at most 12 comparisons, the depth that
+/// kept the most TR of the depths measured (`docs/learning-vs-planning.md`, §4).
 pub const DEFAULT_DISTIL_DEPTH: usize = 12;
 
 /// The most depth a distilled tree may be given.

@@ -50,6 +50,7 @@ pub mod limits;
 pub mod loaded;
 pub mod model_file;
 pub mod model_needs;
+pub mod paper_training;
 pub mod policy;
 pub mod protocols;
 pub mod report;

@@ -4,15 +4,12 @@
 
 use std::path::Path;
 
-use crate::core::memory::FeatureSet;
-use crate::error::{invalid, Context, Error, Result};
+use crate::error::{Context, Error, Result};
 use crate::ml::ensemble::VotingMode;
 use crate::ml::persist::{Metadata, Model};
-use crate::ml::{Classifier, XgbClassifier};
+use crate::ml::XgbClassifier;
 use crate::model_needs::ModelNeeds;
-use crate::policy::features_by_width;
 use crate::spec::{Base, ModelSpec, VoteKind};
-use crate::N_ACTIONS;
 
 /// Writes `model` to `path` through the workspace's atomic writer
 /// ([`lfdnav_core::io::atomic::write_atomically`]: a `.<name>.lfdnav-tmp-<pid>` file beside it,
@@ -52,7 +49,7 @@ pub fn load_model(path: &Path) -> Result<Model> {
 /// A navigation policy loaded from its file.
 #[derive(Debug, Clone)]
 pub struct PolicyFile {
-    /// The model, checked to be a policy ([`check_policy_model`]).
+    /// The model, checked to be a policy ([`crate::model_needs::check_policy_model`]).
     pub model: Model,
     /// What it needs ([`ModelNeeds::of`]: its record, or the defaults for a file without one).
     pub needs: ModelNeeds,
@@ -109,31 +106,6 @@ fn parse_with_metadata(text: &str, path: &Path) -> Result<(Model, Option<Metadat
         )));
     };
     Ok(loaded)
-}
-
-/// The feature set a model takes by its width alone ([`features_by_width`]; errors name `path`).
-/// A file's recorded name ([`ModelNeeds::of`]) is authoritative; this is the fallback for files
-/// without one.
-pub fn model_features(model: &Model, path: &Path) -> Result<FeatureSet> {
-    features_by_width(model.n_features(), &path.display().to_string())
-}
-
-/// Checks that `model` can drive the robot: the features of some [`FeatureSet`] in (which one
-/// its file records, [`ModelNeeds`]), at most 8 classes out (class `k` is action `k`). This is
-/// the one class-count rule: every command and binding that takes a model calls it (through
-/// [`load_policy_model`] or directly).
-pub fn check_policy_model(model: &Model, path: &Path) -> Result<()> {
-    if FeatureSet::all_of_len(model.n_features()).is_empty() {
-        model_features(model, path)?;
-    }
-    if model.n_classes() > N_ACTIONS {
-        invalid!(
-            "{}: the model has {} classes; there are {N_ACTIONS} actions",
-            path.display(),
-            model.n_classes()
-        );
-    }
-    Ok(())
 }
 
 /// The paper's spec of a model built from its learners — a base learner (`rf`, `xgb`, `ada`,

@@ -18,7 +18,7 @@ use crate::core::SonarConfig;
 use crate::error::{invalid, Error, Result, SettingError};
 use crate::ml::persist::{Metadata, Model};
 use crate::ml::Classifier;
-use crate::model_file::{check_policy_model, model_features};
+use crate::policy::features_by_width;
 use crate::settings::sonar_config;
 use crate::N_ACTIONS;
 
@@ -199,6 +199,31 @@ pub fn agreed(members: &[ModelNeeds]) -> Result<Option<ModelNeeds>> {
         );
     }
     Ok(Some(*first))
+}
+
+/// The feature set a model takes by its width alone ([`features_by_width`]; errors name `path`).
+/// A file's recorded name ([`ModelNeeds::of`]) is authoritative; this is the fallback for files
+/// without one.
+pub fn model_features(model: &Model, path: &Path) -> Result<FeatureSet> {
+    features_by_width(model.n_features(), &path.display().to_string())
+}
+
+/// Checks that `model` can drive the robot: the features of some [`FeatureSet`] in (which one
+/// its file records, [`ModelNeeds`]), at most 8 classes out (class `k` is action `k`). This is
+/// the one class-count rule: every command and binding that takes a model calls it (through
+/// [`crate::model_file::load_policy_model`] or directly).
+pub fn check_policy_model(model: &Model, path: &Path) -> Result<()> {
+    if FeatureSet::all_of_len(model.n_features()).is_empty() {
+        model_features(model, path)?;
+    }
+    if model.n_classes() > N_ACTIONS {
+        invalid!(
+            "{}: the model has {} classes; there are {N_ACTIONS} actions",
+            path.display(),
+            model.n_classes()
+        );
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -28,7 +28,7 @@ pub type ClassifierPolicy<'a> = FeaturePolicy<Box<dyn FnMut(&[f32]) -> Action + 
 
 /// The feature set of a model by its number of features: the one set of that width; where
 /// several sets share it (19), the first of them; for a width no set has, the paper's (no model
-/// [`crate::model_file::check_policy_model`] accepts has one).
+/// [`crate::model_needs::check_policy_model`] accepts has one).
 fn feature_set(model: &(impl Classifier + ?Sized)) -> FeatureSet {
     let n = model.n_features();
     FeatureSet::from_len(n)
@@ -116,7 +116,7 @@ pub(crate) fn argmax_policy<'a, C: Classifier + Sync + ?Sized>(
 }
 
 /// `model` as a policy: class `k` is action `k` (a class beyond the actions drives forward;
-/// [`crate::model_file::check_policy_model`] refuses such models up front), on the feature set
+/// [`crate::model_needs::check_policy_model`] refuses such models up front), on the feature set
 /// its width implies — for a model of a width several sets share, the first of them: use
 /// [`classifier_policy_on`] with the set its file records.
 ///

@@ -284,6 +284,35 @@ fn record_cell(models: &[ModelRecord], name: &str, kind: &str, metric: Metric) -
     opt(v, metric.digits())
 }
 
+/// `dagger.csv`: one line per DAgger run and round (`model,kind,members,round,beta,rows,fit_s,
+/// tr,success,collision,loop,step_limit`).
+pub fn dagger_csv(runs: &[DaggerRecord]) -> String {
+    let mut csv =
+        String::from("model,kind,members,round,beta,rows,fit_s,tr,success,collision,loop,step_limit\n");
+    for d in runs {
+        let m = &d.model;
+        for r in &d.rounds {
+            let o = &r.outcomes;
+            csv.push_str(&format!(
+                "{},{},{},{},{},{},{:.3},{},{},{},{},{}\n",
+                m.name,
+                m.kind,
+                m.members.join("+"),
+                r.round,
+                r.beta,
+                r.rows,
+                r.fit_s,
+                r.tr,
+                o.success,
+                o.collision,
+                o.loops,
+                o.step_limit
+            ));
+        }
+    }
+    csv
+}
+
 /// `table2.csv`: rows TR, TE, TP; for each base model our value and the paper's.
 pub fn table2_csv(models: &[ModelRecord]) -> String {
     table2_csv_with(&|name, kind, metric| record_cell(models, name, kind, metric))

@@ -18,11 +18,12 @@ use lfdnav::results_md::results_md;
 use lfdnav::tiers::Tier;
 
 use crate::args::ReproduceArgs;
-use crate::commands::reproduce_figures::{check_models_dir, figures, save_models, training_csv};
+use crate::commands::reproduce_figures::{check_models_dir, figures, save_models};
 use crate::config::reproduce_protocol;
 use crate::output::{fmt_f, out, outln, print_json, write_atomic, write_json, Table};
 use crate::plots::{lines, Series};
 use crate::progress::Bars;
+use lfdnav::paper_training::training_csv;
 
 fn dagger_label(r: &DaggerRecord) -> String {
     if r.model.kind == "base" {
@@ -34,32 +35,8 @@ fn dagger_label(r: &DaggerRecord) -> String {
 
 /// `dagger.csv` (one line per run and round) and `dagger_rounds.png` (TR against round).
 fn dagger_outputs(out: &Path, runs: &[DaggerRecord]) -> Result<()> {
-    write_atomic(&out.join("dagger.csv"), |w| {
-        writeln!(w, "model,kind,members,round,beta,rows,fit_s,tr,success,collision,loop,step_limit")?;
-        for d in runs {
-            let m = &d.model;
-            for r in &d.rounds {
-                let o = &r.outcomes;
-                writeln!(
-                    w,
-                    "{},{},{},{},{},{},{:.3},{},{},{},{},{}",
-                    m.name,
-                    m.kind,
-                    m.members.join("+"),
-                    r.round,
-                    r.beta,
-                    r.rows,
-                    r.fit_s,
-                    r.tr,
-                    o.success,
-                    o.collision,
-                    o.loops,
-                    o.step_limit
-                )?;
-            }
-        }
-        Ok(())
-    })?;
+    let csv = lfdnav::report::dagger_csv(runs);
+    write_atomic(&out.join("dagger.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
     let n = runs.iter().map(|d| d.rounds.len()).max().unwrap_or(0);
     let xs: Vec<f64> = (0..n).map(|i| i as f64).collect();
     let series: Vec<Series> = runs

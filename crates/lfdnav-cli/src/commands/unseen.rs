@@ -10,7 +10,7 @@ use anyhow::Result;
 use lfdnav::core::episode::EpisodeResult;
 use lfdnav::core::episode::Summary;
 use lfdnav::core::render::{write_render_png, RenderOptions, Trajectory, EXPERT_COLOUR, POLICY_COLOUR};
-use lfdnav::protocols::unseen::{unseen, Failure};
+use lfdnav::protocols::unseen::{families_csv, maps_csv, unseen, Failure};
 
 use crate::args::UnseenArgs;
 use crate::output::{fmt_f, out, outln, print_json, write_atomic, Table};
@@ -29,14 +29,6 @@ fn outcome_cells(s: &Summary) -> [String; 6] {
         s.loops.to_string(),
         s.step_limits.to_string(),
     ]
-}
-
-/// The outcome columns that end every CSV of `unseen`, and their values for one summary.
-const OUTCOME_CSV_HEADER: &str = "episodes,tr,collisions,loops,step_limits,tp";
-
-fn outcome_csv(s: &Summary) -> String {
-    let tp = s.tp.map(|v| v.to_string()).unwrap_or_default();
-    format!("{},{},{},{},{},{tp}", s.episodes, s.tr, s.collisions, s.loops, s.step_limits)
 }
 
 /// Draws a failing episode beside the expert's, and says which it is.
@@ -84,17 +76,9 @@ pub fn run(a: UnseenArgs) -> Result<ExitCode> {
         let what = render_failure(&dir.join("maze_failure.png"), f, "DAgger")?;
         rendered.push((a.out.join("maze_failure.png"), what));
     }
-    let csv: String = std::iter::once(format!("family,model,{OUTCOME_CSV_HEADER}\n"))
-        .chain(rows.iter().map(|r| format!("{},{},{}\n", r.family, r.model, outcome_csv(&r.summary))))
-        .collect();
+    let csv = families_csv(rows);
     write_atomic(&dir.join("unseen.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
-    let csv: String = std::iter::once(format!("family,map,model,{OUTCOME_CSV_HEADER}\n"))
-        .chain(
-            map_rows
-                .iter()
-                .map(|r| format!("{},{},{},{}\n", r.family, r.map, r.model, outcome_csv(&r.summary))),
-        )
-        .collect();
+    let csv = maps_csv(map_rows);
     write_atomic(&dir.join("unseen_maps.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
     let categories = run.families.clone();
     let series: Vec<Series> = [

@@ -308,6 +308,31 @@ pub fn per_map(set: &LoadedSet, results: &[EpisodeResult]) -> Vec<(String, Summa
         .collect()
 }
 
+/// The outcome columns that end every CSV of `unseen`.
+const OUTCOME_CSV_HEADER: &str = "episodes,tr,collisions,loops,step_limits,tp";
+
+/// The outcome columns of one summary.
+fn outcome_csv(s: &Summary) -> String {
+    let tp = s.tp.map(|v| v.to_string()).unwrap_or_default();
+    format!("{},{},{},{},{},{tp}", s.episodes, s.tr, s.collisions, s.loops, s.step_limits)
+}
+
+/// `unseen.csv`: one line per family and model.
+pub fn families_csv(rows: &[FamilyRow]) -> String {
+    std::iter::once(format!("family,model,{OUTCOME_CSV_HEADER}\n"))
+        .chain(rows.iter().map(|r| format!("{},{},{}\n", r.family, r.model, outcome_csv(&r.summary))))
+        .collect()
+}
+
+/// `unseen_maps.csv`: one line per family, map and model.
+pub fn maps_csv(rows: &[MapRow]) -> String {
+    std::iter::once(format!("family,map,model,{OUTCOME_CSV_HEADER}\n"))
+        .chain(
+            rows.iter().map(|r| format!("{},{},{},{}\n", r.family, r.map, r.model, outcome_csv(&r.summary))),
+        )
+        .collect()
+}
+
 /// Runs the families.
 pub fn unseen(p: &UnseenProtocol, progress: &dyn Progress) -> Result<UnseenRun> {
     use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_PER_MAP};
