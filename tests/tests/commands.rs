@@ -298,6 +298,42 @@ fn maps_and_expert_commands() {
     assert_eq!(strip(first.lines().nth(1).unwrap()), strip(shipped_routes.lines().nth(1).unwrap()));
     let bad = run(dir, &["maps", "generate", "--out", "gen4", "--train-maps", "0"]);
     assert!(!bad.status.success() && stderr(&bad).contains("--train-maps"));
+    // Larger paper-style sets: N×N maps, the paper's two routes kept at their distances from the
+    // edges, the obstacle counts scaled by the area.
+    let big = json(&run(
+        dir,
+        &[
+            "maps",
+            "generate",
+            "--out",
+            "gen5",
+            "--size",
+            "106",
+            "--train-maps",
+            "1",
+            "--train-routes",
+            "2",
+            "--json",
+        ],
+    ));
+    assert_eq!((big["size"].as_u64(), big["validation"]["routes"].as_u64()), (Some(106), Some(80)));
+    let png = image::open(dir.join("gen5/validation/hard_01.png")).unwrap();
+    assert_eq!((png.width(), png.height()), (106, 106));
+    let routes = std::fs::read_to_string(dir.join("gen5/validation/routes.csv")).unwrap();
+    assert!(
+        routes.contains("hard_01.png,2,2,101,101,") && routes.contains("hard_01.png,102,2,3,103,"),
+        "{routes}"
+    );
+    for size in ["8", "5000"] {
+        let bad = run(dir, &["maps", "generate", "--out", "gen6", "--size", size]);
+        assert!(
+            !bad.status.success() && stderr(&bad).contains(&format!("--size {size}")),
+            "{}",
+            stderr(&bad)
+        );
+        assert!(stderr(&bad).contains("16 to 4096"), "{}", stderr(&bad));
+        assert!(!dir.join("gen6").exists(), "nothing written before the check");
+    }
 
     let data = workspace_root().join("crates/lfdnav-core/tests/data/movingai");
     let map = data.join("arena.map");

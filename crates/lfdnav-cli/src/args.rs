@@ -672,6 +672,11 @@ mod tests {
             (&["lfdnav", "dagger", "--unknown", "maybe"][..], "--unknown"),
             (&["lfdnav", "reproduce", "--class-weight", "heavy"][..], "--class-weight"),
             (&["lfdnav", "reproduce", "--dagger-beta", "constant:2"][..], "--dagger-beta"),
+            (&["lfdnav", "dagger", "--teacher", "oracle"][..], "--teacher"),
+            (&["lfdnav", "demos", "--teacher", "oracle"][..], "--teacher"),
+            (&["lfdnav", "reproduce", "--dagger-teacher", "oracle"][..], "--dagger-teacher"),
+            (&["lfdnav", "unseen", "--features", "everything"][..], "--features"),
+            (&["lfdnav", "maps", "generate", "--size", "big"][..], "--size"),
         ] {
             let e = Cli::try_parse_from(args).unwrap_err().to_string();
             assert!(e.contains(flag), "{args:?}: {e}");

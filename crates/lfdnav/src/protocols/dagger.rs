@@ -588,4 +588,26 @@ mod tests {
             bad(DaggerProtocol { beta_schedule: BetaSchedule::Constant(2.0), ..DaggerProtocol::default() });
         assert!(e.to_string().starts_with("beta_schedule constant:2"), "{e}");
     }
+
+    #[test]
+    fn a_model_file_of_another_feature_set_or_teacher_is_refused_naming_both() {
+        let needs = ModelNeeds::new(&SonarConfig::default(), FeatureSet::Full).taught_by(Teacher::Replan);
+        let path = Path::new("m/model.json");
+        let asked = |features, teacher| DaggerProtocol { features, teacher, ..DaggerProtocol::default() };
+        check_taught_as_asked(path, &needs, &asked(FeatureSet::Full, Teacher::Replan)).unwrap();
+        let e = check_taught_as_asked(path, &needs, &asked(FeatureSet::Paper, Teacher::Replan)).unwrap_err();
+        let flag = |n: &str| format!("--{}", n.replace('_', "-"));
+        assert_eq!(
+            e.render(&flag),
+            "--features paper: m/model.json was trained on the full features; set `--features` to full to use it"
+        );
+        let e = check_taught_as_asked(path, &needs, &asked(FeatureSet::Full, Teacher::Expert)).unwrap_err();
+        assert!(
+            e.to_string().starts_with("teacher expert: m/model.json was taught by the replan teacher"),
+            "{e}"
+        );
+        // A file that records no teacher is taken with any.
+        let old = ModelNeeds { teacher: None, ..needs };
+        check_taught_as_asked(path, &old, &asked(FeatureSet::Full, Teacher::Expert)).unwrap();
+    }
 }

@@ -200,3 +200,20 @@ pub fn points_csv(points: &[Point]) -> String {
     }
     csv
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_values_outside_0_1_are_refused_before_any_work() {
+        for (p, name) in [
+            (RobustnessProtocol { dropouts: vec![0.1, 1.5], ..Default::default() }, "dropouts"),
+            (RobustnessProtocol { sigmas: vec![-0.1], ..Default::default() }, "sigmas"),
+            (RobustnessProtocol { slips: vec![f32::NAN], ..Default::default() }, "slips"),
+        ] {
+            let e = robustness(&p, &crate::protocols::NoProgress).unwrap_err().to_string();
+            assert!(e.starts_with(&format!("{name} take values in 0..=1")), "{e}");
+        }
+    }
+}
