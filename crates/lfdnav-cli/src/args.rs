@@ -374,6 +374,11 @@ pub struct ReproduceArgs {
     /// give every model's mean with its 95 % interval over the seeds.
     #[arg(long, value_name = "N|A..B")]
     pub seeds: Option<String>,
+    /// Continue a multi-seed run that was killed: the seeds its journal (`.OUT.lfdnav-journal`
+    /// beside `--out`, written as each seed finishes) holds are not run again. The settings must
+    /// be the killed run's.
+    #[arg(long, requires = "seeds")]
+    pub resume: bool,
     /// Selection maps per tier (easy, medium, hard; generated, the paper's two routes on each,
     /// seeds apart from training and validation): the "selected" model is the one with the
     /// highest TR there, then reported on the validation episodes. 0: no selection.

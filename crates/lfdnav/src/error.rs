@@ -67,7 +67,7 @@ pub enum Error {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SettingError {
     /// The setting's neutral name (a config struct's field: `beta_schedule`).
-    pub setting: &'static str,
+    pub setting: std::borrow::Cow<'static, str>,
     /// What is wrong, written after the name (`3 is too many: at most 1000`).
     pub message: String,
     /// Other settings the message names, each in backticks, by their neutral names.
@@ -76,8 +76,8 @@ pub struct SettingError {
 
 impl SettingError {
     /// The error of `setting`, with `message` written after its name.
-    pub fn new(setting: &'static str, message: impl Into<String>) -> Self {
-        SettingError { setting, message: message.into(), mentions: Vec::new() }
+    pub fn new(setting: impl Into<std::borrow::Cow<'static, str>>, message: impl Into<String>) -> Self {
+        SettingError { setting: setting.into(), message: message.into(), mentions: Vec::new() }
     }
 
     /// The same error, declaring that its message names the settings `names` (in backticks).
@@ -92,11 +92,11 @@ impl SettingError {
             m.replace(&format!("`{name}`"), &format!("`{}`", spell(name)))
         });
         if message.is_empty() {
-            spell(self.setting)
+            spell(&self.setting)
         } else if message.starts_with(':') {
-            format!("{}{message}", spell(self.setting))
+            format!("{}{message}", spell(&self.setting))
         } else {
-            format!("{} {message}", spell(self.setting))
+            format!("{} {message}", spell(&self.setting))
         }
     }
 }

@@ -46,6 +46,7 @@ pub mod distil;
 pub mod error;
 pub mod evaluation;
 pub mod fit;
+pub mod journal;
 pub mod limits;
 pub mod loaded;
 pub mod model_file;

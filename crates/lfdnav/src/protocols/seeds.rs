@@ -307,9 +307,12 @@ fn choice_summary(runs: &[Results], pick: impl Fn(&Results) -> Option<&Choice>) 
 }
 
 /// Runs the pipeline for every seed of `p.seeds` (or `p.seed` alone when empty), the maps loaded
-/// once; hands each seed's run to `each` (which writes its outputs) and returns the summary.
+/// once; hands each seed's run to `each` (which writes its outputs) and returns the summary. The
+/// seeds of `done` (records of an interrupted run, [`crate::journal`]) are not run again: their
+/// records enter the summary as they are.
 pub fn reproduce_seeds(
     p: &ReproduceProtocol,
+    done: &[(u64, Results)],
     progress: &dyn Progress,
     each: &mut dyn FnMut(&ReproduceSets, ReproduceRun) -> Result<()>,
 ) -> Result<SeedsSummary> {
@@ -326,6 +329,11 @@ pub fn reproduce_seeds(
     for (k, &seed) in seeds.iter().enumerate() {
         if seeds.len() > 1 {
             progress.note(&format!("seed {seed} ({} of {})", k + 1, seeds.len()));
+        }
+        if let Some((_, record)) = done.iter().find(|(s, _)| *s == seed) {
+            progress.note(&format!("seed {seed}: reused from the journal"));
+            results.push(record.clone());
+            continue;
         }
         let mut run = reproduce_on(p, &sets, seed, &mut cache, progress)?;
         if k == 0 {
