@@ -50,7 +50,7 @@ pub mod world;
 
 pub use baseline::{Bug2Policy, ReplanPolicy, SensedMap};
 pub use components::Components;
-pub use dagger::{dagger, Aggregate, BetaSchedule, DaggerConfig, DaggerRun, RoundRecord};
+pub use dagger::{run_dagger, Aggregate, BetaSchedule, DaggerConfig, DaggerRun, RoundRecord};
 pub use demos::{expert_demonstrations, read_demos_csv, write_demos_csv, DemoRow, DemoSource, DEMO_HEADER};
 pub use episode::{
     evaluate, run_episode, Episode, EpisodeConfig, EpisodeJob, EpisodeResult, ExpertPolicy, Outcome, Policy,

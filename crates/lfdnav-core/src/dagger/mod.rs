@@ -128,7 +128,7 @@ impl Default for DaggerConfig {
 ///   validation set.
 ///
 /// ```
-/// use lfdnav_core::dagger::{dagger, BetaSchedule, DaggerConfig};
+/// use lfdnav_core::dagger::{run_dagger, BetaSchedule, DaggerConfig};
 /// use lfdnav_core::demos::DemoSource;
 /// use lfdnav_core::episode::{ExpertPolicy, Summary};
 /// use lfdnav_core::{Action, Cell, OccupancyGrid, Route, SonarConfig, World};
@@ -147,14 +147,14 @@ impl Default for DaggerConfig {
 ///     fresh_maps: None,
 ///     ..DaggerConfig::default()
 /// };
-/// let run = dagger(&sources, &config, |rows| Ok::<_, lfdnav_core::Error>(rows.len()), |_| Box::new(Forward),
+/// let run = run_dagger(&sources, &config, |rows| Ok::<_, lfdnav_core::Error>(rows.len()), |_| Box::new(Forward),
 ///     |_, _| Ok(Summary::from_results(&[]))).unwrap();
 /// assert_eq!(run.rounds.len(), 3);
 /// assert_eq!(run.behaviour_cloning, 9 + 9); // the expert's two optimal paths
 /// assert!(run.model > run.behaviour_cloning); // learner-visited states were added
 /// assert!(run.rounds.windows(2).all(|w| w[1].rows > w[0].rows));
 /// ```
-pub fn dagger<M, E, T, F, V>(
+pub fn run_dagger<M, E, T, F, V>(
     sources: &[DemoSource<'_>],
     config: &DaggerConfig,
     mut train: T,

@@ -51,7 +51,7 @@ fn sources<'a>(ws: &'a [World], rs: &'a [Route]) -> Vec<DemoSource<'a>> {
 
 /// DAgger with the lookup learner and no validation.
 fn run_lookup(sources: &[DemoSource<'_>], config: &DaggerConfig) -> DaggerRun<Lookup> {
-    dagger(
+    run_dagger(
         sources,
         config,
         fit,
@@ -109,7 +109,7 @@ fn memory_rows_hold_true_history_and_optimal_labels() {
         fresh_maps: None,
         ..DaggerConfig::default()
     };
-    let r = dagger(&srcs, &config, fit, memory_policy, |_, _| Ok::<_, Error>(Summary::from_results(&[])))
+    let r = run_dagger(&srcs, &config, fit, memory_policy, |_, _| Ok::<_, Error>(Summary::from_results(&[])))
         .unwrap();
     let data = &r.data;
     let mut revisited = 0;
@@ -305,7 +305,7 @@ fn bad_schedule_is_an_error() {
     let rs = routes();
     let srcs = [DemoSource { map: "a", world: &ws[0], routes: &rs }];
     let config = DaggerConfig { beta: BetaSchedule::Constant(1.5), ..DaggerConfig::default() };
-    let e = dagger(
+    let e = run_dagger(
         &srcs,
         &config,
         fit,

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::core::dagger::{
-    dagger as run_dagger, BetaSchedule, DaggerConfig, DaggerRun, FreshMaps, RoundRecord, DEFAULT_BETA,
+    run_dagger, BetaSchedule, DaggerConfig, DaggerRun, FreshMaps, RoundRecord, DEFAULT_BETA,
     DEFAULT_FRESH_MAPS, DEFAULT_FRESH_ROUTES, DEFAULT_ITERATIONS,
 };
 use crate::core::demos::DemoRow;
@@ -117,7 +117,7 @@ pub const DEFAULT_FEATURES: FeatureSet = FeatureSet::Full;
 pub const DEFAULT_TEACHER: Teacher = Teacher::Replan;
 
 /// A finished DAgger training.
-pub struct Trained {
+pub struct DaggerTraining {
     /// The spec trained.
     pub spec: ModelSpec,
     /// The β schedule.
@@ -181,7 +181,7 @@ pub struct DaggerReport {
     pub distilled: DistilledRecord,
 }
 
-impl Trained {
+impl DaggerTraining {
     /// What its models need: the sonar range and feature set they were trained with.
     pub fn needs(&self) -> ModelNeeds {
         ModelNeeds::new(&self.sonar, self.features).taught_by(self.teacher)
@@ -261,7 +261,7 @@ impl DaggerProtocol {
 
 /// Trains `protocol.train.model` by DAgger on the training maps, scoring each round on the
 /// validation maps.
-pub fn dagger(protocol: &DaggerProtocol, progress: &dyn Progress) -> Result<Trained> {
+pub fn dagger(protocol: &DaggerProtocol, progress: &dyn Progress) -> Result<DaggerTraining> {
     protocol.check()?;
     let sonar = sonar_config(protocol.sonar_range)?;
     let maps = protocol.maps.as_deref();
@@ -285,7 +285,7 @@ pub fn train_loaded(
     val: &LoadedSet,
     initial: Option<Model>,
     progress: &dyn Progress,
-) -> Result<Trained> {
+) -> Result<DaggerTraining> {
     let seed = t.seed;
     let hyper = t.check()?;
     let (beta, features) = (t.beta_schedule, t.features);
@@ -351,7 +351,7 @@ pub fn train_loaded(
         us_per_step: us_per_step(&small),
         big_us_per_step: us_per_step(&big),
     };
-    Ok(Trained {
+    Ok(DaggerTraining {
         spec,
         beta,
         features,
