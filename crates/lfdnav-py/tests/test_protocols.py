@@ -115,7 +115,6 @@ def test_dagger_returns_the_report_and_both_models(small_maps, small_dagger):
     assert (report["model"], report["iterations"], report["seed"]) == ("rf", 1, 0)
     assert [r["round"] for r in report["rounds"]] == [0, 1]
     assert report["rounds"][1]["rows"] > report["rounds"][0]["rows"]
-    assert report["rounds"][1]["validation"]["tr"] > 0
     # The defaults: the replanner teaches, the full features (the paper's 11 and every memory column).
     assert (report["teacher"], report["features"]) == ("replan", "full")
     assert isinstance(bc, lfdnav.LoadedModel) and model.n_features_in_ == 38

@@ -93,3 +93,54 @@ fn percent_ranges_show_the_differences() {
     assert_eq!(percent_range([f64::NAN]), (0.0, 100.0));
     assert_eq!(percent_range([99.9]), (95.0, 100.0));
 }
+
+/// The right end of the bars drawn in `colour` on each pixel row, top to bottom (rows without it
+/// left out): the bars' ends as drawn.
+fn bar_ends(path: &Path, colour: RGBColor) -> Vec<u32> {
+    let img = image::open(path).unwrap().to_rgb8();
+    let want = image::Rgb([colour.0, colour.1, colour.2]);
+    let mut ends: Vec<u32> = Vec::new();
+    let mut last_row_had = false;
+    for y in 0..img.height() {
+        let xs: Vec<u32> = (0..img.width()).filter(|&x| *img.get_pixel(x, y) == want).collect();
+        // A bar is a run of at least 20 pixels of its colour on a row (the legend's swatch is shorter).
+        let row = xs.len() >= 20;
+        if row && !last_row_had {
+            ends.push(*xs.last().unwrap());
+        }
+        last_row_had = row;
+    }
+    ends
+}
+
+#[test]
+fn bar_ends_stand_where_their_values_are() {
+    // Three bars of one series on a 0..100 axis: their lengths must be in the ratio of their
+    // values, whatever the layout around them.
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("tr.png");
+    let values = [20.0, 40.0, 80.0];
+    let chart = BarChart {
+        title: "TR per model".into(),
+        value_desc: "TR %".into(),
+        range: (0.0, 100.0),
+        panels: vec![BarPanel {
+            title: "base".into(),
+            categories: vec!["a".into(), "b".into(), "c".into()],
+            series: vec![Series { name: "TR".into(), values: values.to_vec() }],
+            paper: vec![],
+        }],
+        means: MeanLines::None,
+        digits: 1,
+        paper_label: String::new(),
+    };
+    bar_chart(&p, &chart).unwrap();
+    let ends = bar_ends(&p, PALETTE[0]);
+    assert_eq!(ends.len(), 3, "one bar per category: {ends:?}");
+    let (e20, e40, e80) = (ends[0] as f64, ends[1] as f64, ends[2] as f64);
+    // x = x0 + k·value: the 80 bar is twice the 40 bar, so x0 = 2·e40 − e80, and the 20 bar
+    // ends half-way between x0 and the 40 bar's end.
+    let x0 = 2.0 * e40 - e80;
+    assert!(e80 - x0 > 100.0, "bars of visible length: {ends:?}");
+    assert!((e20 - (x0 + (e40 - x0) / 2.0)).abs() <= 2.0, "the 20 % bar: {ends:?}");
+}
