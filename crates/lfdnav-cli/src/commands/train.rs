@@ -89,8 +89,16 @@ pub fn run(a: TrainArgs) -> Result<ExitCode> {
             sonar.max_range,
             test.n_rows()
         );
-        let mut table =
-            Table::new(["model", "kind", "fit s", "accuracy %", "precision %", "recall %", "F1 %", "file"]);
+        let mut table = Table::new([
+            "model",
+            "kind",
+            "fit s",
+            "accuracy %",
+            "precision % (weighted)",
+            "recall % (weighted)",
+            "F1 % (weighted)",
+            "file",
+        ]);
         for (t, p) in trained.iter().zip(&written) {
             table.row([
                 t.spec.name(),
