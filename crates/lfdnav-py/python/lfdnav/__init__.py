@@ -22,6 +22,8 @@ from ._lfdnav import (
     validation_maps,
 )
 from ._api import ACTION_NAMES, FEATURE_NAMES, OUTCOME_NAMES, ExpertPolicy, demos, evaluate, expert_policy, rollouts
+from ._families import ENV_IDS, family_maps, family_names, register_envs as _register_envs
+from ._minari import random_policy, to_minari
 from ._protocols import (
     DaggerResult,
     ReproduceResult,
@@ -54,6 +56,7 @@ __all__ = [
     "BaggingClassifier",
     "DaggerResult",
     "DecisionTreeClassifier",
+    "ENV_IDS",
     "ExpertPolicy",
     "GradientBoostingClassifier",
     "InvalidDataError",
@@ -76,19 +79,27 @@ __all__ = [
     "demos",
     "evaluate",
     "expert_policy",
+    "family_maps",
+    "family_names",
     "load_model",
     "parse_seeds",
+    "random_policy",
     "regimes",
     "reproduce",
     "summarize",
     "Summary",
     "rollouts",
     "robustness",
+    "to_minari",
     "training_maps",
     "unseen",
     "validation_maps",
     "VecNavEnv",
 ]
+
+# With gymnasium installed, `gymnasium.make("lfdnav/Validation-v0")` etc. work after `import lfdnav`
+# (only gymnasium's registry is imported here; the environments load on first make).
+_register_envs()
 
 
 def __getattr__(name: str):

@@ -50,6 +50,7 @@ except ImportError as e:  # pragma: no cover
 
 from . import _lfdnav
 from ._api import _env_settings
+from ._families import NAV_ID, check_family, family_maps, register_envs
 from ._maps import as_mapset
 
 #: Sonar range R of the default sensor model (cells).
@@ -75,19 +76,28 @@ def _action_index(action: Any) -> int:
 
 
 class NavEnv(gym.Env):
-    """A Gymnasium environment over the routes of a map set (default: the embedded validation set)."""
+    """A Gymnasium environment over the routes of a map set (default: the embedded validation set),
+    or of the map family ``family`` (``"validation"``, ``"train"``, ``"rooms"``, ``"maze"``: see
+    :func:`lfdnav.family_maps`; the ids ``lfdnav/Validation-v0``, ... make these)."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
     def __init__(self, maps: Any = None, routes: Any = None, max_steps: Optional[int] = None,
                  render_mode: Optional[str] = None, *, sonar_range: Optional[float] = None,
                  sonar_sigma: float = 0.0, slip: float = 0.0, features: str = "paper",
-                 detect_loops: bool = False) -> None:
+                 detect_loops: bool = False, family: Optional[str] = None) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', not {render_mode!r}")
         if max_steps is not None and int(max_steps) < 1:
             raise ValueError(f"max_steps must be at least 1, not {max_steps}")
-        self.mapset = as_mapset(maps, routes)
+        if family is not None:
+            if maps is not None or routes is not None:
+                raise ValueError("give either family or maps/routes, not both")
+            self.family: Optional[str] = check_family(family)
+            self.mapset = family_maps(self.family)
+        else:
+            self.family = None
+            self.mapset = as_mapset(maps, routes)
         self._sim = _lfdnav.NavSim(self.mapset, _env_settings(max_steps, sonar_range, sonar_sigma, slip,
                                                               features, detect_loops))
         self._seeded = False
@@ -146,7 +156,7 @@ class NavEnv(gym.Env):
         return None
 
 
-#: The id under which ``gymnasium.make`` finds the environment (after ``import lfdnav.env``).
-ENV_ID = "lfdnav/Nav-v0"
-if ENV_ID not in gym.registry:
-    gym.register(id=ENV_ID, entry_point="lfdnav.env:NavEnv", vector_entry_point="lfdnav.vec_env:VecNavEnv")
+#: The id under which ``gymnasium.make`` finds the environment (``import lfdnav`` registers it, and
+#: one id per map family: :data:`lfdnav.ENV_IDS`).
+ENV_ID = NAV_ID
+register_envs()

@@ -53,7 +53,7 @@ def _mode(mode: Any) -> AutoresetMode:
 
 class VecNavEnv(VectorEnv):
     """``num_envs`` environments over the routes of a map set (default: the embedded validation
-    set), with the settings of :class:`lfdnav.NavEnv`."""
+    set) or of the map family ``family``, with the settings of :class:`lfdnav.NavEnv`."""
 
     metadata = {"render_modes": [], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
@@ -61,7 +61,7 @@ class VecNavEnv(VectorEnv):
                  max_steps: Optional[int] = None, *, sonar_range: Optional[float] = None,
                  sonar_sigma: float = 0.0, slip: float = 0.0, features: str = "paper",
                  detect_loops: bool = False, seed: Optional[int] = None,
-                 autoreset_mode: Any = AutoresetMode.NEXT_STEP) -> None:
+                 autoreset_mode: Any = AutoresetMode.NEXT_STEP, family: Optional[str] = None) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)):
             raise TypeError(f"num_envs must be an integer, not {num_envs!r}")
         if num_envs < 1:
@@ -69,8 +69,9 @@ class VecNavEnv(VectorEnv):
         mode = _mode(autoreset_mode)
         # One NavEnv carries the checked settings and the single spaces (it is never stepped).
         single = NavEnv(maps, routes, max_steps, sonar_range=sonar_range, sonar_sigma=sonar_sigma,
-                        slip=slip, features=features, detect_loops=detect_loops)
+                        slip=slip, features=features, detect_loops=detect_loops, family=family)
         self.mapset = single.mapset
+        self.family = single.family
         self.max_steps = single.max_steps
         self.sonar_range, self.sonar_sigma, self.slip = single.sonar_range, single.sonar_sigma, single.slip
         self.features, self.detect_loops = single.features, single.detect_loops
