@@ -8,6 +8,7 @@ called.
 from __future__ import annotations
 
 import contextlib
+import gc
 import os
 import shutil
 import tempfile
@@ -89,43 +90,82 @@ def _policy(policy: Any, seed: int, env: Any):
     return policy, f"Python policy {type(policy).__name__}"
 
 
-def _episode_routes(mapset: Any, episodes: int) -> List[tuple]:
-    routes = mapset.routes
-    return [routes[k % len(routes)] for k in range(episodes)]
-
-
 def _mean_return(trajs: List[Dict[str, Any]]) -> float:
     return float(np.mean([float(np.sum(t["rews"])) for t in trajs]))
 
 
-def _buffers(trajs: List[Dict[str, Any]], seed: int, n_routes: int):
-    """Minari ``EpisodeBuffer`` s of the rollouts: episode ``k`` drove route ``k % n_routes`` with
-    noise and slip seeded ``derive_seed(seed, k)`` (recorded as the buffer's ``seed`` and
-    ``options={"route": ...}``, what ``NavEnv.reset`` takes to replay it)."""
-    from minari.data_collector import EpisodeBuffer
+def _buffer(EpisodeBuffer: Any, k: int, t: Dict[str, Any], episode_seed: int, route: int, codes: Dict[str, int]):
+    """The Minari ``EpisodeBuffer`` of rollout ``t``, the dataset's episode ``k``, which drove
+    ``route`` with noise and slip seeded ``episode_seed`` (recorded as the buffer's ``seed`` and
+    ``options={"route": route}``: what ``NavEnv.reset`` takes to replay it)."""
+    T = len(t["acts"])
+    terminations = np.zeros(T, dtype=bool)
+    truncations = np.zeros(T, dtype=bool)
+    if T:
+        terminations[-1] = bool(t["terminal"])
+        truncations[-1] = not bool(t["terminal"])
+    expert = np.full(T + 1, -1, dtype=np.int64)
+    expert[:T] = t["expert_acts"]
+    executed = np.full(T + 1, -1, dtype=np.int64)
+    executed[1:] = t["executed_acts"]
+    outcome = np.full(T + 1, -1, dtype=np.int64)
+    outcome[-1] = codes[t["outcome"]]
+    infos = {"expert_action": expert, "executed_action": executed,
+             "pose": np.asarray(t["poses"], dtype=np.int64), "outcome": outcome}
+    return EpisodeBuffer(id=k, seed=int(episode_seed), options={"route": int(route)}, observations=t["obs"],
+                         actions=np.asarray(t["acts"], dtype=np.int64),
+                         rewards=np.asarray(t["rews"], dtype=np.float64), terminations=terminations,
+                         truncations=truncations, infos=infos)
 
-    out = []
-    codes = {name: i for i, name in enumerate(OUTCOME_NAMES)}
-    for k, t in enumerate(trajs):
-        T = len(t["acts"])
-        terminations = np.zeros(T, dtype=bool)
-        truncations = np.zeros(T, dtype=bool)
-        if T:
-            terminations[-1] = bool(t["terminal"])
-            truncations[-1] = not bool(t["terminal"])
-        expert = np.full(T + 1, -1, dtype=np.int64)
-        expert[:T] = t["expert_acts"]
-        executed = np.full(T + 1, -1, dtype=np.int64)
-        executed[1:] = t["executed_acts"]
-        outcome = np.full(T + 1, -1, dtype=np.int64)
-        outcome[-1] = codes[t["outcome"]]
-        infos = {"expert_action": expert, "executed_action": executed,
-                 "pose": np.asarray(t["poses"], dtype=np.int64), "outcome": outcome}
-        out.append(EpisodeBuffer(id=k, seed=int(_lfdnav.derive_seed(seed, k)), options={"route": k % n_routes},
-                                 observations=t["obs"], actions=np.asarray(t["acts"], dtype=np.int64),
-                                 rewards=np.asarray(t["rews"], dtype=np.float64), terminations=terminations,
-                                 truncations=truncations, infos=infos))
-    return out
+
+def _round_policy(policy: Any, driver: Any, seed: int, r: int):
+    """The driver of round ``r``: ``random_policy(seed + r)`` for ``"random"``, else ``driver``."""
+    return random_policy(seed + r) if isinstance(policy, str) and policy == "random" else driver
+
+
+class _Rounds:
+    """The episodes of :func:`to_minari` as Minari buffers, one :func:`lfdnav.rollouts` call per
+    round of routes; the next round runs in a worker thread (in Rust, without the interpreter, for
+    the expert and lfdnav models) while Minari writes the current one. The first round is run
+    at construction, so a policy that fails does so before anything is written."""
+
+    def __init__(self, policy: Any, driver: Any, mapset: Any, episodes: int, seed: int, run: Dict[str, Any]):
+        from concurrent.futures import ThreadPoolExecutor
+
+        self.policy, self.driver, self.mapset, self.seed, self.run = policy, driver, mapset, seed, run
+        self.routes = mapset.routes
+        self.n_rounds = -(-episodes // len(self.routes))
+        self.last = episodes - (self.n_rounds - 1) * len(self.routes)
+        self._pool = ThreadPoolExecutor(1)
+        self._pending = [self._pool.submit(self._round, r) for r in range(min(2, self.n_rounds))]
+        self.first = self._pending[0].result()
+
+    def _round(self, r: int) -> List[Dict[str, Any]]:
+        ms = self.mapset
+        if r == self.n_rounds - 1 and self.last < len(self.routes):
+            ms = ms.with_route_list(self.routes[:self.last])
+        return rollouts(_round_policy(self.policy, self.driver, self.seed, r), ms, seed=self.seed + r, **self.run)
+
+    def __iter__(self):
+        from minari.data_collector import EpisodeBuffer
+
+        codes = {name: i for i, name in enumerate(OUTCOME_NAMES)}
+        k = 0
+        try:
+            for r in range(self.n_rounds):
+                trajs = self._pending.pop(0).result()
+                if r + 2 < self.n_rounds:
+                    self._pending.append(self._pool.submit(self._round, r + 2))
+                for i, t in enumerate(trajs):
+                    yield _buffer(EpisodeBuffer, k, t, _lfdnav.derive_seed(self.seed + r, i), i, codes)
+                    k += 1
+        finally:
+            self.close()
+
+    def close(self) -> None:
+        for f in self._pending:
+            f.cancel()
+        self._pool.shutdown(wait=True)
 
 
 @contextlib.contextmanager
@@ -165,14 +205,16 @@ def to_minari(dataset_id: str, policy: Any = "expert", maps: str = "validation",
       ``slip``, ``features``, ``detect_loops``, as for :class:`lfdnav.NavEnv`; only those
       differing from the defaults enter the spec's kwargs), so
       ``dataset.recover_environment()`` is ``gymnasium.make(id, **kwargs)``.
-    * ``episodes``: how many (default: one per route). Episode ``k`` drives route ``k mod R``
-      (``R`` the family's routes) with sonar noise and slip seeded
-      ``lfdnav._lfdnav.derive_seed(seed, k)``: the episodes are those of
-      ``lfdnav.rollouts(policy, family_maps(maps).with_route_list(routes cycled to N), seed=seed,
-      ...)`` and the first ``R`` are ``lfdnav.rollouts(policy, gymnasium.make(id), seed=seed)``.
-      Each episode records that ``seed`` and ``options={"route": k mod R}``:
-      ``env.reset(seed=ep.seed, options=ep.options)`` and its actions replay it. Without noise
-      and slip a deterministic policy repeats its episodes every ``R``.
+    * ``episodes``: how many (default: one per route). They come in rounds over the family's
+      ``R`` routes: round ``r`` (episodes ``r·R`` to ``r·R + R − 1``) is
+      ``lfdnav.rollouts(policy, gymnasium.make(id, **kwargs), seed=seed + r)`` — route ``i``
+      with sonar noise and slip seeded ``lfdnav._lfdnav.derive_seed(seed + r, i)`` —, and a last,
+      partial round of ``m`` episodes is that call on the first ``m`` routes. ``"random"`` uses
+      ``random_policy(seed + r)`` in round ``r``; another Python policy is one object across
+      rounds. Each episode records its noise seed and ``options={"route": i}``
+      (``dataset.storage.get_episode_metadata``): ``env.reset(seed=..., options=...)`` and its
+      actions replay it. Without noise and slip a deterministic policy repeats its episodes in
+      every round.
 
     Each episode holds ``observations`` ``(T + 1, n_features)`` float32 (columns
     ``metadata["feature_names"]``), ``actions`` ``(T,)``, ``rewards``, ``terminations`` (goal or
@@ -232,13 +274,16 @@ def to_minari(dataset_id: str, policy: Any = "expert", maps: str = "validation",
 
     run = {"max_steps": nav.max_steps, "sonar_range": nav.sonar_range, "sonar_sigma": nav.sonar_sigma,
            "slip": nav.slip, "features": nav.features, "detect_loops": nav.detect_loops}
-    trajs = rollouts(driver, mapset.with_route_list(_episode_routes(mapset, n)), seed=seed, **run)
-    if isinstance(policy, str) and policy == "expert" and n >= n_routes:
-        expert_score = _mean_return(trajs[:n_routes])
-    else:
-        expert_score = _mean_return(rollouts("expert", mapset, seed=seed, **run))
-    random_score = _mean_return(rollouts(random_policy(seed), mapset, seed=seed, **run))
-    buffers = _buffers(trajs, seed, n_routes)
+    rounds = _Rounds(policy, driver, mapset, n, seed, run)
+    try:
+        if isinstance(policy, str) and policy == "expert" and n >= n_routes:
+            expert_score = _mean_return(rounds.first)
+        else:
+            expert_score = _mean_return(rollouts("expert", mapset, seed=seed, **run))
+        random_score = _mean_return(rollouts(random_policy(seed), mapset, seed=seed, **run))
+    except BaseException:
+        rounds.close()
+        raise
 
     names = list(nav.feature_names)
     if description is None:
@@ -246,8 +291,9 @@ def to_minari(dataset_id: str, policy: Any = "expert", maps: str = "validation",
         description = (
             f"lfdnav {_lfdnav.__version__}: {n} episodes of the {policy_name} policy on the lfdnav "
             f"'{family}' map family ({env_id}, {n_routes} routes; settings: {setting_text}), rolled out in Rust "
-            f"by lfdnav.rollouts with seed {seed}. Episode k drives route k mod {n_routes} with sonar noise and "
-            f"slip seeded derive_seed({seed}, k) (its seed and options={{'route': ...}} replay it). "
+            f"by lfdnav.rollouts: round r (episodes r*{n_routes} + i) is lfdnav.rollouts(policy, env, seed={seed} + r), "
+            f"route i with sonar noise and slip seeded derive_seed({seed} + r, i) (each episode's seed and "
+            f"options={{'route': i}} replay it). "
             f"Observations: float32 ({len(names)},) = {', '.join(names)} (d1..d8 sonar ranges in cells, "
             f"gr goal direction sector, dg goal distance, dr distance travelled). Actions: Discrete(8) = "
             f"{', '.join(ACTION_NAMES)}. Rewards: +10 goal, -10 collision, else progress along the expert's "
@@ -257,14 +303,19 @@ def to_minari(dataset_id: str, policy: Any = "expert", maps: str = "validation",
             f"return, ref_min_score: a seeded uniform random policy's, one episode per route.")
     extra = {"lfdnav_version": _lfdnav.__version__, "feature_names": names, "action_names": list(ACTION_NAMES),
              "outcome_names": list(OUTCOME_NAMES), "family": family, "policy": policy_name, "seed": seed,
-             "episode_rule": "episode k: route k mod R, noise and slip seeded derive_seed(seed, k)"}
+             "episode_rule": "round r = lfdnav.rollouts(policy, env, seed=seed + r); episode r*R + i: route i, "
+                             "noise and slip seeded derive_seed(seed + r, i)"}
 
     root = get_dataset_path()  # creates Minari's datasets folder if needed
     tmp = tempfile.mkdtemp(prefix=".lfdnav-tmp-", dir=root)
+    gc_was_enabled = gc.isenabled()
     try:
+        # Minari iterates the buffers once (MinariStorage.update_episodes takes an iterable);
+        # the collector has nothing to find in these arrays, and pausing it saves ~10 %.
+        gc.disable()
         with _datasets_path(tmp):
             built = minari.create_dataset_from_buffers(
-                dataset_id, buffers, env=env, eval_env=env.spec, algorithm_name=algorithm_name or policy_name,
+                dataset_id, rounds, env=env, eval_env=env.spec, algorithm_name=algorithm_name or policy_name,
                 author=author, author_email=author_email, code_permalink=code_permalink,
                 ref_min_score=random_score, ref_max_score=expert_score, description=description,
                 data_format=data_format, requirements=[f"lfdnav=={_lfdnav.__version__}"])
@@ -279,6 +330,9 @@ def to_minari(dataset_id: str, policy: Any = "expert", maps: str = "validation",
             os.rename(target, old)
         os.rename(os.path.join(tmp, dataset_id), target)
     finally:
+        if gc_was_enabled:
+            gc.enable()
+        rounds.close()
         shutil.rmtree(tmp, ignore_errors=True)
         env.close()
     return minari.load_dataset(dataset_id)
