@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the lfdnav wheel (maturin, release), installs it with its `test` extra into a fresh
 # virtual environment in a temporary folder, and runs the pytest suite there against the
-# installed package. Also builds the `lfdnav` binary so the CLI-equality tests run.
+# installed package (with the `ray` and `minari` extras, so those suites run). Also builds the `lfdnav` binary so the CLI-equality tests run.
 # Exits non-zero on any failure. Called by `.ci/run`.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -26,7 +26,7 @@ echo "== building the lfdnav binary (for the CLI-equality tests)"
 
 echo "== installing $(basename "$wheel") into a fresh venv"
 "$python" -m venv "$tmp/venv"
-"$tmp/venv/bin/pip" install -q "${wheel}[test,ray]"
+"$tmp/venv/bin/pip" install -q "${wheel}[test,ray,minari]"
 
 echo "== pytest"
 cd "$tmp"
