@@ -5,6 +5,7 @@ use std::sync::Arc;
 
 use std::path::Path;
 
+use lfdnav::core::baseline::{Bug2Policy, ReplanPolicy};
 use lfdnav::core::episode::{EpisodeConfig, EpisodeResult, ExpertPolicy};
 use lfdnav::core::memory::FeatureSet;
 use lfdnav::core::Action;
@@ -13,6 +14,7 @@ use lfdnav::loaded::LoadedSet;
 use lfdnav::ml::Classifier;
 use lfdnav::model_needs::sonar_for;
 use lfdnav::policy::{classifier_policy, mapped_policy};
+use lfdnav::sim::lockstep::PerEpisode;
 use lfdnav::sim::{drive_lockstep, Batch, BatchPolicy, EachEpisode, Rollout};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -182,8 +184,9 @@ fn rollout_dict<'py>(py: Python<'py>, loaded: &LoadedSet, r: &Rollout) -> PyResu
 }
 
 /// Rollouts of `policy` on every route of `maps` (one episode each, episode `i` seeded
-/// `derive_seed(seed, i)`), driven in lock-step: `policy` is `"expert"`, a native model (run in
-/// Rust, off the interpreter) or a Python batch `predict`. Returns a list of dicts of arrays.
+/// `derive_seed(seed, i)`), driven in lock-step: `policy` is `"expert"`, `"replan"` or `"bug2"`
+/// (the sensor-only baselines, each episode with its own), a native model (run in Rust, off the
+/// interpreter) or a Python batch `predict`. Returns a list of dicts of arrays.
 #[pyfunction]
 #[pyo3(signature = (policy, maps, seed, settings, class_actions=None))]
 pub fn rollouts_native<'py>(
@@ -205,10 +208,15 @@ pub fn rollouts_native<'py>(
     let s = EnvSettings::new(py, maps, &settings)?;
     let config = EpisodeConfig { seed, ..s.config };
     let (loaded, features) = (s.loaded.clone(), s.features);
-    let rollouts = if policy.extract::<String>().is_ok_and(|p| p == "expert") {
-        let l = loaded.clone();
-        run_interruptible(py, move || {
-            drive_lockstep(&l.jobs(), &config, features, &mut EachEpisode(ExpertPolicy), true)
+    let name = policy.extract::<String>().ok();
+    let rollouts = if let Some(name) = name.as_deref().filter(|n| ["expert", "replan", "bug2"].contains(n)) {
+        let (l, name) = (loaded.clone(), name.to_string());
+        run_interruptible(py, move || match name.as_str() {
+            "expert" => drive_lockstep(&l.jobs(), &config, features, &mut EachEpisode(ExpertPolicy), true),
+            "replan" => {
+                drive_lockstep(&l.jobs(), &config, features, &mut PerEpisode::new(ReplanPolicy::new), true)
+            }
+            _ => drive_lockstep(&l.jobs(), &config, features, &mut PerEpisode::new(Bug2Policy::new), true),
         })?
         .map_err(lib_err)?
         .1

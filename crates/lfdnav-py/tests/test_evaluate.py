@@ -108,3 +108,15 @@ def test_lockstep_equals_an_episode_at_a_time_loop_in_python(small_rf, validatio
         loop.append((info["outcome"], info["steps"], info["path_length"]))
     lock = lfdnav.evaluate(PythonSide(small_rf), validation)
     assert [(o["outcome"], o["steps"], o["length"]) for o in lock["episodes"]] == loop
+
+
+def test_rollouts_of_the_sensor_only_baselines(validation):
+    """The replanner and Bug2 keep state per episode: each episode gets its own. The replanner
+    reaches all 80 validation goals, Bug2 the 60 its wall walks allow (docs/baselines.md)."""
+    replan = lfdnav.rollouts("replan", validation)
+    assert len(replan) == 80 and all(r["outcome"] == "success" for r in replan)
+    bug2 = lfdnav.rollouts("bug2", validation)
+    assert sum(r["outcome"] == "success" for r in bug2) == 60
+    assert all(r["outcome"] != "collision" for r in bug2 + replan)
+    with pytest.raises(ValueError, match="policy must be 'expert', 'replan', 'bug2'"):
+        lfdnav.rollouts("oracle", validation)

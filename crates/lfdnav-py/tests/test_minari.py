@@ -134,8 +134,7 @@ def test_overwrite(datasets):
 
 @pytest.mark.parametrize("kwargs, error, match", [
     ({"maps": "narrow"}, ValueError, "maps must be one of validation, train, rooms, maze"),
-    ({"policy": "replan"}, ValueError, "cannot be rolled out from Python"),
-    ({"policy": "teacher"}, ValueError, "policy must be 'expert', 'random'"),
+    ({"policy": "teacher"}, ValueError, "policy must be 'expert', 'replan', 'bug2', 'random'"),
     ({"policy": 3}, TypeError, "policy must be"),
     ({"episodes": 0}, ValueError, "episodes must be at least 1"),
     ({"episodes": 1.5}, TypeError, "episodes must be an integer"),
@@ -174,3 +173,12 @@ def test_minari_missing(datasets, monkeypatch):
     with pytest.raises(ImportError, match=r"lfdnav\[minari\]"):
         lfdnav.to_minari("lfdnav/x-v0", episodes=1)
     assert _files(datasets) == []
+
+
+def test_the_replanner_s_dataset_equals_its_rollouts(datasets):
+    ds = lfdnav.to_minari("lfdnav/validation/replan-v0", "replan", "validation", episodes=4, seed=0)
+    runs = lfdnav.rollouts("replan", lfdnav.validation_maps(), seed=0)[:4]
+    assert ds.storage.metadata["policy"].startswith("replan")
+    for ep, r in zip(ds.iterate_episodes(), runs):
+        np.testing.assert_array_equal(ep.actions, r["acts"])
+        np.testing.assert_array_equal(ep.observations, r["obs"])

@@ -135,7 +135,9 @@ def rollouts(policy: Any = "expert", env_or_maps: Any = None, routes: Any = None
              detect_loops: bool = True) -> List[Dict[str, Any]]:
     """One episode per route, recorded in the layout of ``imitation``'s ``Trajectory``.
 
-    ``policy``: ``"expert"`` (the A* expert), an lfdnav estimator (run in Rust), or any batch
+    ``policy``: ``"expert"`` (the A* expert), ``"replan"`` or ``"bug2"`` (the sensor-only
+    baselines: A* replanning on the map the sonars have shown, Bug2), an lfdnav estimator (run in
+    Rust), or any batch
     ``predict(X)`` / callable (driven in lock-step, one call per step on the running episodes).
     ``env_or_maps``: a :class:`lfdnav.NavEnv` or :class:`lfdnav.VecNavEnv` (its map set and
     settings are used, and the keyword settings here are ignored), or maps as for
@@ -160,9 +162,10 @@ def rollouts(policy: Any = "expert", env_or_maps: Any = None, routes: Any = None
         ms = as_mapset(env_or_maps, routes)
         settings = _env_settings(max_steps, sonar_range, sonar_sigma, slip, features, detect_loops)
     if isinstance(policy, str):
-        if policy != "expert":
-            raise ValueError(f"policy must be 'expert', an estimator or a predict callable, not {policy!r}")
-        driver, actions = "expert", None
+        if policy not in ("expert", "replan", "bug2"):
+            raise ValueError(f"policy must be 'expert', 'replan', 'bug2', an estimator or a predict callable, "
+                             f"not {policy!r}")
+        driver, actions = policy, None
     else:
         native, actions = _native_of(policy)
         driver = native if native is not None else _batch_predict(policy)

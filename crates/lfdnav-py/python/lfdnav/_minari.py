@@ -66,10 +66,11 @@ def _policy(policy: Any, seed: int, env: Any):
         if policy == "random":
             return random_policy(seed), f"random (uniform actions, numpy default_rng({seed}))"
         if policy == "replan":
-            raise ValueError("policy='replan' cannot be rolled out from Python: lfdnav.rollouts drives 'expert', "
-                             "a model or a callable, and the replanner is none of these (lfdnav.demos(..., "
-                             "teacher='replan') gives its labelled rows, not episodes)")
-        raise ValueError(f"policy must be 'expert', 'random', an lfdnav model or a predict callable, not {policy!r}")
+            return "replan", "replan (A* replanning on the map the sonars have shown, unknown cells free)"
+        if policy == "bug2":
+            return "bug2", "bug2 (Bug2 on the sonars)"
+        raise ValueError(f"policy must be 'expert', 'replan', 'bug2', 'random', an lfdnav model or a predict "
+                         f"callable, not {policy!r}")
     native, _ = _native_of(policy)
     n = env.observation_space.shape[0]
     if native is not None:
@@ -195,10 +196,10 @@ def to_minari(dataset_id: str, policy: Any = "expert", maps: str = "validation",
 
     * ``dataset_id``: Minari's ``(namespace/)name-v(version)``, e.g. ``"lfdnav/validation/expert-v0"``.
       An existing dataset is replaced only with ``overwrite=True``.
-    * ``policy``: ``"expert"`` (the A* expert), ``"random"`` (uniform random actions seeded ``seed``),
-      an lfdnav model (run in Rust; its feature count and recorded sonar range must be the
-      environment's), or any batch ``predict(X)`` / callable (driven in lock-step). ``"replan"`` is
-      refused: :func:`lfdnav.rollouts` cannot drive the replanner.
+    * ``policy``: ``"expert"`` (the A* expert), ``"replan"`` (A* replanning on the map the sonars
+      have shown) or ``"bug2"``, ``"random"`` (uniform random actions seeded ``seed``), an lfdnav
+      model (run in Rust; its feature count and recorded sonar range must be the environment's),
+      or any batch ``predict(X)`` / callable (driven in lock-step).
     * ``maps``: a family name (``"validation"``, ``"train"``, ``"rooms"``, ``"maze"``) or its id
       (``"lfdnav/Validation-v0"``, ...). The dataset's environment and ``eval_env`` are that id
       made with the settings given here (``max_steps``, ``sonar_range``, ``sonar_sigma``,

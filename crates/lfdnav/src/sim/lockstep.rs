@@ -43,6 +43,12 @@ impl Batch<'_> {
 pub trait BatchPolicy {
     /// Pushes one action per running episode of `batch` onto `out` (empty on entry), in order.
     fn act_batch(&mut self, batch: &Batch<'_>, out: &mut Vec<Action>) -> Result<()>;
+
+    /// Whether each episode's action depends only on its current observation or pose, so that
+    /// loop detection applies ([`Policy::is_deterministic`]; default `true`).
+    fn is_deterministic(&self) -> bool {
+        true
+    }
 }
 
 /// Any one-episode [`Policy`] (the expert, a native model's [`crate::policy::classifier_policy`])
@@ -54,6 +60,58 @@ impl<P: Policy> BatchPolicy for EachEpisode<P> {
     fn act_batch(&mut self, batch: &Batch<'_>, out: &mut Vec<Action>) -> Result<()> {
         out.extend(batch.contexts.iter().map(|c| self.0.act(c)));
         Ok(())
+    }
+
+    fn is_deterministic(&self) -> bool {
+        self.0.is_deterministic()
+    }
+}
+
+/// A policy of its own for every episode, made by `make` and reset on the episode's route when
+/// its first step is asked: for policies that keep per-episode state (the replanner's sensed
+/// map, Bug2's wall walk), which [`EachEpisode`] cannot serve.
+///
+/// ```
+/// use lfdnav::prelude::*;
+/// use lfdnav::core::baseline::ReplanPolicy;
+/// use lfdnav::evaluation::{run_baseline, Baseline};
+/// use lfdnav::sim::lockstep::{drive_lockstep, PerEpisode};
+/// let val = LoadedSet::shipped(ShippedSet::Validation, SonarConfig::default()).unwrap();
+/// let config = EpisodeConfig::default();
+/// let mut replan = PerEpisode::new(ReplanPolicy::new);
+/// let (results, _) = drive_lockstep(&val.jobs(), &config, FeatureSet::Paper, &mut replan, false).unwrap();
+/// let alone = run_baseline(&val, Baseline::Replan, &config).unwrap();
+/// assert!(results.iter().zip(&alone).all(|(a, b)| a.same_run(b)));
+/// ```
+pub struct PerEpisode<F, P> {
+    make: F,
+    policies: std::collections::HashMap<usize, P>,
+}
+
+impl<F: FnMut() -> P, P: Policy> PerEpisode<F, P> {
+    /// One policy per episode, each made by `make`.
+    pub fn new(make: F) -> Self {
+        PerEpisode { make, policies: std::collections::HashMap::new() }
+    }
+}
+
+impl<F: FnMut() -> P, P: Policy> BatchPolicy for PerEpisode<F, P> {
+    fn act_batch(&mut self, batch: &Batch<'_>, out: &mut Vec<Action>) -> Result<()> {
+        let make = &mut self.make;
+        for (c, &job) in batch.contexts.iter().zip(batch.jobs) {
+            let policy = self.policies.entry(job).or_insert_with(|| {
+                let mut p = make();
+                p.reset(c.route);
+                p
+            });
+            out.push(policy.act(c));
+        }
+        Ok(())
+    }
+
+    /// `false`: a policy with per-episode state depends on the episode's history.
+    fn is_deterministic(&self) -> bool {
+        false
     }
 }
 
@@ -123,12 +181,18 @@ pub fn drive_lockstep<B: BatchPolicy + ?Sized>(
     record: bool,
 ) -> Result<(Vec<EpisodeResult>, Option<Vec<Rollout>>)> {
     let n_features = features.len();
+    let deterministic = policy.is_deterministic();
     let mut running = jobs
         .iter()
         .enumerate()
         .map(|(i, job)| {
-            let episode =
-                Episode::new(job.world, &job.route, config, derive_seed(config.seed, i as u64), true)?;
+            let episode = Episode::new(
+                job.world,
+                &job.route,
+                config,
+                derive_seed(config.seed, i as u64),
+                deterministic,
+            )?;
             let rollout = record.then(|| Rollout {
                 job: i,
                 observations: Vec::new(),
