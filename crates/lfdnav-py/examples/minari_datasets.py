@@ -1,17 +1,18 @@
-"""Writes the reference Minari datasets: the A* expert's episodes on each lfdnav map family.
+"""Writes the reference Minari datasets: the A* expert's and the replanner's episodes on each
+lfdnav map family.
 
     pip install 'lfdnav[minari]'
     python crates/lfdnav-py/examples/minari_datasets.py [--families validation,train,rooms,maze]
         [--seed 0] [--episodes N] [--overwrite] [--author-email you@example.org]
 
-Dataset ids ``lfdnav/<family>/expert-v0`` in Minari's datasets folder (``$MINARI_DATASETS_PATH``,
+Dataset ids ``lfdnav/<family>/<policy>-v0`` (policies ``expert``, ``replan``) in Minari's
+datasets folder (``$MINARI_DATASETS_PATH``,
 else ``~/.minari/datasets``); one episode per route unless ``--episodes``; default sensors (no
 sonar noise, no slip). Prints one line per dataset: episodes, steps, size on disk, reference
 scores and the export time (the table in ``docs/minari.md``).
 
-The replanner (``teacher="replan"`` of ``lfdnav.demos``) has no dataset here: ``lfdnav.rollouts``
-drives the expert, a model or a Python callable, and the replanner is none of these, so its
-episodes (rewards, terminations) cannot be rolled out from Python.
+The replanner is the one ``lfdnav.rollouts("replan")`` drives: A* replanning on the map the
+sonars have shown, each episode with its own sensed map.
 """
 import argparse
 import time
@@ -24,6 +25,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--families", default=",".join(lfdnav.family_names()),
                     help="comma-separated families (default: %(default)s)")
+    ap.add_argument("--policies", default="expert,replan", help="comma-separated (default: %(default)s)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--episodes", type=int, default=None, help="episodes per dataset (default: one per route)")
     ap.add_argument("--overwrite", action="store_true", help="replace existing datasets")
@@ -34,17 +36,17 @@ def main() -> None:
     print("| dataset | eval env | episodes | steps | size (MB) | ref_min_score (random) | ref_max_score (expert) | export (s) |")
     print("|---|---|---:|---:|---:|---:|---:|---:|")
     for family in args.families.split(","):
-        t0 = time.perf_counter()
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)  # Minari's warnings about unset author fields
-            ds = lfdnav.to_minari(f"lfdnav/{family}/expert-v0", "expert", family, episodes=args.episodes,
-                                  seed=args.seed, overwrite=args.overwrite, author=args.author,
-                                  author_email=args.author_email, code_permalink=args.code_permalink)
-        wall = time.perf_counter() - t0
-        md = ds.storage.metadata
-        print(f"| {md['dataset_id']} | {lfdnav.ENV_IDS[family]} | {ds.total_episodes} | {ds.total_steps} | "
-              f"{md['dataset_size']} | {md['ref_min_score']:.3f} | {md['ref_max_score']:.3f} | {wall:.1f} |")
-    print("replanner: no dataset (lfdnav.rollouts cannot drive it; see the module docstring)")
+        for policy in args.policies.split(","):
+            t0 = time.perf_counter()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UserWarning)  # Minari's warnings about unset author fields
+                ds = lfdnav.to_minari(f"lfdnav/{family}/{policy}-v0", policy, family, episodes=args.episodes,
+                                      seed=args.seed, overwrite=args.overwrite, author=args.author,
+                                      author_email=args.author_email, code_permalink=args.code_permalink)
+            wall = time.perf_counter() - t0
+            md = ds.storage.metadata
+            print(f"| {md['dataset_id']} | {lfdnav.ENV_IDS[family]} | {ds.total_episodes} | {ds.total_steps} | "
+                  f"{md['dataset_size']} | {md['ref_min_score']:.3f} | {md['ref_max_score']:.3f} | {wall:.1f} |")
 
 
 if __name__ == "__main__":
