@@ -5,16 +5,14 @@ use std::sync::Arc;
 
 use std::path::Path;
 
-use lfdnav::core::baseline::{Bug2Policy, ReplanPolicy};
-use lfdnav::core::episode::{EpisodeConfig, EpisodeResult, ExpertPolicy};
+use lfdnav::core::episode::{EpisodeConfig, EpisodeResult};
 use lfdnav::core::memory::FeatureSet;
 use lfdnav::core::Action;
-use lfdnav::evaluation::{evaluation_record, model_identity, run_model_mapped};
+use lfdnav::evaluation::{baseline_lockstep, evaluation_record, model_identity, run_model_mapped, Baseline};
 use lfdnav::loaded::LoadedSet;
 use lfdnav::ml::Classifier;
 use lfdnav::model_needs::sonar_for;
 use lfdnav::policy::{classifier_policy, mapped_policy};
-use lfdnav::sim::lockstep::PerEpisode;
 use lfdnav::sim::{drive_lockstep, Batch, BatchPolicy, EachEpisode, Rollout};
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -208,18 +206,10 @@ pub fn rollouts_native<'py>(
     let s = EnvSettings::new(py, maps, &settings)?;
     let config = EpisodeConfig { seed, ..s.config };
     let (loaded, features) = (s.loaded.clone(), s.features);
-    let name = policy.extract::<String>().ok();
-    let rollouts = if let Some(name) = name.as_deref().filter(|n| ["expert", "replan", "bug2"].contains(n)) {
-        let (l, name) = (loaded.clone(), name.to_string());
-        run_interruptible(py, move || match name.as_str() {
-            "expert" => drive_lockstep(&l.jobs(), &config, features, &mut EachEpisode(ExpertPolicy), true),
-            "replan" => {
-                drive_lockstep(&l.jobs(), &config, features, &mut PerEpisode::new(ReplanPolicy::new), true)
-            }
-            _ => drive_lockstep(&l.jobs(), &config, features, &mut PerEpisode::new(Bug2Policy::new), true),
-        })?
-        .map_err(lib_err)?
-        .1
+    let baseline = policy.extract::<String>().ok().and_then(|n| n.parse::<Baseline>().ok());
+    let rollouts = if let Some(b) = baseline {
+        let l = loaded.clone();
+        run_interruptible(py, move || baseline_lockstep(&l, b, &config, features, true))?.map_err(lib_err)?.1
     } else if let Some(model) = native {
         let needs = model.policy_needs("the model")?;
         if needs.features != features {

@@ -17,6 +17,7 @@ use crate::policy::{
     argmax_policy, classifier_policy_on, features_by_width, mapped_policy, ActionSampling, SampledPolicy,
 };
 use crate::report::{EpisodeRecord, ModelRecord, OutcomeCounts, Scores};
+use crate::sim::lockstep::{drive_lockstep, EachEpisode, PerEpisode, Rollout};
 use crate::spec::ModelSpec;
 
 /// Runs `model` on every route of `set` in parallel (results in route order), on the feature
@@ -170,14 +171,7 @@ impl std::str::FromStr for Baseline {
 /// assert_eq!(results.summary().collisions, 0);
 /// ```
 pub fn run_baseline(set: &LoadedSet, b: Baseline, config: &EpisodeConfig) -> Result<Vec<EpisodeResult>> {
-    if b != Baseline::Expert {
-        if let Some(m) = set.set.maps().iter().find(|m| m.robot_radius > 0.0) {
-            return Err(Error::invalid(format!(
-                "the {b} baseline plans for a point robot; map {} was loaded for a robot radius of {} cells",
-                m.name, m.robot_radius
-            )));
-        }
-    }
+    check_point_robot(set, b)?;
     let jobs = set.jobs();
     Ok(match b {
         Baseline::Expert => evaluate(&jobs, |_| ExpertPolicy, config)?,
@@ -195,6 +189,43 @@ pub trait Episodes {
 impl Episodes for [EpisodeResult] {
     fn summary(&self) -> Summary {
         Summary::from_results(self)
+    }
+}
+
+/// The sensor-only baselines plan for the point robot the sonars measure: a set loaded for a
+/// robot radius is refused for them (the expert plans on the configuration space).
+fn check_point_robot(set: &LoadedSet, b: Baseline) -> Result<()> {
+    if b != Baseline::Expert {
+        if let Some(m) = set.set.maps().iter().find(|m| m.robot_radius > 0.0) {
+            return Err(Error::invalid(format!(
+                "the {b} baseline plans for a point robot; map {} was loaded for a robot radius of {} cells",
+                m.name, m.robot_radius
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// [`run_baseline`] driven in lock-step ([`drive_lockstep`]), observing `features`, with each
+/// episode's [`Rollout`] when `record`: the same episodes, as the rollouts Python and the
+/// vector tools take.
+pub fn baseline_lockstep(
+    set: &LoadedSet,
+    b: Baseline,
+    config: &EpisodeConfig,
+    features: FeatureSet,
+    record: bool,
+) -> Result<(Vec<EpisodeResult>, Option<Vec<Rollout>>)> {
+    check_point_robot(set, b)?;
+    let jobs = set.jobs();
+    match b {
+        Baseline::Expert => drive_lockstep(&jobs, config, features, &mut EachEpisode(ExpertPolicy), record),
+        Baseline::Bug2 => {
+            drive_lockstep(&jobs, config, features, &mut PerEpisode::new(Bug2Policy::new), record)
+        }
+        Baseline::Replan => {
+            drive_lockstep(&jobs, config, features, &mut PerEpisode::new(ReplanPolicy::new), record)
+        }
     }
 }
 

@@ -160,7 +160,7 @@ impl Journal {
         check_same_settings(&header.settings, settings, &file)?;
         let j = Journal { dir, settings: settings.clone() };
         let mut done: Vec<(u64, R)> = Vec::new();
-        let n = lines.len();
+        let mut whole = lines.len();
         for (i, l) in lines.iter().enumerate().skip(1) {
             match serde_json::from_str::<Line<R>>(l) {
                 Ok(line) if line.key == j.key(line.seed) => {
@@ -171,13 +171,16 @@ impl Journal {
                     return Err(bad(i + 1, format!("seed {}: its key is not these settings'", line.seed)))
                 }
                 // Only the last line can be torn by a kill; one before it means the file was edited.
-                Err(_) if i + 1 == n && tail.is_empty() => torn = true,
+                Err(_) if i + 1 == lines.len() && tail.is_empty() => {
+                    torn = true;
+                    whole = i;
+                }
                 Err(e) => return Err(bad(i + 1, format!("not a journal line: {e}"))),
             }
         }
         if torn {
-            // Cut the torn line away, so the next record starts a line of its own.
-            let keep: String = lines.iter().take(done.len() + 1).map(|l| format!("{l}\n")).collect();
+            // Keep the whole lines only, so the next record starts a line of its own.
+            let keep: String = lines[..whole].iter().map(|l| format!("{l}\n")).collect();
             crate::core::io::atomic::write_bytes(&file, keep.as_bytes())?;
         }
         Ok((j, done, torn))

@@ -21,7 +21,7 @@ use crate::core::narrow::{generate_narrow, NarrowConfig};
 use crate::core::shipped::{paper_style_set, ShippedConfig, MAX_SIZE, MIN_SIZE, PAPER_SIZE, SHIPPED_SEED};
 use crate::core::teacher::Teacher;
 use crate::core::{Category, SonarConfig};
-use crate::error::{bad_setting, Error, Result};
+use crate::error::{bad_setting, Context, Result};
 use crate::evaluation::{run_baseline, run_model_on, us_per_step, Baseline};
 use crate::loaded::LoadedSet;
 use crate::ml::persist::Model;
@@ -254,9 +254,8 @@ pub fn regimes(p: &RegimesProtocol, progress: &dyn Progress) -> Result<RegimesRe
                 progress.advance();
             }
             for l in &learned {
-                let results = run_model_on(set, &l.model, l.features, &config).map_err(|e| {
-                    Error::Context { context: format!("{} on {family}", l.name), source: Box::new(e) }
-                })?;
+                let results = run_model_on(set, &l.model, l.features, &config)
+                    .context_with(|| format!("{} on {family}", l.name))?;
                 rows.push(row(l.name.clone(), l.teacher, Some(l.features), &results));
                 progress.advance();
             }
