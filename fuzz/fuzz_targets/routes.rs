@@ -1,7 +1,7 @@
 //! Any bytes: the routes CSV parser returns records or an error, never panics; accepted records
 //! survive a write → read round trip.
 #![no_main]
-use lfdnav_core::routes::{encode_routes, parse_routes, RouteRecord};
+use lfdnav_core::routes_file::{encode_routes, parse_routes, RouteRecord};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

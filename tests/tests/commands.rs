@@ -196,7 +196,7 @@ fn reproduce_is_thread_count_independent() {
     let models = v["models"].as_array().unwrap();
     assert_eq!(models.len(), 26);
     assert_eq!(models.iter().filter(|m| m["kind"] == "base").count(), 4);
-    assert!(models.iter().any(|m| m["name"] == "RF-ADA-BAC-XGB" && m["kind"] == "hard"));
+    assert!(models.iter().any(|m| m["name"] == "RF-ADA-BAG-XGB" && m["kind"] == "hard"));
     // Beyond the paper: DAgger rows for the default `--dagger-models xgb,vote` (1 round after
     // BC here): XGB, then the best behaviour-cloning vote on the selection episodes.
     let dagger = v["dagger"].as_array().unwrap();

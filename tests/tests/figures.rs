@@ -104,9 +104,9 @@ fn reproduce_writes_every_figure_the_paper_columns_and_the_models() {
     assert_eq!(cell("RF", "base", "paper_fit_s"), "2.36");
     assert_eq!(cell("XGB", "base", "paper_accuracy"), "95.2");
     assert_eq!(cell("RF-XGB", "soft", "paper_precision"), "96");
-    assert_eq!(cell("ADA-BAC", "soft", "paper_precision"), "82");
+    assert_eq!(cell("ADA-BAG", "soft", "paper_precision"), "82");
     assert_eq!(cell("RF-XGB-ADA", "hard", "paper_precision"), "95.6");
-    assert_eq!(cell("ADA-BAC", "hard", "paper_precision"), "73.5");
+    assert_eq!(cell("ADA-BAG", "hard", "paper_precision"), "73.5");
     let given: usize = rows
         .iter()
         .map(|r| {

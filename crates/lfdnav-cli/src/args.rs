@@ -91,7 +91,7 @@ pub enum MapsCommand {
         seed: u64,
         /// Side of the maps in cells: paper-style sets at N×N, obstacle counts scaled by the area
         /// and route distances by the side (the shipped sets are 53; 16 to 4096).
-        #[arg(long, value_name = "N", default_value_t = lfdnav::core::shipped::PAPER_SIZE)]
+        #[arg(long, value_name = "N", default_value_t = lfdnav::core::paper_maps::PAPER_SIZE)]
         size: usize,
         /// Training maps per category (easy, medium, hard); the shipped set has 200. The first
         /// N maps of a category are the same for any N.

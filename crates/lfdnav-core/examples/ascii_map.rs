@@ -4,7 +4,7 @@
 use std::io::Write;
 
 use lfdnav_core::generate::{generate, Category, GeneratorConfig};
-use lfdnav_core::shipped::VALIDATION_ROUTES;
+use lfdnav_core::paper_maps::VALIDATION_ROUTES;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();

@@ -8,9 +8,9 @@
 //! 0-based, origin top-left; everything outside the map is an obstacle.
 //!
 //! Maps come from files ([`io`]: PNG, MovingAI `.map`, ROS `map_server` YAML; [`load_map`] picks by extension) or
-//! from the seeded [`generate`](mod@generate) module; [`routes`] files list start → goal queries;
+//! from the seeded [`generate`](mod@generate) module; routes files ([`routes_file`]) list start → goal queries ([`Route`]);
 //! a [`MapSet`] is maps plus validated routes, loaded from a folder such as the repository's
-//! `maps/` ([`shipped`] writes those). [`render`] draws a map with trajectories.
+//! `maps/` ([`paper_maps`] generates those). [`render`] draws a map with trajectories.
 //!
 //! A robot with a size: [`clearance`] (exact distance transform, configuration space),
 //! [`World::with_robot`], and [`robotmap`] (a map file prepared for a radius, with the start/goal
@@ -36,14 +36,14 @@ pub mod mapset;
 pub mod memory;
 pub mod narrow;
 pub mod observe;
+pub mod paper_maps;
 pub mod policy;
 pub mod render;
 pub mod resample;
 pub mod robot;
 pub mod robotmap;
 pub mod route;
-pub mod routes;
-pub mod shipped;
+pub mod routes_file;
 pub mod sonar;
 pub mod teacher;
 pub mod world;
@@ -67,12 +67,12 @@ pub use mapset::{MapRoute, MapSet, NamedMap};
 pub use memory::{FeatureSet, MemoryState, MemoryTracker};
 pub use narrow::{generate_narrow, narrow_cells, NarrowConfig};
 pub use observe::{GoalView, Observation, FEATURE_NAMES};
+pub use paper_maps::{write_shipped_maps, SHIPPED_SEED};
 pub use policy::FeaturePolicy;
 pub use render::{render_rgb, write_render_png, RenderOptions, RgbImage, Trajectory};
 pub use robot::{bearing, default_start_heading, step, Action, Heading, Pose, StepOutcome};
 pub use route::Route;
-pub use routes::{read_routes, write_routes, RouteRecord};
-pub use shipped::{write_shipped_maps, SHIPPED_SEED};
+pub use routes_file::{read_routes, write_routes, RouteRecord};
 pub use sonar::{CastMethod, RangeTable, SonarConfig};
 pub use teacher::Teacher;
 pub use world::{GoalInfo, World};

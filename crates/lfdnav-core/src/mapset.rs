@@ -15,7 +15,7 @@ use crate::frame::MapFrame;
 use crate::grid::OccupancyGrid;
 use crate::robotmap::{MapOptions, RobotMap};
 use crate::route::Route;
-use crate::routes::{read_routes_numbered, validate_route_in, RouteRecord};
+use crate::routes_file::{read_routes_numbered, validate_route_in, RouteRecord};
 
 /// A named map of a [`MapSet`].
 #[derive(Debug, Clone, PartialEq)]
@@ -55,7 +55,7 @@ impl MapSet {
     /// ```
     /// # let dir = tempfile::tempdir().unwrap();
     /// use lfdnav_core::{Cell, OccupancyGrid, Route, MapSet};
-    /// use lfdnav_core::routes::{write_routes, RouteRecord};
+    /// use lfdnav_core::routes_file::{write_routes, RouteRecord};
     /// lfdnav_core::io::png::write_png(dir.path().join("a.png"), &OccupancyGrid::new(10, 10)).unwrap();
     /// let r = Route::new(Cell::new(0, 0), Cell::new(9, 9));
     /// write_routes(dir.path().join("routes.csv"), &[RouteRecord::new("a.png", r), RouteRecord::new("a.png", r)]).unwrap();
@@ -153,7 +153,7 @@ impl MapSet {
     ///
     /// ```
     /// use lfdnav_core::{Cell, OccupancyGrid, Route, MapSet};
-    /// use lfdnav_core::routes::RouteRecord;
+    /// use lfdnav_core::routes_file::RouteRecord;
     /// let maps = vec![("open".to_string(), OccupancyGrid::new(8, 8))];
     /// let ok = MapSet::from_parts(maps.clone(), vec![RouteRecord::new("open", Route::new(Cell::new(0, 0), Cell::new(7, 7)))]);
     /// assert!(ok.is_ok());
@@ -193,7 +193,7 @@ impl MapSet {
     ///
     /// ```
     /// use lfdnav_core::{Cell, OccupancyGrid, Route, MapSet};
-    /// use lfdnav_core::routes::RouteRecord;
+    /// use lfdnav_core::routes_file::RouteRecord;
     /// let maps = vec![("open".to_string(), OccupancyGrid::new(9, 9))];
     /// let route = |x| vec![RouteRecord::new("open", Route::new(Cell::new(x, 4), Cell::new(6, 4)))];
     /// let set = MapSet::from_parts(maps.clone(), route(2)).unwrap().with_robot_radius(2.0).unwrap();
@@ -266,7 +266,7 @@ mod tests {
     use super::*;
     use crate::grid::Cell;
     use crate::io::png::write_png;
-    use crate::routes::write_routes;
+    use crate::routes_file::write_routes;
 
     #[test]
     fn maps_are_loaded_once_in_first_mention_order() {

@@ -16,7 +16,7 @@ use crate::grid::{Cell, OccupancyGrid};
 use std::path::{Path, PathBuf};
 
 use crate::io::ros::{read_ros_cells, write_ros_cells, CellState, RosCells};
-use crate::routes::{read_routes_numbered, RouteRecord};
+use crate::routes_file::{read_routes_numbered, RouteRecord};
 
 /// The whole number of fine cells per coarse cell side for a coarse cell of `size` (cells, or
 /// metres on a map with frame `frame`); errors unless it is a whole number ≥ 1.

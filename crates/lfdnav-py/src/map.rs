@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use lfdnav::core::generate::{generate, Category, GeneratorConfig};
-use lfdnav::core::shipped::VALIDATION_ROUTES;
+use lfdnav::core::paper_maps::VALIDATION_ROUTES;
 use lfdnav::core::{Cell, OccupancyGrid};
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};

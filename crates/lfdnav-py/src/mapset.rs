@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
 
 use lfdnav::core::robotmap::MapOptions;
-use lfdnav::core::routes::RouteRecord;
+use lfdnav::core::routes_file::RouteRecord;
 use lfdnav::core::{Length, MapSet, Route, SonarConfig, UnknownCells, World};
 use lfdnav::loaded::LoadedSet;
 use pyo3::exceptions::PyValueError;

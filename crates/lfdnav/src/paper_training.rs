@@ -34,9 +34,9 @@ pub const PAPER_TRAINING: [PaperTraining; 6] = [
     paper("RF", "base", Some(95.4), None, Some(2.36)),
     paper("XGB", "base", Some(95.2), None, None),
     paper("RF-XGB", "soft", None, Some(96.0), None),
-    paper("ADA-BAC", "soft", None, Some(82.0), None),
+    paper("ADA-BAG", "soft", None, Some(82.0), None),
     paper("RF-XGB-ADA", "hard", None, Some(95.6), None),
-    paper("ADA-BAC", "hard", None, Some(73.5), None),
+    paper("ADA-BAG", "hard", None, Some(73.5), None),
 ];
 
 /// The paper's accuracy %, precision % and fit seconds of a model, where it gives them.

@@ -228,24 +228,24 @@ pub struct DaggerRecord {
 pub const PAPER_TABLE2: [(&str, &str, f64, f64, f64); 4] = [
     ("XGB", "XGBoost", 75.0, 0.45, 60.16),
     ("ADA", "AdaBoost", 71.25, 0.89, 77.80),
-    ("BAC", "Bagging", 3.75, 1.54, 57.0),
+    ("BAG", "Bagging", 3.75, 1.54, 57.0),
     ("RF", "Random forest", 77.5, 0.27, 65.7),
 ];
 
-/// The paper's Table 3 (voting): our combination name, the paper's row label, then hard TR, TE,
-/// TP and soft TR, TE, TP.
-pub const PAPER_TABLE3: [(&str, &str, [f64; 6]); 11] = [
-    ("RF-ADA", "RF-ADA", [82.50, 1.76, 81.34, 83.75, 1.52, 68.77]),
-    ("RF-BAC", "RF-BAC", [8.75, 1.72, 58.85, 40.0, 2.44, 59.96]),
-    ("RF-XGB", "RF-XGB", [87.50, 1.82, 71.98, 85.0, 1.7, 66.7]),
-    ("XGB-ADA", "XGB-ADA", [78.75, 2.19, 74.52, 75.0, 1.8, 60.16]),
-    ("XGB-BAC", "XGB-BAC", [6.25, 2.42, 58.2, 62.5, 3.04, 58.84]),
-    ("ADA-BAC", "ADA-BAC", [8.75, 3.02, 61.0, 40.0, 2.6, 65.11]),
-    ("RF-ADA-BAC", "RF-BAC-ADA", [38.75, 3.18, 65.19, 51.25, 3.00, 60.04]),
-    ("RF-XGB-ADA", "RF-XGB-ADA", [85.0, 3.05, 64.45, 82.5, 3.18, 67.69]),
-    ("RF-XGB-BAC", "RF-XGB-BAC", [63.75, 4.08, 59.96, 78.75, 4.07, 57.88]),
-    ("XGB-ADA-BAC", "XGB-BAC-ADA", [37.5, 4.21, 60.1, 62.5, 4.28, 58.7]),
-    ("RF-ADA-BAC-XGB", "RF-XGB-BAC-ADA", [87.5, 5.98, 66.02, 81.25, 5.37, 58.84]),
+/// The paper's Table 3 (voting): the combination's name (lfdnav's, [`crate::spec::PAPER_COMBINATIONS`];
+/// `docs/paper.md` gives the paper's own labels), then hard TR, TE, TP and soft TR, TE, TP.
+pub const PAPER_TABLE3: [(&str, [f64; 6]); 11] = [
+    ("RF-ADA", [82.50, 1.76, 81.34, 83.75, 1.52, 68.77]),
+    ("RF-BAG", [8.75, 1.72, 58.85, 40.0, 2.44, 59.96]),
+    ("RF-XGB", [87.50, 1.82, 71.98, 85.0, 1.7, 66.7]),
+    ("XGB-ADA", [78.75, 2.19, 74.52, 75.0, 1.8, 60.16]),
+    ("XGB-BAG", [6.25, 2.42, 58.2, 62.5, 3.04, 58.84]),
+    ("ADA-BAG", [8.75, 3.02, 61.0, 40.0, 2.6, 65.11]),
+    ("RF-ADA-BAG", [38.75, 3.18, 65.19, 51.25, 3.00, 60.04]),
+    ("RF-XGB-ADA", [85.0, 3.05, 64.45, 82.5, 3.18, 67.69]),
+    ("RF-XGB-BAG", [63.75, 4.08, 59.96, 78.75, 4.07, 57.88]),
+    ("XGB-ADA-BAG", [37.5, 4.21, 60.1, 62.5, 4.28, 58.7]),
+    ("RF-ADA-BAG-XGB", [87.5, 5.98, 66.02, 81.25, 5.37, 58.84]),
 ];
 
 fn opt(v: Option<f64>, digits: usize) -> String {
@@ -348,8 +348,8 @@ pub fn table3_csv_with(cell: &dyn Fn(&str, &str, Metric) -> String) -> String {
         "combination,hard TR,hard TR (paper),hard TE,hard TE (paper),hard TP,hard TP (paper),\
 soft TR,soft TR (paper),soft TE,soft TE (paper),soft TP,soft TP (paper)\n",
     );
-    for (name, label, paper) in PAPER_TABLE3 {
-        s.push_str(label);
+    for (name, paper) in PAPER_TABLE3 {
+        s.push_str(name);
         for (k, kind) in ["hard", "soft"].iter().enumerate() {
             for (i, metric) in [Metric::Tr, Metric::Te, Metric::Tp].into_iter().enumerate() {
                 s.push_str(&format!(",{},{}", cell(name, kind, metric), paper[k * 3 + i]));
@@ -364,8 +364,8 @@ soft TR,soft TR (paper),soft TE,soft TE (paper),soft TP,soft TP (paper)\n",
 pub fn paper_tr(name: &str, kind: &str) -> Option<f64> {
     match kind {
         "base" => PAPER_TABLE2.iter().find(|r| r.0 == name).map(|r| r.2),
-        "hard" => PAPER_TABLE3.iter().find(|r| r.0 == name).map(|r| r.2[0]),
-        "soft" => PAPER_TABLE3.iter().find(|r| r.0 == name).map(|r| r.2[3]),
+        "hard" => PAPER_TABLE3.iter().find(|r| r.0 == name).map(|r| r.1[0]),
+        "soft" => PAPER_TABLE3.iter().find(|r| r.0 == name).map(|r| r.1[3]),
         _ => None,
     }
 }
@@ -407,7 +407,7 @@ mod tests {
         let rf_xgb = t3.lines().find(|l| l.starts_with("RF-XGB,")).unwrap();
         assert!(rf_xgb.starts_with("RF-XGB,50.00,87.5,0.0100,1.82,70.00,71.98,,85,"), "{rf_xgb}");
         assert_eq!(t3.lines().count(), 12);
-        assert_eq!(paper_tr("RF-ADA-BAC-XGB", "hard"), Some(87.5));
+        assert_eq!(paper_tr("RF-ADA-BAG-XGB", "hard"), Some(87.5));
     }
 
     #[test]

@@ -127,7 +127,7 @@ pub fn results_md(s: &SeedsSummary, command: &str) -> String {
         "| combination | hard TR % | paper | soft TR % | paper | hard TP | paper | soft TP | paper |"
     );
     let _ = writeln!(o, "|---|---|---|---|---|---|---|---|---|");
-    for (name, label, p) in PAPER_TABLE3 {
+    for (name, p) in PAPER_TABLE3 {
         let cell = |kind: &str, tp: bool| {
             find(name, kind)
                 .map(|m| {
@@ -142,7 +142,7 @@ pub fn results_md(s: &SeedsSummary, command: &str) -> String {
         };
         let _ = writeln!(
             o,
-            "| {label} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {name} | {} | {} | {} | {} | {} | {} | {} | {} |",
             cell("hard", false),
             p[0],
             cell("soft", false),

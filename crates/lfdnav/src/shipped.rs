@@ -1,7 +1,7 @@
 //! The map sets shipped with lfdnav (`maps/train`, `maps/validation` at the workspace root),
 //! compiled into the crate by `build.rs`, so an installed command or wheel needs no files.
 
-use crate::core::routes::parse_routes;
+use crate::core::routes_file::parse_routes;
 use crate::core::MapSet;
 use crate::error::Result;
 

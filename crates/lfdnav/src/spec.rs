@@ -20,7 +20,7 @@ pub enum Base {
 }
 
 impl Base {
-    /// All four, in the paper's Table 2 order of names RF, XGB, ADA, BAC.
+    /// All four, in the paper's Table 2 order of names RF, XGB, ADA, BAG.
     pub const ALL: [Base; 4] = [Base::Rf, Base::Xgb, Base::Ada, Base::Bag];
 
     /// The spec token (`rf`, `xgb`, `ada`, `bag`).
@@ -33,13 +33,13 @@ impl Base {
         }
     }
 
-    /// The paper's name (`RF`, `XGB`, `ADA`, `BAC`).
+    /// The paper's name (`RF`, `XGB`, `ADA`, `BAG`).
     pub fn paper_name(self) -> &'static str {
         match self {
             Base::Rf => "RF",
             Base::Xgb => "XGB",
             Base::Ada => "ADA",
-            Base::Bag => "BAC",
+            Base::Bag => "BAG",
         }
     }
 
@@ -48,7 +48,8 @@ impl Base {
             "rf" => Base::Rf,
             "xgb" => Base::Xgb,
             "ada" => Base::Ada,
-            "bag" | "bac" => Base::Bag,
+            "bag" => Base::Bag,
+            "bac" => invalid!("unknown learner `bac`: the paper's BAC (bagging) is `bag` here"),
             other => invalid!("unknown learner `{other}` (expected rf, xgb, ada or bag)"),
         })
     }
@@ -91,15 +92,15 @@ pub enum ModelSpec {
 pub const PAPER_COMBINATIONS: [(&str, &[Base]); 11] = [
     ("RF-XGB", &[Base::Rf, Base::Xgb]),
     ("RF-ADA", &[Base::Rf, Base::Ada]),
-    ("RF-BAC", &[Base::Rf, Base::Bag]),
+    ("RF-BAG", &[Base::Rf, Base::Bag]),
     ("XGB-ADA", &[Base::Xgb, Base::Ada]),
-    ("XGB-BAC", &[Base::Xgb, Base::Bag]),
-    ("ADA-BAC", &[Base::Ada, Base::Bag]),
+    ("XGB-BAG", &[Base::Xgb, Base::Bag]),
+    ("ADA-BAG", &[Base::Ada, Base::Bag]),
     ("RF-XGB-ADA", &[Base::Rf, Base::Xgb, Base::Ada]),
-    ("RF-XGB-BAC", &[Base::Rf, Base::Xgb, Base::Bag]),
-    ("RF-ADA-BAC", &[Base::Rf, Base::Ada, Base::Bag]),
-    ("XGB-ADA-BAC", &[Base::Xgb, Base::Ada, Base::Bag]),
-    ("RF-ADA-BAC-XGB", &[Base::Rf, Base::Ada, Base::Bag, Base::Xgb]),
+    ("RF-XGB-BAG", &[Base::Rf, Base::Xgb, Base::Bag]),
+    ("RF-ADA-BAG", &[Base::Rf, Base::Ada, Base::Bag]),
+    ("XGB-ADA-BAG", &[Base::Xgb, Base::Ada, Base::Bag]),
+    ("RF-ADA-BAG-XGB", &[Base::Rf, Base::Ada, Base::Bag, Base::Xgb]),
 ];
 
 impl ModelSpec {
@@ -269,7 +270,7 @@ mod tests {
     fn parses_specs() {
         assert_eq!(ModelSpec::parse("rf").unwrap(), ModelSpec::Base(Base::Rf));
         let v = ModelSpec::parse("soft:rf+xgb+ada+bag").unwrap();
-        assert_eq!(v.name(), "RF-ADA-BAC-XGB");
+        assert_eq!(v.name(), "RF-ADA-BAG-XGB");
         assert_eq!(v.kind(), "soft");
         assert_eq!(ModelSpec::parse("hard:xgb+rf").unwrap().name(), "RF-XGB");
         for bad in ["", "svm", "hard:rf", "hard:rf+rf", "avg:rf+xgb", "hard:rf+svm"] {

@@ -11,7 +11,7 @@ use lfdnav::core::demos::parse_demos_csv;
 use lfdnav::core::io::movingai::{parse_map, parse_scen};
 use lfdnav::core::io::png::parse_png;
 use lfdnav::core::io::ros::{parse_ros_image, parse_ros_yaml, RosMapInfo};
-use lfdnav::core::routes::parse_routes;
+use lfdnav::core::routes_file::parse_routes;
 use lfdnav::ml::XgbClassifier;
 use lfdnav::model_file::parse_model;
 use proptest::prelude::*;

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 use anyhow::{Context, Result};
 use lfdnav::core::render::{write_render_png, RenderOptions};
 use lfdnav::core::robotmap::RobotMap;
-use lfdnav::core::routes::{read_routes, read_routes_numbered};
+use lfdnav::core::routes_file::{read_routes, read_routes_numbered};
 
 use crate::args::MapsCommand;
 use crate::config::map_options;
@@ -17,14 +17,14 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
         MapsCommand::Generate { out, seed, size, train_maps, train_routes, json } => {
             anyhow::ensure!(train_maps >= 1, "--train-maps must be at least 1");
             anyhow::ensure!(train_routes >= 1, "--train-routes must be at least 1");
-            let sized = lfdnav::core::shipped::ShippedConfig::sized(size)
+            let sized = lfdnav::core::paper_maps::ShippedConfig::sized(size)
                 .with_context(|| format!("--size {size}"))?;
-            let config = lfdnav::core::shipped::ShippedConfig {
+            let config = lfdnav::core::paper_maps::ShippedConfig {
                 train_maps_per_category: train_maps,
                 routes_per_train_map: train_routes,
                 ..sized
             };
-            let files = lfdnav::core::shipped::write_shipped_maps_with(&out, seed, &config)
+            let files = lfdnav::core::paper_maps::write_shipped_maps_with(&out, seed, &config)
                 .with_context(|| format!("cannot generate maps into {}", out.display()))?;
             if json {
                 let count = |folder: &str, ext: &str| {
@@ -75,7 +75,7 @@ pub fn run(cmd: MapsCommand) -> Result<ExitCode> {
                     r.factor,
                     &coarse_name,
                 )?;
-                lfdnav::core::routes::write_routes(routes_out, &records)?;
+                lfdnav::core::routes_file::write_routes(routes_out, &records)?;
                 n_routes = Some(records.len());
             }
             let c = &r.coarse;

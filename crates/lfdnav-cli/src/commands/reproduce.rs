@@ -383,11 +383,11 @@ fn print_run(a: &ReproduceArgs, run: &mut ReproduceRun) -> Result<ExitCode> {
     out!("{}", t2.render());
     outln!("\nTable 3 (voting): ours | paper");
     let mut t3 = Table::new(["combination", "hard TR", "paper", "soft TR", "paper", "hard TP", "soft TP"]);
-    for (name, label, p) in PAPER_TABLE3 {
+    for (name, p) in PAPER_TABLE3 {
         let find = |k: &str| records.iter().find(|r| r.kind == k && r.name == name);
         let (h, s) = (find("hard"), find("soft"));
         t3.row([
-            label.to_string(),
+            name.to_string(),
             h.map(|r| fmt_f(r.tr, 2)).unwrap_or_default(),
             format!("{}", p[0]),
             s.map(|r| fmt_f(r.tr, 2)).unwrap_or_default(),

@@ -62,15 +62,16 @@ impl Order {
             trained.iter().position(|t| t.spec.name() == name && t.spec.kind() == kind)
         };
         let mut used = vec![false; trained.len()];
-        let mut take = |rows: Vec<(&str, &str)>, kind: &str| -> Vec<(usize, String)> {
-            rows.into_iter()
-                .filter_map(|(name, label)| find(name, kind).map(|i| (i, label.to_string())))
+        let mut take = |names: Vec<&str>, kind: &str| -> Vec<(usize, String)> {
+            names
+                .into_iter()
+                .filter_map(|name| find(name, kind).map(|i| (i, name.to_string())))
                 .inspect(|(i, _)| used[*i] = true)
                 .collect()
         };
-        let mut base = take(PAPER_TABLE2.iter().map(|r| (r.0, r.0)).collect(), "base");
-        let mut hard = take(PAPER_TABLE3.iter().map(|r| (r.0, r.1)).collect(), "hard");
-        let mut soft = take(PAPER_TABLE3.iter().map(|r| (r.0, r.1)).collect(), "soft");
+        let mut base = take(PAPER_TABLE2.iter().map(|r| r.0).collect(), "base");
+        let mut hard = take(PAPER_TABLE3.iter().map(|r| r.0).collect(), "hard");
+        let mut soft = take(PAPER_TABLE3.iter().map(|r| r.0).collect(), "soft");
         for (i, t) in trained.iter().enumerate().filter(|(i, _)| !used[*i]) {
             let entry = (i, t.spec.name());
             match t.spec.kind() {
@@ -580,8 +581,8 @@ mod tests {
         let t = trained();
         let order = Order::of(&t);
         let labels = |v: &[(usize, String)]| v.iter().map(|(_, l)| l.clone()).collect::<Vec<_>>();
-        assert_eq!(labels(&order.base), ["XGB", "ADA", "BAC", "RF"]);
-        let table3: Vec<String> = PAPER_TABLE3.iter().map(|r| r.1.to_string()).collect();
+        assert_eq!(labels(&order.base), ["XGB", "ADA", "BAG", "RF"]);
+        let table3: Vec<String> = PAPER_TABLE3.iter().map(|r| r.0.to_string()).collect();
         assert_eq!(labels(&order.hard), table3);
         assert_eq!(labels(&order.soft), table3);
         assert!(order.hard.iter().all(|(i, _)| t[*i].spec.kind() == "hard"));
@@ -596,7 +597,7 @@ mod tests {
             |name: &str, kind: &str| rows.iter().find(|r| r[0] == name && r[1] == kind).unwrap().clone();
         assert_eq!(&row("RF", "base")[10..], ["95.4", "", "2.36"]);
         assert_eq!(&row("RF-XGB-ADA", "hard")[10..], ["", "95.6", ""]);
-        assert_eq!(&row("RF-BAC", "soft")[10..], ["", "", ""]);
+        assert_eq!(&row("RF-BAG", "soft")[10..], ["", "", ""]);
         // Macro precision and recall are what their columns say.
         let rf = t.iter().find(|t| t.spec.name() == "RF").unwrap();
         assert_eq!(row("RF", "base")[4], format!("{:.4}", rf.metrics.macro_precision));

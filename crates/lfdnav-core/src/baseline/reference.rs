@@ -14,9 +14,9 @@ use crate::episode::{
 use crate::expert::{AStar, StepGraph};
 use crate::generate::{generate, Category, GeneratorConfig};
 use crate::grid::{Cell, OccupancyGrid};
+use crate::paper_maps::{random_route, validation_set, ShippedConfig, SHIPPED_SEED};
 use crate::robot::{Action, Heading};
 use crate::route::Route;
-use crate::shipped::{random_route, validation_set, ShippedConfig, SHIPPED_SEED};
 use crate::sonar::{ray_cells, ray_extent, SonarConfig};
 use crate::world::World;
 

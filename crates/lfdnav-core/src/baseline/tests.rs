@@ -10,9 +10,9 @@ use super::*;
 use crate::episode::{derive_seed, evaluate, Episode, EpisodeConfig, EpisodeJob, Outcome, Policy, StepLimit};
 use crate::generate::{generate, Category, GeneratorConfig};
 use crate::grid::{step_footprint, Cell, OccupancyGrid};
+use crate::paper_maps::{random_route, validation_set, ShippedConfig, SHIPPED_SEED};
 use crate::robot::{Heading, Pose};
 use crate::route::Route;
-use crate::shipped::{random_route, validation_set, ShippedConfig, SHIPPED_SEED};
 use crate::sonar::SonarConfig;
 use crate::world::World;
 

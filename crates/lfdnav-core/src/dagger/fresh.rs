@@ -22,8 +22,8 @@ use rayon::prelude::*;
 use crate::episode::derive_seed;
 use crate::error::{Error, Result};
 use crate::narrow::{generate_narrow, NarrowConfig};
+use crate::paper_maps::{derive_seed as shipped_seed, random_route, train_set, ShippedConfig};
 use crate::route::Route;
-use crate::shipped::{derive_seed as shipped_seed, random_route, train_set, ShippedConfig};
 use crate::sonar::SonarConfig;
 use crate::world::World;
 

@@ -11,9 +11,7 @@ pub mod voting;
 pub use adaboost::{AdaBoostClassifier, AdaBoostParams, AdaBoostValidParams};
 pub use bagging::{BaggingClassifier, BaggingParams, BaggingValidParams};
 pub use forest::{RandomForestClassifier, RandomForestParams, RandomForestValidParams};
-pub use voting::{
-    finish_vote, paper_combinations, BaseLearner, Combination, Vote, VotingClassifier, VotingMode,
-};
+pub use voting::{finish_vote, Vote, VotingClassifier, VotingMode};
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

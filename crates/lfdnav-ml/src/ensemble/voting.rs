@@ -1,4 +1,4 @@
-//! Voting over fitted classifiers, and the paper's 11 combinations of {RF, XGB, ADA, BAC}.
+//! Voting over fitted classifiers. (The paper's learners and its 11 combinations are named in the facade, `lfdnav::spec`.)
 //!
 //! - **Hard**: every member votes for its predicted class (with its weight); the class with the
 //!   most votes wins, ties going to the lowest class index (scikit-learn's `argmax(bincount)`).
@@ -193,80 +193,6 @@ impl<C: Classifier> Classifier for VotingClassifier<C> {
     }
 }
 
-/// One of the paper's four base models.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-pub enum BaseLearner {
-    /// Random forest.
-    Rf,
-    /// Gradient boosting (XGBoost in the paper).
-    Xgb,
-    /// AdaBoost.
-    Ada,
-    /// Bagging classifier.
-    Bac,
-}
-
-impl BaseLearner {
-    /// The paper's abbreviation: `RF`, `XGB`, `ADA`, `BAC`.
-    pub fn name(self) -> &'static str {
-        match self {
-            BaseLearner::Rf => "RF",
-            BaseLearner::Xgb => "XGB",
-            BaseLearner::Ada => "ADA",
-            BaseLearner::Bac => "BAC",
-        }
-    }
-}
-
-/// A named combination of base models for a voting ensemble.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Combination {
-    /// The paper's name, e.g. `RF-XGB-ADA`.
-    pub name: &'static str,
-    /// The members, in the order of the name.
-    pub members: &'static [BaseLearner],
-}
-
-impl Combination {
-    /// A voting ensemble of this combination, with `member` giving the fitted model of each base
-    /// learner.
-    pub fn build<C: Classifier>(
-        &self,
-        mode: VotingMode,
-        mut member: impl FnMut(BaseLearner) -> C,
-    ) -> Result<VotingClassifier<C>> {
-        VotingClassifier::new(self.members.iter().map(|&b| member(b)).collect(), mode, None)
-    }
-}
-
-use BaseLearner::{Ada, Bac, Rf, Xgb};
-
-const COMBINATIONS: [Combination; 11] = [
-    Combination { name: "RF-XGB", members: &[Rf, Xgb] },
-    Combination { name: "RF-ADA", members: &[Rf, Ada] },
-    Combination { name: "RF-BAC", members: &[Rf, Bac] },
-    Combination { name: "XGB-ADA", members: &[Xgb, Ada] },
-    Combination { name: "XGB-BAC", members: &[Xgb, Bac] },
-    Combination { name: "ADA-BAC", members: &[Ada, Bac] },
-    Combination { name: "RF-XGB-ADA", members: &[Rf, Xgb, Ada] },
-    Combination { name: "RF-XGB-BAC", members: &[Rf, Xgb, Bac] },
-    Combination { name: "RF-ADA-BAC", members: &[Rf, Ada, Bac] },
-    Combination { name: "XGB-ADA-BAC", members: &[Xgb, Ada, Bac] },
-    Combination { name: "RF-ADA-BAC-XGB", members: &[Rf, Ada, Bac, Xgb] },
-];
-
-/// The paper's 11 combinations of 2, 3 and 4 of {RF, XGB, ADA, BAC}, with its names.
-///
-/// ```
-/// let c = lfdnav_ml::ensemble::paper_combinations();
-/// assert_eq!(c.len(), 11);
-/// assert_eq!(c[0].name, "RF-XGB");
-/// assert_eq!(c[10].name, "RF-ADA-BAC-XGB");
-/// ```
-pub fn paper_combinations() -> &'static [Combination] {
-    &COMBINATIONS
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -336,33 +262,6 @@ mod tests {
         assert!(
             VotingClassifier::new(vec![boxed(&[1.0, 0.0])], VotingMode::Soft, Some(vec![1.0, 1.0])).is_err()
         );
-    }
-
-    #[test]
-    fn combinations_are_the_papers() {
-        let names: Vec<&str> = paper_combinations().iter().map(|c| c.name).collect();
-        assert_eq!(
-            names,
-            [
-                "RF-XGB",
-                "RF-ADA",
-                "RF-BAC",
-                "XGB-ADA",
-                "XGB-BAC",
-                "ADA-BAC",
-                "RF-XGB-ADA",
-                "RF-XGB-BAC",
-                "RF-ADA-BAC",
-                "XGB-ADA-BAC",
-                "RF-ADA-BAC-XGB"
-            ]
-        );
-        for c in paper_combinations() {
-            let joined: Vec<&str> = c.members.iter().map(|m| m.name()).collect();
-            assert_eq!(joined.join("-"), c.name);
-        }
-        let v = paper_combinations()[6].build(VotingMode::Soft, |b| boxed(&[b as u8 as f32, 1.0])).unwrap();
-        assert_eq!(v.members().len(), 3);
     }
 }
 

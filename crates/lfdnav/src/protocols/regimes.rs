@@ -6,7 +6,7 @@
 //!
 //! The families at the paper's size are the shipped validation set and the generated rooms,
 //! mazes and narrow maps and the MovingAI maps of [`super::unseen`]; each size `N` of `sizes`
-//! adds paper-style maps at `N`×`N` ([`crate::core::shipped::ShippedConfig::sized`]: obstacle
+//! adds paper-style maps at `N`×`N` ([`crate::core::paper_maps::ShippedConfig::sized`]: obstacle
 //! counts scaled by the area, the paper's two routes per map). Every family runs at every σ of
 //! `sigmas`; the episodes of one row all share the run's seed, so each policy meets the same
 //! noise on the same routes.
@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 use crate::core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Summary};
 use crate::core::memory::FeatureSet;
 use crate::core::narrow::{generate_narrow, NarrowConfig};
-use crate::core::shipped::{paper_style_set, ShippedConfig, MAX_SIZE, MIN_SIZE, PAPER_SIZE, SHIPPED_SEED};
+use crate::core::paper_maps::{paper_style_set, ShippedConfig, MAX_SIZE, MIN_SIZE, PAPER_SIZE, SHIPPED_SEED};
 use crate::core::teacher::Teacher;
 use crate::core::{Category, SonarConfig};
 use crate::error::{bad_setting, Context, Result};

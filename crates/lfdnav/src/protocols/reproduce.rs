@@ -12,10 +12,10 @@ use crate::core::dagger::{BetaSchedule, DEFAULT_BETA, DEFAULT_FRESH_MAPS, DEFAUL
 use crate::core::demos::DemoOptions;
 use crate::core::episode::{EpisodeConfig, EpisodeResult};
 use crate::core::memory::FeatureSet;
-use crate::core::robotmap::MapOptions;
-use crate::core::shipped::{
+use crate::core::paper_maps::{
     paper_style_set, ShippedConfig, EXTRA_VALIDATION_STREAM, SELECTION_STREAM, SHIPPED_SEED,
 };
+use crate::core::robotmap::MapOptions;
 use crate::core::teacher::Teacher;
 use crate::core::{Length, UnknownCells};
 use crate::dataset::rows_dataset;

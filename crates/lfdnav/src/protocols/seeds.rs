@@ -455,7 +455,7 @@ mod tests {
     #[test]
     fn a_dagger_row_whose_model_differs_by_seed_is_summarised_by_its_place() {
         let mut runs = [results(0, 85.0, 68), results(1, 87.5, 70)];
-        for (r, name) in runs.iter_mut().zip(["RF-BAC", "RF-ADA"]) {
+        for (r, name) in runs.iter_mut().zip(["RF-BAG", "RF-ADA"]) {
             let mut model = r.models[0].clone();
             model.name = name.into();
             model.kind = "soft".into();
@@ -470,7 +470,7 @@ mod tests {
         let s = SeedsSummary::of(&runs).unwrap();
         assert_eq!(s.dagger.len(), 1);
         assert_eq!((s.dagger[0].name.as_str(), s.dagger[0].validation.all.tr.mean), ("best vote", 86.25));
-        assert_eq!(s.dagger[0].per_seed, [(0, "soft RF-BAC".to_string()), (1, "soft RF-ADA".into())]);
+        assert_eq!(s.dagger[0].per_seed, [(0, "soft RF-BAG".to_string()), (1, "soft RF-ADA".into())]);
         runs[1].dagger.clear();
         assert!(SeedsSummary::of(&runs).unwrap_err().to_string().contains("DAgger row 0: in 1 of 2 runs"));
     }

@@ -11,8 +11,8 @@ use crate::core::clearance::configuration_space;
 use crate::core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Outcome, Summary};
 use crate::core::io::movingai::{parse_map, parse_scen};
 use crate::core::memory::FeatureSet;
-use crate::core::routes::RouteRecord;
-use crate::core::shipped::random_route;
+use crate::core::paper_maps::random_route;
+use crate::core::routes_file::RouteRecord;
 use crate::core::teacher::Teacher;
 use crate::core::{
     generate, Category, Components, GeneratorConfig, MapSet, OccupancyGrid, Route, SonarConfig,

@@ -65,7 +65,7 @@ impl NumberedRoute {
     ///
     /// ```
     /// use lfdnav_core::{Cell, MapFrame};
-    /// use lfdnav_core::routes::parse_routes;
+    /// use lfdnav_core::routes_file::parse_routes;
     /// let mut rows = parse_routes(b"map,sx_m,sy_m,gx_m,gy_m\nm.yaml,0.26,0.74,1.0,0.0\n", "r.csv").unwrap();
     /// let frame = MapFrame::new(0.5, [0.0; 3], 4, 2).unwrap();
     /// rows[0].resolve(Some(&frame), "r.csv").unwrap();
@@ -123,7 +123,7 @@ pub fn read_routes_numbered(path: impl AsRef<Path>) -> Result<Vec<NumberedRoute>
 /// Parses routes CSV held in memory; `path` names the source in errors.
 ///
 /// ```
-/// use lfdnav_core::routes::parse_routes;
+/// use lfdnav_core::routes_file::parse_routes;
 /// let rows = parse_routes(b"gy,gx,map,sy,sx,note\n5,4,a.png,1,0,hi\n", "r.csv").unwrap();
 /// assert_eq!((rows[0].line, rows[0].record.route.goal.x), (2, 4));
 /// assert_eq!(rows[0].record.route.heading, None);
@@ -236,7 +236,7 @@ pub fn encode_routes(records: &[RouteRecord]) -> Result<Vec<u8>> {
 /// ```
 /// # let dir = tempfile::tempdir().unwrap();
 /// use lfdnav_core::{Cell, Route};
-/// use lfdnav_core::routes::{read_routes, write_routes, RouteRecord};
+/// use lfdnav_core::routes_file::{read_routes, write_routes, RouteRecord};
 /// let recs = vec![RouteRecord::new("m.png", Route::new(Cell::new(2, 2), Cell::new(48, 48)))];
 /// let p = dir.path().join("routes.csv");
 /// write_routes(&p, &recs).unwrap();
@@ -252,7 +252,7 @@ pub fn write_routes(path: impl AsRef<Path>, records: &[RouteRecord]) -> Result<(
 ///
 /// ```
 /// use lfdnav_core::{Cell, OccupancyGrid, Route};
-/// use lfdnav_core::routes::validate_route;
+/// use lfdnav_core::routes_file::validate_route;
 /// let mut g = OccupancyGrid::new(5, 5);
 /// g.fill_rect(2, 0, 2, 4, true); // a wall splits the map
 /// let r = Route::new(Cell::new(0, 0), Cell::new(4, 4));

@@ -1,4 +1,5 @@
-//! The map sets shipped in the repository's `maps/` folder, written by one pure function.
+//! The paper-style map sets (validation, training, selection), and the shipped maps in the
+//! repository's `maps/` folder, written from them by one pure function.
 //!
 //! [`write_shipped_maps`]`(out_dir, seed)` writes
 //! * `out_dir/validation/`: the paper's 40 validation maps, 53x53 PNG: `easy_01.png` ..
@@ -29,7 +30,7 @@ use crate::io::png::write_png;
 use crate::mapset::{MapSet, ROUTES_FILE};
 use crate::robot::Heading;
 use crate::route::Route;
-use crate::routes::{write_routes, RouteRecord};
+use crate::routes_file::{write_routes, RouteRecord};
 
 /// The seed the repository's `maps/` was generated with.
 pub const SHIPPED_SEED: u64 = 2023;
@@ -87,7 +88,7 @@ impl ShippedConfig {
     /// ([`ShippedConfig::validation_routes`]). `sized(53)` is the default, the shipped sets.
     ///
     /// ```
-    /// use lfdnav_core::shipped::{ShippedConfig, PAPER_SIZE};
+    /// use lfdnav_core::paper_maps::{ShippedConfig, PAPER_SIZE};
     /// assert_eq!(ShippedConfig::sized(PAPER_SIZE).unwrap(), ShippedConfig::default());
     /// let big = ShippedConfig::sized(106).unwrap();
     /// assert_eq!((big.generator.width, big.generator.hard.max_obstacles), (106, 120));
@@ -126,7 +127,7 @@ impl ShippedConfig {
     /// coordinate keeps its distance to the nearer edge, so on 53×53 maps they are the paper's.
     ///
     /// ```
-    /// use lfdnav_core::shipped::{ShippedConfig, VALIDATION_ROUTES};
+    /// use lfdnav_core::paper_maps::{ShippedConfig, VALIDATION_ROUTES};
     /// use lfdnav_core::Cell;
     /// assert_eq!(ShippedConfig::default().validation_routes(), VALIDATION_ROUTES);
     /// let r = ShippedConfig::sized(106).unwrap().validation_routes();
@@ -174,7 +175,7 @@ fn category_index(c: Category) -> u64 {
 /// (names as in the module docs), each with the two [`VALIDATION_ROUTES`] (heading `None`).
 ///
 /// ```
-/// use lfdnav_core::shipped::{validation_set, ShippedConfig};
+/// use lfdnav_core::paper_maps::{validation_set, ShippedConfig};
 /// let set = validation_set(1, &ShippedConfig::default()).unwrap();
 /// assert_eq!((set.maps().len(), set.routes().len()), (40, 80));
 /// assert_eq!(set.maps()[39].name, "empty.png");
@@ -212,7 +213,7 @@ pub const EXTRA_VALIDATION_STREAM: u64 = 11;
 /// each with the paper's two [`VALIDATION_ROUTES`]. Maps are named `{prefix}_{tier}_{i}.png`.
 ///
 /// ```
-/// use lfdnav_core::shipped::{paper_style_set, validation_set, ShippedConfig, SELECTION_STREAM};
+/// use lfdnav_core::paper_maps::{paper_style_set, validation_set, ShippedConfig, SELECTION_STREAM};
 /// let cfg = ShippedConfig::default();
 /// let set = paper_style_set(2023, SELECTION_STREAM, 2, "sel", &cfg).unwrap();
 /// assert_eq!((set.maps().len(), set.routes().len()), (6, 12));
@@ -313,7 +314,7 @@ pub fn write_shipped_maps(out_dir: impl AsRef<Path>, seed: u64) -> Result<Vec<Pa
 ///
 /// ```
 /// # let dir = tempfile::tempdir().unwrap();
-/// use lfdnav_core::shipped::{write_shipped_maps_with, ShippedConfig};
+/// use lfdnav_core::paper_maps::{write_shipped_maps_with, ShippedConfig};
 /// let cfg = ShippedConfig { train_maps_per_category: 1, routes_per_train_map: 3, ..ShippedConfig::default() };
 /// let files = write_shipped_maps_with(dir.path(), 5, &cfg).unwrap();
 /// assert_eq!(files.len(), 40 + 1 + 3 + 1);
@@ -339,7 +340,7 @@ pub fn write_shipped_maps_with(
 ///
 /// ```
 /// use lfdnav_core::OccupancyGrid;
-/// use lfdnav_core::shipped::random_route;
+/// use lfdnav_core::paper_maps::random_route;
 /// use rand::SeedableRng;
 /// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
 /// let r = random_route(&OccupancyGrid::new(30, 30), 20.0, &mut rng).unwrap();
