@@ -803,6 +803,24 @@ impl Summary {
         }
     }
 
+    /// The failures in words, each count with its noun in the right number.
+    ///
+    /// ```
+    /// use lfdnav_core::episode::{Outcome, Summary};
+    /// let s = Summary::from_outcomes(&[Outcome::Collision, Outcome::Loop, Outcome::Loop]);
+    /// assert_eq!(s.failures_text(), "1 collision, 2 loops, 0 step limits");
+    /// ```
+    pub fn failures_text(&self) -> String {
+        let n =
+            |count: usize, one: &str, many: &str| format!("{count} {}", if count == 1 { one } else { many });
+        format!(
+            "{}, {}, {}",
+            n(self.collisions, "collision", "collisions"),
+            n(self.loops, "loop", "loops"),
+            n(self.step_limits, "step limit", "step limits")
+        )
+    }
+
     /// Summarises episodes known only by their outcomes: TR and the counts, with TE and TP
     /// `None`.
     ///

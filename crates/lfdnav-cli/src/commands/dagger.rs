@@ -67,7 +67,9 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
         let needs = trained.needs();
         save_policy_model(&trained.run.model, &needs, &dir.join("model.json"))?;
         save_policy_model(&trained.run.behaviour_cloning, &needs, &dir.join("bc.json"))?;
-        save_policy_model(&trained.distilled, &needs, &dir.join("distilled.json"))?;
+        if let Some(d) = &trained.distilled {
+            save_policy_model(&d.model, &needs, &dir.join("distilled.json"))?;
+        }
         let csv = rounds_csv(rounds);
         write_atomic(&dir.join("rounds.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
         write_json(&dir.join("dagger.json"), &meta)?;
@@ -107,9 +109,9 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
                 .map_or("the shipped validation maps".into(), |m| m.join("validation").display().to_string())
         );
         print_rounds(rounds)?;
-        let d = &trained.distilled_record;
         let us = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.2}"));
-        outln!(
+        if let Some(d) = trained.distilled.as_ref().map(|d| &d.record) {
+            outln!(
             "distilled tree (depth {}, {} leaves, {:.1} % agreement): validation TR {:.2} %, {} us/step (the final model {} us/step)",
             d.max_depth,
             d.leaves,
@@ -118,6 +120,7 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
             us(d.us_per_step),
             us(d.big_us_per_step)
         );
+        }
         if let Some(dir) = &a.out {
             outln!(
                 "wrote {}/{{model.json,bc.json,distilled.json,rounds.csv,rounds.png,dagger.json}}",

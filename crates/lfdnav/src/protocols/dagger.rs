@@ -128,14 +128,21 @@ pub struct DaggerTraining {
     pub teacher: Teacher,
     /// Rounds, data and the round-0 and final models.
     pub run: DaggerRun<Model>,
-    /// One tree distilled from the final model ([`crate::distil`]).
-    pub distilled: Model,
-    /// What it is and how it drove the validation episodes.
-    pub distilled_record: DistilledRecord,
+    /// One tree distilled from the final model ([`crate::distil`]): made by [`dagger`], not by
+    /// [`train_loaded`] (whose callers drive the final model only).
+    pub distilled: Option<Distilled>,
     /// The sensor model (a model must be evaluated with the range it was trained on).
     pub sonar: SonarConfig,
     /// The robot's radius in cells on the training maps (0: the point robot).
     pub robot_radius: f64,
+}
+
+/// A tree distilled from a DAgger training's final model.
+pub struct Distilled {
+    /// The tree.
+    pub model: Model,
+    /// What it is and how it drove the validation episodes.
+    pub record: DistilledRecord,
 }
 
 /// What `lfdnav dagger --json` prints (and `dagger.json` holds): the settings and every round.
@@ -177,8 +184,9 @@ pub struct DaggerReport {
     pub robot_radius: f64,
     /// One record per round, round 0 first.
     pub rounds: Vec<RoundRecord>,
-    /// The final model's distilled tree on the validation episodes.
-    pub distilled: DistilledRecord,
+    /// The final model's distilled tree on the validation episodes (when it was distilled).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub distilled: Option<DistilledRecord>,
 }
 
 impl DaggerTraining {
@@ -209,7 +217,7 @@ impl DaggerTraining {
             maps: t.maps.clone(),
             robot_radius: self.robot_radius,
             rounds: self.run.rounds.clone(),
-            distilled: self.distilled_record.clone(),
+            distilled: self.distilled.as_ref().map(|d| d.record.clone()),
         }
     }
 }
@@ -259,9 +267,18 @@ impl DaggerProtocol {
     }
 }
 
-/// Trains `protocol.train.model` by DAgger on the training maps, scoring each round on the
-/// validation maps.
+/// Trains `protocol.model` by DAgger on the training maps, scoring each round on the
+/// validation maps, then distils one tree of depth `protocol.distil_depth` from the final model
+/// ([`DaggerTraining::distilled`]).
 pub fn dagger(protocol: &DaggerProtocol, progress: &dyn Progress) -> Result<DaggerTraining> {
+    let (mut training, val) = train_protocol(protocol, progress)?;
+    let distilled = distil_final(&training, protocol, &val, progress)?;
+    training.distilled = Some(distilled);
+    Ok(training)
+}
+
+/// [`dagger`] without the distilled tree, with the validation set it scored the rounds on.
+fn train_protocol(protocol: &DaggerProtocol, progress: &dyn Progress) -> Result<(DaggerTraining, LoadedSet)> {
     protocol.check()?;
     let sonar = sonar_config(protocol.sonar_range)?;
     let maps = protocol.maps.as_deref();
@@ -270,7 +287,8 @@ pub fn dagger(protocol: &DaggerProtocol, progress: &dyn Progress) -> Result<Dagg
     check_fresh_maps_radius(&r, r.is_zero(), protocol.fresh_maps, "fresh_maps")?;
     let train_set = load_set(maps, ShippedSet::Train, sonar, &options)?;
     let val = load_set(maps, ShippedSet::Validation, sonar, &options)?;
-    train_loaded(protocol.model.clone(), protocol, &train_set, &val, None, progress)
+    let training = train_loaded(protocol.model.clone(), protocol, &train_set, &val, None, progress)?;
+    Ok((training, val))
 }
 
 /// [`dagger`] on map sets already loaded (with the same sonar model): DAgger of `spec` with the
@@ -323,26 +341,37 @@ pub fn train_loaded(
     let validate = |round: usize, m: &Model| -> Result<Summary> {
         let s = Summary::from_results(&run_model_on(val, m, features, &val_config)?);
         progress.note(&format!(
-            "dagger {} ({features} features, {} teacher): round {round}: validation TR {:.2}% ({} collisions, {} loops, {} step limits)",
+            "dagger {} ({features} features, {} teacher): round {round}: validation TR {:.2}% ({})",
             spec.name(),
             t.teacher,
             s.tr,
-            s.collisions,
-            s.loops,
-            s.step_limits
+            s.failures_text()
         ));
         Ok(s)
     };
     let sources = train_set.sources();
     let run = run_dagger(&sources, &config, fit, boxed_policy_on(features), validate)?;
+    Ok(DaggerTraining { spec, beta, features, teacher: t.teacher, run, distilled: None, sonar, robot_radius })
+}
+
+/// One tree of depth `t.distil_depth` distilled from `training`'s final model on the states its
+/// run aggregated, and both driving the episodes of `val` (with `t.seed`).
+fn distil_final(
+    training: &DaggerTraining,
+    t: &DaggerProtocol,
+    val: &LoadedSet,
+    progress: &dyn Progress,
+) -> Result<Distilled> {
+    let (run, features) = (&training.run, training.features);
     progress.note(&format!("distilling one tree of depth {} from the final model", t.distil_depth));
     let states = rows_dataset(&run.data.rows, features)?;
-    let (distilled, agreement) = distil(&run.model, &states, t.distil_depth, seed)?;
+    let (model, agreement) = distil(&run.model, &states, t.distil_depth, t.seed)?;
+    let val_config = EpisodeConfig { seed: t.seed, ..EpisodeConfig::default() };
     let big = run_model_on(val, &run.model, features, &val_config)?;
-    let small = run_model_on(val, &distilled, features, &val_config)?;
-    let distilled_record = DistilledRecord {
+    let small = run_model_on(val, &model, features, &val_config)?;
+    let record = DistilledRecord {
         max_depth: t.distil_depth,
-        leaves: match &distilled {
+        leaves: match &model {
             Model::DecisionTree(tree) => tree.n_leaves(),
             _ => 0,
         },
@@ -351,17 +380,7 @@ pub fn train_loaded(
         us_per_step: us_per_step(&small),
         big_us_per_step: us_per_step(&big),
     };
-    Ok(DaggerTraining {
-        spec,
-        beta,
-        features,
-        teacher: t.teacher,
-        run,
-        distilled,
-        distilled_record,
-        sonar,
-        robot_radius,
-    })
+    Ok(Distilled { model, record })
 }
 
 /// The fresh maps DAgger generates are the paper's, one cell per robot: a robot radius (shown
@@ -412,7 +431,7 @@ pub fn load_or_train(
     progress: &dyn Progress,
 ) -> Result<ModelPair> {
     let Some(dir) = dir else {
-        let tr = dagger(protocol, progress)?;
+        let (tr, _) = train_protocol(protocol, progress)?;
         return Ok(ModelPair {
             behaviour_cloning: tr.run.behaviour_cloning,
             dagger: tr.run.model,

@@ -279,11 +279,14 @@ pub fn check(p: &ReproduceProtocol) -> Result<()> {
 }
 
 /// What a multi-seed run computes once: the demonstrations (without restarts they do not depend
-/// on the seed) and the sensor-only baselines' records (their episodes have no noise, so no seed).
+/// on the seed), and the expert's and the sensor-only baselines' episodes (the episodes of a run
+/// have no noise, so no seed enters them).
 #[derive(Default)]
 pub struct SeedCache {
     rows: Option<(crate::ml::Dataset, usize)>,
     baselines: Option<Vec<ModelRecord>>,
+    expert: Option<Vec<EpisodeResult>>,
+    expert_extra: Option<Option<SetScores>>,
 }
 
 /// One seed of the pipeline on sets already loaded: demonstrations (from `cache` when they do not
@@ -327,7 +330,10 @@ pub fn reproduce_on(
 
     let t = Instant::now();
     let config = EpisodeConfig { seed, ..EpisodeConfig::default() };
-    let expert = run_expert(val, &config)?;
+    let expert = match &cache.expert {
+        Some(e) => e.clone(),
+        None => cache.expert.insert(run_expert(val, &config)?).clone(),
+    };
     progress.stage("episodes", trained.len() as u64);
     let mut episodes = Vec::with_capacity(trained.len());
     let mut records = Vec::with_capacity(trained.len());
@@ -381,9 +387,15 @@ pub fn reproduce_on(
         selected: selected.map(|i| choice(i, SELECTED_RULE)),
         best_optimistic: Some(choice(best, OPTIMISTIC_RULE)),
         extra_validation_episodes: sets.extra.as_ref().map_or(0, LoadedSet::n_routes),
-        expert_extra_validation: match &sets.extra {
-            Some(x) => Some(SetScores::of(x, &run_expert(x, &config)?)),
-            None => None,
+        expert_extra_validation: match &cache.expert_extra {
+            Some(e) => e.clone(),
+            None => {
+                let scores = match &sets.extra {
+                    Some(x) => Some(SetScores::of(x, &run_expert(x, &config)?)),
+                    None => None,
+                };
+                cache.expert_extra.insert(scores).clone()
+            }
         },
         models: records,
         baselines,
