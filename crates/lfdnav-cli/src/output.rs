@@ -80,11 +80,7 @@ pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> Result<()
 
 /// Writes `value` as pretty JSON to `path`, atomically.
 pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
-    write_atomic(path, |w| {
-        serde_json::to_writer_pretty(&mut *w, value)?;
-        writeln!(w)?;
-        Ok(())
-    })
+    Ok(lfdnav::protocols::journaled::write_pretty_json(path, value)?)
 }
 
 /// Writes formatted text to stdout (what [`out!`] and [`outln!`] call).

@@ -9,8 +9,13 @@
 //! interpreter released ([`crate::interrupt`]); the results come back as the JSON the command
 //! prints with `--json`, the fitted models as [`NativeModel`]s.
 
+use lfdnav::core::io::atomic::Staging;
+use lfdnav::error::SettingError;
 use lfdnav::model_needs::ModelNeeds;
 use lfdnav::protocols::dagger::{dagger, DaggerProtocol};
+use lfdnav::protocols::journaled::{
+    reproduce_journaled, write_pretty_json, write_summary_files, JournalOptions, WRITTEN_BY,
+};
 use lfdnav::protocols::regimes::{regimes, RegimesProtocol};
 use lfdnav::protocols::reproduce::{reproduce, ReproduceProtocol};
 use lfdnav::protocols::robustness::{robustness, RobustnessProtocol};
@@ -24,7 +29,7 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 
 use crate::errors::lib_err;
-use crate::interrupt::run_interruptible;
+use crate::interrupt::{run_interruptible, run_interruptible_with, Worker};
 use crate::model::NativeModel;
 
 /// The key of the nested training settings of `robustness` and `unseen`.
@@ -183,6 +188,76 @@ pub fn summarize_native(results_json: &str) -> PyResult<(String, String)> {
     let summary = SeedsSummary::of(&runs).map_err(|e| PyValueError::new_err(format!("summarize(): {e}")))?;
     let json = serde_json::to_string(&summary).map_err(json_err)?;
     Ok((json, summary_csv(&summary)))
+}
+
+/// What wrote a Python journal ([`WRITTEN_BY`]): it keeps `seed-S/results.json` per seed.
+const PY_WRITER: &str = "lfdnav.reproduce_seeds";
+
+/// The keyword arguments `reproduce_seeds` takes positionally or on their own, not as settings.
+const SEEDS_OWN: [&str; 2] = ["seed", "seeds"];
+
+/// The staged output folder `out`, its refusal an error naming `out`.
+fn stage_out(out: &std::path::Path) -> lfdnav::Result<Staging> {
+    Staging::new(out).map_err(|e| match e {
+        lfdnav::core::Error::Invalid(m) => SettingError::new("out", m).into(),
+        e => e.into(),
+    })
+}
+
+/// The journaled multi-seed run behind `lfdnav.reproduce_seeds`: the output staged, the seeds run
+/// or reused ([`reproduce_journaled`]), each seed's `results.json` kept in the journal, then
+/// swapped in whole with `summary.json` and `summary.csv`; the journal removed last. Stops
+/// before recording another seed once the call was interrupted.
+fn seeds_run(
+    p: &ReproduceProtocol,
+    out: &std::path::Path,
+    resume: bool,
+    worker: &Worker,
+) -> lfdnav::Result<(SeedsSummary, Vec<lfdnav::report::Results>, Vec<u64>)> {
+    let stage = stage_out(out)?;
+    let mut extra = Map::new();
+    extra.insert(WRITTEN_BY.into(), PY_WRITER.into());
+    let opts = JournalOptions { out, resume, extra, folders: &["seed"] };
+    let run = reproduce_journaled(p, &opts, worker, &mut |_, run, dirs| {
+        if worker.stopped() {
+            return Err(lfdnav::Error::invalid("interrupted"));
+        }
+        write_pretty_json(&dirs[0].join("results.json"), &run.results)
+    })?;
+    run.move_folders("seed", stage.path())?;
+    write_summary_files(stage.path(), &run.summary)?;
+    stage.commit()?;
+    run.journal.remove()?;
+    Ok((run.summary, run.records, run.reused))
+}
+
+/// `lfdnav.reproduce_seeds`: the pipeline once per seed of `seeds` with a journal beside `out`
+/// (continued with `resume`), each progress line handed to `on_note`. Returns `summary.json`
+/// (JSON text), `summary.csv`, each seed's `results.json` record (JSON text, in the order of
+/// `seeds`) and the seeds reused from the journal.
+#[pyfunction]
+pub fn reproduce_seeds_native(
+    py: Python<'_>,
+    seeds: Vec<u64>,
+    out: std::path::PathBuf,
+    resume: bool,
+    kwargs_json: &str,
+    on_note: Bound<'_, PyAny>,
+) -> PyResult<(String, String, Vec<String>, Vec<u64>)> {
+    const FUNC: &str = "reproduce_seeds";
+    let kwargs = kwargs_of(FUNC, kwargs_json)?;
+    if let Some(k) = kwargs.keys().find(|k| SEEDS_OWN.contains(&k.as_str())) {
+        return Err(unknown(FUNC, k).into());
+    }
+    let mut p: ReproduceProtocol = read_config(FUNC, kwargs)?;
+    p.seeds = seeds;
+    let mut note = |_: Python<'_>, line: String| on_note.call1((line,)).map(|_| ());
+    let (summary, records, reused) =
+        run_interruptible_with(py, &mut note, move |w| seeds_run(&p, &out, resume, w))?.map_err(lib_err)?;
+    let records =
+        records.iter().map(serde_json::to_string).collect::<Result<Vec<_>, _>>().map_err(json_err)?;
+    let json = serde_json::to_string(&summary).map_err(json_err)?;
+    Ok((json, summary_csv(&summary), records, reused))
 }
 
 /// The seeds of `lfdnav reproduce --seeds`: `N`, `A..B` or `A..=B` (the library's rule).

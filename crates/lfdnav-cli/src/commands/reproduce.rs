@@ -8,9 +8,9 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use lfdnav::core::io::atomic::Staging;
-use lfdnav::journal::Journal;
+use lfdnav::protocols::journaled::{reproduce_journaled, write_summary_files, JournalOptions, WRITTEN_BY};
 use lfdnav::protocols::reproduce::{ReproduceRun, ReproduceSets};
-use lfdnav::protocols::seeds::{reproduce_seeds, summary_csv, SeedsSummary};
+use lfdnav::protocols::seeds::{reproduce_seeds, SeedsSummary};
 use lfdnav::report::{
     paper_tr, table2_csv, table2_csv_with, table3_csv, table3_csv_with, DaggerRecord, Metric, ModelRecord,
     PAPER_TABLE2, PAPER_TABLE3,
@@ -130,72 +130,31 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     };
     // A multi-seed run keeps each finished seed in a journal beside --out (a kill keeps them);
     // a single run is one seed, kept or lost whole.
-    let journal = if multi {
-        let mut settings = serde_json::to_value(&protocol)?;
-        if let Some(m) = settings.as_object_mut() {
-            m.remove("seeds");
-            m.remove("seed");
-            m.insert("save_models".into(), a.save_models.is_some().into());
-        }
-        Some(if a.resume {
-            let (j, done, torn) = Journal::resume::<lfdnav::report::Results>(&a.out, &settings)?;
-            if torn {
-                eprintln!("lfdnav: the journal's last line was cut by the kill: that seed runs again");
-            }
-            (j, done)
-        } else {
-            (Journal::create(&a.out, &settings)?, Vec::new())
-        })
-    } else {
-        None
-    };
-    // A seed is reused only with its folders (written before its line, so present unless removed).
-    let done: Vec<(u64, lfdnav::report::Results)> = match &journal {
-        Some((j, done)) => done
-            .iter()
-            .filter(|(seed, _)| {
-                j.dir().join(format!("seed-{seed}")).is_dir()
-                    && (models_dir.is_none() || j.dir().join(format!("models-{seed}")).is_dir())
-            })
-            .cloned()
-            .collect(),
-        None => Vec::new(),
-    };
+    let bars = Bars::new(a.json);
     let mut last: Option<ReproduceRun> = None;
-    let summary = reproduce_seeds(&protocol, &done, &Bars::new(a.json), &mut |sets, mut run| {
-        let seed = run.results.seed;
-        let to_lib = |e: anyhow::Error| lfdnav::Error::Invalid(format!("{e:#}"));
-        match &journal {
-            Some((j, _)) => {
-                let stage = Staging::new(&j.dir().join(format!("seed-{seed}")))?;
-                write_outputs(stage.path(), &mut run, sets, t_all).map_err(to_lib)?;
-                stage.commit()?;
-                if models_dir.is_some() {
-                    let stage = Staging::new(&j.dir().join(format!("models-{seed}")))?;
-                    save_models(stage.path(), &run.trained, &sets.needs()).map_err(to_lib)?;
-                    stage.commit()?;
-                }
-                j.record(seed, &run.results)?;
-            }
-            None => {
-                write_outputs(&out, &mut run, sets, t_all).map_err(to_lib)?;
-                if let Some(models) = &models_dir {
-                    save_models(models, &run.trained, &sets.needs()).map_err(to_lib)?;
-                }
-            }
+    let (summary, journal) = if multi {
+        let mut extra = serde_json::Map::new();
+        extra.insert("save_models".into(), a.save_models.is_some().into());
+        extra.insert(WRITTEN_BY.into(), "lfdnav reproduce".into());
+        let folders: &[&str] = if models_dir.is_some() { &["seed", "models"] } else { &["seed"] };
+        let opts = JournalOptions { out: &a.out, resume: a.resume, extra, folders };
+        let run = reproduce_journaled(&protocol, &opts, &bars, &mut |sets, mut run, dirs| {
+            write_seed(&dirs[0], dirs.get(1).map(|d| d.as_path()), &mut run, sets, t_all)
+        })?;
+        // The seeds' folders move from the journal into the staged outputs.
+        run.move_folders("seed", &out)?;
+        if let Some(models) = &models_dir {
+            run.move_folders("models", models)?;
         }
-        last = Some(run);
-        Ok(())
-    })?;
-    // The seeds' folders move from the journal into the staged outputs.
-    if let Some((j, _)) = &journal {
-        for &seed in &protocol.seeds {
-            move_folder(&j.dir().join(format!("seed-{seed}")), &out.join(format!("seed-{seed}")))?;
-            if let Some(models) = &models_dir {
-                move_folder(&j.dir().join(format!("models-{seed}")), &models.join(format!("seed-{seed}")))?;
-            }
-        }
-    }
+        (run.summary, Some(run.journal))
+    } else {
+        let summary = reproduce_seeds(&protocol, &[], &bars, &mut |sets, mut run| {
+            write_seed(&out, models_dir.as_deref(), &mut run, sets, t_all)?;
+            last = Some(run);
+            Ok(())
+        })?;
+        (summary, None)
+    };
     // The command as typed, the program by its name.
     let command: Vec<String> =
         std::iter::once("lfdnav".to_string()).chain(std::env::args().skip(1)).collect();
@@ -208,7 +167,7 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
         s.commit()?;
     }
     stage.commit()?;
-    if let Some((j, _)) = journal {
+    if let Some(j) = journal {
         j.remove()?;
     }
     if multi {
@@ -218,25 +177,25 @@ pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
     print_run(&a, &mut run)
 }
 
-/// Moves a seed's folder, kept in the journal, to its place in the staged outputs (without the
-/// marker that made it an output folder of its own).
-fn move_folder(from: &Path, to: &Path) -> Result<()> {
-    if let Some(parent) = to.parent() {
-        std::fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
-    }
-    std::fs::rename(from, to)
-        .with_context(|| format!("cannot move {} to {}", from.display(), to.display()))?;
-    let marker = to.join(lfdnav::core::io::atomic::FOLDER_MARKER);
-    if marker.exists() {
-        std::fs::remove_file(&marker).with_context(|| format!("cannot remove {}", marker.display()))?;
+/// Writes one seed's outputs into `out` (and its models into `models`), for the library's loop.
+fn write_seed(
+    out: &Path,
+    models: Option<&Path>,
+    run: &mut ReproduceRun,
+    sets: &ReproduceSets,
+    t_all: Instant,
+) -> lfdnav::Result<()> {
+    let to_lib = |e: anyhow::Error| lfdnav::Error::Invalid(format!("{e:#}"));
+    write_outputs(out, run, sets, t_all).map_err(to_lib)?;
+    if let Some(models) = models {
+        save_models(models, &run.trained, &sets.needs()).map_err(to_lib)?;
     }
     Ok(())
 }
 
 /// Writes the summary files of a multi-seed run into `out`.
 fn write_summary(out: &Path, summary: &SeedsSummary) -> Result<()> {
-    write_json(&out.join("summary.json"), summary)?;
-    write_atomic(&out.join("summary.csv"), |w| Ok(w.write_all(summary_csv(summary).as_bytes())?))?;
+    write_summary_files(out, summary)?;
     let cell = |name: &str, kind: &str, metric: Metric| {
         let m = summary.models.iter().find(|m| m.name == name && m.kind == kind);
         let x = m.map(|m| &m.validation.all);

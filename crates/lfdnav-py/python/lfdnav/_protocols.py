@@ -1,4 +1,5 @@
-"""The command's experiment protocols: ``reproduce``, ``dagger``, ``robustness``, ``unseen``.
+"""The command's experiment protocols: ``reproduce`` (and ``reproduce_seeds``, several seeds with
+a journal), ``dagger``, ``robustness``, ``unseen``.
 
 Each takes the settings of its ``lfdnav`` subcommand as keyword arguments with the flags' names
 (``--dagger-rounds`` → ``dagger_rounds``) and defaults, and returns what the command prints with
@@ -12,9 +13,10 @@ from __future__ import annotations
 
 import inspect
 import json
+import logging
 import math
 import os
-from typing import Any, Callable, Dict, List, NamedTuple
+from typing import Any, Callable, Dict, Iterable, List, NamedTuple, Union
 
 from . import _lfdnav
 from .estimators import LoadedModel
@@ -131,6 +133,84 @@ def summarize(results: List[Dict[str, Any]]) -> Summary:
         raise TypeError("summarize() takes a list of reproduce() results dicts")
     text, csv = _lfdnav.summarize_native(json.dumps(list(results), allow_nan=False))
     return Summary(json.loads(text), csv)
+
+
+class SeedsResult(NamedTuple):
+    """What :func:`reproduce_seeds` returns."""
+
+    summary: Dict[str, Any]
+    """``summary.json``, as :attr:`Summary.summary`."""
+    csv: str
+    """``summary.csv``, as :attr:`Summary.csv`."""
+    results: List[Dict[str, Any]]
+    """Each seed's ``results.json`` dict (as :attr:`ReproduceResult.results`), in the order of
+    ``seeds``: a reused seed's is the journal's record, unchanged."""
+    reused: List[int]
+    """The seeds taken from the journal of the interrupted run instead of run again."""
+
+
+#: The logger of the progress lines of :func:`reproduce_seeds` (``seed 1 (2 of 3)``,
+#: ``seed 0: reused from the journal``), at INFO.
+LOG = logging.getLogger("lfdnav")
+
+
+def _seed_list(seeds: Union[int, str, Iterable[int]]) -> List[int]:
+    """``seeds`` as a list: a count ``N`` or a text (``"N"``, ``"A..B"``, ``"A..=B"``) by the
+    command's rule, or the seeds themselves."""
+    if isinstance(seeds, bool):
+        raise TypeError("reproduce_seeds(): argument seeds: a count, a text such as '0..3', or a list of seeds")
+    if isinstance(seeds, (int, str)):
+        return parse_seeds(str(seeds))
+    try:
+        listed = list(seeds)
+    except TypeError:
+        raise TypeError("reproduce_seeds(): argument seeds: a count, a text such as '0..3', or a list of seeds") from None
+    for s in listed:
+        if isinstance(s, bool) or not isinstance(s, int):
+            raise TypeError(f"reproduce_seeds(): argument seeds: {s!r} is not a seed (an integer)")
+        if s < 0 or s >= 2**64:
+            raise ValueError(f"seeds {s}: a seed is an integer from 0 to 2**64 - 1")
+    return listed
+
+
+def reproduce_seeds(seeds: Union[int, str, Iterable[int]], out: Union[str, "os.PathLike[str]"], *,
+                    resume: bool = False, **settings: Any) -> SeedsResult:
+    """:func:`reproduce` once per seed, as ``lfdnav reproduce --seeds S --out OUT [--resume]``:
+    each seed's ``results.json`` in ``out/seed-S/``, the summary over the seeds in
+    ``out/summary.json`` and ``out/summary.csv`` (the command's bytes, timings aside), the folder
+    staged and swapped in whole at the end.
+
+    ``seeds``: a count ``N`` (seeds 0..N-1), a text ``"A..B"`` / ``"A..=B"``, or a list of seeds.
+    The other keyword arguments are :func:`reproduce`'s settings (but ``seed``).
+
+    Each finished seed is kept in a journal, ``.<name>.lfdnav-journal/`` beside ``out``, before
+    the next starts, so a run that is killed or interrupted (Ctrl-C stops it within a second)
+    keeps the seeds it finished; ``resume=True`` continues it, reusing those seeds instead of
+    running them again. A journal of other settings is refused with a ``ValueError`` naming the
+    setting that differs; a run without ``resume`` over an existing journal, or ``resume`` without
+    one, is a ``ValueError`` naming ``resume``. Progress lines go to the ``lfdnav`` logger at INFO.
+
+    Returns ``(summary, csv, results, reused)`` (:class:`SeedsResult`). No fitted models: one run
+    per seed would hold 26 each; :func:`reproduce` returns one seed's.
+    """
+    if not isinstance(resume, bool):
+        raise TypeError(f"reproduce_seeds(): argument resume: True or False, got {type(resume).__name__}")
+    if not isinstance(out, (str, os.PathLike)):
+        raise TypeError(f"reproduce_seeds(): argument out: a path, got {type(out).__name__}")
+    summary, csv, results, reused = _lfdnav.reproduce_seeds_native(
+        _seed_list(seeds), os.fspath(out), resume, _settings(settings), LOG.info)
+    return SeedsResult(json.loads(summary), csv, [json.loads(r) for r in results], list(reused))
+
+
+def _seeds_signature() -> inspect.Signature:
+    P = inspect.Parameter
+    own = [P("seeds", P.POSITIONAL_OR_KEYWORD), P("out", P.POSITIONAL_OR_KEYWORD),
+           P("resume", P.KEYWORD_ONLY, default=False)]
+    rest = [P(k, P.KEYWORD_ONLY, default=v) for k, v in _defaults("reproduce").items() if k not in ("seed", "seeds")]
+    return inspect.Signature(own + rest, return_annotation=SeedsResult)
+
+
+reproduce_seeds.__signature__ = _seeds_signature()  # type: ignore[attr-defined]
 
 
 @_with_signature("dagger")

@@ -19,6 +19,7 @@ use crate::loaded::LoadedSet;
 use crate::shipped::ShippedSet;
 
 pub mod dagger;
+pub mod journaled;
 pub mod regimes;
 pub mod reproduce;
 pub mod robustness;
