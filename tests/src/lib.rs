@@ -14,16 +14,17 @@ pub fn workspace_root() -> PathBuf {
 pub fn lfdnav_path() -> &'static Path {
     static BIN: OnceLock<PathBuf> = OnceLock::new();
     BIN.get_or_init(|| {
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let status = Command::new(cargo)
-            .args(["build", "--quiet", "-p", "lfdnav-cli", "--bin", "lfdnav"])
-            .current_dir(workspace_root())
-            .status()
-            .expect("cargo runs");
-        assert!(status.success(), "building lfdnav failed");
         // The test executable lives in target/<profile>/deps/.
         let exe = std::env::current_exe().expect("current exe");
         let profile_dir = exe.parent().and_then(Path::parent).expect("target/<profile>");
+        let mut args = vec!["build", "--quiet", "-p", "lfdnav-cli", "--bin", "lfdnav"];
+        if profile_dir.file_name().is_some_and(|n| n == "release") {
+            args.push("--release");
+        }
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let status =
+            Command::new(cargo).args(&args).current_dir(workspace_root()).status().expect("cargo runs");
+        assert!(status.success(), "building lfdnav failed");
         let bin = profile_dir.join(format!("lfdnav{}", std::env::consts::EXE_SUFFIX));
         assert!(bin.exists(), "{} not found", bin.display());
         bin

@@ -216,6 +216,8 @@ fn seeds_run(
 ) -> lfdnav::Result<(SeedsSummary, Vec<lfdnav::report::Results>, Vec<u64>)> {
     let stage = stage_out(out)?;
     let mut extra = Map::new();
+    // Python saves no models; only the writer differs from a command's run without them.
+    extra.insert("save_models".into(), false.into());
     extra.insert(WRITTEN_BY.into(), PY_WRITER.into());
     let opts = JournalOptions { out, resume, extra, folders: &["seed"] };
     let run = reproduce_journaled(p, &opts, worker, &mut |_, run, dirs| {

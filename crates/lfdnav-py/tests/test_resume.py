@@ -20,9 +20,10 @@ from conftest import MAPS, copy_subset, lfdnav_binary
 BIN = lfdnav_binary()
 needs_bin = pytest.mark.skipif(BIN is None, reason="no lfdnav binary (set LFDNAV_BIN or cargo build -p lfdnav-cli)")
 
-# A cheap pipeline: three trees per ensemble, no DAgger rows, no selection maps.
-FAST = {"dagger_rounds": 0, "set": ["n_estimators=3"], "selection_maps": 0}
-FAST_FLAGS = ["--dagger-rounds", "0", "--set", "n_estimators=3", "--selection-maps", "0", "--quiet"]
+# A cheap pipeline (no DAgger rows, no selection maps) on small maps: under a second a seed, long
+# enough for a kill to land between two seeds.
+FAST = {"dagger_rounds": 0, "selection_maps": 0}
+FAST_FLAGS = ["--dagger-rounds", "0", "--selection-maps", "0", "--quiet"]
 
 RUN = textwrap.dedent("""
     import json, os, signal, sys, time
@@ -42,12 +43,12 @@ RUN = textwrap.dedent("""
 
 @pytest.fixture(scope="module")
 def tiny_maps(tmp_path_factory):
-    """A map folder with `train/` (6 training maps, 3 routes each) and `validation/` (3 maps, 1
-    route each)."""
+    """A map folder with `train/` (12 training maps, 5 routes each) and `validation/` (4 maps, 2
+    routes each)."""
     root = tmp_path_factory.mktemp("maps")
-    train = [f"{c}_{i:03d}.png" for c in ("easy", "medium", "hard") for i in range(1, 3)]
-    copy_subset(MAPS / "train", root / "train", train, 3)
-    copy_subset(MAPS / "validation", root / "validation", ["easy_01.png", "medium_01.png", "hard_01.png"], 1)
+    train = [f"{c}_{i:03d}.png" for c in ("easy", "medium", "hard") for i in range(1, 5)]
+    copy_subset(MAPS / "train", root / "train", train, 5)
+    copy_subset(MAPS / "validation", root / "validation", ["easy_01.png", "medium_01.png", "hard_01.png", "empty.png"], 2)
     return root
 
 
@@ -75,8 +76,20 @@ def start_and_wait_for_first_seed(out, maps):
     return child
 
 
-def untimed_summary(summary):
-    return {k: v for k, v in summary.items() if k != "total_s"}
+def untimed_summary(v):
+    """`v` without its timings: TE is wall time, as are `total_s` and µs per step."""
+    if isinstance(v, dict):
+        return {k: untimed_summary(x) for k, x in v.items() if not (k.endswith("_s") or k.endswith("us_per_step"))}
+    if isinstance(v, list):
+        return [untimed_summary(x) for x in v]
+    return v
+
+
+def untimed_csv(text):
+    """`summary.csv` with its TE columns (wall time) blanked."""
+    rows = [line.split(",") for line in text.splitlines()]
+    timed = [i for i, name in enumerate(rows[0]) if name.startswith("te_s")]
+    return [[("" if i in timed else x) for i, x in enumerate(r)] for r in rows]
 
 
 def test_the_run_writes_the_outputs_and_removes_its_journal(whole):
@@ -91,6 +104,7 @@ def test_the_run_writes_the_outputs_and_removes_its_journal(whole):
     # The summary of the records is the run's.
     again = lfdnav.summarize(res.results)
     assert untimed_summary(again.summary) == untimed_summary(res.summary) and again.csv == res.csv
+    assert "te_s" in res.summary["models"][0], "the timings the comparisons leave out are there"
 
 
 @needs_bin
@@ -99,7 +113,7 @@ def test_the_summary_is_the_command_s(whole, tiny_maps, tmp_path):
     cli = tmp_path / "cli"
     subprocess.run([str(BIN), "reproduce", "--seeds", "3", "--out", cli, "--maps", tiny_maps, *FAST_FLAGS],
                    check=True, capture_output=True)
-    assert (cli / "summary.csv").read_bytes() == (out / "summary.csv").read_bytes()
+    assert untimed_csv((cli / "summary.csv").read_text()) == untimed_csv((out / "summary.csv").read_text())
     ours, theirs = (json.loads((d / "summary.json").read_text()) for d in (out, cli))
     assert untimed_summary(ours) == untimed_summary(theirs)
 
@@ -117,7 +131,7 @@ def test_a_killed_run_resumes_from_its_journal(whole, tiny_maps, tmp_path, caplo
         lfdnav.reproduce_seeds(3, out, maps=tiny_maps, **FAST)
     # (b) Other settings are refused, naming the setting that differs.
     other = dict(FAST, set=["n_estimators=4"])
-    with pytest.raises(ValueError, match=r'^set \["n_estimators=4"\]: the journal .* was written with \["n_estimators=3"\]'):
+    with pytest.raises(ValueError, match=r'^set \["n_estimators=4"\]: the journal .* was written with \[\]'):
         lfdnav.reproduce_seeds(3, out, resume=True, maps=tiny_maps, **other)
     if BIN is not None:
         # The command does not continue Python's journal: it keeps other files per seed.
@@ -132,7 +146,7 @@ def test_a_killed_run_resumes_from_its_journal(whole, tiny_maps, tmp_path, caplo
     assert (out / "seed-0" / "results.json").read_bytes() == kept, "seed 0 was not rerun"
     assert res.results[0] == json.loads(kept)
     assert untimed_summary(res.summary) == untimed_summary(whole[1].summary)
-    assert res.csv == whole[1].csv
+    assert untimed_csv(res.csv) == untimed_csv(whole[1].csv)
     assert not journal_of(out).exists()
 
 
