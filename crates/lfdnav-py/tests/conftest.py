@@ -76,6 +76,17 @@ def pytest_configure(config):
     )
 
 
+@pytest.fixture(scope="module")
+def small_maps(tmp_path_factory):
+    """A map folder, made once per test module, with `train/` (12 training maps, 5 routes each)
+    and `validation/` (4 validation maps, their 8 routes)."""
+    root = tmp_path_factory.mktemp("maps")
+    train = [f"{c}_{i:03d}.png" for c in ("easy", "medium", "hard") for i in range(1, 5)]
+    copy_subset(MAPS / "train", root / "train", train, 5)
+    copy_subset(MAPS / "validation", root / "validation", ["easy_01.png", "medium_01.png", "hard_01.png", "empty.png"], 2)
+    return root
+
+
 def copy_subset(src, dst, maps, routes_per_map):
     """`maps` of the folder `src` with their first routes, as a map folder `dst`."""
     dst.mkdir(parents=True)

@@ -8,7 +8,7 @@ import subprocess
 import pytest
 
 import lfdnav
-from conftest import MAPS, copy_subset, lfdnav_binary
+from conftest import lfdnav_binary
 
 BIN = lfdnav_binary()
 needs_bin = pytest.mark.skipif(BIN is None, reason="no lfdnav binary (set LFDNAV_BIN or cargo build -p lfdnav-cli)")
@@ -21,17 +21,6 @@ SMALL_FLAGS = ["--iterations", "1", "--set", "n_estimators=10"]
 def cli_json(*args):
     out = subprocess.run([str(BIN), *map(str, args), "--json"], check=True, capture_output=True, text=True)
     return json.loads(out.stdout)
-
-
-@pytest.fixture(scope="module")
-def small_maps(tmp_path_factory):
-    """A map folder with `train/` (12 training maps, 5 routes each) and `validation/` (4
-    validation maps, their 8 routes)."""
-    root = tmp_path_factory.mktemp("maps")
-    train = [f"{c}_{i:03d}.png" for c in ("easy", "medium", "hard") for i in range(1, 5)]
-    copy_subset(MAPS / "train", root / "train", train, 5)
-    copy_subset(MAPS / "validation", root / "validation", ["easy_01.png", "medium_01.png", "hard_01.png", "empty.png"], 2)
-    return root
 
 
 @pytest.fixture(scope="module")

@@ -15,12 +15,12 @@ import time
 import pytest
 
 import lfdnav
-from conftest import MAPS, copy_subset, lfdnav_binary
+from conftest import lfdnav_binary
 
 BIN = lfdnav_binary()
 needs_bin = pytest.mark.skipif(BIN is None, reason="no lfdnav binary (set LFDNAV_BIN or cargo build -p lfdnav-cli)")
 
-# A cheap pipeline (no DAgger rows, no selection maps) on small maps: under a second a seed, long
+# A cheap pipeline (no DAgger rows, no selection maps) on the small maps (conftest): under a second a seed, long
 # enough for a kill to land between two seeds.
 FAST = {"dagger_rounds": 0, "selection_maps": 0}
 FAST_FLAGS = ["--dagger-rounds", "0", "--selection-maps", "0", "--quiet"]
@@ -42,21 +42,10 @@ RUN = textwrap.dedent("""
 
 
 @pytest.fixture(scope="module")
-def tiny_maps(tmp_path_factory):
-    """A map folder with `train/` (12 training maps, 5 routes each) and `validation/` (4 maps, 2
-    routes each)."""
-    root = tmp_path_factory.mktemp("maps")
-    train = [f"{c}_{i:03d}.png" for c in ("easy", "medium", "hard") for i in range(1, 5)]
-    copy_subset(MAPS / "train", root / "train", train, 5)
-    copy_subset(MAPS / "validation", root / "validation", ["easy_01.png", "medium_01.png", "hard_01.png", "empty.png"], 2)
-    return root
-
-
-@pytest.fixture(scope="module")
-def whole(tiny_maps, tmp_path_factory):
+def whole(small_maps, tmp_path_factory):
     """An uninterrupted 3-seed run, for comparison."""
     out = tmp_path_factory.mktemp("whole") / "results"
-    return out, lfdnav.reproduce_seeds(3, out, maps=tiny_maps, **FAST)
+    return out, lfdnav.reproduce_seeds(3, out, maps=small_maps, **FAST)
 
 
 def journal_of(out):
@@ -108,19 +97,19 @@ def test_the_run_writes_the_outputs_and_removes_its_journal(whole):
 
 
 @needs_bin
-def test_the_summary_is_the_command_s(whole, tiny_maps, tmp_path):
+def test_the_summary_is_the_command_s(whole, small_maps, tmp_path):
     out, res = whole
     cli = tmp_path / "cli"
-    subprocess.run([str(BIN), "reproduce", "--seeds", "3", "--out", cli, "--maps", tiny_maps, *FAST_FLAGS],
+    subprocess.run([str(BIN), "reproduce", "--seeds", "3", "--out", cli, "--maps", small_maps, *FAST_FLAGS],
                    check=True, capture_output=True)
     assert untimed_csv((cli / "summary.csv").read_text()) == untimed_csv((out / "summary.csv").read_text())
     ours, theirs = (json.loads((d / "summary.json").read_text()) for d in (out, cli))
     assert untimed_summary(ours) == untimed_summary(theirs)
 
 
-def test_a_killed_run_resumes_from_its_journal(whole, tiny_maps, tmp_path, caplog):
+def test_a_killed_run_resumes_from_its_journal(whole, small_maps, tmp_path, caplog):
     out = tmp_path / "results"
-    child = start_and_wait_for_first_seed(out, tiny_maps)
+    child = start_and_wait_for_first_seed(out, small_maps)
     child.send_signal(signal.SIGKILL)
     child.wait()
     assert not out.exists(), "the staged outputs were not swapped in"
@@ -128,19 +117,19 @@ def test_a_killed_run_resumes_from_its_journal(whole, tiny_maps, tmp_path, caplo
 
     # (d) Without resume, the run says a journal exists and how to continue it.
     with pytest.raises(ValueError, match=r"^resume not given, but .* continue it with `resume`"):
-        lfdnav.reproduce_seeds(3, out, maps=tiny_maps, **FAST)
+        lfdnav.reproduce_seeds(3, out, maps=small_maps, **FAST)
     # (b) Other settings are refused, naming the setting that differs.
     other = dict(FAST, set=["n_estimators=4"])
     with pytest.raises(ValueError, match=r'^set \["n_estimators=4"\]: the journal .* was written with \[\]'):
-        lfdnav.reproduce_seeds(3, out, resume=True, maps=tiny_maps, **other)
+        lfdnav.reproduce_seeds(3, out, resume=True, maps=small_maps, **other)
     if BIN is not None:
         # The command does not continue Python's journal: it keeps other files per seed.
-        o = subprocess.run([str(BIN), "reproduce", "--seeds", "3", "--out", out, "--maps", tiny_maps, *FAST_FLAGS,
+        o = subprocess.run([str(BIN), "reproduce", "--seeds", "3", "--out", out, "--maps", small_maps, *FAST_FLAGS,
                             "--resume"], capture_output=True, text=True)
         assert o.returncode != 0 and "another front end" in o.stderr, o.stderr
 
     with caplog.at_level(logging.INFO, logger="lfdnav"):
-        res = lfdnav.reproduce_seeds(3, out, resume=True, maps=tiny_maps, **FAST)
+        res = lfdnav.reproduce_seeds(3, out, resume=True, maps=small_maps, **FAST)
     assert "seed 0: reused from the journal" in caplog.text
     assert res.reused[:1] == [0]
     assert (out / "seed-0" / "results.json").read_bytes() == kept, "seed 0 was not rerun"
@@ -150,9 +139,9 @@ def test_a_killed_run_resumes_from_its_journal(whole, tiny_maps, tmp_path, caplo
     assert not journal_of(out).exists()
 
 
-def test_ctrl_c_stops_the_run_and_keeps_the_finished_seeds(tiny_maps, tmp_path):
+def test_ctrl_c_stops_the_run_and_keeps_the_finished_seeds(small_maps, tmp_path):
     out = tmp_path / "results"
-    child = start_and_wait_for_first_seed(out, tiny_maps)
+    child = start_and_wait_for_first_seed(out, small_maps)
     sent = time.perf_counter()
     child.send_signal(signal.SIGINT)
     stdout, stderr = child.communicate(timeout=60)
@@ -163,16 +152,16 @@ def test_ctrl_c_stops_the_run_and_keeps_the_finished_seeds(tiny_maps, tmp_path):
     assert json.loads(lines[1])["seed"] == 0 and not out.exists()
     # The journal is whole: a resume accepts it (and is refused only for the wrong settings).
     with pytest.raises(ValueError, match="^dagger_rounds 1: the journal"):
-        lfdnav.reproduce_seeds(3, out, resume=True, maps=tiny_maps, **dict(FAST, dagger_rounds=1))
+        lfdnav.reproduce_seeds(3, out, resume=True, maps=small_maps, **dict(FAST, dagger_rounds=1))
 
 
-def test_bad_arguments_name_their_keyword(tmp_path, tiny_maps):
+def test_bad_arguments_name_their_keyword(tmp_path, small_maps):
     # (c) resume without a journal.
     with pytest.raises(ValueError, match=r"^resume: no journal of an unfinished run into .*nothing"):
-        lfdnav.reproduce_seeds(2, tmp_path / "nothing", resume=True, maps=tiny_maps, **FAST)
+        lfdnav.reproduce_seeds(2, tmp_path / "nothing", resume=True, maps=small_maps, **FAST)
     assert not (tmp_path / "nothing").exists()
     with pytest.raises(ValueError, match=r"^seeds 0: given twice"):
-        lfdnav.reproduce_seeds([0, 0], tmp_path / "twice", maps=tiny_maps, **FAST)
+        lfdnav.reproduce_seeds([0, 0], tmp_path / "twice", maps=small_maps, **FAST)
     with pytest.raises(ValueError, match=r'^seeds "0": give between 1'):
         lfdnav.reproduce_seeds(0, tmp_path / "none")
     with pytest.raises(ValueError, match=r"^seeds -1"):
@@ -181,7 +170,7 @@ def test_bad_arguments_name_their_keyword(tmp_path, tiny_maps):
         lfdnav.reproduce_seeds(1.5, tmp_path / "float")
     (tmp_path / "file").write_text("not a folder")
     with pytest.raises(ValueError, match=r"^out .*file: is a file"):
-        lfdnav.reproduce_seeds(2, tmp_path / "file", maps=tiny_maps, **FAST)
+        lfdnav.reproduce_seeds(2, tmp_path / "file", maps=small_maps, **FAST)
     with pytest.raises(TypeError, match="out"):
         lfdnav.reproduce_seeds(2, 3)
     with pytest.raises(TypeError, match="resume"):

@@ -77,6 +77,10 @@ pub struct JournaledRun {
     pub journal: Journal,
 }
 
+/// What [`reproduce_journaled`] hands each seed it runs: the loaded sets, the seed's run, and the
+/// staged paths of its folders (one per [`JournalOptions::folders`], in order) to write into.
+pub type EachSeed<'a> = dyn FnMut(&ReproduceSets, ReproduceRun, &[PathBuf]) -> Result<()> + 'a;
+
 /// The settings a journal is keyed by: the protocol's (but its seeds, each seed being one record
 /// of the journal) and `extra`.
 fn journal_settings(p: &ReproduceProtocol, extra: &Map<String, Value>) -> Result<Value> {
@@ -125,7 +129,7 @@ pub fn reproduce_journaled(
     p: &ReproduceProtocol,
     opts: &JournalOptions<'_>,
     progress: &dyn Progress,
-    each: &mut dyn FnMut(&ReproduceSets, ReproduceRun, &[PathBuf]) -> Result<()>,
+    each: &mut EachSeed<'_>,
 ) -> Result<JournaledRun> {
     check_seeds(&p.seeds)?;
     let settings = journal_settings(p, &opts.extra)?;
