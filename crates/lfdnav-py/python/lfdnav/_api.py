@@ -108,7 +108,10 @@ def evaluate(policy: Any, maps: Any = None, routes: Any = None, *, seed: int = 0
     ``predict(X)``, or a plain callable with that signature. Those are driven in lock-step: all
     episodes advance together, with one ``predict`` call per step on the ``(n, 11)`` float32 rows of
     the ``n`` episodes still running; it must return one integer action index 0..7 per row. The
-    outcomes and paths equal those of driving the episodes one at a time.
+    outcomes and paths equal those of driving the episodes one at a time. Loop detection applies,
+    as for every policy of the paper's protocol (a second visit of a (cell, heading) ends the
+    episode as a loop): it is right for a deterministic policy; for a stochastic one use
+    :func:`rollouts` with ``detect_loops=False``.
 
     Returns the record ``lfdnav eval --json`` prints for each model, as a dict: ``name``,
     ``kind`` and ``members`` (the paper's name of a native model, ``"policy"``/``"python"`` for a
