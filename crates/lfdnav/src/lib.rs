@@ -14,6 +14,8 @@
 //! - [`spec`], [`fit`] and [`training`]: the paper's learners by spec, each base fitted once and
 //!   the 22 votes composed from them, class weights, held-out metrics;
 //! - [`evaluation`] and [`report`]: episodes over a set, TR/TE/TP, the `results.json` schema;
+//! - [`families`]: the map families (validation, train, rooms, maze, narrow, MovingAI, paper-style
+//!   maps at other sizes), one definition each, behind the protocols and the Python ids;
 //! - [`protocols`]: the paper reproduction, DAgger, the robustness sweep and the unseen map
 //!   families, as functions over plain config structs returning serde-serialisable results;
 //! - [`sim`]: episodes driven from outside — `N` environments stepped together with Gymnasium's
@@ -45,6 +47,7 @@ pub mod dataset;
 pub mod distil;
 pub mod error;
 pub mod evaluation;
+pub mod families;
 pub mod fit;
 pub mod journal;
 pub mod limits;

@@ -139,7 +139,7 @@ impl EpisodeSet {
 }
 
 /// `n` generated maps of `category` with `routes` routes each, drawn exactly as `lfdnav unseen
-/// --seed seed` draws its families (`crates/lfdnav/src/protocols/unseen.rs`, `generated_family`,
+/// --seed seed` draws its families (`crates/lfdnav/src/families.rs`, `Family::map_set`,
 /// point robot).
 pub(super) fn unseen_family(category: Category, n: usize, routes: usize, seed: u64) -> EpisodeSet {
     const UNSEEN_STREAM: u64 = 0x0005_EE17;

@@ -4,9 +4,9 @@
 //! for each `lfdnav dagger --out` folder, its behaviour-cloning model, its DAgger model and its
 //! distilled tree, each on the feature set its file records.
 //!
-//! The families at the paper's size are the shipped validation set and the generated rooms,
-//! mazes and narrow maps and the MovingAI maps of [`super::unseen`]; each size `N` of `sizes`
-//! adds paper-style maps at `N`×`N` ([`crate::core::paper_maps::ShippedConfig::sized`]: obstacle
+//! The families ([`crate::families`]) at the paper's size are the shipped validation set, the
+//! generated rooms, mazes and narrow maps and the MovingAI maps ([`REGIMES_FAMILIES`]); each size
+//! `N` of `sizes` adds the paper-style family at `N`×`N` ([`Family::PaperStyle`]: obstacle
 //! counts scaled by the area, the paper's two routes per map). Every family runs at every σ of
 //! `sigmas`; the episodes of one row all share the run's seed, so each policy meets the same
 //! noise on the same routes.
@@ -17,26 +17,22 @@ use serde::{Deserialize, Serialize};
 
 use crate::core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Summary};
 use crate::core::memory::FeatureSet;
-use crate::core::narrow::{generate_narrow, NarrowConfig};
-use crate::core::paper_maps::{paper_style_set, ShippedConfig, MAX_SIZE, MIN_SIZE, PAPER_SIZE, SHIPPED_SEED};
+use crate::core::paper_maps::{MAX_SIZE, MIN_SIZE};
 use crate::core::teacher::Teacher;
-use crate::core::{Category, SonarConfig};
+use crate::core::SonarConfig;
 use crate::error::{bad_setting, Context, Result};
 use crate::evaluation::{run_baseline, run_model_on, us_per_step, Baseline};
+use crate::families::{Family, FamilySettings, PAPER_STYLE_SIZES};
 use crate::loaded::LoadedSet;
 use crate::ml::persist::Model;
 use crate::model_file::load_policy_model;
 use crate::model_needs::sonar_for;
-use crate::protocols::unseen::{family_of, generated_family, movingai_family};
 use crate::protocols::Progress;
-use crate::shipped::ShippedSet;
 
-/// The seed stream of the paper-style maps at other sizes (apart from the shipped, selection and
-/// extra validation streams).
-const SIZED_STREAM: u64 = 12;
-
-/// The stream of the narrow family's map seeds.
-const NARROW_STREAM: u64 = 0x4E41;
+/// The families `lfdnav regimes` runs at the paper's size, in its table's order (then the
+/// paper-style family of each size of `sizes`).
+pub const REGIMES_FAMILIES: [Family; 5] =
+    [Family::Validation, Family::Rooms, Family::Maze, Family::Narrow, Family::MovingAi];
 
 /// The most sizes or noise levels a run takes.
 pub const MAX_GRID: usize = 16;
@@ -66,7 +62,7 @@ impl Default for RegimesProtocol {
     fn default() -> Self {
         RegimesProtocol {
             models: Vec::new(),
-            sizes: vec![53, 106, 212, 424],
+            sizes: PAPER_STYLE_SIZES.to_vec(),
             sigmas: vec![0.0, 0.5],
             maps_per_family: 10,
             routes_per_map: 2,
@@ -162,19 +158,24 @@ fn load_folders(entries: &[String]) -> Result<(Vec<Learned>, SonarConfig)> {
     Ok((learned, sonar_for(&pairs, None)?))
 }
 
+impl RegimesProtocol {
+    /// The settings of the families: this run's counts and seed, the point robot, the shipped
+    /// MovingAI maps.
+    pub fn family_settings(&self) -> FamilySettings {
+        FamilySettings {
+            maps_per_family: self.maps_per_family,
+            routes_per_map: self.routes_per_map,
+            queries_per_map: self.queries_per_map,
+            seed: self.seed,
+            ..FamilySettings::default()
+        }
+    }
+}
+
 /// Checks the settings that need no maps.
 fn check(p: &RegimesProtocol) -> Result<()> {
-    use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_PER_MAP};
-    for (name, value, max) in [
-        ("maps_per_family", p.maps_per_family, MAX_GENERATED_MAPS),
-        ("routes_per_map", p.routes_per_map, MAX_PER_MAP),
-        ("queries_per_map", p.queries_per_map, MAX_PER_MAP),
-    ] {
-        if value == 0 {
-            bad_setting!(name, "must be at least 1");
-        }
-        check_count(name, value, max)?;
-    }
+    use crate::limits::check_count;
+    p.family_settings().check()?;
     check_count("sizes", p.sizes.len(), MAX_GRID)?;
     check_count("sigmas", p.sigmas.len(), MAX_GRID)?;
     if let Some(n) = p.sizes.iter().find(|n| !(MIN_SIZE..=MAX_SIZE).contains(*n)) {
@@ -186,29 +187,22 @@ fn check(p: &RegimesProtocol) -> Result<()> {
     Ok(())
 }
 
-/// The families of the run, each with its maps' side.
+/// The families of the run, each with its report name (`paper` for every paper-style size) and
+/// its maps' side (the largest side for MovingAI maps).
 fn families(p: &RegimesProtocol, sonar: SonarConfig) -> Result<Vec<(String, usize, LoadedSet)>> {
-    let (n, k) = (p.maps_per_family, p.routes_per_map);
-    let narrow = NarrowConfig::default();
-    let mut out = vec![
-        ("validation".to_string(), PAPER_SIZE, LoadedSet::shipped(ShippedSet::Validation, sonar)?),
-        ("rooms".into(), PAPER_SIZE, generated_family(Category::Rooms, n, k, p.seed, sonar, 0.0)?),
-        ("maze".into(), PAPER_SIZE, generated_family(Category::Maze, n, k, p.seed, sonar, 0.0)?),
-        (
-            "narrow".into(),
-            PAPER_SIZE,
-            family_of("narrow", NARROW_STREAM, n, k, p.seed, sonar, 0.0, |s| {
-                Ok(generate_narrow(&narrow, s)?)
-            })?,
-        ),
-    ];
-    let movingai = movingai_family(None, p.queries_per_map, sonar, 0.0)?;
-    let side = movingai.set.maps().iter().map(|m| m.grid.width().max(m.grid.height())).max().unwrap_or(0);
-    out.push(("movingai".into(), side, movingai));
-    for &size in &p.sizes {
-        let config = ShippedConfig::sized(size)?;
-        let set = paper_style_set(SHIPPED_SEED ^ p.seed, SIZED_STREAM, n, &format!("paper{size}"), &config)?;
-        out.push(("paper".into(), size, LoadedSet::from_set(set, sonar)?));
+    let settings = p.family_settings();
+    let sized = p.sizes.iter().map(|&n| Family::PaperStyle(n));
+    let mut out = Vec::new();
+    for family in REGIMES_FAMILIES.into_iter().chain(sized) {
+        let set = family.loaded(&settings, sonar)?;
+        let side = family.side().unwrap_or_else(|| {
+            set.set.maps().iter().map(|m| m.grid.width().max(m.grid.height())).max().unwrap_or(0)
+        });
+        let name = match family {
+            Family::PaperStyle(_) => "paper".to_string(),
+            f => f.name(),
+        };
+        out.push((name, side, set));
     }
     Ok(out)
 }
