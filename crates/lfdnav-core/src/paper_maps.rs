@@ -21,6 +21,7 @@ use std::path::{Path, PathBuf};
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
 use crate::components::Components;
 use crate::error::{Error, Result};
@@ -234,22 +235,23 @@ pub fn paper_style_set(
     let paper_routes = config.validation_routes();
     let ends: Vec<Cell> = paper_routes.iter().flat_map(|&(s, g)| [s, g]).collect();
     let width = per_tier.to_string().len().max(2);
-    let mut maps = Vec::with_capacity(3 * per_tier);
-    let mut routes = Vec::with_capacity(6 * per_tier);
-    for cat in Category::TRAINING {
-        for i in 1..=per_tier {
+    let list: Vec<(Category, usize)> =
+        Category::TRAINING.into_iter().flat_map(|cat| (1..=per_tier).map(move |i| (cat, i))).collect();
+    // Each map has its own seed, so drawing them in parallel changes nothing.
+    let maps = list
+        .par_iter()
+        .map(|&(cat, i)| {
             let name = format!("{prefix}_{}_{i:0width$}.png", cat.name());
-            let grid = generate(
-                cat,
-                &config.generator,
-                &ends,
-                derive_seed(seed, stream, category_index(cat), i as u64),
-            )?;
-            routes
-                .extend(paper_routes.iter().map(|&(s, g)| RouteRecord::new(name.clone(), Route::new(s, g))));
-            maps.push((name, grid));
-        }
-    }
+            let seed = derive_seed(seed, stream, category_index(cat), i as u64);
+            Ok((name, generate(cat, &config.generator, &ends, seed)?))
+        })
+        .collect::<Result<Vec<(String, OccupancyGrid)>>>()?;
+    let routes = maps
+        .iter()
+        .flat_map(|(name, _)| {
+            paper_routes.iter().map(|&(s, g)| RouteRecord::new(name.clone(), Route::new(s, g)))
+        })
+        .collect();
     MapSet::from_parts(maps, routes)
 }
 

@@ -39,6 +39,8 @@ fn _lfdnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(map::astar, m)?)?;
     m.add_function(wrap_pyfunction!(mapset::validation_maps, m)?)?;
     m.add_function(wrap_pyfunction!(mapset::training_maps, m)?)?;
+    m.add_function(wrap_pyfunction!(mapset::family_map_set, m)?)?;
+    m.add_function(wrap_pyfunction!(mapset::family_catalog, m)?)?;
     m.add_function(wrap_pyfunction!(demos::demos_arrays, m)?)?;
     m.add_function(wrap_pyfunction!(demos::demo_option_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(model::derive_seed, m)?)?;

@@ -1,5 +1,6 @@
-//! `lfdnav.MapSet`: maps with validated routes — loaded from a folder, built from `Map`s, or one
-//! of the two sets embedded in the module (`validation_maps()`, `training_maps()`).
+//! `lfdnav.MapSet`: maps with validated routes — loaded from a folder, built from `Map`s, one
+//! of the two sets embedded in the module (`validation_maps()`, `training_maps()`), or a map
+//! family's set (`family_map_set(name)`, [`lfdnav::families`]).
 
 use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
@@ -11,6 +12,7 @@ use lfdnav::loaded::LoadedSet;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use lfdnav::families::{Family, FamilySettings};
 use lfdnav::shipped::ShippedSet;
 
 use crate::errors::{core_err, lib_err};
@@ -206,4 +208,23 @@ pub fn validation_maps() -> PyResult<PyMapSet> {
 #[pyfunction]
 pub fn training_maps() -> PyResult<PyMapSet> {
     Ok(PyMapSet::new(ShippedSet::Train.map_set().map_err(lib_err)?, "train".into()))
+}
+
+/// The map set of the family called `name` ([`Family`]: `validation`, `train`, `rooms`, `maze`,
+/// `narrow`, `movingai`, `paperN`) with [`FamilySettings::default`], the settings of
+/// `lfdnav unseen` and `lfdnav regimes`: exactly the maps and routes those commands measure for
+/// it. Built with the interpreter released; an unknown name is a `ValueError` naming `family`.
+#[pyfunction]
+pub fn family_map_set(py: Python<'_>, name: &str) -> PyResult<PyMapSet> {
+    let family: Family = name.parse().map_err(lib_err)?;
+    let set = py.detach(move || family.map_set(&FamilySettings::default())).map_err(lib_err)?;
+    Ok(PyMapSet::new(set, family.name()))
+}
+
+/// The families with a Gymnasium id ([`Family::registered`]), in order: `(name, env_id,
+/// description)`, the description that of their maps and routes with the default settings.
+#[pyfunction]
+pub fn family_catalog() -> Vec<(String, String, String)> {
+    let settings = FamilySettings::default();
+    Family::registered().into_iter().map(|f| (f.name(), f.env_id(), f.describe(&settings))).collect()
 }

@@ -45,8 +45,9 @@ def test_import_registers_the_family_ids():
             "print(sorted(k for k in gym.registry if k.startswith('lfdnav/'))); "
             "print('lfdnav.env' in sys.modules, 'minari' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split("\n")
-    assert out[0] == str(sorted(["lfdnav/Nav-v0", "lfdnav/Validation-v0", "lfdnav/Train-v0", "lfdnav/Rooms-v0",
-                                 "lfdnav/Maze-v0"]))
+    assert out[0] == str(sorted(["lfdnav/Nav-v0", *lfdnav.ENV_IDS.values()]))
+    assert {"lfdnav/Validation-v0", "lfdnav/Train-v0", "lfdnav/Rooms-v0", "lfdnav/Maze-v0", "lfdnav/Narrow-v0",
+            "lfdnav/MovingAI-v0", "lfdnav/PaperStyle106-v0"} <= set(lfdnav.ENV_IDS.values())
     assert out[1] == "False False", "registration must not import the environments or Minari"
     env = gym.make("lfdnav/Validation-v0")
     obs, _ = env.reset(seed=0)
@@ -54,8 +55,8 @@ def test_import_registers_the_family_ids():
     assert env.spec.kwargs == {"family": "validation"}
     for family in ("rooms", "maze"):
         e = gym.make(lfdnav.ENV_IDS[family])
-        assert len(e.unwrapped.mapset.routes) == 2 * lfdnav._families.GENERATED_MAPS
-        assert e.unwrapped.mapset.map_names[0] == f"{family}_00"
+        assert len(e.unwrapped.mapset.routes) == 20, "lfdnav unseen's 10 maps × 2 routes"
+        assert e.unwrapped.mapset.map_names[0] == f"{family}_01"
     vec = gym.make_vec("lfdnav/Maze-v0", num_envs=2, vectorization_mode="vector_entry_point")
     assert vec.unwrapped.family == "maze"
 
@@ -68,13 +69,13 @@ def test_import_without_gymnasium(tmp_path):
     out = subprocess.run([sys.executable, "-c", "import lfdnav; print(len(lfdnav.family_maps('maze').routes))"],
                          capture_output=True, text=True, env=env)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "40"
+    assert out.stdout.strip() == "20"
 
 
 def test_expert_dataset_equals_rollouts_and_recovers_its_environment(datasets):
-    ds = lfdnav.to_minari("lfdnav/rooms/expert-v0", "expert", "rooms", episodes=45, seed=7,
+    ds = lfdnav.to_minari("lfdnav/rooms/expert-v0", "expert", "rooms", episodes=25, seed=7,
                           sonar_sigma=0.1, slip=0.1, author_email="dev@example.invalid")
-    assert ds.total_episodes == 45
+    assert ds.total_episodes == 25
     again = minari.load_dataset("lfdnav/rooms/expert-v0")
     md = again.storage.metadata
     assert md["lfdnav_version"] == lfdnav.__version__ and md["feature_names"] == list(lfdnav.FEATURE_NAMES)
@@ -87,14 +88,15 @@ def test_expert_dataset_equals_rollouts_and_recovers_its_environment(datasets):
     second = lfdnav.rollouts("expert", env, seed=8)[:5]
     assert md["ref_max_score"] == pytest.approx(np.mean([t["rews"].sum() for t in first]))
     assert md["ref_min_score"] < md["ref_max_score"]
-    metas = list(again.storage.get_episode_metadata(range(45)))
+    assert len(first) == 20
+    metas = list(again.storage.get_episode_metadata(range(25)))
     for k, t in enumerate(first + second):
-        r, i = divmod(k, 40)
+        r, i = divmod(k, 20)
         _assert_equal(again[k], t, metas[k], 7 + r, i)
         assert metas[k]["seed"] == lfdnav._lfdnav.derive_seed(7 + r, i)
     # An episode's seed and options replay it in the recovered environment.
     rec = again.recover_environment()
-    for k in (3, 41):
+    for k in (3, 21):
         ep, m = again[k], metas[k]
         obs, _ = rec.reset(seed=int(m["seed"]), options={"route": int(m["options"]["route"])})
         seen = [obs]
@@ -133,7 +135,7 @@ def test_overwrite(datasets):
 
 
 @pytest.mark.parametrize("kwargs, error, match", [
-    ({"maps": "narrow"}, ValueError, "maps must be one of validation, train, rooms, maze"),
+    ({"maps": "forest"}, ValueError, "maps must be one of validation, train, rooms, maze, narrow, movingai, paper53"),
     ({"policy": "teacher"}, ValueError, "policy must be 'expert', 'replan', 'bug2', 'random'"),
     ({"policy": 3}, TypeError, "policy must be"),
     ({"episodes": 0}, ValueError, "episodes must be at least 1"),
@@ -164,7 +166,7 @@ def test_failing_policy_leaves_nothing(datasets):
         return np.zeros(len(X), dtype=np.int64)
 
     with pytest.raises(RuntimeError, match="policy broke"):
-        lfdnav.to_minari("lfdnav/bad/flaky-v0", flaky, "maze", episodes=2)
+        lfdnav.to_minari("lfdnav/bad/flaky-v0", flaky, "rooms", episodes=2)  # action 0 lasts 14 steps there
     assert _files(datasets) == []
 
 
@@ -182,3 +184,17 @@ def test_the_replanner_s_dataset_equals_its_rollouts(datasets):
     for ep, r in zip(ds.iterate_episodes(), runs):
         np.testing.assert_array_equal(ep.actions, r["acts"])
         np.testing.assert_array_equal(ep.observations, r["obs"])
+
+
+@pytest.mark.parametrize("family", ["narrow", "paper106"])
+def test_datasets_of_the_new_families_equal_their_rollouts(datasets, family):
+    env_id = lfdnav.ENV_IDS[family]
+    ds = lfdnav.to_minari(f"lfdnav/{family}/expert-v0", "expert", family, episodes=3, seed=0)
+    assert ds.total_episodes == 3
+    md = ds.storage.metadata
+    assert md["family"] == family and ds.recover_environment().spec.id == env_id
+    runs = lfdnav.rollouts("expert", gym.make(env_id), seed=0)
+    assert md["ref_max_score"] == pytest.approx(np.mean([t["rews"].sum() for t in runs]))
+    metas = list(ds.storage.get_episode_metadata(range(3)))
+    for k in range(3):
+        _assert_equal(ds[k], runs[k], metas[k], 0, k)

@@ -503,12 +503,20 @@ mod tests {
             ("paper53", Family::PaperStyle(53), d.clone(), 0xa11d7b1ad1777334),
             ("paper106", Family::PaperStyle(106), d.clone(), 0xd4b581cd9b0dccb7),
             ("paper212", Family::PaperStyle(212), d.clone(), 0xe6c31f7965f5eb64),
-            ("paper424", Family::PaperStyle(424), d.clone(), 0x73a0556f5b01dcb1),
         ];
         for (what, family, settings, want) in cases {
             let got = digest(&family.map_set(&settings).unwrap());
             assert_eq!(got, want, "{what}: {got:#018x}");
         }
+    }
+
+    /// [`Family::PaperStyle`]`(424)` against its digest from before the refactor, apart: its 30
+    /// maps take the generator minutes.
+    #[test]
+    #[ignore = "slow: the 30 paper-style maps of 424×424; run with --ignored"]
+    fn the_largest_paper_style_family_is_the_one_regimes_drew() {
+        let got = digest(&Family::PaperStyle(424).map_set(&FamilySettings::default()).unwrap());
+        assert_eq!(got, 0x73a0556f5b01dcb1, "{got:#018x}");
     }
 
     #[test]

@@ -22,7 +22,7 @@ from ._lfdnav import (
     validation_maps,
 )
 from ._api import ACTION_NAMES, FEATURE_NAMES, OUTCOME_NAMES, ExpertPolicy, demos, evaluate, expert_policy, rollouts
-from ._families import ENV_IDS, family_maps, family_names, register_envs as _register_envs
+from ._families import ENV_IDS, FAMILY_DESCRIPTIONS, family_maps, family_names, register_envs as _register_envs
 from ._minari import random_policy, to_minari
 from ._protocols import (
     DaggerResult,
@@ -57,6 +57,7 @@ __all__ = [
     "DaggerResult",
     "DecisionTreeClassifier",
     "ENV_IDS",
+    "FAMILY_DESCRIPTIONS",
     "ExpertPolicy",
     "GradientBoostingClassifier",
     "InvalidDataError",

@@ -2,20 +2,32 @@
 
 A *family* is a named map set that :class:`lfdnav.NavEnv` (``family=...``) and
 :class:`lfdnav.VecNavEnv` build by name, so that an environment is a JSON-serialisable
-Gymnasium spec (``gymnasium.make("lfdnav/Validation-v0")``) — what a Minari dataset records as its
-environment and evaluation environment.
+Gymnasium spec (``gymnasium.make("lfdnav/Rooms-v0")``) — what a Minari dataset records as its
+environment and evaluation environment. Every family is defined once, in the Rust facade
+(``lfdnav::families``), with the settings of ``lfdnav unseen`` and ``lfdnav regimes`` (10 maps a
+family or tier, 2 random routes a generated map, 12 queries a MovingAI map, seed 0, the point
+robot): an id's maps and routes are exactly those the commands measure for that family.
 
-* ``validation`` (``lfdnav/Validation-v0``): the shipped validation set, 40 maps × 2 routes.
-* ``train`` (``lfdnav/Train-v0``): the shipped training set, 600 maps × 20 routes.
-* ``rooms`` (``lfdnav/Rooms-v0``), ``maze`` (``lfdnav/Maze-v0``): :data:`GENERATED_MAPS` maps
-  ``lfdnav.Map.generate(category, seed=i)`` for ``i`` in ``0..GENERATED_MAPS`` (rooms joined by
-  doorways; corridor mazes), each with the two validation routes ``(2, 2) → (48, 48)`` and
-  ``(49, 2) → (3, 50)``, whose ends the generator keeps clear and connected. (These are not the
-  random routes ``lfdnav unseen`` draws on its own generated maps.)
+* ``validation`` (``lfdnav/Validation-v0``): the shipped validation set, 40 maps × the paper's 2
+  routes.
+* ``train`` (``lfdnav/Train-v0``): the shipped training set, 600 maps × 20 random routes.
+* ``rooms`` (``lfdnav/Rooms-v0``), ``maze`` (``lfdnav/Maze-v0``), ``narrow``
+  (``lfdnav/Narrow-v0``): 10 generated 53×53 maps (rooms joined by doorways; corridor mazes;
+  one-cell gaps and corridors), ``rooms_01`` ..., each with 2 random routes (start and goal at
+  least 30 cells apart): ``lfdnav unseen``'s rooms and maze families, ``lfdnav regimes``'s narrow
+  family.
+* ``movingai`` (``lfdnav/MovingAI-v0``): the MovingAI benchmark maps shipped with lfdnav, 12
+  scenario queries each (taken evenly across its ``.scen`` files), as ``lfdnav unseen`` drives
+  them.
+* ``paper53``, ``paper106``, ``paper212``, ``paper424`` (``lfdnav/PaperStyle53-v0`` ...): 30
+  paper-style maps at N×N (10 easy, 10 medium, 10 hard; obstacle counts scaled by the area),
+  each with the paper's 2 routes scaled to the side: the ``paper`` rows of ``lfdnav regimes`` at
+  its default sizes. (``paper53`` is not the validation set: other maps of the same style.)
 
-There is no ``narrow`` family: the narrow-map generator (``lfdnav_core::narrow``) is not exposed
-to Python. Every family uses the environment's step limit rule (``max_steps=None``: 4× the optimal
-number of steps of the route, at least 64), so the specs set no ``max_episode_steps``.
+:data:`FAMILY_DESCRIPTIONS` says the same per family, from the Rust definitions. Every family uses
+the environment's step limit rule (``max_steps=None``: 4× the optimal number of steps of the
+route, at least 64), so the specs set no ``max_episode_steps``. A family's set is built on first
+use (the largest paper-style sizes take the generator a while) and kept for the process.
 """
 from __future__ import annotations
 
@@ -24,19 +36,13 @@ from typing import Dict, Tuple
 
 from . import _lfdnav
 
-#: Maps per generated family (``rooms``, ``maze``).
-GENERATED_MAPS = 20
-
-#: The two validation routes, start → goal; the generator keeps their ends clear.
-GENERATED_ROUTES: Tuple[Tuple[Tuple[int, int], Tuple[int, int]], ...] = (((2, 2), (48, 48)), ((49, 2), (3, 50)))
+_CATALOG = tuple(_lfdnav.family_catalog())
 
 #: Family name → Gymnasium id.
-ENV_IDS: Dict[str, str] = {
-    "validation": "lfdnav/Validation-v0",
-    "train": "lfdnav/Train-v0",
-    "rooms": "lfdnav/Rooms-v0",
-    "maze": "lfdnav/Maze-v0",
-}
+ENV_IDS: Dict[str, str] = {name: env_id for name, env_id, _ in _CATALOG}
+
+#: Family name → what its map set holds (maps and routes), from the Rust definitions.
+FAMILY_DESCRIPTIONS: Dict[str, str] = {name: text for name, _, text in _CATALOG}
 
 #: The id of the plain environment (maps given as arguments; default the validation set).
 NAV_ID = "lfdnav/Nav-v0"
@@ -60,23 +66,20 @@ def check_family(family: str, argument: str = "family") -> str:
                      f"{', '.join(ENV_IDS.values())}), not {family!r}")
 
 
-@functools.lru_cache(maxsize=None)
 def family_maps(family: str) -> "_lfdnav.MapSet":
-    """The map set of ``family`` (see the module docs), built once per process."""
-    name = check_family(family)
+    """The map set of ``family`` (a name or id of :data:`ENV_IDS`; see the module docs), built
+    once per process by ``lfdnav._lfdnav.family_map_set`` (a name and its id give the same
+    object)."""
+    return _family_set(check_family(family))
+
+
+@functools.lru_cache(maxsize=None)
+def _family_set(name: str) -> "_lfdnav.MapSet":
     if name == "validation":
         from ._maps import _validation
 
-        return _validation()
-    if name == "train":
-        return _lfdnav.training_maps()
-    maps = []
-    routes = []
-    for i in range(GENERATED_MAPS):
-        map_name = f"{name}_{i:02d}"
-        maps.append((map_name, _lfdnav.Map.generate(name, seed=i)))
-        routes += [(map_name, s, g) for s, g in GENERATED_ROUTES]
-    return _lfdnav.MapSet.from_maps(maps, routes)
+        return _validation()  # the same set, shared with the default maps of NavEnv and evaluate
+    return _lfdnav.family_map_set(name)
 
 
 def register_envs() -> bool:

@@ -200,7 +200,8 @@ def to_minari(dataset_id: str, policy: Any = "expert", maps: str = "validation",
       have shown) or ``"bug2"``, ``"random"`` (uniform random actions seeded ``seed``), an lfdnav
       model (run in Rust; its feature count and recorded sonar range must be the environment's),
       or any batch ``predict(X)`` / callable (driven in lock-step).
-    * ``maps``: a family name (``"validation"``, ``"train"``, ``"rooms"``, ``"maze"``) or its id
+    * ``maps``: a family name of :data:`lfdnav.ENV_IDS` (``"validation"``, ``"train"``, ``"rooms"``,
+      ``"maze"``, ``"narrow"``, ``"movingai"``, ``"paper53"`` ... ``"paper424"``) or its id
       (``"lfdnav/Validation-v0"``, ...). The dataset's environment and ``eval_env`` are that id
       made with the settings given here (``max_steps``, ``sonar_range``, ``sonar_sigma``,
       ``slip``, ``features``, ``detect_loops``, as for :class:`lfdnav.NavEnv`; only those

@@ -77,8 +77,10 @@ def _action_index(action: Any) -> int:
 
 class NavEnv(gym.Env):
     """A Gymnasium environment over the routes of a map set (default: the embedded validation set),
-    or of the map family ``family`` (``"validation"``, ``"train"``, ``"rooms"``, ``"maze"``: see
-    :func:`lfdnav.family_maps`; the ids ``lfdnav/Validation-v0``, ... make these)."""
+    or of the map family ``family`` (a name of :data:`lfdnav.ENV_IDS`: ``"validation"``,
+    ``"train"``, ``"rooms"``, ``"maze"``, ``"narrow"``, ``"movingai"``, ``"paper53"`` ...
+    ``"paper424"``; see :func:`lfdnav.family_maps`; the ids ``lfdnav/Validation-v0``, ... make
+    these)."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
