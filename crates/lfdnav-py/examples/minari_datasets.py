@@ -2,8 +2,11 @@
 lfdnav map family.
 
     pip install 'lfdnav[minari]'
-    python crates/lfdnav-py/examples/minari_datasets.py [--families validation,train,rooms,maze]
-        [--seed 0] [--episodes N] [--overwrite] [--author-email you@example.org]
+    python crates/lfdnav-py/examples/minari_datasets.py [--families validation,rooms,narrow,paper106]
+        [--policies expert,replan] [--seed 0] [--episodes N] [--overwrite] [--author-email you@example.org]
+
+The default families are all of ``lfdnav.ENV_IDS`` (``train``'s 12,000 episodes and
+``paper424``'s maps take the longest).
 
 Dataset ids ``lfdnav/<family>/<policy>-v0`` (policies ``expert``, ``replan``) in Minari's
 datasets folder (``$MINARI_DATASETS_PATH``,
