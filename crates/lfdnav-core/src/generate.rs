@@ -26,7 +26,7 @@ use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::components::Components;
+use crate::components::{Components, SplitCheck};
 use crate::error::{Error, Result};
 use crate::grid::{Cell, OccupancyGrid};
 
@@ -258,6 +258,9 @@ fn scatter(
     let max_blocked = (recipe.max_density * (w * h) as f64).floor() as usize;
     let mut placed = 0;
     let mut attempts = 0;
+    // The free space starts whole (an empty grid) and stays whole, so each obstacle needs only
+    // the check of what it could split.
+    let mut split = SplitCheck::default();
     while placed < target && attempts < target * config.attempts_per_obstacle {
         attempts += 1;
         let s = shape(rng);
@@ -274,7 +277,7 @@ fn scatter(
         for &i in &cells {
             let _ = grid.set_blocked(grid.cell_at(i), true);
         }
-        if free_space_is_connected(&grid) {
+        if split.still_connected(&grid, &cells) {
             placed += 1;
         } else {
             for &i in &cells {

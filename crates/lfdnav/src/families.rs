@@ -510,10 +510,10 @@ mod tests {
         }
     }
 
-    /// [`Family::PaperStyle`]`(424)` against its digest from before the refactor, apart: its 30
-    /// maps take the generator minutes.
+    /// [`Family::PaperStyle`]`(424)` against its digest from before the refactor (and before the
+    /// generator checked each obstacle with [`crate::core::components::SplitCheck`] instead of a
+    /// whole labelling: the same maps).
     #[test]
-    #[ignore = "slow: the 30 paper-style maps of 424×424; run with --ignored"]
     fn the_largest_paper_style_family_is_the_one_regimes_drew() {
         let got = digest(&Family::PaperStyle(424).map_set(&FamilySettings::default()).unwrap());
         assert_eq!(got, 0x73a0556f5b01dcb1, "{got:#018x}");
