@@ -194,6 +194,41 @@ impl FeatureSet {
         false
     }
 
+    /// The largest value each column of a row of this set can take, in row order, for sonars of
+    /// range `sonar_range`, maps whose diagonal is at most `diagonal` cells and episodes of at
+    /// most `max_steps` steps (every column's least value is 0): the ranges `sonar_range`, the
+    /// goal's region 7 and sonar 8, the distance `diagonal`; `prev` [`NO_PREVIOUS_ACTION`]; the
+    /// visit counts and `stall` `max_steps` (none exceeds the steps taken); `r1..r8`
+    /// [`FREE_RUN_CAP`]; `u1..u8` the cells of one 45° sector of the [`FRONTIER_RADIUS`] disc.
+    /// An environment's observation space is the box from 0 to these.
+    ///
+    /// ```
+    /// use lfdnav_core::memory::{FeatureSet, FREE_RUN_CAP};
+    /// let high = FeatureSet::Full.upper_bounds(10.0, 75.0, 400);
+    /// assert_eq!(high.len(), FeatureSet::Full.len());
+    /// assert_eq!(&high[..11], &[10.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0, 10.0, 7.0, 8.0, 75.0]);
+    /// assert_eq!(&high[11..13], &[8.0, 400.0]); // prev, visits
+    /// assert_eq!(high[FeatureSet::Full.names().iter().position(|&c| c == "r1").unwrap()], FREE_RUN_CAP as f32);
+    /// assert_eq!(FeatureSet::Paper.upper_bounds(10.0, 75.0, 400), high[..11]);
+    /// ```
+    pub fn upper_bounds(self, sonar_range: f32, diagonal: f32, max_steps: usize) -> Vec<f32> {
+        let steps = max_steps as f32;
+        let mut sector_cells = [0u32; 8];
+        for &(_, _, sector) in frontier_disc() {
+            sector_cells[sector as usize] += 1;
+        }
+        let per_sector = sector_cells.into_iter().max().unwrap_or(0) as f32;
+        let mut high = vec![sonar_range; 8];
+        high.extend([7.0, 8.0, diagonal]);
+        high.extend(MEMORY_COLUMNS[self.memory_columns()].iter().map(|&c| match c {
+            "prev" => NO_PREVIOUS_ACTION,
+            _ if c.starts_with('r') => FREE_RUN_CAP as f32,
+            _ if c.starts_with('u') => per_sector,
+            _ => steps, // visits, v1..v8, stall
+        }));
+        high
+    }
+
     /// Whether a row of this set is a function of the current observation alone: only the
     /// paper's set; every other set reads the episode's history.
     pub fn is_memoryless(self) -> bool {

@@ -208,6 +208,18 @@ impl NativeModel {
         self.needs.map(|n| n.sonar_range)
     }
 
+    /// The feature set it reads (`paper`, `full`, ...), when known (`None`: not recorded).
+    #[getter]
+    fn features(&self) -> Option<&'static str> {
+        self.needs.map(|n| n.features.name())
+    }
+
+    /// Who labelled the states it learned from (`expert`, `replan`), when recorded.
+    #[getter]
+    fn teacher(&self) -> Option<String> {
+        self.needs.and_then(|n| n.teacher).map(|t| t.to_string())
+    }
+
     /// Predicted class indices (int64) of every row of `x` (float32, (n, n_features)).
     fn predict<'py>(
         &self,

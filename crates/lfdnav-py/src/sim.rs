@@ -207,6 +207,14 @@ impl NavSim {
         self.config.loop_detection
     }
 
+    /// The largest value of each observation column (its least is 0) on maps whose diagonal is
+    /// at most `diagonal` cells, with the episodes' largest step limit: the rule of
+    /// `FeatureSet::upper_bounds`, for the environment's observation space.
+    fn observation_high(&self, py: Python<'_>, diagonal: f32) -> PyResult<Vec<f32>> {
+        let steps = self.max_step_limit(py)?;
+        Ok(self.envs.features().upper_bounds(self.sonar_range(), diagonal, steps))
+    }
+
     /// The largest step limit of any route (`max_steps` if given): a bound of the `visits`
     /// feature, which never exceeds the steps taken.
     fn max_step_limit(&self, py: Python<'_>) -> PyResult<usize> {

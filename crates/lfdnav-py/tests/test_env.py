@@ -165,6 +165,27 @@ def test_memory_features():
     check_env(lfdnav.NavEnv(features="memory", sonar_sigma=0.02, slip=0.1))
 
 
+@pytest.mark.parametrize("features", ["paper", "memory", "tremaux", "sensed", "frontier", "stall", "full"])
+def test_every_feature_set_s_observations_lie_in_its_space(features):
+    env = lfdnav.NavEnv(family="rooms", features=features)
+    names = env.feature_names
+    assert env.observation_space.shape == (len(names),) and env.observation_space.low.min() == 0.0
+    high = dict(zip(names, env.observation_space.high))
+    assert high["d1"] == 10.0 and high.get("prev", 8.0) == 8.0 and high.get("r1", 32.0) == 32.0
+    for route in range(4):
+        obs, info = env.reset(seed=route, options={"route": route})
+        done = False
+        while not done:
+            assert env.observation_space.contains(obs), dict(zip(names, obs))
+            a = info["expert_action"] if route % 2 else int(env.np_random.integers(8))
+            obs, _, terminated, truncated, info = env.step(a)
+            done = terminated or truncated
+        assert env.observation_space.contains(obs)
+    check_env(env)
+    vec = lfdnav.VecNavEnv(2, family="rooms", features=features)
+    assert vec.single_observation_space == env.observation_space
+
+
 def test_sonar_range():
     env = lfdnav.NavEnv(sonar_range=4)
     assert env.sonar_range == 4.0 and np.all(env.observation_space.high[:8] == 4.0)

@@ -124,6 +124,23 @@ def test_model_dataset_and_bc_round_trip(datasets):
             lfdnav.family_maps("maze").routes[:3]), seed=2, detect_loops=False)])
 
 
+def test_a_model_file_s_dataset_is_on_its_recorded_feature_set(datasets, tmp_path):
+    X, y = lfdnav.demos(lfdnav.family_maps("rooms"), teacher="replan", features="full")
+    lfdnav.RandomForestClassifier(n_estimators=3, random_state=0).fit(X, y).save(str(tmp_path / "m.json"))
+    model = lfdnav.load_model(str(tmp_path / "m.json"))
+    assert (model.features, model.sonar_range) == ("full", 10.0)
+    with pytest.raises(ValueError, match="reads the 'full' features .* give features='full'"):
+        lfdnav.to_minari("lfdnav/rooms/m-v0", model, "rooms", episodes=2)
+    assert not _files(datasets)
+    ds = lfdnav.to_minari("lfdnav/rooms/m-v0", model, "rooms", episodes=3, features="full", seed=4)
+    env = ds.recover_environment()
+    assert env.observation_space.shape == (38,) and env.unwrapped.features == "full"
+    trajs = lfdnav.rollouts(model, lfdnav.family_maps("rooms"), seed=4, features="full", detect_loops=False)[:3]
+    metas = list(ds.storage.get_episode_metadata(range(3)))
+    for k, t in enumerate(trajs):
+        _assert_equal(ds[k], t, metas[k], 4, k)
+
+
 def test_overwrite(datasets):
     lfdnav.to_minari("lfdnav/validation/expert-v0", episodes=2)
     before = _files(datasets)

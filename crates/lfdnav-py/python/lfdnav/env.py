@@ -114,10 +114,7 @@ class NavEnv(gym.Env):
         sizes = [self.mapset.map(n).shape for n in self.mapset.map_names]
         diagonal = max(math.hypot(h, w) for h, w in sizes)
         low = [0.0] * self._sim.n_features
-        high = [self.sonar_range] * 8 + [7.0, 8.0, diagonal]
-        if self.features == "memory":
-            # visits never exceeds the steps taken, so the largest step limit bounds it.
-            high += [NO_PREVIOUS_ACTION, float(self._sim.max_step_limit())]
+        high = self._sim.observation_high(diagonal)
         self.observation_space = spaces.Box(low=np.array(low, dtype=np.float32),
                                             high=np.array(high, dtype=np.float32), dtype=np.float32)
         self.action_space = spaces.Discrete(len(_lfdnav.ACTION_NAMES))

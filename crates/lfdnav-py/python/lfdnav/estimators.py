@@ -454,6 +454,22 @@ class LoadedModel(_NativeClassifier):
         """Reads a model file (lfdnav's JSON envelope or a real XGBoost JSON model)."""
         return cls._wrap(_lfdnav.NativeModel.load(str(path)), str(path))
 
+    @property
+    def features(self) -> Optional[str]:
+        """The feature set its file records (``"paper"``, ``"full"``, ...; ``None``: not recorded):
+        the ``features=`` of the environment it drives."""
+        return self._native.features
+
+    @property
+    def sonar_range(self) -> Optional[float]:
+        """The sonar range in cells its file records (``None``: not recorded)."""
+        return self._native.sonar_range
+
+    @property
+    def teacher(self) -> Optional[str]:
+        """Who labelled the states it learned from (``"expert"``, ``"replan"``), when recorded."""
+        return self._native.teacher
+
     def fit(self, X: Any, y: Any) -> "LoadedModel":
         raise NotImplementedError(f"{type(self).__name__} holds a model read from a file; fit an lfdnav "
                                   "estimator (e.g. GradientBoostingClassifier) instead")

@@ -387,14 +387,14 @@ pub fn reproduce_on(
         selected: selected.map(|i| choice(i, SELECTED_RULE)),
         best_optimistic: Some(choice(best, OPTIMISTIC_RULE)),
         extra_validation_episodes: sets.extra.as_ref().map_or(0, LoadedSet::n_routes),
-        expert_extra_validation: match &cache.expert_extra {
-            Some(e) => e.clone(),
+        expert_extra_validation: match cache.expert_extra {
+            Some(e) => e,
             None => {
                 let scores = match &sets.extra {
                     Some(x) => Some(SetScores::of(x, &run_expert(x, &config)?)),
                     None => None,
                 };
-                cache.expert_extra.insert(scores).clone()
+                *cache.expert_extra.insert(scores)
             }
         },
         models: records,
