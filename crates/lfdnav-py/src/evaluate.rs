@@ -214,10 +214,11 @@ pub fn rollouts_native<'py>(
         let needs = model.policy_needs("the model")?;
         if needs.features != features {
             return Err(PyValueError::new_err(format!(
-                "the model reads the {} features ({}) but features={:?}",
+                "the model reads the {} features ({}) but features={:?}; give features={:?}",
                 needs.features,
                 model.model.n_features(),
-                features.name()
+                features.name(),
+                needs.features.name()
             )));
         }
         let actions = actions_of(model.model.n_classes(), class_actions)?;

@@ -129,8 +129,15 @@ def test_a_model_file_s_dataset_is_on_its_recorded_feature_set(datasets, tmp_pat
     lfdnav.RandomForestClassifier(n_estimators=3, random_state=0).fit(X, y).save(str(tmp_path / "m.json"))
     model = lfdnav.load_model(str(tmp_path / "m.json"))
     assert (model.features, model.sonar_range) == ("full", 10.0)
-    with pytest.raises(ValueError, match="reads the 'full' features .* give features='full'"):
+    with pytest.raises(ValueError, match="policy takes 38 features but the environment's features='paper' has 11"):
         lfdnav.to_minari("lfdnav/rooms/m-v0", model, "rooms", episodes=2)
+    assert not _files(datasets)
+    # Two sets of one width, and a file that does not say which: refused, not guessed.
+    Xs, ys = lfdnav.demos(lfdnav.family_maps("rooms"), features="sensed")
+    lfdnav.RandomForestClassifier(n_estimators=3, random_state=0).fit(Xs, ys).save(str(tmp_path / "s.json"))
+    with pytest.raises(ValueError, match="takes 19 features, as the sensed and frontier feature sets do"):
+        lfdnav.to_minari("lfdnav/rooms/s-v0", lfdnav.load_model(str(tmp_path / "s.json")), "rooms", episodes=2,
+                         features="frontier")
     assert not _files(datasets)
     ds = lfdnav.to_minari("lfdnav/rooms/m-v0", model, "rooms", episodes=3, features="full", seed=4)
     env = ds.recover_environment()

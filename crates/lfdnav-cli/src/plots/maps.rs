@@ -193,3 +193,14 @@ pub(super) fn boxed_text(
     .map_err(err(path))?;
     Ok(())
 }
+
+/// The goal's cell, filled, around `g` (the cell's centre in map coordinates).
+pub(super) fn draw_goal_cell(chart: &mut MapChart<'_, '_>, g: (f64, f64), path: &Path) -> Result<()> {
+    chart
+        .draw_series(std::iter::once(Rectangle::new(
+            [(g.0 - 0.5, g.1 - 0.5), (g.0 + 0.5, g.1 + 0.5)],
+            PALETTE[3].filled(),
+        )))
+        .map_err(err(path))?;
+    Ok(())
+}

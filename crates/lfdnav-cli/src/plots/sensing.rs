@@ -97,12 +97,7 @@ pub fn sensing_figure(path: &Path, s: &SensingScene) -> Result<()> {
             chart
                 .draw_series(std::iter::once(Circle::new((cx, cy), 5, PALETTE[0].filled())))
                 .map_err(err(path))?;
-            chart
-                .draw_series(std::iter::once(Rectangle::new(
-                    [(g.0 - 0.5, g.1 - 0.5), (g.0 + 0.5, g.1 + 0.5)],
-                    PALETTE[3].filled(),
-                )))
-                .map_err(err(path))?;
+            draw_goal_cell(&mut chart, g, path)?;
         }
         // Right: a square window of side 2r around the robot (outside the map drawn grey).
         let side = 2.0 * r;
@@ -195,12 +190,7 @@ pub fn sensing_figure(path: &Path, s: &SensingScene) -> Result<()> {
                 )
             }))
             .map_err(err(path))?;
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(g.0 - 0.5, g.1 - 0.5), (g.0 + 0.5, g.1 + 0.5)],
-                PALETTE[3].filled(),
-            )))
-            .map_err(err(path))?;
+        draw_goal_cell(&mut chart, g, path)?;
         // The rays, the one that sees the goal wide and green.
         for (i, &(angle, range)) in s.rays.iter().enumerate() {
             let sees = s.dg as usize == i + 1;

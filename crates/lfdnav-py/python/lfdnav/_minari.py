@@ -74,9 +74,6 @@ def _policy(policy: Any, seed: int, env: Any):
     native, _ = _native_of(policy)
     n = env.observation_space.shape[0]
     if native is not None:
-        if native.features is not None and native.features != env.features:
-            raise ValueError(f"policy reads the {native.features!r} features but the environment has "
-                             f"features={env.features!r}; give features={native.features!r}")
         if native.n_features != n:
             raise ValueError(f"policy takes {native.n_features} features but the environment's features="
                              f"{env.features!r} has {n} ({', '.join(env.feature_names)})")
