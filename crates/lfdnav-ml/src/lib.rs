@@ -11,7 +11,7 @@
 //! - Prediction walks immutable layouts built at fit and load time, one fast layout and one
 //!   portable fallback per model, all bit-identical to the arena walks. Forests:
 //!   [`tree::ranked_blocks`] on CPUs with AVX2 (every split a byte rank, four levels in a 64-byte
-//!   line, a block's 15 splits decided by one SSSE3 shuffle and compare, 16 trees in flight with
+//!   line, a block's 15 splits decided by SSSE3 shuffles of the row's ranks and one compare, 16 trees in flight with
 //!   software prefetch), else [`tree::blocked`] (three levels of `f32` splits a line, the same
 //!   lanes). Boosting: [`boost::masked`] on CPUs with AVX2 (a depth-6 tree's 63 splits decided at
 //!   once into a 64-bit mask, the leaf by two table lookups), else the arena walk of

@@ -1,7 +1,7 @@
 //! The portable inference layout of a forest: CART trees in cache-line blocks of three levels,
 //! built once from their arenas (at fit or load time), walked by single rows and batches.
 //!
-//! A forest that fits the four-level byte layout ([`RankedBlocks`]: at most 16 features and
+//! A forest that fits the four-level byte layout ([`RankedBlocks`]: at most 64 features and
 //! 255 distinct thresholds a feature, which every forest fitted here meets) on a CPU with AVX2
 //! walks that instead, and these float blocks are then not built. They are the one path of
 //! every other forest: a CPU without AVX2, more features or thresholds, a forest from a file
@@ -379,11 +379,11 @@ mod tests {
         }
     }
 
-    /// More than 16 features (beyond the byte layout): the float blocks, equal to the arena
+    /// More than 64 features (beyond the byte layout): the float blocks, equal to the arena
     /// walk, also with a NaN feature.
     #[test]
     fn wide_rows_match_the_arena() {
-        let d = synth::blobs(500, 21, 3, 0.9, 8);
+        let d = synth::blobs(500, 70, 3, 0.9, 8);
         let trees: Vec<DecisionTree> = (0..20)
             .map(|t| {
                 let p = DecisionTreeParams::default().max_features(MaxFeatures::Count(4)).seed(t);
@@ -392,11 +392,11 @@ mod tests {
             .collect();
         let b = BlockedForest::build(&trees).unwrap();
         assert!(b.ranked_blocks().is_none());
-        assert!(trees.iter().any(|t| t.nodes().iter().any(|n| !n.is_leaf() && n.feature >= 16)));
+        assert!(trees.iter().any(|t| t.nodes().iter().any(|n| !n.is_leaf() && n.feature >= 64)));
         for r in 0..d.n_rows() {
             let mut row = d.features().row(r).to_vec();
             if r % 7 == 0 {
-                row[r % 21] = f32::NAN;
+                row[r % 70] = f32::NAN;
             }
             let want = plain(&trees, &row, 3);
             let mut got = [0f32; 3];

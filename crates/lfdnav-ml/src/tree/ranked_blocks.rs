@@ -5,7 +5,8 @@
 //! feature at no more than 255 distinct thresholds `T_f[0] < T_f[1] < …`. A split
 //! `x_f <= T_f[r]` is then stored as the byte `r`, and a row is ranked once per prediction,
 //! `b_f = #{r : T_f[r] < x_f}` (all of them for a `NaN`): the row goes right exactly when
-//! `b_f > r`. With at most 16 features the row's ranks are one 16-byte table.
+//! `b_f > r`. With at most 64 features the row's ranks are four 16-byte tables (one with at most
+//! 16 features).
 //!
 //! Every 64-byte block holds a complete four-level subtree: its 15 splits in
 //! heap order as 15 feature bytes and 15 rank bytes (stored with the sign bit flipped, as the
@@ -14,8 +15,10 @@
 //! the mixed exits, the first child block and mixed row, and a class byte per exit. A descent
 //! of a fully grown tree touches a quarter as many lines as it has levels instead of a third.
 //! A byte shuffle (SSSE3, run in the AVX2 context) looks up the row's ranks for all 15
-//! splits, one compare and a byte-mask move give their 15 decisions, and the exit is two table
-//! lookups (the top three levels' exit, then the fourth level's split below it).
+//! splits — with more than 16 features, one shuffle in each of the four tables and two byte
+//! blends by the feature's bits 4 and 5 —, one compare and a byte-mask move give their 15
+//! decisions, and the exit is two table lookups (the top three levels' exit, then the fourth
+//! level's split below it).
 //!
 //! This is the forest's fast layout, built only for CPUs with AVX2 (x86-64 level v3), because
 //! only the SIMD lookup makes it faster than the float blocks of
@@ -45,8 +48,11 @@ const LEVELS: usize = 4;
 const SLOTS: usize = (1 << LEVELS) - 1;
 /// Exits per block.
 const EXITS: usize = 1 << LEVELS;
-/// Most features (a row's ranks are one 16-byte shuffle table).
-pub const MAX_FEATURES: usize = 16;
+/// Most features (a row's ranks are four 16-byte shuffle tables; a feature is looked up in the
+/// table of its bits 4 and 5).
+pub const MAX_FEATURES: usize = 64;
+/// Most features whose ranks are one shuffle table (one shuffle a block instead of four).
+const NARROW_FEATURES: usize = 16;
 /// Most distinct thresholds of one feature (a rank is a byte).
 pub const MAX_FEATURE_THRESHOLDS: usize = 255;
 /// The sign bit of a byte: ranks are stored and compared with it flipped.
@@ -187,6 +193,12 @@ impl RankedBlocks {
         self.roots.len()
     }
 
+    /// Whether a row's ranks are one shuffle table (at most 16 features).
+    #[inline(always)]
+    fn is_narrow(&self) -> bool {
+        self.starts.len() - 1 <= NARROW_FEATURES
+    }
+
     /// The ranks of `row` (its first `n_features` values) with the sign bit flipped: entry `f`
     /// is `#{r : T_f[r] < x_f}` (all of them for a `NaN`); unused entries are never looked up.
     #[inline(always)]
@@ -212,10 +224,17 @@ impl RankedBlocks {
         #[cfg(target_arch = "x86_64")]
         {
             let simd = simd();
-            simd.vectorize(
-                #[inline(always)]
-                || self.accumulate_row_with(Ssse3Exit(simd), &ranks, out),
-            )
+            if self.is_narrow() {
+                simd.vectorize(
+                    #[inline(always)]
+                    || self.accumulate_row_with(Ssse3Exit(simd), &ranks, out),
+                )
+            } else {
+                simd.vectorize(
+                    #[inline(always)]
+                    || self.accumulate_row_with(WideExit(simd), &ranks, out),
+                )
+            }
         }
         #[cfg(not(target_arch = "x86_64"))]
         unreachable!("RankedBlocks are built only for x86-64 CPUs with AVX2 ({ranks:?}, {out:?})")
@@ -232,10 +251,17 @@ impl RankedBlocks {
         #[cfg(target_arch = "x86_64")]
         {
             let simd = simd();
-            simd.vectorize(
-                #[inline(always)]
-                || self.accumulate_block_with(Ssse3Exit(simd), &ranks, out),
-            )
+            if self.is_narrow() {
+                simd.vectorize(
+                    #[inline(always)]
+                    || self.accumulate_block_with(Ssse3Exit(simd), &ranks, out),
+                )
+            } else {
+                simd.vectorize(
+                    #[inline(always)]
+                    || self.accumulate_block_with(WideExit(simd), &ranks, out),
+                )
+            }
         }
         #[cfg(not(target_arch = "x86_64"))]
         unreachable!("RankedBlocks are built only for x86-64 CPUs with AVX2 ({ranks:?}, {out:?})")
@@ -285,13 +311,20 @@ impl RankedBlocks {
         found: impl FnMut(usize, u32),
     ) {
         let k = self.n_classes;
-        let step = |j: usize, b: u32| -> Step {
-            let block = &self.blocks[b as usize];
-            let e = exit.exit(ranks(j), block) & (EXITS - 1);
-            let children = (u32::from(block.child_mask), block.first_child);
-            exit_step(e, children, block.leaves[e], (u32::from(block.mixed_mask), block.first_mixed), k)
-        };
-        descend_lanes::<L>(n, root, step, |b| prefetch_index(&self.blocks, b as usize), found);
+        descend_lanes::<L>(
+            n,
+            root,
+            // Inlined into the SIMD context, so that the exit's intrinsics are too.
+            #[inline(always)]
+            |j: usize, b: u32| -> Step {
+                let block = &self.blocks[b as usize];
+                let e = exit.exit(ranks(j), block) & (EXITS - 1);
+                let children = (u32::from(block.child_mask), block.first_child);
+                exit_step(e, children, block.leaves[e], (u32::from(block.mixed_mask), block.first_mixed), k)
+            },
+            |b| prefetch_index(&self.blocks, b as usize),
+            found,
+        );
     }
 }
 
@@ -307,8 +340,8 @@ trait Exit: Copy {
     fn exit(self, ranks: &[u8; MAX_FEATURES], block: &RankedBlock) -> usize;
 }
 
-/// All 15 decisions at once: a byte shuffle, a compare and a byte-mask move (SSSE3, run in
-/// the x86-64-v3 context).
+/// All 15 decisions at once of a forest of at most 16 features: a byte shuffle, a compare and
+/// a byte-mask move (SSSE3, run in the x86-64-v3 context).
 #[cfg(target_arch = "x86_64")]
 #[derive(Clone, Copy)]
 struct Ssse3Exit(V3);
@@ -319,10 +352,48 @@ impl Exit for Ssse3Exit {
     fn exit(self, ranks: &[u8; MAX_FEATURES], block: &RankedBlock) -> usize {
         use std::arch::x86_64::__m128i;
         let simd = self.0;
-        let b = simd.ssse3._mm_shuffle_epi8(cast::<_, __m128i>(*ranks), cast::<_, __m128i>(block.features));
-        let right = simd.sse2._mm_cmpgt_epi8(b, cast::<_, __m128i>(block.ranks));
-        exit_of_decisions(simd.sse2._mm_movemask_epi8(right) as u64)
+        let table: [__m128i; MAX_FEATURES / 16] = cast(*ranks);
+        let b = simd.ssse3._mm_shuffle_epi8(table[0], cast::<_, __m128i>(block.features));
+        decisions_exit(simd, b, block)
     }
+}
+
+/// All 15 decisions at once of a forest of up to 64 features: a byte shuffle in each of the
+/// four 16-byte rank tables (by the feature's low four bits), two byte blends by its bits 4 and
+/// 5 (each moved to the byte's sign bit, which the blend reads), then as [`Ssse3Exit`].
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy)]
+struct WideExit(V3);
+
+#[cfg(target_arch = "x86_64")]
+impl Exit for WideExit {
+    #[inline(always)]
+    fn exit(self, ranks: &[u8; MAX_FEATURES], block: &RankedBlock) -> usize {
+        use std::arch::x86_64::__m128i;
+        let simd = self.0;
+        let table: [__m128i; MAX_FEATURES / 16] = cast(*ranks);
+        // Features are below 64, so no index byte has its sign bit (which zeroes a shuffle's byte).
+        let f = cast::<_, __m128i>(block.features);
+        let (r0, r1) = (simd.ssse3._mm_shuffle_epi8(table[0], f), simd.ssse3._mm_shuffle_epi8(table[1], f));
+        let (r2, r3) = (simd.ssse3._mm_shuffle_epi8(table[2], f), simd.ssse3._mm_shuffle_epi8(table[3], f));
+        // A 16-bit shift by 3 (by 2) moves each byte's bit 4 (bit 5) to its bit 7: bits that cross
+        // into the next byte land below bit 7, which the blend ignores.
+        let (bit4, bit5) = (simd.sse2._mm_slli_epi16::<3>(f), simd.sse2._mm_slli_epi16::<2>(f));
+        let low = simd.sse4_1._mm_blendv_epi8(r0, r1, bit4);
+        let high = simd.sse4_1._mm_blendv_epi8(r2, r3, bit4);
+        let b = simd.sse4_1._mm_blendv_epi8(low, high, bit5);
+        decisions_exit(simd, b, block)
+    }
+}
+
+/// The exit of `block` for the looked-up ranks `b` of its 15 splits: a signed compare with the
+/// split ranks (both stored with the sign bit flipped) and a byte-mask move.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn decisions_exit(simd: V3, b: std::arch::x86_64::__m128i, block: &RankedBlock) -> usize {
+    use std::arch::x86_64::__m128i;
+    let right = simd.sse2._mm_cmpgt_epi8(b, cast::<_, __m128i>(block.ranks));
+    exit_of_decisions(simd.sse2._mm_movemask_epi8(right) as u64)
 }
 
 /// The exit (0..16) of a four-level block whose splits decide `decisions` (bit `s` set: split
@@ -377,8 +448,13 @@ mod tests {
     /// range, with ±0, ±inf and NaN features.
     #[test]
     fn ranked_blocks_equal_the_arena_walk() {
-        for (nf, seed) in [(5, 1), (16, 2), (1, 3)] {
+        for (nf, seed) in [(5, 1), (16, 2), (1, 3), (17, 6), (38, 7), (64, 8)] {
             let (trees, d) = forest(23, nf, seed);
+            // Every rank table a row of `nf` features has is looked up by some split.
+            for table in 0..nf.div_ceil(16) {
+                let used = |n: &crate::tree::Node| !n.is_leaf() && n.feature as usize / 16 == table;
+                assert!(trees.iter().any(|t| t.nodes().iter().any(used)), "{nf} features, table {table}");
+            }
             let blocked = BlockedForest::build_with(&trees, Kernel::Portable).unwrap();
             assert!(blocked.ranked_blocks().is_none());
             let thresholds: Vec<f32> =
@@ -431,8 +507,8 @@ mod tests {
         if kernel == Kernel::Portable {
             return; // No layout to build on this CPU.
         }
-        let (trees, _) = forest(3, 17, 4);
-        assert!(RankedBlocks::build(&trees, kernel).is_none(), "17 features");
+        let (trees, _) = forest(3, 65, 4);
+        assert!(RankedBlocks::build(&trees, kernel).is_none(), "65 features");
         assert!(RankedBlocks::build(&[], kernel).is_none());
         // 256 distinct thresholds on one feature: 256 stumps.
         let d = crate::Dataset::new(
