@@ -1,10 +1,27 @@
 #!/usr/bin/env bash
-# Every test of the project: the Rust workspace (unit, integration, doc and end-to-end tests),
-# the ml crate's linfa interop, the front-page example (it asserts its success rate), then the
-# Python wheel's pytest suite in a fresh virtual environment.
+# Every test of the project, built once in the release profile (the Rust suites, the examples,
+# the command the end-to-end tests run and the wheel share its artefacts): the Rust workspace's
+# unit, integration and end-to-end tests (cargo-nextest when installed, else cargo test), its doc
+# tests, the ml crate's linfa interop, the front-page example (it asserts its success rate), then
+# the Python wheel's pytest suite in a fresh virtual environment and the benchmark guard.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo test --workspace
-cargo test -p lfdnav-ml --features linfa
+stage() { echo "== $1 (${SECONDS} s so far)"; }
+
+# The end-to-end tests run the binary this build makes (tests/src/lib.rs reads LFDNAV_BIN).
+export LFDNAV_BIN="$PWD/target/release/lfdnav"
+stage "Rust tests"
+if cargo nextest --version >/dev/null 2>&1; then
+    cargo nextest run --release --workspace --no-fail-fast
+    cargo test --release --workspace --doc
+else
+    cargo test --release --workspace
+fi
+stage "linfa interop"
+cargo test --release -p lfdnav-ml --features linfa --lib linfa_interop
+cargo test --release -p lfdnav-ml --features linfa --doc linfa_interop
+stage "front-page example"
 cargo run --release -p lfdnav --example navigate
+stage "Python wheel"
 bash crates/lfdnav-py/ci.sh
+stage "done"

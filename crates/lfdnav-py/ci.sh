@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the lfdnav wheel (maturin, release), installs it with its `test` extra into a fresh
 # virtual environment in a temporary folder, and runs the pytest suite there against the
-# installed package (with the `ray` and `minari` extras, so those suites run). Also builds the `lfdnav` binary so the CLI-equality tests run.
+# installed package (with the `ray` and `minari` extras, so those suites run), with the `lfdnav`
+# binary the CLI-equality tests run ($LFDNAV_BIN, or built here).
 # Then the benchmark guard (scripts/bench_guard.py): speed ratios measured in one run against their
 # recorded values in scripts/bench_ratios.json, failing when one falls to half.
 # Exits non-zero on any failure. Called by `.ci/run`.
@@ -23,8 +24,13 @@ fi
 echo "== building the wheel"
 "$maturin" build --release --quiet -m "$here/Cargo.toml" -o "$tmp/wheels"
 wheel="$(ls "$tmp"/wheels/lfdnav-*.whl)"
-echo "== building the lfdnav binary (for the CLI-equality tests)"
-(cd "$root" && cargo build --release --quiet -p lfdnav-cli)
+# The CLI-equality tests run the `lfdnav` binary: $LFDNAV_BIN when it exists (scripts/test.sh's
+# test build made it), else built here.
+if [[ -z "${LFDNAV_BIN:-}" || ! -x "$LFDNAV_BIN" ]]; then
+    echo "== building the lfdnav binary (for the CLI-equality tests)"
+    (cd "$root" && cargo build --release --quiet -p lfdnav-cli)
+    LFDNAV_BIN="$root/target/release/lfdnav"
+fi
 
 echo "== installing $(basename "$wheel") into a fresh venv"
 "$python" -m venv "$tmp/venv"
@@ -32,7 +38,7 @@ echo "== installing $(basename "$wheel") into a fresh venv"
 
 echo "== pytest"
 cd "$tmp"
-LFDNAV_NO_SKIPS=1 LFDNAV_BIN="$root/target/release/lfdnav" "$tmp/venv/bin/python" -m pytest -q -p no:cacheprovider "$here/tests"
+LFDNAV_NO_SKIPS=1 LFDNAV_BIN="$LFDNAV_BIN" "$tmp/venv/bin/python" -m pytest -q -p no:cacheprovider "$here/tests"
 
 echo "== bench guard (ratios against scripts/bench_ratios.json)"
 "$tmp/venv/bin/python" "$root/scripts/bench_guard.py" --require-all

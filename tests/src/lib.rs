@@ -10,10 +10,17 @@ pub fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("tests/ sits in the workspace").to_path_buf()
 }
 
-/// The path of the `lfdnav` binary, built once per test run with the same profile as the tests.
+/// The path of the `lfdnav` binary: `$LFDNAV_BIN` when set (`scripts/test.sh` sets it to the
+/// binary its test build made, so no test waits on a nested build), else built once per test
+/// process with the same profile as the tests.
 pub fn lfdnav_path() -> &'static Path {
     static BIN: OnceLock<PathBuf> = OnceLock::new();
     BIN.get_or_init(|| {
+        if let Some(bin) = std::env::var_os("LFDNAV_BIN") {
+            let bin = PathBuf::from(bin);
+            assert!(bin.is_file(), "LFDNAV_BIN={} is not a file", bin.display());
+            return bin;
+        }
         // The test executable lives in target/<profile>/deps/.
         let exe = std::env::current_exe().expect("current exe");
         let profile_dir = exe.parent().and_then(Path::parent).expect("target/<profile>");
