@@ -20,8 +20,14 @@ use lfdnav_core::paper_maps::{
 };
 use lfdnav_core::{MapSet, SonarConfig, SonarNoise, World};
 
-fn worlds(set: &MapSet) -> Vec<World> {
-    set.maps().iter().map(|m| World::new((*m.grid).clone(), SonarConfig::default()).unwrap()).collect()
+type Res<T> = Result<T, Box<dyn std::error::Error>>;
+
+fn worlds(set: &MapSet) -> Res<Vec<World>> {
+    Ok(set
+        .maps()
+        .iter()
+        .map(|m| World::new((*m.grid).clone(), SonarConfig::default()))
+        .collect::<Result<_, _>>()?)
 }
 
 fn jobs<'a>(set: &MapSet, worlds: &'a [World]) -> Vec<EpisodeJob<'a>> {
@@ -35,22 +41,21 @@ fn score(
     noise: SonarNoise,
     seeds: u64,
     planner: BeliefOrReplan,
-) -> (f64, f64, usize, usize) {
+) -> Res<(f64, f64, usize, usize)> {
     let (mut tr, mut tp, mut collisions, mut limits) = (0.0, 0.0, 0, 0);
     for seed in 0..seeds {
         let config = EpisodeConfig { sonar_noise: noise, seed, ..EpisodeConfig::default() };
         let results = match planner {
             BeliefOrReplan::Belief(s) => evaluate(jobs, |_| BeliefReplanPolicy::on(s), &config),
             BeliefOrReplan::Replan => evaluate(jobs, |_| ReplanPolicy::new(), &config),
-        }
-        .unwrap();
+        }?;
         let s = Summary::from_results(&results);
         tr += s.tr;
         tp += s.tp.unwrap_or(0.0);
         collisions += s.collisions;
         limits += s.step_limits + s.loops;
     }
-    (tr / seeds as f64, tp / seeds as f64, collisions, limits)
+    Ok((tr / seeds as f64, tp / seeds as f64, collisions, limits))
 }
 
 #[derive(Clone, Copy)]
@@ -59,25 +64,37 @@ enum BeliefOrReplan {
     Replan,
 }
 
-fn main() {
+fn main() -> std::process::ExitCode {
+    match run() {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("tune_belief: {e}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Res<()> {
     let mut args = std::env::args().skip(1);
-    let noise: SonarNoise = args.next().unwrap_or_else(|| "harsh".into()).parse().unwrap();
-    let seeds: u64 = args.next().map_or(3, |s| s.parse().unwrap());
-    let selection =
-        paper_style_set(SHIPPED_SEED, SELECTION_STREAM, 20, "sel", &ShippedConfig::default()).unwrap();
-    let validation = validation_set(SHIPPED_SEED, &ShippedConfig::default()).unwrap();
-    let (sel_worlds, val_worlds) = (worlds(&selection), worlds(&validation));
+    let noise: SonarNoise = args.next().unwrap_or_else(|| "harsh".into()).parse()?;
+    let seeds: u64 = match args.next() {
+        None => 3,
+        Some(s) => s.parse().map_err(|e| format!("SEEDS `{s}`: {e}"))?,
+    };
+    let selection = paper_style_set(SHIPPED_SEED, SELECTION_STREAM, 20, "sel", &ShippedConfig::default())?;
+    let validation = validation_set(SHIPPED_SEED, &ShippedConfig::default())?;
+    let (sel_worlds, val_worlds) = (worlds(&selection)?, worlds(&validation)?);
     let (sel, val) = (jobs(&selection, &sel_worlds), jobs(&validation, &val_worlds));
 
     if args.next().as_deref() == Some("--tuned") {
         // Only the parameters `BeliefParams::tuned` gives this model, on both sets.
-        let settings = BeliefSettings::tuned(noise);
+        let settings = BeliefSettings::tuned(noise)?;
         for (name, jobs) in [("selection", &sel), ("validation", &val)] {
-            let belief = score(jobs, noise, seeds, BeliefOrReplan::Belief(settings));
-            let replan = score(jobs, noise, seeds, BeliefOrReplan::Replan);
+            let belief = score(jobs, noise, seeds, BeliefOrReplan::Belief(settings))?;
+            let replan = score(jobs, noise, seeds, BeliefOrReplan::Replan)?;
             println!("{name} ({noise}): belief (TR, TP, collisions, limits) {belief:?}; replan {replan:?}");
         }
-        return;
+        return Ok(());
     }
     let mut best: Option<(f64, f64, BeliefParams)> = None;
     let occupied_step = 0.4f32;
@@ -100,8 +117,8 @@ fn main() {
                             &sel,
                             noise,
                             seeds,
-                            BeliefOrReplan::Belief(BeliefSettings { noise, params }),
-                        );
+                            BeliefOrReplan::Belief(BeliefSettings::new(noise, params)?),
+                        )?;
                         println!(
                             "guard {guard} free×{free_ratio} clamp×{clamp_ratio} margin {free_margin} width {hit_width}: TR {tr:.2} TP {tp:.2} collisions {c} limits {l}"
                         );
@@ -113,10 +130,11 @@ fn main() {
             }
         }
     }
-    let (tr, tp, params) = best.unwrap();
+    let (tr, tp, params) = best.ok_or("the grid is empty")?;
     println!("chosen on selection (TR {tr:.2}, TP {tp:.2}): {params:?}");
-    let belief = score(&val, noise, seeds, BeliefOrReplan::Belief(BeliefSettings { noise, params }));
-    let replan = score(&val, noise, seeds, BeliefOrReplan::Replan);
-    println!("selection: replan {:?}", score(&sel, noise, seeds, BeliefOrReplan::Replan));
+    let belief = score(&val, noise, seeds, BeliefOrReplan::Belief(BeliefSettings::new(noise, params)?))?;
+    let replan = score(&val, noise, seeds, BeliefOrReplan::Replan)?;
+    println!("selection: replan {:?}", score(&sel, noise, seeds, BeliefOrReplan::Replan)?);
     println!("validation ({noise}): belief (TR, TP, collisions, limits) {belief:?}; replan {replan:?}");
+    Ok(())
 }

@@ -59,17 +59,21 @@ impl Teacher {
 
     /// A fresh teacher for one episode with clean sonars (knowing nothing of it yet).
     pub fn labeller(self) -> Labeller {
-        self.labeller_under(SonarNoise::CLEAN)
+        self.labeller_on(BeliefSettings::default())
     }
 
     /// A fresh teacher for one episode whose sonars err as `noise` does: the replanner weighs
-    /// its readings on a belief map built for that noise ([`BeliefSettings::tuned`]).
-    pub fn labeller_under(self, noise: SonarNoise) -> Labeller {
+    /// its readings on a belief map built for that noise ([`BeliefSettings::tuned`]). A noise
+    /// that is not valid is an error naming its key.
+    pub fn labeller_under(self, noise: SonarNoise) -> crate::Result<Labeller> {
+        Ok(self.labeller_on(BeliefSettings::tuned(noise)?))
+    }
+
+    /// A fresh teacher whose replanner reads a belief map of `settings`.
+    fn labeller_on(self, settings: BeliefSettings) -> Labeller {
         match self {
             Teacher::Expert => Labeller::Expert,
-            Teacher::Replan => {
-                Labeller::Replan(Box::new(BeliefReplanPolicy::on(BeliefSettings::tuned(noise))))
-            }
+            Teacher::Replan => Labeller::Replan(Box::new(BeliefReplanPolicy::on(settings))),
         }
     }
 }

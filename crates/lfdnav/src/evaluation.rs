@@ -153,7 +153,7 @@ fn belief_settings(jobs: &[EpisodeJob<'_>], config: &EpisodeConfig) -> Result<Be
         Some(job) => config.sonar_noise_in(job.world)?,
         None => config.sonar_noise,
     };
-    Ok(BeliefSettings::tuned(noise))
+    Ok(BeliefSettings::tuned(noise)?)
 }
 
 impl std::fmt::Display for Baseline {

@@ -191,16 +191,26 @@ pub struct BeliefMap {
 
 impl BeliefMap {
     /// A `width` × `height` map, nothing known, for sonars of `noise` with `params`. Outside it
-    /// everything counts as blocked.
+    /// everything counts as blocked. Both are checked first ([`SonarNoise::check`],
+    /// [`BeliefParams::check`]): the error names the value.
     ///
     /// ```
     /// use lfdnav_core::baseline::{BeliefMap, BeliefParams, Sensed};
     /// use lfdnav_core::{Cell, SonarNoise};
-    /// let m = BeliefMap::new(4, 3, SonarNoise::CLEAN, BeliefParams::CLEAN);
+    /// let m = BeliefMap::new(4, 3, SonarNoise::CLEAN, BeliefParams::CLEAN).unwrap();
     /// assert_eq!(m.get(Cell::new(1, 1)), Sensed::Unknown);
     /// assert_eq!(m.get(Cell::new(4, 0)), Sensed::Blocked);
+    /// let e = BeliefMap::new(4, 3, SonarNoise::CLEAN, BeliefParams { free_step: -1.0, ..BeliefParams::CLEAN });
+    /// assert!(e.unwrap_err().to_string().contains("belief free_step"));
     /// ```
-    pub fn new(width: usize, height: usize, noise: SonarNoise, params: BeliefParams) -> Self {
+    pub fn new(width: usize, height: usize, noise: SonarNoise, params: BeliefParams) -> crate::Result<Self> {
+        noise.check()?;
+        params.check()?;
+        Ok(Self::of_checked(width, height, noise, params))
+    }
+
+    /// [`BeliefMap::new`] of a noise and parameters already checked.
+    pub(crate) fn of_checked(width: usize, height: usize, noise: SonarNoise, params: BeliefParams) -> Self {
         BeliefMap {
             width,
             height,
@@ -320,7 +330,7 @@ impl BeliefMap {
     /// let noise = SonarNoise::gaussian(0.1);
     /// let params = BeliefParams { free_step: 0.4, occupied_step: 0.9, blocked_at: 1.5, clamp: 3.0,
     ///     free_margin: 1.0, hit_width: 1.0, ..BeliefParams::CLEAN };
-    /// let mut m = BeliefMap::new(12, 1, noise, params);
+    /// let mut m = BeliefMap::new(12, 1, noise, params).unwrap();
     /// let pose = Pose::new(Cell::new(1, 0), Heading::new(0).unwrap());
     /// let mut d = [0.5f32 * 2f32.sqrt(); 8];
     /// d[0] = 6.5; // an echo 6 cells on, at (7, 0)

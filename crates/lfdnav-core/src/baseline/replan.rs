@@ -98,17 +98,17 @@ impl SonarMap for SensedMap {
 /// What a [`BeliefMap`] is built for: the sonars' noise and the log-odds parameters.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct BeliefSettings {
-    /// The noise of the sonars the map reads.
-    pub noise: SonarNoise,
-    /// Its log-odds steps and thresholds.
-    pub params: BeliefParams,
+    /// The noise of the sonars the map reads (checked).
+    noise: SonarNoise,
+    /// Its log-odds steps and thresholds (checked).
+    params: BeliefParams,
 }
 
 impl SonarMap for BeliefMap {
     type Settings = BeliefSettings;
 
     fn blank(width: usize, height: usize, settings: &BeliefSettings) -> Self {
-        BeliefMap::new(width, height, settings.noise, settings.params)
+        BeliefMap::of_checked(width, height, settings.noise, settings.params)
     }
     fn width(&self) -> usize {
         BeliefMap::width(self)
@@ -143,12 +143,47 @@ pub type ReplanPolicy = Replanner<SensedMap>;
 pub type BeliefReplanPolicy = Replanner<BeliefMap>;
 
 impl BeliefSettings {
+    /// A belief map for sonars of `noise` with `params`, both checked
+    /// ([`SonarNoise::check`], [`BeliefParams::check`]): the error names the value.
+    ///
+    /// ```
+    /// use lfdnav_core::baseline::{BeliefParams, BeliefSettings};
+    /// use lfdnav_core::SonarNoise;
+    /// assert!(BeliefSettings::new(SonarNoise::HARSH, BeliefParams::GAUSSIAN).is_ok());
+    /// let bad = BeliefParams { clamp: f32::NAN, ..BeliefParams::GAUSSIAN };
+    /// let e = BeliefSettings::new(SonarNoise::HARSH, bad).unwrap_err();
+    /// assert!(e.to_string().contains("belief clamp"), "{e}");
+    /// ```
+    pub fn new(noise: SonarNoise, params: BeliefParams) -> crate::Result<Self> {
+        noise.check()?;
+        params.check()?;
+        Ok(BeliefSettings { noise, params })
+    }
+
     /// A belief map for sonars of `noise`, with the parameters chosen for it
-    /// ([`BeliefParams::tuned`]).
-    pub fn tuned(noise: SonarNoise) -> Self {
-        BeliefSettings { noise, params: BeliefParams::tuned(&noise) }
+    /// ([`BeliefParams::tuned`]); `noise` is checked, the error names its key.
+    ///
+    /// ```
+    /// use lfdnav_core::baseline::{BeliefParams, BeliefSettings};
+    /// use lfdnav_core::SonarNoise;
+    /// let s = BeliefSettings::tuned(SonarNoise::INDOOR).unwrap();
+    /// assert_eq!(*s.params(), BeliefParams::OUTLIERS);
+    /// ```
+    pub fn tuned(noise: SonarNoise) -> crate::Result<Self> {
+        Self::new(noise, BeliefParams::tuned(&noise))
+    }
+
+    /// The noise of the sonars the map reads.
+    pub fn noise(&self) -> &SonarNoise {
+        &self.noise
+    }
+
+    /// The map's log-odds steps and thresholds.
+    pub fn params(&self) -> &BeliefParams {
+        &self.params
     }
 }
+
 
 /// Replanning on a map of what the sonars have shown (module docs).
 ///

@@ -364,7 +364,7 @@ fn belief_map_agrees_with_the_sensed_map_noise_free() {
             if m == usize::MAX || maps.is_none() {
                 maps = Some((
                     SensedMap::new(w, h),
-                    BeliefMap::new(w, h, crate::SonarNoise::CLEAN, BeliefParams::CLEAN),
+                    BeliefMap::new(w, h, crate::SonarNoise::CLEAN, BeliefParams::CLEAN).unwrap(),
                 ));
             }
             let (sensed, belief) = maps.as_mut().unwrap();
@@ -421,7 +421,7 @@ fn belief_graph_matches_its_forbidden_steps_under_noise() {
         let (w, h) = (world.grid().width(), world.grid().height());
         if m == usize::MAX || map.is_none() {
             cleared += map.as_ref().map_or(0, |b| b.cleared());
-            map = Some(BeliefMap::new(w, h, noise, params));
+            map = Some(BeliefMap::new(w, h, noise, params).unwrap());
         }
         let belief = map.as_mut().unwrap();
         belief.update(pose, sonars, range);

@@ -59,7 +59,7 @@ pub fn rollouts<'p>(
             let job_seed = derive_seed(seed, j as u64);
             let mut mixture = Mixture::new(
                 learner.map(|f| f()),
-                teacher.labeller_under(episode.sonar_noise_in(src.world)?),
+                teacher.labeller_under(episode.sonar_noise_in(src.world)?)?,
                 beta,
                 ChaCha8Rng::seed_from_u64(job_seed),
                 src.map.to_string(),

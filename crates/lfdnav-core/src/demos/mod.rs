@@ -151,7 +151,7 @@ pub fn demonstrate_route_under(
     };
     let mut episode = Episode::new(world, route, &config, seed, Driver::stochastic())?;
     let mut rows = Vec::with_capacity(steps);
-    let mut labeller = teacher.labeller_under(noise);
+    let mut labeller = teacher.labeller_under(noise)?;
     labeller.reset(route);
     while !episode.is_done() {
         let ctx = episode.context();
