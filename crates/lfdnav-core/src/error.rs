@@ -10,14 +10,14 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// An I/O error while reading or writing `path`.
-    #[error("{path}: {source}")]
+    /// An I/O error while reading or writing `path`. The message shows the operating system's
+    /// error, so it is not also a `source` (a printed chain would repeat it).
+    #[error("{path}: {error}")]
     Io {
         /// The file being read or written.
         path: PathBuf,
-        /// The underlying error.
-        #[source]
-        source: std::io::Error,
+        /// The underlying error (shown in the message, not chained).
+        error: std::io::Error,
     },
     /// A file whose content does not follow its format; `line` is 1-based (0 when unknown).
     #[error("{path}:{line}: {message}")]
@@ -69,7 +69,7 @@ impl Error {
     }
 
     /// A [`Error::Io`] for `path`.
-    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io { path: path.into(), source }
+    pub fn io(path: impl Into<PathBuf>, error: std::io::Error) -> Self {
+        Error::Io { path: path.into(), error }
     }
 }

@@ -112,7 +112,7 @@ impl MapSet {
                 None => {
                     let path: PathBuf = dir.join(&row.record.map);
                     let loaded = RobotMap::load(&path, options).map_err(|e| match e {
-                        Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
+                        Error::Io { error, .. } if error.kind() == std::io::ErrorKind::NotFound => {
                             Error::parse(
                                 routes_path,
                                 row.line,

@@ -23,20 +23,27 @@ pub enum MlError {
         /// What is wrong, including the place (JSON path, tree and node index).
         message: String,
     },
-    /// An I/O error on `path`.
-    #[error("{path}: {source}")]
+    /// An I/O error on `path`. The message shows the operating system's error, so it is not also
+    /// a `source` (a printed chain would repeat it).
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: std::path::PathBuf,
-        /// The underlying error.
-        #[source]
-        source: std::io::Error,
+        /// The underlying error (shown in the message, not chained).
+        error: std::io::Error,
     },
     // --- variants added by later modules go below this line ---
-    /// An error raised by linfa (crate feature `linfa`).
+    /// An error raised by linfa (crate feature `linfa`); shown in the message, not chained.
     #[cfg(feature = "linfa")]
     #[error("linfa: {0}")]
-    Linfa(#[from] linfa::Error),
+    Linfa(linfa::Error),
+}
+
+#[cfg(feature = "linfa")]
+impl From<linfa::Error> for MlError {
+    fn from(e: linfa::Error) -> Self {
+        MlError::Linfa(e)
+    }
 }
 
 /// `Result` with [`MlError`].

@@ -338,7 +338,7 @@ pub const MAX_MODEL_BYTES: u64 = 4 << 30;
 /// `1f 8b`, which no JSON text does).
 pub fn read_text(path: &Path) -> Result<String> {
     use std::io::Read;
-    let io = |source| MlError::Io { path: path.to_path_buf(), source };
+    let io = |error| MlError::Io { path: path.to_path_buf(), error };
     // A regular file of at most MAX_MODEL_BYTES, decompressed to at most as much: a device, a FIFO
     // or a gzip bomb is an error, not unbounded memory or a hang.
     let meta = std::fs::metadata(path).map_err(io)?;

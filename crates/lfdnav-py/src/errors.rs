@@ -57,7 +57,7 @@ pub fn core_err(e: lfdnav::core::Error) -> PyErr {
 fn core_class(e: &lfdnav::core::Error, message: String) -> PyErr {
     use lfdnav::core::Error as E;
     match e {
-        E::Io { source, .. } => io_error(message, source.kind()),
+        E::Io { error, .. } => io_error(message, error.kind()),
         E::Parse { .. } | E::ParseAt { .. } => MapFormatError::new_err(message),
         E::OutOfBounds { .. } => OutOfBoundsError::new_err(message),
         _ => PyValueError::new_err(message),
@@ -73,7 +73,7 @@ pub fn ml_err(e: lfdnav::ml::MlError) -> PyErr {
 fn ml_class(e: &lfdnav::ml::MlError, message: String) -> PyErr {
     use lfdnav::ml::MlError as E;
     match e {
-        E::Io { source, .. } => io_error(message, source.kind()),
+        E::Io { error, .. } => io_error(message, error.kind()),
         E::InvalidParam { .. } => InvalidParameterError::new_err(message),
         E::InvalidData(_) => InvalidDataError::new_err(message),
         E::InvalidModel { .. } => ModelFormatError::new_err(message),
