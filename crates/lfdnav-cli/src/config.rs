@@ -68,6 +68,12 @@ pub fn map_set(
 /// Checks that a `--maps` folder exists before anything reads it.
 pub fn check_folder(dir: &Path, needed: bool) -> Result<()> {
     if needed && !dir.is_dir() {
+        if dir.exists() {
+            anyhow::bail!(
+                "--maps {}: a file, not a folder (--maps takes the folder holding routes.csv and its maps)",
+                dir.display()
+            );
+        }
         anyhow::bail!(
             "--maps {}: no such folder (leave --maps out to use the maps shipped with lfdnav)",
             dir.display()

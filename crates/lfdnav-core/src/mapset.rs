@@ -73,6 +73,31 @@ impl MapSet {
         Self::load_routes_file_with(routes_path, &MapOptions::default())
     }
 
+    /// Errors unless `dir` is a folder (a map set is a folder holding `routes.csv`): an existing
+    /// file is named as a file, not as a missing folder.
+    ///
+    /// ```
+    /// # let dir = tempfile::tempdir().unwrap();
+    /// use lfdnav_core::MapSet;
+    /// let file = dir.path().join("a.png");
+    /// std::fs::write(&file, b"").unwrap();
+    /// assert!(MapSet::check_folder(dir.path()).is_ok());
+    /// assert!(MapSet::check_folder(&file).unwrap_err().to_string().ends_with("a file, not a folder"));
+    /// assert!(MapSet::check_folder(dir.path().join("none")).unwrap_err().to_string().ends_with("no such folder"));
+    /// ```
+    pub fn check_folder(dir: impl AsRef<Path>) -> Result<()> {
+        let dir = dir.as_ref();
+        if dir.is_dir() {
+            return Ok(());
+        }
+        let (kind, what) = if dir.exists() {
+            (std::io::ErrorKind::NotADirectory, "a file, not a folder")
+        } else {
+            (std::io::ErrorKind::NotFound, "no such folder")
+        };
+        Err(Error::io(dir, std::io::Error::new(kind, what)))
+    }
+
     /// [`MapSet::load`] for a robot of a size and with unknown cells as `options` say.
     pub fn load_with(dir: impl AsRef<Path>, options: &MapOptions) -> Result<MapSet> {
         Self::load_routes_file_with(dir.as_ref().join(ROUTES_FILE), options)

@@ -184,10 +184,45 @@ fn tree_key(t: &mut DecisionTreeParams, key: &str, value: &str) -> Result<bool> 
 
 fn unknown(kind: LearnerKind, key: &str) -> MlError {
     let known: Vec<&str> = kind.defaults().into_keys().collect();
+    let hint = closest(key, &known).map(|k| format!("did you mean `{k}`? ")).unwrap_or_default();
     MlError::InvalidParam {
         name: key.into(),
-        message: format!("`{}` takes no parameter `{key}` (it takes: {})", kind.token(), known.join(", ")),
+        message: format!(
+            "`{}` takes no parameter `{key}` ({hint}it takes: {})",
+            kind.token(),
+            known.join(", ")
+        ),
     }
+}
+
+/// The name of `known` closest to `key` by edit distance, when it is close enough to be a typo:
+/// at most 2 edits, and at most a third of the key's length (the "did you mean" of an unknown
+/// hyper-parameter).
+///
+/// ```
+/// use lfdnav_ml::learner::closest;
+/// assert_eq!(closest("n_estimator", &["max_depth", "n_estimators"]), Some("n_estimators"));
+/// assert_eq!(closest("colour", &["max_depth", "n_estimators"]), None);
+/// ```
+pub fn closest<'a>(key: &str, known: &[&'a str]) -> Option<&'a str> {
+    let limit = 2.min(key.chars().count().div_ceil(3));
+    known.iter().map(|k| (edit_distance(key, k), *k)).filter(|&(d, _)| d <= limit).min().map(|(_, k)| k)
+}
+
+/// Levenshtein distance between `a` and `b` (insertions, deletions, substitutions of characters).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let next = (diagonal + usize::from(ca != cb)).min(row[j] + 1).min(row[j + 1] + 1);
+            diagonal = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
 }
 
 /// Fits learner `kind` with hyper-parameters `params` (missing keys keep their defaults) and
@@ -344,6 +379,25 @@ mod tests {
             let e = fit_learner(kind, &p, 0, &d).unwrap_err().to_string();
             assert!(e.contains(k), "{kind:?} {k}={v}: {e}");
         }
+    }
+
+    #[test]
+    fn an_unknown_key_suggests_the_closest_known_one() {
+        let d = data();
+        let fit = |kind, k: &str| {
+            let p = BTreeMap::from([(k.to_string(), "10".to_string())]);
+            fit_learner(kind, &p, 0, &d).unwrap_err().to_string()
+        };
+        let e = fit(LearnerKind::RandomForest, "n_estimator");
+        assert!(e.contains("did you mean `n_estimators`?"), "{e}");
+        let e = fit(LearnerKind::GradientBoosting, "max_dept");
+        assert!(e.contains("did you mean `max_depth`?"), "{e}");
+        // Nothing near: the list of keys alone.
+        let e = fit(LearnerKind::RandomForest, "colour");
+        assert!(!e.contains("did you mean") && e.contains("it takes: "), "{e}");
+        assert_eq!(super::edit_distance("kitten", "sitting"), 3);
+        assert_eq!(super::closest("ab", &["abc", "xyz"]), Some("abc"));
+        assert_eq!(super::closest("a", &["xyz"]), None);
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! | Rust error | Python exception |
 //! |---|---|
 //! | I/O, file not found | `FileNotFoundError` |
+//! | a file where a folder is needed | `NotADirectoryError` |
 //! | other I/O | `OSError` |
 //! | malformed map / routes file (`Parse`, `ParseAt`) | `lfdnav.MapFormatError` (a `ValueError`) |
 //! | cell outside the map | `lfdnav.OutOfBoundsError` (a `ValueError`) |
@@ -11,7 +12,7 @@
 //! | unusable model file | `lfdnav.ModelFormatError` (a `ValueError`) |
 //! | any other invalid argument | `ValueError` |
 
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyNotADirectoryError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 
 pyo3::create_exception!(
@@ -41,10 +42,10 @@ pyo3::create_exception!(
 );
 
 fn io_error(message: String, kind: std::io::ErrorKind) -> PyErr {
-    if kind == std::io::ErrorKind::NotFound {
-        PyFileNotFoundError::new_err(message)
-    } else {
-        PyOSError::new_err(message)
+    match kind {
+        std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(message),
+        std::io::ErrorKind::NotADirectory => PyNotADirectoryError::new_err(message),
+        _ => PyOSError::new_err(message),
     }
 }
 

@@ -136,15 +136,7 @@ impl PyMapSet {
         let set = py
             .detach(move || match routes {
                 Some(r) => MapSet::load_routes_file_with(r, &options),
-                None => {
-                    if !dir.is_dir() {
-                        return Err(lfdnav::core::Error::io(
-                            &dir,
-                            std::io::Error::new(std::io::ErrorKind::NotFound, "no such folder"),
-                        ));
-                    }
-                    MapSet::load_with(&dir, &options)
-                }
+                None => MapSet::check_folder(&dir).and_then(|()| MapSet::load_with(&dir, &options)),
             })
             .map_err(core_err)?;
         Ok(PyMapSet::new(set, origin))

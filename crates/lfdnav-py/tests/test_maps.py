@@ -93,6 +93,20 @@ def test_embedded_sets_equal_the_repository_folders():
         assert embedded.map_names == loaded.map_names
         assert embedded.routes == loaded.routes
         for name in embedded.map_names[:: max(1, len(embedded.map_names) // 7)]:
+    # A map file where a map set's folder belongs is named as a file.
+    lfdnav.Map(4, 4).save(str(tmp_path / "m.png"))
+    with pytest.raises(NotADirectoryError, match="a file, not a folder"):
+        lfdnav.MapSet.load(str(tmp_path / "m.png"))
+
+
+def test_a_missing_file_says_its_cause_once(tmp_path):
+    for load in (lambda: lfdnav.Map.from_png(str(tmp_path / "nope.png")),
+                 lambda: lfdnav.load_model(str(tmp_path / "nope.json")),
+                 lambda: lfdnav.MapSet.load(str(tmp_path / "no_such_folder"))):
+        with pytest.raises(FileNotFoundError) as e:
+            load()
+        message = str(e.value)
+        assert message.count("No such file or directory") + message.count("no such folder") == 1, message
             assert embedded.map(name) == loaded.map(name)
 
 

@@ -52,7 +52,15 @@ pub fn fit_bases(
             let who = learner
                 .map(|b| b.token().to_string())
                 .unwrap_or_else(|| bases.iter().map(|b| b.token()).collect::<Vec<_>>().join("/"));
-            return Err(crate::Error::setting("set", format!("{key}: no parameter `{key}` for {who}")));
+            let known: Vec<&str> = bases
+                .iter()
+                .filter(|&&b| learner.is_none() || *learner == Some(b))
+                .flat_map(|&b| learner_kind(b).defaults().into_keys())
+                .collect();
+            let hint = crate::ml::learner::closest(key, &known)
+                .map(|k| format!(" (did you mean `{k}`?)"))
+                .unwrap_or_default();
+            return Err(crate::Error::setting("set", format!("{key}: no parameter `{key}` for {who}{hint}")));
         }
     }
     let mut out = BTreeMap::new();

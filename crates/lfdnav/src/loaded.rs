@@ -44,11 +44,7 @@ impl LoadedSet {
     ) -> Result<Self> {
         let set = match routes {
             Some(r) => MapSet::load_routes_file_with(r, options),
-            None if !dir.is_dir() => Err(crate::core::Error::io(
-                dir,
-                std::io::Error::new(std::io::ErrorKind::NotFound, "no such folder"),
-            )),
-            None => MapSet::load_with(dir, options),
+            None => MapSet::check_folder(dir).and_then(|()| MapSet::load_with(dir, options)),
         }
         .context_with(|| format!("cannot load the map set {}", dir.display()))?;
         Self::from_set(set, sonar)
