@@ -465,3 +465,60 @@ fn eval_drives_the_baselines() {
         "point robot",
     );
 }
+
+#[test]
+fn what_a_new_user_met() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let maps = small_maps(dir);
+    let (train, v) = (maps.join("train"), maps.join("validation"));
+    let (train, v) = (train.to_str().unwrap(), v.to_str().unwrap());
+    ok(&run(dir, &["demos", "--maps", train, "--out", "demos.csv"]));
+    std::fs::create_dir(dir.join("models")).unwrap();
+    for (file, features) in [("models/rf_paper.json", "paper"), ("models/rf_full.json", "full")] {
+        let args = ["train", "--data", "demos.csv", "--model", "rf", "--set", "n_estimators=3"];
+        ok(&run(dir, &[&args[..], &["--features", features, "--out", file]].concat()));
+    }
+    // Two forests in one folder: each row is named by its file and shows its feature set.
+    let e = json(&run(dir, &["eval", "--model", "models", "--maps", v, "--json"]));
+    let rows: Vec<(&str, &str, &str)> = e["models"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| (m["file"].as_str().unwrap(), m["name"].as_str().unwrap(), m["features"].as_str().unwrap()))
+        .collect();
+    let file = |name: &str| Path::new("models").join(name).display().to_string();
+    assert_eq!(
+        rows,
+        [(file("rf_full.json").as_str(), "RF", "full"), (file("rf_paper.json").as_str(), "RF", "paper")]
+    );
+    let table = ok(&run(dir, &["eval", "--model", "models", "--maps", v]));
+    let line = |f: &str| {
+        table.lines().find(|l| l.contains(f)).unwrap_or_else(|| panic!("{f}:\n{table}")).to_string()
+    };
+    assert!(line("rf_full.json").contains(" full ") && line("rf_paper.json").contains(" paper "), "{table}");
+    assert!(table.lines().nth(1).unwrap().starts_with("file ") && table.contains(" features "), "{table}");
+
+    // A map file given as --maps is named as a file, not as a missing folder.
+    fails_cleanly(
+        &run(dir, &["eval", "--model", "models", "--maps", &format!("{v}/a.png")]),
+        "a file, not a folder",
+    );
+    fails_cleanly(&run(dir, &["demos", "--maps", &format!("{v}/a.png")]), "a file, not a folder");
+    // A misspelt hyper-parameter gets the closest known name.
+    fails_cleanly(
+        &run(dir, &["train", "--data", "demos.csv", "--model", "rf", "--set", "rf.n_estimator=10"]),
+        "did you mean `n_estimators`?",
+    );
+    // A missing file: its cause is said once, not again as a "caused by" line.
+    for args in [
+        &["expert", "--map", "arena.map", "--scen", "arena.map.scen"][..],
+        &["train", "--data", "none.csv", "--model", "rf"],
+        &["eval", "--model", "models", "--maps", v, "--routes", "none.csv"],
+    ] {
+        let o = run(dir, args);
+        let err = stderr(&o);
+        assert!(!o.status.success(), "{args:?}");
+        assert_eq!(err.matches("No such file or directory").count(), 1, "{args:?}:\n{err}");
+    }
+}

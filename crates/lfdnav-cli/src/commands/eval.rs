@@ -135,21 +135,53 @@ fn render(
     Ok(())
 }
 
-/// Prints a TR/TE/TP table of `records` (after the expert's row).
-pub fn print_table(expert: &Scores, records: &[ModelRecord]) -> Result<()> {
-    let mut t =
-        Table::new(["model", "kind", "TR %", "TE s", "TP", "success", "collision", "loop", "step limit"]);
+/// One row of `eval`: a model's record, with the file it was read from and the feature set it
+/// reads (a baseline has neither), so that two models of one name are told apart.
+#[derive(Debug, serde::Serialize)]
+pub struct EvalRow {
+    /// The model file, as named on the command line (inside the `--model` folder).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// The feature set the model reads (its file's record, or what its width implies).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub features: Option<String>,
+    /// The scores.
+    #[serde(flatten)]
+    pub record: ModelRecord,
+}
+
+/// Prints a TR/TE/TP table of `rows` (after the expert's row), each named by its file and
+/// feature set.
+pub fn print_table(expert: &Scores, rows: &[EvalRow]) -> Result<()> {
+    let mut t = Table::new([
+        "file",
+        "model",
+        "kind",
+        "features",
+        "TR %",
+        "TE s",
+        "TP",
+        "success",
+        "collision",
+        "loop",
+        "step limit",
+    ]);
     t.row([
+        "-".to_string(),
         "expert".to_string(),
         "A*".to_string(),
+        "true map".to_string(),
         fmt_f(expert.tr, 2),
         expert.te_s.map(|v| format!("{v:.5}")).unwrap_or("-".into()),
         expert.tp.map(|v| format!("{v:.2}")).unwrap_or("-".into()),
     ]);
-    for r in records {
+    for row in rows {
+        let r = &row.record;
         t.row([
+            row.file.clone().unwrap_or_else(|| "-".into()),
             r.name.clone(),
             r.kind.clone(),
+            row.features.clone().unwrap_or_else(|| "sonars".into()),
             fmt_f(r.tr, 2),
             r.te_s.map(|v| format!("{v:.5}")).unwrap_or("-".into()),
             r.tp.map(|v| format!("{v:.2}")).unwrap_or("-".into()),
@@ -230,16 +262,21 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
     let mut records = Vec::new();
     if let Some(b) = a.policy {
         let results = run_baseline(&set, b, &config)?;
-        records.push(record((b.to_string(), "baseline".into(), vec![]), &b.to_string(), results)?);
+        let record = record((b.to_string(), "baseline".into(), vec![]), &b.to_string(), results)?;
+        records.push(EvalRow { file: None, features: None, record });
     }
     let pb = crate::progress::bar(models.len() as u64, "models", false);
-    for (((m, identity), label), (_, need)) in models.iter().zip(identities).zip(&labels).zip(&needs) {
+    for (((m, identity), label), (file, need)) in models.iter().zip(identities).zip(&labels).zip(&needs) {
         // The feature set its file records (or its width implies, for an older file).
         let results = match sampling {
             Some(s) => run_model_sampled_on(&set, m, need.features, &config, s)?,
             None => run_model_on(&set, m, need.features, &config)?,
         };
-        records.push(record(identity, label, results)?);
+        records.push(EvalRow {
+            file: Some(file.display().to_string()),
+            features: Some(need.features.name().to_string()),
+            record: record(identity, label, results)?,
+        });
         pb.inc(1);
     }
     pb.finish_and_clear();
