@@ -73,6 +73,9 @@ fn render_labels(files: &[PathBuf], identities: &[(String, String, Vec<String>)]
         .collect()
 }
 
+/// The expert's line in a render's legend: what it knows, beside the policy's sensors.
+const EXPERT_LABEL: &str = "expert (A* on the true map)";
+
 /// Writes one PNG per episode: the policy's trajectory and the expert's, on the evaluated map
 /// and, with `fine`, also on the fine map it was coarsened from.
 fn render(
@@ -83,7 +86,6 @@ fn render(
     expert: &[EpisodeResult],
     fine: Option<&RobotMap>,
 ) -> Result<()> {
-    let opts = RenderOptions::default();
     let safe: String =
         model_name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect();
     for (i, (r, e)) in results.iter().zip(expert).enumerate() {
@@ -94,11 +96,12 @@ fn render(
         let path = dir.join(format!("{safe}_{i:03}_{stem}.png"));
         let cells = |r: &EpisodeResult| r.trajectory.iter().map(|p| p.cell).collect::<Vec<_>>();
         let label = format!("{model_name}: {}", r.outcome.name());
+        let opts = RenderOptions { title: Some(map.to_string()), ..RenderOptions::default() };
         write_render_png(
             &path,
             grid,
             &[
-                Trajectory::new(cells(e), EXPERT_COLOUR, "expert"),
+                Trajectory::new(cells(e), EXPERT_COLOUR, EXPERT_LABEL).dashed(),
                 Trajectory::new(cells(r), POLICY_COLOUR, label),
             ],
             Some(route.start),
@@ -119,7 +122,7 @@ fn render(
                 dir.join(format!("{safe}_{i:03}_{stem}_fine.png")),
                 &fine.map,
                 &[
-                    Trajectory::new(up(cells(e)), EXPERT_COLOUR, "expert"),
+                    Trajectory::new(up(cells(e)), EXPERT_COLOUR, EXPERT_LABEL).dashed(),
                     Trajectory::new(
                         up(cells(r)),
                         POLICY_COLOUR,
@@ -128,7 +131,7 @@ fn render(
                 ],
                 Some(fine_cell(route.start, h, k)),
                 Some(fine_cell(route.goal, h, k)),
-                &RenderOptions { scale: 2, ..RenderOptions::default() },
+                &RenderOptions { scale: 2, title: opts.title.clone(), ..RenderOptions::default() },
             )?;
         }
     }

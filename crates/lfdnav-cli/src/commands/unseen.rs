@@ -41,12 +41,12 @@ fn render_failure(path: &Path, f: &Failure, label: &str) -> Result<String> {
         path,
         grid,
         &[
-            Trajectory::new(cells(&f.expert), EXPERT_COLOUR, "expert"),
+            Trajectory::new(cells(&f.expert), EXPERT_COLOUR, "expert (A* on the true map)").dashed(),
             Trajectory::new(cells(&f.episode), POLICY_COLOUR, format!("{label}: {outcome}")),
         ],
         Some(route.start),
         Some(route.goal),
-        &RenderOptions::default(),
+        &RenderOptions { title: Some(f.set.map_name(f.route).to_string()), ..RenderOptions::default() },
     )?;
     Ok(format!(
         "{} ({},{})→({},{}): {label} {outcome} after {} steps",

@@ -410,6 +410,46 @@ pub fn regimes_md(report: &RegimesReport, command: &str) -> String {
         }
         md.push('\n');
     }
+    md.push_str(&legend(report, &policies));
+    md
+}
+
+/// What each column's policy knows and how it decides, one line per policy: the expert plans on
+/// the true map (so the sonars' noise never reaches it), the planners on what the sonars showed,
+/// a learned policy on its feature set, as its teacher taught it.
+fn legend(report: &RegimesReport, policies: &[&str]) -> String {
+    let mut md = String::from("\n**What each policy knows.**\n\n");
+    for p in policies {
+        let text = match *p {
+            "expert" => "A\\* on the true map: it knows every obstacle from the start and reads no \
+                         sonar, so noise cannot mislead it (why it holds 100 % at every σ); the reference, \
+                         not a competitor"
+                .to_string(),
+            "belief" => "A\\* replanning on a log-odds belief map built from the sonars' echoes, which \
+                         weighs each noisy reading"
+                .to_string(),
+            "replan" => "A\\* replanning on the map the sonars have shown (each echo taken as true), \
+                         unknown cells free"
+                .to_string(),
+            "bug2" => "Bug2 on the sonars and the goal's direction, no map".to_string(),
+            learned => {
+                let row = report.rows.iter().find(|r| r.policy == learned);
+                let how = match learned.rsplit(' ').next() {
+                    Some("bc") => "behaviour cloning of its teacher's demonstrations",
+                    Some("dagger") => "DAgger: trained on the states it visits, labelled by its teacher",
+                    Some("distilled") => "one decision tree distilled from the DAgger policy",
+                    _ => "a learned policy",
+                };
+                let features = row.and_then(|r| r.features).map_or("its".to_string(), |f| format!("the {f}"));
+                let teacher = row.and_then(|r| r.teacher).map_or(String::new(), |t| format!(", teacher {t}"));
+                let noise = row
+                    .and_then(|r| r.trained_noise)
+                    .map_or("clean sonars".to_string(), |n| format!("sonar noise {n}"));
+                format!("{how}; reads {features} feature set, trained under {noise}{teacher}")
+            }
+        };
+        md.push_str(&format!("- **{p}**: {text}.\n"));
+    }
     md
 }
 
@@ -485,6 +525,28 @@ mod tests {
         let md = regimes_md(&r, "lfdnav regimes");
         assert!(md.contains("| family | size | σ | episodes | expert | belief | replan | bug2 |"), "{md}");
         assert!(md.contains("| paper | 32 | 0 | 6 | 100.0 / "), "{md}");
+        assert!(md.contains("- **expert**: A\\* on the true map") && md.contains("- **bug2**: "), "{md}");
         assert_eq!(regimes_csv(&r.rows).lines().count(), r.rows.len() + 1);
+    }
+    /// The committed `docs/regimes*/regimes.md` are what [`regimes_md`] writes from the
+    /// `regimes.json` beside them (`LFDNAV_UPDATE_DOCS=1` rewrites them after a change of format).
+    #[test]
+    fn the_committed_tables_are_what_their_json_gives() {
+        let docs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs");
+        for dir in ["regimes", "regimes-noise"] {
+            let dir = docs.join(dir);
+            let report: RegimesReport =
+                serde_json::from_str(&std::fs::read_to_string(dir.join("regimes.json")).unwrap()).unwrap();
+            let old = std::fs::read_to_string(dir.join("regimes.md")).unwrap();
+            let command =
+                old.split_once("Written by `").and_then(|(_, r)| r.split_once("` (lfdnav")).unwrap().0;
+            let md = regimes_md(&report, command);
+            if std::env::var_os("LFDNAV_UPDATE_DOCS").is_some() {
+                std::fs::write(dir.join("regimes.md"), &md).unwrap();
+            } else {
+                assert_eq!(md, old, "{}: run with LFDNAV_UPDATE_DOCS=1", dir.display());
+            }
+            assert!(md.contains("- **expert**: A\\* on the true map"), "{md}");
+        }
     }
 }
