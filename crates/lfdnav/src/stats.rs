@@ -49,14 +49,51 @@ impl SeedInterval {
         }
         let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
         let sd = var.sqrt();
-        let half = student_t_quantile(0.975, (n - 1) as f64) * sd / (n as f64).sqrt();
+        let half = t_half_width(sd, n);
         Some(SeedInterval { mean, sd: Some(sd), ci95: Some([mean - half, mean + half]), n })
     }
 
-    /// Half the interval's width (0 without one).
-    pub fn half_width(&self) -> f64 {
-        self.ci95.map(|[lo, hi]| (hi - lo) / 2.0).unwrap_or(0.0)
+    /// [`SeedInterval::of`] for a quantity that lies in `[low, high]` (a time, a length: `[0, ∞)`;
+    /// a rate in percent: `[0, 100]`): the interval is clipped to that range, as the quantity's
+    /// mean over seeds cannot leave it either. [`SeedInterval::half_width`] stays the t interval's.
+    ///
+    /// ```
+    /// use lfdnav::stats::SeedInterval;
+    /// let te = SeedInterval::within(&[0.0001, 0.0002, 0.004], 0.0, f64::INFINITY).unwrap();
+    /// assert_eq!(te.ci95.unwrap()[0], 0.0); // mean − t·sd/√n would be below zero
+    /// let tr = SeedInterval::within(&[100.0, 100.0, 95.0], 0.0, 100.0).unwrap();
+    /// assert_eq!(tr.ci95.unwrap()[1], 100.0);
+    /// assert!(tr.half_width() > 100.0 - tr.mean);
+    /// ```
+    pub fn within(values: &[f64], low: f64, high: f64) -> Option<SeedInterval> {
+        let mut i = Self::of(values)?;
+        i.ci95 = i.ci95.map(|[lo, hi]| [lo.clamp(low, high), hi.clamp(low, high)]);
+        Some(i)
     }
+
+    /// [`SeedInterval::within`] `[0, ∞)`: times, lengths, counts.
+    pub fn non_negative(values: &[f64]) -> Option<SeedInterval> {
+        Self::within(values, 0.0, f64::INFINITY)
+    }
+
+    /// [`SeedInterval::within`] `[0, 100]`: a rate in percent.
+    pub fn percent(values: &[f64]) -> Option<SeedInterval> {
+        Self::within(values, 0.0, 100.0)
+    }
+
+    /// Half the width of the Student-t interval, `t(0.975, n − 1) · sd / √n` (0 without one); the
+    /// `±` of a report, before any clipping to the quantity's range.
+    pub fn half_width(&self) -> f64 {
+        match (self.ci95, self.sd) {
+            (Some(_), Some(sd)) => t_half_width(sd, self.n),
+            _ => 0.0,
+        }
+    }
+}
+
+/// `t(0.975, n − 1) · sd / √n`.
+fn t_half_width(sd: f64, n: usize) -> f64 {
+    student_t_quantile(0.975, (n - 1) as f64) * sd / (n as f64).sqrt()
 }
 
 /// A success rate pooled over episodes, percent, with its Wilson 95 % interval.

@@ -65,13 +65,13 @@ impl ScoreSummary {
     pub fn of(per_seed: &[EpisodeScores]) -> Option<ScoreSummary> {
         let values =
             |f: fn(&EpisodeScores) -> Option<f64>| -> Vec<f64> { per_seed.iter().filter_map(f).collect() };
-        let tr = SeedInterval::of(&values(|s| Some(s.tr)))?;
+        let tr = SeedInterval::percent(&values(|s| Some(s.tr)))?;
         let successes = per_seed.iter().map(|s| s.successes).sum();
         let episodes = per_seed.iter().map(|s| s.episodes).sum();
         Some(ScoreSummary {
             tr,
-            te_s: SeedInterval::of(&values(|s| s.te_s)),
-            tp: SeedInterval::of(&values(|s| s.tp)),
+            te_s: SeedInterval::non_negative(&values(|s| s.te_s)),
+            tp: SeedInterval::non_negative(&values(|s| s.tp)),
             tr_pooled: PooledRate::of(successes, episodes)?,
         })
     }
@@ -279,7 +279,7 @@ fn model_summary(name: &str, kind: &str, members: &[String], recs: &[&ModelRecor
         kind: kind.into(),
         members: members.to_vec(),
         validation: set_summary(&validation).expect("one record per run"),
-        selection_tr: SeedInterval::of(&selection),
+        selection_tr: SeedInterval::percent(&selection),
         extra_validation: set_summary(&extra),
         per_seed: Vec::new(),
     }
@@ -298,9 +298,9 @@ fn choice_summary(runs: &[Results], pick: impl Fn(&Results) -> Option<&Choice>) 
     Some(ChoiceSummary {
         rule: chosen[0].1.rule.clone(),
         per_seed: chosen.iter().map(|(r, c)| (r.seed, format!("{} {}", c.kind, c.name))).collect(),
-        tr: SeedInterval::of(&chosen.iter().map(|(_, c)| c.tr).collect::<Vec<_>>())?,
+        tr: SeedInterval::percent(&chosen.iter().map(|(_, c)| c.tr).collect::<Vec<_>>())?,
         tr_pooled: PooledRate::of(successes, episodes)?,
-        extra_validation_tr: SeedInterval::of(&extra),
+        extra_validation_tr: SeedInterval::percent(&extra),
     })
 }
 
@@ -505,5 +505,30 @@ mod tests {
                 .starts_with("RF,base,rf,validation,all,3,87.5000,2.5000,81.2897,93.7103,87.5000"),
             "{csv}"
         );
+    }
+    #[test]
+    fn intervals_stay_inside_the_range_of_their_quantity() {
+        // TR 95, 100, 100: mean + t·sd/√n is above 100; TE 0.0001, 0.0002, 0.004 s: mean − t·sd/√n
+        // is below zero. Both are clipped; the report's ± stays the t interval's.
+        let mut runs = [results(0, 95.0, 76), results(1, 100.0, 80), results(2, 100.0, 80)];
+        for (r, te) in runs.iter_mut().zip([0.0001, 0.0002, 0.004]) {
+            r.models[0].te_s = Some(te);
+        }
+        let s = SeedsSummary::of(&runs).unwrap();
+        let rf = &s.models[0].validation.all;
+        assert_eq!(rf.tr.ci95.unwrap()[1], 100.0);
+        assert!(rf.tr.half_width() > 100.0 - rf.tr.mean);
+        assert_eq!(rf.te_s.unwrap().ci95.unwrap()[0], 0.0);
+        assert!(s.selected.as_ref().unwrap().tr.ci95.unwrap()[1] <= 100.0);
+        let csv = summary_csv(&s);
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        for line in csv.lines().skip(1) {
+            for (name, v) in header.iter().zip(line.split(',')) {
+                if name.ends_with("_low") || name.ends_with("_high") {
+                    let v: f64 = v.parse().unwrap_or(0.0);
+                    assert!(v >= 0.0 && (!name.starts_with("tr_") || v <= 100.0), "{name} = {v}: {line}");
+                }
+            }
+        }
     }
 }
