@@ -22,6 +22,8 @@ pub const MAX_ENVS: usize = 1 << 20;
 pub struct VecNavSim {
     set: std::sync::Arc<lfdnav::loaded::LoadedSet>,
     envs: Option<VecEpisodes>,
+    /// Whether `reset` was called: Gymnasium's vector environments are reset before they step.
+    started: bool,
 }
 
 /// Columns of the slots as numpy arrays.
@@ -136,7 +138,7 @@ impl VecNavSim {
         let s = EnvSettings::new(py, maps, &settings)?;
         let mut envs = VecEpisodes::new(&s.loaded, n, s.config, s.features, mode).map_err(lib_err)?;
         envs.reset(Some(seed), None).map_err(lib_err)?;
-        Ok(VecNavSim { set: s.loaded, envs: Some(envs) })
+        Ok(VecNavSim { set: s.loaded, envs: Some(envs), started: false })
     }
 
     /// The number of environments.
@@ -162,11 +164,13 @@ impl VecNavSim {
     ) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyDict>)> {
         let mask: Option<Vec<bool>> = mask.map(|m| m.as_array().to_vec());
         self.envs_mut()?.reset(seed, mask.as_deref()).map_err(lib_err)?;
+        self.started = true;
         Ok((self.observations(py)?, self.info(py)?))
     }
 
     /// Steps every environment with its action (an int64 array of `num_envs` actions 0..7):
-    /// `(observations, rewards, terminated, truncated, info)`.
+    /// `(observations, rewards, terminated, truncated, info)`. Raises before the first `reset`,
+    /// as `NavSim.step` does.
     #[allow(clippy::type_complexity)]
     fn step<'py>(
         &mut self,
@@ -180,6 +184,9 @@ impl VecNavSim {
         Bound<'py, PyDict>,
     )> {
         let n = self.envs()?.num_envs();
+        if !self.started {
+            return Err(PyRuntimeError::new_err("call reset() before step()"));
+        }
         let view = actions.as_array();
         if view.len() != n {
             return Err(PyValueError::new_err(format!("{} actions for {n} environments", view.len())));

@@ -73,6 +73,14 @@ def test_a_vector_of_one_equals_nav_env_across_episodes():
     assert episodes > 10
 
 
+def test_step_before_reset_raises_as_nav_env_does():
+    for env, action in ((lfdnav.VecNavEnv(2, seed=0), np.zeros(2, dtype=np.int64)), (lfdnav.NavEnv(), 0)):
+        with pytest.raises(RuntimeError, match=r"call reset\(\) before step\(\)"):
+            env.step(action)
+        env.reset(seed=0)
+        env.step(action)
+
+
 def test_next_step_autoreset_ignores_the_action_and_reports_a_fresh_episode():
     env = lfdnav.VecNavEnv(3, max_steps=2)
     env.reset(seed=1)
