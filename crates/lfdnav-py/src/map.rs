@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use lfdnav::core::generate::{generate, Category, GeneratorConfig};
 use lfdnav::core::paper_maps::VALIDATION_ROUTES;
 use lfdnav::core::{Cell, OccupancyGrid};
-use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -88,12 +88,12 @@ impl PyMap {
                 "a map array must be boolean or numeric, not dtype kind {kind:?}"
             )));
         }
+        // The size is checked against the cell limit before anything is copied, as the file
+        // readers check theirs before they allocate.
+        let (h, w): (usize, usize) = arr.getattr("shape")?.extract()?;
+        OccupancyGrid::check_size(w, h).map_err(core_err)?;
         let b = arr.call_method1("astype", ("bool",))?.call_method1("astype", ("uint8",))?;
         let b: PyReadonlyArray2<'_, u8> = b.extract()?;
-        let (h, w) = (b.shape()[0], b.shape()[1]);
-        if w == 0 || h == 0 {
-            return Err(PyValueError::new_err(format!("a map needs at least one cell, not {w}x{h}")));
-        }
         let cells: Vec<bool> = b.as_array().iter().map(|&v| v != 0).collect();
         OccupancyGrid::from_cells(w, h, cells).map(|grid| PyMap { grid }).map_err(core_err)
     }

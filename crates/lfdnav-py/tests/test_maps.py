@@ -29,6 +29,15 @@ def test_from_numpy_rejects(bad, exc):
         lfdnav.Map.from_numpy(bad)
 
 
+def test_from_numpy_checks_the_cell_limit_before_copying():
+    # A read-only view of one byte: 10,001 x 10,000 cells cost nothing until copied, and the
+    # copy is what the limit (docs/limits.md: 10^8 cells) must prevent.
+    for shape in [(10_001, 10_000), (100_000, 100_000)]:
+        huge = np.broadcast_to(np.uint8(0), shape)
+        with pytest.raises(ValueError, match="too large: at most 100000000 cells"):
+            lfdnav.Map.from_numpy(huge)
+
+
 def test_png_and_movingai_round_trip(tmp_path):
     m = lfdnav.Map.generate("medium", 5)
     for name in ("m.png", "m.map"):
@@ -84,15 +93,6 @@ def test_missing_and_malformed_files(tmp_path):
     with pytest.raises(FileNotFoundError):
         lfdnav.MapSet.load(str(tmp_path / "no_such_folder"))
     assert issubclass(lfdnav.MapFormatError, ValueError)
-
-
-def test_embedded_sets_equal_the_repository_folders():
-    for embedded, folder in [(lfdnav.validation_maps(), MAPS / "validation"),
-                             (lfdnav.training_maps(), MAPS / "train")]:
-        loaded = lfdnav.MapSet.load(str(folder))
-        assert embedded.map_names == loaded.map_names
-        assert embedded.routes == loaded.routes
-        for name in embedded.map_names[:: max(1, len(embedded.map_names) // 7)]:
     # A map file where a map set's folder belongs is named as a file.
     lfdnav.Map(4, 4).save(str(tmp_path / "m.png"))
     with pytest.raises(NotADirectoryError, match="a file, not a folder"):
@@ -107,6 +107,15 @@ def test_a_missing_file_says_its_cause_once(tmp_path):
             load()
         message = str(e.value)
         assert message.count("No such file or directory") + message.count("no such folder") == 1, message
+
+
+def test_embedded_sets_equal_the_repository_folders():
+    for embedded, folder in [(lfdnav.validation_maps(), MAPS / "validation"),
+                             (lfdnav.training_maps(), MAPS / "train")]:
+        loaded = lfdnav.MapSet.load(str(folder))
+        assert embedded.map_names == loaded.map_names
+        assert embedded.routes == loaded.routes
+        for name in embedded.map_names[:: max(1, len(embedded.map_names) // 7)]:
             assert embedded.map(name) == loaded.map(name)
 
 
