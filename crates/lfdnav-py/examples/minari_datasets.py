@@ -41,7 +41,7 @@ def main() -> None:
     ap.add_argument("--overwrite", action="store_true", help="replace existing datasets")
     ap.add_argument("--author", default="lfdnav developers")
     ap.add_argument("--author-email", default=None)
-    ap.add_argument("--code-permalink", default="https://example.invalid/lfdnav")
+    ap.add_argument("--code-permalink", default=None, help="recorded in the datasets only when given")
     args = ap.parse_args()
     print("| dataset | eval env | episodes | steps | size (MB) | ref_min_score (random) | ref_max_score (expert) | export (s) |")
     print("|---|---|---:|---:|---:|---:|---:|---:|")

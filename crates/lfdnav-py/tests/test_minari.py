@@ -80,6 +80,8 @@ def test_expert_dataset_equals_rollouts_and_recovers_its_environment(datasets):
     md = again.storage.metadata
     assert md["lfdnav_version"] == lfdnav.__version__ and md["feature_names"] == list(lfdnav.FEATURE_NAMES)
     assert "d1" in md["description"] and md["author"] == {"lfdnav developers"}
+    # No placeholder for what lfdnav does not know: a code permalink only when one is given.
+    assert not md.get("code_permalink") and "example.invalid/lfdnav" not in str(md)
     for e in (again.recover_environment(), again.recover_environment(eval_env=True)):
         assert e.spec.id == "lfdnav/Rooms-v0"
         assert e.spec.kwargs == {"family": "rooms", "sonar_sigma": 0.1, "slip": 0.1}
@@ -129,8 +131,9 @@ def test_a_model_file_s_dataset_is_on_its_recorded_feature_set(datasets, tmp_pat
     lfdnav.RandomForestClassifier(n_estimators=3, random_state=0).fit(X, y).save(str(tmp_path / "m.json"))
     model = lfdnav.load_model(str(tmp_path / "m.json"))
     assert (model.features, model.sonar_range) == ("full", 10.0)
+    # A features= that contradicts the file is refused; without one, the file's set is used.
     with pytest.raises(ValueError, match="policy takes 38 features but the environment's features='paper' has 11"):
-        lfdnav.to_minari("lfdnav/rooms/m-v0", model, "rooms", episodes=2)
+        lfdnav.to_minari("lfdnav/rooms/m-v0", model, "rooms", episodes=2, features="paper")
     assert not _files(datasets)
     # Two sets of one width, and a file that does not say which: refused, not guessed.
     Xs, ys = lfdnav.demos(lfdnav.family_maps("rooms"), features="sensed")
@@ -139,7 +142,8 @@ def test_a_model_file_s_dataset_is_on_its_recorded_feature_set(datasets, tmp_pat
         lfdnav.to_minari("lfdnav/rooms/s-v0", lfdnav.load_model(str(tmp_path / "s.json")), "rooms", episodes=2,
                          features="frontier")
     assert not _files(datasets)
-    ds = lfdnav.to_minari("lfdnav/rooms/m-v0", model, "rooms", episodes=3, features="full", seed=4)
+    ds = lfdnav.to_minari("lfdnav/rooms/m-v0", model, "rooms", episodes=3, seed=4)
+    assert ds.storage.metadata["feature_names"] == list(lfdnav._lfdnav.feature_names("full"))
     env = ds.recover_environment()
     assert env.observation_space.shape == (38,) and env.unwrapped.features == "full"
     trajs = lfdnav.rollouts(model, lfdnav.family_maps("rooms"), seed=4, features="full", detect_loops=False)[:3]

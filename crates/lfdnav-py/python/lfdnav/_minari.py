@@ -22,8 +22,6 @@ from ._families import ENV_IDS, check_family, family_maps
 
 #: The default author recorded in a dataset (the workspace's ``authors``).
 DEFAULT_AUTHOR = "lfdnav developers"
-#: The default code permalink (the workspace's ``repository``).
-DEFAULT_CODE_PERMALINK = "https://example.invalid/lfdnav"
 
 #: The keys of each episode's ``infos`` (one entry per observation).
 INFO_KEYS = ("expert_action", "executed_action", "pose", "outcome")
@@ -186,10 +184,10 @@ def to_minari(dataset_id: str, policy: Any = "expert", maps: str = "validation",
               max_steps: Optional[int] = _ENV_DEFAULTS["max_steps"],
               sonar_range: Optional[float] = _ENV_DEFAULTS["sonar_range"],
               sonar_sigma: float = _ENV_DEFAULTS["sonar_sigma"], slip: float = _ENV_DEFAULTS["slip"],
-              features: str = _ENV_DEFAULTS["features"], detect_loops: bool = _ENV_DEFAULTS["detect_loops"],
+              features: Optional[str] = None, detect_loops: bool = _ENV_DEFAULTS["detect_loops"],
               sonar_noise: str = _ENV_DEFAULTS["sonar_noise"],
               author: Optional[str] = DEFAULT_AUTHOR, author_email: Optional[str] = None,
-              code_permalink: Optional[str] = DEFAULT_CODE_PERMALINK, description: Optional[str] = None,
+              code_permalink: Optional[str] = None, description: Optional[str] = None,
               algorithm_name: Optional[str] = None, data_format: str = "hdf5"):
     """Writes the episodes of ``policy`` on the map family ``maps`` as the Minari dataset
     ``dataset_id`` (in Minari's datasets folder: ``$MINARI_DATASETS_PATH``, else
@@ -207,7 +205,8 @@ def to_minari(dataset_id: str, policy: Any = "expert", maps: str = "validation",
       made with the settings given here (``max_steps``, ``sonar_range``, ``sonar_sigma``,
       ``slip``, ``features``, ``detect_loops``, ``sonar_noise``, as for :class:`lfdnav.NavEnv`; only those
       differing from the defaults enter the spec's kwargs), so
-      ``dataset.recover_environment()`` is ``gymnasium.make(id, **kwargs)``.
+      ``dataset.recover_environment()`` is ``gymnasium.make(id, **kwargs)``. ``features=None`` (the
+      default) is the feature set an lfdnav model's file records, else ``"paper"``.
     * ``episodes``: how many (default: one per route). They come in rounds over the family's
       ``R`` routes: round ``r`` (episodes ``r·R`` to ``r·R + R − 1``) is
       ``lfdnav.rollouts(policy, gymnasium.make(id, **kwargs), seed=seed + r)`` — route ``i``
@@ -230,7 +229,8 @@ def to_minari(dataset_id: str, policy: Any = "expert", maps: str = "validation",
     ``ref_max_score`` the expert's mean return, ``ref_min_score`` that of :func:`random_policy`
     ``(seed)``. ``author``, ``author_email``, ``code_permalink``, ``description`` (default: the
     observation layout, the policy, the settings and the lfdnav version) and ``algorithm_name``
-    (default: the policy) go into Minari's metadata, with ``lfdnav_version``, ``feature_names``,
+    (default: the policy) go into Minari's metadata when given (none of them is invented: a
+    ``code_permalink`` is recorded only when passed), with ``lfdnav_version``, ``feature_names``,
     ``action_names``, ``outcome_names``, ``family``, ``policy`` and ``seed``.
 
     Nothing is written until every check has passed and every episode has run, and the dataset is
@@ -262,6 +262,9 @@ def to_minari(dataset_id: str, policy: Any = "expert", maps: str = "validation",
     if target.exists() and not overwrite:
         raise ValueError(f"dataset_id {dataset_id!r} already exists at {target}; pass overwrite=True to replace it")
 
+    if features is None:
+        native, _ = _native_of(policy) if not isinstance(policy, str) else (None, None)
+        features = getattr(native, "features", None) or _ENV_DEFAULTS["features"]
     settings = {"max_steps": max_steps, "sonar_range": sonar_range, "sonar_sigma": sonar_sigma, "slip": slip,
                 "features": features, "detect_loops": detect_loops, "sonar_noise": sonar_noise}
     env_kwargs = {k: v for k, v in settings.items() if v != _ENV_DEFAULTS[k]}
