@@ -32,7 +32,7 @@ pub fn demo_options(
 ) -> Result<DemoOptions> {
     lfdnav::settings::check_sonar_noise("sonar_noise", &sonar_noise)?;
     let restarts = args.restarts.unwrap_or(DemoOptions::default().restarts);
-    let options = DemoOptions { restarts, seed, teacher, sonar_noise };
+    let options = DemoOptions { restarts, seed, teacher, sonar_noise, ..DemoOptions::default() };
     options.check()?;
     Ok(options)
 }

@@ -66,7 +66,7 @@ pub use io::{load_map, write_map};
 pub use mapset::{MapRoute, MapSet, NamedMap};
 pub use memory::{FeatureSet, MemoryNeeds, MemoryState, MemoryTracker};
 pub use narrow::{generate_narrow, narrow_cells, NarrowConfig};
-pub use observe::{GoalView, Observation, FEATURE_NAMES};
+pub use observe::{sensed_observation, GoalSight, GoalView, Observation, FEATURE_NAMES};
 pub use paper_maps::{write_shipped_maps, SHIPPED_SEED};
 pub use planning::{astar, AStar, CostToGo, Path, StepGraph};
 pub use policy::FeaturePolicy;

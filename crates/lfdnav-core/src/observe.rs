@@ -12,6 +12,11 @@
 //! At the goal cell itself (never observed by an episode, which ends on entering it) GR = DG =
 //! DR = 0.
 //!
+//! DG as the paper defines it needs the true map, which a robot does not have. [`GoalSight`]
+//! chooses the definition: [`GoalSight::Line`] (the paper's, the default of every episode) or
+//! [`GoalSight::Sonar`] (from the readings alone, [`sonar_dg`]); [`sensed_observation`] is the
+//! whole state from the readings, the pose and the goal.
+//!
 //! [`GoalView`] precomputes, for one goal, each cell's absolute bearing sector, distance and
 //! visibility, so with the sonar [`crate::RangeTable`] an observation is pure lookups.
 
@@ -62,6 +67,139 @@ impl Observation {
     pub fn dr(&self) -> f32 {
         self.0[DR]
     }
+}
+
+/// How DG ("which sonar detects the goal") is defined.
+///
+/// * [`GoalSight::Line`] (`line`, the default): the paper's — the goal within `R` and the straight
+///   segment to it free of obstacles on the true map ([`line_of_sight`]).
+/// * [`GoalSight::Sonar`] (`sonar`): what a robot can tell from its readings alone — the goal
+///   within `R` and the sonar whose sector holds it (`GR + 1`) reading at least the distance to
+///   the goal, i.e. that sonar echoes nothing nearer than the goal ([`sonar_dg`]).
+///
+/// Both give `GR + 1` or 0. On an open segment along a sonar's own axis they agree; they part
+/// where an obstacle lies beside the segment but not on the sonar's axis, or on the axis but not
+/// on the segment (`docs/navigator.md` measures what that changes).
+///
+/// ```
+/// use lfdnav_core::observe::GoalSight;
+/// assert_eq!(GoalSight::default(), GoalSight::Line);
+/// assert_eq!("sonar".parse::<GoalSight>().unwrap(), GoalSight::Sonar);
+/// assert_eq!(GoalSight::Sonar.to_string(), "sonar");
+/// assert!("eyes".parse::<GoalSight>().unwrap_err().to_string().contains("line, sonar"));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GoalSight {
+    /// The paper's: line of sight on the true map.
+    #[default]
+    Line,
+    /// From the readings: the sonar towards the goal reads at least its distance.
+    Sonar,
+}
+
+impl GoalSight {
+    /// Both definitions, the default first.
+    pub const ALL: [GoalSight; 2] = [GoalSight::Line, GoalSight::Sonar];
+
+    /// The name: `line` or `sonar`.
+    pub fn name(self) -> &'static str {
+        match self {
+            GoalSight::Line => "line",
+            GoalSight::Sonar => "sonar",
+        }
+    }
+
+    /// Whether this is the paper's definition, the default (so a setting left at it is not
+    /// written, and every committed result stays as it was).
+    pub fn is_line(&self) -> bool {
+        *self == GoalSight::Line
+    }
+}
+
+impl std::fmt::Display for GoalSight {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for GoalSight {
+    type Err = crate::error::Error;
+
+    fn from_str(s: &str) -> crate::error::Result<Self> {
+        GoalSight::ALL.into_iter().find(|g| g.name() == s.trim()).ok_or_else(|| {
+            crate::error::Error::Invalid(format!("goal sight {s:?}: expected one of line, sonar"))
+        })
+    }
+}
+
+/// DG by [`GoalSight::Sonar`]: `gr + 1` when the goal is within `max_range` (`dr ≤ R`) and the
+/// reading of sonar `gr + 1` (`sonars[gr]`) is at least `dr`; 0 otherwise. `gr` is the goal
+/// region, `dr` the distance to the goal, both in cells, as in an [`Observation`].
+///
+/// ```
+/// use lfdnav_core::observe::sonar_dg;
+/// let mut d = [10.0f32; 8];
+/// assert_eq!(sonar_dg(2, 5.0, &d, 10.0), 3); // sonar 3 reads free space out to R
+/// d[2] = 4.5;
+/// assert_eq!(sonar_dg(2, 5.0, &d, 10.0), 0); // an echo nearer than the goal
+/// assert_eq!(sonar_dg(0, 11.0, &[10.0; 8], 10.0), 0); // beyond R
+/// ```
+#[inline]
+pub fn sonar_dg(gr: u8, dr: f32, sonars: &[f32], max_range: f32) -> u8 {
+    match sonars.get(gr as usize) {
+        Some(&reading) if dr <= max_range && reading >= dr => gr + 1,
+        _ => 0,
+    }
+}
+
+/// The absolute 45° sector (0 = East, counting left) of the bearing from `from` to `goal`: GR of
+/// a robot facing East, and what GR is measured from ([`goal_region`]).
+#[inline]
+pub fn goal_sector(from: Cell, goal: Cell) -> u8 {
+    sector_of(bearing(from, goal)) as u8 & 7
+}
+
+/// GR of a robot at `pose` heading for `goal`: [`goal_sector`] relative to the heading.
+///
+/// ```
+/// use lfdnav_core::observe::goal_region;
+/// use lfdnav_core::{Cell, Heading, Pose};
+/// let north = Pose::new(Cell::new(5, 5), Heading::new(2).unwrap());
+/// assert_eq!(goal_region(north, Cell::new(5, 0)), 0); // straight ahead
+/// assert_eq!(goal_region(north, Cell::new(9, 5)), 6); // East: 90° right
+/// ```
+#[inline]
+pub fn goal_region(pose: Pose, goal: Cell) -> u8 {
+    goal_sector(pose.cell, goal).wrapping_sub(pose.heading.index()) & 7
+}
+
+/// The whole 11-number state from what a robot has: its eight readings `sonars` (in cells,
+/// capped at `max_range`), its pose and the goal — GR and DR as always, DG by
+/// [`GoalSight::Sonar`]. At the goal cell GR = DG = DR = 0, as [`GoalView`] gives.
+///
+/// ```
+/// use lfdnav_core::observe::{sensed_observation, GoalSight};
+/// use lfdnav_core::episode::{Driver, Episode, EpisodeConfig};
+/// use lfdnav_core::{Cell, OccupancyGrid, Route, SonarConfig, World};
+/// let mut g = OccupancyGrid::new(20, 20);
+/// g.fill_rect(8, 3, 8, 12, true);
+/// let world = World::new(g, SonarConfig::default()).unwrap();
+/// let config = EpisodeConfig { goal_sight: GoalSight::Sonar, ..EpisodeConfig::default() };
+/// let ep = Episode::new(&world, &Route::new(Cell::new(3, 6), Cell::new(12, 9)), &config, 0, Driver::deterministic()).unwrap();
+/// let d: [f32; 8] = ep.observation().sonars().try_into().unwrap();
+/// assert_eq!(sensed_observation(ep.pose(), Cell::new(12, 9), &d, 10.0), *ep.observation());
+/// ```
+pub fn sensed_observation(pose: Pose, goal: Cell, sonars: &[f32; 8], max_range: f32) -> Observation {
+    let mut o = [0.0f32; 11];
+    o[..8].copy_from_slice(sonars);
+    if pose.cell != goal {
+        let (gr, dr) = (goal_region(pose, goal), goal_distance(pose.cell, goal));
+        o[GR] = gr as f32;
+        o[DG] = sonar_dg(gr, dr, sonars, max_range) as f32;
+        o[DR] = dr;
+    }
+    Observation(o)
 }
 
 /// Whether the straight segment between the centres of `a` and `b` is free of obstacles.
@@ -143,8 +281,13 @@ fn segment_touches_cell(a: Cell, b: Cell, c: Cell) -> bool {
 const VISIBLE: u8 = 1 << 3;
 
 /// The Euclidean distance between the centres of `c` and `goal`, in `f32` (DR).
+///
+/// ```
+/// use lfdnav_core::{observe::goal_distance, Cell};
+/// assert_eq!(goal_distance(Cell::new(1, 1), Cell::new(4, 5)), 5.0);
+/// ```
 #[inline]
-fn goal_distance(c: Cell, goal: Cell) -> f32 {
+pub fn goal_distance(c: Cell, goal: Cell) -> f32 {
     let (dx, dy) = ((goal.x - c.x) as f32, (goal.y - c.y) as f32);
     (dx * dx + dy * dy).sqrt()
 }
@@ -184,7 +327,7 @@ impl GoalView {
                 if c == goal {
                     return 0;
                 }
-                let sector = sector_of(bearing(c, goal)) as u8 & 7;
+                let sector = goal_sector(c, goal);
                 let visible = goal_distance(c, goal) <= max_range && line_of_sight(grid, c, goal);
                 if visible {
                     sector | VISIBLE

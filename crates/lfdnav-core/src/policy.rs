@@ -191,13 +191,32 @@ impl<F: FnMut(&[f32]) -> Action> FeaturePolicy<F> {
     pub fn features(&self) -> FeatureSet {
         self.set
     }
+
+    /// The action on the row of `observation` and `memory` ([`FeatureSet::fill`]): what
+    /// [`Policy::act`] does with a step's context, for a caller that has no world (a robot's
+    /// own navigator).
+    ///
+    /// ```
+    /// use lfdnav_core::memory::{FeatureSet, MemoryState};
+    /// use lfdnav_core::policy::FeaturePolicy;
+    /// use lfdnav_core::{Action, Observation};
+    /// let mut p = FeaturePolicy::new(FeatureSet::Memory, |row: &[f32]| {
+    ///     if row[12] > 0.0 { Action::Left90 } else { Action::Forward }
+    /// });
+    /// let seen = MemoryState { visits: 1, ..MemoryState::default() };
+    /// assert_eq!(p.act_on(&Observation::default(), MemoryState::default()), Action::Forward);
+    /// assert_eq!(p.act_on(&Observation::default(), seen), Action::Left90);
+    /// ```
+    pub fn act_on(&mut self, observation: &Observation, memory: MemoryState) -> Action {
+        let mut buf = [0.0; MAX_FEATURES];
+        let row = self.set.fill(observation, memory, &mut buf);
+        (self.predict)(row)
+    }
 }
 
 impl<F: FnMut(&[f32]) -> Action> Policy for FeaturePolicy<F> {
     fn act(&mut self, ctx: &StepContext<'_>) -> Action {
-        let mut buf = [0.0; MAX_FEATURES];
-        let row = self.set.fill(ctx.observation, ctx.memory, &mut buf);
-        (self.predict)(row)
+        self.act_on(ctx.observation, ctx.memory)
     }
 
     fn is_deterministic(&self) -> bool {

@@ -79,6 +79,23 @@ impl Heading {
     pub fn name(self) -> &'static str {
         Self::NAMES[self.0 as usize]
     }
+
+    /// The heading nearest to `angle` (radians, counter-clockwise from East as seen on screen,
+    /// any multiple of a turn): the 45° sector of [`Heading::angle`] it falls in, a sector's upper
+    /// edge belonging to the next heading. `None` when `angle` is not finite.
+    ///
+    /// ```
+    /// use lfdnav_core::Heading;
+    /// use std::f64::consts::PI;
+    /// assert_eq!(Heading::nearest(0.1), Heading::new(0));
+    /// assert_eq!(Heading::nearest(PI / 2.0 - 0.3), Heading::new(2)); // North
+    /// assert_eq!(Heading::nearest(-PI / 4.0), Heading::new(7)); // South-East
+    /// assert_eq!(Heading::nearest(3.0 * PI), Heading::new(4)); // West
+    /// assert_eq!(Heading::nearest(f64::NAN), None);
+    /// ```
+    pub fn nearest(angle: f64) -> Option<Self> {
+        angle.is_finite().then(|| Heading(sector_of(angle) as u8))
+    }
 }
 
 impl TryFrom<u8> for Heading {

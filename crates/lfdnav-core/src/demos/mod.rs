@@ -37,6 +37,7 @@ use rayon::prelude::*;
 use crate::episode::{Driver, Episode, EpisodeConfig, Outcome, StepLimit};
 use crate::error::{Error, Result};
 use crate::memory::MemoryState;
+use crate::observe::GoalSight;
 use crate::robot::Action;
 use crate::route::Route;
 use crate::sonar_noise::SonarNoise;
@@ -135,6 +136,21 @@ pub fn demonstrate_route_under(
     noise: SonarNoise,
     seed: u64,
 ) -> Result<Vec<DemoRow>> {
+    demonstrate_route_seen(map, world, route_index, route, teacher, noise, GoalSight::Line, seed)
+}
+
+/// [`demonstrate_route_under`] with DG defined by `goal_sight` in the rows.
+#[allow(clippy::too_many_arguments)]
+fn demonstrate_route_seen(
+    map: &str,
+    world: &World,
+    route_index: usize,
+    route: &Route,
+    teacher: Teacher,
+    noise: SonarNoise,
+    goal_sight: GoalSight,
+    seed: u64,
+) -> Result<Vec<DemoRow>> {
     let goal = world.goal(route.goal)?;
     let steps = goal.field.steps(route.start).ok_or_else(|| {
         Error::Invalid(format!(
@@ -147,6 +163,7 @@ pub fn demonstrate_route_under(
         loop_detection: false,
         sonar_noise: noise,
         seed,
+        goal_sight,
         ..EpisodeConfig::default()
     };
     let mut episode = Episode::new(world, route, &config, seed, Driver::stochastic())?;
@@ -199,6 +216,10 @@ pub struct DemoOptions {
     /// clean by default, and then not written).
     #[serde(default, skip_serializing_if = "SonarNoise::is_clean")]
     pub sonar_noise: SonarNoise,
+    /// How the rows' DG is defined ([`GoalSight`]; the paper's line of sight by default, and
+    /// then not written).
+    #[serde(default, skip_serializing_if = "GoalSight::is_line")]
+    pub goal_sight: GoalSight,
 }
 
 /// The most restart runs per route ([`DemoOptions::restarts`]).
@@ -238,9 +259,17 @@ pub fn expert_demonstrations_with(sources: &[DemoSource<'_>], options: &DemoOpti
         .map(|(j, &(s, r))| {
             let src = &sources[s];
             let run_seed = |k: u64| crate::episode::derive_seed(derive_seed_of(options.seed, j), k);
-            let (teacher, noise) = (options.teacher, options.sonar_noise);
-            let mut rows =
-                demonstrate_route_under(src.map, src.world, r, &src.routes[r], teacher, noise, run_seed(0))?;
+            let (teacher, noise, sight) = (options.teacher, options.sonar_noise, options.goal_sight);
+            let mut rows = demonstrate_route_seen(
+                src.map,
+                src.world,
+                r,
+                &src.routes[r],
+                teacher,
+                noise,
+                sight,
+                run_seed(0),
+            )?;
             let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(
                 crate::episode::derive_seed(options.seed, j as u64),
             );
@@ -268,8 +297,8 @@ pub fn expert_demonstrations_with(sources: &[DemoSource<'_>], options: &DemoOpti
                         let heading = crate::robot::Heading::new(rng.random_range(0..8)).expect("0..8");
                         let restart = Route { start: c, goal: route.goal, heading: Some(heading) };
                         let seed = run_seed(1 + k as u64);
-                        rows.extend(demonstrate_route_under(
-                            src.map, src.world, r, &restart, teacher, noise, seed,
+                        rows.extend(demonstrate_route_seen(
+                            src.map, src.world, r, &restart, teacher, noise, sight, seed,
                         )?);
                     }
                 }

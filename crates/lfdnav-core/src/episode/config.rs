@@ -1,6 +1,7 @@
 //! The settings of the episode runner: [`EpisodeConfig`] and its [`StepLimit`] rule.
 
 use crate::error::{Error, Result};
+use crate::observe::GoalSight;
 use crate::sonar_noise::SonarNoise;
 use crate::world::World;
 
@@ -81,6 +82,11 @@ pub struct EpisodeConfig {
     /// ([`EpisodeConfig::sonar_noise_in`]).
     #[serde(default)]
     pub sonar_noise: SonarNoise,
+    /// How DG is defined ([`GoalSight`]): the paper's line of sight on the true map (the
+    /// default, then not written) or from the readings alone, as a robot computes it (DG then
+    /// reads the noisy readings).
+    #[serde(default, skip_serializing_if = "GoalSight::is_line")]
+    pub goal_sight: GoalSight,
 }
 
 impl Default for EpisodeConfig {
@@ -93,6 +99,7 @@ impl Default for EpisodeConfig {
             slip: 0.0,
             dropout: 0.0,
             sonar_noise: SonarNoise::CLEAN,
+            goal_sight: GoalSight::Line,
         }
     }
 }

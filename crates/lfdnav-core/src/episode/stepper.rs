@@ -202,6 +202,7 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
         let pose = world.start_pose(route);
         let mut sensors = Sensors {
             noise,
+            goal_sight: config.goal_sight,
             hit_rng: ChaCha8Rng::seed_from_u64(seed),
             kind_rng: ChaCha8Rng::seed_from_u64(derive_seed(seed, DROPOUT_STREAM)),
             outlier_rng: ChaCha8Rng::seed_from_u64(derive_seed(seed, OUTLIER_STREAM)),
