@@ -230,6 +230,21 @@ impl Pose {
     pub const fn new(cell: Cell, heading: Heading) -> Self {
         Pose { cell, heading }
     }
+
+    /// The pose the step rule moves to with `action` when the step is legal ([`step`]): turned to
+    /// `h' = h + offset`, one cell along `h'`.
+    ///
+    /// ```
+    /// use lfdnav_core::{Action, Cell, Heading, Pose};
+    /// let p = Pose::new(Cell::new(3, 3), Heading::new(0).unwrap());
+    /// assert_eq!(p.after(Action::Left90), Pose::new(Cell::new(3, 2), Heading::new(2).unwrap()));
+    /// ```
+    #[inline]
+    pub fn after(self, action: Action) -> Pose {
+        let heading = self.heading.turned(action.heading_offset());
+        let (dx, dy) = heading.offset();
+        Pose::new(self.cell.offset(dx, dy), heading)
+    }
 }
 
 /// Length of a straight step (1 cell).
@@ -272,13 +287,13 @@ pub enum StepOutcome {
 /// ```
 #[inline]
 pub fn step(grid: &OccupancyGrid, pose: Pose, action: Action) -> StepOutcome {
-    let heading = pose.heading.turned(action.heading_offset());
-    let (dx, dy) = heading.offset();
+    let next = pose.after(action);
+    let (dx, dy) = next.heading.offset();
     if !grid.can_step(pose.cell, dx, dy) {
         return StepOutcome::Collision;
     }
-    let length = if heading.is_diagonal() { DIAGONAL_STEP } else { STRAIGHT_STEP };
-    StepOutcome::Moved { pose: Pose::new(pose.cell.offset(dx, dy), heading), length }
+    let length = if next.heading.is_diagonal() { DIAGONAL_STEP } else { STRAIGHT_STEP };
+    StepOutcome::Moved { pose: next, length }
 }
 
 /// The bearing from `from` to `to` in radians, counter-clockwise from East as seen on screen

@@ -25,6 +25,9 @@ pub enum Error {
     /// says what.
     #[error("{0}")]
     Invalid(String),
+    /// Bad input to a [`crate::Navigator`], naming the argument.
+    #[error(transparent)]
+    Navigator(#[from] crate::navigator::NavigatorError),
     /// A file whose content is not what it should be; the message names the file (and line).
     #[error("{0}")]
     BadFile(String),

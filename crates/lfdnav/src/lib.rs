@@ -5,7 +5,9 @@
 //! ([`ml`], `lfdnav-ml`: random forest, gradient boosting, AdaBoost, bagging, voting, XGBoost
 //! models), and owns the seam between them, once each:
 //!
-//! - [`policy`]: a fitted model drives the robot (the paper's 11 features or the 13 with memory);
+//! - [`policy`]: a fitted model drives the robot (on the rows of its [`FeatureSet`]);
+//! - [`navigator`]: a trained policy drives a robot of your own, from its readings, pose and
+//!   goal, in cells or metres ([`Navigator`]);
 //! - [`model_file`]: any model file loaded by its content (ours, a vote, a real XGBoost JSON);
 //! - [`model_needs`]: what a model needs (its sonar range, its feature set), recorded in its file;
 //! - [`dataset`] and [`table`]: demonstrations and feature CSVs as an ml [`ml::Dataset`];
@@ -54,6 +56,7 @@ pub mod limits;
 pub mod loaded;
 pub mod model_file;
 pub mod model_needs;
+pub mod navigator;
 pub mod paper_training;
 pub mod policy;
 pub mod protocols;
@@ -69,6 +72,13 @@ pub mod tiers;
 pub mod training;
 
 pub use error::{Error, Result};
+pub use navigator::{Command, MetricPose, Navigator, NavigatorError};
+
+/// The core types a navigator program names, re-exported so that `lfdnav::Pose` is the one
+/// spelling and `cargo doc -p lfdnav` documents them.
+pub use crate::core::{
+    Action, Cell, FeatureSet, GoalSight, Heading, MapFrame, MemoryState, Observation, Pose,
+};
 
 /// The number of actions, and so of classes a navigation policy predicts.
 pub const N_ACTIONS: usize = core::Action::COUNT;
@@ -78,7 +88,8 @@ pub mod prelude {
     pub use crate::core::demos::DemoOptions;
     pub use crate::core::episode::{EpisodeConfig, EpisodeResult, Outcome, Summary};
     pub use crate::core::memory::FeatureSet;
-    pub use crate::core::{Action, Cell, MapSet, OccupancyGrid, Route, SonarConfig, World};
+    pub use crate::core::{Action, Cell, Heading, MapFrame, MapSet, Observation, OccupancyGrid, Pose, Route};
+    pub use crate::core::{SonarConfig, World};
     pub use crate::dataset::RowsDataset;
     pub use crate::evaluation::Episodes;
     pub use crate::fit::fit_base;
@@ -86,6 +97,7 @@ pub mod prelude {
     pub use crate::ml::persist::Model;
     pub use crate::ml::{Classifier, Dataset};
     pub use crate::model_file::load_model;
+    pub use crate::navigator::{Command, MetricPose, Navigator, NavigatorError};
     pub use crate::policy::{classifier_policy, ClassifierPolicy};
     pub use crate::shipped::ShippedSet;
     pub use crate::spec::{Base, HyperParams, ModelSpec};

@@ -109,10 +109,32 @@ pub(crate) fn argmax_policy<'a, C: Classifier + Sync + ?Sized>(
     model: &'a C,
     set: FeatureSet,
 ) -> ClassifierPolicy<'a> {
-    FeaturePolicy::new(
-        set,
-        Box::new(move |row: &[f32]| Action::from_index(model.predict_row(row)).unwrap_or(Action::Forward)),
-    )
+    FeaturePolicy::new(set, Box::new(move |row: &[f32]| argmax_action(model, row)))
+}
+
+/// The adapter's rule: class `k` of `model`'s argmax on `row` is action `k` (a class beyond the
+/// actions drives forward).
+fn argmax_action<C: Classifier + ?Sized>(model: &C, row: &[f32]) -> Action {
+    Action::from_index(model.predict_row(row)).unwrap_or(Action::Forward)
+}
+
+/// `model`, owned, as a policy on the rows of `set`: [`classifier_policy_on`] for a holder that
+/// keeps the policy and not the model (a [`crate::Navigator`] made from a file).
+///
+/// ```
+/// use lfdnav::prelude::*;
+/// let data = Dataset::new(vec![0.0; 13 * 2], 13, vec![3, 3], 8)?;
+/// let model = fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
+/// let mut policy = lfdnav::policy::owned_classifier_policy(model, FeatureSet::Memory)?;
+/// assert_eq!(policy.act_on(&Observation::default(), Default::default()), Action::Left90);
+/// # Ok::<(), lfdnav::Error>(())
+/// ```
+pub fn owned_classifier_policy<C: Classifier + Send + 'static>(
+    model: C,
+    set: FeatureSet,
+) -> Result<ClassifierPolicy<'static>> {
+    check_width(&model, set)?;
+    Ok(FeaturePolicy::new(set, Box::new(move |row: &[f32]| argmax_action(&model, row))))
 }
 
 /// `model` as a policy: class `k` is action `k` (a class beyond the actions drives forward;
