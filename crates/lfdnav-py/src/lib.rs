@@ -18,6 +18,7 @@ pub mod interrupt;
 pub mod map;
 pub mod mapset;
 pub mod model;
+pub mod navigator;
 pub mod protocols;
 pub mod sim;
 pub mod vec_env;
@@ -34,6 +35,7 @@ fn _lfdnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<map::PyMap>()?;
     m.add_class::<mapset::PyMapSet>()?;
     m.add_class::<model::NativeModel>()?;
+    m.add_class::<navigator::PyNavigator>()?;
     m.add_class::<sim::NavSim>()?;
     m.add_class::<vec_env::VecNavSim>()?;
     m.add_function(wrap_pyfunction!(map::astar, m)?)?;

@@ -70,6 +70,10 @@ pub struct DemosArgs {
     #[arg(long, value_name = "MODEL", default_value_t = lfdnav::core::SonarNoise::CLEAN,
         help = lfdnav::settings::help::SONAR_NOISE)]
     pub sonar_noise: lfdnav::core::SonarNoise,
+    /// How the rows' DG is defined: `line` (the paper's line of sight on the true map) or
+    /// `sonar` (from the readings, as a robot's navigator computes it; `docs/navigator.md`).
+    #[arg(long, value_name = "DEF", default_value_t = lfdnav::GoalSight::default())]
+    pub goal_sight: lfdnav::GoalSight,
     /// Seed of the restart poses (`--restarts`) and of the sonar noise.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

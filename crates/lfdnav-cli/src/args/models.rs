@@ -112,6 +112,10 @@ pub struct EvalArgs {
     /// (refused otherwise, naming the file and both models).
     #[arg(long)]
     pub allow_noise_mismatch: bool,
+    /// How the episodes' DG is defined: `line` (the paper's line of sight on the true map) or
+    /// `sonar` (from the readings, as a robot's navigator computes it; `docs/navigator.md`).
+    #[arg(long, value_name = "DEF", default_value_t = lfdnav::GoalSight::default())]
+    pub goal_sight: lfdnav::GoalSight,
     /// Draw each action from the model's class probabilities sharpened as `p^(1/T)` instead of
     /// taking the most probable (off by default; seeded by `--seed`). Loop detection then does
     /// not apply: a cycle ends at the step limit.

@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use anyhow::{Context, Result};
-use lfdnav::core::demos::write_demos_csv;
+use lfdnav::core::demos::{write_demos_csv, DemoOptions};
 use lfdnav::core::Action;
 use lfdnav::dataset::action_counts;
 use lfdnav::shipped::ShippedSet;
@@ -22,7 +22,8 @@ pub fn run(a: DemosArgs) -> Result<ExitCode> {
     if let Some(r) = &routes_file {
         crate::guard::refuse_overwriting_inputs("--out", &a.out, &[("routes file", r)])?;
     }
-    let demo = demo_options(&a.demo, a.seed, a.teacher, a.sonar_noise)?;
+    let demo =
+        DemoOptions { goal_sight: a.goal_sight, ..demo_options(&a.demo, a.seed, a.teacher, a.sonar_noise)? };
     let set = map_set(
         a.maps.as_deref(),
         a.routes.as_deref(),

@@ -251,7 +251,12 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
         Some(p) => Some(RobotMap::load(p, &map_options(&a.robot))?),
         None => None,
     };
-    let config = EpisodeConfig { seed: a.seed, sonar_noise: a.sonar_noise, ..EpisodeConfig::default() };
+    let config = EpisodeConfig {
+        seed: a.seed,
+        sonar_noise: a.sonar_noise,
+        goal_sight: a.goal_sight,
+        ..EpisodeConfig::default()
+    };
     let expert = run_expert(&set, &config)?;
     let identities: Vec<_> = files.iter().zip(&models).map(|(f, m)| describe(f, m)).collect();
     let labels = render_labels(&files, &identities);

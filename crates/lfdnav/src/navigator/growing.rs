@@ -172,7 +172,10 @@ mod tests {
         let left = Window { x0: -3, y0: 0, width: 2, height: 2 };
         assert_eq!(w.grown_to(&left, None).x0, -10);
         assert!(w.grown_to(&left, None).contains(&left));
-        assert_eq!(Window::around(Cell::new(1, 1), 3, Some((4, 40))), Window { x0: 0, y0: 0, width: 4, height: 5 });
+        assert_eq!(
+            Window::around(Cell::new(1, 1), 3, Some((4, 40))),
+            Window { x0: 0, y0: 0, width: 4, height: 5 }
+        );
     }
 
     /// A long walk East from a small start window: the grown memory equals that of a tracker on

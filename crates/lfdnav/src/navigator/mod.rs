@@ -104,7 +104,10 @@ fn check_parts(n_classes: usize, sonar_range: f32) -> Result<()> {
         return Err(unsupported("sonar_range", format!("{sonar_range} is not a positive number of cells")));
     }
     if n_classes > N_ACTIONS {
-        return Err(unsupported("model", format!("it has {n_classes} classes; a policy has at most {N_ACTIONS}")));
+        return Err(unsupported(
+            "model",
+            format!("it has {n_classes} classes; a policy has at most {N_ACTIONS}"),
+        ));
     }
     Ok(())
 }
@@ -122,9 +125,14 @@ impl Navigator<'static> {
     /// The navigator of `model` (moved in), reading the rows of `features`, trained on sonars of
     /// range `sonar_range` cells. Errors when the model does not take that set's features, has
     /// more classes than actions, or the range is not a positive number.
-    pub fn owning<C: Classifier + Send + 'static>(model: C, features: FeatureSet, sonar_range: f32) -> Result<Self> {
+    pub fn owning<C: Classifier + Send + 'static>(
+        model: C,
+        features: FeatureSet,
+        sonar_range: f32,
+    ) -> Result<Self> {
         check_parts(model.n_classes(), sonar_range)?;
-        let policy = owned_classifier_policy(model, features).map_err(|e| unsupported("model", e.to_string()))?;
+        let policy =
+            owned_classifier_policy(model, features).map_err(|e| unsupported("model", e.to_string()))?;
         Ok(Navigator { policy, sonar_range, frame: None, trip: None })
     }
 }
@@ -143,9 +151,14 @@ impl<'m> Navigator<'m> {
     /// assert!(e.starts_with("sonar_range: "), "{e}");
     /// # Ok::<(), lfdnav::Error>(())
     /// ```
-    pub fn new<C: Classifier + Sync + ?Sized>(model: &'m C, features: FeatureSet, sonar_range: f32) -> Result<Self> {
+    pub fn new<C: Classifier + Sync + ?Sized>(
+        model: &'m C,
+        features: FeatureSet,
+        sonar_range: f32,
+    ) -> Result<Self> {
         check_parts(model.n_classes(), sonar_range)?;
-        let policy = classifier_policy_on(model, features).map_err(|e| unsupported("model", e.to_string()))?;
+        let policy =
+            classifier_policy_on(model, features).map_err(|e| unsupported("model", e.to_string()))?;
         Ok(Navigator { policy, sonar_range, frame: None, trip: None })
     }
 
@@ -203,7 +216,11 @@ impl<'m> Navigator<'m> {
     }
 
     /// [`Navigator::reset`] in metres and radians: `start` in the frame, `goal` as `(x, y)`.
-    pub fn reset_metres(&mut self, start: MetricPose, goal: (f64, f64)) -> std::result::Result<(), NavigatorError> {
+    pub fn reset_metres(
+        &mut self,
+        start: MetricPose,
+        goal: (f64, f64),
+    ) -> std::result::Result<(), NavigatorError> {
         let frame = self.frame.as_ref().ok_or(NavigatorError::NoFrame)?;
         let start = start.to_grid(frame, "start")?;
         let goal = units::point_to_cell(frame, goal.0, goal.1, "goal")?;
@@ -222,7 +239,12 @@ impl<'m> Navigator<'m> {
         let range = self.sonar_range;
         for (index, &d) in readings.iter().enumerate() {
             if !(d >= 0.0 && d <= range) {
-                return Err(NavigatorError::Reading { index, value: d as f64, range: range as f64, unit: "cells" });
+                return Err(NavigatorError::Reading {
+                    index,
+                    value: d as f64,
+                    range: range as f64,
+                    unit: "cells",
+                });
             }
         }
         self.check_cell(pose.cell, "pose")?;
@@ -253,7 +275,11 @@ impl<'m> Navigator<'m> {
     /// [`Navigator::act`] in metres and radians: `readings` in metres (each from 0 to the range
     /// times the frame's resolution), `pose` in the frame. Returns the action with the cell and
     /// heading it leads to, in cells and in metres.
-    pub fn act_metres(&mut self, readings: &[f64], pose: MetricPose) -> std::result::Result<Command, NavigatorError> {
+    pub fn act_metres(
+        &mut self,
+        readings: &[f64],
+        pose: MetricPose,
+    ) -> std::result::Result<Command, NavigatorError> {
         let frame = self.frame.ok_or(NavigatorError::NoFrame)?;
         if readings.len() != 8 {
             return Err(NavigatorError::ReadingCount { got: readings.len() });

@@ -8,7 +8,7 @@ use crate::ml::Dataset;
 use crate::spec::{Base, HyperParams};
 
 /// A one-tree bagger of `n` features that always predicts class `class`.
-fn constant(n: usize, class: usize) -> Model {
+fn constant(n: usize, class: u32) -> Model {
     let data = Dataset::new(vec![0.0; n * 2], n, vec![class; 2], 8).unwrap();
     fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()]).unwrap(), 0).unwrap()
 }
@@ -67,15 +67,26 @@ fn bad_poses_and_goals_name_the_argument() {
     let e = nav.act_metres(&[0.5; 8], MetricPose::new(1.0, 4.5, 0.0)).unwrap_err();
     assert_eq!(e.argument(), "pose", "{e}");
     assert!(e.to_string().contains("outside the map frame (10 x 8 cells)"), "{e}");
-    assert_eq!(nav.act_metres(&[0.5; 8], MetricPose::new(1.0, 1.0, f64::INFINITY)).unwrap_err().argument(), "pose.yaw");
+    assert_eq!(
+        nav.act_metres(&[0.5; 8], MetricPose::new(1.0, 1.0, f64::INFINITY)).unwrap_err().argument(),
+        "pose.yaw"
+    );
     // 10 cells at 0.5 m: the range is 5 m.
-    let e = nav.act_metres(&[0.5, 0.5, 0.5, 5.01, 0.5, 0.5, 0.5, 0.5], MetricPose::new(2.0, 2.0, 0.0)).unwrap_err();
+    let e = nav
+        .act_metres(&[0.5, 0.5, 0.5, 5.01, 0.5, 0.5, 0.5, 0.5], MetricPose::new(2.0, 2.0, 0.0))
+        .unwrap_err();
     assert!(e.to_string().starts_with("readings: d4 = 5.01 m") && e.to_string().contains("range 5 m"), "{e}");
     // Without a frame: no metres, and cells far out are refused.
     let mut bare = Navigator::owning(constant(11, 0), FeatureSet::Paper, 10.0).unwrap();
-    assert_eq!(bare.reset_metres(MetricPose::new(0.0, 0.0, 0.0), (1.0, 1.0)).unwrap_err(), NavigatorError::NoFrame);
+    assert_eq!(
+        bare.reset_metres(MetricPose::new(0.0, 0.0, 0.0), (1.0, 1.0)).unwrap_err(),
+        NavigatorError::NoFrame
+    );
     assert_eq!(arg(bare.reset(east(0, 0), Cell::new(i32::MAX, 0))), "goal");
-    assert!(bare.reset(east(-500, 7), Cell::new(300, -40)).is_ok(), "negative cells are fine without a frame");
+    assert!(
+        bare.reset(east(-500, 7), Cell::new(300, -40)).is_ok(),
+        "negative cells are fine without a frame"
+    );
 }
 
 #[test]
@@ -87,7 +98,8 @@ fn models_the_navigator_cannot_serve_are_refused() {
         assert!(e.starts_with("sonar_range: "), "{range}: {e}");
     }
     let data = Dataset::new(vec![0.0; 11 * 9], 11, (0..9).collect(), 9).unwrap();
-    let nine = fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()]).unwrap(), 0).unwrap();
+    let nine =
+        fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()]).unwrap(), 0).unwrap();
     let e = Navigator::owning(nine, FeatureSet::Paper, 10.0).unwrap_err().to_string();
     assert!(e.starts_with("model: it has 9 classes"), "{e}");
     // A file that is no model, and a 19-feature file that does not record its set.
@@ -119,4 +131,54 @@ fn dg_is_read_from_the_sonar_towards_the_goal() {
     nav.reset(east(0, 0), Cell::new(0, -4)).unwrap();
     nav.act(&d, east(0, 0)).unwrap();
     assert_eq!(nav.observation().dg(), 0);
+}
+
+/// The navigator, fed only the readings and poses, against the project's episode runner on the
+/// shipped validation routes (DG by the readings on both sides): the same observation and the
+/// same action at every step, for a memoryless model and one on every memory column, with clean
+/// and with noisy sonars.
+#[test]
+fn the_navigator_acts_as_the_episode_runner_on_the_validation_routes() {
+    use crate::core::demos::DemoOptions;
+    use crate::core::episode::{Driver, Episode, EpisodeConfig, Policy};
+    use crate::core::{GoalSight, SonarNoise};
+    use crate::dataset::RowsDataset;
+    use crate::loaded::LoadedSet;
+    use crate::shipped::ShippedSet;
+
+    let sonar = crate::core::SonarConfig::default();
+    let validation = LoadedSet::shipped(ShippedSet::Validation, sonar).unwrap();
+    let sighted = DemoOptions { goal_sight: GoalSight::Sonar, ..DemoOptions::default() };
+    let rows = validation.demonstrations(&sighted).unwrap();
+    let params = HyperParams::parse(&["n_estimators=3".into()]).unwrap();
+    let (mut steps, mut regrown) = (0usize, 0usize);
+    for (set, noise) in [
+        (FeatureSet::Paper, SonarNoise::CLEAN),
+        (FeatureSet::Full, SonarNoise::CLEAN),
+        (FeatureSet::Full, SonarNoise::gaussian(0.1)),
+    ] {
+        let model = fit_base(Base::Bag, &rows.dataset(set).unwrap(), &params, 0).unwrap();
+        let config =
+            EpisodeConfig { goal_sight: GoalSight::Sonar, sonar_noise: noise, ..EpisodeConfig::default() };
+        for (i, job) in validation.jobs().iter().enumerate() {
+            let world = job.world;
+            let frame = MapFrame::new(1.0, [0.0; 3], world.grid().width(), world.grid().height()).unwrap();
+            let mut nav = Navigator::new(&model, set, sonar.max_range).unwrap().with_frame(frame);
+            let mut policy = crate::policy::classifier_policy_on(&model, set).unwrap();
+            let mut ep = Episode::new(world, &job.route, &config, i as u64, Driver::of(&policy)).unwrap();
+            nav.reset(ep.pose(), job.route.goal).unwrap();
+            while !ep.is_done() {
+                let chosen = policy.act(&ep.context());
+                let acted = nav.act(ep.observation().sonars(), ep.pose()).unwrap();
+                assert_eq!(nav.observation(), *ep.observation(), "{set} route {i} step {}", ep.steps());
+                assert_eq!(nav.memory(), ep.memory(), "{set} route {i} step {}", ep.steps());
+                assert_eq!(acted, chosen, "{set} route {i} step {}", ep.steps());
+                ep.step(chosen).unwrap();
+                steps += 1;
+            }
+            let memory = nav.trip.as_ref().and_then(|t| t.memory.as_ref()).unwrap();
+            regrown += memory.extent().1;
+        }
+    }
+    assert!(steps > 3 * 80 * 20 && regrown > 80, "{steps} steps, {regrown} regrowths");
 }

@@ -71,7 +71,12 @@ fn yaw_name(what: &'static str) -> &'static str {
 }
 
 /// The cell of the frame point `(x, y)`; errors naming `what` when it is not finite or outside.
-pub(super) fn point_to_cell(frame: &MapFrame, x: f64, y: f64, what: &'static str) -> Result<Cell, NavigatorError> {
+pub(super) fn point_to_cell(
+    frame: &MapFrame,
+    x: f64,
+    y: f64,
+    what: &'static str,
+) -> Result<Cell, NavigatorError> {
     let cell = frame
         .to_cell(x, y)
         .ok_or(NavigatorError::NotFinite { what, value: if x.is_finite() { y } else { x } })?;
@@ -86,10 +91,8 @@ pub(super) fn check_cell(
     what: &'static str,
     shown: impl FnOnce() -> String,
 ) -> Result<(), NavigatorError> {
-    let inside = cell.x >= 0
-        && cell.y >= 0
-        && (cell.x as usize) < frame.width()
-        && (cell.y as usize) < frame.height();
+    let inside =
+        cell.x >= 0 && cell.y >= 0 && (cell.x as usize) < frame.width() && (cell.y as usize) < frame.height();
     if inside {
         Ok(())
     } else {
