@@ -97,7 +97,7 @@ pub mod prelude {
     pub use crate::ml::persist::Model;
     pub use crate::ml::{Classifier, Dataset};
     pub use crate::model_file::load_model;
-    pub use crate::navigator::{Command, MetricPose, Navigator, NavigatorError};
+    pub use crate::navigator::{MetricPose, Navigator, NavigatorError};
     pub use crate::policy::{classifier_policy, ClassifierPolicy};
     pub use crate::shipped::ShippedSet;
     pub use crate::spec::{Base, HyperParams, ModelSpec};
