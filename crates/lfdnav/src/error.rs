@@ -27,7 +27,7 @@ pub enum Error {
     Invalid(String),
     /// Bad input to a [`crate::Navigator`], naming the argument.
     #[error(transparent)]
-    Navigator(#[from] crate::navigator::NavigatorError),
+    Navigator(#[from] crate::navigator::error::NavigatorError),
     /// A file whose content is not what it should be; the message names the file (and line).
     #[error("{0}")]
     BadFile(String),

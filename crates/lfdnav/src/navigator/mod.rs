@@ -18,7 +18,7 @@
 //! the frame of a simulated map acts exactly as the simulator's episode runner with
 //! [`GoalSight::Sonar`](crate::core::GoalSight) (`docs/navigator.md`).
 
-mod error; // NavigatorError: what the navigator refuses, naming the argument
+pub(crate) mod error; // NavigatorError: what the navigator refuses, naming the argument
 mod growing; // GrowingMemory: the tracker on a window that grows, replayed exactly
 mod units; // MetricPose, Command: metres and radians in a map frame
 
