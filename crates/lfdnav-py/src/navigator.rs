@@ -26,7 +26,15 @@ fn grid_pose((x, y, heading): (i32, i32, u8), what: &str) -> PyResult<Pose> {
 /// A trained policy driving a robot of your own (see the Rust `lfdnav::Navigator`).
 #[pyclass(name = "Navigator", module = "lfdnav._lfdnav")]
 pub struct PyNavigator {
-    inner: Navigator<'static>,
+    /// Behind a lock: a Python object must be shareable between threads, and the policy's
+    /// closure is only `Send`.
+    inner: std::sync::Mutex<Navigator<'static>>,
+}
+
+impl PyNavigator {
+    fn nav(&self) -> std::sync::MutexGuard<'_, Navigator<'static>> {
+        self.inner.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
 }
 
 #[pymethods]
@@ -77,37 +85,37 @@ impl PyNavigator {
             (None, None) => inner,
             _ => return Err(PyValueError::new_err("size: a map frame needs both resolution= and size=")),
         };
-        Ok(PyNavigator { inner })
+        Ok(PyNavigator { inner: std::sync::Mutex::new(inner) })
     }
 
     /// The feature set the model reads (`paper`, `full`, ...).
     #[getter]
     fn features(&self) -> String {
-        self.inner.features().to_string()
+        self.nav().features().to_string()
     }
 
     /// The model's sonar range in cells.
     #[getter]
     fn sonar_range(&self) -> f32 {
-        self.inner.sonar_range()
+        self.nav().sonar_range()
     }
 
     /// Starts a trip: `start` = (x, y, heading 0..7) and `goal` = (x, y), in cells.
     fn reset(&mut self, start: (i32, i32, u8), goal: (i32, i32)) -> PyResult<()> {
         let start = grid_pose(start, "start")?;
-        self.inner.reset(start, Cell::new(goal.0, goal.1)).map_err(nav_err)
+        self.nav().reset(start, Cell::new(goal.0, goal.1)).map_err(nav_err)
     }
 
     /// The action index (0..7, `ACTION_NAMES` order) for the 8 `readings` (cells) at `pose`
     /// = (x, y, heading).
     fn act(&mut self, readings: Vec<f32>, pose: (i32, i32, u8)) -> PyResult<usize> {
         let pose = grid_pose(pose, "pose")?;
-        self.inner.act(&readings, pose).map(|a| a.index()).map_err(nav_err)
+        self.nav().act(&readings, pose).map(|a| a.index()).map_err(nav_err)
     }
 
     /// Starts a trip in metres: `start` = (x, y, yaw) in the frame, `goal` = (x, y).
     fn reset_metres(&mut self, start: (f64, f64, f64), goal: (f64, f64)) -> PyResult<()> {
-        self.inner.reset_metres(MetricPose::new(start.0, start.1, start.2), goal).map_err(nav_err)
+        self.nav().reset_metres(MetricPose::new(start.0, start.1, start.2), goal).map_err(nav_err)
     }
 
     /// The command for 8 `readings` in metres at `pose` = (x, y, yaw): a dict with `action`
@@ -119,7 +127,7 @@ impl PyNavigator {
         readings: Vec<f64>,
         pose: (f64, f64, f64),
     ) -> PyResult<Bound<'py, PyDict>> {
-        let c = self.inner.act_metres(&readings, MetricPose::new(pose.0, pose.1, pose.2)).map_err(nav_err)?;
+        let c = self.nav().act_metres(&readings, MetricPose::new(pose.0, pose.1, pose.2)).map_err(nav_err)?;
         let m = c.metric.expect("a navigator with a frame gives metres");
         let d = PyDict::new(py);
         d.set_item("action", c.action.index())?;
@@ -134,6 +142,6 @@ impl PyNavigator {
 
     /// The observation of the last tick: `d1..d8, gr, dg, dr` (DG from the readings).
     fn observation(&self) -> Vec<f32> {
-        self.inner.observation().0.to_vec()
+        self.nav().observation().0.to_vec()
     }
 }
