@@ -184,7 +184,6 @@ impl BeliefSettings {
     }
 }
 
-
 /// Replanning on a map of what the sonars have shown (module docs).
 ///
 /// ```
