@@ -8,8 +8,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 stage() { echo "== $1 (${SECONDS} s so far)"; }
 
-# The end-to-end tests run the binary this build makes (tests/src/lib.rs reads LFDNAV_BIN).
+# One build of every test, example and the `lfdnav` binary (the end-to-end tests run it: tests/src/lib.rs
+# reads LFDNAV_BIN), so the runs below build nothing more of the workspace.
 export LFDNAV_BIN="$PWD/target/release/lfdnav"
+stage "Rust build"
+cargo build --release --workspace --tests --examples
 stage "Rust tests"
 if cargo nextest --version >/dev/null 2>&1; then
     cargo nextest run --release --workspace --no-fail-fast
@@ -21,7 +24,7 @@ stage "linfa interop"
 cargo test --release -p lfdnav-ml --features linfa --lib linfa_interop
 cargo test --release -p lfdnav-ml --features linfa --doc linfa_interop
 stage "front-page example"
-cargo run --release -p lfdnav --example navigate
+target/release/examples/navigate
 stage "Python wheel"
 bash crates/lfdnav-py/ci.sh
 stage "done"

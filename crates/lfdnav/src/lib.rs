@@ -72,6 +72,12 @@ pub mod tiers;
 pub mod training;
 
 pub use error::{Error, Result};
+
+/// The README's Rust programs, compiled as doc tests: each compiles as written in a crate that
+/// depends on `lfdnav` alone.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeRustPrograms;
 pub use navigator::{Command, MetricPose, Navigator, NavigatorError};
 
 /// The core types a navigator program names, re-exported so that `lfdnav::Pose` is the one

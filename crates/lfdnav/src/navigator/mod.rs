@@ -171,8 +171,9 @@ impl<'m> Navigator<'m> {
     /// let model = fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
     /// let frame = MapFrame::new(0.05, [-1.0, -1.0, 0.0], 40, 40)?; // 2 m x 2 m
     /// let mut nav = Navigator::owning(model, FeatureSet::Paper, 10.0)?.with_frame(frame);
-    /// nav.reset_metres(MetricPose::new(-0.9, -0.9, 0.0), (0.5, -0.9))?;
-    /// let c = nav.act_metres(&[0.5; 8], MetricPose::new(-0.9, -0.9, 0.1))?;
+    /// // The start in the middle of a cell (a point on a cell's edge may round either way).
+    /// nav.reset_metres(MetricPose::new(-0.875, -0.875, 0.0), (0.5, -0.9))?;
+    /// let c = nav.act_metres(&[0.5; 8], MetricPose::new(-0.875, -0.875, 0.1))?;
     /// assert_eq!(c.action, Action::Forward);
     /// let m = c.metric.unwrap();
     /// assert!((m.x + 0.825).abs() < 1e-9 && m.yaw == 0.0, "{m:?}"); // one cell East
