@@ -2,7 +2,7 @@
 # Every test of the project, built once in the release profile (the Rust suites, the examples,
 # the command the end-to-end tests run and the wheel share its artefacts): the Rust workspace's
 # unit, integration and end-to-end tests (cargo-nextest when installed, else cargo test), its doc
-# tests, the ml crate's linfa interop, the front-page example (it asserts its success rate), then
+# tests, the ml crate's linfa interop, the front page's example and own_robot (each asserts its result), then
 # the Python wheel's pytest suite in a fresh virtual environment and the benchmark guard.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,8 +23,9 @@ fi
 stage "linfa interop"
 cargo test --release -p lfdnav-ml --features linfa --lib linfa_interop
 cargo test --release -p lfdnav-ml --features linfa --doc linfa_interop
-stage "front-page example"
+stage "examples: the front page's, a robot of your own (each asserts its result)"
 target/release/examples/navigate
+target/release/examples/own_robot
 stage "Python wheel"
 bash crates/lfdnav-py/ci.sh
 stage "done"
