@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Every test of the project, built once in the release profile (the Rust suites, the examples,
-# the command the end-to-end tests run and the wheel share its artefacts): the Rust workspace's
+# Every test of the project, built once in the release profile (the Rust suites, the examples and
+# the command the end-to-end tests run share its artefacts; the wheel builds its own): the Rust workspace's
 # unit, integration and end-to-end tests (cargo-nextest when installed, else cargo test), its doc
 # tests, the ml crate's linfa interop, the front page's example and own_robot (each asserts its result), then
 # the Python wheel's pytest suite in a fresh virtual environment and the benchmark guard.
