@@ -97,9 +97,10 @@ pub fn demo_option_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>
     Ok(d)
 }
 
-/// Native part of `lfdnav.demos`: `(X float32 (n, 11 or 13), y int64 (n,), map index int64 (n,),
-/// route-within-map int64 (n,), step int64 (n,))` for the demonstration options `options` (field
-/// name → value, see [`demo_options`]), sonar range `sonar_range` and feature set `features`.
+/// Native part of `lfdnav.demos`: `(X float32 (n, k), y int64 (n,), map index int64 (n,),
+/// route-within-map int64 (n,), step int64 (n,))`, `k` the width of the feature set `features`
+/// (11 for `paper` to 38 for `full`), for the demonstration options `options` (field name →
+/// value, see [`demo_options`]) and sonar range `sonar_range`.
 #[pyfunction]
 #[pyo3(signature = (maps, options=None, sonar_range=None, features="paper"))]
 #[allow(clippy::type_complexity)]

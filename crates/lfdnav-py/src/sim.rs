@@ -220,13 +220,14 @@ impl NavSim {
         self.loaded.n_routes()
     }
 
-    /// Number of observation features (11 for `"paper"`, 13 for `"memory"`).
+    /// Number of observation features (11 for `"paper"`, 13 for `"memory"`, up to 38 for `"full"`).
     #[getter]
     fn n_features(&self) -> usize {
         self.envs.features().len()
     }
 
-    /// The feature set's name (`"paper"` or `"memory"`).
+    /// The feature set's name (`"paper"`, `"memory"`, `"tremaux"`, `"sensed"`, `"frontier"`, `"stall"`
+    /// or `"full"`).
     #[getter]
     fn features(&self) -> &'static str {
         self.envs.features().name()

@@ -26,6 +26,30 @@
 //! Nothing here prints or parses command-line flags: the `lfdnav` command and the Python wheel
 //! are thin layers over these functions.
 //!
+//! ## The types a navigator program names
+//!
+//! Re-exported by name, so `lfdnav::Pose` is the one spelling a program needs and these docs
+//! describe each (the whole of [`core`] and [`ml`] is documented here too):
+//!
+//! - from `lfdnav-core`'s robot ([`core::robot`]): [`Pose`] (a [`Cell`] and a [`Heading`], one of
+//!   8), [`Action`] (the 8 moves, class `k` = action `k`);
+//! - from its grid and metres ([`core::grid`], [`core::frame`]): [`Cell`], [`OccupancyGrid`],
+//!   [`MapFrame`] (cells ↔ metres and radians, the frame of a ROS map) and [`Length`];
+//! - from its sensing ([`core::observe`], [`core::sonar`]): [`Observation`] (the paper's 11
+//!   numbers: `d1..d8`, GR, DG, DR), [`GoalSight`] (how DG is defined), [`SonarConfig`];
+//! - from its memory ([`core::memory`]): [`FeatureSet`] (the 7 sets a model reads — `paper` (11
+//!   columns), `memory` (13), `tremaux` (21), `sensed` (19), `frontier` (19), `stall` (12),
+//!   `full` (38)) and [`MemoryState`] (the memory columns of one tick);
+//! - from its simulator ([`core::world`], [`core::mapset`], [`core::route`], [`core::episode`]):
+//!   [`World`], [`MapSet`], [`Route`], [`EpisodeConfig`], [`EpisodeResult`], [`Outcome`],
+//!   [`Summary`] — to test a policy on the project's maps before the robot;
+//! - from `lfdnav-ml` ([`ml`]): [`Classifier`] (any fitted model), [`Dataset`], [`Model`] (a
+//!   model file's learner);
+//! - from this crate: [`Navigator`], [`MetricPose`], [`Command`], [`NavigatorError`] ([`navigator`]),
+//!   [`Error`] and [`Result`] ([`error`]).
+//!
+//! [`prelude`] brings the most used of them, and the loaders and learners, in one `use`.
+//!
 //! ```no_run
 //! use lfdnav::prelude::*;
 //!
@@ -42,7 +66,11 @@
 //! }
 //! ```
 
+/// The world (`lfdnav-core`), documented here in full so every link from these docs resolves.
+#[doc(inline)]
 pub use lfdnav_core as core;
+/// The learners (`lfdnav-ml`), documented here in full so every link from these docs resolves.
+#[doc(inline)]
 pub use lfdnav_ml as ml;
 
 pub mod dataset;
@@ -81,10 +109,13 @@ pub struct ReadmeRustPrograms;
 pub use navigator::{Command, MetricPose, Navigator, NavigatorError};
 
 /// The core types a navigator program names, re-exported so that `lfdnav::Pose` is the one
-/// spelling and `cargo doc -p lfdnav` documents them.
+/// spelling and `cargo doc -p lfdnav` documents them (where each comes from: the crate docs).
 pub use crate::core::{
-    Action, Cell, FeatureSet, GoalSight, Heading, MapFrame, MemoryState, Observation, Pose,
+    Action, Cell, EpisodeConfig, EpisodeResult, FeatureSet, GoalSight, Heading, Length, MapFrame, MapSet,
+    MemoryState, Observation, OccupancyGrid, Outcome, Pose, Route, SonarConfig, Summary, World,
 };
+/// The learner types a navigator program names (see the crate docs).
+pub use crate::ml::{persist::Model, Classifier, Dataset};
 
 /// The number of actions, and so of classes a navigation policy predicts.
 pub const N_ACTIONS: usize = core::Action::COUNT;

@@ -12,9 +12,9 @@ use crate::model_needs::ModelNeeds;
 use crate::spec::{Base, ModelSpec, VoteKind};
 
 /// Writes `model` to `path` through the workspace's atomic writer
-/// ([`lfdnav_core::io::atomic::write_atomically`]: a `.<name>.lfdnav-tmp-<pid>` file beside it,
-/// renamed into place, removed on error or on a signal), gzip-compressed when the path ends in
-/// `.gz`.
+/// ([`core::io::atomic::write_atomically`](crate::core::io::atomic::write_atomically): a
+/// `.<name>.lfdnav-tmp-<pid>` file beside it, renamed into place, removed on error or on a
+/// signal), gzip-compressed when the path ends in `.gz`.
 ///
 /// ```
 /// use lfdnav::ml::persist::Model;

@@ -27,7 +27,7 @@ use crate::N_ACTIONS;
 pub struct ModelNeeds {
     /// The maximum sonar range R, in cells, its observations were sensed with.
     pub sonar_range: f32,
-    /// The feature set it reads ([`FeatureSet`]: `paper`, 11 features, `memory`, 13, ...).
+    /// The feature set it reads ([`FeatureSet`]: one of 7, from `paper` (11 features) to `full` (38)).
     pub features: FeatureSet,
     /// The number of actions its class indices stand for (class `k` is action `k`): a model
     /// has at most this many classes.

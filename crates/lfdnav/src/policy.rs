@@ -37,9 +37,9 @@ fn feature_set(model: &(impl Classifier + ?Sized)) -> FeatureSet {
 }
 
 /// The feature set a model of `n_features` takes when nothing records its name: the one
-/// [`FeatureSet`] of that width ([`FeatureSet::from_len`]: 11 = the paper's, 13 = memory, ...).
-/// A width no set has, or one several sets share (19: `sensed` and `frontier`), is an error that
-/// starts with `what` (the file, or "the model").
+/// [`FeatureSet`] of that width ([`FeatureSet::from_len`]: 11 = the paper's, 13 = memory,
+/// 38 = full, ...). A width no set has, or one several sets share (19: `sensed` and `frontier`),
+/// is an error that starts with `what` (the file, or "the model").
 ///
 /// ```
 /// use lfdnav::core::memory::FeatureSet;

@@ -57,8 +57,9 @@ pub struct PredictArgs {
     /// A model saved by lfdnav, or a real XGBoost JSON model (recognised by its content).
     #[arg(long)]
     pub model: PathBuf,
-    /// CSV with the feature columns `d1..d8,gr,dg,dr` (and `prev,visits` for a 13-feature
-    /// memory model), found by name; others ignored.
+    /// CSV with the columns of the model's feature set, found by name; others ignored:
+    /// `d1..d8,gr,dg,dr` for `paper`, then that set's memory columns (`prev,visits` for `memory`;
+    /// the names `lfdnav demos --features SET` writes).
     #[arg(long)]
     pub data: PathBuf,
     /// Also print the class probabilities `p0..p{K-1}` before `action`.

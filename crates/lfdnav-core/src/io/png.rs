@@ -3,8 +3,8 @@
 //! Reading accepts any colour type and bit depth the `image` crate decodes; the pixel is converted
 //! to luma (Rec. 709 weights, alpha ignored, 16-bit scaled to 8-bit) and a luma below 128 is an
 //! obstacle (`docs/paper.md`). Writing produces an 8-bit greyscale PNG: obstacles 0 (black), free 255
-//! (white). The encoder settings are fixed ([`CompressionType::Best`], [`FilterType::Adaptive`])
-//! and PNG carries no timestamp, so the same grid always gives the same bytes (for a given
+//! (white). The encoder settings are fixed (the `image` crate's `CompressionType::Best` and
+//! `FilterType::Adaptive`) and PNG carries no timestamp, so the same grid always gives the same bytes (for a given
 //! `Cargo.lock`: another version of the `png`/deflate crates may compress differently).
 
 use std::path::Path;

@@ -64,7 +64,7 @@ impl Node {
 /// assert_eq!(tree.nodes()[0].threshold, 1.5);
 /// ```
 ///
-/// Predictions walk a compact copy of the arena in walk order ([`flat`]), built once, at the
+/// Predictions walk a compact copy of the arena in walk order (the private `tree/flat.rs`), built once, at the
 /// first prediction (a forest, which walks its own layout, never builds it); it is derived, not
 /// saved, and a tree whose arena does not fit it walks the arena.
 #[derive(Debug, Clone, Serialize, Deserialize)]

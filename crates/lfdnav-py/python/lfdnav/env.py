@@ -6,7 +6,9 @@ rules: actuation slip, collisions, the goal, loop detection, the step limit and 
 
 Observation (float32 ``Box``): with ``features="paper"`` (the default) the paper's 11 numbers
 ``d1..d8, gr, dg, dr``; with ``features="memory"`` those and ``prev, visits`` — the action chosen
-at the previous step (8 at the first) and the earlier visits of the current cell — 13 numbers, as
+at the previous step (8 at the first) and the earlier visits of the current cell — 13 numbers;
+with ``"tremaux"``, ``"sensed"``, ``"frontier"``, ``"stall"`` or ``"full"`` the paper's 11 and that
+set's memory columns (21, 19, 19, 12 and 38 numbers; docs/experiments.md §5) — as
 ``lfdnav_core::memory::FeatureSet`` fills them (``env.feature_names`` lists the columns). Action:
 one of the 8 actions (``Discrete(8)``, paper order, :data:`lfdnav.ACTION_NAMES`).
 
