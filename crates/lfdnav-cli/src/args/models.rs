@@ -58,8 +58,8 @@ pub struct PredictArgs {
     #[arg(long)]
     pub model: PathBuf,
     /// CSV with the columns of the model's feature set, found by name; others ignored:
-    /// `d1..d8,gr,dg,dr` for `paper`, then that set's memory columns (`prev,visits` for `memory`;
-    /// the names `lfdnav demos --features SET` writes).
+    /// `d1..d8,gr,dg,dr`, then that set's memory columns (`prev,visits` for `memory`, all 27 for
+    /// `full`); a `lfdnav demos` CSV has every one.
     #[arg(long)]
     pub data: PathBuf,
     /// Also print the class probabilities `p0..p{K-1}` before `action`.
