@@ -90,8 +90,10 @@ def test_evaluate_equals_cli_eval(cli_train_demos, tmp_path):
     cli = json.loads(out)["models"][0]
     ours = lfdnav.evaluate(tree)
     assert cli["tr"] == pytest.approx(ours["tr"])
-    # One record for both: the same keys, the same episodes (times aside).
-    assert set(ours) == set(cli)
+    # One record for both: the same keys, the same episodes (times aside); the command's rows also
+    # name the file each model came from and the feature set it reads.
+    assert set(ours) == set(cli) - {"file", "features"}
+    assert (cli["file"], cli["features"]) == (str(model), "paper")
     untimed = lambda es: [{k: v for k, v in e.items() if k != "time_s"} for e in es]
     assert untimed(ours["episodes"]) == untimed(cli["episodes"])
     assert ours["outcomes"] == cli["outcomes"]

@@ -71,7 +71,8 @@ def test_env_defaults_are_the_rust_settings():
     from lfdnav import _minari
     d = _defaults(_minari.to_minari)
     for k, v in rust.items():
-        assert d[k] == v, k
+        # to_minari's features default to the model file's own set (None: that, else paper).
+        assert d[k] == (None if k == "features" else v), k
 
 
 def test_sonar_noise_reaches_the_environments_and_rollouts():
