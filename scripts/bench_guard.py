@@ -14,7 +14,7 @@ so the machine's drift cancels); each is the median over ``--reps`` interleaved 
 * ``floor_over_policy_full``: a step's floor (the episode step replayed with the same memory
   needs and the ``full`` row filled, no prediction) over the step of a 100-tree forest policy on
   the ``full`` features, both timed in one process by ``cargo run --release -p lfdnav --example
-  policy_floor``: a dearer prediction lowers it;
+  policy_floor`` (or the built example at ``$LFDNAV_POLICY_FLOOR``): a dearer prediction lowers it;
 * ``sklearn_fit_over_ours``: scikit-learn's ``RandomForestClassifier`` fit time over
   ``lfdnav.RandomForestClassifier``'s on the same rows (every 20th expert demonstration of the
   shipped training maps), 100 trees, full depth, √k features, bootstrap, ``--threads`` threads
@@ -108,8 +108,13 @@ def vec_over_sync(features: str, reps: int, seconds: float) -> Dict[str, float]:
 
 
 def floor_over_policy(reps: int) -> Dict[str, float]:
-    cmd = ["cargo", "run", "--release", "--quiet", "-p", "lfdnav", "--example", "policy_floor", "--",
-           "--reps", str(reps), "--every", "8", "--features", "full"]
+    args = ["--reps", str(reps), "--every", "8", "--features", "full"]
+    # $LFDNAV_POLICY_FLOOR: the example already built (scripts/test.sh's one release build sets it).
+    built = os.environ.get("LFDNAV_POLICY_FLOOR")
+    if built:
+        cmd = [built] + args
+    else:
+        cmd = ["cargo", "run", "--release", "--quiet", "-p", "lfdnav", "--example", "policy_floor", "--"] + args
     try:
         out = subprocess.run(cmd, cwd=ROOT, check=True, stdout=subprocess.PIPE, text=True).stdout
     except FileNotFoundError as e:

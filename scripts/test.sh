@@ -2,27 +2,27 @@
 # Every test of the project, built once in the release profile (the Rust suites, the examples and
 # the command the end-to-end tests run share its artefacts; the wheel builds its own): the Rust workspace's
 # unit, integration and end-to-end tests (cargo-nextest when installed, else cargo test), its doc
-# tests, the ml crate's linfa interop, the front page's example and own_robot (each asserts its result), then
+# tests (the ml crate's linfa interop with them), the front page's example and own_robot (each asserts its result), then
 # the Python wheel's pytest suite in a fresh virtual environment and the benchmark guard.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 stage() { echo "== $1 (${SECONDS} s so far)"; }
 
 # One build of every test, example and the `lfdnav` binary (the end-to-end tests run it: tests/src/lib.rs
-# reads LFDNAV_BIN), so the runs below build nothing more of the workspace.
+# reads LFDNAV_BIN; the benchmark guard runs the policy_floor example it built), with the ml crate's
+# linfa interop, so the runs below build nothing more of the workspace.
 export LFDNAV_BIN="$PWD/target/release/lfdnav"
+export LFDNAV_POLICY_FLOOR="$PWD/target/release/examples/policy_floor"
+features=(--features lfdnav-ml/linfa)
 stage "Rust build"
-cargo build --release --workspace --tests --examples
+cargo build --release --workspace --tests --examples "${features[@]}"
 stage "Rust tests"
 if cargo nextest --version >/dev/null 2>&1; then
-    cargo nextest run --release --workspace --no-fail-fast
-    cargo test --release --workspace --doc
+    cargo nextest run --release --workspace --no-fail-fast "${features[@]}"
+    cargo test --release --workspace --doc "${features[@]}"
 else
-    cargo test --release --workspace
+    cargo test --release --workspace "${features[@]}"
 fi
-stage "linfa interop"
-cargo test --release -p lfdnav-ml --features linfa --lib linfa_interop
-cargo test --release -p lfdnav-ml --features linfa --doc linfa_interop
 stage "examples: the front page's, a robot of your own (each asserts its result)"
 target/release/examples/navigate
 target/release/examples/own_robot
