@@ -131,13 +131,18 @@ impl Navigator<'static> {
         sonar_range: f32,
     ) -> Result<Self> {
         check_parts(model.n_classes(), sonar_range)?;
-        let policy =
-            owned_classifier_policy(model, features).map_err(|e| unsupported("model", e.to_string()))?;
-        Ok(Navigator { policy, sonar_range, frame: None, trip: None })
+        Navigator::of_policy(owned_classifier_policy(model, features), sonar_range)
     }
 }
 
 impl<'m> Navigator<'m> {
+    /// The navigator of an adapted policy (its parts checked), no frame, no trip; a model the
+    /// adapter refused is an error naming `model`.
+    fn of_policy(policy: Result<ClassifierPolicy<'m>>, sonar_range: f32) -> Result<Self> {
+        let policy = policy.map_err(|e| unsupported("model", e.to_string()))?;
+        Ok(Navigator { policy, sonar_range, frame: None, trip: None })
+    }
+
     /// The navigator of a borrowed `model`, as [`Navigator::owning`].
     ///
     /// ```
@@ -157,9 +162,7 @@ impl<'m> Navigator<'m> {
         sonar_range: f32,
     ) -> Result<Self> {
         check_parts(model.n_classes(), sonar_range)?;
-        let policy =
-            classifier_policy_on(model, features).map_err(|e| unsupported("model", e.to_string()))?;
-        Ok(Navigator { policy, sonar_range, frame: None, trip: None })
+        Navigator::of_policy(classifier_policy_on(model, features), sonar_range)
     }
 
     /// This navigator in the map frame `frame`: poses and readings may be given in metres, and
