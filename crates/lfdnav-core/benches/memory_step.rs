@@ -12,7 +12,7 @@ use std::time::Duration;
 use criterion::{criterion_group, criterion_main, Criterion};
 use lfdnav_core::baseline::SensedMap;
 use lfdnav_core::episode::{Driver, Episode, EpisodeConfig, StepLimit};
-use lfdnav_core::memory::{FeatureSet, MemoryNeeds, MemoryTracker, MAX_FEATURES};
+use lfdnav_core::memory::{FeatureSet, MemoryNeeds, MemoryTracker, TrackerSettings, MAX_FEATURES};
 use lfdnav_core::{step, Action, Cell, Observation, Pose, Route, SonarConfig, StepOutcome, World};
 use rand::{Rng, SeedableRng};
 
@@ -116,12 +116,13 @@ fn bench_memory(c: &mut Criterion) {
         g.bench_function(format!("tracker_record_and_fill/{set}"), |b| {
             let (p0, o0) = &walk.start;
             let needs = MemoryNeeds::of(set);
-            let mut t = MemoryTracker::with_needs(needs, w, h, *p0, o0, range);
+            let settings = TrackerSettings::new(needs, range);
+            let mut t = MemoryTracker::with_settings(&settings, w, h, *p0, o0);
             let mut buf = [0.0f32; MAX_FEATURES];
             let mut i = 0;
             b.iter(|| {
                 if i == n {
-                    t.restart(needs, w, h, *p0, o0, range, walk.steps.iter().map(|s| s.1.cell));
+                    t.restart(&settings, w, h, *p0, o0, walk.steps.iter().map(|s| s.1.cell));
                     i = 0;
                 }
                 let (a, pose, obs) = &walk.steps[i];

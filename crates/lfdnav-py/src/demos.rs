@@ -48,10 +48,20 @@ pub fn demo_options(given: Option<&Bound<'_, PyDict>>) -> PyResult<DemoOptions> 
     let serde_json::Value::Object(mut fields) = defaults else {
         return Err(PyValueError::new_err("DemoOptions is not a struct"));
     };
-    let known: Vec<String> = fields.keys().cloned().collect();
+    // The fields written only when not at their defaults (the noise, the goal sight) are known
+    // too: a value of each that is not its default writes every field.
+    let every = DemoOptions {
+        sonar_noise: lfdnav::SonarNoise::HARSH,
+        goal_sight: lfdnav::GoalSight::Sonar,
+        ..DemoOptions::default()
+    };
+    let known: Vec<String> = match serde_json::to_value(every) {
+        Ok(serde_json::Value::Object(all)) => all.keys().cloned().collect(),
+        _ => fields.keys().cloned().collect(),
+    };
     for (key, value) in given.into_iter().flat_map(|d| d.iter()) {
         let key: String = key.extract()?;
-        if !fields.contains_key(&key) {
+        if !known.contains(&key) {
             return Err(PyValueError::new_err(format!(
                 "unknown demonstration option {key:?}; the options are {}",
                 known.join(", ")

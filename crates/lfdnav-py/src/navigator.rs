@@ -11,6 +11,7 @@ use pyo3::types::PyDict;
 
 use crate::errors::lib_err;
 use crate::model::NativeModel;
+use crate::sim::sonar_noise_of;
 
 fn nav_err(e: NavigatorError) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -43,9 +44,11 @@ impl PyNavigator {
     /// or of `model` (a `NativeModel`) with `features` and `sonar_range` (default: what the
     /// model records). With `resolution` (metres per cell), `size` (width, height in cells) and
     /// `origin` (the ROS map origin x, y), poses may be given in metres and every pose must lie
-    /// in that frame.
+    /// in that frame. `sonar_noise` (a preset or `key=value` pairs) is the noise of the readings
+    /// the memory columns are kept for (a belief map unless clean); default: the noise the model
+    /// was trained under.
     #[new]
-    #[pyo3(signature = (path=None, *, model=None, features=None, sonar_range=None, resolution=None, size=None, origin=(0.0, 0.0)))]
+    #[pyo3(signature = (path=None, *, model=None, features=None, sonar_range=None, resolution=None, size=None, origin=(0.0, 0.0), sonar_noise=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         path: Option<PathBuf>,
@@ -55,7 +58,9 @@ impl PyNavigator {
         resolution: Option<f64>,
         size: Option<(usize, usize)>,
         origin: (f64, f64),
+        sonar_noise: Option<&str>,
     ) -> PyResult<Self> {
+        let noise = sonar_noise.map(sonar_noise_of).transpose()?;
         let inner = match (path, model) {
             (Some(path), None) => {
                 if features.is_some() || sonar_range.is_some() {
@@ -72,9 +77,16 @@ impl PyNavigator {
                     (None, None) => lfdnav::FeatureSet::Paper,
                 };
                 let range = sonar_range.or(m.needs.map(|n| n.sonar_range)).unwrap_or(10.0);
-                Navigator::owning((*m.model).clone(), set, range).map_err(lib_err)?
+                let trained =
+                    m.needs.map_or(lfdnav::SonarNoise::CLEAN, |n| lfdnav::model_needs::trained_noise(&n));
+                let nav = Navigator::owning((*m.model).clone(), set, range).map_err(lib_err)?;
+                nav.with_sonar_noise(trained).map_err(lib_err)?
             }
             _ => return Err(PyValueError::new_err("model: give a model file path or model=, not both")),
+        };
+        let inner = match noise {
+            Some(noise) => inner.with_sonar_noise(noise).map_err(lib_err)?,
+            None => inner,
         };
         let inner = match (resolution, size) {
             (Some(r), Some((w, h))) => {
@@ -92,6 +104,13 @@ impl PyNavigator {
     #[getter]
     fn features(&self) -> String {
         self.nav().features().to_string()
+    }
+
+    /// The noise model of the readings the memory columns are kept for (`clean`, a preset, or
+    /// `key=value` pairs).
+    #[getter]
+    fn sonar_noise(&self) -> String {
+        self.nav().sonar_noise().to_string()
     }
 
     /// The model's sonar range in cells.

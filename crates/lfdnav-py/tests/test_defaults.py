@@ -102,3 +102,31 @@ def test_bad_sonar_noise_is_a_value_error_naming_it(bad):
         lfdnav.NavEnv(sonar_noise="indoor", sonar_sigma=0.1)
     with pytest.raises(TypeError, match="sonar_noise"):
         lfdnav.NavEnv(sonar_noise=0.1)
+
+
+def test_demos_take_sonar_noise_and_goal_sight():
+    maps = lfdnav.validation_maps()
+    d = _defaults(lfdnav.demos)
+    rust = dict(_lfdnav.demo_option_defaults())
+    for k, v in rust.items():
+        if k in d:
+            assert d[k] == v, k
+    # The options written only when not their defaults.
+    assert (d["sonar_noise"], d["goal_sight"]) == ("clean", "line")
+    X, y = lfdnav.demos(maps, teacher="replan", features="full")
+    Xn, yn = lfdnav.demos(maps, teacher="replan", features="full", sonar_noise="indoor")
+    assert X.shape[1] == Xn.shape[1] == 38
+    assert X.shape != Xn.shape or not np.array_equal(X, Xn)
+    # The same seed, the same noisy demonstrations.
+    Xa, ya = lfdnav.demos(maps, teacher="replan", features="full", sonar_noise="indoor")
+    assert np.array_equal(Xn, Xa) and np.array_equal(yn, ya)
+    Xs, _ = lfdnav.demos(maps, goal_sight="sonar")
+    assert Xs.shape[1] == 11
+
+
+@pytest.mark.parametrize("bad", ["foggy", "hit_sigma=-0.1"])
+def test_demos_refuse_a_bad_sonar_noise_naming_it(bad):
+    with pytest.raises(ValueError, match="sonar_noise"):
+        lfdnav.demos(lfdnav.validation_maps(), sonar_noise=bad)
+    with pytest.raises(TypeError, match="sonar_noise"):
+        lfdnav.demos(lfdnav.validation_maps(), sonar_noise=0.1)

@@ -98,3 +98,14 @@ def test_bad_poses_goals_and_models_are_value_errors(model_file, tmp_path):
         X, y = lfdnav.demos(lfdnav.validation_maps())
         rf = lfdnav.RandomForestClassifier(n_estimators=1, random_state=0).fit(X, y)
         lfdnav.Navigator(model=rf._native, sonar_range=-1)
+
+
+def test_the_sonar_noise_is_the_models_unless_given(model_file):
+    # A file trained clean keeps its memory on the sensed map; the noise may be given.
+    assert lfdnav.Navigator(str(model_file)).sonar_noise == "clean"
+    nav = lfdnav.Navigator(str(model_file), sonar_noise="indoor")
+    assert nav.sonar_noise == "indoor"
+    nav.reset((3, 3, 0), (8, 3))
+    assert nav.act([1.0] * 8, (3, 3, 0)) in range(8)
+    with pytest.raises(ValueError, match="^sonar_noise"):
+        lfdnav.Navigator(str(model_file), sonar_noise="foggy")

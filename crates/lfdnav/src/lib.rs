@@ -112,7 +112,7 @@ pub use navigator::{Command, MetricPose, Navigator, NavigatorError};
 /// spelling and `cargo doc -p lfdnav` documents them (where each comes from: the crate docs).
 pub use crate::core::{
     Action, Cell, EpisodeConfig, EpisodeResult, FeatureSet, GoalSight, Heading, Length, MapFrame, MapSet,
-    MemoryState, Observation, OccupancyGrid, Outcome, Pose, Route, SonarConfig, Summary, World,
+    MemoryState, Observation, OccupancyGrid, Outcome, Pose, Route, SonarConfig, SonarNoise, Summary, World,
 };
 /// The learner types a navigator program names (see the crate docs).
 pub use crate::ml::{persist::Model, Classifier, Dataset};
@@ -126,7 +126,7 @@ pub mod prelude {
     pub use crate::core::episode::{EpisodeConfig, EpisodeResult, Outcome, Summary};
     pub use crate::core::memory::FeatureSet;
     pub use crate::core::{Action, Cell, Heading, MapFrame, MapSet, Observation, OccupancyGrid, Pose, Route};
-    pub use crate::core::{SonarConfig, World};
+    pub use crate::core::{SonarConfig, SonarNoise, World};
     pub use crate::dataset::RowsDataset;
     pub use crate::evaluation::Episodes;
     pub use crate::fit::fit_base;

@@ -244,6 +244,11 @@ impl BeliefMap {
         &self.params
     }
 
+    /// The noise model of the readings the map is built from.
+    pub fn noise(&self) -> &SonarNoise {
+        &self.noise
+    }
+
     fn index(&self, cell: Cell) -> Option<usize> {
         self.graph.index(cell)
     }
@@ -264,6 +269,13 @@ impl BeliefMap {
         } else {
             Sensed::Unknown
         }
+    }
+
+    /// Whether the cell at row-major index `i` (inside the map) is unknown: its log-odds at
+    /// least 0 and below [`BeliefParams::blocked_at`].
+    #[inline]
+    pub(crate) fn is_unknown_at(&self, i: usize) -> bool {
+        (0.0..self.params.blocked_at).contains(&self.cells[i])
     }
 
     /// Whether `cell` is believed blocked (outside the map counts as blocked).
@@ -310,6 +322,12 @@ impl BeliefMap {
     pub fn is_step_known_legal(&self, from: Cell, direction: Heading) -> bool {
         let (dx, dy) = direction.offset();
         step_footprint(from, dx, dy).all(|c| self.get(c) == Sensed::Free)
+    }
+
+    /// The steps from `from` along `direction` believed legal one after the other, at most `cap`
+    /// ([`BeliefMap::is_step_known_legal`] of each).
+    pub fn known_free_run(&self, from: Cell, direction: Heading, cap: u32) -> u32 {
+        crate::baseline::sensed::free_run(from, direction, cap, |c| self.is_step_known_legal(c, direction))
     }
 
     /// The legal moves of the map with every cell not believed blocked taken as free, without the

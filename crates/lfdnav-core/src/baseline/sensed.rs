@@ -29,6 +29,19 @@ pub enum Sensed {
     Blocked,
 }
 
+/// The steps from `from` along `direction` one after the other for which `legal(cell)` (the step
+/// from `cell` along `direction`) holds, at most `cap`.
+#[inline]
+pub(crate) fn free_run(from: Cell, direction: Heading, cap: u32, legal: impl Fn(Cell) -> bool) -> u32 {
+    let (dx, dy) = direction.offset();
+    let (mut from, mut run) = (from, 0);
+    while run < cap && legal(from) {
+        from = from.offset(dx, dy);
+        run += 1;
+    }
+    run
+}
+
 /// The map as the sonars have seen it (see the module docs).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SensedMap {
@@ -135,13 +148,7 @@ impl SensedMap {
     /// ([`SensedMap::is_step_known_legal`] of each).
     #[inline]
     pub fn known_free_run(&self, from: Cell, direction: Heading, cap: u32) -> u32 {
-        let (dx, dy) = direction.offset();
-        let (mut from, mut run) = (from, 0);
-        while run < cap && self.is_step_known_legal(from, direction) {
-            from = from.offset(dx, dy);
-            run += 1;
-        }
-        run
+        free_run(from, direction, cap, |c| self.is_step_known_legal(c, direction))
     }
 
     /// The cells row-major, and the width: for callers that index many cells at fixed offsets.

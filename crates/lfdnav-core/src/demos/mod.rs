@@ -125,8 +125,9 @@ pub fn demonstrate_route_with(
 /// [`demonstrate_route_with`] with sonars that err as `noise` does (draws seeded by `seed`): the
 /// rows hold the noisy readings the robot would see, and the replanner teacher weighs them on a
 /// belief map built for that noise ([`Teacher::labeller_under`]). The episode runs on the one
-/// step rule ([`Episode`]). With noise a collision ends the demonstration (its rows are kept);
-/// with clean sonars it is an error, as no teacher collides then.
+/// step rule ([`Episode`]). With noise a collision, or a state where the teacher has no action
+/// (the belief replanner believes the goal cut off), ends the demonstration (its rows are kept);
+/// with clean sonars either is an error, as no teacher collides or loses its way then.
 pub fn demonstrate_route_under(
     map: &str,
     world: &World,
@@ -136,21 +137,21 @@ pub fn demonstrate_route_under(
     noise: SonarNoise,
     seed: u64,
 ) -> Result<Vec<DemoRow>> {
-    demonstrate_route_seen(map, world, route_index, route, teacher, noise, GoalSight::Line, seed)
+    let options = DemoOptions { teacher, sonar_noise: noise, ..DemoOptions::default() };
+    demonstrate_route_seen(map, world, route_index, route, &options, seed)
 }
 
-/// [`demonstrate_route_under`] with DG defined by `goal_sight` in the rows.
-#[allow(clippy::too_many_arguments)]
+/// [`demonstrate_route_under`] with the teacher, the noise and DG's definition of `options`
+/// (its restarts and seed are the caller's), the noise drawn from `seed`.
 fn demonstrate_route_seen(
     map: &str,
     world: &World,
     route_index: usize,
     route: &Route,
-    teacher: Teacher,
-    noise: SonarNoise,
-    goal_sight: GoalSight,
+    options: &DemoOptions,
     seed: u64,
 ) -> Result<Vec<DemoRow>> {
+    let DemoOptions { teacher, sonar_noise: noise, goal_sight, .. } = *options;
     let goal = world.goal(route.goal)?;
     let steps = goal.field.steps(route.start).ok_or_else(|| {
         Error::Invalid(format!(
@@ -173,9 +174,14 @@ fn demonstrate_route_seen(
     while !episode.is_done() {
         let ctx = episode.context();
         let pose = ctx.pose;
-        let action = labeller.label(&ctx).ok_or_else(|| {
-            Error::Invalid(format!("map {map} route {route_index}: no {teacher} action at {pose:?}"))
-        })?;
+        let Some(action) = labeller.label(&ctx) else {
+            if noise.is_clean() {
+                return Err(Error::Invalid(format!(
+                    "map {map} route {route_index}: no {teacher} action at {pose:?}"
+                )));
+            }
+            break;
+        };
         rows.push(DemoRow {
             map: map.to_string(),
             route: route_index,
@@ -259,17 +265,8 @@ pub fn expert_demonstrations_with(sources: &[DemoSource<'_>], options: &DemoOpti
         .map(|(j, &(s, r))| {
             let src = &sources[s];
             let run_seed = |k: u64| crate::episode::derive_seed(derive_seed_of(options.seed, j), k);
-            let (teacher, noise, sight) = (options.teacher, options.sonar_noise, options.goal_sight);
-            let mut rows = demonstrate_route_seen(
-                src.map,
-                src.world,
-                r,
-                &src.routes[r],
-                teacher,
-                noise,
-                sight,
-                run_seed(0),
-            )?;
+            let mut rows =
+                demonstrate_route_seen(src.map, src.world, r, &src.routes[r], options, run_seed(0))?;
             let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(
                 crate::episode::derive_seed(options.seed, j as u64),
             );
@@ -297,9 +294,7 @@ pub fn expert_demonstrations_with(sources: &[DemoSource<'_>], options: &DemoOpti
                         let heading = crate::robot::Heading::new(rng.random_range(0..8)).expect("0..8");
                         let restart = Route { start: c, goal: route.goal, heading: Some(heading) };
                         let seed = run_seed(1 + k as u64);
-                        rows.extend(demonstrate_route_seen(
-                            src.map, src.world, r, &restart, teacher, noise, sight, seed,
-                        )?);
+                        rows.extend(demonstrate_route_seen(src.map, src.world, r, &restart, options, seed)?);
                     }
                 }
             }

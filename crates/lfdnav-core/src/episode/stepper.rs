@@ -13,7 +13,7 @@ use super::seeds::{derive_seed, DROPOUT_STREAM, OUTLIER_STREAM, SLIP_STREAM};
 use super::sensors::Sensors;
 use super::slip::slipped;
 use crate::error::{Error, Result};
-use crate::memory::{MemoryState, MemoryTracker};
+use crate::memory::{MemoryMap, MemoryState, MemoryTracker, TrackerSettings};
 use crate::observe::Observation;
 use crate::policy::{Driver, StepContext};
 use crate::robot::{step, Action, Heading, Pose, StepOutcome};
@@ -210,14 +210,16 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
         let observation = sensors.read(&world, goal, pose);
         let range = world.sonar_config().max_range;
         let (width, height) = (grid.width(), grid.height());
+        // `check` has checked the noise model.
+        let tracking = TrackerSettings { needs: driver.reads, max_range: range, noise };
         let (memory, mut trajectory, mut visited) = match buffers {
             Some(Buffers { mut memory, trajectory, visited }) => {
                 let cells = trajectory.iter().map(|p| p.cell);
-                memory.restart(driver.reads, width, height, pose, &observation, range, cells);
+                memory.restart(&tracking, width, height, pose, &observation, cells);
                 (memory, trajectory, visited)
             }
             None => (
-                MemoryTracker::with_needs(driver.reads, width, height, pose, &observation, range),
+                MemoryTracker::with_settings(&tracking, width, height, pose, &observation),
                 Vec::new(),
                 Vec::new(),
             ),
@@ -350,9 +352,9 @@ impl<W: std::ops::Deref<Target = World>> Episode<W> {
     }
 
     /// The map this episode's readings have sensed so far (its memory tracker's, which the
-    /// `r1..r8` and `u1..u8` memory columns are read from); `None` when its driver reads neither
-    /// ([`crate::memory::MemoryNeeds::senses`]).
-    pub fn sensed(&self) -> Option<&crate::baseline::SensedMap> {
+    /// `r1..r8` and `u1..u8` memory columns are read from: a belief map under sonar noise);
+    /// `None` when its driver reads neither ([`crate::memory::MemoryNeeds::senses`]).
+    pub fn sensed(&self) -> Option<&MemoryMap> {
         self.memory.sensed()
     }
 

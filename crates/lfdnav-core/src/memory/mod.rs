@@ -16,7 +16,8 @@
 //!   (0 outside the map) — the marks of a Trémaux rule ("leave by the least-used passage");
 //! * **`r1..r8`**: the remembered free run along direction `k`: how many consecutive steps from
 //!   the current cell the map sensed so far ([`SensedMap`], every reading of the episode, not
-//!   only the current one) proves legal, capped at [`FREE_RUN_CAP`] steps (a count of steps, not a
+//!   only the current one; under sonar noise the log-odds [`BeliefMap`], [`MemoryMap`]) proves
+//!   (believes) legal, capped at [`FREE_RUN_CAP`] steps (a count of steps, not a
 //!   distance: a diagonal step is one);
 //! * **`u1..u8`**: how many cells within [`FRONTIER_RADIUS`] of the robot (Euclidean, its own
 //!   cell excluded) no reading has covered yet, per 45° sector centred on direction `k` — the pull
@@ -46,18 +47,21 @@
 //! never hidden.
 //!
 //! [`SensedMap`]: crate::baseline::sensed::SensedMap
+//! [`BeliefMap`]: crate::baseline::BeliefMap
 
 mod columns; // the memory columns' names and bounds, the frontier disc
 mod features; // FeatureSet: the catalogue of named feature sets and their rows
+mod memory_map; // MemoryMap: the sensed or belief map the columns r, u are read from
 mod needs; // MemoryNeeds: which columns an episode computes
 mod state; // MemoryState, Recall: the memory of an episode at one step
 mod tracker; // MemoryTracker: the memory kept up to date step by step
 
 pub use columns::{FREE_RUN_CAP, FRONTIER_RADIUS, MEMORY_COLUMNS, NO_PREVIOUS_ACTION};
 pub use features::{FeatureSet, MAX_FEATURES, MEMORY_FEATURE_NAMES};
+pub use memory_map::MemoryMap;
 pub use needs::MemoryNeeds;
 pub use state::{MemoryState, Recall};
-pub use tracker::MemoryTracker;
+pub use tracker::{MemoryTracker, TrackerSettings};
 
 // The tracker over real episodes, against a brute-force replay.
 #[cfg(test)]

@@ -3,7 +3,7 @@
 
 use super::columns::frontier_disc;
 use super::*;
-use crate::baseline::sensed::{Sensed, SensedMap};
+use crate::baseline::sensed::Sensed;
 use crate::episode::{run_episode, Episode, EpisodeConfig, Outcome, StepLimit};
 use crate::grid::Cell;
 use crate::grid::OccupancyGrid;
@@ -249,8 +249,17 @@ fn memory_matches_the_trajectory_under_slip() {
 
 /// The recall at step `i` computed from scratch from the history: the poses and readings of
 /// steps `0..=i`, by plain scans of the whole map.
-fn brute_recall(width: usize, height: usize, range: f32, poses: &[Pose], readings: &[Observation]) -> Recall {
-    let mut sensed = SensedMap::new(width, height);
+/// The recall at the last of `poses`, recomputed from the whole history; the map is the one
+/// for readings of `noise` (a belief map under noise, [`super::MemoryMap::blank`]).
+fn brute_recall(
+    width: usize,
+    height: usize,
+    range: f32,
+    noise: &crate::SonarNoise,
+    poses: &[Pose],
+    readings: &[Observation],
+) -> Recall {
+    let mut sensed = super::MemoryMap::blank(width, height, noise);
     for (p, o) in poses.iter().zip(readings) {
         sensed.update(*p, o.sonars(), range);
     }
@@ -319,7 +328,8 @@ proptest::proptest! {
         let cfg = EpisodeConfig { slip: 0.1, step_limit: StepLimit::Fixed(if big { 160 } else { 80 }), ..EpisodeConfig::default() };
         let r = run_episode(&w, &Route::new(start, goal), &mut p, &cfg, seed).unwrap();
         for (i, m) in p.1.iter().enumerate() {
-            let want = brute_recall(width, height, range, &r.trajectory[..=i], &p.3[..=i]);
+            let noise = crate::SonarNoise::gaussian(noise);
+            let want = brute_recall(width, height, range, &noise, &r.trajectory[..=i], &p.3[..=i]);
             proptest::prop_assert_eq!(m.recall, Some(want), "step {}", i);
         }
     }

@@ -2,15 +2,53 @@
 //! the columns of its [`MemoryNeeds`].
 
 use super::columns::{frontier_disc, FREE_RUN_CAP, FRONTIER_RADIUS};
+use super::memory_map::MemoryMap;
 use super::needs::MemoryNeeds;
 use super::state::{MemoryState, Recall};
-use crate::baseline::sensed::{Sensed, SensedMap};
 use crate::grid::Cell;
 use crate::observe::Observation;
 use crate::robot::{Action, Heading, Pose};
+use crate::sonar_noise::SonarNoise;
+
+/// What a [`MemoryTracker`] computes and of what readings: the columns (`needs`), the sonars'
+/// range and the noise model of their readings, which decides the map the columns `r1..r8` and
+/// `u1..u8` are read from ([`MemoryMap::blank`]).
+///
+/// ```
+/// use lfdnav_core::memory::{MemoryNeeds, TrackerSettings};
+/// use lfdnav_core::SonarNoise;
+/// let clean = TrackerSettings::new(MemoryNeeds::ALL, 10.0);
+/// assert_eq!(clean.noise, SonarNoise::CLEAN);
+/// assert_eq!(clean.under(SonarNoise::HARSH).unwrap().noise, SonarNoise::HARSH);
+/// assert!(clean.under(SonarNoise { hit_sigma: -1.0, ..SonarNoise::CLEAN }).is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackerSettings {
+    /// The columns computed (the others read 0).
+    pub needs: MemoryNeeds,
+    /// The sonars' maximum range, in cells.
+    pub max_range: f32,
+    /// The noise model of the readings (checked by [`TrackerSettings::under`]).
+    pub noise: SonarNoise,
+}
+
+impl TrackerSettings {
+    /// The columns of `needs` from clean readings of sonars of range `max_range`.
+    pub fn new(needs: MemoryNeeds, max_range: f32) -> Self {
+        TrackerSettings { needs, max_range, noise: SonarNoise::CLEAN }
+    }
+
+    /// These settings for readings of `noise`; errors when the noise model is not valid
+    /// ([`SonarNoise::check`], the error names the value).
+    pub fn under(self, noise: SonarNoise) -> crate::Result<Self> {
+        noise.check()?;
+        Ok(TrackerSettings { noise, ..self })
+    }
+}
 
 /// Tracks [`MemoryState`] over one episode on a `width`×`height` map, sensed with sonars of
-/// range `max_range`, computing only the columns of its [`MemoryNeeds`].
+/// range `max_range`, computing only the columns of its [`MemoryNeeds`], with the map of its
+/// readings a [`MemoryMap`] for their noise ([`TrackerSettings`]).
 ///
 /// Created at the start pose with the first observation (the start cell then counts as visited
 /// once); after each step, [`MemoryTracker::record`] the action the policy chose, the pose the
@@ -44,10 +82,12 @@ pub struct MemoryTracker {
     /// Visits per cell (empty unless the needs count visits).
     counts: Vec<u32>,
     max_range: f32,
-    /// The sensed map (`None` unless the needs sense).
-    sensed: Option<SensedMap>,
-    /// An empty sensed map of this size, copied at a restart (`None` with `sensed`).
-    blank: Option<SensedMap>,
+    /// The noise model of the readings.
+    noise: SonarNoise,
+    /// The map of the readings (`None` unless the needs sense).
+    sensed: Option<MemoryMap>,
+    /// An empty map of this size and kind, copied at a restart (`None` with `sensed`).
+    blank: Option<MemoryMap>,
     /// The frontier disc as row-major offsets on a map `disc.0` cells wide, with their sectors.
     disc: (usize, Vec<(isize, u8)>),
     best_dr: f32,
@@ -70,8 +110,30 @@ impl MemoryTracker {
         observation: &Observation,
         max_range: f32,
     ) -> Self {
+        Self::with_settings(&TrackerSettings::new(needs, max_range), width, height, start, observation)
+    }
+
+    /// A tracker of `settings` at the first step of an episode on a `width`×`height` map that
+    /// starts at `start`, where the sensors read `observation`: as [`MemoryTracker::with_needs`],
+    /// with the readings' map a belief map when their noise is not clean ([`MemoryMap::blank`]).
+    ///
+    /// ```
+    /// use lfdnav_core::memory::{MemoryMap, MemoryNeeds, MemoryTracker, TrackerSettings};
+    /// use lfdnav_core::{Cell, Heading, Observation, Pose, SonarNoise};
+    /// let start = Pose::new(Cell::new(1, 1), Heading::new(0).unwrap());
+    /// let noisy = TrackerSettings::new(MemoryNeeds::ALL, 10.0).under(SonarNoise::INDOOR).unwrap();
+    /// let t = MemoryTracker::with_settings(&noisy, 8, 8, start, &Observation([0.5; 11]));
+    /// assert!(matches!(t.sensed(), Some(MemoryMap::Belief(_))));
+    /// ```
+    pub fn with_settings(
+        settings: &TrackerSettings,
+        width: usize,
+        height: usize,
+        start: Pose,
+        observation: &Observation,
+    ) -> Self {
         let mut t = MemoryTracker::empty();
-        t.restart(needs, width, height, start, observation, max_range, []);
+        t.restart(settings, width, height, start, observation, []);
         t
     }
 
@@ -84,6 +146,7 @@ impl MemoryTracker {
             height: 0,
             counts: Vec::new(),
             max_range: 0.0,
+            noise: SonarNoise::CLEAN,
             sensed: None,
             blank: None,
             disc: (0, Vec::new()),
@@ -93,31 +156,31 @@ impl MemoryTracker {
     }
 
     /// Starts over at the first step of an episode, as
-    /// [`MemoryTracker::with_needs`]`(needs, width, height, start, observation, max_range)` would,
+    /// [`MemoryTracker::with_settings`]`(settings, width, height, start, observation)` would,
     /// reusing the allocations: `visited` must hold every cell counted since the tracker was made
     /// or last restarted (an episode's trajectory), and only those counts are cleared.
     ///
     /// ```
-    /// use lfdnav_core::memory::{MemoryNeeds, MemoryTracker};
+    /// use lfdnav_core::memory::{MemoryNeeds, MemoryTracker, TrackerSettings};
     /// use lfdnav_core::{Action, Cell, Heading, Observation, Pose};
     /// let east = |x| Pose::new(Cell::new(x, 0), Heading::new(0).unwrap());
     /// let obs = Observation([0.5; 11]);
     /// let mut t = MemoryTracker::new(4, 4, east(0), &obs, 10.0);
     /// t.record(Action::Forward, east(1), &obs);
-    /// t.restart(MemoryNeeds::ALL, 4, 4, east(1), &obs, 10.0, [Cell::new(0, 0), Cell::new(1, 0)]);
+    /// let all = TrackerSettings::new(MemoryNeeds::ALL, 10.0);
+    /// t.restart(&all, 4, 4, east(1), &obs, [Cell::new(0, 0), Cell::new(1, 0)]);
     /// assert_eq!(t, MemoryTracker::new(4, 4, east(1), &obs, 10.0));
     /// ```
-    #[allow(clippy::too_many_arguments)]
     pub fn restart(
         &mut self,
-        needs: MemoryNeeds,
+        settings: &TrackerSettings,
         width: usize,
         height: usize,
         start: Pose,
         observation: &Observation,
-        max_range: f32,
         visited: impl IntoIterator<Item = Cell>,
     ) {
+        let TrackerSettings { needs, max_range, noise } = *settings;
         let same_size = (width, height) == (self.width, self.height);
         (self.width, self.height) = (width, height);
         if !needs.counts_visits() {
@@ -136,9 +199,9 @@ impl MemoryTracker {
             (self.sensed, self.blank) = (None, None);
         } else {
             match (&mut self.sensed, &self.blank) {
-                (Some(map), Some(blank)) if same_size => map.clone_from(blank),
+                (Some(map), Some(blank)) if blank.is_kind_of(width, height, &noise) => map.clone_from(blank),
                 _ => {
-                    let blank = SensedMap::new(width, height);
+                    let blank = MemoryMap::blank(width, height, &noise);
                     self.sensed = Some(blank.clone());
                     self.blank = Some(blank);
                 }
@@ -152,6 +215,7 @@ impl MemoryTracker {
         }
         self.needs = needs;
         self.max_range = max_range;
+        self.noise = noise;
         self.best_dr = f32::INFINITY;
         self.state = MemoryState::default();
         self.begin(start, observation);
@@ -229,15 +293,15 @@ impl MemoryTracker {
             let mut per_sector = [0u32; 8];
             if inside {
                 // The whole disc is on the map: fixed offsets from the robot's cell, no bounds.
-                let cells = map.cells();
                 let here = cell.y as usize * self.width + cell.x as usize;
                 for &(offset, sector) in &self.disc.1 {
                     per_sector[sector as usize] +=
-                        u32::from(cells[here.wrapping_add_signed(offset)] == Sensed::Unknown);
+                        u32::from(map.is_unknown_at(here.wrapping_add_signed(offset)));
                 }
             } else {
                 for &(dx, dy, sector) in frontier_disc() {
-                    per_sector[sector as usize] += u32::from(map.get(cell.offset(dx, dy)) == Sensed::Unknown);
+                    per_sector[sector as usize] +=
+                        u32::from(map.get(cell.offset(dx, dy)) == crate::baseline::Sensed::Unknown);
                 }
             }
             for (sector, n) in per_sector.into_iter().enumerate() {
@@ -253,9 +317,9 @@ impl MemoryTracker {
         self.state
     }
 
-    /// The map the readings of this episode have sensed so far; `None` when the needs do not
-    /// sense ([`MemoryNeeds::senses`]).
-    pub fn sensed(&self) -> Option<&SensedMap> {
+    /// The map the readings of this episode have sensed so far (a belief map under noise); `None`
+    /// when the needs do not sense ([`MemoryNeeds::senses`]).
+    pub fn sensed(&self) -> Option<&MemoryMap> {
         self.sensed.as_ref()
     }
 

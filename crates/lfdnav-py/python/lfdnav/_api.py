@@ -21,7 +21,8 @@ _ENV_DEFAULTS: Dict[str, Any] = dict(_lfdnav.env_defaults())
 
 def demos(maps: Any = None, routes: Any = None, *, sonar_range: Optional[float] = None,
           restarts: int = 0, seed: int = 0, teacher: str = "expert",
-          features: str = "paper", return_meta: bool = False):
+          features: str = "paper", sonar_noise: str = "clean", goal_sight: str = "line",
+          return_meta: bool = False):
     """The teacher's demonstrations on every route of ``maps`` — the rows of ``lfdnav demos``
     for the same options (grouped by map, then route; within a route the teacher's own run, then
     the restarts, each by step).
@@ -32,7 +33,13 @@ def demos(maps: Any = None, routes: Any = None, *, sonar_range: Optional[float] 
     * ``restarts``: extra expert runs per route from random poses near its optimal path (``--restarts``);
     * ``seed``: seed of the restart poses (``--seed``);
     * ``teacher``: who drives and labels, ``"expert"`` (A* on the true map) or ``"replan"`` (A*
-      replanning on the map the sonars have shown) (``--teacher``).
+      replanning on the map the sonars have shown) (``--teacher``);
+    * ``sonar_noise``: the noise of the sonars the runs are drawn with, a preset (``"clean"``,
+      ``"indoor"``, ``"harsh"``) or ``key=value`` pairs (``--sonar-noise``); under noise the
+      ``replan`` teacher is the belief replanner built for it, and the memory columns are read
+      from a belief map;
+    * ``goal_sight``: how DG is defined, ``"line"`` (the paper's line of sight on the true map)
+      or ``"sonar"`` (from the readings alone, as :class:`Navigator` computes it) (``--goal-sight``).
 
     Returns ``(X, y)``: ``X`` float32 of shape ``(n, 11)`` with columns :data:`FEATURE_NAMES`
     (``d1..d8, gr, dg, dr``) — or, with another ``features`` set (``"memory"``, ``"tremaux"``,
@@ -42,7 +49,12 @@ def demos(maps: Any = None, routes: Any = None, *, sonar_range: Optional[float] 
     ``map`` (index into ``map_names``), ``route`` (index among the map's routes) and ``step`` arrays.
     """
     ms = as_mapset(maps, routes)
-    options = {"restarts": int(restarts), "seed": int(seed), "teacher": str(teacher)}
+    if not isinstance(sonar_noise, str):
+        raise TypeError(f"sonar_noise must be the text of a noise model (e.g. 'indoor'), not {sonar_noise!r}")
+    if not isinstance(goal_sight, str):
+        raise TypeError(f"goal_sight must be 'line' or 'sonar', not {goal_sight!r}")
+    options = {"restarts": int(restarts), "seed": int(seed), "teacher": str(teacher),
+               "sonar_noise": sonar_noise, "goal_sight": goal_sight}
     X, y, m, r, s = _lfdnav.demos_arrays(ms, options, None if sonar_range is None else float(sonar_range),
                                          features)
     if not return_meta:

@@ -13,7 +13,10 @@
 //! With known bounds (a map frame) the window never reaches past them, and outside them counts
 //! as blocked, exactly as the simulator's map border does.
 
-use crate::core::memory::{FeatureSet, MemoryNeeds, MemoryState, MemoryTracker, FRONTIER_RADIUS};
+use crate::core::memory::{
+    FeatureSet, MemoryNeeds, MemoryState, MemoryTracker, TrackerSettings, FRONTIER_RADIUS,
+};
+use crate::core::SonarNoise;
 use crate::core::{Action, Cell, Observation, Pose};
 
 /// How far (Chebyshev, in cells) from the robot one step of a tracker with sonars of range
@@ -85,8 +88,7 @@ type Record = (Option<Action>, Pose, Observation);
 /// The memory a feature set reads, on a window that grows (see the module docs).
 #[derive(Debug, Clone)]
 pub(super) struct GrowingMemory {
-    needs: MemoryNeeds,
-    range: f32,
+    settings: TrackerSettings,
     bounds: Option<(usize, usize)>,
     window: Window,
     tracker: MemoryTracker,
@@ -97,15 +99,17 @@ pub(super) struct GrowingMemory {
 }
 
 impl GrowingMemory {
-    /// The memory of `set` at the first step: the robot at `start` reads `observation`.
+    /// The memory of `set` at the first step: the robot at `start` reads `observation`, with
+    /// sonars of range `range` whose readings carry `noise` (checked beforehand).
     pub(super) fn start(
         set: FeatureSet,
-        range: f32,
+        (range, noise): (f32, SonarNoise),
         bounds: Option<(usize, usize)>,
         start: Pose,
         observation: &Observation,
     ) -> Self {
         let needs = MemoryNeeds::of(set);
+        let settings = TrackerSettings { needs, max_range: range, noise };
         let maps = needs.counts_visits() || needs.senses();
         let window = if maps {
             Window::around(start.cell, 2 * margin(range), bounds)
@@ -113,15 +117,16 @@ impl GrowingMemory {
             Window { x0: start.cell.x, y0: start.cell.y, width: 1, height: 1 }
         };
         let (w, h) = (window.width as usize, window.height as usize);
-        let tracker = MemoryTracker::with_needs(needs, w, h, window.local(start), observation, range);
+        let tracker = MemoryTracker::with_settings(&settings, w, h, window.local(start), observation);
         let log = if maps { vec![(None, start, *observation)] } else { Vec::new() };
-        GrowingMemory { needs, range, bounds, window, tracker, log, regrowths: 0 }
+        GrowingMemory { settings, bounds, window, tracker, log, regrowths: 0 }
     }
 
     /// After a step: `action` was chosen, the robot is now at `pose` and reads `observation`.
     pub(super) fn record(&mut self, action: Action, pose: Pose, observation: &Observation) {
-        if self.needs.counts_visits() || self.needs.senses() {
-            let need = Window::around(pose.cell, margin(self.range), self.bounds);
+        let needs = self.settings.needs;
+        if needs.counts_visits() || needs.senses() {
+            let need = Window::around(pose.cell, margin(self.settings.max_range), self.bounds);
             if !self.window.contains(&need) {
                 self.regrow(&need);
             }
@@ -136,7 +141,7 @@ impl GrowingMemory {
         let (w, h) = (self.window.width as usize, self.window.height as usize);
         let (_, start, first) = self.log[0];
         let mut tracker =
-            MemoryTracker::with_needs(self.needs, w, h, self.window.local(start), &first, self.range);
+            MemoryTracker::with_settings(&self.settings, w, h, self.window.local(start), &first);
         for &(action, pose, observation) in &self.log[1..] {
             if let Some(a) = action {
                 tracker.record(a, self.window.local(pose), &observation);
@@ -179,9 +184,16 @@ mod tests {
     }
 
     /// A long walk East from a small start window: the grown memory equals that of a tracker on
-    /// a map large enough from the start, at every step.
+    /// a map large enough from the start, at every step, with clean readings (a sensed map) and
+    /// noisy ones (a belief map).
     #[test]
     fn growing_is_exact() {
+        for noise in [SonarNoise::CLEAN, SonarNoise::INDOOR] {
+            growing_is_exact_under(noise);
+        }
+    }
+
+    fn growing_is_exact_under(noise: SonarNoise) {
         let east = Heading::new(0).unwrap();
         let obs = |x: i32| {
             let mut o = Observation([10.0; 11]);
@@ -190,16 +202,17 @@ mod tests {
             o
         };
         let at = |x: i32| Pose::new(Cell::new(x, 50), east);
-        let mut grown = GrowingMemory::start(FeatureSet::Full, 10.0, None, at(0), &obs(0));
+        let mut grown = GrowingMemory::start(FeatureSet::Full, (10.0, noise), None, at(0), &obs(0));
         // The reference: the same walk shifted onto a 300 x 120 map.
         let shift = |p: Pose| Pose::new(p.cell.offset(100, 0), p.heading);
-        let mut reference = MemoryTracker::new(300, 120, shift(at(0)), &obs(0), 10.0);
+        let all = TrackerSettings::new(MemoryNeeds::ALL, 10.0).under(noise).unwrap();
+        let mut reference = MemoryTracker::with_settings(&all, 300, 120, shift(at(0)), &obs(0));
         for x in 1..150 {
             let action = if x % 7 == 0 { Action::Back } else { Action::Forward };
             let x = if x % 7 == 0 { x - 2 } else { x };
             grown.record(action, at(x), &obs(x));
             reference.record(action, shift(at(x)), &obs(x));
-            assert_eq!(grown.state(), reference.state(), "step to x = {x}");
+            assert_eq!(grown.state(), reference.state(), "step to x = {x} under {noise}");
         }
         let ((w, _), regrowths) = grown.extent();
         assert!(w > 150 && (1..=4).contains(&regrowths), "{w} {regrowths}");

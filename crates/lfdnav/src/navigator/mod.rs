@@ -29,7 +29,7 @@ pub use units::{Command, MetricPose};
 
 use crate::core::memory::{FeatureSet, MemoryState};
 use crate::core::observe::sensed_observation;
-use crate::core::{Action, Cell, MapFrame, Observation, Pose};
+use crate::core::{Action, Cell, MapFrame, Observation, Pose, SonarNoise};
 use crate::ml::Classifier;
 use crate::policy::{classifier_policy_on, owned_classifier_policy, ClassifierPolicy};
 use crate::{Result, N_ACTIONS};
@@ -65,6 +65,8 @@ use growing::GrowingMemory;
 pub struct Navigator<'m> {
     policy: ClassifierPolicy<'m>,
     sonar_range: f32,
+    /// The noise model the memory columns' map is kept for (a belief map unless clean).
+    sonar_noise: SonarNoise,
     frame: Option<MapFrame>,
     trip: Option<Trip>,
 }
@@ -114,12 +116,14 @@ fn check_parts(n_classes: usize, sonar_range: f32) -> Result<()> {
 
 impl Navigator<'static> {
     /// The navigator of a model file (`lfdnav train`, `lfdnav dagger`, a vote, an XGBoost JSON):
-    /// the feature set and sonar range its file records ([`crate::model_file::load_policy_model`]).
-    /// Errors when the file cannot be read or is no navigation policy, or the navigator cannot
-    /// serve its feature set or range.
+    /// the feature set, sonar range and training noise its file records
+    /// ([`crate::model_file::load_policy_model`], [`Navigator::with_sonar_noise`]). Errors when
+    /// the file cannot be read or is no navigation policy, or the navigator cannot serve its
+    /// feature set or range.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
         let file = crate::model_file::load_policy_model(path.as_ref())?;
-        Navigator::owning(file.model, file.needs.features, file.needs.sonar_range)
+        let noise = crate::model_needs::trained_noise(&file.needs);
+        Navigator::owning(file.model, file.needs.features, file.needs.sonar_range)?.with_sonar_noise(noise)
     }
 
     /// The navigator of `model` (moved in), reading the rows of `features`, trained on sonars of
@@ -140,7 +144,37 @@ impl<'m> Navigator<'m> {
     /// adapter refused is an error naming `model`.
     fn of_policy(policy: Result<ClassifierPolicy<'m>>, sonar_range: f32) -> Result<Self> {
         let policy = policy.map_err(|e| unsupported("model", e.to_string()))?;
-        Ok(Navigator { policy, sonar_range, frame: None, trip: None })
+        Ok(Navigator { policy, sonar_range, sonar_noise: SonarNoise::CLEAN, frame: None, trip: None })
+    }
+
+    /// This navigator for readings of `noise` (clean by default; [`Navigator::from_file`] takes
+    /// the model's training noise): the memory columns are then read from a log-odds belief map
+    /// of the readings, as the simulator's episodes under that noise read them
+    /// ([`MemoryMap`](crate::core::memory::MemoryMap)), so a model trained under noise sees the
+    /// columns it was trained on. Ends any trip. Errors, naming `sonar_noise`, on a noise model
+    /// that is not valid.
+    ///
+    /// ```
+    /// use lfdnav::prelude::*;
+    /// let data = Dataset::new(vec![0.0; 38 * 2], 38, vec![0, 0], 8)?;
+    /// let model = fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
+    /// let nav = Navigator::new(&model, FeatureSet::Full, 10.0)?.with_sonar_noise(SonarNoise::INDOOR)?;
+    /// assert_eq!(nav.sonar_noise(), SonarNoise::INDOOR);
+    /// let bad = SonarNoise { short: -0.5, ..SonarNoise::CLEAN };
+    /// let e = Navigator::new(&model, FeatureSet::Full, 10.0)?.with_sonar_noise(bad).unwrap_err();
+    /// assert!(e.to_string().starts_with("sonar_noise: "), "{e}");
+    /// # Ok::<(), lfdnav::Error>(())
+    /// ```
+    pub fn with_sonar_noise(mut self, noise: SonarNoise) -> Result<Self> {
+        noise.check().map_err(|e| unsupported("sonar_noise", e.to_string()))?;
+        self.sonar_noise = noise;
+        self.trip = None;
+        Ok(self)
+    }
+
+    /// The noise model of the readings the memory columns are kept for.
+    pub fn sonar_noise(&self) -> SonarNoise {
+        self.sonar_noise
     }
 
     /// The navigator of a borrowed `model`, as [`Navigator::owning`].
@@ -266,7 +300,8 @@ impl<'m> Navigator<'m> {
                         got: format!("{pose:?}"),
                     });
                 }
-                trip.memory = Some(GrowingMemory::start(features, range, bounds, pose, &observation));
+                let sonars = (range, self.sonar_noise);
+                trip.memory = Some(GrowingMemory::start(features, sonars, bounds, pose, &observation));
             }
         }
         trip.observation = observation;

@@ -136,7 +136,7 @@ fn dg_is_read_from_the_sonar_towards_the_goal() {
 /// The navigator, fed only the readings and poses, against the project's episode runner on the
 /// shipped validation routes (DG by the readings on both sides): the same observation and the
 /// same action at every step, for a memoryless model and one on every memory column, with clean
-/// and with noisy sonars.
+/// and with noisy sonars (the navigator told the noise, so its memory is a belief map too).
 #[test]
 fn the_navigator_acts_as_the_episode_runner_on_the_validation_routes() {
     use crate::core::demos::DemoOptions;
@@ -163,7 +163,8 @@ fn the_navigator_acts_as_the_episode_runner_on_the_validation_routes() {
         for (i, job) in validation.jobs().iter().enumerate() {
             let world = job.world;
             let frame = MapFrame::new(1.0, [0.0; 3], world.grid().width(), world.grid().height()).unwrap();
-            let mut nav = Navigator::new(&model, set, sonar.max_range).unwrap().with_frame(frame);
+            let nav = Navigator::new(&model, set, sonar.max_range).unwrap().with_sonar_noise(noise).unwrap();
+            let mut nav = nav.with_frame(frame);
             let mut policy = crate::policy::classifier_policy_on(&model, set).unwrap();
             let mut ep = Episode::new(world, &job.route, &config, i as u64, Driver::of(&policy)).unwrap();
             nav.reset(ep.pose(), job.route.goal).unwrap();
