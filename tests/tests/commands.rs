@@ -522,3 +522,41 @@ fn what_a_new_user_met() {
         assert_eq!(err.matches("No such file or directory").count(), 1, "{args:?}:\n{err}");
     }
 }
+
+#[test]
+fn regimes_over_seeds_write_each_seed_and_a_summary() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let small = [
+        "--sizes",
+        "32",
+        "--sigmas",
+        "0.1",
+        "--maps-per-family",
+        "1",
+        "--routes-per-map",
+        "1",
+        "--queries-per-map",
+        "1",
+        "-q",
+    ];
+    let mut args = vec!["regimes", "--seeds", "2", "--out", "r"];
+    args.extend(small);
+    let out = ok(&run(dir, &args));
+    assert!(out.contains("over 2 seeds") && out.contains("| validation | 53 | 0.1 | 80 |"), "{out}");
+    for seed in ["seed-0", "seed-1"] {
+        assert!(dir.join("r").join(seed).join("regimes.json").is_file(), "{seed}");
+    }
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("r/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["seeds"], serde_json::json!([0, 1]));
+    let belief = summary["rows"].as_array().unwrap().iter().find(|r| r["policy"] == "belief").unwrap();
+    assert_eq!(belief["tr"]["n"], 2, "{belief}");
+    // A folder with per-seed policies but not every seed's is refused before any work.
+    std::fs::create_dir_all(dir.join("m/seed-0")).unwrap();
+    let mut bad = vec!["regimes", "--seeds", "2", "--models", "x=m", "--out", "r2"];
+    bad.extend(small);
+    fails_cleanly(&run(dir, &bad), "seed-1");
+    assert!(!dir.join("r2").exists());
+    fails_cleanly(&run(dir, &["regimes", "--seeds", "2", "--seed", "3"]), "cannot be used with");
+}

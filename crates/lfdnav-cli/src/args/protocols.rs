@@ -118,8 +118,14 @@ pub struct RegimesArgs {
     #[arg(long, default_value = "results/regimes")]
     pub out: PathBuf,
     /// Seed of the generated maps, routes and the sonar noise.
-    #[arg(long, default_value_t = RegimesProtocol::default().seed)]
+    #[arg(long, default_value_t = RegimesProtocol::default().seed, conflicts_with = "seeds")]
     pub seed: u64,
+    /// Run the table once per seed: `N` (seeds 0..N-1), `A..B` (B excluded) or `A..=B`. A
+    /// `--models` folder holding `seed-S/` folders gives seed S its policies. Each seed's tables
+    /// go to `OUT/seed-S/`; `OUT/summary.md` and `summary.json` give every cell's TR as a mean
+    /// with its 95 % interval over the seeds.
+    #[arg(long, value_name = "N|A..B")]
+    pub seeds: Option<String>,
     /// Print JSON instead of the table.
     #[arg(long)]
     pub json: bool,

@@ -5,7 +5,9 @@
 //!   validation episodes each — and DAgger rows beside it;
 //! - [`dagger`](mod@dagger): behaviour cloning, then DAgger rounds, validated per round;
 //! - [`robustness`](mod@robustness): TR of two models under sonar noise and actuation slip;
-//! - [`unseen`](mod@unseen): TR on map families nothing was tuned on.
+//! - [`unseen`](mod@unseen): TR on map families nothing was tuned on;
+//! - [`regimes`](mod@regimes): where learning wins — family × size × noise, planners beside
+//!   learned policies, on one seed or over several ([`regimes_seeds`](mod@regimes_seeds)).
 //!
 //! Long runs report what they are doing through a [`Progress`] (the command draws bars with it;
 //! [`NoProgress`] ignores it). Nothing here prints.
@@ -21,6 +23,7 @@ use crate::shipped::ShippedSet;
 pub mod dagger;
 pub mod journaled;
 pub mod regimes;
+pub mod regimes_seeds;
 pub mod reproduce;
 pub mod robustness;
 pub mod seeds;

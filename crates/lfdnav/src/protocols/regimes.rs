@@ -321,7 +321,7 @@ pub fn regimes(p: &RegimesProtocol, progress: &dyn Progress) -> Result<RegimesRe
 }
 
 /// The noise column of a row: its model's text, else its σ.
-fn noise_label(r: &RegimeRow) -> String {
+pub fn noise_label(r: &RegimeRow) -> String {
     r.sonar_noise.map_or_else(|| r.sigma.to_string(), |m| m.to_string())
 }
 
