@@ -365,62 +365,102 @@ pub fn regimes_csv(rows: &[RegimeRow]) -> String {
 /// `regimes.md`: for each family, size and σ, each policy's TR and µs/step (`TR % / µs`), the
 /// planners first, with the command that made it.
 pub fn regimes_md(report: &RegimesReport, command: &str) -> String {
-    let mut policies: Vec<&str> = Vec::new();
-    for r in &report.rows {
-        if !policies.contains(&r.policy.as_str()) {
-            policies.push(&r.policy);
-        }
-    }
     let mut md = format!(
         "# Where learning wins: TR % / µs per step\n\nWritten by `{command}` (lfdnav {}). Each cell is \
          the policy's success rate on the family's episodes and its microseconds per step over them \
-         (the episode step and the policy's decision; one machine, one run).\n\n| family | size | σ | episodes |",
+         (the episode step and the policy's decision; one machine, one run).\n\n",
         report.lfdnav_version
     );
+    let cells = report.rows.iter().map(|r| {
+        let us = r.us_per_step.map_or("–".into(), |v| format!("{v:.1}"));
+        (TableCell::of(r), format!("{:.1} / {us}", r.tr))
+    });
+    md.push_str(&table_md("σ", cells.collect()));
+    md
+}
+
+/// Where a row of a regimes table stands: its family, size and noise level, its policy (what
+/// the legend says of it) and its episodes.
+pub(crate) struct TableCell<'a> {
+    pub(crate) family: &'a str,
+    pub(crate) size: usize,
+    pub(crate) noise: String,
+    pub(crate) episodes: usize,
+    pub(crate) policy: &'a str,
+    pub(crate) teacher: Option<Teacher>,
+    pub(crate) features: Option<FeatureSet>,
+    pub(crate) trained_noise: Option<SonarNoise>,
+}
+
+impl<'a> TableCell<'a> {
+    fn of(r: &'a RegimeRow) -> Self {
+        TableCell {
+            family: &r.family,
+            size: r.size,
+            noise: noise_label(r),
+            episodes: r.episodes,
+            policy: &r.policy,
+            teacher: r.teacher,
+            features: r.features,
+            trained_noise: r.trained_noise,
+        }
+    }
+}
+
+/// The table of `cells` (each with its text): a line per family, size and noise level (in the
+/// order they first come), a column per policy (likewise), `–` where a policy has no cell; then
+/// the legend of the policies ([`legend`]).
+pub(crate) fn table_md(noise_header: &str, cells: Vec<(TableCell<'_>, String)>) -> String {
+    let mut policies: Vec<&str> = Vec::new();
+    let mut lines: Vec<(&str, usize, &str)> = Vec::new();
+    for (c, _) in &cells {
+        if !policies.contains(&c.policy) {
+            policies.push(c.policy);
+        }
+        let k = (c.family, c.size, c.noise.as_str());
+        if !lines.contains(&k) {
+            lines.push(k);
+        }
+    }
+    let mut md = format!("| family | size | {noise_header} | episodes |");
     for p in &policies {
         md.push_str(&format!(" {p} |"));
     }
     md.push_str("\n|---|---:|---:|---:|");
     md.push_str(&"---:|".repeat(policies.len()));
     md.push('\n');
-    let mut keys: Vec<(String, usize, String)> = Vec::new();
-    for r in &report.rows {
-        let k = (r.family.clone(), r.size, noise_label(r));
-        if !keys.contains(&k) {
-            keys.push(k);
-        }
-    }
-    for (family, size, sigma) in keys {
-        let here: Vec<&RegimeRow> = report
-            .rows
+    for (family, size, noise) in lines {
+        let here: Vec<&(TableCell<'_>, String)> = cells
             .iter()
-            .filter(|r| r.family == family && r.size == size && noise_label(r) == sigma)
+            .filter(|(c, _)| (c.family, c.size, c.noise.as_str()) == (family, size, noise))
             .collect();
-        let episodes = here.first().map_or(0, |r| r.episodes);
-        md.push_str(&format!("| {family} | {size} | {sigma} | {episodes} |"));
+        let episodes = here.first().map_or(0, |(c, _)| c.episodes);
+        md.push_str(&format!("| {family} | {size} | {noise} | {episodes} |"));
         for p in &policies {
-            match here.iter().find(|r| r.policy == *p) {
-                Some(r) => md.push_str(&format!(
-                    " {:.1} / {} |",
-                    r.tr,
-                    r.us_per_step.map_or("–".into(), |v| format!("{v:.1}"))
-                )),
+            match here.iter().find(|(c, _)| c.policy == *p) {
+                Some((_, text)) => md.push_str(&format!(" {text} |")),
                 None => md.push_str(" – |"),
             }
         }
         md.push('\n');
     }
-    md.push_str(&legend(report, &policies));
+    md.push_str(&legend(cells.iter().map(|(c, _)| c)));
     md
 }
 
-/// What each column's policy knows and how it decides, one line per policy: the expert plans on
-/// the true map (so the sonars' noise never reaches it), the planners on what the sonars showed,
-/// a learned policy on its feature set, as its teacher taught it.
-fn legend(report: &RegimesReport, policies: &[&str]) -> String {
+/// What each column's policy knows and how it decides, one line per policy of `cells` (in the
+/// order they first come): the expert plans on the true map (so the sonars' noise never reaches
+/// it), the planners on what the sonars showed, a learned policy on its feature set, as its
+/// teacher taught it.
+fn legend<'a>(cells: impl Iterator<Item = &'a TableCell<'a>>) -> String {
     let mut md = String::from("\n**What each policy knows.**\n\n");
-    for p in policies {
-        let text = match *p {
+    let mut seen: Vec<&str> = Vec::new();
+    for row in cells {
+        if seen.contains(&row.policy) {
+            continue;
+        }
+        seen.push(row.policy);
+        let text = match row.policy {
             "expert" => "A\\* on the true map: it knows every obstacle from the start and reads no \
                          sonar, so noise cannot mislead it (why it holds 100 % at every σ); the reference, \
                          not a competitor"
@@ -433,22 +473,20 @@ fn legend(report: &RegimesReport, policies: &[&str]) -> String {
                 .to_string(),
             "bug2" => "Bug2 on the sonars and the goal's direction, no map".to_string(),
             learned => {
-                let row = report.rows.iter().find(|r| r.policy == learned);
                 let how = match learned.rsplit(' ').next() {
                     Some("bc") => "behaviour cloning of its teacher's demonstrations",
                     Some("dagger") => "DAgger: trained on the states it visits, labelled by its teacher",
                     Some("distilled") => "one decision tree distilled from the DAgger policy",
                     _ => "a learned policy",
                 };
-                let features = row.and_then(|r| r.features).map_or("its".to_string(), |f| format!("the {f}"));
-                let teacher = row.and_then(|r| r.teacher).map_or(String::new(), |t| format!(", teacher {t}"));
-                let noise = row
-                    .and_then(|r| r.trained_noise)
-                    .map_or("clean sonars".to_string(), |n| format!("sonar noise {n}"));
+                let features = row.features.map_or("its".to_string(), |f| format!("the {f}"));
+                let teacher = row.teacher.map_or(String::new(), |t| format!(", teacher {t}"));
+                let noise =
+                    row.trained_noise.map_or("clean sonars".to_string(), |n| format!("sonar noise {n}"));
                 format!("{how}; reads {features} feature set, trained under {noise}{teacher}")
             }
         };
-        md.push_str(&format!("- **{p}**: {text}.\n"));
+        md.push_str(&format!("- **{}**: {text}.\n", row.policy));
     }
     md
 }

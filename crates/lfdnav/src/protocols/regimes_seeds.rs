@@ -14,7 +14,9 @@ use crate::core::memory::FeatureSet;
 use crate::core::teacher::Teacher;
 use crate::core::SonarNoise;
 use crate::error::{bad_setting, Result};
-use crate::protocols::regimes::{noise_label, regimes, RegimeRow, RegimesProtocol, RegimesReport};
+use crate::protocols::regimes::{
+    noise_label, regimes, table_md, RegimeRow, RegimesProtocol, RegimesReport, TableCell,
+};
 use crate::protocols::Progress;
 use crate::stats::SeedInterval;
 
@@ -169,51 +171,32 @@ pub fn summarise(runs: &[RegimesReport], seeds: &[u64]) -> Result<RegimesSeedsRe
 
 /// `summary.md`: for each family, size and noise level, each policy's `TR ± half-width` over the
 /// seeds (the 95 % interval's half-width; the interval itself is in `summary.json`), the
-/// planners first, with the command that made it.
+/// planners first, with the command that made it and what each policy knows.
 pub fn summary_md(report: &RegimesSeedsReport, command: &str) -> String {
-    let mut policies: Vec<&str> = Vec::new();
-    for r in &report.rows {
-        if !policies.contains(&r.policy.as_str()) {
-            policies.push(&r.policy);
-        }
-    }
-    let seeds = report.seeds.len();
     let mut md = format!(
-        "# Where learning wins over {seeds} seeds: TR % ± the 95 % interval's half-width\n\nWritten by \
+        "# Where learning wins over {} seeds: TR % ± the 95 % interval's half-width\n\nWritten by \
          `{command}` (lfdnav {}), seeds {}. Each cell is the policy's success rate on the family's \
          episodes (per seed), the mean over the seeds with the half-width of its Student-t 95 % \
          interval; each seed has maps, routes and noise of its own, and learned policies trained \
-         with that seed. The tables of each seed, with µs/step, are in `seed-S/`.\n\n| family | size | \
-         noise | episodes |",
+         with that seed. The tables of each seed, with µs/step, are in `seed-S/`.\n\n",
+        report.seeds.len(),
         report.lfdnav_version,
         report.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", ")
     );
-    for p in &policies {
-        md.push_str(&format!(" {p} |"));
-    }
-    md.push_str("\n|---|---:|---:|---:|");
-    md.push_str(&"---:|".repeat(policies.len()));
-    md.push('\n');
-    let mut keys: Vec<(&str, usize, &str)> = Vec::new();
-    for r in &report.rows {
-        let k = (r.family.as_str(), r.size, r.noise.as_str());
-        if !keys.contains(&k) {
-            keys.push(k);
-        }
-    }
-    for (family, size, noise) in keys {
-        let here: Vec<&RegimeSeedsRow> =
-            report.rows.iter().filter(|r| r.family == family && r.size == size && r.noise == noise).collect();
-        let episodes = here.first().map_or(0, |r| r.episodes);
-        md.push_str(&format!("| {family} | {size} | {noise} | {episodes} |"));
-        for p in &policies {
-            match here.iter().find(|r| r.policy == *p) {
-                Some(r) => md.push_str(&format!(" {:.1} ± {:.1} |", r.tr.mean, r.tr.half_width())),
-                None => md.push_str(" – |"),
-            }
-        }
-        md.push('\n');
-    }
+    let cells = report.rows.iter().map(|r| {
+        let cell = TableCell {
+            family: &r.family,
+            size: r.size,
+            noise: r.noise.clone(),
+            episodes: r.episodes,
+            policy: &r.policy,
+            teacher: r.teacher,
+            features: r.features,
+            trained_noise: r.trained_noise,
+        };
+        (cell, format!("{:.1} ± {:.1}", r.tr.mean, r.tr.half_width()))
+    });
+    md.push_str(&table_md("noise", cells.collect()));
     md
 }
 
