@@ -12,6 +12,8 @@ stage() { echo "== $1 (${SECONDS} s so far)"; }
 # reads LFDNAV_BIN; the benchmark guard runs the policy_floor example it built), with the ml crate's
 # linfa interop, so the runs below build nothing more of the workspace.
 export LFDNAV_BIN="$PWD/target/release/lfdnav"
+# The ROS 2 node the Python suite's robot talks to over DDS (crates/lfdnav-py/tests/test_ros_node.py).
+export LFDNAV_ROS_BIN="$PWD/target/release/lfdnav-ros"
 export LFDNAV_POLICY_FLOOR="$PWD/target/release/examples/policy_floor"
 features=(--features lfdnav-ml/linfa)
 stage "Rust build"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the lfdnav wheel (maturin, release), installs it with its `test` extra into a fresh
 # virtual environment in a temporary folder, and runs the pytest suite there against the
-# installed package (with the `ray` and `minari` extras, so those suites run), with the `lfdnav`
+# installed package (with the `ray`, `minari` and `ros` extras, so those suites run), with the `lfdnav`
 # binary the CLI-equality tests run ($LFDNAV_BIN, or built here).
 # Then the benchmark guard (scripts/bench_guard.py): speed ratios measured in one run against their
 # recorded values in scripts/bench_ratios.json, failing when one falls to half.
@@ -31,14 +31,20 @@ if [[ -z "${LFDNAV_BIN:-}" || ! -x "$LFDNAV_BIN" ]]; then
     (cd "$root" && cargo build --release --quiet -p lfdnav-cli)
     LFDNAV_BIN="$root/target/release/lfdnav"
 fi
+# The ROS 2 node test's node: $LFDNAV_ROS_BIN when it exists, else built here.
+if [[ -z "${LFDNAV_ROS_BIN:-}" || ! -x "$LFDNAV_ROS_BIN" ]]; then
+    echo "== building the lfdnav-ros node (for the ROS 2 node test)"
+    (cd "$root" && cargo build --release --quiet -p lfdnav-ros)
+    LFDNAV_ROS_BIN="$root/target/release/lfdnav-ros"
+fi
 
 echo "== installing $(basename "$wheel") into a fresh venv"
 "$python" -m venv "$tmp/venv"
-"$tmp/venv/bin/pip" install -q "${wheel}[test,ray,minari]"
+"$tmp/venv/bin/pip" install -q "${wheel}[test,ray,minari,ros]"
 
 echo "== pytest"
 cd "$tmp"
-LFDNAV_NO_SKIPS=1 LFDNAV_BIN="$LFDNAV_BIN" "$tmp/venv/bin/python" -m pytest -q -p no:cacheprovider "$here/tests"
+LFDNAV_NO_SKIPS=1 LFDNAV_BIN="$LFDNAV_BIN" LFDNAV_ROS_BIN="$LFDNAV_ROS_BIN" "$tmp/venv/bin/python" -m pytest -q -p no:cacheprovider "$here/tests"
 
 echo "== bench guard (ratios against scripts/bench_ratios.json)"
 "$tmp/venv/bin/python" "$root/scripts/bench_guard.py" --require-all
