@@ -266,9 +266,9 @@ def wait_for(robot, condition, seconds, publish=None):
 
 
 class Trip:
-    """One validation route driven by the node: the simulator in lock-step with the robot's cell
-    (each time the robot enters the cell an action leads to, the simulator takes that action
-    and gives the readings there)."""
+    """One validation route driven by the node: the simulator in lock-step with the robot's grid
+    pose (each time the robot reaches the cell and heading an action leads to, the simulator
+    takes that action and gives the readings there)."""
 
     def __init__(self, robot, route):
         self.robot = robot
@@ -295,10 +295,13 @@ class Trip:
         self.yaw += w * dt
         self.x += v * math.cos(self.yaw) * dt
         self.y += v * math.sin(self.yaw) * dt
-        cell = (math.floor(self.x / CELL), self.height - 1 - math.floor(self.y / CELL))
-        if self.outcome is None and cell != self.sim_pose[:2]:
+        # The robot's grid pose: its cell and the heading nearest its yaw (a diagonal drive
+        # grazes the cells beside its corner, with a diagonal heading no action leads to).
+        grid = (math.floor(self.x / CELL), self.height - 1 - math.floor(self.y / CELL),
+                round(self.yaw / (math.pi / 4)) % 8)
+        if self.outcome is None and grid[:2] != self.sim_pose[:2]:
             for a in range(8):
-                if after(self.sim_pose, a)[:2] == cell:
+                if after(self.sim_pose, a) == grid:
                     obs, _, terminated, truncated, info = self.env.step(a)
                     self.sim_pose = tuple(info["pose"])
                     self.poses.append(self.sim_pose)
@@ -352,12 +355,19 @@ def domain():
 
 @pytest.fixture(scope="module")
 def routes(model_file):
-    """Three shipped validation routes the in-process navigator completes (the shortest of at
-    least 15 steps), with its poses on each."""
-    runs = [(r, *reference_run(model_file, r)) for r in range(len(lfdnav.validation_maps().routes))]
-    done = sorted((len(p), r, p) for r, p, outcome in runs if outcome == "success" and len(p) > 15)
-    assert len(done) >= 3, f"the test forest completes only {len(done)} validation routes"
-    return [(r, p) for _, r, p in done[:3]]
+    """Three shipped validation routes the in-process navigator completes — an easy, a medium and
+    a hard map's, each the one with the most turns (of at most 70 steps) — with its poses on each."""
+    maps = lfdnav.validation_maps()
+    chosen = []
+    for kind in ("easy", "medium", "hard"):
+        runs = [(r, *reference_run(model_file, r)) for r, (name, _, _) in enumerate(maps.routes)
+                if name.startswith(kind)]
+        turns = lambda poses: sum(a[2] != b[2] for a, b in zip(poses, poses[1:]))  # noqa: E731
+        done = [(-turns(p), len(p), r, p) for r, p, outcome in runs if outcome == "success" and len(p) <= 71]
+        assert done, f"the test forest completes no {kind} validation route in 70 steps"
+        _, _, r, p = min(done)
+        chosen.append((r, p))
+    return chosen
 
 
 def test_the_node_brings_the_robot_to_the_goal_on_validation_routes(model_file, domain, routes, tmp_path):
@@ -383,3 +393,89 @@ def test_the_node_brings_the_robot_to_the_goal_on_validation_routes(model_file, 
         rc = node.close()
     assert rc == 0, node.text()
     assert "stopped by a signal; zero twist sent" in node.text()
+
+
+def test_readings_that_stop_or_break_stop_the_robot_with_a_logged_reason(model_file, domain, routes, tmp_path):
+    node = start_node(model_file, domain, tmp_path, "--width", "53", "--height", "53")
+    robot = Robot(domain)
+    broken_dp = DomainParticipant(domain)
+    broken = DataWriter(broken_dp, Topic(broken_dp, "rt/scan", BrokenScan),
+                        Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(5)))
+    try:
+        route, _ = routes[-1]
+        trip = Trip(robot, route)
+        trip.start()
+        trip.run(0.5, lambda: False)
+        # The scans stop: within the 0.5 s timeout (and a tick) the robot is stopped, and stays.
+        trip.scans = False
+        assert trip.run(2.0, lambda: "HOLD (zero twist): /scan: none for" in node.text()), node.text()
+        assert trip.run(0.5, lambda: robot.twist == (0.0, 0.0))
+        pose = (trip.x, trip.y)
+        trip.run(0.5, lambda: False)
+        assert robot.twist == (0.0, 0.0) and (trip.x, trip.y) == pose
+        # They come back: the robot goes on.
+        trip.scans = True
+        assert trip.run(3.0, lambda: robot.twist != (0.0, 0.0)), node.text()
+        assert "resumed" in node.text()
+        # A scan the node cannot decode: a logged reason and a stop until good scans come.
+        trip.scans = False
+        broken.write(BrokenScan(_stamp(0.0)))
+        assert trip.run(2.0, lambda: "/scan: malformed message" in node.text()), node.text()
+        assert trip.run(1.0, lambda: robot.twist == (0.0, 0.0))
+        trip.scans = True
+        assert trip.run(3.0, lambda: robot.twist != (0.0, 0.0)), node.text()
+        assert node.proc.poll() is None, "the node is still running"
+    finally:
+        rc = node.close()
+    assert rc == 0, node.text()
+
+
+def test_an_unreachable_goal_is_refused_and_the_robot_stays(model_file, domain, routes, tmp_path):
+    route, _ = routes[0]
+    maps = lfdnav.validation_maps()
+    name, start, _ = maps.routes[route]
+    grid = maps.map(name).to_numpy()
+    # A walled corner far from the start: its corner cell free, but closed in.
+    cx = 0 if start[0] > grid.shape[1] // 2 else grid.shape[1] - 5
+    cy = 0 if start[1] > grid.shape[0] // 2 else grid.shape[0] - 5
+    grid[cy:cy + 5, cx:cx + 5] = True
+    grid[cy + 1, cx + 1] = False
+    lfdnav.Map.from_numpy(grid).save(str(tmp_path / "walled.png"))
+    (tmp_path / "walled.yaml").write_text(f"image: walled.png\nresolution: {CELL}\norigin: [0.0, 0.0, 0.0]\n")
+    node = start_node(model_file, domain, tmp_path, "--map", str(tmp_path / "walled.yaml"))
+    robot = Robot(domain)
+    try:
+        trip = Trip(robot, route)
+        trip.run(0.5, lambda: False)
+        height = grid.shape[0]
+        trip.robot.send_goal(0.0, *cell_centre(height, cx + 1, cy + 1))
+        assert trip.run(3.0, lambda: "STOPPED: goal unreachable" in node.text()), node.text()
+        assert "has no path to it from the robot's cell on the map" in node.text()
+        trip.run(0.5, lambda: False)
+        assert robot.twist == (0.0, 0.0) and trip.poses == [trip.sim_pose]
+        # Outside the map: refused too.
+        trip.robot.send_goal(0.0, 10.0, 10.0)
+        assert trip.run(3.0, lambda: "STOPPED: goal refused: goal: (10 m, 10 m) is outside the map frame" in node.text()), \
+            node.text()
+    finally:
+        rc = node.close()
+    assert rc == 0, node.text()
+
+
+def test_a_model_that_does_not_fit_and_bad_flags_are_clear_errors(model_file, tmp_path):
+    binary = node_binary()
+    if not binary.exists():
+        pytest.skip(f"the lfdnav-ros node is not built ({binary})")
+    def run(*args):
+        p = subprocess.run([str(binary), *args], capture_output=True, text=True, timeout=30)
+        return p.returncode, p.stderr
+    bad = tmp_path / "bad.json"
+    bad.write_text("{}")
+    rc, err = run("--model", str(bad), "--width", "10", "--height", "10")
+    assert rc != 0 and f"--model {bad}" in err and "panicked" not in err, err
+    rc, err = run("--model", str(model_file), "--width", "10", "--height", "10", "--sonar-bearings", "0,90,180,270")
+    assert rc != 0 and "--sonar-bearings: the model reads 8 sonars (d1..d8), got 4" in err, err
+    rc, err = run("--model", str(model_file))
+    assert rc != 0 and "--width and --height (cells) are needed without --map" in err, err
+    rc, err = run("--model", str(model_file), "--map", str(tmp_path / "none.yaml"))
+    assert rc != 0 and f"--map {tmp_path / 'none.yaml'}" in err, err

@@ -196,8 +196,8 @@ fn subscribe<M: 'static>(
     node.create_subscription(&topic, None).map_err(|e| anyhow::anyhow!("--{flag} {name}: {e:?}"))
 }
 
-/// Takes every waiting message of `sub`, handing each to `each` or, when undecodable, its
-/// reason to `bad`.
+/// Takes every waiting message of `sub`, handing each to `each`; an undecodable one hands its
+/// reason to `bad` and ends this round (the rest wait for the next tick).
 fn drain<M: 'static + serde::de::DeserializeOwned>(
     sub: &Subscription<M>,
     mut each: impl FnMut(M),
@@ -207,7 +207,10 @@ fn drain<M: 'static + serde::de::DeserializeOwned>(
         match sub.take() {
             Ok(Some((msg, _info))) => each(msg),
             Ok(None) => break,
-            Err(e) => bad(format!("{e:?}")),
+            Err(e) => {
+                bad(format!("{e:?}"));
+                break;
+            }
         }
     }
 }

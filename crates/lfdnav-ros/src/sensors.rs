@@ -5,9 +5,10 @@
 //! Values follow REP 117: `+inf` (or anything beyond the sensor's `max_range`) is "no echo" and
 //! reads as the model's sonar range; `-inf` (or below `min_range`) is "too close" and reads 0;
 //! `NaN` is a malformed reading. A laser bearing is read as the nearest echo among the rays
-//! within `half_width` of it (at least the ray nearest to it); rays that are `NaN` or below
-//! `range_min` (many lidars write 0 for "no return") are skipped, and a bearing with no valid ray
-//! reads as no echo.
+//! within `half_width` of it (at least the ray nearest to it); rays that are `NaN` or exactly 0
+//! (many lidar drivers, TurtleBot3's among them, write 0 for "no return") are skipped, and a
+//! bearing with no valid ray reads as no echo. A ray below `range_min` but above 0 is taken as
+//! it reads: an obstacle nearer than the sensor vouches for is still nearer than anything else.
 
 use std::f64::consts::{PI, TAU};
 
@@ -169,7 +170,7 @@ impl SonarRing {
                     k as usize
                 };
                 let r = msg.ranges[ray];
-                if r.is_nan() || (r.is_finite() && r < msg.range_min) {
+                if r.is_nan() || r == 0.0 {
                     continue;
                 }
                 let d = if r == f32::NEG_INFINITY {
@@ -239,13 +240,15 @@ mod tests {
         s.ranges[90] = 0.3; // 90°: sonar 2 (d3)
         s.ranges[181] = 0.2; // one ray off 180°: inside the window of sonar 4
         s.ranges[10] = 0.1; // far from every bearing
-        s.ranges[0] = 0.0; // below range_min: "no return", skipped
+        s.ranges[0] = 0.0; // 0: "no return", skipped
+        s.ranges[272] = 0.05; // below range_min (0.12 m) but an echo: sonar 6 (d7, 270°)
         ring.record_scan("/scan", &s, 1.0).unwrap();
         let (r, at) = ring.readings().unwrap();
         assert_eq!(at, 1.0);
         assert_eq!(r[0], 0.5);
         assert!((r[2] - 0.3).abs() < 1e-6 && (r[4] - 0.2).abs() < 1e-6, "{r:?}");
-        assert_eq!([r[1], r[3], r[5], r[6], r[7]], [0.5; 5]);
+        assert!((r[6] - 0.05).abs() < 1e-6, "{r:?}");
+        assert_eq!([r[1], r[3], r[5], r[7]], [0.5; 4]);
     }
 
     #[test]

@@ -140,6 +140,19 @@ pub struct PilotConfig {
     pub odometry_source: String,
 }
 
+/// Why the robot holds still.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Hold {
+    /// The odometry could not be read.
+    MalformedOdometry,
+    /// A reading could not be read.
+    MalformedReadings,
+    /// No odometry lately.
+    StaleOdometry,
+    /// No readings lately.
+    StaleReadings,
+}
+
 /// Where a trip is.
 #[derive(Debug, Clone, PartialEq)]
 enum State {
@@ -166,7 +179,7 @@ pub struct Pilot {
     odometry: Option<(MetricPose, f64)>,
     malformed_readings: Option<String>,
     malformed_odometry: Option<String>,
-    hold: Option<String>,
+    hold: Option<(Hold, String)>,
     pending: Vec<Event>,
     state: State,
     steps: usize,
@@ -280,13 +293,14 @@ impl Pilot {
             return (Velocity::ZERO, events);
         }
         let hold = self.hold_reason(now);
-        if hold != self.hold {
+        // Logged when the reason changes, not each tick its age grows.
+        if hold.as_ref().map(|h| h.0) != self.hold.as_ref().map(|h| h.0) {
             events.push(match &hold {
-                Some(why) => Event::Hold(why.clone()),
+                Some((_, why)) => Event::Hold(why.clone()),
                 None => Event::Resumed,
             });
-            self.hold = hold;
         }
+        self.hold = hold;
         let (Some((pose, _)), Some((readings, taken)), None) =
             (self.odometry, self.ring.readings(), &self.hold)
         else {
@@ -317,21 +331,31 @@ impl Pilot {
         (velocity, events)
     }
 
-    /// Why the robot must hold now, if it must.
-    fn hold_reason(&self, now: f64) -> Option<String> {
-        if let Some(m) = self.malformed_odometry.as_ref().or(self.malformed_readings.as_ref()) {
-            return Some(m.clone());
+    /// Why the robot must hold now, if it must: the kind of hold and the reason.
+    fn hold_reason(&self, now: f64) -> Option<(Hold, String)> {
+        if let Some(m) = &self.malformed_odometry {
+            return Some((Hold::MalformedOdometry, m.clone()));
+        }
+        if let Some(m) = &self.malformed_readings {
+            return Some((Hold::MalformedReadings, m.clone()));
         }
         let c = &self.config;
-        let stale = |what: &str, at: Option<f64>, timeout: f64| match at {
-            None => Some(format!("{what}: none received yet")),
+        let stale = |kind: Hold, what: &str, at: Option<f64>, timeout: f64| match at {
+            None => Some((kind, format!("{what}: none received yet"))),
             Some(at) if now - at > timeout => {
-                Some(format!("{what}: none for {:.2} s (timeout {timeout} s)", now - at))
+                Some((kind, format!("{what}: none for {:.2} s (timeout {timeout} s)", now - at)))
             }
             Some(_) => None,
         };
-        stale(&c.odometry_source, self.odometry.map(|o| o.1), c.odometry_timeout)
-            .or_else(|| stale(&c.readings_source, self.ring.readings().map(|r| r.1), c.reading_timeout))
+        stale(Hold::StaleOdometry, &c.odometry_source, self.odometry.map(|o| o.1), c.odometry_timeout)
+            .or_else(|| {
+                stale(
+                    Hold::StaleReadings,
+                    &c.readings_source,
+                    self.ring.readings().map(|r| r.1),
+                    c.reading_timeout,
+                )
+            })
     }
 
     /// Starts the trip: the navigator reset at `pose`, the goal checked on the map.

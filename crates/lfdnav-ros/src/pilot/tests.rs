@@ -140,6 +140,8 @@ fn readings_that_stop_arriving_stop_the_robot_until_they_come_back() {
     });
     let hold = hold.expect("a hold event");
     assert!(hold.starts_with("/scan: none for 0.5") && hold.ends_with("(timeout 0.5 s)"), "{hold}");
+    let holds = run.events.iter().filter(|e| matches!(e, Event::Hold(_))).count();
+    assert_eq!(holds, 1, "one hold logged while it lasts: {:?}", run.events);
     let x = run.pose.x;
     run.ticks(5, false, true);
     assert_eq!(run.pose.x, x, "the robot stays put");
