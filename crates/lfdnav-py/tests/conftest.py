@@ -25,6 +25,17 @@ def val_demos(validation):
 
 
 @pytest.fixture(scope="session")
+def model_file(tmp_path_factory, val_demos):
+    """A small paper-features forest (3 trees) trained on the validation demonstrations, saved
+    with its sonar range (10): the model the navigator, node and bag tests drive by."""
+    X, y = val_demos
+    rf = lfdnav.RandomForestClassifier(n_estimators=3, random_state=0).fit(X, y)
+    path = tmp_path_factory.mktemp("forest") / "rf.json"
+    rf.save(str(path), sonar_range=10)
+    return path
+
+
+@pytest.fixture(scope="session")
 def blobs():
     """A small, well separated 3-class problem."""
     rng = np.random.RandomState(0)

@@ -7,16 +7,6 @@ import pytest
 import lfdnav
 
 
-@pytest.fixture(scope="module")
-def model_file(tmp_path_factory):
-    """A small paper-features forest trained on the validation demonstrations, saved."""
-    X, y = lfdnav.demos(lfdnav.validation_maps())
-    rf = lfdnav.RandomForestClassifier(n_estimators=3, random_state=0).fit(X, y)
-    path = tmp_path_factory.mktemp("nav") / "rf.json"
-    rf.save(str(path), sonar_range=10)
-    return path
-
-
 def test_a_file_navigator_acts_in_cells_and_remembers_its_observation(model_file):
     nav = lfdnav.Navigator(str(model_file))
     assert (nav.features, nav.sonar_range) == ("paper", 10.0)

@@ -182,16 +182,6 @@ def reference_run(model_path, route):
             return poses, info["outcome"]
 
 
-@pytest.fixture(scope="module")
-def model_file(tmp_path_factory):
-    """A small paper-features forest trained on the validation demonstrations, saved."""
-    X, y = lfdnav.demos(lfdnav.validation_maps())
-    rf = lfdnav.RandomForestClassifier(n_estimators=5, random_state=0).fit(X, y)
-    path = tmp_path_factory.mktemp("ros") / "rf.json"
-    rf.save(str(path), sonar_range=10)
-    return path
-
-
 def node_binary() -> pathlib.Path:
     return pathlib.Path(os.environ.get("LFDNAV_ROS_BIN") or REPO / "target" / "release" / "lfdnav-ros")
 
@@ -373,6 +363,7 @@ def routes(model_file):
 def test_the_node_brings_the_robot_to_the_goal_on_validation_routes(model_file, domain, routes, tmp_path):
     node = start_node(model_file, domain, tmp_path, "--width", "53", "--height", "53", "--cell-size", str(CELL))
     robot = Robot(domain)
+    runs = []
     try:
         for route, reference in routes:
             trip = Trip(robot, route)
@@ -386,6 +377,7 @@ def test_the_node_brings_the_robot_to_the_goal_on_validation_routes(model_file, 
             n = robot.twists
             trip.run(0.3, lambda: False)
             assert robot.twists > n and robot.twist == (0.0, 0.0)
+            runs.append(trip.ticks)
         log = node.text()
         assert log.count("arrived at the goal after") == len(routes), log
         assert "STOPPED" not in log and "HOLD" not in log, log
@@ -393,6 +385,13 @@ def test_the_node_brings_the_robot_to_the_goal_on_validation_routes(model_file, 
         rc = node.close()
     assert rc == 0, node.text()
     assert "stopped by a signal; zero twist sent" in node.text()
+    # The first run over the wire, as a bag: every round's scan, odometry and command.
+    from lfdnav import ros
+    from rosbags.rosbag2 import Reader
+    counts = ros.write_bag(tmp_path / "run", runs[0])
+    assert counts == {"/scan": len(runs[0]), "/odom": len(runs[0]), "/cmd_vel": len(runs[0])}
+    with Reader(tmp_path / "run") as reader:
+        assert {t: i.msgcount for t, i in reader.topics.items()} == counts
 
 
 def test_readings_that_stop_or_break_stop_the_robot_with_a_logged_reason(model_file, domain, routes, tmp_path):

@@ -11,7 +11,8 @@ use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context as _, Result};
 use clap::Parser;
-use lfdnav::core::io::{load_map_with, ros::UnknownCells};
+use lfdnav::core::robotmap::{MapOptions, RobotMap};
+use lfdnav::core::Length;
 use lfdnav::prelude::{MapFrame, OccupancyGrid};
 use lfdnav::Navigator;
 use lfdnav_ros::msgs::{LaserScan, Odometry, PoseStamped, Range, Twist};
@@ -35,6 +36,10 @@ struct Args {
     /// goals and steps against. Without it, --cell-size, --origin, --width and --height.
     #[arg(long)]
     map: Option<PathBuf>,
+    /// The robot's radius (cells, or metres with an `m`: `0.105m` for a burger): with --map, goals
+    /// and steps within it of an obstacle are refused.
+    #[arg(long, default_value = "0")]
+    robot_radius: Length,
     /// Metres per navigator cell (without --map; with it, the map's resolution).
     #[arg(long, default_value_t = 0.05)]
     cell_size: f64,

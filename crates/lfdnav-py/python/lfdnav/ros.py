@@ -34,7 +34,7 @@ def _rosbags():
         from rosbags.typesys import Stores, get_typestore
     except ImportError as e:
         raise ImportError(f"lfdnav.ros needs rosbags: pip install 'lfdnav[ros]' ({e})") from e
-    return Writer, StoragePlugin, get_typestore(Stores.ROS2_HUMBLE)
+    return Writer, StoragePlugin, get_typestore(Stores.ROS2_JAZZY)
 
 
 def _check_tick(i: int, tick: Mapping[str, Any]) -> Tuple[float, Any, Any, Any]:
