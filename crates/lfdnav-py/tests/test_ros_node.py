@@ -434,24 +434,30 @@ def test_an_unreachable_goal_is_refused_and_the_robot_stays(model_file, domain, 
     maps = lfdnav.validation_maps()
     name, start, _ = maps.routes[route]
     grid = maps.map(name).to_numpy()
-    # A walled corner far from the start: its corner cell free, but closed in.
-    cx = 0 if start[0] > grid.shape[1] // 2 else grid.shape[1] - 5
-    cy = 0 if start[1] > grid.shape[0] // 2 else grid.shape[0] - 5
-    grid[cy:cy + 5, cx:cx + 5] = True
-    grid[cy + 1, cx + 1] = False
+    # A walled box in the corner far from the start: its 3 × 3 inside free (room for the robot's
+    # radius), but closed in.
+    cx = 0 if start[0] > grid.shape[1] // 2 else grid.shape[1] - 7
+    cy = 0 if start[1] > grid.shape[0] // 2 else grid.shape[0] - 7
+    grid[cy:cy + 7, cx:cx + 7] = True
+    grid[cy + 2:cy + 5, cx + 2:cx + 5] = False
     lfdnav.Map.from_numpy(grid).save(str(tmp_path / "walled.png"))
     (tmp_path / "walled.yaml").write_text(f"image: walled.png\nresolution: {CELL}\norigin: [0.0, 0.0, 0.0]\n")
-    node = start_node(model_file, domain, tmp_path, "--map", str(tmp_path / "walled.yaml"))
+    node = start_node(model_file, domain, tmp_path, "--map", str(tmp_path / "walled.yaml"), "--robot-radius", "0.05m")
     robot = Robot(domain)
     try:
         trip = Trip(robot, route)
         trip.run(0.5, lambda: False)
         height = grid.shape[0]
-        trip.robot.send_goal(0.0, *cell_centre(height, cx + 1, cy + 1))
+        trip.robot.send_goal(0.0, *cell_centre(height, cx + 3, cy + 3))
         assert trip.run(3.0, lambda: "STOPPED: goal unreachable" in node.text()), node.text()
         assert "has no path to it from the robot's cell on the map" in node.text()
         trip.run(0.5, lambda: False)
         assert robot.twist == (0.0, 0.0) and trip.poses == [trip.sim_pose]
+        # A free cell beside a wall: within the robot's radius (one cell) of it.
+        beside = next((x, y) for y in range(1, height - 1) for x in range(1, grid.shape[1] - 1)
+                      if not grid[y, x] and grid[y, x + 1] and not grid[y - 1:y + 2, x - 1:x + 1].any())
+        trip.robot.send_goal(0.0, *cell_centre(height, *beside))
+        assert trip.run(3.0, lambda: "within the robot's radius of one" in node.text()), node.text()
         # Outside the map: refused too.
         trip.robot.send_goal(0.0, 10.0, 10.0)
         assert trip.run(3.0, lambda: "STOPPED: goal refused: goal: (10 m, 10 m) is outside the map frame" in node.text()), \

@@ -114,12 +114,14 @@ fn positive(flag: &str, v: f64) -> Result<f64> {
 fn frame_and_map(args: &Args) -> Result<(MapFrame, Option<OccupancyGrid>)> {
     match &args.map {
         Some(path) => {
-            let loaded = load_map_with(path, UnknownCells::Blocked)
-                .with_context(|| format!("--map {}", path.display()))?;
+            let options = MapOptions { robot_radius: args.robot_radius, ..MapOptions::default() };
+            let loaded =
+                RobotMap::load(path, &options).with_context(|| format!("--map {}", path.display()))?;
             let frame = loaded
                 .frame
                 .with_context(|| format!("--map {}: not a map_server YAML (no frame)", path.display()))?;
-            Ok((frame, Some(loaded.grid)))
+            // The configuration space: the cells the robot's centre may stand on.
+            Ok((frame, Some(loaded.space)))
         }
         None => {
             let (Some(w), Some(h)) = (args.width, args.height) else {

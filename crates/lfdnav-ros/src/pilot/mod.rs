@@ -27,7 +27,7 @@ pub enum Fault {
     #[error("goal refused: {0}")]
     Goal(NavigatorError),
     /// The goal cannot be reached on the map.
-    #[error("goal unreachable: ({x} m, {y} m) {why}")]
+    #[error("goal unreachable: ({x:.3} m, {y:.3} m) {why}")]
     Unreachable {
         /// The goal's x, metres.
         x: f64,
@@ -35,6 +35,17 @@ pub enum Fault {
         y: f64,
         /// Why.
         why: &'static str,
+    },
+    /// The robot stands on an obstacle of the map (or within its radius of one).
+    #[error(
+        "pose: the robot's cell ({x}, {y}) is an obstacle of the map, or within the robot's radius of \
+         one: are the map and the odometry in one frame?"
+    )]
+    StartBlocked {
+        /// The cell's column.
+        x: i32,
+        /// The cell's row.
+        y: i32,
     },
     /// The navigator refused a tick (a pose outside the map, ...).
     #[error("navigator: {0}")]
@@ -366,8 +377,11 @@ impl Pilot {
         let start = pose.to_grid(&frame, "pose").map_err(Fault::Goal)?.cell;
         let goal_cell = frame.to_cell(goal.0, goal.1).expect("reset checked the goal");
         if let Some(map) = &self.map {
+            if map.is_blocked(start) {
+                return Err(Fault::StartBlocked { x: start.x, y: start.y });
+            }
             if map.is_blocked(goal_cell) {
-                return Err(unreachable("is on an obstacle of the map"));
+                return Err(unreachable("is on an obstacle of the map, or within the robot's radius of one"));
             }
             if astar(map, start, goal_cell).is_none() {
                 return Err(unreachable("has no path to it from the robot's cell on the map"));

@@ -196,7 +196,19 @@ fn a_goal_walled_off_or_on_an_obstacle_is_unreachable() {
     let mut run = Run::new(pilot(0, Some(map)), (2, 5), 0.0);
     run.pilot.on_goal(&goal(centre(8, 5).0, centre(8, 5).1));
     run.ticks(3, true, true);
-    assert!(run.stopped().expect("stopped").to_string().ends_with("is on an obstacle of the map"));
+    assert!(run
+        .stopped()
+        .expect("stopped")
+        .to_string()
+        .ends_with("is on an obstacle of the map, or within the robot's radius of one"));
+    // A robot whose odometry puts it on an obstacle: not started.
+    let mut map = OccupancyGrid::new(20, 20);
+    map.set_blocked(Cell::new(2, 5), true).unwrap();
+    let mut run = Run::new(pilot(0, Some(map)), (2, 5), 0.0);
+    run.pilot.on_goal(&goal(centre(8, 5).0, centre(8, 5).1));
+    run.ticks(3, true, true);
+    assert_eq!(run.pilot.fault(), Some(&Fault::StartBlocked { x: 2, y: 5 }));
+    assert_eq!(run.last, Velocity::ZERO);
 }
 
 #[test]
