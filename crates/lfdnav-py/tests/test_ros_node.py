@@ -10,8 +10,6 @@ import pathlib
 import random
 import signal
 import subprocess
-import sys
-import tempfile
 import time
 from dataclasses import dataclass
 
@@ -24,7 +22,7 @@ cyclonedds = pytest.importorskip("cyclonedds", reason="the ROS 2 node test needs
 from cyclonedds.core import Policy, Qos  # noqa: E402
 from cyclonedds.domain import DomainParticipant  # noqa: E402
 from cyclonedds.idl import IdlStruct  # noqa: E402
-from cyclonedds.idl.types import array, float32, float64, int32, sequence, uint8, uint32  # noqa: E402
+from cyclonedds.idl.types import array, float32, float64, int32, sequence, uint32  # noqa: E402
 from cyclonedds.pub import DataWriter  # noqa: E402
 from cyclonedds.sub import DataReader  # noqa: E402
 from cyclonedds.topic import Topic  # noqa: E402
@@ -338,9 +336,15 @@ def start_node(model_file, domain, tmp_path, *extra):
 
 @pytest.fixture(scope="module")
 def domain():
-    """A DDS domain of this run (the loopback only; another run on the machine picks another)."""
+    """A DDS domain of this run (the loopback only; another run on the machine picks another),
+    Cyclone configured for it while this module's tests run."""
+    before = os.environ.get("CYCLONEDDS_URI")
     os.environ["CYCLONEDDS_URI"] = CYCLONE_LOOPBACK
-    return random.Random(os.getpid() ^ time.time_ns()).randrange(1, 200)
+    yield random.Random(os.getpid() ^ time.time_ns()).randrange(1, 200)
+    if before is None:
+        del os.environ["CYCLONEDDS_URI"]
+    else:
+        os.environ["CYCLONEDDS_URI"] = before
 
 
 @pytest.fixture(scope="module")
