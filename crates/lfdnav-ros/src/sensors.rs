@@ -264,6 +264,23 @@ mod tests {
     }
 
     #[test]
+    fn an_eight_ray_scan_as_lfdnav_ros_bags_write_it_is_the_ring_itself() {
+        let mut ring = SonarRing::new(default_bearings(), 2f64.to_radians(), 0.5);
+        let inc = std::f32::consts::FRAC_PI_4;
+        let s = LaserScan {
+            angle_increment: inc,
+            angle_max: 7.0 * inc,
+            range_max: 3.5,
+            ranges: vec![0.1, 0.2, 0.3, 0.4, 0.45, f32::INFINITY, 0.05, 0.5],
+            ..LaserScan::default()
+        };
+        ring.record_scan("/scan", &s, 0.0).unwrap();
+        let (r, _) = ring.readings().unwrap();
+        let want = [0.1, 0.2, 0.3, 0.4, 0.45, 0.5, 0.05, 0.5];
+        assert!(r.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-6), "{r:?}");
+    }
+
+    #[test]
     fn a_front_only_scan_does_not_fit_the_ring() {
         let mut ring = SonarRing::new(default_bearings(), 0.0, 0.5);
         let mut s = scan(180, 1.0);
