@@ -172,7 +172,7 @@ fn pilot(args: &Args) -> Result<Pilot> {
         odometry_source: args.odom_topic.clone(),
     };
     eprintln!(
-        "lfdnav-ros: model {} ({:?} features, sonar range {} cells = {range:.3} m), frame {} x {} cells of {} m",
+        "lfdnav-ros: model {} ({:?} features, sonar range {} cells = {range:.3} m), frame {} x {} cells of {:.3} m",
         args.model.display(),
         navigator.features(),
         navigator.sonar_range(),
