@@ -147,12 +147,15 @@ impl<'m> Navigator<'m> {
         Ok(Navigator { policy, sonar_range, sonar_noise: SonarNoise::CLEAN, frame: None, trip: None })
     }
 
-    /// This navigator for readings of `noise` (clean by default; [`Navigator::from_file`] takes
-    /// the model's training noise): the memory columns are then read from a log-odds belief map
-    /// of the readings, as the simulator's episodes under that noise read them
-    /// ([`MemoryMap`](crate::core::memory::MemoryMap)), so a model trained under noise sees the
-    /// columns it was trained on. Ends any trip. Errors, naming `sonar_noise`, on a noise model
-    /// that is not valid.
+    /// This navigator for sonars whose readings err as `noise` does (clean by default;
+    /// [`Navigator::from_file`] takes the noise the model was trained under, the best guess when
+    /// the robot's own is not given): the memory columns are then read from a log-odds belief
+    /// map of the readings tuned for that noise, as the simulator's episodes under it read them
+    /// ([`MemoryMap`](crate::core::memory::MemoryMap)). Give the noise the robot's sonars
+    /// really have: a belief map tuned for another noise than the readings' misleads the
+    /// policy (a policy trained under σ 0.1 fell from 92.5 to 7.5 % noise-free with its memory
+    /// kept for σ 0.1, `docs/learning-vs-planning.md` §9). Ends any trip. Errors, naming
+    /// `sonar_noise`, on a noise model that is not valid.
     ///
     /// ```
     /// use lfdnav::prelude::*;

@@ -492,7 +492,7 @@ fn legend<'a>(cells: impl Iterator<Item = &'a TableCell<'a>>) -> String {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     #[test]
@@ -566,13 +566,15 @@ mod tests {
         assert!(md.contains("- **expert**: A\\* on the true map") && md.contains("- **bug2**: "), "{md}");
         assert_eq!(regimes_csv(&r.rows).lines().count(), r.rows.len() + 1);
     }
-    /// The committed `docs/regimes*/regimes.md` are what [`regimes_md`] writes from the
-    /// `regimes.json` beside them (`LFDNAV_UPDATE_DOCS=1` rewrites them after a change of format).
+    /// The committed `regimes.md` tables under `docs/` (a run's folder, or a seed's folder of a
+    /// run over seeds) are what [`regimes_md`] writes from the `regimes.json` beside them
+    /// (`LFDNAV_UPDATE_DOCS=1` rewrites them after a change of format).
     #[test]
     fn the_committed_tables_are_what_their_json_gives() {
         let docs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs");
-        for dir in ["regimes", "regimes-noise"] {
-            let dir = docs.join(dir);
+        let tables = committed_runs(&docs, "regimes.json");
+        assert!(tables.len() >= 2, "{tables:?}");
+        for dir in tables {
             let report: RegimesReport =
                 serde_json::from_str(&std::fs::read_to_string(dir.join("regimes.json")).unwrap()).unwrap();
             let old = std::fs::read_to_string(dir.join("regimes.md")).unwrap();
@@ -586,5 +588,28 @@ mod tests {
             }
             assert!(md.contains("- **expert**: A\\* on the true map"), "{md}");
         }
+    }
+
+    /// The folders under `docs` (two levels deep) that hold a file `name`, sorted.
+    pub(crate) fn committed_runs(docs: &std::path::Path, name: &str) -> Vec<std::path::PathBuf> {
+        let mut out = Vec::new();
+        let subdirs = |d: &std::path::Path| -> Vec<std::path::PathBuf> {
+            std::fs::read_dir(d)
+                .into_iter()
+                .flatten()
+                .flatten()
+                .map(|e| e.path())
+                .filter(|p| p.is_dir())
+                .collect()
+        };
+        for dir in subdirs(docs) {
+            for d in std::iter::once(dir.clone()).chain(subdirs(&dir)) {
+                if d.join(name).is_file() && d.join(name.replace(".json", ".md")).is_file() {
+                    out.push(d);
+                }
+            }
+        }
+        out.sort();
+        out
     }
 }

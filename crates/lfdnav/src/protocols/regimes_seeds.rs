@@ -245,4 +245,36 @@ mod tests {
         let short = [report(vec![row("belief", 90.0)]), report(vec![])];
         assert!(summarise(&short, &[0, 1]).unwrap_err().to_string().contains("missing"));
     }
+
+    /// The committed `summary.md` of runs over seeds under `docs/` are what [`summary_md`]
+    /// writes from the `summary.json` beside them, which is the summary of the seeds' own
+    /// `seed-S/regimes.json` (`LFDNAV_UPDATE_DOCS=1` rewrites the tables).
+    #[test]
+    fn the_committed_summaries_are_what_their_seeds_give() {
+        let docs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs");
+        for dir in crate::protocols::regimes::tests::committed_runs(&docs, "summary.json") {
+            let read = |p: std::path::PathBuf| {
+                std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+            };
+            let summary: RegimesSeedsReport = match serde_json::from_str(&read(dir.join("summary.json"))) {
+                Ok(s) => s,
+                Err(_) => continue, // another protocol's summary (`reproduce --seeds`)
+            };
+            let runs: Vec<RegimesReport> = summary
+                .seeds
+                .iter()
+                .map(|s| serde_json::from_str(&read(dir.join(format!("seed-{s}/regimes.json")))).unwrap())
+                .collect();
+            assert_eq!(summarise(&runs, &summary.seeds).unwrap(), summary, "{}", dir.display());
+            let old = read(dir.join("summary.md"));
+            let command =
+                old.split_once("Written by `").and_then(|(_, r)| r.split_once("` (lfdnav")).unwrap().0;
+            let md = summary_md(&summary, command);
+            if std::env::var_os("LFDNAV_UPDATE_DOCS").is_some() {
+                std::fs::write(dir.join("summary.md"), &md).unwrap();
+            } else {
+                assert_eq!(md, old, "{}: run with LFDNAV_UPDATE_DOCS=1", dir.display());
+            }
+        }
+    }
 }
