@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 stage() { echo "== $1 (${SECONDS} s so far)"; }
 
-# One build of every test, example and the `lfdnav` binary (the end-to-end tests run it: tests/src/lib.rs
+# One build of every binary, test and example (the end-to-end tests run `lfdnav`: tests/src/lib.rs
 # reads LFDNAV_BIN; the benchmark guard runs the policy_floor example it built), with the ml crate's
 # linfa interop, so the runs below build nothing more of the workspace.
 export LFDNAV_BIN="$PWD/target/release/lfdnav"
@@ -17,7 +17,7 @@ export LFDNAV_ROS_BIN="$PWD/target/release/lfdnav-ros"
 export LFDNAV_POLICY_FLOOR="$PWD/target/release/examples/policy_floor"
 features=(--features lfdnav-ml/linfa)
 stage "Rust build"
-cargo build --release --workspace --tests --examples "${features[@]}"
+cargo build --release --workspace --bins --tests --examples "${features[@]}"
 stage "Rust tests"
 if cargo nextest --version >/dev/null 2>&1; then
     cargo nextest run --release --workspace --no-fail-fast "${features[@]}"
