@@ -103,27 +103,35 @@ fn run() -> Res<()> {
             for clamp_ratio in [2.0f32, 4.0, 8.0] {
                 for free_margin in [1.5f32, 3.0] {
                     for hit_width in [2.0f32, 3.0] {
-                        let params = BeliefParams {
-                            free_step: occupied_step * free_ratio,
-                            max_free_step: 0.0,
-                            occupied_step,
-                            blocked_at: occupied_step,
-                            clamp: occupied_step * clamp_ratio,
-                            free_margin,
-                            hit_width,
-                            guard,
-                        };
-                        let (tr, tp, c, l) = score(
-                            &sel,
-                            noise,
-                            seeds,
-                            BeliefOrReplan::Belief(BeliefSettings::new(noise, params)?),
-                        )?;
-                        println!(
-                            "guard {guard} free×{free_ratio} clamp×{clamp_ratio} margin {free_margin} width {hit_width}: TR {tr:.2} TP {tp:.2} collisions {c} limits {l}"
+                        for max_ratio in [0.0f32, 0.25, 0.5, 1.0] {
+                            // Free evidence that must outweigh the occupied: only where max-range
+                            // readings give some (two of them, not one, then free a cell).
+                            let free_ats: &[f32] = if max_ratio > 0.0 { &[0.0, 1.5] } else { &[0.0] };
+                            for &free_at_ratio in free_ats {
+                                let params = BeliefParams {
+                                    free_step: occupied_step * free_ratio,
+                                    max_free_step: occupied_step * max_ratio,
+                                    occupied_step,
+                                    blocked_at: occupied_step,
+                                    free_at: occupied_step * max_ratio * free_at_ratio,
+                                    clamp: occupied_step * clamp_ratio,
+                                    free_margin,
+                                    hit_width,
+                                    guard,
+                                };
+                                let (tr, tp, c, l) = score(
+                                    &sel,
+                                    noise,
+                                    seeds,
+                                    BeliefOrReplan::Belief(BeliefSettings::new(noise, params)?),
+                                )?;
+                                println!(
+                            "guard {guard} free×{free_ratio} clamp×{clamp_ratio} margin {free_margin} width {hit_width} max×{max_ratio} free_at×{free_at_ratio}: TR {tr:.2} TP {tp:.2} collisions {c} limits {l}"
                         );
-                        if best.is_none_or(|(btr, btp, _)| tr > btr || tr == btr && tp < btp) {
-                            best = Some((tr, tp, params));
+                                if best.is_none_or(|(btr, btp, _)| tr > btr || tr == btr && tp < btp) {
+                                    best = Some((tr, tp, params));
+                                }
+                            }
                         }
                     }
                 }

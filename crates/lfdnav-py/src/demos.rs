@@ -40,25 +40,27 @@ fn json_of(value: &Bound<'_, PyAny>) -> Option<serde_json::Value> {
     None
 }
 
+/// Every field of `options` by name, as JSON: its serialisation, with the fields that are
+/// written only away from their defaults (so that files from before them read the same) added.
+fn every_field(options: &DemoOptions) -> PyResult<serde_json::Map<String, serde_json::Value>> {
+    let json = |e: serde_json::Error| PyValueError::new_err(e.to_string());
+    let serde_json::Value::Object(mut fields) = serde_json::to_value(options).map_err(json)? else {
+        return Err(PyValueError::new_err("DemoOptions is not a struct"));
+    };
+    for (name, value) in [
+        ("sonar_noise", serde_json::to_value(options.sonar_noise).map_err(json)?),
+        ("goal_sight", serde_json::to_value(options.goal_sight).map_err(json)?),
+    ] {
+        fields.entry(name).or_insert(value);
+    }
+    Ok(fields)
+}
+
 /// [`DemoOptions::default`] with the fields named in `given` replaced; an unknown name or a value
 /// of the wrong type or range is a `ValueError` naming the option.
 pub fn demo_options(given: Option<&Bound<'_, PyDict>>) -> PyResult<DemoOptions> {
-    let defaults =
-        serde_json::to_value(DemoOptions::default()).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    let serde_json::Value::Object(mut fields) = defaults else {
-        return Err(PyValueError::new_err("DemoOptions is not a struct"));
-    };
-    // The fields written only when not at their defaults (the noise, the goal sight) are known
-    // too: a value of each that is not its default writes every field.
-    let every = DemoOptions {
-        sonar_noise: lfdnav::SonarNoise::HARSH,
-        goal_sight: lfdnav::GoalSight::Sonar,
-        ..DemoOptions::default()
-    };
-    let known: Vec<String> = match serde_json::to_value(every) {
-        Ok(serde_json::Value::Object(all)) => all.keys().cloned().collect(),
-        _ => fields.keys().cloned().collect(),
-    };
+    let mut fields = every_field(&DemoOptions::default())?;
+    let known: Vec<String> = fields.keys().cloned().collect();
     for (key, value) in given.into_iter().flat_map(|d| d.iter()) {
         let key: String = key.extract()?;
         if !known.contains(&key) {
@@ -88,13 +90,12 @@ pub fn feature_names(features: &str) -> PyResult<Vec<&'static str>> {
     Ok(set.names().to_vec())
 }
 
-/// The demonstration options and their defaults (those of `lfdnav demos`), by name.
+/// The demonstration options and their defaults (those of `lfdnav demos`), by name: the
+/// keyword defaults of `lfdnav.demos`.
 #[pyfunction]
 pub fn demo_option_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let options = DemoOptions::default();
-    let json = serde_json::to_value(options).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    for (k, v) in json.as_object().into_iter().flatten() {
+    for (k, v) in every_field(&DemoOptions::default())? {
         match v {
             serde_json::Value::Bool(b) => d.set_item(k, b)?,
             serde_json::Value::Number(n) if n.is_u64() => d.set_item(k, n.as_u64())?,

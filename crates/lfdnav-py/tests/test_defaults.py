@@ -111,8 +111,8 @@ def test_demos_take_sonar_noise_and_goal_sight():
     for k, v in rust.items():
         if k in d:
             assert d[k] == v, k
-    # The options written only when not their defaults.
-    assert (d["sonar_noise"], d["goal_sight"]) == ("clean", "line")
+    # The options a file records only when not their defaults are among them too.
+    assert (rust["sonar_noise"], rust["goal_sight"]) == (d["sonar_noise"], d["goal_sight"]) == ("clean", "line")
     X, y = lfdnav.demos(maps, teacher="replan", features="full")
     Xn, yn = lfdnav.demos(maps, teacher="replan", features="full", sonar_noise="indoor")
     assert X.shape[1] == Xn.shape[1] == 38

@@ -80,7 +80,8 @@ pub struct EvalArgs {
     #[arg(long, default_value = "models")]
     pub model: PathBuf,
     /// Drive a navigator that needs no model instead of `--model`: `bug2` (Bug2 on the sonars),
-    /// `replan` (A* replanning on the map the sonars have seen) or `expert` (A* on the true map).
+    /// `replan` (A* replanning on the map the sonars have seen), `belief` (A* replanning on a
+    /// log-odds belief map of the echoes, docs/belief-replanner.md) or `expert` (A* on the true map).
     #[arg(long, value_name = "NAME", conflicts_with_all = ["model", "sample_temperature"])]
     pub policy: Option<lfdnav::evaluation::Baseline>,
     /// Map folder (default: the shipped validation maps, built in).

@@ -27,13 +27,7 @@ pub fn run(a: RegimesArgs) -> Result<ExitCode> {
         let report = regimes(&protocol, &Bars::new(a.json))?;
         let md = write_tables(dir, &report, &command)?;
         stage.commit()?;
-        if a.json {
-            print_json(&report)?;
-        } else {
-            outln!("{md}");
-            outln!("wrote {}/{{regimes.md,regimes.csv,regimes.json}}", a.out.display());
-        }
-        return Ok(ExitCode::SUCCESS);
+        return finish(&a, &report, &md, "{regimes.md,regimes.csv,regimes.json}");
     };
     let runs = regimes_per_seed(&protocol, &seeds, &Bars::new(a.json))?;
     for (seed, report) in seeds.iter().zip(&runs) {
@@ -46,11 +40,17 @@ pub fn run(a: RegimesArgs) -> Result<ExitCode> {
     write_atomic(&dir.join("summary.md"), |w| Ok(w.write_all(md.as_bytes())?))?;
     write_json(&dir.join("summary.json"), &summary)?;
     stage.commit()?;
+    finish(&a, &summary, &md, "{summary.md,summary.json,seed-S/}")
+}
+
+/// Prints what was written: the JSON of `report` with `--json`, else the table `md` and the
+/// files (`written`, under `--out`).
+fn finish(a: &RegimesArgs, report: &impl serde::Serialize, md: &str, written: &str) -> Result<ExitCode> {
     if a.json {
-        print_json(&summary)?;
+        print_json(report)?;
     } else {
         outln!("{md}");
-        outln!("wrote {}/{{summary.md,summary.json,seed-S/}}", a.out.display());
+        outln!("wrote {}/{written}", a.out.display());
     }
     Ok(ExitCode::SUCCESS)
 }

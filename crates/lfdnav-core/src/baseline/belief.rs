@@ -17,7 +17,7 @@
 //! * nothing beyond.
 //!
 //! A cell is [`Sensed::Blocked`] at log-odds [`BeliefParams::blocked_at`] or more and
-//! [`Sensed::Free`] below 0; a cell the robot has stood on is free for good. A diagonal step believed
+//! [`Sensed::Free`] below `−`[`BeliefParams::free_at`]; a cell the robot has stood on is free for good. A diagonal step believed
 //! illegal whose other two cells are believed free makes the third one blocked. With clean sonars
 //! (σ 0) and [`BeliefParams::CLEAN`] every piece of evidence is decisive and the map agrees with
 //! the three-state [`crate::baseline::SensedMap`] cell for cell and step for step along any
@@ -44,6 +44,9 @@ pub struct BeliefParams {
     pub occupied_step: f32,
     /// The log-odds at and above which a cell is blocked (a diagonal step illegal).
     pub blocked_at: f32,
+    /// A cell is believed free below log-odds `−free_at` (0: any free evidence beyond the
+    /// occupied one frees it; above 0, free evidence must outweigh the occupied by this much).
+    pub free_at: f32,
     /// Log-odds are kept within `±clamp`, so that evidence can always be overturned.
     pub clamp: f32,
     /// Free evidence stops this many hit σ before the echo.
@@ -64,6 +67,7 @@ impl BeliefParams {
         max_free_step: 1.0,
         occupied_step: 1.0,
         blocked_at: 1.0,
+        free_at: 0.0,
         clamp: 1.0,
         free_margin: 0.0,
         hit_width: 0.0,
@@ -79,6 +83,7 @@ impl BeliefParams {
         max_free_step: 0.0,
         occupied_step: 0.4,
         blocked_at: 0.4,
+        free_at: 0.0,
         clamp: 1.6,
         free_margin: 1.5,
         hit_width: 2.0,
@@ -94,16 +99,35 @@ impl BeliefParams {
         max_free_step: 0.0,
         occupied_step: 0.4,
         blocked_at: 0.4,
+        free_at: 0.0,
         clamp: 3.2,
         free_margin: 1.5,
         hit_width: 2.0,
         guard: 1.5,
     };
 
+    /// The parameters chosen on the selection maps for missed echoes alone (exact hits, some
+    /// readings at the full range; dropout 0.05, `max=0.05`): a reading at the full range is
+    /// free evidence as strong as any other, but a cell is believed free only when free evidence
+    /// outweighs the occupied by more than one reading's (`free_at`), so one missed echo cannot
+    /// open a wall never seen, and the robot's next step is stopped by readings under one step.
+    pub const MISSED: BeliefParams = BeliefParams {
+        free_step: 0.4,
+        max_free_step: 0.4,
+        occupied_step: 0.4,
+        blocked_at: 0.4,
+        free_at: 0.6,
+        clamp: 1.6,
+        free_margin: 1.5,
+        hit_width: 2.0,
+        guard: 1.0,
+    };
+
     /// The parameters for sonars of `noise`: [`BeliefParams::CLEAN`] when every reading is
-    /// exact (the map then agrees with the sensed map), [`BeliefParams::OUTLIERS`] when some
-    /// readings are not hits, [`BeliefParams::GAUSSIAN`] otherwise (the margins are in units of
-    /// the model's hit σ, so they follow the noise).
+    /// exact (the map then agrees with the sensed map), [`BeliefParams::MISSED`] when the hits
+    /// are exact and the only other readings missed echoes, [`BeliefParams::OUTLIERS`] when
+    /// some readings are not hits, [`BeliefParams::GAUSSIAN`] otherwise (the margins are in units
+    /// of the model's hit σ, so they follow the noise).
     ///
     /// ```
     /// use lfdnav_core::baseline::BeliefParams;
@@ -111,10 +135,14 @@ impl BeliefParams {
     /// assert_eq!(BeliefParams::tuned(&SonarNoise::CLEAN), BeliefParams::CLEAN);
     /// assert_eq!(BeliefParams::tuned(&SonarNoise::HARSH), BeliefParams::GAUSSIAN);
     /// assert_eq!(BeliefParams::tuned(&SonarNoise::INDOOR), BeliefParams::OUTLIERS);
+    /// assert_eq!(BeliefParams::tuned(&SonarNoise::CLEAN.with_dropout(0.1)), BeliefParams::MISSED);
     /// ```
     pub fn tuned(noise: &SonarNoise) -> BeliefParams {
+        let exact_hits = noise.hit_sigma == 0.0 && noise.hit_sigma_per_distance == 0.0;
         if noise.is_clean() {
             BeliefParams::CLEAN
+        } else if exact_hits && noise.short == 0.0 && noise.rand == 0.0 {
+            BeliefParams::MISSED
         } else if noise.outlier_weight() > 0.0 {
             BeliefParams::OUTLIERS
         } else {
@@ -130,6 +158,7 @@ impl BeliefParams {
             ("max_free_step", self.max_free_step, true),
             ("occupied_step", self.occupied_step, false),
             ("blocked_at", self.blocked_at, false),
+            ("free_at", self.free_at, true),
             ("clamp", self.clamp, false),
             ("free_margin", self.free_margin, true),
             ("hit_width", self.hit_width, true),
@@ -142,6 +171,12 @@ impl BeliefParams {
                     "belief {name} must be finite and {bound}, got {v}"
                 )));
             }
+        }
+        if self.clamp <= self.free_at {
+            return Err(crate::Error::Invalid(format!(
+                "belief clamp ({}) must be above free_at ({})",
+                self.clamp, self.free_at
+            )));
         }
         if self.clamp < self.blocked_at {
             return Err(crate::Error::Invalid(format!(
@@ -258,13 +293,13 @@ impl BeliefMap {
         self.index(cell).map_or(f32::INFINITY, |i| self.cells[i])
     }
 
-    /// What is believed of `cell`: blocked at [`BeliefParams::blocked_at`] or more, free below 0,
-    /// unknown otherwise; outside the map, [`Sensed::Blocked`].
+    /// What is believed of `cell`: blocked at [`BeliefParams::blocked_at`] or more, free below
+    /// `−`[`BeliefParams::free_at`], unknown otherwise; outside the map, [`Sensed::Blocked`].
     pub fn get(&self, cell: Cell) -> Sensed {
         let l = self.log_odds(cell);
         if l >= self.params.blocked_at {
             Sensed::Blocked
-        } else if l < 0.0 {
+        } else if l < -self.params.free_at {
             Sensed::Free
         } else {
             Sensed::Unknown
@@ -272,10 +307,10 @@ impl BeliefMap {
     }
 
     /// Whether the cell at row-major index `i` (inside the map) is unknown: its log-odds at
-    /// least 0 and below [`BeliefParams::blocked_at`].
+    /// least `−`[`BeliefParams::free_at`] and below [`BeliefParams::blocked_at`].
     #[inline]
     pub(crate) fn is_unknown_at(&self, i: usize) -> bool {
-        (0.0..self.params.blocked_at).contains(&self.cells[i])
+        (-self.params.free_at..self.params.blocked_at).contains(&self.cells[i])
     }
 
     /// Whether `cell` is believed blocked (outside the map counts as blocked).
@@ -493,7 +528,7 @@ impl BeliefMap {
             self.graph.mark_free(cell);
             self.reopened.push(cell);
         }
-        if (old < 0.0) != (l < 0.0) || was != is {
+        if (old < -p.free_at) != (l < -p.free_at) || was != is {
             self.dirty = true;
         }
     }

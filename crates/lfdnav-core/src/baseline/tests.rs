@@ -407,6 +407,7 @@ fn belief_graph_matches_its_forbidden_steps_under_noise() {
         max_free_step: 0.1,
         occupied_step: 0.9,
         blocked_at: 1.2,
+        free_at: 0.3,
         clamp: 3.0,
         free_margin: 1.0,
         hit_width: 1.0,

@@ -74,12 +74,23 @@ impl MemoryMap {
         }
     }
 
-    /// Whether the cell at row-major index `i` (inside the map) is unknown.
-    #[inline]
-    pub(crate) fn is_unknown_at(&self, i: usize) -> bool {
+    /// The unknown cells among `disc`'s row-major offsets from the cell at index `here`, counted
+    /// per sector (the offsets' second member): the map's kind is matched once, not per cell.
+    /// Every offset must land inside the map.
+    pub(crate) fn unknown_per_sector(&self, here: usize, disc: &[(isize, u8)]) -> [u32; 8] {
+        fn count(here: usize, disc: &[(isize, u8)], unknown: impl Fn(usize) -> bool) -> [u32; 8] {
+            let mut per_sector = [0u32; 8];
+            for &(offset, sector) in disc {
+                per_sector[sector as usize] += u32::from(unknown(here.wrapping_add_signed(offset)));
+            }
+            per_sector
+        }
         match self {
-            MemoryMap::Sensed(m) => m.cells()[i] == Sensed::Unknown,
-            MemoryMap::Belief(m) => m.is_unknown_at(i),
+            MemoryMap::Sensed(m) => {
+                let cells = m.cells();
+                count(here, disc, |i| cells[i] == Sensed::Unknown)
+            }
+            MemoryMap::Belief(m) => count(here, disc, |i| m.is_unknown_at(i)),
         }
     }
 

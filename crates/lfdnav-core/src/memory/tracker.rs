@@ -294,10 +294,7 @@ impl MemoryTracker {
             if inside {
                 // The whole disc is on the map: fixed offsets from the robot's cell, no bounds.
                 let here = cell.y as usize * self.width + cell.x as usize;
-                for &(offset, sector) in &self.disc.1 {
-                    per_sector[sector as usize] +=
-                        u32::from(map.is_unknown_at(here.wrapping_add_signed(offset)));
-                }
+                per_sector = map.unknown_per_sector(here, &self.disc.1);
             } else {
                 for &(dx, dy, sector) in frontier_disc() {
                     per_sector[sector as usize] +=

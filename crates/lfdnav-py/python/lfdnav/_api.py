@@ -19,9 +19,17 @@ OUTCOME_NAMES: Tuple[str, ...] = tuple(_lfdnav.OUTCOME_NAMES)
 _ENV_DEFAULTS: Dict[str, Any] = dict(_lfdnav.env_defaults())
 
 
+#: The demonstration options and their defaults (``restarts``, ``seed``, ``teacher``,
+#: ``sonar_noise``, ``goal_sight``), read once from their one definition in Rust
+#: (``lfdnav_core::demos::DemoOptions``, through ``lfdnav._lfdnav.demo_option_defaults``): the
+#: keyword defaults of :func:`demos`.
+_DEMO_DEFAULTS: Dict[str, Any] = dict(_lfdnav.demo_option_defaults())
+
+
 def demos(maps: Any = None, routes: Any = None, *, sonar_range: Optional[float] = None,
-          restarts: int = 0, seed: int = 0, teacher: str = "expert",
-          features: str = "paper", sonar_noise: str = "clean", goal_sight: str = "line",
+          restarts: int = _DEMO_DEFAULTS["restarts"], seed: int = _DEMO_DEFAULTS["seed"],
+          teacher: str = _DEMO_DEFAULTS["teacher"], features: str = "paper",
+          sonar_noise: str = _DEMO_DEFAULTS["sonar_noise"], goal_sight: str = _DEMO_DEFAULTS["goal_sight"],
           return_meta: bool = False):
     """The teacher's demonstrations on every route of ``maps`` — the rows of ``lfdnav demos``
     for the same options (grouped by map, then route; within a route the teacher's own run, then
