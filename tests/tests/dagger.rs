@@ -425,3 +425,38 @@ fn a_robot_with_a_size_trains_and_is_validated_on_its_configuration_space() {
     let o = run(dir.path(), &["reproduce", "--maps", "maps", "--robot-radius", "1", "--quiet"]);
     assert!(!o.status.success() && stderr(&o).contains("set `--dagger-fresh-maps` to 0"), "{}", stderr(&o));
 }
+
+#[test]
+fn a_noisy_dagger_records_its_noise_in_the_final_model_and_none_in_round_0s() {
+    let dir = tempfile::tempdir().unwrap();
+    let maps = dir.path().join("maps");
+    write_set(&maps.join("train"), "map,sx,sy,gx,gy,heading\na.map,1,1,14,14,\nb.map,2,8,14,6,\n");
+    write_set(&maps.join("validation"), "map,sx,sy,gx,gy,heading\na.map,1,14,14,1,\n");
+    let args = [
+        "dagger",
+        "--set",
+        "rf.n_estimators=4",
+        "--iterations",
+        "1",
+        "--fresh-maps",
+        "0",
+        "--maps",
+        "maps",
+        "--sonar-noise",
+        "harsh",
+        "--out",
+        "noisy",
+        "--quiet",
+    ];
+    let o = run(dir.path(), &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let trained_on = |f: &str| {
+        let text = std::fs::read_to_string(dir.path().join("noisy").join(f)).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        v["trained_on"].clone()
+    };
+    // Round 0 is fitted on the clean demonstrations; the later rounds' rollouts ran under harsh.
+    assert_eq!(trained_on("model.json")["sonar_noise"], "harsh");
+    assert!(trained_on("bc.json").get("sonar_noise").is_none(), "{}", trained_on("bc.json"));
+    assert_eq!(trained_on("bc.json")["teacher"], "replan");
+}

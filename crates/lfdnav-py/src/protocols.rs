@@ -282,8 +282,8 @@ pub fn dagger_native(py: Python<'_>, kwargs_json: &str) -> PyResult<(String, Nat
     })?
     .map_err(lib_err)?;
     let json = serde_json::to_string(&report).map_err(json_err)?;
-    let needs = trained.needs();
-    Ok((json, native(trained.run.behaviour_cloning, needs), native(trained.run.model, needs)))
+    let (bc_needs, needs) = (trained.behaviour_cloning_needs(), trained.needs());
+    Ok((json, native(trained.run.behaviour_cloning, bc_needs), native(trained.run.model, needs)))
 }
 
 /// `lfdnav robustness`: returns the report (JSON text): `seed`, `sonar_range`, `routes` and the

@@ -67,7 +67,11 @@ pub fn run(a: DaggerArgs) -> Result<ExitCode> {
         let dir = stage.path();
         let needs = trained.needs();
         save_policy_model(&trained.run.model, &needs, &dir.join("model.json"))?;
-        save_policy_model(&trained.run.behaviour_cloning, &needs, &dir.join("bc.json"))?;
+        save_policy_model(
+            &trained.run.behaviour_cloning,
+            &trained.behaviour_cloning_needs(),
+            &dir.join("bc.json"),
+        )?;
         if let Some(d) = &trained.distilled {
             save_policy_model(&d.model, &needs, &dir.join("distilled.json"))?;
         }

@@ -251,6 +251,12 @@ impl DaggerTraining {
         ModelNeeds::new(&self.sonar, self.features).taught_by(self.teacher).trained_under(self.noise)
     }
 
+    /// What its round-0 model (`bc.json`) needs: as [`DaggerTraining::needs`], but trained
+    /// clean, because round 0 is fitted on the clean demonstrations whatever the rollouts' noise.
+    pub fn behaviour_cloning_needs(&self) -> ModelNeeds {
+        self.needs().trained_under(SonarNoise::CLEAN)
+    }
+
     /// The report of this training under `protocol`.
     pub fn report(&self, protocol: &DaggerProtocol) -> DaggerReport {
         let t = protocol;
