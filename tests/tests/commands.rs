@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use lfdnav_core::OccupancyGrid;
-use lfdnav_tests::{fails_cleanly, json, ok, run, stderr, stdout, workspace_root};
+use lfdnav_tests::{fails_cleanly, json, ok, run, stderr, stdout, workspace_root, write_set};
 use serde_json::Value;
 
 /// Two 20x20 maps with walls and six routes, written as `dir/{train,validation}/`.
@@ -559,4 +559,62 @@ fn regimes_over_seeds_write_each_seed_and_a_summary() {
     fails_cleanly(&run(dir, &bad), "seed-1");
     assert!(!dir.join("r2").exists());
     fails_cleanly(&run(dir, &["regimes", "--seeds", "2", "--seed", "3"]), "cannot be used with");
+}
+
+#[test]
+fn robustness_over_seeds_writes_each_seed_and_a_summary() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    write_set(&dir.join("maps/train"), "map,sx,sy,gx,gy,heading\na.map,1,1,14,14,\nb.map,2,8,14,6,\n");
+    write_set(&dir.join("maps/validation"), "map,sx,sy,gx,gy,heading\na.map,1,14,14,1,\nb.map,14,1,1,14,\n");
+    let small = [
+        "--maps",
+        "maps",
+        "--set",
+        "rf.n_estimators=2",
+        "--iterations",
+        "1",
+        "--fresh-maps",
+        "0",
+        "--sigmas",
+        "0,0.1",
+        "--slips",
+        "0",
+        "--dropouts",
+        "0.1",
+        "-q",
+    ];
+    let mut args = vec!["robustness", "--seeds", "2", "--out", "r"];
+    args.extend(small);
+    let out = ok(&run(dir, &args));
+    assert!(out.contains("Robustness over 2 seeds") && out.contains("| σ 0.1 |"), "{out}");
+    assert!(out.contains("| dropout 0.1 |") && out.contains("belief"), "{out}");
+    for seed in ["seed-0", "seed-1"] {
+        for file in ["robustness.csv", "robustness_sigma.png", "robustness_dropout.png"] {
+            assert!(dir.join("r").join(seed).join(file).is_file(), "{seed}/{file}");
+        }
+    }
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("r/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["seeds"], serde_json::json!([0, 1]));
+    let rows = summary["rows"].as_array().unwrap();
+    assert!(rows.iter().all(|r| r["tr"]["n"] == 2), "{summary}");
+    // Each seed's sweep is the single-seed command's with that seed.
+    let single = ok(&run(dir, &[&["robustness", "--seed", "1", "--out", "one"][..], &small[..]].concat()));
+    assert!(single.contains("wrote"), "{single}");
+    let csv = |p: &str| {
+        std::fs::read_to_string(dir.join(p))
+            .unwrap()
+            .lines()
+            .map(|l| l.rsplitn(2, ',').nth(1).unwrap_or(l).to_string()) // without µs/step
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(csv("r/seed-1/robustness.csv"), csv("one/robustness.csv"));
+    // A models folder with per-seed folders but not every seed's is refused before any work.
+    std::fs::create_dir_all(dir.join("m/seed-0")).unwrap();
+    let mut bad = vec!["robustness", "--seeds", "2", "--models", "m", "--out", "r2"];
+    bad.extend(small);
+    fails_cleanly(&run(dir, &bad), "seed-1");
+    assert!(!dir.join("r2").exists());
+    fails_cleanly(&run(dir, &["robustness", "--seeds", "2", "--seed", "3"]), "cannot be used with");
 }

@@ -81,8 +81,14 @@ pub struct RobustnessArgs {
     #[command(flatten)]
     pub world: WorldArgs,
     /// Seed of training and of the noise and slip.
-    #[arg(long, default_value_t = DaggerProtocol::default().seed)]
+    #[arg(long, default_value_t = DaggerProtocol::default().seed, conflicts_with = "seeds")]
     pub seed: u64,
+    /// Run the sweep once per seed: `N` (seeds 0..N-1), `A..B` (B excluded) or `A..=B`. A
+    /// `--models` folder holding `seed-S/` folders gives seed S its models. Each seed's CSV and
+    /// plots go to `OUT/seed-S/`; `OUT/summary.md` and `summary.json` give every point's TR as a
+    /// mean with its 95 % interval over the seeds.
+    #[arg(long, value_name = "N|A..B")]
+    pub seeds: Option<String>,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,

@@ -5,25 +5,68 @@
 use std::process::ExitCode;
 
 use anyhow::Result;
-use lfdnav::protocols::robustness::{points_csv, robustness};
+use lfdnav::protocols::robustness::{points_csv, robustness, RobustnessReport};
+use lfdnav::protocols::robustness_seeds::{robustness_per_seed, summarise, summary_md};
+use lfdnav::protocols::seeds::parse_seeds;
 
 use crate::args::RobustnessArgs;
 use crate::config::robustness_protocol;
-use crate::output::{fmt_f, out, outln, print_json, write_atomic, Table};
+use crate::output::{fmt_f, out, outln, print_json, write_atomic, write_json, Table};
 use crate::plots::{lines, Series};
 use crate::progress::Bars;
 
-/// Runs `lfdnav robustness`.
+/// Runs `lfdnav robustness`: one sweep into `--out`, or with `--seeds` each seed's into
+/// `--out/seed-S/` and the summary over the seeds into `--out`.
 pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
     crate::guard::check_dir_out("--out", &a.out)?;
     let inputs: Vec<(&str, &std::path::Path)> =
         a.protocol.models.iter().map(|m| ("--models", m.as_path())).collect();
     crate::guard::refuse_replacing_inputs("--out", &a.out, &inputs)?;
+    let seeds = a.seeds.as_deref().map(parse_seeds).transpose()?;
     // Written beside --out and swapped in whole at the end: the folder is always one run's.
     let stage = lfdnav::core::io::atomic::Staging::new(&a.out)?;
     let dir = stage.path();
     let protocol = robustness_protocol(&a)?;
-    let report = robustness(&protocol, &Bars::new(a.json))?;
+    let Some(seeds) = seeds else {
+        let report = robustness(&protocol, &Bars::new(a.json))?;
+        write_sweep(dir, &report, &a)?;
+        stage.commit()?;
+        if a.json {
+            print_json(&report)?;
+        } else {
+            print_table(&report, &a)?;
+            outln!(
+                "wrote {}/{{robustness.csv,robustness_sigma.png,robustness_slip.png,robustness_dropout.png}}",
+                a.out.display()
+            );
+        }
+        return Ok(ExitCode::SUCCESS);
+    };
+    let runs = robustness_per_seed(&protocol, &seeds, &Bars::new(a.json))?;
+    for (seed, report) in seeds.iter().zip(&runs) {
+        let seed_dir = dir.join(format!("seed-{seed}"));
+        std::fs::create_dir_all(&seed_dir)?;
+        write_sweep(&seed_dir, report, &a)?;
+    }
+    let summary = summarise(&runs, &seeds)?;
+    let command =
+        std::env::args().map(|s| if s.contains(' ') { format!("'{s}'") } else { s }).collect::<Vec<_>>();
+    let command = format!("lfdnav {}", command.get(1..).unwrap_or_default().join(" "));
+    let md = summary_md(&summary, &command);
+    write_atomic(&dir.join("summary.md"), |w| Ok(w.write_all(md.as_bytes())?))?;
+    write_json(&dir.join("summary.json"), &summary)?;
+    stage.commit()?;
+    if a.json {
+        print_json(&summary)?;
+    } else {
+        outln!("{md}");
+        outln!("wrote {}/{{summary.md,summary.json,seed-S/}}", a.out.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Writes one sweep's `robustness.csv` and its three plots into `dir`.
+fn write_sweep(dir: &std::path::Path, report: &RobustnessReport, a: &RobustnessArgs) -> Result<()> {
     let points = &report.points;
     let csv = points_csv(points);
     write_atomic(&dir.join("robustness.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
@@ -42,12 +85,14 @@ pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
             ("dagger", "DAgger"),
             ("bug2", "Bug2 (sonars only)"),
             ("replan", "replanning on the sensed map"),
+            ("belief", "replanning on the belief map"),
         ]
         .iter()
         .map(|(model, name)| Series {
             name: name.to_string(),
             values: points.iter().filter(|p| p.model == *model && p.sweep == sweep).map(|p| p.tr).collect(),
         })
+        .filter(|s| !s.values.is_empty())
         .collect();
         lines(
             &dir.join(format!("robustness_{sweep}.png")),
@@ -58,45 +103,41 @@ pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
             &series,
         )?;
     }
-    stage.commit()?;
-    if a.json {
-        print_json(&report)?;
-    } else {
-        outln!(
-            "{} validation routes × {} repeat(s), sonar range {}",
-            report.routes,
-            a.protocol.repeats,
-            report.sonar_range
-        );
-        let mut t = Table::new([
-            "model",
-            "sigma",
-            "slip",
-            "dropout",
-            "TR %",
-            "collision",
-            "loop",
-            "step limit",
-            "us/step",
+    Ok(())
+}
+
+/// Prints one sweep's points as a table.
+fn print_table(report: &RobustnessReport, a: &RobustnessArgs) -> Result<()> {
+    outln!(
+        "{} validation routes × {} repeat(s), sonar range {}",
+        report.routes,
+        a.protocol.repeats,
+        report.sonar_range
+    );
+    let mut t = Table::new([
+        "model",
+        "sigma",
+        "slip",
+        "dropout",
+        "TR %",
+        "collision",
+        "loop",
+        "step limit",
+        "us/step",
+    ]);
+    for p in &report.points {
+        t.row([
+            p.model.clone(),
+            p.sigma.to_string(),
+            p.slip.to_string(),
+            p.dropout.to_string(),
+            fmt_f(p.tr, 2),
+            p.collisions.to_string(),
+            p.loops.to_string(),
+            p.step_limits.to_string(),
+            p.us_per_step.map_or("-".into(), |v| fmt_f(v, 2)),
         ]);
-        for p in points {
-            t.row([
-                p.model.clone(),
-                p.sigma.to_string(),
-                p.slip.to_string(),
-                p.dropout.to_string(),
-                fmt_f(p.tr, 2),
-                p.collisions.to_string(),
-                p.loops.to_string(),
-                p.step_limits.to_string(),
-                p.us_per_step.map_or("-".into(), |v| fmt_f(v, 2)),
-            ]);
-        }
-        out!("{}", t.render());
-        outln!(
-            "wrote {}/{{robustness.csv,robustness_sigma.png,robustness_slip.png,robustness_dropout.png}}",
-            a.out.display()
-        );
     }
-    Ok(ExitCode::SUCCESS)
+    out!("{}", t.render());
+    Ok(())
 }

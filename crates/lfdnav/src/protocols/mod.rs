@@ -26,6 +26,7 @@ pub mod regimes;
 pub mod regimes_seeds;
 pub mod reproduce;
 pub mod robustness;
+pub mod robustness_seeds;
 pub mod seeds;
 pub mod unseen;
 

@@ -6,7 +6,7 @@
 //! DIR/seed-S` writes) gives seed `S` the policies of `DIR/seed-S`; a folder without them gives
 //! every seed the same policies, so only the maps and the noise vary ([`models_of_seed`]).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
@@ -78,20 +78,39 @@ pub struct RegimesSeedsReport {
 pub fn models_of_seed(entries: &[String], seed: u64) -> Result<Vec<String>> {
     let mut out = Vec::with_capacity(entries.len());
     for entry in entries {
-        let Some((name, dir)) = entry.split_once('=') else {
-            out.push(entry.clone());
-            continue;
-        };
-        let per_seed = Path::new(dir).join(format!("seed-{seed}"));
-        if per_seed.is_dir() {
-            out.push(format!("{name}={}", per_seed.display()));
-        } else if has_seed_folders(Path::new(dir)) {
-            bad_setting!("models", "`{entry}` has per-seed folders but no {}", per_seed.display());
-        } else {
-            out.push(entry.clone());
+        match entry.split_once('=') {
+            Some((name, dir)) => match seed_folder(Path::new(dir), seed)? {
+                Some(per_seed) => out.push(format!("{name}={}", per_seed.display())),
+                None => out.push(entry.clone()),
+            },
+            None => out.push(entry.clone()),
         }
     }
     Ok(out)
+}
+
+/// Seed `seed`'s folder of a models folder `dir`: `dir/seed-S` when it exists, `None` when `dir`
+/// holds no `seed-S` folder at all (every seed then takes `dir` itself); an error naming
+/// `models` when `dir` holds other seeds' folders but not this one's.
+///
+/// ```
+/// use lfdnav::protocols::regimes_seeds::seed_folder;
+/// let dir = tempfile::tempdir()?;
+/// assert_eq!(seed_folder(dir.path(), 3)?, None);
+/// std::fs::create_dir(dir.path().join("seed-0"))?;
+/// assert_eq!(seed_folder(dir.path(), 0)?, Some(dir.path().join("seed-0")));
+/// assert!(seed_folder(dir.path(), 3).is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn seed_folder(dir: &Path, seed: u64) -> Result<Option<PathBuf>> {
+    let per_seed = dir.join(format!("seed-{seed}"));
+    if per_seed.is_dir() {
+        Ok(Some(per_seed))
+    } else if has_seed_folders(dir) {
+        bad_setting!("models", "`{}` has per-seed folders but no {}", dir.display(), per_seed.display());
+    } else {
+        Ok(None)
+    }
 }
 
 /// Whether `dir` holds a `seed-S` folder.
