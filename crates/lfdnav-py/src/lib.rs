@@ -57,8 +57,10 @@ fn _lfdnav(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(protocols::parse_seeds_native, m)?)?;
     m.add_function(wrap_pyfunction!(demos::feature_names, m)?)?;
     m.add_function(wrap_pyfunction!(protocols::regimes_native, m)?)?;
+    m.add_function(wrap_pyfunction!(protocols::regimes_seeds_native, m)?)?;
     m.add_function(wrap_pyfunction!(protocols::dagger_native, m)?)?;
     m.add_function(wrap_pyfunction!(protocols::robustness_native, m)?)?;
+    m.add_function(wrap_pyfunction!(protocols::robustness_seeds_native, m)?)?;
     m.add_function(wrap_pyfunction!(protocols::unseen_native, m)?)?;
     Ok(())
 }

@@ -17,8 +17,10 @@ use lfdnav::protocols::journaled::{
     reproduce_journaled, write_pretty_json, write_summary_files, JournalOptions, WRITTEN_BY,
 };
 use lfdnav::protocols::regimes::{regimes, RegimesProtocol};
+use lfdnav::protocols::regimes_seeds::regimes_per_seed;
 use lfdnav::protocols::reproduce::{reproduce, ReproduceProtocol};
 use lfdnav::protocols::robustness::{robustness, RobustnessProtocol};
+use lfdnav::protocols::robustness_seeds::robustness_per_seed;
 use lfdnav::protocols::seeds::{summary_csv, SeedsSummary};
 use lfdnav::protocols::unseen::{unseen, UnseenProtocol};
 use lfdnav::protocols::NoProgress;
@@ -295,6 +297,20 @@ pub fn robustness_native(py: Python<'_>, kwargs_json: &str) -> PyResult<String> 
     serde_json::to_string(&report).map_err(json_err)
 }
 
+/// `lfdnav robustness --seeds`: the sweep once per seed of `seeds` and the summary over them
+/// (JSON text: `{"summary": ..., "runs": [...]}`, `summary.json` and each seed's report).
+#[pyfunction]
+pub fn robustness_seeds_native(py: Python<'_>, seeds: Vec<u64>, kwargs_json: &str) -> PyResult<String> {
+    let p: RobustnessProtocol = read_nested("robustness", kwargs_of("robustness", kwargs_json)?)?;
+    let (runs, summary) = run_interruptible(py, move || {
+        let runs = robustness_per_seed(&p, &seeds, &NoProgress)?;
+        let summary = lfdnav::protocols::robustness_seeds::summarise(&runs, &seeds)?;
+        Ok::<_, lfdnav::Error>((runs, summary))
+    })?
+    .map_err(lib_err)?;
+    serde_json::to_string(&serde_json::json!({ "summary": summary, "runs": runs })).map_err(json_err)
+}
+
 /// `lfdnav unseen`: returns the report (JSON text): `seed`, `sonar_range`, `families` and the
 /// per-family `rows` and per-map `maps`.
 #[pyfunction]
@@ -310,6 +326,20 @@ pub fn regimes_native(py: Python<'_>, kwargs_json: &str) -> PyResult<String> {
     let p: RegimesProtocol = read_config("regimes", kwargs_of("regimes", kwargs_json)?)?;
     let report = run_interruptible(py, move || regimes(&p, &NoProgress))?.map_err(lib_err)?;
     serde_json::to_string(&report).map_err(json_err)
+}
+
+/// `lfdnav regimes --seeds`: the table once per seed of `seeds` and the summary over them (JSON
+/// text: `{"summary": ..., "runs": [...]}`, `summary.json` and each seed's report).
+#[pyfunction]
+pub fn regimes_seeds_native(py: Python<'_>, seeds: Vec<u64>, kwargs_json: &str) -> PyResult<String> {
+    let p: RegimesProtocol = read_config("regimes", kwargs_of("regimes", kwargs_json)?)?;
+    let (runs, summary) = run_interruptible(py, move || {
+        let runs = regimes_per_seed(&p, &seeds, &NoProgress)?;
+        let summary = lfdnav::protocols::regimes_seeds::summarise(&runs, &seeds)?;
+        Ok::<_, lfdnav::Error>((runs, summary))
+    })?
+    .map_err(lib_err)?;
+    serde_json::to_string(&serde_json::json!({ "summary": summary, "runs": runs })).map_err(json_err)
 }
 
 #[cfg(test)]

@@ -127,6 +127,32 @@ def test_robustness_sweeps_both_models(small_maps, models_dir, small_dagger):
     assert replan[0]["tr"] == 100.0 and replan[3]["dropout"] == 1.0 and replan[3]["collisions"] > 0
 
 
+def test_robustness_seeds_summarise_each_seed_s_sweep(small_maps, models_dir):
+    kw = dict(models=models_dir, maps=small_maps, sigmas=[0.1], slips=[0.0], dropouts=[0.1])
+    out = lfdnav.robustness_seeds(2, **kw)
+    assert out["summary"]["seeds"] == [0, 1] and len(out["runs"]) == 2
+    assert all(r["tr"]["n"] == 2 for r in out["summary"]["rows"])
+    # Seed 1's sweep is robustness(seed=1)'s (timings aside), and the summary its mean with seed 0's.
+    one = lfdnav.robustness(seed=1, **kw)
+    strip = lambda points: [{k: v for k, v in p.items() if k != "us_per_step"} for p in points]
+    assert strip(out["runs"][1]["points"]) == strip(one["points"])
+    first = out["summary"]["rows"][0]
+    assert first["tr"]["mean"] == pytest.approx((out["runs"][0]["points"][0]["tr"] + one["points"][0]["tr"]) / 2)
+    assert list(inspect.signature(lfdnav.robustness_seeds).parameters)[0] == "seeds"
+    with pytest.raises(TypeError, match="robustness_seeds"):
+        lfdnav.robustness_seeds(True, **kw)
+
+
+def test_regimes_seeds_summarise_each_seed_s_table():
+    kw = dict(sizes=[32], sigmas=[0.1], maps_per_family=1, routes_per_map=1, queries_per_map=1)
+    out = lfdnav.regimes_seeds("0..2", **kw)
+    assert out["summary"]["seeds"] == [0, 1] and len(out["runs"]) == 2
+    belief = [r for r in out["summary"]["rows"] if r["policy"] == "belief"]
+    assert belief and all(r["tr"]["n"] == 2 for r in belief)
+    with pytest.raises(ValueError, match="seeds"):
+        lfdnav.regimes_seeds([], **kw)
+
+
 def test_unseen_runs_every_family(small_maps, models_dir, small_dagger):
     rep = lfdnav.unseen(models=models_dir, maps=small_maps, maps_per_family=1, routes_per_map=1, queries_per_map=1)
     assert rep["families"] == ["validation", "rooms", "maze", "movingai"]

@@ -154,20 +154,20 @@ class SeedsResult(NamedTuple):
 LOG = logging.getLogger("lfdnav")
 
 
-def _seed_list(seeds: Union[int, str, Iterable[int]]) -> List[int]:
+def _seed_list(seeds: Union[int, str, Iterable[int]], who: str = "reproduce_seeds") -> List[int]:
     """``seeds`` as a list: a count ``N`` or a text (``"N"``, ``"A..B"``, ``"A..=B"``) by the
-    command's rule, or the seeds themselves."""
+    command's rule, or the seeds themselves (``who``: the function named in a ``TypeError``)."""
     if isinstance(seeds, bool):
-        raise TypeError("reproduce_seeds(): argument seeds: a count, a text such as '0..3', or a list of seeds")
+        raise TypeError(f"{who}(): argument seeds: a count, a text such as '0..3', or a list of seeds")
     if isinstance(seeds, (int, str)):
         return parse_seeds(str(seeds))
     try:
         listed = list(seeds)
     except TypeError:
-        raise TypeError("reproduce_seeds(): argument seeds: a count, a text such as '0..3', or a list of seeds") from None
+        raise TypeError(f"{who}(): argument seeds: a count, a text such as '0..3', or a list of seeds") from None
     for s in listed:
         if isinstance(s, bool) or not isinstance(s, int):
-            raise TypeError(f"reproduce_seeds(): argument seeds: {s!r} is not a seed (an integer)")
+            raise TypeError(f"{who}(): argument seeds: {s!r} is not a seed (an integer)")
         if s < 0 or s >= 2**64:
             raise ValueError(f"seeds {s}: a seed is an integer from 0 to 2**64 - 1")
     return listed
@@ -245,6 +245,22 @@ def robustness(**settings: Any) -> Dict[str, Any]:
     return json.loads(_lfdnav.robustness_native(_settings(settings)))
 
 
+def robustness_seeds(seeds: Union[int, str, Iterable[int]], **settings: Any) -> Dict[str, Any]:
+    """:func:`robustness` once per seed, as ``lfdnav robustness --seeds S``: seed ``S`` with its
+    own noise and slip, and, when ``models`` holds ``seed-S/`` folders, the models of
+    ``models/seed-S`` (a folder holding some seeds' folders but not this one's is a
+    ``ValueError`` naming ``models``; no ``models``: trained once per seed).
+
+    ``seeds``: a count ``N`` (seeds 0..N-1), a text ``"A..B"`` / ``"A..=B"``, or a list of seeds.
+    The other keyword arguments are :func:`robustness`'s settings (but ``seed``).
+
+    Returns ``{"summary": ..., "runs": [...]}``: the command's ``summary.json`` (every grid point
+    of every model with its TR over the seeds: ``mean``, ``sd``, ``ci95``, ``n``) and each seed's
+    report, as :func:`robustness` returns it.
+    """
+    return json.loads(_lfdnav.robustness_seeds_native(_seed_list(seeds, "robustness_seeds"), _settings(settings)))
+
+
 @_with_signature("unseen")
 def unseen(**settings: Any) -> Dict[str, Any]:
     """TR on map families nothing was tuned on (generated rooms and mazes, MovingAI benchmark
@@ -274,3 +290,28 @@ def regimes(**settings: Any) -> Dict[str, Any]:
     ``us_per_step``, ``collisions``, ``loops``, ``step_limits``).
     """
     return json.loads(_lfdnav.regimes_native(_settings(settings)))
+
+
+def regimes_seeds(seeds: Union[int, str, Iterable[int]], **settings: Any) -> Dict[str, Any]:
+    """:func:`regimes` once per seed, as ``lfdnav regimes --seeds S``: seed ``S`` with its own
+    maps, routes and noise, and, for each ``"NAME=DIR"`` of ``models`` whose folder holds
+    ``seed-S/`` folders, the policies of ``DIR/seed-S``.
+
+    ``seeds``: a count ``N`` (seeds 0..N-1), a text ``"A..B"`` / ``"A..=B"``, or a list of seeds.
+    The other keyword arguments are :func:`regimes`'s settings (but ``seed``).
+
+    Returns ``{"summary": ..., "runs": [...]}``: the command's ``summary.json`` (every cell's TR
+    over the seeds) and each seed's report, as :func:`regimes` returns it.
+    """
+    return json.loads(_lfdnav.regimes_seeds_native(_seed_list(seeds, "regimes_seeds"), _settings(settings)))
+
+
+def _seeds_of(name: str, returns: Any) -> inspect.Signature:
+    """The signature of ``<name>_seeds``: ``seeds``, then protocol ``name``'s settings but ``seed``."""
+    P = inspect.Parameter
+    rest = [P(k, P.KEYWORD_ONLY, default=v) for k, v in _defaults(name).items() if k not in ("seed", "seeds")]
+    return inspect.Signature([P("seeds", P.POSITIONAL_OR_KEYWORD)] + rest, return_annotation=returns)
+
+
+robustness_seeds.__signature__ = _seeds_of("robustness", Dict[str, Any])  # type: ignore[attr-defined]
+regimes_seeds.__signature__ = _seeds_of("regimes", Dict[str, Any])  # type: ignore[attr-defined]
