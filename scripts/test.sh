@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Every test of the project, built once in the release profile (the Rust suites, the examples and
-# the command the end-to-end tests run share its artefacts; the wheel builds its own): the Rust workspace's
+# the command the end-to-end tests run share its artefacts; the wheel reuses its lfdnav-core,
+# lfdnav-ml and lfdnav and builds PyO3 and the bindings): the Rust workspace's
 # unit, integration and end-to-end tests (cargo-nextest when installed, else cargo test), its doc
 # tests (the ml crate's linfa interop with them), the front page's example and own_robot (each asserts its result), then
 # the Python wheel's pytest suite in a fresh virtual environment and the benchmark guard.
