@@ -278,7 +278,10 @@ class Trip:
         """One round: the node's command integrated, the simulator moved along, readings and
         odometry published."""
         now = time.monotonic()
-        dt, self.last = now - self.last, now
+        # The robot moves at most 20 ms of its command per round: a round that comes late (this
+        # process starved of CPU, as when the suite runs on several workers) slows the robot's
+        # clock, and cannot carry it past a cell or a heading in one jump.
+        dt, self.last = min(now - self.last, 0.02), now
         v, w = self.robot.read_cmd()
         self.yaw += w * dt
         self.x += v * math.cos(self.yaw) * dt
