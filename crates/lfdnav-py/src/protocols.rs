@@ -297,6 +297,14 @@ pub fn robustness_native(py: Python<'_>, kwargs_json: &str) -> PyResult<String> 
     serde_json::to_string(&report).map_err(json_err)
 }
 
+/// What a `--seeds` run of a table returns to Python: the summary and each seed's report
+/// (serialised directly, so that every `f32` reads as the command's files write it).
+#[derive(serde::Serialize)]
+struct SeedsOut<'a, S, R> {
+    summary: &'a S,
+    runs: &'a [R],
+}
+
 /// `lfdnav robustness --seeds`: the sweep once per seed of `seeds` and the summary over them
 /// (JSON text: `{"summary": ..., "runs": [...]}`, `summary.json` and each seed's report).
 #[pyfunction]
@@ -308,7 +316,7 @@ pub fn robustness_seeds_native(py: Python<'_>, seeds: Vec<u64>, kwargs_json: &st
         Ok::<_, lfdnav::Error>((runs, summary))
     })?
     .map_err(lib_err)?;
-    serde_json::to_string(&serde_json::json!({ "summary": summary, "runs": runs })).map_err(json_err)
+    serde_json::to_string(&SeedsOut { summary: &summary, runs: &runs }).map_err(json_err)
 }
 
 /// `lfdnav unseen`: returns the report (JSON text): `seed`, `sonar_range`, `families` and the
@@ -339,7 +347,7 @@ pub fn regimes_seeds_native(py: Python<'_>, seeds: Vec<u64>, kwargs_json: &str) 
         Ok::<_, lfdnav::Error>((runs, summary))
     })?
     .map_err(lib_err)?;
-    serde_json::to_string(&serde_json::json!({ "summary": summary, "runs": runs })).map_err(json_err)
+    serde_json::to_string(&SeedsOut { summary: &summary, runs: &runs }).map_err(json_err)
 }
 
 #[cfg(test)]
