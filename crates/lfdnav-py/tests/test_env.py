@@ -16,7 +16,7 @@ def test_passes_gymnasium_check_env():
 def test_gymnasium_make():
     import lfdnav.env
 
-    env = gym.make(lfdnav.env.ENV_ID, max_steps=5)
+    env = gym.make(lfdnav.NAV_ID, max_steps=5)
     obs, info = env.reset(seed=0)
     assert obs.shape == (11,) and 0 <= info["expert_action"] < 8
     check_env(env.unwrapped)

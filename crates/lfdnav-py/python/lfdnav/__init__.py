@@ -23,13 +23,13 @@ from ._lfdnav import (
     validation_maps,
 )
 from ._api import ACTION_NAMES, FEATURE_NAMES, OUTCOME_NAMES, ExpertPolicy, demos, evaluate, expert_policy, rollouts
-from ._families import ENV_IDS, FAMILY_DESCRIPTIONS, family_maps, family_names, register_envs as _register_envs
+from ._families import ENV_IDS, FAMILY_DESCRIPTIONS, NAV_ID, family_maps, family_names, register_envs as _register_envs
 from ._minari import random_policy, to_minari
 from ._protocols import (
     DaggerResult,
     ReproduceResult,
     SeedsResult,
-    Summary,
+    SeedsSummary,
     dagger,
     parse_seeds,
     regimes,
@@ -62,6 +62,7 @@ __all__ = [
     "DaggerResult",
     "DecisionTreeClassifier",
     "ENV_IDS",
+    "NAV_ID",
     "FAMILY_DESCRIPTIONS",
     "ExpertPolicy",
     "GradientBoostingClassifier",
@@ -97,7 +98,7 @@ __all__ = [
     "reproduce_seeds",
     "SeedsResult",
     "summarize",
-    "Summary",
+    "SeedsSummary",
     "rollouts",
     "robustness",
     "robustness_seeds",

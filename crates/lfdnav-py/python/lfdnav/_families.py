@@ -44,7 +44,9 @@ ENV_IDS: Dict[str, str] = {name: env_id for name, env_id, _ in _CATALOG}
 #: Family name → what its map set holds (maps and routes), from the Rust definitions.
 FAMILY_DESCRIPTIONS: Dict[str, str] = {name: text for name, _, text in _CATALOG}
 
-#: The id of the plain environment (maps given as arguments; default the validation set).
+#: The id under which ``gymnasium.make`` finds the plain environment (maps given as arguments;
+#: default the validation set): ``import lfdnav`` registers it, and one id per map family,
+#: :data:`ENV_IDS`.
 NAV_ID = "lfdnav/Nav-v0"
 
 

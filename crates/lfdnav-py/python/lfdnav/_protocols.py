@@ -115,7 +115,7 @@ def reproduce(**settings: Any) -> ReproduceResult:
     return ReproduceResult(json.loads(text), {spec: _model(m) for spec, m in models})
 
 
-class Summary(NamedTuple):
+class SeedsSummary(NamedTuple):
     """What :func:`summarize` returns."""
 
     summary: Dict[str, Any]
@@ -125,23 +125,23 @@ class Summary(NamedTuple):
     """``summary.csv``: one line per model, set and tier."""
 
 
-def summarize(results: List[Dict[str, Any]]) -> Summary:
+def summarize(results: List[Dict[str, Any]]) -> SeedsSummary:
     """The summary over seeds of :func:`reproduce` runs (their ``results`` dicts, one per seed, all
     of one setting), as ``lfdnav reproduce --seeds`` writes it. The runs may come from anywhere —
     one machine, or Ray tasks (``examples/ray_sweep.py``)."""
     if not isinstance(results, (list, tuple)) or not all(isinstance(r, dict) for r in results):
         raise TypeError("summarize() takes a list of reproduce() results dicts")
     text, csv = _lfdnav.summarize_native(json.dumps(list(results), allow_nan=False))
-    return Summary(json.loads(text), csv)
+    return SeedsSummary(json.loads(text), csv)
 
 
 class SeedsResult(NamedTuple):
     """What :func:`reproduce_seeds` returns."""
 
     summary: Dict[str, Any]
-    """``summary.json``, as :attr:`Summary.summary`."""
+    """``summary.json``, as :attr:`SeedsSummary.summary`."""
     csv: str
-    """``summary.csv``, as :attr:`Summary.csv`."""
+    """``summary.csv``, as :attr:`SeedsSummary.csv`."""
     results: List[Dict[str, Any]]
     """Each seed's ``results.json`` dict (as :attr:`ReproduceResult.results`), in the order of
     ``seeds``: a reused seed's is the journal's record, unchanged."""

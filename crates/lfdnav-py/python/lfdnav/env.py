@@ -55,7 +55,7 @@ except ImportError as e:  # pragma: no cover
 
 from . import _lfdnav
 from ._api import _ENV_DEFAULTS, _env_settings
-from ._families import NAV_ID, check_family, family_maps, register_envs
+from ._families import check_family, family_maps, register_envs
 from ._maps import as_mapset
 
 #: How an episode can end, the values of ``info["outcome"]``.
@@ -160,7 +160,4 @@ class NavEnv(gym.Env):
         return None
 
 
-#: The id under which ``gymnasium.make`` finds the environment (``import lfdnav`` registers it, and
-#: one id per map family: :data:`lfdnav.ENV_IDS`).
-ENV_ID = NAV_ID
 register_envs()
