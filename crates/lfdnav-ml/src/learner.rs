@@ -16,23 +16,28 @@ use crate::error::{MlError, Result};
 use crate::persist::Model;
 use crate::tree::{Criterion, DecisionTreeParams, MaxFeatures};
 
-/// The learners the front ends can name.
+/// A learner by name: the paper's four base learners ([`LearnerKind::PAPER`]) and a single tree.
+///
+/// The one list of learners: the model specs of `lfdnav` (`rf`, `hard:rf+xgb`) name the paper's
+/// four, and Python's estimators and `--set` keys all five. The discriminants are fixed (the
+/// paper's four first, in its Table 2 order) because a base learner's seed derives from them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum LearnerKind {
-    /// A CART decision tree (`tree`).
-    DecisionTree,
-    /// A random forest (`rf`).
-    RandomForest,
-    /// AdaBoost SAMME over shallow trees (`ada`).
-    AdaBoost,
-    /// Bagging of full trees (`bag`).
-    Bagging,
-    /// Histogram gradient boosting, the paper's "XGB" (`xgb`).
-    GradientBoosting,
+    /// A random forest (`rf`, the paper's RF).
+    RandomForest = 0,
+    /// Native histogram gradient boosting with second-order splits (`xgb`, the paper's XGB; not
+    /// a model trained by XGBoost itself, which [`crate::xgboost`] loads).
+    GradientBoosting = 1,
+    /// AdaBoost SAMME over shallow trees (`ada`, the paper's ADA).
+    AdaBoost = 2,
+    /// Bagging of full trees (`bag`, the paper's BAG, its "BAC").
+    Bagging = 3,
+    /// A CART decision tree (`tree`; not one of the paper's learners).
+    DecisionTree = 4,
 }
 
 impl LearnerKind {
-    /// Every kind.
+    /// Every kind, in the order their tokens are listed: `tree`, `rf`, `ada`, `bag`, `xgb`.
     pub const ALL: [LearnerKind; 5] = [
         LearnerKind::DecisionTree,
         LearnerKind::RandomForest,
@@ -41,7 +46,21 @@ impl LearnerKind {
         LearnerKind::GradientBoosting,
     ];
 
+    /// The paper's four base learners, in its Table 2 order of names RF, XGB, ADA, BAG.
+    pub const PAPER: [LearnerKind; 4] = [
+        LearnerKind::RandomForest,
+        LearnerKind::GradientBoosting,
+        LearnerKind::AdaBoost,
+        LearnerKind::Bagging,
+    ];
+
     /// The short name: `tree`, `rf`, `ada`, `bag`, `xgb`.
+    ///
+    /// ```
+    /// use lfdnav_ml::learner::LearnerKind;
+    /// assert_eq!(LearnerKind::GradientBoosting.token(), "xgb");
+    /// assert_eq!("RF".parse::<LearnerKind>().unwrap(), LearnerKind::RandomForest);
+    /// ```
     pub fn token(self) -> &'static str {
         match self {
             LearnerKind::DecisionTree => "tree",
@@ -49,6 +68,18 @@ impl LearnerKind {
             LearnerKind::AdaBoost => "ada",
             LearnerKind::Bagging => "bag",
             LearnerKind::GradientBoosting => "xgb",
+        }
+    }
+
+    /// The name in the paper's tables: `RF`, `XGB`, `ADA`, `BAG` (and `TREE` for the tree, which
+    /// the paper does not use).
+    pub fn paper_name(self) -> &'static str {
+        match self {
+            LearnerKind::DecisionTree => "TREE",
+            LearnerKind::RandomForest => "RF",
+            LearnerKind::AdaBoost => "ADA",
+            LearnerKind::Bagging => "BAG",
+            LearnerKind::GradientBoosting => "XGB",
         }
     }
 

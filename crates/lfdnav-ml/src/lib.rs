@@ -64,4 +64,4 @@ pub use boost::{GradientBoosting, GradientBoostingParams, GradientBoostingValidP
 pub use classifier::{Classifier, Fit, WeightedFit};
 pub use dataset::{Dataset, FeaturesView};
 pub use error::{MlError, Result};
-pub use xgboost::{XgbBooster, XgbClassifier, XgbObjective};
+pub use xgboost::{XgboostBooster, XgboostClassifier, XgboostObjective};

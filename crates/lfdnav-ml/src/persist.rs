@@ -35,7 +35,7 @@ use crate::ensemble::{AdaBoostClassifier, BaggingClassifier, RandomForestClassif
 use crate::error::{MlError, Result};
 use crate::pipeline::Pipeline;
 use crate::tree::DecisionTree;
-use crate::{GradientBoosting, XgbClassifier};
+use crate::{GradientBoosting, XgboostClassifier};
 
 /// The `format` of every model file.
 pub const FORMAT: &str = "lfdnav-model";
@@ -46,9 +46,9 @@ pub const READS: [u32; 2] = [1, 2];
 
 /// Any fitted model this crate can save, itself a [`Classifier`].
 ///
-/// At merge, the histogram gradient boosting model and the XGBoost-loaded model each become one
-/// more variant here (`GradientBoosting(...)`, `XgBoost(...)`) plus one arm in each `match` of the
-/// `Classifier` impl below; voting members and pipelines then hold them with no other change.
+/// Native gradient boosting (the `xgb` learner, [`Model::GradientBoosting`]) and a model trained
+/// by XGBoost itself and loaded from its JSON ([`Model::Xgboost`]) are two variants; voting
+/// members and pipelines hold either.
 ///
 /// It is written internally tagged (`{"kind":"random_forest",...}`, `kind` first) and read by a
 /// streaming deserializer of its own (`persist/streaming.rs`).
@@ -69,8 +69,9 @@ pub enum Model {
     Pipeline(Pipeline<Box<Model>>),
     /// Histogram gradient boosting (the paper's "XGB").
     GradientBoosting(GradientBoosting),
-    /// A model trained by real XGBoost, imported from its JSON.
-    XgBoost(XgbClassifier),
+    /// A model trained by real XGBoost, imported from its JSON (kind `xg_boost` in a file).
+    #[serde(rename = "xg_boost")]
+    Xgboost(XgboostClassifier),
 }
 
 macro_rules! dispatch {
@@ -83,7 +84,7 @@ macro_rules! dispatch {
             Model::Voting($m) => $e,
             Model::Pipeline($m) => $e,
             Model::GradientBoosting($m) => $e,
-            Model::XgBoost($m) => $e,
+            Model::Xgboost($m) => $e,
         }
     };
 }
@@ -139,9 +140,9 @@ impl From<GradientBoosting> for Model {
         Model::GradientBoosting(m)
     }
 }
-impl From<XgbClassifier> for Model {
-    fn from(m: XgbClassifier) -> Model {
-        Model::XgBoost(m)
+impl From<XgboostClassifier> for Model {
+    fn from(m: XgboostClassifier) -> Model {
+        Model::Xgboost(m)
     }
 }
 impl From<Pipeline<Box<Model>>> for Model {
@@ -262,7 +263,7 @@ impl Model {
         };
         match self {
             Model::GradientBoosting(m) => m.validate().map_err(at),
-            Model::XgBoost(m) => m.validate().map_err(at),
+            Model::Xgboost(m) => m.validate().map_err(at),
             Model::Voting(v) => v
                 .members()
                 .iter()

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use lfdnav_ml::xgboost::{XgbBooster, XgbClassifier, XgbObjective};
+use lfdnav_ml::xgboost::{XgboostBooster, XgboostClassifier, XgboostObjective};
 use lfdnav_ml::{Classifier, MlError};
 use serde::Deserialize;
 
@@ -31,7 +31,7 @@ fn versions() -> Vec<PathBuf> {
 }
 
 fn check_model(dir: &Path, name: &str) -> usize {
-    let booster = XgbBooster::load(dir.join(format!("{name}.model.json"))).unwrap();
+    let booster = XgboostBooster::load(dir.join(format!("{name}.model.json"))).unwrap();
     let text = std::fs::read_to_string(dir.join(format!("{name}.expected.json"))).unwrap();
     let e: Expected = serde_json::from_str(&text).unwrap();
     let ctx = format!("{} {name} (xgboost {})", dir.display(), e.xgboost_version);
@@ -48,11 +48,11 @@ fn check_model(dir: &Path, name: &str) -> usize {
         }
         let value = booster.predict_value_row(&row);
         match booster.objective() {
-            XgbObjective::MultiSoftmax => {
+            XgboostObjective::MultiSoftmax => {
                 let class = lfdnav_ml::classifier::argmax(&value);
                 assert_eq!(class as f64, e.prediction[i][0], "{ctx} row {i}");
             }
-            XgbObjective::RegSquaredError => {
+            XgboostObjective::RegSquaredError => {
                 let b = e.prediction[i][0];
                 assert!((value[0] as f64 - b).abs() <= 1e-5 * (1.0 + b.abs()), "{ctx} row {i}");
             }
@@ -62,13 +62,13 @@ fn check_model(dir: &Path, name: &str) -> usize {
                 }
             }
         }
-        if booster.objective() != XgbObjective::RegSquaredError {
+        if booster.objective() != XgboostObjective::RegSquaredError {
             let clf = booster.clone().into_classifier().unwrap();
             assert_eq!(clf.n_classes(), e.n_classes);
             let mut p = vec![0f32; clf.n_classes()];
             clf.predict_proba_row(&row, &mut p);
             assert!((p.iter().sum::<f32>() - 1.0).abs() < 1e-5);
-            if booster.objective() == XgbObjective::BinaryLogistic {
+            if booster.objective() == XgboostObjective::BinaryLogistic {
                 assert!((p[1] as f64 - e.prediction[i][0]).abs() <= 1e-6, "{ctx} row {i}");
             }
         }
@@ -90,7 +90,7 @@ fn every_golden_model_matches_xgboost() {
 #[test]
 fn the_multiclass_model_has_eight_classes_and_default_directions_both_ways() {
     for dir in versions() {
-        let clf = XgbClassifier::load(dir.join("softprob8.model.json")).unwrap();
+        let clf = XgboostClassifier::load(dir.join("softprob8.model.json")).unwrap();
         assert_eq!((clf.n_features(), clf.n_classes()), (11, 8));
         let nodes = &clf.booster().arena().nodes;
         let splits: Vec<_> = nodes.iter().filter(|n| !n.is_leaf()).collect();
@@ -103,8 +103,8 @@ fn the_multiclass_model_has_eight_classes_and_default_directions_both_ways() {
 fn regression_is_not_a_classifier() {
     let dir = &versions()[0];
     let path = dir.join("regression.model.json");
-    assert!(XgbBooster::load(&path).unwrap().into_classifier().is_err());
-    match XgbClassifier::load(&path) {
+    assert!(XgboostBooster::load(&path).unwrap().into_classifier().is_err());
+    match XgboostClassifier::load(&path) {
         Err(MlError::InvalidModel { path: Some(p), message }) => {
             assert_eq!(p, path);
             assert!(message.contains("reg:squarederror"), "{message}");
@@ -122,7 +122,7 @@ fn categorical_models_are_refused_with_the_place() {
             continue;
         }
         seen += 1;
-        match XgbBooster::load(&path) {
+        match XgboostBooster::load(&path) {
             Err(MlError::InvalidModel { path: Some(p), message }) => {
                 assert_eq!(p, path);
                 assert!(

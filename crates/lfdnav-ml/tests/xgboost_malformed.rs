@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use lfdnav_ml::xgboost::XgbBooster;
+use lfdnav_ml::xgboost::XgboostBooster;
 use lfdnav_ml::MlError;
 use serde_json::{json, Value};
 
@@ -13,7 +13,7 @@ fn golden(name: &str) -> Value {
 }
 
 fn refused(v: &Value) -> String {
-    match XgbBooster::from_json_str(&v.to_string()) {
+    match XgboostBooster::from_json_str(&v.to_string()) {
         Err(MlError::InvalidModel { message, .. }) => message,
         other => panic!("expected InvalidModel, got {other:?}"),
     }
@@ -37,7 +37,7 @@ fn internal_with_internal_children(v: &Value) -> usize {
 
 #[test]
 fn the_unmodified_model_loads() {
-    assert!(XgbBooster::from_json_str(&golden("softprob8.model.json").to_string()).is_ok());
+    assert!(XgboostBooster::from_json_str(&golden("softprob8.model.json").to_string()).is_ok());
 }
 
 type Edit = fn(&mut Value);
@@ -155,7 +155,7 @@ fn each_defect_is_named_at_its_place() {
 #[test]
 fn dart_weights_must_match_the_trees() {
     let mut v = golden("dart3.model.json");
-    assert!(XgbBooster::from_json_str(&v.to_string()).is_ok());
+    assert!(XgboostBooster::from_json_str(&v.to_string()).is_ok());
     let mut w = v.clone();
     w["learner"]["gradient_booster"]["gbtree"]["model"]["trees"][1]["split_type"][0] = json!(1);
     let m = refused(&w);
@@ -179,7 +179,7 @@ fn truncated_and_non_json_files_are_refused_with_the_file() {
     {
         let path = dir.path().join(name);
         std::fs::write(&path, body).unwrap();
-        match XgbBooster::load(&path) {
+        match XgboostBooster::load(&path) {
             Err(MlError::InvalidModel { path: Some(p), message }) => {
                 assert_eq!(p, path);
                 assert!(message.contains("line"), "{message}");
@@ -187,5 +187,5 @@ fn truncated_and_non_json_files_are_refused_with_the_file() {
             other => panic!("{name}: {other:?}"),
         }
     }
-    assert!(matches!(XgbBooster::load(dir.path().join("absent.json")), Err(MlError::Io { .. })));
+    assert!(matches!(XgboostBooster::load(dir.path().join("absent.json")), Err(MlError::Io { .. })));
 }

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use lfdnav::ml::ensemble::{VotingClassifier, VotingMode};
 use lfdnav::ml::learner::{fit_learner, LearnerKind};
 use lfdnav::ml::persist::{Metadata, Model};
-use lfdnav::ml::{Classifier, Dataset, FeaturesView, XgbClassifier};
+use lfdnav::ml::{Classifier, Dataset, FeaturesView, XgboostClassifier};
 use lfdnav::model_needs::{agreed, ModelNeeds};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
@@ -175,8 +175,8 @@ impl NativeModel {
     /// Loads a real XGBoost JSON model (`Booster.save_model("m.json")`).
     #[staticmethod]
     fn load_xgboost(path: PathBuf) -> PyResult<Self> {
-        let m = XgbClassifier::load(&path).map_err(ml_err)?;
-        Ok(NativeModel::new(Model::XgBoost(m), None))
+        let m = XgboostClassifier::load(&path).map_err(ml_err)?;
+        Ok(NativeModel::new(Model::Xgboost(m), None))
     }
 
     /// The model from its JSON envelope.
@@ -272,7 +272,7 @@ impl NativeModel {
             Model::Voting(_) => "voting",
             Model::Pipeline(_) => "pipeline",
             Model::GradientBoosting(_) => "gradient_boosting",
-            Model::XgBoost(_) => "xg_boost",
+            Model::Xgboost(_) => "xg_boost",
         }
     }
 

@@ -10,7 +10,7 @@ import lfdnav
 
 REPO = pathlib.Path(__file__).resolve().parents[3]
 MAPS = REPO / "maps"
-XGB_DATA = REPO / "crates" / "lfdnav-ml" / "tests" / "data" / "xgboost" / "v1"
+XGBOOST_DATA = REPO / "crates" / "lfdnav-ml" / "tests" / "data" / "xgboost" / "v1"
 
 
 @pytest.fixture(scope="session")

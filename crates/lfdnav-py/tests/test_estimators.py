@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import lfdnav
-from conftest import XGB_DATA
+from conftest import XGBOOST_DATA
 
 BASES = [
     lfdnav.RandomForestClassifier(n_estimators=10),
@@ -168,8 +168,8 @@ def test_save_and_load_model(tmp_path, blobs):
 
 
 def test_xgboost_model_matches_real_xgboost():
-    expected = json.loads((XGB_DATA / "softprob8.expected.json").read_text())
-    m = lfdnav.XGBoostModel.load(str(XGB_DATA / "softprob8.model.json"))
+    expected = json.loads((XGBOOST_DATA / "softprob8.expected.json").read_text())
+    m = lfdnav.XGBoostModel.load(str(XGBOOST_DATA / "softprob8.model.json"))
     rows = [i for i, r in enumerate(expected["inputs"]) if None not in r]
     assert rows, "the golden file has complete rows"
     X = np.array([expected["inputs"][i] for i in rows], dtype=np.float32)

@@ -10,7 +10,7 @@ fn main() -> Result<(), lfdnav::Error> {
     let train = LoadedSet::shipped(ShippedSet::Train, sonar)?;
     let validation = LoadedSet::shipped(ShippedSet::Validation, sonar)?;
     let data = train.demonstrations(&DemoOptions::default())?.dataset(FeatureSet::Paper)?;
-    let forest = fit_base(Base::Rf, &data, &HyperParams::default(), 0)?;
+    let forest = fit_base(LearnerKind::RandomForest, &data, &HyperParams::default(), 0)?;
     let summary = validation.drive(&forest, &EpisodeConfig::default())?.summary();
     println!("random forest: TR {:.2} % on {} episodes", summary.tr, summary.episodes);
     assert!(summary.tr >= 85.0, "the forest scored {:.2} %", summary.tr);

@@ -54,7 +54,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let train = LoadedSet::shipped(ShippedSet::Train, sonar)?;
             let demos = DemoOptions { goal_sight: GoalSight::Sonar, ..DemoOptions::default() };
             let data = train.demonstrations(&demos)?.dataset(FeatureSet::Paper)?;
-            let forest = fit_base(Base::Rf, &data, &HyperParams::default(), 0)?;
+            let forest = fit_base(LearnerKind::RandomForest, &data, &HyperParams::default(), 0)?;
             Navigator::owning(forest, FeatureSet::Paper, sonar.max_range)?
         }
     };

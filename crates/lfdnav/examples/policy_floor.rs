@@ -122,7 +122,7 @@ fn main() -> Res<()> {
     let rows: Vec<usize> = (0..all.n_rows()).step_by(every).collect();
     let data = all.select(&rows);
     let t0 = Instant::now();
-    let forest = fit_base(Base::Rf, &data, &HyperParams::default(), 0)?;
+    let forest = fit_base(LearnerKind::RandomForest, &data, &HyperParams::default(), 0)?;
     eprintln!(
         "forest fitted on {} rows of {} features in {:.2} s",
         data.n_rows(),

@@ -46,7 +46,7 @@ pub struct DistilledRecord {
 /// let x: Vec<f32> = (0..40).map(|i| i as f32).collect();
 /// let y: Vec<u32> = (0..40).map(|i| u32::from(i >= 20)).collect();
 /// let data = Dataset::new(x, 1, y, 8)?;
-/// let big = fit_base(Base::Rf, &data, &HyperParams::parse(&["n_estimators=5".into()])?, 0)?;
+/// let big = fit_base(LearnerKind::RandomForest, &data, &HyperParams::parse(&["n_estimators=5".into()])?, 0)?;
 /// let (tree, agreement) = distil(&big, &data, 3, 0)?;
 /// assert_eq!(agreement, 100.0);
 /// assert_eq!(tree.predict_row(&[30.0]), big.predict_row(&[30.0]));

@@ -313,7 +313,7 @@ pub fn model_identity(model: Option<&Model>, stem: &str) -> (String, String, Vec
         return (spec.name(), spec.kind().to_string(), members);
     }
     let kind = match model {
-        Some(Model::XgBoost(_)) => "xgboost",
+        Some(Model::Xgboost(_)) => "xgboost",
         _ => "model",
     };
     (stem.to_string(), kind.to_string(), vec![])

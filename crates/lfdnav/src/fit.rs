@@ -9,20 +9,10 @@ use crate::ml::ensemble::{VotingClassifier, VotingMode};
 use crate::ml::learner::{fit_learner, LearnerKind};
 use crate::ml::persist::Model;
 use crate::ml::Dataset;
-use crate::spec::{Base, HyperParams, ModelSpec, VoteKind};
-
-/// The ml learner behind a base token.
-pub fn learner_kind(b: Base) -> LearnerKind {
-    match b {
-        Base::Rf => LearnerKind::RandomForest,
-        Base::Xgb => LearnerKind::GradientBoosting,
-        Base::Ada => LearnerKind::AdaBoost,
-        Base::Bag => LearnerKind::Bagging,
-    }
-}
+use crate::spec::{HyperParams, ModelSpec, VoteKind};
 
 /// The seed of base learner `b` under the run's `seed` (distinct per learner, fixed per run).
-pub fn base_seed(seed: u64, b: Base) -> u64 {
+pub fn base_seed(seed: u64, b: LearnerKind) -> u64 {
     crate::core::episode::derive_seed(seed, b as u64 + 1)
 }
 
@@ -37,17 +27,16 @@ pub struct Fitted {
 
 /// Fits every base learner in `bases` (once each) on `train`, in order.
 pub fn fit_bases(
-    bases: &[Base],
+    bases: &[LearnerKind],
     train: &Dataset,
     hyper: &HyperParams,
     seed: u64,
-) -> Result<BTreeMap<Base, Fitted>> {
+) -> Result<BTreeMap<LearnerKind, Fitted>> {
     // Every key must apply to at least one learner of the run.
     for (learner, key, _) in &hyper.entries {
-        let applies = bases.iter().any(|&b| {
-            (learner.is_none() || *learner == Some(b))
-                && learner_kind(b).defaults().contains_key(key.as_str())
-        });
+        let applies = bases
+            .iter()
+            .any(|&b| (learner.is_none() || *learner == Some(b)) && b.defaults().contains_key(key.as_str()));
         if !applies {
             let who = learner
                 .map(|b| b.token().to_string())
@@ -55,7 +44,7 @@ pub fn fit_bases(
             let known: Vec<&str> = bases
                 .iter()
                 .filter(|&&b| learner.is_none() || *learner == Some(b))
-                .flat_map(|&b| learner_kind(b).defaults().into_keys())
+                .flat_map(|&b| b.defaults().into_keys())
                 .collect();
             let hint = crate::ml::learner::closest(key, &known)
                 .map(|k| format!(" (did you mean `{k}`?)"))
@@ -68,12 +57,11 @@ pub fn fit_bases(
         if out.contains_key(&b) {
             continue;
         }
-        let kind = learner_kind(b);
-        let defaults = kind.defaults();
+        let defaults = b.defaults();
         let params: BTreeMap<String, String> =
             hyper.for_base(b).into_iter().filter(|(k, _)| defaults.contains_key(k.as_str())).collect();
         let t0 = Instant::now();
-        let model = fit_learner(kind, &params, base_seed(seed, b), train)
+        let model = fit_learner(b, &params, base_seed(seed, b), train)
             .context_with(|| format!("training {}", b.paper_name()))?;
         out.insert(b, Fitted { model, fit_s: t0.elapsed().as_secs_f64() });
     }
@@ -89,19 +77,19 @@ pub fn fit_bases(
 /// let y: Vec<u32> = (0..200).map(|i| u32::from(i % 10 >= 5)).collect();
 /// let data = Dataset::new(x, 1, y, 2)?;
 /// let hyper = HyperParams::parse(&["n_estimators=5".to_string()])?;
-/// let forest = fit_base(Base::Rf, &data, &hyper, 0)?;
+/// let forest = fit_base(LearnerKind::RandomForest, &data, &hyper, 0)?;
 /// assert_eq!(forest.predict_row(&[7.0]), 1);
 /// # Ok::<(), lfdnav::Error>(())
 /// ```
-pub fn fit_base(base: Base, train: &Dataset, hyper: &HyperParams, seed: u64) -> Result<Model> {
+pub fn fit_base(base: LearnerKind, train: &Dataset, hyper: &HyperParams, seed: u64) -> Result<Model> {
     let mut fitted = fit_bases(&[base], train, hyper, seed)?;
     fitted.remove(&base).map(|f| f.model).context_with(|| format!("{} was not trained", base.paper_name()))
 }
 
 /// The model of `spec` from fitted members (a vote reuses them, it does not refit), and its fit
 /// time: the sum of its members' (as the paper's figures count it).
-pub fn compose(spec: &ModelSpec, fitted: &BTreeMap<Base, Fitted>) -> Result<(Model, f64)> {
-    let get = |b: &Base| fitted.get(b).context_with(|| format!("{} was not trained", b.paper_name()));
+pub fn compose(spec: &ModelSpec, fitted: &BTreeMap<LearnerKind, Fitted>) -> Result<(Model, f64)> {
+    let get = |b: &LearnerKind| fitted.get(b).context_with(|| format!("{} was not trained", b.paper_name()));
     match spec {
         ModelSpec::Base(b) => {
             let f = get(b)?;

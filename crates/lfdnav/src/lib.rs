@@ -58,7 +58,7 @@
 //!     let train = LoadedSet::shipped(ShippedSet::Train, sonar)?;
 //!     let validation = LoadedSet::shipped(ShippedSet::Validation, sonar)?;
 //!     let data = train.demonstrations(&DemoOptions::default())?.dataset(FeatureSet::Paper)?;
-//!     let forest = fit_base(Base::Rf, &data, &HyperParams::default(), 0)?;
+//!     let forest = fit_base(LearnerKind::RandomForest, &data, &HyperParams::default(), 0)?;
 //!     let summary = validation.drive(&forest, &EpisodeConfig::default())?.summary();
 //!     println!("random forest: TR {:.2} % on {} episodes", summary.tr, summary.episodes);
 //!     assert!(summary.tr >= 85.0, "the forest scored {:.2} %", summary.tr);
@@ -131,12 +131,13 @@ pub mod prelude {
     pub use crate::evaluation::Episodes;
     pub use crate::fit::fit_base;
     pub use crate::loaded::LoadedSet;
+    pub use crate::ml::learner::LearnerKind;
     pub use crate::ml::persist::Model;
     pub use crate::ml::{Classifier, Dataset};
     pub use crate::model_file::load_model;
     pub use crate::navigator::{MetricPose, Navigator, NavigatorError};
     pub use crate::policy::{classifier_policy, ClassifierPolicy};
     pub use crate::shipped::ShippedSet;
-    pub use crate::spec::{Base, HyperParams, ModelSpec};
+    pub use crate::spec::{HyperParams, ModelSpec};
     pub use crate::{Error, Result};
 }

@@ -6,10 +6,11 @@ use std::path::Path;
 
 use crate::error::{Context, Error, Result};
 use crate::ml::ensemble::VotingMode;
+use crate::ml::learner::LearnerKind;
 use crate::ml::persist::{Metadata, Model};
-use crate::ml::XgbClassifier;
+use crate::ml::XgboostClassifier;
 use crate::model_needs::ModelNeeds;
-use crate::spec::{Base, ModelSpec, VoteKind};
+use crate::spec::{ModelSpec, VoteKind};
 
 /// Writes `model` to `path` through the workspace's atomic writer
 /// ([`core::io::atomic::write_atomically`](crate::core::io::atomic::write_atomically): a
@@ -98,7 +99,7 @@ fn parse_with_metadata(text: &str, path: &Path) -> Result<(Model, Option<Metadat
     let loaded = if head.format.is_some() {
         crate::ml::persist::from_json_with(text, Some(path))?
     } else if head.learner.is_some() {
-        (Model::XgBoost(XgbClassifier::from_json_str(text, path)?), None)
+        (Model::Xgboost(XgboostClassifier::from_json_str(text, path)?), None)
     } else {
         return Err(Error::BadFile(format!(
             "{}: neither an lfdnav model (no \"format\") nor an XGBoost model (no \"learner\")",
@@ -117,18 +118,18 @@ fn parse_with_metadata(text: &str, path: &Path) -> Result<(Model, Option<Metadat
 /// use lfdnav::prelude::*;
 /// let data = Dataset::new(vec![0.0, 1.0, 2.0, 3.0], 1, vec![0, 0, 1, 1], 2)?;
 /// let hyper = HyperParams::parse(&["n_estimators=2".into()])?;
-/// let fitted = lfdnav::fit::fit_bases(&[Base::Rf, Base::Bag], &data, &hyper, 0)?;
+/// let fitted = lfdnav::fit::fit_bases(&[LearnerKind::RandomForest, LearnerKind::Bagging], &data, &hyper, 0)?;
 /// let vote = lfdnav::fit::compose(&ModelSpec::parse("soft:bag+rf")?, &fitted)?.0;
 /// assert_eq!(spec_of(&vote).unwrap().to_string(), "soft:bag+rf");
-/// assert_eq!(spec_of(&fitted[&Base::Rf].model), Some(ModelSpec::Base(Base::Rf)));
+/// assert_eq!(spec_of(&fitted[&LearnerKind::RandomForest].model), Some(ModelSpec::Base(LearnerKind::RandomForest)));
 /// # Ok::<(), lfdnav::Error>(())
 /// ```
 pub fn spec_of(model: &Model) -> Option<ModelSpec> {
     let base = |m: &Model| match m {
-        Model::RandomForest(_) => Some(Base::Rf),
-        Model::GradientBoosting(_) => Some(Base::Xgb),
-        Model::AdaBoost(_) => Some(Base::Ada),
-        Model::Bagging(_) => Some(Base::Bag),
+        Model::RandomForest(_) => Some(LearnerKind::RandomForest),
+        Model::GradientBoosting(_) => Some(LearnerKind::GradientBoosting),
+        Model::AdaBoost(_) => Some(LearnerKind::AdaBoost),
+        Model::Bagging(_) => Some(LearnerKind::Bagging),
         _ => None,
     };
     match model {

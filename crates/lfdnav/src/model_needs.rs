@@ -96,7 +96,7 @@ impl ModelNeeds {
     /// use lfdnav::prelude::*;
     /// use std::path::Path;
     /// let data = Dataset::new(vec![1.0; 22], 11, vec![0, 3], 8)?;
-    /// let model = fit_base(Base::Rf, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
+    /// let model = fit_base(LearnerKind::RandomForest, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
     /// let path = Path::new("m.json");
     /// let old = ModelNeeds::of(&model, None, path)?;
     /// assert_eq!((old.sonar_range, old.features), (10.0, FeatureSet::Paper));

@@ -90,7 +90,7 @@ fn check_width(model: &(impl Classifier + ?Sized), set: FeatureSet) -> Result<()
 /// use lfdnav::core::memory::FeatureSet;
 /// use lfdnav::prelude::*;
 /// let data = Dataset::new(vec![0.0; 19 * 2], 19, vec![0, 0], 8)?;
-/// let model = fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
+/// let model = fit_base(LearnerKind::Bagging, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
 /// let policy = lfdnav::policy::classifier_policy_on(&model, FeatureSet::Frontier)?;
 /// assert_eq!(policy.features(), FeatureSet::Frontier);
 /// assert!(lfdnav::policy::classifier_policy_on(&model, FeatureSet::Memory).is_err());
@@ -124,7 +124,7 @@ fn argmax_action<C: Classifier + ?Sized>(model: &C, row: &[f32]) -> Action {
 /// ```
 /// use lfdnav::prelude::*;
 /// let data = Dataset::new(vec![0.0; 13 * 2], 13, vec![3, 3], 8)?;
-/// let model = fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
+/// let model = fit_base(LearnerKind::Bagging, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
 /// let mut policy = lfdnav::policy::owned_classifier_policy(model, FeatureSet::Memory)?;
 /// assert_eq!(policy.act_on(&Observation::default(), Default::default()), Action::Left90);
 /// # Ok::<(), lfdnav::Error>(())
@@ -148,7 +148,7 @@ pub fn owned_classifier_policy<C: Classifier + Send + 'static>(
 /// // A "model" that always predicts class 0 (forward), on an open 12x12 map.
 /// let x: Vec<f32> = vec![0.0; 11 * 4];
 /// let data = Dataset::new(x, 11, vec![0, 0, 0, 0], 8)?;
-/// let model = fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
+/// let model = fit_base(LearnerKind::Bagging, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
 /// let world = World::new(OccupancyGrid::new(12, 12), SonarConfig::default())?;
 /// let route = Route::new(Cell::new(1, 5), Cell::new(10, 5));
 /// let r = run_episode(&world, &route, &mut lfdnav::policy::classifier_policy(&model), &EpisodeConfig::default(), 0)?;

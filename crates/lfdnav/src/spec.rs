@@ -5,53 +5,15 @@ use std::collections::BTreeMap;
 use std::fmt;
 
 use crate::error::{invalid, Context, Error, Result};
+use crate::ml::learner::LearnerKind;
 
-/// One of the paper's four base learners.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Base {
-    /// Random forest.
-    Rf,
-    /// Gradient boosting ("XGBoost").
-    Xgb,
-    /// AdaBoost (SAMME).
-    Ada,
-    /// Bagging of full decision trees.
-    Bag,
-}
-
-impl Base {
-    /// All four, in the paper's Table 2 order of names RF, XGB, ADA, BAG.
-    pub const ALL: [Base; 4] = [Base::Rf, Base::Xgb, Base::Ada, Base::Bag];
-
-    /// The spec token (`rf`, `xgb`, `ada`, `bag`).
-    pub fn token(self) -> &'static str {
-        match self {
-            Base::Rf => "rf",
-            Base::Xgb => "xgb",
-            Base::Ada => "ada",
-            Base::Bag => "bag",
-        }
-    }
-
-    /// The paper's name (`RF`, `XGB`, `ADA`, `BAG`).
-    pub fn paper_name(self) -> &'static str {
-        match self {
-            Base::Rf => "RF",
-            Base::Xgb => "XGB",
-            Base::Ada => "ADA",
-            Base::Bag => "BAG",
-        }
-    }
-
-    fn parse(token: &str) -> Result<Self> {
-        Ok(match token.trim().to_ascii_lowercase().as_str() {
-            "rf" => Base::Rf,
-            "xgb" => Base::Xgb,
-            "ada" => Base::Ada,
-            "bag" => Base::Bag,
-            "bac" => invalid!("unknown learner `bac`: the paper's BAC (bagging) is `bag` here"),
-            other => invalid!("unknown learner `{other}` (expected rf, xgb, ada or bag)"),
-        })
+/// Parses a base learner's token in a spec: one of the paper's four ([`LearnerKind::PAPER`]).
+fn parse_base(token: &str) -> Result<LearnerKind> {
+    let token = token.trim().to_ascii_lowercase();
+    match LearnerKind::PAPER.into_iter().find(|b| b.token() == token) {
+        Some(b) => Ok(b),
+        None if token == "bac" => invalid!("unknown learner `bac`: the paper's BAC (bagging) is `bag` here"),
+        None => invalid!("unknown learner `{token}` (expected rf, xgb, ada or bag)"),
     }
 }
 
@@ -78,29 +40,37 @@ impl VoteKind {
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub enum ModelSpec {
     /// One base learner.
-    Base(Base),
+    Base(LearnerKind),
     /// A vote over two or more distinct base learners.
     Vote {
         /// Hard or soft.
         kind: VoteKind,
         /// Members in the order given.
-        members: Vec<Base>,
+        members: Vec<LearnerKind>,
     },
 }
 
 /// The paper's 11 combinations, with its names, in its Table 3 order of names.
-pub const PAPER_COMBINATIONS: [(&str, &[Base]); 11] = [
-    ("RF-XGB", &[Base::Rf, Base::Xgb]),
-    ("RF-ADA", &[Base::Rf, Base::Ada]),
-    ("RF-BAG", &[Base::Rf, Base::Bag]),
-    ("XGB-ADA", &[Base::Xgb, Base::Ada]),
-    ("XGB-BAG", &[Base::Xgb, Base::Bag]),
-    ("ADA-BAG", &[Base::Ada, Base::Bag]),
-    ("RF-XGB-ADA", &[Base::Rf, Base::Xgb, Base::Ada]),
-    ("RF-XGB-BAG", &[Base::Rf, Base::Xgb, Base::Bag]),
-    ("RF-ADA-BAG", &[Base::Rf, Base::Ada, Base::Bag]),
-    ("XGB-ADA-BAG", &[Base::Xgb, Base::Ada, Base::Bag]),
-    ("RF-ADA-BAG-XGB", &[Base::Rf, Base::Ada, Base::Bag, Base::Xgb]),
+pub const PAPER_COMBINATIONS: [(&str, &[LearnerKind]); 11] = [
+    ("RF-XGB", &[LearnerKind::RandomForest, LearnerKind::GradientBoosting]),
+    ("RF-ADA", &[LearnerKind::RandomForest, LearnerKind::AdaBoost]),
+    ("RF-BAG", &[LearnerKind::RandomForest, LearnerKind::Bagging]),
+    ("XGB-ADA", &[LearnerKind::GradientBoosting, LearnerKind::AdaBoost]),
+    ("XGB-BAG", &[LearnerKind::GradientBoosting, LearnerKind::Bagging]),
+    ("ADA-BAG", &[LearnerKind::AdaBoost, LearnerKind::Bagging]),
+    ("RF-XGB-ADA", &[LearnerKind::RandomForest, LearnerKind::GradientBoosting, LearnerKind::AdaBoost]),
+    ("RF-XGB-BAG", &[LearnerKind::RandomForest, LearnerKind::GradientBoosting, LearnerKind::Bagging]),
+    ("RF-ADA-BAG", &[LearnerKind::RandomForest, LearnerKind::AdaBoost, LearnerKind::Bagging]),
+    ("XGB-ADA-BAG", &[LearnerKind::GradientBoosting, LearnerKind::AdaBoost, LearnerKind::Bagging]),
+    (
+        "RF-ADA-BAG-XGB",
+        &[
+            LearnerKind::RandomForest,
+            LearnerKind::AdaBoost,
+            LearnerKind::Bagging,
+            LearnerKind::GradientBoosting,
+        ],
+    ),
 ];
 
 impl ModelSpec {
@@ -108,7 +78,7 @@ impl ModelSpec {
     pub fn parse(s: &str) -> Result<Self> {
         let s = s.trim();
         match s.split_once(':') {
-            None => Ok(ModelSpec::Base(Base::parse(s).context_with(|| format!("model spec `{s}`"))?)),
+            None => Ok(ModelSpec::Base(parse_base(s).context_with(|| format!("model spec `{s}`"))?)),
             Some((kind, members)) => {
                 let kind = match kind.trim().to_ascii_lowercase().as_str() {
                     "hard" => VoteKind::Hard,
@@ -117,7 +87,7 @@ impl ModelSpec {
                 };
                 let members = members
                     .split('+')
-                    .map(Base::parse)
+                    .map(parse_base)
                     .collect::<Result<Vec<_>>>()
                     .context_with(|| format!("model spec `{s}`"))?;
                 ModelSpec::vote(kind, members).map_err(|e| Error::Invalid(format!("model spec `{s}`: {e}")))
@@ -129,12 +99,13 @@ impl ModelSpec {
     /// vote's text: two or more learners, each once.
     ///
     /// ```
-    /// use lfdnav::spec::{Base, ModelSpec, VoteKind};
-    /// let v = ModelSpec::vote(VoteKind::Soft, vec![Base::Rf, Base::Xgb]).unwrap();
+    /// use lfdnav::ml::learner::LearnerKind;
+    /// use lfdnav::spec::{ModelSpec, VoteKind};
+    /// let v = ModelSpec::vote(VoteKind::Soft, vec![LearnerKind::RandomForest, LearnerKind::GradientBoosting]).unwrap();
     /// assert_eq!(v, ModelSpec::parse("soft:rf+xgb").unwrap());
-    /// assert!(ModelSpec::vote(VoteKind::Hard, vec![Base::Rf, Base::Rf]).is_err());
+    /// assert!(ModelSpec::vote(VoteKind::Hard, vec![LearnerKind::RandomForest, LearnerKind::RandomForest]).is_err());
     /// ```
-    pub fn vote(kind: VoteKind, members: Vec<Base>) -> Result<Self> {
+    pub fn vote(kind: VoteKind, members: Vec<LearnerKind>) -> Result<Self> {
         if members.len() < 2 {
             invalid!("a vote needs at least two learners, e.g. {}:rf+xgb", kind.as_str());
         }
@@ -149,7 +120,7 @@ impl ModelSpec {
 
     /// The 26 models of the paper: 4 base learners, then the 11 combinations hard, then soft.
     pub fn paper_models() -> Vec<ModelSpec> {
-        let mut v: Vec<ModelSpec> = Base::ALL.iter().map(|&b| ModelSpec::Base(b)).collect();
+        let mut v: Vec<ModelSpec> = LearnerKind::PAPER.iter().map(|&b| ModelSpec::Base(b)).collect();
         for kind in [VoteKind::Hard, VoteKind::Soft] {
             for (_, members) in PAPER_COMBINATIONS {
                 v.push(ModelSpec::Vote { kind, members: members.to_vec() });
@@ -159,7 +130,7 @@ impl ModelSpec {
     }
 
     /// The base learners this spec needs.
-    pub fn members(&self) -> Vec<Base> {
+    pub fn members(&self) -> Vec<LearnerKind> {
         match self {
             ModelSpec::Base(b) => vec![*b],
             ModelSpec::Vote { members, .. } => members.clone(),
@@ -235,7 +206,7 @@ impl fmt::Display for ModelSpec {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct HyperParams {
     /// `(learner or None for all, key, value)` in the order given.
-    pub entries: Vec<(Option<Base>, String, String)>,
+    pub entries: Vec<(Option<LearnerKind>, String, String)>,
 }
 
 impl HyperParams {
@@ -248,7 +219,7 @@ impl HyperParams {
             })?;
             let (learner, key) = match k.split_once('.') {
                 Some((l, key)) => {
-                    let base = Base::parse(l).map_err(|e| Error::setting("set", format!("`{s}`: {e}")))?;
+                    let base = parse_base(l).map_err(|e| Error::setting("set", format!("`{s}`: {e}")))?;
                     (Some(base), key)
                 }
                 None => (None, k),
@@ -263,7 +234,7 @@ impl HyperParams {
     }
 
     /// The `(key, value)` pairs that apply to `base`, in order.
-    pub fn for_base(&self, base: Base) -> BTreeMap<String, String> {
+    pub fn for_base(&self, base: LearnerKind) -> BTreeMap<String, String> {
         self.entries
             .iter()
             .filter(|(l, _, _)| l.is_none() || *l == Some(base))
@@ -278,7 +249,7 @@ mod tests {
 
     #[test]
     fn parses_specs() {
-        assert_eq!(ModelSpec::parse("rf").unwrap(), ModelSpec::Base(Base::Rf));
+        assert_eq!(ModelSpec::parse("rf").unwrap(), ModelSpec::Base(LearnerKind::RandomForest));
         let v = ModelSpec::parse("soft:rf+xgb+ada+bag").unwrap();
         assert_eq!(v.name(), "RF-ADA-BAG-XGB");
         assert_eq!(v.kind(), "soft");
@@ -304,8 +275,8 @@ mod tests {
     #[test]
     fn hyper_params_group_by_learner() {
         let h = HyperParams::parse(&["rf.n_estimators=50".into(), "max_depth=4".into()]).unwrap();
-        assert_eq!(h.for_base(Base::Rf).len(), 2);
-        assert_eq!(h.for_base(Base::Xgb).len(), 1);
+        assert_eq!(h.for_base(LearnerKind::RandomForest).len(), 2);
+        assert_eq!(h.for_base(LearnerKind::GradientBoosting).len(), 1);
         assert!(HyperParams::parse(&["novalue".into()]).is_err());
         assert!(HyperParams::parse(&["svm.c=1".into()]).is_err());
     }

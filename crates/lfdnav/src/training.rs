@@ -15,7 +15,8 @@ use crate::ml::{Classifier, Dataset};
 use rayon::prelude::*;
 
 use crate::fit::{compose, fit_bases};
-use crate::spec::{Base, HyperParams, ModelSpec, VoteKind};
+use crate::ml::learner::LearnerKind;
+use crate::spec::{HyperParams, ModelSpec, VoteKind};
 use crate::N_ACTIONS;
 
 /// How the training rows are weighted by their class (the held-out rows are never weighted).
@@ -152,7 +153,7 @@ pub fn train_all(
     let fitted = fit_bases(&bases, train, hyper, seed)?;
     // Each base model predicts the held-out rows once; a vote's predictions are combined from its
     // members' exactly as `VotingClassifier` combines them, so 26 models cost 4 predictions.
-    let outputs: BTreeMap<Base, MemberOutputs> =
+    let outputs: BTreeMap<LearnerKind, MemberOutputs> =
         fitted.iter().map(|(&b, f)| (b, MemberOutputs::of(&f.model, test))).collect();
     specs
         .iter()
@@ -273,7 +274,7 @@ mod tests {
         let y: Vec<u32> = (0..n).map(|i| u32::from(i % 20 >= 15 && i % 3 == 0)).collect();
         let data = Dataset::new(x, 1, y, 2).unwrap();
         let hyper = HyperParams::parse(&["n_estimators=5".to_string()]).unwrap();
-        let specs = [ModelSpec::Base(Base::Rf)];
+        let specs = [ModelSpec::Base(LearnerKind::RandomForest)];
         let rare_hits = |d: &Dataset| {
             let t = &train_all(&specs, d, &data, &hyper, 0).unwrap()[0];
             let p = t.model.predict(data.features()).unwrap();

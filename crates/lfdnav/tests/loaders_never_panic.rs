@@ -12,7 +12,7 @@ use lfdnav::core::io::movingai::{parse_map, parse_scen};
 use lfdnav::core::io::png::parse_png;
 use lfdnav::core::io::ros::{parse_ros_image, parse_ros_yaml, RosMapInfo};
 use lfdnav::core::routes_file::parse_routes;
-use lfdnav::ml::XgbClassifier;
+use lfdnav::ml::XgboostClassifier;
 use lfdnav::model_file::parse_model;
 use proptest::prelude::*;
 use proptest::sample::Index;
@@ -112,7 +112,7 @@ proptest! {
 
     #[test]
     fn xgboost_json_bytes_never_panic(bytes in input(seed::XGB)) {
-        names_file(XgbClassifier::from_json_str(&String::from_utf8_lossy(&bytes), Path::new("x.json")), "x.json")?;
+        names_file(XgboostClassifier::from_json_str(&String::from_utf8_lossy(&bytes), Path::new("x.json")), "x.json")?;
     }
 }
 
@@ -127,5 +127,5 @@ fn seeds_are_valid_files() {
     assert_eq!(parse_routes(seed::ROUTES, "p.csv").unwrap().len(), 5);
     assert_eq!(parse_demos_csv(seed::DEMOS, Path::new("d.csv")).unwrap().len(), 3);
     parse_model(std::str::from_utf8(seed::MODEL).unwrap(), Path::new("m.json")).unwrap();
-    XgbClassifier::from_json_str(std::str::from_utf8(seed::XGB).unwrap(), Path::new("x.json")).unwrap();
+    XgboostClassifier::from_json_str(std::str::from_utf8(seed::XGB).unwrap(), Path::new("x.json")).unwrap();
 }

@@ -354,8 +354,13 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("m.json");
         let data = Dataset::new(vec![1.0; 22], 11, vec![0, 3], 8).unwrap();
-        let model =
-            fit_base(Base::Rf, &data, &HyperParams::parse(&["n_estimators=1".into()]).unwrap(), 0).unwrap();
+        let model = fit_base(
+            LearnerKind::RandomForest,
+            &data,
+            &HyperParams::parse(&["n_estimators=1".into()]).unwrap(),
+            0,
+        )
+        .unwrap();
         let needs = lfdnav::model_needs::ModelNeeds::new(&SonarConfig::default(), FeatureSet::Paper)
             .trained_under(noise);
         lfdnav::model_file::save_policy_model(&model, &needs, &path).unwrap();

@@ -27,7 +27,8 @@ enum Kind {
     Voting,
     Pipeline,
     GradientBoosting,
-    XgBoost,
+    #[serde(rename = "xg_boost")]
+    Xgboost,
 }
 
 impl Kind {
@@ -41,7 +42,7 @@ impl Kind {
             Kind::Voting => Model::Voting(Deserialize::deserialize(d)?),
             Kind::Pipeline => Model::Pipeline(Deserialize::deserialize(d)?),
             Kind::GradientBoosting => Model::GradientBoosting(Deserialize::deserialize(d)?),
-            Kind::XgBoost => Model::XgBoost(Deserialize::deserialize(d)?),
+            Kind::Xgboost => Model::Xgboost(Deserialize::deserialize(d)?),
         })
     }
 }

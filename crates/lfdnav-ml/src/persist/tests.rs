@@ -288,11 +288,11 @@ fn trained_on_round_trips_unchanged_and_is_optional() {
 
 /// Found by the `model_json` fuzz target: an imported XGBoost model written into a model file
 /// (`{"kind":"xg_boost",...}`) did not read back ("invalid type: map, expected tuple struct
-/// XgbClassifier"), alone or as a vote member.
+/// XgboostClassifier"), alone or as a vote member.
 #[test]
 fn imported_xgboost_model_survives_a_write_and_read() {
     let text = include_str!("../../tests/data/xgboost/v3/binary_base_score.model.json");
-    let xgb = Model::from(XgbClassifier::from_json_str(text, Path::new("b.json")).unwrap());
+    let xgb = Model::from(XgboostClassifier::from_json_str(text, Path::new("b.json")).unwrap());
     assert_eq!(from_json(&to_json(&xgb).unwrap(), None).unwrap(), xgb);
     let vote: Model = VotingClassifier::new(vec![xgb.clone(), xgb], VotingMode::Soft, None).unwrap().into();
     assert_eq!(from_json(&to_json(&vote).unwrap(), None).unwrap(), vote);

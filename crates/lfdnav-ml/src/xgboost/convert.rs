@@ -1,7 +1,7 @@
-//! From the serde schema of an XGBoost model to an [`XgbBooster`], checking everything.
+//! From the serde schema of an XGBoost model to an [`XgboostBooster`], checking everything.
 
 use super::schema::{GradientBooster, JsonTree, ModelFile};
-use super::{XgbBooster, XgbObjective};
+use super::{XgboostBooster, XgboostObjective};
 use crate::boost::tree::{Node, TreeArena};
 use crate::error::{MlError, Result};
 
@@ -35,7 +35,7 @@ fn parse_base_score(text: &str) -> Result<Vec<f64>> {
 }
 
 /// The base margin of each output from `base_score` (probability space for logistic).
-fn base_margin(objective: XgbObjective, scores: &[f64], n_outputs: usize) -> Result<Vec<f32>> {
+fn base_margin(objective: XgboostObjective, scores: &[f64], n_outputs: usize) -> Result<Vec<f32>> {
     const PLACE: &str = "learner.learner_model_param.base_score";
     let scores: Vec<f64> = match scores.len() {
         1 => vec![scores[0]; n_outputs],
@@ -45,7 +45,7 @@ fn base_margin(objective: XgbObjective, scores: &[f64], n_outputs: usize) -> Res
     scores
         .iter()
         .map(|&s| match objective {
-            XgbObjective::BinaryLogistic => {
+            XgboostObjective::BinaryLogistic => {
                 if s > 0.0 && s < 1.0 {
                     Ok((-(1.0 / s - 1.0).ln()) as f32)
                 } else {
@@ -151,13 +151,13 @@ fn convert_tree(model_place: &str, t: usize, tree: &JsonTree, n_features: usize)
 }
 
 /// Checks and converts a parsed model file.
-pub(super) fn convert(file: ModelFile) -> Result<XgbBooster> {
+pub(super) fn convert(file: ModelFile) -> Result<XgboostBooster> {
     let learner = file.learner;
     let objective = match learner.objective.name.as_str() {
-        "multi:softprob" => XgbObjective::MultiSoftprob,
-        "multi:softmax" => XgbObjective::MultiSoftmax,
-        "binary:logistic" => XgbObjective::BinaryLogistic,
-        "reg:squarederror" => XgbObjective::RegSquaredError,
+        "multi:softprob" => XgboostObjective::MultiSoftprob,
+        "multi:softmax" => XgboostObjective::MultiSoftmax,
+        "binary:logistic" => XgboostObjective::BinaryLogistic,
+        "reg:squarederror" => XgboostObjective::RegSquaredError,
         other => return Err(bad(format!("learner.objective.name: objective {other:?} is not supported"))),
     };
     let mp = &learner.learner_model_param;
@@ -177,7 +177,7 @@ pub(super) fn convert(file: ModelFile) -> Result<XgbBooster> {
         None => 0,
     };
     let n_outputs = match objective {
-        XgbObjective::MultiSoftprob | XgbObjective::MultiSoftmax => {
+        XgboostObjective::MultiSoftprob | XgboostObjective::MultiSoftmax => {
             if !(2..=crate::MAX_CLASSES).contains(&num_class) {
                 return Err(bad(format!(
                     "learner.learner_model_param.num_class: {num_class} classes for {}",
@@ -226,7 +226,7 @@ pub(super) fn convert(file: ModelFile) -> Result<XgbBooster> {
         let w = weights.as_ref().map_or(1.0, |w| w[t] as f32);
         arena.push_tree(&nodes, group as u32, w);
     }
-    let booster = XgbBooster { objective, n_features, base_margin: base, arena };
+    let booster = XgboostBooster { objective, n_features, base_margin: base, arena };
     booster.validate()?;
     Ok(booster)
 }

@@ -3,7 +3,7 @@
 //!
 //! Supported: `gbtree` and `dart` boosters with numerical splits and scalar leaves, objectives
 //! `multi:softprob`, `multi:softmax` (both: softmax probabilities), `binary:logistic` (two
-//! classes, `[1 − p, p]`) and `reg:squarederror` (a value; [`XgbBooster::into_classifier`]
+//! classes, `[1 − p, p]`) and `reg:squarederror` (a value; [`XgboostBooster::into_classifier`]
 //! refuses it). A prediction is XGBoost's: `base_score` in margin space (the logit of it for
 //! `binary:logistic`, as XGBoost's `ProbToMargin`; the identity otherwise; a per-class vector
 //! `"[…]"` from XGBoost 3.1), plus every tree's leaf (`x < split_condition` left, `NaN` to
@@ -28,7 +28,7 @@ use crate::error::{MlError, Result};
 
 /// The objectives the loader understands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum XgbObjective {
+pub enum XgboostObjective {
     /// `multi:softprob`: softmax over `num_class` margins.
     MultiSoftprob,
     /// `multi:softmax`: the same model; XGBoost outputs the arg-max class.
@@ -39,31 +39,31 @@ pub enum XgbObjective {
     RegSquaredError,
 }
 
-impl XgbObjective {
+impl XgboostObjective {
     /// XGBoost's name of the objective.
     pub fn name(self) -> &'static str {
         match self {
-            XgbObjective::MultiSoftprob => "multi:softprob",
-            XgbObjective::MultiSoftmax => "multi:softmax",
-            XgbObjective::BinaryLogistic => "binary:logistic",
-            XgbObjective::RegSquaredError => "reg:squarederror",
+            XgboostObjective::MultiSoftprob => "multi:softprob",
+            XgboostObjective::MultiSoftmax => "multi:softmax",
+            XgboostObjective::BinaryLogistic => "binary:logistic",
+            XgboostObjective::RegSquaredError => "reg:squarederror",
         }
     }
 }
 
 /// A loaded XGBoost model: trees, per-output base margins and the objective.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct XgbBooster {
-    objective: XgbObjective,
+pub struct XgboostBooster {
+    objective: XgboostObjective,
     n_features: usize,
     base_margin: Vec<f32>,
     arena: TreeArena,
 }
 
-impl XgbBooster {
+impl XgboostBooster {
     /// Loads `path` (a regular file within [`crate::persist::MAX_MODEL_BYTES`], plain or gzip);
     /// errors name the file.
-    pub fn load(path: impl AsRef<Path>) -> Result<XgbBooster> {
+    pub fn load(path: impl AsRef<Path>) -> Result<XgboostBooster> {
         let path = path.as_ref();
         let text = crate::persist::read_text(path)?;
         Self::from_json_str(&text).map_err(|e| with_path(e, path))
@@ -79,13 +79,13 @@ impl XgbBooster {
     ///     "left_children": [1, -1, -1], "right_children": [2, -1, -1],
     ///     "split_indices": [0, 0, 0], "split_conditions": [2.5, -1.0, 1.0],
     ///     "default_left": [1, 0, 0], "split_type": [0, 0, 0], "categories": []}]}}}}"#;
-    /// let m = lfdnav_ml::xgboost::XgbBooster::from_json_str(json).unwrap();
+    /// let m = lfdnav_ml::xgboost::XgboostBooster::from_json_str(json).unwrap();
     /// assert_eq!(m.predict_value_row(&[1.0]), vec![-0.5]);
     /// assert_eq!(m.predict_value_row(&[f32::NAN]), vec![-0.5]);
     /// assert_eq!(m.predict_value_row(&[3.0]), vec![1.5]);
     /// assert!(m.into_classifier().is_err());
     /// ```
-    pub fn from_json_str(text: &str) -> Result<XgbBooster> {
+    pub fn from_json_str(text: &str) -> Result<XgboostBooster> {
         let file: schema::ModelFile = serde_json::from_str(text).map_err(|e| {
             // XGBoost writes the non-JSON literal `NaN` as the condition of categorical splits.
             let at = text.lines().nth(e.line().saturating_sub(1)).and_then(|l| l.get(e.column().saturating_sub(1)..));
@@ -103,7 +103,7 @@ impl XgbBooster {
     }
 
     /// The objective.
-    pub fn objective(&self) -> XgbObjective {
+    pub fn objective(&self) -> XgboostObjective {
         self.objective
     }
 
@@ -124,7 +124,7 @@ impl XgbBooster {
 
     /// XGBoost's `predict(output_margin=True)` of one row into `out` (length [`n_outputs`]).
     ///
-    /// [`n_outputs`]: XgbBooster::n_outputs
+    /// [`n_outputs`]: XgboostBooster::n_outputs
     pub fn predict_margin_row(&self, row: &[f32], out: &mut [f32]) {
         for (o, &b) in out.iter_mut().zip(&self.base_margin) {
             *o = b;
@@ -143,9 +143,9 @@ impl XgbBooster {
         let mut out = vec![0f32; self.n_outputs()];
         self.predict_margin_row(row, &mut out);
         match self.objective {
-            XgbObjective::MultiSoftprob | XgbObjective::MultiSoftmax => softmax_in_place(&mut out),
-            XgbObjective::BinaryLogistic => out[0] = sigmoid(out[0]),
-            XgbObjective::RegSquaredError => {}
+            XgboostObjective::MultiSoftprob | XgboostObjective::MultiSoftmax => softmax_in_place(&mut out),
+            XgboostObjective::BinaryLogistic => out[0] = sigmoid(out[0]),
+            XgboostObjective::RegSquaredError => {}
         }
         out
     }
@@ -154,7 +154,7 @@ impl XgbBooster {
     pub fn validate(&self) -> Result<()> {
         let bad = |message: String| MlError::InvalidModel { path: None, message };
         let want = match self.objective {
-            XgbObjective::MultiSoftprob | XgbObjective::MultiSoftmax => self.base_margin.len().max(2),
+            XgboostObjective::MultiSoftprob | XgboostObjective::MultiSoftmax => self.base_margin.len().max(2),
             _ => 1,
         };
         if self.n_features == 0 || self.base_margin.len() != want {
@@ -172,14 +172,14 @@ impl XgbBooster {
     }
 
     /// The model as a [`Classifier`]; refuses `reg:squarederror`, which has no classes.
-    pub fn into_classifier(self) -> Result<XgbClassifier> {
-        if self.objective == XgbObjective::RegSquaredError {
+    pub fn into_classifier(self) -> Result<XgboostClassifier> {
+        if self.objective == XgboostObjective::RegSquaredError {
             return Err(MlError::InvalidModel {
                 path: None,
                 message: "objective reg:squarederror is a regression; use predict_value_row".into(),
             });
         }
-        Ok(XgbClassifier(self))
+        Ok(XgboostClassifier(self))
     }
 }
 
@@ -204,29 +204,31 @@ fn with_path(e: MlError, path: &Path) -> MlError {
 /// (`{"kind":"xg_boost",...}`, read by the streaming deserializer) it reads back as written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(transparent)]
-pub struct XgbClassifier(XgbBooster);
+pub struct XgboostClassifier(XgboostBooster);
 
-impl XgbClassifier {
-    /// Loads a classification model from `path` ([`XgbBooster::load`] + [`XgbBooster::into_classifier`]).
-    pub fn load(path: impl AsRef<Path>) -> Result<XgbClassifier> {
+impl XgboostClassifier {
+    /// Loads a classification model from `path` ([`XgboostBooster::load`] + [`XgboostBooster::into_classifier`]).
+    pub fn load(path: impl AsRef<Path>) -> Result<XgboostClassifier> {
         let path = path.as_ref();
-        XgbBooster::load(path)?.into_classifier().map_err(|e| with_path(e, path))
+        XgboostBooster::load(path)?.into_classifier().map_err(|e| with_path(e, path))
     }
 
     /// Parses a classification model from the JSON text of the file `path` (errors name it).
-    pub fn from_json_str(text: &str, path: &Path) -> Result<XgbClassifier> {
-        XgbBooster::from_json_str(text).and_then(XgbBooster::into_classifier).map_err(|e| with_path(e, path))
+    pub fn from_json_str(text: &str, path: &Path) -> Result<XgboostClassifier> {
+        XgboostBooster::from_json_str(text)
+            .and_then(XgboostBooster::into_classifier)
+            .map_err(|e| with_path(e, path))
     }
 
     /// The underlying booster.
-    pub fn booster(&self) -> &XgbBooster {
+    pub fn booster(&self) -> &XgboostBooster {
         &self.0
     }
 
     /// Checks a (deserialized) classifier.
     pub fn validate(&self) -> Result<()> {
         self.0.validate()?;
-        if self.0.objective == XgbObjective::RegSquaredError {
+        if self.0.objective == XgboostObjective::RegSquaredError {
             return Err(MlError::InvalidModel {
                 path: None,
                 message: "a regression is not a classifier".into(),
@@ -236,21 +238,21 @@ impl XgbClassifier {
     }
 }
 
-impl Classifier for XgbClassifier {
+impl Classifier for XgboostClassifier {
     fn n_features(&self) -> usize {
         self.0.n_features
     }
 
     fn n_classes(&self) -> usize {
         match self.0.objective {
-            XgbObjective::BinaryLogistic => 2,
+            XgboostObjective::BinaryLogistic => 2,
             _ => self.0.base_margin.len(),
         }
     }
 
     fn predict_proba_row(&self, row: &[f32], out: &mut [f32]) {
         match self.0.objective {
-            XgbObjective::BinaryLogistic => {
+            XgboostObjective::BinaryLogistic => {
                 let mut m = [0f32; 1];
                 self.0.predict_margin_row(row, &mut m);
                 let p = sigmoid(m[0]);

@@ -140,7 +140,7 @@ _TREE = _rust_defaults("tree", {})
 _RF = _rust_defaults("rf", {})
 _BAG = _rust_defaults("bag", {})
 _ADA = _rust_defaults("ada", {})
-_XGB = _rust_defaults("xgb", {"reg_lambda": "lambda"})
+_BOOSTING = _rust_defaults("xgb", {"reg_lambda": "lambda"})
 
 
 def _seed_of(random_state: Any) -> int:
@@ -397,10 +397,10 @@ class GradientBoostingClassifier(_NativeClassifier):
     _kind = "xgb"
     _rename = {"reg_lambda": "lambda"}
 
-    def __init__(self, n_estimators: int = _XGB["n_estimators"], *, learning_rate: float = _XGB["learning_rate"], max_depth: int = _XGB["max_depth"],
-                 reg_lambda: float = _XGB["reg_lambda"], gamma: float = _XGB["gamma"], min_child_weight: float = _XGB["min_child_weight"],
-                 subsample: float = _XGB["subsample"], colsample_bytree: float = _XGB["colsample_bytree"], max_bins: int = _XGB["max_bins"],
-                 base_score: float = _XGB["base_score"], random_state: Any = None) -> None:
+    def __init__(self, n_estimators: int = _BOOSTING["n_estimators"], *, learning_rate: float = _BOOSTING["learning_rate"], max_depth: int = _BOOSTING["max_depth"],
+                 reg_lambda: float = _BOOSTING["reg_lambda"], gamma: float = _BOOSTING["gamma"], min_child_weight: float = _BOOSTING["min_child_weight"],
+                 subsample: float = _BOOSTING["subsample"], colsample_bytree: float = _BOOSTING["colsample_bytree"], max_bins: int = _BOOSTING["max_bins"],
+                 base_score: float = _BOOSTING["base_score"], random_state: Any = None) -> None:
         self.n_estimators = n_estimators
         self.learning_rate = learning_rate
         self.max_depth = max_depth

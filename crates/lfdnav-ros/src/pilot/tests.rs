@@ -5,7 +5,7 @@ use super::*;
 use crate::controller::StepController;
 use crate::msgs::{Header, Pose, PoseWithCovariance, Quaternion};
 use crate::sensors::default_bearings;
-use lfdnav::prelude::{fit_base, Base, Dataset, FeatureSet, HyperParams, MapFrame};
+use lfdnav::prelude::{fit_base, Dataset, FeatureSet, HyperParams, LearnerKind, MapFrame};
 
 const CELL: f64 = 0.05;
 const DT: f64 = 0.05;
@@ -15,7 +15,8 @@ const DT: f64 = 0.05;
 fn navigator(action: u32) -> Navigator<'static> {
     let data = Dataset::new(vec![0.0; 11 * 2], 11, vec![action; 2], 8).unwrap();
     let model =
-        fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()]).unwrap(), 0).unwrap();
+        fit_base(LearnerKind::Bagging, &data, &HyperParams::parse(&["n_estimators=1".into()]).unwrap(), 0)
+            .unwrap();
     let frame = MapFrame::new(CELL, [0.0, 0.0, 0.0], 20, 20).unwrap();
     Navigator::owning(model, FeatureSet::Paper, 10.0).unwrap().with_frame(frame)
 }

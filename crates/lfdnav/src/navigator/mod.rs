@@ -47,7 +47,7 @@ use growing::GrowingMemory;
 /// use lfdnav::prelude::*;
 /// // A "model" that always predicts class 0 (forward), on the full feature set.
 /// let data = Dataset::new(vec![0.0; 38 * 2], 38, vec![0, 0], 8)?;
-/// let model = fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
+/// let model = fit_base(LearnerKind::Bagging, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
 /// let mut nav = Navigator::owning(model, FeatureSet::Full, 10.0)?;
 /// let east = Heading::new(0).unwrap();
 /// nav.reset(Pose::new(Cell::new(0, 0), east), Cell::new(3, 0))?;
@@ -160,7 +160,7 @@ impl<'m> Navigator<'m> {
     /// ```
     /// use lfdnav::prelude::*;
     /// let data = Dataset::new(vec![0.0; 38 * 2], 38, vec![0, 0], 8)?;
-    /// let model = fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
+    /// let model = fit_base(LearnerKind::Bagging, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
     /// let nav = Navigator::new(&model, FeatureSet::Full, 10.0)?.with_sonar_noise(SonarNoise::INDOOR)?;
     /// assert_eq!(nav.sonar_noise(), SonarNoise::INDOOR);
     /// let bad = SonarNoise { short: -0.5, ..SonarNoise::CLEAN };
@@ -185,7 +185,7 @@ impl<'m> Navigator<'m> {
     /// ```
     /// use lfdnav::prelude::*;
     /// let data = Dataset::new(vec![0.0; 11 * 2], 11, vec![0, 0], 8)?;
-    /// let model = fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
+    /// let model = fit_base(LearnerKind::Bagging, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
     /// assert!(Navigator::new(&model, FeatureSet::Paper, 10.0).is_ok());
     /// let e = Navigator::new(&model, FeatureSet::Memory, 10.0).unwrap_err().to_string();
     /// assert!(e.starts_with("model: "), "{e}");
@@ -208,7 +208,7 @@ impl<'m> Navigator<'m> {
     /// ```
     /// use lfdnav::prelude::*;
     /// let data = Dataset::new(vec![0.0; 11 * 2], 11, vec![0, 0], 8)?;
-    /// let model = fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
+    /// let model = fit_base(LearnerKind::Bagging, &data, &HyperParams::parse(&["n_estimators=1".into()])?, 0)?;
     /// let frame = MapFrame::new(0.05, [-1.0, -1.0, 0.0], 40, 40)?; // 2 m x 2 m
     /// let mut nav = Navigator::owning(model, FeatureSet::Paper, 10.0)?.with_frame(frame);
     /// // The start in the middle of a cell (a point on a cell's edge may round either way).

@@ -3,14 +3,16 @@
 use super::*;
 use crate::core::Heading;
 use crate::fit::fit_base;
+use crate::ml::learner::LearnerKind;
 use crate::ml::persist::Model;
 use crate::ml::Dataset;
-use crate::spec::{Base, HyperParams};
+use crate::spec::HyperParams;
 
 /// A one-tree bagger of `n` features that always predicts class `class`.
 fn constant(n: usize, class: u32) -> Model {
     let data = Dataset::new(vec![0.0; n * 2], n, vec![class; 2], 8).unwrap();
-    fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()]).unwrap(), 0).unwrap()
+    fit_base(LearnerKind::Bagging, &data, &HyperParams::parse(&["n_estimators=1".into()]).unwrap(), 0)
+        .unwrap()
 }
 
 fn east(x: i32, y: i32) -> Pose {
@@ -99,7 +101,8 @@ fn models_the_navigator_cannot_serve_are_refused() {
     }
     let data = Dataset::new(vec![0.0; 11 * 9], 11, (0..9).collect(), 9).unwrap();
     let nine =
-        fit_base(Base::Bag, &data, &HyperParams::parse(&["n_estimators=1".into()]).unwrap(), 0).unwrap();
+        fit_base(LearnerKind::Bagging, &data, &HyperParams::parse(&["n_estimators=1".into()]).unwrap(), 0)
+            .unwrap();
     let e = Navigator::owning(nine, FeatureSet::Paper, 10.0).unwrap_err().to_string();
     assert!(e.starts_with("model: it has 9 classes"), "{e}");
     // A file that is no model, and a 19-feature file that does not record its set.
@@ -157,7 +160,7 @@ fn the_navigator_acts_as_the_episode_runner_on_the_validation_routes() {
         (FeatureSet::Full, SonarNoise::CLEAN),
         (FeatureSet::Full, SonarNoise::gaussian(0.1)),
     ] {
-        let model = fit_base(Base::Bag, &rows.dataset(set).unwrap(), &params, 0).unwrap();
+        let model = fit_base(LearnerKind::Bagging, &rows.dataset(set).unwrap(), &params, 0).unwrap();
         let config =
             EpisodeConfig { goal_sight: GoalSight::Sonar, sonar_noise: noise, ..EpisodeConfig::default() };
         for (i, job) in validation.jobs().iter().enumerate() {

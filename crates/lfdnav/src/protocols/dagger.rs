@@ -23,6 +23,7 @@ use crate::error::{bad_setting, Error, Result, SettingError};
 use crate::evaluation::{run_model_on, us_per_step};
 use crate::fit::{compose, fit_bases};
 use crate::loaded::LoadedSet;
+use crate::ml::learner::LearnerKind;
 use crate::ml::persist::Model;
 use crate::model_file::load_policy_model;
 use crate::model_needs::{sonar_for, ModelNeeds};
@@ -30,7 +31,7 @@ use crate::policy::argmax_policy;
 use crate::protocols::{load_set, Progress};
 use crate::settings::sonar_config;
 use crate::shipped::ShippedSet;
-use crate::spec::{Base, HyperParams, ModelSpec};
+use crate::spec::{HyperParams, ModelSpec};
 
 /// `lfdnav dagger`'s configuration: the model, its hyper-parameters, rounds, β schedule,
 /// rollouts, maps, sonar range and seed. The field names and defaults are those of the flags:
@@ -133,7 +134,7 @@ pub struct DaggerProtocol {
 impl Default for DaggerProtocol {
     fn default() -> Self {
         DaggerProtocol {
-            model: ModelSpec::Base(Base::Rf),
+            model: ModelSpec::Base(LearnerKind::RandomForest),
             iterations: DEFAULT_ITERATIONS,
             beta_schedule: DEFAULT_BETA,
             set: Vec::new(),

@@ -500,8 +500,13 @@ pub(crate) mod tests {
         use crate::prelude::*;
         let dir = tempfile::tempdir().unwrap();
         let data = Dataset::new(vec![1.0; 22], 11, vec![0, 3], 8).unwrap();
-        let model =
-            fit_base(Base::Rf, &data, &HyperParams::parse(&["n_estimators=1".into()]).unwrap(), 0).unwrap();
+        let model = fit_base(
+            LearnerKind::RandomForest,
+            &data,
+            &HyperParams::parse(&["n_estimators=1".into()]).unwrap(),
+            0,
+        )
+        .unwrap();
         let needs = crate::model_needs::ModelNeeds::new(&SonarConfig::default(), FeatureSet::Paper);
         let (noisy, clean) = (dir.path().join("noisy"), dir.path().join("clean"));
         for (folder, noise) in [(&noisy, SonarNoise::INDOOR), (&clean, SonarNoise::CLEAN)] {

@@ -120,9 +120,7 @@ fn sets_for(spec: &ModelSpec, sets: &[String], hyper: &HyperParams) -> (Vec<Stri
         .zip(&hyper.entries)
         .filter(|(_, (learner, key, _))| match learner {
             Some(l) => members.contains(l),
-            None => {
-                members.iter().any(|&b| crate::fit::learner_kind(b).defaults().contains_key(key.as_str()))
-            }
+            None => members.iter().any(|&b| b.defaults().contains_key(key.as_str())),
         })
         .map(|(s, e)| (s.clone(), e.clone()))
         .unzip();
