@@ -1,4 +1,4 @@
-//! `lfdnav.demos`: the expert's demonstrations on a map set as numpy arrays — the rows of the
+//! `lfdnav.demos`: a teacher's demonstrations on a map set as numpy arrays — the rows of the
 //! `lfdnav demos` command for the same options.
 //!
 //! The collection options are those of [`DemoOptions`], passed from Python by field name and
@@ -147,7 +147,7 @@ pub fn demos_arrays<'py>(
             })?;
             features.extend_row(&row.features, memory, &mut x);
         }
-        let y: Vec<i64> = rows.iter().map(|r| r.action.index() as i64).collect();
+        let y: Vec<i64> = rows.iter().map(|r| r.label.index() as i64).collect();
         let m: Vec<i64> = rows.iter().map(|r| index[r.map.as_str()]).collect();
         let rt: Vec<i64> = rows.iter().map(|r| r.route as i64).collect();
         let st: Vec<i64> = rows.iter().map(|r| r.step as i64).collect();

@@ -24,16 +24,16 @@ pub fn rows_dataset(rows: &[DemoRow], set: FeatureSet) -> Result<Dataset> {
             );
         }
         set.extend_row(&r.features, r.memory.unwrap_or_default(), &mut features);
-        labels.push(r.action.index() as u32);
+        labels.push(r.label.index() as u32);
     }
     Ok(Dataset::new(features, set.len(), labels, N_ACTIONS)?)
 }
 
-/// How many rows carry each action, in [`crate::core::Action::ALL`] order.
+/// How many rows carry each label (action), in [`crate::core::Action::ALL`] order.
 pub fn action_counts(rows: &[DemoRow]) -> [usize; N_ACTIONS] {
     let mut counts = [0usize; N_ACTIONS];
     for r in rows {
-        counts[r.action.index()] += 1;
+        counts[r.label.index()] += 1;
     }
     counts
 }
@@ -64,7 +64,7 @@ mod tests {
             step: 0,
             features: [x; 11],
             memory,
-            action: a,
+            label: a,
         };
         let rows = [row(Action::Left90, 1.0), row(Action::Back, 2.5)];
         let d = rows.dataset(FeatureSet::Paper).unwrap();

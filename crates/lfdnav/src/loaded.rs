@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use rayon::prelude::*;
 
-use crate::core::demos::{expert_demonstrations_with, DemoOptions, DemoRow, DemoSource};
+use crate::core::demos::{teacher_demonstrations, DemoOptions, DemoRow, DemoSource};
 use crate::core::episode::{EpisodeConfig, EpisodeJob, EpisodeResult};
 use crate::core::robotmap::MapOptions;
 use crate::core::{MapSet, Route, SonarConfig, World};
@@ -111,7 +111,7 @@ impl LoadedSet {
 
     /// The expert's demonstrations of every route, rows in route-file order per map.
     pub fn demonstrations(&self, options: &DemoOptions) -> Result<Vec<DemoRow>> {
-        Ok(expert_demonstrations_with(&self.sources(), options)?)
+        Ok(teacher_demonstrations(&self.sources(), options)?)
     }
 
     /// `model` driving every route in parallel (results in route order).

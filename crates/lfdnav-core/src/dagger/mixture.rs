@@ -58,7 +58,7 @@ impl<P: Policy> Policy for Mixture<P> {
                 step: ctx.step,
                 features: ctx.observation.0,
                 memory: Some(ctx.memory),
-                action: a,
+                label: a,
             });
             self.poses.push(ctx.pose);
         }

@@ -8,7 +8,7 @@
 //!
 //! * Round 0 is behaviour cloning: the expert drives every training route (β = 1) and every state
 //!   it visits is a row, exactly the rows of [`crate::expert_demonstrations`] (with the replanner
-//!   as teacher, those of [`crate::demos::expert_demonstrations_with`] and that teacher, as long
+//!   as teacher, those of [`crate::demos::teacher_demonstrations`] and that teacher, as long
 //!   as it reaches each goal within the episode's step limit).
 //! * Round `i ≥ 1`: every rollout route is driven by the β mixture ([`rollouts()`]): at each
 //!   step a coin (a ChaCha8 generator seeded per round and route) executes the expert's action

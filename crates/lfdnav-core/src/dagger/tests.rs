@@ -25,7 +25,7 @@ fn key(f: &[f32; 11]) -> [u32; 3] {
 fn fit(rows: &[DemoRow]) -> Result<Lookup> {
     let mut votes: HashMap<[u32; 3], [usize; 8]> = HashMap::new();
     for r in rows {
-        votes.entry(key(&r.features)).or_default()[r.action.index()] += 1;
+        votes.entry(key(&r.features)).or_default()[r.label.index()] += 1;
     }
     let table = votes
         .into_iter()
@@ -141,7 +141,7 @@ fn memory_rows_hold_true_history_and_optimal_labels() {
             }
             let world = &ws[if row.map == "a" { 0 } else { 1 }];
             let goal = world.goal(rs[row.route].goal).unwrap();
-            assert_eq!(row.action, goal.field.expert_action(o.pose).unwrap());
+            assert_eq!(row.label, goal.field.expert_action(o.pose).unwrap());
             if m.visits > 0 {
                 revisited += 1;
             }
@@ -198,7 +198,7 @@ fn aggregate_grows_with_learner_states_labelled_optimally() {
         let goal = world.goal(rs[row.route].goal).unwrap();
         // The label is the cost-to-go field's optimal action, and the features are the pose's.
         let a = goal.field.expert_action(o.pose).unwrap();
-        assert_eq!(row.action, a);
+        assert_eq!(row.label, a);
         assert_eq!(row.features, world.observe(o.pose, goal).0);
         // The labelled action starts an optimal path: cost(here) = step + cost(next).
         if let crate::robot::StepOutcome::Moved { pose, length } = crate::robot::step(world.grid(), o.pose, a)
@@ -245,7 +245,7 @@ fn assert_expert_labels(data: &Aggregate, name: &str, world: &World, routes: &[R
     let mut checked = 0;
     for (row, o) in data.rows.iter().zip(&data.origins).filter(|(row, _)| row.map == name) {
         let goal = world.goal(routes[row.route].goal).unwrap();
-        assert_eq!(Some(row.action), goal.field.expert_action(o.pose));
+        assert_eq!(Some(row.label), goal.field.expert_action(o.pose));
         assert_eq!(row.features, world.observe(o.pose, goal).0);
         checked += 1;
     }
@@ -336,13 +336,13 @@ fn run_replan_teacher(ws: &[World], rs: &[Route], beta: BetaSchedule) -> DaggerR
 #[test]
 fn replan_teacher_labels_every_state_with_the_robot_s_own_history() {
     use crate::baseline::ReplanPolicy;
-    use crate::demos::{expert_demonstrations_with, DemoOptions};
+    use crate::demos::{teacher_demonstrations, DemoOptions};
     use crate::observe::Observation;
     use crate::teacher::Teacher;
     let ws = worlds();
     let rs = routes();
     let r = run_replan_teacher(&ws, &rs, BetaSchedule::Constant(0.3));
-    let demos = expert_demonstrations_with(
+    let demos = teacher_demonstrations(
         &sources(&ws, &rs),
         &DemoOptions { teacher: Teacher::Replan, ..DemoOptions::default() },
     )
@@ -374,8 +374,8 @@ fn replan_teacher_labels_every_state_with_the_robot_s_own_history() {
                 step: row.step,
                 memory: row.memory.unwrap(),
             };
-            assert_eq!(row.action, shadow.act(&ctx), "row {i}");
-            differ += (goal.field.expert_action(o.pose) != Some(row.action)) as usize;
+            assert_eq!(row.label, shadow.act(&ctx), "row {i}");
+            differ += (goal.field.expert_action(o.pose) != Some(row.label)) as usize;
             learner_rows += (r.data.origins[i].round > 0) as usize;
         }
         k = end;

@@ -67,7 +67,7 @@ pub fn write_demos_to<W: Write>(out: W, rows: &[DemoRow], path: &Path) -> Result
             }
             None => record.extend([String::new(), String::new()]),
         }
-        record.push(r.action.index().to_string());
+        record.push(r.label.index().to_string());
         match r.memory.and_then(|m| m.recall) {
             Some(recall) => record.extend(recall.counts().iter().map(|c| c.to_string())),
             None => record.resize(DEMO_HEADER.len(), String::new()),
@@ -206,7 +206,7 @@ pub fn parse_demos_csv(input: impl std::io::Read, path: &Path) -> Result<Vec<Dem
             step: int(2)?,
             features,
             memory,
-            action,
+            label: action,
         });
     }
     Ok(rows)
@@ -264,7 +264,7 @@ mod tests {
         let row = &read_demos_csv(&bad).unwrap()[0];
         assert_eq!(row.features, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 1.0, 0.0, 5.0]);
         assert_eq!(row.memory, Some(MemoryState { prev: None, visits: 3, recall: None }));
-        assert_eq!((row.step, row.action), (4, Action::from_index(2).unwrap()));
+        assert_eq!((row.step, row.label), (4, Action::from_index(2).unwrap()));
     }
 
     #[test]
@@ -276,13 +276,13 @@ mod tests {
         let mut text = REQUIRED_COLUMNS.join(",") + "\n";
         for r in &rows {
             let f: Vec<String> = r.features.iter().map(|v| v.to_string()).collect();
-            text += &format!("{},{},{},{},{}\n", r.map, r.route, r.step, f.join(","), r.action.index());
+            text += &format!("{},{},{},{},{}\n", r.map, r.route, r.step, f.join(","), r.label.index());
         }
         std::fs::write(&path, text).unwrap();
         let old = read_demos_csv(&path).unwrap();
         assert_eq!(old.len(), rows.len());
         for (o, r) in old.iter().zip(&rows) {
-            assert_eq!((o.memory, &o.features, o.action), (None, &r.features, r.action));
+            assert_eq!((o.memory, &o.features, o.label), (None, &r.features, r.label));
         }
         // Rows without memory are written with empty memory cells and read back as None.
         write_demos_csv(&path, &old).unwrap();
@@ -309,7 +309,7 @@ mod tests {
             let f: Vec<String> = r.features.iter().map(|v| v.to_string()).collect();
             let [p, v] = r.memory.unwrap().features();
             text +=
-                &format!("{},{},{},{},{p},{v},{}\n", r.map, r.route, r.step, f.join(","), r.action.index());
+                &format!("{},{},{},{},{p},{v},{}\n", r.map, r.route, r.step, f.join(","), r.label.index());
         }
         std::fs::write(&path, text).unwrap();
         let old = read_demos_csv(&path).unwrap();

@@ -1,7 +1,7 @@
-//! Expert demonstrations: the A\* expert drives every route of a set of maps, and every state it
-//! visits is recorded with the expert's action ([`DemoRow`]). [`DemoOptions::teacher`] may make
-//! the replanner on the sensed map the teacher instead ([`crate::teacher`]): it then drives, and
-//! labels each state with its own action.
+//! Demonstrations: a teacher drives every route of a set of maps, and every state it visits is
+//! recorded with its label, the teacher's action there ([`DemoRow::label`]). The teacher is the
+//! A\* expert by default; [`DemoOptions::teacher`] may make it the replanner on the sensed map
+//! instead ([`crate::teacher`]), which then drives and labels each state with its own action.
 //!
 //! CSV schema ([`DEMO_HEADER`]), one row per visited state (the goal state itself is not a row,
 //! since no action is taken there):
@@ -15,9 +15,9 @@
 //! and `visits` the episode's memory ([`crate::memory::MemoryState::features`]: the previous
 //! executed action 0..7, 8 at the first step; earlier visits of the current cell — not among the
 //! paper's features, recorded so that [`crate::memory::FeatureSet::Memory`] can be trained on the
-//! same file), and `action` the paper's action index 0..7. The columns after `action` are the rest
-//! of the memory ([`crate::memory::Recall`]: `v1..v8, r1..r8, u1..u8, stall`, whole numbers),
-//! placed last so that the first 17 columns are those of the files written before they existed.
+//! same file), and `action` the label ([`DemoRow::label`]: the teacher's action, the paper's
+//! index 0..7). The columns after `action` are the rest of the memory ([`crate::memory::Recall`]:
+//! `v1..v8, r1..r8, u1..u8, stall`, whole numbers), placed last so that the first 17 columns are those of the files written before they existed.
 //! Floats are written in Rust's shortest round-trip form, so reading a file back gives
 //! bit-identical features.
 //!
@@ -46,8 +46,8 @@ use crate::world::World;
 
 pub use self::csv::{parse_demos_csv, read_demos_csv, write_demos_csv, write_demos_to, DEMO_HEADER};
 
-/// One demonstrated state: where it comes from, the 11 features, the episode's memory and the
-/// expert's action.
+/// One demonstrated state: where it comes from, the 11 features, the episode's memory and its
+/// label, the teacher's action there.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DemoRow {
     /// Name of the map.
@@ -62,8 +62,9 @@ pub struct DemoRow {
     /// visits of the cell, and the rest of [`crate::memory`]); `None` only for rows read from a
     /// file without `prev,visits` (and its recall `None` for a file without `v1..stall`).
     pub memory: Option<MemoryState>,
-    /// The expert's action.
-    pub action: Action,
+    /// The label: the teacher's action in this state (the A\* expert's by default, the
+    /// replanner's with [`Teacher::Replan`]); the CSV column `action`.
+    pub label: Action,
 }
 
 /// The routes of one map to demonstrate.
@@ -110,7 +111,7 @@ pub fn demonstrate_route(
 /// // The replanner heads for the wall it does not know yet; the expert goes round it at once.
 /// assert!(replan.len() > expert.len());
 /// assert_eq!(expert[0].features, replan[0].features);
-/// assert_ne!(expert[0].action, replan[0].action);
+/// assert_ne!(expert[0].label, replan[0].label);
 /// ```
 pub fn demonstrate_route_with(
     map: &str,
@@ -188,7 +189,7 @@ fn demonstrate_route_seen(
             step: rows.len(),
             features: ctx.observation.0,
             memory: Some(ctx.memory),
-            action,
+            label: action,
         });
         if episode.step(action)?.outcome == Some(Outcome::Collision) && noise.is_clean() {
             return Err(Error::Invalid(format!("map {map} route {route_index}: collided at {pose:?}")));
@@ -197,17 +198,17 @@ fn demonstrate_route_seen(
     Ok(rows)
 }
 
-/// How the expert's demonstrations are collected.
+/// How the teacher's demonstrations are collected ([`teacher_demonstrations`]).
 ///
 /// The paper records the states of the expert's own optimal runs, one per route (the default,
-/// `restarts = 0`). With `restarts > 0` each route is also driven by the expert from that many
+/// `restarts = 0`). With `restarts > 0` each route is also driven by the teacher from that many
 /// random poses near its optimal path, so the data holds the states a robot is in after a wrong
 /// turn; on the 60-map set this raised TR where noise-injected expert rollouts did not, which is
 /// why those were removed (measured: `docs/experiments.md`, "Training set, sensor range, extra
 /// expert states").
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct DemoOptions {
-    /// Extra expert runs per route that start from a random pose near the route's optimal path
+    /// Extra teacher runs per route that start from a random pose near the route's optimal path
     /// (a free cell within 2 cells of a random path cell, any of the 8 headings) — the states a
     /// robot is in after a wrong turn, facing walls included.
     pub restarts: usize,
@@ -251,11 +252,12 @@ impl DemoOptions {
     }
 }
 
-/// As [`expert_demonstrations`], with the restart runs of `options` after each route's clean run,
-/// every run driven and labelled by [`DemoOptions::teacher`] ([`demonstrate_route_with`]).
+/// The demonstrations of every route of every source by [`DemoOptions::teacher`]: each route's
+/// clean run, then the restart runs of `options`, every run driven and labelled by that teacher
+/// ([`demonstrate_route_with`]). With the default options, the rows of [`expert_demonstrations`].
 /// Deterministic for a seed, whatever the number of threads. Fails when `options` do not
 /// [`check`](DemoOptions::check).
-pub fn expert_demonstrations_with(sources: &[DemoSource<'_>], options: &DemoOptions) -> Result<Vec<DemoRow>> {
+pub fn teacher_demonstrations(sources: &[DemoSource<'_>], options: &DemoOptions) -> Result<Vec<DemoRow>> {
     options.check()?;
     let jobs: Vec<(usize, usize)> =
         sources.iter().enumerate().flat_map(|(s, src)| (0..src.routes.len()).map(move |r| (s, r))).collect();
@@ -312,8 +314,9 @@ fn derive_seed_of(seed: u64, j: usize) -> u64 {
 /// The seed stream of the demonstrations' sonar noise.
 const DEMO_NOISE_STREAM: u64 = 0xDE30_5E17;
 
-/// Demonstrations of every route of every source, in parallel over routes; rows come out in
-/// source order, then route order, then step order, whatever the number of threads.
+/// The A\* expert's demonstrations of every route of every source (the paper's: no restarts,
+/// clean sonars), in parallel over routes; rows come out in source order, then route order, then
+/// step order, whatever the number of threads.
 ///
 /// ```
 /// use lfdnav_core::demos::{expert_demonstrations, DemoSource};
@@ -322,7 +325,7 @@ const DEMO_NOISE_STREAM: u64 = 0xDE30_5E17;
 /// let routes = [Route::new(Cell::new(0, 0), Cell::new(5, 0))];
 /// let rows = expert_demonstrations(&[DemoSource { map: "open", world: &world, routes: &routes }]).unwrap();
 /// assert_eq!(rows.len(), 5);
-/// assert!(rows.iter().all(|r| r.action == Action::Forward));
+/// assert!(rows.iter().all(|r| r.label == Action::Forward));
 /// assert_eq!(rows[4].features[10], 1.0); // DR one step before the goal
 /// ```
 pub fn expert_demonstrations(sources: &[DemoSource<'_>]) -> Result<Vec<DemoRow>> {
@@ -366,23 +369,21 @@ mod tests {
         let src = [DemoSource { map: "m", world: &w, routes: &routes }];
         let clean = expert_demonstrations(&src).unwrap();
         let noisy = DemoOptions { sonar_noise: SonarNoise::INDOOR, seed: 3, ..DemoOptions::default() };
-        let rows = expert_demonstrations_with(&src, &noisy).unwrap();
+        let rows = teacher_demonstrations(&src, &noisy).unwrap();
         // The expert plans on the true map: the same states and actions, other readings.
         assert_eq!(rows.len(), clean.len());
-        assert!(rows.iter().zip(&clean).all(|(a, b)| a.action == b.action && a.step == b.step));
+        assert!(rows.iter().zip(&clean).all(|(a, b)| a.label == b.label && a.step == b.step));
         assert!(rows.iter().zip(&clean).any(|(a, b)| a.features[..8] != b.features[..8]));
-        assert_eq!(rows, expert_demonstrations_with(&src, &noisy).unwrap(), "seeded");
-        let other = expert_demonstrations_with(&src, &DemoOptions { seed: 4, ..noisy }).unwrap();
+        assert_eq!(rows, teacher_demonstrations(&src, &noisy).unwrap(), "seeded");
+        let other = teacher_demonstrations(&src, &DemoOptions { seed: 4, ..noisy }).unwrap();
         assert_ne!(rows, other);
         // The replanner teacher drives on what it senses: its runs change with the noise.
         let replan = DemoOptions { teacher: Teacher::Replan, ..noisy };
-        let replan_rows = expert_demonstrations_with(&src, &replan).unwrap();
+        let replan_rows = teacher_demonstrations(&src, &replan).unwrap();
         assert!(!replan_rows.is_empty());
-        let replan_clean = expert_demonstrations_with(
-            &src,
-            &DemoOptions { teacher: Teacher::Replan, ..DemoOptions::default() },
-        )
-        .unwrap();
+        let replan_clean =
+            teacher_demonstrations(&src, &DemoOptions { teacher: Teacher::Replan, ..DemoOptions::default() })
+                .unwrap();
         assert_ne!(replan_rows, replan_clean);
     }
 
@@ -392,10 +393,10 @@ mod tests {
         let src = [DemoSource { map: "m", world: &w, routes: &routes }];
         let clean = expert_demonstrations(&src).unwrap();
         let opts = DemoOptions { restarts: 3, seed: 9, ..DemoOptions::default() };
-        let more = expert_demonstrations_with(&src, &opts).unwrap();
+        let more = teacher_demonstrations(&src, &opts).unwrap();
         assert!(more.len() > clean.len());
-        assert_eq!(more, expert_demonstrations_with(&src, &opts).unwrap(), "seeded");
-        let other = expert_demonstrations_with(&src, &DemoOptions { seed: 10, ..opts }).unwrap();
+        assert_eq!(more, teacher_demonstrations(&src, &opts).unwrap(), "seeded");
+        let other = teacher_demonstrations(&src, &DemoOptions { seed: 10, ..opts }).unwrap();
         assert_ne!(more, other);
         let on_path: std::collections::HashSet<Vec<u32>> =
             clean.iter().map(|r| r.features.iter().map(|f| f.to_bits()).collect()).collect();
@@ -403,7 +404,7 @@ mod tests {
             .iter()
             .any(|r| !on_path.contains(&r.features.iter().map(|f| f.to_bits()).collect::<Vec<_>>())));
         // No extras by default: exactly the paper's demonstrations.
-        assert_eq!(expert_demonstrations_with(&src, &DemoOptions::default()).unwrap(), clean);
+        assert_eq!(teacher_demonstrations(&src, &DemoOptions::default()).unwrap(), clean);
     }
 
     #[test]
@@ -417,7 +418,7 @@ mod tests {
             assert!(mine.iter().enumerate().all(|(i, x)| x.step == i));
         }
         // Facing North with the goal one cell South: the expert moves back.
-        assert_eq!(rows.last().unwrap().action, Action::Back);
+        assert_eq!(rows.last().unwrap().label, Action::Back);
         // Row order is source, route, step.
         assert!(rows.windows(2).all(|p| (p[0].route, p[0].step) < (p[1].route, p[1].step)));
     }
@@ -444,7 +445,7 @@ mod tests {
             if r.step == 0 {
                 assert_eq!(m.prev, None);
             } else {
-                assert_eq!(m.prev, Some(rows[i - 1].action), "row {i}");
+                assert_eq!(m.prev, Some(rows[i - 1].label), "row {i}");
             }
         }
     }

@@ -38,7 +38,7 @@ def demos(maps: Any = None, routes: Any = None, *, sonar_range: Optional[float] 
     Options, with the command's defaults (the fields of ``lfdnav_core::demos::DemoOptions``):
 
     * ``sonar_range``: the sonar range R in cells (``--sonar-range``; default 10);
-    * ``restarts``: extra expert runs per route from random poses near its optimal path (``--restarts``);
+    * ``restarts``: extra teacher runs per route from random poses near its optimal path (``--restarts``);
     * ``seed``: seed of the restart poses (``--seed``);
     * ``teacher``: who drives and labels, ``"expert"`` (A* on the true map) or ``"replan"`` (A*
       replanning on the map the sonars have shown) (``--teacher``);
@@ -52,7 +52,7 @@ def demos(maps: Any = None, routes: Any = None, *, sonar_range: Optional[float] 
     Returns ``(X, y)``: ``X`` float32 of shape ``(n, 11)`` with columns :data:`FEATURE_NAMES`
     (``d1..d8, gr, dg, dr``) — or, with another ``features`` set (``"memory"``, ``"tremaux"``,
     ``"sensed"``, ``"frontier"``, ``"stall"``, ``"full"``), followed by that set's memory columns —,
-    ``y`` int64 action indices 0..7 (:data:`ACTION_NAMES`).
+    ``y`` int64 labels, the teacher's action indices 0..7 (:data:`ACTION_NAMES`).
     With ``return_meta=True`` a third item: a dict with ``feature_names``, ``map_names`` and per-row
     ``map`` (index into ``map_names``), ``route`` (index among the map's routes) and ``step`` arrays.
     """
