@@ -204,8 +204,8 @@ impl NavSim {
 #[pymethods]
 impl NavSim {
     /// A simulator over the routes of `maps` with `settings` ([`EnvArgs`]): step limit, sonar
-    /// range and noise, actuation slip, the feature set (`"paper"`, 11 numbers, or `"memory"`,
-    /// 13) and loop detection.
+    /// range and noise, actuation slip, the feature set (one of the 7 of `FeatureSet`, from
+    /// `"paper"`, 11 numbers, to `"full"`, 38) and loop detection.
     #[new]
     fn new(py: Python<'_>, maps: &PyMapSet, settings: EnvArgs) -> PyResult<Self> {
         let s = EnvSettings::new(py, maps, &settings)?;
