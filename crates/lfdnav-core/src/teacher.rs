@@ -12,6 +12,10 @@
 //!   state depends only on that history (the poses and readings so far), so a learner with the
 //!   right features can imitate it exactly.
 //!
+//! A teacher is so one of the model-free navigators of [`crate::baseline::Baseline`] put to
+//! labelling ([`Teacher::baseline`]: the `expert` and `belief` baselines), spelled `expert` and
+//! `replan` where a teacher is chosen.
+//!
 //! A [`Labeller`] is one episode's teacher. It must see every step of the episode in order,
 //! whoever executes the action, because the replanner's label depends on everything sensed so
 //! far: in a DAgger rollout driven by the learner it is a *shadow* replanner that updates its
@@ -26,7 +30,7 @@
 //! assert!(e.contains("\"oracle\"") && e.contains("expert, replan"), "{e}");
 //! ```
 
-use crate::baseline::{BeliefReplanPolicy, BeliefSettings};
+use crate::baseline::{Baseline, BeliefReplanPolicy, BeliefSettings};
 use crate::episode::{Policy, StepContext};
 use crate::error::{Error, Result};
 use crate::robot::Action;
@@ -38,10 +42,11 @@ use crate::sonar_noise::SonarNoise;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Teacher {
-    /// The A\* expert on the true map (the paper's teacher).
+    /// The A\* expert on the true map (the paper's teacher): [`Baseline::Expert`].
     #[default]
     Expert,
-    /// The replanner on what the sonars have shown ([`BeliefReplanPolicy`]).
+    /// The replanner on what the sonars have shown ([`BeliefReplanPolicy`]):
+    /// [`Baseline::Belief`], which with clean sonars acts as [`Baseline::Replan`].
     Replan,
 }
 
@@ -54,6 +59,22 @@ impl Teacher {
         match self {
             Teacher::Expert => "expert",
             Teacher::Replan => "replan",
+        }
+    }
+
+    /// The baseline navigator whose action this teacher's label is: a teacher is the choice of
+    /// a baseline that can label every state, [`Baseline::Expert`] or [`Baseline::Belief`].
+    ///
+    /// ```
+    /// use lfdnav_core::baseline::Baseline;
+    /// use lfdnav_core::teacher::Teacher;
+    /// assert_eq!(Teacher::Expert.baseline(), Baseline::Expert);
+    /// assert_eq!(Teacher::Replan.baseline(), Baseline::Belief);
+    /// ```
+    pub const fn baseline(self) -> Baseline {
+        match self {
+            Teacher::Expert => Baseline::Expert,
+            Teacher::Replan => Baseline::Belief,
         }
     }
 

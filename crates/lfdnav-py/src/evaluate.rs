@@ -5,10 +5,11 @@ use std::sync::Arc;
 
 use std::path::Path;
 
+use lfdnav::core::baseline::Baseline;
 use lfdnav::core::episode::{EpisodeConfig, EpisodeResult};
 use lfdnav::core::memory::FeatureSet;
 use lfdnav::core::Action;
-use lfdnav::evaluation::{baseline_lockstep, evaluation_record, model_identity, run_model_mapped, Baseline};
+use lfdnav::evaluation::{baseline_lockstep, evaluation_record, model_identity, run_model_mapped};
 use lfdnav::loaded::LoadedSet;
 use lfdnav::ml::Classifier;
 use lfdnav::model_needs::sonar_for;

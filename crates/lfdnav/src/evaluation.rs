@@ -1,7 +1,7 @@
 //! Driving models (and the expert) over every route of a map set, and summarising the episodes
 //! as the paper does.
 
-use crate::core::baseline::{BeliefReplanPolicy, BeliefSettings, Bug2Policy, ReplanPolicy};
+use crate::core::baseline::{Baseline, BeliefReplanPolicy, BeliefSettings, Bug2Policy, ReplanPolicy};
 use crate::core::episode::{
     derive_seed, evaluate, EpisodeConfig, EpisodeJob, EpisodeResult, ExpertPolicy, Summary,
 };
@@ -108,44 +108,6 @@ pub fn run_expert(set: &LoadedSet, config: &EpisodeConfig) -> Result<Vec<Episode
     run_baseline(set, Baseline::Expert, config)
 }
 
-/// A navigator that needs no model: the A\* expert, or one of the sensor-only baselines of
-/// [`crate::core::baseline`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Baseline {
-    /// The A\* expert on the true map ([`ExpertPolicy`]).
-    Expert,
-    /// Bug2 on the sonars ([`Bug2Policy`]).
-    Bug2,
-    /// A\* replanning on the sensed map ([`ReplanPolicy`]), which believes every echo.
-    Replan,
-    /// A\* replanning on the log-odds belief map ([`BeliefReplanPolicy`]), which weighs the
-    /// echoes by the episode's sonar noise.
-    Belief,
-}
-
-impl Baseline {
-    /// Every baseline, in declaration order.
-    pub const ALL: [Baseline; 4] = [Baseline::Expert, Baseline::Bug2, Baseline::Replan, Baseline::Belief];
-
-    /// The name: `expert`, `bug2`, `replan` or `belief`.
-    ///
-    /// ```
-    /// use lfdnav::evaluation::Baseline;
-    /// assert_eq!(Baseline::Bug2.name(), "bug2");
-    /// assert_eq!("replan".parse::<Baseline>().unwrap(), Baseline::Replan);
-    /// assert!("bug1".parse::<Baseline>().is_err());
-    /// ```
-    pub const fn name(self) -> &'static str {
-        match self {
-            Baseline::Expert => "expert",
-            Baseline::Bug2 => "bug2",
-            Baseline::Replan => "replan",
-            Baseline::Belief => "belief",
-        }
-    }
-}
-
 /// The belief map settings of episodes of `config` on `jobs`' worlds: the episode's sonar noise
 /// (shorthands folded in) with the parameters chosen for it.
 fn belief_settings(jobs: &[EpisodeJob<'_>], config: &EpisodeConfig) -> Result<BeliefSettings> {
@@ -156,30 +118,13 @@ fn belief_settings(jobs: &[EpisodeJob<'_>], config: &EpisodeConfig) -> Result<Be
     Ok(BeliefSettings::tuned(noise)?)
 }
 
-impl std::fmt::Display for Baseline {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Baseline {
-    type Err = Error;
-
-    /// Parses one of the names of [`Baseline::name`].
-    fn from_str(s: &str) -> Result<Self> {
-        Baseline::ALL.into_iter().find(|b| b.name() == s.trim()).ok_or_else(|| {
-            let names: Vec<&str> = Baseline::ALL.iter().map(|b| b.name()).collect();
-            Error::invalid(format!("baseline {s:?}: expected one of {}", names.join(", ")))
-        })
-    }
-}
-
 /// Runs baseline `b` on every route of `set` in parallel (results in route order, as
 /// [`run_expert`]). The sensor-only baselines plan for the point robot the sonars measure, so a
 /// set loaded for a robot radius above 0 is refused for them.
 ///
 /// ```
-/// use lfdnav::evaluation::{run_baseline, Baseline, Episodes};
+/// use lfdnav::core::baseline::Baseline;
+/// use lfdnav::evaluation::{run_baseline, Episodes};
 /// use lfdnav::prelude::*;
 /// let set = LoadedSet::shipped(ShippedSet::Validation, SonarConfig::default()).unwrap();
 /// let results = run_baseline(&set, Baseline::Replan, &EpisodeConfig::default()).unwrap();
@@ -402,16 +347,5 @@ mod tests {
             }
         }
         assert!(r.tp.unwrap() > expert.summary().tp.unwrap());
-    }
-
-    #[test]
-    fn baseline_names() {
-        for b in Baseline::ALL {
-            assert_eq!(b.to_string().parse::<Baseline>().unwrap(), b);
-            assert_eq!(serde_json::to_string(&b).unwrap(), format!("\"{b}\""));
-        }
-        assert_eq!(" bug2 ".parse::<Baseline>().unwrap(), Baseline::Bug2);
-        let e = "astar".parse::<Baseline>().unwrap_err().to_string();
-        assert!(e.contains("expert, bug2, replan"), "{e}");
     }
 }

@@ -83,7 +83,7 @@ pub struct EvalArgs {
     /// `replan` (A* replanning on the map the sonars have seen), `belief` (A* replanning on a
     /// log-odds belief map of the echoes, docs/belief-replanner.md) or `expert` (A* on the true map).
     #[arg(long, value_name = "NAME", conflicts_with_all = ["model", "sample_temperature"])]
-    pub policy: Option<lfdnav::evaluation::Baseline>,
+    pub policy: Option<lfdnav::core::baseline::Baseline>,
     /// Map folder (default: the shipped validation maps, built in).
     #[arg(long)]
     pub maps: Option<PathBuf>,

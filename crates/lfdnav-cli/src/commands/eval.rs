@@ -321,7 +321,7 @@ pub fn run(a: EvalArgs) -> Result<ExitCode> {
 #[cfg(test)]
 mod tests {
     use clap::Parser;
-    use lfdnav::evaluation::Baseline;
+    use lfdnav::core::baseline::Baseline;
 
     use crate::args::{Cli, Command};
 

@@ -38,6 +38,7 @@
 
 pub mod belief;
 pub mod bug2;
+mod choice;
 pub mod replan;
 pub mod sensed;
 
@@ -48,5 +49,6 @@ mod tests;
 
 pub use belief::{BeliefMap, BeliefParams};
 pub use bug2::Bug2Policy;
+pub use choice::Baseline;
 pub use replan::{BeliefReplanPolicy, BeliefSettings, ReplanPolicy, Replanner, SonarMap};
 pub use sensed::{Sensed, SensedMap};

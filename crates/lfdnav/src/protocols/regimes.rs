@@ -15,13 +15,14 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::core::baseline::Baseline;
 use crate::core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Summary};
 use crate::core::memory::FeatureSet;
 use crate::core::paper_maps::{MAX_SIZE, MIN_SIZE};
 use crate::core::teacher::Teacher;
 use crate::core::{SonarConfig, SonarNoise};
 use crate::error::{bad_setting, Context, Result};
-use crate::evaluation::{run_baseline, run_model_on, us_per_step, Baseline};
+use crate::evaluation::{run_baseline, run_model_on, us_per_step};
 use crate::families::{Family, FamilySettings, PAPER_STYLE_SIZES};
 use crate::loaded::LoadedSet;
 use crate::ml::persist::Model;

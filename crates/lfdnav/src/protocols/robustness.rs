@@ -8,10 +8,11 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
+use crate::core::baseline::Baseline;
 use crate::core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Summary};
 use crate::core::SonarNoise;
 use crate::error::{bad_setting, Result};
-use crate::evaluation::{run_baseline, run_model_on, us_per_step, Baseline};
+use crate::evaluation::{run_baseline, run_model_on, us_per_step};
 use crate::ml::persist::Model;
 use crate::protocols::dagger::{load_or_train, DaggerProtocol};
 use crate::protocols::{is_point_robot, load_set, Progress};

@@ -6,11 +6,12 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
+use crate::core::baseline::Baseline;
 use crate::core::episode::{EpisodeConfig, EpisodeResult, Outcome, Summary};
 use crate::core::memory::FeatureSet;
 use crate::core::teacher::Teacher;
 use crate::error::Result;
-use crate::evaluation::{run_baseline, run_expert, run_model_on, Baseline};
+use crate::evaluation::{run_baseline, run_expert, run_model_on};
 use crate::families::{Family, FamilySettings};
 use crate::loaded::LoadedSet;
 use crate::ml::persist::Model;

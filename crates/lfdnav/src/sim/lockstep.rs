@@ -85,7 +85,8 @@ impl<P: Policy> BatchPolicy for EachEpisode<P> {
 /// ```
 /// use lfdnav::prelude::*;
 /// use lfdnav::core::baseline::ReplanPolicy;
-/// use lfdnav::evaluation::{run_baseline, Baseline};
+/// use lfdnav::core::baseline::Baseline;
+/// use lfdnav::evaluation::run_baseline;
 /// use lfdnav::sim::lockstep::{drive_lockstep, PerEpisode};
 /// let val = LoadedSet::shipped(ShippedSet::Validation, SonarConfig::default()).unwrap();
 /// let config = EpisodeConfig::default();

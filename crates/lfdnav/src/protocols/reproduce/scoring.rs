@@ -1,9 +1,10 @@
 //! A model or a sensor-only baseline driven on every set of a `reproduce` run: its validation
 //! episodes and its record (tiers, selection TR, extra validation scores).
 
+use crate::core::baseline::Baseline;
 use crate::core::episode::{EpisodeConfig, EpisodeResult};
 use crate::error::Result;
-use crate::evaluation::{model_record, run_baseline, run_model, scores, Baseline};
+use crate::evaluation::{model_record, run_baseline, run_model, scores};
 use crate::loaded::LoadedSet;
 use crate::report::ModelRecord;
 use crate::spec::ModelSpec;
