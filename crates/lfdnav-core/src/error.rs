@@ -62,6 +62,21 @@ pub enum Error {
 /// `Result` with the crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
+/// The item of `all` whose `name` is `s` (surrounding spaces ignored): the one parse of the
+/// enums named by a word (a teacher, a baseline, a feature set, an outcome). Any other text is an
+/// [`Error::Invalid`] `"{what} {s:?}: expected one of {names}"`.
+pub(crate) fn by_name<T: Copy>(
+    what: &str,
+    s: &str,
+    all: &[T],
+    name: impl Fn(T) -> &'static str,
+) -> Result<T> {
+    all.iter().copied().find(|&t| name(t) == s.trim()).ok_or_else(|| {
+        let names: Vec<&str> = all.iter().map(|&t| name(t)).collect();
+        Error::Invalid(format!("{what} {s:?}: expected one of {}", names.join(", ")))
+    })
+}
+
 impl Error {
     /// A [`Error::Parse`] for `path` at `line`.
     pub fn parse(path: impl Into<PathBuf>, line: usize, message: impl Into<String>) -> Self {

@@ -111,10 +111,7 @@ impl std::str::FromStr for Teacher {
     /// Parses a teacher's name (surrounding spaces ignored); any other text is an
     /// [`Error::Invalid`] that quotes it and lists the valid names.
     fn from_str(s: &str) -> Result<Self> {
-        Teacher::ALL.into_iter().find(|t| t.name() == s.trim()).ok_or_else(|| {
-            let names: Vec<&str> = Teacher::ALL.iter().map(|t| t.name()).collect();
-            Error::Invalid(format!("teacher {s:?}: expected one of {}", names.join(", ")))
-        })
+        crate::error::by_name("teacher", s, &Teacher::ALL, Teacher::name)
     }
 }
 

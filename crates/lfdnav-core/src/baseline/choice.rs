@@ -55,10 +55,7 @@ impl std::str::FromStr for Baseline {
     /// Parses one of the names of [`Baseline::name`] (surrounding spaces ignored); any other
     /// text is an [`Error::Invalid`] that quotes it and lists the valid names.
     fn from_str(s: &str) -> Result<Self> {
-        Baseline::ALL.into_iter().find(|b| b.name() == s.trim()).ok_or_else(|| {
-            let names: Vec<&str> = Baseline::ALL.iter().map(|b| b.name()).collect();
-            Error::Invalid(format!("baseline {s:?}: expected one of {}", names.join(", ")))
-        })
+        crate::error::by_name("baseline", s, &Baseline::ALL, Baseline::name)
     }
 }
 

@@ -67,9 +67,7 @@ impl std::str::FromStr for Outcome {
 
     /// Parses one of [`Outcome::NAMES`].
     fn from_str(s: &str) -> Result<Self> {
-        Outcome::ALL.into_iter().find(|o| o.name() == s.trim()).ok_or_else(|| {
-            Error::Invalid(format!("outcome {s:?}: expected one of {}", Outcome::NAMES.join(", ")))
-        })
+        crate::error::by_name("outcome", s, &Outcome::ALL, Outcome::name)
     }
 }
 

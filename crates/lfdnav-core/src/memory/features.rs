@@ -292,10 +292,7 @@ impl std::str::FromStr for FeatureSet {
     /// assert!(e.contains("paper, memory, tremaux, sensed, frontier, stall, full"), "{e}");
     /// ```
     fn from_str(s: &str) -> Result<Self> {
-        FeatureSet::ALL.into_iter().find(|f| f.name() == s.trim()).ok_or_else(|| {
-            let names: Vec<&str> = FeatureSet::ALL.iter().map(|f| f.name()).collect();
-            Error::Invalid(format!("feature set {s:?}: expected one of {}", names.join(", ")))
-        })
+        crate::error::by_name("feature set", s, &FeatureSet::ALL, FeatureSet::name)
     }
 }
 
