@@ -43,7 +43,7 @@ pub fn write_demos_csv(path: &Path, rows: &[DemoRow]) -> Result<()> {
 /// use lfdnav_core::Action;
 /// let row = DemoRow {
 ///     map: "m.png".into(), route: 0, step: 3, features: [0.5; 11], memory: None,
-///     action: Action::from_index(2).unwrap(),
+///     label: Action::from_index(2).unwrap(),
 /// };
 /// let bytes = write_demos_to(Vec::new(), &[row.clone()], Path::new("mem.csv")).unwrap();
 /// assert_eq!(parse_demos_csv(&bytes[..], Path::new("mem.csv")).unwrap(), vec![row]);

@@ -292,9 +292,10 @@ fn trained_on_round_trips_unchanged_and_is_optional() {
 #[test]
 fn imported_xgboost_model_survives_a_write_and_read() {
     let text = include_str!("../../tests/data/xgboost/v3/binary_base_score.model.json");
-    let xgb = Model::from(XgboostClassifier::from_json_str(text, Path::new("b.json")).unwrap());
-    assert_eq!(from_json(&to_json(&xgb).unwrap(), None).unwrap(), xgb);
-    let vote: Model = VotingClassifier::new(vec![xgb.clone(), xgb], VotingMode::Soft, None).unwrap().into();
+    let imported = Model::from(XgboostClassifier::from_json_str(text, Path::new("b.json")).unwrap());
+    assert_eq!(from_json(&to_json(&imported).unwrap(), None).unwrap(), imported);
+    let vote: Model =
+        VotingClassifier::new(vec![imported.clone(), imported], VotingMode::Soft, None).unwrap().into();
     assert_eq!(from_json(&to_json(&vote).unwrap(), None).unwrap(), vote);
 }
 
