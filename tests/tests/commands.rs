@@ -606,7 +606,7 @@ fn robustness_over_seeds_writes_each_seed_and_a_summary() {
         std::fs::read_to_string(dir.join(p))
             .unwrap()
             .lines()
-            .map(|l| l.rsplitn(2, ',').nth(1).unwrap_or(l).to_string()) // without µs/step
+            .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_string()) // without µs/step
             .collect::<Vec<_>>()
     };
     assert_eq!(csv("r/seed-1/robustness.csv"), csv("one/robustness.csv"));
