@@ -9,9 +9,11 @@
 //!
 //! With `--tuned` it only scores the parameters `BeliefParams::tuned` gives the model.
 //!
-//! The grid searched and the rule (highest mean TR over the seeds on the selection maps, ties to
-//! the shorter TP, then to the earlier grid point) are below; `docs/belief-replanner.md` records
-//! the runs and `BeliefParams::tuned` the values chosen.
+//! The grid searched and the rule are below: the grid's best is the highest mean TR over the
+//! seeds on the selection maps (ties to the shorter TP, then to the earlier grid point), and it
+//! replaces the set `BeliefParams::tuned` gives the model only when it beats that set by more than
+//! one episode of the selection runs. `docs/belief-replanner.md` records the runs and
+//! `BeliefParams::tuned` the values chosen.
 
 use lfdnav_core::baseline::{BeliefParams, BeliefReplanPolicy, BeliefSettings, ReplanPolicy};
 use lfdnav_core::episode::{evaluate, EpisodeConfig, EpisodeJob, Summary};
@@ -138,8 +140,24 @@ fn run() -> Res<()> {
             }
         }
     }
-    let (tr, tp, params) = best.ok_or("the grid is empty")?;
-    println!("chosen on selection (TR {tr:.2}, TP {tp:.2}): {params:?}");
+    let (tr, tp, best) = best.ok_or("the grid is empty")?;
+    println!("the grid's best on selection (TR {tr:.2}, TP {tp:.2}): {best:?}");
+    // The set in use stays unless the grid's best beats it by more than one episode of these
+    // runs: a tie, or one episode more, is within what a reseeded run moves.
+    let in_use = BeliefParams::tuned(&noise);
+    let (in_use_tr, in_use_tp, _, _) =
+        score(&sel, noise, seeds, BeliefOrReplan::Belief(BeliefSettings::new(noise, in_use)?))?;
+    println!("in use (BeliefParams::tuned) on selection (TR {in_use_tr:.2}, TP {in_use_tp:.2}): {in_use:?}");
+    let one_episode = 100.0 / (sel.len() as f64 * seeds as f64);
+    let params = if tr > in_use_tr + one_episode + 1e-9 {
+        println!(
+            "chosen: the grid's best (more than one episode, {one_episode:.2} points, above the set in use)"
+        );
+        best
+    } else {
+        println!("chosen: the set in use (the grid's best is within one episode, {one_episode:.2} points)");
+        in_use
+    };
     let belief = score(&val, noise, seeds, BeliefOrReplan::Belief(BeliefSettings::new(noise, params)?))?;
     let replan = score(&val, noise, seeds, BeliefOrReplan::Replan)?;
     println!("selection: replan {:?}", score(&sel, noise, seeds, BeliefOrReplan::Replan)?);
