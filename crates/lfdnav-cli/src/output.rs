@@ -107,6 +107,14 @@ macro_rules! outln {
 
 pub(crate) use {out, outln};
 
+/// The command as typed, the program by its name (`lfdnav regimes --seeds 5 ...`), an argument
+/// with a space quoted: what a table's "Written by" line records.
+pub fn command_line() -> String {
+    let args: Vec<String> =
+        std::env::args().skip(1).map(|s| if s.contains(' ') { format!("'{s}'") } else { s }).collect();
+    format!("lfdnav {}", args.join(" "))
+}
+
 /// Prints `value` as pretty JSON on stdout.
 pub fn print_json(value: &impl serde::Serialize) -> Result<()> {
     let mut out = std::io::stdout().lock();

@@ -91,6 +91,26 @@ impl SeedInterval {
     }
 }
 
+/// A cell of a table over seeds: the success rates `tr` (percent, one per seed) as an interval
+/// clipped to `[0, 100]` (a NaN mean with `n` 0 when there are none or one is not finite), and the
+/// mean of the µs per step `us` when every seed has one.
+///
+/// ```
+/// use lfdnav::stats::rate_over_seeds;
+/// let (tr, us) = rate_over_seeds(&[90.0, 95.0], &[Some(2.0), Some(4.0)]);
+/// assert_eq!((tr.mean, tr.n, us), (92.5, 2, Some(3.0)));
+/// assert_eq!(rate_over_seeds(&[90.0, 95.0], &[Some(2.0), None]).1, None);
+/// assert!(rate_over_seeds(&[], &[]).0.mean.is_nan());
+/// ```
+pub fn rate_over_seeds(tr: &[f64], us: &[Option<f64>]) -> (SeedInterval, Option<f64>) {
+    let interval =
+        SeedInterval::percent(tr).unwrap_or(SeedInterval { mean: f64::NAN, sd: None, ci95: None, n: 0 });
+    let timed: Vec<f64> = us.iter().flatten().copied().collect();
+    let mean_us = (timed.len() == us.len() && !timed.is_empty())
+        .then(|| timed.iter().sum::<f64>() / timed.len() as f64);
+    (interval, mean_us)
+}
+
 /// `t(0.975, n − 1) · sd / √n`.
 fn t_half_width(sd: f64, n: usize) -> f64 {
     student_t_quantile(0.975, (n - 1) as f64) * sd / (n as f64).sqrt()

@@ -9,7 +9,7 @@ use lfdnav::protocols::regimes_seeds::{regimes_per_seed, summarise, summary_md};
 use lfdnav::protocols::seeds::parse_seeds;
 
 use crate::args::RegimesArgs;
-use crate::output::{outln, print_json, write_atomic, write_json};
+use crate::output::{command_line, outln, print_json, write_atomic, write_json};
 use crate::progress::Bars;
 
 /// Runs `lfdnav regimes`.
@@ -20,9 +20,7 @@ pub fn run(a: RegimesArgs) -> Result<ExitCode> {
     // Written beside --out and swapped in whole at the end: the folder is always one run's.
     let stage = lfdnav::core::io::atomic::Staging::new(&a.out)?;
     let dir = stage.path();
-    let command =
-        std::env::args().map(|s| if s.contains(' ') { format!("'{s}'") } else { s }).collect::<Vec<_>>();
-    let command = format!("lfdnav {}", command.get(1..).unwrap_or_default().join(" "));
+    let command = command_line();
     let Some(seeds) = seeds else {
         let report = regimes(&protocol, &Bars::new(a.json))?;
         let md = write_tables(dir, &report, &command)?;

@@ -11,7 +11,7 @@ use lfdnav::protocols::seeds::parse_seeds;
 
 use crate::args::RobustnessArgs;
 use crate::config::robustness_protocol;
-use crate::output::{fmt_f, out, outln, print_json, write_atomic, write_json, Table};
+use crate::output::{command_line, fmt_f, out, outln, print_json, write_atomic, write_json, Table};
 use crate::plots::{lines, Series};
 use crate::progress::Bars;
 
@@ -49,9 +49,7 @@ pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
         write_sweep(&seed_dir, report, &a)?;
     }
     let summary = summarise(&runs, &seeds)?;
-    let command =
-        std::env::args().map(|s| if s.contains(' ') { format!("'{s}'") } else { s }).collect::<Vec<_>>();
-    let command = format!("lfdnav {}", command.get(1..).unwrap_or_default().join(" "));
+    let command = command_line();
     let md = summary_md(&summary, &command);
     write_atomic(&dir.join("summary.md"), |w| Ok(w.write_all(md.as_bytes())?))?;
     write_json(&dir.join("summary.json"), &summary)?;

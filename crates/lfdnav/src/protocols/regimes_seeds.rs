@@ -18,7 +18,7 @@ use crate::protocols::regimes::{
     noise_label, regimes, table_md, RegimeRow, RegimesProtocol, RegimesReport, TableCell,
 };
 use crate::protocols::Progress;
-use crate::stats::SeedInterval;
+use crate::stats::{rate_over_seeds, SeedInterval};
 
 /// One cell of the summary: a family at a size and a noise level, driven by one policy, over
 /// the seeds.
@@ -160,7 +160,8 @@ pub fn summarise(runs: &[RegimesReport], seeds: &[u64]) -> Result<RegimesSeedsRe
             bad_setting!("seeds", "the cell {} {} {} {} is missing from a seed's run", k.0, k.1, k.2, k.3);
         }
         let tr: Vec<f64> = cells.iter().map(|r| r.tr).collect();
-        let us: Vec<f64> = cells.iter().filter_map(|r| r.us_per_step).collect();
+        let us: Vec<Option<f64>> = cells.iter().map(|r| r.us_per_step).collect();
+        let (tr, us_per_step) = rate_over_seeds(&tr, &us);
         rows.push(RegimeSeedsRow {
             family: row.family.clone(),
             size: row.size,
@@ -170,14 +171,8 @@ pub fn summarise(runs: &[RegimesReport], seeds: &[u64]) -> Result<RegimesSeedsRe
             features: row.features,
             trained_noise: row.trained_noise,
             episodes: row.episodes,
-            tr: SeedInterval::within(&tr, 0.0, 100.0).unwrap_or(SeedInterval {
-                mean: f64::NAN,
-                sd: None,
-                ci95: None,
-                n: 0,
-            }),
-            us_per_step: (us.len() == cells.len() && !us.is_empty())
-                .then(|| us.iter().sum::<f64>() / us.len() as f64),
+            tr,
+            us_per_step,
         });
     }
     Ok(RegimesSeedsReport {

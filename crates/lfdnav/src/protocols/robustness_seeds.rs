@@ -14,7 +14,7 @@ use crate::error::{bad_setting, Result};
 use crate::protocols::regimes_seeds::seed_folder;
 use crate::protocols::robustness::{robustness, Point, RobustnessProtocol, RobustnessReport};
 use crate::protocols::Progress;
-use crate::stats::SeedInterval;
+use crate::stats::{rate_over_seeds, SeedInterval};
 
 /// One grid point of one model over the seeds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -126,7 +126,8 @@ pub fn summarise(runs: &[RobustnessReport], seeds: &[u64]) -> Result<RobustnessS
             );
         }
         let tr: Vec<f64> = cells.iter().map(|q| q.tr).collect();
-        let us: Vec<f64> = cells.iter().filter_map(|q| q.us_per_step).collect();
+        let us: Vec<Option<f64>> = cells.iter().map(|q| q.us_per_step).collect();
+        let (tr, us_per_step) = rate_over_seeds(&tr, &us);
         rows.push(RobustnessSeedsRow {
             model: point.model.clone(),
             sweep: point.sweep.clone(),
@@ -136,14 +137,8 @@ pub fn summarise(runs: &[RobustnessReport], seeds: &[u64]) -> Result<RobustnessS
             sonar_noise: point.sonar_noise,
             trained_noise: point.trained_noise,
             episodes: point.episodes,
-            tr: SeedInterval::within(&tr, 0.0, 100.0).unwrap_or(SeedInterval {
-                mean: f64::NAN,
-                sd: None,
-                ci95: None,
-                n: 0,
-            }),
-            us_per_step: (us.len() == cells.len() && !us.is_empty())
-                .then(|| us.iter().sum::<f64>() / us.len() as f64),
+            tr,
+            us_per_step,
         });
     }
     Ok(RobustnessSeedsReport {
