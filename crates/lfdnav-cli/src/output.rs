@@ -115,6 +115,41 @@ pub fn command_line() -> String {
     format!("lfdnav {}", args.join(" "))
 }
 
+/// Writes a `--seeds` run into `dir`: each seed's outputs into `dir/seed-S/` (by `write_seed`),
+/// then the summary: `summary.md` (`md`) and `summary.json`.
+pub fn write_seeds_run<R, S: serde::Serialize>(
+    dir: &Path,
+    seeds: &[u64],
+    run: &lfdnav::protocols::SeedsRun<R, S>,
+    md: &str,
+    mut write_seed: impl FnMut(&Path, &R) -> Result<()>,
+) -> Result<()> {
+    for (seed, report) in seeds.iter().zip(&run.runs) {
+        let seed_dir = dir.join(format!("seed-{seed}"));
+        std::fs::create_dir_all(&seed_dir)?;
+        write_seed(&seed_dir, report)?;
+    }
+    write_atomic(&dir.join("summary.md"), |w| Ok(w.write_all(md.as_bytes())?))?;
+    write_json(&dir.join("summary.json"), &run.summary)
+}
+
+/// Prints what a run wrote: `value` as JSON with `json`, else `text` and the files `written`
+/// (a brace list) under `out`.
+pub fn print_written(
+    json: bool,
+    value: &impl serde::Serialize,
+    text: &str,
+    out: &Path,
+    written: &str,
+) -> Result<()> {
+    if json {
+        return print_json(value);
+    }
+    outln!("{text}");
+    outln!("wrote {}/{written}", out.display());
+    Ok(())
+}
+
 /// Prints `value` as pretty JSON on stdout.
 pub fn print_json(value: &impl serde::Serialize) -> Result<()> {
     let mut out = std::io::stdout().lock();

@@ -17,10 +17,10 @@ use lfdnav::protocols::journaled::{
     reproduce_journaled, write_pretty_json, write_summary_files, JournalOptions, WRITTEN_BY,
 };
 use lfdnav::protocols::regimes::{regimes, RegimesProtocol};
-use lfdnav::protocols::regimes_seeds::regimes_per_seed;
+use lfdnav::protocols::regimes_seeds::regimes_seeds;
 use lfdnav::protocols::reproduce::{reproduce, ReproduceProtocol};
 use lfdnav::protocols::robustness::{robustness, RobustnessProtocol};
-use lfdnav::protocols::robustness_seeds::robustness_per_seed;
+use lfdnav::protocols::robustness_seeds::robustness_seeds;
 use lfdnav::protocols::seeds::{summary_csv, SeedsSummary};
 use lfdnav::protocols::unseen::{unseen, UnseenProtocol};
 use lfdnav::protocols::NoProgress;
@@ -297,26 +297,13 @@ pub fn robustness_native(py: Python<'_>, kwargs_json: &str) -> PyResult<String> 
     serde_json::to_string(&report).map_err(json_err)
 }
 
-/// What a `--seeds` run of a table returns to Python: the summary and each seed's report
-/// (serialised directly, so that every `f32` reads as the command's files write it).
-#[derive(serde::Serialize)]
-struct SeedsOut<'a, S, R> {
-    summary: &'a S,
-    runs: &'a [R],
-}
-
 /// `lfdnav robustness --seeds`: the sweep once per seed of `seeds` and the summary over them
 /// (JSON text: `{"summary": ..., "runs": [...]}`, `summary.json` and each seed's report).
 #[pyfunction]
 pub fn robustness_seeds_native(py: Python<'_>, seeds: Vec<u64>, kwargs_json: &str) -> PyResult<String> {
     let p: RobustnessProtocol = read_nested("robustness", kwargs_of("robustness", kwargs_json)?)?;
-    let (runs, summary) = run_interruptible(py, move || {
-        let runs = robustness_per_seed(&p, &seeds, &NoProgress)?;
-        let summary = lfdnav::protocols::robustness_seeds::summarise(&runs, &seeds)?;
-        Ok::<_, lfdnav::Error>((runs, summary))
-    })?
-    .map_err(lib_err)?;
-    serde_json::to_string(&SeedsOut { summary: &summary, runs: &runs }).map_err(json_err)
+    let run = run_interruptible(py, move || robustness_seeds(&p, &seeds, &NoProgress))?.map_err(lib_err)?;
+    serde_json::to_string(&run).map_err(json_err)
 }
 
 /// `lfdnav unseen`: returns the report (JSON text): `seed`, `sonar_range`, `families` and the
@@ -341,13 +328,8 @@ pub fn regimes_native(py: Python<'_>, kwargs_json: &str) -> PyResult<String> {
 #[pyfunction]
 pub fn regimes_seeds_native(py: Python<'_>, seeds: Vec<u64>, kwargs_json: &str) -> PyResult<String> {
     let p: RegimesProtocol = read_config("regimes", kwargs_of("regimes", kwargs_json)?)?;
-    let (runs, summary) = run_interruptible(py, move || {
-        let runs = regimes_per_seed(&p, &seeds, &NoProgress)?;
-        let summary = lfdnav::protocols::regimes_seeds::summarise(&runs, &seeds)?;
-        Ok::<_, lfdnav::Error>((runs, summary))
-    })?
-    .map_err(lib_err)?;
-    serde_json::to_string(&SeedsOut { summary: &summary, runs: &runs }).map_err(json_err)
+    let run = run_interruptible(py, move || regimes_seeds(&p, &seeds, &NoProgress))?.map_err(lib_err)?;
+    serde_json::to_string(&run).map_err(json_err)
 }
 
 #[cfg(test)]

@@ -5,11 +5,11 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use lfdnav::protocols::regimes::{regimes, regimes_csv, regimes_md, RegimesReport};
-use lfdnav::protocols::regimes_seeds::{regimes_per_seed, summarise, summary_md};
+use lfdnav::protocols::regimes_seeds::{regimes_seeds, summary_md};
 use lfdnav::protocols::seeds::parse_seeds;
 
 use crate::args::RegimesArgs;
-use crate::output::{command_line, outln, print_json, write_atomic, write_json};
+use crate::output::{command_line, print_written, write_atomic, write_json, write_seeds_run};
 use crate::progress::Bars;
 
 /// Runs `lfdnav regimes`.
@@ -25,31 +25,16 @@ pub fn run(a: RegimesArgs) -> Result<ExitCode> {
         let report = regimes(&protocol, &Bars::new(a.json))?;
         let md = write_tables(dir, &report, &command)?;
         stage.commit()?;
-        return finish(&a, &report, &md, "{regimes.md,regimes.csv,regimes.json}");
+        print_written(a.json, &report, &md, &a.out, "{regimes.md,regimes.csv,regimes.json}")?;
+        return Ok(ExitCode::SUCCESS);
     };
-    let runs = regimes_per_seed(&protocol, &seeds, &Bars::new(a.json))?;
-    for (seed, report) in seeds.iter().zip(&runs) {
-        let seed_dir = dir.join(format!("seed-{seed}"));
-        std::fs::create_dir_all(&seed_dir)?;
-        write_tables(&seed_dir, report, &command)?;
-    }
-    let summary = summarise(&runs, &seeds)?;
-    let md = summary_md(&summary, &command);
-    write_atomic(&dir.join("summary.md"), |w| Ok(w.write_all(md.as_bytes())?))?;
-    write_json(&dir.join("summary.json"), &summary)?;
+    let run = regimes_seeds(&protocol, &seeds, &Bars::new(a.json))?;
+    let md = summary_md(&run.summary, &command);
+    write_seeds_run(dir, &seeds, &run, &md, |seed_dir, report| {
+        write_tables(seed_dir, report, &command).map(drop)
+    })?;
     stage.commit()?;
-    finish(&a, &summary, &md, "{summary.md,summary.json,seed-S/}")
-}
-
-/// Prints what was written: the JSON of `report` with `--json`, else the table `md` and the
-/// files (`written`, under `--out`).
-fn finish(a: &RegimesArgs, report: &impl serde::Serialize, md: &str, written: &str) -> Result<ExitCode> {
-    if a.json {
-        print_json(report)?;
-    } else {
-        outln!("{md}");
-        outln!("wrote {}/{written}", a.out.display());
-    }
+    print_written(a.json, &run.summary, &md, &a.out, "{summary.md,summary.json,seed-S/}")?;
     Ok(ExitCode::SUCCESS)
 }
 

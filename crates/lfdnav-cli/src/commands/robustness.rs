@@ -6,12 +6,14 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use lfdnav::protocols::robustness::{points_csv, robustness, RobustnessReport};
-use lfdnav::protocols::robustness_seeds::{robustness_per_seed, summarise, summary_md};
+use lfdnav::protocols::robustness_seeds::{robustness_seeds, summary_md};
 use lfdnav::protocols::seeds::parse_seeds;
 
 use crate::args::RobustnessArgs;
 use crate::config::robustness_protocol;
-use crate::output::{command_line, fmt_f, out, outln, print_json, write_atomic, write_json, Table};
+use crate::output::{
+    command_line, fmt_f, out, outln, print_json, print_written, write_atomic, write_seeds_run, Table,
+};
 use crate::plots::{lines, Series};
 use crate::progress::Bars;
 
@@ -23,10 +25,10 @@ pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
         a.protocol.models.iter().map(|m| ("--models", m.as_path())).collect();
     crate::guard::refuse_replacing_inputs("--out", &a.out, &inputs)?;
     let seeds = a.seeds.as_deref().map(parse_seeds).transpose()?;
+    let protocol = robustness_protocol(&a)?;
     // Written beside --out and swapped in whole at the end: the folder is always one run's.
     let stage = lfdnav::core::io::atomic::Staging::new(&a.out)?;
     let dir = stage.path();
-    let protocol = robustness_protocol(&a)?;
     let Some(seeds) = seeds else {
         let report = robustness(&protocol, &Bars::new(a.json))?;
         write_sweep(dir, &report, &a)?;
@@ -42,24 +44,11 @@ pub fn run(a: RobustnessArgs) -> Result<ExitCode> {
         }
         return Ok(ExitCode::SUCCESS);
     };
-    let runs = robustness_per_seed(&protocol, &seeds, &Bars::new(a.json))?;
-    for (seed, report) in seeds.iter().zip(&runs) {
-        let seed_dir = dir.join(format!("seed-{seed}"));
-        std::fs::create_dir_all(&seed_dir)?;
-        write_sweep(&seed_dir, report, &a)?;
-    }
-    let summary = summarise(&runs, &seeds)?;
-    let command = command_line();
-    let md = summary_md(&summary, &command);
-    write_atomic(&dir.join("summary.md"), |w| Ok(w.write_all(md.as_bytes())?))?;
-    write_json(&dir.join("summary.json"), &summary)?;
+    let run = robustness_seeds(&protocol, &seeds, &Bars::new(a.json))?;
+    let md = summary_md(&run.summary, &command_line());
+    write_seeds_run(dir, &seeds, &run, &md, |seed_dir, report| write_sweep(seed_dir, report, &a))?;
     stage.commit()?;
-    if a.json {
-        print_json(&summary)?;
-    } else {
-        outln!("{md}");
-        outln!("wrote {}/{{summary.md,summary.json,seed-S/}}", a.out.display());
-    }
+    print_written(a.json, &run.summary, &md, &a.out, "{summary.md,summary.json,seed-S/}")?;
     Ok(ExitCode::SUCCESS)
 }
 

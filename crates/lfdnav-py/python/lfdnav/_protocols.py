@@ -16,7 +16,7 @@ import json
 import logging
 import math
 import os
-from typing import Any, Callable, Dict, Iterable, List, NamedTuple, Union
+from typing import Any, Callable, Dict, Iterable, List, NamedTuple, Tuple, Union
 
 from . import _lfdnav
 from .estimators import LoadedModel
@@ -202,15 +202,18 @@ def reproduce_seeds(seeds: Union[int, str, Iterable[int]], out: Union[str, "os.P
     return SeedsResult(json.loads(summary), csv, [json.loads(r) for r in results], list(reused))
 
 
-def _seeds_signature() -> inspect.Signature:
+def _seeds_of(name: str, returns: Any, own: Tuple[inspect.Parameter, ...] = ()) -> inspect.Signature:
+    """The signature of ``<name>_seeds``: ``seeds`` and ``own``, then protocol ``name``'s settings
+    but ``seed``."""
     P = inspect.Parameter
-    own = [P("seeds", P.POSITIONAL_OR_KEYWORD), P("out", P.POSITIONAL_OR_KEYWORD),
-           P("resume", P.KEYWORD_ONLY, default=False)]
-    rest = [P(k, P.KEYWORD_ONLY, default=v) for k, v in _defaults("reproduce").items() if k not in ("seed", "seeds")]
-    return inspect.Signature(own + rest, return_annotation=SeedsResult)
+    rest = [P(k, P.KEYWORD_ONLY, default=v) for k, v in _defaults(name).items() if k not in ("seed", "seeds")]
+    return inspect.Signature([P("seeds", P.POSITIONAL_OR_KEYWORD), *own] + rest, return_annotation=returns)
 
 
-reproduce_seeds.__signature__ = _seeds_signature()  # type: ignore[attr-defined]
+reproduce_seeds.__signature__ = _seeds_of(  # type: ignore[attr-defined]
+    "reproduce", SeedsResult,
+    (inspect.Parameter("out", inspect.Parameter.POSITIONAL_OR_KEYWORD),
+     inspect.Parameter("resume", inspect.Parameter.KEYWORD_ONLY, default=False)))
 
 
 @_with_signature("dagger")
@@ -304,13 +307,6 @@ def regimes_seeds(seeds: Union[int, str, Iterable[int]], **settings: Any) -> Dic
     over the seeds) and each seed's report, as :func:`regimes` returns it.
     """
     return json.loads(_lfdnav.regimes_seeds_native(_seed_list(seeds, "regimes_seeds"), _settings(settings)))
-
-
-def _seeds_of(name: str, returns: Any) -> inspect.Signature:
-    """The signature of ``<name>_seeds``: ``seeds``, then protocol ``name``'s settings but ``seed``."""
-    P = inspect.Parameter
-    rest = [P(k, P.KEYWORD_ONLY, default=v) for k, v in _defaults(name).items() if k not in ("seed", "seeds")]
-    return inspect.Signature([P("seeds", P.POSITIONAL_OR_KEYWORD)] + rest, return_annotation=returns)
 
 
 robustness_seeds.__signature__ = _seeds_of("robustness", Dict[str, Any])  # type: ignore[attr-defined]

@@ -4,7 +4,8 @@
 //! - [`reproduce`](mod@reproduce): the paper's pipeline — demonstrations, the 26 models, 80
 //!   validation episodes each — and DAgger rows beside it;
 //! - [`dagger`](mod@dagger): behaviour cloning, then DAgger rounds, validated per round;
-//! - [`robustness`](mod@robustness): TR of two models under sonar noise and actuation slip;
+//! - [`robustness`](mod@robustness): TR of two models under sonar noise and actuation slip, on
+//!   one seed or over several ([`robustness_seeds`](mod@robustness_seeds));
 //! - [`unseen`](mod@unseen): TR on map families nothing was tuned on;
 //! - [`regimes`](mod@regimes): where learning wins — family × size × noise, planners beside
 //!   learned policies, on one seed or over several ([`regimes_seeds`](mod@regimes_seeds)).
@@ -19,6 +20,17 @@ use crate::core::{Length, SonarConfig};
 use crate::error::{Error, Result, SettingError};
 use crate::loaded::LoadedSet;
 use crate::shipped::ShippedSet;
+
+/// A table run once per seed: the summary over the seeds and each seed's report, in the seeds'
+/// order (what `--seeds` writes as `summary.json` and `seed-S/`; what the Python `*_seeds`
+/// functions return).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SeedsRun<R, S> {
+    /// The summary over the seeds.
+    pub summary: S,
+    /// Each seed's report.
+    pub runs: Vec<R>,
+}
 
 pub mod dagger;
 pub mod journaled;

@@ -17,7 +17,7 @@ use crate::error::{bad_setting, Result};
 use crate::protocols::regimes::{
     noise_label, regimes, table_md, RegimeRow, RegimesProtocol, RegimesReport, TableCell,
 };
-use crate::protocols::Progress;
+use crate::protocols::{Progress, SeedsRun};
 use crate::stats::{rate_over_seeds, SeedInterval};
 
 /// One cell of the summary: a family at a size and a noise level, driven by one policy, over
@@ -141,6 +141,17 @@ pub fn regimes_per_seed(
         .map(|&seed| Ok(RegimesProtocol { models: models_of_seed(&p.models, seed)?, seed, ..p.clone() }))
         .collect::<Result<_>>()?;
     protocols.iter().map(|q| regimes(q, progress)).collect()
+}
+
+/// [`regimes_per_seed`], then [`summarise`]: what `lfdnav regimes --seeds` and Python's
+/// `lfdnav.regimes_seeds` run.
+pub fn regimes_seeds(
+    p: &RegimesProtocol,
+    seeds: &[u64],
+    progress: &dyn Progress,
+) -> Result<SeedsRun<RegimesReport, RegimesSeedsReport>> {
+    let runs = regimes_per_seed(p, seeds, progress)?;
+    Ok(SeedsRun { summary: summarise(&runs, seeds)?, runs })
 }
 
 /// The summary of the per-seed reports `runs` (of seeds `seeds`, the same families, noise

@@ -13,7 +13,7 @@ use crate::core::SonarNoise;
 use crate::error::{bad_setting, Result};
 use crate::protocols::regimes_seeds::seed_folder;
 use crate::protocols::robustness::{robustness, Point, RobustnessProtocol, RobustnessReport};
-use crate::protocols::Progress;
+use crate::protocols::{Progress, SeedsRun};
 use crate::stats::{rate_over_seeds, SeedInterval};
 
 /// One grid point of one model over the seeds.
@@ -81,6 +81,17 @@ pub fn robustness_per_seed(
         })
         .collect::<Result<_>>()?;
     protocols.iter().map(|q| robustness(q, progress)).collect()
+}
+
+/// [`robustness_per_seed`], then [`summarise`]: what `lfdnav robustness --seeds` and Python's
+/// `lfdnav.robustness_seeds` run.
+pub fn robustness_seeds(
+    p: &RobustnessProtocol,
+    seeds: &[u64],
+    progress: &dyn Progress,
+) -> Result<SeedsRun<RobustnessReport, RobustnessSeedsReport>> {
+    let runs = robustness_per_seed(p, seeds, progress)?;
+    Ok(SeedsRun { summary: summarise(&runs, seeds)?, runs })
 }
 
 /// The key of a grid point across seeds.
