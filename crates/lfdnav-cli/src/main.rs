@@ -51,12 +51,16 @@ fn flag(setting: &str) -> String {
 }
 
 /// The lines of an error chain, outermost first; the library's errors name their settings as
-/// flags ([`lfdnav::Error::render_parts`]).
+/// flags ([`lfdnav::Error::render_parts`]), as do the world's setting errors.
 fn error_lines(e: &anyhow::Error) -> Vec<String> {
     let mut lines = Vec::new();
     for cause in e.chain() {
         if let Some(lib) = cause.downcast_ref::<lfdnav::Error>() {
             lines.extend(lib.render_parts(&flag));
+            break;
+        }
+        if let Some(lfdnav::core::Error::Setting { setting, message }) = cause.downcast_ref() {
+            lines.push(lfdnav::error::SettingError::new(*setting, message.clone()).spelled(&flag));
             break;
         }
         lines.push(cause.to_string());

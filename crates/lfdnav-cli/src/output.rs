@@ -80,7 +80,7 @@ pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> Result<()
 
 /// Writes `value` as pretty JSON to `path`, atomically.
 pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
-    Ok(lfdnav::protocols::journaled::write_pretty_json(path, value)?)
+    Ok(lfdnav::protocols::reproduce_files::write_pretty_json(path, value)?)
 }
 
 /// Writes formatted text to stdout (what [`out!`] and [`outln!`] call).

@@ -57,6 +57,16 @@ pub enum Error {
         /// What is wrong, in words.
         message: String,
     },
+    /// A setting out of range, by its neutral name (`restarts`, `robot_radius`): a front end
+    /// spells the name its own way (the command as a flag, Python as a keyword). The message is
+    /// written after the name, with a space unless it starts with `:`.
+    #[error("{setting}{}{message}", if message.starts_with(':') { "" } else { " " })]
+    Setting {
+        /// The setting's neutral name.
+        setting: &'static str,
+        /// What is wrong, written after the name.
+        message: String,
+    },
 }
 
 /// `Result` with the crate's [`Error`].
@@ -86,5 +96,28 @@ impl Error {
     /// A [`Error::Io`] for `path`.
     pub fn io(path: impl Into<PathBuf>, error: std::io::Error) -> Self {
         Error::Io { path: path.into(), error }
+    }
+
+    /// A [`Error::Setting`] of `setting`.
+    pub fn setting(setting: &'static str, message: impl Into<String>) -> Self {
+        Error::Setting { setting, message: message.into() }
+    }
+
+    /// The error said of the input `what` (a file): a setting's error stays one, with `what`
+    /// after its message; any other becomes [`Error::Invalid`] `"{what}: {self}"`.
+    ///
+    /// ```
+    /// use lfdnav_core::Error;
+    /// let e = Error::setting("cell_size", "3 is too large").about("map.yaml");
+    /// assert_eq!(e.to_string(), "cell_size 3 is too large (map.yaml)");
+    /// assert_eq!(Error::Invalid("bad".into()).about("map.yaml").to_string(), "map.yaml: bad");
+    /// ```
+    pub fn about(self, what: &str) -> Self {
+        match self {
+            Error::Setting { setting, message } => {
+                Error::Setting { setting, message: format!("{message} ({what})") }
+            }
+            e => Error::Invalid(format!("{what}: {e}")),
+        }
     }
 }

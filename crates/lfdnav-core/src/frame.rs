@@ -124,9 +124,9 @@ impl MapFrame {
 /// use lfdnav_core::{Length, MapFrame};
 /// let f = MapFrame::new(0.05, [0.0; 3], 10, 10).unwrap();
 /// let r: Length = "0.105m".parse().unwrap();
-/// assert_eq!(r.in_cells(Some(&f), "--robot-radius").unwrap(), 2.1);
-/// assert_eq!("2".parse::<Length>().unwrap().in_cells(None, "--robot-radius").unwrap(), 2.0);
-/// assert!(r.in_cells(None, "--robot-radius").is_err(), "metres need a resolution");
+/// assert_eq!(r.in_cells(Some(&f), "robot_radius").unwrap(), 2.1);
+/// assert_eq!("2".parse::<Length>().unwrap().in_cells(None, "robot_radius").unwrap(), 2.0);
+/// assert!(r.in_cells(None, "robot_radius").is_err(), "metres need a resolution");
 /// assert!("-1".parse::<Length>().is_err() && "xm".parse::<Length>().is_err());
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -145,14 +145,15 @@ impl Default for Length {
 
 impl Length {
     /// The length in cells on a map with frame `frame`; a length in metres needs a frame
-    /// (`what` names the option in that error).
-    pub fn in_cells(&self, frame: Option<&MapFrame>, what: &str) -> Result<f64> {
+    /// (that error is one of the setting `setting`).
+    pub fn in_cells(&self, frame: Option<&MapFrame>, setting: &'static str) -> Result<f64> {
         match (self, frame) {
             (Length::Cells(c), _) => Ok(*c),
             (Length::Metres(m), Some(f)) => Ok(f.cells(*m)),
-            (Length::Metres(m), None) => Err(Error::Invalid(format!(
-                "{what} {m}m is in metres, but the map has no resolution (give it in cells, or use a ROS .yaml map)"
-            ))),
+            (Length::Metres(m), None) => Err(Error::setting(
+                setting,
+                format!("{m}m is in metres, but the map has no resolution (give it in cells, or use a ROS .yaml map)"),
+            )),
         }
     }
 

@@ -31,12 +31,13 @@ use crate::routes_file::{read_routes_numbered, RouteRecord};
 /// assert!(factor(Length::Cells(0.0), None).is_err());
 /// ```
 pub fn factor(size: Length, frame: Option<&MapFrame>) -> Result<usize> {
-    let cells = size.in_cells(frame, "--cell-size")?;
+    let cells = size.in_cells(frame, "cell_size")?;
     let k = cells.round();
     if !(k >= 1.0 && (cells - k).abs() <= 1e-6 * k && k <= 1e6) {
-        return Err(Error::Invalid(format!(
-            "--cell-size {size} is {cells} fine cells: it must be a whole number of cells, at least 1"
-        )));
+        return Err(Error::setting(
+            "cell_size",
+            format!("{size} is {cells} fine cells: it must be a whole number of cells, at least 1"),
+        ));
     }
     Ok(k as usize)
 }
@@ -162,7 +163,7 @@ pub fn resample_map_file(
     let fine = read_ros_cells(input)?;
     let (w, h) = (fine.occupied.width(), fine.occupied.height());
     let frame = fine.info.frame(w, h).map_err(|e| Error::Invalid(format!("{}: {e}", input.display())))?;
-    let k = factor(size, Some(&frame)).map_err(|e| Error::Invalid(format!("{}: {e}", input.display())))?;
+    let k = factor(size, Some(&frame)).map_err(|e| e.about(&input.display().to_string()))?;
     let mut coarse = resample(&fine, k);
     let stem =
         output.file_stem().ok_or_else(|| Error::Invalid(format!("{}: not a file name", output.display())))?;

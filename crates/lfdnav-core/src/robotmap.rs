@@ -62,8 +62,8 @@ impl RobotMap {
         let what = path.display().to_string();
         let radius = options
             .robot_radius
-            .in_cells(loaded.frame.as_ref(), "--robot-radius")
-            .map_err(|e| Error::Invalid(format!("{what}: {e}")))?;
+            .in_cells(loaded.frame.as_ref(), "robot_radius")
+            .map_err(|e| e.about(&what))?;
         let space = configuration_space(&loaded.grid, radius, &what)?;
         Ok(RobotMap {
             map: loaded.grid,

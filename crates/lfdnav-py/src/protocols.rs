@@ -9,16 +9,12 @@
 //! interpreter released ([`crate::interrupt`]); the results come back as the JSON the command
 //! prints with `--json`, the fitted models as [`NativeModel`]s.
 
-use lfdnav::core::io::atomic::Staging;
-use lfdnav::error::SettingError;
 use lfdnav::model_needs::ModelNeeds;
 use lfdnav::protocols::dagger::{dagger, DaggerProtocol};
-use lfdnav::protocols::journaled::{
-    reproduce_journaled, write_pretty_json, write_summary_files, JournalOptions, WRITTEN_BY,
-};
 use lfdnav::protocols::regimes::{regimes, RegimesProtocol};
 use lfdnav::protocols::regimes_seeds::regimes_seeds;
-use lfdnav::protocols::reproduce::{reproduce, ReproduceProtocol};
+use lfdnav::protocols::reproduce::{reproduce, ReproduceProtocol, ReproduceRun, ReproduceSets};
+use lfdnav::protocols::reproduce_into::{reproduce_into, RunOutputs, RunWriter};
 use lfdnav::protocols::robustness::{robustness, RobustnessProtocol};
 use lfdnav::protocols::robustness_seeds::robustness_seeds;
 use lfdnav::protocols::seeds::{summary_csv, SeedsSummary};
@@ -192,47 +188,47 @@ pub fn summarize_native(results_json: &str) -> PyResult<(String, String)> {
     Ok((json, summary_csv(&summary)))
 }
 
-/// What wrote a Python journal ([`WRITTEN_BY`]): it keeps `seed-S/results.json` per seed.
-const PY_WRITER: &str = "lfdnav.reproduce_seeds";
-
 /// The keyword arguments `reproduce_seeds` takes positionally or on their own, not as settings.
 const SEEDS_OWN: [&str; 2] = ["seed", "seeds"];
 
-/// The staged output folder `out`, its refusal an error naming `out`.
-fn stage_out(out: &std::path::Path) -> lfdnav::Result<Staging> {
-    Staging::new(out).map_err(|e| match e {
-        lfdnav::core::Error::Invalid(m) => SettingError::new("out", m).into(),
-        e => e.into(),
-    })
+/// What `lfdnav.reproduce_seeds` adds to the library's files: nothing but the call's text in
+/// `results.md`; it stops a run that was interrupted before its next seed is recorded.
+struct PyRun<'a> {
+    /// The call, as `results.md` heads it.
+    call: String,
+    worker: &'a Worker,
 }
 
-/// The journaled multi-seed run behind `lfdnav.reproduce_seeds`: the output staged, the seeds run
-/// or reused ([`reproduce_journaled`]), each seed's `results.json` kept in the journal, then
-/// swapped in whole with `summary.json` and `summary.csv`; the journal removed last. Stops
-/// before recording another seed once the call was interrupted.
-fn seeds_run(
-    p: &ReproduceProtocol,
-    out: &std::path::Path,
-    resume: bool,
-    worker: &Worker,
-) -> lfdnav::Result<(SeedsSummary, Vec<lfdnav::report::Results>, Vec<u64>)> {
-    let stage = stage_out(out)?;
-    let mut extra = Map::new();
-    // Python saves no models; only the writer differs from a command's run without them.
-    extra.insert("save_models".into(), false.into());
-    extra.insert(WRITTEN_BY.into(), PY_WRITER.into());
-    let opts = JournalOptions { out, resume, extra, folders: &["seed"] };
-    let run = reproduce_journaled(&p.check()?, &opts, worker, &mut |_, run, dirs| {
-        if worker.stopped() {
+impl RunWriter for PyRun<'_> {
+    fn command(&self) -> String {
+        self.call.clone()
+    }
+
+    fn seed_files(&mut self, _: &std::path::Path, _: &ReproduceSets, _: &ReproduceRun) -> lfdnav::Result<()> {
+        if self.worker.stopped() {
             return Err(lfdnav::Error::invalid("interrupted"));
         }
-        write_pretty_json(&dirs[0].join("results.json"), &run.results)
-    })?;
-    run.move_folders("seed", stage.path())?;
-    write_summary_files(stage.path(), &run.summary)?;
-    stage.commit()?;
-    run.journal.remove()?;
-    Ok((run.summary, run.records, run.reused))
+        Ok(())
+    }
+}
+
+/// The call `lfdnav.reproduce_seeds(seeds, out, resume=..., **kwargs)` as Python would spell it.
+fn call_text(seeds: &[u64], out: &std::path::Path, resume: bool, kwargs: &Map<String, Value>) -> String {
+    let mut text = format!("lfdnav.reproduce_seeds({seeds:?}, {:?}", out.display().to_string());
+    if resume {
+        text.push_str(", resume=True");
+    }
+    for (k, v) in kwargs {
+        let v = match v {
+            Value::Bool(true) => "True".to_string(),
+            Value::Bool(false) => "False".to_string(),
+            Value::Null => "None".to_string(),
+            v => v.to_string(),
+        };
+        text.push_str(&format!(", {k}={v}"));
+    }
+    text.push(')');
+    text
 }
 
 /// `lfdnav.reproduce_seeds`: the pipeline once per seed of `seeds` with a journal beside `out`
@@ -253,11 +249,17 @@ pub fn reproduce_seeds_native(
     if let Some(k) = kwargs.keys().find(|k| SEEDS_OWN.contains(&k.as_str())) {
         return Err(unknown(FUNC, k).into());
     }
+    lfdnav::protocols::seeds::check_seeds(&seeds).map_err(lib_err)?;
+    let call = call_text(&seeds, &out, resume, &kwargs);
     let mut p: ReproduceProtocol = read_config(FUNC, kwargs)?;
     p.seeds = seeds;
     let mut note = |_: Python<'_>, line: String| on_note.call1((line,)).map(|_| ());
-    let (summary, records, reused) =
-        run_interruptible_with(py, &mut note, move |w| seeds_run(&p, &out, resume, w))?.map_err(lib_err)?;
+    let run = run_interruptible_with(py, &mut note, move |worker| {
+        let outputs = RunOutputs { out: &out, resume, save_models: None };
+        reproduce_into(&p.check()?, &outputs, &mut PyRun { call, worker }, worker)
+    })?
+    .map_err(lib_err)?;
+    let (summary, records, reused) = (run.summary, run.records, run.reused);
     let records =
         records.iter().map(serde_json::to_string).collect::<Result<Vec<_>, _>>().map_err(json_err)?;
     let json = serde_json::to_string(&summary).map_err(json_err)?;

@@ -56,6 +56,11 @@ def start_and_wait_for_first_seed(out, maps):
     """Starts a 3-seed run in a subprocess and returns it once its journal holds its first seed."""
     child = subprocess.Popen([sys.executable, "-c", RUN, str(out), str(maps), json.dumps(FAST)],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return wait_for_first_seed(child, out)
+
+
+def wait_for_first_seed(child, out):
+    """Returns `child` once the journal of its run into `out` holds its first seed."""
     lines = journal_of(out) / "journal.jsonl"
     t = time.monotonic()
     while not (lines.exists() and len(lines.read_text().splitlines()) >= 2):
@@ -122,11 +127,6 @@ def test_a_killed_run_resumes_from_its_journal(whole, small_maps, tmp_path, capl
     other = dict(FAST, set=["n_estimators=4"])
     with pytest.raises(ValueError, match=r'^set \["n_estimators=4"\]: the journal .* was written with \[\]'):
         lfdnav.reproduce_seeds(3, out, resume=True, maps=small_maps, **other)
-    if BIN is not None:
-        # The command does not continue Python's journal: it keeps other files per seed.
-        o = subprocess.run([str(BIN), "reproduce", "--seeds", "3", "--out", out, "--maps", small_maps, *FAST_FLAGS,
-                            "--resume"], capture_output=True, text=True)
-        assert o.returncode != 0 and "another front end" in o.stderr, o.stderr
 
     with caplog.at_level(logging.INFO, logger="lfdnav"):
         res = lfdnav.reproduce_seeds(3, out, resume=True, maps=small_maps, **FAST)
@@ -137,6 +137,40 @@ def test_a_killed_run_resumes_from_its_journal(whole, small_maps, tmp_path, capl
     assert untimed_summary(res.summary) == untimed_summary(whole[1].summary)
     assert untimed_csv(res.csv) == untimed_csv(whole[1].csv)
     assert not journal_of(out).exists()
+
+
+@needs_bin
+def test_each_front_end_continues_the_other_s_killed_run(whole, small_maps, tmp_path):
+    # Python killed, the command continues.
+    out = tmp_path / "from_python"
+    child = start_and_wait_for_first_seed(out, small_maps)
+    child.send_signal(signal.SIGKILL)
+    child.wait()
+    kept = (journal_of(out) / "seed-0" / "results.json").read_bytes()
+    o = subprocess.run([str(BIN), "reproduce", "--seeds", "3", "--out", out, "--maps", small_maps, *FAST_FLAGS,
+                        "--resume"], capture_output=True, text=True)
+    assert o.returncode == 0, o.stderr
+    assert (out / "seed-0" / "results.json").read_bytes() == kept, "seed 0 was run again"
+    assert not (out / "seed-0" / "tr_per_model.png").exists() and (out / "seed-1" / "tr_per_model.png").exists(), \
+        "the seed Python ran has no figures; the command's have"
+    summary = json.loads((out / "summary.json").read_text())
+    assert untimed_summary(summary) == untimed_summary(whole[1].summary)
+    assert not journal_of(out).exists()
+
+    # The command killed after its first seed, Python continues.
+    out = tmp_path / "from_command"
+    child = subprocess.Popen([str(BIN), "reproduce", "--seeds", "3", "--out", out, "--maps", small_maps,
+                              *FAST_FLAGS], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    wait_for_first_seed(child, out).kill()
+    child.wait()
+    kept = (journal_of(out) / "seed-0" / "results.json").read_bytes()
+    res = lfdnav.reproduce_seeds(3, out, resume=True, maps=small_maps, **FAST)
+    assert res.reused[:1] == [0] and (out / "seed-0" / "results.json").read_bytes() == kept
+    assert (out / "seed-0" / "tr_per_model.png").exists(), "the command's seed keeps its figures"
+    assert untimed_summary(res.summary) == untimed_summary(whole[1].summary)
+    for f in ("table2.csv", "table3.csv", "training.csv", "timing.json", "results.json"):
+        assert (out / "seed-2" / f).exists(), f
+    assert "lfdnav.reproduce_seeds([0, 1, 2]" in (out / "results.md").read_text()
 
 
 def test_ctrl_c_stops_the_run_and_keeps_the_finished_seeds(small_maps, tmp_path):

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 pub enum Error {
     /// From the world: maps, routes, sonars, the expert, episodes, demonstrations.
     #[error(transparent)]
-    Core(#[from] lfdnav_core::Error),
+    Core(lfdnav_core::Error),
     /// From the learners: data sets, fitting, predicting, model files.
     #[error(transparent)]
     Ml(#[from] lfdnav_ml::MlError),
@@ -112,6 +112,19 @@ impl From<SettingError> for Error {
 
 /// `Result` with [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// A world's error; a setting's error of the world becomes the facade's [`Error::Setting`], so
+/// each front end spells its name its own way.
+impl From<lfdnav_core::Error> for Error {
+    fn from(e: lfdnav_core::Error) -> Error {
+        match e {
+            lfdnav_core::Error::Setting { setting, message } => {
+                Error::Setting(SettingError::new(setting, message))
+            }
+            e => Error::Core(e),
+        }
+    }
+}
 
 impl Error {
     /// An [`Error::Invalid`] with this message.

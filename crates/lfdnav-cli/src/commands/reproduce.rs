@@ -4,27 +4,20 @@
 
 use std::path::Path;
 use std::process::ExitCode;
-use std::time::Instant;
 
-use anyhow::{Context, Result};
-use lfdnav::core::io::atomic::Staging;
-use lfdnav::protocols::journaled::{reproduce_journaled, write_summary_files, JournalOptions, WRITTEN_BY};
+use anyhow::Result;
 use lfdnav::protocols::reproduce::{ReproduceRun, ReproduceSets};
-use lfdnav::protocols::seeds::{reproduce_seeds, SeedsSummary};
-use lfdnav::report::{
-    paper_tr, table2_csv, table2_csv_with, table3_csv, table3_csv_with, DaggerRecord, Metric, ModelRecord,
-    PAPER_TABLE2, PAPER_TABLE3,
-};
-use lfdnav::results_md::results_md;
+use lfdnav::protocols::reproduce_into::{reproduce_into, RunOutputs, RunWriter};
+use lfdnav::protocols::seeds::SeedsSummary;
+use lfdnav::report::{paper_tr, DaggerRecord, ModelRecord, PAPER_TABLE2, PAPER_TABLE3};
 use lfdnav::tiers::Tier;
 
 use crate::args::ReproduceArgs;
-use crate::commands::reproduce_figures::{check_models_dir, figures, save_models};
+use crate::commands::reproduce_figures::figures;
 use crate::config::reproduce_protocol;
-use crate::output::{fmt_f, out, outln, print_json, write_atomic, write_json, Table};
+use crate::output::{command_line, fmt_f, out, outln, print_json, Table};
 use crate::plots::{lines, Series};
 use crate::progress::Bars;
-use lfdnav::paper_training::training_csv;
 
 fn dagger_label(r: &DaggerRecord) -> String {
     if r.model.kind == "base" {
@@ -34,10 +27,8 @@ fn dagger_label(r: &DaggerRecord) -> String {
     }
 }
 
-/// `dagger.csv` (one line per run and round) and `dagger_rounds.png` (TR against round).
-fn dagger_outputs(out: &Path, runs: &[DaggerRecord]) -> Result<()> {
-    let csv = lfdnav::report::dagger_csv(runs);
-    write_atomic(&out.join("dagger.csv"), |w| Ok(w.write_all(csv.as_bytes())?))?;
+/// `dagger_rounds.png`: TR against round.
+fn dagger_figure(out: &Path, runs: &[DaggerRecord]) -> Result<()> {
     let n = runs.iter().map(|d| d.rounds.len()).max().unwrap_or(0);
     let xs: Vec<f64> = (0..n).map(|i| i as f64).collect();
     let series: Vec<Series> = runs
@@ -81,135 +72,38 @@ fn print_dagger(runs: &[DaggerRecord], records: &[ModelRecord]) -> Result<()> {
     Ok(())
 }
 
-/// Writes `results.json`, the tables, the figures and `timing.json` of a run into `out`.
-fn write_outputs(out: &Path, run: &mut ReproduceRun, sets: &ReproduceSets, t_all: Instant) -> Result<()> {
-    let t = Instant::now();
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let records = &run.results.models;
-    write_json(&out.join("results.json"), &run.results)?;
-    write_atomic(&out.join("table2.csv"), |w| Ok(w.write_all(table2_csv(records).as_bytes())?))?;
-    write_atomic(&out.join("table3.csv"), |w| Ok(w.write_all(table3_csv(records).as_bytes())?))?;
-    write_atomic(&out.join("training.csv"), |w| Ok(w.write_all(training_csv(&run.trained).as_bytes())?))?;
-    figures(out, run, sets)?;
-    if !run.results.dagger.is_empty() {
-        dagger_outputs(out, &run.results.dagger)?;
+/// What the command adds to a run's outputs: each seed's figures (and `dagger_rounds.png`).
+struct Figures;
+
+impl RunWriter for Figures {
+    fn command(&self) -> String {
+        command_line()
     }
-    run.timing.outputs_s = t.elapsed().as_secs_f64();
-    run.timing.total_s = t_all.elapsed().as_secs_f64();
-    write_json(&out.join("timing.json"), &run.timing)?;
-    Ok(())
+
+    fn seed_files(&mut self, dir: &Path, sets: &ReproduceSets, run: &ReproduceRun) -> lfdnav::Result<()> {
+        let to_lib = |e: anyhow::Error| lfdnav::Error::Invalid(format!("{e:#}"));
+        figures(dir, run, sets).map_err(to_lib)?;
+        if !run.results.dagger.is_empty() {
+            dagger_figure(dir, &run.results.dagger).map_err(to_lib)?;
+        }
+        Ok(())
+    }
 }
 
 /// Runs `lfdnav reproduce`: one seed into `--out`, or with `--seeds` each seed into
-/// `--out/seed-S/` and the summary over the seeds into `--out`.
+/// `--out/seed-S/` and the summary over the seeds into `--out` ([`reproduce_into`]).
 pub fn run(a: ReproduceArgs) -> Result<ExitCode> {
-    let t_all = Instant::now();
     // Checked (every text setting parsed) before any work.
     let protocol = reproduce_protocol(&a)?.check()?;
     crate::guard::check_dir_out("--out", &a.out)?;
     let inputs: Vec<(&str, &Path)> = a.protocol.maps.iter().map(|m| ("--maps", m.as_path())).collect();
     crate::guard::refuse_replacing_inputs("--out", &a.out, &inputs)?;
-    let multi = !protocol.seeds.is_empty();
-    // A --save-models inside --out is written into --out's staging folder (checked with it).
-    if let Some(dir) = a.save_models.as_ref().filter(|m| !m.starts_with(&a.out)) {
-        check_models_dir(dir)?;
+    let outputs = RunOutputs { out: &a.out, resume: a.resume, save_models: a.save_models.as_deref() };
+    let written = reproduce_into(&protocol, &outputs, &mut Figures, &Bars::new(a.json))?;
+    match written.single {
+        Some(mut run) => print_run(&a, &mut run),
+        None => print_summary(&a, written.summary),
     }
-    // --out (and --save-models) are written beside their place and swapped in whole at the end,
-    // so each folder is always one run's; --save-models inside --out goes into --out's staging.
-    let stage = Staging::new(&a.out)?;
-    let out = stage.path().to_path_buf();
-    let (models_stage, models_dir) = match &a.save_models {
-        None => (None, None),
-        Some(m) => match m.strip_prefix(&a.out) {
-            Ok(rel) => (None, Some(out.join(rel))),
-            Err(_) => {
-                let s = Staging::new(m)?;
-                let p = s.path().to_path_buf();
-                (Some(s), Some(p))
-            }
-        },
-    };
-    // A multi-seed run keeps each finished seed in a journal beside --out (a kill keeps them);
-    // a single run is one seed, kept or lost whole.
-    let bars = Bars::new(a.json);
-    let mut last: Option<ReproduceRun> = None;
-    let (summary, journal) = if multi {
-        let mut extra = serde_json::Map::new();
-        extra.insert("save_models".into(), a.save_models.is_some().into());
-        extra.insert(WRITTEN_BY.into(), "lfdnav reproduce".into());
-        let folders: &[&str] = if models_dir.is_some() { &["seed", "models"] } else { &["seed"] };
-        let opts = JournalOptions { out: &a.out, resume: a.resume, extra, folders };
-        let run = reproduce_journaled(&protocol, &opts, &bars, &mut |sets, mut run, dirs| {
-            write_seed(&dirs[0], dirs.get(1).map(|d| d.as_path()), &mut run, sets, t_all)
-        })?;
-        // The seeds' folders move from the journal into the staged outputs.
-        run.move_folders("seed", &out)?;
-        if let Some(models) = &models_dir {
-            run.move_folders("models", models)?;
-        }
-        (run.summary, Some(run.journal))
-    } else {
-        let summary = reproduce_seeds(&protocol, &[], &bars, &mut |sets, mut run| {
-            write_seed(&out, models_dir.as_deref(), &mut run, sets, t_all)?;
-            last = Some(run);
-            Ok(())
-        })?;
-        (summary, None)
-    };
-    // The command as typed, the program by its name.
-    let command: Vec<String> =
-        std::iter::once("lfdnav".to_string()).chain(std::env::args().skip(1)).collect();
-    let md = results_md(&summary, &command.join(" "));
-    write_atomic(&out.join("results.md"), |w| Ok(w.write_all(md.as_bytes())?))?;
-    if multi {
-        write_summary(&out, &summary)?;
-    }
-    if let Some(s) = models_stage {
-        s.commit()?;
-    }
-    stage.commit()?;
-    if let Some(j) = journal {
-        j.remove()?;
-    }
-    if multi {
-        return print_summary(&a, summary);
-    }
-    let mut run = last.context("no run")?;
-    print_run(&a, &mut run)
-}
-
-/// Writes one seed's outputs into `out` (and its models into `models`), for the library's loop.
-fn write_seed(
-    out: &Path,
-    models: Option<&Path>,
-    run: &mut ReproduceRun,
-    sets: &ReproduceSets,
-    t_all: Instant,
-) -> lfdnav::Result<()> {
-    let to_lib = |e: anyhow::Error| lfdnav::Error::Invalid(format!("{e:#}"));
-    write_outputs(out, run, sets, t_all).map_err(to_lib)?;
-    if let Some(models) = models {
-        save_models(models, &run.trained, &sets.needs()).map_err(to_lib)?;
-    }
-    Ok(())
-}
-
-/// Writes the summary files of a multi-seed run into `out`.
-fn write_summary(out: &Path, summary: &SeedsSummary) -> Result<()> {
-    write_summary_files(out, summary)?;
-    let cell = |name: &str, kind: &str, metric: Metric| {
-        let m = summary.models.iter().find(|m| m.name == name && m.kind == kind);
-        let x = m.map(|m| &m.validation.all);
-        let i = x.and_then(|x| match metric {
-            Metric::Tr => Some(x.tr),
-            Metric::Te => x.te_s,
-            Metric::Tp => x.tp,
-        });
-        i.map(|i| format!("{:.d$} ± {:.d$}", i.mean, i.half_width(), d = metric.digits())).unwrap_or_default()
-    };
-    write_atomic(&out.join("table2.csv"), |w| Ok(w.write_all(table2_csv_with(&cell).as_bytes())?))?;
-    write_atomic(&out.join("table3.csv"), |w| Ok(w.write_all(table3_csv_with(&cell).as_bytes())?))?;
-    Ok(())
 }
 
 /// Prints the summary of a multi-seed run.

@@ -12,7 +12,6 @@ use anyhow::{Context, Result};
 use lfdnav::core::episode::{EpisodeResult, Outcome};
 use lfdnav::core::robot::Pose;
 use lfdnav::loaded::LoadedSet;
-use lfdnav::model_needs::ModelNeeds;
 use lfdnav::paper_training::paper_training;
 use lfdnav::protocols::reproduce::{ReproduceRun, ReproduceSets};
 use lfdnav::report::{paper_tr, ModelRecord, PAPER_TABLE2, PAPER_TABLE3};
@@ -24,29 +23,6 @@ use crate::plots::{
     bar_chart, map_sheet, percent_range, sensing_figure, BarChart, BarPanel, MapMarker, MapPanel, MapPath,
     Mark, MeanLines, SensingScene, Series, PALETTE,
 };
-
-/// Checks before any work that `dir` can hold the models: creates it and writes a probe file.
-pub fn check_models_dir(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("--save-models: cannot create the folder {}", dir.display()))?;
-    let probe = dir.join(format!(".lfdnav-probe{}", std::process::id()));
-    std::fs::write(&probe, b"")
-        .with_context(|| format!("--save-models: cannot write into {}", dir.display()))?;
-    std::fs::remove_file(&probe).with_context(|| format!("cannot remove {}", probe.display()))?;
-    Ok(())
-}
-
-/// Saves every fitted model as `dir/<spec>.json` with what it `needs`, the files
-/// `lfdnav train --all` writes (each through a temporary file and a rename).
-pub fn save_models(dir: &Path, trained: &[Trained], needs: &ModelNeeds) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    for t in trained {
-        let path = dir.join(format!("{}.json", t.spec.file_stem()));
-        lfdnav::model_file::save_policy_model(&t.model, needs, &path)
-            .with_context(|| format!("cannot save {}", path.display()))?;
-    }
-    Ok(())
-}
 
 /// The indices of the models in the tables' order, with their labels: base models, hard votes,
 /// soft votes (models the tables do not name follow, under their own names).
@@ -605,16 +581,12 @@ mod tests {
     }
 
     #[test]
-    fn models_dir_is_checked_and_filled() {
+    fn saved_models_load_back_with_their_needs() {
+        use lfdnav::protocols::reproduce_files::save_models;
         let dir = tempfile::tempdir().unwrap();
-        std::fs::write(dir.path().join("file"), "").unwrap();
-        let e = check_models_dir(&dir.path().join("file/sub")).unwrap_err();
-        assert!(format!("{e:#}").contains("file/sub"), "{e:#}");
         let models = dir.path().join("models");
-        check_models_dir(&models).unwrap();
-        assert_eq!(std::fs::read_dir(&models).unwrap().count(), 0, "the probe is removed");
         let t = trained();
-        let needs = ModelNeeds::new(
+        let needs = lfdnav::model_needs::ModelNeeds::new(
             &lfdnav::core::SonarConfig { max_range: 7.0, ..Default::default() },
             lfdnav::core::memory::FeatureSet::Paper,
         );

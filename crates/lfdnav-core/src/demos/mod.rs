@@ -239,14 +239,14 @@ impl DemoOptions {
     /// use lfdnav_core::demos::DemoOptions;
     /// assert!(DemoOptions { restarts: 5, ..DemoOptions::default() }.check().is_ok());
     /// let e = DemoOptions { restarts: 1 << 40, ..DemoOptions::default() }.check().unwrap_err().to_string();
-    /// assert!(e.contains("--restarts") && e.contains("at most 10000"), "{e}");
+    /// assert!(e.starts_with("restarts ") && e.contains("at most 10000"), "{e}");
     /// ```
     pub fn check(&self) -> Result<()> {
         if self.restarts > MAX_RESTARTS {
-            return Err(Error::Invalid(format!(
-                "--restarts {} is too many: at most {MAX_RESTARTS}",
-                self.restarts
-            )));
+            return Err(Error::setting(
+                "restarts",
+                format!("{} is too many: at most {MAX_RESTARTS}", self.restarts),
+            ));
         }
         Ok(())
     }

@@ -175,9 +175,10 @@ def _seed_list(seeds: Union[int, str, Iterable[int]], who: str = "reproduce_seed
 
 def reproduce_seeds(seeds: Union[int, str, Iterable[int]], out: Union[str, "os.PathLike[str]"], *,
                     resume: bool = False, **settings: Any) -> SeedsResult:
-    """:func:`reproduce` once per seed, as ``lfdnav reproduce --seeds S --out OUT [--resume]``:
-    each seed's ``results.json`` in ``out/seed-S/``, the summary over the seeds in
-    ``out/summary.json`` and ``out/summary.csv`` (the command's bytes, timings aside), the folder
+    """:func:`reproduce` once per seed, as ``lfdnav reproduce --seeds S --out OUT [--resume]``
+    (the same code): each seed's ``results.json``, tables, ``training.csv`` and ``timing.json`` in
+    ``out/seed-S/``, the summary over the seeds in ``out/summary.json``, ``out/summary.csv``, the
+    tables and ``out/results.md`` (the command's bytes, timings and figures aside), the folder
     staged and swapped in whole at the end.
 
     ``seeds``: a count ``N`` (seeds 0..N-1), a text ``"A..B"`` / ``"A..=B"``, or a list of seeds.
@@ -186,7 +187,8 @@ def reproduce_seeds(seeds: Union[int, str, Iterable[int]], out: Union[str, "os.P
     Each finished seed is kept in a journal, ``.<name>.lfdnav-journal/`` beside ``out``, before
     the next starts, so a run that is killed or interrupted (Ctrl-C stops it within a second)
     keeps the seeds it finished; ``resume=True`` continues it, reusing those seeds instead of
-    running them again. A journal of other settings is refused with a ``ValueError`` naming the
+    running them again; the journal of a killed ``lfdnav reproduce --seeds`` is continued too,
+    and the command continues this one's. A journal of other settings is refused with a ``ValueError`` naming the
     setting that differs; a run without ``resume`` over an existing journal, or ``resume`` without
     one, is a ``ValueError`` naming ``resume``. Progress lines go to the ``lfdnav`` logger at INFO.
 

@@ -2,7 +2,9 @@
 //! command's defaults) returning a typed, serde-serialisable result:
 //!
 //! - [`reproduce`](mod@reproduce): the paper's pipeline — demonstrations, the 26 models, 80
-//!   validation episodes each — and DAgger rows beside it;
+//!   validation episodes each — and DAgger rows beside it; [`reproduce_into`](mod@reproduce_into)
+//!   writes a run (one seed or several, journaled) into its folder, with
+//!   [`reproduce_files`](mod@reproduce_files)' data files;
 //! - [`dagger`](mod@dagger): behaviour cloning, then DAgger rounds, validated per round;
 //! - [`robustness`](mod@robustness): TR of two models under sonar noise and actuation slip, on
 //!   one seed or over several ([`robustness_seeds`](mod@robustness_seeds));
@@ -33,10 +35,12 @@ pub struct SeedsRun<R, S> {
 }
 
 pub mod dagger;
-pub mod journaled;
+mod journaled;
 pub mod regimes;
 pub mod regimes_seeds;
 pub mod reproduce;
+pub mod reproduce_files;
+pub mod reproduce_into;
 pub mod robustness;
 pub mod robustness_seeds;
 pub mod seeds;

@@ -3,11 +3,12 @@
 //! seeds: every model's TR, TE and TP as a mean with its Student-t interval, TR pooled over all
 //! episodes with its Wilson interval, the same per tier and on the extra validation maps.
 
+use std::collections::HashSet;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{bad_setting, invalid, Result};
+use crate::error::{bad_setting, invalid, Error, Result};
 use crate::protocols::reproduce::{reproduce_on, CheckedReproduce, ReproduceRun, ReproduceSets, SeedCache};
 use crate::protocols::Progress;
 use crate::report::{Choice, ModelRecord, Results};
@@ -302,6 +303,29 @@ fn choice_summary(runs: &[Results], pick: impl Fn(&Results) -> Option<&Choice>) 
         tr_pooled: PooledRate::of(successes, episodes)?,
         extra_validation_tr: SeedInterval::percent(&extra),
     })
+}
+
+/// Checks the seeds of a multi-seed run: at least one, at most [`MAX_SEEDS`], each once; an
+/// error names `seeds`.
+///
+/// ```
+/// use lfdnav::protocols::seeds::check_seeds;
+/// assert!(check_seeds(&[0, 1, 2]).is_ok());
+/// assert!(check_seeds(&[]).unwrap_err().to_string().starts_with("seeds 0: give between 1 and"));
+/// assert_eq!(check_seeds(&[3, 1, 3]).unwrap_err().to_string(), "seeds 3: given twice; give each seed once");
+/// ```
+pub fn check_seeds(seeds: &[u64]) -> Result<()> {
+    if seeds.is_empty() || seeds.len() > MAX_SEEDS {
+        return Err(Error::setting(
+            "seeds",
+            format!("{}: give between 1 and {MAX_SEEDS} seeds", seeds.len()),
+        ));
+    }
+    let mut seen = HashSet::new();
+    if let Some(s) = seeds.iter().find(|s| !seen.insert(**s)) {
+        return Err(Error::setting("seeds", format!("{s}: given twice; give each seed once")));
+    }
+    Ok(())
 }
 
 /// Runs the pipeline for every seed of `p.seeds` (or `p.seed` alone when empty), the maps loaded
