@@ -7,20 +7,20 @@ use anyhow::Result;
 use lfdnav::core::demos::DemoOptions;
 use lfdnav::core::robotmap::MapOptions;
 use lfdnav::core::SonarConfig;
+use lfdnav::experiments::dagger::DaggerProtocol;
+use lfdnav::experiments::reproduce::ReproduceProtocol;
+use lfdnav::experiments::robustness::RobustnessProtocol;
+use lfdnav::experiments::unseen::UnseenProtocol;
 use lfdnav::loaded::LoadedSet;
-use lfdnav::protocols::dagger::DaggerProtocol;
-use lfdnav::protocols::reproduce::ReproduceProtocol;
-use lfdnav::protocols::robustness::RobustnessProtocol;
-use lfdnav::protocols::unseen::UnseenProtocol;
 use lfdnav::shipped::ShippedSet;
 
-use lfdnav::protocols::regimes::RegimesProtocol;
+use lfdnav::experiments::regimes::RegimesProtocol;
 
 use crate::args::{DemoArgs, RegimesArgs, ReproduceArgs, RobotArgs, RobustnessArgs, UnseenArgs, WorldArgs};
 
 /// The sensor model the command line asks for (default: the core crate's default range).
 pub fn sonar_config(args: &WorldArgs) -> Result<SonarConfig> {
-    Ok(lfdnav::settings::sonar_config(args.sonar_range)?)
+    Ok(lfdnav::run::settings::sonar_config(args.sonar_range)?)
 }
 
 /// The demonstration options the command line asks for, seeded with `seed` and checked.
@@ -30,7 +30,7 @@ pub fn demo_options(
     teacher: lfdnav::core::teacher::Teacher,
     sonar_noise: lfdnav::core::SonarNoise,
 ) -> Result<DemoOptions> {
-    lfdnav::settings::check_sonar_noise("sonar_noise", &sonar_noise)?;
+    lfdnav::run::settings::check_sonar_noise("sonar_noise", &sonar_noise)?;
     let restarts = args.restarts.unwrap_or(DemoOptions::default().restarts);
     let options = DemoOptions { restarts, seed, teacher, sonar_noise, ..DemoOptions::default() };
     options.check()?;
@@ -54,7 +54,7 @@ pub fn map_set(
 ) -> Result<LoadedSet> {
     match (dir, routes) {
         (None, None) => {
-            lfdnav::protocols::refuse_radius_on("the shipped maps", options)?;
+            lfdnav::loaded::refuse_radius_on("the shipped maps", options)?;
             Ok(LoadedSet::shipped(which, sonar)?)
         }
         (dir, routes) => {
@@ -106,7 +106,7 @@ pub fn reproduce_protocol(a: &ReproduceArgs) -> Result<ReproduceProtocol> {
     Ok(ReproduceProtocol {
         maps: maps_root(a.protocol.maps.as_deref())?,
         seeds: match &a.seeds {
-            Some(text) => lfdnav::protocols::seeds::parse_seeds(text)?,
+            Some(text) => lfdnav::experiments::seeds::parse_seeds(text)?,
             None => Vec::new(),
         },
         ..a.protocol.clone()

@@ -80,7 +80,7 @@ pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> Result<()
 
 /// Writes `value` as pretty JSON to `path`, atomically.
 pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
-    Ok(lfdnav::protocols::reproduce_files::write_pretty_json(path, value)?)
+    Ok(lfdnav::experiments::reproduce_files::write_pretty_json(path, value)?)
 }
 
 /// Writes formatted text to stdout (what [`out!`] and [`outln!`] call).
@@ -120,7 +120,7 @@ pub fn command_line() -> String {
 pub fn write_seeds_run<R, S: serde::Serialize>(
     dir: &Path,
     seeds: &[u64],
-    run: &lfdnav::protocols::SeedsRun<R, S>,
+    run: &lfdnav::experiments::SeedsRun<R, S>,
     md: &str,
     mut write_seed: impl FnMut(&Path, &R) -> Result<()>,
 ) -> Result<()> {

@@ -35,7 +35,7 @@ pub fn bar(len: u64, what: &str, quiet: bool) -> ProgressBar {
     pb
 }
 
-/// The library's [`lfdnav::protocols::Progress`] on stderr: one bar per stage, notes as lines.
+/// The library's [`lfdnav::experiments::Progress`] on stderr: one bar per stage, notes as lines.
 pub struct Bars {
     /// No notes (`--json` runs keep stderr for errors).
     quiet_notes: bool,
@@ -55,7 +55,7 @@ impl Bars {
     }
 }
 
-impl lfdnav::protocols::Progress for Bars {
+impl lfdnav::experiments::Progress for Bars {
     fn stage(&self, name: &str, len: u64) {
         self.with_bar(|b| {
             if let Some(old) = b.take() {

@@ -24,7 +24,7 @@ impl Worker {
     }
 }
 
-impl lfdnav::protocols::Progress for Worker {
+impl lfdnav::experiments::Progress for Worker {
     /// Sends `line` to the calling thread, which hands it to its `on_note`.
     fn note(&self, line: &str) {
         let _ = self.notes.send(line.to_string());
@@ -44,7 +44,7 @@ where
 }
 
 /// [`run_interruptible`] for work that reports progress and stops when asked: each line the
-/// work notes ([`Worker`] is its [`lfdnav::protocols::Progress`]) is handed to `on_note` on the
+/// work notes ([`Worker`] is its [`lfdnav::experiments::Progress`]) is handed to `on_note` on the
 /// calling thread, in order, all of them before the result returns; on an interrupt the worker's
 /// [`Worker::stopped`] turns true before `KeyboardInterrupt` is raised.
 pub fn run_interruptible_with<T, F>(

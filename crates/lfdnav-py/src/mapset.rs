@@ -84,10 +84,10 @@ impl PyMapSet {
 }
 
 /// The sensor model with sonar range `sonar_range` (cells; `None` = the default 10), noise-free,
-/// checked by the library ([`lfdnav::settings::sonar_config`]); a range that is not a positive
+/// checked by the library ([`lfdnav::run::settings::sonar_config`]); a range that is not a positive
 /// number is a `ValueError` naming `sonar_range`.
 pub fn sonar_config(sonar_range: Option<f32>) -> PyResult<SonarConfig> {
-    lfdnav::settings::sonar_config(sonar_range).map_err(lib_err)
+    lfdnav::run::settings::sonar_config(sonar_range).map_err(lib_err)
 }
 
 /// A route from Python: `(map_name, (sx, sy), (gx, gy))`.

@@ -1,5 +1,5 @@
 //! `lfdnav.reproduce`, `lfdnav.dagger`, `lfdnav.robustness`, `lfdnav.unseen`: the library's
-//! protocols ([`lfdnav::protocols`]) with the command's settings as keyword arguments.
+//! protocols ([`lfdnav::experiments`]) with the command's settings as keyword arguments.
 //!
 //! The Python layer passes the keyword arguments as one JSON object; each key is read into the
 //! protocol's config struct on its own first (so an unknown name or a value of the wrong type is
@@ -9,17 +9,17 @@
 //! interpreter released ([`crate::interrupt`]); the results come back as the JSON the command
 //! prints with `--json`, the fitted models as [`NativeModel`]s.
 
+use lfdnav::experiments::dagger::{dagger, DaggerProtocol};
+use lfdnav::experiments::regimes::{regimes, RegimesProtocol};
+use lfdnav::experiments::regimes_seeds::regimes_seeds;
+use lfdnav::experiments::reproduce::{reproduce, ReproduceProtocol, ReproduceRun, ReproduceSets};
+use lfdnav::experiments::reproduce_into::{reproduce_into, RunOutputs, RunWriter};
+use lfdnav::experiments::robustness::{robustness, RobustnessProtocol};
+use lfdnav::experiments::robustness_seeds::robustness_seeds;
+use lfdnav::experiments::seeds::{summary_csv, SeedsSummary};
+use lfdnav::experiments::unseen::{unseen, UnseenProtocol};
+use lfdnav::experiments::NoProgress;
 use lfdnav::model_needs::ModelNeeds;
-use lfdnav::protocols::dagger::{dagger, DaggerProtocol};
-use lfdnav::protocols::regimes::{regimes, RegimesProtocol};
-use lfdnav::protocols::regimes_seeds::regimes_seeds;
-use lfdnav::protocols::reproduce::{reproduce, ReproduceProtocol, ReproduceRun, ReproduceSets};
-use lfdnav::protocols::reproduce_into::{reproduce_into, RunOutputs, RunWriter};
-use lfdnav::protocols::robustness::{robustness, RobustnessProtocol};
-use lfdnav::protocols::robustness_seeds::robustness_seeds;
-use lfdnav::protocols::seeds::{summary_csv, SeedsSummary};
-use lfdnav::protocols::unseen::{unseen, UnseenProtocol};
-use lfdnav::protocols::NoProgress;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use serde::de::DeserializeOwned;
@@ -170,7 +170,7 @@ fn native(model: lfdnav::ml::persist::Model, needs: ModelNeeds) -> NativeModel {
 pub fn reproduce_native(py: Python<'_>, kwargs_json: &str) -> PyResult<(String, Vec<(String, NativeModel)>)> {
     let p: ReproduceProtocol = read_config("reproduce", kwargs_of("reproduce", kwargs_json)?)?;
     let p = p.check().map_err(lib_err)?;
-    let needs = ModelNeeds::new(&p.sonar(), lfdnav::protocols::reproduce::FEATURES);
+    let needs = ModelNeeds::new(&p.sonar(), lfdnav::experiments::reproduce::FEATURES);
     let run = run_interruptible(py, move || reproduce(&p, &NoProgress))?.map_err(lib_err)?;
     let json = serde_json::to_string(&run.results).map_err(json_err)?;
     let models = run.trained.into_iter().map(|t| (t.spec.to_string(), native(t.model, needs))).collect();
@@ -249,7 +249,7 @@ pub fn reproduce_seeds_native(
     if let Some(k) = kwargs.keys().find(|k| SEEDS_OWN.contains(&k.as_str())) {
         return Err(unknown(FUNC, k).into());
     }
-    lfdnav::protocols::seeds::check_seeds(&seeds).map_err(lib_err)?;
+    lfdnav::experiments::seeds::check_seeds(&seeds).map_err(lib_err)?;
     let call = call_text(&seeds, &out, resume, &kwargs);
     let mut p: ReproduceProtocol = read_config(FUNC, kwargs)?;
     p.seeds = seeds;
@@ -269,7 +269,7 @@ pub fn reproduce_seeds_native(
 /// The seeds of `lfdnav reproduce --seeds`: `N`, `A..B` or `A..=B` (the library's rule).
 #[pyfunction]
 pub fn parse_seeds_native(text: &str) -> PyResult<Vec<u64>> {
-    lfdnav::protocols::seeds::parse_seeds(text).map_err(lib_err)
+    lfdnav::experiments::seeds::parse_seeds(text).map_err(lib_err)
 }
 
 /// `lfdnav dagger`: returns the report (JSON text, what `--json` prints), the behaviour-cloning

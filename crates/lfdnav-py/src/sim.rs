@@ -145,7 +145,7 @@ impl EnvSettings {
 pub fn sonar_noise_of(text: &str) -> PyResult<SonarNoise> {
     let bad = |e: String| PyValueError::new_err(format!("sonar_noise {text:?}: {e}"));
     let noise = text.parse::<SonarNoise>().map_err(|e| bad(e.to_string()))?;
-    lfdnav::settings::check_sonar_noise("sonar_noise", &noise).map_err(|e| bad(e.to_string()))?;
+    lfdnav::run::settings::check_sonar_noise("sonar_noise", &noise).map_err(|e| bad(e.to_string()))?;
     Ok(noise)
 }
 

@@ -1,11 +1,11 @@
 //! Demonstration rows as an ml [`Dataset`]: the features of a [`FeatureSet`] and the expert's
 //! action as the label.
 
-use crate::core::demos::DemoRow;
-use crate::core::memory::FeatureSet;
 use crate::error::{invalid, Result};
-use crate::ml::Dataset;
 use crate::N_ACTIONS;
+use lfdnav_core::demos::DemoRow;
+use lfdnav_core::memory::FeatureSet;
+use lfdnav_ml::Dataset;
 
 /// The rows of `rows` as a data set on the features of `set`, in order. Every set but the
 /// paper's needs each row's [`DemoRow::memory`], and the sets beyond `memory` its recall
@@ -29,7 +29,7 @@ pub fn rows_dataset(rows: &[DemoRow], set: FeatureSet) -> Result<Dataset> {
     Ok(Dataset::new(features, set.len(), labels, N_ACTIONS)?)
 }
 
-/// How many rows carry each label (action), in [`crate::core::Action::ALL`] order.
+/// How many rows carry each label (action), in [`lfdnav_core::Action::ALL`] order.
 pub fn action_counts(rows: &[DemoRow]) -> [usize; N_ACTIONS] {
     let mut counts = [0usize; N_ACTIONS];
     for r in rows {
@@ -53,7 +53,7 @@ impl RowsDataset for [DemoRow] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::{Action, MemoryState};
+    use lfdnav_core::{Action, MemoryState};
 
     #[test]
     fn rows_become_a_dataset_in_order() {
@@ -80,7 +80,7 @@ mod tests {
         assert!(e.contains("map m route 0 step 0: the row has no prev column, which the memory"), "{e}");
         let e = rows_dataset(&rows, FeatureSet::Frontier).unwrap_err().to_string();
         assert!(e.contains("no u1 column, which the frontier feature set needs"), "{e}");
-        let recall = crate::core::memory::Recall { stall: 6, ..Default::default() };
+        let recall = lfdnav_core::memory::Recall { stall: 6, ..Default::default() };
         let full = DemoRow {
             memory: memory.map(|m| MemoryState { recall: Some(recall), ..m }),
             ..row(Action::Back, 1.0)

@@ -7,10 +7,10 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{invalid, Result};
-use crate::ml::persist::Model;
-use crate::ml::tree::DecisionTreeParams;
-use crate::ml::{Classifier, Dataset, Fit};
 use crate::N_ACTIONS;
+use lfdnav_ml::persist::Model;
+use lfdnav_ml::tree::DecisionTreeParams;
+use lfdnav_ml::{Classifier, Dataset, Fit};
 
 /// The depth of the distilled tree by default: a step in at most 12 comparisons, the depth that
 /// kept the most TR of the depths measured (`docs/learning-vs-planning.md`, §4).

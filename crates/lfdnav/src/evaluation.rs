@@ -1,19 +1,16 @@
 //! Driving models (and the expert) over every route of a map set, and summarising the episodes
 //! as the paper does.
 
-use crate::core::baseline::{Baseline, BeliefReplanPolicy, BeliefSettings, Bug2Policy, ReplanPolicy};
-use crate::core::episode::{
+use crate::error::{Error, Result};
+use lfdnav_core::baseline::{Baseline, BeliefReplanPolicy, BeliefSettings, Bug2Policy, ReplanPolicy};
+use lfdnav_core::episode::{
     derive_seed, evaluate, EpisodeConfig, EpisodeJob, EpisodeResult, ExpertPolicy, Summary,
 };
-use crate::error::{Error, Result};
-use crate::ml::Classifier;
+use lfdnav_ml::Classifier;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::core::memory::FeatureSet;
-use crate::core::Action;
 use crate::loaded::LoadedSet;
-use crate::ml::persist::Model;
 use crate::model_file::spec_of;
 use crate::policy::{
     argmax_policy, classifier_policy_on, features_by_width, mapped_policy, ActionSampling, SampledPolicy,
@@ -21,6 +18,9 @@ use crate::policy::{
 use crate::report::{EpisodeRecord, ModelRecord, OutcomeCounts, Scores};
 use crate::sim::lockstep::{drive_lockstep, EachEpisode, PerEpisode, Rollout};
 use crate::spec::ModelSpec;
+use lfdnav_core::memory::FeatureSet;
+use lfdnav_core::Action;
+use lfdnav_ml::persist::Model;
 
 /// Runs `model` on every route of `set` in parallel (results in route order), on the feature
 /// set its width implies ([`features_by_width`]: an error for a width several sets share — use
@@ -318,9 +318,9 @@ pub fn model_record(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::episode::Outcome;
-    use crate::core::SonarConfig;
     use crate::shipped::ShippedSet;
+    use lfdnav_core::episode::Outcome;
+    use lfdnav_core::SonarConfig;
 
     #[test]
     fn baselines_on_the_validation_set() {

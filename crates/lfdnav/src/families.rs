@@ -7,7 +7,7 @@
 //! | [`Family::Train`] | `train` | the shipped training set: 600 maps, 53×53 | 20 random routes per map |
 //! | [`Family::Rooms`] | `rooms` | `maps_per_family` generated rooms maps, 53×53 | `routes_per_map` random routes per map |
 //! | [`Family::Maze`] | `maze` | `maps_per_family` generated corridor mazes, 53×53 | `routes_per_map` random routes per map |
-//! | [`Family::Narrow`] | `narrow` | `maps_per_family` narrow maps ([`crate::core::narrow`]), 53×53 | `routes_per_map` random routes per map |
+//! | [`Family::Narrow`] | `narrow` | `maps_per_family` narrow maps ([`lfdnav_core::narrow`]), 53×53 | `routes_per_map` random routes per map |
 //! | [`Family::MovingAi`] | `movingai` | the shipped MovingAI benchmark maps (or a folder's) | up to `queries_per_map` scenario queries per map |
 //! | [`Family::PaperStyle`]`(N)` | `paperN` | `maps_per_family` paper-style maps of each obstacle tier at N×N | the paper's 2 per map, scaled to the side |
 //!
@@ -39,20 +39,20 @@ use std::str::FromStr;
 
 use rand::SeedableRng;
 
-use crate::core::clearance::configuration_space;
-use crate::core::episode::derive_seed;
-use crate::core::io::movingai::{parse_map, parse_scen, ScenarioEntry};
-use crate::core::narrow::{generate_narrow, NarrowConfig};
-use crate::core::paper_maps::SHIPPED_SEED;
-use crate::core::paper_maps::{paper_style_set, random_route, ShippedConfig, MAX_SIZE, MIN_SIZE, PAPER_SIZE};
-use crate::core::robotmap::MapOptions;
-use crate::core::routes_file::RouteRecord;
-use crate::core::SonarConfig;
-use crate::core::{generate, Category, Components, GeneratorConfig, Length, MapSet, OccupancyGrid, Route};
 use crate::error::{invalid, Context, Error, Result};
+use crate::loaded::refuse_radius_on;
 use crate::loaded::LoadedSet;
-use crate::protocols::refuse_radius_on;
 use crate::shipped::{movingai_files, ShippedSet};
+use lfdnav_core::clearance::configuration_space;
+use lfdnav_core::episode::derive_seed;
+use lfdnav_core::io::movingai::{parse_map, parse_scen, ScenarioEntry};
+use lfdnav_core::narrow::{generate_narrow, NarrowConfig};
+use lfdnav_core::paper_maps::SHIPPED_SEED;
+use lfdnav_core::paper_maps::{paper_style_set, random_route, ShippedConfig, MAX_SIZE, MIN_SIZE, PAPER_SIZE};
+use lfdnav_core::robotmap::MapOptions;
+use lfdnav_core::routes_file::RouteRecord;
+use lfdnav_core::SonarConfig;
+use lfdnav_core::{generate, Category, Components, GeneratorConfig, Length, MapSet, OccupancyGrid, Route};
 
 /// Seeds of the generated families' maps are derived under this stream, apart from the shipped
 /// maps' seeds.
@@ -127,7 +127,7 @@ impl Default for FamilySettings {
 }
 
 impl FamilySettings {
-    /// Checks the counts: each at least 1 and within [`crate::limits`]; the error names the
+    /// Checks the counts: each at least 1 and within [`crate::run::limits`]; the error names the
     /// setting (`maps_per_family`, `routes_per_map`, `queries_per_map`).
     ///
     /// ```
@@ -137,7 +137,7 @@ impl FamilySettings {
     /// assert!(e.to_string().starts_with("routes_per_map "), "{e}");
     /// ```
     pub fn check(&self) -> Result<()> {
-        use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_PER_MAP};
+        use crate::run::limits::{check_count, MAX_GENERATED_MAPS, MAX_PER_MAP};
         for (name, value, max) in [
             ("maps_per_family", self.maps_per_family, MAX_GENERATED_MAPS),
             ("routes_per_map", self.routes_per_map, MAX_PER_MAP),
@@ -440,7 +440,7 @@ fn movingai(dir: Option<&Path>, per_map: usize, robot_radius: f64) -> Result<Map
             paths
                 .into_iter()
                 .map(|p| {
-                    let text = crate::core::io::read_input_text(&p, crate::core::io::MAX_TEXT_FILE_BYTES)?;
+                    let text = lfdnav_core::io::read_input_text(&p, lfdnav_core::io::MAX_TEXT_FILE_BYTES)?;
                     Ok((p.file_name().unwrap_or_default().to_string_lossy().into_owned(), text, p))
                 })
                 .collect::<Result<_>>()?
@@ -511,7 +511,7 @@ mod tests {
     }
 
     /// [`Family::PaperStyle`]`(424)` against its digest from before the refactor (and before the
-    /// generator checked each obstacle with [`crate::core::components::SplitCheck`] instead of a
+    /// generator checked each obstacle with [`lfdnav_core::components::SplitCheck`] instead of a
     /// whole labelling: the same maps).
     #[test]
     fn the_largest_paper_style_family_is_the_one_regimes_drew() {

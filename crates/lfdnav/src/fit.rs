@@ -5,15 +5,15 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 use crate::error::{Context, Result};
-use crate::ml::ensemble::{VotingClassifier, VotingMode};
-use crate::ml::learner::{fit_learner, LearnerKind};
-use crate::ml::persist::Model;
-use crate::ml::Dataset;
 use crate::spec::{HyperParams, ModelSpec, VoteKind};
+use lfdnav_ml::ensemble::{VotingClassifier, VotingMode};
+use lfdnav_ml::learner::{fit_learner, LearnerKind};
+use lfdnav_ml::persist::Model;
+use lfdnav_ml::Dataset;
 
 /// The seed of base learner `b` under the run's `seed` (distinct per learner, fixed per run).
 pub fn base_seed(seed: u64, b: LearnerKind) -> u64 {
-    crate::core::episode::derive_seed(seed, b as u64 + 1)
+    lfdnav_core::episode::derive_seed(seed, b as u64 + 1)
 }
 
 /// A fitted base learner and its fit time.
@@ -46,7 +46,7 @@ pub fn fit_bases(
                 .filter(|&&b| learner.is_none() || *learner == Some(b))
                 .flat_map(|&b| b.defaults().into_keys())
                 .collect();
-            let hint = crate::ml::learner::closest(key, &known)
+            let hint = lfdnav_ml::learner::closest(key, &known)
                 .map(|k| format!(" (did you mean `{k}`?)"))
                 .unwrap_or_default();
             return Err(crate::Error::setting("set", format!("{key}: no parameter `{key}` for {who}{hint}")));

@@ -7,13 +7,13 @@ use std::sync::Arc;
 
 use rayon::prelude::*;
 
-use crate::core::demos::{teacher_demonstrations, DemoOptions, DemoRow, DemoSource};
-use crate::core::episode::{EpisodeConfig, EpisodeJob, EpisodeResult};
-use crate::core::robotmap::MapOptions;
-use crate::core::{MapSet, Route, SonarConfig, World};
-use crate::error::{Context, Result};
-use crate::ml::Classifier;
+use crate::error::{Context, Result, SettingError};
 use crate::shipped::ShippedSet;
+use lfdnav_core::demos::{teacher_demonstrations, DemoOptions, DemoRow, DemoSource};
+use lfdnav_core::episode::{EpisodeConfig, EpisodeJob, EpisodeResult};
+use lfdnav_core::robotmap::MapOptions;
+use lfdnav_core::{MapSet, Route, SonarConfig, World};
+use lfdnav_ml::Classifier;
 
 /// A map set with one [`World`] per map, in the set's map order, all with one sonar model.
 #[derive(Debug)]
@@ -120,6 +120,23 @@ impl LoadedSet {
         model: &(dyn Classifier + Sync + '_),
         config: &EpisodeConfig,
     ) -> Result<Vec<EpisodeResult>> {
-        Ok(crate::core::episode::evaluate(&self.jobs(), |_| crate::policy::classifier_policy(model), config)?)
+        Ok(lfdnav_core::episode::evaluate(&self.jobs(), |_| crate::policy::classifier_policy(model), config)?)
     }
+}
+
+/// The one rule for the shipped sets and the generated maps: they are the paper's, one cell per
+/// robot, so a robot radius other than 0 is refused there (`what` names them in the error).
+pub fn refuse_radius_on(what: &str, options: &MapOptions) -> Result<()> {
+    if !options.robot_radius.is_zero() {
+        return Err(SettingError::new(
+            "robot_radius",
+            format!(
+                "{}: {what} are the paper's maps, one cell per robot; the radius applies to a folder given with `maps`",
+                options.robot_radius
+            ),
+        )
+        .mentioning(&["maps"])
+        .into());
+    }
+    Ok(())
 }

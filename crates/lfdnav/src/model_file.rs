@@ -5,15 +5,15 @@
 use std::path::Path;
 
 use crate::error::{Context, Error, Result};
-use crate::ml::ensemble::VotingMode;
-use crate::ml::learner::LearnerKind;
-use crate::ml::persist::{Metadata, Model};
-use crate::ml::XgboostClassifier;
 use crate::model_needs::ModelNeeds;
 use crate::spec::{ModelSpec, VoteKind};
+use lfdnav_ml::ensemble::VotingMode;
+use lfdnav_ml::learner::LearnerKind;
+use lfdnav_ml::persist::{Metadata, Model};
+use lfdnav_ml::XgboostClassifier;
 
 /// Writes `model` to `path` through the workspace's atomic writer
-/// ([`core::io::atomic::write_atomically`](crate::core::io::atomic::write_atomically): a
+/// ([`core::io::atomic::write_atomically`](lfdnav_core::io::atomic::write_atomically): a
 /// `.<name>.lfdnav-tmp-<pid>` file beside it, renamed into place, removed on error or on a
 /// signal), gzip-compressed when the path ends in `.gz`.
 ///
@@ -33,9 +33,9 @@ pub fn save_model(model: &Model, path: &Path) -> Result<()> {
 
 /// [`save_model`] with a `"trained_on"` object in the envelope (none when `None`).
 pub fn save_model_with(model: &Model, trained_on: Option<&Metadata>, path: &Path) -> Result<()> {
-    let gzip = crate::ml::persist::gzip_for(path);
-    crate::core::io::atomic::write_atomically(path, |w| {
-        crate::ml::persist::write_model_with(model, trained_on, w, gzip)
+    let gzip = lfdnav_ml::persist::gzip_for(path);
+    lfdnav_core::io::atomic::write_atomically(path, |w| {
+        lfdnav_ml::persist::write_model_with(model, trained_on, w, gzip)
             .map_err(|e| lfdnav_core::Error::io(path, e))
     })
     .map_err(Error::from)
@@ -76,7 +76,7 @@ pub fn save_policy_model(model: &Model, needs: &ModelNeeds, path: &Path) -> Resu
 pub fn load_model_with_metadata(path: &Path) -> Result<(Model, Option<Metadata>)> {
     // Plain or gzip-compressed JSON.
     let text =
-        crate::ml::persist::read_text(path).context_with(|| format!("cannot read {}", path.display()))?;
+        lfdnav_ml::persist::read_text(path).context_with(|| format!("cannot read {}", path.display()))?;
     parse_with_metadata(&text, path)
 }
 
@@ -97,7 +97,7 @@ fn parse_with_metadata(text: &str, path: &Path) -> Result<(Model, Option<Metadat
         source: Box::new(Error::BadFile(e.to_string())),
     })?;
     let loaded = if head.format.is_some() {
-        crate::ml::persist::from_json_with(text, Some(path))?
+        lfdnav_ml::persist::from_json_with(text, Some(path))?
     } else if head.learner.is_some() {
         (Model::Xgboost(XgboostClassifier::from_json_str(text, path)?), None)
     } else {

@@ -2,7 +2,7 @@
 //! its feature set, the actions its classes stand for — recorded in its file under the
 //! envelope's `"trained_on"` object and checked wherever the model is used.
 //!
-//! The ml crate only carries the object ([`crate::ml::persist::Metadata`]); its meaning is here.
+//! The ml crate only carries the object ([`lfdnav_ml::persist::Metadata`]); its meaning is here.
 //! A file without it (written before it existed, or a real XGBoost model) means today's
 //! defaults: the paper's sonar range of 10 cells, the feature set its width implies (when only
 //! one set has that width), 8 actions. A recorded feature set is authoritative: it is how two
@@ -12,15 +12,15 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::core::memory::FeatureSet;
-use crate::core::teacher::Teacher;
-use crate::core::{SonarConfig, SonarNoise};
 use crate::error::{invalid, Error, Result, SettingError};
-use crate::ml::persist::{Metadata, Model};
-use crate::ml::Classifier;
 use crate::policy::features_by_width;
-use crate::settings::sonar_config;
+use crate::run::settings::sonar_config;
 use crate::N_ACTIONS;
+use lfdnav_core::memory::FeatureSet;
+use lfdnav_core::teacher::Teacher;
+use lfdnav_core::{SonarConfig, SonarNoise};
+use lfdnav_ml::persist::{Metadata, Model};
+use lfdnav_ml::Classifier;
 
 /// What a model needs, as its file records it (`"trained_on":{"sonar_range":10.0,...}`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -300,14 +300,14 @@ pub fn check_policy_model(model: &Model, path: &Path) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ml::{Dataset, Fit};
+    use lfdnav_ml::{Dataset, Fit};
 
     fn model(width: usize, classes: usize) -> Model {
         let rows = classes.max(2);
         let x: Vec<f32> = (0..rows * width).map(|i| (i / width) as f32).collect();
         let y: Vec<u32> = (0..rows as u32).map(|i| i % classes as u32).collect();
         let d = Dataset::new(x, width, y, classes).unwrap();
-        crate::ml::tree::DecisionTreeParams::default().check().unwrap().fit(&d).unwrap().into()
+        lfdnav_ml::tree::DecisionTreeParams::default().check().unwrap().fit(&d).unwrap().into()
     }
 
     #[test]
@@ -323,7 +323,7 @@ mod tests {
             "{}",
             &text[..120]
         );
-        let (back, meta) = crate::ml::persist::load_with(&path).unwrap();
+        let (back, meta) = lfdnav_ml::persist::load_with(&path).unwrap();
         assert_eq!(back, m);
         assert_eq!(ModelNeeds::of(&back, meta.as_ref(), &path).unwrap(), needs);
         // Without a record (an old file): range 10, the set by width, 8 actions.

@@ -9,13 +9,13 @@
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::core::episode::{Policy, StepContext};
-use crate::core::memory::{FeatureSet, MAX_FEATURES};
-use crate::core::policy::FeaturePolicy;
-use crate::core::Action;
 use crate::error::{invalid, Error, Result};
-use crate::ml::Classifier;
 use crate::N_ACTIONS;
+use lfdnav_core::episode::{Policy, StepContext};
+use lfdnav_core::memory::{FeatureSet, MAX_FEATURES};
+use lfdnav_core::policy::FeaturePolicy;
+use lfdnav_core::Action;
+use lfdnav_ml::Classifier;
 
 /// A classifier driving the robot: the row of its feature set in (the observation's 11 numbers,
 /// then the set's memory columns), the predicted class's action out. It is the core
@@ -219,7 +219,7 @@ impl ActionSampling {
                 u -= w;
             }
         }
-        crate::ml::classifier::argmax(proba)
+        lfdnav_ml::classifier::argmax(proba)
     }
 }
 

@@ -30,8 +30,8 @@ pub struct OutcomeCounts {
     pub step_limit: usize,
 }
 
-impl From<&crate::core::episode::Summary> for OutcomeCounts {
-    fn from(s: &crate::core::episode::Summary) -> Self {
+impl From<&lfdnav_core::episode::Summary> for OutcomeCounts {
+    fn from(s: &lfdnav_core::episode::Summary) -> Self {
         OutcomeCounts {
             success: s.successes,
             collision: s.collisions,
@@ -217,7 +217,7 @@ pub struct DaggerRecord {
     pub beta_schedule: String,
     /// Who labelled the states (`expert` in files from before teachers were recorded).
     #[serde(default)]
-    pub teacher: crate::core::teacher::Teacher,
+    pub teacher: lfdnav_core::teacher::Teacher,
     /// Every round, round 0 first.
     pub rounds: Vec<DaggerRoundRecord>,
     /// The final round's model on the validation episodes (`fit_s`: its last fit).

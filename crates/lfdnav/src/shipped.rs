@@ -1,9 +1,9 @@
 //! The map sets shipped with lfdnav (`maps/train`, `maps/validation` at the workspace root),
 //! compiled into the crate by `build.rs`, so an installed command or wheel needs no files.
 
-use crate::core::routes_file::parse_routes;
-use crate::core::MapSet;
 use crate::error::Result;
+use lfdnav_core::routes_file::parse_routes;
+use lfdnav_core::MapSet;
 
 mod embedded {
     include!(concat!(env!("OUT_DIR"), "/shipped_maps.rs"));
@@ -55,12 +55,12 @@ pub fn movingai_files() -> &'static [(&'static str, &'static [u8])] {
 }
 
 /// An embedded set, parsed from the bytes compiled into the module.
-fn embedded_set(files: &[(&str, &[u8])], name: &str) -> crate::core::Result<MapSet> {
+fn embedded_set(files: &[(&str, &[u8])], name: &str) -> lfdnav_core::Result<MapSet> {
     let routes_bytes = files.iter().find(|(n, _)| *n == "routes.csv").map(|(_, b)| *b).unwrap_or_default();
     let routes = parse_routes(routes_bytes, format!("<embedded {name}>/routes.csv"))?;
     let mut maps = Vec::new();
     for (file, bytes) in files.iter().filter(|(n, _)| n.ends_with(".png")) {
-        let grid = crate::core::io::png::parse_png(bytes, format!("<embedded {name}>/{file}"))?;
+        let grid = lfdnav_core::io::png::parse_png(bytes, format!("<embedded {name}>/{file}"))?;
         maps.push((file.to_string(), grid));
     }
     // Keep only maps the routes name, in the order they first name them (as MapSet::load does).
@@ -70,14 +70,14 @@ fn embedded_set(files: &[(&str, &[u8])], name: &str) -> crate::core::Result<MapS
             order.push(r.record.map.clone());
         }
     }
-    let mut by_name: std::collections::HashMap<String, crate::core::OccupancyGrid> =
+    let mut by_name: std::collections::HashMap<String, lfdnav_core::OccupancyGrid> =
         maps.into_iter().collect();
     let mut ordered = Vec::new();
     for n in order {
         match by_name.remove(&n) {
             Some(g) => ordered.push((n, g)),
             None => {
-                return Err(crate::core::Error::Invalid(format!(
+                return Err(lfdnav_core::Error::Invalid(format!(
                     "embedded {name}: routes name missing map {n}"
                 )))
             }

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::fmt;
 
 use crate::error::{invalid, Context, Error, Result};
-use crate::ml::learner::LearnerKind;
+use lfdnav_ml::learner::LearnerKind;
 
 /// Parses a base learner's token in a spec: one of the paper's four ([`LearnerKind::PAPER`]).
 fn parse_base(token: &str) -> Result<LearnerKind> {

@@ -3,11 +3,11 @@
 
 use std::path::Path;
 
-use crate::core::memory::FeatureSet;
-use crate::core::observe::GR;
 use crate::error::{invalid, Context, Result};
-use crate::ml::Dataset;
 use crate::N_ACTIONS;
+use lfdnav_core::memory::FeatureSet;
+use lfdnav_core::observe::GR;
+use lfdnav_ml::Dataset;
 
 /// Rows of a feature set's features, and the `action` column when asked for.
 #[derive(Debug, Clone)]
@@ -62,7 +62,7 @@ impl Table {
 /// `labels`, the `action` column must hold whole numbers 0..7 and features must be finite;
 /// without, `NaN` (or an empty cell) is allowed as a missing value.
 pub fn read_table(path: &Path, labels: bool, set: FeatureSet) -> Result<Table> {
-    let file = crate::core::io::open_input(path, crate::core::io::MAX_DEMOS_CSV_BYTES)
+    let file = lfdnav_core::io::open_input(path, lfdnav_core::io::MAX_DEMOS_CSV_BYTES)
         .context_with(|| format!("cannot read {}", path.display()))?;
     let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(file);
     let header =
@@ -169,7 +169,7 @@ mod tests {
 
     #[test]
     fn readings_beyond_the_range_are_found_by_line_and_column() {
-        let header = crate::core::observe::FEATURE_NAMES.join(",");
+        let header = lfdnav_core::observe::FEATURE_NAMES.join(",");
         let (_d, p) = write(&format!("{header}\n1,2,3,4,5,5,5,5,0,9,1\n1,2,3,4,5,5.5,5,5,0,9,1\n"));
         let t = read_table(&p, false, FeatureSet::Paper).unwrap();
         assert_eq!(t.reading_outside(5.0), Some((3, "d6", 5.5)));

@@ -7,8 +7,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::core::episode::{EpisodeResult, Summary};
 use crate::loaded::LoadedSet;
+use lfdnav_core::episode::{EpisodeResult, Summary};
 
 /// One of the paper's tiers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -168,7 +168,7 @@ mod tests {
 
     #[test]
     fn the_shipped_validation_set_has_26_episodes_per_obstacle_tier_and_2_empty() {
-        let set = LoadedSet::shipped(ShippedSet::Validation, crate::core::SonarConfig::default()).unwrap();
+        let set = LoadedSet::shipped(ShippedSet::Validation, lfdnav_core::SonarConfig::default()).unwrap();
         let expert = crate::evaluation::run_expert(&set, &Default::default()).unwrap();
         let tiers = Tiers::of(&set, &expert);
         let counts: Vec<usize> = Tier::ALL.iter().map(|&t| tiers.get(t).unwrap().episodes).collect();

@@ -5,19 +5,19 @@ use std::fmt;
 use std::str::FromStr;
 
 use crate::error::{invalid, Context, Result};
-use crate::ml::metrics::{accuracy, precision_recall_f1, Average};
-use crate::ml::persist::Model;
+use lfdnav_ml::metrics::{accuracy, precision_recall_f1, Average};
+use lfdnav_ml::persist::Model;
 use std::collections::BTreeMap;
 
-use crate::ml::classifier::argmax;
-use crate::ml::ensemble::{finish_vote, Vote};
-use crate::ml::{Classifier, Dataset};
+use lfdnav_ml::classifier::argmax;
+use lfdnav_ml::ensemble::{finish_vote, Vote};
+use lfdnav_ml::{Classifier, Dataset};
 use rayon::prelude::*;
 
 use crate::fit::{compose, fit_bases};
-use crate::ml::learner::LearnerKind;
 use crate::spec::{HyperParams, ModelSpec, VoteKind};
 use crate::N_ACTIONS;
+use lfdnav_ml::learner::LearnerKind;
 
 /// How the training rows are weighted by their class (the held-out rows are never weighted).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -229,7 +229,7 @@ mod tests {
         let y: Vec<u32> =
             (0..n).map(|i| ((x[i * 11] + x[i * 11 + 3] * 0.7) as u32 + (i % 3) as u32) % 8).collect();
         let data = Dataset::new(x, 11, y, N_ACTIONS).unwrap();
-        let (train, test) = crate::ml::synth::train_test_split(&data, 0.7, 1);
+        let (train, test) = lfdnav_ml::synth::train_test_split(&data, 0.7, 1);
         let hyper = HyperParams::parse(&["n_estimators=5".to_string()]).unwrap();
         let trained = train_all(&ModelSpec::paper_models(), &train, &test, &hyper, 3).unwrap();
         assert_eq!(trained.len(), 26);

@@ -66,9 +66,9 @@ pub struct DemosArgs {
     #[arg(long, value_name = "NAME", default_value_t = Teacher::default())]
     pub teacher: Teacher,
     /// Sonar noise the demonstrations are drawn with (help:
-    /// [`lfdnav::settings::help::SONAR_NOISE`]).
+    /// [`lfdnav::run::settings::help::SONAR_NOISE`]).
     #[arg(long, value_name = "MODEL", default_value_t = lfdnav::core::SonarNoise::CLEAN,
-        help = lfdnav::settings::help::SONAR_NOISE)]
+        help = lfdnav::run::settings::help::SONAR_NOISE)]
     pub sonar_noise: lfdnav::core::SonarNoise,
     /// How the rows' DG is defined: `line` (the paper's line of sight on the true map) or
     /// `sonar` (from the readings, as a robot's navigator computes it; `docs/navigator.md`).

@@ -85,10 +85,10 @@ pub struct CompletionsArgs {
 mod tests {
     use super::*;
     use clap::CommandFactory;
-    use lfdnav::protocols::dagger::DaggerProtocol;
-    use lfdnav::protocols::reproduce::ReproduceProtocol;
-    use lfdnav::protocols::robustness::RobustnessProtocol;
-    use lfdnav::protocols::unseen::UnseenProtocol;
+    use lfdnav::experiments::dagger::DaggerProtocol;
+    use lfdnav::experiments::reproduce::ReproduceProtocol;
+    use lfdnav::experiments::robustness::RobustnessProtocol;
+    use lfdnav::experiments::unseen::UnseenProtocol;
 
     #[test]
     fn every_default_is_the_protocol_s() {

@@ -106,9 +106,9 @@ pub struct EvalArgs {
     /// Seed (sonar noise, when enabled, and action sampling).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Sonar noise of the episodes (help: [`lfdnav::settings::help::SONAR_NOISE`]).
+    /// Sonar noise of the episodes (help: [`lfdnav::run::settings::help::SONAR_NOISE`]).
     #[arg(long, value_name = "MODEL", default_value_t = lfdnav::core::SonarNoise::CLEAN,
-        help = lfdnav::settings::help::SONAR_NOISE)]
+        help = lfdnav::run::settings::help::SONAR_NOISE)]
     pub sonar_noise: lfdnav::core::SonarNoise,
     /// Drive models under `--sonar-noise` even when their files record another training noise
     /// (refused otherwise, naming the file and both models).

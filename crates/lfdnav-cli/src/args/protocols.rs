@@ -1,5 +1,5 @@
 //! The experiment protocols' subcommands: `lfdnav reproduce`, `dagger`, `robustness`, `unseen`
-//! and `regimes`. Each flattens its protocol's settings struct (`lfdnav::protocols::*`, which
+//! and `regimes`. Each flattens its protocol's settings struct (`lfdnav::experiments::*`, which
 //! derives `clap::Args` with the facade's `clap` feature: the flag, its help and its default are
 //! defined there once) and adds the command's own outputs (`--out`, `--json`) and the flags every
 //! command shares (`--sonar-range`, `--seed`).
@@ -7,11 +7,11 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use lfdnav::protocols::dagger::DaggerProtocol;
-use lfdnav::protocols::regimes::RegimesProtocol;
-use lfdnav::protocols::reproduce::ReproduceProtocol;
-use lfdnav::protocols::robustness::RobustnessProtocol;
-use lfdnav::protocols::unseen::UnseenProtocol;
+use lfdnav::experiments::dagger::DaggerProtocol;
+use lfdnav::experiments::regimes::RegimesProtocol;
+use lfdnav::experiments::reproduce::ReproduceProtocol;
+use lfdnav::experiments::robustness::RobustnessProtocol;
+use lfdnav::experiments::unseen::UnseenProtocol;
 
 use super::shared::WorldArgs;
 

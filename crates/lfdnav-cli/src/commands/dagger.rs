@@ -1,12 +1,12 @@
 //! `lfdnav dagger`: behaviour cloning on the training maps, then DAgger rounds; TR on the
-//! validation maps per round ([`lfdnav::protocols::dagger`]).
+//! validation maps per round ([`lfdnav::experiments::dagger`]).
 
 use std::process::ExitCode;
 
 use anyhow::Result;
 use lfdnav::core::dagger::RoundRecord;
+use lfdnav::experiments::dagger::{dagger, rounds_csv};
 use lfdnav::model_file::save_policy_model;
-use lfdnav::protocols::dagger::{dagger, rounds_csv};
 
 use crate::args::DaggerArgs;
 use crate::config::dagger_protocol;

@@ -200,7 +200,7 @@ pub fn print_table(expert: &Scores, rows: &[EvalRow]) -> Result<()> {
 
 /// Runs `lfdnav eval`.
 pub fn run(a: EvalArgs) -> Result<ExitCode> {
-    lfdnav::settings::check_sonar_noise("sonar_noise", &a.sonar_noise)?;
+    lfdnav::run::settings::check_sonar_noise("sonar_noise", &a.sonar_noise)?;
     if let Some(r) = &a.render {
         crate::guard::check_dir_out("--render", r)?;
         let mut inputs = vec![("--model", a.model.as_path())];

@@ -1,12 +1,12 @@
 //! `lfdnav regimes`: family × map size × sonar noise → TR, TP and µs/step for the planners and
-//! the learned policies of `lfdnav dagger --out` folders ([`lfdnav::protocols::regimes`]).
+//! the learned policies of `lfdnav dagger --out` folders ([`lfdnav::experiments::regimes`]).
 
 use std::process::ExitCode;
 
 use anyhow::Result;
-use lfdnav::protocols::regimes::{regimes, regimes_csv, regimes_md, RegimesReport};
-use lfdnav::protocols::regimes_seeds::{regimes_seeds, summary_md};
-use lfdnav::protocols::seeds::parse_seeds;
+use lfdnav::experiments::regimes::{regimes, regimes_csv, regimes_md, RegimesReport};
+use lfdnav::experiments::regimes_seeds::{regimes_seeds, summary_md};
+use lfdnav::experiments::seeds::parse_seeds;
 
 use crate::args::RegimesArgs;
 use crate::output::{command_line, print_written, write_atomic, write_json, write_seeds_run};

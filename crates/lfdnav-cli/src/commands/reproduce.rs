@@ -6,9 +6,9 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::Result;
-use lfdnav::protocols::reproduce::{ReproduceRun, ReproduceSets};
-use lfdnav::protocols::reproduce_into::{reproduce_into, RunOutputs, RunWriter};
-use lfdnav::protocols::seeds::SeedsSummary;
+use lfdnav::experiments::reproduce::{ReproduceRun, ReproduceSets};
+use lfdnav::experiments::reproduce_into::{reproduce_into, RunOutputs, RunWriter};
+use lfdnav::experiments::seeds::SeedsSummary;
 use lfdnav::report::{paper_tr, DaggerRecord, ModelRecord, PAPER_TABLE2, PAPER_TABLE3};
 use lfdnav::tiers::Tier;
 

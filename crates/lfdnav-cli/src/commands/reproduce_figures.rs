@@ -11,9 +11,9 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use lfdnav::core::episode::{EpisodeResult, Outcome};
 use lfdnav::core::robot::Pose;
+use lfdnav::experiments::paper_training::paper_training;
+use lfdnav::experiments::reproduce::{ReproduceRun, ReproduceSets};
 use lfdnav::loaded::LoadedSet;
-use lfdnav::paper_training::paper_training;
-use lfdnav::protocols::reproduce::{ReproduceRun, ReproduceSets};
 use lfdnav::report::{paper_tr, ModelRecord, PAPER_TABLE2, PAPER_TABLE3};
 use lfdnav::tiers::Tier;
 use lfdnav::training::Trained;
@@ -563,7 +563,7 @@ mod tests {
         assert_eq!(labels(&order.soft), table3);
         assert!(order.hard.iter().all(|(i, _)| t[*i].spec.kind() == "hard"));
 
-        let csv = lfdnav::paper_training::training_csv(&t);
+        let csv = lfdnav::experiments::paper_training::training_csv(&t);
         let mut lines = csv.lines();
         let head: Vec<&str> = lines.next().unwrap().split(',').collect();
         assert_eq!(&head[10..], ["paper_accuracy", "paper_precision", "paper_fit_s"]);
@@ -582,7 +582,7 @@ mod tests {
 
     #[test]
     fn saved_models_load_back_with_their_needs() {
-        use lfdnav::protocols::reproduce_files::save_models;
+        use lfdnav::experiments::reproduce_files::save_models;
         let dir = tempfile::tempdir().unwrap();
         let models = dir.path().join("models");
         let t = trained();

@@ -1,13 +1,13 @@
 //! `lfdnav robustness`: TR of the behaviour-cloning and the DAgger model on the validation routes
 //! and of Bug2 and the replanner beside them, under sonar noise, actuation slip and sonar dropout
-//! ([`lfdnav::protocols::robustness`]).
+//! ([`lfdnav::experiments::robustness`]).
 
 use std::process::ExitCode;
 
 use anyhow::Result;
-use lfdnav::protocols::robustness::{points_csv, robustness, RobustnessReport};
-use lfdnav::protocols::robustness_seeds::{robustness_seeds, summary_md};
-use lfdnav::protocols::seeds::parse_seeds;
+use lfdnav::experiments::robustness::{points_csv, robustness, RobustnessReport};
+use lfdnav::experiments::robustness_seeds::{robustness_seeds, summary_md};
+use lfdnav::experiments::seeds::parse_seeds;
 
 use crate::args::RobustnessArgs;
 use crate::config::robustness_protocol;

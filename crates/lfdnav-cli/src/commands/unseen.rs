@@ -1,7 +1,7 @@
 //! `lfdnav unseen`: TR per map family that nothing was tuned on — generated rooms joined by
 //! doorways, generated corridor mazes, and MovingAI benchmark maps with their scenario queries —
 //! beside the paper-style validation set, for the behaviour-cloning and the DAgger model
-//! ([`lfdnav::protocols::unseen`]).
+//! ([`lfdnav::experiments::unseen`]).
 
 use std::path::Path;
 use std::process::ExitCode;
@@ -10,7 +10,7 @@ use anyhow::Result;
 use lfdnav::core::episode::EpisodeResult;
 use lfdnav::core::episode::Summary;
 use lfdnav::core::render::{write_render_png, RenderOptions, Trajectory, EXPERT_COLOUR, POLICY_COLOUR};
-use lfdnav::protocols::unseen::{families_csv, maps_csv, unseen, Failure};
+use lfdnav::experiments::unseen::{families_csv, maps_csv, unseen, Failure};
 
 use crate::args::UnseenArgs;
 use crate::output::{fmt_f, out, outln, print_json, write_atomic, Table};

@@ -13,11 +13,11 @@
 //! With known bounds (a map frame) the window never reaches past them, and outside them counts
 //! as blocked, exactly as the simulator's map border does.
 
-use crate::core::memory::{
+use lfdnav_core::memory::{
     FeatureSet, MemoryNeeds, MemoryState, MemoryTracker, TrackerSettings, FRONTIER_RADIUS,
 };
-use crate::core::SonarNoise;
-use crate::core::{Action, Cell, Observation, Pose};
+use lfdnav_core::SonarNoise;
+use lfdnav_core::{Action, Cell, Observation, Pose};
 
 /// How far (Chebyshev, in cells) from the robot one step of a tracker with sonars of range
 /// `range` can touch or read a cell.
@@ -166,7 +166,7 @@ impl GrowingMemory {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::Heading;
+    use lfdnav_core::Heading;
 
     #[test]
     fn the_window_grows_by_doubling_and_stays_in_bounds() {

@@ -3,12 +3,12 @@
 //!
 //! Each tick the navigator computes every column of the model's feature set from what the robot
 //! has: the readings are `d1..d8`; GR and DR come from the pose and the goal
-//! ([`core::observe::goal_region`](crate::core::observe::goal_region),
-//! [`core::observe::goal_distance`](crate::core::observe::goal_distance)); DG, which the paper
-//! defines by a line of sight on the true map, by [`GoalSight::Sonar`](crate::core::GoalSight)
-//! from the readings ([`core::observe::sensed_observation`](crate::core::observe::sensed_observation));
+//! ([`core::observe::goal_region`](lfdnav_core::observe::goal_region),
+//! [`core::observe::goal_distance`](lfdnav_core::observe::goal_distance)); DG, which the paper
+//! defines by a line of sight on the true map, by [`GoalSight::Sonar`](lfdnav_core::GoalSight)
+//! from the readings ([`core::observe::sensed_observation`](lfdnav_core::observe::sensed_observation));
 //! the memory columns from the episode's own history, kept by the project's
-//! [`MemoryTracker`](crate::core::MemoryTracker) on a window that grows as the robot travels
+//! [`MemoryTracker`](lfdnav_core::MemoryTracker) on a window that grows as the robot travels
 //! (exactly: see `growing.rs`). The action is the project's one model → policy adapter
 //! ([`crate::policy::owned_classifier_policy`] / [`crate::policy::classifier_policy_on`]).
 //!
@@ -16,7 +16,7 @@
 //! given in metres and radians, readings in metres, and every pose is checked against the
 //! frame; outside it counts as blocked, as the simulator's map border does, so a navigator with
 //! the frame of a simulated map acts exactly as the simulator's episode runner with
-//! [`GoalSight::Sonar`](crate::core::GoalSight) (`docs/navigator.md`).
+//! [`GoalSight::Sonar`](lfdnav_core::GoalSight) (`docs/navigator.md`).
 
 pub(crate) mod error; // NavigatorError: what the navigator refuses, naming the argument
 mod growing; // GrowingMemory: the tracker on a window that grows, replayed exactly
@@ -27,13 +27,13 @@ use std::path::Path;
 pub use error::NavigatorError;
 pub use units::{Command, MetricPose};
 
-use crate::core::memory::{FeatureSet, MemoryState};
-use crate::core::observe::sensed_observation;
-use crate::core::{Action, Cell, MapFrame, Observation, Pose, SonarNoise};
-use crate::ml::Classifier;
 use crate::policy::{classifier_policy_on, owned_classifier_policy, ClassifierPolicy};
 use crate::{Result, N_ACTIONS};
 use growing::GrowingMemory;
+use lfdnav_core::memory::{FeatureSet, MemoryState};
+use lfdnav_core::observe::sensed_observation;
+use lfdnav_core::{Action, Cell, MapFrame, Observation, Pose, SonarNoise};
+use lfdnav_ml::Classifier;
 
 /// A trained policy driving a robot from its readings, pose and goal (see the module docs).
 ///
@@ -151,7 +151,7 @@ impl<'m> Navigator<'m> {
     /// [`Navigator::from_file`] takes the noise the model was trained under, the best guess when
     /// the robot's own is not given): the memory columns are then read from a log-odds belief
     /// map of the readings tuned for that noise, as the simulator's episodes under it read them
-    /// ([`MemoryMap`](crate::core::memory::MemoryMap)). Give the noise the robot's sonars
+    /// ([`MemoryMap`](lfdnav_core::memory::MemoryMap)). Give the noise the robot's sonars
     /// really have: a belief map tuned for another noise than the readings' misleads the
     /// policy (a policy trained under σ 0.1 fell from 92.5 to 7.5 % noise-free with its memory
     /// kept for σ 0.1, `docs/learning-vs-planning.md` §9). Ends any trip. Errors, naming

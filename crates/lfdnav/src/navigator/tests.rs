@@ -1,12 +1,12 @@
 //! Bad input, units, and the memory across ticks.
 
 use super::*;
-use crate::core::Heading;
 use crate::fit::fit_base;
-use crate::ml::learner::LearnerKind;
-use crate::ml::persist::Model;
-use crate::ml::Dataset;
 use crate::spec::HyperParams;
+use lfdnav_core::Heading;
+use lfdnav_ml::learner::LearnerKind;
+use lfdnav_ml::persist::Model;
+use lfdnav_ml::Dataset;
 
 /// A one-tree bagger of `n` features that always predicts class `class`.
 fn constant(n: usize, class: u32) -> Model {
@@ -115,7 +115,7 @@ fn models_the_navigator_cannot_serve_are_refused() {
     assert!(e.contains("sensed and frontier"), "{e}");
     // A file that records its set and range: the navigator takes both.
     let needs = crate::model_needs::ModelNeeds::new(
-        &crate::core::SonarConfig { max_range: 6.0, ..Default::default() },
+        &lfdnav_core::SonarConfig { max_range: 6.0, ..Default::default() },
         FeatureSet::Frontier,
     );
     crate::model_file::save_policy_model(&constant(19, 0), &needs, &path).unwrap();
@@ -142,14 +142,14 @@ fn dg_is_read_from_the_sonar_towards_the_goal() {
 /// and with noisy sonars (the navigator told the noise, so its memory is a belief map too).
 #[test]
 fn the_navigator_acts_as_the_episode_runner_on_the_validation_routes() {
-    use crate::core::demos::DemoOptions;
-    use crate::core::episode::{Driver, Episode, EpisodeConfig, Policy};
-    use crate::core::{GoalSight, SonarNoise};
     use crate::dataset::RowsDataset;
     use crate::loaded::LoadedSet;
     use crate::shipped::ShippedSet;
+    use lfdnav_core::demos::DemoOptions;
+    use lfdnav_core::episode::{Driver, Episode, EpisodeConfig, Policy};
+    use lfdnav_core::{GoalSight, SonarNoise};
 
-    let sonar = crate::core::SonarConfig::default();
+    let sonar = lfdnav_core::SonarConfig::default();
     let validation = LoadedSet::shipped(ShippedSet::Validation, sonar).unwrap();
     let sighted = DemoOptions { goal_sight: GoalSight::Sonar, ..DemoOptions::default() };
     let rows = validation.demonstrations(&sighted).unwrap();

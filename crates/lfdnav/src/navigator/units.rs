@@ -3,7 +3,7 @@
 //! heading it leads to, in both units).
 
 use super::error::NavigatorError;
-use crate::core::{Action, Cell, Heading, MapFrame, Pose};
+use lfdnav_core::{Action, Cell, Heading, MapFrame, Pose};
 
 /// A pose in a map's frame: position in metres, yaw in radians counter-clockwise from the
 /// frame's +x axis (ROS's convention; with the frame's +y up the map image, it is the grid's

@@ -2,18 +2,18 @@
 //! per step for the actions of all episodes still running. A policy behind a costly call (a
 //! Python model's `predict`) then pays that call once per step of the longest episode instead
 //! of once per step of every episode, and the results equal one-at-a-time runs
-//! ([`crate::core::episode::evaluate`]): the same episode seeds ([`derive_seed`]`(config.seed,
+//! ([`lfdnav_core::episode::evaluate`]): the same episode seeds ([`derive_seed`]`(config.seed,
 //! i)`), the same step rule, the same outcomes and paths.
 
 use std::time::{Duration, Instant};
 
-use crate::core::episode::{
-    derive_seed, Driver, Episode, EpisodeConfig, EpisodeJob, EpisodeResult, Outcome, Policy, StepContext,
-};
-use crate::core::memory::{FeatureSet, MemoryNeeds, MAX_FEATURES};
-use crate::core::{Action, Pose, World};
 use crate::error::{invalid, Result};
 use crate::sim::reward::step_with_reward;
+use lfdnav_core::episode::{
+    derive_seed, Driver, Episode, EpisodeConfig, EpisodeJob, EpisodeResult, Outcome, Policy, StepContext,
+};
+use lfdnav_core::memory::{FeatureSet, MemoryNeeds, MAX_FEATURES};
+use lfdnav_core::{Action, Pose, World};
 
 /// The running episodes of one lock-step step, as a [`BatchPolicy`] sees them.
 pub struct Batch<'a> {

@@ -9,7 +9,7 @@
 //!   the still-running episodes), with the results of one-at-a-time runs, and rollouts recorded
 //!   step by step.
 //!
-//! Every step is the core crate's own [`crate::core::episode::Episode::step`]: these modules
+//! Every step is the core crate's own [`lfdnav_core::episode::Episode::step`]: these modules
 //! only decide which episodes run, which action each takes and what is written out.
 
 pub mod lockstep;

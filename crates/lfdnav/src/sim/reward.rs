@@ -5,9 +5,9 @@
 
 use std::ops::Deref;
 
-use crate::core::episode::{Episode, Outcome, StepReport};
-use crate::core::{Action, World};
 use crate::error::Result;
+use lfdnav_core::episode::{Episode, Outcome, StepReport};
+use lfdnav_core::{Action, World};
 
 /// Reward for entering the goal cell.
 pub const GOAL_REWARD: f64 = 10.0;

@@ -3,10 +3,10 @@
 use std::ops::Deref;
 use std::sync::Arc;
 
-use crate::core::World;
+use lfdnav_core::World;
 
 /// One world of a set of worlds shared by `Arc` (as [`crate::loaded::LoadedSet::worlds`]): what
-/// an [`crate::core::episode::Episode`] that owns its world holds, without copying the world.
+/// an [`lfdnav_core::episode::Episode`] that owns its world holds, without copying the world.
 ///
 /// ```
 /// use std::sync::Arc;

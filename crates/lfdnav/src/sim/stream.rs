@@ -3,7 +3,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::core::episode::derive_seed;
+use lfdnav_core::episode::derive_seed;
 
 /// The stream index under which a [`RouteStream`] draws its routes.
 const ROUTE_STREAM: u64 = 0x0E0_7E5;

@@ -1,16 +1,16 @@
 //! Tests of the vector environments and lock-step driving against the one-episode runners.
 
-use crate::core::episode::{
-    evaluate, run_episode, Driver, Episode, EpisodeConfig, ExpertPolicy, Outcome, StepLimit,
-};
-use crate::core::memory::FeatureSet;
-use crate::core::policy::FeaturePolicy;
-use crate::core::{Action, SonarConfig};
 use crate::loaded::LoadedSet;
 use crate::shipped::ShippedSet;
 use crate::sim::lockstep::{drive_lockstep, EachEpisode};
 use crate::sim::reward::step_with_reward;
 use crate::sim::{Autoreset, RouteStream, SharedWorld, VecEpisodes};
+use lfdnav_core::episode::{
+    evaluate, run_episode, Driver, Episode, EpisodeConfig, ExpertPolicy, Outcome, StepLimit,
+};
+use lfdnav_core::memory::FeatureSet;
+use lfdnav_core::policy::FeaturePolicy;
+use lfdnav_core::{Action, SonarConfig};
 
 fn validation() -> LoadedSet {
     LoadedSet::shipped(ShippedSet::Validation, SonarConfig::default()).unwrap()
@@ -154,7 +154,7 @@ fn lockstep_equals_one_episode_at_a_time_and_records_the_imitation_layout() {
     let alone = evaluate(&val.jobs(), |_| policy(), &config).unwrap();
     let mut calls = 0;
     struct Counting<'c, P>(EachEpisode<P>, &'c mut usize);
-    impl<P: crate::core::episode::Policy> crate::sim::BatchPolicy for Counting<'_, P> {
+    impl<P: lfdnav_core::episode::Policy> crate::sim::BatchPolicy for Counting<'_, P> {
         fn act_batch(&mut self, b: &crate::sim::Batch<'_>, out: &mut Vec<Action>) -> crate::Result<()> {
             *self.1 += 1;
             self.0.act_batch(b, out)
@@ -171,7 +171,7 @@ fn lockstep_equals_one_episode_at_a_time_and_records_the_imitation_layout() {
     assert!(together.iter().zip(&alone).all(|(a, b)| a.same_run(b)));
     // A collision is an action taken without a step counted.
     let actions_taken =
-        |r: &crate::core::episode::EpisodeResult| r.steps + usize::from(r.outcome == Outcome::Collision);
+        |r: &lfdnav_core::episode::EpisodeResult| r.steps + usize::from(r.outcome == Outcome::Collision);
     let longest = alone.iter().map(actions_taken).max().unwrap();
     assert_eq!(calls, longest, "one call per action of the longest episode");
     assert!(alone.iter().any(|r| r.outcome != Outcome::Success), "the greedy policy fails somewhere");
@@ -195,7 +195,7 @@ fn lockstep_equals_one_episode_at_a_time_and_records_the_imitation_layout() {
         &val.jobs()[0].route,
         &mut ExpertPolicy,
         &config,
-        crate::core::episode::derive_seed(9, 0),
+        lfdnav_core::episode::derive_seed(9, 0),
     )
     .unwrap();
     let (e, _) =

@@ -6,13 +6,13 @@ use std::sync::Arc;
 
 use rayon::prelude::*;
 
-use crate::core::episode::{Driver, Episode, EpisodeConfig, Outcome};
-use crate::core::memory::{FeatureSet, MemoryNeeds, MAX_FEATURES};
-use crate::core::{Action, Cell, MapRoute, Pose, World};
 use crate::error::{invalid, Error, Result};
 use crate::loaded::LoadedSet;
 use crate::sim::reward::step_with_reward;
 use crate::sim::{RouteStream, SharedWorld};
+use lfdnav_core::episode::{Driver, Episode, EpisodeConfig, Outcome};
+use lfdnav_core::memory::{FeatureSet, MemoryNeeds, MAX_FEATURES};
+use lfdnav_core::{Action, Cell, MapRoute, Pose, World};
 
 /// Environments per rayon task: below twice this a step runs on the calling thread, because a
 /// step of one environment is so cheap that waking the pool for every call costs more than it

@@ -13,9 +13,9 @@
 //! end adds is its own: a seed finished by a front end that draws no figures has none.
 //!
 //! ```no_run
-//! use lfdnav::protocols::reproduce::ReproduceProtocol;
-//! use lfdnav::protocols::reproduce_into::{reproduce_into, DataOnly, RunOutputs};
-//! use lfdnav::protocols::NoProgress;
+//! use lfdnav::experiments::reproduce::ReproduceProtocol;
+//! use lfdnav::experiments::reproduce_into::{reproduce_into, DataOnly, RunOutputs};
+//! use lfdnav::experiments::NoProgress;
 //! # fn main() -> lfdnav::Result<()> {
 //! let p = ReproduceProtocol { seeds: vec![0, 1, 2], dagger_rounds: 0, ..Default::default() };
 //! let outputs = RunOutputs { out: "results".as_ref(), resume: false, save_models: None };
@@ -25,21 +25,21 @@
 //! # Ok(()) }
 //! ```
 //!
-//! [`Journal`]: crate::journal::Journal
+//! [`Journal`]: crate::run::journal::Journal
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::core::io::atomic::Staging;
 use crate::error::{Result, SettingError};
-use crate::protocols::journaled::{reproduce_journaled, JournalOptions};
-use crate::protocols::reproduce::{CheckedReproduce, ReproduceRun, ReproduceSets};
-use crate::protocols::reproduce_files::{
+use crate::experiments::journaled::{reproduce_journaled, JournalOptions};
+use crate::experiments::reproduce::{CheckedReproduce, ReproduceRun, ReproduceSets};
+use crate::experiments::reproduce_files::{
     check_models_dir, save_models, write_results_md, write_seed_files, write_summary_files, write_timing,
 };
-use crate::protocols::seeds::{check_seeds, reproduce_seeds, SeedsSummary};
-use crate::protocols::Progress;
+use crate::experiments::seeds::{check_seeds, reproduce_seeds, SeedsSummary};
+use crate::experiments::Progress;
 use crate::report::Results;
+use lfdnav_core::io::atomic::Staging;
 
 /// What a front end adds to a run's outputs, beside the data files the library writes.
 pub trait RunWriter {
@@ -93,7 +93,7 @@ pub struct WrittenRun {
 /// The staged output folder `out`, its refusal an error of the setting `out`.
 fn stage_out(out: &Path) -> Result<Staging> {
     Staging::new(out).map_err(|e| match e {
-        crate::core::Error::Invalid(m) => SettingError::new("out", m).into(),
+        lfdnav_core::Error::Invalid(m) => SettingError::new("out", m).into(),
         e => e.into(),
     })
 }
@@ -106,7 +106,7 @@ fn stage_out(out: &Path) -> Result<Staging> {
 /// both folders as they were (and the journal with the seeds finished before it).
 ///
 /// `resume` without several seeds is an error naming `resume`; see
-/// [`crate::journal::Journal`] for the journal's own refusals.
+/// [`crate::run::journal::Journal`] for the journal's own refusals.
 pub fn reproduce_into(
     p: &CheckedReproduce,
     outputs: &RunOutputs<'_>,

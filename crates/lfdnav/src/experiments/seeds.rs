@@ -9,10 +9,10 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{bad_setting, invalid, Error, Result};
-use crate::protocols::reproduce::{reproduce_on, CheckedReproduce, ReproduceRun, ReproduceSets, SeedCache};
-use crate::protocols::Progress;
+use crate::experiments::reproduce::{reproduce_on, CheckedReproduce, ReproduceRun, ReproduceSets, SeedCache};
+use crate::experiments::stats::{PooledRate, SeedInterval};
+use crate::experiments::Progress;
 use crate::report::{Choice, ModelRecord, Results};
-use crate::stats::{PooledRate, SeedInterval};
 use crate::tiers::{EpisodeScores, PerTier, Tier, Tiers};
 
 /// The most seeds one run takes.
@@ -21,7 +21,7 @@ pub const MAX_SEEDS: usize = 10_000;
 /// The seeds of `--seeds`: `N` (seeds 0 to N − 1), `A..B` (A to B − 1) or `A..=B`.
 ///
 /// ```
-/// use lfdnav::protocols::seeds::parse_seeds;
+/// use lfdnav::experiments::seeds::parse_seeds;
 /// assert_eq!(parse_seeds("3").unwrap(), [0, 1, 2]);
 /// assert_eq!(parse_seeds("5..8").unwrap(), [5, 6, 7]);
 /// assert_eq!(parse_seeds("5..=6").unwrap(), [5, 6]);
@@ -309,7 +309,7 @@ fn choice_summary(runs: &[Results], pick: impl Fn(&Results) -> Option<&Choice>) 
 /// error names `seeds`.
 ///
 /// ```
-/// use lfdnav::protocols::seeds::check_seeds;
+/// use lfdnav::experiments::seeds::check_seeds;
 /// assert!(check_seeds(&[0, 1, 2]).is_ok());
 /// assert!(check_seeds(&[]).unwrap_err().to_string().starts_with("seeds 0: give between 1 and"));
 /// assert_eq!(check_seeds(&[3, 1, 3]).unwrap_err().to_string(), "seeds 3: given twice; give each seed once");
@@ -330,7 +330,7 @@ pub fn check_seeds(seeds: &[u64]) -> Result<()> {
 
 /// Runs the pipeline for every seed of `p.seeds` (or `p.seed` alone when empty), the maps loaded
 /// once; hands each seed's run to `each` (which writes its outputs) and returns the summary. The
-/// seeds of `done` (records of an interrupted run, [`crate::journal`]) are not run again: their
+/// seeds of `done` (records of an interrupted run, [`crate::run::journal`]) are not run again: their
 /// records enter the summary as they are.
 pub fn reproduce_seeds(
     p: &CheckedReproduce,
@@ -511,7 +511,7 @@ mod tests {
         assert_eq!(sel.per_seed, [(0, "base RF".to_string()), (1, "base RF".into()), (2, "base RF".into())]);
         assert_eq!(sel.tr_pooled.successes, 210);
         assert_eq!(s.expert.validation.all.tr_pooled.successes, 240);
-        let md = crate::results_md::results_md(&s, "lfdnav reproduce --seeds 3");
+        let md = crate::experiments::results_md::results_md(&s, "lfdnav reproduce --seeds 3");
         assert!(
             md.contains(
                 "| Random forest | 87.50 ± 6.21 | 77.5 | 87.50 [82.7, 91.1] | 0.1000 ± 0.0000 | 0.27 |"
@@ -519,7 +519,10 @@ mod tests {
             "{md}"
         );
         assert!(md.contains("validation TR **87.50 ± 6.21 %**"), "{md}");
-        let one = crate::results_md::results_md(&SeedsSummary::of(&runs[..1]).unwrap(), "lfdnav reproduce");
+        let one = crate::experiments::results_md::results_md(
+            &SeedsSummary::of(&runs[..1]).unwrap(),
+            "lfdnav reproduce",
+        );
         assert!(one.contains("| Random forest | 85.00 | 77.5 |"), "{one}");
         let csv = summary_csv(&s);
         assert!(

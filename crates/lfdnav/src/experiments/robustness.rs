@@ -8,15 +8,15 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::core::baseline::Baseline;
-use crate::core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Summary};
-use crate::core::SonarNoise;
 use crate::error::{bad_setting, Result};
 use crate::evaluation::{run_baseline, run_model_on, us_per_step};
-use crate::ml::persist::Model;
-use crate::protocols::dagger::{load_or_train, DaggerProtocol};
-use crate::protocols::{is_point_robot, load_set, Progress};
+use crate::experiments::dagger::{load_or_train, DaggerProtocol};
+use crate::experiments::{is_point_robot, load_set, Progress};
 use crate::shipped::ShippedSet;
+use lfdnav_core::baseline::Baseline;
+use lfdnav_core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Summary};
+use lfdnav_core::SonarNoise;
+use lfdnav_ml::persist::Model;
 
 /// `lfdnav robustness`'s configuration (field names and defaults those of its flags; with the
 /// `clap` feature it derives `clap::Args`, the training settings flattened).
@@ -26,7 +26,7 @@ use crate::shipped::ShippedSet;
 #[serde(default, deny_unknown_fields)]
 pub struct RobustnessProtocol {
     /// Use `bc.json` and `model.json` from this `lfdnav dagger --out` folder instead of training.
-    #[cfg_attr(feature = "clap", arg(long, help = crate::settings::help::DAGGER_FOLDER))]
+    #[cfg_attr(feature = "clap", arg(long, help = crate::run::settings::help::DAGGER_FOLDER))]
     pub models: Option<PathBuf>,
     /// How the two models are trained when no `models` folder is given; its maps, sonar range
     /// and seed are the sweep's too.
@@ -44,7 +44,7 @@ pub struct RobustnessProtocol {
     #[cfg_attr(feature = "clap", arg(long, value_delimiter = ',', default_values_t = RobustnessProtocol::default().dropouts,
         help = "Sonar dropout probabilities, comma-separated: each reading is lost with probability p and reads as the full range"))]
     pub dropouts: Vec<f32>,
-    /// Sonar noise models measured beside the `sigmas` ([`crate::core::SonarNoise`]: a preset or
+    /// Sonar noise models measured beside the `sigmas` ([`lfdnav_core::SonarNoise`]: a preset or
     /// `key=value` pairs), each a row of its own.
     #[cfg_attr(
         feature = "clap",
@@ -121,9 +121,9 @@ pub struct RobustnessReport {
     /// The sonar range of the models.
     pub sonar_range: f32,
     /// The feature set the models read.
-    pub features: crate::core::memory::FeatureSet,
+    pub features: lfdnav_core::memory::FeatureSet,
     /// Who labelled the states they learned from.
-    pub teacher: crate::core::teacher::Teacher,
+    pub teacher: lfdnav_core::teacher::Teacher,
     /// Validation routes per repeat.
     pub routes: usize,
     /// Every grid point: `bc`, `dagger`, `bug2`, then `replan` (the baselines only for the point
@@ -145,14 +145,14 @@ pub fn robustness(p: &RobustnessProtocol, progress: &dyn Progress) -> Result<Rob
         bad_setting!("repeats", "must be at least 1");
     }
     let repeats = usize::try_from(p.repeats).unwrap_or(usize::MAX);
-    crate::limits::check_count("repeats", repeats, crate::limits::MAX_REPEATS)?;
+    crate::run::limits::check_count("repeats", repeats, crate::run::limits::MAX_REPEATS)?;
     for (name, values) in [("sigmas", &p.sigmas), ("slips", &p.slips), ("dropouts", &p.dropouts)] {
         if let Some(s) = values.iter().find(|s| !(0.0..=1.0).contains(*s)) {
             bad_setting!(name, "take values in 0..=1, got {s}");
         }
     }
     for m in &p.sonar_noise {
-        crate::settings::check_sonar_noise("sonar_noise", m)?;
+        crate::run::settings::check_sonar_noise("sonar_noise", m)?;
     }
     let train = p.train.check()?;
     let pair = load_or_train(p.models.as_deref(), &train, progress)?;
@@ -261,16 +261,16 @@ mod tests {
 
     #[test]
     fn a_bad_noise_model_is_refused_naming_sonar_noise_before_any_work() {
-        let bad = crate::core::SonarNoise { max: 0.6, rand: 0.6, ..crate::core::SonarNoise::CLEAN };
+        let bad = lfdnav_core::SonarNoise { max: 0.6, rand: 0.6, ..lfdnav_core::SonarNoise::CLEAN };
         let p = RobustnessProtocol {
-            sonar_noise: vec![crate::core::SonarNoise::INDOOR, bad],
+            sonar_noise: vec![lfdnav_core::SonarNoise::INDOOR, bad],
             ..Default::default()
         };
-        let e = robustness(&p, &crate::protocols::NoProgress).unwrap_err().to_string();
+        let e = robustness(&p, &crate::experiments::NoProgress).unwrap_err().to_string();
         assert!(e.starts_with("sonar_noise "), "{e}");
         let t = DaggerProtocol {
             rollout_sigma: 0.1,
-            sonar_noise: crate::core::SonarNoise::INDOOR,
+            sonar_noise: lfdnav_core::SonarNoise::INDOOR,
             ..Default::default()
         };
         let e = t.check().unwrap_err().to_string();
@@ -289,7 +289,7 @@ mod tests {
             (RobustnessProtocol { sigmas: vec![-0.1], ..Default::default() }, "sigmas"),
             (RobustnessProtocol { slips: vec![f32::NAN], ..Default::default() }, "slips"),
         ] {
-            let e = robustness(&p, &crate::protocols::NoProgress).unwrap_err().to_string();
+            let e = robustness(&p, &crate::experiments::NoProgress).unwrap_err().to_string();
             assert!(e.starts_with(&format!("{name} take values in 0..=1")), "{e}");
         }
     }

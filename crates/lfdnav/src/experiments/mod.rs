@@ -1,5 +1,5 @@
-//! The experiment protocols, each a function over a plain config struct (serde, with the
-//! command's defaults) returning a typed, serde-serialisable result:
+//! The paper's experiments and their reports. Each protocol is a function over a plain config
+//! struct (serde, with the command's defaults) returning a typed, serde-serialisable result:
 //!
 //! - [`reproduce`](mod@reproduce): the paper's pipeline — demonstrations, the 26 models, 80
 //!   validation episodes each — and DAgger rows beside it; [`reproduce_into`](mod@reproduce_into)
@@ -12,16 +12,21 @@
 //! - [`regimes`](mod@regimes): where learning wins — family × size × noise, planners beside
 //!   learned policies, on one seed or over several ([`regimes_seeds`](mod@regimes_seeds)).
 //!
+//! Their reports: [`results_md`](mod@results_md) (`results.md`), [`paper_training`] (the paper's
+//! training figures beside ours), [`stats`] (intervals over seeds and pooled rates) and
+//! [`seeds`](mod@seeds) (the summary over seeds).
+//!
 //! Long runs report what they are doing through a [`Progress`] (the command draws bars with it;
 //! [`NoProgress`] ignores it). Nothing here prints.
 
 use std::path::{Path, PathBuf};
 
-use crate::core::robotmap::MapOptions;
-use crate::core::{Length, SonarConfig};
-use crate::error::{Error, Result, SettingError};
+use crate::error::{Error, Result};
+use crate::loaded::refuse_radius_on;
 use crate::loaded::LoadedSet;
 use crate::shipped::ShippedSet;
+use lfdnav_core::robotmap::MapOptions;
+use lfdnav_core::{Length, SonarConfig};
 
 /// A table run once per seed: the summary over the seeds and each seed's report, in the seeds'
 /// order (what `--seeds` writes as `summary.json` and `seed-S/`; what the Python `*_seeds`
@@ -46,6 +51,10 @@ pub mod robustness_seeds;
 pub mod seeds;
 pub mod unseen;
 
+pub mod paper_training;
+pub mod results_md;
+pub mod stats;
+
 /// What a long protocol tells its caller as it goes. Every method has an empty default.
 pub trait Progress: Sync {
     /// A stage of `len` steps begins (`len` 0: unknown).
@@ -63,23 +72,6 @@ pub trait Progress: Sync {
 pub struct NoProgress;
 
 impl Progress for NoProgress {}
-
-/// The one rule for the shipped sets and the generated maps: they are the paper's, one cell per
-/// robot, so a robot radius other than 0 is refused there (`what` names them in the error).
-pub fn refuse_radius_on(what: &str, options: &MapOptions) -> Result<()> {
-    if !options.robot_radius.is_zero() {
-        return Err(SettingError::new(
-            "robot_radius",
-            format!(
-                "{}: {what} are the paper's maps, one cell per robot; the radius applies to a folder given with `maps`",
-                options.robot_radius
-            ),
-        )
-        .mentioning(&["maps"])
-        .into());
-    }
-    Ok(())
-}
 
 /// A robot radius in cells on maps without a resolution (generated maps, MovingAI maps).
 pub fn radius_in_cells(options: &MapOptions) -> Result<f64> {

@@ -1,17 +1,18 @@
 //! The map sets of a `reproduce` run — training, validation, and the generated selection and
 //! extra validation maps — loaded once for every seed, and the feature set learnt on them.
 
-use crate::core::memory::FeatureSet;
-use crate::core::paper_maps::{
-    paper_style_set, ShippedConfig, EXTRA_VALIDATION_STREAM, SELECTION_STREAM, SHIPPED_SEED,
-};
-use crate::core::robotmap::MapOptions;
-use crate::core::teacher::Teacher;
 use crate::error::Result;
+use crate::experiments::load_set;
+use crate::loaded::refuse_radius_on;
 use crate::loaded::LoadedSet;
 use crate::model_needs::ModelNeeds;
-use crate::protocols::{load_set, refuse_radius_on};
 use crate::shipped::ShippedSet;
+use lfdnav_core::memory::FeatureSet;
+use lfdnav_core::paper_maps::{
+    paper_style_set, ShippedConfig, EXTRA_VALIDATION_STREAM, SELECTION_STREAM, SHIPPED_SEED,
+};
+use lfdnav_core::robotmap::MapOptions;
+use lfdnav_core::teacher::Teacher;
 
 use super::settings::CheckedReproduce;
 

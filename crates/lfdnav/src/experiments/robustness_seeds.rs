@@ -5,16 +5,16 @@
 //! A `models` folder holding `seed-S/` folders (what `lfdnav dagger --seed S --out DIR/seed-S`
 //! writes) gives seed `S` the models of `DIR/seed-S`; a folder without them gives every seed the
 //! same models, so only the noise and slip vary; no folder trains the models once per seed
-//! ([`crate::protocols::regimes_seeds::seed_folder`]).
+//! ([`crate::experiments::regimes_seeds::seed_folder`]).
 
 use serde::{Deserialize, Serialize};
 
-use crate::core::SonarNoise;
 use crate::error::{bad_setting, Result};
-use crate::protocols::regimes_seeds::seed_folder;
-use crate::protocols::robustness::{robustness, Point, RobustnessProtocol, RobustnessReport};
-use crate::protocols::{Progress, SeedsRun};
-use crate::stats::{rate_over_seeds, SeedInterval};
+use crate::experiments::regimes_seeds::seed_folder;
+use crate::experiments::robustness::{robustness, Point, RobustnessProtocol, RobustnessReport};
+use crate::experiments::stats::{rate_over_seeds, SeedInterval};
+use crate::experiments::{Progress, SeedsRun};
+use lfdnav_core::SonarNoise;
 
 /// One grid point of one model over the seeds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -104,8 +104,8 @@ fn key(p: &Point) -> (String, String, u32, u32, u32, Option<String>) {
 /// when a point of the first run is missing from another.
 ///
 /// ```
-/// use lfdnav::protocols::robustness::{Point, RobustnessReport};
-/// use lfdnav::protocols::robustness_seeds::summarise;
+/// use lfdnav::experiments::robustness::{Point, RobustnessReport};
+/// use lfdnav::experiments::robustness_seeds::summarise;
 /// let point = |tr| Point { model: "belief".into(), sweep: "sigma".into(), sigma: 0.1, slip: 0.0,
 ///     dropout: 0.0, sonar_noise: None, trained_noise: None, episodes: 80, tr, collisions: 0,
 ///     loops: 0, step_limits: 0, us_per_step: Some(2.0) };

@@ -4,9 +4,9 @@
 
 use std::fmt::Write;
 
-use crate::protocols::seeds::{ModelSummary, ScoreSummary, SeedsSummary};
+use crate::experiments::seeds::{ModelSummary, ScoreSummary, SeedsSummary};
+use crate::experiments::stats::SeedInterval;
 use crate::report::{paper_tr, PAPER_TABLE2, PAPER_TABLE3};
-use crate::stats::SeedInterval;
 use crate::tiers::Tier;
 
 /// `mean ± half-width` over several seeds, the value alone for one.

@@ -15,20 +15,20 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::core::baseline::Baseline;
-use crate::core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Summary};
-use crate::core::memory::FeatureSet;
-use crate::core::paper_maps::{MAX_SIZE, MIN_SIZE};
-use crate::core::teacher::Teacher;
-use crate::core::{SonarConfig, SonarNoise};
 use crate::error::{bad_setting, Context, Result};
 use crate::evaluation::{run_baseline, run_model_on, us_per_step};
+use crate::experiments::Progress;
 use crate::families::{Family, FamilySettings, PAPER_STYLE_SIZES};
 use crate::loaded::LoadedSet;
-use crate::ml::persist::Model;
 use crate::model_file::load_policy_model;
 use crate::model_needs::sonar_for;
-use crate::protocols::Progress;
+use lfdnav_core::baseline::Baseline;
+use lfdnav_core::episode::{derive_seed, EpisodeConfig, EpisodeResult, Summary};
+use lfdnav_core::memory::FeatureSet;
+use lfdnav_core::paper_maps::{MAX_SIZE, MIN_SIZE};
+use lfdnav_core::teacher::Teacher;
+use lfdnav_core::{SonarConfig, SonarNoise};
+use lfdnav_ml::persist::Model;
 
 /// The families `lfdnav regimes` runs at the paper's size, in its table's order (then the
 /// paper-style family of each size of `sizes`).
@@ -64,7 +64,7 @@ pub struct RegimesProtocol {
     #[cfg_attr(feature = "clap", arg(long, value_delimiter = ',', default_values_t = RegimesProtocol::default().sigmas,
         help = "Sonar noise σ values (fraction of the range), comma-separated"))]
     pub sigmas: Vec<f32>,
-    /// Sonar noise models measured beside the `sigmas` ([`crate::core::SonarNoise`]: a preset or
+    /// Sonar noise models measured beside the `sigmas` ([`lfdnav_core::SonarNoise`]: a preset or
     /// `key=value` pairs), each a row of its own.
     #[cfg_attr(
         feature = "clap",
@@ -221,7 +221,7 @@ impl RegimesProtocol {
 
 /// Checks the settings that need no maps.
 fn check(p: &RegimesProtocol) -> Result<()> {
-    use crate::limits::check_count;
+    use crate::run::limits::check_count;
     p.family_settings().check()?;
     check_count("sizes", p.sizes.len(), MAX_GRID)?;
     check_count("sigmas", p.sigmas.len(), MAX_GRID)?;
@@ -233,7 +233,7 @@ fn check(p: &RegimesProtocol) -> Result<()> {
     }
     check_count("sonar_noise", p.sonar_noise.len(), MAX_GRID)?;
     for m in &p.sonar_noise {
-        crate::settings::check_sonar_noise("sonar_noise", m)?;
+        crate::run::settings::check_sonar_noise("sonar_noise", m)?;
     }
     Ok(())
 }
@@ -556,7 +556,7 @@ pub(crate) mod tests {
             queries_per_map: 1,
             ..Default::default()
         };
-        let r = regimes(&p, &crate::protocols::NoProgress).unwrap();
+        let r = regimes(&p, &crate::experiments::NoProgress).unwrap();
         let families: Vec<&str> = r.rows.iter().map(|r| r.family.as_str()).collect();
         assert_eq!(families.iter().filter(|f| **f == "validation").count(), 4);
         assert!(families.contains(&"narrow") && families.contains(&"paper"));

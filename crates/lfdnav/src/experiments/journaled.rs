@@ -12,13 +12,13 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-use crate::core::io::atomic::{Staging, FOLDER_MARKER};
 use crate::error::{Error, Result};
-use crate::journal::Journal;
-use crate::protocols::reproduce::{CheckedReproduce, ReproduceProtocol, ReproduceRun, ReproduceSets};
-use crate::protocols::seeds::{reproduce_seeds, SeedsSummary};
-use crate::protocols::Progress;
+use crate::experiments::reproduce::{CheckedReproduce, ReproduceProtocol, ReproduceRun, ReproduceSets};
+use crate::experiments::seeds::{reproduce_seeds, SeedsSummary};
+use crate::experiments::Progress;
 use crate::report::Results;
+use crate::run::journal::Journal;
+use lfdnav_core::io::atomic::{Staging, FOLDER_MARKER};
 
 /// Where and how a journaled run keeps its seeds.
 #[derive(Debug, Clone)]
@@ -80,7 +80,7 @@ fn seed_folder(journal: &Journal, prefix: &str, seed: u64) -> PathBuf {
 /// synced) only when `each` succeeds, so an error or a kill keeps exactly the seeds finished
 /// before it.
 ///
-/// The seeds are checked by the caller ([`crate::protocols::seeds::check_seeds`]). A journal
+/// The seeds are checked by the caller ([`crate::experiments::seeds::check_seeds`]). A journal
 /// that exists without `resume`, or `resume` without one, an error naming `resume`; other settings than the
 /// journal's an error naming the first that differs.
 pub fn reproduce_journaled(
@@ -174,13 +174,13 @@ mod tests {
         Journal::create(&out, &journal_settings(&p, true).unwrap()).unwrap();
         let opts = JournalOptions { out: &out, resume: true, save_models: false, folders: &["seed"] };
         let each = &mut |_: &ReproduceSets, _, _: &[PathBuf]| Ok(());
-        let e =
-            reproduce_journaled(&p.check().unwrap(), &opts, &crate::protocols::NoProgress, each).unwrap_err();
+        let e = reproduce_journaled(&p.check().unwrap(), &opts, &crate::experiments::NoProgress, each)
+            .unwrap_err();
         assert!(e.to_string().starts_with("save_models false: the journal"), "{e}");
         // Without `resume`, the journal that exists is named.
         let opts = JournalOptions { resume: false, ..opts };
-        let e =
-            reproduce_journaled(&p.check().unwrap(), &opts, &crate::protocols::NoProgress, each).unwrap_err();
+        let e = reproduce_journaled(&p.check().unwrap(), &opts, &crate::experiments::NoProgress, each)
+            .unwrap_err();
         assert!(e.to_string().starts_with("resume not given, but"), "{e}");
     }
 }

@@ -5,18 +5,18 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::core::demos::DemoOptions;
-use crate::core::episode::{EpisodeConfig, EpisodeResult};
 use crate::dataset::rows_dataset;
 use crate::error::{bad_setting, Result};
 use crate::evaluation::{run_expert, scores};
+use crate::experiments::Progress;
 use crate::loaded::LoadedSet;
-use crate::ml::synth::train_test_split;
-use crate::protocols::Progress;
 use crate::report::{Choice, ModelRecord, Results};
 use crate::spec::ModelSpec;
 use crate::tiers::{SetScores, Tiers};
 use crate::training::{train_all, Trained};
+use lfdnav_core::demos::DemoOptions;
+use lfdnav_core::episode::{EpisodeConfig, EpisodeResult};
+use lfdnav_ml::synth::train_test_split;
 
 use super::dagger_rows::dagger_rows;
 use super::scoring::{baseline_rows, drive_sets};
@@ -95,7 +95,7 @@ pub fn reproduce(p: &CheckedReproduce, progress: &dyn Progress) -> Result<Reprod
 /// have no noise, so no seed enters them).
 #[derive(Default)]
 pub struct SeedCache {
-    rows: Option<(crate::ml::Dataset, usize)>,
+    rows: Option<(lfdnav_ml::Dataset, usize)>,
     baselines: Option<Vec<ModelRecord>>,
     expert: Option<Vec<EpisodeResult>>,
     expert_extra: Option<Option<SetScores>>,

@@ -11,7 +11,7 @@
 //!
 //! ```
 //! # let tmp = tempfile::tempdir().unwrap();
-//! use lfdnav::journal::Journal;
+//! use lfdnav::run::journal::Journal;
 //! let out = tmp.path().join("results");
 //! let settings = serde_json::json!({"dagger_rounds": 2, "selection_maps": 20});
 //! let j = Journal::create(&out, &settings).unwrap();
@@ -181,7 +181,7 @@ impl Journal {
         if torn {
             // Keep the whole lines only, so the next record starts a line of its own.
             let keep: String = lines[..whole].iter().map(|l| format!("{l}\n")).collect();
-            crate::core::io::atomic::write_bytes(&file, keep.as_bytes())?;
+            lfdnav_core::io::atomic::write_bytes(&file, keep.as_bytes())?;
         }
         Ok((j, done, torn))
     }

@@ -10,15 +10,15 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::core::memory::FeatureSet;
-use crate::core::teacher::Teacher;
-use crate::core::SonarNoise;
 use crate::error::{bad_setting, Result};
-use crate::protocols::regimes::{
+use crate::experiments::regimes::{
     noise_label, regimes, table_md, RegimeRow, RegimesProtocol, RegimesReport, TableCell,
 };
-use crate::protocols::{Progress, SeedsRun};
-use crate::stats::{rate_over_seeds, SeedInterval};
+use crate::experiments::stats::{rate_over_seeds, SeedInterval};
+use crate::experiments::{Progress, SeedsRun};
+use lfdnav_core::memory::FeatureSet;
+use lfdnav_core::teacher::Teacher;
+use lfdnav_core::SonarNoise;
 
 /// One cell of the summary: a family at a size and a noise level, driven by one policy, over
 /// the seeds.
@@ -65,7 +65,7 @@ pub struct RegimesSeedsReport {
 /// of the entries has per-seed folders but not this seed's (a run that would silently mix).
 ///
 /// ```
-/// use lfdnav::protocols::regimes_seeds::models_of_seed;
+/// use lfdnav::experiments::regimes_seeds::models_of_seed;
 /// let d = tempfile::tempdir().unwrap();
 /// std::fs::create_dir_all(d.path().join("a/seed-3")).unwrap();
 /// std::fs::create_dir_all(d.path().join("b")).unwrap();
@@ -94,7 +94,7 @@ pub fn models_of_seed(entries: &[String], seed: u64) -> Result<Vec<String>> {
 /// `models` when `dir` holds other seeds' folders but not this one's.
 ///
 /// ```
-/// use lfdnav::protocols::regimes_seeds::seed_folder;
+/// use lfdnav::experiments::regimes_seeds::seed_folder;
 /// let dir = tempfile::tempdir()?;
 /// assert_eq!(seed_folder(dir.path(), 3)?, None);
 /// std::fs::create_dir(dir.path().join("seed-0"))?;
@@ -277,7 +277,7 @@ mod tests {
     #[test]
     fn the_committed_summaries_are_what_their_seeds_give() {
         let docs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs");
-        for dir in crate::protocols::regimes::tests::committed_runs(&docs, "summary.json") {
+        for dir in crate::experiments::regimes::tests::committed_runs(&docs, "summary.json") {
             let read = |p: std::path::PathBuf| {
                 std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
             };

@@ -5,15 +5,15 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::core::dagger::{BetaSchedule, DEFAULT_BETA, DEFAULT_FRESH_MAPS, DEFAULT_ITERATIONS};
-use crate::core::demos::DemoOptions;
-use crate::core::teacher::Teacher;
-use crate::core::{Length, SonarConfig, UnknownCells};
 use crate::error::{bad_setting, Error, Result, SettingError};
-use crate::protocols::dagger::check_fresh_maps_radius;
-use crate::settings::sonar_config;
+use crate::experiments::dagger::check_fresh_maps_radius;
+use crate::run::settings::sonar_config;
 use crate::spec::{HyperParams, ModelSpec};
 use crate::training::ClassWeight;
+use lfdnav_core::dagger::{BetaSchedule, DEFAULT_BETA, DEFAULT_FRESH_MAPS, DEFAULT_ITERATIONS};
+use lfdnav_core::demos::DemoOptions;
+use lfdnav_core::teacher::Teacher;
+use lfdnav_core::{Length, SonarConfig, UnknownCells};
 
 /// The fraction of the demonstration rows `train` and `reproduce` hold out for their metrics by
 /// default, because fitting on 95 % of the rows raised the random forest's TR over the seeds
@@ -30,28 +30,28 @@ pub const DEFAULT_TEST_FRACTION: f64 = 0.05;
 #[serde(default, deny_unknown_fields)]
 pub struct ReproduceProtocol {
     /// Folder holding `train/` and `validation/` (`None`: the shipped sets).
-    #[cfg_attr(feature = "clap", arg(long, display_order = 1, help = crate::settings::help::PROTOCOL_MAPS))]
+    #[cfg_attr(feature = "clap", arg(long, display_order = 1, help = crate::run::settings::help::PROTOCOL_MAPS))]
     pub maps: Option<PathBuf>,
     /// Seed of the split, every learner and the episodes.
     #[cfg_attr(feature = "clap", arg(long, display_order = 2, default_value_t = ReproduceProtocol::default().seed, help = "Seed of the split and every learner"))]
     pub seed: u64,
     /// Maximum sonar range in cells (`None`: the default, 10).
-    #[cfg_attr(feature = "clap", arg(long, display_order = 7, value_name = "CELLS", help = crate::settings::help::SONAR_RANGE))]
+    #[cfg_attr(feature = "clap", arg(long, display_order = 7, value_name = "CELLS", help = crate::run::settings::help::SONAR_RANGE))]
     pub sonar_range: Option<f32>,
     /// The robot's radius on the `maps` folder's maps: cells (`2.5`), or metres on maps with a
     /// resolution (`0.105m`); `0` is the point robot.
-    #[serde(with = "crate::settings::length")]
+    #[serde(with = "crate::run::settings::length")]
     #[cfg_attr(feature = "clap", arg(long, display_order = 8, value_name = "R", default_value_t = ReproduceProtocol::default().robot_radius,
-        allow_hyphen_values = true, help = crate::settings::help::ROBOT_RADIUS))]
+        allow_hyphen_values = true, help = crate::run::settings::help::ROBOT_RADIUS))]
     pub robot_radius: Length,
     /// Unknown cells of ROS maps in `maps`: `blocked` or `free`.
-    #[serde(with = "crate::settings::text")]
+    #[serde(with = "crate::run::settings::text")]
     #[cfg_attr(feature = "clap", arg(long, display_order = 9, value_name = "STATE", default_value_t = ReproduceProtocol::default().unknown,
-        help = crate::settings::help::UNKNOWN))]
+        help = crate::run::settings::help::UNKNOWN))]
     pub unknown: UnknownCells,
     /// Extra expert runs per training route from random poses near its path.
     #[cfg_attr(feature = "clap", arg(long, display_order = 10, value_name = "K", default_value_t = ReproduceProtocol::default().restarts, hide_default_value = true,
-        help = crate::settings::help::RESTARTS))]
+        help = crate::run::settings::help::RESTARTS))]
     pub restarts: usize,
     /// Hyper-parameters of the base learners (`key=value`, `learner.key=value`), also used by
     /// the DAgger rows.
@@ -66,7 +66,7 @@ pub struct ReproduceProtocol {
     )]
     pub set: Vec<String>,
     /// Weights of the training rows by their action: `none`, `balanced`, `balanced:P`.
-    #[serde(with = "crate::settings::text")]
+    #[serde(with = "crate::run::settings::text")]
     #[cfg_attr(feature = "clap", arg(long, display_order = 12, value_name = "WEIGHTS", default_value_t = ReproduceProtocol::default().class_weight,
         help = "Weights of the training rows by their action: `none`, `balanced` (scikit-learn's `class_weight=\"balanced\"`) or `balanced:P` (those weights to the power P, 0 < P ≤ 1). The held-out rows are scored unweighted"))]
     pub class_weight: ClassWeight,
@@ -84,7 +84,7 @@ pub struct ReproduceProtocol {
         help = "The models DAgger runs on, comma-separated: specs of the paper's 26 (`rf`, `xgb`, `soft:rf+ada`, ...) or `vote`, the behaviour-cloning vote with the highest selection TR. RF is not in the default: over five seeds DAgger left it where it was (docs/experiments.md §3.3)"))]
     pub dagger_models: Vec<String>,
     /// β schedule of those DAgger runs.
-    #[serde(with = "crate::settings::text")]
+    #[serde(with = "crate::run::settings::text")]
     #[cfg_attr(feature = "clap", arg(long, display_order = 16, value_name = "SCHEDULE", default_value_t = ReproduceProtocol::default().dagger_beta,
         help = "β schedule of those DAgger runs: `constant:P`, `linear`, `exp:P`"))]
     pub dagger_beta: BetaSchedule,
@@ -96,7 +96,7 @@ pub struct ReproduceProtocol {
     #[cfg_attr(feature = "clap", arg(long, display_order = 18, value_name = "K", default_value_t = ReproduceProtocol::default().dagger_fresh_maps,
         help = "Fresh maps per category (easy, medium, hard) that each DAgger round ≥ 1 drives instead of the training routes (see `lfdnav dagger --fresh-maps`); 0 = the training routes"))]
     pub dagger_fresh_maps: usize,
-    /// Seeds of a multi-seed run ([`protocols::seeds`](crate::protocols::seeds)); empty: the one run of `seed`.
+    /// Seeds of a multi-seed run ([`protocols::seeds`](crate::experiments::seeds)); empty: the one run of `seed`.
     #[cfg_attr(feature = "clap", arg(skip))]
     pub seeds: Vec<u64>,
     /// Selection maps per tier (easy, medium, hard; the paper's two routes on each) that choose
@@ -217,7 +217,7 @@ impl ReproduceProtocol {
 /// Checks the settings that need no maps, so that a bad one fails before any work (the DAgger
 /// rows come last), and returns them checked ([`CheckedReproduce`]).
 pub fn check(p: &ReproduceProtocol) -> Result<CheckedReproduce> {
-    use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_ROUNDS};
+    use crate::run::limits::{check_count, MAX_GENERATED_MAPS, MAX_ROUNDS};
     check_count("dagger_rounds", p.dagger_rounds, MAX_ROUNDS)?;
     let dagger_models = dagger_model_choices(&p.dagger_models)?;
     if p.dagger_rounds > 0 && dagger_models.is_empty() {
@@ -231,7 +231,7 @@ pub fn check(p: &ReproduceProtocol) -> Result<CheckedReproduce> {
     check_count("dagger_fresh_maps", p.dagger_fresh_maps, MAX_GENERATED_MAPS)?;
     check_count("selection_maps", p.selection_maps, MAX_GENERATED_MAPS)?;
     check_count("validation_maps", p.validation_maps, MAX_GENERATED_MAPS)?;
-    check_count("restarts", p.restarts, crate::core::demos::MAX_RESTARTS)?;
+    check_count("restarts", p.restarts, lfdnav_core::demos::MAX_RESTARTS)?;
     p.dagger_beta.check().map_err(|e| Error::setting("dagger_beta", format!("{}: {e}", p.dagger_beta)))?;
     let hyper = HyperParams::parse(&p.set)?;
     let train_fraction = train_fraction(p.test_fraction)?;

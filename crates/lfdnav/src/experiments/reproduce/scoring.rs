@@ -1,14 +1,14 @@
 //! A model or a sensor-only baseline driven on every set of a `reproduce` run: its validation
 //! episodes and its record (tiers, selection TR, extra validation scores).
 
-use crate::core::baseline::Baseline;
-use crate::core::episode::{EpisodeConfig, EpisodeResult};
 use crate::error::Result;
 use crate::evaluation::{model_record, run_baseline, run_model, scores};
 use crate::loaded::LoadedSet;
 use crate::report::ModelRecord;
 use crate::spec::ModelSpec;
 use crate::tiers::{SetScores, Tiers};
+use lfdnav_core::baseline::Baseline;
+use lfdnav_core::episode::{EpisodeConfig, EpisodeResult};
 
 use super::sets::ReproduceSets;
 
@@ -16,7 +16,7 @@ use super::sets::ReproduceSets;
 /// tiers, the selection TR and the extra validation scores.
 pub(super) fn drive_sets(
     spec: &ModelSpec,
-    model: &crate::ml::persist::Model,
+    model: &lfdnav_ml::persist::Model,
     sets: &ReproduceSets,
     config: &EpisodeConfig,
 ) -> Result<(Vec<EpisodeResult>, ModelRecord)> {
@@ -47,7 +47,7 @@ fn scored_on_sets(
 /// The sensor-only baselines (Bug2, replanning on the sensed map) on every set, beside the
 /// learned models; none for a robot with a radius (they plan for the point robot).
 pub(super) fn baseline_rows(sets: &ReproduceSets, config: &EpisodeConfig) -> Result<Vec<ModelRecord>> {
-    if !crate::protocols::is_point_robot(&sets.validation) {
+    if !crate::experiments::is_point_robot(&sets.validation) {
         return Ok(Vec::new());
     }
     [Baseline::Bug2, Baseline::Replan]

@@ -8,7 +8,7 @@
 //!
 //! ```
 //! # let tmp = tempfile::tempdir().unwrap();
-//! use lfdnav::protocols::reproduce_files::write_pretty_json;
+//! use lfdnav::experiments::reproduce_files::write_pretty_json;
 //! let path = tmp.path().join("r.json");
 //! write_pretty_json(&path, &serde_json::json!({"tr": 87.5})).unwrap();
 //! assert_eq!(std::fs::read_to_string(&path).unwrap(), "{\n  \"tr\": 87.5\n}\n");
@@ -17,15 +17,15 @@
 use std::io::Write;
 use std::path::Path;
 
-use crate::core::io::atomic::{write_atomically, write_bytes};
 use crate::error::{Error, Result, SettingError};
+use crate::experiments::paper_training::training_csv;
+use crate::experiments::reproduce::ReproduceRun;
+use crate::experiments::results_md::results_md;
+use crate::experiments::seeds::{summary_csv, SeedsSummary};
 use crate::model_needs::ModelNeeds;
-use crate::paper_training::training_csv;
-use crate::protocols::reproduce::ReproduceRun;
-use crate::protocols::seeds::{summary_csv, SeedsSummary};
 use crate::report::{dagger_csv, table2_csv, table2_csv_with, table3_csv, table3_csv_with, Metric};
-use crate::results_md::results_md;
 use crate::training::Trained;
+use lfdnav_core::io::atomic::{write_atomically, write_bytes};
 
 /// Writes `value` as pretty JSON and a newline to `path`, atomically: the form of every JSON file
 /// lfdnav writes (`results.json`, `summary.json`, `timing.json`, reports).

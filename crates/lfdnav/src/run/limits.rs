@@ -1,9 +1,9 @@
 //! The documented limits on the counts a run is given (rounds, maps, routes, repeats), checked
 //! where each enters — the protocol's `check`, hence the flag and the Python argument — before
 //! anything is allocated or computed. The limits on sizes read from files live beside their
-//! readers: [`MAX_MAP_CELLS`](crate::core::grid::MAX_MAP_CELLS), the readers' byte bounds in
-//! [`core::io`](crate::core::io), [`MAX_ESTIMATORS`](crate::ml::MAX_ESTIMATORS),
-//! [`MAX_SEEDS`](crate::protocols::seeds::MAX_SEEDS).
+//! readers: [`MAX_MAP_CELLS`](lfdnav_core::grid::MAX_MAP_CELLS), the readers' byte bounds in
+//! [`core::io`](lfdnav_core::io), [`MAX_ESTIMATORS`](lfdnav_ml::MAX_ESTIMATORS),
+//! [`MAX_SEEDS`](crate::experiments::seeds::MAX_SEEDS).
 
 use crate::error::{bad_setting, Result};
 
@@ -16,7 +16,7 @@ pub const MAX_ROUNDS: usize = 1_000;
 pub const MAX_GENERATED_MAPS: usize = 10_000;
 
 /// The most routes or queries a run draws on one map (the expert's restarts per route are
-/// bounded by [`MAX_RESTARTS`](crate::core::demos::MAX_RESTARTS)).
+/// bounded by [`MAX_RESTARTS`](lfdnav_core::demos::MAX_RESTARTS)).
 pub const MAX_PER_MAP: usize = 10_000;
 
 /// The most repeats of one noise setting (`robustness --repeats`).
@@ -25,7 +25,7 @@ pub const MAX_REPEATS: usize = 10_000;
 /// Fails naming the setting `setting` (its neutral name) when `value` exceeds `max`.
 ///
 /// ```
-/// use lfdnav::limits::{check_count, MAX_ROUNDS};
+/// use lfdnav::run::limits::{check_count, MAX_ROUNDS};
 /// assert!(check_count("iterations", 5, MAX_ROUNDS).is_ok());
 /// let e = check_count("iterations", 1_000_000_000, MAX_ROUNDS).unwrap_err().to_string();
 /// assert_eq!(e, "iterations 1000000000 is too many: at most 1000");

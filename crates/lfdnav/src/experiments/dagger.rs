@@ -1,37 +1,37 @@
 //! `lfdnav dagger`: behaviour cloning on the training maps, then DAgger rounds
-//! ([`mod@crate::core::dagger`]); validation TR on the validation maps after every round. Also the
+//! ([`mod@lfdnav_core::dagger`]); validation TR on the validation maps after every round. Also the
 //! training (or loading) of the two models that `robustness` and `unseen` compare.
 
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::core::dagger::{
-    run_dagger, BetaSchedule, DaggerConfig, DaggerRun, FreshMaps, RoundRecord, DEFAULT_BETA,
-    DEFAULT_FRESH_MAPS, DEFAULT_FRESH_ROUTES, DEFAULT_ITERATIONS,
-};
-use crate::core::demos::DemoRow;
-use crate::core::episode::{EpisodeConfig, Policy, Summary};
-use crate::core::memory::FeatureSet;
-use crate::core::robotmap::MapOptions;
-use crate::core::teacher::Teacher;
-use crate::core::{Length, UnknownCells};
-use crate::core::{SonarConfig, SonarNoise};
 use crate::dataset::rows_dataset;
 use crate::distil::{distil, DistilledRecord, DEFAULT_DISTIL_DEPTH, MAX_DISTIL_DEPTH};
 use crate::error::{bad_setting, Error, Result, SettingError};
 use crate::evaluation::{run_model_on, us_per_step};
+use crate::experiments::{load_set, Progress};
 use crate::fit::{compose, fit_bases};
 use crate::loaded::LoadedSet;
-use crate::ml::learner::LearnerKind;
-use crate::ml::persist::Model;
 use crate::model_file::load_policy_model;
 use crate::model_needs::{sonar_for, ModelNeeds};
 use crate::policy::argmax_policy;
-use crate::protocols::{load_set, Progress};
-use crate::settings::sonar_config;
+use crate::run::settings::sonar_config;
 use crate::shipped::ShippedSet;
 use crate::spec::{HyperParams, ModelSpec};
+use lfdnav_core::dagger::{
+    run_dagger, BetaSchedule, DaggerConfig, DaggerRun, FreshMaps, RoundRecord, DEFAULT_BETA,
+    DEFAULT_FRESH_MAPS, DEFAULT_FRESH_ROUTES, DEFAULT_ITERATIONS,
+};
+use lfdnav_core::demos::DemoRow;
+use lfdnav_core::episode::{EpisodeConfig, Policy, Summary};
+use lfdnav_core::memory::FeatureSet;
+use lfdnav_core::robotmap::MapOptions;
+use lfdnav_core::teacher::Teacher;
+use lfdnav_core::{Length, UnknownCells};
+use lfdnav_core::{SonarConfig, SonarNoise};
+use lfdnav_ml::learner::LearnerKind;
+use lfdnav_ml::persist::Model;
 
 /// `lfdnav dagger`'s configuration: the model, its hyper-parameters, rounds, β schedule,
 /// rollouts, maps, sonar range and seed. The field names and defaults are those of the flags:
@@ -43,7 +43,7 @@ use crate::spec::{HyperParams, ModelSpec};
 #[serde(default, deny_unknown_fields)]
 pub struct DaggerProtocol {
     /// The model: `rf`, `xgb`, `ada`, `bag`, or a vote such as `soft:rf+xgb`.
-    #[serde(with = "crate::settings::text")]
+    #[serde(with = "crate::run::settings::text")]
     #[cfg_attr(feature = "clap", arg(long, value_name = "SPEC", default_value_t = DaggerProtocol::default().model,
         help = "Model spec: `rf`, `xgb`, `ada`, `bag`, or a vote such as `soft:rf+xgb`"))]
     pub model: ModelSpec,
@@ -53,7 +53,7 @@ pub struct DaggerProtocol {
     pub iterations: usize,
     /// β schedule (probability that the expert's action is executed): `constant:P`, `linear`,
     /// `exp:P`.
-    #[serde(with = "crate::settings::text")]
+    #[serde(with = "crate::run::settings::text")]
     #[cfg_attr(feature = "clap", arg(long, value_name = "SCHEDULE", default_value_t = DaggerProtocol::default().beta_schedule,
         help = "β schedule (probability that the expert's action is executed): `constant:P`, `linear`, `exp:P`. A decaying β (`exp:0.5`) lets the loops grow on fresh maps (docs/experiments.md §3.2)"))]
     pub beta_schedule: BetaSchedule,
@@ -76,7 +76,7 @@ pub struct DaggerProtocol {
         help = "Sonar noise σ during the training rollouts of rounds ≥ 1 (fraction of the range)"))]
     pub rollout_sigma: f32,
     /// Sonar noise model during the training rollouts of rounds ≥ 1 (validation runs without):
-    /// a preset or `key=value` pairs ([`crate::core::SonarNoise`]); `rollout_sigma` is the
+    /// a preset or `key=value` pairs ([`lfdnav_core::SonarNoise`]); `rollout_sigma` is the
     /// shorthand of its `hit_sigma`, and the two are not given together. Recorded in the model
     /// files. On the command line `--sonar-noise` of `dagger`, `--rollout-noise` among the
     /// training flags of `robustness` (whose own `--sonar-noise` lists the models measured) and
@@ -98,7 +98,7 @@ pub struct DaggerProtocol {
         help = "Beyond the paper, off by default: also drive this many \"narrow\" maps in each round ≥ 1, besides the `--fresh-maps` ones (needs `--fresh-maps`): random one-cell-thick walls with one-cell gaps, one-cell-wide corridors with side exits, and small blocks (`lfdnav::core::narrow`), a geometry the shipped styles rarely have. 0 = none"))]
     pub fresh_narrow: usize,
     /// Folder holding `train/` and `validation/` (`None`: the shipped sets).
-    #[cfg_attr(feature = "clap", arg(long, help = crate::settings::help::PROTOCOL_MAPS))]
+    #[cfg_attr(feature = "clap", arg(long, help = crate::run::settings::help::PROTOCOL_MAPS))]
     pub maps: Option<PathBuf>,
     /// Feature set the policy learns on.
     #[cfg_attr(feature = "clap", arg(long, value_name = "SET", default_value_t = DaggerProtocol::default().features,
@@ -114,14 +114,14 @@ pub struct DaggerProtocol {
     pub distil_depth: usize,
     /// The robot's radius on the `maps` folder's maps: cells (`2.5`), or metres on maps with a
     /// resolution (`0.105m`); `0` is the point robot.
-    #[serde(with = "crate::settings::length")]
+    #[serde(with = "crate::run::settings::length")]
     #[cfg_attr(feature = "clap", arg(long, value_name = "R", default_value_t = DaggerProtocol::default().robot_radius,
-        allow_hyphen_values = true, help = crate::settings::help::ROBOT_RADIUS))]
+        allow_hyphen_values = true, help = crate::run::settings::help::ROBOT_RADIUS))]
     pub robot_radius: Length,
     /// Unknown cells of ROS maps in `maps`: `blocked` or `free`.
-    #[serde(with = "crate::settings::text")]
+    #[serde(with = "crate::run::settings::text")]
     #[cfg_attr(feature = "clap", arg(long, value_name = "STATE", default_value_t = DaggerProtocol::default().unknown,
-        help = crate::settings::help::UNKNOWN))]
+        help = crate::run::settings::help::UNKNOWN))]
     pub unknown: UnknownCells,
     /// Maximum sonar range in cells (`None`: the default, 10).
     #[cfg_attr(feature = "clap", arg(skip))]
@@ -351,7 +351,7 @@ impl DaggerProtocol {
         t.beta_schedule
             .check()
             .map_err(|e| Error::setting("beta_schedule", format!("{}: {e}", t.beta_schedule)))?;
-        use crate::limits::{check_count, MAX_GENERATED_MAPS, MAX_PER_MAP, MAX_ROUNDS};
+        use crate::run::limits::{check_count, MAX_GENERATED_MAPS, MAX_PER_MAP, MAX_ROUNDS};
         check_count("iterations", t.iterations, MAX_ROUNDS)?;
         if !(1..=MAX_DISTIL_DEPTH).contains(&t.distil_depth) {
             bad_setting!("distil_depth", "{}: give 1 to {MAX_DISTIL_DEPTH}", t.distil_depth);
@@ -378,7 +378,7 @@ impl DaggerProtocol {
                 bad_setting!(name, "must be a number in 0..=1, got {v}");
             }
         }
-        crate::settings::check_sonar_noise("sonar_noise", &t.sonar_noise)?;
+        crate::run::settings::check_sonar_noise("sonar_noise", &t.sonar_noise)?;
         if t.rollout_sigma > 0.0 && !t.sonar_noise.is_clean() {
             return Err(SettingError::new(
                 "sonar_noise",
@@ -608,7 +608,7 @@ pub fn load_or_train(
         let mut range = protocol.sonar_range;
         if range.is_none() {
             let meta = dir.join("dagger.json");
-            if let Ok(text) = crate::core::io::read_input_text(&meta, crate::core::io::MAX_TEXT_FILE_BYTES) {
+            if let Ok(text) = lfdnav_core::io::read_input_text(&meta, lfdnav_core::io::MAX_TEXT_FILE_BYTES) {
                 let v: serde_json::Value = serde_json::from_str(&text)
                     .map_err(|e| Error::BadFile(format!("{}: {e}", meta.display())))?;
                 range = v.get("sonar_range").and_then(|r| r.as_f64()).map(|r| r as f32);
@@ -741,7 +741,7 @@ mod tests {
     fn a_robot_radius_is_refused_on_the_shipped_maps_and_with_fresh_maps() {
         let p =
             DaggerProtocol { robot_radius: Length::Cells(1.0), fresh_maps: 0, ..DaggerProtocol::default() };
-        let e = dagger(&p.check().unwrap(), &crate::protocols::NoProgress).err().unwrap().to_string();
+        let e = dagger(&p.check().unwrap(), &crate::experiments::NoProgress).err().unwrap().to_string();
         assert!(e.contains("robot_radius 1: the shipped maps are the paper's"), "{e}");
         let e = check_fresh_maps_radius(&"1", false, 20, "fresh_maps").unwrap_err();
         let flag = |n: &str| format!("--{}", n.replace('_', "-"));

@@ -6,18 +6,18 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::core::baseline::Baseline;
-use crate::core::episode::{EpisodeConfig, EpisodeResult, Outcome, Summary};
-use crate::core::memory::FeatureSet;
-use crate::core::teacher::Teacher;
 use crate::error::Result;
 use crate::evaluation::{run_baseline, run_expert, run_model_on};
+use crate::experiments::dagger::{load_or_train, DaggerProtocol};
+use crate::experiments::{load_set, radius_in_cells, Progress};
 use crate::families::{Family, FamilySettings};
 use crate::loaded::LoadedSet;
-use crate::ml::persist::Model;
-use crate::protocols::dagger::{load_or_train, DaggerProtocol};
-use crate::protocols::{load_set, radius_in_cells, Progress};
 use crate::shipped::ShippedSet;
+use lfdnav_core::baseline::Baseline;
+use lfdnav_core::episode::{EpisodeConfig, EpisodeResult, Outcome, Summary};
+use lfdnav_core::memory::FeatureSet;
+use lfdnav_core::teacher::Teacher;
+use lfdnav_ml::persist::Model;
 
 /// The families `lfdnav unseen` measures, in its report's order.
 pub const UNSEEN_FAMILIES: [Family; 4] = [Family::Validation, Family::Rooms, Family::Maze, Family::MovingAi];
@@ -30,7 +30,7 @@ pub const UNSEEN_FAMILIES: [Family; 4] = [Family::Validation, Family::Rooms, Fam
 #[serde(default, deny_unknown_fields)]
 pub struct UnseenProtocol {
     /// Use `bc.json` and `model.json` from this `lfdnav dagger --out` folder instead of training.
-    #[cfg_attr(feature = "clap", arg(long, help = crate::settings::help::DAGGER_FOLDER))]
+    #[cfg_attr(feature = "clap", arg(long, help = crate::run::settings::help::DAGGER_FOLDER))]
     pub models: Option<PathBuf>,
     /// How the two models are trained when no `models` folder is given; its maps, sonar range
     /// and seed are the families' too.
@@ -256,7 +256,7 @@ pub fn unseen(p: &UnseenProtocol, progress: &dyn Progress) -> Result<UnseenRun> 
             summary: Summary::from_results(&expert),
         });
         // The sensor-only baselines plan for the point robot.
-        if crate::protocols::is_point_robot(&set) {
+        if crate::experiments::is_point_robot(&set) {
             for b in [Baseline::Bug2, Baseline::Replan, Baseline::Belief] {
                 let results = run_baseline(&set, b, &config)?;
                 rows.push(FamilyRow {
@@ -331,8 +331,8 @@ fn gaps(rows: &[FamilyRow]) -> Vec<GapRow> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::routes_file::RouteRecord;
-    use crate::core::{Cell, MapSet, OccupancyGrid, Route, SonarConfig};
+    use lfdnav_core::routes_file::RouteRecord;
+    use lfdnav_core::{Cell, MapSet, OccupancyGrid, Route, SonarConfig};
 
     fn result(outcome: Outcome) -> EpisodeResult {
         EpisodeResult {

@@ -1,14 +1,14 @@
 //! The DAgger rows of `reproduce`, beyond the paper: which models DAgger runs on (`dagger_models`,
 //! the best vote resolved), their runs, and the `--set` entries each is handed.
 
-use crate::core::episode::EpisodeConfig;
-use crate::core::teacher::Teacher;
 use crate::error::{Context, Result};
-use crate::protocols::dagger::{train_loaded, CheckedDagger, DaggerProtocol};
-use crate::protocols::Progress;
+use crate::experiments::dagger::{train_loaded, CheckedDagger, DaggerProtocol};
+use crate::experiments::Progress;
 use crate::report::{DaggerRecord, DaggerRoundRecord, ModelRecord, OutcomeCounts};
 use crate::spec::{HyperParams, ModelSpec};
 use crate::training::Trained;
+use lfdnav_core::episode::EpisodeConfig;
+use lfdnav_core::teacher::Teacher;
 
 use super::scoring::drive_sets;
 use super::sets::{ReproduceSets, FEATURES};

@@ -30,7 +30,7 @@ impl SeedInterval {
     /// The interval of `values`; `None` when there are none (or one is not finite).
     ///
     /// ```
-    /// use lfdnav::stats::SeedInterval;
+    /// use lfdnav::experiments::stats::SeedInterval;
     /// let i = SeedInterval::of(&[85.0, 87.5, 90.0]).unwrap();
     /// assert_eq!((i.mean, i.sd), (87.5, Some(2.5)));
     /// let [lo, hi] = i.ci95.unwrap(); // 87.5 ∓ 4.3027 · 2.5 / √3
@@ -58,7 +58,7 @@ impl SeedInterval {
     /// mean over seeds cannot leave it either. [`SeedInterval::half_width`] stays the t interval's.
     ///
     /// ```
-    /// use lfdnav::stats::SeedInterval;
+    /// use lfdnav::experiments::stats::SeedInterval;
     /// let te = SeedInterval::within(&[0.0001, 0.0002, 0.004], 0.0, f64::INFINITY).unwrap();
     /// assert_eq!(te.ci95.unwrap()[0], 0.0); // mean − t·sd/√n would be below zero
     /// let tr = SeedInterval::within(&[100.0, 100.0, 95.0], 0.0, 100.0).unwrap();
@@ -96,7 +96,7 @@ impl SeedInterval {
 /// mean of the µs per step `us` when every seed has one.
 ///
 /// ```
-/// use lfdnav::stats::rate_over_seeds;
+/// use lfdnav::experiments::stats::rate_over_seeds;
 /// let (tr, us) = rate_over_seeds(&[90.0, 95.0], &[Some(2.0), Some(4.0)]);
 /// assert_eq!((tr.mean, tr.n, us), (92.5, 2, Some(3.0)));
 /// assert_eq!(rate_over_seeds(&[90.0, 95.0], &[Some(2.0), None]).1, None);
@@ -133,7 +133,7 @@ impl PooledRate {
     /// `successes` of `episodes` (`None` without episodes or with more successes than episodes).
     ///
     /// ```
-    /// use lfdnav::stats::PooledRate;
+    /// use lfdnav::experiments::stats::PooledRate;
     /// let r = PooledRate::of(70, 80).unwrap();
     /// assert_eq!(r.rate, 87.5);
     /// let [lo, hi] = r.wilson95;
@@ -161,7 +161,7 @@ impl PooledRate {
 /// by bisection on its distribution function.
 ///
 /// ```
-/// use lfdnav::stats::student_t_quantile;
+/// use lfdnav::experiments::stats::student_t_quantile;
 /// // Tables: t(0.975; 1) = 12.706, t(0.975; 2) = 4.303, t(0.975; 9) = 2.262, t(0.975; 29) = 2.045.
 /// for (df, t) in [(1.0, 12.7062), (2.0, 4.3027), (9.0, 2.2622), (29.0, 2.0452)] {
 ///     assert!((student_t_quantile(0.975, df) - t).abs() < 1e-3, "{df}");

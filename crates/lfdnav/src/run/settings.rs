@@ -6,16 +6,16 @@
 //! (a range between two settings, a count limit) is checked by the protocol's `check`, and its
 //! error names the setting by its neutral name ([`crate::Error::Setting`]).
 
-use crate::core::{SonarConfig, SonarNoise};
 use crate::error::{Error, Result};
+use lfdnav_core::{SonarConfig, SonarNoise};
 
 /// The sonar model of a setting `sonar_range`: the default one with `range` as its maximum range
 /// when given. An error names the setting `sonar_range`.
 ///
 /// ```
-/// let s = lfdnav::settings::sonar_config(Some(5.0)).unwrap();
+/// let s = lfdnav::run::settings::sonar_config(Some(5.0)).unwrap();
 /// assert_eq!(s.max_range, 5.0);
-/// let e = lfdnav::settings::sonar_config(Some(-1.0)).unwrap_err().to_string();
+/// let e = lfdnav::run::settings::sonar_config(Some(-1.0)).unwrap_err().to_string();
 /// assert!(e.starts_with("sonar_range"), "{e}");
 /// ```
 pub fn sonar_config(range: Option<f32>) -> Result<SonarConfig> {
@@ -59,9 +59,9 @@ pub mod help {
 ///
 /// ```
 /// use lfdnav::core::SonarNoise;
-/// lfdnav::settings::check_sonar_noise("sonar_noise", &SonarNoise::INDOOR).unwrap();
+/// lfdnav::run::settings::check_sonar_noise("sonar_noise", &SonarNoise::INDOOR).unwrap();
 /// let bad = SonarNoise { max: 0.7, rand: 0.7, ..SonarNoise::CLEAN };
-/// let e = lfdnav::settings::check_sonar_noise("sonar_noise", &bad).unwrap_err().to_string();
+/// let e = lfdnav::run::settings::check_sonar_noise("sonar_noise", &bad).unwrap_err().to_string();
 /// assert!(e.starts_with("sonar_noise"), "{e}");
 /// ```
 pub fn check_sonar_noise(setting: &'static str, noise: &SonarNoise) -> Result<()> {
@@ -93,12 +93,12 @@ pub mod text {
     }
 }
 
-/// A [`crate::core::Length`] setting in serde: text (`"0.105m"`, `"2.5"`) or a number of cells
+/// A [`lfdnav_core::Length`] setting in serde: text (`"0.105m"`, `"2.5"`) or a number of cells
 /// (`2.5`, from Python or JSON); written as text.
 pub mod length {
     use serde::{Deserialize, Deserializer, Serializer};
 
-    use crate::core::Length;
+    use lfdnav_core::Length;
 
     /// Writes the length as its text (`2.5`, `0.105m`).
     pub fn serialize<S: Serializer>(value: &Length, s: S) -> Result<S::Ok, S::Error> {
@@ -125,8 +125,8 @@ pub mod length {
 mod tests {
     use serde::{Deserialize, Serialize};
 
-    use crate::core::dagger::BetaSchedule;
-    use crate::core::Length;
+    use lfdnav_core::dagger::BetaSchedule;
+    use lfdnav_core::Length;
 
     #[derive(Debug, PartialEq, Serialize, Deserialize)]
     struct Both {
