@@ -81,12 +81,6 @@ def pytest_make_collect_report(collector):
     _fail_skip(outcome.get_result())
 
 
-def pytest_configure(config):
-    config.addinivalue_line(
-        "markers", "slow: runs the full paper pipeline (about 2 minutes of CPU); deselect with -m 'not slow'"
-    )
-
-
 @pytest.fixture(scope="module")
 def small_maps(tmp_path_factory):
     """A map folder, made once per test module, with `train/` (12 training maps, 5 routes each)

@@ -22,7 +22,9 @@ def test_every_family_has_an_id_a_description_and_the_documented_names():
     assert "10 generated rooms maps" in lfdnav.FAMILY_DESCRIPTIONS["rooms"]
 
 
-@pytest.mark.parametrize("family", FAMILIES)
+# paper424 is paper212's generator at twice the side (a minute to build twice): its id is checked
+# without building it, below.
+@pytest.mark.parametrize("family", [f for f in FAMILIES if f != "paper424"])
 def test_each_id_makes_the_facade_s_family_and_steps(family):
     env = gym.make(lfdnav.ENV_IDS[family])
     assert env.spec.kwargs == {"family": family}
@@ -35,6 +37,12 @@ def test_each_id_makes_the_facade_s_family_and_steps(family):
     assert obs.shape == env.observation_space.shape and env.observation_space.contains(obs)
     obs, reward, terminated, truncated, info = env.step(int(info["expert_action"]))
     assert env.observation_space.contains(obs) and np.isfinite(reward)
+
+
+def test_the_largest_family_s_id_names_it_unbuilt():
+    spec = gym.spec(lfdnav.ENV_IDS["paper424"])
+    assert spec.kwargs == {"family": "paper424"} and spec.id == "lfdnav/PaperStyle424-v0"
+    assert "424" in lfdnav.FAMILY_DESCRIPTIONS["paper424"]
 
 
 def test_the_families_have_unseen_s_and_regimes_s_counts():

@@ -193,23 +193,25 @@ def test_dagger_robustness_unseen_equal_the_cli(small_maps, small_dagger, tmp_pa
     assert outcomes(cli["rows"]) == outcomes(py["rows"]) and outcomes(cli["maps"]) == outcomes(py["maps"])
 
 
-@pytest.mark.slow
 @needs_bin
-def test_reproduce_equals_the_cli(tmp_path):
-    """The full paper pipeline twice (Python, then the command): about 2 minutes of CPU each."""
-    results, models = lfdnav.reproduce(seed=0, dagger_rounds=0)
-    cli = cli_json("reproduce", "--seed", "0", "--dagger-rounds", "0", "--out", tmp_path / "results")
+def test_reproduce_equals_the_cli(tmp_path, small_maps):
+    """The paper's pipeline twice (Python, then the command) on the small maps: the same 26
+    records. (Both front ends call one library function; its full-size run is the committed
+    `docs/reproduce/`, re-made by `lfdnav reproduce`.)"""
+    results, models = lfdnav.reproduce(seed=0, dagger_rounds=0, maps=small_maps)
+    cli = cli_json("reproduce", "--seed", "0", "--dagger-rounds", "0", "--maps", small_maps,
+                   "--out", tmp_path / "results")
     assert len(results["models"]) == len(cli["models"]) == len(models) == 26
     keys = ("name", "kind", "members", "tr", "tp", "outcomes", "accuracy", "precision", "recall", "f1")
     for ours, theirs in zip(results["models"], cli["models"]):
         assert {k: ours[k] for k in keys} == {k: theirs[k] for k in keys}, ours["name"]
-    assert (results["seed"], results["episodes"], results["test_fraction"]) == (0, 80, 0.05)
+    assert (results["seed"], results["episodes"], results["test_fraction"]) == (0, 8, 0.05)
     assert results["expert"]["tr"] == cli["expert"]["tr"] and "dagger" not in results
     # The returned models are the records': spec keys in the paper's order, the same TR again.
     assert list(models)[:4] == ["rf", "xgb", "ada", "bag"]
     rf = results["models"][0]
     assert (rf["name"], rf["kind"]) == ("RF", "base")
-    assert lfdnav.evaluate(models["rf"])["tr"] == rf["tr"]
+    assert lfdnav.evaluate(models["rf"], small_maps / "validation")["tr"] == rf["tr"]
 
 
 def test_summarize_refuses_what_is_not_a_list_of_results():

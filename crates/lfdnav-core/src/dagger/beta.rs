@@ -1,4 +1,4 @@
-//! The β schedule: how the probability that the expert's action is executed falls with the round.
+//! The β schedule: how the probability that the teacher's action is executed falls with the round.
 //!
 //! The default, [`DEFAULT_BETA`] (`constant:0.5`), is the schedule measured best: it holds the TR
 //! plateau, while a decaying β lets the loops grow because its rollouts become pure learner runs
@@ -7,8 +7,8 @@
 
 use crate::error::{Error, Result};
 
-/// How β (the probability that the expert's action is executed) falls with the round `i ≥ 1`.
-/// Round 0 always has β = 1 (the expert's demonstrations).
+/// How β (the probability that the teacher's action is executed) falls with the round `i ≥ 1`.
+/// Round 0 always has β = 1 (the teacher's demonstrations).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum BetaSchedule {
     /// β_i = p for every round `i ≥ 1`.

@@ -1,32 +1,31 @@
-//! DAgger (dataset aggregation): train a policy on the expert's demonstrations, let it drive, ask
-//! the expert what it should have done in every state it reached, add those labelled states to
-//! the data and train again.
+//! DAgger (dataset aggregation): train a policy on a teacher's demonstrations, let it drive, ask
+//! the teacher what it should have done in every state it reached, add those labelled states to
+//! the data and train again. The teacher is [`DaggerConfig::teacher`]: the A\* expert by default,
+//! or the replanner on the sensed map ([`Teacher::Replan`]).
 //!
-//! Behaviour cloning only ever sees states on the expert's optimal paths; one wrong step puts the
-//! robot in a state it has never seen. Our expert can answer at any pose (the goal's cost-to-go
-//! field, [`crate::CostToGo::expert_action`]), so DAgger labels exactly those states.
+//! Behaviour cloning only ever sees states on the teacher's paths; one wrong step puts the robot
+//! in a state it has never seen. Both teachers answer at any pose — the expert from the goal's
+//! cost-to-go field ([`crate::CostToGo::expert_action`]), the replanner as a *shadow*: one
+//! replanner per episode sees every step's observation and pose whoever drives, so its label is
+//! what it would do given the robot's actual history ([`crate::teacher`]) — so DAgger labels
+//! exactly those states.
 //!
-//! * Round 0 is behaviour cloning: the expert drives every training route (β = 1) and every state
-//!   it visits is a row, exactly the rows of [`crate::expert_demonstrations`] (with the replanner
-//!   as teacher, those of [`crate::demos::teacher_demonstrations`] and that teacher, as long
-//!   as it reaches each goal within the episode's step limit).
+//! * Round 0 is behaviour cloning: the teacher drives every training route (β = 1) and every
+//!   state it visits is a row, exactly the rows of [`crate::demos::teacher_demonstrations`]
+//!   ([`crate::expert_demonstrations`] for the expert), as long as the teacher reaches each goal
+//!   within the episode's step limit.
 //! * Round `i ≥ 1`: every rollout route is driven by the β mixture ([`rollouts()`]): at each
-//!   step a coin (a ChaCha8 generator seeded per round and route) executes the expert's action
+//!   step a coin (a ChaCha8 generator seeded per round and route) executes the teacher's action
 //!   with probability β_i ([`BetaSchedule`]), the current policy's otherwise. Every visited state —
 //!   the state a collision happened from included, and then the episode ends — is labelled with
-//!   the expert's action and appended to the aggregated data ([`Aggregate`]); the trainer is
+//!   the teacher's action and appended to the aggregated data ([`Aggregate`]); the trainer is
 //!   called on all of it. Every row also records the episode's memory
 //!   ([`crate::memory::MemoryState`]: the action the mixture returned at the previous step, true
 //!   visit counts), so the trainer may use [`crate::memory::FeatureSet::Memory`].
 //! * The rollout routes of rounds ≥ 1 are those of fresh maps ([`FreshMaps`], generated anew every
 //!   round) by default, or the training routes themselves with [`DaggerConfig::fresh_maps`]
 //!   `None`. [`DaggerConfig::episode`] may perturb those rollouts (slip, sonar noise) so that the
-//!   expert labels recoveries.
-//! * "Expert" above is [`DaggerConfig::teacher`]: the A\* expert by default. With
-//!   [`Teacher::Replan`] the replanner on the sensed map drives round 0 and the β share of each
-//!   rollout, and labels every visited state as a *shadow*: one replanner per episode sees every
-//!   step's observation and pose whoever drives, so its label is what it would do given the
-//!   robot's actual history ([`crate::teacher`]).
+//!   teacher labels recoveries.
 //! * The crate knows no machine learning: a caller-supplied `train` closure fits a model on
 //!   `&[DemoRow]`, a `policy` closure turns a model into a [`Policy`], and a `validate` closure
 //!   scores each round's model (typically TR on a validation set, as a [`Summary`]).
@@ -82,8 +81,8 @@ pub struct DaggerConfig {
     /// The β schedule.
     pub beta: BetaSchedule,
     /// How the rollouts of rounds ≥ 1 run (step limit, loop detection, noise, slip). Round 0 is
-    /// always the clean expert demonstration (no noise, no slip). Slip here is a way to push the
-    /// robot off the expert's paths so that the expert labels recoveries.
+    /// always the teacher's clean demonstration (no noise, no slip). Slip here is a way to push the
+    /// robot off the teacher's paths so that the teacher labels recoveries.
     pub episode: EpisodeConfig,
     /// Seed of the mixture coins (and, through the episode seeds, of noise and slip).
     pub seed: u64,

@@ -7,13 +7,13 @@ use crate::robot::Pose;
 /// Where an aggregated row came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RowOrigin {
-    /// The round whose rollouts visited the state (0 = the expert's demonstrations).
+    /// The round whose rollouts visited the state (0 = the teacher's demonstrations).
     pub round: usize,
     /// The true pose of the robot in that state.
     pub pose: Pose,
 }
 
-/// The aggregated data: rows (features + expert label) and, for each row, where it came from.
+/// The aggregated data: rows (features + the teacher's label) and, for each row, where it came from.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Aggregate {
     /// Every labelled state so far, round by round, in source/route/step order within a round.

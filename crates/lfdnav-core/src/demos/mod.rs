@@ -259,49 +259,57 @@ impl DemoOptions {
 /// [`check`](DemoOptions::check).
 pub fn teacher_demonstrations(sources: &[DemoSource<'_>], options: &DemoOptions) -> Result<Vec<DemoRow>> {
     options.check()?;
+    each_route(sources, |j, src, r| {
+        let run_seed = |k: u64| crate::episode::derive_seed(derive_seed_of(options.seed, j), k);
+        let mut rows = demonstrate_route_seen(src.map, src.world, r, &src.routes[r], options, run_seed(0))?;
+        let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(
+            crate::episode::derive_seed(options.seed, j as u64),
+        );
+        if options.restarts > 0 {
+            let route = &src.routes[r];
+            let cells = crate::planning::astar(src.world.grid(), route.start, route.goal)
+                .map(|p| p.cells)
+                .unwrap_or_default();
+            for k in 0..options.restarts {
+                if cells.is_empty() {
+                    break;
+                }
+                let mut start = None;
+                for _ in 0..32 {
+                    use rand::Rng;
+                    let c = cells[rng.random_range(0..cells.len())]
+                        .offset(rng.random_range(-2..=2), rng.random_range(-2..=2));
+                    if c != route.goal && src.world.grid().is_reachable(c, route.goal) {
+                        start = Some(c);
+                        break;
+                    }
+                }
+                if let Some(c) = start {
+                    use rand::Rng;
+                    let heading = crate::robot::Heading::new(rng.random_range(0..8)).expect("0..8");
+                    let restart = Route { start: c, goal: route.goal, heading: Some(heading) };
+                    let seed = run_seed(1 + k as u64);
+                    rows.extend(demonstrate_route_seen(src.map, src.world, r, &restart, options, seed)?);
+                }
+            }
+        }
+        Ok(rows)
+    })
+}
+
+/// The rows of every route of every source by `demonstrate` (given the route's job index, its
+/// source and its index there), in parallel over routes; rows come out in source order, then
+/// route order, whatever the number of threads.
+fn each_route<F>(sources: &[DemoSource<'_>], demonstrate: F) -> Result<Vec<DemoRow>>
+where
+    F: Fn(usize, &DemoSource<'_>, usize) -> Result<Vec<DemoRow>> + Sync,
+{
     let jobs: Vec<(usize, usize)> =
         sources.iter().enumerate().flat_map(|(s, src)| (0..src.routes.len()).map(move |r| (s, r))).collect();
     let per_route: Vec<Vec<DemoRow>> = jobs
         .par_iter()
         .enumerate()
-        .map(|(j, &(s, r))| {
-            let src = &sources[s];
-            let run_seed = |k: u64| crate::episode::derive_seed(derive_seed_of(options.seed, j), k);
-            let mut rows =
-                demonstrate_route_seen(src.map, src.world, r, &src.routes[r], options, run_seed(0))?;
-            let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(
-                crate::episode::derive_seed(options.seed, j as u64),
-            );
-            if options.restarts > 0 {
-                let route = &src.routes[r];
-                let cells = crate::planning::astar(src.world.grid(), route.start, route.goal)
-                    .map(|p| p.cells)
-                    .unwrap_or_default();
-                for k in 0..options.restarts {
-                    if cells.is_empty() {
-                        break;
-                    }
-                    let mut start = None;
-                    for _ in 0..32 {
-                        use rand::Rng;
-                        let c = cells[rng.random_range(0..cells.len())]
-                            .offset(rng.random_range(-2..=2), rng.random_range(-2..=2));
-                        if c != route.goal && src.world.grid().is_reachable(c, route.goal) {
-                            start = Some(c);
-                            break;
-                        }
-                    }
-                    if let Some(c) = start {
-                        use rand::Rng;
-                        let heading = crate::robot::Heading::new(rng.random_range(0..8)).expect("0..8");
-                        let restart = Route { start: c, goal: route.goal, heading: Some(heading) };
-                        let seed = run_seed(1 + k as u64);
-                        rows.extend(demonstrate_route_seen(src.map, src.world, r, &restart, options, seed)?);
-                    }
-                }
-            }
-            Ok(rows)
-        })
+        .map(|(j, &(s, r))| demonstrate(j, &sources[s], r))
         .collect::<Result<_>>()?;
     Ok(per_route.into_iter().flatten().collect())
 }
@@ -329,16 +337,7 @@ const DEMO_NOISE_STREAM: u64 = 0xDE30_5E17;
 /// assert_eq!(rows[4].features[10], 1.0); // DR one step before the goal
 /// ```
 pub fn expert_demonstrations(sources: &[DemoSource<'_>]) -> Result<Vec<DemoRow>> {
-    let jobs: Vec<(usize, usize)> =
-        sources.iter().enumerate().flat_map(|(s, src)| (0..src.routes.len()).map(move |r| (s, r))).collect();
-    let per_route: Vec<Vec<DemoRow>> = jobs
-        .par_iter()
-        .map(|&(s, r)| {
-            let src = &sources[s];
-            demonstrate_route(src.map, src.world, r, &src.routes[r])
-        })
-        .collect::<Result<_>>()?;
-    Ok(per_route.into_iter().flatten().collect())
+    each_route(sources, |_, src, r| demonstrate_route(src.map, src.world, r, &src.routes[r]))
 }
 
 #[cfg(test)]
