@@ -25,14 +25,48 @@ pub struct Fitted {
     pub fit_s: f64,
 }
 
-/// Fits every base learner in `bases` (once each) on `train`, in order.
+/// Fits every base learner in `bases` (once each) on `train`, in order: each fit has the
+/// machine to itself, so its `fit_s` is its own (the paper's tables and figures compare them).
 pub fn fit_bases(
     bases: &[LearnerKind],
     train: &Dataset,
     hyper: &HyperParams,
     seed: u64,
 ) -> Result<BTreeMap<LearnerKind, Fitted>> {
-    // Every key must apply to at least one learner of the run.
+    check_keys(bases, hyper)?;
+    let mut out = BTreeMap::new();
+    for &b in bases {
+        if out.contains_key(&b) {
+            continue;
+        }
+        out.insert(b, fit_one(b, train, hyper, seed)?);
+    }
+    Ok(out)
+}
+
+/// [`fit_bases`] with the fits running at the same time, for a caller that needs the models and
+/// not each one's fit time (a DAgger round refitting a vote, timed as a whole): a learner whose
+/// fit is mostly sequential (AdaBoost's rounds) then runs beside the parallel ones instead of
+/// leaving cores idle. The models are the same as [`fit_bases`]'s (a fit depends on its data,
+/// parameters and seed, not on the threads it gets); each `fit_s` is its fit's wall time beside
+/// the others.
+pub fn fit_bases_together(
+    bases: &[LearnerKind],
+    train: &Dataset,
+    hyper: &HyperParams,
+    seed: u64,
+) -> Result<BTreeMap<LearnerKind, Fitted>> {
+    use rayon::prelude::*;
+    check_keys(bases, hyper)?;
+    let mut distinct = bases.to_vec();
+    distinct.sort();
+    distinct.dedup();
+    let fitted: Vec<Fitted> = distinct.par_iter().map(|&b| fit_one(b, train, hyper, seed)).collect::<Result<_>>()?;
+    Ok(distinct.into_iter().zip(fitted).collect())
+}
+
+/// Every `--set` key must apply to at least one learner of `bases`.
+fn check_keys(bases: &[LearnerKind], hyper: &HyperParams) -> Result<()> {
     for (learner, key, _) in &hyper.entries {
         let applies = bases
             .iter()
@@ -52,20 +86,18 @@ pub fn fit_bases(
             return Err(crate::Error::setting("set", format!("{key}: no parameter `{key}` for {who}{hint}")));
         }
     }
-    let mut out = BTreeMap::new();
-    for &b in bases {
-        if out.contains_key(&b) {
-            continue;
-        }
-        let defaults = b.defaults();
-        let params: BTreeMap<String, String> =
-            hyper.for_base(b).into_iter().filter(|(k, _)| defaults.contains_key(k.as_str())).collect();
-        let t0 = Instant::now();
-        let model = fit_learner(b, &params, base_seed(seed, b), train)
-            .context_with(|| format!("training {}", b.paper_name()))?;
-        out.insert(b, Fitted { model, fit_s: t0.elapsed().as_secs_f64() });
-    }
-    Ok(out)
+    Ok(())
+}
+
+/// Fits base learner `b` on `train` with the `hyper` entries that apply to it, timed.
+fn fit_one(b: LearnerKind, train: &Dataset, hyper: &HyperParams, seed: u64) -> Result<Fitted> {
+    let defaults = b.defaults();
+    let params: BTreeMap<String, String> =
+        hyper.for_base(b).into_iter().filter(|(k, _)| defaults.contains_key(k.as_str())).collect();
+    let t0 = Instant::now();
+    let model = fit_learner(b, &params, base_seed(seed, b), train)
+        .context_with(|| format!("training {}", b.paper_name()))?;
+    Ok(Fitted { model, fit_s: t0.elapsed().as_secs_f64() })
 }
 
 /// Fits one base learner on `train` with the `--set`-style `hyper` entries that apply to it and

@@ -129,18 +129,40 @@ fn score(g: f64, h: f64, lambda: f64) -> f64 {
     g * g / (h + lambda)
 }
 
-/// Sets `hist` to the sums of the gradients of `rows` (one histogram per feature).
-fn build_hist(hist: &mut Hist, data: &BinnedMatrix, grads: &[GradPair], rows: &[u32]) {
+/// Which rows a histogram sums: a node's row indices, or every row of the matrix in order (the
+/// root of a tree grown on all rows).
+#[derive(Clone, Copy)]
+enum HistRows<'a> {
+    /// These rows, in this order.
+    Listed(&'a [u32]),
+    /// Rows `0..n_rows`: read in place, with no index and no prefetch.
+    All,
+}
+
+/// Whether `rows` is `0, 1, ..., n_rows - 1`: every row of the matrix, in order.
+fn is_every_row(rows: &[u32], n_rows: usize) -> bool {
+    rows.len() == n_rows && rows.iter().enumerate().all(|(i, &r)| r as usize == i)
+}
+
+/// Sets `hist` to the sums of the gradients of `rows` (one histogram per feature). Each bin adds
+/// its rows' pairs in the order of `rows`, whichever loop runs, so the sums are the same.
+fn build_hist(hist: &mut Hist, data: &BinnedMatrix, grads: &[GradPair], rows: HistRows<'_>) {
     for (h, cuts) in hist.iter_mut().zip(&data.cuts) {
         h.bins[..=cuts.len()].fill([0.0; 2]);
     }
     // The loop for a fixed feature count is unrolled, its feature histograms at fixed offsets.
     macro_rules! by_width {
         ($($nf:literal),*) => {
-            match data.n_features {
-                $($nf => add_rows::<$nf>((&mut hist[..]).try_into().expect("one histogram per feature"),
-                    &data.codes, grads, rows),)*
-                _ => add_rows_any(hist, data, grads, rows),
+            match (data.n_features, rows) {
+                $(($nf, HistRows::Listed(rows)) => add_rows::<$nf>(
+                    (&mut hist[..]).try_into().expect("one histogram per feature"), &data.codes, grads, rows),
+                ($nf, HistRows::All) => add_every_row::<$nf>(
+                    (&mut hist[..]).try_into().expect("one histogram per feature"), &data.codes, grads),)*
+                (_, HistRows::Listed(rows)) => add_rows_any(hist, data, grads, rows),
+                (_, HistRows::All) => {
+                    let every: Vec<u32> = (0..data.n_rows as u32).collect();
+                    add_rows_any(hist, data, grads, &every)
+                }
             }
         };
     }
@@ -182,6 +204,20 @@ fn add_rows<const NF: usize>(hist: &mut [FeatureHist; NF], codes: &[u8], grads: 
             b[1] += h;
         }
     });
+}
+
+/// [`add_rows`] over every row of the matrix in order: the codes and pairs are read
+/// sequentially, with no row index and no prefetch (the hardware's streams serve them).
+#[inline(never)]
+fn add_every_row<const NF: usize>(hist: &mut [FeatureHist; NF], codes: &[u8], grads: &[GradPair]) {
+    for (row, gp) in codes.chunks_exact(NF).zip(grads) {
+        let (g, h) = (gp.grad as f64, gp.hess as f64);
+        for (fh, &c) in hist.iter_mut().zip(row) {
+            let b = &mut fh.bins[c as usize];
+            b[0] += g;
+            b[1] += h;
+        }
+    }
 }
 
 /// [`build_hist`]'s loop for any feature count.
@@ -248,6 +284,22 @@ fn partition(rows: &mut [u32], scratch: &mut [u32], col: &[u8], bin: u8) -> usiz
     n_left
 }
 
+/// [`partition`] of every row of the matrix in order (`rows` holds `0..rows.len()`): the codes
+/// are read in place, with no gather and no prefetch; the result is [`partition`]'s.
+#[inline(never)]
+fn partition_every_row(rows: &mut [u32], scratch: &mut [u32], col: &[u8], bin: u8) -> usize {
+    let n = rows.len();
+    let scratch = &mut scratch[..n];
+    let mut n_left = 0;
+    for (i, &code) in col[..n].iter().enumerate() {
+        rows[n_left] = i as u32;
+        scratch[i - n_left] = i as u32;
+        n_left += usize::from(code <= bin);
+    }
+    rows[n_left..].copy_from_slice(&scratch[..n - n_left]);
+    n_left
+}
+
 /// Grows one tree on `rows` (consumed and returned reordered) using only `features`.
 pub fn grow_tree(
     data: &BinnedMatrix,
@@ -260,7 +312,8 @@ pub fn grow_tree(
     let mut pool: Vec<Hist> = Vec::new();
     let mut scratch = vec![0u32; rows.len()];
     let mut root_hist = empty_hist();
-    build_hist(&mut root_hist, data, grads, &rows);
+    let every_row = is_every_row(&rows, data.n_rows);
+    build_hist(&mut root_hist, data, grads, if every_row { HistRows::All } else { HistRows::Listed(&rows) });
     // The root's sums from its histogram (every row is in one bin of feature 0).
     let (g, h) =
         root_hist[0].bins[..=data.cuts[0].len()].iter().fold((0.0, 0.0), |(g, h), b| (g + b[0], h + b[1]));
@@ -300,15 +353,19 @@ pub fn grow_tree(
                 pool.push(p.hist);
                 continue;
             }
-            let n_left =
-                partition(&mut rows[p.start..p.end], &mut scratch, data.column(s.feature), s.bin as u8);
+            let (seg, col) = (&mut rows[p.start..p.end], data.column(s.feature));
+            let n_left = if depth == 0 && every_row {
+                partition_every_row(seg, &mut scratch, col, s.bin as u8)
+            } else {
+                partition(seg, &mut scratch, col, s.bin as u8)
+            };
             nodes.push(Node::leaf(0.0, left as u32));
             nodes.push(Node::leaf(0.0, left as u32 + 1));
             let mid = p.start + n_left;
             let (small_start, small_end, small_is_left) =
                 if n_left <= p.end - mid { (p.start, mid, true) } else { (mid, p.end, false) };
             let mut small = pool.pop().unwrap_or_else(empty_hist);
-            build_hist(&mut small, data, grads, &rows[small_start..small_end]);
+            build_hist(&mut small, data, grads, HistRows::Listed(&rows[small_start..small_end]));
             for ((a, b), cuts) in p.hist.iter_mut().zip(&small).zip(&data.cuts) {
                 for (a, b) in a.bins[..=cuts.len()].iter_mut().zip(&b.bins) {
                     a[0] -= b[0];
@@ -325,4 +382,76 @@ pub fn grow_tree(
         }
     }
     GrownTree { nodes, leaves, last_splits, rows }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A matrix of `n` random rows over `nf` features of `bins` codes each (cuts `0, 1, ...`),
+    /// with random gradient pairs.
+    fn random_matrix(n: usize, nf: usize, bins: u8, seed: u64) -> (BinnedMatrix, Vec<GradPair>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let codes: Vec<u8> = (0..n * nf).map(|_| rng.random_range(0..bins)).collect();
+        let columns = (0..nf).flat_map(|f| (0..n).map(|r| codes[r * nf + f]).collect::<Vec<_>>()).collect();
+        let cuts = vec![(1..bins).map(f32::from).collect(); nf];
+        let grads = (0..n)
+            .map(|_| GradPair { grad: rng.random_range(-1.0..1.0), hess: rng.random_range(1e-6..0.25) })
+            .collect();
+        (BinnedMatrix { cuts, codes, columns, n_rows: n, n_features: nf }, grads)
+    }
+
+    /// The same matrix with one more row at the end: growing on its first `n` rows takes the
+    /// listed path, on the original the every-row one.
+    fn with_extra_row(m: &BinnedMatrix, grads: &[GradPair]) -> (BinnedMatrix, Vec<GradPair>) {
+        let (n, nf) = (m.n_rows, m.n_features);
+        let mut codes = m.codes.clone();
+        codes.extend(std::iter::repeat_n(0u8, nf));
+        let columns = (0..nf).flat_map(|f| (0..=n).map(|r| codes[r * nf + f]).collect::<Vec<_>>()).collect();
+        let mut g = grads.to_vec();
+        g.push(GradPair { grad: 0.5, hess: 0.5 });
+        (BinnedMatrix { cuts: m.cuts.clone(), codes, columns, n_rows: n + 1, n_features: nf }, g)
+    }
+
+    #[test]
+    fn every_row_histograms_and_partitions_equal_the_listed_ones() {
+        // 11 features (the paper's), 3 and 20 (the loop for any count).
+        for (nf, bins, seed) in [(11, 255, 1), (3, 7, 2), (20, 40, 3)] {
+            let (m, grads) = random_matrix(3_000, nf, bins, seed);
+            let every: Vec<u32> = (0..m.n_rows as u32).collect();
+            assert!(is_every_row(&every, m.n_rows) && !is_every_row(&every[1..], m.n_rows));
+            let (mut a, mut b) = (vec![EMPTY; nf], vec![EMPTY; nf]);
+            build_hist(&mut a, &m, &grads, HistRows::All);
+            build_hist(&mut b, &m, &grads, HistRows::Listed(&every));
+            for (ha, hb) in a.iter().zip(&b) {
+                let bits = |h: &FeatureHist| h.bins.map(|b| b.map(f64::to_bits));
+                assert_eq!(bits(ha), bits(hb), "{nf} features");
+            }
+            for f in 0..nf {
+                let (mut ra, mut rb) = (every.clone(), every.clone());
+                let mut scratch = vec![0u32; every.len()];
+                let na = partition_every_row(&mut ra, &mut scratch, m.column(f), bins / 2);
+                let nb = partition(&mut rb, &mut scratch, m.column(f), bins / 2);
+                assert_eq!((na, &ra), (nb, &rb), "{nf} features, feature {f}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_tree_on_every_row_is_the_tree_on_the_same_rows_listed() {
+        let gp = GrowParams { max_depth: 6, lambda: 1.0, gamma: 0.0, min_child_weight: 1.0, learning_rate: 0.3 };
+        for (nf, bins, seed) in [(11, 200, 4), (5, 16, 5)] {
+            let (m, grads) = random_matrix(5_000, nf, bins, seed);
+            let (longer, longer_grads) = with_extra_row(&m, &grads);
+            let features: Vec<usize> = (0..nf).collect();
+            let every: Vec<u32> = (0..m.n_rows as u32).collect();
+            let a = grow_tree(&m, &grads, every.clone(), &features, &gp);
+            let b = grow_tree(&longer, &longer_grads, every, &features, &gp);
+            assert!(a.nodes.len() > 15, "the tree splits");
+            assert_eq!(a.nodes, b.nodes);
+            assert_eq!(a.rows, b.rows);
+        }
+    }
 }

@@ -11,7 +11,7 @@ use crate::distil::{distil, DistilledRecord, DEFAULT_DISTIL_DEPTH, MAX_DISTIL_DE
 use crate::error::{bad_setting, Error, Result, SettingError};
 use crate::evaluation::{run_model_on, us_per_step};
 use crate::experiments::{load_set, Progress};
-use crate::fit::{compose, fit_bases};
+use crate::fit::{compose, fit_bases_together};
 use crate::loaded::LoadedSet;
 use crate::model_file::load_policy_model;
 use crate::model_needs::{sonar_for, ModelNeeds};
@@ -477,7 +477,7 @@ pub fn train_loaded(
             return Ok(m);
         }
         let data = rows_dataset(rows, features)?;
-        let fitted = fit_bases(&bases, &data, hyper, seed)?;
+        let fitted = fit_bases_together(&bases, &data, hyper, seed)?;
         Ok(compose(&spec, &fitted)?.0)
     };
     let val_config = EpisodeConfig { seed, ..EpisodeConfig::default() };
