@@ -88,7 +88,10 @@ fn a_reproduce_interrupted_mid_run_leaves_the_last_folder_whole() {
         let before = snapshot(&dir.join("res"));
         assert!(before.iter().any(|(p, _)| p.ends_with("results.json")));
 
-        let mut again = args.clone();
+        // The same run with another seed and a forest so big that the signal lands while it fits
+        // (with 3 trees a fast machine can finish between the staging folder and the signal).
+        let mut again: Vec<&str> =
+            args.iter().map(|a| if *a == "n_estimators=3" { "n_estimators=100000" } else { a }).collect();
         again.extend(["--seed", "7"]);
         let mut child =
             lfdnav(dir).args(&again).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().unwrap();

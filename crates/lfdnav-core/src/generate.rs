@@ -298,7 +298,7 @@ fn structured(
 ) -> Result<OccupancyGrid> {
     for _ in 0..32 {
         let mut grid = build(config, rng);
-        for (i, _) in protected.iter().enumerate().filter(|(_, &p)| p) {
+        for (i, _) in protected.iter().enumerate().filter(|&(_, &p)| p) {
             let _ = grid.set_blocked(grid.cell_at(i), false);
         }
         if free_space_is_connected(&grid) {

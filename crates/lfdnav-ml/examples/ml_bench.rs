@@ -331,7 +331,7 @@ fn run() -> Result<(), String> {
     let t1 = Instant::now();
     let pred = model.predict(view).map_err(err)?;
     let batch_s = t1.elapsed().as_secs_f64();
-    let correct = pred.iter().zip(&ty).filter(|(&p, &t)| classes.get(p) == Some(&t)).count();
+    let correct = pred.iter().zip(&ty).filter(|&(&p, &t)| classes.get(p) == Some(&t)).count();
     let accuracy = correct as f64 / ty.len() as f64;
 
     // Median single-row latency over up to 5000 rows, best of 3 passes (a shared machine).

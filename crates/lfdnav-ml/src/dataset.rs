@@ -60,7 +60,7 @@ impl<'a> FeaturesView<'a> {
     }
 
     /// Iterator over the rows.
-    pub fn rows(&self) -> impl ExactSizeIterator<Item = &'a [f32]> + 'a {
+    pub fn rows(&self) -> impl ExactSizeIterator<Item = &'a [f32]> + 'a + use<'a> {
         self.data.chunks_exact(self.n_features)
     }
 }
@@ -103,7 +103,7 @@ impl Dataset {
                 crate::MAX_CLASSES
             )));
         }
-        if let Some((i, &l)) = labels.iter().enumerate().find(|(_, &l)| l as usize >= n_classes) {
+        if let Some((i, &l)) = labels.iter().enumerate().find(|&(_, &l)| l as usize >= n_classes) {
             return Err(MlError::InvalidData(format!(
                 "row {i}: label {l} is not below n_classes = {n_classes}"
             )));

@@ -75,7 +75,7 @@ pub enum Model {
 }
 
 macro_rules! dispatch {
-    ($self:ident, $m:ident => $e:expr) => {
+    ($self:ident, $m:ident => $e:expr_2021) => {
         match $self {
             Model::DecisionTree($m) => $e,
             Model::RandomForest($m) => $e,

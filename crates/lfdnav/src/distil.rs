@@ -63,7 +63,7 @@ pub fn distil(big: &Model, states: &Dataset, max_depth: usize, seed: u64) -> Res
     let tree =
         DecisionTreeParams::default().max_depth(Some(max_depth)).seed(seed).check()?.fit(&relabelled)?;
     let own = tree.predict(x)?;
-    let same = own.iter().zip(&labels).filter(|(a, &b)| **a == b as usize).count();
+    let same = own.iter().zip(&labels).filter(|&(a, &b)| *a == b as usize).count();
     let agreement = if labels.is_empty() { 100.0 } else { 100.0 * same as f64 / labels.len() as f64 };
     Ok((Model::DecisionTree(tree), agreement))
 }

@@ -224,7 +224,7 @@ pub(crate) use invalid;
 /// Returns early with an [`Error::Setting`] of the setting `$name` (a neutral name), its message
 /// built by `format!`.
 macro_rules! bad_setting {
-    ($name:expr, $($arg:tt)*) => {
+    ($name:expr_2021, $($arg:tt)*) => {
         return Err($crate::error::Error::setting($name, format!($($arg)*)))
     };
 }

@@ -160,13 +160,13 @@ impl Episodes for [EpisodeResult] {
 /// The sensor-only baselines plan for the point robot the sonars measure: a set loaded for a
 /// robot radius is refused for them (the expert plans on the configuration space).
 fn check_point_robot(set: &LoadedSet, b: Baseline) -> Result<()> {
-    if b != Baseline::Expert {
-        if let Some(m) = set.set.maps().iter().find(|m| m.robot_radius > 0.0) {
-            return Err(Error::invalid(format!(
-                "the {b} baseline plans for a point robot; map {} was loaded for a robot radius of {} cells",
-                m.name, m.robot_radius
-            )));
-        }
+    if b != Baseline::Expert
+        && let Some(m) = set.set.maps().iter().find(|m| m.robot_radius > 0.0)
+    {
+        return Err(Error::invalid(format!(
+            "the {b} baseline plans for a point robot; map {} was loaded for a robot radius of {} cells",
+            m.name, m.robot_radius
+        )));
     }
     Ok(())
 }

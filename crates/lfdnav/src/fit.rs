@@ -61,7 +61,8 @@ pub fn fit_bases_together(
     let mut distinct = bases.to_vec();
     distinct.sort();
     distinct.dedup();
-    let fitted: Vec<Fitted> = distinct.par_iter().map(|&b| fit_one(b, train, hyper, seed)).collect::<Result<_>>()?;
+    let fitted: Vec<Fitted> =
+        distinct.par_iter().map(|&b| fit_one(b, train, hyper, seed)).collect::<Result<_>>()?;
     Ok(distinct.into_iter().zip(fitted).collect())
 }
 

@@ -138,7 +138,7 @@ impl Tiers {
         let tiers: Vec<Option<Tier>> = (0..set.n_routes()).map(|i| Tier::of_map(set.map_name(i))).collect();
         PerTier::from_fn(|t| {
             let mine: Vec<EpisodeResult> =
-                results.iter().zip(&tiers).filter(|(_, &x)| x == Some(t)).map(|(r, _)| r.clone()).collect();
+                results.iter().zip(&tiers).filter(|&(_, &x)| x == Some(t)).map(|(r, _)| r.clone()).collect();
             (!mine.is_empty()).then(|| EpisodeScores::of(&mine))
         })
     }

@@ -243,7 +243,8 @@ mod tests {
         let labels = [0u32, 0, 0, 1, 2, 2, 0, 0];
         let data = Dataset::new(vec![0.0; labels.len()], 1, labels.to_vec(), 5).unwrap();
         let w = ClassWeight::Balanced { power: 1.0 }.weights(&data).unwrap();
-        let total = |c: u32| -> f32 { labels.iter().zip(&w).filter(|(&l, _)| l == c).map(|(_, &w)| w).sum() };
+        let total =
+            |c: u32| -> f32 { labels.iter().zip(&w).filter(|&(&l, _)| l == c).map(|(_, &w)| w).sum() };
         // n = 8 rows over k = 3 present classes: each class sums to 8/3 (classes 3 and 4 are absent).
         for c in 0..3 {
             assert!((total(c) - 8.0 / 3.0).abs() < 1e-5, "class {c}: {}", total(c));
@@ -278,7 +279,7 @@ mod tests {
         let rare_hits = |d: &Dataset| {
             let t = &train_all(&specs, d, &data, &hyper, 0).unwrap()[0];
             let p = t.model.predict(data.features()).unwrap();
-            p.iter().zip(data.labels()).filter(|(&p, &l)| l == 1 && p == 1).count()
+            p.iter().zip(data.labels()).filter(|&(&p, &l)| l == 1 && p == 1).count()
         };
         let plain = rare_hits(&data);
         let weighted = rare_hits(&ClassWeight::Balanced { power: 1.0 }.apply(data.clone()).unwrap());

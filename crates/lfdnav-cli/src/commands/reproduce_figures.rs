@@ -436,10 +436,8 @@ fn trajectory_figure(
                 MapMarker { cell: (r.start.x, r.start.y), mark: Mark::Dot(START), label: String::new() },
                 MapMarker { cell: (r.goal.x, r.goal.y), mark: Mark::Bar(GOAL), label: String::new() },
             ];
-            if !want_success {
-                if let Some(&end) = robot.last() {
-                    markers.push(MapMarker { cell: end, mark: Mark::Cross(BLACK_RGB), label: String::new() });
-                }
+            if !want_success && let Some(&end) = robot.last() {
+                markers.push(MapMarker { cell: end, mark: Mark::Cross(BLACK_RGB), label: String::new() });
             }
             let name = val.map_name(i).trim_end_matches(".png");
             panels.push(MapPanel {

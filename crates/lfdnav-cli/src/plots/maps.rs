@@ -159,7 +159,7 @@ pub(super) fn draw_cells(
     path: &Path,
 ) -> Result<()> {
     chart
-        .draw_series(blocked.iter().enumerate().filter(|(_, &b)| b).map(|(i, _)| {
+        .draw_series(blocked.iter().enumerate().filter(|&(_, &b)| b).map(|(i, _)| {
             let (x, y) = ((i % width) as f64, (i / width) as f64);
             Rectangle::new([(x, y), (x + 1.0, y + 1.0)], RGBColor(40, 40, 40).filled())
         }))

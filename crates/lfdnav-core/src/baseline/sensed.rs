@@ -207,22 +207,22 @@ impl SensedMap {
     }
 
     fn mark_free(&mut self, cell: Cell) {
-        if let Some(i) = self.index(cell) {
-            if self.cells[i] == Sensed::Unknown {
-                self.cells[i] = Sensed::Free;
-                self.dirty = true;
-            }
+        if let Some(i) = self.index(cell)
+            && self.cells[i] == Sensed::Unknown
+        {
+            self.cells[i] = Sensed::Free;
+            self.dirty = true;
         }
     }
 
     fn mark_blocked(&mut self, cell: Cell) {
-        if let Some(i) = self.index(cell) {
-            if self.cells[i] != Sensed::Blocked {
-                self.cells[i] = Sensed::Blocked;
-                self.graph.block(cell);
-                self.facts += 1;
-                self.dirty = true;
-            }
+        if let Some(i) = self.index(cell)
+            && self.cells[i] != Sensed::Blocked
+        {
+            self.cells[i] = Sensed::Blocked;
+            self.graph.block(cell);
+            self.facts += 1;
+            self.dirty = true;
         }
     }
 

@@ -441,7 +441,8 @@ mod tests {
 
     #[test]
     fn a_tree_on_every_row_is_the_tree_on_the_same_rows_listed() {
-        let gp = GrowParams { max_depth: 6, lambda: 1.0, gamma: 0.0, min_child_weight: 1.0, learning_rate: 0.3 };
+        let gp =
+            GrowParams { max_depth: 6, lambda: 1.0, gamma: 0.0, min_child_weight: 1.0, learning_rate: 0.3 };
         for (nf, bins, seed) in [(11, 200, 4), (5, 16, 5)] {
             let (m, grads) = random_matrix(5_000, nf, bins, seed);
             let (longer, longer_grads) = with_extra_row(&m, &grads);

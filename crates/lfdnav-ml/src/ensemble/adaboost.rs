@@ -109,7 +109,7 @@ where
                 .map(|i| model.predict_row(x.row(i)) != data.labels()[i] as usize)
                 .collect();
             let total: f64 = w.iter().sum();
-            let err = w.iter().zip(&incorrect).filter(|(_, &bad)| bad).map(|(w, _)| w).sum::<f64>() / total;
+            let err = w.iter().zip(&incorrect).filter(|&(_, &bad)| bad).map(|(w, _)| w).sum::<f64>() / total;
             if err <= 0.0 {
                 estimators.push(model);
                 alphas.push(1.0);

@@ -247,7 +247,7 @@ mod tests {
 
     fn accuracy(m: &dyn Classifier, d: &Dataset) -> f64 {
         let p = m.predict(d.features()).unwrap();
-        p.iter().zip(d.labels()).filter(|(p, &l)| **p == l as usize).count() as f64 / d.n_rows() as f64
+        p.iter().zip(d.labels()).filter(|&(p, &l)| *p == l as usize).count() as f64 / d.n_rows() as f64
     }
 
     #[test]

@@ -3,7 +3,7 @@ use crate::synth;
 
 fn accuracy(model: &dyn Classifier, d: &Dataset) -> f64 {
     let pred = model.predict(d.features()).unwrap();
-    pred.iter().zip(d.labels()).filter(|(p, &l)| **p == l as usize).count() as f64 / d.n_rows() as f64
+    pred.iter().zip(d.labels()).filter(|&(p, &l)| *p == l as usize).count() as f64 / d.n_rows() as f64
 }
 
 /// Distinct integer points labelled by an arbitrary function: separable by axis-aligned cuts.

@@ -61,12 +61,12 @@ fn base_margin(objective: XgboostObjective, scores: &[f64], n_outputs: usize) ->
 fn convert_tree(model_place: &str, t: usize, tree: &JsonTree, n_features: usize) -> Result<Vec<Node>> {
     let place = format!("{model_place}.trees[{t}]");
     let n = parse_count(&tree.tree_param.num_nodes, &format!("{place}.tree_param.num_nodes"))?;
-    if let Some(s) = &tree.tree_param.size_leaf_vector {
-        if parse_count(s, &format!("{place}.tree_param.size_leaf_vector"))? > 1 {
-            return Err(bad(format!(
+    if let Some(s) = &tree.tree_param.size_leaf_vector
+        && parse_count(s, &format!("{place}.tree_param.size_leaf_vector"))? > 1
+    {
+        return Err(bad(format!(
                 "{place}.tree_param.size_leaf_vector: vector leaves (multi_strategy=multi_output_tree) are not supported"
             )));
-        }
     }
     if n == 0 {
         return Err(bad(format!("{place}.tree_param.num_nodes: a tree needs at least one node")));
@@ -165,12 +165,12 @@ pub(super) fn convert(file: ModelFile) -> Result<XgboostBooster> {
     if n_features == 0 {
         return Err(bad("learner.learner_model_param.num_feature: must be at least 1".into()));
     }
-    if let Some(t) = &mp.num_target {
-        if parse_count(t, "learner.learner_model_param.num_target")? > 1 {
-            return Err(bad(
-                "learner.learner_model_param.num_target: multi-target models are not supported".into()
-            ));
-        }
+    if let Some(t) = &mp.num_target
+        && parse_count(t, "learner.learner_model_param.num_target")? > 1
+    {
+        return Err(bad(
+            "learner.learner_model_param.num_target: multi-target models are not supported".into()
+        ));
     }
     let num_class = match &mp.num_class {
         Some(c) => parse_count(c, "learner.learner_model_param.num_class")?,

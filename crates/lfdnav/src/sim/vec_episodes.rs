@@ -297,10 +297,10 @@ impl VecEpisodes {
         mask: Option<&[bool]>,
         route: Option<usize>,
     ) -> Result<()> {
-        if let Some(m) = mask {
-            if m.len() != self.envs.len() {
-                invalid!("reset mask of {} entries for {} environments", m.len(), self.envs.len());
-            }
+        if let Some(m) = mask
+            && m.len() != self.envs.len()
+        {
+            invalid!("reset mask of {} entries for {} environments", m.len(), self.envs.len());
         }
         if let Some(r) = route.filter(|&r| r >= self.shared.routes.len()) {
             invalid!("route {r} of {}", self.shared.routes.len());
@@ -329,12 +329,10 @@ impl VecEpisodes {
         if actions.len() != self.envs.len() {
             invalid!("{} actions for {} environments", actions.len(), self.envs.len());
         }
-        if self.autoreset == Autoreset::Disabled {
-            if let Some(i) = self.envs.iter().position(|e| e.episode.is_done()) {
-                invalid!(
-                    "environment {i} has ended and autoreset is disabled: reset it first (a reset mask)"
-                );
-            }
+        if self.autoreset == Autoreset::Disabled
+            && let Some(i) = self.envs.iter().position(|e| e.episode.is_done())
+        {
+            invalid!("environment {i} has ended and autoreset is disabled: reset it first (a reset mask)");
         }
         let (shared, mode) = (&self.shared, self.autoreset);
         self.envs
