@@ -38,9 +38,14 @@ def test_every_name_of_the_block_is_defined():
     assert _undefined("x = gymnasium.make('a')") == [("gymnasium", 1)], "the check finds a missing import"
 
 
-def test_the_block_runs_up_to_the_protocols():
+def test_the_block_runs_up_to_the_protocols(monkeypatch, small_maps):
     pytest.importorskip("gymnasium")
     pytest.importorskip("sklearn")
+    import lfdnav
+    # Every line runs as written, on the small maps' training set (12 maps, 60 routes) instead of
+    # the 600 maps: the fits of the full set are test_estimators' and test_demos' to check.
+    small = lfdnav.MapSet.load(str(small_maps / "train"))
+    monkeypatch.setattr(lfdnav, "training_maps", lambda: small)
     code = _block()
     # The last paragraph runs the protocols (minutes each); the rest runs as written.
     head = code[:code.index("results, models = lfdnav.reproduce(")]
