@@ -34,14 +34,10 @@ pub fn fit_bases(
     seed: u64,
 ) -> Result<BTreeMap<LearnerKind, Fitted>> {
     check_keys(bases, hyper)?;
-    let mut out = BTreeMap::new();
-    for &b in bases {
-        if out.contains_key(&b) {
-            continue;
-        }
-        out.insert(b, fit_one(b, train, hyper, seed)?);
-    }
-    Ok(out)
+    let distinct = distinct(bases);
+    let fitted: Vec<Fitted> =
+        distinct.iter().map(|&b| fit_one(b, train, hyper, seed)).collect::<Result<_>>()?;
+    Ok(distinct.into_iter().zip(fitted).collect())
 }
 
 /// [`fit_bases`] with the fits running at the same time, for a caller that needs the models and
@@ -58,12 +54,21 @@ pub fn fit_bases_together(
 ) -> Result<BTreeMap<LearnerKind, Fitted>> {
     use rayon::prelude::*;
     check_keys(bases, hyper)?;
-    let mut distinct = bases.to_vec();
-    distinct.sort();
-    distinct.dedup();
+    let distinct = distinct(bases);
     let fitted: Vec<Fitted> =
         distinct.par_iter().map(|&b| fit_one(b, train, hyper, seed)).collect::<Result<_>>()?;
     Ok(distinct.into_iter().zip(fitted).collect())
+}
+
+/// Each learner of `bases` once, in the order of its first appearance.
+fn distinct(bases: &[LearnerKind]) -> Vec<LearnerKind> {
+    let mut once = Vec::with_capacity(bases.len());
+    for &b in bases {
+        if !once.contains(&b) {
+            once.push(b);
+        }
+    }
+    once
 }
 
 /// Every `--set` key must apply to at least one learner of `bases`.

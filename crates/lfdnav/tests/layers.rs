@@ -20,22 +20,19 @@ fn sources(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
-/// The lines of code (not comments) of `files` that name one of `paths`, as `file:line: text`.
-fn reaching(files: &[PathBuf], paths: &[&str]) -> Vec<String> {
-    let mut found = Vec::new();
+/// The lines of code (not comments) of `files`, as `(file:line, text)`.
+fn code_lines(files: &[PathBuf]) -> Vec<(String, String)> {
+    let mut lines = Vec::new();
     for f in files {
         let text = std::fs::read_to_string(f).unwrap();
         for (i, line) in text.lines().enumerate() {
             let code = line.trim_start();
-            if code.starts_with("//") {
-                continue;
-            }
-            if paths.iter().any(|p| code.contains(p)) {
-                found.push(format!("{}:{}: {}", f.display(), i + 1, code));
+            if !code.starts_with("//") {
+                lines.push((format!("{}:{}", f.display(), i + 1), code.to_string()));
             }
         }
     }
-    found
+    lines
 }
 
 fn src() -> PathBuf {
@@ -49,7 +46,11 @@ fn the_library_does_not_reach_into_the_experiments() {
         .filter(|p| !p.starts_with(src().join("experiments")) && !p.starts_with(src().join("run")))
         .collect();
     assert!(library.len() > 15, "{library:?}");
-    let up = reaching(&library, &["crate::experiments", "super::experiments"]);
+    let up: Vec<String> = code_lines(&library)
+        .into_iter()
+        .filter(|(_, code)| code.contains("crate::experiments") || code.contains("super::experiments"))
+        .map(|(at, code)| format!("{at}: {code}"))
+        .collect();
     assert!(up.is_empty(), "the library names the experiments:\n{}", up.join("\n"));
 }
 
@@ -57,22 +58,14 @@ fn the_library_does_not_reach_into_the_experiments() {
 fn the_run_machinery_reaches_only_the_world_and_the_errors() {
     let run = sources(&src().join("run"));
     assert_eq!(run.len(), 4, "{run:?}");
-    let text: Vec<String> = run.iter().map(|f| std::fs::read_to_string(f).unwrap()).collect();
-    let mut up = Vec::new();
-    for (f, t) in run.iter().zip(&text) {
-        for (i, line) in t.lines().enumerate() {
-            let code = line.trim_start();
-            if code.starts_with("//") {
-                continue;
-            }
-            for at in code.match_indices("crate::").map(|(k, _)| k) {
-                let rest = &code[at + "crate::".len()..];
-                let ok = ["core", "error", "run", "Error", "Result"].iter().any(|m| rest.starts_with(m));
-                if !ok {
-                    up.push(format!("{}:{}: {code}", f.display(), i + 1));
-                }
-            }
-        }
-    }
+    let allowed = ["core", "error", "run", "Error", "Result"];
+    let up: Vec<String> = code_lines(&run)
+        .into_iter()
+        .filter(|(_, code)| {
+            code.match_indices("crate::")
+                .any(|(k, m)| !allowed.iter().any(|a| code[k + m.len()..].starts_with(a)))
+        })
+        .map(|(at, code)| format!("{at}: {code}"))
+        .collect();
     assert!(up.is_empty(), "the run machinery names the library or the experiments:\n{}", up.join("\n"));
 }

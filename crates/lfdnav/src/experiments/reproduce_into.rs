@@ -151,7 +151,7 @@ pub fn reproduce_into(
         run.timing.total_s = t_all.elapsed().as_secs_f64();
         write_timing(dir, run)
     };
-    let written = if multi {
+    let (written, journal) = if multi {
         let folders: &[&str] = if models_dir.is_some() { &["seed", "models"] } else { &["seed"] };
         let opts = JournalOptions { out, resume: outputs.resume, save_models: models_dir.is_some(), folders };
         let run = reproduce_journaled(p, &opts, progress, &mut |sets, mut run, dirs: &[PathBuf]| {
@@ -178,7 +178,6 @@ pub fn reproduce_into(
         let records = single.iter().map(|r: &ReproduceRun| r.results.clone()).collect();
         (WrittenRun { summary, records, reused: Vec::new(), single }, None)
     };
-    let (written, journal) = written;
     write_results_md(&staged, &written.summary, &writer.command())?;
     if let Some(s) = models_stage {
         s.commit()?;
